@@ -1,0 +1,15 @@
+# AArch64 Linux with Debian's cross gcc (gcc-aarch64-linux-gnu); tests run under qemu-user.
+#   cmake -S . -B build-arm64 -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake -DLTC_BUILD_PLUGINS=OFF
+set(CMAKE_SYSTEM_NAME Linux)
+set(CMAKE_SYSTEM_PROCESSOR aarch64)
+set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
+set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
+set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu)
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
+find_program(LTC_QEMU_AARCH64 qemu-aarch64)
+if(LTC_QEMU_AARCH64)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${LTC_QEMU_AARCH64} -L /usr/aarch64-linux-gnu)
+endif()

@@ -1,0 +1,17 @@
+/* core/internal.h -- private helpers shared by core's translation units. Not installed. */
+#ifndef LTC_CORE_INTERNAL_H
+#define LTC_CORE_INTERNAL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include "ltcir/status.h"
+
+/* vsnprintf-like formatter of status.h's subset, without stdio. */
+size_t ltc__vformat(char *buf, size_t size, const char *fmt, va_list ap);
+
+/* ltc_error_set with a va_list. */
+ltc_status ltc__verror(ltc_error *err, ltc_status status, const char *fmt, va_list ap);
+
+#define LTC__UNUSED(x) ((void)(x))
+
+#endif

@@ -1,0 +1,47 @@
+/* core/simd/simd.h -- internal: one set of inline vector operations over four back ends.
+ *
+ * A kernel source is compiled once per built back end (cmake/LtcSimd.cmake defines exactly one of
+ * LTC_SIMD_IMPL_SCALAR / _SSE2 / _AVX2 / _NEON for each copy). It includes this header and writes its loop
+ * with the operations below on `ltc_vf` (LTC_VW float lanes) and `ltc_vm` (a lane mask), and names its entry
+ * points LTC_SIMD_FN(name), which becomes name_scalar, name_sse2, name_avx2 or name_neon.
+ *
+ * Semantics are the same in every back end, lane by lane, with one documented difference: ltc_v_fma rounds
+ * once on AVX2 and NEON and twice (multiply, then add) on scalar and SSE2. Kernels are tested against the
+ * scalar copy with a relative tolerance of a few ulps for that reason.
+ *
+ * Loads and stores named *_a need LTC_SIMD_ALIGN-byte alignment; *_u take any address.
+ */
+#ifndef LTC_CORE_SIMD_H
+#define LTC_CORE_SIMD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define LTC_SIMD_ALIGN 32
+
+#if defined(LTC_SIMD_IMPL_AVX2)
+#  include "simd_avx2.h"
+#  define LTC_SIMD_FN(name) name##_avx2
+#elif defined(LTC_SIMD_IMPL_SSE2)
+#  include "simd_sse2.h"
+#  define LTC_SIMD_FN(name) name##_sse2
+#elif defined(LTC_SIMD_IMPL_NEON)
+#  include "simd_neon.h"
+#  define LTC_SIMD_FN(name) name##_neon
+#elif defined(LTC_SIMD_IMPL_SCALAR)
+#  include "simd_scalar.h"
+#  define LTC_SIMD_FN(name) name##_scalar
+#else
+#  error "core/simd/simd.h: compile kernel sources through ltc_add_simd_sources() (one LTC_SIMD_IMPL_* macro)"
+#endif
+
+/* Operations every back end derives the same way. */
+static inline ltc_vf ltc_v_clamp(ltc_vf x, ltc_vf lo, ltc_vf hi) { return ltc_v_min(ltc_v_max(x, lo), hi); }
+static inline ltc_vf ltc_v_abs(ltc_vf x) { return ltc_v_max(x, ltc_v_neg(x)); }
+/* x*y*z dot products of SoA 3-vectors. */
+static inline ltc_vf ltc_v_dot3(ltc_vf ax, ltc_vf ay, ltc_vf az, ltc_vf bx, ltc_vf by, ltc_vf bz)
+{
+    return ltc_v_fma(ax, bx, ltc_v_fma(ay, by, ltc_v_mul(az, bz)));
+}
+
+#endif /* LTC_CORE_SIMD_H */

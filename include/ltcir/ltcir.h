@@ -1,0 +1,34 @@
+/* ltcir/ltcir.h -- the umbrella header: every core header, the version.
+ *
+ * ltcir is a C99 library for multiview inverse rendering with Linearly Transformed Cosines. Core (this
+ * header and what it includes; library ltcir::core) uses no heap, no stdio, no threads and no mutable
+ * globals: memory comes from caller arenas (arena.h), parallelism from a port (port.h). Plugins (file
+ * formats) and ports (threads) are separate libraries with their own headers.
+ */
+#ifndef LTCIR_H
+#define LTCIR_H
+
+#define LTC_VERSION_MAJOR 0
+#define LTC_VERSION_MINOR 1
+#define LTC_VERSION_PATCH 0
+/* MAJOR * 10000 + MINOR * 100 + PATCH, for #if comparisons */
+#define LTC_VERSION_NUMBER (LTC_VERSION_MAJOR * 10000 + LTC_VERSION_MINOR * 100 + LTC_VERSION_PATCH)
+
+#include "status.h"
+#include "arena.h"
+#include "port.h"
+#include "simd.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* "MAJOR.MINOR.PATCH" of the library linked (which may differ from the header's LTC_VERSION_*). */
+const char *ltc_version(void);
+/* LTC_VERSION_NUMBER of the library linked. */
+int ltc_version_number(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_H */

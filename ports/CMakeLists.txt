@@ -1,0 +1,18 @@
+add_library(ltcir_port_serial STATIC serial/serial.c)
+add_library(ltcir::port_serial ALIAS ltcir_port_serial)
+set_target_properties(ltcir_port_serial PROPERTIES EXPORT_NAME port_serial)
+target_link_libraries(ltcir_port_serial PUBLIC ltcir_core)
+ltc_strict(ltcir_port_serial)
+install(TARGETS ltcir_port_serial EXPORT ltcirTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+if(LTC_HAVE_PTHREAD_PORT)
+  find_package(Threads REQUIRED)
+  add_library(ltcir_port_pthread STATIC pthread/pthread_pool.c)
+  add_library(ltcir::port_pthread ALIAS ltcir_port_pthread)
+  set_target_properties(ltcir_port_pthread PROPERTIES EXPORT_NAME port_pthread)
+  target_link_libraries(ltcir_port_pthread PUBLIC ltcir_core Threads::Threads)
+  # sysconf(_SC_NPROCESSORS_ONLN) is POSIX, not C99
+  target_compile_definitions(ltcir_port_pthread PRIVATE _POSIX_C_SOURCE=200809L)
+  ltc_strict(ltcir_port_pthread)
+  install(TARGETS ltcir_port_pthread EXPORT ltcirTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()

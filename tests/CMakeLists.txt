@@ -1,0 +1,69 @@
+# ltcir tests. Each test executable holds named cases; every case is its own CTest test
+# (ctest -N lists them as <area>.<case>). Shared data is read from ../shared/data beside the project.
+get_filename_component(LTC_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(LTC_SHARED_DATA "${LTC_SHARED_DATA}" CACHE PATH "shared test data (read-only)")
+
+# ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
+function(ltc_add_test_cases exe)
+  cmake_parse_arguments(T "" "AREA" "SOURCES;CASES;LIBS;DEFS" ${ARGN})
+  add_executable(${exe} ${T_SOURCES})
+  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/core)
+  target_link_libraries(${exe} PRIVATE ltcir_core ${T_LIBS})
+  target_compile_definitions(${exe} PRIVATE ${T_DEFS} "LTC_TEST_SHARED_DATA=\"${LTC_SHARED_DATA}\"")
+  ltc_strict(${exe})
+  foreach(c IN LISTS T_CASES)
+    add_test(NAME ${T_AREA}.${c} COMMAND ${exe} ${c})
+    set_tests_properties(${T_AREA}.${c} PROPERTIES LABELS "${T_AREA}" TIMEOUT 300)
+  endforeach()
+endfunction()
+
+list(LENGTH LTC_SIMD_BACKENDS _ltc_n_backends)
+ltc_add_test_cases(test_arena AREA arena SOURCES core/test_arena.c
+  CASES alignment exhaustion rewind high_water exact_size)
+ltc_add_test_cases(test_status AREA status SOURCES core/test_status.c
+  CASES strings error_detail format version
+  DEFS "LTC_TEST_PROJECT_VERSION=\"${PROJECT_VERSION}\"")
+ltc_add_test_cases(test_simd AREA simd SOURCES core/test_simd.c
+  CASES backends normalize3 DEFS LTC_TEST_SIMD_BACKENDS=${_ltc_n_backends})
+
+if(LTC_HAVE_PTHREAD_PORT)
+  ltc_add_test_cases(test_ports AREA ports SOURCES ports/test_ports.c
+    CASES serial_order validate partition pthread_tasks determinism pthread_errors
+    LIBS ltcir_port_serial ltcir_port_pthread DEFS LTC_TEST_HAVE_PTHREAD=1)
+else()
+  ltc_add_test_cases(test_ports AREA ports SOURCES ports/test_ports.c
+    CASES serial_order validate partition determinism LIBS ltcir_port_serial)
+endif()
+
+# Areas with their own CMakeLists.txt (integration kernels, mapper, plugins, fuzz replay, ...).
+foreach(area integrate mapper plugins fuzz targets)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+# ---- core purity: no heap, no stdio, no threads, no mutable globals in libltcir_core.a -------------
+# A deliberately impure archive proves the check catches each kind of violation.
+add_library(ltc_symcheck_bad STATIC core/fixtures/impure.c)
+set(_ltc_check_globals ON)
+if(LTC_SANITIZE)
+  set(_ltc_check_globals OFF) # sanitizer instrumentation adds its own data symbols
+endif()
+add_test(NAME purity.core_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=clean
+          -DCHECK_GLOBALS=${_ltc_check_globals} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+add_test(NAME purity.detects_violations
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltc_symcheck_bad> -DEXPECT=violations
+          -DCHECK_GLOBALS=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
+
+# ---- the installed package, used from a separate project (CMake and pkg-config) ---------------------
+if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE)
+  find_program(LTC_BASH bash)
+  if(LTC_BASH)
+    add_test(NAME install.consumer
+      COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
+              ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_C_COMPILER} ${CMAKE_COMMAND})
+    set_tests_properties(install.consumer PROPERTIES LABELS install TIMEOUT 600)
+  endif()
+endif()

@@ -1,0 +1,11 @@
+# A downstream project that uses the *installed* ltcir package (tests/consumer/run.sh drives it).
+cmake_minimum_required(VERSION 3.20)
+project(ltcir_consumer C)
+find_package(ltcir 0.1 CONFIG REQUIRED)
+add_executable(consumer consumer.c)
+target_link_libraries(consumer PRIVATE ltcir::core ltcir::port_serial)
+if(TARGET ltcir::port_pthread)
+  add_executable(consumer_pthread consumer.c)
+  target_compile_definitions(consumer_pthread PRIVATE CONSUMER_PTHREAD=1)
+  target_link_libraries(consumer_pthread PRIVATE ltcir::core ltcir::port_pthread)
+endif()

@@ -1,0 +1,81 @@
+/* tests/core/test_simd.c -- the SIMD scaffold: every built back end against the scalar reference. */
+#include "ltcir/simd.h"
+#include "simd/kernels.h"
+#include "ltc_test.h"
+
+#define N 1003 /* not a multiple of any width: exercises the tails */
+
+static void t_backends(void)
+{
+    int b, n_built = 0;
+    CHECK(ltc_simd_built(LTC_SIMD_SCALAR) && ltc_simd_supported(LTC_SIMD_SCALAR));
+    CHECK(!ltc_simd_built(LTC_SIMD_BACKEND_COUNT));
+    CHECK_STR(ltc_simd_name(LTC_SIMD_AVX2), "avx2");
+    CHECK(ltc_simd_supported(ltc_simd_best()));
+    for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
+        n_built += ltc_simd_built((ltc_simd_backend)b);
+        if (ltc_simd_supported((ltc_simd_backend)b))
+            CHECK(ltc_simd_width(ltc_simd_best()) >= ltc_simd_width((ltc_simd_backend)b));
+        printf("backend %-6s built %d supported %d\n", ltc_simd_name((ltc_simd_backend)b),
+               ltc_simd_built((ltc_simd_backend)b), ltc_simd_supported((ltc_simd_backend)b));
+    }
+    CHECK_EQ_INT(n_built, LTC_TEST_SIMD_BACKENDS); /* what CMake said it would build */
+}
+
+static void fill(ltc_test_rng *r, float *x, float *y, float *z)
+{
+    size_t i;
+    for (i = 0; i < N; i++) {
+        double s = pow(10.0, 8.0 * ltc_test_uniform(r) - 4.0);
+        x[i] = (float)((ltc_test_uniform(r) * 2 - 1) * s);
+        y[i] = (float)((ltc_test_uniform(r) * 2 - 1) * s);
+        z[i] = (float)((ltc_test_uniform(r) * 2 - 1) * s);
+    }
+    /* the special cases */
+    x[0] = y[0] = z[0] = 0.0f;
+    x[1] = (float)NAN;
+    y[2] = (float)INFINITY;
+    x[3] = 1e-35f, y[3] = 0.0f, z[3] = 0.0f;
+    x[4] = 2e38f, y[4] = 2e38f, z[4] = 0.0f;
+    x[N - 1] = 0.0f, y[N - 1] = 0.0f, z[N - 1] = -5.0f;
+}
+
+static void t_normalize3(void)
+{
+    static float rx[N], ry[N], rz[N], rl[N], x[N], y[N], z[N], l[N];
+    ltc_test_rng rng = {42};
+    int b;
+    size_t i;
+    fill(&rng, rx, ry, rz);
+    ltc__normalize3_scalar(N, rx, ry, rz, rl);
+    /* the reference itself: unit length, zero for the special cases */
+    for (i = 0; i < N; i++) {
+        double n2 = (double)rx[i] * rx[i] + (double)ry[i] * ry[i] + (double)rz[i] * rz[i];
+        if (i >= 1 && i <= 4)
+            CHECK(rx[i] == 0.0f && ry[i] == 0.0f && rz[i] == 0.0f && rl[i] == 0.0f);
+        else if (i > 0)
+            CHECK_NEAR(n2, 1.0, 1e-6, 0.0);
+    }
+    CHECK(rl[0] == 0.0f && rz[N - 1] == -1.0f && rl[N - 1] == 5.0f);
+    for (b = 1; b < LTC_SIMD_BACKEND_COUNT; b++) {
+        ltc_test_rng r2 = {42};
+        if (!ltc_simd_supported((ltc_simd_backend)b))
+            continue;
+        fill(&r2, x, y, z);
+        CHECK(ltc__normalize3_on((ltc_simd_backend)b, N, x, y, z, l));
+        for (i = 0; i < N; i++) {
+            /* FMA back ends round the length once, the others twice: allow 4 ulps */
+            CHECK_NEAR(x[i], rx[i], 1e-30, 4.8e-7);
+            CHECK_NEAR(y[i], ry[i], 1e-30, 4.8e-7);
+            CHECK_NEAR(z[i], rz[i], 1e-30, 4.8e-7);
+            CHECK_NEAR(l[i], rl[i], 1e-30, 4.8e-7);
+        }
+    }
+    /* length output is optional; n = 0 touches nothing */
+    x[0] = 3.0f, y[0] = 4.0f, z[0] = 0.0f;
+    ltc__normalize3_scalar(1, x, y, z, NULL);
+    CHECK(x[0] == 0.6f && y[0] == 0.8f);
+    ltc__normalize3_scalar(0, NULL, NULL, NULL, NULL);
+}
+
+LTC_TEST_MAIN({"backends", t_backends}, {"normalize3", t_normalize3})

@@ -1,0 +1,30 @@
+add_library(ltcir_tool_common STATIC common/tool.c)
+target_include_directories(ltcir_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(ltcir_tool_common PUBLIC ltcir_core ltcir_port_serial)
+# clock_gettime, isatty, fileno are POSIX
+target_compile_definitions(ltcir_tool_common PRIVATE _POSIX_C_SOURCE=200809L)
+if(LTC_HAVE_PTHREAD_PORT)
+  target_link_libraries(ltcir_tool_common PUBLIC ltcir_port_pthread)
+  target_compile_definitions(ltcir_tool_common PRIVATE LTC_TOOL_HAVE_PTHREAD=1)
+endif()
+ltc_strict(ltcir_tool_common)
+
+add_executable(ltcir
+  ltcir/main.c
+  ltcir/cmd_demo.c
+  ltcir/cmd_version.c
+)
+# the tools reach core's internal kernels headers for per-back-end entry points
+target_include_directories(ltcir PRIVATE ${PROJECT_SOURCE_DIR}/core)
+target_link_libraries(ltcir PRIVATE ltcir_tool_common)
+ltc_strict(ltcir)
+install(TARGETS ltcir RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(ltcir-bench
+  bench/main.c
+  bench/bench_common.c
+  bench/bench_simd.c
+)
+target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
+target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
+ltc_strict(ltcir-bench)

@@ -1,0 +1,28 @@
+/* tools/bench/bench.h -- `ltcir-bench <name>`: each benchmark prints, in one run, throughput, ns and cycles
+ * per item for the scalar reference and every supported SIMD back end, and the ratios to scalar. Never a
+ * pass/fail on time. */
+#ifndef LTC_BENCH_H
+#define LTC_BENCH_H
+
+#include <stddef.h>
+
+typedef struct bench_entry {
+    const char *name;
+    const char *summary;
+    int (*run)(int argc, char **argv);
+} bench_entry;
+
+/* Cycle counter (rdtsc on x86, cntvct-scaled on AArch64 where readable, else 0) and its name. */
+unsigned long long bench_cycles(void);
+const char *bench_cycles_unit(void);
+
+/* Run fn(arg) until at least min_seconds have passed (and at least once); returns seconds per call and,
+ * through *cycles, cycles per call (0 if unknown). */
+double bench_time(void (*fn)(void *), void *arg, double min_seconds, double *cycles);
+
+/* One result row: label, items per call, seconds and cycles per call, and the scalar row to compare. */
+void bench_row(const char *label, double items, double seconds, double cycles, double scalar_seconds);
+
+int bench_simd(int argc, char **argv);
+
+#endif

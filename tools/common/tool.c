@@ -1,0 +1,160 @@
+/* tools/common/tool.c */
+#include "tool.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef LTC_TOOL_HAVE_PTHREAD
+#  include "ltcir/port_pthread.h"
+#endif
+#include "ltcir/port_serial.h"
+
+int tool_arena_init(tool_arena *t, size_t bytes)
+{
+    t->block = malloc(bytes ? bytes : 1);
+    if (!t->block) {
+        fprintf(stderr, "ltcir: out of memory allocating %zu bytes\n", bytes);
+        return 1;
+    }
+    ltc_arena_init(&t->arena, t->block, bytes);
+    return 0;
+}
+
+void tool_arena_free(tool_arena *t)
+{
+    free(t->block);
+    t->block = NULL;
+}
+
+int tool_port_start(tool_port *t, unsigned threads)
+{
+    memset(t, 0, sizeof *t);
+#ifdef LTC_TOOL_HAVE_PTHREAD
+    {
+        ltc_error err;
+        ltc_pthread_pool *pool = NULL;
+        size_t n;
+        if (threads == 0)
+            threads = ltc_pthread_cpu_count();
+        if (threads > 1) {
+            n = ltc_pthread_pool_bytes(threads);
+            t->mem = malloc(n);
+            if (!t->mem || ltc_pthread_pool_start(&pool, threads, t->mem, n, &err) != LTC_OK) {
+                fprintf(stderr, "ltcir: cannot start %u threads: %s\n", threads,
+                        t->mem ? err.message : "out of memory");
+                free(t->mem);
+                t->mem = NULL;
+                return 1;
+            }
+            t->pool = pool;
+            ltc_pthread_pool_port(pool, &t->port);
+            return 0;
+        }
+    }
+#else
+    (void)threads;
+#endif
+    ltc_port_serial(&t->port);
+    return 0;
+}
+
+void tool_port_stop(tool_port *t)
+{
+#ifdef LTC_TOOL_HAVE_PTHREAD
+    if (t->pool)
+        ltc_pthread_pool_stop((ltc_pthread_pool *)t->pool);
+#endif
+    free(t->mem);
+    t->pool = NULL;
+    t->mem = NULL;
+}
+
+int tool_parse_floats(const char *s, double *out, size_t n)
+{
+    size_t i;
+    const char *p = s;
+    if (!s)
+        return 1;
+    for (i = 0; i < n; i++) {
+        char *end;
+        errno = 0;
+        out[i] = strtod(p, &end);
+        if (end == p || errno == ERANGE || !isfinite(out[i]))
+            return 1;
+        p = end;
+        while (*p == ' ')
+            p++;
+        if (i + 1 < n) {
+            if (*p != ',')
+                return 1;
+            p++;
+        }
+    }
+    return *p != '\0';
+}
+
+int tool_parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out)
+{
+    char *end;
+    unsigned long v;
+    if (!s || !*s || *s == '-')
+        return 1;
+    errno = 0;
+    v = strtoul(s, &end, 10);
+    if (*end || errno || v < lo || v > hi)
+        return 1;
+    *out = v;
+    return 0;
+}
+
+void tool_progress_begin(tool_progress *p, const char *label, size_t total, int quiet)
+{
+    p->label = label;
+    p->total = total ? total : 1;
+    p->enabled = !quiet && isatty(fileno(stderr));
+    p->last_permille = -1;
+    tool_progress_update(p, 0);
+}
+
+void tool_progress_update(tool_progress *p, size_t done)
+{
+    int permille, bar, i;
+    if (!p->enabled)
+        return;
+    permille = (int)((double)done * 1000.0 / (double)p->total);
+    if (permille > 1000)
+        permille = 1000;
+    if (permille == p->last_permille)
+        return;
+    p->last_permille = permille;
+    bar = permille * 30 / 1000;
+    fprintf(stderr, "\r%-12s [", p->label);
+    for (i = 0; i < 30; i++)
+        fputc(i < bar ? '#' : '.', stderr);
+    fprintf(stderr, "] %5.1f%%", permille / 10.0);
+    fflush(stderr);
+}
+
+void tool_progress_end(tool_progress *p)
+{
+    if (!p->enabled)
+        return;
+    tool_progress_update(p, p->total);
+    fputc('\n', stderr);
+}
+
+void tool_print_value(const char *name, double value)
+{
+    printf("%s %.9g\n", name, value);
+}
+
+double tool_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

@@ -1,0 +1,51 @@
+/* tools/common/tool.h -- what the ltcir tools share: heap-backed arenas, a port from --threads, number-list
+ * parsing, a terminal progress bar, and a uniform "name value" output. Tools may use the heap and stdio;
+ * core may not. */
+#ifndef LTC_TOOL_H
+#define LTC_TOOL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "ltcir/ltcir.h"
+
+/* An arena on one malloc'd block. */
+typedef struct tool_arena {
+    ltc_arena arena;
+    void *block;
+} tool_arena;
+int tool_arena_init(tool_arena *t, size_t bytes); /* 0 on success, prints to stderr on failure */
+void tool_arena_free(tool_arena *t);
+
+/* A port for --threads N (0 = all CPUs; 1 = serial). Uses the pthread pool where built. */
+typedef struct tool_port {
+    ltc_port port;
+    void *pool;
+    void *mem;
+} tool_port;
+int tool_port_start(tool_port *t, unsigned threads); /* 0 on success */
+void tool_port_stop(tool_port *t);
+
+/* Parse exactly n comma-separated finite numbers; 0 on success. */
+int tool_parse_floats(const char *s, double *out, size_t n);
+/* Parse an unsigned integer in [lo, hi]; 0 on success. */
+int tool_parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out);
+
+/* Progress on stderr when it is a terminal, silent when piped or when quiet is set. */
+typedef struct tool_progress {
+    const char *label;
+    size_t total;
+    int enabled;
+    int last_permille;
+} tool_progress;
+void tool_progress_begin(tool_progress *p, const char *label, size_t total, int quiet);
+void tool_progress_update(tool_progress *p, size_t done);
+void tool_progress_end(tool_progress *p);
+
+/* One "name value" line with 9 significant digits, the probes' output format. */
+void tool_print_value(const char *name, double value);
+
+/* Monotonic seconds. */
+double tool_seconds(void);
+
+#endif

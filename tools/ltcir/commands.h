@@ -1,0 +1,15 @@
+/* tools/ltcir/commands.h -- the subcommands of `ltcir`. Each lives in its own cmd_*.c file and returns the
+ * process exit status (0 success, 1 failure of the job or its input, 2 a usage error). */
+#ifndef LTC_CLI_COMMANDS_H
+#define LTC_CLI_COMMANDS_H
+
+typedef struct cli_command {
+    const char *name;
+    const char *summary;
+    int (*run)(int argc, char **argv); /* argv[0] is the subcommand's name */
+} cli_command;
+
+int cmd_demo(int argc, char **argv);
+int cmd_version(int argc, char **argv);
+
+#endif

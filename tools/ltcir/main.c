@@ -1,0 +1,37 @@
+/* tools/ltcir/main.c -- `ltcir <command> [options]`; with no command, `ltcir demo`. */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+
+static const cli_command commands[] = {
+    {"demo", "run the built-in demonstration job (the default)", cmd_demo},
+    {"version", "print the library version and build configuration", cmd_version},
+};
+#define N_COMMANDS (sizeof commands / sizeof commands[0])
+
+static void usage(FILE *f)
+{
+    size_t i;
+    fprintf(f, "usage: ltcir <command> [options]   (ltcir <command> --help for its options)\n\ncommands:\n");
+    for (i = 0; i < N_COMMANDS; i++)
+        fprintf(f, "  %-16s %s\n", commands[i].name, commands[i].summary);
+}
+
+int main(int argc, char **argv)
+{
+    size_t i;
+    char *demo_argv[] = {"demo", NULL};
+    if (argc < 2)
+        return cmd_demo(1, demo_argv);
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return 0;
+    }
+    for (i = 0; i < N_COMMANDS; i++)
+        if (!strcmp(argv[1], commands[i].name))
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "ltcir: unknown command '%s'\n", argv[1]);
+    usage(stderr);
+    return 2;
+}
