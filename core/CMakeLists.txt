@@ -9,6 +9,13 @@ add_library(ltcir_core STATIC
   simd/kernels.c
 )
 ltc_add_simd_sources(ltcir_core kernels/vec3.c)
+
+# ---- integration kernels (issue 3): spherical polygons, clipped cosine, axial moments, LTC, gradation ----
+# target_sources(ltcir_core PRIVATE ...) / ltc_add_simd_sources(ltcir_core kernels/...)
+
+# ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) --------------------------------------------------
+# target_sources(ltcir_core PRIVATE ...)
+
 add_library(ltcir::core ALIAS ltcir_core)
 set_target_properties(ltcir_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ltcir_core)
 target_include_directories(ltcir_core
@@ -19,6 +26,17 @@ foreach(be IN LISTS LTC_SIMD_BACKENDS)
   target_compile_definitions(ltcir_core PRIVATE LTC_HAVE_${BE}=1)
 endforeach()
 ltc_strict(ltcir_core)
+# Float code must not silently promote to double (single-precision FPUs): every double in core is explicit.
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(ltcir_core PRIVATE -Wdouble-promotion)
+endif()
+# Double-precision reference implementations (tests, benchmarks, the trainer) live in core/ref/*.c and are
+# left out with LTC_CORE_DOUBLE=OFF, for targets whose FPU is single-precision.
+if(LTC_CORE_DOUBLE)
+  file(GLOB _ltc_ref_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ref/*.c)
+  target_sources(ltcir_core PRIVATE ${_ltc_ref_sources})
+  target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
+endif()
 find_library(LTC_LIBM m)
 if(LTC_LIBM)
   target_link_libraries(ltcir_core PUBLIC m)

@@ -17,6 +17,9 @@ add_executable(ltcir
 # the tools reach core's internal kernels headers for per-back-end entry points
 target_include_directories(ltcir PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir PRIVATE ltcir_tool_common)
+# ---- integration kernels (issue 3): ltcir integrate
+# ---- plugins (issue 5): ltcir info  (guard with if(LTC_BUILD_PLUGINS))
+# ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
 ltc_strict(ltcir)
 install(TARGETS ltcir RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
@@ -27,4 +30,6 @@ add_executable(ltcir-bench
 )
 target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
+# ---- integration kernels (issue 3): ltcir-bench integrate
+# ---- mapper (issue 4): ltcir-bench mapper
 ltc_strict(ltcir-bench)

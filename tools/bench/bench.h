@@ -24,5 +24,7 @@ double bench_time(void (*fn)(void *), void *arg, double min_seconds, double *cyc
 void bench_row(const char *label, double items, double seconds, double cycles, double scalar_seconds);
 
 int bench_simd(int argc, char **argv);
+/* integration kernels (issue 3) */
+/* mapper (issue 4) */
 
 #endif

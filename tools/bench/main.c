@@ -6,6 +6,8 @@
 
 static const bench_entry benches[] = {
     {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
+    /* integration kernels (issue 3) */
+    /* mapper (issue 4) */
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])
 

@@ -7,6 +7,9 @@
 static const cli_command commands[] = {
     {"demo", "run the built-in demonstration job (the default)", cmd_demo},
     {"version", "print the library version and build configuration", cmd_version},
+    /* integration kernels (issue 3) */
+    /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
+    /* mapper (issue 4) */
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
