@@ -13,6 +13,9 @@ ltc_add_simd_sources(ltcir_core kernels/vec3.c)
 # ---- integration kernels (issue 3): spherical polygons, clipped cosine, axial moments, LTC, gradation ----
 # target_sources(ltcir_core PRIVATE ...) / ltc_add_simd_sources(ltcir_core kernels/...)
 
+# ---- plugin interface and core data types: mesh, image, camera, plugin registry (issue 5) ------------------
+# target_sources(ltcir_core PRIVATE ...)
+
 # ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) --------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)
 
