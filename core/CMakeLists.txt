@@ -16,6 +16,7 @@ target_sources(ltcir_core PRIVATE ltc.c)
 
 # ---- plugin interface and core data types: mesh, image, camera, plugin registry (issue 5) ------------------
 # target_sources(ltcir_core PRIVATE ...)
+target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 
 # ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) --------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)

@@ -1,0 +1,99 @@
+/* core/camera.c -- pinhole camera intrinsics, rays and projection (DESIGN §3 conventions). */
+#include <math.h>
+#include <stdint.h>
+
+#include "ltcir/camera.h"
+
+static int present(float v)
+{
+    return v > 0.0f && v - v == 0.0f; /* positive and finite */
+}
+
+ltc_status ltc_camera_intrinsics(ltc_camera *cam, uint32_t width, uint32_t height, float camera_angle_x,
+                                 float fl_x, float fl_y, float cx, float cy, ltc_error *err)
+{
+    if (!cam)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: NULL");
+    if (width == 0 || height == 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: zero image size %ux%u", width, height);
+    cam->width = width;
+    cam->height = height;
+    if (present(fl_x)) {
+        cam->fx = fl_x;
+        cam->camera_angle_x = 2.0f * atanf(0.5f * (float)width / fl_x);
+    } else {
+        if (!(camera_angle_x > 0.0f && camera_angle_x < 3.14159265f))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: camera_angle_x %g outside (0, pi)",
+                                 (double)camera_angle_x);
+        cam->fx = 0.5f * (float)width / tanf(0.5f * camera_angle_x);
+        cam->camera_angle_x = camera_angle_x;
+    }
+    cam->fy = present(fl_y) ? fl_y : cam->fx;
+    cam->cx = present(cx) ? cx : 0.5f * (float)width;
+    cam->cy = present(cy) ? cy : 0.5f * (float)height;
+    return LTC_OK;
+}
+
+void ltc_camera_ray(const ltc_camera *cam, float x, float y, float origin[3], float dir[3])
+{
+    const float *m = cam->c2w;
+    float d[3], w[3], len;
+    int r;
+    d[0] = (x - cam->cx) / cam->fx;
+    d[1] = -(y - cam->cy) / cam->fy;
+    d[2] = -1.0f;
+    for (r = 0; r < 3; r++) {
+        w[r] = m[4 * r + 0] * d[0] + m[4 * r + 1] * d[1] + m[4 * r + 2] * d[2];
+        origin[r] = m[4 * r + 3];
+    }
+    len = sqrtf(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    if (len > 0.0f)
+        len = 1.0f / len;
+    for (r = 0; r < 3; r++)
+        dir[r] = w[r] * len;
+}
+
+int ltc_camera_project(const ltc_camera *cam, const float p[3], float *x, float *y, float *depth)
+{
+    const float *m = cam->c2w;
+    float q[3], c[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        q[k] = p[k] - m[4 * k + 3];
+    /* camera coordinates = R^T q (columns of R are the camera axes in world) */
+    for (k = 0; k < 3; k++)
+        c[k] = m[0 * 4 + k] * q[0] + m[1 * 4 + k] * q[1] + m[2 * 4 + k] * q[2];
+    if (!(c[2] < 0.0f))
+        return 0;
+    *depth = -c[2];
+    *x = cam->cx + cam->fx * (c[0] / -c[2]);
+    *y = cam->cy - cam->fy * (c[1] / -c[2]);
+    return 1;
+}
+
+ltc_status ltc_camera_validate(const ltc_camera *cam, ltc_error *err)
+{
+    int i, j, k;
+    if (!cam)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: NULL");
+    if (cam->width == 0 || cam->height == 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: zero image size");
+    if (!present(cam->fx) || !present(cam->fy) || cam->cx - cam->cx != 0.0f || cam->cy - cam->cy != 0.0f)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: focal length / centre not finite and positive");
+    for (i = 0; i < 16; i++)
+        if (cam->c2w[i] - cam->c2w[i] != 0.0f)
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "camera: transform_matrix[%d][%d] not finite", i / 4,
+                                 i % 4);
+    if (fabsf(cam->c2w[12]) > 1e-4f || fabsf(cam->c2w[13]) > 1e-4f || fabsf(cam->c2w[14]) > 1e-4f ||
+        fabsf(cam->c2w[15] - 1.0f) > 1e-4f)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "camera: transform_matrix last row is not (0, 0, 0, 1)");
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            float d = 0.0f;
+            for (k = 0; k < 3; k++)
+                d += cam->c2w[4 * k + i] * cam->c2w[4 * k + j];
+            if (fabsf(d - (i == j ? 1.0f : 0.0f)) > 1e-3f)
+                return ltc_error_set(err, LTC_ERR_FORMAT, "camera: transform_matrix rotation is not orthonormal");
+        }
+    return LTC_OK;
+}

@@ -1,0 +1,69 @@
+/* ltcir/image.h -- a float image in caller memory: width x height pixels of 1..4 interleaved channels.
+ *
+ * Layout: data[(y * width + x) * channels + c], row y = 0 at the top (file order for EXR and PNG), pixel
+ * (i, j) centred at (j + 0.5, i + 0.5) (DESIGN §3). Values are linear unless `encoding` says otherwise:
+ * EXR frames are linear radiance; PNG frames of a dataset are sRGB-decoded to linear on load; PNG textures of
+ * a glTF material keep their stored 8-bit code values v/255 (encoding LTC_IMAGE_SRGB for base colour,
+ * LTC_IMAGE_LINEAR for metallic-roughness), so a write -> read round trip is exact.
+ * Loaders that produce RGBA fill missing channels as OpenEXR's RgbaInputFile does: R = G = B = Y for a
+ * luminance-only image, A = 1 when there is no alpha, 0 for a missing colour channel.
+ */
+#ifndef LTCIR_IMAGE_H
+#define LTCIR_IMAGE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "arena.h"
+#include "status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LTC_IMAGE_MAX_CHANNELS 4u
+
+typedef enum ltc_image_encoding {
+    LTC_IMAGE_LINEAR = 0, /* values are linear (radiance, or linear data such as roughness) */
+    LTC_IMAGE_SRGB = 1    /* values are sRGB-encoded code values in [0, 1] (alpha, if any, is linear) */
+} ltc_image_encoding;
+
+typedef struct ltc_image {
+    uint32_t width;
+    uint32_t height;
+    uint32_t channels;   /* 1..4 */
+    uint32_t encoding;   /* ltc_image_encoding */
+    float *data;         /* width * height * channels floats, in arena memory */
+} ltc_image;
+
+/* Statistics over every sample of every channel: min and max of the finite ones (0 and 0 when there are
+ * none), and the number of NaN / infinite samples. */
+typedef struct ltc_image_stats {
+    float min;
+    float max;
+    size_t nan_count;
+    size_t inf_count;
+} ltc_image_stats;
+
+/* Bytes ltc_image_alloc takes from an arena at offset 0 (SIZE_MAX on overflow). */
+size_t ltc_image_bytes(uint32_t width, uint32_t height, uint32_t channels);
+
+/* Allocate the pixels of a width x height x channels image (contents undefined) and fill in *img.
+ * LTC_ERR_INVALID_ARG for a zero size or channels outside 1..4, LTC_ERR_LIMIT on size overflow,
+ * LTC_ERR_NOMEM if the arena is too small. */
+ltc_status ltc_image_alloc(ltc_image *img, ltc_arena *arena, uint32_t width, uint32_t height,
+                           uint32_t channels, ltc_error *err);
+
+/* Check that img is self-consistent (non-NULL data, sizes > 0, channels 1..4, no overflow). */
+ltc_status ltc_image_validate(const ltc_image *img, ltc_error *err);
+
+ltc_status ltc_image_stats_compute(const ltc_image *img, ltc_image_stats *out, ltc_error *err);
+
+/* The sRGB transfer functions of IEC 61966-2-1 (piecewise: linear below 0.04045 / 0.0031308), in float.
+ * Inputs below 0 give 0, above 1 give 1. Agree with the double formulas to 2 ulp. */
+float ltc_srgb_to_linear(float v);
+float ltc_linear_to_srgb(float v);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_IMAGE_H */

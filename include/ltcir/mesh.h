@@ -1,0 +1,108 @@
+/* ltcir/mesh.h -- a triangle mesh with glTF metallic-roughness materials, in caller (arena) memory.
+ *
+ * Frame: the world frame of DESIGN §3 (Blender's, Z up). Loaders of glTF files (Y up) flatten node
+ * transforms and map every glTF point (x, y, z) to (x, -z, y) -- normals likewise.
+ * Storage: every primitive's vertices are appended to one vertex array; `indices` holds 3 vertex indices per
+ * triangle into that array (already offset: primitive p uses vertices [first_vertex, first_vertex +
+ * vertex_count)). Arrays are interleaved: positions[3 * v + k], normals[3 * v + k], uvs[2 * v + k]
+ * (glTF's texture convention: u to the right, v down from the top row of the image).
+ * `normals` and `uvs` are NULL when no primitive has them; a primitive without them in a mesh where others
+ * have them gets zero normals / zero uvs and its `has_normals` / `has_uvs` flag says so.
+ */
+#ifndef LTCIR_MESH_H
+#define LTCIR_MESH_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "arena.h"
+#include "image.h"
+#include "status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LTC_MESH_NAME_MAX 64u
+
+typedef enum ltc_alpha_mode { LTC_ALPHA_OPAQUE = 0, LTC_ALPHA_MASK = 1, LTC_ALPHA_BLEND = 2 } ltc_alpha_mode;
+
+/* A reference to a texture of the mesh: `image` indexes ltc_mesh.textures, -1 for none; `texcoord` is the
+ * glTF TEXCOORD_n set it uses (only set 0 is loaded into uvs). */
+typedef struct ltc_texture_ref {
+    int32_t image;
+    uint32_t texcoord;
+} ltc_texture_ref;
+
+/* glTF 2.0 pbrMetallicRoughness with glTF's defaults (base colour 1, metallic 1, roughness 1). Texture
+ * channels as glTF: base colour RGB(A) sRGB-encoded; metallic-roughness G = roughness, B = metallic, linear. */
+typedef struct ltc_material {
+    char name[LTC_MESH_NAME_MAX];     /* NUL-terminated, truncated */
+    float base_color[4];              /* linear RGBA factor */
+    float metallic;                   /* factor in [0, 1] */
+    float roughness;                  /* perceptual roughness factor in [0, 1] (alpha = roughness^2) */
+    float emissive[3];
+    float normal_scale;
+    float alpha_cutoff;
+    uint32_t alpha_mode;              /* ltc_alpha_mode */
+    uint32_t double_sided;
+    ltc_texture_ref base_color_texture;
+    ltc_texture_ref metallic_roughness_texture;
+    ltc_texture_ref normal_texture;
+    ltc_texture_ref occlusion_texture;
+    ltc_texture_ref emissive_texture;
+} ltc_material;
+
+typedef struct ltc_primitive {
+    uint32_t first_vertex, vertex_count;
+    uint32_t first_index, index_count; /* into ltc_mesh.indices; index_count = 3 * triangles */
+    int32_t material;                  /* index into ltc_mesh.materials, -1 for glTF's default material */
+    uint32_t has_normals, has_uvs;
+    uint32_t draco;                    /* 1 if decoded from Draco (KHR_draco_mesh_compression or .drc) */
+} ltc_primitive;
+
+typedef struct ltc_mesh {
+    uint32_t vertex_count;
+    uint32_t index_count;              /* 3 * triangle count */
+    uint32_t primitive_count;
+    uint32_t material_count;
+    uint32_t texture_count;
+    float *positions;                  /* 3 * vertex_count */
+    float *normals;                    /* 3 * vertex_count or NULL */
+    float *uvs;                        /* 2 * vertex_count or NULL */
+    uint32_t *indices;                 /* index_count, each < vertex_count */
+    ltc_primitive *primitives;
+    ltc_material *materials;
+    ltc_image *textures;               /* decoded textures (see image.h for their encoding) */
+    float bbox_min[3], bbox_max[3];    /* of the positions (0 for an empty mesh) */
+} ltc_mesh;
+
+/* glTF's default material (what a primitive without a material uses). */
+void ltc_material_default(ltc_material *m);
+
+/* Allocate the arrays of a mesh with the given counts (normals / uvs only when the flags are non-zero)
+ * and zero them; materials are set to the default, textures to empty images. */
+ltc_status ltc_mesh_alloc(ltc_mesh *mesh, ltc_arena *arena, uint32_t vertices, uint32_t indices,
+                          uint32_t primitives, uint32_t materials, uint32_t textures, int with_normals,
+                          int with_uvs, ltc_error *err);
+
+/* Bytes ltc_mesh_alloc takes from an arena at offset 0 (SIZE_MAX on overflow). */
+size_t ltc_mesh_bytes(uint32_t vertices, uint32_t indices, uint32_t primitives, uint32_t materials,
+                      uint32_t textures, int with_normals, int with_uvs);
+
+/* Recompute bbox_min / bbox_max from the positions. */
+void ltc_mesh_update_bounds(ltc_mesh *mesh);
+
+/* Check every invariant a loader promises: index_count % 3 == 0, every index < vertex_count, primitives
+ * inside the arrays and in order, material / texture references in range, finite positions (LTC_ERR_NOT_FINITE
+ * names the vertex). Loaders call it before returning a mesh. */
+ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err);
+
+/* Map a glTF (Y-up) vector to the world frame (Z-up): (x, y, z) -> (x, -z, y). */
+void ltc_gltf_to_world(const float in[3], float out[3]);
+/* The inverse: (x, y, z) -> (x, z, -y). */
+void ltc_world_to_gltf(const float in[3], float out[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_MESH_H */
