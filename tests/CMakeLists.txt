@@ -6,7 +6,7 @@ set(LTC_SHARED_DATA "${LTC_SHARED_DATA}" CACHE PATH "shared test data (read-only
 # ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
 function(ltc_add_test_cases exe)
   cmake_parse_arguments(T "" "AREA" "SOURCES;CASES;LIBS;DEFS" ${ARGN})
-  add_executable(${exe} ${T_SOURCES})
+  add_executable(${exe} ${T_SOURCES} ${LTC_BAREMETAL_STARTUP})
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/core)
   target_link_libraries(${exe} PRIVATE ltcir_core ${T_LIBS})
   target_compile_definitions(${exe} PRIVATE ${T_DEFS} "LTC_TEST_SHARED_DATA=\"${LTC_SHARED_DATA}\"")
