@@ -3,12 +3,13 @@
 # Installs the Debian 12 packages ltcir needs that are missing (and nothing when all are there).
 #   default: compilers, CMake, and the plugins' libraries (OpenEXR, Draco, tinygltf, nlohmann-json, stb,
 #            cJSON, libpng)
-#   --all:   also clang's sanitizer/fuzzer runtime, the cross toolchains and qemu-user (what CI uses)
+#   --all:   also clang's sanitizer/fuzzer runtime, the cross toolchains (AArch64, Cortex-M, s390x) and
+#            qemu-user / qemu-system-arm to run their tests (what CI uses)
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       libopenexr-dev libdraco-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcjson-dev libpng-dev)
 if [ "${1:-}" = "--all" ]; then
-  pkgs+=(clang libclang-rt-14-dev qemu-user
+  pkgs+=(clang libclang-rt-14-dev qemu-user qemu-system-arm
          gcc-aarch64-linux-gnu libc6-dev-arm64-cross
          gcc-arm-none-eabi libnewlib-arm-none-eabi
          gcc-s390x-linux-gnu libc6-dev-s390x-cross)

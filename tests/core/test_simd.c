@@ -74,7 +74,8 @@ static void t_normalize3(void)
     /* length output is optional; n = 0 touches nothing */
     x[0] = 3.0f, y[0] = 4.0f, z[0] = 0.0f;
     ltc__normalize3_scalar(1, x, y, z, NULL);
-    CHECK(x[0] == 0.6f && y[0] == 0.8f);
+    /* casts: with FLT_EVAL_METHOD 1 (s390x) a bare 0.6f constant has double precision */
+    CHECK(x[0] == (float)0.6f && y[0] == (float)0.8f);
     ltc__normalize3_scalar(0, NULL, NULL, NULL, NULL);
 }
 
