@@ -1,4 +1,6 @@
-add_library(ltcir_tool_common STATIC common/tool.c)
+add_library(ltcir_tool_common STATIC common/tool.c common/budget.c common/budget_jobs.c)
+# the budget jobs call core's internal kernels
+target_include_directories(ltcir_tool_common PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_include_directories(ltcir_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ltcir_tool_common PUBLIC ltcir_core ltcir_port_serial)
 # clock_gettime, isatty, fileno are POSIX
@@ -13,6 +15,7 @@ add_executable(ltcir
   ltcir/main.c
   ltcir/cmd_demo.c
   ltcir/cmd_version.c
+  ltcir/cmd_budget.c
 )
 # the tools reach core's internal kernels headers for per-back-end entry points
 target_include_directories(ltcir PRIVATE ${PROJECT_SOURCE_DIR}/core)

@@ -11,6 +11,7 @@ typedef struct cli_command {
 
 int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);
+int cmd_budget(int argc, char **argv);
 /* integration kernels (issue 3) */
 /* plugins (issue 5) */
 /* mapper (issue 4) */

@@ -7,6 +7,7 @@
 static const cli_command commands[] = {
     {"demo", "run the built-in demonstration job (the default)", cmd_demo},
     {"version", "print the library version and build configuration", cmd_version},
+    {"budget", "arena bytes of each typical job, verified to be exact", cmd_budget},
     /* integration kernels (issue 3) */
     /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
     /* mapper (issue 4) */
