@@ -1,0 +1,390 @@
+/* plugins/common/file_io.c -- POSIX file I/O for the plugins: contained relative opens, atomic writes. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <fcntl.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "ltcir/plugin_file.h"
+
+typedef struct file_state {
+    int fd;
+    uint64_t size;
+    char *dir;   /* folder of the file, with a trailing '/', or "" */
+    char *name;  /* the path as given */
+} file_state;
+
+int ltc_path_is_contained(const char *rel)
+{
+    const char *p = rel;
+    long depth = 0;
+    if (!rel || !rel[0] || rel[0] == '/' || strchr(rel, '\\'))
+        return 0;
+    while (*p) {
+        const char *e = strchr(p, '/');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        if (n == 2 && p[0] == '.' && p[1] == '.') {
+            if (--depth < 0)
+                return 0;
+        } else if (n == 1 && p[0] == '.') {
+            /* stays */
+        } else if (n > 0) {
+            depth++;
+        }
+        p += n;
+        if (*p == '/')
+            p++;
+    }
+    return depth > 0;
+}
+
+static ltc_status fs_size(void *user, uint64_t *size)
+{
+    *size = ((file_state *)user)->size;
+    return LTC_OK;
+}
+
+static ltc_status fs_read(void *user, uint64_t offset, void *dst, size_t n, size_t *got)
+{
+    file_state *f = (file_state *)user;
+    size_t done = 0;
+    *got = 0;
+    while (done < n) {
+        ssize_t r;
+        if (offset + done > (uint64_t)INT64_MAX)
+            break;
+        r = pread(f->fd, (char *)dst + done, n - done, (off_t)(offset + done));
+        if (r < 0) {
+            if (errno == EINTR)
+                continue;
+            return LTC_ERR_IO;
+        }
+        if (r == 0)
+            break;
+        done += (size_t)r;
+    }
+    *got = done;
+    return LTC_OK;
+}
+
+static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err);
+
+static ltc_status fs_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
+{
+    file_state *f = (file_state *)user;
+    char *full;
+    size_t a, b;
+    ltc_status s;
+    if (!ltc_path_is_contained(rel))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: refusing external file '%s' (absolute or outside "
+                             "the file's folder)", f->name, rel ? rel : "(null)");
+    a = strlen(f->dir);
+    b = strlen(rel);
+    full = (char *)malloc(a + b + 1);
+    if (!full)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
+    memcpy(full, f->dir, a);
+    memcpy(full + a, rel, b + 1);
+    s = open_path(full, out, err);
+    free(full);
+    return s;
+}
+
+static void fs_close(ltc_io *io)
+{
+    ltc_file_io_close(io);
+}
+
+static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
+{
+    file_state *f;
+    struct stat st;
+    const char *slash;
+    size_t dn, pn;
+    int fd;
+    if (!path || !io)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "open: NULL path");
+    fd = open(path, O_RDONLY);
+    if (fd < 0)
+        return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(errno));
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        close(fd);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: not a regular file", path);
+    }
+    pn = strlen(path);
+    slash = strrchr(path, '/');
+    dn = slash ? (size_t)(slash - path) + 1 : 0;
+    f = (file_state *)calloc(1, sizeof *f + dn + 1 + pn + 1);
+    if (!f) {
+        close(fd);
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
+    }
+    f->fd = fd;
+    f->size = (uint64_t)st.st_size;
+    f->dir = (char *)(f + 1);
+    memcpy(f->dir, path, dn);
+    f->dir[dn] = 0;
+    f->name = f->dir + dn + 1;
+    memcpy(f->name, path, pn + 1);
+    memset(io, 0, sizeof *io);
+    io->version = LTC_PLUGIN_ABI_VERSION;
+    io->user = f;
+    io->name = f->name;
+    io->size = fs_size;
+    io->read = fs_read;
+    io->open = fs_open;
+    io->close = fs_close;
+    return LTC_OK;
+}
+
+ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err)
+{
+    return open_path(path, io, err);
+}
+
+void ltc_file_io_close(ltc_io *io)
+{
+    file_state *f;
+    if (!io || io->read != fs_read || !io->user)
+        return;
+    f = (file_state *)io->user;
+    close(f->fd);
+    free(f);
+    io->user = NULL;
+}
+
+/* ---- atomic file writer ---- */
+typedef struct writer_state {
+    int fd;
+    int failed;
+    char *path;
+    char *tmp;
+} writer_state;
+
+static void wr_free(writer_state *w)
+{
+    free(w->path);
+    free(w->tmp);
+    free(w);
+}
+
+static ltc_status wr_write(void *user, const void *data, size_t n)
+{
+    writer_state *w = (writer_state *)user;
+    const char *p = (const char *)data;
+    while (n && !w->failed) {
+        ssize_t r = write(w->fd, p, n);
+        if (r < 0) {
+            if (errno == EINTR)
+                continue;
+            w->failed = 1;
+            break;
+        }
+        p += r;
+        n -= (size_t)r;
+    }
+    return w->failed ? LTC_ERR_IO : LTC_OK;
+}
+
+static void wr_abort(void *user)
+{
+    writer_state *w = (writer_state *)user;
+    close(w->fd);
+    unlink(w->tmp);
+    wr_free(w);
+}
+
+static ltc_status wr_commit(void *user)
+{
+    writer_state *w = (writer_state *)user;
+    ltc_status s = LTC_OK;
+    if (w->failed || fsync(w->fd) != 0)
+        s = LTC_ERR_IO;
+    if (close(w->fd) != 0)
+        s = LTC_ERR_IO;
+    if (s == LTC_OK && rename(w->tmp, w->path) != 0)
+        s = LTC_ERR_IO;
+    if (s != LTC_OK)
+        unlink(w->tmp);
+    wr_free(w);
+    return s;
+}
+
+ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *err)
+{
+    writer_state *w;
+    size_t n;
+    if (!path || !path[0] || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "writer: NULL path");
+    n = strlen(path);
+    w = (writer_state *)calloc(1, sizeof *w);
+    if (!w)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
+    w->path = (char *)malloc(n + 1);
+    w->tmp = (char *)malloc(n + 16);
+    if (!w->path || !w->tmp) {
+        wr_free(w);
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
+    }
+    memcpy(w->path, path, n + 1);
+    memcpy(w->tmp, path, n);
+    memcpy(w->tmp + n, ".tmp.XXXXXX", 12);
+    w->fd = mkstemp(w->tmp);
+    if (w->fd < 0) {
+        ltc_status s = ltc_error_set(err, LTC_ERR_IO, "%s: cannot create a temporary file (%s)", path,
+                                     strerror(errno));
+        wr_free(w);
+        return s;
+    }
+    fchmod(w->fd, 0644);
+    memset(out, 0, sizeof *out);
+    out->version = LTC_PLUGIN_ABI_VERSION;
+    out->user = w;
+    out->name = w->path;
+    out->write = wr_write;
+    out->commit = wr_commit;
+    out->abort = wr_abort;
+    return LTC_OK;
+}
+
+/* ---- memory writer ---- */
+typedef struct mem_writer {
+    unsigned char *buf;
+    size_t size, cap;
+    int failed;
+    void **out_data;
+    size_t *out_size;
+} mem_writer;
+
+static ltc_status mw_write(void *user, const void *data, size_t n)
+{
+    mem_writer *m = (mem_writer *)user;
+    if (m->failed)
+        return LTC_ERR_IO;
+    if (n > SIZE_MAX - m->size) {
+        m->failed = 1;
+        return LTC_ERR_LIMIT;
+    }
+    if (m->size + n > m->cap) {
+        size_t cap = m->cap ? m->cap : 4096;
+        unsigned char *p;
+        while (cap < m->size + n)
+            cap = cap > SIZE_MAX / 2 ? m->size + n : cap * 2;
+        p = (unsigned char *)realloc(m->buf, cap);
+        if (!p) {
+            m->failed = 1;
+            return LTC_ERR_NOMEM;
+        }
+        m->buf = p;
+        m->cap = cap;
+    }
+    if (n)
+        memcpy(m->buf + m->size, data, n);
+    m->size += n;
+    return LTC_OK;
+}
+
+static void mw_abort(void *user)
+{
+    mem_writer *m = (mem_writer *)user;
+    free(m->buf);
+    *m->out_data = NULL;
+    *m->out_size = 0;
+    free(m);
+}
+
+static ltc_status mw_commit(void *user)
+{
+    mem_writer *m = (mem_writer *)user;
+    if (m->failed) {
+        mw_abort(user);
+        return LTC_ERR_IO;
+    }
+    *m->out_data = m->buf;
+    *m->out_size = m->size;
+    free(m);
+    return LTC_OK;
+}
+
+ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_error *err)
+{
+    mem_writer *m;
+    if (!w || !data || !size)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "memory writer: NULL argument");
+    m = (mem_writer *)calloc(1, sizeof *m);
+    if (!m)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
+    m->out_data = data;
+    m->out_size = size;
+    *data = NULL;
+    *size = 0;
+    memset(w, 0, sizeof *w);
+    w->version = LTC_PLUGIN_ABI_VERSION;
+    w->user = m;
+    w->name = "memory";
+    w->write = mw_write;
+    w->commit = mw_commit;
+    w->abort = mw_abort;
+    return LTC_OK;
+}
+
+ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                         ltc_arena *arena, ltc_asset *out, ltc_error *err)
+{
+    ltc_io io;
+    ltc_status s = ltc_file_io_open(path, &io, err);
+    if (s != LTC_OK)
+        return s;
+    s = ltc_registry_load_io(reg, &io, opt, arena, out, err);
+    ltc_file_io_close(&io);
+    return s;
+}
+
+ltc_status ltc_write_file(const ltc_registry *reg, const char *plugin_name, const ltc_asset *asset,
+                          const ltc_write_options *opt, const char *path, ltc_error *err)
+{
+    const ltc_plugin *p;
+    ltc_writer w;
+    ltc_status s;
+    if (!reg || !asset || !path)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "write: NULL argument");
+    p = ltc_registry_writer(reg, asset->kind, plugin_name);
+    if (!p)
+        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "%s: no registered plugin writes this asset%s%s", path,
+                             plugin_name ? " as " : "", plugin_name ? plugin_name : "");
+    s = ltc_file_writer_open(path, &w, err);
+    if (s != LTC_OK)
+        return s;
+    return p->write(p->user, asset, opt, &w, err);
+}
+
+ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, size_t *size, ltc_error *err)
+{
+    uint64_t n = 0;
+    size_t got = 0;
+    unsigned char *p;
+    const char *name;
+    if (!io || !io->read || !io->size || !data || !size)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "read: NULL argument");
+    name = io->name ? io->name : "input";
+    if (io->size(io->user, &n) != LTC_OK)
+        return ltc_error_set(err, LTC_ERR_IO, "%s: cannot query the size", name);
+    if (n > max_bytes || n >= (uint64_t)SIZE_MAX)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "%s: %lu bytes exceed the file limit of %lu", name,
+                             (unsigned long)n, (unsigned long)max_bytes);
+    p = (unsigned char *)malloc((size_t)n + 1);
+    if (!p)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "%s: out of heap memory for %lu bytes", name, (unsigned long)n);
+    if (n && (io->read(io->user, 0, p, (size_t)n, &got) != LTC_OK || got != (size_t)n)) {
+        free(p);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: read failed (%zu of %lu bytes)", name, got, (unsigned long)n);
+    }
+    p[n] = 0;
+    *data = p;
+    *size = (size_t)n;
+    return LTC_OK;
+}

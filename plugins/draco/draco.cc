@@ -1,0 +1,249 @@
+// plugins/draco/draco.cc -- Draco decoding behind a C ABI; results in arena memory, every index checked.
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <new>
+#include <string>
+
+#include <draco/compression/decode.h>
+#include <draco/mesh/mesh.h>
+#include <draco/point_cloud/point_cloud.h>
+
+#include "ltcir/plugin_draco.h"
+#include "ltcir/plugin_file.h"
+
+namespace {
+
+const uint32_t kDracoPluginVersion = 1;
+
+const draco::PointAttribute *pick(const draco::PointCloud &pc, int32_t id, int by_type,
+                                  draco::GeometryAttribute::Type type)
+{
+    if (id >= 0)
+        return pc.GetAttributeByUniqueId(static_cast<uint32_t>(id));
+    if (by_type)
+        return pc.GetNamedAttribute(type);
+    return nullptr;
+}
+
+ltc_status copy_attr(const draco::PointAttribute *att, const char *what, int comps, uint32_t npoints,
+                     ltc_arena *arena, float **out, ltc_error *err)
+{
+    void *p = nullptr;
+    ltc_status s;
+    if (att->num_components() < comps)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s attribute has %d components, need %d", what,
+                             (int)att->num_components(), comps);
+    s = ltc_arena_alloc_array(arena, static_cast<size_t>(npoints) * static_cast<size_t>(comps), sizeof(float),
+                              0, &p);
+    if (s != LTC_OK)
+        return ltc_error_set(err, s, "draco: %s (%u points) does not fit the arena", what, npoints);
+    float *dst = static_cast<float *>(p);
+    const size_t nvalues = att->size();
+    for (uint32_t i = 0; i < npoints; i++) {
+        const draco::AttributeValueIndex vi = att->mapped_index(draco::PointIndex(i));
+        float tmp[4] = {0, 0, 0, 0};
+        if (vi.value() >= nvalues)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s of point %u maps to value %u of %zu", what, i,
+                                 (unsigned)vi.value(), nvalues);
+        if (!att->ConvertValue<float>(vi, static_cast<int8_t>(comps), tmp))
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s of point %u cannot be converted", what, i);
+        for (int k = 0; k < comps; k++) {
+            if (!(tmp[k] - tmp[k] == 0.0f))
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "draco: %s of point %u is not finite", what, i);
+            dst[static_cast<size_t>(i) * comps + k] = tmp[k];
+        }
+    }
+    *out = dst;
+    return LTC_OK;
+}
+
+ltc_status decode(const void *data, size_t size, const ltc_draco_request *req, const ltc_load_limits *limits,
+                  ltc_arena *arena, ltc_draco_result *out, ltc_error *err)
+{
+    ltc_load_limits lim;
+    ltc_load_limits_resolve(limits, &lim);
+    std::memset(out, 0, sizeof *out);
+    if (size < 5 || std::memcmp(data, "DRACO", 5) != 0)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: bad magic (not a Draco bitstream)");
+    if (static_cast<uint64_t>(size) > lim.max_file_bytes)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "draco: %zu bytes exceed the file limit", size);
+    draco::DecoderBuffer buf;
+    buf.Init(static_cast<const char *>(data), size);
+    auto type = draco::Decoder::GetEncodedGeometryType(&buf);
+    if (!type.ok())
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", type.status().error_msg());
+    std::unique_ptr<draco::PointCloud> pc;
+    const draco::Mesh *mesh = nullptr;
+    draco::Decoder dec;
+    if (type.value() == draco::TRIANGULAR_MESH) {
+        auto r = dec.DecodeMeshFromBuffer(&buf);
+        if (!r.ok())
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", r.status().error_msg());
+        std::unique_ptr<draco::Mesh> m = std::move(r).value();
+        mesh = m.get();
+        pc = std::move(m);
+    } else if (type.value() == draco::POINT_CLOUD) {
+        auto r = dec.DecodePointCloudFromBuffer(&buf);
+        if (!r.ok())
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", r.status().error_msg());
+        pc = std::move(r).value();
+        out->point_cloud = 1;
+    } else {
+        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: geometry type %d", (int)type.value());
+    }
+    if (!pc)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: decoder returned no geometry");
+    const uint32_t npoints = pc->num_points();
+    if (npoints > lim.max_vertices)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "draco: %u points exceed the vertex limit %u", npoints,
+                             lim.max_vertices);
+    uint64_t nidx = mesh ? static_cast<uint64_t>(mesh->num_faces()) * 3u : 0u;
+    if (nidx > lim.max_indices)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "draco: %lu indices exceed the index limit %u",
+                             (unsigned long)nidx, lim.max_indices);
+    ltc_draco_request all = {-1, -1, -1, 1};
+    if (!req)
+        req = &all;
+    const draco::PointAttribute *pos = pick(*pc, req->position_id, req->by_type, draco::GeometryAttribute::POSITION);
+    const draco::PointAttribute *nor = pick(*pc, req->normal_id, req->by_type, draco::GeometryAttribute::NORMAL);
+    const draco::PointAttribute *tex = pick(*pc, req->texcoord_id, req->by_type, draco::GeometryAttribute::TEX_COORD);
+    if (!pos)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: no POSITION attribute (id %d)", (int)req->position_id);
+    if (req->normal_id >= 0 && !nor)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: no attribute with id %d (NORMAL)", (int)req->normal_id);
+    if (req->texcoord_id >= 0 && !tex)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: no attribute with id %d (TEXCOORD_0)",
+                             (int)req->texcoord_id);
+    ltc_status s = copy_attr(pos, "POSITION", 3, npoints, arena, &out->positions, err);
+    if (s == LTC_OK && nor)
+        s = copy_attr(nor, "NORMAL", 3, npoints, arena, &out->normals, err);
+    if (s == LTC_OK && tex)
+        s = copy_attr(tex, "TEXCOORD_0", 2, npoints, arena, &out->uvs, err);
+    if (s != LTC_OK)
+        return s;
+    if (nidx) {
+        void *p = nullptr;
+        s = ltc_arena_alloc_array(arena, static_cast<size_t>(nidx), sizeof(uint32_t), 0, &p);
+        if (s != LTC_OK)
+            return ltc_error_set(err, s, "draco: %lu indices do not fit the arena", (unsigned long)nidx);
+        uint32_t *idx = static_cast<uint32_t *>(p);
+        for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f) {
+            const draco::Mesh::Face &face = mesh->face(f);
+            for (int k = 0; k < 3; k++) {
+                uint32_t v = face[k].value();
+                if (v >= npoints)
+                    return ltc_error_set(err, LTC_ERR_FORMAT, "draco: face %u index %u >= %u points",
+                                         (unsigned)f.value(), v, npoints);
+                idx[3u * f.value() + k] = v;
+            }
+        }
+        out->indices = idx;
+    }
+    out->point_count = npoints;
+    out->index_count = static_cast<uint32_t>(nidx);
+    return LTC_OK;
+}
+
+}  // namespace
+
+extern "C" ltc_status ltc_draco_decode(const void *data, size_t size, const ltc_draco_request *req,
+                                       const ltc_load_limits *limits, ltc_arena *arena, ltc_draco_result *out,
+                                       ltc_error *err)
+{
+    if (!data || !arena || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "draco: NULL argument");
+    try {
+        return decode(data, size, req, limits, arena, out, err);
+    } catch (const std::bad_alloc &) {
+        return ltc_error_set(err, LTC_ERR_NOMEM, "draco: the decoder ran out of heap memory (hostile counts?)");
+    } catch (const std::exception &e) {
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: decoder exception: %s", e.what());
+    } catch (...) {
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: decoder exception");
+    }
+}
+
+extern "C" ltc_status ltc_draco_load_mesh(const void *data, size_t size, const ltc_load_options *opt,
+                                          ltc_arena *arena, ltc_mesh *out, ltc_error *err)
+{
+    ltc_draco_result r;
+    ltc_status s;
+    if (!out || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "draco: NULL argument");
+    std::memset(out, 0, sizeof *out);
+    s = ltc_draco_decode(data, size, nullptr, opt ? &opt->limits : nullptr, arena, &r, err);
+    if (s != LTC_OK)
+        return s;
+    void *p = nullptr;
+    s = ltc_arena_calloc(arena, 1, sizeof(ltc_primitive), 0, &p);
+    if (s != LTC_OK)
+        return ltc_error_set(err, s, "draco: primitive does not fit the arena");
+    ltc_primitive *prim = static_cast<ltc_primitive *>(p);
+    prim->vertex_count = r.point_count;
+    prim->index_count = r.index_count;
+    prim->material = -1;
+    prim->has_normals = r.normals != nullptr;
+    prim->has_uvs = r.uvs != nullptr;
+    prim->draco = 1;
+    out->vertex_count = r.point_count;
+    out->index_count = r.index_count;
+    out->primitive_count = 1;
+    out->positions = r.positions;
+    out->normals = r.normals;
+    out->uvs = r.uvs;
+    out->indices = r.indices;
+    out->primitives = prim;
+    ltc_mesh_update_bounds(out);
+    return ltc_mesh_validate(out, err);
+}
+
+namespace {
+
+int drc_probe(void *, const void *head, size_t n, const char *hint)
+{
+    if (n >= 5 && std::memcmp(head, "DRACO", 5) == 0)
+        return 100;
+    if (hint) {
+        size_t l = std::strlen(hint);
+        if (l >= 4 && std::strcmp(hint + l - 4, ".drc") == 0)
+            return 10;
+    }
+    return 0;
+}
+
+ltc_status drc_load_memory(void *, const void *data, size_t size, const ltc_load_options *opt, ltc_arena *arena,
+                           ltc_asset *out, ltc_error *err)
+{
+    std::memset(out, 0, sizeof *out);
+    out->kind = LTC_ASSET_MESH;
+    std::memcpy(out->format, "drc", 4);
+    return ltc_draco_load_mesh(data, size, opt, arena, &out->mesh, err);
+}
+
+ltc_status drc_load_io(void *user, const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena,
+                       ltc_asset *out, ltc_error *err)
+{
+    ltc_load_limits lim;
+    void *data = nullptr;
+    size_t size = 0;
+    ltc_load_limits_resolve(opt ? &opt->limits : nullptr, &lim);
+    ltc_status s = ltc_io_read_heap(io, lim.max_file_bytes, &data, &size, err);
+    if (s != LTC_OK)
+        return s;
+    s = drc_load_memory(user, data, size, opt, arena, out, err);
+    std::free(data);
+    return s;
+}
+
+const ltc_plugin drc_plugin = {LTC_PLUGIN_ABI_VERSION, "draco", kDracoPluginVersion, LTC_ASSET_MESH, 0, nullptr,
+                               drc_probe, drc_load_memory, drc_load_io, nullptr};
+
+}  // namespace
+
+extern "C" const ltc_plugin *ltc_plugin_draco(void)
+{
+    return &drc_plugin;
+}

@@ -1,0 +1,50 @@
+/* ltcir/plugin_file.h -- files for the plugins (library ltcir::plugin_common): an ltc_io over a POSIX file
+ * whose `open` serves names relative to the file's folder and refuses escapes, an atomic file writer
+ * (temporary file in the destination folder, fsync, rename), and path-safety helpers. These use the heap
+ * and the OS; core does not. */
+#ifndef LTCIR_PLUGIN_FILE_H
+#define LTCIR_PLUGIN_FILE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "ltcir/plugin.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Open `path` for reading. On success *io is usable until ltc_file_io_close(io). External names given to
+ * io->open are resolved relative to the folder of `path` (see ltc_path_is_contained). */
+ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err);
+void ltc_file_io_close(ltc_io *io);
+
+/* 1 if the relative name `rel` stays inside its base folder: not empty, not absolute, no NUL/backslash
+ * tricks, and no ".." component that climbs above the base at any point ("a/../b" is fine, "../x",
+ * "a/../../x" are not). 0 otherwise. */
+int ltc_path_is_contained(const char *rel);
+
+/* Create an atomic writer for `path`: bytes go to a temporary file beside it (same folder, so rename is
+ * atomic); commit fsyncs and renames it over `path`; abort (or a failed write) deletes it. The state is
+ * freed by commit or abort. */
+ltc_status ltc_file_writer_open(const char *path, ltc_writer *w, ltc_error *err);
+
+/* A writer into a growing heap buffer (for tests and in-memory round trips): after commit, *data / *size
+ * hold the bytes (free() them); after abort they are NULL / 0. */
+ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_error *err);
+
+/* Read all of `io` into a malloc'd buffer (free() it) with a NUL after the last byte; LTC_ERR_LIMIT above
+ * max_bytes. */
+ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, size_t *size, ltc_error *err);
+
+/* Open `path` and load it with the registry (probing by content and file name). */
+ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                         ltc_arena *arena, ltc_asset *out, ltc_error *err);
+
+/* Write `asset` to `path` atomically with the named plugin (or the first that writes its kind). */
+ltc_status ltc_write_file(const ltc_registry *reg, const char *plugin_name, const ltc_asset *asset,
+                          const ltc_write_options *opt, const char *path, ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

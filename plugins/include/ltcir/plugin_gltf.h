@@ -1,0 +1,48 @@
+/* ltcir/plugin_gltf.h -- glTF 2.0 (.gltf with external or data-URI buffers, .glb) through Debian's tinygltf
+ * 2.7 in one C++ translation unit behind this C ABI (library ltcir::plugin_gltf, which also links
+ * ltcir::plugin_draco for KHR_draco_mesh_compression and ltcir::plugin_png for textures).
+ *
+ * Loading flattens the default scene (else scene 0; with no scene the root nodes; with no node every mesh
+ * once, untransformed): every node's TRS or matrix is composed down the hierarchy, every triangle primitive
+ * (mode TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN; points and lines are skipped) of every mesh instance is
+ * appended with positions transformed by the node's world matrix and normals by its inverse transpose
+ * (renormalised), then both mapped from glTF's Y-up to the world frame (x, y, z) -> (x, -z, y) of DESIGN §3.
+ * Indices may be unsigned byte / short / int or absent (sequential); attributes float or (KHR_mesh_quantization)
+ * normalised / integer byte and short; an accessor without a bufferView reads as zeros; sparse accessors are
+ * applied. Draco primitives are decoded from the extension's bufferView with ltc_draco_decode using the
+ * extension's attribute ids (attributes outside the Draco map are read from their accessors) and must agree
+ * with the accessors' counts. Materials keep the metallic-roughness factors and texture references;
+ * textures (PNG) are decoded to code values v / 255 (ltc_png_load_memory, LTC_PNG_CODE_VALUES; other image
+ * types stay empty with data NULL).
+ *
+ * Hardening: the GLB header and chunk table and the JSON nesting depth (at most 256) are checked before
+ * tinygltf sees the bytes (tinygltf 2.7 trusts a GLB chunk length that overflows 32-bit arithmetic and
+ * recurses without limit in extras); every accessor, bufferView, buffer, index and reference is bounds
+ * checked; vertex, index, primitive, material, texture and node counts are checked against ltc_load_limits
+ * before allocation; node cycles and nodes reached twice are refused; external URIs go through io->open,
+ * which refuses absolute names and names leaving the file's folder (a memory load has no external files).
+ *
+ * Writing produces a .glb: one buffer, one node, one mesh with a primitive per ltc_primitive (positions
+ * mapped back to Y-up, normals, uvs, u32 indices, POSITION min/max), the materials, and every texture
+ * PNG-encoded (ltc_png_encode) into the binary chunk.
+ */
+#ifndef LTCIR_PLUGIN_GLTF_H
+#define LTCIR_PLUGIN_GLTF_H
+
+#include "ltcir/plugin.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+const ltc_plugin *ltc_plugin_gltf(void);
+
+/* Load a .glb or .gltf from memory; external files are refused unless `io` (may be NULL) has an open. */
+ltc_status ltc_gltf_load_memory(const void *data, size_t size, const ltc_io *io, const ltc_load_options *opt,
+                                ltc_arena *arena, ltc_mesh *out, int *used_draco, ltc_error *err);
+ltc_status ltc_gltf_write_glb(const ltc_mesh *mesh, const ltc_writer *w, ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,36 @@
+/* ltcir/plugin_png.h -- PNG images through libpng's simplified API (library ltcir::plugin_png).
+ *
+ * Reading gives 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA) float channels as the file has them (a
+ * palette image gives RGB or RGBA), from libpng's 8-bit sRGB-encoded output (16-bit files are reduced to
+ * 8 bits; files with a gAMA / iCCP other than sRGB are converted to sRGB codes by libpng). Mode
+ * LTC_PNG_LINEARIZE (the plugin vtable's default, used by the dataset reader) sRGB-decodes the colour
+ * channels to linear (alpha stays linear, v / 255); LTC_PNG_CODE_VALUES keeps v / 255 and marks the image
+ * LTC_IMAGE_SRGB (glTF textures, so that write -> read is exact). The width and height are checked against
+ * ltc_load_limits before any pixel memory is taken.
+ *
+ * Writing: 8-bit PNG of 1..4 channels, code = round(255 * clamp(v, 0, 1)) of the stored values (no
+ * transfer function is applied: store sRGB codes in base-colour textures, linear data in metallic-roughness).
+ */
+#ifndef LTCIR_PLUGIN_PNG_H
+#define LTCIR_PLUGIN_PNG_H
+
+#include "ltcir/plugin.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum ltc_png_mode { LTC_PNG_LINEARIZE = 0, LTC_PNG_CODE_VALUES = 1 } ltc_png_mode;
+
+const ltc_plugin *ltc_plugin_png(void);
+
+ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
+                               ltc_arena *arena, ltc_image *out, ltc_error *err);
+/* Encode to a malloc'd PNG in memory (*png / *png_size; free() it). */
+ltc_status ltc_png_encode(const ltc_image *img, void **png, size_t *png_size, ltc_error *err);
+ltc_status ltc_png_write(const ltc_image *img, const ltc_writer *w, ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

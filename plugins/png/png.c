@@ -1,0 +1,225 @@
+/* plugins/png/png.c -- PNG read/write with libpng's simplified API, results in arena memory. */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <png.h>
+
+#include "ltcir/plugin_file.h"
+#include "ltcir/plugin_png.h"
+
+#define PNG_PLUGIN_VERSION 1u
+
+static const unsigned char png_magic[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
+
+ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
+                               ltc_arena *arena, ltc_image *out, ltc_error *err)
+{
+    png_image im;
+    ltc_load_limits lim;
+    uint32_t channels, c;
+    size_t n, i;
+    ltc_status s;
+    unsigned char *tmp = NULL;
+    void *p = NULL;
+    ltc_arena_mark mark;
+    float lut[256];
+    if (!data || !out || (!arena && !(opt && (opt->flags & LTC_LOAD_HEADER_ONLY))))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png: NULL argument");
+    memset(out, 0, sizeof *out);
+    ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
+    if ((uint64_t)size > lim.max_file_bytes)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "png: %zu bytes exceed the file limit", size);
+    if (size < 8 || memcmp(data, png_magic, 8) != 0)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "png: not a PNG file (bad signature)");
+    memset(&im, 0, sizeof im);
+    im.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_memory(&im, data, size))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "png: %s", im.message);
+    if (im.width == 0 || im.height == 0 || im.width > lim.max_image_width || im.height > lim.max_image_height ||
+        (uint64_t)im.width * im.height > lim.max_image_pixels) {
+        s = ltc_error_set(err, im.width && im.height ? LTC_ERR_LIMIT : LTC_ERR_FORMAT,
+                          "png: %ux%u pixels outside the image limits", (unsigned)im.width, (unsigned)im.height);
+        png_image_free(&im);
+        return s;
+    }
+    channels = ((im.format & PNG_FORMAT_FLAG_COLOR) ? 3u : 1u) + ((im.format & PNG_FORMAT_FLAG_ALPHA) ? 1u : 0u);
+    im.format = (channels == 1) ? PNG_FORMAT_GRAY
+              : (channels == 2) ? PNG_FORMAT_GA
+              : (channels == 3) ? PNG_FORMAT_RGB
+                                : PNG_FORMAT_RGBA;
+    if (opt && (opt->flags & LTC_LOAD_HEADER_ONLY)) {
+        out->width = im.width;
+        out->height = im.height;
+        out->channels = channels;
+        out->encoding = mode == LTC_PNG_CODE_VALUES ? LTC_IMAGE_SRGB : LTC_IMAGE_LINEAR;
+        png_image_free(&im);
+        return LTC_OK;
+    }
+    s = ltc_image_alloc(out, arena, im.width, im.height, channels, err);
+    if (s != LTC_OK) {
+        png_image_free(&im);
+        return s;
+    }
+    n = (size_t)im.width * im.height * channels;
+    mark = ltc_arena_save(arena);
+    s = ltc_arena_alloc_array(arena, n, 1, 0, &p);
+    if (s != LTC_OK) {
+        png_image_free(&im);
+        return ltc_error_set(err, s, "png: %zu-byte decode buffer does not fit the arena", n);
+    }
+    tmp = (unsigned char *)p;
+    if (!png_image_finish_read(&im, NULL, tmp, (png_int_32)(im.width * channels), NULL)) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "png: %s", im.message);
+        png_image_free(&im);
+        ltc_arena_rewind(arena, mark);
+        return s;
+    }
+    png_image_free(&im);
+    for (i = 0; i < 256; i++)
+        lut[i] = mode == LTC_PNG_CODE_VALUES ? (float)i / 255.0f : ltc_srgb_to_linear((float)i / 255.0f);
+    for (i = 0; i < n; i += channels)
+        for (c = 0; c < channels; c++) {
+            int alpha = (channels == 2 && c == 1) || (channels == 4 && c == 3);
+            out->data[i + c] = alpha ? (float)tmp[i + c] / 255.0f : lut[tmp[i + c]];
+        }
+    out->encoding = mode == LTC_PNG_CODE_VALUES ? LTC_IMAGE_SRGB : LTC_IMAGE_LINEAR;
+    ltc_arena_rewind(arena, mark);
+    return LTC_OK;
+}
+
+ltc_status ltc_png_encode(const ltc_image *img, void **png, size_t *png_size, ltc_error *err)
+{
+    png_image im;
+    unsigned char *buf;
+    png_alloc_size_t bytes = 0;
+    size_t n, i;
+    void *mem;
+    ltc_status s = ltc_image_validate(img, err);
+    if (s != LTC_OK)
+        return s;
+    if (!png || !png_size)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png encode: NULL output");
+    if (img->width > 0x7fffffffu / 4u || img->height > 0x7fffffffu)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "png encode: image too large");
+    n = (size_t)img->width * img->height * img->channels;
+    buf = (unsigned char *)malloc(n);
+    if (!buf)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "png encode: out of heap memory");
+    for (i = 0; i < n; i++) {
+        float v = img->data[i];
+        v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; /* NaN -> 0 */
+        buf[i] = (unsigned char)(v * 255.0f + 0.5f);
+    }
+    memset(&im, 0, sizeof im);
+    im.version = PNG_IMAGE_VERSION;
+    im.width = img->width;
+    im.height = img->height;
+    im.format = img->channels == 1 ? PNG_FORMAT_GRAY
+              : img->channels == 2 ? PNG_FORMAT_GA
+              : img->channels == 3 ? PNG_FORMAT_RGB
+                                   : PNG_FORMAT_RGBA;
+    if (!png_image_write_get_memory_size(im, bytes, 0, buf, 0, NULL)) {
+        free(buf);
+        return ltc_error_set(err, LTC_ERR_INTERNAL, "png encode: %s", im.message);
+    }
+    mem = malloc(bytes);
+    if (!mem) {
+        free(buf);
+        return ltc_error_set(err, LTC_ERR_NOMEM, "png encode: out of heap memory");
+    }
+    if (!png_image_write_to_memory(&im, mem, &bytes, 0, buf, 0, NULL)) {
+        free(buf);
+        free(mem);
+        return ltc_error_set(err, LTC_ERR_INTERNAL, "png encode: %s", im.message);
+    }
+    free(buf);
+    *png = mem;
+    *png_size = (size_t)bytes;
+    return LTC_OK;
+}
+
+ltc_status ltc_png_write(const ltc_image *img, const ltc_writer *w, ltc_error *err)
+{
+    void *mem = NULL;
+    size_t n = 0;
+    ltc_status s;
+    if (!w || !w->write || !w->commit || !w->abort)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png write: incomplete writer");
+    s = ltc_png_encode(img, &mem, &n, err);
+    if (s == LTC_OK && w->write(w->user, mem, n) != LTC_OK)
+        s = ltc_error_set(err, LTC_ERR_IO, "%s: write failed", w->name ? w->name : "png");
+    free(mem);
+    if (s != LTC_OK) {
+        w->abort(w->user);
+        return s;
+    }
+    if (w->commit(w->user) != LTC_OK)
+        return ltc_error_set(err, LTC_ERR_IO, "%s: commit failed", w->name ? w->name : "png");
+    return LTC_OK;
+}
+
+static int png_probe(void *user, const void *head, size_t n, const char *hint)
+{
+    (void)user;
+    if (n >= 8 && memcmp(head, png_magic, 8) == 0)
+        return 100;
+    if (hint) {
+        size_t l = strlen(hint);
+        if (l >= 4 && (strcmp(hint + l - 4, ".png") == 0 || strcmp(hint + l - 4, ".PNG") == 0))
+            return 10;
+    }
+    return 0;
+}
+
+static ltc_status png_p_load_memory(void *user, const void *data, size_t size, const ltc_load_options *opt,
+                                    ltc_arena *arena, ltc_asset *out, ltc_error *err)
+{
+    (void)user;
+    memset(out, 0, sizeof *out);
+    out->kind = LTC_ASSET_IMAGE;
+    memcpy(out->format, "png", 4);
+    return ltc_png_load_memory(data, size, LTC_PNG_LINEARIZE, opt, arena, &out->image, err);
+}
+
+static ltc_status png_p_load_io(void *user, const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena,
+                                ltc_asset *out, ltc_error *err)
+{
+    ltc_load_limits lim;
+    void *data = NULL;
+    size_t size = 0;
+    ltc_status s;
+    (void)user;
+    ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
+    s = ltc_io_read_heap(io, lim.max_file_bytes, &data, &size, err);
+    if (s != LTC_OK)
+        return s;
+    memset(out, 0, sizeof *out);
+    out->kind = LTC_ASSET_IMAGE;
+    memcpy(out->format, "png", 4);
+    s = ltc_png_load_memory(data, size, LTC_PNG_LINEARIZE, opt, arena, &out->image, err);
+    free(data);
+    return s;
+}
+
+static ltc_status png_p_write(void *user, const ltc_asset *asset, const ltc_write_options *opt,
+                              const ltc_writer *w, ltc_error *err)
+{
+    (void)user;
+    (void)opt;
+    if (!asset || asset->kind != LTC_ASSET_IMAGE) {
+        if (w && w->abort)
+            w->abort(w->user);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png write: not an image asset");
+    }
+    return ltc_png_write(&asset->image, w, err);
+}
+
+static const ltc_plugin png_plugin = {
+    LTC_PLUGIN_ABI_VERSION, "png", PNG_PLUGIN_VERSION, LTC_ASSET_IMAGE, LTC_ASSET_IMAGE, NULL,
+    png_probe, png_p_load_memory, png_p_load_io, png_p_write};
+
+const ltc_plugin *ltc_plugin_png(void)
+{
+    return &png_plugin;
+}

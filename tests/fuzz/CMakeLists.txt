@@ -1,0 +1,63 @@
+# Fuzz harnesses (tests/fuzz/fuzz_<loader>.c). Each is built as a standalone replay driver (always, with the
+# tests) that CTest runs over the seed corpora (the shared data files and tests/fuzz/corpus/<loader>/) and over
+# every crash reproducer committed under tests/fuzz/crashes/<loader>/; with LTC_BUILD_FUZZERS=ON (clang) each
+# is also a libFuzzer binary fuzz_<loader> (see docs/plugins.md for how to run them).
+if(NOT LTC_BUILD_PLUGINS)
+  return()
+endif()
+enable_language(CXX) # the plugins' imported dependencies carry C++ compile features
+set(_d "${LTC_SHARED_DATA}")
+set(_c "${CMAKE_CURRENT_SOURCE_DIR}/corpus")
+set(_x "${CMAKE_CURRENT_SOURCE_DIR}/crashes")
+set(LTC_FUZZ_exr_LIBS ltcir_plugin_exr)
+set(LTC_FUZZ_exr_SEEDS "${_d}/exr" "${_d}/envmap" "${_d}/blender/sphere_tiles/train/r_000.exr"
+                       "${_d}/blender/sphere_tiles/env_train.exr")
+set(LTC_FUZZ_png_LIBS ltcir_plugin_png)
+set(LTC_FUZZ_png_SEEDS "${_d}/gltf" "${_d}/gltf-regression" "${_d}/blender/sphere_tiles/gt_basecolor.png")
+set(LTC_FUZZ_LOADERS exr png)
+# plugins (issue 5): later loaders append to LTC_FUZZ_LOADERS below
+if(TARGET ltcir_plugin_draco)
+  set(LTC_FUZZ_draco_LIBS ltcir_plugin_draco)
+  set(LTC_FUZZ_draco_SEEDS "${_d}/drc" "${_d}/gltf/Box/glTF-Draco/0.bin" "${_d}/gltf/BoxMeta/glTF-Draco/buffer0.bin"
+                           "${_d}/gltf/DracoSparseMesh/glTF-Draco/DracoSparseMesh.bin")
+  list(APPEND LTC_FUZZ_LOADERS draco)
+endif()
+if(TARGET ltcir_plugin_gltf)
+  set(LTC_FUZZ_gltf_LIBS ltcir_plugin_gltf)
+  set(LTC_FUZZ_gltf_SEEDS "${_d}/gltf" "${_d}/gltf-regression" "${_d}/blender/sphere_tiles/gt.glb"
+                          "${_d}/blender/suzanne_tiles/mesh.glb")
+  list(APPEND LTC_FUZZ_LOADERS gltf)
+endif()
+if(TARGET ltcir_plugin_nerf)
+  set(LTC_FUZZ_nerf_LIBS ltcir_plugin_nerf)
+  set(LTC_FUZZ_nerf_SEEDS "${_d}/blender/sphere_tiles/transforms_train.json"
+                          "${_d}/blender/suzanne_tiles/transforms_test.json" "${_d}/blender/sphere_tiles/gt.json")
+  list(APPEND LTC_FUZZ_LOADERS nerf)
+endif()
+
+foreach(l IN LISTS LTC_FUZZ_LOADERS)
+  add_executable(replay_${l} fuzz_${l}.c replay_main.c)
+  target_link_libraries(replay_${l} PRIVATE ${LTC_FUZZ_${l}_LIBS})
+  target_include_directories(replay_${l} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  ltc_strict(replay_${l})
+  set(_seeds)
+  foreach(s IN LISTS LTC_FUZZ_${l}_SEEDS)
+    if(EXISTS "${s}")
+      list(APPEND _seeds "${s}")
+    endif()
+  endforeach()
+  if(EXISTS "${_c}/${l}")
+    list(APPEND _seeds "${_c}/${l}")
+  endif()
+  add_test(NAME fuzz.replay_${l}_seeds COMMAND replay_${l} ${_seeds})
+  add_test(NAME fuzz.replay_${l}_crashes COMMAND replay_${l} "${_x}/${l}")
+  set_tests_properties(fuzz.replay_${l}_seeds fuzz.replay_${l}_crashes PROPERTIES LABELS fuzz TIMEOUT 300)
+  if(LTC_BUILD_FUZZERS)
+    add_executable(fuzz_${l} fuzz_${l}.c)
+    target_link_libraries(fuzz_${l} PRIVATE ${LTC_FUZZ_${l}_LIBS})
+    target_include_directories(fuzz_${l} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(fuzz_${l} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${l} PRIVATE -fsanitize=fuzzer)
+    ltc_strict(fuzz_${l})
+  endif()
+endforeach()

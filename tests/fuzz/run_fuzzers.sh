@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# tests/fuzz/run_fuzzers.sh BUILD_DIR SECONDS LOADER...
+# Runs each libFuzzer binary BUILD_DIR/bin/fuzz_<loader> in turn, on one core at low priority, for SECONDS
+# each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus seeded from the same seed inputs CTest replays.
+# Crash reproducers land in BUILD_DIR/fuzz/<loader>/artifacts/ (copy them to tests/fuzz/crashes/<loader>/).
+# The log of each run is BUILD_DIR/fuzz/<loader>/log.txt (executions are in its last "#N DONE" line).
+set -euo pipefail
+build=$1 secs=$2; shift 2
+d=$(cd "$(dirname "$0")" && pwd)
+data=${LTC_SHARED_DATA:-$(cd "$d/../../.." && pwd)/shared/data}
+for l in "$@"; do
+  case $l in
+    exr)   seeds=("$data/exr" "$data/envmap") ;;
+    png)   seeds=("$data/gltf" "$data/gltf-regression" "$data/blender/sphere_tiles") ;;
+    draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco") ;;
+    gltf)  seeds=("$data/gltf" "$data/gltf-regression") ;;
+    nerf)  seeds=("$data/blender/sphere_tiles") ;;
+    *) echo "unknown loader $l"; exit 2 ;;
+  esac
+  [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
+  w="$build/fuzz/$l"
+  mkdir -p "$w/corpus" "$w/artifacts"
+  echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
+  nice -n 10 taskset -c 1 "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len=262144 \
+    -rss_limit_mb=3072 -timeout=20 -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
+    >"$w/log.txt" 2>&1 || true
+  [ -f fuzz-0.log ] && mv fuzz-0.log "$w/log.txt"
+  grep -E "DONE|ERROR|SUMMARY" "$w/log.txt" | tail -3 || true
+  ls "$w/artifacts" | head
+done
