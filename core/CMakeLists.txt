@@ -12,7 +12,8 @@ ltc_add_simd_sources(ltcir_core kernels/vec3.c)
 
 # ---- integration kernels (issue 3): spherical polygons, clipped cosine, axial moments, LTC, gradation ----
 # target_sources(ltcir_core PRIVATE ...) / ltc_add_simd_sources(ltcir_core kernels/...)
-target_sources(ltcir_core PRIVATE ltc.c)
+target_sources(ltcir_core PRIVATE ltc.c integrate.c)
+ltc_add_simd_sources(ltcir_core kernels/integrate.c)
 
 # ---- plugin interface and core data types: mesh, image, camera, plugin registry (issue 5) ------------------
 # target_sources(ltcir_core PRIVATE ...)

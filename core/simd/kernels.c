@@ -17,3 +17,47 @@ int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, f
     default: return 0;
     }
 }
+
+/* ---- integration kernels (issue 3) ---- */
+#define LTC__DISPATCH(call_scalar, call_sse2, call_avx2, call_neon) \
+    switch (backend) {                                             \
+    case LTC_SIMD_SCALAR: call_scalar; return 1;                   \
+    LTC__CASE_SSE2(call_sse2)                                      \
+    LTC__CASE_AVX2(call_avx2)                                      \
+    LTC__CASE_NEON(call_neon)                                      \
+    default: return 0;                                             \
+    }
+#ifdef LTC_HAVE_SSE2
+#define LTC__CASE_SSE2(c) case LTC_SIMD_SSE2: c; return 1;
+#else
+#define LTC__CASE_SSE2(c)
+#endif
+#ifdef LTC_HAVE_AVX2
+#define LTC__CASE_AVX2(c) case LTC_SIMD_AVX2: c; return 1;
+#else
+#define LTC__CASE_AVX2(c)
+#endif
+#ifdef LTC_HAVE_NEON
+#define LTC__CASE_NEON(c) case LTC_SIMD_NEON: c; return 1;
+#else
+#define LTC__CASE_NEON(c)
+#endif
+
+int ltc__int_tris_on(ltc_simd_backend backend, const float *minv, const float *m, float amplitude, int flags,
+                     size_t n, const float *const *v, float *e, float *px, float *py, float *pz)
+{
+#define ARGS (minv, m, amplitude, flags, n, v, e, px, py, pz)
+    LTC__DISPATCH(ltc__int_tris_scalar ARGS, ltc__int_tris_sse2 ARGS, ltc__int_tris_avx2 ARGS,
+                  ltc__int_tris_neon ARGS)
+#undef ARGS
+}
+
+int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const float *const *m, const float *amp,
+                      int flags, size_t n, const float *v, float *e, float *px, float *py, float *pz)
+{
+#define ARGS (minv, m, amp, flags, n, v, e, px, py, pz)
+    LTC__DISPATCH(ltc__int_lobes_scalar ARGS, ltc__int_lobes_sse2 ARGS, ltc__int_lobes_avx2 ARGS,
+                  ltc__int_lobes_neon ARGS)
+#undef ARGS
+}
+

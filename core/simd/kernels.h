@@ -21,4 +21,21 @@ LTC__DECLARE_KERNEL(void, ltc__normalize3, (size_t n, float *x, float *y, float 
  * (it runs CPUID, which costs microseconds under a hypervisor): dispatch itself never queries the CPU. */
 int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, float *z, float *len);
 
+/* ---- integration kernels (issue 3): LTC integrals of spherical triangles (core/kernels/integrate.c) ----
+ * flags bit 0: two-sided. e (may be NULL when px is set) gets amplitude * int_T D (the clipped cosine in the
+ * lobe's space); px, py, pz (all NULL, or all set) get Phi ~ int_T D(w) w dw (see ltcir/integrate.h).
+ * ltc__int_tris: one lobe (minv, m row-major) against n triangles v[0..8][i] = x0,y0,z0,x1,y1,z1,x2,y2,z2.
+ * ltc__int_lobes: n lobes minv[0..8][i], m[0..8][i] (m may be NULL without moments), amp[i] against one
+ * triangle v[0..8]. Any n, any alignment; non-finite or zero-length input gives 0 in that item. */
+LTC__DECLARE_KERNEL(void, ltc__int_tris, (const float *minv, const float *m, float amplitude, int flags, size_t n,
+                                          const float *const *v, float *e, float *px, float *py, float *pz));
+LTC__DECLARE_KERNEL(void, ltc__int_lobes, (const float *const *minv, const float *const *m, const float *amp,
+                                           int flags, size_t n, const float *v, float *e, float *px, float *py,
+                                           float *pz));
+int ltc__int_tris_on(ltc_simd_backend backend, const float *minv, const float *m, float amplitude, int flags,
+                     size_t n, const float *const *v, float *e, float *px, float *py, float *pz);
+int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const float *const *m, const float *amp,
+                      int flags, size_t n, const float *v, float *e, float *px, float *py, float *pz);
+
+
 #endif

@@ -1,4 +1,14 @@
 # tests of the integration kernels (issue 3): LTC lobe, spherical polygons, clipped cosine, axial moments,
 # gradation lights, batch kernels per SIMD back end.
+# Bare-metal targets (qemu-system-arm, a few MiB of RAM) run the same cases on fewer random inputs.
+set(_ltc_int_defs "")
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(_ltc_int_defs LTC_TEST_SMALL=1)
+endif()
 ltc_add_test_cases(test_ltc AREA integrate SOURCES test_ltc.c
-  CASES ltc_normalised ltc_params_lean ltc_lut_layout ltc_sample_pdf ltc_bad_input)
+  CASES ltc_normalised ltc_params_lean ltc_lut_layout ltc_sample_pdf ltc_bad_input DEFS ${_ltc_int_defs})
+if(LTC_CORE_DOUBLE)
+  ltc_add_test_cases(test_integrate AREA integrate SOURCES test_integrate.c
+    CASES simd_math primitives clip clipped_cosine tau11 ltc_const grad_fit grad_diffuse grad_constant
+          sphere_identities subdivision simd_agree bad_input batch_api DEFS ${_ltc_int_defs})
+endif()

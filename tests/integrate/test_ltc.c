@@ -4,6 +4,11 @@
 #include "ltc_test.h"
 
 #define PI_D 3.14159265358979323846
+#ifdef LTC_TEST_SMALL
+#define GRID 1 /* bare metal under emulation: coarser grids, fewer samples */
+#else
+#define GRID 4
+#endif
 
 /* Midpoint quadrature of amplitude*D over the whole sphere on an (cos theta, phi) grid: equal-area cells. */
 static double sphere_integral(const ltc_lobe *l, int nt, int np)
@@ -30,11 +35,11 @@ static void t_normalised(void)
         {-0.3f, 2.0f, 0.5f, 0.9f, 0.3f}};
     size_t k;
     ltc_lobe_identity(&l);
-    CHECK_NEAR(sphere_integral(&l, 600, 1200), 1.0, 1e-4, 0.0);
+    CHECK_NEAR(sphere_integral(&l, 150 * GRID, 300 * GRID), 1.0, 1e-4, 0.0);
     for (k = 0; k < sizeof states / sizeof states[0]; k++) {
         const float *s = states[k];
         CHECK(ltc_lobe_from_params(&l, s[0], s[1], s[2], s[3], s[4], &e) == LTC_OK);
-        CHECK_NEAR(sphere_integral(&l, 1200, 2400), s[1], 0.0, 2e-3);
+        CHECK_NEAR(sphere_integral(&l, 300 * GRID, 600 * GRID), s[1], 0.0, 2e-3);
     }
 }
 
@@ -51,10 +56,10 @@ static void t_params_lean(void)
         int i, j;
         CHECK(ltc_lobe_from_params(&l, states[k][0], 1.0f, states[k][1], states[k][2], states[k][3], NULL) ==
               LTC_OK);
-        for (i = 0; i < 400; i++) {
-            double th = 0.5 * PI_D * (i + 0.5) / 400;
-            for (j = 0; j < 800; j++) {
-                double p = 2.0 * PI_D * j / 800;
+        for (i = 0; i < 100 * GRID; i++) {
+            double th = 0.5 * PI_D * (i + 0.5) / (100 * GRID);
+            for (j = 0; j < 200 * GRID; j++) {
+                double p = 2.0 * PI_D * j / (200 * GRID);
                 double x = sin(th) * cos(p), y = sin(th) * sin(p), z = cos(th);
                 double d = ltc_lobe_d(&l, (float)x, (float)y, (float)z);
                 if (d > best)
@@ -95,7 +100,7 @@ static void t_sample_pdf(void)
 {
     /* The density returned by sampling must be the density of the samples: histogram the samples over a
      * coarse equal-area grid and compare with the quadrature of D over each cell (a chi-square-like test). */
-    enum { NT = 16, NP = 32, NS = 400000 };
+    enum { NT = 16, NP = 32, NS = 100000 * GRID };
     static double hist[NT][NP];
     ltc_lobe l;
     ltc_test_rng rng = {7};

@@ -1,0 +1,348 @@
+/* core/kernels/integrate.c -- LTC integration of spherical triangles, compiled once per SIMD back end.
+ *
+ * One lane computes, for one (lobe, triangle) pair:
+ *   q_k = M^-1 v_k / |M^-1 v_k|          (the triangle in the lobe's cosine space)
+ *   P  = {q} clipped to z >= 0           (edge by edge: each original edge keeps its part above the horizon,
+ *                                          plus one horizon arc from the exit to the entry point)
+ *   E  = (1/2pi) sum_e l_e (n_e . z)     (the clipped-cosine integral; l = atan2(|a x b|, a.b))
+ * and, for the moments, the cosine-weighted mean vector of P (Arvo's double axial moment with v = z)
+ *   mu = int_P u (z.u) du = (1/3) [ z Omega(P) + sum_e (n_e.z) I_e ],
+ *   I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (the first for short arcs, the second for long)
+ *   Omega(P) = sum_e 2 atan2((a x b).z, 1 + a.z + b.z + a.b)       (apex z; Van Oosterom-Strackee)
+ * from which Phi = amplitude |mu|/pi * normalize(M mu) approximates int_T D(w) w dw (the gradation-specular
+ * approximation with m' = mu/|mu|, see include/ltcir/integrate.h). Every back end runs these same steps,
+ * with the same IEEE operations in the same order, so the results are bit-identical across back ends.
+ */
+#include "../simd/simd.h"
+#include "../simd/simd_math.h"
+#include "../simd/kernels.h"
+
+/* Plain multiply-then-add everywhere (no FMA): every back end computes bit-identical results, lane by lane,
+ * as the scalar reference does (tests/integrate, case simd_agree, checks equality). */
+#define FMA(a, b, c) ltc_v_add(ltc_v_mul((a), (b)), (c))
+#define DOT3(ax, ay, az, bx, by, bz) FMA((ax), (bx), FMA((ay), (by), ltc_v_mul((az), (bz))))
+
+#define INV_2PI 0.159154943092f
+#define INV_PI 0.318309886184f
+
+typedef struct lv3 {
+    ltc_vf x, y, z;
+} lv3;
+
+static inline lv3 lv3_mat(const ltc_vf a[9], ltc_vf x, ltc_vf y, ltc_vf z)
+{
+    lv3 r;
+    r.x = FMA(a[0], x, FMA(a[1], y, ltc_v_mul(a[2], z)));
+    r.y = FMA(a[3], x, FMA(a[4], y, ltc_v_mul(a[5], z)));
+    r.z = FMA(a[6], x, FMA(a[7], y, ltc_v_mul(a[8], z)));
+    return r;
+}
+
+static inline lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
+{
+    lv3 r;
+    r.x = ltc_v_select(m, a.x, b.x);
+    r.y = ltc_v_select(m, a.y, b.y);
+    r.z = ltc_v_select(m, a.z, b.z);
+    return r;
+}
+
+/* Normalise; *ok is cleared in lanes whose length is tiny (< 1e-15) or not finite. */
+static inline lv3 lv3_unit(lv3 a, ltc_vm *ok)
+{
+    ltc_vf l2 = DOT3(a.x, a.y, a.z, a.x, a.y, a.z);
+    ltc_vm good = ltc_m_and(ltc_v_gt(l2, ltc_v_set1(1e-30f)), ltc_v_lt(l2, ltc_v_set1(3.0e38f)));
+    ltc_vf inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(ltc_v_select(good, l2, ltc_v_set1(1.0f))));
+    *ok = ltc_m_and(*ok, good);
+    a.x = ltc_v_mul(a.x, inv);
+    a.y = ltc_v_mul(a.y, inv);
+    a.z = ltc_v_mul(a.z, inv);
+    return a;
+}
+
+/* The horizon crossing of the edge (p, q) when p.z and q.z have opposite signs: |p.z| q + |q.z| p, on z = 0,
+ * normalised. Lanes without a crossing compute a harmless value (p when q.z = 0, ...), masked later. */
+static inline lv3 crossing(lv3 p, lv3 q)
+{
+    ltc_vf wp = ltc_v_abs(q.z), wq = ltc_v_abs(p.z), l2, inv;
+    lv3 r;
+    r.x = FMA(wq, q.x, ltc_v_mul(wp, p.x));
+    r.y = FMA(wq, q.y, ltc_v_mul(wp, p.y));
+    r.z = ltc_v_zero();
+    l2 = FMA(r.x, r.x, ltc_v_mul(r.y, r.y));
+    inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(ltc_v_select(ltc_v_gt(l2, ltc_v_set1(1e-37f)), l2, ltc_v_set1(1.0f))));
+    r.x = ltc_v_mul(r.x, inv);
+    r.y = ltc_v_mul(r.y, inv);
+    return r;
+}
+
+typedef struct edge_acc {
+    ltc_vf e;          /* sum l (n.z) */
+    ltc_vf om;         /* sum of apex-z solid angles / 2 */
+    ltc_vf mx, my, mz; /* sum (a x b).z (a + b) / (1 + a.b) */
+} edge_acc;
+
+/* Add the arc from a to b (unit vectors) in lanes `on`. `horizon`: both ends on z = 0, where the apex-z
+ * solid angle of the arc equals its signed length. The moment term uses I_e = int_e u ds = (b - a) x n
+ * for arcs longer than pi/2 (exact for an arc of the great circle with normal n, and better conditioned
+ * there than the equivalent tan(l/2)(a + b)), so n.z I_e = c.z ((b - a) x c)/|c|^2 with c = a x b; shorter
+ * arcs use n.z tan(l/2)(a + b) = c.z (a + b)/(1 + a.b), better conditioned for short ones. */
+static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int horizon)
+{
+    const ltc_vf zero = ltc_v_zero(), one = ltc_v_set1(1.0f);
+    ltc_vf dx = ltc_v_sub(b.x, a.x), dy = ltc_v_sub(b.y, a.y), dz = ltc_v_sub(b.z, a.z);
+    /* a x b computed as a x (b - a): accurate for short edges */
+    ltc_vf cx = FMA(a.y, dz, ltc_v_neg(ltc_v_mul(a.z, dy)));
+    ltc_vf cy = FMA(a.z, dx, ltc_v_neg(ltc_v_mul(a.x, dz)));
+    ltc_vf cz = FMA(a.x, dy, ltc_v_neg(ltc_v_mul(a.y, dx)));
+    ltc_vf d = DOT3(a.x, a.y, a.z, b.x, b.y, b.z);
+    ltc_vf s2 = DOT3(cx, cy, cz, cx, cy, cz);
+    ltc_vm nz = ltc_m_and(on, ltc_v_gt(s2, ltc_v_set1(1e-37f)));
+    ltc_vf s = ltc_v_sqrt(ltc_v_select(nz, s2, one));
+    ltc_vf l = ltc_v_atan2(s, d);
+    ltc_vf le = ltc_v_select(nz, ltc_v_div(ltc_v_mul(l, cz), s), zero); /* l (n . z) */
+    acc->e = ltc_v_add(acc->e, le);
+    if (moments) {
+        ltc_vf f, tx, ty, tz;
+        if (horizon)
+            acc->om = FMA(le, ltc_v_set1(0.5f), acc->om);
+        else
+            acc->om = ltc_v_add(acc->om, ltc_v_select(nz, ltc_v_atan2(cz, ltc_v_add(ltc_v_add(ltc_v_add(one, d), a.z), b.z)), zero));
+        /* arcs up to pi/2: tan(l/2)(a + b) = |c| (a + b)/(1 + a.b); longer ones: (b - a) x n */
+        ltc_vm shortarc = ltc_v_ge(d, zero);
+        ltc_vf den = ltc_v_select(shortarc, ltc_v_add(one, d), s2);
+        f = ltc_v_select(nz, ltc_v_div(cz, ltc_v_select(nz, den, one)), zero);
+        tx = ltc_v_select(shortarc, ltc_v_add(a.x, b.x), FMA(dy, cz, ltc_v_neg(ltc_v_mul(dz, cy))));
+        ty = ltc_v_select(shortarc, ltc_v_add(a.y, b.y), FMA(dz, cx, ltc_v_neg(ltc_v_mul(dx, cz))));
+        tz = ltc_v_select(shortarc, ltc_v_add(a.z, b.z), FMA(dx, cy, ltc_v_neg(ltc_v_mul(dy, cx))));
+        acc->mx = FMA(f, tx, acc->mx);
+        acc->my = FMA(f, ty, acc->my);
+        acc->mz = FMA(f, tz, acc->mz);
+    }
+}
+
+/* One lane group: lobe (A = M^-1, M, amplitude), triangle v[9] = x0,y0,z0,x1,...; `ok` is the lanes whose
+ * inputs are finite. Writes E and (moments) Phi. */
+static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, const ltc_vf v[9], ltc_vm ok,
+                             int two_sided, int moments, ltc_vf *E, ltc_vf *px, ltc_vf *py, ltc_vf *pz)
+{
+    const ltc_vf zero = ltc_v_zero();
+    lv3 q[3], X[3], xout, xin;
+    ltc_vm up[3], anyexit = ltc_v_lt(zero, zero);
+    edge_acc acc;
+    ltc_vf e, sgn;
+    int k;
+    for (k = 0; k < 3; k++) {
+        q[k] = lv3_unit(lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]), &ok);
+        up[k] = ltc_v_ge(q[k].z, zero);
+    }
+    for (k = 0; k < 3; k++)
+        X[k] = crossing(q[k], q[(k + 1) % 3]);
+    acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
+    xout = X[0];
+    xin = X[0];
+    for (k = 0; k < 3; k++) {
+        int k1 = (k + 1) % 3;
+        ltc_vm ex = ltc_m_and(up[k], ltc_m_not(up[k1])), en = ltc_m_and(ltc_m_not(up[k]), up[k1]);
+        lv3 a = lv3_sel(up[k], q[k], X[k]), b = lv3_sel(up[k1], q[k1], X[k]);
+        edge(&acc, a, b, ltc_m_or(up[k], up[k1]), moments, 0);
+        xout = lv3_sel(ex, X[k], xout);
+        xin = lv3_sel(en, X[k], xin);
+        anyexit = ltc_m_or(anyexit, ex);
+    }
+    edge(&acc, xout, xin, anyexit, moments, 1); /* the horizon arc */
+    e = ltc_v_mul(acc.e, ltc_v_set1(INV_2PI));
+    /* orientation: clockwise polygons have E < 0 */
+    sgn = ltc_v_select(ltc_v_lt(e, zero), ltc_v_set1(-1.0f), ltc_v_set1(1.0f));
+    if (!two_sided)
+        ok = ltc_m_and(ok, ltc_v_ge(e, zero));
+    *E = ltc_v_select(ok, ltc_v_mul(amp, ltc_v_abs(e)), zero);
+    if (moments) {
+        const ltc_vf third = ltc_v_set1(1.0f / 3.0f);
+        ltc_vf mx = ltc_v_mul(ltc_v_mul(acc.mx, third), sgn);
+        ltc_vf my = ltc_v_mul(ltc_v_mul(acc.my, third), sgn);
+        ltc_vf mz = ltc_v_mul(ltc_v_mul(FMA(acc.om, ltc_v_set1(2.0f), acc.mz), third), sgn);
+        lv3 w = lv3_mat(M, mx, my, mz);
+        ltc_vf lm2 = DOT3(mx, my, mz, mx, my, mz), lw2 = DOT3(w.x, w.y, w.z, w.x, w.y, w.z);
+        ltc_vm good = ltc_m_and(ok, ltc_m_and(ltc_v_gt(lm2, ltc_v_set1(1e-37f)), ltc_v_gt(lw2, ltc_v_set1(1e-37f))));
+        /* |mu| / (pi |M mu|) */
+        ltc_vf f = ltc_v_div(ltc_v_mul(ltc_v_mul(amp, ltc_v_set1(INV_PI)), ltc_v_sqrt(ltc_v_select(good, lm2, zero))),
+                             ltc_v_sqrt(ltc_v_select(good, lw2, ltc_v_set1(1.0f))));
+        *px = ltc_v_select(good, ltc_v_mul(f, w.x), zero);
+        *py = ltc_v_select(good, ltc_v_mul(f, w.y), zero);
+        *pz = ltc_v_select(good, ltc_v_mul(f, w.z), zero);
+    }
+}
+
+static inline ltc_vm finite_mask(const ltc_vf *v, int n)
+{
+    const ltc_vf zero = ltc_v_zero();
+    ltc_vm ok = ltc_v_eq(zero, zero);
+    int k;
+    for (k = 0; k < n; k++)
+        ok = ltc_m_and(ok, ltc_v_eq(ltc_v_sub(v[k], v[k]), zero));
+    return ok;
+}
+
+#define FLAG_TWO_SIDED 1
+
+/* Many triangles (SoA v[0..8][i]) against one lobe. pe may be NULL with moments (then only Phi). */
+static inline void tris_body(const float *minv, const float *m, float amplitude, int two_sided, int moments,
+                             size_t n, const float *const *v, float *pe, float *px, float *py, float *pz)
+{
+    ltc_vf A[9], M[9], amp = ltc_v_set1(amplitude);
+    size_t i = 0, k;
+    for (k = 0; k < 9; k++) {
+        A[k] = ltc_v_set1(minv[k]);
+        M[k] = ltc_v_set1(m[k]);
+    }
+    for (; i < n; i += LTC_VW) {
+        ltc_vf vv[9], E, X = ltc_v_zero(), Y = X, Z = X;
+        ltc_vm ok;
+        size_t r = n - i < (size_t)LTC_VW ? n - i : (size_t)LTC_VW;
+        if (r == (size_t)LTC_VW) {
+            for (k = 0; k < 9; k++)
+                vv[k] = ltc_v_load_u(v[k] + i);
+        } else { /* the tail goes through the same code on a padded copy */
+            float buf[9][LTC_VW];
+            size_t j;
+            for (k = 0; k < 9; k++) {
+                for (j = 0; j < (size_t)LTC_VW; j++)
+                    buf[k][j] = j < r ? v[k][i + j] : 0.0f;
+                vv[k] = ltc_v_load_u(buf[k]);
+            }
+        }
+        ok = finite_mask(vv, 9);
+        for (k = 0; k < 9; k++) /* keep NaN/Inf lanes out of the arithmetic */
+            vv[k] = ltc_v_select(ok, vv[k], ltc_v_zero());
+        tri_lanes(A, M, amp, vv, ok, two_sided, moments, &E, &X, &Y, &Z);
+        if (r == (size_t)LTC_VW) {
+            if (pe)
+                ltc_v_store_u(pe + i, E);
+            if (moments) {
+                ltc_v_store_u(px + i, X);
+                ltc_v_store_u(py + i, Y);
+                ltc_v_store_u(pz + i, Z);
+            }
+        } else {
+            float b[4][LTC_VW];
+            size_t j;
+            ltc_v_store_u(b[0], E);
+            ltc_v_store_u(b[1], X);
+            ltc_v_store_u(b[2], Y);
+            ltc_v_store_u(b[3], Z);
+            for (j = 0; j < r; j++) {
+                if (pe)
+                    pe[i + j] = b[0][j];
+                if (moments)
+                    px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
+            }
+        }
+    }
+}
+
+void LTC_SIMD_FN(ltc__int_tris)(const float *minv, const float *m, float amplitude, int flags, size_t n,
+                                const float *const *v, float *e, float *px, float *py, float *pz)
+{
+    int two = (flags & FLAG_TWO_SIDED) != 0;
+    /* constant-folded copies: the compiler drops the moment code from the first two */
+    if (!px) {
+        if (two)
+            tris_body(minv, m, amplitude, 1, 0, n, v, e, NULL, NULL, NULL);
+        else
+            tris_body(minv, m, amplitude, 0, 0, n, v, e, NULL, NULL, NULL);
+    } else {
+        if (two)
+            tris_body(minv, m, amplitude, 1, 1, n, v, e, px, py, pz);
+        else
+            tris_body(minv, m, amplitude, 0, 1, n, v, e, px, py, pz);
+    }
+}
+
+/* Many lobes (SoA minv[0..8][i], m[0..8][i], amp[i]) against one triangle v[9]. */
+static inline void lobes_body(const float *const *minv, const float *const *m, const float *amp, int two_sided,
+                              int moments, size_t n, const float *v, float *pe, float *px, float *py, float *pz)
+{
+    ltc_vf V[9];
+    size_t i = 0, k;
+    ltc_vm vok;
+    for (k = 0; k < 9; k++)
+        V[k] = ltc_v_set1(v[k]);
+    vok = finite_mask(V, 9);
+    for (k = 0; k < 9; k++)
+        V[k] = ltc_v_select(vok, V[k], ltc_v_zero());
+    for (; i < n; i += LTC_VW) {
+        ltc_vf A[10], M[9], E, X = ltc_v_zero(), Y = X, Z = X;
+        ltc_vm ok;
+        size_t r = n - i < (size_t)LTC_VW ? n - i : (size_t)LTC_VW;
+        if (r == (size_t)LTC_VW) {
+            for (k = 0; k < 9; k++) {
+                A[k] = ltc_v_load_u(minv[k] + i);
+                M[k] = moments ? ltc_v_load_u(m[k] + i) : ltc_v_zero();
+            }
+            A[9] = ltc_v_load_u(amp + i);
+        } else {
+            float buf[19][LTC_VW];
+            size_t j;
+            for (j = 0; j < (size_t)LTC_VW; j++) {
+                for (k = 0; k < 9; k++) {
+                    buf[k][j] = j < r ? minv[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
+                    buf[9 + k][j] = (moments && j < r) ? m[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
+                }
+                buf[18][j] = j < r ? amp[i + j] : 0.0f;
+            }
+            for (k = 0; k < 9; k++) {
+                A[k] = ltc_v_load_u(buf[k]);
+                M[k] = ltc_v_load_u(buf[9 + k]);
+            }
+            A[9] = ltc_v_load_u(buf[18]);
+        }
+        ok = ltc_m_and(vok, finite_mask(A, 10));
+        if (moments)
+            ok = ltc_m_and(ok, finite_mask(M, 9));
+        for (k = 0; k < 10; k++)
+            A[k] = ltc_v_select(ok, A[k], ltc_v_zero());
+        for (k = 0; k < 9; k++)
+            M[k] = ltc_v_select(ok, M[k], ltc_v_zero());
+        tri_lanes(A, M, A[9], V, ok, two_sided, moments, &E, &X, &Y, &Z);
+        if (r == (size_t)LTC_VW) {
+            if (pe)
+                ltc_v_store_u(pe + i, E);
+            if (moments) {
+                ltc_v_store_u(px + i, X);
+                ltc_v_store_u(py + i, Y);
+                ltc_v_store_u(pz + i, Z);
+            }
+        } else {
+            float b[4][LTC_VW];
+            size_t j;
+            ltc_v_store_u(b[0], E);
+            ltc_v_store_u(b[1], X);
+            ltc_v_store_u(b[2], Y);
+            ltc_v_store_u(b[3], Z);
+            for (j = 0; j < r; j++) {
+                if (pe)
+                    pe[i + j] = b[0][j];
+                if (moments)
+                    px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
+            }
+        }
+    }
+}
+
+void LTC_SIMD_FN(ltc__int_lobes)(const float *const *minv, const float *const *m, const float *amp, int flags,
+                                 size_t n, const float *v, float *e, float *px, float *py, float *pz)
+{
+    int two = (flags & FLAG_TWO_SIDED) != 0;
+    if (!px) {
+        if (two)
+            lobes_body(minv, m, amp, 1, 0, n, v, e, NULL, NULL, NULL);
+        else
+            lobes_body(minv, m, amp, 0, 0, n, v, e, NULL, NULL, NULL);
+    } else {
+        if (two)
+            lobes_body(minv, m, amp, 1, 1, n, v, e, px, py, pz);
+        else
+            lobes_body(minv, m, amp, 0, 1, n, v, e, px, py, pz);
+    }
+}

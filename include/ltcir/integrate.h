@@ -1,0 +1,165 @@
+/* ltcir/integrate.h -- closed-form integrals over spherical triangles: the clipped cosine, Arvo's axial
+ * moments, gradation (linearly varying) light triangles, and their integrals against an LTC lobe, per item
+ * and in batches over structure-of-arrays buffers on every SIMD back end.
+ *
+ * Conventions (DESIGN §3-§4). Directions are in the shading frame (normal +z); a vertex need not be unit
+ * length, only its direction matters. A polygon's vertices are counter-clockwise seen from outside the
+ * sphere; for that orientation the edge sums below are positive. An edge from a to b has length
+ * l = atan2(|a x b|, a.b) and plane normal n = (a x b)/|a x b|.
+ *
+ *   clipped cosine   E(P) = int_{P, z>=0} z / pi du = (1/2pi) sum_e l_e (n_e . z) over P clipped to z >= 0
+ *   axial moment     tau1(P; w) = int_P (w.u) du = (1/2) sum_e l_e (n_e . w)
+ *   double moment    tau11(P; w, v) = int_P (w.u)(v.u) du = (1/3)[(w.v) Omega(P) + sum_e (v.n_e)(w.I_e)],
+ *                    I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (Arvo 1995; the last form, used
+ *                    here, stays well conditioned for long arcs)
+ *   solid angle      Omega = 2 atan2(|a.(b x c)|, |a||b||c| + (a.b)|c| + (b.c)|a| + (c.a)|b|)
+ *                    (Van Oosterom-Strackee; robust for tiny triangles)
+ * The polygon sums (tau1, tau11, ltc_sph_polygon_cosine) are signed: a clockwise polygon gives the negative.
+ * The triangle integrals take `flags`: one-sided (0) gives 0 for a triangle whose clipped part is clockwise
+ * (a light seen from its back), LTC_INT_TWO_SIDED gives the integral over the region whatever the
+ * orientation.
+ *
+ * LTC integrals (lobe from ltcir/ltc.h, amplitude included):
+ *   constant radiance   int_T amplitude D(w) dw = amplitude E(M^-1 T)                               (exact)
+ *   gradation           int_T amplitude D(w) L(w) dw  with L(w) = c + g.w, evaluated as c E + g.Phi, where
+ *                       Phi ~ int_T amplitude D(w) w dw. In the lobe's space the integrand of the g part is
+ *                       D0(w0) (M^T g . w0)/|M w0|; freezing |M w0| at m' gives
+ *                       g.Phi = tau11(T0 clipped; z, M^T g) / (pi |M m'|), T0 = M^-1 T normalised.
+ *                       This library takes m' = mu/|mu|, mu = int_{T0 clipped} u (z.u) du the cosine-weighted
+ *                       mean direction of T0 (mu comes out of the same edge sums), so that
+ *                       Phi = amplitude (|mu|/pi) normalize(M mu):   the direction of the lobe-weighted mean
+ *                       mapped back by M, with the cosine-weighted size of T0. For M = identity (diffuse)
+ *                       it is exact. docs/integrate.md gives its error against quadrature over roughness x
+ *                       incidence x triangle size, and that of the normalised-centroid choice.
+ *
+ * Accuracy (float, measured by tests/integrate against double-precision adaptive quadrature): clipped
+ * cosine, tau11 and the constant LTC integral within 1e-5 relative or 1e-7 absolute on random triangles
+ * above, below and across the horizon, tiny (1e-6 sr) to large (> 1 sr), near-degenerate, with vertices at
+ * the poles. The transcendental functions are the polynomial ones of core/simd/simd_math.h (4 ulps).
+ *
+ * Bad input: a NaN/Inf or zero-length vertex (or lobe entry) gives 0 for that item, never a NaN.
+ * Per-item functions are the scalar back end's code; batch functions run the same steps on `backend`
+ * (pass the ltc_simd_best() you queried once; the *_batch functions never query the CPU).
+ */
+#ifndef LTCIR_INTEGRATE_H
+#define LTCIR_INTEGRATE_H
+
+#include <stddef.h>
+#include "status.h"
+#include "simd.h"
+#include "ltc.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LTC_INT_TWO_SIDED 1u
+
+/* ---- spherical-polygon primitives ------------------------------------------------------------------- */
+
+/* atan2(|a x b|, a.b): the great-circle distance of the directions a and b, in [0, pi]; 0 if either is 0. */
+float ltc_sph_edge_length(const float a[3], const float b[3]);
+/* n = (a x b)/|a x b|; returns 1, or 0 (n = 0) when a and b are parallel, zero or not finite. */
+int ltc_sph_edge_normal(const float a[3], const float b[3], float n[3]);
+/* Solid angle of the spherical triangle abc, Van Oosterom-Strackee form above (unsigned, in [0, 2pi]).
+ * ltc_sph_solid_angle_signed has the sign of a.(b x c) (positive counter-clockwise). */
+float ltc_sph_solid_angle(const float a[3], const float b[3], const float c[3]);
+float ltc_sph_solid_angle_signed(const float a[3], const float b[3], const float c[3]);
+
+/* Clip a triangle (quad) to the upper hemisphere z >= 0. Writes the clipped polygon's unit vertices, in the
+ * input's order, to out and returns their count: 0, 3 or 4 for a triangle; 0, 3, 4 or 5 for a quad (a
+ * convex quad; its vertices in one hemisphere). A crossing on the edge (p, q) is |p.z| q + |q.z| p with
+ * z = 0, normalised. Returns 0 for a zero-length or non-finite vertex. */
+int ltc_sph_clip_triangle(const float v[3][3], float out[4][3]);
+int ltc_sph_clip_quad(const float v[4][3], float out[5][3]);
+
+/* (1/2pi) sum_e l_e (n_e . z) over the polygon as given (no clipping; signed). Equals the clipped cosine
+ * when the polygon is already above the horizon. Vertices need not be unit. n >= 3 (else 0). */
+float ltc_sph_polygon_cosine(const float (*v)[3], int n);
+/* Arvo's tau1(P; w) and tau11(P; w, u) of the polygon as given (no clipping; signed), 3 <= n <= 6 (else 0).
+ * Omega(P) in tau11 is the fan sum of signed Van Oosterom-Strackee triangles from v[0] (P convex). These two
+ * per-item primitives accumulate in double internally (the (w.u) Omega term and the edge terms cancel for
+ * large triangles); the shading kernels' moments (ltc_integrate_moments) are float throughout. */
+float ltc_tau1(const float (*v)[3], int n, const float w[3]);
+float ltc_tau11(const float (*v)[3], int n, const float w[3], const float u[3]);
+
+/* The clipped-cosine (form-factor) integral E of a triangle / quad, clipped to z >= 0. */
+float ltc_clipped_cosine_tri(const float v[3][3], unsigned flags);
+float ltc_clipped_cosine_quad(const float v[4][3], unsigned flags);
+
+/* ---- gradation light triangles ---------------------------------------------------------------------- */
+
+typedef enum ltc_grad_model {
+    /* L(u) = g.u with g = V^-1 L (rows of V: the unit vertices). Continuous across shared edges; above the
+     * vertex values inside a triangle when they are equal (DESIGN §4). */
+    LTC_GRAD_LINEAR = 0,
+    /* L(u) = c + g.u, g parallel to the plane of the three unit vertices. Constants are exact; slightly
+     * discontinuous across edges. */
+    LTC_GRAD_AFFINE = 1
+} ltc_grad_model;
+
+/* One channel of a gradation light in the frame of its vertices: L(u) = c + g.u (c = 0 for the linear
+ * model). For RGB keep three. */
+typedef struct ltc_grad {
+    float c;
+    float g[3];
+} ltc_grad;
+
+/* Fit the model to radiance rad[k] at vertex v[k] (directions, normalised here): afterwards L(v_k/|v_k|) =
+ * rad[k] up to rounding. LTC_ERR_NOT_FINITE for a NaN/Inf input, LTC_ERR_DEGENERATE for a zero vertex or a
+ * triangle whose vertices are (numerically) coplanar with the origin (linear) or collinear (affine),
+ * LTC_ERR_INVALID_ARG for NULL or an unknown model. */
+ltc_status ltc_grad_fit(const float v[3][3], const float rad[3], ltc_grad_model model, ltc_grad *out,
+                        ltc_error *err);
+/* L(u) at a direction (normalised here). */
+float ltc_grad_radiance(const ltc_grad *L, const float u[3]);
+/* The exact diffuse integral int_T L(u) max(0, z)/pi du = c E(T) + g.mu/pi (mu: Arvo's tau11 vector of T
+ * clipped), one- or two-sided. */
+float ltc_grad_diffuse(const float v[3][3], const ltc_grad *L, unsigned flags);
+
+/* ---- LTC integrals ---------------------------------------------------------------------------------- */
+
+/* e = int_T amplitude D; phi ~ int_T amplitude D(w) w dw (the approximation in the header comment). The
+ * integral of a gradation light is c e + g.phi (ltc_grad_apply), for any number of channels. */
+typedef struct ltc_moments {
+    float e;
+    float phi[3];
+} ltc_moments;
+
+float ltc_integrate_const(const ltc_lobe *lobe, const float v[3][3], unsigned flags);
+void ltc_integrate_moments(const ltc_lobe *lobe, const float v[3][3], unsigned flags, ltc_moments *out);
+float ltc_grad_apply(const ltc_grad *L, const ltc_moments *mom);
+/* ltc_grad_apply(L, moments of (lobe, v)). */
+float ltc_integrate_grad(const ltc_lobe *lobe, const float v[3][3], const ltc_grad *L, unsigned flags);
+
+/* ---- batches over structure-of-arrays --------------------------------------------------------------- */
+
+/* Triangles: v[3*k + c][i] is coordinate c (0 x, 1 y, 2 z) of vertex k of triangle i. */
+typedef struct ltc_tri_soa {
+    const float *v[9];
+} ltc_tri_soa;
+
+/* Lobes: minv[j][i] and m[j][i] are entry j (row-major) of lobe i's M^-1 and M; amplitude[i]. m may hold
+ * NULLs when no moments are asked for. */
+typedef struct ltc_lobe_soa {
+    const float *minv[9];
+    const float *m[9];
+    const float *amplitude;
+} ltc_lobe_soa;
+
+/* Many triangles against one lobe (the shading inner loop): e[i] = ltc_integrate_const(lobe, tri i) and,
+ * when phi_x, phi_y, phi_z are all non-NULL, the moments' phi (e may then be NULL). Any n (0 is fine), any
+ * alignment. LTC_ERR_INVALID_ARG for NULL lobe/tris/outputs or a partial phi triple, LTC_ERR_UNSUPPORTED
+ * for a back end that is not built. The results equal those of the scalar back end to a few ulps (FMA). */
+ltc_status ltc_integrate_batch(ltc_simd_backend backend, const ltc_lobe *lobe, const ltc_tri_soa *tris, size_t n,
+                               unsigned flags, float *e, float *phi_x, float *phi_y, float *phi_z, ltc_error *err);
+
+/* Many lobes against one triangle: the same integrals for lobe i of `lobes` and the triangle v. */
+ltc_status ltc_integrate_lobes_batch(ltc_simd_backend backend, const ltc_lobe_soa *lobes, size_t n,
+                                     const float v[3][3], unsigned flags, float *e, float *phi_x, float *phi_y,
+                                     float *phi_z, ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_INTEGRATE_H */

@@ -1,0 +1,808 @@
+/* tests/integrate/test_integrate.c -- accuracy of the integration kernels against double-precision
+ * quadrature (core/ref/integrate_ref.c), identities, SIMD agreement, bad input. */
+#include "ltcir/integrate.h"
+#include "ref/integrate_ref.h"
+#include "simd/kernels.h"
+#include "ltc_test.h"
+
+#define PI_D 3.14159265358979323846
+
+/* The scalar back end of simd_math.h, for the accuracy of its functions. */
+#define LTC_SIMD_IMPL_SCALAR 1
+#include "simd/simd.h"
+#include "simd/simd_math.h"
+
+static double urand(ltc_test_rng *r, double lo, double hi)
+{
+    return lo + (hi - lo) * ltc_test_uniform(r);
+}
+
+static void rand_dir(ltc_test_rng *r, double d[3])
+{
+    double z = urand(r, -1, 1), p = urand(r, 0, 2 * PI_D), s = sqrt(1 - z * z);
+    d[0] = s * cos(p), d[1] = s * sin(p), d[2] = z;
+}
+
+static void norm_d(double a[3])
+{
+    double l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    a[0] /= l, a[1] /= l, a[2] /= l;
+}
+
+static double det_d(double v[3][3])
+{
+    return v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) - v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
+           v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
+}
+
+enum { C_ANY, C_ABOVE, C_BELOW, C_STRADDLE, C_TINY, C_LARGE, C_DEGEN, C_POLE, C_COUNT };
+static const char *const class_names[C_COUNT] = {"any", "above", "below", "straddle", "tiny", "large",
+                                                  "near-degenerate", "pole"};
+
+/* A random triangle of a class, counter-clockwise seen from outside, as float vertices (and their exact
+ * double values, which the references use). */
+static void rand_tri(ltc_test_rng *r, int cls, float fv[3][3], double dv[3][3])
+{
+    double c[3], size;
+    int k, j, tries;
+    for (tries = 0; tries < 1000; tries++) {
+        rand_dir(r, c);
+        size = cls == C_TINY ? 1.2e-3 : cls == C_LARGE ? urand(r, 0.9, 1.4) : pow(10.0, urand(r, -2.5, 0.0));
+        if (cls == C_ABOVE)
+            c[2] = fabs(c[2]) + 0.1;
+        if (cls == C_BELOW)
+            c[2] = -fabs(c[2]) - 0.1;
+        if (cls == C_STRADDLE)
+            c[2] = urand(r, -0.3, 0.3) * size;
+        norm_d(c);
+        for (k = 0; k < 3; k++) {
+            double a = 2 * PI_D * k / 3 + urand(r, -0.5, 0.5), t1[3], t2[3], ref[3] = {1, 0, 0};
+            if (fabs(c[0]) > 0.9)
+                ref[0] = 0, ref[1] = 1;
+            /* tangent frame at c */
+            t1[0] = c[1] * ref[2] - c[2] * ref[1], t1[1] = c[2] * ref[0] - c[0] * ref[2],
+            t1[2] = c[0] * ref[1] - c[1] * ref[0];
+            norm_d(t1);
+            t2[0] = c[1] * t1[2] - c[2] * t1[1], t2[1] = c[2] * t1[0] - c[0] * t1[2],
+            t2[2] = c[0] * t1[1] - c[1] * t1[0];
+            for (j = 0; j < 3; j++)
+                dv[k][j] = c[j] + size * (cos(a) * t1[j] + sin(a) * t2[j]);
+        }
+        if (cls == C_DEGEN) /* the third vertex almost on the arc between the first two */
+            for (j = 0; j < 3; j++)
+                dv[2][j] = 0.5 * (dv[0][j] + dv[1][j]) + 1e-4 * size * (dv[2][j] - c[j]);
+        if (cls == C_POLE) {
+            int k0 = (int)(ltc_test_next(r) % 3);
+            dv[k0][0] = 0, dv[k0][1] = 0, dv[k0][2] = (ltc_test_next(r) & 1) ? 1.0 : -1.0;
+        }
+        for (k = 0; k < 3; k++) {
+            norm_d(dv[k]);
+            for (j = 0; j < 3; j++)
+                fv[k][j] = (float)dv[k][j];
+            for (j = 0; j < 3; j++) /* the references integrate exactly the float triangle */
+                dv[k][j] = (double)fv[k][j];
+        }
+        if (det_d(dv) < 0.0) {
+            for (j = 0; j < 3; j++) {
+                double t = dv[1][j];
+                float tf = fv[1][j];
+                dv[1][j] = dv[2][j], dv[2][j] = t;
+                fv[1][j] = fv[2][j], fv[2][j] = tf;
+            }
+        }
+        if (det_d(dv) > 0.0)
+            return;
+    }
+}
+
+/* |got - want| <= abs + rel |want|, counting and reporting the worst case */
+typedef struct err_stat {
+    double worst_rel, worst_abs;
+    int fails, n;
+} err_stat;
+
+static void acc(err_stat *s, double got, double want, double tol_abs, double tol_rel, const char *what, int cls)
+{
+    double d = fabs(got - want);
+    s->n++;
+    if (fabs(want) > 1e-4 && d / fabs(want) > s->worst_rel) /* relative error where it means something */
+        s->worst_rel = d / fabs(want);
+    if (d > s->worst_abs)
+        s->worst_abs = d;
+    if (!(d <= tol_abs + tol_rel * fabs(want))) {
+        if (s->fails < 5)
+            fprintf(stderr, "  %s (%s): got %.9g want %.12g\n", what, class_names[cls], got, want);
+        s->fails++;
+    }
+}
+
+/* ---- simd_math ---- */
+static void t_simd_math(void)
+{
+    ltc_test_rng r = {11};
+    double worst = 0.0, worst_acos = 0.0;
+    int i;
+    for (i = 0; i < 2000000; i++) {
+        float y, x, a;
+        double e;
+        if (i < 1000000) {
+            y = (float)urand(&r, -2, 2), x = (float)urand(&r, -2, 2);
+        } else { /* wide dynamic range and near the reduction boundaries */
+            y = (float)(pow(10.0, urand(&r, -8, 8)) * ((i & 1) ? 1 : -1));
+            x = (float)(y * (i & 2 ? 1.0 : -1.0) * (0.41421356 + urand(&r, -1e-3, 1e-3)) * pow(10.0, urand(&r, -3, 3) * (i % 5 == 0)));
+        }
+        a = ltc_v_atan2(y, x);
+        e = fabs((double)a - atan2((double)y, (double)x)) / fabs(atan2((double)y, (double)x));
+        if (e > worst)
+            worst = e;
+    }
+    for (i = 0; i <= 200000; i++) {
+        float x = (float)(-1.0 + 2.0 * i / 200000.0);
+        double e = fabs((double)ltc_v_acos(x) - acos((double)x));
+        if (e > worst_acos)
+            worst_acos = e;
+    }
+    printf("atan2 max relative error %.3g (%.2f ulp of 2^-24), acos max abs error %.3g\n", worst, worst / 5.96e-8,
+           worst_acos);
+    CHECK(worst < 2.4e-7);
+    CHECK(worst_acos < 3e-7);
+    CHECK(ltc_v_atan2(0.0f, 0.0f) == 0.0f);
+    CHECK_NEAR(ltc_v_atan2(0.0f, -1.0f), PI_D, 1e-6, 0);
+    CHECK_NEAR(ltc_v_atan2(-1.0f, 0.0f), -PI_D / 2, 1e-6, 0);
+}
+
+/* ---- primitives ---- */
+static double f_one(const double u[3], void *ctx)
+{
+    (void)u, (void)ctx;
+    return 1.0;
+}
+
+static void t_primitives(void)
+{
+    ltc_test_rng r = {3};
+    err_stat so = {0, 0, 0, 0}, el = {0, 0, 0, 0};
+    int i, cls;
+    for (cls = 0; cls < C_COUNT; cls++)
+        for (i = 0; i < 300; i++) {
+            float fv[3][3], n[3];
+            double dv[3][3], omega, dd, cr[3], l;
+            rand_tri(&r, cls, fv, dv);
+            omega = ltc__ref_quad_tri(dv[0], dv[1], dv[2], f_one, NULL, 1e-13);
+            acc(&so, ltc_sph_solid_angle(fv[0], fv[1], fv[2]), omega, 1e-7, 1e-5, "solid angle", cls);
+            CHECK(ltc_sph_solid_angle_signed(fv[0], fv[2], fv[1]) <= 1e-7f);
+            dd = dv[0][0] * dv[1][0] + dv[0][1] * dv[1][1] + dv[0][2] * dv[1][2];
+            cr[0] = dv[0][1] * dv[1][2] - dv[0][2] * dv[1][1];
+            cr[1] = dv[0][2] * dv[1][0] - dv[0][0] * dv[1][2];
+            cr[2] = dv[0][0] * dv[1][1] - dv[0][1] * dv[1][0];
+            l = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]), dd);
+            acc(&el, ltc_sph_edge_length(fv[0], fv[1]), l, 1e-7, 1e-6, "edge length", cls);
+            if (ltc_sph_edge_normal(fv[0], fv[1], n)) {
+                CHECK_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-6, 0);
+                CHECK_NEAR(n[0] * fv[0][0] + n[1] * fv[0][1] + n[2] * fv[0][2], 0.0, 1e-6, 0);
+            }
+        }
+    printf("solid angle: worst rel %.3g; edge length: worst rel %.3g (%d cases)\n", so.worst_rel, el.worst_rel, so.n);
+    CHECK(so.fails == 0 && el.fails == 0);
+}
+
+/* the 8 sign cases of a triangle, a quad's cases, and where the clipped vertices are */
+static void t_clip(void)
+{
+    int mask;
+    for (mask = 0; mask < 8; mask++) {
+        float v[3][3], out[4][3];
+        int k, n, up = 0, j;
+        for (k = 0; k < 3; k++) {
+            double a = 2 * PI_D * k / 3;
+            v[k][0] = (float)cos(a), v[k][1] = (float)sin(a), v[k][2] = (mask >> k) & 1 ? 0.5f : -0.5f;
+            up += (mask >> k) & 1;
+        }
+        n = ltc_sph_clip_triangle((const float(*)[3])v, out);
+        CHECK_EQ_INT(n, up == 0 ? 0 : up == 3 ? 3 : up == 1 ? 3 : 4);
+        for (j = 0; j < n; j++) {
+            CHECK(out[j][2] >= 0.0f);
+            CHECK_NEAR(out[j][0] * out[j][0] + out[j][1] * out[j][1] + out[j][2] * out[j][2], 1.0, 1e-6, 0);
+        }
+    }
+    {
+        /* planar convex quads (a tangent-plane square with one corner moved along an edge): one and three
+         * corners below the horizon */
+        float q[4][3] = {{0.518f, 0.5f, 0.593f}, {0.518f, -0.5f, 0.593f}, {0.682f, -0.5f, -0.393f}, {0.6082f, 0.5f, 0.0507f}};
+        float q2[4][3] = {{0.518f, 0.5f, -0.593f}, {0.518f, -0.5f, -0.593f}, {0.682f, -0.5f, 0.393f}, {0.6082f, 0.5f, -0.0507f}};
+        float out[5][3], t[3][3];
+        int orient;
+        double e_ref;
+        double dq[3][3];
+        int k, j;
+        CHECK_EQ_INT(ltc_sph_clip_quad((const float(*)[3])q, out), 5);
+        CHECK_EQ_INT(ltc_sph_clip_quad((const float(*)[3])q2, out), 3);
+        /* the quad's clipped cosine is the sum over its two triangles */
+        e_ref = 0.0;
+        for (k = 0; k < 2; k++) {
+            int idx[3] = {0, k + 1, k + 2};
+            for (j = 0; j < 3; j++) {
+                int c;
+                for (c = 0; c < 3; c++)
+                    t[j][c] = q[idx[j]][c], dq[j][c] = q[idx[j]][c];
+            }
+            e_ref += ltc__ref_clipped_cosine((const double(*)[3])dq);
+            if (k == 0)
+                orient = ltc__ref_orientation((const double(*)[3])dq);
+        }
+        CHECK(e_ref > 0.01);
+        CHECK_NEAR(ltc_clipped_cosine_quad((const float(*)[3])q, 0), orient > 0 ? e_ref : 0.0, 1e-7, 1e-5);
+        CHECK_NEAR(ltc_clipped_cosine_quad((const float(*)[3])q, LTC_INT_TWO_SIDED), e_ref, 1e-7, 1e-5);
+        (void)t;
+    }
+}
+
+/* ---- clipped cosine, tau11, LTC constant against quadrature ---- */
+static void t_clipped_cosine(void)
+{
+    ltc_test_rng r = {5};
+    ltc_lobe id;
+    int cls, i;
+    ltc_lobe_identity(&id);
+    for (cls = 0; cls < C_COUNT; cls++) {
+        err_stat s1 = {0, 0, 0, 0}, s2 = {0, 0, 0, 0};
+        for (i = 0; i < 400; i++) {
+            float fv[3][3], fw[3][3];
+            double dv[3][3], ref;
+            int k, j;
+            rand_tri(&r, cls, fv, dv);
+            ref = ltc__ref_clipped_cosine((const double(*)[3])dv);
+            acc(&s1, ltc_clipped_cosine_tri((const float(*)[3])fv, 0), ref, 1e-7, 1e-5, "E per-item", cls);
+            acc(&s2, ltc_integrate_const(&id, (const float(*)[3])fv, 0), ref, 1e-7, 1e-5, "E kernel", cls);
+            /* reversed: one-sided 0, two-sided the same; scaled vertices: the same */
+            for (k = 0; k < 3; k++)
+                for (j = 0; j < 3; j++)
+                    fw[k][j] = fv[2 - k][j] * (k == 1 ? 3.5f : 1.0f);
+            CHECK(ltc_clipped_cosine_tri((const float(*)[3])fw, 0) == 0.0f || ref < 1e-7);
+            CHECK(ltc_integrate_const(&id, (const float(*)[3])fw, 0) == 0.0f || ref < 1e-7);
+            acc(&s2, ltc_integrate_const(&id, (const float(*)[3])fw, LTC_INT_TWO_SIDED), ref, 1e-7, 1e-5,
+                "E kernel two-sided", cls);
+        }
+        printf("clipped cosine %-15s per-item worst rel %.3g abs %.3g | kernel worst rel %.3g abs %.3g\n",
+               class_names[cls], s1.worst_rel, s1.worst_abs, s2.worst_rel, s2.worst_abs);
+        CHECK(s1.fails == 0 && s2.fails == 0);
+    }
+}
+
+static void t_tau11(void)
+{
+    ltc_test_rng r = {6};
+    int cls, i;
+    for (cls = 0; cls < C_COUNT; cls++) {
+        err_stat s = {0, 0, 0, 0};
+        for (i = 0; i < 300; i++) {
+            float fv[3][3], fw[3], fu[3];
+            double dv[3][3], w[3], u[3], ref;
+            int k;
+            rand_tri(&r, cls, fv, dv);
+            rand_dir(&r, w);
+            rand_dir(&r, u);
+            for (k = 0; k < 3; k++)
+                fw[k] = (float)w[k], fu[k] = (float)u[k], w[k] = fw[k], u[k] = fu[k];
+            ref = ltc__ref_tau11((const double(*)[3])dv, w, u);
+            acc(&s, ltc_tau11((const float(*)[3])fv, 3, fw, fu), ref, 1e-7, 1e-5, "tau11", cls);
+            /* symmetric in (w, u); tau1 against (w.u) = w.z u.z ... */
+            CHECK_NEAR(ltc_tau11((const float(*)[3])fv, 3, fu, fw), ref, 1e-7, 1e-5);
+        }
+        printf("tau11 %-15s worst rel %.3g abs %.3g\n", class_names[cls], s.worst_rel, s.worst_abs);
+        CHECK(s.fails == 0);
+    }
+}
+
+/* random lobes spanning the mapper's range: roughness 0.05..1 (alpha = r^2), incidence 0..85 deg */
+static void rand_lobe(ltc_test_rng *r, ltc_lobe *l)
+{
+    double rough = urand(r, 0.05, 1.0), a = rough * rough, th = urand(r, 0.0, 1.48);
+    float m11 = (float)(a * urand(r, 0.8, 1.2)), m22 = (float)(a * urand(r, 0.8, 1.2));
+    float m31 = (float)(urand(r, -0.3, 0.3) * a);
+    (void)ltc_lobe_from_params(l, (float)(th * urand(r, 0.8, 1.05)), (float)urand(r, 0.2, 1.0), m11, m22, m31, NULL);
+}
+
+static void t_ltc_const(void)
+{
+    ltc_test_rng r = {8};
+    int cls, i;
+    for (cls = 0; cls < C_COUNT; cls++) {
+        err_stat s = {0, 0, 0, 0};
+        for (i = 0; i < 250; i++) {
+            float fv[3][3];
+            double dv[3][3], ref;
+            ltc_lobe l;
+            ltc__ref_lobe rl;
+            rand_tri(&r, cls, fv, dv);
+            rand_lobe(&r, &l);
+            ltc__ref_lobe_of(&rl, &l);
+            ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, 1.0, NULL, NULL);
+            acc(&s, ltc_integrate_const(&l, (const float(*)[3])fv, 0), ref, 1e-7, 1e-5, "ltc const", cls);
+        }
+        printf("ltc const %-15s worst rel %.3g abs %.3g\n", class_names[cls], s.worst_rel, s.worst_abs);
+        CHECK(s.fails == 0);
+    }
+    /* the reference's change of variables against quadrature in the original space (moderate lobes) */
+    for (i = 0; i < 20; i++) {
+        float fv[3][3];
+        double dv[3][3], g[3] = {0.3, -0.2, 0.5};
+        ltc_lobe l;
+        ltc__ref_lobe rl;
+        rand_tri(&r, C_LARGE, fv, dv);
+        (void)ltc_lobe_from_params(&l, (float)urand(&r, 0, 1.2), 1.0f, (float)urand(&r, 0.3, 1), (float)urand(&r, 0.3, 1),
+                                   (float)urand(&r, -0.2, 0.2), NULL);
+        ltc__ref_lobe_of(&rl, &l);
+        CHECK_NEAR(ltc__ref_ltc_direct(&rl, (const double(*)[3])dv, 0.7, g),
+                   ltc__ref_ltc(&rl, (const double(*)[3])dv, 0.7, g, NULL), 1e-9, 1e-7);
+    }
+}
+
+/* ---- gradation ---- */
+static void t_grad_fit(void)
+{
+    ltc_test_rng r = {9};
+    int i, model;
+    for (i = 0; i < 500; i++) {
+        float fv[3][3], rad[3];
+        double dv[3][3];
+        rand_tri(&r, i % 2 ? C_LARGE : C_ANY, fv, dv);
+        rad[0] = (float)urand(&r, 0, 5), rad[1] = (float)urand(&r, 0, 5), rad[2] = (float)urand(&r, 0, 5);
+        for (model = 0; model < 2; model++) {
+            ltc_grad L;
+            int k;
+            CHECK(ltc_grad_fit((const float(*)[3])fv, rad, (ltc_grad_model)model, &L, NULL) == LTC_OK);
+            for (k = 0; k < 3; k++) /* float rounding of c + g.u: a few ulps of |c| + |g| */
+                CHECK_NEAR(ltc_grad_radiance(&L, fv[k]), rad[k],
+                           1e-6 * (fabs(L.c) + fabs(L.g[0]) + fabs(L.g[1]) + fabs(L.g[2])), 1e-6);
+            if (model == LTC_GRAD_AFFINE) { /* g in the vertices' plane */
+                float e1[3], e2[3], n[3];
+                for (k = 0; k < 3; k++)
+                    e1[k] = fv[1][k] - fv[0][k], e2[k] = fv[2][k] - fv[0][k];
+                n[0] = e1[1] * e2[2] - e1[2] * e2[1], n[1] = e1[2] * e2[0] - e1[0] * e2[2],
+                n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                /* |n.g| / (|n| |g|): the test's float plane differs from the fit's by ~1e-7/size */
+                CHECK(fabs(n[0] * L.g[0] + n[1] * L.g[1] + n[2] * L.g[2]) <=
+                      1e-4 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) *
+                          sqrt(L.g[0] * L.g[0] + L.g[1] * L.g[1] + L.g[2] * L.g[2]));
+            }
+        }
+    }
+}
+
+static void t_grad_diffuse(void)
+{
+    ltc_test_rng r = {10};
+    ltc__ref_lobe id;
+    int cls, i, model;
+    ltc__ref_lobe_params(&id, 0.0, 1.0, 1.0, 1.0, 0.0);
+    for (cls = 0; cls < C_COUNT; cls++) {
+        err_stat s = {0, 0, 0, 0};
+        if (cls == C_DEGEN || cls == C_TINY)
+            continue; /* the fit is ill-conditioned there by nature; covered by the constant tests */
+        for (i = 0; i < 150; i++) {
+            float fv[3][3], rad[3];
+            double dv[3][3];
+            rand_tri(&r, cls, fv, dv);
+            rad[0] = (float)urand(&r, 0.1, 3), rad[1] = (float)urand(&r, 0.1, 3), rad[2] = (float)urand(&r, 0.1, 3);
+            for (model = 0; model < 2; model++) {
+                ltc_grad L;
+                double g[3], ref, scale;
+                if (ltc_grad_fit((const float(*)[3])fv, rad, (ltc_grad_model)model, &L, NULL) != LTC_OK)
+                    continue;
+                g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
+                ref = ltc__ref_ltc(&id, (const double(*)[3])dv, (double)L.c, g, NULL);
+                /* the linear model's c = 0 + g.u can cancel: compare on the scale of |c| + |g| */
+                scale = fabs(L.c) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                acc(&s, ltc_grad_diffuse((const float(*)[3])fv, &L, 0), ref,
+                    1e-7 * scale, 1e-5, model ? "diffuse affine" : "diffuse linear", cls);
+            }
+        }
+        printf("gradation diffuse %-15s worst rel %.3g abs %.3g\n", class_names[cls], s.worst_rel, s.worst_abs);
+        CHECK(s.fails == 0);
+    }
+}
+
+/* ---- identities ---- */
+
+/* icosahedron subdivided `level` times, vertices on the unit sphere, faces CCW from outside */
+static int sphere_mesh(int level, float (*tri)[3][3], int cap)
+{
+    static const int f[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    double t = (1 + sqrt(5.0)) / 2, v[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                                {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    int n = 0, i, k, j, lv;
+    for (i = 0; i < 20; i++)
+        for (k = 0; k < 3; k++) {
+            double p[3] = {v[f[i][k]][0], v[f[i][k]][1], v[f[i][k]][2]};
+            norm_d(p);
+            for (j = 0; j < 3; j++)
+                tri[i][k][j] = (float)p[j];
+        }
+    n = 20;
+    for (lv = 0; lv < level; lv++) {
+        int m = n;
+        if (n * 4 > cap)
+            return n;
+        for (i = 0; i < m; i++) {
+            float a[3], b[3], c[3], ab[3], bc[3], ca[3];
+            for (j = 0; j < 3; j++) {
+                a[j] = tri[i][0][j], b[j] = tri[i][1][j], c[j] = tri[i][2][j];
+            }
+            for (j = 0; j < 3; j++) {
+                ab[j] = a[j] + b[j], bc[j] = b[j] + c[j], ca[j] = c[j] + a[j];
+            }
+            {
+                float *q[3] = {ab, bc, ca};
+                for (k = 0; k < 3; k++) {
+                    float l = sqrtf(q[k][0] * q[k][0] + q[k][1] * q[k][1] + q[k][2] * q[k][2]);
+                    q[k][0] /= l, q[k][1] /= l, q[k][2] /= l;
+                }
+            }
+#define SETT(T, P, Q, R)                                                                                   \
+    for (j = 0; j < 3; j++) {                                                                              \
+        tri[T][0][j] = P[j], tri[T][1][j] = Q[j], tri[T][2][j] = R[j];                                     \
+    }
+            SETT(i, a, ab, ca);
+            SETT(n, ab, b, bc);
+            SETT(n + 1, ca, bc, c);
+            SETT(n + 2, ab, bc, ca);
+#undef SETT
+            n += 3;
+        }
+    }
+    return n;
+}
+
+static void t_sphere_identities(void)
+{
+    static float tri[20 * 256][3][3];
+    int n = sphere_mesh(3, tri, 20 * 256), i, k;
+    double e = 0, e2 = 0, t11 = 0, lt = 0, lg = 0, lp = 0;
+    const float w[3] = {0.3f, -0.5f, 0.8f}, u[3] = {0.6f, 0.2f, -0.4f};
+    ltc_lobe l;
+    ltc_lobe_identity(&l);
+    CHECK(ltc_lobe_from_params(&l, 0.8f, 0.7f, 0.25f, 0.3f, 0.05f, NULL) == LTC_OK);
+    for (i = 0; i < n; i++) {
+        ltc_moments m;
+        ltc_grad L;
+        float rad[3] = {2.0f, 2.0f, 2.0f};
+        e += ltc_clipped_cosine_tri((const float(*)[3])tri[i], 0);
+        e2 += ltc_clipped_cosine_tri((const float(*)[3])tri[i], LTC_INT_TWO_SIDED);
+        t11 += ltc_tau11((const float(*)[3])tri[i], 3, w, u);
+        lt += ltc_integrate_const(&l, (const float(*)[3])tri[i], 0);
+        ltc_integrate_moments(&l, (const float(*)[3])tri[i], 0, &m);
+        for (k = 0; k < 3; k++)
+            lp += m.phi[k] * (k == 2);
+        CHECK(ltc_grad_fit((const float(*)[3])tri[i], rad, LTC_GRAD_AFFINE, &L, NULL) == LTC_OK);
+        lg += ltc_grad_apply(&L, &m);
+    }
+    printf("sphere of %d triangles: E %.9f (two-sided %.9f), tau11 %.9f vs %.9f, ltc %.9f (amp 0.7), affine "
+           "constant-2 gradation %.9f\n",
+           n, e, e2, t11, 4 * PI_D / 3 * (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]), lt, lg);
+    CHECK_NEAR(e, 1.0, 1e-6, 0);
+    CHECK_NEAR(e2, 1.0, 1e-6, 0);
+    CHECK_NEAR(t11, 4 * PI_D / 3 * ((double)w[0] * u[0] + (double)w[1] * u[1] + (double)w[2] * u[2]), 1e-6, 0);
+    CHECK_NEAR(lt, 0.7, 1e-6, 0);
+    CHECK_NEAR(lg, 1.4, 4e-6, 0);
+    (void)lp;
+}
+
+static void t_subdivision(void)
+{
+    ltc_test_rng r = {12};
+    int i, cls;
+    for (cls = 0; cls < C_COUNT; cls++)
+        for (i = 0; i < 100; i++) {
+            float fv[3][3], kids[4][3][3], mid[3][3], w[3] = {0.2f, 0.9f, -0.3f}, u[3] = {0.5f, -0.1f, 0.7f};
+            double dv[3][3], se = 0, st = 0, sl = 0, sd = 0, big;
+            ltc_lobe l;
+            ltc_grad L = {0.7f, {0.3f, -0.4f, 0.2f}};
+            int k, j;
+            if (cls == C_TINY || cls == C_DEGEN)
+                continue;
+            rand_tri(&r, cls, fv, dv);
+            rand_lobe(&r, &l);
+            for (k = 0; k < 3; k++) {
+                float s = 0;
+                for (j = 0; j < 3; j++)
+                    mid[k][j] = fv[k][j] + fv[(k + 1) % 3][j];
+                for (j = 0; j < 3; j++)
+                    s += mid[k][j] * mid[k][j];
+                for (j = 0; j < 3; j++)
+                    mid[k][j] /= sqrtf(s);
+            }
+            for (j = 0; j < 3; j++) {
+                kids[0][0][j] = fv[0][j], kids[0][1][j] = mid[0][j], kids[0][2][j] = mid[2][j];
+                kids[1][0][j] = mid[0][j], kids[1][1][j] = fv[1][j], kids[1][2][j] = mid[1][j];
+                kids[2][0][j] = mid[2][j], kids[2][1][j] = mid[1][j], kids[2][2][j] = fv[2][j];
+                kids[3][0][j] = mid[0][j], kids[3][1][j] = mid[1][j], kids[3][2][j] = mid[2][j];
+            }
+            for (k = 0; k < 4; k++) {
+                se += ltc_clipped_cosine_tri((const float(*)[3])kids[k], 0);
+                st += ltc_tau11((const float(*)[3])kids[k], 3, w, u);
+                sl += ltc_integrate_const(&l, (const float(*)[3])kids[k], 0);
+                sd += ltc_grad_diffuse((const float(*)[3])kids[k], &L, 0);
+            }
+            big = ltc_clipped_cosine_tri((const float(*)[3])fv, 0);
+            CHECK_NEAR(se, big, 2e-7, 1e-5);
+            CHECK_NEAR(st, ltc_tau11((const float(*)[3])fv, 3, w, u), 2e-7, 1e-5);
+            CHECK_NEAR(sl, ltc_integrate_const(&l, (const float(*)[3])fv, 0), 2e-7, 1e-5);
+            CHECK_NEAR(sd, ltc_grad_diffuse((const float(*)[3])fv, &L, 0), 4e-7, 1e-5);
+        }
+}
+
+static void t_grad_constant(void)
+{
+    ltc_test_rng r = {13};
+    int i;
+    for (i = 0; i < 300; i++) {
+        float fv[3][3], rad[3] = {1.7f, 1.7f, 1.7f};
+        double dv[3][3];
+        ltc_lobe l;
+        ltc_grad La, Ll;
+        ltc_moments m;
+        rand_tri(&r, i % 3 ? C_ANY : C_STRADDLE, fv, dv);
+        rand_lobe(&r, &l);
+        CHECK(ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &La, NULL) == LTC_OK);
+        ltc_integrate_moments(&l, (const float(*)[3])fv, 0, &m);
+        CHECK_NEAR(ltc_grad_apply(&La, &m), 1.7 * ltc_integrate_const(&l, (const float(*)[3])fv, 0), 1e-7, 1e-5);
+        CHECK_NEAR(ltc_grad_diffuse((const float(*)[3])fv, &La, 0), 1.7 * ltc_clipped_cosine_tri((const float(*)[3])fv, 0),
+                   1e-7, 1e-5);
+        /* the linear model of a constant is above it inside the triangle: more light, never less */
+        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &Ll, NULL) == LTC_OK)
+            CHECK(ltc_grad_diffuse((const float(*)[3])fv, &Ll, 0) >=
+                  (1.7f - 1e-5f) * ltc_clipped_cosine_tri((const float(*)[3])fv, 0) - 1e-7f);
+    }
+}
+
+/* ---- SIMD back ends against scalar ---- */
+#ifdef LTC_TEST_SMALL
+#define NS 20011 /* bare metal: a few MiB of RAM */
+#else
+#define NS 1000003
+#endif
+static float *sv[9], *se_[8], *sm[9], *sminv[9], *samp, *sscale[2];
+
+/* The kernels use no FMA and the same operation order on every back end: results must be bit-identical.
+ * The test also reports differences in ulps of the scale of the summed terms (ltc__ref_sum_scale), the
+ * measure that would apply to a fused variant. */
+static double ulps_of(float a, float b, float scale)
+{
+    return fabs((double)a - (double)b) / (1.1920929e-7 * (double)(scale > 1e-30f ? scale : 1e-30f));
+}
+
+static void t_simd_agree(void)
+{
+    ltc_test_rng r = {14};
+    ltc_lobe l;
+    ltc__ref_lobe rl;
+    size_t i;
+    int k, b, cls;
+    int nomem = 0;
+    for (k = 0; k < 9; k++) {
+        nomem |= !(sv[k] = (float *)malloc(NS * sizeof(float)));
+        nomem |= !(sm[k] = (float *)malloc(NS * sizeof(float)));
+        nomem |= !(sminv[k] = (float *)malloc(NS * sizeof(float)));
+    }
+    for (k = 0; k < 8; k++)
+        nomem |= !(se_[k] = (float *)malloc(NS * sizeof(float)));
+    nomem |= !(samp = (float *)malloc(NS * sizeof(float)));
+    nomem |= !(sscale[0] = (float *)malloc(NS * sizeof(float)));
+    nomem |= !(sscale[1] = (float *)malloc(NS * sizeof(float)));
+    CHECK(!nomem);
+    if (nomem)
+        return;
+    CHECK(ltc_lobe_from_params(&l, 0.7f, 0.9f, 0.2f, 0.25f, 0.03f, NULL) == LTC_OK);
+    ltc__ref_lobe_of(&rl, &l);
+    for (i = 0; i < NS; i++) {
+        float fv[3][3];
+        double dv[3][3];
+        ltc_lobe li;
+        cls = (int)(i % C_COUNT);
+        rand_tri(&r, cls, fv, dv);
+        if (i % 7 == 3) { /* clockwise ones too */
+            for (k = 0; k < 3; k++) {
+                float t = fv[1][k];
+                double td = dv[1][k];
+                fv[1][k] = fv[2][k], fv[2][k] = t;
+                dv[1][k] = dv[2][k], dv[2][k] = td;
+            }
+        }
+        for (k = 0; k < 9; k++)
+            sv[k][i] = fv[k / 3][k % 3];
+        sscale[0][i] = (float)ltc__ref_sum_scale(&rl, (const double(*)[3])dv);
+        rand_lobe(&r, &li);
+        for (k = 0; k < 9; k++)
+            sm[k][i] = li.m[k], sminv[k][i] = li.minv[k];
+        samp[i] = li.amplitude;
+    }
+    for (i = 0; i < NS; i++) { /* the lobes kernel's triangle is number 11 */
+        ltc_lobe li;
+        ltc__ref_lobe rli;
+        double dv[3][3];
+        for (k = 0; k < 9; k++)
+            li.m[k] = sm[k][i], dv[k / 3][k % 3] = sv[k][11];
+        li.amplitude = samp[i];
+        ltc__ref_lobe_of(&rli, &li);
+        sscale[1][i] = (float)ltc__ref_sum_scale(&rli, (const double(*)[3])dv);
+    }
+    sv[0][5] = (float)NAN, sv[4][6] = (float)INFINITY, sv[0][7] = sv[1][7] = sv[2][7] = 0.0f;
+    sminv[3][9] = (float)NAN;
+    for (b = 1; b < LTC_SIMD_BACKEND_COUNT; b++) {
+        int two, kern;
+        double worst[2] = {0.0, 0.0};
+        size_t over[2] = {0, 0}, bad = 0;
+        if (!ltc_simd_supported((ltc_simd_backend)b))
+            continue;
+        for (two = 0; two < 2; two++)
+            for (kern = 0; kern < 2; kern++) {
+                if (kern == 0) {
+                    const float *const *vv = (const float *const *)sv;
+                    ltc__int_tris_on(LTC_SIMD_SCALAR, l.minv, l.m, l.amplitude, two, NS, vv, se_[0], se_[1], se_[2],
+                                     se_[3]);
+                    CHECK(ltc__int_tris_on((ltc_simd_backend)b, l.minv, l.m, l.amplitude, two, NS, vv, se_[4], se_[5],
+                                           se_[6], se_[7]));
+                    CHECK(se_[4][5] == 0.0f && se_[4][6] == 0.0f && se_[4][7] == 0.0f);
+                } else {
+                    const float tv[9] = {sv[0][11], sv[1][11], sv[2][11], sv[3][11], sv[4][11],
+                                         sv[5][11], sv[6][11], sv[7][11], sv[8][11]};
+                    const float *const *mi = (const float *const *)sminv, *const *mm = (const float *const *)sm;
+                    ltc__int_lobes_on(LTC_SIMD_SCALAR, mi, mm, samp, two, NS, tv, se_[0], se_[1], se_[2], se_[3]);
+                    CHECK(ltc__int_lobes_on((ltc_simd_backend)b, mi, mm, samp, two, NS, tv, se_[4], se_[5], se_[6],
+                                            se_[7]));
+                    CHECK(se_[4][9] == 0.0f);
+                }
+                for (i = 0; i < NS; i++)
+                    for (k = 0; k < 4; k++) {
+                        double u = ulps_of(se_[k + 4][i], se_[k][i], sscale[kern][i]);
+                        int which = k > 0;
+                        if (u > worst[which])
+                            worst[which] = u;
+                        if (u > 4.0)
+                            over[which]++;
+                        if (memcmp(&se_[k + 4][i], &se_[k][i], sizeof(float)) != 0) { /* bit-identical */
+                            if (bad++ < 4)
+                                fprintf(stderr, "  %s %s #%u out %d: %.9g vs scalar %.9g (scale %.3g)\n",
+                                        ltc_simd_name((ltc_simd_backend)b), kern ? "lobes" : "tris", (unsigned)i, k,
+                                        (double)se_[k + 4][i], (double)se_[k][i], (double)sscale[kern][i]);
+                        }
+                    }
+            }
+        printf("%s vs scalar, %d cases x 2 kernels x 2 sidedness, in ulps of the summed terms' scale: E worst "
+               "%.2f (%u over 4), phi worst %.2f (%u over 4)\n",
+               ltc_simd_name((ltc_simd_backend)b), NS, worst[0], (unsigned)over[0], worst[1], (unsigned)over[1]);
+        CHECK(bad == 0);
+    }
+    for (k = 0; k < 9; k++) {
+        free(sv[k]);
+        free(sm[k]);
+        free(sminv[k]);
+    }
+    for (k = 0; k < 8; k++)
+        free(se_[k]);
+    free(samp);
+    free(sscale[0]);
+    free(sscale[1]);
+}
+
+static void t_bad_input(void)
+{
+    const float good[3][3] = {{0.1f, 0.2f, 1.0f}, {0.5f, 0.1f, 0.8f}, {0.0f, 0.6f, 0.7f}};
+    float v[3][3], out[4][3];
+    ltc_lobe l;
+    ltc_moments m;
+    ltc_grad L;
+    ltc_error e = {0};
+    float x[9] = {0}, rad[3] = {1, 2, 3};
+    ltc_tri_soa soa;
+    int k, j, which;
+    ltc_lobe_identity(&l);
+    for (which = 0; which < 4; which++) {
+        memcpy(v, good, sizeof v);
+        v[1][which % 3] = which == 0 ? (float)NAN : which == 1 ? (float)INFINITY : which == 2 ? -(float)INFINITY : 0.0f;
+        if (which == 3)
+            v[1][0] = v[1][1] = v[1][2] = 0.0f;
+        CHECK(ltc_clipped_cosine_tri((const float(*)[3])v, 0) == 0.0f);
+        CHECK(ltc_integrate_const(&l, (const float(*)[3])v, 0) == 0.0f);
+        ltc_integrate_moments(&l, (const float(*)[3])v, LTC_INT_TWO_SIDED, &m);
+        CHECK(m.e == 0.0f && m.phi[0] == 0.0f && m.phi[1] == 0.0f && m.phi[2] == 0.0f);
+        CHECK(ltc_sph_clip_triangle((const float(*)[3])v, out) == 0);
+        CHECK(ltc_tau11((const float(*)[3])v, 3, good[0], good[1]) == 0.0f);
+        CHECK(ltc_sph_solid_angle(v[0], v[1], v[2]) == 0.0f);
+        CHECK(ltc_grad_fit((const float(*)[3])v, rad, LTC_GRAD_AFFINE, &L, &e) != LTC_OK);
+    }
+    /* degenerate but finite: all three vertices equal */
+    for (k = 0; k < 3; k++)
+        for (j = 0; j < 3; j++)
+            v[k][j] = good[0][j];
+    CHECK(ltc_clipped_cosine_tri((const float(*)[3])v, 0) == 0.0f);
+    CHECK(ltc_integrate_grad(&l, (const float(*)[3])v, &L, 0) == 0.0f);
+    CHECK(ltc_grad_fit((const float(*)[3])v, rad, LTC_GRAD_LINEAR, &L, &e) == LTC_ERR_DEGENERATE);
+    CHECK(ltc_grad_fit((const float(*)[3])good, rad, (ltc_grad_model)7, &L, &e) == LTC_ERR_INVALID_ARG);
+    rad[1] = (float)NAN;
+    CHECK(ltc_grad_fit((const float(*)[3])good, rad, LTC_GRAD_LINEAR, &L, &e) == LTC_ERR_NOT_FINITE);
+    /* batch argument checks */
+    for (k = 0; k < 9; k++)
+        soa.v[k] = x + k;
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, &l, &soa, 1, 0, x, NULL, NULL, NULL, &e) == LTC_OK);
+    CHECK(x[0] == 0.0f);
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, &l, &soa, 1, 0, x, x, NULL, NULL, &e) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, NULL, &soa, 1, 0, x, NULL, NULL, NULL, &e) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, &l, &soa, 1, 0, NULL, NULL, NULL, NULL, &e) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_integrate_batch(LTC_SIMD_BACKEND_COUNT, &l, &soa, 1, 0, x, NULL, NULL, NULL, &e) == LTC_ERR_UNSUPPORTED);
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, &l, &soa, 0, 0, x, NULL, NULL, NULL, &e) == LTC_OK);
+    soa.v[4] = NULL;
+    CHECK(ltc_integrate_batch(LTC_SIMD_SCALAR, &l, &soa, 1, 0, x, NULL, NULL, NULL, &e) == LTC_ERR_INVALID_ARG);
+    CHECK(strlen(e.message) > 0);
+}
+
+/* the batch API against the per-item functions, with tails of every length */
+static void t_batch_api(void)
+{
+    ltc_test_rng r = {15};
+    enum { N = 37 };
+    static float v[9][N], e[N], px[N], py[N], pz[N], le[N], lm[9][N], lmi[9][N], la[N];
+    ltc_lobe l, lobes[N];
+    ltc_tri_soa soa;
+    ltc_lobe_soa ls;
+    size_t i, n;
+    int k, b;
+    float tri0[3][3];
+    rand_lobe(&r, &l);
+    for (i = 0; i < N; i++) {
+        float fv[3][3];
+        double dv[3][3];
+        rand_tri(&r, (int)(i % C_COUNT), fv, dv);
+        for (k = 0; k < 9; k++)
+            v[k][i] = fv[k / 3][k % 3];
+        rand_lobe(&r, &lobes[i]);
+        for (k = 0; k < 9; k++)
+            lm[k][i] = lobes[i].m[k], lmi[k][i] = lobes[i].minv[k];
+        la[i] = lobes[i].amplitude;
+    }
+    for (k = 0; k < 9; k++) {
+        soa.v[k] = v[k];
+        ls.m[k] = lm[k];
+        ls.minv[k] = lmi[k];
+        tri0[k / 3][k % 3] = v[k][0];
+    }
+    ls.amplitude = la;
+    for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
+        if (!ltc_simd_supported((ltc_simd_backend)b))
+            continue;
+        for (n = 0; n <= N; n += 1 + (n > 20) * 4) {
+            CHECK(ltc_integrate_batch((ltc_simd_backend)b, &l, &soa, n, 0, e, px, py, pz, NULL) == LTC_OK);
+            CHECK(ltc_integrate_lobes_batch((ltc_simd_backend)b, &ls, n, (const float(*)[3])tri0, 0, le, NULL, NULL,
+                                            NULL, NULL) == LTC_OK);
+            for (i = 0; i < n; i++) {
+                float t[3][3];
+                double dv[3][3], d0[3][3];
+                ltc__ref_lobe rl, rli;
+                float sc, sci;
+                ltc_moments m;
+                for (k = 0; k < 9; k++) {
+                    t[k / 3][k % 3] = v[k][i];
+                    dv[k / 3][k % 3] = v[k][i];
+                    d0[k / 3][k % 3] = tri0[k / 3][k % 3];
+                }
+                ltc__ref_lobe_of(&rl, &l);
+                ltc__ref_lobe_of(&rli, &lobes[i]);
+                sc = (float)ltc__ref_sum_scale(&rl, (const double(*)[3])dv);
+                sci = (float)ltc__ref_sum_scale(&rli, (const double(*)[3])d0);
+                ltc_integrate_moments(&l, (const float(*)[3])t, 0, &m);
+                CHECK(e[i] == m.e && ulps_of(e[i], m.e, sc) == 0.0);
+                CHECK(px[i] == m.phi[0] && py[i] == m.phi[1] && pz[i] == m.phi[2]);
+                CHECK(le[i] == ltc_integrate_const(&lobes[i], (const float(*)[3])tri0, 0) && sci >= 0.0f);
+            }
+        }
+    }
+}
+
+LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip", t_clip},
+              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const},
+              {"grad_fit", t_grad_fit}, {"grad_diffuse", t_grad_diffuse}, {"grad_constant", t_grad_constant},
+              {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
+              {"simd_agree", t_simd_agree}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})
