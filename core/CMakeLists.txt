@@ -21,6 +21,8 @@ target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 
 # ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) --------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)
+target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c)
+ltc_add_simd_sources(ltcir_core kernels/mapper_mlp.c)
 
 add_library(ltcir::core ALIAS ltcir_core)
 set_target_properties(ltcir_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ltcir_core)

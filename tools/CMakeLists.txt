@@ -23,6 +23,7 @@ target_link_libraries(ltcir PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir integrate
 # ---- plugins (issue 5): ltcir info  (guard with if(LTC_BUILD_PLUGINS))
 # ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
+target_sources(ltcir PRIVATE ltcir/cmd_mapper.c) # needs LTC_CORE_DOUBLE (the default)
 ltc_strict(ltcir)
 install(TARGETS ltcir RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

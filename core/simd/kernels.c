@@ -61,3 +61,21 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
 #undef ARGS
 }
 
+/* ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) ---- */
+int ltc__mlp_batch_on(ltc_simd_backend backend, const struct ltc_mlp *mlp, size_t n, const float *theta,
+                      const float *rough, float *const *out, float *const *dout)
+{
+    switch (backend) {
+    case LTC_SIMD_SCALAR: ltc__mlp_batch_scalar(mlp, n, theta, rough, out, dout); return 1;
+#ifdef LTC_HAVE_SSE2
+    case LTC_SIMD_SSE2: ltc__mlp_batch_sse2(mlp, n, theta, rough, out, dout); return 1;
+#endif
+#ifdef LTC_HAVE_AVX2
+    case LTC_SIMD_AVX2: ltc__mlp_batch_avx2(mlp, n, theta, rough, out, dout); return 1;
+#endif
+#ifdef LTC_HAVE_NEON
+    case LTC_SIMD_NEON: ltc__mlp_batch_neon(mlp, n, theta, rough, out, dout); return 1;
+#endif
+    default: return 0;
+    }
+}

@@ -38,4 +38,13 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
                       int flags, size_t n, const float *v, float *e, float *px, float *py, float *pz);
 
 
+/* ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) ---- */
+/* The mapper MLP over n states (inputs finite; clamped inside), outputs in ltc_mapper_lobe order into
+ * out[0..7) and their roughness derivatives into dout[0..7) (dout may be NULL). core/kernels/mapper_mlp.c */
+struct ltc_mlp;
+LTC__DECLARE_KERNEL(void, ltc__mlp_batch, (const struct ltc_mlp *mlp, size_t n, const float *theta,
+                                           const float *rough, float *const *out, float *const *dout));
+int ltc__mlp_batch_on(ltc_simd_backend backend, const struct ltc_mlp *mlp, size_t n, const float *theta,
+                      const float *rough, float *const *out, float *const *dout);
+
 #endif

@@ -15,5 +15,9 @@ int cmd_budget(int argc, char **argv);
 /* integration kernels (issue 3) */
 /* plugins (issue 5) */
 /* mapper (issue 4) */
+int cmd_mapper(int argc, char **argv);
+int cmd_mapper_report(int argc, char **argv);
+int cmd_fit_lut(int argc, char **argv);
+int cmd_fit_mapper(int argc, char **argv);
 
 #endif

@@ -11,6 +11,10 @@ static const cli_command commands[] = {
     /* integration kernels (issue 3) */
     /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
     /* mapper (issue 4) */
+    {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
+    {"mapper-report", "DESIGN 5 lobe error of the MLP and LUT mappers, side by side", cmd_mapper_report},
+    {"fit-lut", "regenerate the classic 64x64 LTC table (Nelder-Mead per cell)", cmd_fit_lut},
+    {"fit-mapper", "train the LTC mapper MLP (--seed N)", cmd_fit_mapper},
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 

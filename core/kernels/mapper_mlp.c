@@ -1,0 +1,136 @@
+/* core/kernels/mapper_mlp.c -- the LTC mapper's MLP over a batch of states, one state per SIMD lane,
+ * compiled once per back end (see core/simd/simd.h). Same formulas as core/mlp.c's scalar reference
+ * (include/ltcir/mapper.h documents them); inputs must be finite (core/mapper.c checks). */
+#include "../simd/simd.h"
+#include "../simd/kernels.h"
+#include "ltcir/mapper.h"
+
+static inline ltc_vf v_s(ltc_vf x, ltc_vf *ds)
+{
+    ltc_vf half = ltc_v_set1(0.5f), one = ltc_v_set1(1.0f);
+    ltc_vf r = ltc_v_div(one, ltc_v_sqrt(ltc_v_fma(x, x, one)));
+    *ds = ltc_v_mul(half, ltc_v_mul(r, ltc_v_mul(r, r)));
+    return ltc_v_fma(ltc_v_mul(half, x), r, half);
+}
+
+static inline ltc_vf v_e(ltc_vf x, ltc_vf *de)
+{
+    ltc_vf c = ltc_v_clamp(x, ltc_v_set1(-200.0f), ltc_v_set1(60.0f));
+    ltc_vf t = ltc_v_fma(c, ltc_v_set1(1.0f / 256.0f), ltc_v_set1(1.0f)), e = t;
+    int k;
+    for (k = 0; k < 8; k++)
+        e = ltc_v_mul(e, e);
+    *de = ltc_v_select(ltc_v_eq(x, c), ltc_v_div(e, t), ltc_v_zero());
+    return e;
+}
+
+/* LTC_VW states from tin[0..VW), rin[0..VW) to out[j][at + m] for m < count (count <= LTC_VW) */
+static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float *const *out,
+                  float *const *dout, size_t at, size_t count)
+{
+    ltc_vf h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
+    ltc_vf th, r, alpha, dalpha, e, de, s, ds, s6, ds6, res[7], dres[7];
+    const ltc_vf one = ltc_v_set1(1.0f);
+    unsigned k, i, j;
+    th = ltc_v_load_u(tin);
+    r = ltc_v_load_u(rin);
+    th = ltc_v_clamp(th, ltc_v_zero(), ltc_v_set1(LTC_MAPPER_THETA_MAX));
+    r = ltc_v_clamp(r, ltc_v_zero(), one);
+    h[0] = ltc_v_sub(ltc_v_div(ltc_v_mul(ltc_v_set1(2.0f), th), ltc_v_set1(1.57079632679489662f)), one);
+    h[1] = ltc_v_sub(ltc_v_mul(ltc_v_set1(2.0f), r), one);
+    dh[0] = ltc_v_zero();
+    dh[1] = ltc_v_set1(2.0f);
+    for (k = 0; k < LTC_MLP_LAYERS; k++) {
+        unsigned ni = mlp->width[k], no = mlp->width[k + 1];
+        const float *w = mlp->w[k], *b = mlp->b[k];
+        for (j = 0; j < no; j++) {
+            ltc_vf acc = ltc_v_set1(b[j]), dacc = ltc_v_zero();
+            for (i = 0; i < ni; i++) {
+                ltc_vf wv = ltc_v_set1(w[j * ni + i]);
+                acc = ltc_v_fma(wv, h[i], acc);
+                dacc = ltc_v_fma(wv, dh[i], dacc);
+            }
+            z[j] = acc;
+            dz[j] = dacc;
+        }
+        if (k + 1 < LTC_MLP_LAYERS) {
+            for (j = 0; j < no; j++) {
+                ltc_vf q = ltc_v_div(one, ltc_v_sqrt(ltc_v_fma(z[j], z[j], one)));
+                h[j] = ltc_v_mul(z[j], q);
+                dh[j] = ltc_v_mul(ltc_v_mul(q, ltc_v_mul(q, q)), dz[j]);
+            }
+        }
+    }
+    alpha = ltc_v_mul(r, r);
+    {
+        ltc_vm small = ltc_v_lt(alpha, ltc_v_set1(1e-4f));
+        dalpha = ltc_v_select(small, ltc_v_zero(), ltc_v_add(r, r));
+        alpha = ltc_v_select(small, ltc_v_set1(1e-4f), alpha);
+    }
+    res[0] = ltc_v_fma(alpha, z[0], th);
+    dres[0] = ltc_v_fma(dalpha, z[0], ltc_v_mul(alpha, dz[0]));
+    s = v_s(z[1], &ds);
+    res[1] = ltc_v_mul(ltc_v_set1(1.25f), s);
+    dres[1] = ltc_v_mul(ltc_v_set1(1.25f), ltc_v_mul(ds, dz[1]));
+    e = v_e(z[2], &de);
+    res[2] = ltc_v_mul(alpha, e);
+    dres[2] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[2])));
+    e = v_e(z[3], &de);
+    res[3] = ltc_v_mul(alpha, e);
+    dres[3] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[3])));
+    res[4] = ltc_v_mul(r, z[4]);
+    dres[4] = ltc_v_fma(r, dz[4], z[4]);
+    e = v_e(z[5], &de);
+    {
+        ltc_vf ip = ltc_v_div(one, ltc_v_add(one, e));
+        s = ltc_v_mul(e, ip);
+        ds = ltc_v_mul(de, ltc_v_mul(ip, ip));
+    }
+    res[5] = s;
+    dres[5] = ltc_v_mul(ds, dz[5]);
+    e = v_e(z[6], &de);
+    {
+        ltc_vf ip = ltc_v_div(one, ltc_v_add(one, e));
+        s6 = ltc_v_mul(e, ip);
+        ds6 = ltc_v_mul(de, ltc_v_mul(ip, ip));
+    }
+    res[6] = ltc_v_mul(s, s6);
+    dres[6] = ltc_v_fma(dres[5], s6, ltc_v_mul(s, ltc_v_mul(ds6, dz[6])));
+    if (count == (size_t)LTC_VW) {
+        for (j = 0; j < 7; j++) {
+            ltc_v_store_u(out[j] + at, res[j]);
+            if (dout)
+                ltc_v_store_u(dout[j] + at, dres[j]);
+        }
+    } else {
+        float buf[LTC_VW];
+        size_t m;
+        for (j = 0; j < 7; j++) {
+            ltc_v_store_u(buf, res[j]);
+            for (m = 0; m < count; m++)
+                out[j][at + m] = buf[m];
+            if (dout) {
+                ltc_v_store_u(buf, dres[j]);
+                for (m = 0; m < count; m++)
+                    dout[j][at + m] = buf[m];
+            }
+        }
+    }
+}
+
+void LTC_SIMD_FN(ltc__mlp_batch)(const struct ltc_mlp *mlp, size_t n, const float *theta, const float *rough,
+                                 float *const *out, float *const *dout)
+{
+    size_t i = 0;
+    for (; i + LTC_VW <= n; i += LTC_VW)
+        lanes(mlp, theta + i, rough + i, out, dout, i, (size_t)LTC_VW);
+    if (i < n) {
+        float tb[LTC_VW], rb[LTC_VW];
+        size_t k;
+        for (k = 0; k < (size_t)LTC_VW; k++) {
+            tb[k] = i + k < n ? theta[i + k] : 0.0f;
+            rb[k] = i + k < n ? rough[i + k] : 0.0f;
+        }
+        lanes(mlp, tb, rb, out, dout, i, n - i);
+    }
+}

@@ -1,0 +1,185 @@
+/* core/mapper.c -- the LTC mapper interface over its two back ends (include/ltcir/mapper.h). */
+#include <math.h>
+
+#include "ltcir/mapper.h"
+#include "mapper_internal.h"
+#include "simd/kernels.h"
+
+void ltc_mlp_default(ltc_mlp *mlp)
+{
+    const float *p = ltc__mlp_default_params;
+    unsigned k;
+    if (!mlp)
+        return;
+    for (k = 0; k <= LTC_MLP_LAYERS; k++)
+        mlp->width[k] = ltc__mlp_default_width[k];
+    for (k = 0; k < LTC_MLP_LAYERS; k++) {
+        mlp->w[k] = p;
+        p += mlp->width[k] * mlp->width[k + 1];
+        mlp->b[k] = p;
+        p += mlp->width[k + 1];
+    }
+}
+
+ltc_status ltc_mapper_init_lut(ltc_mapper *mapper, ltc_error *err)
+{
+    if (!mapper)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_lut: NULL mapper");
+    mapper->kind = LTC_MAPPER_LUT;
+    mapper->lut = ltc__lut_data;
+    mapper->backend = ltc_simd_best();
+    return LTC_OK;
+}
+
+ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_error *err)
+{
+    unsigned k;
+    size_t i, n;
+    ltc_mlp def;
+    if (!mapper)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: NULL mapper");
+    if (!weights) {
+        ltc_mlp_default(&def);
+        weights = &def;
+    }
+    if (weights->width[0] != LTC_MLP_INPUTS || weights->width[LTC_MLP_LAYERS] != LTC_MLP_OUTPUTS)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: widths must be %u ... %u",
+                             LTC_MLP_INPUTS, LTC_MLP_OUTPUTS);
+    for (k = 0; k < LTC_MLP_LAYERS; k++) {
+        if (k > 0 && (weights->width[k] < 1 || weights->width[k] > LTC_MLP_MAX_WIDTH))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: hidden width %u is %u", k,
+                                 weights->width[k]);
+        if (!weights->w[k] || !weights->b[k])
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: layer %u has NULL arrays", k);
+    }
+    for (k = 0; k < LTC_MLP_LAYERS; k++) {
+        n = (size_t)weights->width[k] * weights->width[k + 1];
+        for (i = 0; i < n; i++)
+            if (!(weights->w[k][i] - weights->w[k][i] == 0.0f))
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_mapper_init_mlp: layer %u weight %zu", k, i);
+        for (i = 0; i < weights->width[k + 1]; i++)
+            if (!(weights->b[k][i] - weights->b[k][i] == 0.0f))
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_mapper_init_mlp: layer %u bias %zu", k, i);
+    }
+    mapper->kind = LTC_MAPPER_MLP;
+    mapper->mlp = *weights;
+    mapper->lut = 0;
+    mapper->backend = ltc_simd_best();
+    return LTC_OK;
+}
+
+ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, ltc_error *err)
+{
+    if (!mapper)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_set_backend: NULL mapper");
+    if (!ltc_simd_built(backend))
+        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "ltc_mapper_set_backend: %s is not built",
+                             ltc_simd_name(backend));
+    mapper->backend = backend;
+    return LTC_OK;
+}
+
+static float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+static void to_lobe(const float v[7], ltc_mapper_lobe *l)
+{
+    l->theta_t = v[0];
+    l->amplitude = v[1];
+    l->m11 = v[2];
+    l->m22 = v[3];
+    l->m31 = v[4];
+    l->fresnel_a = v[5];
+    l->fresnel_b = v[6];
+}
+
+ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_mapper_lobe *out,
+                           ltc_mapper_lobe *d_droughness, ltc_error *err)
+{
+    if (!mapper || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval: NULL %s", mapper ? "out" : "mapper");
+    if (!(theta - theta == 0.0f) || !(roughness - roughness == 0.0f))
+        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_mapper_eval: %s not finite",
+                             theta - theta == 0.0f ? "roughness" : "theta");
+    theta = clampf(theta, 0.0f, LTC_MAPPER_THETA_MAX);
+    roughness = clampf(roughness, 0.0f, 1.0f);
+    if (mapper->kind == LTC_MAPPER_LUT) {
+        ltc__lut_eval(mapper->lut, theta, roughness, out, d_droughness);
+    } else if (mapper->kind == LTC_MAPPER_MLP) {
+        float v[7], dv[7];
+        ltc__mlp_eval(&mapper->mlp, theta, roughness, v, d_droughness ? dv : 0);
+        to_lobe(v, out);
+        if (d_droughness)
+            to_lobe(dv, d_droughness);
+    } else {
+        return ltc_error_set(err, LTC_ERR_STATE, "ltc_mapper_eval: mapper not initialised");
+    }
+    return LTC_OK;
+}
+
+ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float *theta, const float *roughness,
+                                 const ltc_mapper_soa *out, const ltc_mapper_soa *d_out, ltc_error *err)
+{
+    size_t i;
+    if (!mapper || !out || (n && (!theta || !roughness)))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval_batch: NULL argument");
+    if (!out->theta_t || !out->amplitude || !out->m11 || !out->m22 || !out->m31 || !out->fresnel_a ||
+        !out->fresnel_b)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval_batch: an output array is NULL");
+    if (d_out && (!d_out->theta_t || !d_out->amplitude || !d_out->m11 || !d_out->m22 || !d_out->m31 ||
+                  !d_out->fresnel_a || !d_out->fresnel_b))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval_batch: a derivative array is NULL");
+    for (i = 0; i < n; i++)
+        if (!(theta[i] - theta[i] == 0.0f) || !(roughness[i] - roughness[i] == 0.0f))
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_mapper_eval_batch: state %zu not finite", i);
+    if (mapper->kind == LTC_MAPPER_MLP) {
+        float *o[7], *d[7];
+        o[0] = out->theta_t; o[1] = out->amplitude; o[2] = out->m11; o[3] = out->m22; o[4] = out->m31;
+        o[5] = out->fresnel_a; o[6] = out->fresnel_b;
+        if (d_out) {
+            d[0] = d_out->theta_t; d[1] = d_out->amplitude; d[2] = d_out->m11; d[3] = d_out->m22;
+            d[4] = d_out->m31; d[5] = d_out->fresnel_a; d[6] = d_out->fresnel_b;
+        }
+        if (!ltc__mlp_batch_on(mapper->backend, &mapper->mlp, n, theta, roughness, o, d_out ? d : 0))
+            return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "ltc_mapper_eval_batch: back end %s not built",
+                                 ltc_simd_name(mapper->backend));
+        return LTC_OK;
+    }
+    if (mapper->kind != LTC_MAPPER_LUT)
+        return ltc_error_set(err, LTC_ERR_STATE, "ltc_mapper_eval_batch: mapper not initialised");
+    for (i = 0; i < n; i++) {
+        ltc_mapper_lobe l, dl;
+        ltc__lut_eval(mapper->lut, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f),
+                      &l, d_out ? &dl : 0);
+        out->theta_t[i] = l.theta_t;
+        out->amplitude[i] = l.amplitude;
+        out->m11[i] = l.m11;
+        out->m22[i] = l.m22;
+        out->m31[i] = l.m31;
+        out->fresnel_a[i] = l.fresnel_a;
+        out->fresnel_b[i] = l.fresnel_b;
+        if (d_out) {
+            d_out->theta_t[i] = dl.theta_t;
+            d_out->amplitude[i] = dl.amplitude;
+            d_out->m11[i] = dl.m11;
+            d_out->m22[i] = dl.m22;
+            d_out->m31[i] = dl.m31;
+            d_out->fresnel_a[i] = dl.fresnel_a;
+            d_out->fresnel_b[i] = dl.fresnel_b;
+        }
+    }
+    return LTC_OK;
+}
+
+void ltc_mapper_lobe_matrix(const ltc_mapper_lobe *lobe, float m[9])
+{
+    float c = cosf(lobe->theta_t), s = sinf(lobe->theta_t);
+    m[0] = c * lobe->m11 - s * lobe->m31;
+    m[1] = 0.0f;
+    m[2] = -s;
+    m[3] = 0.0f;
+    m[4] = lobe->m22;
+    m[5] = 0.0f;
+    m[6] = s * lobe->m11 + c * lobe->m31;
+    m[7] = 0.0f;
+    m[8] = c;
+}

@@ -1,0 +1,45 @@
+/* core/mapper_internal.h -- internal: pieces of the LTC mapper (issue 4) shared by core/mapper.c,
+ * core/mlp.c, core/lut.c, the SIMD kernel core/kernels/mapper_mlp.c and the double trainer. Not installed. */
+#ifndef LTC_CORE_MAPPER_INTERNAL_H
+#define LTC_CORE_MAPPER_INTERNAL_H
+
+#include <math.h>
+
+#include "ltcir/mapper.h"
+
+/* The committed data (core/data/). */
+extern const float ltc__lut_data[LTC_LUT_SIZE * LTC_LUT_SIZE * LTC_LUT_CHANNELS];
+/* default weights: widths and parameters in weights-file order (layer by layer, W row-major then b) */
+extern const unsigned ltc__mlp_default_width[LTC_MLP_LAYERS + 1];
+extern const float ltc__mlp_default_params[];
+
+/* Scalar MLP evaluation: the 7 mapper outputs in ltc_mapper_lobe order, and their derivatives with respect
+ * to roughness (dout may be NULL). theta, roughness already clamped. */
+void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7], float dout[7]);
+/* Bilinear LUT lookup (theta, roughness clamped). */
+void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_mapper_lobe *out, ltc_mapper_lobe *d);
+/* Lobe parameters from the LUT's packed inverse {a, b, c, d} (and their derivatives from the packed
+ * derivatives when dp/dlobe are not NULL). */
+void ltc__lut_packed_to_params(const float p[4], const float dp[4], float *theta_t, float *m11, float *m22,
+                               float *m31, float dparams[4]);
+
+/* the activations, float */
+static inline float ltc__act_s(float x) { return 0.5f + 0.5f * x / sqrtf(1.0f + x * x); }
+static inline float ltc__act_ds(float x)
+{
+    float r = 1.0f / sqrtf(1.0f + x * x);
+    return 0.5f * r * r * r;
+}
+/* E(x) = (1 + x/256)^256, x clamped to [-200, 60]; *d = E'(x) (0 where clamped) */
+static inline float ltc__act_e(float x, float *d)
+{
+    float c = x < -200.0f ? -200.0f : (x > 60.0f ? 60.0f : x), t = 1.0f + c * (1.0f / 256.0f), e = t;
+    int k;
+    for (k = 0; k < 8; k++)
+        e = e * e;
+    if (d)
+        *d = (x == c) ? e / t : 0.0f;
+    return e;
+}
+
+#endif

@@ -1,0 +1,106 @@
+/* core/ref/mapper_ref.h -- internal: the double-precision side of the LTC mapper (issue 4): the LTC lobe in
+ * double with its parameter gradient, the DESIGN §5 lobe metric, the Nelder-Mead per-state fit, and the
+ * MLP trainer. Used by tests, ltcir fit-lut / fit-mapper / mapper-report and the benchmarks; compiled only
+ * with LTC_CORE_DOUBLE. Not installed. */
+#ifndef LTC_CORE_REF_MAPPER_REF_H
+#define LTC_CORE_REF_MAPPER_REF_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "ltcir/arena.h"
+#include "ltcir/port.h"
+#include "ltcir/status.h"
+
+/* The mapper's lobe parameters (DESIGN §4, include/ltcir/ltc.h): M = R(theta_t) S,
+ * R(t) = [[cos t,0,-sin t],[0,1,0],[sin t,0,cos t]], S = [[m11,0,0],[0,m22,0],[m31,0,1]], lobe = amp * D. */
+typedef struct ltc__lobe_d {
+    double theta_t, amp, m11, m22, m31;
+} ltc__lobe_d;
+
+/* M and M^-1 row-major; returns |det M^-1| = 1 / |m11 m22|. */
+double ltc__lobe_matrix_d(const ltc__lobe_d *p, double m[9], double minv[9]);
+/* D(w) for unit w (no amplitude). */
+double ltc__lobe_D_d(const double minv[9], double det_minv, const double w[3]);
+/* D(w) and its gradient with respect to (theta_t, m11, m22, m31) in g[4] (m11, m22 > 0). */
+double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4]);
+
+/* The DESIGN §5 metric at one state (theta, roughness): n GGX-VNDF samples (stored, they do not depend on
+ * the LTC) and n cosine samples (mapped through each candidate's M), stratified on an nx x ny grid
+ * (nx*ny = n, nx the largest divisor of n not above sqrt(n)) with a jitter from `seed`; weights are
+ * 1 / (0.5 pdf_ggx + 0.5 D_ltc). */
+typedef struct ltc__metric {
+    double theta, roughness, alpha, v[3];
+    unsigned n;
+    double *gl, *gf, *gp; /* GGX samples: direction (3n), f, pdf */
+    double *c0;           /* cosine samples (3n) */
+} ltc__metric;
+
+size_t ltc__metric_bytes(unsigned n);
+ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, double roughness, unsigned n,
+                            uint64_t seed);
+/* e = sqrt(sum (a D - f)^2 / q / sum f^2 / q). With fit_amp, a is the L2-optimal amplitude for this sample
+ * set (written to *amp_out when not NULL); otherwise a = p->amp. */
+double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out);
+
+/* Nelder-Mead over (theta_t, ln m11, ln m22, m31) from *p, amplitude in closed form; up to max_evals
+ * evaluations in two restarts. Writes the best lobe to *p and returns its error. */
+double ltc__fit_state(const ltc__metric *m, ltc__lobe_d *p, unsigned max_evals);
+
+/* Fit states (theta[k], roughness) for ascending theta[0..count), each started from the previous fit (the
+ * first from theta_t = theta, m11 = m22 = alpha, m31 = 0, and from *init when not NULL, keeping the
+ * better), with n samples per half. err[k] gets the fit's error on its own sample set. scratch needs
+ * ltc__metric_bytes(n). Deterministic. */
+ltc_status ltc__fit_row(double roughness, const double *theta, unsigned count, unsigned n, uint64_t seed,
+                        unsigned max_evals, const ltc__lobe_d *init, ltc__lobe_d *out, double *err,
+                        ltc_arena *scratch);
+
+/* splitmix64 step (deterministic jitter) */
+uint64_t ltc__splitmix(uint64_t *s);
+double ltc__uniform(uint64_t *s);
+
+
+/* ---- the MLP trainer (core/ref/train_ref.c) ---- */
+#define LTC_MAPPER_THETA_MAX_D 1.5620696805349117 /* 89.5 degrees, LTC_MAPPER_THETA_MAX */
+typedef struct ltc__train_cfg {
+    uint64_t seed;          /* weight initialisation and sample jitter */
+    unsigned hidden;        /* width of the four hidden layers (<= 64) */
+    unsigned rows, cols;    /* training states: rows roughness values x cols incidence angles */
+    unsigned fit_samples;   /* samples per half of the per-state Nelder-Mead fits (the regression targets) */
+    unsigned fit_evals;     /* Nelder-Mead evaluations per state */
+    unsigned lobe_samples;  /* samples per half and state of the lobe loss */
+    double lr;              /* Adam step size */
+    double fresnel_weight;  /* weight of the squared Fresnel-term error in the lobe loss */
+} ltc__train_cfg;
+
+void ltc__train_cfg_default(ltc__train_cfg *cfg);
+
+typedef struct ltc__trainer ltc__trainer;
+
+/* Arena bytes for a trainer using `workers` workers. */
+size_t ltc__train_bytes(const ltc__train_cfg *cfg, unsigned workers);
+ltc_status ltc__train_init(ltc__trainer **out, const ltc__train_cfg *cfg, unsigned workers, ltc_arena *arena);
+/* Per-state fits of rows [row_begin, row_end), one port task per row (call in chunks for progress). */
+ltc_status ltc__train_fit_rows(ltc__trainer *t, const ltc_port *port, unsigned row_begin, unsigned row_end);
+/* After all rows: regression targets, lobe-loss samples and Fresnel targets. */
+ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port);
+/* One full-batch Adam step. phase 0: regression of the raw outputs on the fitted parameters (loss = mean
+ * squared error); phase 1: the lobe loss (mean over states of the relative L2 lobe error e + fresnel_weight
+ * * squared Fresnel error). Returns the loss before the step. */
+double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr);
+/* Loss without a step. */
+double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase);
+/* Mean per-state fit error (the training grid's own limit) */
+double ltc__train_fit_error(const ltc__trainer *t);
+/* The network: widths (6) and parameters in file order (layer by layer, W row-major then b). */
+size_t ltc__train_param_count(const ltc__trainer *t);
+void ltc__train_widths(const ltc__trainer *t, unsigned width[6]);
+const double *ltc__train_params(const ltc__trainer *t);
+double *ltc__train_params_mut(ltc__trainer *t);
+
+/* Double forward of a network in file layout (for tests): the 7 mapper outputs; with d_params non-NULL,
+ * also the backward pass: d_params += J^T g for the output gradient g[7]. */
+void ltc__mlp_forward_d(const unsigned width[6], const double *params, double theta, double roughness,
+                        double out[7], const double *g, double *d_params);
+
+#endif

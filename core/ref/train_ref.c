@@ -1,0 +1,589 @@
+/* core/ref/train_ref.c -- the LTC mapper MLP trainer in double precision (see mapper_ref.h):
+ * per-state Nelder-Mead fits on a (roughness, theta) grid, regression of the raw outputs on them (warm
+ * start), then full-batch Adam on the lobe loss: importance-sampled relative L2 difference between the
+ * network's LTC lobe and the cosine-weighted GGX lobe (samples half from GGX VNDF, half from the state's
+ * fitted LTC, mixture weights), plus the Fresnel terms. Every loop runs through the port in fixed tasks and
+ * reduces in task order: bitwise identical results for any worker count. */
+#include <math.h>
+#include <string.h>
+
+#include "ltcir/ggx.h"
+#include "mapper_ref.h"
+
+#define PI_D 3.14159265358979323846
+#define MAXW 64
+#define GRAIN 8u /* states per gradient task */
+
+struct ltc__trainer {
+    ltc__train_cfg cfg;
+    unsigned workers, width[6], ns, n_tasks, adam_t;
+    int last_phase;
+    size_t np;
+    double *params, *m1, *m2, *grad, *grad_tasks, *loss_tasks;
+    double *theta, *rough, *target, *fa, *fb, *fit_err, *den;
+    double *dir, *f, *w; /* 2N samples per state */
+    ltc__lobe_d *fit;
+    ltc_arena *scratch;
+};
+
+void ltc__train_cfg_default(ltc__train_cfg *cfg)
+{
+    cfg->seed = 1;
+    cfg->hidden = 32;
+    cfg->rows = 40;
+    cfg->cols = 32;
+    cfg->fit_samples = 1024;
+    cfg->fit_evals = 300;
+    cfg->lobe_samples = 256;
+    cfg->lr = 2e-3;
+    cfg->fresnel_weight = 10.0;
+}
+
+/* ---- the network in double ---- */
+static size_t param_count(const unsigned *width)
+{
+    size_t n = 0;
+    unsigned k;
+    for (k = 0; k < 5; k++)
+        n += (size_t)width[k] * width[k + 1] + width[k + 1];
+    return n;
+}
+
+typedef struct cache {
+    double h[6][MAXW]; /* h[0] input, h[k] layer k-1 output after activation (h[5] raw outputs) */
+    double z[6][MAXW];
+} cache;
+
+static void net_forward(const unsigned *width, const double *p, double theta, double rough, cache *c)
+{
+    unsigned k, i, j;
+    c->h[0][0] = 2.0 * theta / (PI_D / 2.0) - 1.0;
+    c->h[0][1] = 2.0 * rough - 1.0;
+    for (k = 0; k < 5; k++) {
+        unsigned ni = width[k], no = width[k + 1];
+        const double *W = p, *b = p + (size_t)ni * no;
+        for (j = 0; j < no; j++) {
+            double acc = b[j];
+            for (i = 0; i < ni; i++)
+                acc += W[j * ni + i] * c->h[k][i];
+            c->z[k + 1][j] = acc;
+            c->h[k + 1][j] = k < 4 ? acc / sqrt(1.0 + acc * acc) : acc;
+        }
+        p += (size_t)ni * no + no;
+    }
+}
+
+/* d_params += d(raw outputs)^T g_raw */
+static void net_backward(const unsigned *width, const double *p, const cache *c, const double *g_raw,
+                         double *dp)
+{
+    double dz[MAXW], dh[MAXW];
+    size_t off[5], o = 0;
+    int k;
+    unsigned i, j;
+    for (k = 0; k < 5; k++) {
+        off[k] = o;
+        o += (size_t)width[k] * width[k + 1] + width[k + 1];
+    }
+    for (j = 0; j < width[5]; j++)
+        dz[j] = g_raw[j];
+    for (k = 4; k >= 0; k--) {
+        unsigned ni = width[k], no = width[k + 1];
+        const double *W = p + off[k];
+        double *gW = dp + off[k], *gb = gW + (size_t)ni * no;
+        for (i = 0; i < ni; i++)
+            dh[i] = 0.0;
+        for (j = 0; j < no; j++) {
+            double d = dz[j];
+            gb[j] += d;
+            for (i = 0; i < ni; i++) {
+                gW[j * ni + i] += d * c->h[k][i];
+                dh[i] += W[j * ni + i] * d;
+            }
+        }
+        if (k > 0)
+            for (i = 0; i < ni; i++) {
+                double zz = c->z[k][i], r = 1.0 / sqrt(1.0 + zz * zz);
+                dz[i] = dh[i] * r * r * r;
+            }
+    }
+}
+
+static double act_s(double x) { return 0.5 + 0.5 * x / sqrt(1.0 + x * x); }
+static double act_ds(double x)
+{
+    double r = 1.0 / sqrt(1.0 + x * x);
+    return 0.5 * r * r * r;
+}
+static double act_e(double x, double *d)
+{
+    double c = x < -200.0 ? -200.0 : (x > 60.0 ? 60.0 : x), t = 1.0 + c / 256.0, e = t;
+    int k;
+    for (k = 0; k < 8; k++)
+        e *= e;
+    *d = x == c ? e / t : 0.0;
+    return e;
+}
+static double inv_s(double y)
+{
+    double z = 2.0 * y - 1.0;
+    z = z > 0.999999 ? 0.999999 : (z < -0.999999 ? -0.999999 : z);
+    return z / sqrt(1.0 - z * z);
+}
+static double inv_e(double y) { return 256.0 * (pow(y > 1e-30 ? y : 1e-30, 1.0 / 256.0) - 1.0); }
+static double alpha_of(double r)
+{
+    double a = r * r;
+    return a < 1e-4 ? 1e-4 : a;
+}
+
+/* mapped outputs and the Jacobian: jd[k] = d out_k / d o_k, j65 = d out6 / d o5 */
+static void map_outputs(const double *o, double theta, double rough, double out[7], double jd[7], double *j65)
+{
+    double a = alpha_of(rough), d;
+    out[0] = theta + a * o[0];
+    jd[0] = a;
+    out[1] = 1.25 * act_s(o[1]);
+    jd[1] = 1.25 * act_ds(o[1]);
+    out[2] = a * act_e(o[2], &d);
+    jd[2] = a * d;
+    out[3] = a * act_e(o[3], &d);
+    jd[3] = a * d;
+    out[4] = rough * o[4];
+    jd[4] = rough;
+    {
+        double e = act_e(o[5], &d);
+        out[5] = e / (1.0 + e);
+        jd[5] = d / ((1.0 + e) * (1.0 + e));
+    }
+    {
+        double e = act_e(o[6], &d), s6 = e / (1.0 + e);
+        out[6] = out[5] * s6;
+        jd[6] = out[5] * d / ((1.0 + e) * (1.0 + e));
+        *j65 = jd[5] * s6;
+    }
+}
+
+void ltc__mlp_forward_d(const unsigned width[6], const double *params, double theta, double roughness,
+                        double out[7], const double *g, double *d_params)
+{
+    cache c;
+    double jd[7], j65, graw[7];
+    int k;
+    net_forward(width, params, theta, roughness, &c);
+    map_outputs(c.h[5], theta, roughness, out, jd, &j65);
+    if (g && d_params) {
+        for (k = 0; k < 7; k++)
+            graw[k] = g[k] * jd[k];
+        graw[5] += g[6] * j65;
+        net_backward(width, params, &c, graw, d_params);
+    }
+}
+
+/* ---- sizing and allocation ---- */
+typedef struct talloc {
+    ltc_arena *arena; /* NULL: only count */
+    size_t off;
+    ltc_status st;
+} talloc;
+
+static void *take(talloc *t, size_t count, size_t size)
+{
+    void *p = NULL;
+    if (!t->arena) {
+        t->off += ltc_arena_cost(t->off, count * size, 0);
+        return NULL;
+    }
+    if (t->st == LTC_OK)
+        t->st = ltc_arena_alloc_array(t->arena, count, size, 0, &p);
+    return p;
+}
+
+static unsigned grid_widths(const ltc__train_cfg *cfg, unsigned width[6])
+{
+    unsigned k, h = cfg->hidden < 1 ? 1 : (cfg->hidden > MAXW ? MAXW : cfg->hidden);
+    width[0] = 2;
+    for (k = 1; k < 5; k++)
+        width[k] = h;
+    width[5] = 7;
+    return h;
+}
+
+static void layout(talloc *ta, ltc__trainer *t, const ltc__train_cfg *cfg, unsigned workers)
+{
+    unsigned width[6], ns = cfg->rows * cfg->cols, k, ntask;
+    size_t np, ns2 = (size_t)ns * 2 * cfg->lobe_samples;
+    grid_widths(cfg, width);
+    np = param_count(width);
+    ntask = (ns + GRAIN - 1) / GRAIN;
+    if (t) {
+        t->params = (double *)take(ta, np, sizeof(double));
+        t->m1 = (double *)take(ta, np, sizeof(double));
+        t->m2 = (double *)take(ta, np, sizeof(double));
+        t->grad = (double *)take(ta, np, sizeof(double));
+        t->grad_tasks = (double *)take(ta, (size_t)ntask * np, sizeof(double));
+        t->loss_tasks = (double *)take(ta, ntask, sizeof(double));
+        t->theta = (double *)take(ta, ns, sizeof(double));
+        t->rough = (double *)take(ta, ns, sizeof(double));
+        t->target = (double *)take(ta, (size_t)ns * 7, sizeof(double));
+        t->fa = (double *)take(ta, ns, sizeof(double));
+        t->fb = (double *)take(ta, ns, sizeof(double));
+        t->fit_err = (double *)take(ta, ns, sizeof(double));
+        t->den = (double *)take(ta, ns, sizeof(double));
+        t->fit = (ltc__lobe_d *)take(ta, ns, sizeof(ltc__lobe_d));
+        t->dir = (double *)take(ta, ns2 * 3, sizeof(double));
+        t->f = (double *)take(ta, ns2, sizeof(double));
+        t->w = (double *)take(ta, ns2, sizeof(double));
+        t->scratch = (ltc_arena *)take(ta, workers, sizeof(ltc_arena));
+        for (k = 0; k < workers && ta->st == LTC_OK; k++) {
+            if (ta->arena)
+                ta->st = ltc_arena_split(ta->arena, ltc__metric_bytes(cfg->fit_samples) + 64, &t->scratch[k]);
+        }
+    } else {
+        take(ta, np, sizeof(double));
+        take(ta, np, sizeof(double));
+        take(ta, np, sizeof(double));
+        take(ta, np, sizeof(double));
+        take(ta, (size_t)ntask * np, sizeof(double));
+        take(ta, ntask, sizeof(double));
+        for (k = 0; k < 2; k++)
+            take(ta, ns, sizeof(double));
+        take(ta, (size_t)ns * 7, sizeof(double));
+        for (k = 0; k < 4; k++)
+            take(ta, ns, sizeof(double));
+        take(ta, ns, sizeof(ltc__lobe_d));
+        take(ta, ns2 * 3, sizeof(double));
+        take(ta, ns2, sizeof(double));
+        take(ta, ns2, sizeof(double));
+        take(ta, workers, sizeof(ltc_arena));
+        for (k = 0; k < workers; k++)
+            ta->off += ltc_arena_cost(ta->off, ltc__metric_bytes(cfg->fit_samples) + 64, 0);
+    }
+}
+
+size_t ltc__train_bytes(const ltc__train_cfg *cfg, unsigned workers)
+{
+    talloc ta;
+    ta.arena = NULL;
+    ta.off = 0;
+    ta.st = LTC_OK;
+    take(&ta, 1, sizeof(ltc__trainer));
+    layout(&ta, NULL, cfg, workers ? workers : 1);
+    return ta.off;
+}
+
+ltc_status ltc__train_init(ltc__trainer **out, const ltc__train_cfg *cfg, unsigned workers, ltc_arena *arena)
+{
+    talloc ta;
+    ltc__trainer *t;
+    unsigned i, j, k;
+    uint64_t s;
+    double *p;
+    if (!out || !cfg || !arena || cfg->rows < 2 || cfg->cols < 2 || cfg->lobe_samples < 1 ||
+        cfg->fit_samples < 1)
+        return LTC_ERR_INVALID_ARG;
+    if (workers < 1)
+        workers = 1;
+    ta.arena = arena;
+    ta.off = 0;
+    ta.st = LTC_OK;
+    t = (ltc__trainer *)take(&ta, 1, sizeof(ltc__trainer));
+    if (ta.st != LTC_OK)
+        return ta.st;
+    memset(t, 0, sizeof *t);
+    layout(&ta, t, cfg, workers);
+    if (ta.st != LTC_OK)
+        return ta.st;
+    t->cfg = *cfg;
+    t->workers = workers;
+    grid_widths(cfg, t->width);
+    t->np = param_count(t->width);
+    t->ns = cfg->rows * cfg->cols;
+    t->n_tasks = (t->ns + GRAIN - 1) / GRAIN;
+    t->adam_t = 0;
+    for (i = 0; i < cfg->rows; i++) {
+        double u = (double)i / (cfg->rows - 1), r = 0.02 + 0.98 * pow(u, 1.6);
+        for (j = 0; j < cfg->cols; j++) {
+            t->rough[i * cfg->cols + j] = r;
+            t->theta[i * cfg->cols + j] = (double)LTC_MAPPER_THETA_MAX_D * j / (cfg->cols - 1);
+        }
+    }
+    /* Xavier-uniform weights, zero biases, from the seed */
+    s = cfg->seed * 0x9E3779B97F4A7C15ull + 7;
+    p = t->params;
+    for (k = 0; k < 5; k++) {
+        unsigned ni = t->width[k], no = t->width[k + 1];
+        double a = sqrt(6.0 / (ni + no));
+        for (i = 0; i < ni * no; i++)
+            *p++ = a * (2.0 * ltc__uniform(&s) - 1.0);
+        for (i = 0; i < no; i++)
+            *p++ = 0.0;
+    }
+    for (i = 0; i < t->np; i++)
+        t->m1[i] = t->m2[i] = 0.0;
+    *out = t;
+    return LTC_OK;
+}
+
+/* ---- per-state fits ---- */
+typedef struct fit_job {
+    ltc__trainer *t;
+    unsigned row0;
+    ltc_status st;
+} fit_job;
+
+static void fit_task(void *arg, size_t task, unsigned worker)
+{
+    fit_job *j = (fit_job *)arg;
+    ltc__trainer *t = j->t;
+    unsigned row = j->row0 + (unsigned)task, c = t->cfg.cols;
+    ltc_arena *a = &t->scratch[worker];
+    ltc_status st;
+    ltc_arena_reset(a);
+    st = ltc__fit_row(t->rough[row * c], t->theta + row * c, c, t->cfg.fit_samples,
+                      t->cfg.seed * 1000003ull + row * 997ull, t->cfg.fit_evals, NULL, t->fit + row * c,
+                      t->fit_err + row * c, a);
+    if (st != LTC_OK)
+        j->st = st;
+}
+
+ltc_status ltc__train_fit_rows(ltc__trainer *t, const ltc_port *port, unsigned row_begin, unsigned row_end)
+{
+    fit_job j;
+    ltc_status st;
+    if (row_end > t->cfg.rows)
+        row_end = t->cfg.rows;
+    if (row_begin >= row_end)
+        return LTC_OK;
+    j.t = t;
+    j.row0 = row_begin;
+    j.st = LTC_OK;
+    st = ltc_port_run(port, row_end - row_begin, fit_task, &j);
+    return st != LTC_OK ? st : j.st;
+}
+
+double ltc__train_fit_error(const ltc__trainer *t)
+{
+    double s = 0.0;
+    unsigned i;
+    for (i = 0; i < t->ns; i++)
+        s += t->fit_err[i];
+    return s / t->ns;
+}
+
+/* ---- samples and targets ---- */
+static void prep_task(void *arg, size_t task, unsigned worker)
+{
+    ltc__trainer *t = (ltc__trainer *)arg;
+    unsigned row = (unsigned)task, c = t->cfg.cols, j, n = t->cfg.lobe_samples, nx, ny, i, k;
+    (void)worker;
+    nx = (unsigned)sqrt((double)n);
+    while (nx > 1 && n % nx)
+        nx--;
+    ny = n / nx;
+    for (j = 0; j < c; j++) {
+        unsigned st = row * c + j;
+        double th = t->theta[st], r = t->rough[st], a = ltc_ggx_alpha_d(r), v[3], M[9], Mi[9], det, den = 0.0;
+        const ltc__lobe_d *p = &t->fit[st];
+        double *dir = t->dir + (size_t)st * 2 * n * 3, *f = t->f + (size_t)st * 2 * n, *w = t->w + (size_t)st * 2 * n;
+        uint64_t s = t->cfg.seed * 0xD1B54A32D192ED03ull + st * 0x9E3779B97F4A7C15ull + 3;
+        double *tg = t->target + (size_t)st * 7, A, B;
+        v[0] = sin(th);
+        v[1] = 0.0;
+        v[2] = cos(th);
+        det = ltc__lobe_matrix_d(p, M, Mi);
+        k = 0;
+        for (i = 0; i < n; i++, k++) { /* GGX half */
+            double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
+            double pg = ltc_ggx_sample_d(a, v, u1, u2, l), D = ltc__lobe_D_d(Mi, det, l), q = 0.5 * (pg + D);
+            f[k] = ltc_ggx_lobe_d(a, v, l);
+            w[k] = q > 0.0 ? 1.0 / q : 0.0;
+        }
+        for (i = 0; i < n; i++, k++) { /* LTC half */
+            double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
+            double rr = sqrt(u1), ph = 2.0 * PI_D * u2, c0[3], len, D, q;
+            c0[0] = rr * cos(ph);
+            c0[1] = rr * sin(ph);
+            c0[2] = sqrt(1.0 - u1);
+            l[0] = M[0] * c0[0] + M[1] * c0[1] + M[2] * c0[2];
+            l[1] = M[3] * c0[0] + M[4] * c0[1] + M[5] * c0[2];
+            l[2] = M[6] * c0[0] + M[7] * c0[1] + M[8] * c0[2];
+            len = sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+            l[0] /= len;
+            l[1] /= len;
+            l[2] /= len;
+            D = ltc__lobe_D_d(Mi, det, l);
+            q = 0.5 * (ltc_ggx_pdf_d(a, v, l) + D);
+            f[k] = ltc_ggx_lobe_d(a, v, l);
+            w[k] = q > 0.0 ? 1.0 / q : 0.0;
+        }
+        for (k = 0; k < 2 * n; k++)
+            den += w[k] * f[k] * f[k];
+        t->den[st] = den > 0.0 ? den : 1e-300;
+        ltc_ggx_albedo_d(a, cos(th), 32, &A, &B);
+        t->fa[st] = A;
+        t->fb[st] = B;
+        tg[0] = (p->theta_t - th) / alpha_of(r);
+        tg[1] = inv_s(p->amp / 1.25);
+        tg[2] = inv_e(p->m11 / alpha_of(r));
+        tg[3] = inv_e(p->m22 / alpha_of(r));
+        tg[4] = p->m31 / r;
+        {
+            double y = A < 1e-12 ? 1e-12 : (A > 1.0 - 1e-9 ? 1.0 - 1e-9 : A);
+            tg[5] = inv_e(y / (1.0 - y));
+        }
+        {
+            double y = A > 0.0 ? B / A : 0.5;
+            y = y < 1e-12 ? 1e-12 : (y > 1.0 - 1e-9 ? 1.0 - 1e-9 : y);
+            tg[6] = inv_e(y / (1.0 - y));
+        }
+    }
+}
+
+ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port)
+{
+    return ltc_port_run(port, t->cfg.rows, prep_task, t);
+}
+
+/* ---- loss and gradient ---- */
+typedef struct grad_job {
+    ltc__trainer *t;
+    int phase;
+} grad_job;
+
+static void grad_task(void *arg, size_t task, unsigned worker)
+{
+    grad_job *gj = (grad_job *)arg;
+    ltc__trainer *t = gj->t;
+    double *g = t->grad_tasks + task * t->np, loss = 0.0;
+    size_t b, e, st, i;
+    unsigned n2 = 2 * t->cfg.lobe_samples;
+    (void)worker;
+    for (i = 0; i < t->np; i++)
+        g[i] = 0.0;
+    ltc_partition_range(t->ns, GRAIN, task, &b, &e);
+    for (st = b; st < e; st++) {
+        cache c;
+        double graw[7], out[7], jd[7], j65, gout[7];
+        int k;
+        net_forward(t->width, t->params, t->theta[st], t->rough[st], &c);
+        if (gj->phase == 0) {
+            const double *tg = t->target + st * 7;
+            for (k = 0; k < 7; k++) {
+                double d = c.h[5][k] - tg[k];
+                loss += d * d / t->ns;
+                graw[k] = 2.0 * d / t->ns;
+            }
+        } else {
+            double ct, sn, m11, m22, m31, amp, s2 = 0.0, ga = 0.0, gt = 0.0, g11 = 0.0, g22 = 0.0, g31 = 0.0, err;
+            const double *dir = t->dir + st * n2 * 3, *f = t->f + st * n2, *w = t->w + st * n2;
+            unsigned q;
+            map_outputs(c.h[5], t->theta[st], t->rough[st], out, jd, &j65);
+            ct = cos(out[0]);
+            sn = sin(out[0]);
+            amp = out[1];
+            m11 = out[2];
+            m22 = out[3];
+            m31 = out[4];
+            for (q = 0; q < n2; q++) {
+                const double *wv = dir + 3 * q;
+                double rx = ct * wv[0] + sn * wv[2], ry = wv[1], rz = -sn * wv[0] + ct * wv[2];
+                double ux = rx / m11, uy = ry / m22, uz = rz - m31 * ux, qq = ux * ux + uy * uy + uz * uz, D, r;
+                if (!(uz > 0.0) || !(qq > 0.0)) {
+                    s2 += w[q] * f[q] * f[q];
+                    continue;
+                }
+                D = uz / (PI_D * m11 * m22 * qq * qq);
+                r = amp * D - f[q];
+                s2 += w[q] * r * r;
+                {
+                    double kq = 4.0 / qq, cw = 2.0 * w[q] * r, dux, duz, gD;
+                    ga += cw * D;
+                    gD = cw * amp * D;
+                    dux = rz / m11;
+                    duz = -rx - m31 * dux;
+                    gt += gD * (duz / uz - kq * (ux * dux + uz * duz));
+                    dux = -ux / m11;
+                    duz = m31 * ux / m11;
+                    g11 += gD * (duz / uz - 1.0 / m11 - kq * (ux * dux + uz * duz));
+                    g22 += gD * (-1.0 / m22 + kq * uy * uy / m22);
+                    g31 += gD * (-ux / uz + kq * uz * ux);
+                }
+            }
+            err = sqrt(s2 / t->den[st]);
+            {
+                double sc = 1.0 / (t->ns * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]), wf = t->cfg.fresnel_weight;
+                double dA = out[5] - t->fa[st], dB = out[6] - t->fb[st];
+                loss += err / t->ns + wf * (dA * dA + dB * dB) / t->ns;
+                gout[0] = gt * sc;
+                gout[1] = ga * sc;
+                gout[2] = g11 * sc;
+                gout[3] = g22 * sc;
+                gout[4] = g31 * sc;
+                gout[5] = 2.0 * wf * dA / t->ns;
+                gout[6] = 2.0 * wf * dB / t->ns;
+            }
+            for (k = 0; k < 7; k++)
+                graw[k] = gout[k] * jd[k];
+            graw[5] += gout[6] * j65;
+        }
+        net_backward(t->width, t->params, &c, graw, g);
+    }
+    t->loss_tasks[task] = loss;
+}
+
+static double compute(ltc__trainer *t, const ltc_port *port, int phase)
+{
+    grad_job gj;
+    double loss = 0.0;
+    size_t i, k;
+    gj.t = t;
+    gj.phase = phase;
+    ltc_port_run(port, t->n_tasks, grad_task, &gj);
+    for (i = 0; i < t->np; i++)
+        t->grad[i] = 0.0;
+    for (k = 0; k < t->n_tasks; k++) { /* fixed reduction order */
+        const double *g = t->grad_tasks + k * t->np;
+        for (i = 0; i < t->np; i++)
+            t->grad[i] += g[i];
+        loss += t->loss_tasks[k];
+    }
+    return loss;
+}
+
+double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase)
+{
+    return compute(t, port, phase);
+}
+
+double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr)
+{
+    double loss = compute(t, port, phase), b1 = 0.9, b2 = 0.999, c1, c2;
+    size_t i;
+    if (phase != t->last_phase) { /* fresh Adam moments for a new objective */
+        for (i = 0; i < t->np; i++)
+            t->m1[i] = t->m2[i] = 0.0;
+        t->adam_t = 0;
+        t->last_phase = phase;
+    }
+    t->adam_t++;
+    c1 = 1.0 - pow(b1, (double)t->adam_t);
+    c2 = 1.0 - pow(b2, (double)t->adam_t);
+    for (i = 0; i < t->np; i++) {
+        double g = t->grad[i];
+        t->m1[i] = b1 * t->m1[i] + (1.0 - b1) * g;
+        t->m2[i] = b2 * t->m2[i] + (1.0 - b2) * g * g;
+        t->params[i] -= lr * (t->m1[i] / c1) / (sqrt(t->m2[i] / c2) + 1e-10);
+    }
+    return loss;
+}
+
+size_t ltc__train_param_count(const ltc__trainer *t) { return t->np; }
+void ltc__train_widths(const ltc__trainer *t, unsigned width[6])
+{
+    unsigned k;
+    for (k = 0; k < 6; k++)
+        width[k] = t->width[k];
+}
+const double *ltc__train_params(const ltc__trainer *t) { return t->params; }
+double *ltc__train_params_mut(ltc__trainer *t) { return t->params; }

@@ -1,0 +1,137 @@
+/* ltcir/mapper.h -- the LTC mapper: a reflection state (incidence angle theta, glTF roughness) to the LTC lobe
+ * that approximates the cosine-weighted GGX lobe f = D G2 / (4 cos theta_v) of ltcir/ggx.h, plus the two
+ * Fresnel magnitude terms. Two back ends behind one interface:
+ *   - LTC_MAPPER_LUT: the classic 64 x 64 table (Heitz et al. 2016), parameterised by (roughness,
+ *     sqrt(1 - cos theta)), fitted by Nelder-Mead per cell (`ltcir fit-lut`), bilinear lookup of the
+ *     packed inverse {a, b, c, d} of ltcir/ltc.h, the amplitude and the two Fresnel terms;
+ *   - LTC_MAPPER_MLP: a five-layer fully connected network (inputs (theta, roughness), four hidden layers,
+ *     an output layer of 7 raw outputs o0..o6) trained by `ltcir fit-mapper` on the lobe difference.
+ *
+ * Lobe (DESIGN §4, ltcir/ltc.h): M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]],
+ * R(t) = [[cos t,0,-sin t],[0,1,0],[sin t,0,cos t]], lobe = amplitude * D_M (D_M integrates to 1). Frame:
+ * normal +z, V = (sin theta, 0, cos theta); the lobe leans toward -x. Fresnel: with Schlick's F0 the
+ * specular energy is F0 * fresnel_a + (1 - F0) * fresnel_b (fresnel_a = directional albedo, fresnel_b = the
+ * Fresnel moment, see ltcir/ggx.h). The amplitude is the L2-optimal scale of D_M (close to fresnel_a).
+ *
+ * Domain: theta is clamped to [0, LTC_MAPPER_THETA_MAX], roughness to [0, 1]; non-finite input gives
+ * LTC_ERR_NOT_FINITE (scalar call) or a lobe of NaNs (batch call, which never fails on values).
+ *
+ * MLP output activations (alpha = max(roughness^2, 1e-4), alpha' its derivative, s(x) = 0.5 + 0.5 x /
+ * sqrt(1 + x^2), E(x) = (1 + x/256)^256 for x clamped to [-200, 60], a positive exp-like map that SIMD back
+ * ends evaluate with the same 8 squarings):
+ *     theta_t = theta + alpha o0            amplitude = 1.25 s(o1)
+ *     m11 = alpha E(o2)    m22 = alpha E(o3)    m31 = roughness o4
+ *     fresnel_a = g(o5)    fresnel_b = fresnel_a g(o6),   g(x) = E(x) / (1 + E(x)) (a logistic)
+ * Hidden activation phi(z) = z / sqrt(1 + z^2). Inputs x0 = 2 theta / (pi/2) - 1, x1 = 2 roughness - 1.
+ * Derivatives with respect to roughness are exact for both back ends (forward-mode through the network;
+ * the LUT's are those of the bilinear interpolant, constant within a cell, taken from the side of larger
+ * roughness at a cell boundary).
+ */
+#ifndef LTCIR_MAPPER_H
+#define LTCIR_MAPPER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "arena.h"
+#include "simd.h"
+#include "status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* 89.5 degrees, in radians */
+#define LTC_MAPPER_THETA_MAX 1.5620696805349117f
+
+/* LUT geometry */
+#define LTC_LUT_SIZE 64
+#define LTC_LUT_CHANNELS 7 /* packed a, b, c, d; amplitude; fresnel_a; fresnel_b */
+
+/* MLP geometry */
+#define LTC_MLP_LAYERS 5
+#define LTC_MLP_INPUTS 2
+#define LTC_MLP_OUTPUTS 7
+#define LTC_MLP_MAX_WIDTH 64
+
+typedef enum ltc_mapper_kind { LTC_MAPPER_LUT = 1, LTC_MAPPER_MLP = 2 } ltc_mapper_kind;
+
+/* One lobe (or its derivative with respect to roughness). */
+typedef struct ltc_mapper_lobe {
+    float theta_t, amplitude, m11, m22, m31, fresnel_a, fresnel_b;
+} ltc_mapper_lobe;
+
+/* Structure-of-arrays outputs of the batch call: 7 arrays of n floats (any alignment). */
+typedef struct ltc_mapper_soa {
+    float *theta_t, *amplitude, *m11, *m22, *m31, *fresnel_a, *fresnel_b;
+} ltc_mapper_soa;
+
+/* MLP weights. Layer k maps width[k] inputs to width[k+1] outputs: out_j = b[k][j] + sum_i w[k][j*in + i]
+ * in_i (row-major), width[0] = 2, width[5] = 7, hidden widths in [1, LTC_MLP_MAX_WIDTH]. The arrays are
+ * borrowed (static data or arena memory). */
+typedef struct ltc_mlp {
+    unsigned width[LTC_MLP_LAYERS + 1];
+    const float *w[LTC_MLP_LAYERS];
+    const float *b[LTC_MLP_LAYERS];
+} ltc_mlp;
+
+typedef struct ltc_mapper {
+    ltc_mapper_kind kind;
+    ltc_simd_backend backend; /* the batch call's back end, chosen once at init */
+    const float *lut;         /* LTC_LUT_SIZE^2 * LTC_LUT_CHANNELS floats, [roughness index][u index][ch] */
+    ltc_mlp mlp;
+} ltc_mapper;
+
+/* The LUT back end on the committed table (core/data/ltc_lut_data.c). Queries the CPU's SIMD support once. */
+ltc_status ltc_mapper_init_lut(ltc_mapper *mapper, ltc_error *err);
+/* The MLP back end on `weights` (NULL: the committed default weights, ltc_mlp_default()); the weights are
+ * borrowed and must outlive the mapper. Checks the widths and that every weight is finite. */
+ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_error *err);
+/* As the init functions but with the batch back end given (it must be supported: the caller checked it
+ * with ltc_simd_supported; LTC_ERR_UNSUPPORTED if it is not built). */
+ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, ltc_error *err);
+
+/* One state. d_droughness may be NULL. */
+ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_mapper_lobe *out,
+                           ltc_mapper_lobe *d_droughness, ltc_error *err);
+/* n states from SoA inputs; d_out may be NULL (or have NULL arrays... all 7 must be set when non-NULL).
+ * Uses the mapper's back end; the result equals ltc_mapper_eval to a few float ulps (bitwise for the
+ * scalar back end). No allocation. */
+ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float *theta, const float *roughness,
+                                 const ltc_mapper_soa *out, const ltc_mapper_soa *d_out, ltc_error *err);
+
+/* M = R(theta_t) S of a lobe, row-major. */
+void ltc_mapper_lobe_matrix(const ltc_mapper_lobe *lobe, float m[9]);
+
+/* Fill *mlp with the committed default weights (static data produced by `ltcir fit-mapper --seed N`, see
+ * docs/mapper.md). */
+void ltc_mlp_default(ltc_mlp *mlp);
+/* Number of parameters (weights and biases) of an MLP. */
+size_t ltc_mlp_param_count(const ltc_mlp *mlp);
+
+/* Weights file, version 1, little-endian regardless of the host:
+ *   0   8  magic "LTCMLPW1"
+ *   8   4  u32 format version (1)
+ *   12  4  u32 layer count (5)
+ *   16 24  u32 width[0..5]
+ *   40  4  u32 parameter count P
+ *   44 4P  IEEE-754 binary32 parameters, layer by layer, W (row-major) then b
+ *   44+4P 4 u32 CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of bytes [0, 44+4P)
+ * Floats are encoded and decoded arithmetically from sign, exponent and mantissa bits, so the file reads
+ * the same on big-endian hosts. */
+size_t ltc_mlp_file_bytes(const ltc_mlp *mlp);
+ltc_status ltc_mlp_write(const ltc_mlp *mlp, void *buf, size_t size, size_t *written, ltc_error *err);
+/* Arena bytes ltc_mlp_read needs for a file of `size` bytes (an upper bound: 4 bytes per parameter slot plus
+ * alignment). */
+size_t ltc_mlp_read_bytes(size_t size);
+/* Parse a weights file into arena memory. LTC_ERR_FORMAT (bad magic, truncated, inconsistent counts, widths
+ * out of range), LTC_ERR_VERSION, LTC_ERR_CHECKSUM, LTC_ERR_NOT_FINITE (an Inf/NaN weight), LTC_ERR_NOMEM. */
+ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *arena, ltc_error *err);
+
+/* CRC-32 (zlib's) of a buffer, exposed for tools and tests. */
+uint32_t ltc_crc32(const void *buf, size_t size);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_MAPPER_H */
