@@ -21,6 +21,7 @@ add_executable(ltcir
 target_include_directories(ltcir PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir integrate
+target_sources(ltcir PRIVATE ltcir/cmd_integrate.c)
 # ---- plugins (issue 5): ltcir info  (guard with if(LTC_BUILD_PLUGINS))
 # ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
 target_sources(ltcir PRIVATE ltcir/cmd_mapper.c) # needs LTC_CORE_DOUBLE (the default)
@@ -35,5 +36,6 @@ add_executable(ltcir-bench
 target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir-bench integrate
+target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
 # ---- mapper (issue 4): ltcir-bench mapper
 ltc_strict(ltcir-bench)

@@ -25,6 +25,7 @@ void bench_row(const char *label, double items, double seconds, double cycles, d
 
 int bench_simd(int argc, char **argv);
 /* integration kernels (issue 3) */
+int bench_integrate(int argc, char **argv);
 /* mapper (issue 4) */
 
 #endif

@@ -7,6 +7,7 @@
 static const bench_entry benches[] = {
     {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
     /* integration kernels (issue 3) */
+    {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
     /* mapper (issue 4) */
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])

@@ -13,6 +13,7 @@ int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);
 int cmd_budget(int argc, char **argv);
 /* integration kernels (issue 3) */
+int cmd_integrate(int argc, char **argv);
 /* plugins (issue 5) */
 /* mapper (issue 4) */
 int cmd_mapper(int argc, char **argv);

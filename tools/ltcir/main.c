@@ -9,6 +9,7 @@ static const cli_command commands[] = {
     {"version", "print the library version and build configuration", cmd_version},
     {"budget", "arena bytes of each typical job, verified to be exact", cmd_budget},
     /* integration kernels (issue 3) */
+    {"integrate", "evaluate one spherical-triangle integral (clipped cosine, tau11, gradation, LTC)", cmd_integrate},
     /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
     /* mapper (issue 4) */
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},

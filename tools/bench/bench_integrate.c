@@ -1,0 +1,280 @@
+/* ltcir-bench integrate -- LTC integration kernels per SIMD back end (one core), and with --approx the error
+ * of the gradation-specular approximation against quadrature over roughness x incidence x triangle size. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "ltcir/integrate.h"
+#include "simd/kernels.h"
+#ifdef LTC_CORE_DOUBLE
+#include "ref/integrate_ref.h"
+#endif
+
+#define PI_D 3.14159265358979323846
+
+typedef struct int_arg {
+    ltc_simd_backend backend;
+    int moments, lobes;
+    size_t n;
+    const float *v[9];
+    const float *minv[9], *m[9], *amp;
+    float tri1[9];
+    ltc_lobe lobe;
+    float *e, *px, *py, *pz;
+} int_arg;
+
+static void run_once(void *p)
+{
+    int_arg *a = (int_arg *)p;
+    if (a->lobes)
+        ltc__int_lobes_on(a->backend, a->minv, a->m, a->amp, 0, a->n, a->tri1, a->e, a->moments ? a->px : NULL,
+                          a->moments ? a->py : NULL, a->moments ? a->pz : NULL);
+    else
+        ltc__int_tris_on(a->backend, a->lobe.minv, a->lobe.m, a->lobe.amplitude, 0, a->n, a->v, a->e,
+                         a->moments ? a->px : NULL, a->moments ? a->py : NULL, a->moments ? a->pz : NULL);
+}
+
+/* a geodesic sphere: 20 * 4^level triangles, CCW from outside -- an environment's light mesh */
+static size_t geosphere(int level, float *v[9], size_t cap)
+{
+    static const int f[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    double t = (1 + sqrt(5.0)) / 2, ico[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                                  {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    size_t n = 20, i, lv;
+    int k, j;
+    for (i = 0; i < 20; i++)
+        for (k = 0; k < 3; k++) {
+            double *p = ico[f[i][k]], l = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+            for (j = 0; j < 3; j++)
+                v[3 * k + j][i] = (float)(p[j] / l);
+        }
+    for (lv = 0; lv < (size_t)level && n * 4 <= cap; lv++) {
+        size_t m = n;
+        for (i = 0; i < m; i++) {
+            float P[6][3];
+            int q;
+            for (k = 0; k < 3; k++)
+                for (j = 0; j < 3; j++)
+                    P[k][j] = v[3 * k + j][i];
+            for (k = 0; k < 3; k++) {
+                float s = 0;
+                for (j = 0; j < 3; j++)
+                    P[3 + k][j] = P[k][j] + P[(k + 1) % 3][j], s += P[3 + k][j] * P[3 + k][j];
+                for (j = 0; j < 3; j++)
+                    P[3 + k][j] /= sqrtf(s);
+            }
+            {
+                /* children: (0,3,5) (3,1,4) (5,4,2) (3,4,5) */
+                static const int ch[4][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}, {3, 4, 5}};
+                size_t dst[4];
+                dst[0] = i, dst[1] = n, dst[2] = n + 1, dst[3] = n + 2;
+                for (q = 0; q < 4; q++)
+                    for (k = 0; k < 3; k++)
+                        for (j = 0; j < 3; j++)
+                            v[3 * k + j][dst[q]] = P[ch[q][k]][j];
+            }
+            n += 3;
+        }
+    }
+    return n;
+}
+
+#ifdef LTC_CORE_DOUBLE
+/* ---- --approx: the gradation-specular approximation against quadrature ---- */
+static double urand(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int approx_study(int ntri)
+{
+    static const double rough[] = {0.1, 0.25, 0.5, 0.75, 1.0}, theta_deg[] = {0, 30, 60, 80},
+                        radius[] = {0.05, 0.2, 0.5};
+    unsigned long long seed = 1234;
+    size_t ri, ti, si;
+    double *err_mean = (double *)malloc(sizeof(double) * (size_t)ntri * 3), *err_cent = err_mean + ntri,
+           *err_flt = err_mean + 2 * ntri;
+    double all_mean[3] = {0, 0, 0}, all_cent[3] = {0, 0, 0};
+    int cells = 0;
+    if (!err_mean)
+        return 1;
+    printf("gradation-specular approximation: relative error of int D L (affine model, vertex radiances uniform in "
+           "[0,1]) against double quadrature.\nLobe per (roughness r, incidence theta): M = R(theta) diag(a, a, 1), "
+           "a = r^2 (an isotropic stand-in for the fitted LTC); %d triangles per cell, centred on directions drawn "
+           "from D, angular radius rho. Columns: m' = mu/|mu| (library, double / float kernel), m' = normalised "
+           "centroid of T0's clipped vertices (double); median / p95 / max in %%.\n",
+           ntri);
+    printf("%5s %5s %5s | %26s | %26s | %26s\n", "r", "theta", "rho", "m'=mu (double)", "m'=mu (float kernel)",
+           "m'=centroid (double)");
+    for (ri = 0; ri < sizeof rough / sizeof rough[0]; ri++)
+        for (ti = 0; ti < sizeof theta_deg / sizeof theta_deg[0]; ti++)
+            for (si = 0; si < sizeof radius / sizeof radius[0]; si++) {
+                double a = rough[ri] * rough[ri], th = theta_deg[ti] * PI_D / 180.0;
+                ltc_lobe fl;
+                ltc__ref_lobe rl;
+                int i, n = 0;
+                (void)ltc_lobe_from_params(&fl, (float)th, 1.0f, (float)a, (float)a, 0.0f, NULL);
+                ltc__ref_lobe_of(&rl, &fl);
+                for (i = 0; i < ntri; i++) {
+                    float c[3], fv[3][3], rad[3];
+                    double dv[3][3], t1[3], t2[3], ref, e, phi[3], e2, phi2[3], g[3], l;
+                    ltc_grad L;
+                    int k, j;
+                    ltc_lobe_sample(&fl, (float)urand(&seed), (float)urand(&seed), c);
+                    /* tangent frame at c */
+                    if (fabs((double)c[0]) < 0.9)
+                        t1[0] = 0, t1[1] = -(double)c[2], t1[2] = (double)c[1];
+                    else
+                        t1[0] = (double)c[2], t1[1] = 0, t1[2] = -(double)c[0];
+                    l = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+                    for (j = 0; j < 3; j++)
+                        t1[j] /= l;
+                    t2[0] = (double)c[1] * t1[2] - (double)c[2] * t1[1];
+                    t2[1] = (double)c[2] * t1[0] - (double)c[0] * t1[2];
+                    t2[2] = (double)c[0] * t1[1] - (double)c[1] * t1[0];
+                    for (k = 0; k < 3; k++) {
+                        double ang = 2 * PI_D * k / 3 + urand(&seed), rr = tan(radius[si]);
+                        double p[3];
+                        for (j = 0; j < 3; j++)
+                            p[j] = (double)c[j] + rr * (cos(ang) * t1[j] + sin(ang) * t2[j]);
+                        l = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                        for (j = 0; j < 3; j++)
+                            fv[k][j] = (float)(p[j] / l), dv[k][j] = (double)fv[k][j];
+                        rad[k] = (float)urand(&seed);
+                    }
+                    if (ltc__ref_orientation((const double(*)[3])dv) < 0)
+                        for (j = 0; j < 3; j++) {
+                            float tf = fv[1][j];
+                            double td = dv[1][j];
+                            fv[1][j] = fv[2][j], fv[2][j] = tf, dv[1][j] = dv[2][j], dv[2][j] = td;
+                            tf = rad[1], rad[1] = rad[2], rad[2] = tf;
+                        }
+                    if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+                        continue;
+                    for (j = 0; j < 3; j++)
+                        g[j] = (double)L.g[j];
+                    ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
+                    if (!(fabs(ref) > 1e-12))
+                        continue;
+                    ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_MEAN, &e, phi);
+                    ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_CENTROID, &e2, phi2);
+                    err_mean[n] = fabs((double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2] - ref) / fabs(ref);
+                    err_cent[n] = fabs((double)L.c * e2 + g[0] * phi2[0] + g[1] * phi2[1] + g[2] * phi2[2] - ref) / fabs(ref);
+                    err_flt[n] = fabs((double)ltc_integrate_grad(&fl, (const float(*)[3])fv, &L, 0) - ref) / fabs(ref);
+                    n++;
+                }
+                if (!n)
+                    continue;
+                qsort(err_mean, (size_t)n, sizeof(double), cmp_d);
+                qsort(err_cent, (size_t)n, sizeof(double), cmp_d);
+                qsort(err_flt, (size_t)n, sizeof(double), cmp_d);
+                printf("%5.2f %5.0f %5.2f | %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f\n", rough[ri],
+                       theta_deg[ti], radius[si], 100 * err_mean[n / 2], 100 * err_mean[(n * 95) / 100],
+                       100 * err_mean[n - 1], 100 * err_flt[n / 2], 100 * err_flt[(n * 95) / 100], 100 * err_flt[n - 1],
+                       100 * err_cent[n / 2], 100 * err_cent[(n * 95) / 100], 100 * err_cent[n - 1]);
+                all_mean[0] += err_mean[n / 2], all_mean[1] += err_mean[(n * 95) / 100], all_mean[2] += err_mean[n - 1];
+                all_cent[0] += err_cent[n / 2], all_cent[1] += err_cent[(n * 95) / 100], all_cent[2] += err_cent[n - 1];
+                cells++;
+            }
+    if (cells)
+        printf("average over %d cells (median / p95 / max, %%): m'=mu %.3f / %.3f / %.3f   m'=centroid %.3f / %.3f / %.3f\n",
+               cells, 100 * all_mean[0] / cells, 100 * all_mean[1] / cells, 100 * all_mean[2] / cells,
+               100 * all_cent[0] / cells, 100 * all_cent[1] / cells, 100 * all_cent[2] / cells);
+    free(err_mean);
+    return 0;
+}
+#endif
+
+int bench_integrate(int argc, char **argv)
+{
+    enum { CAP = 20 * 256 };
+    float *buf = (float *)malloc(sizeof(float) * CAP * (9 + 4 + 19));
+    float *v[9];
+    int_arg a;
+    size_t n, i;
+    int k, b, mode;
+    double peak_note;
+    if (argc > 1 && !strcmp(argv[1], "--approx")) {
+#ifdef LTC_CORE_DOUBLE
+        free(buf);
+        return approx_study(argc > 2 ? atoi(argv[2]) : 200);
+#else
+        fprintf(stderr, "ltcir-bench integrate --approx needs LTC_CORE_DOUBLE\n");
+        free(buf);
+        return 2;
+#endif
+    }
+    if (!buf)
+        return 1;
+    memset(&a, 0, sizeof a);
+    for (k = 0; k < 9; k++)
+        v[k] = buf + (size_t)k * CAP;
+    n = geosphere(4, v, CAP); /* 5120 triangles around the whole sphere: half below the horizon, some across */
+    for (k = 0; k < 9; k++)
+        a.v[k] = v[k];
+    a.e = buf + 9 * (size_t)CAP;
+    a.px = a.e + CAP, a.py = a.px + CAP, a.pz = a.py + CAP;
+    (void)ltc_lobe_from_params(&a.lobe, 0.6f, 0.9f, 0.09f, 0.1f, 0.01f, NULL); /* roughness ~0.3, 35 degrees */
+    {
+        /* lobes for the many-lobes kernel: a sweep of roughness and incidence */
+        float *lb = a.pz + CAP;
+        for (k = 0; k < 9; k++) {
+            a.minv[k] = lb + (size_t)k * CAP;
+            a.m[k] = lb + (size_t)(9 + k) * CAP;
+        }
+        a.amp = lb + 18 * (size_t)CAP;
+        for (i = 0; i < n; i++) {
+            ltc_lobe l;
+            float r = 0.05f + 0.95f * (float)(i % 97) / 96.0f, th = 1.5f * (float)(i % 89) / 88.0f;
+            (void)ltc_lobe_from_params(&l, th, 1.0f, r * r, r * r, 0.0f, NULL);
+            for (k = 0; k < 9; k++)
+                ((float *)a.minv[k])[i] = l.minv[k], ((float *)a.m[k])[i] = l.m[k];
+            ((float *)a.amp)[i] = 1.0f;
+        }
+        for (k = 0; k < 9; k++) /* a light triangle near the zenith, 0.05 sr */
+            a.tri1[k] = (float[9]){0.1f, 0.0f, 1.0f, -0.1f, 0.12f, 1.0f, -0.1f, -0.12f, 1.0f}[k];
+    }
+    a.n = n;
+    printf("LTC integrals of spherical triangles, one core, %u items per call; cycles are %s\n", (unsigned)n,
+           bench_cycles_unit());
+    printf("  tris: %u triangles of a geodesic sphere (half below the horizon) against one lobe (the shading loop)\n"
+           "  lobes: %u lobes (roughness 0.05..1, incidence 0..86 deg) against one triangle\n"
+           "  const = int D (clip + 4 edges); grad = the moments e, phi of a gradation light (+ solid angle, mean)\n",
+           (unsigned)n, (unsigned)n);
+    for (mode = 0; mode < 4; mode++) {
+        double scalar_s = 0.0;
+        a.moments = mode & 1;
+        a.lobes = mode >> 1;
+        for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
+            double cyc, s;
+            char label[64];
+            if (!ltc_simd_supported((ltc_simd_backend)b))
+                continue;
+            a.backend = (ltc_simd_backend)b;
+            s = bench_time(run_once, &a, 0.4, &cyc);
+            if (b == LTC_SIMD_SCALAR)
+                scalar_s = s;
+            snprintf(label, sizeof label, "%s %s %s", a.lobes ? "lobes" : "tris", a.moments ? "grad" : "const",
+                     ltc_simd_name((ltc_simd_backend)b));
+            bench_row(label, (double)n, s, cyc, scalar_s);
+        }
+    }
+    peak_note = 0.0;
+    (void)peak_note;
+    free(buf);
+    return 0;
+}
