@@ -60,10 +60,10 @@ static inline lv3 lv3_unit(lv3 a, ltc_vm *ok)
     return a;
 }
 
-/* The horizon crossing of the edge (p, q) when p.z and q.z have opposite signs: |p.z| q + |q.z| p, on z = 0;
- * normalised only when `unit` (the moments need unit vectors; the clipped cosine only directions, and the
- * unnormalised point of unit p, q has length <= 1). Lanes without a crossing compute a harmless value (p when
- * q.z = 0, ...), masked later. */
+/* The horizon crossing of the edge (p, q) when p.z and q.z have opposite signs: |p.z| q + |q.z| p, on z = 0,
+ * normalised when `unit` (always, now: dividing by |p.z| + |q.z| instead, one division cheaper, loses the
+ * a x (b - a) accuracy on edges from a pole to a point near its antipode, where the combination is short).
+ * Lanes without a crossing compute a harmless value (p when q.z = 0, ...), masked later. */
 static inline lv3 crossing(lv3 p, lv3 q, int unit)
 {
     ltc_vf wp = ltc_v_abs(q.z), wq = ltc_v_abs(p.z), l2, inv;
@@ -74,9 +74,13 @@ static inline lv3 crossing(lv3 p, lv3 q, int unit)
     if (unit) {
         l2 = FMA(r.x, r.x, ltc_v_mul(r.y, r.y));
         inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(ltc_v_select(ltc_v_gt(l2, ltc_v_set1(1e-37f)), l2, ltc_v_set1(1.0f))));
-        r.x = ltc_v_mul(r.x, inv);
-        r.y = ltc_v_mul(r.y, inv);
+    } else {
+        /* the convex combination (length in [cos(l/2), 1]): a x (b - a) stays accurate on its short edges */
+        l2 = ltc_v_add(wp, wq);
+        inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_select(ltc_v_gt(l2, ltc_v_set1(1e-30f)), l2, ltc_v_set1(1.0f)));
     }
+    r.x = ltc_v_mul(r.x, inv);
+    r.y = ltc_v_mul(r.y, inv);
     return r;
 }
 
@@ -141,7 +145,7 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
         up[k] = ltc_v_ge(q[k].z, zero);
     }
     for (k = 0; k < 3; k++)
-        X[k] = crossing(q[k], q[(k + 1) % 3], moments);
+        X[k] = crossing(q[k], q[(k + 1) % 3], 1);
     acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
     xout = X[0];
     xin = X[0];
