@@ -25,6 +25,22 @@
 #define INV_2PI 0.159154943092f
 #define INV_PI 0.318309886184f
 
+/* theta/sin(theta) as a function of x = cos(theta) in [0, 1]: a degree-9 polynomial in u = 1 - x (its own
+ * Chebyshev interpolation of acos(x)/sqrt(1 - x^2); max relative error 2e-8 in exact arithmetic, 1.1e-7
+ * evaluated in float). For x < 0, theta/sin(theta) = pi/sin(theta) - P(1 + x). */
+static inline ltc_vf theta_over_sin(ltc_vf u)
+{
+    ltc_vf p = FMA(u, ltc_v_set1(1.116282400e-02f), ltc_v_set1(-3.259168938e-02f));
+    p = FMA(u, p, ltc_v_set1(5.097575858e-02f));
+    p = FMA(u, p, ltc_v_set1(-3.355299681e-02f));
+    p = FMA(u, p, ltc_v_set1(3.005917557e-02f));
+    p = FMA(u, p, ltc_v_set1(2.016348951e-02f));
+    p = FMA(u, p, ltc_v_set1(5.797780305e-02f));
+    p = FMA(u, p, ltc_v_set1(1.332665682e-01f));
+    p = FMA(u, p, ltc_v_set1(3.333353698e-01f));
+    return FMA(u, p, ltc_v_set1(1.0f));
+}
+
 typedef struct lv3 {
     ltc_vf x, y, z;
 } lv3;
@@ -47,41 +63,61 @@ static inline lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
     return r;
 }
 
-/* Normalise; *ok is cleared in lanes whose length is tiny (< 1e-15) or not finite. */
-static inline lv3 lv3_unit(lv3 a, ltc_vm *ok)
+/* Normalise three vectors with one division (1/|a| = |b||c| / (|a||b||c|)); *ok is cleared in lanes where a
+ * squared length is outside [1e-20, 1e20] (the products then stay inside float's range) or not finite. */
+static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
 {
-    ltc_vf l2 = DOT3(a.x, a.y, a.z, a.x, a.y, a.z);
-    ltc_vm good = ltc_m_and(ltc_v_gt(l2, ltc_v_set1(1e-30f)), ltc_v_lt(l2, ltc_v_set1(3.0e38f)));
-    ltc_vf inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(ltc_v_select(good, l2, ltc_v_set1(1.0f))));
-    *ok = ltc_m_and(*ok, good);
-    a.x = ltc_v_mul(a.x, inv);
-    a.y = ltc_v_mul(a.y, inv);
-    a.z = ltc_v_mul(a.z, inv);
-    return a;
+    const ltc_vf one = ltc_v_set1(1.0f);
+    ltc_vf r[3], p, ip, inv[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        ltc_vf l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
+        ltc_vm good = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
+        *ok = ltc_m_and(*ok, good);
+        r[k] = ltc_v_sqrt(ltc_v_select(good, l2, one));
+    }
+    p = ltc_v_mul(ltc_v_mul(r[0], r[1]), r[2]);
+    ip = ltc_v_div(one, p);
+    inv[0] = ltc_v_mul(ltc_v_mul(r[1], r[2]), ip);
+    inv[1] = ltc_v_mul(ltc_v_mul(r[0], r[2]), ip);
+    inv[2] = ltc_v_mul(ltc_v_mul(r[0], r[1]), ip);
+    for (k = 0; k < 3; k++) {
+        v[k].x = ltc_v_mul(v[k].x, inv[k]);
+        v[k].y = ltc_v_mul(v[k].y, inv[k]);
+        v[k].z = ltc_v_mul(v[k].z, inv[k]);
+    }
 }
 
-/* The horizon crossing of the edge (p, q) when p.z and q.z have opposite signs: |p.z| q + |q.z| p, on z = 0,
- * normalised when `unit` (always, now: dividing by |p.z| + |q.z| instead, one division cheaper, loses the
- * a x (b - a) accuracy on edges from a pole to a point near its antipode, where the combination is short).
- * Lanes without a crossing compute a harmless value (p when q.z = 0, ...), masked later. */
-static inline lv3 crossing(lv3 p, lv3 q, int unit)
+/* The horizon crossings of the three edges (q_k, q_k+1) where q_k.z and q_k+1.z have opposite signs:
+ * |p.z| q + |q.z| p on z = 0, normalised (three at once, one division). Lanes without a crossing compute a
+ * harmless value (p when q.z = 0, (1, 0, 0) when both are 0), masked later. */
+static inline void crossings(const lv3 *q, lv3 *X)
 {
-    ltc_vf wp = ltc_v_abs(q.z), wq = ltc_v_abs(p.z), l2, inv;
-    lv3 r;
-    r.x = FMA(wq, q.x, ltc_v_mul(wp, p.x));
-    r.y = FMA(wq, q.y, ltc_v_mul(wp, p.y));
-    r.z = ltc_v_zero();
-    if (unit) {
-        l2 = FMA(r.x, r.x, ltc_v_mul(r.y, r.y));
-        inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(ltc_v_select(ltc_v_gt(l2, ltc_v_set1(1e-37f)), l2, ltc_v_set1(1.0f))));
-    } else {
-        /* the convex combination (length in [cos(l/2), 1]): a x (b - a) stays accurate on its short edges */
-        l2 = ltc_v_add(wp, wq);
-        inv = ltc_v_div(ltc_v_set1(1.0f), ltc_v_select(ltc_v_gt(l2, ltc_v_set1(1e-30f)), l2, ltc_v_set1(1.0f)));
+    const ltc_vf one = ltc_v_set1(1.0f), zero = ltc_v_zero();
+    ltc_vf r[3], p, ip, inv[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        const lv3 *a = &q[k], *b = &q[(k + 1) % 3];
+        ltc_vf wa = ltc_v_abs(b->z), wb = ltc_v_abs(a->z), l2;
+        ltc_vm good;
+        X[k].x = FMA(wb, b->x, ltc_v_mul(wa, a->x));
+        X[k].y = FMA(wb, b->y, ltc_v_mul(wa, a->y));
+        X[k].z = zero;
+        l2 = FMA(X[k].x, X[k].x, ltc_v_mul(X[k].y, X[k].y));
+        good = ltc_v_gt(l2, ltc_v_set1(1e-24f));
+        X[k].x = ltc_v_select(good, X[k].x, one);
+        X[k].y = ltc_v_select(good, X[k].y, zero);
+        r[k] = ltc_v_sqrt(ltc_v_select(good, l2, one));
     }
-    r.x = ltc_v_mul(r.x, inv);
-    r.y = ltc_v_mul(r.y, inv);
-    return r;
+    p = ltc_v_mul(ltc_v_mul(r[0], r[1]), r[2]);
+    ip = ltc_v_div(one, p);
+    inv[0] = ltc_v_mul(ltc_v_mul(r[1], r[2]), ip);
+    inv[1] = ltc_v_mul(ltc_v_mul(r[0], r[2]), ip);
+    inv[2] = ltc_v_mul(ltc_v_mul(r[0], r[1]), ip);
+    for (k = 0; k < 3; k++) {
+        X[k].x = ltc_v_mul(X[k].x, inv[k]);
+        X[k].y = ltc_v_mul(X[k].y, inv[k]);
+    }
 }
 
 typedef struct edge_acc {
@@ -99,6 +135,7 @@ static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int
 {
     const ltc_vf zero = ltc_v_zero(), one = ltc_v_set1(1.0f);
     ltc_vf dx = ltc_v_sub(b.x, a.x), dy = ltc_v_sub(b.y, a.y), dz = ltc_v_sub(b.z, a.z);
+    (void)one;
     /* a x b computed as a x (b - a): accurate for short edges */
     ltc_vf cx = FMA(a.y, dz, ltc_v_neg(ltc_v_mul(a.z, dy)));
     ltc_vf cy = FMA(a.z, dx, ltc_v_neg(ltc_v_mul(a.x, dz)));
@@ -106,12 +143,17 @@ static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int
     ltc_vf d = DOT3(a.x, a.y, a.z, b.x, b.y, b.z);
     ltc_vf s2 = DOT3(cx, cy, cz, cx, cy, cz);
     ltc_vm nz = ltc_m_and(on, ltc_v_gt(s2, ltc_v_set1(1e-37f)));
-    ltc_vf s = ltc_v_sqrt(ltc_v_select(nz, s2, one));
-    ltc_vf l = ltc_v_atan2(s, d);
-    ltc_vf le = ltc_v_select(nz, ltc_v_div(ltc_v_mul(l, cz), s), zero); /* l (n . z) */
+    ltc_vm obtuse = ltc_v_lt(d, zero);
+    /* l (n . z) = (theta / sin theta) c.z for unit a, b (|c| = sin theta) */
+    ltc_vf f = theta_over_sin(ltc_v_sub(one, ltc_v_abs(d))), le;
+    if (ltc_m_any(ltc_m_and(nz, obtuse))) { /* arcs longer than pi/2: pi/sin(theta) - P(1 + x) */
+        ltc_vf s = ltc_v_sqrt(ltc_v_select(nz, s2, one));
+        f = ltc_v_select(obtuse, ltc_v_sub(ltc_v_div(ltc_v_set1(3.14159265359f), s), f), f);
+    }
+    le = ltc_v_select(nz, ltc_v_mul(f, cz), zero);
     acc->e = ltc_v_add(acc->e, le);
     if (moments) {
-        ltc_vf f, tx, ty, tz;
+        ltc_vf tx, ty, tz;
         if (horizon)
             acc->om = FMA(le, ltc_v_set1(0.5f), acc->om);
         else
@@ -140,12 +182,12 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
     edge_acc acc;
     ltc_vf e, sgn;
     int k;
-    for (k = 0; k < 3; k++) {
-        q[k] = lv3_unit(lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]), &ok);
-        up[k] = ltc_v_ge(q[k].z, zero);
-    }
     for (k = 0; k < 3; k++)
-        X[k] = crossing(q[k], q[(k + 1) % 3], 1);
+        q[k] = lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    lv3_unit3(q, &ok);
+    for (k = 0; k < 3; k++)
+        up[k] = ltc_v_ge(q[k].z, zero);
+    crossings(q, X);
     acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
     xout = X[0];
     xin = X[0];

@@ -67,9 +67,9 @@ void ltc__ref_lobe_params(ltc__ref_lobe *l, double theta_t, double amplitude, do
 void ltc__ref_lobe_of(ltc__ref_lobe *l, const ltc_lobe *f)
 {
     int k;
-    for (k = 0; k < 9; k++)
-        l->m[k] = (double)f->m[k];
-    inv3(l->m, l->minv);
+    for (k = 0; k < 9; k++) /* the kernels transform by the stored M^-1: take it exactly */
+        l->minv[k] = (double)f->minv[k];
+    inv3(l->minv, l->m);
     l->amplitude = (double)f->amplitude;
 }
 

@@ -22,7 +22,7 @@ typedef struct ltc__ref_lobe {
 
 /* The mapper's construction (ltcir/ltc.h) in double. */
 void ltc__ref_lobe_params(ltc__ref_lobe *l, double theta_t, double amplitude, double m11, double m22, double m31);
-/* A float lobe's M (exactly) with M^-1 recomputed in double. */
+/* A float lobe's M^-1 (exactly: the kernels transform by it) with M recomputed in double. */
 void ltc__ref_lobe_of(ltc__ref_lobe *l, const ltc_lobe *f);
 /* amplitude * D(w), any w != 0 */
 double ltc__ref_lobe_eval(const ltc__ref_lobe *l, const double w[3]);

@@ -4,6 +4,8 @@
 set(_ltc_int_defs "")
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   set(_ltc_int_defs LTC_TEST_SMALL=1)
+elseif(LTC_SANITIZE)
+  set(_ltc_int_defs LTC_TEST_SANITIZED=1) # 10^5 instead of 10^6 SIMD agreement cases (instrumented code is slow)
 endif()
 ltc_add_test_cases(test_ltc AREA integrate SOURCES test_ltc.c
   CASES ltc_normalised ltc_params_lean ltc_lut_layout ltc_sample_pdf ltc_bad_input DEFS ${_ltc_int_defs})

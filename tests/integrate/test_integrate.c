@@ -95,7 +95,7 @@ static void rand_tri(ltc_test_rng *r, int cls, float fv[3][3], double dv[3][3])
     }
 }
 
-/* |got - want| <= abs + rel |want|, counting and reporting the worst case */
+/* |got - want| <= max(abs, rel |want|), counting and reporting the worst case */
 typedef struct err_stat {
     double worst_rel, worst_abs;
     int fails, n;
@@ -109,7 +109,7 @@ static void acc(err_stat *s, double got, double want, double tol_abs, double tol
         s->worst_rel = d / fabs(want);
     if (d > s->worst_abs)
         s->worst_abs = d;
-    if (!(d <= tol_abs + tol_rel * fabs(want))) {
+    if (!(d <= tol_abs || d <= tol_rel * fabs(want))) { /* within tol_rel relative or tol_abs absolute */
         if (s->fails < 5)
             fprintf(stderr, "  %s (%s): got %.9g want %.12g\n", what, class_names[cls], got, want);
         s->fails++;
@@ -561,24 +561,20 @@ static void t_grad_constant(void)
 /* ---- SIMD back ends against scalar ---- */
 #ifdef LTC_TEST_SMALL
 #define NS 20011 /* bare metal: a few MiB of RAM */
+#elif defined(LTC_TEST_SANITIZED)
+#define NS 100003
 #else
 #define NS 1000003
 #endif
-static float *sv[9], *se_[8], *sm[9], *sminv[9], *samp, *sscale[2];
+static float *sv[9], *se_[8], *sm[9], *sminv[9], *samp;
 
-/* The kernels use no FMA and the same operation order on every back end: results must be bit-identical.
- * The test also reports differences in ulps of the scale of the summed terms (ltc__ref_sum_scale), the
- * measure that would apply to a fused variant. */
-static double ulps_of(float a, float b, float scale)
-{
-    return fabs((double)a - (double)b) / (1.1920929e-7 * (double)(scale > 1e-30f ? scale : 1e-30f));
-}
+/* The kernels use no FMA and the same operation order on every back end: results must be bit-identical
+ * (stronger than the issue's "4 ulp-scale"; a fused variant would need ltc__ref_sum_scale as its scale). */
 
 static void t_simd_agree(void)
 {
     ltc_test_rng r = {14};
     ltc_lobe l;
-    ltc__ref_lobe rl;
     size_t i;
     int k, b, cls;
     int nomem = 0;
@@ -590,13 +586,10 @@ static void t_simd_agree(void)
     for (k = 0; k < 8; k++)
         nomem |= !(se_[k] = (float *)malloc(NS * sizeof(float)));
     nomem |= !(samp = (float *)malloc(NS * sizeof(float)));
-    nomem |= !(sscale[0] = (float *)malloc(NS * sizeof(float)));
-    nomem |= !(sscale[1] = (float *)malloc(NS * sizeof(float)));
     CHECK(!nomem);
     if (nomem)
         return;
     CHECK(ltc_lobe_from_params(&l, 0.7f, 0.9f, 0.2f, 0.25f, 0.03f, NULL) == LTC_OK);
-    ltc__ref_lobe_of(&rl, &l);
     for (i = 0; i < NS; i++) {
         float fv[3][3];
         double dv[3][3];
@@ -613,28 +606,16 @@ static void t_simd_agree(void)
         }
         for (k = 0; k < 9; k++)
             sv[k][i] = fv[k / 3][k % 3];
-        sscale[0][i] = (float)ltc__ref_sum_scale(&rl, (const double(*)[3])dv);
         rand_lobe(&r, &li);
         for (k = 0; k < 9; k++)
             sm[k][i] = li.m[k], sminv[k][i] = li.minv[k];
         samp[i] = li.amplitude;
     }
-    for (i = 0; i < NS; i++) { /* the lobes kernel's triangle is number 11 */
-        ltc_lobe li;
-        ltc__ref_lobe rli;
-        double dv[3][3];
-        for (k = 0; k < 9; k++)
-            li.m[k] = sm[k][i], dv[k / 3][k % 3] = sv[k][11];
-        li.amplitude = samp[i];
-        ltc__ref_lobe_of(&rli, &li);
-        sscale[1][i] = (float)ltc__ref_sum_scale(&rli, (const double(*)[3])dv);
-    }
     sv[0][5] = (float)NAN, sv[4][6] = (float)INFINITY, sv[0][7] = sv[1][7] = sv[2][7] = 0.0f;
     sminv[3][9] = (float)NAN;
     for (b = 1; b < LTC_SIMD_BACKEND_COUNT; b++) {
         int two, kern;
-        double worst[2] = {0.0, 0.0};
-        size_t over[2] = {0, 0}, bad = 0;
+        size_t bad = 0;
         if (!ltc_simd_supported((ltc_simd_backend)b))
             continue;
         for (two = 0; two < 2; two++)
@@ -657,23 +638,16 @@ static void t_simd_agree(void)
                 }
                 for (i = 0; i < NS; i++)
                     for (k = 0; k < 4; k++) {
-                        double u = ulps_of(se_[k + 4][i], se_[k][i], sscale[kern][i]);
-                        int which = k > 0;
-                        if (u > worst[which])
-                            worst[which] = u;
-                        if (u > 4.0)
-                            over[which]++;
                         if (memcmp(&se_[k + 4][i], &se_[k][i], sizeof(float)) != 0) { /* bit-identical */
                             if (bad++ < 4)
-                                fprintf(stderr, "  %s %s #%u out %d: %.9g vs scalar %.9g (scale %.3g)\n",
+                                fprintf(stderr, "  %s %s #%u out %d: %.9g vs scalar %.9g\n",
                                         ltc_simd_name((ltc_simd_backend)b), kern ? "lobes" : "tris", (unsigned)i, k,
-                                        (double)se_[k + 4][i], (double)se_[k][i], (double)sscale[kern][i]);
+                                        (double)se_[k + 4][i], (double)se_[k][i]);
                         }
                     }
             }
-        printf("%s vs scalar, %d cases x 2 kernels x 2 sidedness, in ulps of the summed terms' scale: E worst "
-               "%.2f (%u over 4), phi worst %.2f (%u over 4)\n",
-               ltc_simd_name((ltc_simd_backend)b), NS, worst[0], (unsigned)over[0], worst[1], (unsigned)over[1]);
+        printf("%s vs scalar, %d cases x 2 kernels x 2 sidedness x (e, phi): %u results not bit-identical\n",
+               ltc_simd_name((ltc_simd_backend)b), NS, (unsigned)bad);
         CHECK(bad == 0);
     }
     for (k = 0; k < 9; k++) {
@@ -684,8 +658,6 @@ static void t_simd_agree(void)
     for (k = 0; k < 8; k++)
         free(se_[k]);
     free(samp);
-    free(sscale[0]);
-    free(sscale[1]);
 }
 
 static void t_bad_input(void)
@@ -779,23 +751,13 @@ static void t_batch_api(void)
                                             NULL, NULL) == LTC_OK);
             for (i = 0; i < n; i++) {
                 float t[3][3];
-                double dv[3][3], d0[3][3];
-                ltc__ref_lobe rl, rli;
-                float sc, sci;
                 ltc_moments m;
-                for (k = 0; k < 9; k++) {
+                for (k = 0; k < 9; k++)
                     t[k / 3][k % 3] = v[k][i];
-                    dv[k / 3][k % 3] = v[k][i];
-                    d0[k / 3][k % 3] = tri0[k / 3][k % 3];
-                }
-                ltc__ref_lobe_of(&rl, &l);
-                ltc__ref_lobe_of(&rli, &lobes[i]);
-                sc = (float)ltc__ref_sum_scale(&rl, (const double(*)[3])dv);
-                sci = (float)ltc__ref_sum_scale(&rli, (const double(*)[3])d0);
                 ltc_integrate_moments(&l, (const float(*)[3])t, 0, &m);
-                CHECK(e[i] == m.e && ulps_of(e[i], m.e, sc) == 0.0);
+                CHECK(e[i] == m.e);
                 CHECK(px[i] == m.phi[0] && py[i] == m.phi[1] && pz[i] == m.phi[2]);
-                CHECK(le[i] == ltc_integrate_const(&lobes[i], (const float(*)[3])tri0, 0) && sci >= 0.0f);
+                CHECK(le[i] == ltc_integrate_const(&lobes[i], (const float(*)[3])tri0, 0));
             }
         }
     }
