@@ -23,6 +23,12 @@ target_link_libraries(ltcir PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir integrate
 target_sources(ltcir PRIVATE ltcir/cmd_integrate.c)
 # ---- plugins (issue 5): ltcir info  (guard with if(LTC_BUILD_PLUGINS))
+if(LTC_BUILD_PLUGINS)
+  enable_language(CXX) # the plugins are partly C++ and carry C++ compile features
+  target_sources(ltcir PRIVATE ltcir/cmd_info.c)
+  target_link_libraries(ltcir PRIVATE ltcir_plugin_all)
+  target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_PLUGINS=1)
+endif()
 # ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
 target_sources(ltcir PRIVATE ltcir/cmd_mapper.c) # needs LTC_CORE_DOUBLE (the default)
 ltc_strict(ltcir)

@@ -104,69 +104,98 @@ typedef struct read_job {
     const char *name;
     int64_t x0, y0, w, h;
     float *rgba;               /* w * h * 4 */
-    float *scratch;            /* one chunk of one channel: where channels we do not use are decoded */
+    float *scratch;            /* one chunk, every channel planar (see bind_chunk) */
     int64_t scratch_n;
     chan_plan slot[SLOT_COUNT];
 } read_job;
 
-/* Point the decoder's channels at our buffers for a chunk whose top-left pixel is (cx, cy) (absolute
- * coordinates) and size cw x ch; checks the chunk lies inside the data window. */
+/* Point every decoder channel at its own plane of the chunk scratch buffer (planar, float, pixel stride 4).
+ * Planar output also avoids OpenEXRCore 3.1.5's interleaved fast paths: with NULL pointers for skipped
+ * channels they crash (v1.7.test.1.exr), and for an interleaved RGBA destination they write the channels
+ * in the file's alphabetical order A, B, G, R (2by2.exr came out reversed). We scatter the planes
+ * ourselves (scatter_chunk). Checks that the chunk lies inside the data window. */
 static ltc_status bind_chunk(read_job *j, exr_decode_pipeline_t *dec, int64_t cx, int64_t cy, int64_t cw,
                              int64_t ch, ltc_error *err)
 {
-    int c, k;
+    int c;
+    int64_t off = 0;
     if (cw <= 0 || ch <= 0 || cx < j->x0 || cy < j->y0 || cx - j->x0 + cw > j->w || cy - j->y0 + ch > j->h)
         return ltc_error_set(err, LTC_ERR_FORMAT, "%s: chunk (%ld, %ld) %ldx%ld outside the data window",
                              j->name, (long)cx, (long)cy, (long)cw, (long)ch);
     for (c = 0; c < dec->channel_count; c++) {
         exr_coding_channel_info_t *ci = &dec->channels[c];
-        /* OpenEXRCore 3.1.5's default unpackers crash (v1.7.test.1.exr) when some channels are skipped with
-         * a NULL pointer: decode every channel, the unused ones into a scratch buffer. */
-        if ((int64_t)ci->width * ci->height > j->scratch_n || ci->width < 0 || ci->height < 0)
-            return ltc_error_set(err, LTC_ERR_FORMAT, "%s: channel %s chunk %dx%d larger than expected", j->name,
-                                 ci->channel_name, ci->width, ci->height);
+        /* a subsampled channel gets pixel stride 8: OpenEXRCore 3.1.5 picks a planar fast path that ignores
+         * subsampling when every channel has the same stride (comp_b44.exr decoded to garbage); unequal
+         * strides force its generic unpacker */
+        int stride = (ci->x_samples > 1 || ci->y_samples > 1) ? 2 : 1;
+        /* every channel gets a whole chunk's worth of room (x2): in the last, partial chunk of a subsampled
+         * file OpenEXRCore writes more chroma lines than the chunk holds (comp_b44.exr row 672 came out as
+         * NaN when the planes were packed tightly) */
+        int64_t n = cw * ch * 2;
+        if (ci->width < 0 || ci->height < 0 || ci->width > cw || ci->height > ch || n > j->scratch_n - off)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "%s: channel %s chunk %dx%d does not fit the %ldx%ld chunk",
+                                 j->name, ci->channel_name ? ci->channel_name : "?", ci->width, ci->height,
+                                 (long)cw, (long)ch);
+        if (ci->bytes_per_element != 2 && ci->bytes_per_element != 4)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "%s: channel %s has %d bytes per element", j->name,
+                                 ci->channel_name ? ci->channel_name : "?", (int)ci->bytes_per_element);
         ci->user_bytes_per_element = 4;
         ci->user_data_type = EXR_PIXEL_FLOAT;
-        ci->user_pixel_stride = 4;
-        ci->user_line_stride = 4 * ci->width;
-        ci->decode_to_ptr = (uint8_t *)j->scratch;
+        ci->user_pixel_stride = 4 * stride;
+        ci->user_line_stride = 4 * stride * ci->width;
+        ci->decode_to_ptr = (uint8_t *)(j->scratch + off);
+        off += n;
+    }
+    return LTC_OK;
+}
+
+/* Copy the decoded planes of a chunk at (cx, cy) into the RGBA image and the subsampled planes. */
+static ltc_status scatter_chunk(read_job *j, const exr_decode_pipeline_t *dec, int64_t cx, int64_t cy,
+                                ltc_error *err)
+{
+    int c, k;
+    for (c = 0; c < dec->channel_count; c++) {
+        const exr_coding_channel_info_t *ci = &dec->channels[c];
+        const float *src = (const float *)(const void *)ci->decode_to_ptr;
+        const int64_t st = ci->user_pixel_stride / 4;
+        int64_t x, y;
         for (k = 0; k < SLOT_COUNT; k++) {
             chan_plan *p = &j->slot[k];
-            if (p->index < 0 || strcmp(ci->channel_name, slot_names[k]) != 0)
+            if (p->index < 0 || !ci->channel_name || strcmp(ci->channel_name, slot_names[k]) != 0)
                 continue;
-            if (ci->bytes_per_element != 2 && ci->bytes_per_element != 4)
-                return ltc_error_set(err, LTC_ERR_FORMAT, "%s: channel %s has %d bytes per element", j->name,
-                                     slot_names[k], (int)ci->bytes_per_element);
-            ci->user_bytes_per_element = 4;
-            ci->user_data_type = EXR_PIXEL_FLOAT;
             if (p->plane) {
                 int64_t row = count_multiples(j->y0, cy, p->ys), col = count_multiples(j->x0, cx, p->xs);
-                if (ci->height < 0 || ci->width < 0 || row + ci->height > p->ph || col + ci->width > p->pw)
+                if (row + ci->height > p->ph || col + ci->width > p->pw)
                     return ltc_error_set(err, LTC_ERR_FORMAT, "%s: subsampled channel %s outside its plane",
                                          j->name, slot_names[k]);
-                ci->user_pixel_stride = 4;
-                ci->user_line_stride = (int32_t)(p->pw * 4);
-                ci->decode_to_ptr = (uint8_t *)(p->plane + row * p->pw + col);
+                for (y = 0; y < ci->height; y++)
+                    for (x = 0; x < ci->width; x++)
+                        p->plane[(row + y) * p->pw + col + x] = src[(y * ci->width + x) * st];
             } else {
-                if (ci->height != ch || ci->width != cw)
-                    return ltc_error_set(err, LTC_ERR_FORMAT, "%s: channel %s chunk size %dx%d, expected %ldx%ld",
-                                         j->name, slot_names[k], ci->width, ci->height, (long)cw, (long)ch);
-                ci->user_pixel_stride = 16;
-                ci->user_line_stride = (int32_t)(j->w * 16);
-                ci->decode_to_ptr =
-                    (uint8_t *)(j->rgba + ((cy - j->y0) * j->w + (cx - j->x0)) * 4 + (k < 4 ? k : 0));
-                if (k == SLOT_Y)
-                    ci->decode_to_ptr = (uint8_t *)(j->rgba + ((cy - j->y0) * j->w + (cx - j->x0)) * 4 + 1);
+                int off = k < 4 ? k : 1; /* Y goes to G first, spread to R and B after decoding */
+                for (y = 0; y < ci->height; y++) {
+                    float *dst = j->rgba + ((cy - j->y0 + y) * j->w + (cx - j->x0)) * 4 + off;
+                    for (x = 0; x < ci->width; x++)
+                        dst[4 * x] = src[(y * ci->width + x) * st];
+                }
             }
         }
     }
     return LTC_OK;
 }
 
-static ltc_status alloc_scratch(read_job *j, ltc_arena *arena, int64_t n, ltc_error *err)
+static ltc_status alloc_scratch(read_job *j, ltc_arena *arena, int64_t chunk_pixels, int nchannels,
+                                const ltc_load_limits *lim, ltc_error *err)
 {
     void *p = NULL;
-    ltc_status s = ltc_arena_alloc_array(arena, (size_t)n, sizeof(float), 0, &p);
+    int64_t n;
+    ltc_status s;
+    if (nchannels < 1 || nchannels > 4096 ||
+        (uint64_t)chunk_pixels * (uint64_t)nchannels > 2u * lim->max_image_pixels)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "%s: %d channels x %ld-pixel chunks exceed the limits", j->name,
+                             nchannels, (long)chunk_pixels);
+    n = chunk_pixels * nchannels * 2;
+    s = ltc_arena_alloc_array(arena, (size_t)n, sizeof(float), 0, &p);
     if (s != LTC_OK)
         return ltc_error_set(err, s, "%s: chunk scratch buffer (%ld floats) does not fit the arena", j->name,
                              (long)n);
@@ -213,7 +242,7 @@ static ltc_status decode_chunk(read_job *j, exr_decode_pipeline_t *dec, int *ini
                                  exr_get_error_code_as_string(rv));
         return exr_fail(err, j->st, j->name, "decoding", rv);
     }
-    return LTC_OK;
+    return scatter_chunk(j, dec, cx, cy, err);
 }
 
 static ltc_status read_image(const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena, ltc_image *out,
@@ -400,7 +429,7 @@ static ltc_status read_image(const ltc_io *io, const ltc_load_options *opt, ltc_
             s = exr_fail(err, &st, name, "scanlines per chunk", rv);
             goto done;
         }
-        s = alloc_scratch(&job, arena, job.w * (spc < job.h ? spc : job.h), err);
+        s = alloc_scratch(&job, arena, job.w * (spc < job.h ? spc : job.h), chl->num_channels, &lim, err);
         if (s != LTC_OK)
             goto done;
         for (y = job.y0; y < job.y0 + job.h; y += spc) {
@@ -432,7 +461,7 @@ static ltc_status read_image(const ltc_io *io, const ltc_load_options *opt, ltc_
             goto done;
         }
         s = alloc_scratch(&job, arena, ((int64_t)tw < job.w ? (int64_t)tw : job.w) *
-                                           ((int64_t)th < job.h ? (int64_t)th : job.h), err);
+                                           ((int64_t)th < job.h ? (int64_t)th : job.h), chl->num_channels, &lim, err);
         if (s != LTC_OK)
             goto done;
         ntx = (int32_t)((job.w + tw - 1) / tw);
@@ -481,6 +510,9 @@ static ltc_status read_image(const ltc_io *io, const ltc_load_options *opt, ltc_
                     p[0] = r;
                     p[2] = b;
                     p[1] = (Y - r * 0.2126f - b * 0.0722f) / 0.7152f;
+                    /* chroma that cannot be applied (Y = 0, infinite ratios): grey, as RgbaYca does for 0 */
+                    if (Y == 0.0f || !(p[0] - p[0] == 0.0f && p[1] - p[1] == 0.0f && p[2] - p[2] == 0.0f))
+                        p[0] = p[1] = p[2] = Y;
                 } else {
                     p[0] = p[2] = Y;
                 }

@@ -143,16 +143,35 @@ struct FsCtx {
     std::string last_error;
 };
 
-bool fs_exists(const std::string &path, void *user)
+// tinygltf joins its (empty) base directory as "./" in front of every URI: take it off again, so that an
+// absolute URI is seen as absolute.
+std::string strip_dot(const std::string &p)
 {
+    size_t i = 0;
+    while (p.compare(i, 2, "./") == 0)
+        i += 2;
+    return p.substr(i);
+}
+
+bool fs_exists(const std::string &path_in, void *user)
+{
+    const std::string path = strip_dot(path_in);
     FsCtx *c = static_cast<FsCtx *>(user);
-    if (!c->io || !c->io->open || !ltc_path_is_contained(path.c_str()))
+    if (!c->io || !c->io->open) {
+        c->last_error = "external file '" + path + "' refused (memory load: no folder)";
         return false;
+    }
+    if (!ltc_path_is_contained(path.c_str())) {
+        c->last_error = "external URI '" + path + "' refused: absolute or outside the file's folder";
+        return false;
+    }
     ltc_io sub;
     ltc_error e;
     ltc_error_clear(&e);
-    if (c->io->open(c->io->user, path.c_str(), &sub, &e) != LTC_OK)
+    if (c->io->open(c->io->user, path.c_str(), &sub, &e) != LTC_OK) {
+        c->last_error = e.message;
         return false;
+    }
     if (sub.close)
         sub.close(&sub);
     return true;
@@ -163,8 +182,9 @@ std::string fs_expand(const std::string &path, void *)
     return path;
 }
 
-bool fs_read(std::vector<unsigned char> *out, std::string *errstr, const std::string &path, void *user)
+bool fs_read(std::vector<unsigned char> *out, std::string *errstr, const std::string &path_in, void *user)
 {
+    const std::string path = strip_dot(path_in);
     FsCtx *c = static_cast<FsCtx *>(user);
     if (!c->io || !c->io->open) {
         if (errstr)

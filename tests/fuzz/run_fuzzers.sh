@@ -14,7 +14,7 @@ for l in "$@"; do
     png)   seeds=("$data/gltf" "$data/gltf-regression" "$data/blender/sphere_tiles") ;;
     draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco") ;;
     gltf)  seeds=("$data/gltf" "$data/gltf-regression") ;;
-    nerf)  seeds=("$data/blender/sphere_tiles") ;;
+    nerf)  seeds=("$data/blender/sphere_tiles" "$data/blender/suzanne_tiles") ;;
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")

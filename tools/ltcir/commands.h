@@ -15,6 +15,7 @@ int cmd_budget(int argc, char **argv);
 /* integration kernels (issue 3) */
 int cmd_integrate(int argc, char **argv);
 /* plugins (issue 5) */
+int cmd_info(int argc, char **argv);
 /* mapper (issue 4) */
 int cmd_mapper(int argc, char **argv);
 int cmd_mapper_report(int argc, char **argv);

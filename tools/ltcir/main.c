@@ -11,6 +11,9 @@ static const cli_command commands[] = {
     /* integration kernels (issue 3) */
     {"integrate", "evaluate one spherical-triangle integral (clipped cosine, tau11, gradation, LTC)", cmd_integrate},
     /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
+#ifdef LTC_CLI_HAVE_PLUGINS
+    {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
+#endif
     /* mapper (issue 4) */
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
     {"mapper-report", "DESIGN 5 lobe error of the MLP and LUT mappers, side by side", cmd_mapper_report},

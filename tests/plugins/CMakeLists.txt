@@ -1,0 +1,29 @@
+# Plugin tests: every file of the shared data, golden values, round trips, hostile input, the one-tinygltf
+# link, and `ltcir info`.
+enable_language(CXX) # the plugins' imported dependencies carry C++ compile features
+set(_out "${CMAKE_CURRENT_BINARY_DIR}/out")
+file(MAKE_DIRECTORY "${_out}")
+set(_defs "LTC_TEST_OUT_DIR=\"${_out}\"")
+ltc_add_test_cases(test_plugin_exr AREA plugins SOURCES test_exr.c
+  CASES golden_xor golden_pixels lossy_b44 dwa_unsupported malformed limits roundtrip atomic_write
+  LIBS ltcir_plugin_exr ltcir_plugin_common DEFS ${_defs})
+ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
+  CASES drc_counts drc_hostile gltf_models gltf_wrong_types draco_agrees gltf_transforms gltf_uri_containment
+        gltf_hostile glb_roundtrip textures_match_png png_roundtrip registry_rules
+  LIBS ltcir_plugin_all DEFS ${_defs})
+ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
+  CASES blender_datasets png_dataset malformed_json LIBS ltcir_plugin_all DEFS ${_defs})
+
+if(TARGET ltcir)
+  add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>
+           ${LTC_SHARED_DATA})
+  set_tests_properties(plugins.info_command PROPERTIES LABELS plugins TIMEOUT 120)
+endif()
+
+# One tinygltf in a program: ltcir (which links plugin_gltf and plugin_draco) must not need libdraco.so (whose
+# own tinygltf would then interpose), and must define tinygltf's loader exactly once.
+if(TARGET ltcir AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME plugins.one_tinygltf
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:ltcir> -DNM=${CMAKE_NM} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_one_tinygltf.cmake)
+  set_tests_properties(plugins.one_tinygltf PROPERTIES LABELS plugins)
+endif()

@@ -1,0 +1,98 @@
+/* ltcir info FILE -- what the plugins read from FILE, one `name value` a line:
+ *   mesh:    format vertices triangles primitives materials textures bbox_min bbox_max (world frame, x,y,z)
+ *            has_uv has_normals draco
+ *   image:   format width height channels min max nan_count (over every sample of every channel; min / max
+ *            of the finite ones)
+ *   dataset: format frames width height camera_angle_x (frames are loaded and checked too)
+ * then arena_peak_bytes. A file that cannot be read: exit status 1 and one line on stderr,
+ * "ltcir info: FILE: problem". */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+#include "ltcir/plugin_all.h"
+#include "ltcir/plugin_file.h"
+#include "tool.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: ltcir info FILE [--arena-mb N]\n"
+               "  FILE: .exr, .png, .gltf, .glb, .drc or a NeRF transforms_*.json\n");
+}
+
+int cmd_info(int argc, char **argv)
+{
+    const char *path = NULL;
+    unsigned long arena_mb = 2048;
+    ltc_registry reg;
+    ltc_error err;
+    ltc_asset a;
+    tool_arena ta;
+    ltc_status s;
+    int i;
+    for (i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--arena-mb") && i + 1 < argc) {
+            if (tool_parse_uint(argv[++i], 1, 1u << 20, &arena_mb)) {
+                usage(stderr);
+                return 2;
+            }
+        } else if (!path && argv[i][0] != '-') {
+            path = argv[i];
+        } else {
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!path) {
+        usage(stderr);
+        return 2;
+    }
+    ltc_error_clear(&err);
+    ltc_registry_init(&reg);
+    if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir info: %s\n", err.message);
+        return 1;
+    }
+    if (tool_arena_init(&ta, (size_t)arena_mb << 20))
+        return 1;
+    s = ltc_load_file(&reg, path, NULL, &ta.arena, &a, &err);
+    if (s != LTC_OK) {
+        /* one line: the message names the file already when it comes from the file layer */
+        if (strncmp(err.message, path, strlen(path)) == 0)
+            fprintf(stderr, "ltcir info: %s (%s)\n", err.message, ltc_status_str(s));
+        else
+            fprintf(stderr, "ltcir info: %s: %s (%s)\n", path, err.message[0] ? err.message : "cannot read",
+                    ltc_status_str(s));
+        tool_arena_free(&ta);
+        return 1;
+    }
+    printf("format %s\n", a.format);
+    if (a.kind == LTC_ASSET_MESH) {
+        const ltc_mesh *m = &a.mesh;
+        uint32_t p;
+        int draco = 0;
+        for (p = 0; p < m->primitive_count; p++)
+            draco |= m->primitives[p].draco != 0;
+        printf("vertices %u\ntriangles %u\nprimitives %u\nmaterials %u\ntextures %u\n", m->vertex_count,
+               m->index_count / 3, m->primitive_count, m->material_count, m->texture_count);
+        printf("bbox_min %.9g,%.9g,%.9g\n", (double)m->bbox_min[0], (double)m->bbox_min[1], (double)m->bbox_min[2]);
+        printf("bbox_max %.9g,%.9g,%.9g\n", (double)m->bbox_max[0], (double)m->bbox_max[1], (double)m->bbox_max[2]);
+        printf("has_uv %d\nhas_normals %d\ndraco %d\n", m->uvs != NULL, m->normals != NULL, draco);
+    } else if (a.kind == LTC_ASSET_IMAGE) {
+        ltc_image_stats st;
+        ltc_image_stats_compute(&a.image, &st, NULL);
+        printf("width %u\nheight %u\nchannels %u\n", a.image.width, a.image.height, a.image.channels);
+        tool_print_value("min", (double)st.min);
+        tool_print_value("max", (double)st.max);
+        printf("nan_count %zu\n", st.nan_count);
+    } else if (a.kind == LTC_ASSET_DATASET) {
+        printf("frames %u\nwidth %u\nheight %u\n", a.dataset.frame_count, a.dataset.width, a.dataset.height);
+        tool_print_value("camera_angle_x", (double)a.dataset.camera_angle_x);
+    }
+    printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
+    tool_arena_free(&ta);
+    return 0;
+}
