@@ -5,6 +5,12 @@ set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR s390x)
 set(CMAKE_C_COMPILER s390x-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER s390x-linux-gnu-g++)
+# With -std=c99, GCC evaluates float arithmetic in double on s390x (FLT_EVAL_METHOD 1, for the old ABI),
+# which turns every float expression into a -Wdouble-promotion error and makes float results differ from
+# every other target. The hardware has single-precision instructions: use them (FLT_EVAL_METHOD 0, as in
+# GCC's gnu99 mode).
+set(CMAKE_C_FLAGS_INIT "-fexcess-precision=fast")
+set(CMAKE_CXX_FLAGS_INIT "-fexcess-precision=fast")
 set(CMAKE_FIND_ROOT_PATH /usr/s390x-linux-gnu)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
