@@ -9,8 +9,8 @@
  *   mu = int_P u (z.u) du = (1/3) [ z Omega(P) + sum_e (n_e.z) I_e ],
  *   I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (the first for short arcs, the second for long)
  *   Omega(P) = sum_e 2 atan2((a x b).z, 1 + a.z + b.z + a.b)       (apex z; Van Oosterom-Strackee)
- * from which Phi = amplitude |mu|/pi * normalize(M mu) approximates int_T D(w) w dw (the gradation-specular
- * approximation with m' = mu/|mu|, see include/ltcir/integrate.h). Every back end runs these same steps,
+ * from which Phi = amplitude |E| R normalize(M mu) approximates int_T D(w) w dw (the gradation-specular
+ * approximation with m' = mu/|mu| and the Jacobian correction R of the size, see include/ltcir/integrate.h). Every back end runs these same steps,
  * with the same IEEE operations in the same order, so the results are bit-identical across back ends.
  */
 #include "../simd/simd.h"
@@ -212,12 +212,30 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
         ltc_vf mx = ltc_v_mul(ltc_v_mul(acc.mx, third), sgn);
         ltc_vf my = ltc_v_mul(ltc_v_mul(acc.my, third), sgn);
         ltc_vf mz = ltc_v_mul(ltc_v_mul(FMA(acc.om, ltc_v_set1(2.0f), acc.mz), third), sgn);
-        lv3 w = lv3_mat(M, mx, my, mz);
+        lv3 w = lv3_mat(M, mx, my, mz), mtw;
         ltc_vf lm2 = DOT3(mx, my, mz, mx, my, mz), lw2 = DOT3(w.x, w.y, w.z, w.x, w.y, w.z);
-        ltc_vm good = ltc_m_and(ok, ltc_m_and(ltc_v_gt(lm2, ltc_v_set1(1e-37f)), ltc_v_gt(lw2, ltc_v_set1(1e-37f))));
-        /* |mu| / (pi |M mu|) */
-        ltc_vf f = ltc_v_div(ltc_v_mul(ltc_v_mul(amp, ltc_v_set1(INV_PI)), ltc_v_sqrt(ltc_v_select(good, lm2, zero))),
-                             ltc_v_sqrt(ltc_v_select(good, lw2, ltc_v_set1(1.0f))));
+        ltc_vm good = ltc_m_and(ok, ltc_m_and(ltc_v_gt(lm2, ltc_v_set1(1e-30f)), ltc_v_gt(lw2, ltc_v_set1(1e-30f))));
+        ltc_vf inv_lw, inv_lw2, mf2, j2, ea, pmag, f;
+        /* phi = amplitude |E| R normalize(M mu): R carries the resultant length |mu|/(pi |E|) of T0's
+         * cosine-weighted directions through the Jacobian J of w0 -> M w0/|M w0| at mu/|mu| (see the header):
+         * |E| R = |E| - (|E| - |mu|/pi) |J|_F^2 / 2, |J|_F^2 = (|M|_F^2 - |M^T W|^2/|W|^2) |mu|^2/|W|^2, W = M mu */
+        lm2 = ltc_v_select(good, lm2, ltc_v_set1(1.0f));
+        lw2 = ltc_v_select(good, lw2, ltc_v_set1(1.0f));
+        inv_lw = ltc_v_div(ltc_v_set1(1.0f), ltc_v_sqrt(lw2));
+        inv_lw2 = ltc_v_mul(inv_lw, inv_lw);
+        mtw.x = FMA(M[0], w.x, FMA(M[3], w.y, ltc_v_mul(M[6], w.z)));
+        mtw.y = FMA(M[1], w.x, FMA(M[4], w.y, ltc_v_mul(M[7], w.z)));
+        mtw.z = FMA(M[2], w.x, FMA(M[5], w.y, ltc_v_mul(M[8], w.z)));
+        mf2 = DOT3(M[0], M[1], M[2], M[0], M[1], M[2]);
+        mf2 = ltc_v_add(mf2, DOT3(M[3], M[4], M[5], M[3], M[4], M[5]));
+        mf2 = ltc_v_add(mf2, DOT3(M[6], M[7], M[8], M[6], M[7], M[8]));
+        j2 = ltc_v_mul(ltc_v_sub(mf2, ltc_v_mul(DOT3(mtw.x, mtw.y, mtw.z, mtw.x, mtw.y, mtw.z), inv_lw2)),
+                       ltc_v_mul(lm2, inv_lw2));
+        ea = ltc_v_abs(e);
+        pmag = ltc_v_sub(ea, ltc_v_mul(ltc_v_sub(ea, ltc_v_mul(ltc_v_sqrt(lm2), ltc_v_set1(INV_PI))),
+                                       ltc_v_mul(j2, ltc_v_set1(0.5f))));
+        pmag = ltc_v_clamp(pmag, zero, ea);
+        f = ltc_v_mul(ltc_v_mul(amp, pmag), inv_lw);
         *px = ltc_v_select(good, ltc_v_mul(f, w.x), zero);
         *py = ltc_v_select(good, ltc_v_mul(f, w.y), zero);
         *pz = ltc_v_select(good, ltc_v_mul(f, w.z), zero);

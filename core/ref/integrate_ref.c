@@ -391,6 +391,45 @@ void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int m
     lw = sqrt(d3(mm, mm));
     if (!(lm > 0.0) || !(lw > 0.0))
         return;
+    if (mp == LTC__MP_JAC) {
+        /* |phi| = E R, R = 1 - (1 - R0) |J|_F^2 / 2: the resultant length R0 = |mu|/(pi E) of T0's cosine-weighted
+         * directions carried to the original space through the Jacobian J of w0 -> M w0/|M w0| at mu/|mu|,
+         * |J|_F^2 = (|M|_F^2 - |M^T w|^2)/|M m'|^2 with w = M m'/|M m'|. Exact for orthogonal M. */
+        double mf2 = 0.0, mtw[3], wh[3], r0, j2, rr, mm2 = lw * lw / (lm * lm);
+        int j;
+        for (j = 0; j < 9; j++)
+            mf2 += l->m[j] * l->m[j];
+        for (j = 0; j < 3; j++)
+            wh[j] = w[j] / lw;
+        mtw[0] = l->m[0] * wh[0] + l->m[3] * wh[1] + l->m[6] * wh[2];
+        mtw[1] = l->m[1] * wh[0] + l->m[4] * wh[1] + l->m[7] * wh[2];
+        mtw[2] = l->m[2] * wh[0] + l->m[5] * wh[1] + l->m[8] * wh[2];
+        j2 = (mf2 - d3(mtw, mtw)) / mm2;
+        r0 = lm / (PI_D * fabs(es));
+        rr = 1.0 - (1.0 - r0) * 0.5 * j2;
+        rr = rr < 0.0 ? 0.0 : rr > 1.0 ? 1.0 : rr;
+        for (k = 0; k < 3; k++)
+            phi[k] = l->amplitude * fabs(es) * rr * wh[k];
+        return;
+    }
+    if (mp == LTC__MP_QUAD) { /* h = 1/|M w| averaged: 3/4 at mu/|mu|, 1/4 spread over the clipped vertices */
+        double hb = 0.75 / lw * lm, hv = 0.0;
+        for (k = 0; k < n; k++) {
+            double t[3];
+            mv(l->m, p[k], t);
+            hv += 1.0 / sqrt(d3(t, t));
+        }
+        hb += 0.25 * hv / n;
+        for (k = 0; k < 3; k++)
+            phi[k] = l->amplitude * w[k] * hb / PI_D;
+        return;
+    }
+    if (mp == LTC__MP_EFULL || mp == LTC__MP_GEO) { /* |phi| = E, or sqrt(E |mu|/pi), along M mu */
+        double mag = mp == LTC__MP_EFULL ? fabs(es) : sqrt(fabs(es) * lm / PI_D);
+        for (k = 0; k < 3; k++)
+            phi[k] = l->amplitude * mag * w[k] / lw;
+        return;
+    }
     /* phi = amplitude M mu / (pi |M m'|), m' = (mu or centroid)/|.| */
     for (k = 0; k < 3; k++)
         phi[k] = l->amplitude * w[k] * lm / (PI_D * lw);

@@ -52,7 +52,13 @@ double ltc__ref_ltc_direct(const ltc__ref_lobe *l, const double v[3][3], double 
  *   LTC__MP_MEAN     m' = mu/|mu| (the library's choice)
  *   LTC__MP_CENTROID m' = normalised sum of the clipped T0's unit vertices
  * Region integrals (orientation-normalised). */
-enum { LTC__MP_MEAN = 0, LTC__MP_CENTROID = 1 };
+/*   LTC__MP_EFULL    phi = E normalize(M mu) (the resultant length of the lobe-weighted directions taken as 1)
+ *   LTC__MP_GEO      phi = sqrt(E |mu|/pi) normalize(M mu) (the geometric mean of the two magnitudes) */
+/*   LTC__MP_QUAD     phi = M mu hbar/pi, hbar = 3/4 h(mu/|mu|) + 1/4 mean_k h(p_k), h(w) = 1/|M w|, p_k the
+ *                    clipped T0's vertices (the centroid-and-vertices rule for the mean of 1/|M w|) */
+/*   LTC__MP_JAC      phi = E R normalize(M mu), R = 1 - (1 - |mu|/(pi E)) |J|_F^2/2 (the resultant length carried
+ *                    through the Jacobian of w0 -> M w0/|M w0|; see integrate_ref.c) */
+enum { LTC__MP_MEAN = 0, LTC__MP_CENTROID = 1, LTC__MP_EFULL = 2, LTC__MP_GEO = 3, LTC__MP_QUAD = 4, LTC__MP_JAC = 5 };
 void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int mp, double *e, double phi[3]);
 
 /* The magnitude of the terms the closed form sums: amplitude * (perimeter of T0 clipped)/(2 pi). Float

@@ -22,16 +22,22 @@
  * LTC integrals (lobe from ltcir/ltc.h, amplitude included):
  *   constant radiance   int_T amplitude D(w) dw = amplitude E(M^-1 T)                               (exact)
  *   gradation           int_T amplitude D(w) L(w) dw  with L(w) = c + g.w, evaluated as c E + g.Phi, where
- *                       Phi ~ int_T amplitude D(w) w dw. In the lobe's space the integrand of the g part is
- *                       D0(w0) (M^T g . w0)/|M w0|; freezing |M w0| at m' gives
- *                       g.Phi = tau11(T0 clipped; z, M^T g) / (pi |M m'|), T0 = M^-1 T normalised.
- *                       This library takes m' = mu/|mu|, mu = int_{T0 clipped} u (z.u) du the cosine-weighted
- *                       mean direction of T0 (mu comes out of the same edge sums), so that
- *                       Phi = amplitude (|mu|/pi) normalize(M mu):   the direction of the lobe-weighted mean
- *                       mapped back by M, with the cosine-weighted size of T0. For M = identity (diffuse)
- *                       it is exact. docs/integrate.md gives its error against quadrature over roughness x
- *                       incidence x triangle size, and that of the normalised-centroid choice.
- *
+ *                       Phi ~ int_T amplitude D(w) w dw (exact: the c part). In the lobe's space the integrand
+ *                       of the g part is D0(w0) (M^T g . w0)/|M w0|; freezing |M w0| at m' gives the seed's
+ *                       approximation g.Phi = tau11(T0 clipped; z, M^T g) / (pi |M m'|), T0 = M^-1 T normalised,
+ *                       i.e. Phi = amplitude M mu / (pi |M m'|) with mu = int_{T0 clipped} u (z.u) du (Arvo's
+ *                       tau11 vector, from the same edge sums). This library takes m' = mu/|mu| (the cosine-
+ *                       weighted mean direction of T0; the normalised centroid of T0's vertices is worse) for the
+ *                       direction, Phi = amplitude |Phi| normalize(M mu), and corrects the size: |mu|/pi is the
+ *                       resultant length of T0's directions, which the map w0 -> M w0/|M w0| concentrates; its
+ *                       Jacobian J at m' gives
+ *                           |Phi| = |E| - (|E| - |mu|/pi) |J|_F^2 / 2,  clamped to [0, |E|],
+ *                           |J|_F^2 = (|M|_F^2 - |M^T W|^2/|W|^2) |mu|^2/|W|^2,   W = M mu,
+ *                       exact for orthogonal M (so for diffuse, M = identity) and 20 % lower in error than the
+ *                       uncorrected m' = mu/|mu| on average over roughness x incidence x triangle size (mean p95
+ *                       of the relative error 2.05 % vs 2.59 %, worst cases 4.1 % vs 5.3 %; 0.1 % vs 5 % for
+ *                       large triangles at roughness 0.1). docs/integrate.md has the table (ltcir-bench
+ *                       integrate --approx).
  * Accuracy (float, measured by tests/integrate against double-precision adaptive quadrature): clipped
  * cosine, tau11 and the constant LTC integral within 1e-5 relative or 1e-7 absolute on random triangles
  * above, below and across the horizon, tiny (1e-6 sr) to large (> 1 sr), near-degenerate, with vertices at

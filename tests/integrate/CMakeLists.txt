@@ -11,6 +11,6 @@ ltc_add_test_cases(test_ltc AREA integrate SOURCES test_ltc.c
   CASES ltc_normalised ltc_params_lean ltc_lut_layout ltc_sample_pdf ltc_bad_input DEFS ${_ltc_int_defs})
 if(LTC_CORE_DOUBLE)
   ltc_add_test_cases(test_integrate AREA integrate SOURCES test_integrate.c
-    CASES simd_math primitives clip clipped_cosine tau11 ltc_const grad_fit grad_diffuse grad_constant
+    CASES simd_math primitives clip clipped_cosine tau11 ltc_const ltc_grad grad_fit grad_diffuse grad_constant
           sphere_identities subdivision simd_agree bad_input batch_api DEFS ${_ltc_int_defs})
 endif()

@@ -403,6 +403,86 @@ static void t_grad_diffuse(void)
     }
 }
 
+/* ---- gradation under an LTC lobe: the approximation ---- */
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void t_ltc_grad(void)
+{
+    ltc_test_rng r = {16};
+    static double errs[300];
+    int i, n = 0;
+    /* (a) orthogonal M (a rotated clamped cosine): the approximation is exact */
+    for (i = 0; i < 100; i++) {
+        float fv[3][3], rad[3];
+        double dv[3][3], g[3], ref, scale;
+        ltc_lobe l;
+        ltc__ref_lobe rl;
+        ltc_grad L;
+        rand_tri(&r, i % 2 ? C_LARGE : C_STRADDLE, fv, dv);
+        rad[0] = (float)urand(&r, 0, 1), rad[1] = (float)urand(&r, 0, 1), rad[2] = (float)urand(&r, 0, 1);
+        CHECK(ltc_lobe_from_params(&l, (float)urand(&r, -1.2, 1.2), 0.8f, 1.0f, 1.0f, 0.0f, NULL) == LTC_OK);
+        ltc__ref_lobe_of(&rl, &l);
+        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+            continue;
+        g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
+        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
+        scale = fabs(L.c) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        CHECK_NEAR(ltc_integrate_grad(&l, (const float(*)[3])fv, &L, 0), ref, 2e-7 * scale, 1e-5);
+    }
+    /* (b) narrow and medium lobes, triangles where the lobe is: bounded error, and the float kernel is the
+     * double closed form of the documented formula */
+    for (i = 0; i < 300; i++) {
+        float fv[3][3], rad[3], c[3];
+        double dv[3][3], g[3], ref, e, phi[3], closed, got;
+        ltc_lobe l;
+        ltc__ref_lobe rl;
+        ltc_grad L;
+        int k, j;
+        double rough = urand(&r, 0.1, 0.8), a = rough * rough, rho = urand(&r, 0.03, 0.4);
+        CHECK(ltc_lobe_from_params(&l, (float)urand(&r, 0, 1.3), 1.0f, (float)a, (float)(a * urand(&r, 0.8, 1.2)),
+                                   0.0f, NULL) == LTC_OK);
+        ltc__ref_lobe_of(&rl, &l);
+        ltc_lobe_sample(&l, (float)urand(&r, 0, 1), (float)urand(&r, 0, 1), c);
+        for (k = 0; k < 3; k++) {
+            double p[3], ang = 2 * PI_D * k / 3 + urand(&r, -0.3, 0.3), t1[3], t2[3], ln;
+            t1[0] = 0, t1[1] = -(double)c[2], t1[2] = (double)c[1];
+            if (fabs((double)c[0]) > 0.9)
+                t1[0] = (double)c[2], t1[1] = 0, t1[2] = -(double)c[0];
+            norm_d(t1);
+            t2[0] = (double)c[1] * t1[2] - (double)c[2] * t1[1], t2[1] = (double)c[2] * t1[0] - (double)c[0] * t1[2],
+            t2[2] = (double)c[0] * t1[1] - (double)c[1] * t1[0];
+            for (j = 0; j < 3; j++)
+                p[j] = (double)c[j] + tan(rho) * (cos(ang) * t1[j] + sin(ang) * t2[j]);
+            ln = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+            for (j = 0; j < 3; j++)
+                fv[k][j] = (float)(p[j] / ln), dv[k][j] = (double)fv[k][j];
+            rad[k] = (float)urand(&r, 0, 1);
+        }
+        if (det_d(dv) < 0)
+            continue;
+        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+            continue;
+        g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
+        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
+        if (!(ref > 1e-6))
+            continue;
+        ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_JAC, &e, phi);
+        closed = (double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2];
+        got = ltc_integrate_grad(&l, (const float(*)[3])fv, &L, 0);
+        CHECK_NEAR(got, closed, 1e-6, 2e-4);
+        errs[n++] = fabs(got - ref) / ref;
+    }
+    qsort(errs, (size_t)n, sizeof(double), cmp_dbl);
+    printf("LTC gradation approximation on %d triangles inside lobes (roughness 0.1-0.8): median %.3g%%, p95 %.3g%%, "
+           "max %.3g%%\n", n, 100 * errs[n / 2], 100 * errs[(n * 95) / 100], 100 * errs[n - 1]);
+    CHECK(n > 200);
+    CHECK(errs[n / 2] < 0.01 && errs[(n * 95) / 100] < 0.05 && errs[n - 1] < 0.15);
+}
+
 /* ---- identities ---- */
 
 /* icosahedron subdivided `level` times, vertices on the unit sphere, faces CCW from outside */
@@ -764,7 +844,7 @@ static void t_batch_api(void)
 }
 
 LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip", t_clip},
-              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const},
+              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_grad", t_ltc_grad},
               {"grad_fit", t_grad_fit}, {"grad_diffuse", t_grad_diffuse}, {"grad_constant", t_grad_constant},
               {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
               {"simd_agree", t_simd_agree}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})

@@ -104,22 +104,28 @@ static int approx_study(int ntri)
 {
     static const double rough[] = {0.1, 0.25, 0.5, 0.75, 1.0}, theta_deg[] = {0, 30, 60, 80},
                         radius[] = {0.05, 0.2, 0.5};
+    /* the variants: double closed forms of each choice, then the float kernel (the library) */
+    static const int modes[] = {LTC__MP_MEAN, LTC__MP_CENTROID, LTC__MP_EFULL, LTC__MP_GEO, LTC__MP_QUAD, LTC__MP_JAC};
+    static const char *const names[] = {"m'=mu/|mu|", "m'=centroid", "|phi|=E", "|phi|=sqrt(E|mu|/pi)",
+                                        "1/|Mw| 4-point", "Jacobian R (lib)", "float kernel"};
+    enum { NV = 7 };
     unsigned long long seed = 1234;
     size_t ri, ti, si;
-    double *err_mean = (double *)malloc(sizeof(double) * (size_t)ntri * 3), *err_cent = err_mean + ntri,
-           *err_flt = err_mean + 2 * ntri;
-    double all_mean[3] = {0, 0, 0}, all_cent[3] = {0, 0, 0};
-    int cells = 0;
-    if (!err_mean)
+    double *err = (double *)malloc(sizeof(double) * (size_t)ntri * NV), all[NV][3];
+    int cells = 0, vi;
+    if (!err)
         return 1;
+    memset(all, 0, sizeof all);
     printf("gradation-specular approximation: relative error of int D L (affine model, vertex radiances uniform in "
            "[0,1]) against double quadrature.\nLobe per (roughness r, incidence theta): M = R(theta) diag(a, a, 1), "
            "a = r^2 (an isotropic stand-in for the fitted LTC); %d triangles per cell, centred on directions drawn "
-           "from D, angular radius rho. Columns: m' = mu/|mu| (library, double / float kernel), m' = normalised "
-           "centroid of T0's clipped vertices (double); median / p95 / max in %%.\n",
+           "from D, angular radius rho.\nColumns: median / p95 / max relative error in %% of each variant (double "
+           "closed forms; the last: the float kernel, which implements the Jacobian R).\n",
            ntri);
-    printf("%5s %5s %5s | %26s | %26s | %26s\n", "r", "theta", "rho", "m'=mu (double)", "m'=mu (float kernel)",
-           "m'=centroid (double)");
+    printf("%4s %3s %4s", "r", "th", "rho");
+    for (vi = 0; vi < NV; vi++)
+        printf(" | %20s", names[vi]);
+    printf("\n");
     for (ri = 0; ri < sizeof rough / sizeof rough[0]; ri++)
         for (ti = 0; ti < sizeof theta_deg / sizeof theta_deg[0]; ti++)
             for (si = 0; si < sizeof radius / sizeof radius[0]; si++) {
@@ -131,7 +137,7 @@ static int approx_study(int ntri)
                 ltc__ref_lobe_of(&rl, &fl);
                 for (i = 0; i < ntri; i++) {
                     float c[3], fv[3][3], rad[3];
-                    double dv[3][3], t1[3], t2[3], ref, e, phi[3], e2, phi2[3], g[3], l;
+                    double dv[3][3], t1[3], t2[3], ref, g[3], l;
                     ltc_grad L;
                     int k, j;
                     ltc_lobe_sample(&fl, (float)urand(&seed), (float)urand(&seed), c);
@@ -161,7 +167,8 @@ static int approx_study(int ntri)
                             float tf = fv[1][j];
                             double td = dv[1][j];
                             fv[1][j] = fv[2][j], fv[2][j] = tf, dv[1][j] = dv[2][j], dv[2][j] = td;
-                            tf = rad[1], rad[1] = rad[2], rad[2] = tf;
+                            if (j == 0)
+                                tf = rad[1], rad[1] = rad[2], rad[2] = tf;
                         }
                     if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
                         continue;
@@ -170,31 +177,35 @@ static int approx_study(int ntri)
                     ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
                     if (!(fabs(ref) > 1e-12))
                         continue;
-                    ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_MEAN, &e, phi);
-                    ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_CENTROID, &e2, phi2);
-                    err_mean[n] = fabs((double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2] - ref) / fabs(ref);
-                    err_cent[n] = fabs((double)L.c * e2 + g[0] * phi2[0] + g[1] * phi2[1] + g[2] * phi2[2] - ref) / fabs(ref);
-                    err_flt[n] = fabs((double)ltc_integrate_grad(&fl, (const float(*)[3])fv, &L, 0) - ref) / fabs(ref);
+                    for (vi = 0; vi + 1 < NV; vi++) {
+                        double e, phi[3];
+                        ltc__ref_moments_closed(&rl, (const double(*)[3])dv, modes[vi], &e, phi);
+                        err[vi * ntri + n] =
+                            fabs((double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2] - ref) / fabs(ref);
+                    }
+                    err[(NV - 1) * ntri + n] =
+                        fabs((double)ltc_integrate_grad(&fl, (const float(*)[3])fv, &L, 0) - ref) / fabs(ref);
                     n++;
                 }
                 if (!n)
                     continue;
-                qsort(err_mean, (size_t)n, sizeof(double), cmp_d);
-                qsort(err_cent, (size_t)n, sizeof(double), cmp_d);
-                qsort(err_flt, (size_t)n, sizeof(double), cmp_d);
-                printf("%5.2f %5.0f %5.2f | %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f\n", rough[ri],
-                       theta_deg[ti], radius[si], 100 * err_mean[n / 2], 100 * err_mean[(n * 95) / 100],
-                       100 * err_mean[n - 1], 100 * err_flt[n / 2], 100 * err_flt[(n * 95) / 100], 100 * err_flt[n - 1],
-                       100 * err_cent[n / 2], 100 * err_cent[(n * 95) / 100], 100 * err_cent[n - 1]);
-                all_mean[0] += err_mean[n / 2], all_mean[1] += err_mean[(n * 95) / 100], all_mean[2] += err_mean[n - 1];
-                all_cent[0] += err_cent[n / 2], all_cent[1] += err_cent[(n * 95) / 100], all_cent[2] += err_cent[n - 1];
+                printf("%4.2f %3.0f %4.2f", rough[ri], theta_deg[ti], radius[si]);
+                for (vi = 0; vi < NV; vi++) {
+                    double *e = err + vi * ntri;
+                    qsort(e, (size_t)n, sizeof(double), cmp_d);
+                    printf(" | %6.2f %6.2f %6.2f", 100 * e[n / 2], 100 * e[(n * 95) / 100], 100 * e[n - 1]);
+                    all[vi][0] += e[n / 2], all[vi][1] += e[(n * 95) / 100], all[vi][2] += e[n - 1];
+                }
+                printf("\n");
                 cells++;
             }
-    if (cells)
-        printf("average over %d cells (median / p95 / max, %%): m'=mu %.3f / %.3f / %.3f   m'=centroid %.3f / %.3f / %.3f\n",
-               cells, 100 * all_mean[0] / cells, 100 * all_mean[1] / cells, 100 * all_mean[2] / cells,
-               100 * all_cent[0] / cells, 100 * all_cent[1] / cells, 100 * all_cent[2] / cells);
-    free(err_mean);
+    if (cells) {
+        printf("mean over the %d cells of median / p95 / max (%%):\n", cells);
+        for (vi = 0; vi < NV; vi++)
+            printf("  %-22s %7.3f %7.3f %7.3f\n", names[vi], 100 * all[vi][0] / cells, 100 * all[vi][1] / cells,
+                   100 * all[vi][2] / cells);
+    }
+    free(err);
     return 0;
 }
 #endif
