@@ -8,6 +8,10 @@
 #include <string>
 
 #include <draco/compression/decode.h>
+#include <draco/compression/mesh/mesh_edgebreaker_decoder.h>
+#include <draco/compression/mesh/mesh_sequential_decoder.h>
+#include <draco/compression/point_cloud/point_cloud_kd_tree_decoder.h>
+#include <draco/compression/point_cloud/point_cloud_sequential_decoder.h>
 #include <draco/mesh/mesh.h>
 #include <draco/point_cloud/point_cloud.h>
 
@@ -60,6 +64,52 @@ ltc_status copy_attr(const draco::PointAttribute *att, const char *what, int com
     return LTC_OK;
 }
 
+
+// Draco decodes the connectivity (which fixes the point and face counts) before the attributes, and the
+// attribute decoders loop over the declared point count with no regard to the input size: a fuzzed 337-byte
+// file declared enough points to spend 7 s in MeshPredictionSchemeTexCoordsPortableDecoder. So we run Draco's
+// own decoder classes with one hook: after the connectivity, before any attribute, the counts are checked
+// against our limits.
+template <class Base>
+class Capped : public Base {
+ public:
+    Capped(uint64_t max_points, uint64_t max_indices) : max_points_(max_points), max_indices_(max_indices) {}
+    bool over = false;
+    uint64_t points = 0, indices = 0;
+
+ protected:
+    bool DecodePointAttributes() override
+    {
+        const draco::PointCloud *pc = this->point_cloud();
+        const draco::Mesh *m = dynamic_cast<const draco::Mesh *>(pc);
+        points = pc->num_points();
+        indices = m ? static_cast<uint64_t>(m->num_faces()) * 3u : 0u;
+        if (points > max_points_ || indices > max_indices_) {
+            over = true;
+            return false;
+        }
+        return Base::DecodePointAttributes();
+    }
+
+ private:
+    uint64_t max_points_, max_indices_;
+};
+
+template <class D, class G>
+ltc_status run_decoder(D &dec, draco::DecoderBuffer *buf, G *out, const ltc_load_limits &lim,
+                       ltc_error *err)
+{
+    draco::DecoderOptions opts;
+    draco::Status st = dec.Decode(opts, buf, out);
+    if (dec.over)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "draco: bitstream declares %lu points / %lu indices (limits %u / %u)",
+                             (unsigned long)dec.points, (unsigned long)dec.indices, lim.max_vertices,
+                             lim.max_indices);
+    if (!st.ok())
+        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", st.error_msg());
+    return LTC_OK;
+}
+
 ltc_status decode(const void *data, size_t size, const ltc_draco_request *req, const ltc_load_limits *limits,
                   ltc_arena *arena, ltc_draco_result *out, ltc_error *err)
 {
@@ -72,27 +122,49 @@ ltc_status decode(const void *data, size_t size, const ltc_draco_request *req, c
         return ltc_error_set(err, LTC_ERR_LIMIT, "draco: %zu bytes exceed the file limit", size);
     draco::DecoderBuffer buf;
     buf.Init(static_cast<const char *>(data), size);
-    auto type = draco::Decoder::GetEncodedGeometryType(&buf);
-    if (!type.ok())
-        return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", type.status().error_msg());
+    draco::DracoHeader hdr;
+    {
+        draco::DecoderBuffer peek;
+        peek.Init(static_cast<const char *>(data), size);
+        draco::Status hs = draco::PointCloudDecoder::DecodeHeader(&peek, &hdr);
+        if (!hs.ok())
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", hs.error_msg());
+    }
     std::unique_ptr<draco::PointCloud> pc;
     const draco::Mesh *mesh = nullptr;
-    draco::Decoder dec;
-    if (type.value() == draco::TRIANGULAR_MESH) {
-        auto r = dec.DecodeMeshFromBuffer(&buf);
-        if (!r.ok())
-            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", r.status().error_msg());
-        std::unique_ptr<draco::Mesh> m = std::move(r).value();
+    ltc_status ds;
+    if (hdr.encoder_type == draco::TRIANGULAR_MESH) {
+        std::unique_ptr<draco::Mesh> m(new draco::Mesh());
+        if (hdr.encoder_method == draco::MESH_SEQUENTIAL_ENCODING) {
+            Capped<draco::MeshSequentialDecoder> dec(lim.max_vertices, lim.max_indices);
+            ds = run_decoder(dec, &buf, m.get(), lim, err);
+        } else if (hdr.encoder_method == draco::MESH_EDGEBREAKER_ENCODING) {
+            Capped<draco::MeshEdgebreakerDecoder> dec(lim.max_vertices, lim.max_indices);
+            ds = run_decoder(dec, &buf, m.get(), lim, err);
+        } else {
+            return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: mesh encoding method %d", (int)hdr.encoder_method);
+        }
+        if (ds != LTC_OK)
+            return ds;
         mesh = m.get();
         pc = std::move(m);
-    } else if (type.value() == draco::POINT_CLOUD) {
-        auto r = dec.DecodePointCloudFromBuffer(&buf);
-        if (!r.ok())
-            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s", r.status().error_msg());
-        pc = std::move(r).value();
+    } else if (hdr.encoder_type == draco::POINT_CLOUD) {
+        pc.reset(new draco::PointCloud());
+        if (hdr.encoder_method == draco::POINT_CLOUD_SEQUENTIAL_ENCODING) {
+            Capped<draco::PointCloudSequentialDecoder> dec(lim.max_vertices, lim.max_indices);
+            ds = run_decoder(dec, &buf, pc.get(), lim, err);
+        } else if (hdr.encoder_method == draco::POINT_CLOUD_KD_TREE_ENCODING) {
+            Capped<draco::PointCloudKdTreeDecoder> dec(lim.max_vertices, lim.max_indices);
+            ds = run_decoder(dec, &buf, pc.get(), lim, err);
+        } else {
+            return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: point cloud encoding method %d",
+                                 (int)hdr.encoder_method);
+        }
+        if (ds != LTC_OK)
+            return ds;
         out->point_cloud = 1;
     } else {
-        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: geometry type %d", (int)type.value());
+        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: geometry type %d", (int)hdr.encoder_type);
     }
     if (!pc)
         return ltc_error_set(err, LTC_ERR_FORMAT, "draco: decoder returned no geometry");

@@ -228,12 +228,30 @@ bool fs_write(std::string *, const std::string &, const std::vector<unsigned cha
     return false;
 }
 
-// Keep the encoded bytes; we decode (with limits) ourselves.
-bool keep_image(tinygltf::Image *image, const int, std::string *, std::string *, int, int,
-                const unsigned char *bytes, int size, void *)
+// Keep the encoded bytes; we decode (with limits) ourselves. tinygltf 2.7 hands an image's bufferView to this
+// callback without checking it against its buffer (found by fuzzing: a heap overflow reading past the BIN
+// chunk), so check it here, before touching the bytes: `user` is the model being filled, whose buffers and
+// bufferViews are complete when images are parsed.
+bool keep_image(tinygltf::Image *image, const int index, std::string *err, std::string *, int, int,
+                const unsigned char *bytes, int size, void *user)
 {
+    const tinygltf::Model *m = static_cast<const tinygltf::Model *>(user);
     if (size < 0)
         return false;
+    if (image->bufferView >= 0) {
+        bool ok = m && (size_t)image->bufferView < m->bufferViews.size();
+        if (ok) {
+            const tinygltf::BufferView &bv = m->bufferViews[image->bufferView];
+            ok = bv.buffer >= 0 && (size_t)bv.buffer < m->buffers.size() &&
+                 bv.byteOffset <= m->buffers[bv.buffer].data.size() &&
+                 bv.byteLength <= m->buffers[bv.buffer].data.size() - bv.byteOffset && (size_t)size == bv.byteLength;
+        }
+        if (!ok) {
+            if (err)
+                *err += "image[" + std::to_string(index) + "] bufferView exceeds its buffer\n";
+            return false;
+        }
+    }
     image->image.assign(bytes, bytes + size);
     image->width = image->height = image->component = image->bits = -1;
     return true;
@@ -794,8 +812,8 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
     FsCtx fsctx{io, lim.max_file_bytes, std::string()};
     tinygltf::FsCallbacks fs = {fs_exists, fs_expand, fs_read, fs_write, &fsctx};
     loader.SetFsCallbacks(fs);
-    loader.SetImageLoader(keep_image, nullptr);
     tinygltf::Model model;
+    loader.SetImageLoader(keep_image, &model);
     std::string terr, twarn;
     bool ok = glb ? loader.LoadBinaryFromMemory(&model, &terr, &twarn, data, (unsigned)size, "")
                   : loader.LoadASCIIFromString(&model, &terr, &twarn, reinterpret_cast<const char *>(data),

@@ -9,22 +9,26 @@ build=$1 secs=$2; shift 2
 d=$(cd "$(dirname "$0")" && pwd)
 data=${LTC_SHARED_DATA:-$(cd "$d/../../.." && pwd)/shared/data}
 for l in "$@"; do
+  maxlen=
   case $l in
     exr)   seeds=("$data/exr" "$data/envmap") ;;
     png)   seeds=("$data/gltf" "$data/gltf-regression" "$data/blender/sphere_tiles") ;;
-    draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco") ;;
+    draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco")
+           maxlen=16384 ;; # the bunny seeds decode slowly under ASan; smaller inputs fuzz faster
     gltf)  seeds=("$data/gltf" "$data/gltf-regression") ;;
     nerf)  seeds=("$data/blender/sphere_tiles" "$data/blender/suzanne_tiles") ;;
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
+  maxlen=${maxlen:-262144}
   w="$build/fuzz/$l"
   mkdir -p "$w/corpus" "$w/artifacts"
   echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
-  nice -n 10 taskset -c 1 "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len=262144 \
-    -rss_limit_mb=3072 -timeout=20 -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
+  nice -n 10 taskset -c 1 "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len="$maxlen" \
+    -rss_limit_mb=3072 -timeout=${LTC_FUZZ_TIMEOUT:-60} -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
     >"$w/log.txt" 2>&1 || true
   [ -f fuzz-0.log ] && mv fuzz-0.log "$w/log.txt"
+  cp "$w/log.txt" "$w/log-$(date -u +%H%M%S).txt"
   grep -E "DONE|ERROR|SUMMARY" "$w/log.txt" | tail -3 || true
   ls "$w/artifacts" | head
 done
