@@ -187,6 +187,14 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
     lv3_unit3(q, &ok);
     for (k = 0; k < 3; k++)
         up[k] = ltc_v_ge(q[k].z, zero);
+    if (!ltc_m_any(ltc_m_and(ok, ltc_m_or(up[0], ltc_m_or(up[1], up[2]))))) {
+        /* every lane below the horizon (half of an environment, typically): the same bits as the full path
+         * gives them (amplitude * ltc_v_abs(+0), which is -0 with SSE max semantics) */
+        *E = ltc_v_select(ok, ltc_v_mul(amp, ltc_v_abs(zero)), zero);
+        if (moments)
+            *px = *py = *pz = zero;
+        return;
+    }
     crossings(q, X);
     acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
     xout = X[0];

@@ -1,7 +1,9 @@
 /* ltcir-bench integrate -- LTC integration kernels per SIMD back end (one core), and with --approx the error
  * of the gradation-specular approximation against quadrature over roughness x incidence x triangle size. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime(CLOCK_THREAD_CPUTIME_ID) */
 #include <math.h>
 #include <stdio.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -34,6 +36,33 @@ static void run_once(void *p)
     else
         ltc__int_tris_on(a->backend, a->lobe.minv, a->lobe.m, a->lobe.amplitude, 0, a->n, a->v, a->e,
                          a->moments ? a->px : NULL, a->moments ? a->py : NULL, a->moments ? a->pz : NULL);
+}
+
+/* Seconds of this thread's CPU time per call, the best of 5 runs of >= 0.05 s each: on a shared machine the
+ * wall clock (bench_time) also counts the time other processes hold the core. */
+static double thread_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double cpu_time(void (*fn)(void *), void *arg)
+{
+    double best = 1e30;
+    int r;
+    for (r = 0; r < 5; r++) {
+        double t0 = thread_seconds(), t;
+        unsigned long calls = 0;
+        do {
+            fn(arg);
+            calls++;
+            t = thread_seconds() - t0;
+        } while (t < 0.05);
+        if (t / (double)calls < best)
+            best = t / (double)calls;
+    }
+    return best;
 }
 
 /* a geodesic sphere: 20 * 4^level triangles, CCW from outside -- an environment's light mesh */
@@ -218,7 +247,6 @@ int bench_integrate(int argc, char **argv)
     int_arg a;
     size_t n, i;
     int k, b, mode;
-    double peak_note;
     if (argc > 1 && !strcmp(argv[1], "--approx")) {
 #ifdef LTC_CORE_DOUBLE
         free(buf);
@@ -267,25 +295,26 @@ int bench_integrate(int argc, char **argv)
            "  const = int D (clip + 4 edges); grad = the moments e, phi of a gradation light (+ solid angle, mean)\n",
            (unsigned)n, (unsigned)n);
     for (mode = 0; mode < 4; mode++) {
-        double scalar_s = 0.0;
+        double scalar_s = 0.0, scalar_cs = 0.0;
         a.moments = mode & 1;
         a.lobes = mode >> 1;
         for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
-            double cyc, s;
+            double cyc, s, cs;
             char label[64];
             if (!ltc_simd_supported((ltc_simd_backend)b))
                 continue;
             a.backend = (ltc_simd_backend)b;
             s = bench_time(run_once, &a, 0.4, &cyc);
+            cs = cpu_time(run_once, &a);
             if (b == LTC_SIMD_SCALAR)
-                scalar_s = s;
+                scalar_s = s, scalar_cs = cs;
             snprintf(label, sizeof label, "%s %s %s", a.lobes ? "lobes" : "tris", a.moments ? "grad" : "const",
                      ltc_simd_name((ltc_simd_backend)b));
             bench_row(label, (double)n, s, cyc, scalar_s);
+            printf("%-28s %12.4g items/s %9.3f ns/item (thread CPU time) %7.2fx scalar\n", "", (double)n / cs,
+                   1e9 * cs / (double)n, scalar_cs / cs);
         }
     }
-    peak_note = 0.0;
-    (void)peak_note;
     free(buf);
     return 0;
 }
