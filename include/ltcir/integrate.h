@@ -104,6 +104,13 @@ typedef enum ltc_grad_model {
     LTC_GRAD_AFFINE = 1
 } ltc_grad_model;
 
+/* The default model: affine. Measured (ltcir-bench integrate --models: a smooth sky with a sun on geodesic light
+ * meshes of 320 / 1280 / 5120 triangles), the exact diffuse integral of the affine model is within 0.23 / 0.07 /
+ * 0.018 % (mean over normals) of quadrature of the true radiance, the linear model's within 1.4 / 0.31 / 0.078 %
+ * (its overshoot inside triangles biases the sum up); the per-triangle fit error is the same for both (RMS 12 / 4.7
+ * / 1.3 %). */
+#define LTC_GRAD_DEFAULT LTC_GRAD_AFFINE
+
 /* One channel of a gradation light in the frame of its vertices: L(u) = c + g.u (c = 0 for the linear
  * model). For RGB keep three. */
 typedef struct ltc_grad {

@@ -237,6 +237,159 @@ static int approx_study(int ntri)
     free(err);
     return 0;
 }
+
+/* ---- --models: linear vs affine gradation on a smooth environment with a sun ---- */
+static double env_true(const double u[3])
+{
+    static const double sdir[3] = {0.31234752, 0.20823168, 0.92684898}; /* normalize(0.3, 0.2, 0.89) */
+    double d = u[0] * sdir[0] + u[1] * sdir[1] + u[2] * sdir[2];
+    return 0.2 + 0.3 * (1.0 + u[2]) + 4.0 * exp(60.0 * (d - 1.0)) +
+           0.15 * (1.0 + sin(4.0 * u[0] + 1.0) * cos(3.0 * u[1]));
+}
+
+typedef struct env_ctx {
+    const double *n;
+} env_ctx;
+
+static double f_env_diffuse(const double u[3], void *ctx)
+{
+    const env_ctx *c = (const env_ctx *)ctx;
+    double z = u[0] * c->n[0] + u[1] * c->n[1] + u[2] * c->n[2];
+    return z > 0.0 ? env_true(u) * z / PI_D : 0.0;
+}
+
+/* rotate w into the frame whose +z is n */
+static void to_frame(const double n[3], const double w[3], float out[3])
+{
+    double t1[3], t2[3], l;
+    if (fabs(n[0]) < 0.9)
+        t1[0] = 0, t1[1] = -n[2], t1[2] = n[1];
+    else
+        t1[0] = n[2], t1[1] = 0, t1[2] = -n[0];
+    l = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+    t1[0] /= l, t1[1] /= l, t1[2] /= l;
+    t2[0] = n[1] * t1[2] - n[2] * t1[1], t2[1] = n[2] * t1[0] - n[0] * t1[2], t2[2] = n[0] * t1[1] - n[1] * t1[0];
+    out[0] = (float)(w[0] * t1[0] + w[1] * t1[1] + w[2] * t1[2]);
+    out[1] = (float)(w[0] * t2[0] + w[1] * t2[1] + w[2] * t2[2]);
+    out[2] = (float)(w[0] * n[0] + w[1] * n[1] + w[2] * n[2]);
+}
+
+static int models_study(void)
+{
+    enum { CAPM = 20 * 256, NN = 16 };
+    float *buf = (float *)malloc(sizeof(float) * CAPM * 9);
+    float *v[9];
+    double normals[NN][3], ref[NN];
+    unsigned long long seed = 99;
+    int level, k, j, i;
+    if (!buf)
+        return 1;
+    for (k = 0; k < 9; k++)
+        v[k] = buf + (size_t)k * CAPM;
+    for (i = 0; i < NN; i++) {
+        double z = 2 * urand(&seed) - 1, p = 2 * PI_D * urand(&seed), r = sqrt(1 - z * z);
+        normals[i][0] = r * cos(p), normals[i][1] = r * sin(p), normals[i][2] = z;
+    }
+    /* the reference: int L_true (n.u)+ / pi over the sphere, adaptive quadrature over a level-4 mesh */
+    {
+        size_t n = geosphere(4, v, CAPM), t;
+        for (i = 0; i < NN; i++) {
+            env_ctx c;
+            c.n = normals[i];
+            ref[i] = 0.0;
+            for (t = 0; t < n; t++) {
+                double tri[3][3], p[4][3];
+                int m;
+                for (k = 0; k < 9; k++)
+                    tri[k / 3][k % 3] = (double)v[k][t];
+                m = ltc__ref_clip((const double(*)[3])tri, 3, normals[i], p);
+                for (k = 1; k + 1 < m; k++)
+                    ref[i] += ltc__ref_quad_tri(p[0], p[k], p[k + 1], f_env_diffuse, &c, 1e-10);
+            }
+        }
+    }
+    printf("gradation models on a smooth environment with a sun (L = 0.2 + 0.3 (1 + z) + 4 exp(60 (s.u - 1)) + "
+           "0.15 (1 + sin(4x + 1) cos(3y))), geodesic light meshes:\n"
+           "  fit: relative RMS of L_model - L over each triangle (centroid and 3 interior points, solid-angle "
+           "weighted); at centroid: mean relative error at the centroids\n"
+           "  diffuse: relative error of the exact diffuse integral of the model vs quadrature of L, %d normals "
+           "(mean / max)\n", NN);
+    printf("%5s %6s | %-26s | %-26s | %-26s\n", "level", "tris", "constant (vertex mean)", "linear g.u",
+           "affine c + g.u");
+    printf("%5s %6s | %8s %8s %8s | %8s %8s %8s | %8s %8s %8s\n", "", "", "fit%", "ctr%", "diff%", "fit%", "ctr%",
+           "diff%", "fit%", "ctr%", "diff%");
+    for (level = 0; level <= 4; level++) {
+        size_t n = geosphere(level, v, CAPM), t;
+        double fit_num[3] = {0, 0, 0}, fit_den = 0, ctr[3] = {0, 0, 0}, dmean[3] = {0, 0, 0}, dmax[3] = {0, 0, 0};
+        int model;
+        for (t = 0; t < n; t++) {
+            float fv[3][3], rad[3];
+            double dv[3][3], om;
+            ltc_grad L[3];
+            static const double bary[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.6, 0.2, 0.2}, {0.2, 0.6, 0.2},
+                                              {0.2, 0.2, 0.6}};
+            for (k = 0; k < 9; k++)
+                fv[k / 3][k % 3] = v[k][t], dv[k / 3][k % 3] = (double)v[k][t];
+            for (k = 0; k < 3; k++)
+                rad[k] = (float)env_true(dv[k]);
+            L[0].c = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].g[0] = L[0].g[1] = L[0].g[2] = 0.0f;
+            (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &L[1], NULL);
+            (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L[2], NULL);
+            om = (double)ltc_sph_solid_angle(fv[0], fv[1], fv[2]);
+            for (j = 0; j < 4; j++) {
+                double p[3], l, lt;
+                float pf[3];
+                for (k = 0; k < 3; k++)
+                    p[k] = bary[j][0] * dv[0][k] + bary[j][1] * dv[1][k] + bary[j][2] * dv[2][k];
+                l = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                for (k = 0; k < 3; k++)
+                    p[k] /= l, pf[k] = (float)p[k];
+                lt = env_true(p);
+                for (model = 0; model < 3; model++) {
+                    double d = (double)ltc_grad_radiance(&L[model], pf) - lt;
+                    fit_num[model] += om * d * d / 4;
+                    if (j == 0)
+                        ctr[model] += fabs(d) / lt / (double)n;
+                }
+                fit_den += om * lt * lt / 4;
+            }
+        }
+        for (i = 0; i < NN; i++) {
+            double sum[3] = {0, 0, 0};
+            for (t = 0; t < n; t++) {
+                float fv[3][3], rad[3];
+                double dv[3][3];
+                ltc_grad L[3];
+                for (k = 0; k < 9; k++)
+                    dv[k / 3][k % 3] = (double)v[k][t];
+                for (k = 0; k < 3; k++) {
+                    to_frame(normals[i], dv[k], fv[k]);
+                    rad[k] = (float)env_true(dv[k]);
+                }
+                L[0].c = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].g[0] = L[0].g[1] = L[0].g[2] = 0.0f;
+                (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &L[1], NULL);
+                (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L[2], NULL);
+                for (model = 0; model < 3; model++)
+                    sum[model] += (double)ltc_grad_diffuse((const float(*)[3])fv, &L[model], 0);
+            }
+            for (model = 0; model < 3; model++) {
+                double e = fabs(sum[model] - ref[i]) / ref[i];
+                dmean[model] += e / NN;
+                if (e > dmax[model])
+                    dmax[model] = e;
+            }
+        }
+        printf("%5d %6u |", level, (unsigned)n);
+        for (model = 0; model < 3; model++)
+            printf(" %8.3f %8.3f %8.3f%s", 100 * sqrt(fit_num[model] / fit_den), 100 * ctr[model], 100 * dmean[model],
+                   model < 2 ? " |" : "\n");
+        printf("%5s %6s |", "", "");
+        for (model = 0; model < 3; model++)
+            printf(" %8s %8s %8.3f%s", "", "max", 100 * dmax[model], model < 2 ? " |" : "\n");
+    }
+    free(buf);
+    return 0;
+}
 #endif
 
 int bench_integrate(int argc, char **argv)
@@ -247,6 +400,16 @@ int bench_integrate(int argc, char **argv)
     int_arg a;
     size_t n, i;
     int k, b, mode;
+    if (argc > 1 && !strcmp(argv[1], "--models")) {
+#ifdef LTC_CORE_DOUBLE
+        free(buf);
+        return models_study();
+#else
+        fprintf(stderr, "ltcir-bench integrate --models needs LTC_CORE_DOUBLE\n");
+        free(buf);
+        return 2;
+#endif
+    }
     if (argc > 1 && !strcmp(argv[1], "--approx")) {
 #ifdef LTC_CORE_DOUBLE
         free(buf);
