@@ -38,8 +38,6 @@ endfunction()
 ltc_add_plugin(common SOURCES common/file_io.c)
 ltc_add_plugin(exr SOURCES exr/exr.c LIBS ltcir_plugin_common OpenEXR::OpenEXRCore)
 
-install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set_property(GLOBAL APPEND_STRING PROPERTY LTC_CONFIG_DEPENDENCIES "find_dependency(OpenEXR 3.1 CONFIG)\n")
 ltc_add_plugin(png SOURCES png/png.c LIBS ltcir_plugin_common PRIVATE_LIBS PNG::PNG)
 # Draco: the static libdraco.a (draco::draco_static). libdraco.so also exports a full tinygltf; the static
 # archive's tinygltf objects are only pulled by draco's own glTF I/O, which we never call, so the one
@@ -53,3 +51,9 @@ target_include_directories(ltcir_plugin_gltf SYSTEM PRIVATE ${LTC_TINYGLTF_INCLU
 ltc_add_plugin(nerf SOURCES nerf/nerf.c LIBS ltcir_plugin_common ltcir_plugin_exr ltcir_plugin_png PRIVATE_LIBS cjson)
 ltc_add_plugin(all SOURCES all/all.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
                ltcir_plugin_nerf)
+
+# The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
+# package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).
+install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set_property(GLOBAL APPEND_STRING PROPERTY LTC_CONFIG_DEPENDENCIES
+  "find_dependency(OpenEXR 3.1 CONFIG)\nfind_dependency(PNG)\nfind_dependency(draco CONFIG)\nfind_dependency(cJSON CONFIG)\nfind_dependency(nlohmann_json 3 CONFIG)\n")

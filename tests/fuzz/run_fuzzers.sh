@@ -4,7 +4,9 @@
 # each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus seeded from the same seed inputs CTest replays.
 # Crash reproducers land in BUILD_DIR/fuzz/<loader>/artifacts/ (copy them to tests/fuzz/crashes/<loader>/).
 # The log of each run is BUILD_DIR/fuzz/<loader>/log.txt (executions are in its last "#N DONE" line).
+# With LTC_FUZZ_STRICT=1 the script exits 1 when any run left a crash, leak or timeout reproducer (CI).
 set -euo pipefail
+found=0
 build=$1 secs=$2; shift 2
 d=$(cd "$(dirname "$0")" && pwd)
 data=${LTC_SHARED_DATA:-$(cd "$d/../../.." && pwd)/shared/data}
@@ -24,11 +26,17 @@ for l in "$@"; do
   w="$build/fuzz/$l"
   mkdir -p "$w/corpus" "$w/artifacts"
   echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
-  nice -n 10 taskset -c 1 "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len="$maxlen" \
+  pin=(); if [ "$(nproc 2>/dev/null || echo 1)" -gt 1 ] && command -v taskset >/dev/null; then pin=(taskset -c 1); fi
+  nice -n 10 "${pin[@]}" "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len="$maxlen" \
     -rss_limit_mb=3072 -timeout=${LTC_FUZZ_TIMEOUT:-60} -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
     >"$w/log.txt" 2>&1 || true
   [ -f fuzz-0.log ] && mv fuzz-0.log "$w/log.txt"
   cp "$w/log.txt" "$w/log-$(date -u +%H%M%S).txt"
   grep -E "DONE|ERROR|SUMMARY" "$w/log.txt" | tail -3 || true
   ls "$w/artifacts" | head
+  if [ -n "$(ls -A "$w/artifacts")" ]; then found=1; fi
 done
+if [ "${LTC_FUZZ_STRICT:-0}" = 1 ] && [ $found = 1 ]; then
+  echo "fuzzing left reproducers (see above)"
+  exit 1
+fi

@@ -5,7 +5,7 @@ set(_out "${CMAKE_CURRENT_BINARY_DIR}/out")
 file(MAKE_DIRECTORY "${_out}")
 set(_defs "LTC_TEST_OUT_DIR=\"${_out}\"")
 ltc_add_test_cases(test_plugin_exr AREA plugins SOURCES test_exr.c
-  CASES golden_xor golden_pixels lossy_b44 dwa_unsupported malformed limits roundtrip atomic_write
+  CASES golden_xor golden_pixels lossy_b44 dwa_unsupported malformed limits roundtrip atomic_write uint_channel
   LIBS ltcir_plugin_exr ltcir_plugin_common DEFS ${_defs})
 ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
   CASES drc_counts drc_hostile gltf_models gltf_wrong_types draco_agrees gltf_transforms gltf_uri_containment
@@ -26,4 +26,12 @@ if(TARGET ltcir AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME plugins.one_tinygltf
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:ltcir> -DNM=${CMAKE_NM} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_one_tinygltf.cmake)
   set_tests_properties(plugins.one_tinygltf PROPERTIES LABELS plugins)
+endif()
+
+# The installed plugin package, used from a separate C/C++ project.
+if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE AND NOT LTC_BUILD_FUZZERS)
+  add_test(NAME plugins.installed_consumer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_SHARED_DATA})
+  set_tests_properties(plugins.installed_consumer PROPERTIES LABELS "plugins;install" TIMEOUT 600)
 endif()

@@ -5,6 +5,8 @@
 #include "ltcir/plugin_exr.h"
 #include "ltcir/plugin_file.h"
 
+#include <openexr.h>
+
 static ltc_status load(const char *rel, ltc_image *img, ltc_error *err, const ltc_load_options *opt)
 {
     ltc_io io;
@@ -339,6 +341,81 @@ static void atomic_write(void)
         fclose(f);
 }
 
+
+/* A UINT channel (none of the shared files has one): a 5x3 file with Y (UINT) and A (HALF), written here with
+ * OpenEXRCore's own writer into memory, reads back as R = G = B = (float)Y, A. */
+typedef struct membuf {
+    unsigned char p[65536];
+    size_t n;
+} membuf;
+
+static int64_t mem_write(exr_const_context_t c, void *ud, const void *buf, uint64_t sz, uint64_t off,
+                         exr_stream_error_func_ptr_t e)
+{
+    membuf *m = (membuf *)ud;
+    (void)c;
+    (void)e;
+    if (off + sz > sizeof m->p)
+        return -1;
+    memcpy(m->p + off, buf, (size_t)sz);
+    if (off + sz > m->n)
+        m->n = (size_t)(off + sz);
+    return (int64_t)sz;
+}
+
+static void uint_channel(void)
+{
+    static membuf m;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    exr_context_t ctx;
+    exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+    exr_chunk_info_t ci;
+    uint32_t y[15];
+    uint16_t a[15];
+    int part = 0, c, i;
+    ltc_image img;
+    ltc_error err = {LTC_OK, ""};
+    for (i = 0; i < 15; i++) {
+        y[i] = (uint32_t)(i * 1000003u);
+        a[i] = 0x3800; /* half 0.5 */
+    }
+    m.n = 0;
+    init.user_data = &m;
+    init.write_fn = mem_write;
+    CHECK(exr_start_write(&ctx, "uint.exr", EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS);
+    CHECK(exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS);
+    CHECK(exr_initialize_required_attr_simple(ctx, part, 5, 3, EXR_COMPRESSION_ZIPS) == EXR_ERR_SUCCESS);
+    CHECK(exr_add_channel(ctx, part, "A", EXR_PIXEL_HALF, EXR_PERCEPTUALLY_LINEAR, 1, 1) == EXR_ERR_SUCCESS);
+    CHECK(exr_add_channel(ctx, part, "Y", EXR_PIXEL_UINT, EXR_PERCEPTUALLY_LINEAR, 1, 1) == EXR_ERR_SUCCESS);
+    CHECK(exr_write_header(ctx) == EXR_ERR_SUCCESS);
+    for (i = 0; i < 3; i++) { /* ZIPS: one line per chunk */
+        CHECK(exr_write_scanline_chunk_info(ctx, part, i, &ci) == EXR_ERR_SUCCESS);
+        if (i == 0)
+            CHECK(exr_encoding_initialize(ctx, part, &ci, &enc) == EXR_ERR_SUCCESS);
+        else
+            CHECK(exr_encoding_update(ctx, part, &ci, &enc) == EXR_ERR_SUCCESS);
+        for (c = 0; c < enc.channel_count; c++) {
+            int isy = enc.channels[c].channel_name[0] == 'Y';
+            enc.channels[c].user_bytes_per_element = isy ? 4 : 2;
+            enc.channels[c].user_data_type = isy ? EXR_PIXEL_UINT : EXR_PIXEL_HALF;
+            enc.channels[c].user_pixel_stride = isy ? 4 : 2;
+            enc.channels[c].user_line_stride = isy ? 20 : 10;
+            enc.channels[c].encode_from_ptr = isy ? (const uint8_t *)(y + 5 * i) : (const uint8_t *)(a + 5 * i);
+        }
+        if (i == 0)
+            CHECK(exr_encoding_choose_default_routines(ctx, part, &enc) == EXR_ERR_SUCCESS);
+        CHECK(exr_encoding_run(ctx, part, &enc) == EXR_ERR_SUCCESS);
+    }
+    exr_encoding_destroy(ctx, &enc);
+    CHECK(exr_finish(&ctx) == EXR_ERR_SUCCESS);
+    CHECK_MSG(ltc_exr_load_memory(m.p, m.n, NULL, plug_arena(), &img, &err) == LTC_OK, "%s", err.message);
+    CHECK(img.width == 5 && img.height == 3);
+    for (i = 0; i < 15 && img.width == 5; i++) {
+        CHECK(img.data[4 * i] == (float)y[i] && img.data[4 * i + 1] == (float)y[i] && img.data[4 * i + 2] == (float)y[i]);
+        CHECK(img.data[4 * i + 3] == 0.5f);
+    }
+}
+
 LTC_TEST_MAIN({"golden_xor", golden_xor}, {"golden_pixels", golden_pixels}, {"lossy_b44", lossy_b44},
               {"dwa_unsupported", dwa_unsupported}, {"malformed", malformed}, {"limits", limits},
-              {"roundtrip", roundtrip}, {"atomic_write", atomic_write})
+              {"roundtrip", roundtrip}, {"atomic_write", atomic_write}, {"uint_channel", uint_channel})
