@@ -1,5 +1,8 @@
 # Plugin tests: every file of the shared data, golden values, round trips, hostile input, the one-tinygltf
 # link, and `ltcir info`.
+if(NOT LTC_BUILD_PLUGINS)
+  return()
+endif()
 enable_language(CXX) # the plugins' imported dependencies carry C++ compile features
 set(_out "${CMAKE_CURRENT_BINARY_DIR}/out")
 file(MAKE_DIRECTORY "${_out}")
