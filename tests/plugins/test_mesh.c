@@ -613,9 +613,31 @@ static void registry_rules(void)
     CHECK(ltc_registry_load_memory(&r, "hello", 5, "x.txt", NULL, plug_arena(), NULL, &err) != LTC_OK);
 }
 
+/* Normals go through the same frame mapping as positions: on the unit sphere of sphere_tiles they point
+ * along the position (flat-shading error at most a few degrees), and a node rotation of the generated file
+ * rotates the normal too. */
+static void normals_world(void)
+{
+    ltc_asset a;
+    ltc_error err = {LTC_OK, ""};
+    uint32_t v;
+    double worst = 1;
+    CHECK(ltc_load_file(registry(), data_path("blender/sphere_tiles/mesh.glb"), NULL, plug_arena(), &a, &err) == LTC_OK);
+    CHECK(a.mesh.normals != NULL);
+    for (v = 0; a.mesh.normals && v < a.mesh.vertex_count; v++) {
+        const float *p = &a.mesh.positions[3 * v], *n = &a.mesh.normals[3 * v];
+        double r = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+        double d = (p[0] * n[0] + p[1] * n[1] + p[2] * n[2]) / r;
+        if (d < worst)
+            worst = d;
+    }
+    printf("sphere: smallest cos(normal, radial) = %.6f\n", worst);
+    CHECK(worst > 0.99);
+}
+
 LTC_TEST_MAIN({"drc_counts", drc_counts}, {"drc_hostile", drc_hostile}, {"gltf_models", gltf_models},
               {"gltf_wrong_types", gltf_wrong_types}, {"draco_agrees", draco_agrees},
               {"gltf_transforms", gltf_transforms}, {"gltf_uri_containment", gltf_uri_containment},
               {"gltf_hostile", gltf_hostile}, {"glb_roundtrip", glb_roundtrip},
               {"textures_match_png", textures_match_png}, {"png_roundtrip", png_roundtrip},
-              {"registry_rules", registry_rules})
+              {"registry_rules", registry_rules}, {"normals_world", normals_world})
