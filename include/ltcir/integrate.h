@@ -33,19 +33,29 @@
  *                       Jacobian J at m' gives
  *                           |Phi| = |E| - (|E| - |mu|/pi) |J|_F^2 / 2,  clamped to [0, |E|],
  *                           |J|_F^2 = (|M|_F^2 - |M^T W|^2/|W|^2) |mu|^2/|W|^2,   W = M mu,
- *                       exact for orthogonal M (so for diffuse, M = identity) and 20 % lower in error than the
- *                       uncorrected m' = mu/|mu| on average over roughness x incidence x triangle size (mean p95
- *                       of the relative error 2.05 % vs 2.59 %, worst cases 4.1 % vs 5.3 %; 0.1 % vs 5 % for
- *                       large triangles at roughness 0.1). docs/integrate.md has the table (ltcir-bench
- *                       integrate --approx).
- * Accuracy (float, measured by tests/integrate against double-precision adaptive quadrature): clipped
- * cosine, tau11 and the constant LTC integral within 1e-5 relative or 1e-7 absolute on random triangles
- * above, below and across the horizon, tiny (1e-6 sr) to large (> 1 sr), near-degenerate, with vertices at
- * the poles. The transcendental functions are the polynomial ones of core/simd/simd_math.h (4 ulps).
+ *                       exact for orthogonal M (so for diffuse, M = identity). Over roughness 0.1-1 x incidence
+ *                       0-80 deg x triangle radius 0.05-0.5 rad (ltcir-bench integrate --approx, 200 triangles
+ *                       per cell) the mean p95 relative error of int D L is 2.07 % against 2.78 % for the
+ *                       uncorrected m' = mu/|mu| and 6.6 % for the normalised centroid (worst cases 5.3 / 6.2 /
+ *                       26 %); for large triangles at roughness 0.1 it is 0.1 % against 1.5-5 %, at roughness
+ *                       0.5 slightly above the uncorrected one. docs/integrate.md has the table.
  *
+ * Accuracy (float, measured by tests/integrate against double-precision adaptive quadrature): clipped
+ * cosine, tau11 and the constant LTC integral within max(1e-7 absolute, 1e-5 relative) on random triangles
+ * above, below and across the horizon, tiny (1e-6 sr) to large (> 1 sr), near-degenerate, with vertices at
+ * the poles (worst absolute errors 4e-8 clipped cosine, 7e-8 tau11, 1.5e-7 LTC at values > 0.01); the exact
+ * diffuse gradation integral within the same bounds scaled by |c| + |g|; a closed triangulated sphere gives
+ * E = 1 - 5e-8. The kernels evaluate l (n.z) as (theta/sin theta) (a x b).z with a degree-9 polynomial
+ * (1.1e-7 relative) and the solid angle with the atan2 of core/simd/simd_math.h (1.9e-7 relative).
+ *
+ * Inputs: the kernels accept transformed vertices M^-1 v of squared length in [1e-20, 1e20]; outside that
+ * range (or zero, NaN, Inf) the item's results are 0.
  * Bad input: a NaN/Inf or zero-length vertex (or lobe entry) gives 0 for that item, never a NaN.
- * Per-item functions are the scalar back end's code; batch functions run the same steps on `backend`
- * (pass the ltc_simd_best() you queried once; the *_batch functions never query the CPU).
+ * The LTC per-item functions (ltc_integrate_*, ltc_grad_diffuse) are the scalar back end's code; batch functions
+ * run the same IEEE operations in the same order on `backend` (no FMA), so every back end returns bit-identical
+ * results (tested on 10^6 cases per back end). Pass the ltc_simd_best() you queried once: the *_batch functions
+ * never query the CPU. The primitives above (ltc_sph_*, ltc_tau*, ltc_clipped_cosine_*) are plain float/libm
+ * code, an implementation independent of the kernels.
  */
 #ifndef LTCIR_INTEGRATE_H
 #define LTCIR_INTEGRATE_H
