@@ -14,7 +14,8 @@ G_REAL G_FN(ltc_ggx_alpha)(G_REAL roughness)
 G_REAL G_FN(ltc_ggx_ndf)(G_REAL alpha, G_REAL cos_h)
 {
     G_REAL a2 = alpha * alpha, c = cos_h > G_C(0.0) ? (cos_h < G_C(1.0) ? cos_h : G_C(1.0)) : G_C(0.0);
-    G_REAL d = c * c * (a2 - G_C(1.0)) + G_C(1.0);
+    /* c^2 (a^2 - 1) + 1 written as (1 - c)(1 + c) + c^2 a^2: no cancellation near c = 1 (1 - c is exact) */
+    G_REAL d = (G_C(1.0) - c) * (G_C(1.0) + c) + c * c * a2;
     if (!(alpha > G_C(0.0)))
         return G_C(0.0);
     return a2 / (G_PI * d * d);
@@ -145,13 +146,17 @@ void G_FN(ltc_ggx_albedo)(G_REAL alpha, G_REAL cos_theta, unsigned n, G_REAL *fr
     g1v = G_C(1.0) / (G_C(1.0) + G_FN(ltc_ggx_lambda)(alpha, c));
     for (i = 0; i < n; i++) {
         G_REAL ra = G_C(0.0), rb = G_C(0.0);
+        /* u1 = 1 - (1 - s)^2 with s at cell midpoints and weight du1/ds = 2 (1 - s): the estimand G2 / G1
+         * behaves like sqrt(1 - u1) at the rim of the VNDF disc, smooth in s, so the midpoint rule converges
+         * like n^-2 instead of n^-1.5 */
+        G_REAL sm = ((G_REAL)i + G_C(0.5)) / (G_REAL)n, wi = G_C(2.0) * (G_C(1.0) - sm);
         for (j = 0; j < n; j++) {
-            G_REAL u1 = ((G_REAL)i + G_C(0.5)) / (G_REAL)n, u2 = ((G_REAL)j + G_C(0.5)) / (G_REAL)n, w, vh, x;
+            G_REAL u1 = G_C(1.0) - (G_C(1.0) - sm) * (G_C(1.0) - sm), u2 = ((G_REAL)j + G_C(0.5)) / (G_REAL)n, w, vh, x;
             G_FN(ltc_ggx_sample)(alpha, v, u1, u2, l);
             if (!(l[2] > G_C(0.0)))
                 continue;
             /* f / pdf = G2 / G1(v) */
-            w = G_FN(ltc_ggx_g2)(alpha, c, l[2]) / g1v;
+            w = wi * G_FN(ltc_ggx_g2)(alpha, c, l[2]) / g1v;
             vh = v[0] * l[0] + v[1] * l[1] + v[2] * l[2]; /* cos of 2 theta_d */
             vh = G_SQRT(G_C(0.5) * (G_C(1.0) + vh));        /* v.h */
             x = G_C(1.0) - vh;

@@ -23,6 +23,13 @@ void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_mapper_lo
 void ltc__lut_packed_to_params(const float p[4], const float dp[4], float *theta_t, float *m11, float *m22,
                                float *m31, float dparams[4]);
 
+/* the MLP's first input from theta in [0, LTC_MAPPER_THETA_MAX] (see ltcir/mapper.h) */
+static inline float ltc__mlp_input0(float theta)
+{
+    /* ln(cos(89.5 deg)) = -4.74182...: 0.5 / that */
+    return 2.0f * (0.5f * theta / LTC_MAPPER_THETA_MAX + logf(cosf(theta)) * (-0.10544517f)) - 1.0f;
+}
+
 /* the activations, float */
 static inline float ltc__act_s(float x) { return 0.5f + 0.5f * x / sqrtf(1.0f + x * x); }
 static inline float ltc__act_ds(float x)

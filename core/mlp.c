@@ -23,7 +23,7 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     float h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
     float o[LTC_MLP_OUTPUTS], dob[LTC_MLP_OUTPUTS], alpha, dalpha, e, de, s;
     unsigned k, i, j;
-    h[0] = 2.0f * theta / HALF_PI_F - 1.0f;
+    h[0] = ltc__mlp_input0(theta);
     h[1] = 2.0f * roughness - 1.0f;
     dh[0] = 0.0f;
     dh[1] = 2.0f;
@@ -68,7 +68,7 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     out[3] = alpha * e;
     if (dout)
         dout[3] = dalpha * e + alpha * de * dob[3];
-    out[4] = roughness * o[4];
+    out[4] = roughness * o[4] / (cosf(theta) + 0.05f);
     e = ltc__act_e(o[5], &de);
     out[5] = e / (1.0f + e);
     if (dout)
@@ -80,7 +80,7 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     if (dout) {
         dout[0] = dalpha * o[0] + alpha * dob[0];
         dout[1] = 1.25f * ltc__act_ds(o[1]) * dob[1];
-        dout[4] = o[4] + roughness * dob[4];
+        dout[4] = (o[4] + roughness * dob[4]) / (cosf(theta) + 0.05f);
         dout[6] = dout[5] * s + out[5] * de * dob[6];
     }
 }

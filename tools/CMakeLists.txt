@@ -44,4 +44,5 @@ target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir-bench integrate
 target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
 # ---- mapper (issue 4): ltcir-bench mapper
+target_sources(ltcir-bench PRIVATE bench/bench_mapper.c)
 ltc_strict(ltcir-bench)

@@ -4,6 +4,7 @@
 #include "../simd/simd.h"
 #include "../simd/kernels.h"
 #include "ltcir/mapper.h"
+#include "../mapper_internal.h"
 
 static inline ltc_vf v_s(ltc_vf x, ltc_vf *ds)
 {
@@ -29,14 +30,25 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
                   float *const *dout, size_t at, size_t count)
 {
     ltc_vf h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
-    ltc_vf th, r, alpha, dalpha, e, de, s, ds, s6, ds6, res[7], dres[7];
+    ltc_vf th, r, icos, alpha, dalpha, e, de, s, ds, s6, ds6, res[7], dres[7];
     const ltc_vf one = ltc_v_set1(1.0f);
     unsigned k, i, j;
+    {
+        /* the input warp and cos theta need log/cos: computed per lane in scalar code (a few ns per state,
+         * against ~3500 multiply-adds of the network) */
+        float x0[LTC_VW], cs[LTC_VW];
+        for (i = 0; i < (unsigned)LTC_VW; i++) {
+            float t = tin[i] < 0.0f ? 0.0f : (tin[i] > LTC_MAPPER_THETA_MAX ? LTC_MAPPER_THETA_MAX : tin[i]);
+            x0[i] = ltc__mlp_input0(t);
+            cs[i] = 1.0f / (cosf(t) + 0.05f);
+        }
+        h[0] = ltc_v_load_u(x0);
+        icos = ltc_v_load_u(cs);
+    }
     th = ltc_v_load_u(tin);
     r = ltc_v_load_u(rin);
     th = ltc_v_clamp(th, ltc_v_zero(), ltc_v_set1(LTC_MAPPER_THETA_MAX));
     r = ltc_v_clamp(r, ltc_v_zero(), one);
-    h[0] = ltc_v_sub(ltc_v_div(ltc_v_mul(ltc_v_set1(2.0f), th), ltc_v_set1(1.57079632679489662f)), one);
     h[1] = ltc_v_sub(ltc_v_mul(ltc_v_set1(2.0f), r), one);
     dh[0] = ltc_v_zero();
     dh[1] = ltc_v_set1(2.0f);
@@ -78,8 +90,8 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
     e = v_e(z[3], &de);
     res[3] = ltc_v_mul(alpha, e);
     dres[3] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[3])));
-    res[4] = ltc_v_mul(r, z[4]);
-    dres[4] = ltc_v_fma(r, dz[4], z[4]);
+    res[4] = ltc_v_mul(ltc_v_mul(r, z[4]), icos);
+    dres[4] = ltc_v_mul(ltc_v_fma(r, dz[4], z[4]), icos);
     e = v_e(z[5], &de);
     {
         ltc_vf ip = ltc_v_div(one, ltc_v_add(one, e));

@@ -71,6 +71,7 @@ typedef struct ltc__train_cfg {
     unsigned lobe_samples;  /* samples per half and state of the lobe loss */
     double lr;              /* Adam step size */
     double fresnel_weight;  /* weight of the squared Fresnel-term error in the lobe loss */
+    double lw_offset;       /* > 0: state weights 1 / (per-state limit + lw_offset), normalised to mean 1; 0: all 1 */
 } ltc__train_cfg;
 
 void ltc__train_cfg_default(ltc__train_cfg *cfg);

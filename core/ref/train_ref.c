@@ -12,15 +12,16 @@
 
 #define PI_D 3.14159265358979323846
 #define MAXW 64
-#define GRAIN 8u /* states per gradient task */
+#define GRAIN 8u
+ /* states per gradient task */
 
 struct ltc__trainer {
     ltc__train_cfg cfg;
-    unsigned workers, width[6], ns, n_tasks, adam_t;
+    unsigned workers, width[6], ns, n_tasks, adam_t, epoch;
     int last_phase;
     size_t np;
     double *params, *m1, *m2, *grad, *grad_tasks, *loss_tasks;
-    double *theta, *rough, *target, *fa, *fb, *fit_err, *den;
+    double *theta, *rough, *target, *fa, *fb, *fit_err, *den, *lw;
     double *dir, *f, *w; /* 2N samples per state */
     ltc__lobe_d *fit;
     ltc_arena *scratch;
@@ -29,14 +30,15 @@ struct ltc__trainer {
 void ltc__train_cfg_default(ltc__train_cfg *cfg)
 {
     cfg->seed = 1;
-    cfg->hidden = 32;
+    cfg->hidden = 40;
     cfg->rows = 40;
     cfg->cols = 32;
     cfg->fit_samples = 1024;
     cfg->fit_evals = 300;
-    cfg->lobe_samples = 256;
+    cfg->lobe_samples = 128;
     cfg->lr = 2e-3;
     cfg->fresnel_weight = 10.0;
+    cfg->lw_offset = 0.0; /* all states weigh the same (measured: better than 1/(limit + 2 %) or + 5 %) */
 }
 
 /* ---- the network in double ---- */
@@ -57,7 +59,7 @@ typedef struct cache {
 static void net_forward(const unsigned *width, const double *p, double theta, double rough, cache *c)
 {
     unsigned k, i, j;
-    c->h[0][0] = 2.0 * theta / (PI_D / 2.0) - 1.0;
+    c->h[0][0] = 2.0 * (0.5 * theta / LTC_MAPPER_THETA_MAX_D + 0.5 * log(cos(theta)) / log(cos(LTC_MAPPER_THETA_MAX_D))) - 1.0;
     c->h[0][1] = 2.0 * rough - 1.0;
     for (k = 0; k < 5; k++) {
         unsigned ni = width[k], no = width[k + 1];
@@ -149,8 +151,8 @@ static void map_outputs(const double *o, double theta, double rough, double out[
     jd[2] = a * d;
     out[3] = a * act_e(o[3], &d);
     jd[3] = a * d;
-    out[4] = rough * o[4];
-    jd[4] = rough;
+    out[4] = rough * o[4] / (cos(theta) + 0.05);
+    jd[4] = rough / (cos(theta) + 0.05);
     {
         double e = act_e(o[5], &d);
         out[5] = e / (1.0 + e);
@@ -230,6 +232,7 @@ static void layout(talloc *ta, ltc__trainer *t, const ltc__train_cfg *cfg, unsig
         t->fb = (double *)take(ta, ns, sizeof(double));
         t->fit_err = (double *)take(ta, ns, sizeof(double));
         t->den = (double *)take(ta, ns, sizeof(double));
+        t->lw = (double *)take(ta, ns, sizeof(double));
         t->fit = (ltc__lobe_d *)take(ta, ns, sizeof(ltc__lobe_d));
         t->dir = (double *)take(ta, ns2 * 3, sizeof(double));
         t->f = (double *)take(ta, ns2, sizeof(double));
@@ -249,7 +252,7 @@ static void layout(talloc *ta, ltc__trainer *t, const ltc__train_cfg *cfg, unsig
         for (k = 0; k < 2; k++)
             take(ta, ns, sizeof(double));
         take(ta, (size_t)ns * 7, sizeof(double));
-        for (k = 0; k < 4; k++)
+        for (k = 0; k < 5; k++)
             take(ta, ns, sizeof(double));
         take(ta, ns, sizeof(ltc__lobe_d));
         take(ta, ns2 * 3, sizeof(double));
@@ -392,34 +395,28 @@ static void prep_task(void *arg, size_t task, unsigned worker)
         v[1] = 0.0;
         v[2] = cos(th);
         det = ltc__lobe_matrix_d(p, M, Mi);
+        /* GGX half: directions, f and the VNDF pdf (fixed); LTC half: stratified cosine directions c0, mapped
+         * through the network's current M at every epoch (with a per-epoch rotation about z), so the
+         * estimator follows the lobe being trained and cannot be gamed by a lobe the samples miss */
+        (void)M;
+        (void)Mi;
+        (void)det;
+        (void)den;
         k = 0;
-        for (i = 0; i < n; i++, k++) { /* GGX half */
+        for (i = 0; i < n; i++, k++) {
             double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
-            double pg = ltc_ggx_sample_d(a, v, u1, u2, l), D = ltc__lobe_D_d(Mi, det, l), q = 0.5 * (pg + D);
+            w[k] = ltc_ggx_sample_d(a, v, u1, u2, l);
             f[k] = ltc_ggx_lobe_d(a, v, l);
-            w[k] = q > 0.0 ? 1.0 / q : 0.0;
         }
-        for (i = 0; i < n; i++, k++) { /* LTC half */
+        for (i = 0; i < n; i++, k++) {
             double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
-            double rr = sqrt(u1), ph = 2.0 * PI_D * u2, c0[3], len, D, q;
-            c0[0] = rr * cos(ph);
-            c0[1] = rr * sin(ph);
-            c0[2] = sqrt(1.0 - u1);
-            l[0] = M[0] * c0[0] + M[1] * c0[1] + M[2] * c0[2];
-            l[1] = M[3] * c0[0] + M[4] * c0[1] + M[5] * c0[2];
-            l[2] = M[6] * c0[0] + M[7] * c0[1] + M[8] * c0[2];
-            len = sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
-            l[0] /= len;
-            l[1] /= len;
-            l[2] /= len;
-            D = ltc__lobe_D_d(Mi, det, l);
-            q = 0.5 * (ltc_ggx_pdf_d(a, v, l) + D);
-            f[k] = ltc_ggx_lobe_d(a, v, l);
-            w[k] = q > 0.0 ? 1.0 / q : 0.0;
+            double rr = sqrt(u1), ph = 2.0 * PI_D * u2;
+            l[0] = rr * cos(ph);
+            l[1] = rr * sin(ph);
+            l[2] = sqrt(1.0 - u1);
+            f[k] = 0.0;
+            w[k] = 0.0;
         }
-        for (k = 0; k < 2 * n; k++)
-            den += w[k] * f[k] * f[k];
-        t->den[st] = den > 0.0 ? den : 1e-300;
         ltc_ggx_albedo_d(a, cos(th), 32, &A, &B);
         t->fa[st] = A;
         t->fb[st] = B;
@@ -427,7 +424,7 @@ static void prep_task(void *arg, size_t task, unsigned worker)
         tg[1] = inv_s(p->amp / 1.25);
         tg[2] = inv_e(p->m11 / alpha_of(r));
         tg[3] = inv_e(p->m22 / alpha_of(r));
-        tg[4] = p->m31 / r;
+        tg[4] = p->m31 * (cos(th) + 0.05) / r;
         {
             double y = A < 1e-12 ? 1e-12 : (A > 1.0 - 1e-9 ? 1.0 - 1e-9 : A);
             tg[5] = inv_e(y / (1.0 - y));
@@ -442,6 +439,16 @@ static void prep_task(void *arg, size_t task, unsigned worker)
 
 ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port)
 {
+    double sum = 0.0;
+    unsigned i;
+    /* each state's lobe error is weighted by 1 / (its own per-state limit + lw_offset, default 2 %), normalised to mean 1, so
+     * that low-roughness states (limit ~0.2 %) count as much as rough ones (limit ~10 %) */
+    for (i = 0; i < t->ns; i++) {
+        t->lw[i] = t->cfg.lw_offset > 0.0 ? 1.0 / (t->fit_err[i] + t->cfg.lw_offset) : 1.0;
+        sum += t->lw[i];
+    }
+    for (i = 0; i < t->ns; i++)
+        t->lw[i] *= t->ns / sum;
     return ltc_port_run(port, t->cfg.rows, prep_task, t);
 }
 
@@ -485,36 +492,76 @@ static void grad_task(void *arg, size_t task, unsigned worker)
             m11 = out[2];
             m22 = out[3];
             m31 = out[4];
-            for (q = 0; q < n2; q++) {
-                const double *wv = dir + 3 * q;
-                double rx = ct * wv[0] + sn * wv[2], ry = wv[1], rz = -sn * wv[0] + ct * wv[2];
-                double ux = rx / m11, uy = ry / m22, uz = rz - m31 * ux, qq = ux * ux + uy * uy + uz * uz, D, r;
-                if (!(uz > 0.0) || !(qq > 0.0)) {
-                    s2 += w[q] * f[q] * f[q];
-                    continue;
+            {
+                double va[3], al = ltc_ggx_alpha_d(t->rough[st]), M[9], det = 1.0 / (m11 * m22), den = 0.0;
+                double phi = 2.0 * PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
+                double cr = cos(phi), sr = sin(phi);
+                unsigned nh = n2 / 2;
+                va[0] = sin(t->theta[st]);
+                va[1] = 0.0;
+                va[2] = cos(t->theta[st]);
+                M[0] = ct * m11 - sn * m31; M[1] = 0.0; M[2] = -sn;
+                M[3] = 0.0; M[4] = m22; M[5] = 0.0;
+                M[6] = sn * m11 + ct * m31; M[7] = 0.0; M[8] = ct;
+                for (q = 0; q < n2; q++) {
+                    double wv[3], fq, pg, wq;
+                    double rx, ry, rz, ux, uy, uz, qq, D, r;
+                    if (q < nh) {
+                        wv[0] = dir[3 * q];
+                        wv[1] = dir[3 * q + 1];
+                        wv[2] = dir[3 * q + 2];
+                        fq = f[q];
+                        pg = w[q];
+                    } else {
+                        const double *c0 = dir + 3 * q;
+                        double cx = cr * c0[0] - sr * c0[1], cy = sr * c0[0] + cr * c0[1], cz = c0[2], len;
+                        wv[0] = M[0] * cx + M[2] * cz;
+                        wv[1] = M[4] * cy;
+                        wv[2] = M[6] * cx + M[8] * cz;
+                        len = sqrt(wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]);
+                        wv[0] /= len;
+                        wv[1] /= len;
+                        wv[2] /= len;
+                        fq = ltc_ggx_lobe_d(al, va, wv);
+                        pg = ltc_ggx_pdf_d(al, va, wv);
+                    }
+                    rx = ct * wv[0] + sn * wv[2];
+                    ry = wv[1];
+                    rz = -sn * wv[0] + ct * wv[2];
+                    ux = rx / m11;
+                    uy = ry / m22;
+                    uz = rz - m31 * ux;
+                    qq = ux * ux + uy * uy + uz * uz;
+                    D = (uz > 0.0 && qq > 0.0) ? det * uz / (PI_D * qq * qq) : 0.0;
+                    wq = 0.5 * (pg + D);
+                    if (!(wq > 0.0))
+                        continue;
+                    wq = 1.0 / wq;
+                    den += wq * fq * fq;
+                    r = amp * D - fq;
+                    s2 += wq * r * r;
+                    if (D > 0.0) {
+                        double kq = 4.0 / qq, cw = 2.0 * wq * r, dux, duz, gD;
+                        ga += cw * D;
+                        gD = cw * amp * D;
+                        dux = rz / m11;
+                        duz = -rx - m31 * dux;
+                        gt += gD * (duz / uz - kq * (ux * dux + uz * duz));
+                        dux = -ux / m11;
+                        duz = m31 * ux / m11;
+                        g11 += gD * (duz / uz - 1.0 / m11 - kq * (ux * dux + uz * duz));
+                        g22 += gD * (-1.0 / m22 + kq * uy * uy / m22);
+                        g31 += gD * (-ux / uz + kq * uz * ux);
+                    }
                 }
-                D = uz / (PI_D * m11 * m22 * qq * qq);
-                r = amp * D - f[q];
-                s2 += w[q] * r * r;
-                {
-                    double kq = 4.0 / qq, cw = 2.0 * w[q] * r, dux, duz, gD;
-                    ga += cw * D;
-                    gD = cw * amp * D;
-                    dux = rz / m11;
-                    duz = -rx - m31 * dux;
-                    gt += gD * (duz / uz - kq * (ux * dux + uz * duz));
-                    dux = -ux / m11;
-                    duz = m31 * ux / m11;
-                    g11 += gD * (duz / uz - 1.0 / m11 - kq * (ux * dux + uz * duz));
-                    g22 += gD * (-1.0 / m22 + kq * uy * uy / m22);
-                    g31 += gD * (-ux / uz + kq * uz * ux);
-                }
+                t->den[st] = den > 0.0 ? den : 1e-300;
             }
             err = sqrt(s2 / t->den[st]);
             {
-                double sc = 1.0 / (t->ns * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]), wf = t->cfg.fresnel_weight;
+                double lw = t->lw[st], wf = t->cfg.fresnel_weight;
+                double sc = lw / (t->ns * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
                 double dA = out[5] - t->fa[st], dB = out[6] - t->fb[st];
-                loss += err / t->ns + wf * (dA * dA + dB * dB) / t->ns;
+                loss += lw * err / t->ns + wf * (dA * dA + dB * dB) / t->ns;
                 gout[0] = gt * sc;
                 gout[1] = ga * sc;
                 gout[2] = g11 * sc;
@@ -559,6 +606,7 @@ double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase)
 double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr)
 {
     double loss = compute(t, port, phase), b1 = 0.9, b2 = 0.999, c1, c2;
+    t->epoch++;
     size_t i;
     if (phase != t->last_phase) { /* fresh Adam moments for a new objective */
         for (i = 0; i < t->np; i++)

@@ -20,9 +20,11 @@
  * sqrt(1 + x^2), E(x) = (1 + x/256)^256 for x clamped to [-200, 60], a positive exp-like map that SIMD back
  * ends evaluate with the same 8 squarings):
  *     theta_t = theta + alpha o0            amplitude = 1.25 s(o1)
- *     m11 = alpha E(o2)    m22 = alpha E(o3)    m31 = roughness o4
+ *     m11 = alpha E(o2)    m22 = alpha E(o3)    m31 = roughness o4 / (cos theta + 0.05)
  *     fresnel_a = g(o5)    fresnel_b = fresnel_a g(o6),   g(x) = E(x) / (1 + E(x)) (a logistic)
- * Hidden activation phi(z) = z / sqrt(1 + z^2). Inputs x0 = 2 theta / (pi/2) - 1, x1 = 2 roughness - 1.
+ * Hidden activation phi(z) = z / sqrt(1 + z^2). Inputs x0 = 2 w(theta) - 1, x1 = 2 roughness - 1, where the
+ * monotone warp w(theta) = 0.5 theta / THETA_MAX + 0.5 ln(cos theta) / ln(cos THETA_MAX) resolves grazing
+ * incidence (where the lobe changes like ln cos theta) without losing resolution at normal incidence.
  * Derivatives with respect to roughness are exact for both back ends (forward-mode through the network;
  * the LUT's are those of the bilinear interpolant, constant within a cell, taken from the side of larger
  * roughness at a cell boundary).

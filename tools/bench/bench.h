@@ -27,5 +27,6 @@ int bench_simd(int argc, char **argv);
 /* integration kernels (issue 3) */
 int bench_integrate(int argc, char **argv);
 /* mapper (issue 4) */
+int bench_mapper(int argc, char **argv);
 
 #endif

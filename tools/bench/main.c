@@ -9,6 +9,7 @@ static const bench_entry benches[] = {
     /* integration kernels (issue 3) */
     {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
     /* mapper (issue 4) */
+    {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT", bench_mapper},
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])
 

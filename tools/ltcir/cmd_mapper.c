@@ -532,7 +532,7 @@ done:
 /* ---- ltcir fit-mapper ---- */
 int cmd_fit_mapper(int argc, char **argv)
 {
-    unsigned long threads = 0, seed = 1, reg = 1500, lobe = 1500, hidden = 32, rows = 40, cols = 32, ls = 256;
+    unsigned long threads = 0, seed = 1, reg = 1500, lobe = 3000, hidden = 40, rows = 40, cols = 32, ls = 128;
     const char *out = NULL, *out_c = NULL;
     int i, quiet = 0, rc = 0;
     unsigned w, row, k, e;
@@ -556,6 +556,12 @@ int cmd_fit_mapper(int argc, char **argv)
         if (dst && i + 1 < argc) {
             if (tool_parse_uint(argv[++i], lo, hi, dst))
                 return fprintf(stderr, "ltcir fit-mapper: %s takes %lu..%lu\n", argv[i - 1], lo, hi), 2;
+        } else if (!strcmp(argv[i], "--lw-offset") && i + 1 < argc) {
+            if (tool_parse_floats(argv[++i], &cfg.lw_offset, 1) || !(cfg.lw_offset >= 0.0))
+                return fprintf(stderr, "ltcir fit-mapper: --lw-offset takes a number >= 0\n"), 2;
+        } else if (!strcmp(argv[i], "--lr") && i + 1 < argc) {
+            if (tool_parse_floats(argv[++i], &cfg.lr, 1) || !(cfg.lr > 0.0))
+                return fprintf(stderr, "ltcir fit-mapper: --lr takes a positive number\n"), 2;
         } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
             out = argv[++i];
         } else if (!strcmp(argv[i], "--out-c") && i + 1 < argc) {
@@ -564,8 +570,8 @@ int cmd_fit_mapper(int argc, char **argv)
             quiet = 1;
         } else {
             fprintf(stderr, "usage: ltcir fit-mapper [--seed N (1)] [--out FILE.ltcmlp] [--out-c FILE.c] [--threads N]\n"
-                            "       [--reg-epochs N (1500)] [--lobe-epochs N (1500)] [--hidden N (32)] [--rows N (40)]\n"
-                            "       [--cols N (32)] [--lobe-samples N (256)]\n");
+                            "       [--reg-epochs N (1500)] [--lobe-epochs N (3000)] [--hidden N (40)] [--rows N (40)]\n"
+                            "       [--cols N (32)] [--lobe-samples N (128)] [--lw-offset X (0: unweighted)] [--lr X (0.002)]\n");
             return strcmp(argv[i], "--help") ? 2 : 0;
         }
     }

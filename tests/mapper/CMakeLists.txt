@@ -1,0 +1,10 @@
+# tests of the GGX reference, the classic LUT and the LTC mapper MLP (issue 4)
+if(LTC_CORE_DOUBLE)
+  set(_ltc_map_libs ltcir_port_serial)
+  ltc_add_test_cases(test_mapper AREA mapper SOURCES test_mapper.c
+    CASES ggx_normalisation ggx_reciprocity ggx_albedo ggx_float_double ggx_sampling
+          lobe_grad mlp_backward mapper_derivatives lobes_integrate simd_batch
+          weights_file weights_decoding training_short train_determinism regression_guard
+    LIBS ${_ltc_map_libs}
+    DEFS "LTC_TEST_DOCS=\"${PROJECT_SOURCE_DIR}/docs/mapper.md\"")
+endif()
