@@ -112,8 +112,8 @@ static void lossy_b44(void)
     CHECK(ltc_exr_load_memory(d1, n1, NULL, arena, &a, &err) == LTC_OK);
     CHECK(ltc_exr_load_memory(d2, n2, NULL, arena, &b, &err) == LTC_OK);
     CHECK(a.width == b.width && a.height == b.height);
-    /* rows 672-673 (the last, 2-line chunk) decode to NaN / huge values here: a known problem, see
-     * docs/plugins.md; they are counted separately */
+    /* rows 672-673 (the last, 2-line chunk) come out of OpenEXRCore 3.1.5's B44 decoder as NaN / huge values
+     * (reproduced with OpenEXRCore alone, see docs/plugins.md): counted separately, not compared */
     n = (size_t)a.width * 672u;
     {
         size_t tail_bad = 0;
