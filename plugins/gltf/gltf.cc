@@ -139,8 +139,9 @@ ltc_status strip_draco_indices(const unsigned char *json_bytes, size_t json_len,
 // ---- file-system callbacks: everything through the caller's io, contained in its folder ----
 struct FsCtx {
     const ltc_io *io;
-    uint64_t max_bytes;
+    uint64_t max_bytes;   // for all external files together (a file may be referenced many times)
     std::string last_error;
+    uint64_t total = 0;
 };
 
 // tinygltf joins its (empty) base directory as "./" in front of every URI: take it off again, so that an
@@ -209,7 +210,7 @@ bool fs_read(std::vector<unsigned char> *out, std::string *errstr, const std::st
     }
     void *data = nullptr;
     size_t size = 0;
-    ltc_status s = ltc_io_read_heap(&sub, c->max_bytes, &data, &size, &e);
+    ltc_status s = ltc_io_read_heap(&sub, c->max_bytes - c->total, &data, &size, &e);
     if (sub.close)
         sub.close(&sub);
     if (s != LTC_OK) {
@@ -218,6 +219,7 @@ bool fs_read(std::vector<unsigned char> *out, std::string *errstr, const std::st
             *errstr += std::string(e.message) + "\n";
         return false;
     }
+    c->total += size;
     out->assign(static_cast<unsigned char *>(data), static_cast<unsigned char *>(data) + size);
     std::free(data);
     return true;
@@ -809,7 +811,7 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
         }
     }
     tinygltf::TinyGLTF loader;
-    FsCtx fsctx{io, lim.max_file_bytes, std::string()};
+    FsCtx fsctx{io, lim.max_file_bytes, std::string(), 0};
     tinygltf::FsCallbacks fs = {fs_exists, fs_expand, fs_read, fs_write, &fsctx};
     loader.SetFsCallbacks(fs);
     tinygltf::Model model;

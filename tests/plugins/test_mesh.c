@@ -417,6 +417,30 @@ static void gltf_uri_containment(void)
     write_text(path, json);
     CHECK(load_asset(path, &a, &err) != LTC_OK);
     CHECK_MSG(strstr(err.message, "refused") != NULL, "%s", err.message);
+    /* the same external file referenced again and again: the bytes of all external files count together */
+    {
+        static unsigned char big[1000];
+        ltc_load_options opt;
+        char many[2048];
+        FILE *g;
+        snprintf(path, sizeof path, "%s/big.bin", dir);
+        g = fopen(path, "wb");
+        CHECK(g != NULL);
+        if (g) {
+            fwrite(big, 1, sizeof big, g);
+            fclose(g);
+        }
+        snprintf(many, sizeof many, "{\"asset\":{\"version\":\"2.0\"},\"buffers\":["
+                 "{\"byteLength\":1000,\"uri\":\"big.bin\"},{\"byteLength\":1000,\"uri\":\"big.bin\"},"
+                 "{\"byteLength\":1000,\"uri\":\"big.bin\"},{\"byteLength\":1000,\"uri\":\"big.bin\"}]}");
+        snprintf(path, sizeof path, "%s/many.gltf", dir);
+        write_text(path, many);
+        CHECK_MSG(load_asset(path, &a, &err) == LTC_OK, "%s", err.message);
+        memset(&opt, 0, sizeof opt);
+        opt.limits.max_file_bytes = 2500;
+        CHECK(ltc_load_file(registry(), path, &opt, plug_arena(), &a, &err) != LTC_OK);
+        CHECK_MSG(strstr(err.message, "limit") != NULL, "%s", err.message);
+    }
     /* from memory there is no folder at all */
     snprintf(json, sizeof json, fmt, "tri.bin");
     CHECK(ltc_gltf_load_memory(json, strlen(json), NULL, NULL, plug_arena(), &a.mesh, NULL, &err) != LTC_OK);
