@@ -14,3 +14,9 @@ if(LTC_CORE_DOUBLE)
     CASES simd_math primitives clip clipped_cosine tau11 ltc_const ltc_grad grad_fit grad_diffuse grad_constant
           sphere_identities subdivision simd_agree bad_input batch_api DEFS ${_ltc_int_defs})
 endif()
+# the probe, end to end (a host build with the tools and the double references)
+if(TARGET ltcir AND LTC_CORE_DOUBLE AND NOT CMAKE_CROSSCOMPILING)
+  ltc_add_test_cases(test_probe AREA integrate SOURCES test_probe.c CASES probe
+    DEFS "LTC_TEST_LTCIR=\"$<TARGET_FILE:ltcir>\"")
+  add_dependencies(test_probe ltcir)
+endif()
