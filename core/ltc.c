@@ -155,3 +155,67 @@ float ltc_lobe_sample(const ltc_lobe *lobe, float u1, float u2, float w[3])
     w[0] = x / l, w[1] = y / l, w[2] = z / l;
     return ltc_lobe_d(lobe, w[0], w[1], w[2]);
 }
+
+ltc_status ltc_shading_frame(const float n[3], const float v[3], float frame[9], ltc_error *err)
+{
+    float nn[3], t[3], l, d;
+    int k;
+    if (!n || !v || !frame)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_shading_frame: NULL argument");
+    for (k = 0; k < 3; k++)
+        if (!(n[k] - n[k] == 0.0f) || !(v[k] - v[k] == 0.0f))
+            return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_shading_frame: %s not finite", n[k] - n[k] == 0.0f ? "v" : "n");
+    l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 1e-20f))
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_shading_frame: zero normal");
+    for (k = 0; k < 3; k++)
+        nn[k] = n[k] / l;
+    if (!(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > 1e-30f))
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_shading_frame: zero view direction");
+    d = v[0] * nn[0] + v[1] * nn[1] + v[2] * nn[2];
+    for (k = 0; k < 3; k++)
+        t[k] = v[k] - nn[k] * d;
+    l = sqrtf(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (!(l > 1e-6f * sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))) {
+        /* normal incidence: any perpendicular, chosen by the smallest component of n */
+        float a[3] = {0.0f, 0.0f, 0.0f};
+        int m = fabsf(nn[0]) < fabsf(nn[1]) ? (fabsf(nn[0]) < fabsf(nn[2]) ? 0 : 2) : (fabsf(nn[1]) < fabsf(nn[2]) ? 1 : 2);
+        a[m] = 1.0f;
+        d = a[0] * nn[0] + a[1] * nn[1] + a[2] * nn[2];
+        for (k = 0; k < 3; k++)
+            t[k] = a[k] - nn[k] * d;
+        l = sqrtf(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    }
+    for (k = 0; k < 3; k++) {
+        frame[k] = t[k] / l;
+        frame[6 + k] = nn[k];
+    }
+    frame[3] = nn[1] * frame[2] - nn[2] * frame[1];
+    frame[4] = nn[2] * frame[0] - nn[0] * frame[2];
+    frame[5] = nn[0] * frame[1] - nn[1] * frame[0];
+    return LTC_OK;
+}
+
+void ltc_lobe_to_world(const ltc_lobe *lobe, const float frame[9], ltc_lobe *out)
+{
+    float mi[9], m[9];
+    int r, c, k;
+    if (!lobe || !frame || !out)
+        return;
+    for (r = 0; r < 3; r++)
+        for (c = 0; c < 3; c++) {
+            float a = 0.0f, b = 0.0f;
+            for (k = 0; k < 3; k++) {
+                a += lobe->minv[3 * r + k] * frame[3 * k + c]; /* M^-1 F */
+                b += frame[3 * k + r] * lobe->m[3 * k + c];    /* F^T M */
+            }
+            mi[3 * r + c] = a;
+            m[3 * r + c] = b;
+        }
+    for (k = 0; k < 9; k++) {
+        out->minv[k] = mi[k];
+        out->m[k] = m[k];
+    }
+    out->det_minv = lobe->det_minv;
+    out->amplitude = lobe->amplitude;
+}

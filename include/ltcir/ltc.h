@@ -76,6 +76,18 @@ float ltc_lobe_eval(const ltc_lobe *lobe, float x, float y, float z);
  * and returns its density D(w) per steradian (> 0 except for u1 = 1 exactly, the horizon, where it is 0). */
 float ltc_lobe_sample(const ltc_lobe *lobe, float u1, float u2, float w[3]);
 
+/* The shading frame of DESIGN §3 for a unit normal n and view direction v (world space, pointing away from
+ * the surface): rows T1 = normalize(v - n (v.n)), T2 = n x T1, N = n of `frame` (row-major), so that
+ * frame * w is w in the shading frame and frame * v = (sin theta, 0, cos theta) with sin theta >= 0. At normal
+ * incidence (v parallel to n) T1 is a fixed perpendicular of n. n is normalised here; LTC_ERR_DEGENERATE for a
+ * zero or non-finite n or v. */
+ltc_status ltc_shading_frame(const float n[3], const float v[3], float frame[9], ltc_error *err);
+
+/* The lobe expressed in world space: D_world(w) = D(frame * w), i.e. M^-1 -> M^-1 frame, M -> frame^T M
+ * (frame orthonormal, as ltc_shading_frame makes it; |det| and amplitude unchanged). Integrate world-space
+ * light triangles against the result directly. `out` may be `lobe`. */
+void ltc_lobe_to_world(const ltc_lobe *lobe, const float frame[9], ltc_lobe *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -483,6 +483,56 @@ static void t_ltc_grad(void)
     CHECK(errs[n / 2] < 0.01 && errs[(n * 95) / 100] < 0.05 && errs[n - 1] < 0.15);
 }
 
+/* world-space lobes: the frame of DESIGN §3 and ltc_lobe_to_world */
+static void t_world_frame(void)
+{
+    ltc_test_rng r = {17};
+    int i;
+    for (i = 0; i < 200; i++) {
+        double nd[3], vd[3], th;
+        float n[3], v[3], F[9], sv[3], fv[3][3], wv[3][3];
+        double dv[3][3];
+        ltc_lobe ls, lw;
+        ltc_moments ms, mw;
+        int k, j;
+        rand_dir(&r, nd);
+        rand_dir(&r, vd);
+        if (i == 0)
+            vd[0] = nd[0], vd[1] = nd[1], vd[2] = nd[2]; /* normal incidence */
+        for (k = 0; k < 3; k++)
+            n[k] = (float)nd[k], v[k] = (float)vd[k];
+        CHECK(ltc_shading_frame(n, v, F, NULL) == LTC_OK);
+        for (k = 0; k < 3; k++) {
+            for (j = 0; j < 3; j++)
+                CHECK_NEAR(F[3 * k] * F[3 * j] + F[3 * k + 1] * F[3 * j + 1] + F[3 * k + 2] * F[3 * j + 2],
+                           k == j ? 1.0 : 0.0, 1e-6, 0);
+            sv[k] = F[3 * k] * v[0] + F[3 * k + 1] * v[1] + F[3 * k + 2] * v[2];
+        }
+        CHECK(sv[0] >= -1e-6f && fabsf(sv[1]) < 1e-5f); /* v = (sin theta, 0, cos theta) */
+        th = acos(sv[2] > 1 ? 1 : sv[2] < -1 ? -1 : (double)sv[2]);
+        rand_lobe(&r, &ls);
+        ltc_lobe_to_world(&ls, F, &lw);
+        rand_tri(&r, C_ANY, wv, dv); /* world-space triangle */
+        for (k = 0; k < 3; k++)
+            for (j = 0; j < 3; j++)
+                fv[k][j] = F[3 * j] * wv[k][0] + F[3 * j + 1] * wv[k][1] + F[3 * j + 2] * wv[k][2];
+        ltc_integrate_moments(&ls, (const float(*)[3])fv, 0, &ms);
+        ltc_integrate_moments(&lw, (const float(*)[3])wv, 0, &mw);
+        CHECK_NEAR(mw.e, ms.e, 1e-6, 1e-4);
+        for (k = 0; k < 3; k++) /* phi is a world vector: F phi_world = phi_shading */
+            CHECK_NEAR(F[3 * k] * mw.phi[0] + F[3 * k + 1] * mw.phi[1] + F[3 * k + 2] * mw.phi[2], ms.phi[k], 1e-6,
+                       1e-4);
+        CHECK_NEAR(ltc_lobe_eval(&lw, wv[0][0], wv[0][1], wv[0][2]), ltc_lobe_eval(&ls, fv[0][0], fv[0][1], fv[0][2]),
+                   1e-6, 1e-4);
+        (void)th;
+    }
+    {
+        float z[3] = {0, 0, 0}, one[3] = {0, 0, 1}, F[9];
+        CHECK(ltc_shading_frame(z, one, F, NULL) == LTC_ERR_DEGENERATE);
+        CHECK(ltc_shading_frame(one, z, F, NULL) == LTC_ERR_DEGENERATE);
+    }
+}
+
 /* ---- identities ---- */
 
 /* icosahedron subdivided `level` times, vertices on the unit sphere, faces CCW from outside */
@@ -844,7 +894,7 @@ static void t_batch_api(void)
 }
 
 LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip", t_clip},
-              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_grad", t_ltc_grad},
+              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_grad", t_ltc_grad}, {"world_frame", t_world_frame},
               {"grad_fit", t_grad_fit}, {"grad_diffuse", t_grad_diffuse}, {"grad_constant", t_grad_constant},
               {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
               {"simd_agree", t_simd_agree}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})
