@@ -30,7 +30,10 @@ if(LTC_BUILD_PLUGINS)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_PLUGINS=1)
 endif()
 # ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
-target_sources(ltcir PRIVATE ltcir/cmd_mapper.c) # needs LTC_CORE_DOUBLE (the default)
+if(LTC_CORE_DOUBLE) # the fitters and the report use core/ref (double precision)
+  target_sources(ltcir PRIVATE ltcir/cmd_mapper.c)
+  target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_MAPPER=1)
+endif()
 ltc_strict(ltcir)
 install(TARGETS ltcir RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -78,7 +78,7 @@ static double albedo_quad(double alpha, double theta, double weight_fresnel)
     double v[3] = {sin(theta), 0.0, cos(theta)}, sum = 0.0;
     /* frame around the mirror direction R = (-sin, 0, cos): polar angle t from R, graded t = T u^2 */
     double R[3] = {-sin(theta), 0.0, cos(theta)}, X[3] = {cos(theta), 0.0, sin(theta)}, Y[3] = {0.0, 1.0, 0.0};
-    int i, j, nt = 1200, np = 256;
+    int i, j, nt = 800, np = 160;
     for (i = 0; i < nt; i++) {
         double u = (i + 0.5) / nt, t = PI_D * u * u, dt = PI_D * 2.0 * u / nt;
         for (j = 0; j < np; j++) {

@@ -15,10 +15,12 @@ static const cli_command commands[] = {
     {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
 #endif
     /* mapper (issue 4) */
+#ifdef LTC_CLI_HAVE_MAPPER
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
     {"mapper-report", "DESIGN 5 lobe error of the MLP and LUT mappers, side by side", cmd_mapper_report},
     {"fit-lut", "regenerate the classic 64x64 LTC table (Nelder-Mead per cell)", cmd_fit_lut},
     {"fit-mapper", "train the LTC mapper MLP (--seed N)", cmd_fit_mapper},
+#endif
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
