@@ -1,0 +1,115 @@
+/* ltcir/shade.h -- shading points of a glTF metallic-roughness surface under a gradation light mesh.
+ *
+ * A light mesh is a set of spherical triangles around the shading point (an environment: directions, not
+ * positions) with linearly varying RGB radiance (ltcir/integrate.h, DESIGN §4). Each point is shaded in
+ * closed form: the diffuse part exactly (clipped-cosine moments), the specular part with the LTC lobe the
+ * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h:
+ *
+ *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact)
+ *     specular_c = sum_T int_T D(u) L_c(u) du,   D the mapper's LTC lobe, amplitude 1 (D integrates to 1)
+ *     rgb_c      = (1 - metallic) base_c diffuse_c + (F0_c fresnel_a + (1 - F0_c) fresnel_b) specular_c
+ *     F0_c       = 0.04 (1 - metallic) + base_c metallic                         (DESIGN §3)
+ *
+ * The view direction v points from the surface to the camera; n is the surface normal (both world frame,
+ * any length). A point seen from below its surface (n.v <= 0) is black. Light triangles are one-sided
+ * from the inside: wound counter-clockwise seen from outside the sphere of directions, as ltc_light_icosphere
+ * makes them (a constant-radiance sphere gives diffuse_c = specular_c = L, the test of the winding).
+ *
+ * Memory: the light mesh lives in an arena (ltc_light_mesh_bytes); shading a point needs a scratch arena of
+ * ltc_shade_scratch_bytes(n_triangles), rewound before return; a batch needs ltc_shade_batch_bytes. Every
+ * number is exact (`ltcir budget` verifies it). Results are bitwise identical for any worker count.
+ */
+#ifndef LTCIR_SHADE_H
+#define LTCIR_SHADE_H
+
+#include <stddef.h>
+
+#include "arena.h"
+#include "integrate.h"
+#include "mapper.h"
+#include "port.h"
+#include "status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* n triangles in structure-of-arrays form, world frame: tris.v[3*k + c][i] is coordinate c of (unit)
+ * vertex k of triangle i; L_ch(u) = c[ch][i] + g[ch][axis][i] u_axis is channel ch's radiance. */
+typedef struct ltc_light_mesh {
+    size_t n;
+    ltc_grad_model model;
+    float *v[9];
+    float *c[3];
+    float *g[3][3];
+} ltc_light_mesh;
+
+/* Radiance of the environment in direction d (unit, world frame), written to rgb[3]. */
+typedef void (*ltc_radiance_fn)(void *user, const float d[3], float rgb[3]);
+
+/* Triangles of an icosphere subdivided `subdiv` times: 20 * 4^subdiv (80, 320, 1280 for 1, 2, 3). */
+size_t ltc_icosphere_triangles(unsigned subdiv);
+/* Arena bytes of a light mesh of n triangles (exact, from an arena at offset 0 aligned to
+ * LTC_ARENA_BASE_ALIGN; in general ltc_arena_cost of each of its 21 arrays in order). */
+size_t ltc_light_mesh_bytes(size_t n);
+/* An icosphere light mesh (subdiv 0..6), radiance sampled at the vertices by `radiance` and fitted per
+ * triangle with `model`. LTC_ERR_NOMEM if the arena is too small (nothing is left allocated),
+ * LTC_ERR_NOT_FINITE if the callback returns a NaN/Inf (the message names the direction). */
+ltc_status ltc_light_icosphere(ltc_light_mesh *mesh, unsigned subdiv, ltc_grad_model model,
+                               ltc_radiance_fn radiance, void *user, ltc_arena *arena, ltc_error *err);
+/* Radiance of the mesh in direction d (the triangle containing d, by sign tests; 0 outside every triangle).
+ * O(n): for references and tests. */
+void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float rgb[3]);
+
+typedef struct ltc_material {
+    float base_color[3]; /* linear, [0, 1] */
+    float roughness;     /* glTF perceptual roughness, [0, 1] */
+    float metallic;      /* [0, 1] */
+} ltc_material;
+
+/* The two integrals before the material weights (see the header comment). */
+typedef struct ltc_shade_terms {
+    float diffuse[3];
+    float specular[3];
+    float fresnel_a, fresnel_b;
+} ltc_shade_terms;
+
+/* Scratch bytes of one point against n triangles (exact, as for ltc_light_mesh_bytes). */
+size_t ltc_shade_scratch_bytes(size_t n);
+
+/* Shade one point. `backend` is the SIMD back end for the triangle loop (query ltc_simd_best() once).
+ * terms may be NULL. LTC_ERR_INVALID_ARG (NULL, material out of range), LTC_ERR_NOT_FINITE, LTC_ERR_DEGENERATE
+ * (zero normal or view), LTC_ERR_NOMEM (scratch too small; the scratch arena is left as it was). */
+ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                           const float n[3], const float v[3], const ltc_material *mat, ltc_arena *scratch,
+                           float rgb[3], ltc_shade_terms *terms, ltc_error *err);
+
+/* A batch of points in structure-of-arrays form. */
+typedef struct ltc_shade_points {
+    size_t count;
+    const float *n[3];          /* normals */
+    const float *v[3];          /* view directions */
+    const float *base_color[3];
+    const float *roughness;
+    const float *metallic;
+    float *rgb[3];              /* outputs */
+} ltc_shade_points;
+
+/* Points per task of ltc_shade_batch: the fixed partition (results do not depend on the worker count). */
+#define LTC_SHADE_GRAIN 64u
+
+/* Arena bytes of ltc_shade_batch for `points` points, n triangles and `workers` workers (the port's
+ * worker count): one scratch per worker plus a status per task. Exact. */
+size_t ltc_shade_batch_bytes(size_t points, size_t n, unsigned workers);
+
+/* Shade every point through `port` (NULL: in order on this thread). Allocates ltc_shade_batch_bytes from
+ * `arena` and releases it before returning. On a failing point, returns its status (the first failing
+ * point in index order) with the point's index in the message; the other points are still shaded. */
+ltc_status ltc_shade_batch(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                           const ltc_shade_points *points, const ltc_port *port, ltc_arena *arena,
+                           ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_SHADE_H */
