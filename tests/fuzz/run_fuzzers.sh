@@ -22,7 +22,7 @@ for l in "$@"; do
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
-  maxlen=${maxlen:-262144}
+  maxlen=${LTC_FUZZ_MAXLEN:-${maxlen:-262144}}
   w="$build/fuzz/$l"
   mkdir -p "$w/corpus" "$w/artifacts"
   echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
