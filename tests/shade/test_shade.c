@@ -89,7 +89,8 @@ static void t_constant_env(void)
     }
 }
 
-/* ---- Monte Carlo reference in double ------------------------------------------------------------- */
+/* ---- Monte Carlo reference in double (needs core's double paths, LTC_CORE_DOUBLE) ---------------- */
+#ifdef LTC_CORE_DOUBLE
 
 static void mesh_radiance_d(const ltc_light_mesh *mesh, const double d[3], double rgb[3])
 {
@@ -177,6 +178,11 @@ static void t_vs_monte_carlo(void)
         CHECK_MSG(rel < cases[c].tol, "case %zu: relative error %.4f > %.3f", c, rel, cases[c].tol);
     }
 }
+
+#  define MC_CASE , {"vs_monte_carlo", t_vs_monte_carlo}
+#else
+#  define MC_CASE
+#endif
 
 /* ---- batches ------------------------------------------------------------------------------------- */
 
@@ -347,5 +353,5 @@ static void t_bad_input(void)
     CHECK(ltc_light_icosphere(&mesh, 9, LTC_GRAD_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
 }
 
-LTC_TEST_MAIN({"constant_env", t_constant_env}, {"vs_monte_carlo", t_vs_monte_carlo}, {"batch", t_batch},
-              {"sizes", t_sizes}, {"bad_input", t_bad_input})
+LTC_TEST_MAIN({"constant_env", t_constant_env}, {"batch", t_batch}, {"sizes", t_sizes},
+              {"bad_input", t_bad_input} MC_CASE)
