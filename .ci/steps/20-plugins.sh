@@ -2,13 +2,15 @@
 # .ci/steps/20-plugins.sh -- what the default and ASan builds of .ci/run do not cover for the plugins: the
 # libFuzzer harnesses (clang, -fsanitize=fuzzer) must build, and each runs for a short smoke time from the
 # seed corpora; any crash, leak or timeout fails the step. (The replay drivers of the same harnesses already
-# run in every CTest build, under ASan+UBSan in step 2.) About 2-3 minutes on 2 cores.
+# run in every CTest build, under ASan+UBSan in step 2.) About 3 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build-fuzz-ci -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLTC_SANITIZE=address,undefined -DLTC_BUILD_FUZZERS=ON \
-  -DLTC_BUILD_TOOLS=OFF
-cmake --build build-fuzz-ci -j"$jobs" --target fuzz_exr fuzz_png fuzz_draco fuzz_gltf fuzz_nerf
-rm -rf build-fuzz-ci/fuzz
-LTC_FUZZ_STRICT=1 LTC_FUZZ_TIMEOUT=60 tests/fuzz/run_fuzzers.sh build-fuzz-ci "${LTC_FUZZ_SECONDS:-20}" exr png draco gltf nerf
+build=${LTC_FUZZ_CI_BUILD:-build-fuzz-ci}
+cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLTC_SANITIZE=address,undefined -DLTC_BUILD_FUZZERS=ON
+cmake --build "$build" -j"$jobs" --target fuzz_exr fuzz_png fuzz_draco fuzz_gltf fuzz_nerf
+work="$build/fuzz-smoke"
+rm -rf "$work"
+LTC_FUZZ_WORK="$work" LTC_FUZZ_STRICT=1 LTC_FUZZ_TIMEOUT=60 \
+  tests/fuzz/run_fuzzers.sh "$build" "${LTC_FUZZ_SECONDS:-20}" exr png draco gltf nerf

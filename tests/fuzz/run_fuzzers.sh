@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # tests/fuzz/run_fuzzers.sh BUILD_DIR SECONDS LOADER...
 # Runs each libFuzzer binary BUILD_DIR/bin/fuzz_<loader> in turn, on one core at low priority, for SECONDS
-# each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus seeded from the same seed inputs CTest replays.
+# each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus (LTC_FUZZ_WORK replaces BUILD_DIR/fuzz) seeded from the same seed inputs CTest replays.
 # Crash reproducers land in BUILD_DIR/fuzz/<loader>/artifacts/ (copy them to tests/fuzz/crashes/<loader>/).
 # The log of each run is BUILD_DIR/fuzz/<loader>/log.txt (executions are in its last "#N DONE" line).
 # With LTC_FUZZ_STRICT=1 the script exits 1 when any run left a crash, leak or timeout reproducer (CI).
@@ -23,7 +23,7 @@ for l in "$@"; do
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
   maxlen=${LTC_FUZZ_MAXLEN:-${maxlen:-262144}}
-  w="$build/fuzz/$l"
+  w="${LTC_FUZZ_WORK:-$build/fuzz}/$l"
   mkdir -p "$w/corpus" "$w/artifacts"
   echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
   pin=(); if [ "$(nproc 2>/dev/null || echo 1)" -gt 1 ] && command -v taskset >/dev/null; then pin=(taskset -c 1); fi
