@@ -115,27 +115,52 @@ static void put_i(fmt_out *o, intmax_t v)
     }
 }
 
+/* The formatter's arithmetic: double where core has its double paths, float (and float libm) where it
+ * does not (LTC_CORE_DOUBLE off, for single-precision FPUs: %g then prints at most 9 digits and values
+ * beyond float's range as inf). */
+#ifdef LTC_CORE_DOUBLE
+typedef double fmt_real;
+#  define R_LIT(x) x
+#  define R_FLOOR floor
+#  define R_FMOD fmod
+#  define R_MODF modf
+#  define R_POW pow
+#  define R_LOG10 log10
+#  define R_MAX 1.7976931348623157e308
+#  define R_PREC_MAX 17
+#else
+typedef float fmt_real;
+#  define R_LIT(x) x##f
+#  define R_FLOOR floorf
+#  define R_FMOD fmodf
+#  define R_MODF modff
+#  define R_POW powf
+#  define R_LOG10 log10f
+#  define R_MAX 3.40282347e38f
+#  define R_PREC_MAX 9
+#endif
+
 /* Round to an integer, ties to even (as printf rounds an exactly representable half). */
-static double round_even(double r)
+static fmt_real round_even(fmt_real r)
 {
-    double f = floor(r), d = r - f;
-    if (d > 0.5 || (d == 0.5 && fmod(f, 2.0) != 0.0))
-        f += 1.0;
+    fmt_real f = R_FLOOR(r), d = r - f;
+    if (d > R_LIT(0.5) || (d == R_LIT(0.5) && R_FMOD(f, R_LIT(2.0)) != R_LIT(0.0)))
+        f += R_LIT(1.0);
     return f;
 }
 
 /* Fixed notation with `prec` digits after the point; |v| < 1e18 assumed by the caller. */
-static void put_fixed(fmt_out *o, double v, int prec)
+static void put_fixed(fmt_out *o, fmt_real v, int prec)
 {
-    double scale = 1.0, ip, fp;
+    fmt_real scale = R_LIT(1.0), ip, fp;
     uintmax_t i, f;
     int k;
     for (k = 0; k < prec; k++)
-        scale *= 10.0;
-    fp = modf(v, &ip);
+        scale *= R_LIT(10.0);
+    fp = R_MODF(v, &ip);
     i = (uintmax_t)ip;
     f = (uintmax_t)round_even(fp * scale);
-    if ((double)f >= scale) { /* rounding carried into the integer part */
+    if ((fmt_real)f >= scale) { /* rounding carried into the integer part */
         i++;
         f = 0;
     }
@@ -147,18 +172,18 @@ static void put_fixed(fmt_out *o, double v, int prec)
 }
 
 /* v = m * 10^e with 1 <= m < 10 after rounding m to `prec` digits after the point (v > 0). */
-static void split_exp(double v, int prec, double *m, int *e)
+static void split_exp(fmt_real v, int prec, fmt_real *m, int *e)
 {
-    double s = pow(10.0, prec), r;
-    *e = (int)floor(log10(v));
-    *m = v / pow(10.0, *e);
+    fmt_real s = R_POW(R_LIT(10.0), (fmt_real)prec), r;
+    *e = (int)R_FLOOR(R_LOG10(v));
+    *m = v / R_POW(R_LIT(10.0), (fmt_real)*e);
     r = round_even(*m * s) / s;
-    if (r >= 10.0) {
+    if (r >= R_LIT(10.0)) {
         *e += 1;
-        *m = v / pow(10.0, *e);
-    } else if (r < 1.0) {
+        *m = v / R_POW(R_LIT(10.0), (fmt_real)*e);
+    } else if (r < R_LIT(1.0)) {
         *e -= 1;
-        *m = v / pow(10.0, *e);
+        *m = v / R_POW(R_LIT(10.0), (fmt_real)*e);
     }
 }
 
@@ -187,37 +212,37 @@ static void strip_zeros(fmt_out *o, size_t from)
     o->len = end;
 }
 
-static void put_float(fmt_out *o, double v, char conv, int prec)
+static void put_float(fmt_out *o, fmt_real v, char conv, int prec)
 {
-    double m = 0.0;
+    fmt_real m = R_LIT(0.0);
     int e = 0;
     if (v != v) {
         put_s(o, "nan");
         return;
     }
-    if (v < 0.0 || (v == 0.0 && 1.0 / v < 0.0)) {
+    if (v < R_LIT(0.0) || (v == R_LIT(0.0) && R_LIT(1.0) / v < R_LIT(0.0))) {
         put_c(o, '-');
         v = -v;
     }
-    if (v > 1.7976931348623157e308) {
+    if (v > R_MAX) {
         put_s(o, "inf");
         return;
     }
     if (prec < 0)
         prec = 6;
-    if (prec > 17)
-        prec = 17;
-    if (conv == 'f' && v < 1e18) {
+    if (prec > R_PREC_MAX)
+        prec = R_PREC_MAX;
+    if (conv == 'f' && v < R_LIT(1e18)) {
         put_fixed(o, v, prec);
     } else if (conv != 'g') { /* %e, or %f too large for fixed notation */
-        if (v != 0.0)
+        if (v != R_LIT(0.0))
             split_exp(v, prec, &m, &e);
         put_fixed(o, m, prec);
         put_exponent(o, e);
     } else {
         int p = prec ? prec : 1;
         size_t from = o->len;
-        if (v != 0.0)
+        if (v != R_LIT(0.0))
             split_exp(v, p - 1, &m, &e);
         if (e < -4 || e >= p) {
             put_fixed(o, m, p - 1);
@@ -286,7 +311,7 @@ size_t ltc__vformat(char *buf, size_t size, const char *fmt, va_list ap)
             break;
         case 'g':
         case 'e':
-        case 'f': put_float(&o, va_arg(ap, double), *fmt, prec); break;
+        case 'f': put_float(&o, (fmt_real)va_arg(ap, double), *fmt, prec); break;
         case '\0':
             fmt--; /* a lone '%' at the end: copy it */
             /* fall through */

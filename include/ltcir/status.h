@@ -50,7 +50,9 @@ void ltc_error_clear(ltc_error *err);
 /* Record a failure in `err` (which may be NULL) and return `status`, so that a failing path can read
  * `return ltc_error_set(err, LTC_ERR_FORMAT, "accessor %u: count %zu exceeds buffer", i, n);`.
  * The format is a small printf subset implemented without stdio: %s %c %d %i %u %ld %lu %zu %x %p %g %e %f
- * (with optional precision, e.g. %.3g) and %%. Unknown conversions are copied literally. */
+ * (with optional precision, e.g. %.3g) and %%. Unknown conversions are copied literally. Floating-point
+ * conversions compute in double, or in float when core is built without its double paths
+ * (LTC_CORE_DOUBLE=OFF; then at most 9 significant digits). */
 ltc_status ltc_error_set(ltc_error *err, ltc_status status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))

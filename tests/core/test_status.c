@@ -45,9 +45,14 @@ static void t_error_detail(void)
 static void t_format(void)
 {
     char b[128];
+#ifdef LTC_CORE_DOUBLE
     static const double vals[] = {0.0, 1.0, -2.5, 1e-7, 123456789.0, 3.14159265358979, 1e300, 6.02e23, 0.5,
                                   9.9999996, 0.000123456, 100000.0, 1000000.0};
     static const int precs[] = {-1, 1, 3, 6, 9};
+#else /* float arithmetic: values a float holds well, at most 6 digits */
+    static const double vals[] = {0.0, 1.0, -2.5, 0.5, 0.125, 3.140625, 100000.0, 1000000.0, 6.0e20, 0.0009765625};
+    static const int precs[] = {-1, 1, 3, 6};
+#endif
     size_t i, k;
     CHECK(ltc_format(b, sizeof b, "%d %i %u %ld %lu %zu %x %c %s %%", -42, 7, 42u, -1234567890L, 3000000000UL,
                      (size_t)12345, 255u, 'Z', "str") == strlen("-42 7 42 -1234567890 3000000000 12345 ff Z str %"));

@@ -3,3 +3,11 @@ if(TARGET ltcir_tool_common)
   ltc_add_test_cases(test_budget AREA budget SOURCES test_budget.c CASES all_jobs detects_errors
     LIBS ltcir_tool_common)
 endif()
+
+# The firmware-style program: static memory, serial port, MLP mapper, gradation light. Built and run for
+# every target (bare metal included); CI compares the Cortex-M4F's output with the host's.
+add_executable(firmware_shade firmware_shade.c ${LTC_BAREMETAL_STARTUP})
+target_link_libraries(firmware_shade PRIVATE ltcir_core ltcir_port_serial)
+ltc_strict(firmware_shade)
+add_test(NAME firmware.shade COMMAND firmware_shade)
+set_tests_properties(firmware.shade PROPERTIES LABELS firmware PASS_REGULAR_EXPRESSION "firmware_shade ok")
