@@ -156,6 +156,39 @@ static ltc_status mapper_run(ltc_arena *a, const void *cfg)
     return ltc_mapper_eval_batch(&mp, MAPPER_STATES, arr[0], arr[1], &out, NULL, NULL);
 }
 
+/* ---- mapper training: the trainer of `ltcir fit-mapper` with its default configuration ------------------- */
+#ifdef LTC_CORE_DOUBLE
+#  include "ref/mapper_ref.h"
+
+static size_t train_bytes(const void *cfg)
+{
+    ltc__train_cfg c;
+    (void)cfg;
+    ltc__train_cfg_default(&c);
+    return ltc__train_bytes(&c, 1);
+}
+
+/* All of the trainer's memory is taken at init; the job also fits the first row of states (the scratch of
+ * the per-state fits is used there) so that a wrong scratch size would show. */
+static ltc_status train_run(ltc_arena *a, const void *cfg)
+{
+    ltc__train_cfg c;
+    ltc__trainer *t;
+    ltc_status st;
+    (void)cfg;
+    ltc__train_cfg_default(&c);
+    if ((st = ltc__train_init(&t, &c, 1, a)) != LTC_OK)
+        return st;
+    return ltc__train_fit_rows(t, NULL, 0, 1);
+}
+#  define TRAIN_JOB                                                                                          \
+      {"mapper_training", "train the MLP mapper, `ltcir fit-mapper` defaults (40 x 32 states, hidden width 40), " \
+                          "one worker (each further worker adds one fit scratch)",                           \
+       train_bytes, train_run, NULL},
+#else
+#  define TRAIN_JOB
+#endif
+
 static const budget_job jobs[] = {
     {"normalize_4096", "normalise 4096 SoA 3-vectors with their lengths (the foundation's demo kernel)",
      vec_bytes, vec_run, &vec_4096},
@@ -171,6 +204,7 @@ static const budget_job jobs[] = {
     {"mapper_batch_4096", "evaluate the MLP mapper for 4096 states (SoA inputs and outputs in the arena; the "
                           "weights are static data)",
      mapper_bytes, mapper_run, NULL},
+    TRAIN_JOB
 };
 
 size_t budget_job_count(void) { return sizeof jobs / sizeof jobs[0]; }
