@@ -19,9 +19,11 @@
  *     fresnel_a = integral of f over the hemisphere                        (the albedo, F = 1)
  *     fresnel_b = integral of f * (1 - v.h)^5                              (the Schlick moment)
  * so that with Schlick's F = F0 + (1 - F0)(1 - v.h)^5 the reflected energy is F0 * a + (1 - F0) * b.
- * ltc_ggx_albedo estimates both with n x n stratified (cell-midpoint) VNDF samples: deterministic,
- * f / pdf = G2 / G1(v) is bounded by 1, and with n = 64 the estimate is within 1e-3 of a 10^6-sample
- * reference at every (theta <= 89.5 deg, roughness >= 0.02) tested in tests/mapper.
+ * ltc_ggx_albedo estimates both with n x n stratified (cell-midpoint) VNDF samples, the radial coordinate
+ * substituted as u1 = 1 - (1 - s)^2 (the estimand G2 / G1(v) behaves like sqrt(1 - u1) at the rim of the
+ * visible-normal disc): deterministic, and with n = 64 within 1e-3 (2e-4 at roughness 0.3, normal
+ * incidence) of a 2D quadrature of f over the hemisphere at the 16 states tests/mapper checks
+ * (roughness 0.1 ... 1, theta 0 ... 1.5 rad).
  *
  * Float functions are plain C99 float code; the double versions (suffix _d, compiled with
  * LTC_CORE_DOUBLE) compute the same formulas in double and are the references of the tests and trainers.

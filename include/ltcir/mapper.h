@@ -14,7 +14,8 @@
  * Fresnel moment, see ltcir/ggx.h). The amplitude is the L2-optimal scale of D_M (close to fresnel_a).
  *
  * Domain: theta is clamped to [0, LTC_MAPPER_THETA_MAX], roughness to [0, 1]; non-finite input gives
- * LTC_ERR_NOT_FINITE (scalar call) or a lobe of NaNs (batch call, which never fails on values).
+ * LTC_ERR_NOT_FINITE (the batch call checks every state first and names the first bad index). The
+ * roughness derivatives are those of the unclamped formulas (meaningful for roughness in (0, 1)).
  *
  * MLP output activations (alpha = max(roughness^2, 1e-4), alpha' its derivative, s(x) = 0.5 + 0.5 x /
  * sqrt(1 + x^2), E(x) = (1 + x/256)^256 for x clamped to [-200, 60], a positive exp-like map that SIMD back

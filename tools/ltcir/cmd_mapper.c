@@ -500,6 +500,7 @@ int cmd_fit_lut(int argc, char **argv)
         mean += j.err[k] / (LTC_LUT_SIZE * LTC_LUT_SIZE);
     printf("fit-lut: %d x %d cells, %lu samples, %lu evaluations, %u workers, %.1f s, mean fit error %.3f %%\n",
            LTC_LUT_SIZE, LTC_LUT_SIZE, n, evals, w, tool_seconds() - t0, 100.0 * mean);
+    printf("peak_arena_bytes %zu\n", ltc_arena_high_water(&ta.arena));
     if (out_c) {
         tprintf(&t, "/* core/data/ltc_lut_data.c -- GENERATED, do not edit. Regenerate with\n"
                     " *     ltcir fit-lut --samples %lu --evals %lu --out-c core/data/ltc_lut_data.c\n"
@@ -532,7 +533,7 @@ done:
 /* ---- ltcir fit-mapper ---- */
 int cmd_fit_mapper(int argc, char **argv)
 {
-    unsigned long threads = 0, seed = 1, reg = 1500, lobe = 3000, hidden = 40, rows = 40, cols = 32, ls = 128;
+    unsigned long threads = 0, seed = 1, reg = 1500, lobe = 6000, hidden = 40, rows = 40, cols = 32, ls = 128;
     const char *out = NULL, *out_c = NULL;
     int i, quiet = 0, rc = 0;
     unsigned w, row, k, e;
@@ -570,7 +571,7 @@ int cmd_fit_mapper(int argc, char **argv)
             quiet = 1;
         } else {
             fprintf(stderr, "usage: ltcir fit-mapper [--seed N (1)] [--out FILE.ltcmlp] [--out-c FILE.c] [--threads N]\n"
-                            "       [--reg-epochs N (1500)] [--lobe-epochs N (3000)] [--hidden N (40)] [--rows N (40)]\n"
+                            "       [--reg-epochs N (1500)] [--lobe-epochs N (6000)] [--hidden N (40)] [--rows N (40)]\n"
                             "       [--cols N (32)] [--lobe-samples N (128)] [--lw-offset X (0: unweighted)] [--lr X (0.002)]\n");
             return strcmp(argv[i], "--help") ? 2 : 0;
         }
