@@ -4,14 +4,16 @@
  *   q_k = M^-1 v_k / |M^-1 v_k|          (the triangle in the lobe's cosine space)
  *   P  = {q} clipped to z >= 0           (edge by edge: each original edge keeps its part above the horizon,
  *                                          plus one horizon arc from the exit to the entry point)
- *   E  = (1/2pi) sum_e l_e (n_e . z)     (the clipped-cosine integral; l = atan2(|a x b|, a.b))
+ *   E  = (1/2pi) sum_e l_e (n_e . z)     (the clipped-cosine integral; l = atan2(|a x b|, a.b), evaluated as
+ *                                          l (n.z) = (theta / sin theta) (a x b).z, a polynomial below)
  * and, for the moments, the cosine-weighted mean vector of P (Arvo's double axial moment with v = z)
  *   mu = int_P u (z.u) du = (1/3) [ z Omega(P) + sum_e (n_e.z) I_e ],
  *   I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (the first for short arcs, the second for long)
  *   Omega(P) = sum_e 2 atan2((a x b).z, 1 + a.z + b.z + a.b)       (apex z; Van Oosterom-Strackee)
  * from which Phi = amplitude |E| R normalize(M mu) approximates int_T D(w) w dw (the gradation-specular
- * approximation with m' = mu/|mu| and the Jacobian correction R of the size, see include/ltcir/integrate.h). Every back end runs these same steps,
- * with the same IEEE operations in the same order, so the results are bit-identical across back ends.
+ * approximation with m' = mu/|mu| and the Jacobian correction R of the size, see include/ltcir/integrate.h).
+ * Every back end runs these same steps, with the same IEEE operations in the same order, so the results are
+ * bit-identical across back ends.
  */
 #include "../simd/simd.h"
 #include "../simd/simd_math.h"
@@ -135,7 +137,6 @@ static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int
 {
     const ltc_vf zero = ltc_v_zero(), one = ltc_v_set1(1.0f);
     ltc_vf dx = ltc_v_sub(b.x, a.x), dy = ltc_v_sub(b.y, a.y), dz = ltc_v_sub(b.z, a.z);
-    (void)one;
     /* a x b computed as a x (b - a): accurate for short edges */
     ltc_vf cx = FMA(a.y, dz, ltc_v_neg(ltc_v_mul(a.z, dy)));
     ltc_vf cy = FMA(a.z, dx, ltc_v_neg(ltc_v_mul(a.x, dz)));

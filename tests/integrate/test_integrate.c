@@ -7,6 +7,13 @@
 
 #define PI_D 3.14159265358979323846
 
+/* Bare-metal targets emulate double precision in software: fewer random cases there. */
+#ifdef LTC_TEST_SMALL
+#define NREP(n) ((n) / 8 + 1)
+#else
+#define NREP(n) (n)
+#endif
+
 /* The scalar back end of simd_math.h, for the accuracy of its functions. */
 #define LTC_SIMD_IMPL_SCALAR 1
 #include "simd/simd.h"
@@ -122,10 +129,10 @@ static void t_simd_math(void)
     ltc_test_rng r = {11};
     double worst = 0.0, worst_acos = 0.0;
     int i;
-    for (i = 0; i < 2000000; i++) {
+    for (i = 0; i < NREP(2000000); i++) {
         float y, x, a;
         double e;
-        if (i < 1000000) {
+        if (i < NREP(1000000)) {
             y = (float)urand(&r, -2, 2), x = (float)urand(&r, -2, 2);
         } else { /* wide dynamic range and near the reduction boundaries */
             y = (float)(pow(10.0, urand(&r, -8, 8)) * ((i & 1) ? 1 : -1));
@@ -136,8 +143,8 @@ static void t_simd_math(void)
         if (e > worst)
             worst = e;
     }
-    for (i = 0; i <= 200000; i++) {
-        float x = (float)(-1.0 + 2.0 * i / 200000.0);
+    for (i = 0; i <= NREP(200000); i++) {
+        float x = (float)(-1.0 + 2.0 * i / (double)NREP(200000));
         double e = fabs((double)ltc_v_acos(x) - acos((double)x));
         if (e > worst_acos)
             worst_acos = e;
@@ -164,7 +171,7 @@ static void t_primitives(void)
     err_stat so = {0, 0, 0, 0}, el = {0, 0, 0, 0};
     int i, cls;
     for (cls = 0; cls < C_COUNT; cls++)
-        for (i = 0; i < 300; i++) {
+        for (i = 0; i < NREP(300); i++) {
             float fv[3][3], n[3];
             double dv[3][3], omega, dd, cr[3], l;
             rand_tri(&r, cls, fv, dv);
@@ -246,7 +253,7 @@ static void t_clipped_cosine(void)
     ltc_lobe_identity(&id);
     for (cls = 0; cls < C_COUNT; cls++) {
         err_stat s1 = {0, 0, 0, 0}, s2 = {0, 0, 0, 0};
-        for (i = 0; i < 400; i++) {
+        for (i = 0; i < NREP(400); i++) {
             float fv[3][3], fw[3][3];
             double dv[3][3], ref;
             int k, j;
@@ -275,7 +282,7 @@ static void t_tau11(void)
     int cls, i;
     for (cls = 0; cls < C_COUNT; cls++) {
         err_stat s = {0, 0, 0, 0};
-        for (i = 0; i < 300; i++) {
+        for (i = 0; i < NREP(300); i++) {
             float fv[3][3], fw[3], fu[3];
             double dv[3][3], w[3], u[3], ref;
             int k;
@@ -309,7 +316,7 @@ static void t_ltc_const(void)
     int cls, i;
     for (cls = 0; cls < C_COUNT; cls++) {
         err_stat s = {0, 0, 0, 0};
-        for (i = 0; i < 250; i++) {
+        for (i = 0; i < NREP(250); i++) {
             float fv[3][3];
             double dv[3][3], ref;
             ltc_lobe l;
@@ -324,7 +331,7 @@ static void t_ltc_const(void)
         CHECK(s.fails == 0);
     }
     /* the reference's change of variables against quadrature in the original space (moderate lobes) */
-    for (i = 0; i < 20; i++) {
+    for (i = 0; i < NREP(20); i++) {
         float fv[3][3];
         double dv[3][3], g[3] = {0.3, -0.2, 0.5};
         ltc_lobe l;
@@ -380,7 +387,7 @@ static void t_grad_diffuse(void)
         err_stat s = {0, 0, 0, 0};
         if (cls == C_DEGEN || cls == C_TINY)
             continue; /* the fit is ill-conditioned there by nature; covered by the constant tests */
-        for (i = 0; i < 150; i++) {
+        for (i = 0; i < NREP(150); i++) {
             float fv[3][3], rad[3];
             double dv[3][3];
             rand_tri(&r, cls, fv, dv);
@@ -416,7 +423,7 @@ static void t_ltc_grad(void)
     static double errs[300];
     int i, n = 0;
     /* (a) orthogonal M (a rotated clamped cosine): the approximation is exact */
-    for (i = 0; i < 100; i++) {
+    for (i = 0; i < NREP(100); i++) {
         float fv[3][3], rad[3];
         double dv[3][3], g[3], ref, scale;
         ltc_lobe l;
@@ -435,7 +442,7 @@ static void t_ltc_grad(void)
     }
     /* (b) narrow and medium lobes, triangles where the lobe is: bounded error, and the float kernel is the
      * double closed form of the documented formula */
-    for (i = 0; i < 300; i++) {
+    for (i = 0; i < NREP(300); i++) {
         float fv[3][3], rad[3], c[3];
         double dv[3][3], g[3], ref, e, phi[3], closed, got;
         ltc_lobe l;
@@ -479,7 +486,7 @@ static void t_ltc_grad(void)
     qsort(errs, (size_t)n, sizeof(double), cmp_dbl);
     printf("LTC gradation approximation on %d triangles inside lobes (roughness 0.1-0.8): median %.3g%%, p95 %.3g%%, "
            "max %.3g%%\n", n, 100 * errs[n / 2], 100 * errs[(n * 95) / 100], 100 * errs[n - 1]);
-    CHECK(n > 200);
+    CHECK(n > NREP(300) * 2 / 3);
     CHECK(errs[n / 2] < 0.01 && errs[(n * 95) / 100] < 0.05 && errs[n - 1] < 0.15);
 }
 
