@@ -10,8 +10,8 @@
  *   clipped cosine   E(P) = int_{P, z>=0} z / pi du = (1/2pi) sum_e l_e (n_e . z) over P clipped to z >= 0
  *   axial moment     tau1(P; w) = int_P (w.u) du = (1/2) sum_e l_e (n_e . w)
  *   double moment    tau11(P; w, v) = int_P (w.u)(v.u) du = (1/3)[(w.v) Omega(P) + sum_e (v.n_e)(w.I_e)],
- *                    I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (Arvo 1995; the last form, used
- *                    here, stays well conditioned for long arcs)
+ *                    I_e = int_e u ds = tan(l/2)(a + b) = (b - a) x n_e   (Arvo 1995; the kernels use the
+ *                    first form for arcs up to pi/2 and the second, better conditioned there, for longer ones)
  *   solid angle      Omega = 2 atan2(|a.(b x c)|, |a||b||c| + (a.b)|c| + (b.c)|a| + (c.a)|b|)
  *                    (Van Oosterom-Strackee; robust for tiny triangles)
  * The polygon sums (tau1, tau11, ltc_sph_polygon_cosine) are signed: a clockwise polygon gives the negative.
@@ -92,7 +92,8 @@ int ltc_sph_clip_quad(const float v[4][3], float out[5][3]);
 /* (1/2pi) sum_e l_e (n_e . z) over the polygon as given (no clipping; signed). Equals the clipped cosine
  * when the polygon is already above the horizon. Vertices need not be unit. n >= 3 (else 0). */
 float ltc_sph_polygon_cosine(const float (*v)[3], int n);
-/* Arvo's tau1(P; w) and tau11(P; w, u) of the polygon as given (no clipping; signed), 3 <= n <= 6 (else 0).
+/* Arvo's tau1(P; w) and tau11(P; w, u) of the polygon as given (no clipping; signed); n >= 3, and n <= 6 for
+ * tau11 (else 0).
  * Omega(P) in tau11 is the fan sum of signed Van Oosterom-Strackee triangles from v[0] (P convex). These two
  * per-item primitives accumulate in double internally (the (w.u) Omega term and the edge terms cancel for
  * large triangles); the shading kernels' moments (ltc_integrate_moments) are float throughout. */
