@@ -14,3 +14,7 @@ work="$build/fuzz-smoke"
 rm -rf "$work"
 LTC_FUZZ_WORK="$work" LTC_FUZZ_STRICT=1 LTC_FUZZ_TIMEOUT=60 \
   tests/fuzz/run_fuzzers.sh "$build" "${LTC_FUZZ_SECONDS:-20}" exr png draco gltf nerf
+# inputs Draco 1.5.5 is slow on (about 10 s each, release): they must still fail cleanly
+if [ -x build/bin/replay_draco ]; then
+  time build/bin/replay_draco tests/fuzz/slow/draco
+fi

@@ -32,38 +32,67 @@ const draco::PointAttribute *pick(const draco::PointCloud &pc, int32_t id, int b
     return nullptr;
 }
 
+// Reads one component of Draco type `dt` at p as float. Draco's own ConvertValue is not used: it loads the
+// attribute's `normalized_` bool, which a hostile bitstream leaves holding 3 (found by fuzzing: UBSan "load
+// of value 3, which is not a valid value for type bool" in geometry_attribute.h). Integer attributes are
+// therefore read as unnormalised integers (POSITION / NORMAL / TEXCOORD arrive as float after Draco's
+// dequantisation and octahedral transforms in every encoder configuration we know of).
+bool read_component(const uint8_t *p, draco::DataType dt, float *out)
+{
+    switch (dt) {
+    case draco::DT_FLOAT32: std::memcpy(out, p, 4); return true;
+    case draco::DT_FLOAT64: { double d; std::memcpy(&d, p, 8); *out = static_cast<float>(d); return true; }
+    case draco::DT_INT8: *out = static_cast<float>(static_cast<int8_t>(p[0])); return true;
+    case draco::DT_UINT8: *out = static_cast<float>(p[0]); return true;
+    case draco::DT_INT16: { int16_t v; std::memcpy(&v, p, 2); *out = v; return true; }
+    case draco::DT_UINT16: { uint16_t v; std::memcpy(&v, p, 2); *out = v; return true; }
+    case draco::DT_INT32: { int32_t v; std::memcpy(&v, p, 4); *out = static_cast<float>(v); return true; }
+    case draco::DT_UINT32: { uint32_t v; std::memcpy(&v, p, 4); *out = static_cast<float>(v); return true; }
+    default: return false;
+    }
+}
+
 ltc_status copy_attr(const draco::PointAttribute *att, const char *what, int comps, uint32_t npoints,
                      ltc_arena *arena, float **out, ltc_error *err)
 {
     void *p = nullptr;
     ltc_status s;
+    const draco::DataType dt = att->data_type();
+    const int64_t csize = draco::DataTypeLength(dt);
+    const draco::DataBuffer *buf = att->buffer();
     if (att->num_components() < comps)
         return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s attribute has %d components, need %d", what,
                              (int)att->num_components(), comps);
+    if (csize <= 0 || csize > 8 || !buf)
+        return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: %s attribute of data type %d", what, (int)dt);
     s = ltc_arena_alloc_array(arena, static_cast<size_t>(npoints) * static_cast<size_t>(comps), sizeof(float),
                               0, &p);
     if (s != LTC_OK)
         return ltc_error_set(err, s, "draco: %s (%u points) does not fit the arena", what, npoints);
     float *dst = static_cast<float *>(p);
     const size_t nvalues = att->size();
+    const int64_t bsize = static_cast<int64_t>(buf->data_size());
     for (uint32_t i = 0; i < npoints; i++) {
         const draco::AttributeValueIndex vi = att->mapped_index(draco::PointIndex(i));
-        float tmp[4] = {0, 0, 0, 0};
         if (vi.value() >= nvalues)
             return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s of point %u maps to value %u of %zu", what, i,
                                  (unsigned)vi.value(), nvalues);
-        if (!att->ConvertValue<float>(vi, static_cast<int8_t>(comps), tmp))
-            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s of point %u cannot be converted", what, i);
+        const int64_t pos = att->GetBytePos(vi);
+        if (pos < 0 || pos > bsize || csize * comps > bsize - pos)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "draco: %s value %u lies outside its buffer", what,
+                                 (unsigned)vi.value());
         for (int k = 0; k < comps; k++) {
-            if (!(tmp[k] - tmp[k] == 0.0f))
+            float v = 0;
+            if (!read_component(buf->data() + pos + k * csize, dt, &v))
+                return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "draco: %s data type %d", what, (int)dt);
+            if (!(v - v == 0.0f))
                 return ltc_error_set(err, LTC_ERR_NOT_FINITE, "draco: %s of point %u is not finite", what, i);
-            dst[static_cast<size_t>(i) * comps + k] = tmp[k];
+            dst[static_cast<size_t>(i) * comps + k] = v;
         }
     }
     *out = dst;
     return LTC_OK;
 }
-
 
 // Draco decodes the connectivity (which fixes the point and face counts) before the attributes, and the
 // attribute decoders loop over the declared point count with no regard to the input size: a fuzzed 337-byte

@@ -52,8 +52,10 @@ foreach(l IN LISTS LTC_FUZZ_LOADERS)
   add_test(NAME fuzz.replay_${l}_seeds COMMAND replay_${l} ${_seeds})
   add_test(NAME fuzz.replay_${l}_crashes COMMAND replay_${l} "${_x}/${l}")
   set_tests_properties(fuzz.replay_${l}_seeds fuzz.replay_${l}_crashes PROPERTIES LABELS fuzz TIMEOUT 300)
-  # inputs that are slow (seconds) in a third-party decoder but must still fail cleanly (docs/plugins.md)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/slow/${l}")
+  # inputs that are slow (10 s each in a release build, 30 s under ASan) in a third-party decoder but must
+  # still fail cleanly (docs/plugins.md); replayed when configured with -DLTC_TEST_SLOW=ON or LTC_TEST_SLOW
+  # in the environment, and by .ci/steps/20-plugins.sh
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/slow/${l}" AND (LTC_TEST_SLOW OR DEFINED ENV{LTC_TEST_SLOW}))
     add_test(NAME fuzz.replay_${l}_slow COMMAND replay_${l} "${CMAKE_CURRENT_SOURCE_DIR}/slow/${l}")
     set_tests_properties(fuzz.replay_${l}_slow PROPERTIES LABELS fuzz TIMEOUT 600)
   endif()
