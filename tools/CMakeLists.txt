@@ -46,6 +46,10 @@ target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
 # ---- integration kernels (issue 3): ltcir-bench integrate
 target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
+if(TARGET ltcir_plugin_exr) # integrate --models FILE.exr reads environment maps
+  target_link_libraries(ltcir-bench PRIVATE ltcir_plugin_exr) # integrate
+  target_compile_definitions(ltcir-bench PRIVATE LTC_BENCH_HAVE_EXR=1) # integrate
+endif() # integrate
 # ---- mapper (issue 4): ltcir-bench mapper
 target_sources(ltcir-bench PRIVATE bench/bench_mapper.c)
 ltc_strict(ltcir-bench)

@@ -13,6 +13,10 @@
 #ifdef LTC_CORE_DOUBLE
 #include "ref/integrate_ref.h"
 #endif
+#ifdef LTC_BENCH_HAVE_EXR
+#include "ltcir/plugin_exr.h"
+#include "tool.h"
+#endif
 
 #define PI_D 3.14159265358979323846
 
@@ -239,10 +243,27 @@ static int approx_study(int ntri)
 }
 
 /* ---- --models: linear vs affine gradation on a smooth environment with a sun ---- */
+/* an equirectangular environment (DESIGN §3 mapping; nearest pixel; Rec. 709 luminance), when loaded */
+static const float *env_px;
+static unsigned env_w, env_h;
+
+static double env_map(const double u[3])
+{
+    double uu = 0.5 - atan2(u[1], u[0]) / (2 * PI_D), vv = 0.5 + asin(u[2] < -1 ? -1 : u[2] > 1 ? 1 : u[2]) / PI_D;
+    long j = (long)floor(uu * env_w), i = (long)floor((1.0 - vv) * env_h);
+    const float *p;
+    j = ((j % (long)env_w) + (long)env_w) % (long)env_w;
+    i = i < 0 ? 0 : i >= (long)env_h ? (long)env_h - 1 : i;
+    p = env_px + 4 * ((size_t)i * env_w + (size_t)j);
+    return 0.2126 * (double)p[0] + 0.7152 * (double)p[1] + 0.0722 * (double)p[2];
+}
+
 static double env_true(const double u[3])
 {
     static const double sdir[3] = {0.31234752, 0.20823168, 0.92684898}; /* normalize(0.3, 0.2, 0.89) */
     double d = u[0] * sdir[0] + u[1] * sdir[1] + u[2] * sdir[2];
+    if (env_px)
+        return env_map(u);
     return 0.2 + 0.3 * (1.0 + u[2]) + 4.0 * exp(60.0 * (d - 1.0)) +
            0.15 * (1.0 + sin(4.0 * u[0] + 1.0) * cos(3.0 * u[1]));
 }
@@ -274,7 +295,7 @@ static void to_frame(const double n[3], const double w[3], float out[3])
     out[2] = (float)(w[0] * n[0] + w[1] * n[1] + w[2] * n[2]);
 }
 
-static int models_study(void)
+static int models_study(const char *exr_path)
 {
     enum { CAPM = 20 * 256, NN = 16 };
     float *buf = (float *)malloc(sizeof(float) * CAPM * 9);
@@ -282,6 +303,45 @@ static int models_study(void)
     double normals[NN][3], ref[NN];
     unsigned long long seed = 99;
     int level, k, j, i;
+#ifdef LTC_BENCH_HAVE_EXR
+    tool_arena ta;
+    void *file = NULL;
+    ta.block = NULL;
+    if (exr_path) {
+        FILE *f = fopen(exr_path, "rb");
+        long size;
+        ltc_image img;
+        ltc_load_options lo;
+        ltc_error err = {0};
+        if (!f || fseek(f, 0, SEEK_END) || (size = ftell(f)) <= 0 || fseek(f, 0, SEEK_SET) ||
+            !(file = malloc((size_t)size)) || fread(file, 1, (size_t)size, f) != (size_t)size) {
+            fprintf(stderr, "ltcir-bench integrate --models: cannot read %s\n", exr_path);
+            if (f)
+                fclose(f);
+            free(file);
+            free(buf);
+            return 1;
+        }
+        fclose(f);
+        memset(&lo, 0, sizeof lo);
+        if (tool_arena_init(&ta, (size_t)256 << 20) ||
+            ltc_exr_load_memory(file, (size_t)size, &lo, &ta.arena, &img, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir-bench integrate --models: %s: %s\n", exr_path, err.message);
+            free(file);
+            free(buf);
+            tool_arena_free(&ta);
+            return 1;
+        }
+        env_px = img.data, env_w = img.width, env_h = img.height;
+        printf("environment %s\n", exr_path);
+    }
+#else
+    if (exr_path) {
+        fprintf(stderr, "ltcir-bench integrate --models FILE.exr needs the EXR plugin (LTC_BUILD_PLUGINS)\n");
+        free(buf);
+        return 2;
+    }
+#endif
     if (!buf)
         return 1;
     for (k = 0; k < 9; k++)
@@ -290,8 +350,27 @@ static int models_study(void)
         double z = 2 * urand(&seed) - 1, p = 2 * PI_D * urand(&seed), r = sqrt(1 - z * z);
         normals[i][0] = r * cos(p), normals[i][1] = r * sin(p), normals[i][2] = z;
     }
-    /* the reference: int L_true (n.u)+ / pi over the sphere, adaptive quadrature over a level-4 mesh */
-    {
+    /* the reference: int L_true (n.u)+ / pi over the sphere: the exact sum over the map's pixels (constant
+     * over each), or adaptive quadrature over a level-4 mesh for the analytic sky */
+    if (env_px) {
+        unsigned pi_, pj;
+        for (i = 0; i < NN; i++)
+            ref[i] = 0.0;
+        for (pi_ = 0; pi_ < env_h; pi_++) {
+            double lat_t = (0.5 - (double)pi_ / env_h) * PI_D, lat_b = (0.5 - (double)(pi_ + 1) / env_h) * PI_D;
+            double lat = 0.5 * (lat_t + lat_b), dom = 2 * PI_D / env_w * (sin(lat_t) - sin(lat_b));
+            for (pj = 0; pj < env_w; pj++) {
+                double phi = (0.5 - (pj + 0.5) / env_w) * 2 * PI_D, d[3], L;
+                d[0] = cos(lat) * cos(phi), d[1] = cos(lat) * sin(phi), d[2] = sin(lat);
+                L = env_map(d);
+                for (i = 0; i < NN; i++) {
+                    double z = d[0] * normals[i][0] + d[1] * normals[i][1] + d[2] * normals[i][2];
+                    if (z > 0)
+                        ref[i] += L * z / PI_D * dom;
+                }
+            }
+        }
+    } else {
         size_t n = geosphere(4, v, CAPM), t;
         for (i = 0; i < NN; i++) {
             env_ctx c;
@@ -308,9 +387,14 @@ static int models_study(void)
             }
         }
     }
-    printf("gradation models on a smooth environment with a sun (L = 0.2 + 0.3 (1 + z) + 4 exp(60 (s.u - 1)) + "
-           "0.15 (1 + sin(4x + 1) cos(3y))), geodesic light meshes:\n"
-           "  fit: relative RMS of L_model - L over each triangle (centroid and 3 interior points, solid-angle "
+    if (env_px)
+        printf("gradation models on an environment map (%ux%u, luminance, nearest pixel), geodesic light meshes:\n",
+               env_w, env_h);
+    else
+        printf("gradation models on a smooth environment with a sun (L = 0.2 + 0.3 (1 + z) + 4 exp(60 (s.u - 1)) + "
+               "0.15 (1 + sin(4x + 1) cos(3y))), geodesic light meshes:\n");
+    printf(
+"  fit: relative RMS of L_model - L over each triangle (centroid and 3 interior points, solid-angle "
            "weighted); at centroid: mean relative error at the centroids\n"
            "  diffuse: relative error of the exact diffuse integral of the model vs quadrature of L, %d normals "
            "(mean / max)\n", NN);
@@ -388,6 +472,13 @@ static int models_study(void)
             printf(" %8s %8s %8.3f%s", "", "max", 100 * dmax[model], model < 2 ? " |" : "\n");
     }
     free(buf);
+#ifdef LTC_BENCH_HAVE_EXR
+    if (exr_path) {
+        env_px = NULL;
+        free(file);
+        tool_arena_free(&ta);
+    }
+#endif
     return 0;
 }
 #endif
@@ -403,7 +494,7 @@ int bench_integrate(int argc, char **argv)
     if (argc > 1 && !strcmp(argv[1], "--models")) {
 #ifdef LTC_CORE_DOUBLE
         free(buf);
-        return models_study();
+        return models_study(argc > 2 ? argv[2] : NULL);
 #else
         fprintf(stderr, "ltcir-bench integrate --models needs LTC_CORE_DOUBLE\n");
         free(buf);
