@@ -32,9 +32,14 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
         const float *w = mlp->w[k], *b = mlp->b[k];
         for (j = 0; j < no; j++) {
             float acc = b[j], dacc = 0.0f;
-            for (i = 0; i < ni; i++) {
-                acc += w[j * ni + i] * h[i];
-                dacc += w[j * ni + i] * dh[i];
+            if (dout) {
+                for (i = 0; i < ni; i++) {
+                    acc += w[j * ni + i] * h[i];
+                    dacc += w[j * ni + i] * dh[i];
+                }
+            } else { /* values only: the same value arithmetic */
+                for (i = 0; i < ni; i++)
+                    acc += w[j * ni + i] * h[i];
             }
             z[j] = acc;
             dz[j] = dacc;

@@ -55,15 +55,25 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
     for (k = 0; k < LTC_MLP_LAYERS; k++) {
         unsigned ni = mlp->width[k], no = mlp->width[k + 1];
         const float *w = mlp->w[k], *b = mlp->b[k];
-        for (j = 0; j < no; j++) {
-            ltc_vf acc = ltc_v_set1(b[j]), dacc = ltc_v_zero();
-            for (i = 0; i < ni; i++) {
-                ltc_vf wv = ltc_v_set1(w[j * ni + i]);
-                acc = ltc_v_fma(wv, h[i], acc);
-                dacc = ltc_v_fma(wv, dh[i], dacc);
+        if (dout) {
+            for (j = 0; j < no; j++) {
+                ltc_vf acc = ltc_v_set1(b[j]), dacc = ltc_v_zero();
+                for (i = 0; i < ni; i++) {
+                    ltc_vf wv = ltc_v_set1(w[j * ni + i]);
+                    acc = ltc_v_fma(wv, h[i], acc);
+                    dacc = ltc_v_fma(wv, dh[i], dacc);
+                }
+                z[j] = acc;
+                dz[j] = dacc;
             }
-            z[j] = acc;
-            dz[j] = dacc;
+        } else { /* values only: half the multiply-adds (the same value arithmetic, so the same results) */
+            for (j = 0; j < no; j++) {
+                ltc_vf acc = ltc_v_set1(b[j]);
+                for (i = 0; i < ni; i++)
+                    acc = ltc_v_fma(ltc_v_set1(w[j * ni + i]), h[i], acc);
+                z[j] = acc;
+                dz[j] = ltc_v_zero();
+            }
         }
         if (k + 1 < LTC_MLP_LAYERS) {
             for (j = 0; j < no; j++) {

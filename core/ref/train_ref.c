@@ -12,7 +12,7 @@
 
 #define PI_D 3.14159265358979323846
 #define MAXW 64
-#define GRAIN 8u
+#define GRAIN 32u /* states per gradient task: 40 tasks for 1280 states (a small serial reduction) */
  /* states per gradient task */
 
 struct ltc__trainer {
