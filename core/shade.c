@@ -4,7 +4,7 @@
 
 #include "ltcir/shade.h"
 
-#define SHADE_SCRATCH_ARRAYS 13 /* 9 transformed vertex coordinates, e, phi x/y/z */
+#define SHADE_SCRATCH_ARRAYS 4 /* e, phi x/y/z per triangle */
 #define LIGHT_ARRAYS 21         /* 9 vertex coordinates, 3 constants, 9 gradients */
 #define ICO_MAX_SUBDIV 6u
 
@@ -260,21 +260,17 @@ size_t ltc_shade_scratch_bytes(size_t n)
 
 static int in01(float x) { return x >= 0.0f && x <= 1.0f; }
 
-/* sum over triangles of c e + g.phi_world per channel, phi given in the shading frame (t1, t2, nn) */
+/* sum over triangles of c e + g.phi per channel (phi in the world frame) */
 static void accumulate(const ltc_light_mesh *mesh, const float *e, const float *px, const float *py,
-                       const float *pz, const float t1[3], const float t2[3], const float nn[3], float out[3])
+                       const float *pz, float out[3])
 {
     size_t i;
-    int ch, k;
+    int ch;
     float s[3] = {0.0f, 0.0f, 0.0f};
-    for (i = 0; i < mesh->n; i++) {
-        float w[3];
-        for (k = 0; k < 3; k++)
-            w[k] = px[i] * t1[k] + py[i] * t2[k] + pz[i] * nn[k];
+    for (i = 0; i < mesh->n; i++)
         for (ch = 0; ch < 3; ch++)
-            s[ch] += mesh->c[ch][i] * e[i] + mesh->g[ch][0][i] * w[0] + mesh->g[ch][1][i] * w[1] +
-                     mesh->g[ch][2][i] * w[2];
-    }
+            s[ch] += mesh->c[ch][i] * e[i] + mesh->g[ch][0][i] * px[i] + mesh->g[ch][1][i] * py[i] +
+                     mesh->g[ch][2][i] * pz[i];
     out[0] = s[0], out[1] = s[1], out[2] = s[2];
 }
 
@@ -282,15 +278,13 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
                            const float n[3], const float v[3], const ltc_material *mat, ltc_arena *scratch,
                            float rgb[3], ltc_shade_terms *terms, ltc_error *err)
 {
-    float nn[3], vv[3], t1[3], t2[3], cosv, tmp[3];
+    float nn[3], vv[3], frame[9], cosv;
     float *arr[SHADE_SCRATCH_ARRAYS];
-    ltc_tri_soa tris;
-    ltc_lobe ident, spec;
+    ltc_lobe diffuse, spec;
     ltc_mapper_lobe ml;
     ltc_shade_terms t;
     ltc_arena_mark mark;
     ltc_status st = LTC_OK;
-    size_t i;
     int k, ch;
     if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument");
@@ -316,23 +310,16 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
     }
     if (cosv > 1.0f)
         cosv = 1.0f;
-    /* shading frame: T1 toward V in the tangent plane, T2 = N x T1 */
-    for (k = 0; k < 3; k++)
-        tmp[k] = vv[k] - nn[k] * cosv;
-    if (!normalize3(tmp, t1)) { /* V along N: any tangent */
-        float a[3] = {1.0f, 0.0f, 0.0f};
-        if (nn[0] > 0.9f || nn[0] < -0.9f)
-            a[0] = 0.0f, a[1] = 1.0f;
-        cross3(nn, a, tmp);
-        normalize3(tmp, t1);
-    }
-    cross3(nn, t1, t2);
-    st = ltc_mapper_eval(mapper, acosf(cosv), mat->roughness, &ml, NULL, err);
-    if (st != LTC_OK)
+    /* both lobes expressed in the world frame: the light triangles are integrated as they are */
+    if ((st = ltc_shading_frame(nn, vv, frame, err)) != LTC_OK)
+        return st;
+    if ((st = ltc_mapper_eval(mapper, acosf(cosv), mat->roughness, &ml, NULL, err)) != LTC_OK)
         return st;
     if ((st = ltc_lobe_from_params(&spec, ml.theta_t, 1.0f, ml.m11, ml.m22, ml.m31, err)) != LTC_OK)
         return st;
-    ltc_lobe_identity(&ident);
+    ltc_lobe_to_world(&spec, frame, &spec);
+    ltc_lobe_identity(&diffuse);
+    ltc_lobe_to_world(&diffuse, frame, &diffuse);
     mark = ltc_arena_save(scratch);
     for (k = 0; k < SHADE_SCRATCH_ARRAYS; k++) {
         st = ltc_arena_alloc_array(scratch, mesh->n, sizeof(float), 0, (void **)&arr[k]);
@@ -342,24 +329,18 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
                                  ltc_shade_scratch_bytes(mesh->n), mesh->n);
         }
     }
-    /* the light's vertices in the shading frame */
-    for (k = 0; k < 3; k++) {
-        const float *x = mesh->v[3 * k], *y = mesh->v[3 * k + 1], *z = mesh->v[3 * k + 2];
-        float *ox = arr[3 * k], *oy = arr[3 * k + 1], *oz = arr[3 * k + 2];
-        for (i = 0; i < mesh->n; i++) {
-            ox[i] = x[i] * t1[0] + y[i] * t1[1] + z[i] * t1[2];
-            oy[i] = x[i] * t2[0] + y[i] * t2[1] + z[i] * t2[2];
-            oz[i] = x[i] * nn[0] + y[i] * nn[1] + z[i] * nn[2];
+    {
+        ltc_tri_soa tris;
+        for (k = 0; k < 9; k++)
+            tris.v[k] = mesh->v[k];
+        st = ltc_integrate_batch(backend, &diffuse, &tris, mesh->n, 0u, arr[0], arr[1], arr[2], arr[3], err);
+        if (st == LTC_OK) {
+            accumulate(mesh, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            st = ltc_integrate_batch(backend, &spec, &tris, mesh->n, 0u, arr[0], arr[1], arr[2], arr[3], err);
         }
-        tris.v[3 * k] = ox, tris.v[3 * k + 1] = oy, tris.v[3 * k + 2] = oz;
+        if (st == LTC_OK)
+            accumulate(mesh, arr[0], arr[1], arr[2], arr[3], t.specular);
     }
-    st = ltc_integrate_batch(backend, &ident, &tris, mesh->n, 0u, arr[9], arr[10], arr[11], arr[12], err);
-    if (st == LTC_OK) {
-        accumulate(mesh, arr[9], arr[10], arr[11], arr[12], t1, t2, nn, t.diffuse);
-        st = ltc_integrate_batch(backend, &spec, &tris, mesh->n, 0u, arr[9], arr[10], arr[11], arr[12], err);
-    }
-    if (st == LTC_OK)
-        accumulate(mesh, arr[9], arr[10], arr[11], arr[12], t1, t2, nn, t.specular);
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
         return st;
