@@ -155,26 +155,41 @@ float ltc_sph_polygon_cosine(const float (*v)[3], int n)
 }
 
 /* tau1 and tau11 are per-item primitives (not the shading loop): they accumulate in double, which keeps the
- * cancellation between the Omega term and the edge terms of large triangles below 1e-7 absolute. */
-static int unit3d(const float a[3], double u[3])
+ * cancellation between the Omega term and the edge terms of large triangles below 1e-7 absolute. Without
+ * core's double paths (LTC_CORE_DOUBLE off, single-precision FPUs) they accumulate in float, and that bound
+ * becomes about 6e-7 (measured before the switch to double, see docs/integrate.md). */
+#ifdef LTC_CORE_DOUBLE
+typedef double acc_t;
+#  define ACC(x) x
+#  define ACC_SQRT sqrt
+#  define ACC_ATAN2 atan2
+#  define ACC_TINY 1e-300
+#else
+typedef float acc_t;
+#  define ACC(x) x##f
+#  define ACC_SQRT sqrtf
+#  define ACC_ATAN2 atan2f
+#  define ACC_TINY 1e-36f
+#endif
+static int unit3d(const float a[3], acc_t u[3])
 {
-    double l;
+    acc_t l;
     if (!finite3(a))
         return 0;
-    u[0] = (double)a[0], u[1] = (double)a[1], u[2] = (double)a[2];
-    l = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    if (!(l > 1e-15) || !(l < 1e38))
+    u[0] = (acc_t)a[0], u[1] = (acc_t)a[1], u[2] = (acc_t)a[2];
+    l = ACC_SQRT(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    if (!(l > ACC(1e-15)) || !(l < ACC(1e38)))
         return 0;
     u[0] /= l, u[1] /= l, u[2] /= l;
     return 1;
 }
 
-static double dot3d(const double a[3], const double b[3])
+static acc_t dot3d(const acc_t a[3], const acc_t b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void cross3d(const double a[3], const double b[3], double c[3])
+static void cross3d(const acc_t a[3], const acc_t b[3], acc_t c[3])
 {
     c[0] = a[1] * b[2] - a[2] * b[1];
     c[1] = a[2] * b[0] - a[0] * b[2];
@@ -183,51 +198,51 @@ static void cross3d(const double a[3], const double b[3], double c[3])
 
 float ltc_tau1(const float (*v)[3], int n, const float w[3])
 {
-    double wd[3], s = 0.0;
+    acc_t wd[3], s = ACC(0.0);
     int k;
     if (!v || !w || n < 3 || !finite3(w))
         return 0.0f;
-    wd[0] = (double)w[0], wd[1] = (double)w[1], wd[2] = (double)w[2];
+    wd[0] = (acc_t)w[0], wd[1] = (acc_t)w[1], wd[2] = (acc_t)w[2];
     for (k = 0; k < n; k++) {
-        double a[3], b[3], c[3], cl;
+        acc_t a[3], b[3], c[3], cl;
         if (!unit3d(v[k], a) || !unit3d(v[(k + 1) % n], b))
             return 0.0f;
         cross3d(a, b, c);
-        cl = sqrt(dot3d(c, c));
-        if (cl > 1e-300)
-            s += atan2(cl, dot3d(a, b)) * dot3d(c, wd) / cl;
+        cl = ACC_SQRT(dot3d(c, c));
+        if (cl > ACC_TINY)
+            s += ACC_ATAN2(cl, dot3d(a, b)) * dot3d(c, wd) / cl;
     }
-    return (float)(0.5 * s);
+    return (float)(ACC(0.5) * s);
 }
 
 float ltc_tau11(const float (*v)[3], int n, const float w[3], const float u[3])
 {
-    double om = 0.0, s = 0.0, r, wd[3], ud[3], p[6][3];
+    acc_t om = ACC(0.0), s = ACC(0.0), r, wd[3], ud[3], p[6][3];
     int k;
     if (!v || !w || !u || n < 3 || n > 6 || !finite3(w) || !finite3(u))
         return 0.0f;
     for (k = 0; k < 3; k++)
-        wd[k] = (double)w[k], ud[k] = (double)u[k];
+        wd[k] = (acc_t)w[k], ud[k] = (acc_t)u[k];
     for (k = 0; k < n; k++)
         if (!unit3d(v[k], p[k]))
             return 0.0f;
     for (k = 1; k + 1 < n; k++) { /* signed Van Oosterom-Strackee fan from p[0] */
-        double c[3];
+        acc_t c[3];
         cross3d(p[k], p[k + 1], c);
-        om += 2.0 * atan2(dot3d(p[0], c), 1.0 + dot3d(p[0], p[k]) + dot3d(p[k], p[k + 1]) + dot3d(p[k + 1], p[0]));
+        om += ACC(2.0) * ACC_ATAN2(dot3d(p[0], c), ACC(1.0) + dot3d(p[0], p[k]) + dot3d(p[k], p[k + 1]) + dot3d(p[k + 1], p[0]));
     }
     for (k = 0; k < n; k++) { /* (u . n)(w . I_e), I_e = (b - a) x n */
-        const double *a = p[k], *b = p[(k + 1) % n];
-        double c[3], dba[3], t[3], c2;
+        const acc_t *a = p[k], *b = p[(k + 1) % n];
+        acc_t c[3], dba[3], t[3], c2;
         cross3d(a, b, c);
         dba[0] = b[0] - a[0], dba[1] = b[1] - a[1], dba[2] = b[2] - a[2];
         cross3d(dba, c, t);
         c2 = dot3d(c, c);
-        if (c2 > 1e-300)
+        if (c2 > ACC_TINY)
             s += dot3d(ud, c) * dot3d(wd, t) / c2;
     }
-    r = (dot3d(wd, ud) * om + s) / 3.0;
-    return r - r == 0.0 ? (float)r : 0.0f;
+    r = (dot3d(wd, ud) * om + s) / ACC(3.0);
+    return r - r == ACC(0.0) ? (float)r : 0.0f;
 }
 
 static float sided(float e, unsigned flags)

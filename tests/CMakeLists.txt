@@ -55,12 +55,19 @@ set(_ltc_check_globals ON)
 if(LTC_SANITIZE)
   set(_ltc_check_globals OFF) # sanitizer instrumentation adds its own data symbols
 endif()
+# On a single-precision FPU with core's double paths left out, core must not do any double arithmetic.
+set(_ltc_no_double OFF)
+if(NOT LTC_CORE_DOUBLE AND LTC_CORTEX_M STREQUAL "m4f")
+  set(_ltc_no_double ON)
+endif()
 add_test(NAME purity.core_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=clean
-          -DCHECK_GLOBALS=${_ltc_check_globals} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+          -DCHECK_GLOBALS=${_ltc_check_globals} -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
 add_test(NAME purity.detects_violations
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltc_symcheck_bad> -DEXPECT=violations
-          -DCHECK_GLOBALS=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+          -DCHECK_GLOBALS=ON -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
 set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
 
 # ---- the installed package, used from a separate project (CMake and pkg-config) ---------------------

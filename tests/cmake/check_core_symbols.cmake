@@ -1,6 +1,10 @@
-# cmake -DNM=<nm> -DLIB=<archive> -DEXPECT=clean|violations [-DCHECK_GLOBALS=ON] -P check_core_symbols.cmake
+# cmake -DNM=<nm> -DLIB=<archive> -DEXPECT=clean|violations [-DCHECK_GLOBALS=ON] [-DFORBID_SOFT_DOUBLE=ON]
+#       -P check_core_symbols.cmake
 # Fails (EXPECT=clean) if the archive needs heap, stdio, exit/abort or thread symbols, or defines writable
-# data (mutable globals or function statics). With EXPECT=violations it passes only if it finds each kind.
+# data (mutable globals or function statics). With FORBID_SOFT_DOUBLE (a single-precision Arm target, core
+# built with LTC_CORE_DOUBLE=OFF) it also fails on any double-precision arithmetic: the EABI's software
+# double routines or double libm functions; only float<->double conversions (variadic arguments) are allowed.
+# With EXPECT=violations it passes only if it finds each kind.
 if(NOT NM OR NOT LIB)
   message(FATAL_ERROR "usage: -DNM=<nm> -DLIB=<archive> -DEXPECT=clean|violations")
 endif()
@@ -15,6 +19,12 @@ set(forbidden_undef
   "|stdout|stderr|stdin|_IO_putc|_IO_getc"
   "|exit|_exit|abort|atexit|__assert_fail|assert"
   "|pthread_[A-Za-z_]+|thrd_[a-z_]+|mtx_[a-z_]+|cnd_[a-z_]+|sem_[a-z_]+|__cxa_[a-z_]+")
+if(FORBID_SOFT_DOUBLE)
+  list(APPEND forbidden_undef
+    "|__aeabi_d(add|sub|rsub|mul|div|cmp[a-z]*|2iz|2uiz|2lz|2ulz|neg)|__aeabi_(i|ui|l|ul)2d"
+    "|sqrt|cbrt|sin|cos|tan|asin|acos|atan|atan2|exp|exp2|expm1|log|log2|log10|log1p|pow|floor|ceil|fmod|modf"
+    "|round|trunc|fabs|hypot|ldexp|frexp")
+endif()
 string(REPLACE ";" "" forbidden_undef "${forbidden_undef}")
 string(REPLACE "\n" ";" lines "${out}")
 set(undef_hits "")
@@ -48,6 +58,9 @@ if(EXPECT STREQUAL "violations")
   if(NOT data_hits MATCHES "impure_counter" OR NOT data_hits MATCHES "impure_calls")
     list(APPEND missing "mutable globals")
   endif()
+  if(FORBID_SOFT_DOUBLE AND NOT undef_hits MATCHES "__aeabi_d")
+    list(APPEND missing "double arithmetic")
+  endif()
   if(missing)
     message(FATAL_ERROR "the purity check missed: ${missing} (found: ${undef_hits} ${data_hits})")
   endif()
@@ -56,5 +69,9 @@ else()
   if(undef_hits OR data_hits)
     message(FATAL_ERROR "core is not pure:\n  forbidden symbols needed: ${undef_hits}\n  writable data defined: ${data_hits}")
   endif()
-  message(STATUS "core is pure: no heap, stdio, exit/abort, thread symbols or writable data in ${LIB}")
+  set(_extra "")
+  if(FORBID_SOFT_DOUBLE)
+    set(_extra ", no double arithmetic")
+  endif()
+  message(STATUS "core is pure: no heap, stdio, exit/abort, thread symbols or writable data${_extra} in ${LIB}")
 endif()
