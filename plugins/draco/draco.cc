@@ -139,6 +139,64 @@ ltc_status run_decoder(D &dec, draco::DecoderBuffer *buf, G *out, const ltc_load
     return LTC_OK;
 }
 
+// Draco sizes its corner table from the face / vertex counts of the connectivity header before our hook runs
+// (found by fuzzing: a 776-byte file made CornerTable::Reset allocate 6.6 GB). Read those counts ourselves
+// where the layout is known -- checked against every file of Draco's testdata -- and refuse them above the
+// limits: bitstreams without metadata, sequential meshes of any version, edgebreaker meshes of 1.x and >= 2.2
+// (2.0 / 2.1 edgebreaker headers differ and are left to Draco).
+bool read_varint(const unsigned char *b, size_t n, size_t *i, uint64_t *out)
+{
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+        if (*i >= n)
+            return false;
+        unsigned char c = b[(*i)++];
+        v |= (uint64_t)(c & 0x7f) << shift;
+        if (!(c & 0x80)) {
+            *out = v;
+            return true;
+        }
+    }
+    return false;
+}
+
+ltc_status precheck_counts(const unsigned char *b, size_t n, const ltc_load_limits &lim, ltc_error *err)
+{
+    if (n < 11)
+        return LTC_OK; // Draco reports the short header itself
+    const unsigned maj = b[5], mi = b[6], type = b[7], method = b[8];
+    const unsigned flags = b[9] | (b[10] << 8);
+    const unsigned ver = maj * 256 + mi;
+    uint64_t faces = 0, verts = 0;
+    size_t i = 11;
+    bool known = false;
+    if (type != 1 || (flags & 0x8000))
+        return LTC_OK;
+    auto u32 = [&](uint64_t *out) {
+        if (i + 4 > n)
+            return false;
+        *out = (uint64_t)b[i] | ((uint64_t)b[i + 1] << 8) | ((uint64_t)b[i + 2] << 16) | ((uint64_t)b[i + 3] << 24);
+        i += 4;
+        return true;
+    };
+    uint64_t skip = 0;
+    if (method == 0) {
+        known = ver >= 0x0202 ? read_varint(b, n, &i, &faces) && read_varint(b, n, &i, &verts)
+                              : u32(&faces) && u32(&verts);
+    } else if (method == 1 && ver >= 0x0202) {
+        i++; // traversal decoder type
+        known = read_varint(b, n, &i, &verts) && read_varint(b, n, &i, &faces);
+    } else if (method == 1 && ver < 0x0200) {
+        i++; // traversal decoder type
+        known = u32(&skip) && u32(&verts) && u32(&faces);
+    }
+    if (known && (faces * 3u > lim.max_indices || verts > lim.max_vertices))
+        return ltc_error_set(err, LTC_ERR_LIMIT, "draco: header declares %lu faces / %lu vertices (limits %u indices "
+                             "/ %u vertices)", (unsigned long)faces, (unsigned long)verts, lim.max_indices,
+                             lim.max_vertices);
+    return LTC_OK;
+}
+
 ltc_status decode(const void *data, size_t size, const ltc_draco_request *req, const ltc_load_limits *limits,
                   ltc_arena *arena, ltc_draco_result *out, ltc_error *err)
 {
@@ -151,6 +209,9 @@ ltc_status decode(const void *data, size_t size, const ltc_draco_request *req, c
         return ltc_error_set(err, LTC_ERR_LIMIT, "draco: %zu bytes exceed the file limit", size);
     draco::DecoderBuffer buf;
     buf.Init(static_cast<const char *>(data), size);
+    ltc_status pre = precheck_counts(static_cast<const unsigned char *>(data), size, lim, err);
+    if (pre != LTC_OK)
+        return pre;
     draco::DracoHeader hdr;
     {
         draco::DecoderBuffer peek;
