@@ -238,11 +238,13 @@ ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *a
         return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: bad magic (expected LTCMLPW1)");
     version = get_u32(p + 8);
     if (version != 1u)
-        return ltc_error_set(err, LTC_ERR_VERSION, "mlp file: format version %u, this build reads 1", version);
+        return ltc_error_set(err, LTC_ERR_VERSION, "mlp file: format version %lu, this build reads 1",
+                             (unsigned long)version);
     layers = get_u32(p + 12);
     if (layers != LTC_MLP_LAYERS)
-        return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: %u layers at offset 12, expected %u", layers,
-                             LTC_MLP_LAYERS);
+        return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: %lu layers at offset 12, expected %u",
+                             (unsigned long)layers,
+                             (unsigned)LTC_MLP_LAYERS);
     for (k = 0; k <= LTC_MLP_LAYERS; k++) {
         uint32_t w = get_u32(p + 16 + 4 * k);
         width[k] = w > 4096u ? 4096u : (unsigned)w;
@@ -253,14 +255,14 @@ ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *a
         tmp.width[k] = width[k];
     np = get_u32(p + 40);
     if ((size_t)np != ltc_mlp_param_count(&tmp))
-        return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: parameter count %u at offset 40, widths imply %zu",
-                             np, ltc_mlp_param_count(&tmp));
+        return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: parameter count %lu at offset 40, widths imply %zu",
+                             (unsigned long)np, ltc_mlp_param_count(&tmp));
     expect = MLP_HEADER + 4u * (size_t)np + 4u;
     if (size != expect)
         return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: %zu bytes, expected %zu", size, expect);
     if (ltc_crc32(p, expect - 4u) != get_u32(p + expect - 4u))
-        return ltc_error_set(err, LTC_ERR_CHECKSUM, "mlp file: CRC-32 mismatch (stored %x, computed %x)",
-                             get_u32(p + expect - 4u), ltc_crc32(p, expect - 4u));
+        return ltc_error_set(err, LTC_ERR_CHECKSUM, "mlp file: CRC-32 mismatch (stored %lx, computed %lx)",
+                             (unsigned long)get_u32(p + expect - 4u), (unsigned long)ltc_crc32(p, expect - 4u));
     mark = ltc_arena_save(arena);
     off = MLP_HEADER;
     for (k = 0; k < LTC_MLP_LAYERS; k++) {
