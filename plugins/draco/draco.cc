@@ -142,7 +142,7 @@ ltc_status run_decoder(D &dec, draco::DecoderBuffer *buf, G *out, const ltc_load
 // Draco sizes its corner table from the face / vertex counts of the connectivity header before our hook runs
 // (found by fuzzing: a 776-byte file made CornerTable::Reset allocate 6.6 GB). Read those counts ourselves
 // where the layout is known -- checked against every file of Draco's testdata -- and refuse them above the
-// limits: bitstreams without metadata, sequential meshes of any version, edgebreaker meshes of 1.x and >= 2.2
+// limits: sequential meshes of any version, edgebreaker meshes of 1.x and >= 2.2, after skipping metadata
 // (2.0 / 2.1 edgebreaker headers differ and are left to Draco).
 bool read_varint(const unsigned char *b, size_t n, size_t *i, uint64_t *out)
 {
@@ -160,6 +160,34 @@ bool read_varint(const unsigned char *b, size_t n, size_t *i, uint64_t *out)
     return false;
 }
 
+// Skip one Draco metadata block (entries: u8 name length, name, varint size, bytes; then sub-metadata: u8
+// name length, name, block), as MetadataDecoder reads it. Layout checked on Draco's two testdata files
+// with metadata. false when it runs off the end or nests deeper than 32.
+bool skip_metadata(const unsigned char *b, size_t n, size_t *i, int depth)
+{
+    uint64_t ne = 0, ns = 0, sz = 0;
+    if (depth > 32 || !read_varint(b, n, i, &ne))
+        return false;
+    for (uint64_t k = 0; k < ne; k++) {
+        if (*i >= n)
+            return false;
+        *i += 1u + b[*i];
+        if (*i > n || !read_varint(b, n, i, &sz) || sz > n - *i)
+            return false;
+        *i += (size_t)sz;
+    }
+    if (!read_varint(b, n, i, &ns))
+        return false;
+    for (uint64_t k = 0; k < ns; k++) {
+        if (*i >= n)
+            return false;
+        *i += 1u + b[*i];
+        if (*i > n || !skip_metadata(b, n, i, depth + 1))
+            return false;
+    }
+    return true;
+}
+
 ltc_status precheck_counts(const unsigned char *b, size_t n, const ltc_load_limits &lim, ltc_error *err)
 {
     if (n < 11)
@@ -170,8 +198,18 @@ ltc_status precheck_counts(const unsigned char *b, size_t n, const ltc_load_limi
     uint64_t faces = 0, verts = 0;
     size_t i = 11;
     bool known = false;
-    if (type != 1 || (flags & 0x8000))
+    if (type != 1)
         return LTC_OK;
+    if ((flags & 0x8000) && ver >= 0x0103) { // Draco reads metadata from bitstream 1.3 on
+        uint64_t na = 0, uid = 0;
+        if (!read_varint(b, n, &i, &na))
+            return LTC_OK;
+        for (uint64_t k = 0; k < na; k++)
+            if (!read_varint(b, n, &i, &uid) || !skip_metadata(b, n, &i, 0))
+                return LTC_OK; // malformed metadata: Draco will say so
+        if (!skip_metadata(b, n, &i, 0))
+            return LTC_OK;
+    }
     auto u32 = [&](uint64_t *out) {
         if (i + 4 > n)
             return false;
