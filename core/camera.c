@@ -15,7 +15,7 @@ ltc_status ltc_camera_intrinsics(ltc_camera *cam, uint32_t width, uint32_t heigh
     if (!cam)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: NULL");
     if (width == 0 || height == 0)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: zero image size %ux%u", width, height);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: zero image size %lux%lu", (unsigned long)width, (unsigned long)height);
     cam->width = width;
     cam->height = height;
     if (present(fl_x)) {

@@ -34,16 +34,17 @@ ltc_status ltc_image_alloc(ltc_image *img, ltc_arena *arena, uint32_t width, uin
     if (!img || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image alloc: NULL image or arena");
     if (width == 0 || height == 0)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image alloc: zero size %ux%u", width, height);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image alloc: zero size %lux%lu", (unsigned long)width, (unsigned long)height);
     if (channels < 1 || channels > LTC_IMAGE_MAX_CHANNELS)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image alloc: %u channels (1..4)", channels);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image alloc: %lu channels (1..4)", (unsigned long)channels);
     n = image_samples(width, height, channels);
     if (n == SIZE_MAX)
-        return ltc_error_set(err, LTC_ERR_LIMIT, "image alloc: %ux%ux%u overflows", width, height, channels);
+        return ltc_error_set(err, LTC_ERR_LIMIT, "image alloc: %lux%lux%lu overflows", (unsigned long)width, (unsigned long)height,
+                             (unsigned long)channels);
     s = ltc_arena_alloc_array(arena, n, sizeof(float), 0, &p);
     if (s != LTC_OK)
-        return ltc_error_set(err, s, "image alloc: %ux%ux%u floats (%zu bytes) do not fit the arena", width,
-                             height, channels, n * sizeof(float));
+        return ltc_error_set(err, s, "image alloc: %lux%lux%lu floats (%zu bytes) do not fit the arena",
+                             (unsigned long)width, (unsigned long)height, (unsigned long)channels, n * sizeof(float));
     img->width = width;
     img->height = height;
     img->channels = channels;
@@ -57,13 +58,14 @@ ltc_status ltc_image_validate(const ltc_image *img, ltc_error *err)
     if (!img)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: NULL");
     if (!img->data || img->width == 0 || img->height == 0)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: empty (%ux%u)", img->width, img->height);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: empty (%lux%lu)", (unsigned long)img->width,
+                             (unsigned long)img->height);
     if (img->channels < 1 || img->channels > LTC_IMAGE_MAX_CHANNELS)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: %u channels (1..4)", img->channels);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: %lu channels (1..4)", (unsigned long)img->channels);
     if (image_samples(img->width, img->height, img->channels) == SIZE_MAX)
         return ltc_error_set(err, LTC_ERR_LIMIT, "image: size overflows");
     if (img->encoding > LTC_IMAGE_SRGB)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: unknown encoding %u", img->encoding);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image: unknown encoding %lu", (unsigned long)img->encoding);
     return LTC_OK;
 }
 

@@ -120,34 +120,36 @@ ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err)
     if (!mesh)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mesh: NULL");
     if (mesh->index_count % 3u)
-        return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: %u indices is not a multiple of 3", mesh->index_count);
+        return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: %lu indices is not a multiple of 3",
+                             (unsigned long)mesh->index_count);
     if ((mesh->vertex_count && !mesh->positions) || (mesh->index_count && !mesh->indices) ||
         (mesh->primitive_count && !mesh->primitives) || (mesh->material_count && !mesh->materials) ||
         (mesh->texture_count && !mesh->textures))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mesh: NULL array with a non-zero count");
     for (i = 0; i < mesh->index_count; i++)
         if (mesh->indices[i] >= mesh->vertex_count)
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: index %u = %u out of range (%u vertices)", i,
-                                 mesh->indices[i], mesh->vertex_count);
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: index %lu = %lu out of range (%lu vertices)",
+                                 (unsigned long)i, (unsigned long)mesh->indices[i], (unsigned long)mesh->vertex_count);
     for (i = 0; i < 3u * mesh->vertex_count; i++) {
         float x = mesh->positions[i];
         if (x != x || x - x != 0.0f)
-            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mesh: vertex %u position is not finite", i / 3u);
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mesh: vertex %lu position is not finite",
+                                 (unsigned long)(i / 3u));
     }
     for (p = 0; p < mesh->primitive_count; p++) {
         const ltc_primitive *pr = &mesh->primitives[p];
         if (pr->first_index != next_index || pr->first_vertex != next_vertex || pr->index_count % 3u)
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %u ranges out of order", p);
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu ranges out of order", (unsigned long)p);
         next_index += pr->index_count;
         next_vertex += pr->vertex_count;
         if (next_index > mesh->index_count || next_vertex > mesh->vertex_count)
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %u exceeds the arrays", p);
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu exceeds the arrays", (unsigned long)p);
         for (i = pr->first_index; i < pr->first_index + pr->index_count; i++)
             if (mesh->indices[i] < pr->first_vertex || mesh->indices[i] >= pr->first_vertex + pr->vertex_count)
-                return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %u index %u outside its vertices", p,
-                                     i - pr->first_index);
+                return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu index %lu outside its vertices",
+                                     (unsigned long)p, (unsigned long)(i - pr->first_index));
         if (pr->material < -1 || (pr->material >= 0 && (uint32_t)pr->material >= mesh->material_count))
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %u material %d out of range", p,
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu material %d out of range", (unsigned long)p,
                                  (int)pr->material);
     }
     if (mesh->primitive_count && (next_index != mesh->index_count || next_vertex != mesh->vertex_count))
@@ -158,7 +160,8 @@ ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err)
         if (!tex_ok(&m->base_color_texture, n) || !tex_ok(&m->metallic_roughness_texture, n) ||
             !tex_ok(&m->normal_texture, n) || !tex_ok(&m->occlusion_texture, n) ||
             !tex_ok(&m->emissive_texture, n))
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: material %u texture reference out of range", i);
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: material %lu texture reference out of range",
+                                 (unsigned long)i);
     }
     return LTC_OK;
 }

@@ -132,8 +132,8 @@ ltc_status ltc_registry_add(ltc_registry *reg, const ltc_plugin *plugin, ltc_err
     if (!reg || !plugin)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "registry: NULL registry or plugin");
     if (plugin->version != LTC_PLUGIN_ABI_VERSION)
-        return ltc_error_set(err, LTC_ERR_VERSION, "registry: plugin ABI version %u, this build knows %u",
-                             plugin->version, LTC_PLUGIN_ABI_VERSION);
+        return ltc_error_set(err, LTC_ERR_VERSION, "registry: plugin ABI version %lu, this build knows %lu",
+                             (unsigned long)plugin->version, (unsigned long)LTC_PLUGIN_ABI_VERSION);
     if (!plugin->name || !plugin->name[0] || !plugin->probe)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "registry: plugin without a name or probe function");
     for (i = 0; i < reg->count; i++)
@@ -222,8 +222,8 @@ ltc_status ltc_registry_load_io(const ltc_registry *reg, const ltc_io *io, const
     if (!reg || !io || !io->read || !arena || !out)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "load: NULL argument");
     if (io->version != LTC_PLUGIN_ABI_VERSION)
-        return ltc_error_set(err, LTC_ERR_VERSION, "load: io version %u, this build knows %u", io->version,
-                             LTC_PLUGIN_ABI_VERSION);
+        return ltc_error_set(err, LTC_ERR_VERSION, "load: io version %lu, this build knows %lu",
+                             (unsigned long)io->version, (unsigned long)LTC_PLUGIN_ABI_VERSION);
     name = io->name ? io->name : "input";
     s = io->read(io->user, 0, head, sizeof head, &got);
     if (s != LTC_OK)
