@@ -218,7 +218,7 @@ static void t_clip(void)
         float q[4][3] = {{0.518f, 0.5f, 0.593f}, {0.518f, -0.5f, 0.593f}, {0.682f, -0.5f, -0.393f}, {0.6082f, 0.5f, 0.0507f}};
         float q2[4][3] = {{0.518f, 0.5f, -0.593f}, {0.518f, -0.5f, -0.593f}, {0.682f, -0.5f, 0.393f}, {0.6082f, 0.5f, -0.0507f}};
         float out[5][3], t[3][3];
-        int orient;
+        int orient = 0;
         double e_ref;
         double dq[3][3];
         int k, j;

@@ -11,8 +11,8 @@
 #endif
 #include "ltc_test.h"
 
-static unsigned char mem_raw[(8 << 20) + 64];
-#define MEM_SIZE ((size_t)8 << 20)
+static unsigned char mem_raw[(2 << 20) + 64];
+#define MEM_SIZE ((size_t)2 << 20) /* fits a Cortex-M board's 3 MiB of RAM */
 /* a 64-byte-aligned view of mem_raw, so that measured arena sizes are the exact ones */
 static unsigned char *mem_at(size_t offset)
 {
@@ -298,11 +298,11 @@ static void t_sizes(void)
         {
             ltc_arena sc;
             scratch = ltc_shade_scratch_bytes(mesh.n);
-            ltc_arena_init(&sc, mem_at(1u << 22), scratch);
+            ltc_arena_init(&sc, mem_at(1u << 20), scratch);
             CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, &sc, rgb, NULL, NULL) == LTC_OK);
             CHECK_EQ_INT(ltc_arena_high_water(&sc), scratch);
             CHECK(ltc_arena_used(&sc) == 0);
-            ltc_arena_init(&sc, mem_at(1u << 22), scratch - 1);
+            ltc_arena_init(&sc, mem_at(1u << 20), scratch - 1);
             CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, &sc, rgb, NULL, NULL) == LTC_ERR_NOMEM);
             CHECK(ltc_arena_used(&sc) == 0);
         }
