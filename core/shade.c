@@ -275,7 +275,7 @@ static void accumulate(const ltc_light_mesh *mesh, const float *e, const float *
 }
 
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
-                           const float n[3], const float v[3], const ltc_material *mat, ltc_arena *scratch,
+                           const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_shade_terms *terms, ltc_error *err)
 {
     float nn[3], vv[3], frame[9], cosv;
@@ -373,7 +373,7 @@ typedef struct batch_job {
     task_result *results;
 } batch_job;
 
-static void point_inputs(const ltc_shade_points *p, size_t i, float n[3], float v[3], ltc_material *m)
+static void point_inputs(const ltc_shade_points *p, size_t i, float n[3], float v[3], ltc_surface *m)
 {
     int k;
     for (k = 0; k < 3; k++) {
@@ -395,7 +395,7 @@ static void batch_task(void *arg, size_t task, unsigned worker)
     ltc_partition_range(j->pts->count, LTC_SHADE_GRAIN, task, &b, &e);
     for (i = b; i < e; i++) {
         float n[3], v[3], rgb[3];
-        ltc_material m;
+        ltc_surface m;
         ltc_status st;
         point_inputs(j->pts, i, n, v, &m);
         st = ltc_shade_point(j->mapper, j->mesh, j->backend, n, v, &m, &j->scratch[worker], rgb, NULL, NULL);
@@ -475,7 +475,7 @@ ltc_status ltc_shade_batch(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
             /* shade the failing point again to get its message */
             size_t i = job.results[t].index;
             float n[3], v[3], rgb[3];
-            ltc_material m;
+            ltc_surface m;
             ltc_error e1;
             ltc_error_clear(&e1);
             point_inputs(points, i, n, v, &m);

@@ -48,6 +48,21 @@ foreach(area integrate mapper plugins fuzz shade targets)
   endif()
 endforeach()
 
+# ---- every public header compiles on its own (twice: include guards) and the umbrella includes them all --
+file(GLOB _ltc_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/ltcir/*.h")
+set(_ltc_header_tus "")
+foreach(h IN LISTS _ltc_headers)
+  get_filename_component(hn "${h}" NAME_WE)
+  set(tu "${CMAKE_CURRENT_BINARY_DIR}/headers/${hn}.c")
+  file(CONFIGURE OUTPUT "${tu}" CONTENT "#include \"ltcir/${hn}.h\"\n#include \"ltcir/${hn}.h\"\nint ltc_header_${hn}_ok;\n")
+  list(APPEND _ltc_header_tus "${tu}")
+endforeach()
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c" CONTENT
+  "#include \"ltcir/ltcir.h\"\n#include \"ltcir/port_serial.h\"\n#include \"ltcir/port_pthread.h\"\nint ltc_header_all_ok;\n")
+add_library(ltc_header_check STATIC ${_ltc_header_tus} "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c")
+target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
+ltc_strict(ltc_header_check)
+
 # ---- core purity: no heap, no stdio, no threads, no mutable globals in libltcir_core.a -------------
 # A deliberately impure archive proves the check catches each kind of violation.
 add_library(ltc_symcheck_bad STATIC core/fixtures/impure.c)

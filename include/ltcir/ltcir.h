@@ -1,4 +1,5 @@
-/* ltcir/ltcir.h -- the umbrella header: every core header, the version.
+/* ltcir/ltcir.h -- the umbrella header: every core header, the version. (The ports' and plugins' headers,
+ * port_serial.h, port_pthread.h and plugins' plugin_*.h, belong to their own libraries.)
  *
  * ltcir is a C99 library for multiview inverse rendering with Linearly Transformed Cosines. Core (this
  * header and what it includes; library ltcir::core) uses no heap, no stdio, no threads and no mutable
@@ -18,6 +19,15 @@
 #include "arena.h"
 #include "port.h"
 #include "simd.h"
+#include "ltc.h"
+#include "integrate.h"
+#include "ggx.h"
+#include "mapper.h"
+#include "shade.h"
+#include "image.h"
+#include "mesh.h"
+#include "camera.h"
+#include "plugin.h"
 
 #ifdef __cplusplus
 extern "C" {

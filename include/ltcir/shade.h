@@ -61,11 +61,13 @@ ltc_status ltc_light_icosphere(ltc_light_mesh *mesh, unsigned subdiv, ltc_grad_m
  * O(n): for references and tests. */
 void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float rgb[3]);
 
-typedef struct ltc_material {
+/* The material at one shading point: a glTF metallic-roughness sample (ltcir/mesh.h's ltc_material holds the
+ * factors and textures these come from). */
+typedef struct ltc_surface {
     float base_color[3]; /* linear, [0, 1] */
     float roughness;     /* glTF perceptual roughness, [0, 1] */
     float metallic;      /* [0, 1] */
-} ltc_material;
+} ltc_surface;
 
 /* The two integrals before the material weights (see the header comment). */
 typedef struct ltc_shade_terms {
@@ -81,7 +83,7 @@ size_t ltc_shade_scratch_bytes(size_t n);
  * terms may be NULL. LTC_ERR_INVALID_ARG (NULL, material out of range), LTC_ERR_NOT_FINITE, LTC_ERR_DEGENERATE
  * (zero normal or view), LTC_ERR_NOMEM (scratch too small; the scratch arena is left as it was). */
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
-                           const float n[3], const float v[3], const ltc_material *mat, ltc_arena *scratch,
+                           const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_shade_terms *terms, ltc_error *err);
 
 /* A batch of points in structure-of-arrays form. */

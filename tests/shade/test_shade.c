@@ -65,7 +65,7 @@ static void t_constant_env(void)
         for (vi = 0; vi < 4; vi++) {
             for (ri = 0; ri < 4; ri++) {
                 static const float n[3] = {0.0f, 0.0f, 1.0f};
-                ltc_material m = {{1.0f, 1.0f, 1.0f}, 0.0f, 0.0f};
+                ltc_surface m = {{1.0f, 1.0f, 1.0f}, 0.0f, 0.0f};
                 ltc_shade_terms t;
                 float rgb[3];
                 ltc_error err;
@@ -103,7 +103,7 @@ static void mesh_radiance_d(const ltc_light_mesh *mesh, const double d[3], doubl
 /* The glTF BRDF (Lambert + GGX with Schlick's Fresnel) times cos, integrated against the mesh's own
  * radiance, in the shading frame n = +z, v = (sin t, 0, cos t) with world = shading frame. Stratified
  * samples: cosine-weighted for the diffuse part, GGX VNDF for the specular part. */
-static void reference(const ltc_light_mesh *mesh, double theta, const ltc_material *m, unsigned k, double out[3],
+static void reference(const ltc_light_mesh *mesh, double theta, const ltc_surface *m, unsigned k, double out[3],
                       double diffuse[3])
 {
     double v[3], alpha = ltc_ggx_alpha_d(m->roughness), dif[3] = {0, 0, 0}, spe[3] = {0, 0, 0};
@@ -145,7 +145,7 @@ static void t_vs_monte_carlo(void)
 {
     static const struct {
         double theta_deg;
-        ltc_material m;
+        ltc_surface m;
         double tol; /* relative, on the sum of channels: 1.5x the error measured with the shipped mapper */
     } cases[] = {
         {0.0, {{0.8f, 0.2f, 0.1f}, 0.5f, 0.0f}, 0.005},  {45.0, {{0.8f, 0.2f, 0.1f}, 0.5f, 0.0f}, 0.015},
@@ -237,7 +237,7 @@ static void t_batch(void)
     /* per point, the same bits */
     for (i = 0; i < NP; i++) {
         float n[3], v[3], rgb[3];
-        ltc_material m;
+        ltc_surface m;
         for (k = 0; k < 3; k++)
             n[k] = pn[k][i], v[k] = pv[k][i], m.base_color[k] = pb[k][i];
         m.roughness = pr[i], m.metallic = pm[i];
@@ -284,7 +284,7 @@ static void t_sizes(void)
         ltc_mapper mp;
         size_t need = ltc_light_mesh_bytes(ltc_icosphere_triangles(s)), scratch;
         float rgb[3], n[3] = {0, 0, 1}, v[3] = {0.3f, 0.1f, 1.0f};
-        ltc_material m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
+        ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
         ltc_mapper_init_mlp(&mp, NULL, NULL);
         ltc_arena_init(&a, mem, need);
         CHECK(ltc_light_icosphere(&mesh, s, LTC_GRAD_AFFINE, const_radiance, (void *)L, &a, NULL) == LTC_OK);
@@ -327,7 +327,7 @@ static void t_bad_input(void)
     ltc_light_mesh mesh;
     ltc_error err;
     float rgb[3] = {7, 7, 7}, n[3] = {0, 0, 1}, v[3] = {0, 0.5f, 1}, z[3] = {0, 0, 0}, bad[3] = {0, (float)NAN, 1};
-    ltc_material m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
+    ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
     ltc_shade_terms t;
     setup(&a, &mp, &mesh, 1, LTC_GRAD_AFFINE, const_radiance, (void *)L);
     ltc_error_clear(&err);

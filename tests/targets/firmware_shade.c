@@ -43,7 +43,7 @@ int main(int argc, char **argv)
 {
     static const float nrm[POINTS][3] = {{0, 0, 1}, {0.3f, 0, 0.95f}, {0, -0.6f, 0.8f}, {0.5f, 0.5f, 0.7f}};
     static const float view[POINTS][3] = {{0, 0, 1}, {0.7f, 0.1f, 0.7f}, {-0.2f, 0.3f, 0.9f}, {0.9f, -0.1f, 0.2f}};
-    static const ltc_material mats[POINTS] = {{{0.8f, 0.1f, 0.1f}, 0.25f, 0.0f},
+    static const ltc_surface mats[POINTS] = {{{0.8f, 0.1f, 0.1f}, 0.25f, 0.0f},
                                               {{0.1f, 0.8f, 0.1f}, 0.6f, 0.0f},
                                               {{1.0f, 0.78f, 0.34f}, 0.35f, 1.0f},
                                               {{0.1f, 0.2f, 0.9f}, 0.45f, 0.0f}};

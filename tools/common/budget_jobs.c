@@ -86,7 +86,7 @@ static ltc_status shade_run(ltc_arena *a, const void *cfg)
         return st;
     if (c->points == 0) {
         static const float n[3] = {0.0f, 0.0f, 1.0f}, v[3] = {0.5f, 0.1f, 0.8f};
-        static const ltc_material m = {{0.8f, 0.5f, 0.3f}, 0.4f, 0.0f};
+        static const ltc_surface m = {{0.8f, 0.5f, 0.3f}, 0.4f, 0.0f};
         float rgb[3];
         return ltc_shade_point(&mp, &mesh, be, n, v, &m, a, rgb, NULL, NULL);
     } else {

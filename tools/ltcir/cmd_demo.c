@@ -1,9 +1,13 @@
-/* ltcir demo -- the built-in job.
+/* ltcir demo -- the built-in job: a tiled glTF sphere shaded under a gradation environment light.
  *
- * Until the renderer exists this is the foundation's end-to-end job: it sizes an arena up front, starts the
- * threading port, runs a SIMD kernel over a few million random vectors in fixed, worker-independent tasks,
- * checks every SIMD result against the scalar reference and the whole run against a serial rerun (bitwise),
- * and reports throughput and peak arena use against the prediction. */
+ * A unit sphere with four materials in its UV tiles (red rough 0.25, green 0.6, gold metallic 0.35, blue
+ * 0.45, as in shared/data/blender/sphere_tiles), seen from the front by an orthographic camera, is shaded
+ * in closed form (ltcir/shade.h) under a 1280-triangle icosphere light fitted to a procedural studio sky
+ * (or to an equirectangular EXR given with --env), through the threading port. Pixels outside the sphere
+ * show the light mesh's own radiance. With the plugins it writes demo.exr (RGBA float, A = coverage) and
+ * demo.png (an opaque sRGB preview, clamped to [0, 1]) to --out; it always prints timing and the arena's peak against the prediction
+ * (they must be equal). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,134 +15,336 @@
 #include "../common/tool.h"
 #include "commands.h"
 #include "ltcir/ltcir.h"
-#include "simd/kernels.h"
+#include "ltcir/shade.h"
+#ifdef LTC_CLI_HAVE_PLUGINS
+#  include "ltcir/plugin_all.h"
+#  include "ltcir/plugin_file.h"
+#endif
 
-#define DEMO_GRAIN 65536u
+#define DEMO_PI 3.14159265358979323846f
 
-typedef struct demo_job {
-    float *x, *y, *z, *len;
-    size_t n;
-    ltc_simd_backend backend;
-} demo_job;
+/* ---- lighting ------------------------------------------------------------------------------------- */
 
-static void demo_task(void *arg, size_t task, unsigned worker)
+/* A studio: dim floor, sky gradient, a warm key light and a cool rim light (smooth lobes, world Z up). */
+static void studio(void *user, const float d[3], float rgb[3])
 {
-    demo_job *j = (demo_job *)arg;
-    size_t b, e;
-    (void)worker;
-    ltc_partition_range(j->n, DEMO_GRAIN, task, &b, &e);
-    ltc__normalize3_on(j->backend, e - b, j->x + b, j->y + b, j->z + b, j->len + b);
+    static const float key[3] = {-0.55f, -0.55f, 0.63f}, rim[3] = {0.6f, 0.7f, 0.39f};
+    float up = d[2] > 0.0f ? d[2] : 0.0f, k = d[0] * key[0] + d[1] * key[1] + d[2] * key[2];
+    float r = d[0] * rim[0] + d[1] * rim[1] + d[2] * rim[2];
+    (void)user;
+    k = k > 0.0f ? powf(k, 24.0f) * 12.0f : 0.0f;
+    r = r > 0.0f ? powf(r, 16.0f) * 5.0f : 0.0f;
+    rgb[0] = 0.04f + 0.25f * up + 1.00f * k + 0.55f * r;
+    rgb[1] = 0.04f + 0.30f * up + 0.85f * k + 0.75f * r;
+    rgb[2] = 0.05f + 0.40f * up + 0.65f * k + 1.00f * r;
 }
 
-static void fill(float *x, float *y, float *z, size_t n)
+#ifdef LTC_CLI_HAVE_PLUGINS
+/* An equirectangular map, Blender's mapping (DESIGN §3): u = 0.5 - atan2(y, x)/2pi, v = 0.5 + asin(z)/pi,
+ * v = 1 at file row 0. Bilinear lookup. */
+static void envmap(void *user, const float d[3], float rgb[3])
 {
-    unsigned long long s = 12345;
-    size_t i;
-    for (i = 0; i < n; i++) {
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        x[i] = (float)((double)(s >> 40) / 16777216.0 - 0.5);
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        y[i] = (float)((double)(s >> 40) / 16777216.0 - 0.5);
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        z[i] = (float)((double)(s >> 40) / 16777216.0 - 0.5);
+    const ltc_image *img = (const ltc_image *)user;
+    float u = 0.5f - atan2f(d[1], d[0]) / (2.0f * DEMO_PI);
+    float v = 0.5f + asinf(d[2] > 1.0f ? 1.0f : d[2] < -1.0f ? -1.0f : d[2]) / DEMO_PI;
+    float x = u * (float)img->width - 0.5f, y = (1.0f - v) * (float)img->height - 0.5f, fx, fy;
+    long x0 = (long)floorf(x), y0 = (long)floorf(y);
+    int c, k;
+    fx = x - (float)x0, fy = y - (float)y0;
+    for (c = 0; c < 3; c++)
+        rgb[c] = 0.0f;
+    for (k = 0; k < 4; k++) {
+        long xi = x0 + (k & 1), yi = y0 + (k >> 1);
+        float w = ((k & 1) ? fx : 1.0f - fx) * ((k >> 1) ? fy : 1.0f - fy);
+        size_t at;
+        xi = ((xi % (long)img->width) + (long)img->width) % (long)img->width; /* wraps around in u */
+        yi = yi < 0 ? 0 : yi >= (long)img->height ? (long)img->height - 1 : yi;
+        at = ((size_t)yi * img->width + (size_t)xi) * img->channels;
+        for (c = 0; c < 3; c++)
+            rgb[c] += w * img->data[at + (img->channels >= 3 ? (size_t)c : 0)];
     }
 }
+#endif
 
-/* Arena bytes the demo needs for n vectors: 8 float arrays (4 working, 4 reference). */
-static size_t demo_bytes(size_t n)
+/* ---- the scene ------------------------------------------------------------------------------------ */
+
+/* The sphere_tiles palette by UV tile: u = longitude / 2pi, v = latitude; tiles 2 x 2. */
+static void tile_material(const float p[3], float base[3], float *rough, float *metal)
 {
-    size_t off = 0;
-    int k;
-    for (k = 0; k < 8; k++)
-        off += ltc_arena_cost(off, n * sizeof(float), 0);
-    return off;
+    static const float pal[4][5] = {{0.8f, 0.05f, 0.05f, 0.25f, 0.0f},
+                                    {0.05f, 0.6f, 0.1f, 0.6f, 0.0f},
+                                    {1.0f, 0.766f, 0.336f, 0.35f, 1.0f},
+                                    {0.05f, 0.1f, 0.7f, 0.45f, 0.0f}};
+    float u = 0.5f + atan2f(p[1], p[0]) / (2.0f * DEMO_PI);
+    int t = (u < 0.5f ? 0 : 1) + (p[2] < 0.0f ? 2 : 0);
+    base[0] = pal[t][0], base[1] = pal[t][1], base[2] = pal[t][2];
+    *rough = pal[t][3];
+    *metal = pal[t][4];
+}
+
+#define DEMO_ARRAYS 14 /* normal 3, view 3, base 3, roughness, metallic, rgb 3 */
+#define DEMO_CHUNK (64u * LTC_SHADE_GRAIN) /* points per ltc_shade_batch call (for the progress bar) */
+
+/* Pixel p of a size x size image: 1 if it is on the unit sphere (screen coordinates written to sx, sy). */
+static int pixel_on_sphere(size_t p, size_t size, float *sx_out, float *sy_out)
+{
+    size_t row = p / size, col = p % size;
+    float sx = (2.0f * ((float)col + 0.5f) / (float)size - 1.0f) * 1.15f;
+    float sy = (1.0f - 2.0f * ((float)row + 0.5f) / (float)size) * 1.15f;
+    if (sx_out)
+        *sx_out = sx, *sy_out = sy;
+    return sx * sx + sy * sy < 1.0f;
 }
 
 int cmd_demo(int argc, char **argv)
 {
-    unsigned long threads = 0, n = 4u << 20;
-    int quiet = 0, i, rc = 0, rep;
+    unsigned long threads = 0, size = 256, subdiv = 3;
+    const char *out_dir = ".", *env_path = NULL;
+    int quiet = 0, i, rc = 1, k;
     tool_arena ta;
     tool_port tp;
-    demo_job job, ref;
-    tool_progress prog;
-    size_t need, k, n_tasks, bad = 0;
-    double t0, t_simd = 0.0;
+    ltc_error err;
+    ltc_mapper mapper;
+    ltc_light_mesh mesh;
+    ltc_shade_points pts;
+    float *arr[DEMO_ARRAYS], *coverage = NULL;
+    float fwd[3] = {0.6f, 0.7f, -0.35f}, right[3], up[3];
+    size_t n_pix, n_sphere = 0, need, p, *pixel_of = NULL;
+    double t0, t_shade;
+    ltc_radiance_fn radiance = studio;
+    void *radiance_user = NULL;
+#ifdef LTC_CLI_HAVE_PLUGINS
+    ltc_registry reg;
+    ltc_asset env, img;
+    tool_arena env_arena;
+    memset(&env_arena, 0, sizeof env_arena);
+#endif
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
             if (tool_parse_uint(argv[++i], 0, 256, &threads))
                 return fprintf(stderr, "ltcir demo: --threads takes 0..256\n"), 2;
-        } else if (!strcmp(argv[i], "--vectors") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 1, 1ul << 26, &n))
-                return fprintf(stderr, "ltcir demo: --vectors takes 1..%lu\n", 1ul << 26), 2;
+        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+            if (tool_parse_uint(argv[++i], 8, 4096, &size))
+                return fprintf(stderr, "ltcir demo: --size takes 8..4096\n"), 2;
+        } else if (!strcmp(argv[i], "--subdiv") && i + 1 < argc) {
+            if (tool_parse_uint(argv[++i], 0, 5, &subdiv))
+                return fprintf(stderr, "ltcir demo: --subdiv takes 0..5\n"), 2;
+        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
+            out_dir = argv[++i];
+        } else if (!strcmp(argv[i], "--env") && i + 1 < argc) {
+            env_path = argv[++i];
         } else if (!strcmp(argv[i], "--quiet")) {
             quiet = 1;
         } else {
-            fprintf(stderr, "usage: ltcir demo [--threads N] [--vectors N] [--quiet]\n");
+            fprintf(stderr, "usage: ltcir demo [--size N] [--subdiv S] [--threads N] [--env FILE.exr] [--out DIR] "
+                            "[--quiet]\n");
             return strcmp(argv[i], "--help") ? 2 : 0;
         }
     }
-    need = demo_bytes(n) + LTC_ARENA_BASE_ALIGN - 1u;
-    if (tool_arena_init(&ta, need))
-        return 1;
-    if (tool_port_start(&tp, (unsigned)threads)) {
-        tool_arena_free(&ta);
-        return 1;
+    ltc_error_clear(&err);
+    if (env_path) {
+#ifdef LTC_CLI_HAVE_PLUGINS
+        if (ltc_plugins_register_all(&reg, &err) != LTC_OK || tool_arena_init(&env_arena, (size_t)256 << 20) ||
+            ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
+            env.kind != LTC_ASSET_IMAGE) {
+            fprintf(stderr, "ltcir demo: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
+            tool_arena_free(&env_arena);
+            return 1;
+        }
+        radiance = envmap;
+        radiance_user = &env.image;
+#else
+        fprintf(stderr, "ltcir demo: --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
+        return 2;
+#endif
     }
-    memset(&job, 0, sizeof job);
-    job.n = ref.n = n;
-    if (ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&job.x) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&job.y) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&job.z) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&job.len) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&ref.x) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&ref.y) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&ref.z) ||
-        ltc_arena_alloc_array(&ta.arena, n, sizeof(float), 0, (void **)&ref.len)) {
-        fprintf(stderr, "ltcir demo: arena sizing is wrong (internal error)\n");
-        rc = 1;
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir demo: mapper: %s\n", err.message);
+        goto cleanup_env;
+    }
+    if (tool_port_start(&tp, (unsigned)threads))
+        goto cleanup_env;
+    /* the memory, sized up front: light mesh, pixel arrays, the batch's scratch and results */
+    n_pix = (size_t)size * size;
+    for (p = 0; p < n_pix; p++) /* the pixels on the sphere (the same test as below) */
+        n_sphere += pixel_on_sphere(p, (size_t)size, NULL, NULL);
+    {
+        size_t off = ltc_light_mesh_bytes(ltc_icosphere_triangles((unsigned)subdiv));
+        for (k = 0; k < DEMO_ARRAYS + 1; k++)
+            off += ltc_arena_cost(off, n_pix * sizeof(float), 0);
+        off += ltc_arena_cost(off, n_pix * sizeof(size_t), 0);
+#ifdef LTC_CLI_HAVE_PLUGINS
+        off += ltc_arena_cost(off, n_pix * 4 * sizeof(float), 0); /* the RGBA image (ltc_image_alloc) */
+#endif
+        need = off + ltc_shade_batch_bytes(n_sphere < DEMO_CHUNK ? n_sphere : DEMO_CHUNK,
+                                           ltc_icosphere_triangles((unsigned)subdiv), ltc_port_workers(&tp.port));
+    }
+    if (tool_arena_init(&ta, need + LTC_ARENA_BASE_ALIGN)) {
+        tool_port_stop(&tp);
+        goto cleanup_env;
+    }
+    t0 = tool_seconds();
+    if (ltc_light_icosphere(&mesh, (unsigned)subdiv, LTC_GRAD_AFFINE, radiance, radiance_user, &ta.arena, &err) !=
+        LTC_OK) {
+        fprintf(stderr, "ltcir demo: light: %s\n", err.message);
         goto done;
     }
-    printf("ltcir %s demo: %lu vectors, %u workers, SIMD %s\n", ltc_version(), n, ltc_port_workers(&tp.port),
-           ltc_simd_name(ltc_simd_best()));
-    n_tasks = ltc_partition_count(n, DEMO_GRAIN);
-    tool_progress_begin(&prog, "normalise", 10, quiet);
-    for (rep = 0; rep < 10; rep++) {
-        fill(job.x, job.y, job.z, n);
-        job.backend = ltc_simd_best();
-        t0 = tool_seconds();
-        if (ltc_port_run(&tp.port, n_tasks, demo_task, &job) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: the port failed\n");
-            rc = 1;
+    for (k = 0; k < DEMO_ARRAYS; k++)
+        if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&arr[k]) != LTC_OK)
+            goto nomem;
+    if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&coverage) != LTC_OK ||
+        ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(size_t), 0, (void **)&pixel_of) != LTC_OK)
+        goto nomem;
+#ifdef LTC_CLI_HAVE_PLUGINS
+    memset(&img, 0, sizeof img);
+    if (ltc_image_alloc(&img.image, &ta.arena, (uint32_t)size, (uint32_t)size, 4, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir demo: image: %s\n", err.message);
+        goto done;
+    }
+    img.kind = LTC_ASSET_IMAGE;
+#endif
+    /* an orthographic camera looking along fwd (world Z up); the background is seen through a perspective
+     * of the same orientation (about 53 degrees wide) */
+    {
+        float l;
+        l = sqrtf(fwd[0] * fwd[0] + fwd[1] * fwd[1] + fwd[2] * fwd[2]);
+        for (k = 0; k < 3; k++)
+            fwd[k] /= l;
+        right[0] = fwd[1], right[1] = -fwd[0], right[2] = 0.0f; /* fwd x z */
+        l = sqrtf(right[0] * right[0] + right[1] * right[1]);
+        right[0] /= l, right[1] /= l;
+        up[0] = right[1] * fwd[2] - right[2] * fwd[1];
+        up[1] = right[2] * fwd[0] - right[0] * fwd[2];
+        up[2] = right[0] * fwd[1] - right[1] * fwd[0];
+        size_t q = 0;
+        for (p = 0; p < n_pix; p++) {
+            float sx, sy;
+            int on = pixel_on_sphere(p, (size_t)size, &sx, &sy);
+            coverage[p] = on ? 1.0f : 0.0f;
+            if (on) { /* on the sphere: n = the point; v = -fwd */
+                float dz = sqrtf(1.0f - sx * sx - sy * sy), n[3], base[3], rough, metal;
+                for (k = 0; k < 3; k++)
+                    n[k] = sx * right[k] + sy * up[k] - dz * fwd[k];
+                tile_material(n, base, &rough, &metal);
+                for (k = 0; k < 3; k++) {
+                    arr[k][q] = n[k];
+                    arr[3 + k][q] = -fwd[k];
+                    arr[6 + k][q] = base[k];
+                }
+                arr[9][q] = rough;
+                arr[10][q] = metal;
+                pixel_of[q++] = p;
+            }
+        }
+    }
+    pts.count = n_sphere;
+    for (k = 0; k < 3; k++) {
+        pts.n[k] = arr[k];
+        pts.v[k] = arr[3 + k];
+        pts.base_color[k] = arr[6 + k];
+        pts.rgb[k] = arr[11 + k];
+    }
+    pts.roughness = arr[9];
+    pts.metallic = arr[10];
+    {
+        tool_progress prog;
+        size_t chunk = DEMO_CHUNK, done = 0;
+        ltc_simd_backend be = ltc_simd_best();
+        tool_progress_begin(&prog, "shading", n_sphere, quiet);
+        t_shade = tool_seconds();
+        while (done < n_sphere) { /* chunks only for the progress bar: each point's result is independent */
+            ltc_shade_points part = pts;
+            size_t m = n_sphere - done < chunk ? n_sphere - done : chunk;
+            part.count = m;
+            for (k = 0; k < 3; k++) {
+                part.n[k] = pts.n[k] + done;
+                part.v[k] = pts.v[k] + done;
+                part.base_color[k] = pts.base_color[k] + done;
+                part.rgb[k] = pts.rgb[k] + done;
+            }
+            part.roughness = pts.roughness + done;
+            part.metallic = pts.metallic + done;
+            if (ltc_shade_batch(&mapper, &mesh, be, &part, &tp.port, &ta.arena, &err) != LTC_OK) {
+                fprintf(stderr, "ltcir demo: shading: %s\n", err.message);
+                goto done;
+            }
+            done += m;
+            tool_progress_update(&prog, done);
+        }
+        tool_progress_end(&prog);
+        t_shade = tool_seconds() - t_shade;
+    }
+    printf("ltcir %s demo: %lux%lu pixels, %zu on the sphere, %zu gradation light triangles, %u workers, SIMD %s\n",
+           ltc_version(), size, size, n_sphere, mesh.n, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
+    printf("shading_seconds %.4g\n", t_shade);
+    printf("points_per_second %.4g\n", (double)n_sphere / t_shade);
+    printf("point_triangle_pairs_per_second %.4g\n", (double)n_sphere * (double)mesh.n * 2.0 / t_shade);
+    printf("total_seconds %.4g\n", tool_seconds() - t0);
+    printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
+    printf("arena_predicted_bytes %zu\n", need);
+    if (ltc_arena_high_water(&ta.arena) != need) {
+        fprintf(stderr, "ltcir demo: arena prediction is off (internal error)\n");
+        goto done;
+    }
+#ifdef LTC_CLI_HAVE_PLUGINS
+    {   /* the image: RGBA float EXR plus an sRGB PNG preview, written atomically */
+        ltc_write_options wo;
+        char path[4096];
+        ltc_registry wreg;
+        size_t q;
+        memset(&wo, 0, sizeof wo);
+        if (ltc_plugins_register_all(&wreg, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir demo: plugins: %s\n", err.message);
             goto done;
         }
-        t_simd += tool_seconds() - t0;
-        tool_progress_update(&prog, (size_t)rep + 1);
+        for (p = 0; p < n_pix; p++) { /* background: the light mesh's radiance along the camera ray */
+            float d[3], l, rgb[3];
+            size_t row = p / size, col = p % size;
+            float sx = 2.0f * ((float)col + 0.5f) / (float)size - 1.0f, sy = 1.0f - 2.0f * ((float)row + 0.5f) / (float)size;
+            for (k = 0; k < 3; k++)
+                d[k] = fwd[k] + 0.5f * (sx * right[k] + sy * up[k]);
+            l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            d[0] /= l, d[1] /= l, d[2] /= l;
+            ltc_light_mesh_radiance(&mesh, d, rgb);
+            for (k = 0; k < 3; k++)
+                img.image.data[4 * p + (size_t)k] = rgb[k];
+            img.image.data[4 * p + 3] = coverage[p];
+        }
+        for (q = 0; q < n_sphere; q++)
+            for (k = 0; k < 3; k++)
+                img.image.data[4 * pixel_of[q] + (size_t)k] = pts.rgb[k][q];
+        wo.version = LTC_PLUGIN_ABI_VERSION;
+        wo.pixel_type = LTC_PIXEL_FLOAT;
+        snprintf(path, sizeof path, "%s/demo.exr", out_dir);
+        if (ltc_write_file(&wreg, "exr", &img, &wo, path, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            goto done;
+        }
+        printf("wrote %s\n", path);
+        for (p = 0; p < 4 * n_pix; p++) /* the preview: linear -> sRGB, opaque (the background shows) */
+            img.image.data[p] = p % 4 == 3 ? 1.0f
+                                           : ltc_linear_to_srgb(img.image.data[p] < 1.0f ? img.image.data[p] : 1.0f);
+        img.image.encoding = LTC_IMAGE_SRGB;
+        snprintf(path, sizeof path, "%s/demo.png", out_dir);
+        if (ltc_write_file(&wreg, "png", &img, &wo, path, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            goto done;
+        }
+        printf("wrote %s\n", path);
     }
-    tool_progress_end(&prog);
-    /* the scalar reference, serially */
-    fill(ref.x, ref.y, ref.z, n);
-    ref.backend = LTC_SIMD_SCALAR;
-    ltc_port_run(NULL, n_tasks, demo_task, &ref);
-    for (k = 0; k < n; k++) {
-        float d = ref.len[k] - job.len[k];
-        if (d < 0)
-            d = -d;
-        if (d > 5e-7f * ref.len[k] + 1e-30f)
-            bad++;
-    }
-    printf("vectors_per_second %.4g\n", 10.0 * (double)n / t_simd);
-    printf("mismatches_vs_scalar %zu\n", bad);
-    printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
-    printf("arena_predicted_bytes %zu\n", demo_bytes(n));
-    if (bad || ltc_arena_high_water(&ta.arena) != demo_bytes(n)) {
-        fprintf(stderr, "ltcir demo: FAILED\n");
-        rc = 1;
-    } else {
-        printf("demo ok\n");
-    }
+#endif
+    printf("demo ok\n");
+    rc = 0;
+    goto done;
+nomem:
+    fprintf(stderr, "ltcir demo: arena sizing is wrong (internal error)\n");
 done:
     tool_port_stop(&tp);
     tool_arena_free(&ta);
+cleanup_env:
+#ifdef LTC_CLI_HAVE_PLUGINS
+    if (env_arena.block)
+        tool_arena_free(&env_arena);
+#endif
     return rc;
 }
