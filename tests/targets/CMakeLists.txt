@@ -11,3 +11,10 @@ target_link_libraries(firmware_shade PRIVATE ltcir_core ltcir_port_serial)
 ltc_strict(firmware_shade)
 add_test(NAME firmware.shade COMMAND firmware_shade)
 set_tests_properties(firmware.shade PROPERTIES LABELS firmware PASS_REGULAR_EXPRESSION "firmware_shade ok")
+
+# The README's main job, small: `ltcir demo` renders, checks its arena prediction and writes its images.
+if(TARGET ltcir)
+  file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/demo")
+  add_test(NAME tools.demo COMMAND ltcir demo --size 48 --subdiv 2 --quiet --out "${CMAKE_CURRENT_BINARY_DIR}/demo")
+  set_tests_properties(tools.demo PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "demo ok")
+endif()
