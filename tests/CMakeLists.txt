@@ -85,6 +85,13 @@ add_test(NAME purity.detects_violations
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
 set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
 
+# ---- the README's C example is the file the consumer test compiles -------------------------------------
+add_test(NAME install.readme_example_matches
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+          -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/readme_example.c
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme_example.cmake)
+set_tests_properties(install.readme_example_matches PROPERTIES LABELS install)
+
 # ---- the installed package, used from a separate project (CMake and pkg-config) ---------------------
 if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE)
   find_program(LTC_BASH bash)

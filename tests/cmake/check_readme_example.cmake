@@ -1,0 +1,16 @@
+# cmake -DREADME=<README.md> -DEXAMPLE=<readme_example.c> -P check_readme_example.cmake
+# Passes when the README's first ```c block is exactly the example file the consumer test compiles and runs.
+file(READ "${README}" readme)
+file(READ "${EXAMPLE}" example)
+string(FIND "${readme}" "```c\n" start)
+if(start EQUAL -1)
+  message(FATAL_ERROR "README has no ```c block")
+endif()
+math(EXPR start "${start} + 5")
+string(SUBSTRING "${readme}" ${start} -1 rest)
+string(FIND "${rest}" "```" stop)
+string(SUBSTRING "${rest}" 0 ${stop} block)
+if(NOT block STREQUAL example)
+  message(FATAL_ERROR "the README's C example differs from ${EXAMPLE}; update one from the other")
+endif()
+message(STATUS "README example matches ${EXAMPLE}")
