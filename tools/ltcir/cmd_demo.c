@@ -332,6 +332,8 @@ int cmd_demo(int argc, char **argv)
         }
         printf("wrote %s\n", path);
     }
+#else
+    printf("images not written to %s: built without the plugins\n", out_dir);
 #endif
     printf("demo ok\n");
     rc = 0;
