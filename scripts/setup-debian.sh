@@ -4,7 +4,8 @@
 #   default: compilers, CMake, and the plugins' libraries (OpenEXR, Draco, tinygltf, nlohmann-json, stb,
 #            cJSON, libpng)
 #   --all:   also clang's sanitizer/fuzzer runtime, the cross toolchains (AArch64, Cortex-M, s390x) and
-#            qemu-user / qemu-system-arm to run their tests (what CI uses)
+#            qemu-user / qemu-system-arm to run their tests, and Blender (its glTF importer reads the .glb
+#            files ltcir writes) -- what CI uses
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       libopenexr-dev libdraco-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcjson-dev libpng-dev)
@@ -12,7 +13,8 @@ if [ "${1:-}" = "--all" ]; then
   pkgs+=(clang libclang-rt-14-dev qemu-user qemu-system-arm
          gcc-aarch64-linux-gnu libc6-dev-arm64-cross
          gcc-arm-none-eabi libnewlib-arm-none-eabi
-         gcc-s390x-linux-gnu libc6-dev-s390x-cross)
+         gcc-s390x-linux-gnu libc6-dev-s390x-cross
+         blender python3-numpy)
 fi
 missing=()
 for p in "${pkgs[@]}"; do
