@@ -199,7 +199,7 @@ static const budget_job jobs[] = {
     {"shade_point_1280", "shade one point against 1280 gradation triangles (icosphere 3)", shade_bytes, shade_run,
      &shade_1280},
     {"shade_batch_4096", "shade 4096 points (SoA in the arena) against 320 triangles, one worker (each further "
-                         "worker adds one scratch of the single-point job)",
+                         "worker adds one point's scratch, ltc_shade_scratch_bytes, and an ltc_arena)",
      shade_bytes, shade_run, &shade_4096},
     {"mapper_batch_4096", "evaluate the MLP mapper for 4096 states (SoA inputs and outputs in the arena; the "
                           "weights are static data)",
