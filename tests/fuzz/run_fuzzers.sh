@@ -4,7 +4,8 @@
 # each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus (LTC_FUZZ_WORK replaces BUILD_DIR/fuzz) seeded from the same seed inputs CTest replays.
 # Crash reproducers land in BUILD_DIR/fuzz/<loader>/artifacts/ (copy them to tests/fuzz/crashes/<loader>/).
 # The log of each run is BUILD_DIR/fuzz/<loader>/log.txt (executions are in its last "#N DONE" line).
-# With LTC_FUZZ_STRICT=1 the script exits 1 when any run left a crash, leak or timeout reproducer (CI).
+# With LTC_FUZZ_STRICT=1 the script exits 1 when any run left a crash, leak, timeout or out-of-memory
+# reproducer (CI); slow units are reported only. LTC_FUZZ_SEED fixes libFuzzer's seed (0: random).
 set -euo pipefail
 found=0
 build=$1 secs=$2; shift 2
@@ -28,13 +29,16 @@ for l in "$@"; do
   echo "fuzzing $l for ${secs}s ($(date -u +%H:%M:%S))"
   pin=(); if [ "$(nproc 2>/dev/null || echo 1)" -gt 1 ] && command -v taskset >/dev/null; then pin=(taskset -c 1); fi
   nice -n 10 "${pin[@]}" "$build/bin/fuzz_$l" -max_total_time="$secs" -jobs=1 -workers=1 -max_len="$maxlen" \
-    -rss_limit_mb=3072 -timeout=${LTC_FUZZ_TIMEOUT:-60} -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
+    -rss_limit_mb=3072 -timeout=${LTC_FUZZ_TIMEOUT:-60} -seed="${LTC_FUZZ_SEED:-0}" \
+    -artifact_prefix="$w/artifacts/" "$w/corpus" "${seeds[@]}" \
     >"$w/log.txt" 2>&1 || true
   [ -f fuzz-0.log ] && mv fuzz-0.log "$w/log.txt"
   cp "$w/log.txt" "$w/log-$(date -u +%H%M%S).txt"
   grep -E "DONE|ERROR|SUMMARY" "$w/log.txt" | tail -3 || true
   ls "$w/artifacts" | head
-  if [ -n "$(ls -A "$w/artifacts")" ]; then found=1; fi
+  # crash-, leak-, timeout- and oom- files are faults; slow-unit- files (inputs over 10 s, such as the
+  # documented Draco texture-coordinate loop) are listed above but are not failures
+  if ls "$w/artifacts" | grep -qE '^(crash|leak|timeout|oom)-'; then found=1; fi
 done
 if [ "${LTC_FUZZ_STRICT:-0}" = 1 ] && [ $found = 1 ]; then
   echo "fuzzing left reproducers (see above)"
