@@ -278,7 +278,8 @@ int cmd_demo(int argc, char **argv)
            ltc_version(), size, size, n_sphere, mesh.n, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
     printf("shading_seconds %.4g\n", t_shade);
     printf("points_per_second %.4g\n", (double)n_sphere / t_shade);
-    printf("point_triangle_pairs_per_second %.4g\n", (double)n_sphere * (double)mesh.n * 2.0 / t_shade);
+    /* two integrals per point and triangle: the diffuse and the specular lobe */
+    printf("point_triangle_integrals_per_second %.4g\n", (double)n_sphere * (double)mesh.n * 2.0 / t_shade);
     printf("total_seconds %.4g\n", tool_seconds() - t0);
     printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
     printf("arena_predicted_bytes %zu\n", need);
