@@ -21,7 +21,7 @@ size_t ltc_mlp_param_count(const ltc_mlp *mlp)
 void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7], float dout[7])
 {
     float h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
-    float o[LTC_MLP_OUTPUTS], dob[LTC_MLP_OUTPUTS], alpha, dalpha, e, de, s;
+    float o[LTC_MLP_OUTPUTS], dob[LTC_MLP_OUTPUTS], alpha, dalpha, e, de, s, sn, ic;
     unsigned k, i, j;
     h[0] = ltc__mlp_input0(theta);
     h[1] = 2.0f * roughness - 1.0f;
@@ -63,17 +63,19 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
         alpha = 1e-4f;
         dalpha = 0.0f;
     }
-    out[0] = theta + alpha * o[0];
+    sn = sinf(theta);
+    ic = 1.0f / (cosf(theta) + 0.05f);
+    out[0] = theta + alpha * sn * o[0];
     out[1] = 1.25f * ltc__act_s(o[1]);
     e = ltc__act_e(o[2], &de);
     out[2] = alpha * e;
     if (dout)
         dout[2] = dalpha * e + alpha * de * dob[2];
-    e = ltc__act_e(o[3], &de);
-    out[3] = alpha * e;
+    e = ltc__act_e(sn * o[3], &de);
+    out[3] = out[2] * e; /* m22 = m11 E(sin theta o3): isotropic at normal incidence */
     if (dout)
-        dout[3] = dalpha * e + alpha * de * dob[3];
-    out[4] = roughness * o[4] / (cosf(theta) + 0.05f);
+        dout[3] = dout[2] * e + out[2] * de * sn * dob[3];
+    out[4] = roughness * sn * o[4] * ic;
     e = ltc__act_e(o[5], &de);
     out[5] = e / (1.0f + e);
     if (dout)
@@ -83,9 +85,9 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     de = de / ((1.0f + e) * (1.0f + e));        /* its derivative */
     out[6] = out[5] * s;
     if (dout) {
-        dout[0] = dalpha * o[0] + alpha * dob[0];
+        dout[0] = sn * (dalpha * o[0] + alpha * dob[0]);
         dout[1] = 1.25f * ltc__act_ds(o[1]) * dob[1];
-        dout[4] = (o[4] + roughness * dob[4]) / (cosf(theta) + 0.05f);
+        dout[4] = sn * (o[4] + roughness * dob[4]) * ic;
         dout[6] = dout[5] * s + out[5] * de * dob[6];
     }
 }
@@ -190,7 +192,7 @@ ltc_status ltc_mlp_write(const ltc_mlp *mlp, void *buf, size_t size, size_t *wri
         return ltc_error_set(err, LTC_ERR_NOMEM, "ltc_mlp_write: buffer of %zu bytes, need %zu", size, need);
     np = ltc_mlp_param_count(mlp);
     p[0] = 'L'; p[1] = 'T'; p[2] = 'C'; p[3] = 'M'; p[4] = 'L'; p[5] = 'P'; p[6] = 'W'; p[7] = '1';
-    put_u32(p + 8, 1u);
+    put_u32(p + 8, LTC_MLP_FILE_VERSION);
     put_u32(p + 12, LTC_MLP_LAYERS);
     for (k = 0; k <= LTC_MLP_LAYERS; k++)
         put_u32(p + 16 + 4 * k, mlp->width[k]);
@@ -237,9 +239,9 @@ ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *a
         p[7] != '1')
         return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: bad magic (expected LTCMLPW1)");
     version = get_u32(p + 8);
-    if (version != 1u)
-        return ltc_error_set(err, LTC_ERR_VERSION, "mlp file: format version %lu, this build reads 1",
-                             (unsigned long)version);
+    if (version != LTC_MLP_FILE_VERSION)
+        return ltc_error_set(err, LTC_ERR_VERSION, "mlp file: format version %lu, this build reads %lu",
+                             (unsigned long)version, (unsigned long)LTC_MLP_FILE_VERSION);
     layers = get_u32(p + 12);
     if (layers != LTC_MLP_LAYERS)
         return ltc_error_set(err, LTC_ERR_FORMAT, "mlp file: %lu layers at offset 12, expected %u",

@@ -10,7 +10,7 @@ mkdir -p "$out"
 "$bin"/ltcir mapper --theta 30 --roughness 0.5 | grep -q '^M_22 '
 "$bin"/ltcir mapper --theta 30 --roughness 0.5 --lut | grep -q '^fresnel_b '
 "$bin"/ltcir mapper-report --samples 2048 --threads 2 --quiet
-"$bin"/ltcir fit-mapper --seed 3 --rows 6 --cols 6 --hidden 8 --reg-epochs 50 --lobe-epochs 20 --lobe-samples 32 \
+"$bin"/ltcir fit-mapper --seed 3 --rows 6 --cols 6 --hidden 8 --distill-epochs 200 --lobe-epochs 20 --lobe-samples 32 \
   --threads 2 --quiet --out "$out/tiny.ltcmlp"
 "$bin"/ltcir mapper --theta 45 --roughness 0.3 --weights "$out/tiny.ltcmlp" | grep -q '^theta_t '
 "$bin"/ltcir-bench mapper

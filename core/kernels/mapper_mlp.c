@@ -30,20 +30,22 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
                   float *const *dout, size_t at, size_t count)
 {
     ltc_vf h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
-    ltc_vf th, r, icos, alpha, dalpha, e, de, s, ds, s6, ds6, res[7], dres[7];
+    ltc_vf th, r, icos, sn, alpha, dalpha, e, de, s, ds, s6, ds6, res[7], dres[7];
     const ltc_vf one = ltc_v_set1(1.0f);
     unsigned k, i, j;
     {
         /* the input warp and cos theta need log/cos: computed per lane in scalar code (a few ns per state,
          * against ~3500 multiply-adds of the network) */
-        float x0[LTC_VW], cs[LTC_VW];
+        float x0[LTC_VW], cs[LTC_VW], ss[LTC_VW];
         for (i = 0; i < (unsigned)LTC_VW; i++) {
             float t = tin[i] < 0.0f ? 0.0f : (tin[i] > LTC_MAPPER_THETA_MAX ? LTC_MAPPER_THETA_MAX : tin[i]);
             x0[i] = ltc__mlp_input0(t);
             cs[i] = 1.0f / (cosf(t) + 0.05f);
+            ss[i] = sinf(t);
         }
         h[0] = ltc_v_load_u(x0);
         icos = ltc_v_load_u(cs);
+        sn = ltc_v_load_u(ss);
     }
     th = ltc_v_load_u(tin);
     r = ltc_v_load_u(rin);
@@ -89,19 +91,19 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
         dalpha = ltc_v_select(small, ltc_v_zero(), ltc_v_add(r, r));
         alpha = ltc_v_select(small, ltc_v_set1(1e-4f), alpha);
     }
-    res[0] = ltc_v_fma(alpha, z[0], th);
-    dres[0] = ltc_v_fma(dalpha, z[0], ltc_v_mul(alpha, dz[0]));
+    res[0] = ltc_v_fma(ltc_v_mul(alpha, sn), z[0], th);
+    dres[0] = ltc_v_mul(sn, ltc_v_fma(dalpha, z[0], ltc_v_mul(alpha, dz[0])));
     s = v_s(z[1], &ds);
     res[1] = ltc_v_mul(ltc_v_set1(1.25f), s);
     dres[1] = ltc_v_mul(ltc_v_set1(1.25f), ltc_v_mul(ds, dz[1]));
     e = v_e(z[2], &de);
     res[2] = ltc_v_mul(alpha, e);
     dres[2] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[2])));
-    e = v_e(z[3], &de);
-    res[3] = ltc_v_mul(alpha, e);
-    dres[3] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[3])));
-    res[4] = ltc_v_mul(ltc_v_mul(r, z[4]), icos);
-    dres[4] = ltc_v_mul(ltc_v_fma(r, dz[4], z[4]), icos);
+    e = v_e(ltc_v_mul(sn, z[3]), &de);
+    res[3] = ltc_v_mul(res[2], e);
+    dres[3] = ltc_v_fma(dres[2], e, ltc_v_mul(res[2], ltc_v_mul(de, ltc_v_mul(sn, dz[3]))));
+    res[4] = ltc_v_mul(ltc_v_mul(ltc_v_mul(r, sn), z[4]), icos);
+    dres[4] = ltc_v_mul(ltc_v_mul(sn, ltc_v_fma(r, dz[4], z[4])), icos);
     e = v_e(z[5], &de);
     {
         ltc_vf ip = ltc_v_div(one, ltc_v_add(one, e));

@@ -20,6 +20,24 @@ double ltc__uniform(uint64_t *s)
     return (double)(ltc__splitmix(s) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+void ltc__ggx_lobe_pdf_d(double alpha, const double v[3], double lv, const double l[3], double *f, double *pdf)
+{
+    double x = v[0] + l[0], y = v[1] + l[1], z = v[2] + l[2], n2 = x * x + y * y + z * z, inv, h0, h1, h2, D;
+    *f = *pdf = 0.0;
+    if (!(v[2] > 0.0) || !(n2 > 1e-20))
+        return;
+    /* the same operations in the same order as core/ggx_impl.h (half vector, ndf, g2, g1) */
+    inv = 1.0 / sqrt(n2);
+    h0 = x * inv;
+    h1 = y * inv;
+    h2 = z * inv;
+    D = ltc_ggx_ndf_d(alpha, h2);
+    if (l[2] > 0.0)
+        *f = D * (1.0 / (1.0 + lv + ltc_ggx_lambda_d(alpha, l[2]))) / (4.0 * v[2]);
+    if (h2 > 0.0 && v[0] * h0 + v[1] * h1 + v[2] * h2 > 0.0)
+        *pdf = (1.0 / (1.0 + lv)) * D / (4.0 * v[2]);
+}
+
 double ltc__lobe_matrix_d(const ltc__lobe_d *p, double m[9], double minv[9])
 {
     double c = cos(p->theta_t), s = sin(p->theta_t);
@@ -121,6 +139,7 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
     m->v[0] = sin(theta);
     m->v[1] = 0.0;
     m->v[2] = cos(theta);
+    m->lv = ltc_ggx_lambda_d(m->alpha, m->v[2]);
     m->n = n;
     if ((st = ltc_arena_alloc_array(arena, (size_t)n * 3, sizeof(double), 0, (void **)&m->gl)) != LTC_OK ||
         (st = ltc_arena_alloc_array(arena, n, sizeof(double), 0, (void **)&m->gf)) != LTC_OK ||
@@ -146,6 +165,23 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
     return LTC_OK;
 }
 
+/* the cosine sample c (c[2] > 0) mapped through M to the unit direction w; returns |M c|, 0 for a sample
+ * that maps to nothing */
+static double map_cosine(const double M[9], const double c[3], double w[3])
+{
+    double len;
+    w[0] = M[0] * c[0] + M[1] * c[1] + M[2] * c[2];
+    w[1] = M[3] * c[0] + M[4] * c[1] + M[5] * c[2];
+    w[2] = M[6] * c[0] + M[7] * c[1] + M[8] * c[2];
+    len = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    if (!(len > 0.0) || !(c[2] > 0.0))
+        return 0.0;
+    w[0] /= len;
+    w[1] /= len;
+    w[2] /= len;
+    return len;
+}
+
 double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out)
 {
     double M[9], Mi[9], det, ff = 0.0, fd = 0.0, dd = 0.0, a, num;
@@ -165,19 +201,12 @@ double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp,
     }
     for (k = 0; k < m->n; k++) {
         const double *c = m->c0 + 3 * k;
-        double w[3], len, D, f, q;
-        w[0] = M[0] * c[0] + M[1] * c[1] + M[2] * c[2];
-        w[1] = M[3] * c[0] + M[4] * c[1] + M[5] * c[2];
-        w[2] = M[6] * c[0] + M[7] * c[1] + M[8] * c[2];
-        len = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-        if (!(len > 0.0) || !(c[2] > 0.0))
+        double w[3], len = map_cosine(M, c, w), D, f, q;
+        if (!(len > 0.0))
             continue;
-        w[0] /= len;
-        w[1] /= len;
-        w[2] /= len;
         D = c[2] / PI_D * det * len * len * len;
-        f = ltc_ggx_lobe_d(m->alpha, m->v, w);
-        q = 0.5 * (ltc_ggx_pdf_d(m->alpha, m->v, w) + D);
+        ltc__ggx_lobe_pdf_d(m->alpha, m->v, m->lv, w, &f, &q);
+        q = 0.5 * (q + D);
         if (q > 0.0) {
             ff += f * f / q;
             fd += f * D / q;
@@ -191,6 +220,55 @@ double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp,
         *amp_out = a;
     num = a * a * dd - 2.0 * a * fd + ff;
     return sqrt(num > 0.0 ? num / ff : 0.0);
+}
+
+/* Gauss-Newton curvature of e^2 at p on the metric's sample set (directions and weights frozen at p): with
+ * the residuals r_q = amp D_q - f_q, e^2 = sum w r^2 / sum w f^2 and J_q = d r_q / d(theta_t, amp, m11, m22,
+ * m31), G = sum w J J^T / sum w f^2 (upper triangle, row by row: 15 values). Returns e at p. */
+double ltc__metric_gn(const ltc__metric *m, const ltc__lobe_d *p, double G[15])
+{
+    double M[9], Mi[9], ff = 0.0, rr = 0.0, acc[15];
+    unsigned k, h, i, j;
+    for (i = 0; i < 15; i++)
+        acc[i] = G[i] = 0.0;
+    if (!(p->m11 > 0.0) || !(p->m22 > 0.0))
+        return 1e30;
+    ltc__lobe_matrix_d(p, M, Mi);
+    for (h = 0; h < 2; h++)
+        for (k = 0; k < m->n; k++) {
+            double w[3], f, pg, g[4], D, q, J[5];
+            if (h == 0) {
+                w[0] = m->gl[3 * k];
+                w[1] = m->gl[3 * k + 1];
+                w[2] = m->gl[3 * k + 2];
+                f = m->gf[k];
+                pg = m->gp[k];
+            } else {
+                if (!(map_cosine(M, m->c0 + 3 * k, w) > 0.0))
+                    continue;
+                ltc__ggx_lobe_pdf_d(m->alpha, m->v, m->lv, w, &f, &pg);
+            }
+            D = ltc__lobe_D_grad_d(p, w, g);
+            q = 0.5 * (pg + D);
+            if (!(q > 0.0))
+                continue;
+            q = 1.0 / q;
+            ff += q * f * f;
+            rr += q * (p->amp * D - f) * (p->amp * D - f);
+            J[0] = p->amp * g[0];
+            J[1] = D;
+            J[2] = p->amp * g[1];
+            J[3] = p->amp * g[2];
+            J[4] = p->amp * g[3];
+            for (i = 0; i < 5; i++)
+                for (j = i; j < 5; j++)
+                    acc[i * 5 - i * (i - 1) / 2 + (j - i)] += q * J[i] * J[j];
+        }
+    if (!(ff > 0.0))
+        return 1e30;
+    for (i = 0; i < 15; i++)
+        G[i] = acc[i] / ff;
+    return sqrt(rr / ff);
 }
 
 /* ---- Nelder-Mead (Lagarias et al. 1998 coefficients) over x = (theta_t, ln m11, ln m22, m31) ---- */

@@ -20,6 +20,9 @@ typedef struct ltc__lobe_d {
 
 /* M and M^-1 row-major; returns |det M^-1| = 1 / |m11 m22|. */
 double ltc__lobe_matrix_d(const ltc__lobe_d *p, double m[9], double minv[9]);
+/* ltc_ggx_lobe_d and ltc_ggx_pdf_d of one direction in one pass, bit for bit the values of the two calls
+ * (the same operations in the same order); lv = ltc_ggx_lambda_d(alpha, v[2]). */
+void ltc__ggx_lobe_pdf_d(double alpha, const double v[3], double lv, const double l[3], double *f, double *pdf);
 /* D(w) for unit w (no amplitude). */
 double ltc__lobe_D_d(const double minv[9], double det_minv, const double w[3]);
 /* D(w) and its gradient with respect to (theta_t, m11, m22, m31) in g[4] (m11, m22 > 0). */
@@ -30,7 +33,7 @@ double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4]);
  * (nx*ny = n, nx the largest divisor of n not above sqrt(n)) with a jitter from `seed`; weights are
  * 1 / (0.5 pdf_ggx + 0.5 D_ltc). */
 typedef struct ltc__metric {
-    double theta, roughness, alpha, v[3];
+    double theta, roughness, alpha, v[3], lv; /* lv = ltc_ggx_lambda_d(alpha, v[2]) */
     unsigned n;
     double *gl, *gf, *gp; /* GGX samples: direction (3n), f, pdf */
     double *c0;           /* cosine samples (3n) */
@@ -42,6 +45,11 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
 /* e = sqrt(sum (a D - f)^2 / q / sum f^2 / q). With fit_amp, a is the L2-optimal amplitude for this sample
  * set (written to *amp_out when not NULL); otherwise a = p->amp. */
 double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out);
+
+/* Gauss-Newton curvature of e^2 at p, directions and mixture weights frozen at p: G = sum w J J^T / sum w f^2
+ * with J = d(amp D - f)/d(theta_t, amp, m11, m22, m31), upper triangle row by row (15 values, index
+ * i*5 - i*(i-1)/2 + j - i for i <= j); so e(p + d)^2 ~ e(p)^2 + 2 g.d + d^T G d. Returns e(p). */
+double ltc__metric_gn(const ltc__metric *m, const ltc__lobe_d *p, double G[15]);
 
 /* Nelder-Mead over (theta_t, ln m11, ln m22, m31) from *p, amplitude in closed form; up to max_evals
  * evaluations in two restarts. Writes the best lobe to *p and returns its error. */
@@ -71,6 +79,9 @@ typedef struct ltc__train_cfg {
     unsigned lobe_samples;  /* samples per half and state of the lobe loss */
     double lr;              /* Adam step size */
     double fresnel_weight;  /* weight of the squared Fresnel-term error in the lobe loss */
+    unsigned batches;       /* distillation (phase 0): mini-batches per pass over the states (1 = full batch) */
+    int jitter;             /* lobe loss: 1 = a fresh state in each grid cell and fresh VNDF samples every epoch;
+                             * 0 = the grid states and one fixed VNDF sample set */
     double lw_offset;       /* > 0: state weights 1 / (per-state limit + lw_offset), normalised to mean 1; 0: all 1 */
 } ltc__train_cfg;
 
@@ -85,11 +96,14 @@ ltc_status ltc__train_init(ltc__trainer **out, const ltc__train_cfg *cfg, unsign
 ltc_status ltc__train_fit_rows(ltc__trainer *t, const ltc_port *port, unsigned row_begin, unsigned row_end);
 /* After all rows: regression targets, lobe-loss samples and Fresnel targets. */
 ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port);
-/* One full-batch Adam step. phase 0: regression of the raw outputs on the fitted parameters (loss = mean
- * squared error); phase 1: the lobe loss (mean over states of the relative L2 lobe error e + fresnel_weight
- * * squared Fresnel error). Returns the loss before the step. */
+/* One Adam step. phase 0, distillation: mini-batch `epoch % batches` of the grid states (those congruent to
+ * it), loss = mean over states of sqrt(e*^2 + d^T G d) (e* the state's fit error, G its Gauss-Newton
+ * curvature, d the network's (theta_t, amplitude, m11, m22, m31) minus the fit) + fresnel_weight * squared
+ * Fresnel error; phase 1, full batch: the lobe loss (mean over states of the relative L2 lobe error e +
+ * fresnel_weight * squared Fresnel error; with cfg.jitter, states and VNDF samples drawn afresh each epoch).
+ * Returns the loss before the step (of the mini-batch in phase 0). */
 double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr);
-/* Loss without a step. */
+/* Loss without a step, over all states. */
 double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase);
 /* Mean per-state fit error (the training grid's own limit) */
 double ltc__train_fit_error(const ltc__trainer *t);

@@ -1,9 +1,12 @@
 /* core/ref/train_ref.c -- the LTC mapper MLP trainer in double precision (see mapper_ref.h):
- * per-state Nelder-Mead fits on a (roughness, theta) grid, regression of the raw outputs on them (warm
- * start), then full-batch Adam on the lobe loss: importance-sampled relative L2 difference between the
- * network's LTC lobe and the cosine-weighted GGX lobe (samples half from GGX VNDF, half from the state's
- * fitted LTC, mixture weights), plus the Fresnel terms. Every loop runs through the port in fixed tasks and
- * reduces in task order: bitwise identical results for any worker count. */
+ * (1) per-state Nelder-Mead fits on a (roughness, theta) grid, each with the Gauss-Newton curvature G of its
+ * lobe error; (2) distillation: Adam on mini-batches of states, loss sqrt(e*^2 + d^T G d) with d the network's
+ * lobe minus the fit (the lobe error's local model, so every parameter is weighed by what it costs the lobe);
+ * (3) the lobe loss itself, full batch: a fresh state in every grid cell each epoch, the importance-sampled
+ * relative L2 difference between the network's LTC lobe and the cosine-weighted GGX lobe (samples half
+ * fresh stratified GGX VNDF, half cosine samples mapped through the network's current lobe, mixture
+ * weights), plus the Fresnel terms estimated from the same VNDF samples. Every loop runs through the port in
+ * fixed tasks and reduces in task order: bitwise identical results for any worker count. */
 #include <math.h>
 #include <string.h>
 
@@ -21,7 +24,7 @@ struct ltc__trainer {
     int last_phase;
     size_t np;
     double *params, *m1, *m2, *grad, *grad_tasks, *loss_tasks;
-    double *theta, *rough, *target, *fa, *fb, *fit_err, *den, *lw;
+    double *theta, *rough, *fa, *fb, *fit_err, *den, *lw, *gn;
     double *dir, *f, *w; /* 2N samples per state */
     ltc__lobe_d *fit;
     ltc_arena *scratch;
@@ -30,14 +33,16 @@ struct ltc__trainer {
 void ltc__train_cfg_default(ltc__train_cfg *cfg)
 {
     cfg->seed = 1;
-    cfg->hidden = 40;
+    cfg->hidden = 56;
     cfg->rows = 40;
     cfg->cols = 32;
     cfg->fit_samples = 1024;
     cfg->fit_evals = 300;
     cfg->lobe_samples = 128;
-    cfg->lr = 2e-3;
+    cfg->lr = 4e-3;
     cfg->fresnel_weight = 10.0;
+    cfg->jitter = 1;
+    cfg->batches = 4;
     cfg->lw_offset = 0.0; /* all states weigh the same (measured: better than 1/(limit + 2 %) or + 5 %) */
 }
 
@@ -53,61 +58,117 @@ static size_t param_count(const unsigned *width)
 
 typedef struct cache {
     double h[6][MAXW]; /* h[0] input, h[k] layer k-1 output after activation (h[5] raw outputs) */
-    double z[6][MAXW];
+    double z[6][MAXW]; /* pre-activations */
+    double q[6][MAXW]; /* 1 / sqrt(1 + z^2) */
 } cache;
 
-static void net_forward(const unsigned *width, const double *p, double theta, double rough, cache *c)
+#define NSG 4u /* states per backward pass (their weight gradients summed before one update of d_params) */
+
+/* the forward pass of n <= NSG states at once: their dot products run as independent add chains (one
+ * chain per state, each summed in input order) */
+static void net_forward(const unsigned *width, const double *p, const double *theta, const double *rough,
+                        unsigned n, cache *c)
 {
-    unsigned k, i, j;
-    c->h[0][0] = 2.0 * (0.5 * theta / LTC_MAPPER_THETA_MAX_D + 0.5 * log(cos(theta)) / log(cos(LTC_MAPPER_THETA_MAX_D))) - 1.0;
-    c->h[0][1] = 2.0 * rough - 1.0;
+    unsigned k, i, j, s;
+    for (s = 0; s < n; s++) {
+        c[s].h[0][0] = 2.0 * (0.5 * theta[s] / LTC_MAPPER_THETA_MAX_D +
+                              0.5 * log(cos(theta[s])) / log(cos(LTC_MAPPER_THETA_MAX_D))) - 1.0;
+        c[s].h[0][1] = 2.0 * rough[s] - 1.0;
+    }
     for (k = 0; k < 5; k++) {
         unsigned ni = width[k], no = width[k + 1];
         const double *W = p, *b = p + (size_t)ni * no;
         for (j = 0; j < no; j++) {
-            double acc = b[j];
-            for (i = 0; i < ni; i++)
-                acc += W[j * ni + i] * c->h[k][i];
-            c->z[k + 1][j] = acc;
-            c->h[k + 1][j] = k < 4 ? acc / sqrt(1.0 + acc * acc) : acc;
+            const double *w = W + (size_t)j * ni;
+            if (n == NSG) {
+                const double *h0 = c[0].h[k], *h1 = c[1].h[k], *h2 = c[2].h[k], *h3 = c[3].h[k];
+                double a0 = b[j], a1 = b[j], a2 = b[j], a3 = b[j];
+                for (i = 0; i < ni; i++) {
+                    a0 += w[i] * h0[i];
+                    a1 += w[i] * h1[i];
+                    a2 += w[i] * h2[i];
+                    a3 += w[i] * h3[i];
+                }
+                c[0].z[k + 1][j] = a0;
+                c[1].z[k + 1][j] = a1;
+                c[2].z[k + 1][j] = a2;
+                c[3].z[k + 1][j] = a3;
+            } else {
+                for (s = 0; s < n; s++) {
+                    const double *h = c[s].h[k];
+                    double acc = b[j];
+                    for (i = 0; i < ni; i++)
+                        acc += w[i] * h[i];
+                    c[s].z[k + 1][j] = acc;
+                }
+            }
         }
+        /* the activation in its own loop (vectorisable square roots and divisions); q = phi'(z)^(1/3) */
+        for (s = 0; s < n; s++)
+            for (j = 0; j < no; j++) {
+                double z = c[s].z[k + 1][j], q = 1.0 / sqrt(1.0 + z * z);
+                c[s].q[k + 1][j] = q;
+                c[s].h[k + 1][j] = k < 4 ? z * q : z;
+            }
         p += (size_t)ni * no + no;
     }
 }
 
-/* d_params += d(raw outputs)^T g_raw */
-static void net_backward(const unsigned *width, const double *p, const cache *c, const double *g_raw,
-                         double *dp)
+/* d_params += sum over the n states of d(raw outputs)^T g_raw[s] (n <= NSG; the weight gradient of the n
+ * states is summed before it is added, in state order: one pass over d_params per group) */
+static void net_backward(const unsigned *width, const double *p, const cache *c, const double (*g_raw)[7],
+                         unsigned n, double *dp)
 {
-    double dz[MAXW], dh[MAXW];
+    double dz[NSG][MAXW], dh[NSG][MAXW];
     size_t off[5], o = 0;
     int k;
-    unsigned i, j;
+    unsigned i, j, s;
     for (k = 0; k < 5; k++) {
         off[k] = o;
         o += (size_t)width[k] * width[k + 1] + width[k + 1];
     }
-    for (j = 0; j < width[5]; j++)
-        dz[j] = g_raw[j];
+    for (s = 0; s < n; s++)
+        for (j = 0; j < width[5]; j++)
+            dz[s][j] = g_raw[s][j];
     for (k = 4; k >= 0; k--) {
         unsigned ni = width[k], no = width[k + 1];
         const double *W = p + off[k];
         double *gW = dp + off[k], *gb = gW + (size_t)ni * no;
-        for (i = 0; i < ni; i++)
-            dh[i] = 0.0;
+        for (s = 0; s < n; s++)
+            for (i = 0; i < ni; i++)
+                dh[s][i] = 0.0;
         for (j = 0; j < no; j++) {
-            double d = dz[j];
-            gb[j] += d;
-            for (i = 0; i < ni; i++) {
-                gW[j * ni + i] += d * c->h[k][i];
-                dh[i] += W[j * ni + i] * d;
+            const double *w = W + (size_t)j * ni;
+            double *gw = gW + (size_t)j * ni, sb = 0.0;
+            for (s = 0; s < n; s++)
+                sb += dz[s][j];
+            gb[j] += sb;
+            if (n == NSG) {
+                const double d0 = dz[0][j], d1 = dz[1][j], d2 = dz[2][j], d3 = dz[3][j];
+                const double *h0 = c[0].h[k], *h1 = c[1].h[k], *h2 = c[2].h[k], *h3 = c[3].h[k];
+                for (i = 0; i < ni; i++) {
+                    gw[i] += ((d0 * h0[i] + d1 * h1[i]) + (d2 * h2[i] + d3 * h3[i]));
+                    dh[0][i] += w[i] * d0;
+                    dh[1][i] += w[i] * d1;
+                    dh[2][i] += w[i] * d2;
+                    dh[3][i] += w[i] * d3;
+                }
+            } else {
+                for (s = 0; s < n; s++) {
+                    const double d = dz[s][j], *h = c[s].h[k];
+                    for (i = 0; i < ni; i++) {
+                        gw[i] += d * h[i];
+                        dh[s][i] += w[i] * d;
+                    }
+                }
             }
         }
         if (k > 0)
-            for (i = 0; i < ni; i++) {
-                double zz = c->z[k][i], r = 1.0 / sqrt(1.0 + zz * zz);
-                dz[i] = dh[i] * r * r * r;
-            }
+            for (s = 0; s < n; s++)
+                for (i = 0; i < ni; i++) {
+                    double r = c[s].q[k][i];
+                    dz[s][i] = dh[s][i] * r * r * r;
+                }
     }
 }
 
@@ -126,33 +187,31 @@ static double act_e(double x, double *d)
     *d = x == c ? e / t : 0.0;
     return e;
 }
-static double inv_s(double y)
-{
-    double z = 2.0 * y - 1.0;
-    z = z > 0.999999 ? 0.999999 : (z < -0.999999 ? -0.999999 : z);
-    return z / sqrt(1.0 - z * z);
-}
-static double inv_e(double y) { return 256.0 * (pow(y > 1e-30 ? y : 1e-30, 1.0 / 256.0) - 1.0); }
 static double alpha_of(double r)
 {
     double a = r * r;
     return a < 1e-4 ? 1e-4 : a;
 }
 
-/* mapped outputs and the Jacobian: jd[k] = d out_k / d o_k, j65 = d out6 / d o5 */
-static void map_outputs(const double *o, double theta, double rough, double out[7], double jd[7], double *j65)
+/* mapped outputs (include/ltcir/mapper.h) and their Jacobian: jd[k] = d out_k / d o_k, plus the two
+ * off-diagonal terms j[0] = d out3 / d o2 (m22 = m11 E(sin theta o3)) and j[1] = d out6 / d o5 */
+static void map_outputs(const double *o, double theta, double rough, double out[7], double jd[7], double j[2])
 {
-    double a = alpha_of(rough), d;
-    out[0] = theta + a * o[0];
-    jd[0] = a;
+    double a = alpha_of(rough), sn = sin(theta), ic = 1.0 / (cos(theta) + 0.05), d, d2;
+    out[0] = theta + a * sn * o[0];
+    jd[0] = a * sn;
     out[1] = 1.25 * act_s(o[1]);
     jd[1] = 1.25 * act_ds(o[1]);
-    out[2] = a * act_e(o[2], &d);
-    jd[2] = a * d;
-    out[3] = a * act_e(o[3], &d);
-    jd[3] = a * d;
-    out[4] = rough * o[4] / (cos(theta) + 0.05);
-    jd[4] = rough / (cos(theta) + 0.05);
+    out[2] = a * act_e(o[2], &d2);
+    jd[2] = a * d2;
+    {
+        double e = act_e(sn * o[3], &d);
+        out[3] = out[2] * e;
+        jd[3] = out[2] * d * sn;
+        j[0] = jd[2] * e;
+    }
+    out[4] = rough * sn * o[4] * ic;
+    jd[4] = rough * sn * ic;
     {
         double e = act_e(o[5], &d);
         out[5] = e / (1.0 + e);
@@ -162,23 +221,30 @@ static void map_outputs(const double *o, double theta, double rough, double out[
         double e = act_e(o[6], &d), s6 = e / (1.0 + e);
         out[6] = out[5] * s6;
         jd[6] = out[5] * d / ((1.0 + e) * (1.0 + e));
-        *j65 = jd[5] * s6;
+        j[1] = jd[5] * s6;
     }
+}
+
+/* raw-output gradient from the mapped-output gradient gout (the transpose of map_outputs' Jacobian) */
+static void raw_grad(const double gout[7], const double jd[7], const double j[2], double graw[7])
+{
+    int k;
+    for (k = 0; k < 7; k++)
+        graw[k] = gout[k] * jd[k];
+    graw[2] += gout[3] * j[0];
+    graw[5] += gout[6] * j[1];
 }
 
 void ltc__mlp_forward_d(const unsigned width[6], const double *params, double theta, double roughness,
                         double out[7], const double *g, double *d_params)
 {
     cache c;
-    double jd[7], j65, graw[7];
-    int k;
-    net_forward(width, params, theta, roughness, &c);
-    map_outputs(c.h[5], theta, roughness, out, jd, &j65);
+    double jd[7], jx[2], graw[1][7];
+    net_forward(width, params, &theta, &roughness, 1, &c);
+    map_outputs(c.h[5], theta, roughness, out, jd, jx);
     if (g && d_params) {
-        for (k = 0; k < 7; k++)
-            graw[k] = g[k] * jd[k];
-        graw[5] += g[6] * j65;
-        net_backward(width, params, &c, graw, d_params);
+        raw_grad(g, jd, jx, graw[0]);
+        net_backward(width, params, &c, (const double(*)[7])graw, 1, d_params);
     }
 }
 
@@ -227,13 +293,13 @@ static void layout(talloc *ta, ltc__trainer *t, const ltc__train_cfg *cfg, unsig
         t->loss_tasks = (double *)take(ta, ntask, sizeof(double));
         t->theta = (double *)take(ta, ns, sizeof(double));
         t->rough = (double *)take(ta, ns, sizeof(double));
-        t->target = (double *)take(ta, (size_t)ns * 7, sizeof(double));
         t->fa = (double *)take(ta, ns, sizeof(double));
         t->fb = (double *)take(ta, ns, sizeof(double));
         t->fit_err = (double *)take(ta, ns, sizeof(double));
         t->den = (double *)take(ta, ns, sizeof(double));
         t->lw = (double *)take(ta, ns, sizeof(double));
         t->fit = (ltc__lobe_d *)take(ta, ns, sizeof(ltc__lobe_d));
+        t->gn = (double *)take(ta, (size_t)ns * 15, sizeof(double));
         t->dir = (double *)take(ta, ns2 * 3, sizeof(double));
         t->f = (double *)take(ta, ns2, sizeof(double));
         t->w = (double *)take(ta, ns2, sizeof(double));
@@ -251,10 +317,10 @@ static void layout(talloc *ta, ltc__trainer *t, const ltc__train_cfg *cfg, unsig
         take(ta, ntask, sizeof(double));
         for (k = 0; k < 2; k++)
             take(ta, ns, sizeof(double));
-        take(ta, (size_t)ns * 7, sizeof(double));
         for (k = 0; k < 5; k++)
             take(ta, ns, sizeof(double));
         take(ta, ns, sizeof(ltc__lobe_d));
+        take(ta, (size_t)ns * 15, sizeof(double));
         take(ta, ns2 * 3, sizeof(double));
         take(ta, ns2, sizeof(double));
         take(ta, ns2, sizeof(double));
@@ -339,15 +405,30 @@ static void fit_task(void *arg, size_t task, unsigned worker)
 {
     fit_job *j = (fit_job *)arg;
     ltc__trainer *t = j->t;
-    unsigned row = j->row0 + (unsigned)task, c = t->cfg.cols;
+    unsigned row = j->row0 + (unsigned)task, c = t->cfg.cols, k;
     ltc_arena *a = &t->scratch[worker];
     ltc_status st;
     ltc_arena_reset(a);
     st = ltc__fit_row(t->rough[row * c], t->theta + row * c, c, t->cfg.fit_samples,
                       t->cfg.seed * 1000003ull + row * 997ull, t->cfg.fit_evals, NULL, t->fit + row * c,
                       t->fit_err + row * c, a);
-    if (st != LTC_OK)
+    if (st != LTC_OK) {
         j->st = st;
+        return;
+    }
+    /* the Gauss-Newton curvature of each state's error at its fit, on the fit's own sample set */
+    for (k = 0; k < c; k++) {
+        ltc__metric m;
+        unsigned s = row * c + k;
+        ltc_arena_reset(a);
+        st = ltc__metric_init(&m, a, t->theta[s], t->rough[s], t->cfg.fit_samples,
+                              t->cfg.seed * 1000003ull + row * 997ull + k);
+        if (st != LTC_OK) {
+            j->st = st;
+            return;
+        }
+        ltc__metric_gn(&m, &t->fit[s], t->gn + (size_t)s * 15);
+    }
 }
 
 ltc_status ltc__train_fit_rows(ltc__trainer *t, const ltc_port *port, unsigned row_begin, unsigned row_end)
@@ -386,22 +467,17 @@ static void prep_task(void *arg, size_t task, unsigned worker)
     ny = n / nx;
     for (j = 0; j < c; j++) {
         unsigned st = row * c + j;
-        double th = t->theta[st], r = t->rough[st], a = ltc_ggx_alpha_d(r), v[3], M[9], Mi[9], det, den = 0.0;
-        const ltc__lobe_d *p = &t->fit[st];
+        double th = t->theta[st], r = t->rough[st], a = ltc_ggx_alpha_d(r), v[3];
         double *dir = t->dir + (size_t)st * 2 * n * 3, *f = t->f + (size_t)st * 2 * n, *w = t->w + (size_t)st * 2 * n;
         uint64_t s = t->cfg.seed * 0xD1B54A32D192ED03ull + st * 0x9E3779B97F4A7C15ull + 3;
-        double *tg = t->target + (size_t)st * 7, A, B;
+        double A, B;
         v[0] = sin(th);
         v[1] = 0.0;
         v[2] = cos(th);
-        det = ltc__lobe_matrix_d(p, M, Mi);
-        /* GGX half: directions, f and the VNDF pdf (fixed); LTC half: stratified cosine directions c0, mapped
-         * through the network's current M at every epoch (with a per-epoch rotation about z), so the
-         * estimator follows the lobe being trained and cannot be gamed by a lobe the samples miss */
-        (void)M;
-        (void)Mi;
-        (void)det;
-        (void)den;
+        /* GGX half: directions, f and the VNDF pdf (used with cfg.jitter = 0; with jitter they are redrawn
+         * every epoch); LTC half: stratified cosine directions c0, mapped through the network's current M at
+         * every epoch (with a per-epoch rotation about z), so the estimator follows the lobe being trained
+         * and cannot be gamed by a lobe the samples miss */
         k = 0;
         for (i = 0; i < n; i++, k++) {
             double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
@@ -420,20 +496,6 @@ static void prep_task(void *arg, size_t task, unsigned worker)
         ltc_ggx_albedo_d(a, cos(th), 32, &A, &B);
         t->fa[st] = A;
         t->fb[st] = B;
-        tg[0] = (p->theta_t - th) / alpha_of(r);
-        tg[1] = inv_s(p->amp / 1.25);
-        tg[2] = inv_e(p->m11 / alpha_of(r));
-        tg[3] = inv_e(p->m22 / alpha_of(r));
-        tg[4] = p->m31 * (cos(th) + 0.05) / r;
-        {
-            double y = A < 1e-12 ? 1e-12 : (A > 1.0 - 1e-9 ? 1.0 - 1e-9 : A);
-            tg[5] = inv_e(y / (1.0 - y));
-        }
-        {
-            double y = A > 0.0 ? B / A : 0.5;
-            y = y < 1e-12 ? 1e-12 : (y > 1.0 - 1e-9 ? 1.0 - 1e-9 : y);
-            tg[6] = inv_e(y / (1.0 - y));
-        }
     }
 }
 
@@ -452,10 +514,23 @@ ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port)
     return ltc_port_run(port, t->cfg.rows, prep_task, t);
 }
 
+/* the state of slot st drawn uniformly in its cell of the (roughness parameter, theta) grid, clamped to the
+ * grid's range (the rows are r = 0.02 + 0.98 u^1.6 at u = i / (rows - 1), the columns theta uniform) */
+static void jitter_state(const ltc__trainer *t, unsigned st, uint64_t *rs, double *theta, double *rough)
+{
+    unsigned i = st / t->cfg.cols, j = st % t->cfg.cols;
+    double u = ((double)i + ltc__uniform(rs) - 0.5) / (t->cfg.rows - 1);
+    double th = LTC_MAPPER_THETA_MAX_D * ((double)j + ltc__uniform(rs) - 0.5) / (t->cfg.cols - 1);
+    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    *rough = 0.02 + 0.98 * pow(u, 1.6);
+    *theta = th < 0.0 ? 0.0 : (th > LTC_MAPPER_THETA_MAX_D ? LTC_MAPPER_THETA_MAX_D : th);
+}
+
 /* ---- loss and gradient ---- */
 typedef struct grad_job {
     ltc__trainer *t;
     int phase;
+    unsigned nb, batch; /* the states batch, batch + nb, batch + 2 nb, ... (nb = 1: all) */
 } grad_job;
 
 static void grad_task(void *arg, size_t task, unsigned worker)
@@ -463,29 +538,81 @@ static void grad_task(void *arg, size_t task, unsigned worker)
     grad_job *gj = (grad_job *)arg;
     ltc__trainer *t = gj->t;
     double *g = t->grad_tasks + task * t->np, loss = 0.0;
-    size_t b, e, st, i;
+    size_t b, e, m0, st, i;
     unsigned n2 = 2 * t->cfg.lobe_samples;
     (void)worker;
     for (i = 0; i < t->np; i++)
         g[i] = 0.0;
-    ltc_partition_range(t->ns, GRAIN, task, &b, &e);
-    for (st = b; st < e; st++) {
-        cache c;
-        double graw[7], out[7], jd[7], j65, gout[7];
-        int k;
-        net_forward(t->width, t->params, t->theta[st], t->rough[st], &c);
+    ltc_partition_range((t->ns - gj->batch + gj->nb - 1) / gj->nb, GRAIN, task, &b, &e);
+    for (m0 = b; m0 < e; m0 += NSG) {
+      cache cs[NSG];
+      double gr[NSG][7];
+      double ths[NSG], ros[NSG];
+      uint64_t rss[NSG];
+      unsigned sq, nq = (unsigned)(e - m0 < NSG ? e - m0 : NSG);
+      for (sq = 0; sq < nq; sq++) {
+        st = (m0 + sq) * gj->nb + gj->batch;
+        ths[sq] = t->theta[st];
+        ros[sq] = t->rough[st];
+        rss[sq] = 0;
+        if (gj->phase == 1 && t->cfg.jitter) {
+            /* a fresh state in this slot's cell (and below, fresh stratified VNDF directions) every epoch: the
+             * network sees the continuum of states, and no fixed sample set to fit */
+            rss[sq] = (t->cfg.seed + 1) * 0xA24BAED4963EE407ull + t->epoch * 0x9FB21C651E98DF25ull +
+                      st * 0xD6E8FEB86659FD93ull;
+            jitter_state(t, (unsigned)st, &rss[sq], &ths[sq], &ros[sq]);
+        }
+      }
+      net_forward(t->width, t->params, ths, ros, nq, cs);
+      for (sq = 0; sq < nq; sq++) {
+        cache *cp = &cs[sq];
+        double *graw = gr[sq], out[7], jd[7], jx[2], gout[7];
+        st = (m0 + sq) * gj->nb + gj->batch;
         if (gj->phase == 0) {
-            const double *tg = t->target + st * 7;
-            for (k = 0; k < 7; k++) {
-                double d = c.h[5][k] - tg[k];
-                loss += d * d / t->ns;
-                graw[k] = 2.0 * d / t->ns;
+            /* distillation: the Gauss-Newton model of each state's lobe error around its fitted lobe,
+             * e ~ sqrt(e*^2 + d^T G d) (quadratic near the fit, linear far from it), plus the Fresnel terms */
+            const ltc__lobe_d *p = &t->fit[st];
+            const double *G = t->gn + st * 15;
+            double d[5], Gd[5], q = 0.0, e0 = t->fit_err[st], L, wf = t->cfg.fresnel_weight, lw = t->lw[st];
+            double dA, dB;
+            unsigned a, a2;
+            double sc = (double)gj->nb / t->ns;
+            map_outputs(cp->h[5], t->theta[st], t->rough[st], out, jd, jx);
+            d[0] = out[0] - p->theta_t;
+            d[1] = out[1] - p->amp;
+            d[2] = out[2] - p->m11;
+            d[3] = out[3] - p->m22;
+            d[4] = out[4] - p->m31;
+            for (a = 0; a < 5; a++) {
+                Gd[a] = 0.0;
+                for (a2 = 0; a2 < 5; a2++)
+                    Gd[a] += G[a <= a2 ? a * 5 - a * (a - 1) / 2 + (a2 - a) : a2 * 5 - a2 * (a2 - 1) / 2 + (a - a2)] * d[a2];
+                q += d[a] * Gd[a];
             }
+            L = sqrt(e0 * e0 + (q > 0.0 ? q : 0.0));
+            L = L > 1e-12 ? L : 1e-12;
+            dA = out[5] - t->fa[st];
+            dB = out[6] - t->fb[st];
+            loss += sc * (lw * L + wf * (dA * dA + dB * dB));
+            for (a = 0; a < 5; a++)
+                gout[a] = sc * lw * Gd[a] / L;
+            gout[5] = sc * 2.0 * wf * dA;
+            gout[6] = sc * 2.0 * wf * dB;
+            raw_grad(gout, jd, jx, graw);
         } else {
             double ct, sn, m11, m22, m31, amp, s2 = 0.0, ga = 0.0, gt = 0.0, g11 = 0.0, g22 = 0.0, g31 = 0.0, err;
+            double th = ths[sq], ro = ros[sq], fa = t->fa[st], fb = t->fb[st];
             const double *dir = t->dir + st * n2 * 3, *f = t->f + st * n2, *w = t->w + st * n2;
-            unsigned q;
-            map_outputs(c.h[5], t->theta[st], t->rough[st], out, jd, &j65);
+            unsigned q, nh = n2 / 2, nx = 1, ny;
+            uint64_t rs = rss[sq];
+            if (t->cfg.jitter) {
+                nx = (unsigned)sqrt((double)nh);
+                while (nx > 1 && nh % nx)
+                    nx--;
+                fa = fb = 0.0;
+            }
+            ny = nh / nx;
+            map_outputs(cp->h[5], th, ro, out, jd, jx);
             ct = cos(out[0]);
             sn = sin(out[0]);
             amp = out[1];
@@ -493,20 +620,34 @@ static void grad_task(void *arg, size_t task, unsigned worker)
             m22 = out[3];
             m31 = out[4];
             {
-                double va[3], al = ltc_ggx_alpha_d(t->rough[st]), M[9], det = 1.0 / (m11 * m22), den = 0.0;
+                double va[3], al = ltc_ggx_alpha_d(ro), M[9], det = 1.0 / (m11 * m22), den = 0.0, lv;
                 double phi = 2.0 * PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
                 double cr = cos(phi), sr = sin(phi);
-                unsigned nh = n2 / 2;
-                va[0] = sin(t->theta[st]);
+                va[0] = sin(th);
                 va[1] = 0.0;
-                va[2] = cos(t->theta[st]);
+                va[2] = cos(th);
+                lv = ltc_ggx_lambda_d(al, va[2]);
                 M[0] = ct * m11 - sn * m31; M[1] = 0.0; M[2] = -sn;
                 M[3] = 0.0; M[4] = m22; M[5] = 0.0;
                 M[6] = sn * m11 + ct * m31; M[7] = 0.0; M[8] = ct;
                 for (q = 0; q < n2; q++) {
                     double wv[3], fq, pg, wq;
                     double rx, ry, rz, ux, uy, uz, qq, D, r;
-                    if (q < nh) {
+                    if (q < nh && t->cfg.jitter) {
+                        double u1 = (q / ny + ltc__uniform(&rs)) / nx, u2 = (q % ny + ltc__uniform(&rs)) / ny;
+                        pg = ltc_ggx_sample_d(al, va, u1, u2, wv);
+                        fq = 0.0;
+                        if (wv[2] > 0.0 && pg > 0.0) {
+                            /* f / pdf = G2 / G1(v); the same samples estimate the two Fresnel terms */
+                            double ratio = (1.0 + lv) / (1.0 + lv + ltc_ggx_lambda_d(al, wv[2]));
+                            double vh = sqrt(0.5 * (1.0 + va[0] * wv[0] + va[2] * wv[2])), x5 = 1.0 - vh;
+                            x5 = x5 > 0.0 ? x5 : 0.0;
+                            x5 = x5 * x5 * x5 * x5 * x5;
+                            fq = pg * ratio;
+                            fa += ratio / nh;
+                            fb += ratio * x5 / nh;
+                        }
+                    } else if (q < nh) {
                         wv[0] = dir[3 * q];
                         wv[1] = dir[3 * q + 1];
                         wv[2] = dir[3 * q + 2];
@@ -522,8 +663,7 @@ static void grad_task(void *arg, size_t task, unsigned worker)
                         wv[0] /= len;
                         wv[1] /= len;
                         wv[2] /= len;
-                        fq = ltc_ggx_lobe_d(al, va, wv);
-                        pg = ltc_ggx_pdf_d(al, va, wv);
+                        ltc__ggx_lobe_pdf_d(al, va, lv, wv, &fq, &pg);
                     }
                     rx = ct * wv[0] + sn * wv[2];
                     ry = wv[1];
@@ -560,7 +700,7 @@ static void grad_task(void *arg, size_t task, unsigned worker)
             {
                 double lw = t->lw[st], wf = t->cfg.fresnel_weight;
                 double sc = lw / (t->ns * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
-                double dA = out[5] - t->fa[st], dB = out[6] - t->fb[st];
+                double dA = out[5] - fa, dB = out[6] - fb;
                 loss += lw * err / t->ns + wf * (dA * dA + dB * dB) / t->ns;
                 gout[0] = gt * sc;
                 gout[1] = ga * sc;
@@ -570,26 +710,30 @@ static void grad_task(void *arg, size_t task, unsigned worker)
                 gout[5] = 2.0 * wf * dA / t->ns;
                 gout[6] = 2.0 * wf * dB / t->ns;
             }
-            for (k = 0; k < 7; k++)
-                graw[k] = gout[k] * jd[k];
-            graw[5] += gout[6] * j65;
+            raw_grad(gout, jd, jx, graw);
         }
-        net_backward(t->width, t->params, &c, graw, g);
+      }
+      net_backward(t->width, t->params, cs, (const double(*)[7])gr, nq, g);
     }
     t->loss_tasks[task] = loss;
 }
 
-static double compute(ltc__trainer *t, const ltc_port *port, int phase)
+static double compute(ltc__trainer *t, const ltc_port *port, int phase, int all)
 {
     grad_job gj;
     double loss = 0.0;
     size_t i, k;
+    size_t n_tasks;
     gj.t = t;
     gj.phase = phase;
-    ltc_port_run(port, t->n_tasks, grad_task, &gj);
+    /* phase 0 steps use mini-batch epoch % batches (the states congruent to it): fewer, cheaper steps */
+    gj.nb = phase == 0 && !all && t->cfg.batches > 1 ? t->cfg.batches : 1;
+    gj.batch = t->epoch % gj.nb;
+    n_tasks = ((t->ns - gj.batch + gj.nb - 1) / gj.nb + GRAIN - 1) / GRAIN;
+    ltc_port_run(port, n_tasks, grad_task, &gj);
     for (i = 0; i < t->np; i++)
         t->grad[i] = 0.0;
-    for (k = 0; k < t->n_tasks; k++) { /* fixed reduction order */
+    for (k = 0; k < n_tasks; k++) { /* fixed reduction order */
         const double *g = t->grad_tasks + k * t->np;
         for (i = 0; i < t->np; i++)
             t->grad[i] += g[i];
@@ -600,14 +744,14 @@ static double compute(ltc__trainer *t, const ltc_port *port, int phase)
 
 double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase)
 {
-    return compute(t, port, phase);
+    return compute(t, port, phase, 1);
 }
 
 double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr)
 {
-    double loss = compute(t, port, phase), b1 = 0.9, b2 = 0.999, c1, c2;
-    t->epoch++;
+    double loss = compute(t, port, phase, 0), b1 = 0.9, b2 = 0.999, c1, c2;
     size_t i;
+    t->epoch++;
     if (phase != t->last_phase) { /* fresh Adam moments for a new objective */
         for (i = 0; i < t->np; i++)
             t->m1[i] = t->m2[i] = 0.0;

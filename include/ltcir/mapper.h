@@ -20,9 +20,13 @@
  * MLP output activations (alpha = max(roughness^2, 1e-4), alpha' its derivative, s(x) = 0.5 + 0.5 x /
  * sqrt(1 + x^2), E(x) = (1 + x/256)^256 for x clamped to [-200, 60], a positive exp-like map that SIMD back
  * ends evaluate with the same 8 squarings):
- *     theta_t = theta + alpha o0            amplitude = 1.25 s(o1)
- *     m11 = alpha E(o2)    m22 = alpha E(o3)    m31 = roughness o4 / (cos theta + 0.05)
+ *     theta_t = theta + alpha sin(theta) o0            amplitude = 1.25 s(o1)
+ *     m11 = alpha E(o2)    m22 = m11 E(sin(theta) o3)   m31 = roughness sin(theta) o4 / (cos theta + 0.05)
  *     fresnel_a = g(o5)    fresnel_b = fresnel_a g(o6),   g(x) = E(x) / (1 + E(x)) (a logistic)
+ * The sin(theta) factors build in the symmetry of normal incidence, where the GGX lobe is rotationally
+ * symmetric about the normal: theta_t = 0, m31 = 0 and m11 = m22 there for any weights (theta_t - theta and
+ * m31 are odd in theta, ln(m22/m11) even; format version 2, version 1 files used alpha o0, alpha E(o3) and
+ * roughness o4 / (cos theta + 0.05) and are refused).
  * Hidden activation phi(z) = z / sqrt(1 + z^2). Inputs x0 = 2 w(theta) - 1, x1 = 2 roughness - 1, where the
  * monotone warp w(theta) = 0.5 theta / THETA_MAX + 0.5 ln(cos theta) / ln(cos THETA_MAX) resolves grazing
  * incidence (where the lobe changes like ln cos theta) without losing resolution at normal incidence.
@@ -56,6 +60,8 @@ extern "C" {
 #define LTC_MLP_INPUTS 2
 #define LTC_MLP_OUTPUTS 7
 #define LTC_MLP_MAX_WIDTH 64
+/* The weights file format version this build reads and writes (see ltc_mlp_read). */
+#define LTC_MLP_FILE_VERSION 2u
 
 typedef enum ltc_mapper_kind { LTC_MAPPER_LUT = 1, LTC_MAPPER_MLP = 2 } ltc_mapper_kind;
 
@@ -112,9 +118,9 @@ void ltc_mlp_default(ltc_mlp *mlp);
 /* Number of parameters (weights and biases) of an MLP. */
 size_t ltc_mlp_param_count(const ltc_mlp *mlp);
 
-/* Weights file, version 1, little-endian regardless of the host:
+/* Weights file, version 2 (LTC_MLP_FILE_VERSION), little-endian regardless of the host:
  *   0   8  magic "LTCMLPW1"
- *   8   4  u32 format version (1)
+ *   8   4  u32 format version (2: the output activations above)
  *   12  4  u32 layer count (5)
  *   16 24  u32 width[0..5]
  *   40  4  u32 parameter count P

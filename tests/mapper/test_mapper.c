@@ -180,6 +180,27 @@ static void ggx_sampling(void)
 }
 
 /* analytic gradient of D with respect to (theta_t, m11, m22, m31) against central differences */
+/* the fused lobe + pdf of the metric and trainer gives bit for bit the two public calls' values */
+static void lobe_pdf_fused(void)
+{
+    ltc_test_rng r = {17};
+    int k, nonzero = 0;
+    for (k = 0; k < 20000; k++) {
+        double a = ltc_ggx_alpha_d(ltc_test_uniform(&r)), th = 1.562 * ltc_test_uniform(&r), v[3], l[3], f, pdf;
+        v[0] = sin(th);
+        v[1] = 0.0;
+        v[2] = cos(th);
+        rand_dir(&r, l);
+        if (k % 4 == 0) { /* near the specular direction, where both are large */
+            ltc_ggx_sample_d(a, v, ltc_test_uniform(&r), ltc_test_uniform(&r), l);
+        }
+        ltc__ggx_lobe_pdf_d(a, v, ltc_ggx_lambda_d(a, v[2]), l, &f, &pdf);
+        CHECK_MSG(f == ltc_ggx_lobe_d(a, v, l) && pdf == ltc_ggx_pdf_d(a, v, l), "case %d", k);
+        nonzero += f > 0.0 && pdf > 0.0;
+    }
+    CHECK(nonzero > 5000);
+}
+
 static void lobe_grad(void)
 {
     ltc_test_rng r = {3};
@@ -257,35 +278,56 @@ static float lobe_field(const ltc_mapper_lobe *l, int k)
     return f[k];
 }
 
-/* d/droughness of both back ends against central differences of the scalar evaluation */
+/* d/droughness of both back ends against central differences: the MLP's against the same network (the
+ * default weights) evaluated in double (a float difference quotient would see E's float quantisation, ~2e-5
+ * relative, as noise), the LUT's against its own scalar evaluation inside one cell */
 static void mapper_derivatives(void)
 {
     ltc_mapper m[2];
     const float ths[] = {0.05f, 0.5f, 1.0f, 1.4f}, rs[] = {0.13f, 0.37f, 0.61f, 0.89f};
     int b, i, j, k;
+    ltc_mlp def;
+    unsigned width[6];
+    double *pd;
+    size_t np, q = 0, n;
     ltc_mapper_init_mlp(&m[0], NULL, NULL);
     ltc_mapper_init_lut(&m[1], NULL);
+    ltc_mlp_default(&def);
+    np = ltc_mlp_param_count(&def);
+    pd = (double *)malloc(np * sizeof *pd);
+    for (k = 0; k < 6; k++)
+        width[k] = def.width[k];
+    for (k = 0; k < 5; k++) {
+        for (n = 0; n < (size_t)width[k] * width[k + 1]; n++)
+            pd[q++] = def.w[k][n];
+        for (n = 0; n < width[k + 1]; n++)
+            pd[q++] = def.b[k][n];
+    }
+    CHECK(q == np);
     for (b = 0; b < 2; b++)
         for (i = 0; i < 4; i++)
             for (j = 0; j < 4; j++) {
                 /* keep the LUT's stencil inside one cell: r = (i + 0.5)/63 is a cell centre */
                 float rr = b == 1 ? (floorf(rs[j] * 63.0f) + 0.5f) / 63.0f : rs[j];
-                float h = b == 1 ? 0.2f / 63.0f : 1e-3f;
+                float h = 0.2f / 63.0f;
                 ltc_mapper_lobe l, dl, lp, lm;
+                double op[7], om[7];
                 CHECK(ltc_mapper_eval(&m[b], ths[i], rr, &l, &dl, NULL) == LTC_OK);
                 ltc_mapper_eval(&m[b], ths[i], rr + h, &lp, NULL, NULL);
                 ltc_mapper_eval(&m[b], ths[i], rr - h, &lm, NULL, NULL);
+                ltc__mlp_forward_d(width, pd, ths[i], (double)rr + 1e-5, op, NULL, NULL);
+                ltc__mlp_forward_d(width, pd, ths[i], (double)rr - 1e-5, om, NULL, NULL);
                 for (k = 0; k < 7; k++) {
-                    double fd = ((double)lobe_field(&lp, k) - lobe_field(&lm, k)) / (2.0 * h);
-                    CHECK_MSG(fabs(lobe_field(&dl, k) - fd) <= 2e-3 + 2e-2 * fabs(fd),
-                              "%s theta %g r %g output %d: %g vs fd %g", b ? "lut" : "mlp", (double)ths[i],
-                              (double)rr, k, (double)lobe_field(&dl, k), fd);
+                    double fd = b == 0 ? (op[k] - om[k]) / 2e-5
+                                       : ((double)lobe_field(&lp, k) - lobe_field(&lm, k)) / (2.0 * h);
+                    double tol = b == 0 ? 1e-4 + 2e-3 * fabs(fd) : 2e-3 + 2e-2 * fabs(fd);
+                    CHECK_MSG(fabs(lobe_field(&dl, k) - fd) <= tol, "%s theta %g r %g output %d: %g vs fd %g",
+                              b ? "lut" : "mlp", (double)ths[i], (double)rr, k, (double)lobe_field(&dl, k), fd);
                 }
             }
+    free(pd);
 }
 
-/* the lobe amplitude * D built by ltcir/ltc.h integrates to the amplitude over the sphere (graded
- * quadrature around the lobe axis M z) */
 static void lobes_integrate(void)
 {
     ltc_mapper m[2];
@@ -379,6 +421,124 @@ static void simd_batch(void)
     }
 }
 
+/* the MLP's normal-incidence symmetry (include/ltcir/mapper.h): at theta = 0 every back end gives
+ * theta_t = 0, m31 = 0 and m11 = m22 exactly, with matching roughness derivatives */
+static void mlp_symmetry(void)
+{
+    enum { N = 21 };
+    float th[N], r[N], o[7][N], d[7][N];
+    ltc_mapper m;
+    int be, i;
+    for (i = 0; i < N; i++) {
+        th[i] = 0.0f;
+        r[i] = (float)i / (N - 1);
+    }
+    ltc_mapper_init_mlp(&m, NULL, NULL);
+    for (i = 0; i < N; i++) {
+        ltc_mapper_lobe l, dl;
+        ltc_mapper_eval(&m, 0.0f, r[i], &l, &dl, NULL);
+        CHECK_MSG(l.theta_t == 0.0f && l.m31 == 0.0f && l.m11 == l.m22, "scalar, roughness %g", (double)r[i]);
+        CHECK_MSG(dl.theta_t == 0.0f && dl.m31 == 0.0f && dl.m11 == dl.m22, "scalar d/dr, roughness %g", (double)r[i]);
+    }
+    for (be = 0; be < LTC_SIMD_BACKEND_COUNT; be++) {
+        ltc_mapper_soa so, sd;
+        if (!ltc_simd_supported((ltc_simd_backend)be))
+            continue;
+        CHECK(ltc_mapper_set_backend(&m, (ltc_simd_backend)be, NULL) == LTC_OK);
+        so.theta_t = o[0]; so.amplitude = o[1]; so.m11 = o[2]; so.m22 = o[3]; so.m31 = o[4];
+        so.fresnel_a = o[5]; so.fresnel_b = o[6];
+        sd.theta_t = d[0]; sd.amplitude = d[1]; sd.m11 = d[2]; sd.m22 = d[3]; sd.m31 = d[4];
+        sd.fresnel_a = d[5]; sd.fresnel_b = d[6];
+        CHECK(ltc_mapper_eval_batch(&m, N, th, r, &so, &sd, NULL) == LTC_OK);
+        for (i = 0; i < N; i++) {
+            CHECK_MSG(o[0][i] == 0.0f && o[4][i] == 0.0f && o[2][i] == o[3][i], "backend %d item %d", be, i);
+            CHECK_MSG(d[0][i] == 0.0f && d[4][i] == 0.0f && d[2][i] == d[3][i], "backend %d item %d d/dr", be, i);
+        }
+    }
+    /* away from normal incidence the lobe is anisotropic: the constraint is not a constant output */
+    {
+        ltc_mapper_lobe l;
+        ltc_mapper_eval(&m, 1.0f, 0.5f, &l, NULL, NULL);
+        CHECK(l.m22 < 0.95f * l.m11 && l.m31 != 0.0f && fabsf(l.theta_t - 1.0f) > 1e-3f);
+    }
+}
+
+/* the Gauss-Newton curvature of the lobe metric: its e is the metric's e; the amplitude entry is exact
+ * (e^2 is quadratic in the amplitude); G is positive semi-definite; near an optimum with a small residual
+ * d^T G d matches the second difference of e^2 along d */
+static void metric_gn(void)
+{
+    static unsigned char mem[1 << 20];
+    ltc_arena a;
+    ltc__metric mt;
+    ltc__lobe_d p, q;
+    double G[15], e, h;
+    ltc_test_rng rng = {31};
+    int k, d;
+    ltc_arena_init(&a, mem, sizeof mem);
+    CHECK(ltc__metric_init(&mt, &a, 0.5, 0.3, 1024, 77u) == LTC_OK);
+    p.theta_t = 0.5;
+    p.amp = 1.0;
+    p.m11 = p.m22 = 0.09;
+    p.m31 = 0.0;
+    ltc__fit_state(&mt, &p, 400);
+    e = ltc__metric_eval(&mt, &p, 1, &p.amp);
+    printf("fitted lobe error %.4f %%\n", 100.0 * e);
+    CHECK_NEAR(ltc__metric_gn(&mt, &p, G), e, 1e-12, 1e-9);
+    h = 1e-3 * p.amp;
+    {
+        double ep, em, e0 = ltc__metric_eval(&mt, &p, 0, NULL);
+        q = p;
+        q.amp += h;
+        ep = ltc__metric_eval(&mt, &q, 0, NULL);
+        q.amp -= 2.0 * h;
+        em = ltc__metric_eval(&mt, &q, 0, NULL);
+        CHECK_NEAR((ep * ep - 2.0 * e0 * e0 + em * em) / (2.0 * h * h), G[5], 1e-9, 1e-6);
+    }
+    for (k = 0; k < 40; k++) {
+        double v[5], Gv = 0.0, fd, ep = 0.0, em = 0.0, len = 0.0;
+        int i, j;
+        for (i = 0; i < 5; i++) {
+            v[i] = ltc_test_uniform(&rng) - 0.5;
+            len += v[i] * v[i];
+        }
+        for (i = 0; i < 5; i++)
+            for (j = 0; j < 5; j++)
+                Gv += v[i] * v[j] * G[i <= j ? i * 5 - i * (i - 1) / 2 + (j - i) : j * 5 - j * (j - 1) / 2 + (i - j)];
+        CHECK(Gv >= -1e-12 * len);
+        if (k >= 8)
+            continue;
+        /* steps small against the lobe: 1e-3 of its width in each parameter */
+        for (d = -1; d <= 1; d += 2) {
+            double s = 1e-3 * d;
+            q = p;
+            q.theta_t += s * v[0] * p.m11;
+            q.amp += s * v[1] * p.amp;
+            q.m11 += s * v[2] * p.m11;
+            q.m22 += s * v[3] * p.m22;
+            q.m31 += s * v[4] * p.m11;
+            if (d < 0)
+                em = ltc__metric_eval(&mt, &q, 0, NULL);
+            else
+                ep = ltc__metric_eval(&mt, &q, 0, NULL);
+        }
+        {
+            double w[5], Gw = 0.0, e0 = ltc__metric_eval(&mt, &p, 0, NULL);
+            w[0] = v[0] * p.m11;
+            w[1] = v[1] * p.amp;
+            w[2] = v[2] * p.m11;
+            w[3] = v[3] * p.m22;
+            w[4] = v[4] * p.m11;
+            for (i = 0; i < 5; i++)
+                for (j = 0; j < 5; j++)
+                    Gw += w[i] * w[j] * G[i <= j ? i * 5 - i * (i - 1) / 2 + (j - i) : j * 5 - j * (j - 1) / 2 + (i - j)];
+            fd = (ep * ep - 2.0 * e0 * e0 + em * em) / (2.0 * 1e-6);
+            printf("direction %d: GN %.6e second difference %.6e\n", k, Gw, fd);
+            CHECK_NEAR(fd, Gw, 1e-9, 0.2);
+        }
+    }
+}
+
 static void weights_file(void)
 {
     ltc_mlp def, back;
@@ -406,9 +566,9 @@ static void weights_file(void)
     buf[100] ^= 0x10;
     CHECK(ltc_mlp_read(&back, buf, n, &a, &err) == LTC_ERR_CHECKSUM);
     buf[100] ^= 0x10;
-    buf[8] = 2;
+    buf[8] = 1; /* version 1 had other output activations: refused */
     CHECK(ltc_mlp_read(&back, buf, n, &a, &err) == LTC_ERR_VERSION);
-    buf[8] = 1;
+    buf[8] = (unsigned char)LTC_MLP_FILE_VERSION;
     buf[0] = 'X';
     CHECK(ltc_mlp_read(&back, buf, n, &a, &err) == LTC_ERR_FORMAT);
     buf[0] = 'L';
@@ -451,7 +611,7 @@ static void weights_decoding(void)
     for (k = 0; k < 5; k++)
         np += (size_t)width[k] * width[k + 1] + width[k + 1];
     memcpy(buf, "LTCMLPW1", 8);
-    put32(buf + 8, 1);
+    put32(buf + 8, LTC_MLP_FILE_VERSION);
     put32(buf + 12, 5);
     for (k = 0; k < 6; k++)
         put32(buf + 16 + 4 * k, width[k]);
@@ -513,21 +673,29 @@ static void training_short(void)
     ltc_port port;
     void *mem;
     ltc__trainer *t;
-    double l0, l1, e0, e1;
+    double l0, l1, e0, e1, lim;
     int e;
     ltc_port_serial(&port);
+    /* distillation (phase 0) from the initial network, then the lobe loss of the distilled network against
+     * the training grid's own per-state limit */
     t = small_trainer(&cfg, &mem, &port);
+    lim = ltc__train_fit_error(t);
     l0 = ltc__train_loss(t, &port, 0);
-    for (e = 0; e < 300; e++)
+    for (e = 0; e < 1200; e++) /* 300 passes over the states in the default 4 mini-batches */
         ltc__train_step(t, &port, 0, 1e-2);
     l1 = ltc__train_loss(t, &port, 0);
-    printf("regression loss %g -> %g (300 steps)\n", l0, l1);
+    e1 = ltc__train_loss(t, &port, 1);
+    printf("distillation loss %g -> %g (1200 steps); lobe loss %g, per-state limit %g\n", l0, l1, e1, lim);
     CHECK(l1 < l0 / 20.0);
+    CHECK(e1 < 2.0 * lim); /* measured 1.5 x; the initial network is at 47 x */
+    free(mem);
+    /* the lobe loss (phase 1) alone, from the initial network */
+    t = small_trainer(&cfg, &mem, &port);
     e0 = ltc__train_loss(t, &port, 1);
     for (e = 0; e < 150; e++)
         ltc__train_step(t, &port, 1, 2e-3);
     e1 = ltc__train_loss(t, &port, 1);
-    printf("lobe loss %g -> %g (150 steps)\n", e0, e1);
+    printf("lobe loss from scratch %g -> %g (150 steps)\n", e0, e1);
     CHECK(e1 < e0 / 1.5);
     free(mem);
 }
@@ -625,7 +793,8 @@ static void regression_guard(void)
 
 LTC_TEST_MAIN({"ggx_normalisation", ggx_normalisation}, {"ggx_reciprocity", ggx_reciprocity},
               {"ggx_albedo", ggx_albedo}, {"ggx_float_double", ggx_float_double}, {"ggx_sampling", ggx_sampling},
-              {"lobe_grad", lobe_grad}, {"mlp_backward", mlp_backward}, {"mapper_derivatives", mapper_derivatives},
-              {"lobes_integrate", lobes_integrate}, {"simd_batch", simd_batch}, {"weights_file", weights_file},
+              {"lobe_pdf_fused", lobe_pdf_fused}, {"lobe_grad", lobe_grad}, {"mlp_backward", mlp_backward}, {"mapper_derivatives", mapper_derivatives},
+              {"lobes_integrate", lobes_integrate}, {"simd_batch", simd_batch}, {"mlp_symmetry", mlp_symmetry},
+              {"metric_gn", metric_gn}, {"weights_file", weights_file},
               {"weights_decoding", weights_decoding}, {"training_short", training_short},
               {"train_determinism", train_determinism}, {"regression_guard", regression_guard})

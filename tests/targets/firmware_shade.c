@@ -16,11 +16,11 @@
 #include "ltcir/port_serial.h"
 #include "ltcir/shade.h"
 
-#define ARENA_BYTES (96u * 1024u)
+#define ARENA_BYTES (112u * 1024u)
 #define POINTS 4
 
 static unsigned char arena_mem[ARENA_BYTES + LTC_ARENA_BASE_ALIGN];
-static unsigned char weights_file[32 * 1024];
+static unsigned char weights_file[48 * 1024]; /* the default weights file is 40 620 bytes */
 
 static void sky(void *user, const float d[3], float rgb[3])
 {

@@ -182,7 +182,7 @@ static ltc_status train_run(ltc_arena *a, const void *cfg)
     return ltc__train_fit_rows(t, NULL, 0, 1);
 }
 #  define TRAIN_JOB                                                                                          \
-      {"mapper_training", "train the MLP mapper, `ltcir fit-mapper` defaults (40 x 32 states, hidden width 40), " \
+      {"mapper_training", "train the MLP mapper, `ltcir fit-mapper` defaults (40 x 32 states, hidden width 56), " \
                           "one worker (each further worker adds one fit scratch)",                           \
        train_bytes, train_run, NULL},
 #else

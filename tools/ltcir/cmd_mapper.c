@@ -213,6 +213,7 @@ typedef struct report_job {
     unsigned n, limit_evals;
     int limit;
     double err[3][8][32]; /* mlp, lut, limit */
+    double fres[2][8][32]; /* mlp, lut: max(|fresnel_a - A|, |fresnel_b - B|) against ltc_ggx_albedo_d (64 x 64) */
     ltc_arena *scratch;
     ltc_status st;
 } report_job;
@@ -228,19 +229,23 @@ static void report_task(void *arg, size_t task, unsigned worker)
         ltc__metric m;
         ltc_mapper_lobe l;
         ltc__lobe_d p;
+        double fa, fb;
         ltc_arena_mark mk = ltc_arena_save(a);
         th[k] = 89.0 * k / 31.0 * PI_D / 180.0;
         if (ltc__metric_init(&m, a, th[k], r, j->n, 5000u + 100u * ri + k) != LTC_OK) {
             j->st = LTC_ERR_NOMEM;
             return;
         }
+        ltc_ggx_albedo_d(ltc_ggx_alpha_d(r), cos(th[k]), 64, &fa, &fb);
         ltc_mapper_eval(&j->mlp, (float)th[k], (float)r, &l, NULL, NULL);
         p = to_d(&l);
         j->err[0][ri][k] = ltc__metric_eval(&m, &p, 0, NULL);
+        j->fres[0][ri][k] = fmax(fabs(l.fresnel_a - fa), fabs(l.fresnel_b - fb));
         ltc_mapper_eval(&j->lut, (float)th[k], (float)r, &l, NULL, NULL);
         p = to_d(&l);
         init[k] = p;
         j->err[1][ri][k] = ltc__metric_eval(&m, &p, 0, NULL);
+        j->fres[1][ri][k] = fmax(fabs(l.fresnel_a - fa), fabs(l.fresnel_b - fb));
         ltc_arena_rewind(a, mk);
     }
     if (j->limit) {
@@ -359,7 +364,7 @@ int cmd_mapper_report(int argc, char **argv)
            n);
     printf("weights: %s; LUT: core/data/ltc_lut_data.c; %u workers, %.1f s\n", wpath ? wpath : "default (core/data)",
            w, tool_seconds() - t0);
-    printf("%-5s | %7s %7s | %7s %7s |", "r", "MLP", "max", "LUT", "max");
+    printf("%-5s | %7s %7s | %7s %7s | %8s |", "r", "MLP", "max", "LUT", "max", "MLP-LUT");
     if (j->limit)
         printf(" %7s %7s |", "limit", "max");
     printf(" %9s %9s %9s | %8s\n", "pub.LUT", "pub.limit", "target", "seed T1");
@@ -367,10 +372,10 @@ int cmd_mapper_report(int argc, char **argv)
         double a, am, b, bm, c, cm;
         stats(j->err[0][ri], &a, &am);
         stats(j->err[1][ri], &b, &bm);
-        printf("%-5.2f | %7.2f %7.2f | %7.2f %7.2f |", report_r[ri], a, am, b, bm);
+        printf("%-5.2f | %7.3f %7.2f | %7.3f %7.2f | %+8.3f |", report_r[ri], a, am, b, bm, a - b);
         if (j->limit) {
             stats(j->err[2][ri], &c, &cm);
-            printf(" %7.2f %7.2f |", c, cm);
+            printf(" %7.3f %7.2f |", c, cm);
         }
         printf(" %9.2f %9.2f %9.2f |", pub_lut[ri], pub_limit[ri], 1.15 * pub_limit[ri] + 0.05);
         if (seed_t1[ri] >= 0.0)
@@ -378,12 +383,26 @@ int cmd_mapper_report(int argc, char **argv)
         else
             printf(" %8s\n", "-");
     }
+    printf("Fresnel terms: max over the angles of max(|fresnel_a - A|, |fresnel_b - B|), A and B by 64 x 64 "
+           "stratified VNDF samples (ltc_ggx_albedo_d)\n");
+    printf("%-5s | %9s %9s\n", "r", "MLP", "LUT");
+    for (ri = 0; ri < 8; ri++) {
+        double fm = 0.0, fl = 0.0;
+        for (k = 0; k < 32; k++) {
+            fm = fmax(fm, j->fres[0][ri][k]);
+            fl = fmax(fl, j->fres[1][ri][k]);
+        }
+        printf("%-5.2f | %9.2e %9.2e\n", report_r[ri], fm, fl);
+    }
     if (verbose)
         for (ri = 0; ri < 8; ri++)
-            for (k = 0; k < 32; k++)
-                printf("state r %.2f theta %5.2f  mlp %8.4f  lut %8.4f%s%.4f\n", report_r[ri], 89.0 * k / 31.0,
-                       100 * j->err[0][ri][k], 100 * j->err[1][ri][k], j->limit ? "  limit " : "",
-                       j->limit ? 100 * j->err[2][ri][k] : 0.0);
+            for (k = 0; k < 32; k++) {
+                printf("state r %.2f theta %5.2f  mlp %8.4f  lut %8.4f", report_r[ri], 89.0 * k / 31.0,
+                       100 * j->err[0][ri][k], 100 * j->err[1][ri][k]);
+                if (j->limit)
+                    printf("  limit %8.4f", 100 * j->err[2][ri][k]);
+                printf("\n");
+            }
     printf("seed T1: the LTC-IR paper's Table 1 on its own (unpublished) metric, roughness 0.05..0.4\n");
     printf("peak_arena_bytes %zu\n", ltc_arena_high_water(&ta.arena));
     tool_arena_free(&ta);
@@ -533,7 +552,7 @@ done:
 /* ---- ltcir fit-mapper ---- */
 int cmd_fit_mapper(int argc, char **argv)
 {
-    unsigned long threads = 0, seed = 1, reg = 1500, lobe = 6000, hidden = 40, rows = 40, cols = 32, ls = 128;
+    unsigned long threads = 0, seed = 1, reg = 40000, lobe = 1500, hidden = 56, rows = 40, cols = 32, ls = 128;
     const char *out = NULL, *out_c = NULL;
     int i, quiet = 0, rc = 0;
     unsigned w, row, k, e;
@@ -542,13 +561,13 @@ int cmd_fit_mapper(int argc, char **argv)
     ltc__train_cfg cfg;
     ltc__trainer *tr;
     tool_progress pr;
-    double t0, t_fit, t_reg, t_lobe, loss = 0.0, loss0 = 0.0;
+    double t0, t_fit, t_reg, t_lobe, loss = 0.0, loss0 = 0.0, lobe_lr = 1e-3;
     ltc__train_cfg_default(&cfg);
     for (i = 1; i < argc; i++) {
         unsigned long *dst = NULL, lo = 0, hi = 0;
         if (!strcmp(argv[i], "--threads")) { dst = &threads; lo = 0; hi = 256; }
         else if (!strcmp(argv[i], "--seed")) { dst = &seed; lo = 0; hi = 0xFFFFFFFFul; }
-        else if (!strcmp(argv[i], "--reg-epochs")) { dst = &reg; lo = 0; hi = 1000000; }
+        else if (!strcmp(argv[i], "--distill-epochs")) { dst = &reg; lo = 0; hi = 10000000; }
         else if (!strcmp(argv[i], "--lobe-epochs")) { dst = &lobe; lo = 0; hi = 1000000; }
         else if (!strcmp(argv[i], "--hidden")) { dst = &hidden; lo = 1; hi = LTC_MLP_MAX_WIDTH; }
         else if (!strcmp(argv[i], "--rows")) { dst = &rows; lo = 2; hi = 1024; }
@@ -560,6 +579,19 @@ int cmd_fit_mapper(int argc, char **argv)
         } else if (!strcmp(argv[i], "--lw-offset") && i + 1 < argc) {
             if (tool_parse_floats(argv[++i], &cfg.lw_offset, 1) || !(cfg.lw_offset >= 0.0))
                 return fprintf(stderr, "ltcir fit-mapper: --lw-offset takes a number >= 0\n"), 2;
+        } else if (!strcmp(argv[i], "--batches") && i + 1 < argc) {
+            unsigned long nb;
+            if (tool_parse_uint(argv[++i], 1, 1024, &nb))
+                return fprintf(stderr, "ltcir fit-mapper: --batches takes 1..1024\n"), 2;
+            cfg.batches = (unsigned)nb;
+        } else if (!strcmp(argv[i], "--lobe-lr") && i + 1 < argc) {
+            if (tool_parse_floats(argv[++i], &lobe_lr, 1) || !(lobe_lr > 0.0))
+                return fprintf(stderr, "ltcir fit-mapper: --lobe-lr takes a positive number\n"), 2;
+        } else if (!strcmp(argv[i], "--fresnel-weight") && i + 1 < argc) {
+            if (tool_parse_floats(argv[++i], &cfg.fresnel_weight, 1) || !(cfg.fresnel_weight >= 0.0))
+                return fprintf(stderr, "ltcir fit-mapper: --fresnel-weight takes a number >= 0\n"), 2;
+        } else if (!strcmp(argv[i], "--fixed-states")) {
+            cfg.jitter = 0;
         } else if (!strcmp(argv[i], "--lr") && i + 1 < argc) {
             if (tool_parse_floats(argv[++i], &cfg.lr, 1) || !(cfg.lr > 0.0))
                 return fprintf(stderr, "ltcir fit-mapper: --lr takes a positive number\n"), 2;
@@ -571,8 +603,10 @@ int cmd_fit_mapper(int argc, char **argv)
             quiet = 1;
         } else {
             fprintf(stderr, "usage: ltcir fit-mapper [--seed N (1)] [--out FILE.ltcmlp] [--out-c FILE.c] [--threads N]\n"
-                            "       [--reg-epochs N (1500)] [--lobe-epochs N (6000)] [--hidden N (40)] [--rows N (40)]\n"
-                            "       [--cols N (32)] [--lobe-samples N (128)] [--lw-offset X (0: unweighted)] [--lr X (0.002)]\n");
+                            "       [--distill-epochs N (%lu)] [--batches N (%u)] [--lr X (%g)] [--lobe-epochs N (%lu)]\n"
+                            "       [--lobe-lr X (%g)] [--lobe-samples N (%lu)] [--hidden N (%lu)] [--rows N (%lu)] [--cols N (%lu)]\n"
+                            "       [--fresnel-weight X (%g)] [--lw-offset X (0: unweighted)] [--fixed-states]\n",
+                    reg, cfg.batches, cfg.lr, lobe, lobe_lr, ls, hidden, rows, cols, cfg.fresnel_weight);
             return strcmp(argv[i], "--help") ? 2 : 0;
         }
     }
@@ -607,24 +641,24 @@ int cmd_fit_mapper(int argc, char **argv)
     ltc__train_prepare(tr, &tp.port);
     t_fit = tool_seconds() - t0;
     t0 = tool_seconds();
-    tool_progress_begin(&pr, "regression", reg, quiet);
+    tool_progress_begin(&pr, "distillation", reg, quiet);
+    loss0 = ltc__train_loss(tr, &tp.port, 0);
     for (e = 0; e < reg; e++) {
-        double lr = cfg.lr * (0.1 + 0.9 * 0.5 * (1.0 + cos(PI_D * e / reg)));
+        double lr = cfg.lr * (0.01 + 0.99 * 0.5 * (1.0 + cos(PI_D * e / reg)));
         loss = ltc__train_step(tr, &tp.port, 0, lr);
-        if (e == 0)
-            loss0 = loss;
-        if (e % 50 == 0)
+        if (e % 200 == 0)
             tool_progress_update(&pr, e);
     }
     tool_progress_end(&pr);
     t_reg = tool_seconds() - t0;
-    printf("regression: loss %.6g -> %.6g in %lu epochs (%.1f s)\n", loss0, reg ? ltc__train_loss(tr, &tp.port, 0) : 0.0,
-           reg, t_reg);
+    printf("distillation: loss %.6g -> %.6g in %lu steps of %u-state mini-batches (%.1f s)\n", loss0,
+           reg ? ltc__train_loss(tr, &tp.port, 0) : loss0, reg, (cfg.rows * cfg.cols + cfg.batches - 1) / cfg.batches,
+           t_reg);
     t0 = tool_seconds();
     tool_progress_begin(&pr, "lobe loss", lobe, quiet);
     loss0 = ltc__train_loss(tr, &tp.port, 1);
     for (e = 0; e < lobe; e++) {
-        double lr = cfg.lr * 0.5 * (0.01 + 0.99 * 0.5 * (1.0 + cos(PI_D * e / lobe)));
+        double lr = lobe_lr * (0.01 + 0.99 * 0.5 * (1.0 + cos(PI_D * e / lobe)));
         loss = ltc__train_step(tr, &tp.port, 1, lr);
         if (e % 25 == 0)
             tool_progress_update(&pr, e);
@@ -671,9 +705,9 @@ int cmd_fit_mapper(int argc, char **argv)
             text t = {0, 0, 0};
             tprintf(&t, "/* core/data/ltc_mlp_default.c -- GENERATED, do not edit. The default LTC mapper weights, "
                         "regenerate with\n *     ltcir fit-mapper --seed %lu --out-c core/data/ltc_mlp_default.c\n"
-                        " * (hidden %lu, rows %lu, cols %lu, lobe samples %lu, %lu + %lu epochs; final lobe loss "
-                        "%.6g). */\n#include \"../mapper_internal.h\"\n\n",
-                    seed, hidden, rows, cols, ls, reg, lobe, loss);
+                        " * (hidden %lu, rows %lu, cols %lu, %lu distillation steps in %u mini-batches, %lu lobe epochs "
+                        "with %lu + %lu samples; final lobe loss %.6g). */\n#include \"../mapper_internal.h\"\n\n",
+                    seed, hidden, rows, cols, reg, cfg.batches, lobe, ls, ls, loss);
             tprintf(&t, "const unsigned ltc__mlp_default_width[LTC_MLP_LAYERS + 1] = {%u, %u, %u, %u, %u, %u};\n\n",
                     width[0], width[1], width[2], width[3], width[4], width[5]);
             tprintf(&t, "/* %zu parameters: layer by layer, W (row-major, out x in) then b */\n"
