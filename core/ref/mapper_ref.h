@@ -80,6 +80,7 @@ typedef struct ltc__train_cfg {
     double lr;              /* Adam step size */
     double fresnel_weight;  /* weight of the squared Fresnel-term error in the lobe loss */
     unsigned batches;       /* distillation (phase 0): mini-batches per pass over the states (1 = full batch) */
+    unsigned lobe_batches;  /* the same for the lobe loss (phase 1) */
     int jitter;             /* lobe loss: 1 = a fresh state in each grid cell and fresh VNDF samples every epoch;
                              * 0 = the grid states and one fixed VNDF sample set */
     double lw_offset;       /* > 0: state weights 1 / (per-state limit + lw_offset), normalised to mean 1; 0: all 1 */

@@ -43,6 +43,7 @@ void ltc__train_cfg_default(ltc__train_cfg *cfg)
     cfg->fresnel_weight = 10.0;
     cfg->jitter = 1;
     cfg->batches = 4;
+    cfg->lobe_batches = 1;
     cfg->lw_offset = 0.0; /* all states weigh the same (measured: better than 1/(limit + 2 %) or + 5 %) */
 }
 
@@ -699,16 +700,17 @@ static void grad_task(void *arg, size_t task, unsigned worker)
             err = sqrt(s2 / t->den[st]);
             {
                 double lw = t->lw[st], wf = t->cfg.fresnel_weight;
-                double sc = lw / (t->ns * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
+                double nsb = (double)t->ns / gj->nb; /* states in this step */
+                double sc = lw / (nsb * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
                 double dA = out[5] - fa, dB = out[6] - fb;
-                loss += lw * err / t->ns + wf * (dA * dA + dB * dB) / t->ns;
+                loss += (lw * err + wf * (dA * dA + dB * dB)) / nsb;
                 gout[0] = gt * sc;
                 gout[1] = ga * sc;
                 gout[2] = g11 * sc;
                 gout[3] = g22 * sc;
                 gout[4] = g31 * sc;
-                gout[5] = 2.0 * wf * dA / t->ns;
-                gout[6] = 2.0 * wf * dB / t->ns;
+                gout[5] = 2.0 * wf * dA / nsb;
+                gout[6] = 2.0 * wf * dB / nsb;
             }
             raw_grad(gout, jd, jx, graw);
         }
@@ -726,8 +728,9 @@ static double compute(ltc__trainer *t, const ltc_port *port, int phase, int all)
     size_t n_tasks;
     gj.t = t;
     gj.phase = phase;
-    /* phase 0 steps use mini-batch epoch % batches (the states congruent to it): fewer, cheaper steps */
-    gj.nb = phase == 0 && !all && t->cfg.batches > 1 ? t->cfg.batches : 1;
+    /* steps use mini-batch epoch % batches (the states congruent to it): fewer, cheaper steps */
+    gj.nb = all ? 1 : (phase == 0 ? t->cfg.batches : t->cfg.lobe_batches);
+    gj.nb = gj.nb > 1 ? gj.nb : 1;
     gj.batch = t->epoch % gj.nb;
     n_tasks = ((t->ns - gj.batch + gj.nb - 1) / gj.nb + GRAIN - 1) / GRAIN;
     ltc_port_run(port, n_tasks, grad_task, &gj);

@@ -5,7 +5,8 @@
  *     sqrt(1 - cos theta)), fitted by Nelder-Mead per cell (`ltcir fit-lut`), bilinear lookup of the
  *     packed inverse {a, b, c, d} of ltcir/ltc.h, the amplitude and the two Fresnel terms;
  *   - LTC_MAPPER_MLP: a five-layer fully connected network (inputs (theta, roughness), four hidden layers,
- *     an output layer of 7 raw outputs o0..o6) trained by `ltcir fit-mapper` on the lobe difference.
+ *     an output layer of 7 raw outputs o0..o6) trained by `ltcir fit-mapper` on the lobe difference; the
+ *     committed default has hidden width 56 (10 143 parameters, docs/mapper.md gives its accuracy).
  *
  * Lobe (DESIGN §4, ltcir/ltc.h): M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]],
  * R(t) = [[cos t,0,-sin t],[0,1,0],[sin t,0,cos t]], lobe = amplitude * D_M (D_M integrates to 1). Frame:

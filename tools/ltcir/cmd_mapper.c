@@ -584,6 +584,11 @@ int cmd_fit_mapper(int argc, char **argv)
             if (tool_parse_uint(argv[++i], 1, 1024, &nb))
                 return fprintf(stderr, "ltcir fit-mapper: --batches takes 1..1024\n"), 2;
             cfg.batches = (unsigned)nb;
+        } else if (!strcmp(argv[i], "--lobe-batches") && i + 1 < argc) {
+            unsigned long nb;
+            if (tool_parse_uint(argv[++i], 1, 1024, &nb))
+                return fprintf(stderr, "ltcir fit-mapper: --lobe-batches takes 1..1024\n"), 2;
+            cfg.lobe_batches = (unsigned)nb;
         } else if (!strcmp(argv[i], "--lobe-lr") && i + 1 < argc) {
             if (tool_parse_floats(argv[++i], &lobe_lr, 1) || !(lobe_lr > 0.0))
                 return fprintf(stderr, "ltcir fit-mapper: --lobe-lr takes a positive number\n"), 2;
@@ -604,9 +609,11 @@ int cmd_fit_mapper(int argc, char **argv)
         } else {
             fprintf(stderr, "usage: ltcir fit-mapper [--seed N (1)] [--out FILE.ltcmlp] [--out-c FILE.c] [--threads N]\n"
                             "       [--distill-epochs N (%lu)] [--batches N (%u)] [--lr X (%g)] [--lobe-epochs N (%lu)]\n"
-                            "       [--lobe-lr X (%g)] [--lobe-samples N (%lu)] [--hidden N (%lu)] [--rows N (%lu)] [--cols N (%lu)]\n"
-                            "       [--fresnel-weight X (%g)] [--lw-offset X (0: unweighted)] [--fixed-states]\n",
-                    reg, cfg.batches, cfg.lr, lobe, lobe_lr, ls, hidden, rows, cols, cfg.fresnel_weight);
+                            "       [--lobe-lr X (%g)] [--lobe-batches N (%u)] [--lobe-samples N (%lu)] [--hidden N (%lu)]\n"
+                            "       [--rows N (%lu)] [--cols N (%lu)]"
+                            " [--fresnel-weight X (%g)] [--lw-offset X (0: unweighted)] [--fixed-states]\n",
+                    reg, cfg.batches, cfg.lr, lobe, lobe_lr, cfg.lobe_batches, ls, hidden, rows, cols,
+                    cfg.fresnel_weight);
             return strcmp(argv[i], "--help") ? 2 : 0;
         }
     }
