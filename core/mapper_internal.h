@@ -30,12 +30,15 @@ static inline float ltc__mlp_input0(float theta)
     return 2.0f * (0.5f * theta / LTC_MAPPER_THETA_MAX + logf(cosf(theta)) * (-0.10544517f)) - 1.0f;
 }
 
-/* the activations, float */
-static inline float ltc__act_s(float x) { return 0.5f + 0.5f * x / sqrtf(1.0f + x * x); }
-static inline float ltc__act_ds(float x)
+/* the activations, float, with the same operations in the same order as the batch kernel
+ * (core/kernels/mapper_mlp.c), so that its scalar instance gives these bits.
+ * s(x) = 0.5 + 0.5 x / sqrt(1 + x^2); *d = s'(x) */
+static inline float ltc__act_s(float x, float *d)
 {
-    float r = 1.0f / sqrtf(1.0f + x * x);
-    return 0.5f * r * r * r;
+    float r = 1.0f / sqrtf(x * x + 1.0f);
+    if (d)
+        *d = 0.5f * (r * (r * r));
+    return 0.5f * x * r + 0.5f;
 }
 /* E(x) = (1 + x/256)^256, x clamped to [-200, 60]; *d = E'(x) (0 where clamped) */
 static inline float ltc__act_e(float x, float *d)

@@ -21,7 +21,7 @@ size_t ltc_mlp_param_count(const ltc_mlp *mlp)
 void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7], float dout[7])
 {
     float h[LTC_MLP_MAX_WIDTH], dh[LTC_MLP_MAX_WIDTH], z[LTC_MLP_MAX_WIDTH], dz[LTC_MLP_MAX_WIDTH];
-    float o[LTC_MLP_OUTPUTS], dob[LTC_MLP_OUTPUTS], alpha, dalpha, e, de, s, sn, ic;
+    float o[LTC_MLP_OUTPUTS], dob[LTC_MLP_OUTPUTS], alpha, dalpha, e, de, s, ds, ip, sn, ic;
     unsigned k, i, j;
     h[0] = ltc__mlp_input0(theta);
     h[1] = 2.0f * roughness - 1.0f;
@@ -66,7 +66,7 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     sn = sinf(theta);
     ic = 1.0f / (cosf(theta) + 0.05f);
     out[0] = theta + alpha * sn * o[0];
-    out[1] = 1.25f * ltc__act_s(o[1]);
+    out[1] = 1.25f * ltc__act_s(o[1], &ds);
     e = ltc__act_e(o[2], &de);
     out[2] = alpha * e;
     if (dout)
@@ -76,19 +76,21 @@ void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7
     if (dout)
         dout[3] = dout[2] * e + out[2] * de * sn * dob[3];
     out[4] = roughness * sn * o[4] * ic;
+    /* the two logistics g = E / (1 + E) as E * (1 / (1 + E)), g' = E' (1 / (1 + E))^2 */
     e = ltc__act_e(o[5], &de);
-    out[5] = e / (1.0f + e);
+    ip = 1.0f / (1.0f + e);
+    out[5] = e * ip;
     if (dout)
-        dout[5] = de / ((1.0f + e) * (1.0f + e)) * dob[5];
+        dout[5] = de * (ip * ip) * dob[5];
     e = ltc__act_e(o[6], &de);
-    s = e / (1.0f + e);                         /* logistic with E for exp: resolves tiny ratios */
-    de = de / ((1.0f + e) * (1.0f + e));        /* its derivative */
+    ip = 1.0f / (1.0f + e);
+    s = e * ip;
     out[6] = out[5] * s;
     if (dout) {
         dout[0] = sn * (dalpha * o[0] + alpha * dob[0]);
-        dout[1] = 1.25f * ltc__act_ds(o[1]) * dob[1];
+        dout[1] = 1.25f * (ds * dob[1]);
         dout[4] = sn * (o[4] + roughness * dob[4]) * ic;
-        dout[6] = dout[5] * s + out[5] * de * dob[6];
+        dout[6] = dout[5] * s + out[5] * (de * (ip * ip) * dob[6]);
     }
 }
 

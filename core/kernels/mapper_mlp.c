@@ -34,8 +34,8 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
     const ltc_vf one = ltc_v_set1(1.0f);
     unsigned k, i, j;
     {
-        /* the input warp and cos theta need log/cos: computed per lane in scalar code (a few ns per state,
-         * against ~3500 multiply-adds of the network) */
+        /* the input warp, sin theta and cos theta need log/sin/cos: computed per lane in scalar code (a few ns
+         * per state, against ~10 000 multiply-adds of the default network) */
         float x0[LTC_VW], cs[LTC_VW], ss[LTC_VW];
         for (i = 0; i < (unsigned)LTC_VW; i++) {
             float t = tin[i] < 0.0f ? 0.0f : (tin[i] > LTC_MAPPER_THETA_MAX ? LTC_MAPPER_THETA_MAX : tin[i]);
@@ -98,10 +98,11 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
     dres[1] = ltc_v_mul(ltc_v_set1(1.25f), ltc_v_mul(ds, dz[1]));
     e = v_e(z[2], &de);
     res[2] = ltc_v_mul(alpha, e);
-    dres[2] = ltc_v_fma(dalpha, e, ltc_v_mul(alpha, ltc_v_mul(de, dz[2])));
+    /* products associated as in core/mlp.c, so that the scalar back end gives its bits */
+    dres[2] = ltc_v_fma(dalpha, e, ltc_v_mul(ltc_v_mul(alpha, de), dz[2]));
     e = v_e(ltc_v_mul(sn, z[3]), &de);
     res[3] = ltc_v_mul(res[2], e);
-    dres[3] = ltc_v_fma(dres[2], e, ltc_v_mul(res[2], ltc_v_mul(de, ltc_v_mul(sn, dz[3]))));
+    dres[3] = ltc_v_fma(dres[2], e, ltc_v_mul(ltc_v_mul(ltc_v_mul(res[2], de), sn), dz[3]));
     res[4] = ltc_v_mul(ltc_v_mul(ltc_v_mul(r, sn), z[4]), icos);
     dres[4] = ltc_v_mul(ltc_v_mul(sn, ltc_v_fma(r, dz[4], z[4])), icos);
     e = v_e(z[5], &de);

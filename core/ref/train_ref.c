@@ -504,8 +504,9 @@ ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port)
 {
     double sum = 0.0;
     unsigned i;
-    /* each state's lobe error is weighted by 1 / (its own per-state limit + lw_offset, default 2 %), normalised to mean 1, so
-     * that low-roughness states (limit ~0.2 %) count as much as rough ones (limit ~10 %) */
+    /* with lw_offset > 0 each state's lobe error is weighted by 1 / (its own per-state limit + lw_offset),
+     * normalised to mean 1, so that low-roughness states (limit ~0.2 %) count more; the default (0) weighs all
+     * states the same */
     for (i = 0; i < t->ns; i++) {
         t->lw[i] = t->cfg.lw_offset > 0.0 ? 1.0 / (t->fit_err[i] + t->cfg.lw_offset) : 1.0;
         sum += t->lw[i];
@@ -528,6 +529,13 @@ static void jitter_state(const ltc__trainer *t, unsigned st, uint64_t *rs, doubl
 }
 
 /* ---- loss and gradient ---- */
+/* entry (i, j) of a symmetric 5 x 5 matrix stored as its upper triangle, row by row (ltc__metric_gn) */
+static double gn_at(const double *G, unsigned i, unsigned j)
+{
+    unsigned a = i < j ? i : j, b = i < j ? j : i;
+    return G[a * 5 - a * (a - 1) / 2 + (b - a)];
+}
+
 typedef struct grad_job {
     ltc__trainer *t;
     int phase;
@@ -546,176 +554,176 @@ static void grad_task(void *arg, size_t task, unsigned worker)
         g[i] = 0.0;
     ltc_partition_range((t->ns - gj->batch + gj->nb - 1) / gj->nb, GRAIN, task, &b, &e);
     for (m0 = b; m0 < e; m0 += NSG) {
-      cache cs[NSG];
-      double gr[NSG][7];
-      double ths[NSG], ros[NSG];
-      uint64_t rss[NSG];
-      unsigned sq, nq = (unsigned)(e - m0 < NSG ? e - m0 : NSG);
-      for (sq = 0; sq < nq; sq++) {
-        st = (m0 + sq) * gj->nb + gj->batch;
-        ths[sq] = t->theta[st];
-        ros[sq] = t->rough[st];
-        rss[sq] = 0;
-        if (gj->phase == 1 && t->cfg.jitter) {
-            /* a fresh state in this slot's cell (and below, fresh stratified VNDF directions) every epoch: the
-             * network sees the continuum of states, and no fixed sample set to fit */
-            rss[sq] = (t->cfg.seed + 1) * 0xA24BAED4963EE407ull + t->epoch * 0x9FB21C651E98DF25ull +
-                      st * 0xD6E8FEB86659FD93ull;
-            jitter_state(t, (unsigned)st, &rss[sq], &ths[sq], &ros[sq]);
+        cache cs[NSG];
+        double gr[NSG][7];
+        double ths[NSG], ros[NSG];
+        uint64_t rss[NSG];
+        unsigned sq, nq = (unsigned)(e - m0 < NSG ? e - m0 : NSG);
+        for (sq = 0; sq < nq; sq++) {
+            st = (m0 + sq) * gj->nb + gj->batch;
+            ths[sq] = t->theta[st];
+            ros[sq] = t->rough[st];
+            rss[sq] = 0;
+            if (gj->phase == 1 && t->cfg.jitter) {
+                /* a fresh state in this slot's cell (and below, fresh stratified VNDF directions) every epoch: the
+                 * network sees the continuum of states, and no fixed sample set to fit */
+                rss[sq] = (t->cfg.seed + 1) * 0xA24BAED4963EE407ull + t->epoch * 0x9FB21C651E98DF25ull +
+                          st * 0xD6E8FEB86659FD93ull;
+                jitter_state(t, (unsigned)st, &rss[sq], &ths[sq], &ros[sq]);
+            }
         }
-      }
-      net_forward(t->width, t->params, ths, ros, nq, cs);
-      for (sq = 0; sq < nq; sq++) {
-        cache *cp = &cs[sq];
-        double *graw = gr[sq], out[7], jd[7], jx[2], gout[7];
-        st = (m0 + sq) * gj->nb + gj->batch;
-        if (gj->phase == 0) {
-            /* distillation: the Gauss-Newton model of each state's lobe error around its fitted lobe,
-             * e ~ sqrt(e*^2 + d^T G d) (quadratic near the fit, linear far from it), plus the Fresnel terms */
-            const ltc__lobe_d *p = &t->fit[st];
-            const double *G = t->gn + st * 15;
-            double d[5], Gd[5], q = 0.0, e0 = t->fit_err[st], L, wf = t->cfg.fresnel_weight, lw = t->lw[st];
-            double dA, dB;
-            unsigned a, a2;
-            double sc = (double)gj->nb / t->ns;
-            map_outputs(cp->h[5], t->theta[st], t->rough[st], out, jd, jx);
-            d[0] = out[0] - p->theta_t;
-            d[1] = out[1] - p->amp;
-            d[2] = out[2] - p->m11;
-            d[3] = out[3] - p->m22;
-            d[4] = out[4] - p->m31;
-            for (a = 0; a < 5; a++) {
-                Gd[a] = 0.0;
-                for (a2 = 0; a2 < 5; a2++)
-                    Gd[a] += G[a <= a2 ? a * 5 - a * (a - 1) / 2 + (a2 - a) : a2 * 5 - a2 * (a2 - 1) / 2 + (a - a2)] * d[a2];
-                q += d[a] * Gd[a];
-            }
-            L = sqrt(e0 * e0 + (q > 0.0 ? q : 0.0));
-            L = L > 1e-12 ? L : 1e-12;
-            dA = out[5] - t->fa[st];
-            dB = out[6] - t->fb[st];
-            loss += sc * (lw * L + wf * (dA * dA + dB * dB));
-            for (a = 0; a < 5; a++)
-                gout[a] = sc * lw * Gd[a] / L;
-            gout[5] = sc * 2.0 * wf * dA;
-            gout[6] = sc * 2.0 * wf * dB;
-            raw_grad(gout, jd, jx, graw);
-        } else {
-            double ct, sn, m11, m22, m31, amp, s2 = 0.0, ga = 0.0, gt = 0.0, g11 = 0.0, g22 = 0.0, g31 = 0.0, err;
-            double th = ths[sq], ro = ros[sq], fa = t->fa[st], fb = t->fb[st];
-            const double *dir = t->dir + st * n2 * 3, *f = t->f + st * n2, *w = t->w + st * n2;
-            unsigned q, nh = n2 / 2, nx = 1, ny;
-            uint64_t rs = rss[sq];
-            if (t->cfg.jitter) {
-                nx = (unsigned)sqrt((double)nh);
-                while (nx > 1 && nh % nx)
-                    nx--;
-                fa = fb = 0.0;
-            }
-            ny = nh / nx;
-            map_outputs(cp->h[5], th, ro, out, jd, jx);
-            ct = cos(out[0]);
-            sn = sin(out[0]);
-            amp = out[1];
-            m11 = out[2];
-            m22 = out[3];
-            m31 = out[4];
-            {
-                double va[3], al = ltc_ggx_alpha_d(ro), M[9], det = 1.0 / (m11 * m22), den = 0.0, lv;
-                double phi = 2.0 * PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
-                double cr = cos(phi), sr = sin(phi);
-                va[0] = sin(th);
-                va[1] = 0.0;
-                va[2] = cos(th);
-                lv = ltc_ggx_lambda_d(al, va[2]);
-                M[0] = ct * m11 - sn * m31; M[1] = 0.0; M[2] = -sn;
-                M[3] = 0.0; M[4] = m22; M[5] = 0.0;
-                M[6] = sn * m11 + ct * m31; M[7] = 0.0; M[8] = ct;
-                for (q = 0; q < n2; q++) {
-                    double wv[3], fq, pg, wq;
-                    double rx, ry, rz, ux, uy, uz, qq, D, r;
-                    if (q < nh && t->cfg.jitter) {
-                        double u1 = (q / ny + ltc__uniform(&rs)) / nx, u2 = (q % ny + ltc__uniform(&rs)) / ny;
-                        pg = ltc_ggx_sample_d(al, va, u1, u2, wv);
-                        fq = 0.0;
-                        if (wv[2] > 0.0 && pg > 0.0) {
-                            /* f / pdf = G2 / G1(v); the same samples estimate the two Fresnel terms */
-                            double ratio = (1.0 + lv) / (1.0 + lv + ltc_ggx_lambda_d(al, wv[2]));
-                            double vh = sqrt(0.5 * (1.0 + va[0] * wv[0] + va[2] * wv[2])), x5 = 1.0 - vh;
-                            x5 = x5 > 0.0 ? x5 : 0.0;
-                            x5 = x5 * x5 * x5 * x5 * x5;
-                            fq = pg * ratio;
-                            fa += ratio / nh;
-                            fb += ratio * x5 / nh;
-                        }
-                    } else if (q < nh) {
-                        wv[0] = dir[3 * q];
-                        wv[1] = dir[3 * q + 1];
-                        wv[2] = dir[3 * q + 2];
-                        fq = f[q];
-                        pg = w[q];
-                    } else {
-                        const double *c0 = dir + 3 * q;
-                        double cx = cr * c0[0] - sr * c0[1], cy = sr * c0[0] + cr * c0[1], cz = c0[2], len;
-                        wv[0] = M[0] * cx + M[2] * cz;
-                        wv[1] = M[4] * cy;
-                        wv[2] = M[6] * cx + M[8] * cz;
-                        len = sqrt(wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]);
-                        wv[0] /= len;
-                        wv[1] /= len;
-                        wv[2] /= len;
-                        ltc__ggx_lobe_pdf_d(al, va, lv, wv, &fq, &pg);
-                    }
-                    rx = ct * wv[0] + sn * wv[2];
-                    ry = wv[1];
-                    rz = -sn * wv[0] + ct * wv[2];
-                    ux = rx / m11;
-                    uy = ry / m22;
-                    uz = rz - m31 * ux;
-                    qq = ux * ux + uy * uy + uz * uz;
-                    D = (uz > 0.0 && qq > 0.0) ? det * uz / (PI_D * qq * qq) : 0.0;
-                    wq = 0.5 * (pg + D);
-                    if (!(wq > 0.0))
-                        continue;
-                    wq = 1.0 / wq;
-                    den += wq * fq * fq;
-                    r = amp * D - fq;
-                    s2 += wq * r * r;
-                    if (D > 0.0) {
-                        double kq = 4.0 / qq, cw = 2.0 * wq * r, dux, duz, gD;
-                        ga += cw * D;
-                        gD = cw * amp * D;
-                        dux = rz / m11;
-                        duz = -rx - m31 * dux;
-                        gt += gD * (duz / uz - kq * (ux * dux + uz * duz));
-                        dux = -ux / m11;
-                        duz = m31 * ux / m11;
-                        g11 += gD * (duz / uz - 1.0 / m11 - kq * (ux * dux + uz * duz));
-                        g22 += gD * (-1.0 / m22 + kq * uy * uy / m22);
-                        g31 += gD * (-ux / uz + kq * uz * ux);
-                    }
+        net_forward(t->width, t->params, ths, ros, nq, cs);
+        for (sq = 0; sq < nq; sq++) {
+            cache *cp = &cs[sq];
+            double *graw = gr[sq], out[7], jd[7], jx[2], gout[7];
+            st = (m0 + sq) * gj->nb + gj->batch;
+            if (gj->phase == 0) {
+                /* distillation: the Gauss-Newton model of each state's lobe error around its fitted lobe,
+                 * e ~ sqrt(e*^2 + d^T G d) (quadratic near the fit, linear far from it), plus the Fresnel terms */
+                const ltc__lobe_d *p = &t->fit[st];
+                const double *G = t->gn + st * 15;
+                double d[5], Gd[5], q = 0.0, e0 = t->fit_err[st], L, wf = t->cfg.fresnel_weight, lw = t->lw[st];
+                double dA, dB;
+                unsigned a, a2;
+                double sc = (double)gj->nb / t->ns;
+                map_outputs(cp->h[5], t->theta[st], t->rough[st], out, jd, jx);
+                d[0] = out[0] - p->theta_t;
+                d[1] = out[1] - p->amp;
+                d[2] = out[2] - p->m11;
+                d[3] = out[3] - p->m22;
+                d[4] = out[4] - p->m31;
+                for (a = 0; a < 5; a++) {
+                    Gd[a] = 0.0;
+                    for (a2 = 0; a2 < 5; a2++)
+                        Gd[a] += gn_at(G, a, a2) * d[a2];
+                    q += d[a] * Gd[a];
                 }
-                t->den[st] = den > 0.0 ? den : 1e-300;
+                L = sqrt(e0 * e0 + (q > 0.0 ? q : 0.0));
+                L = L > 1e-12 ? L : 1e-12;
+                dA = out[5] - t->fa[st];
+                dB = out[6] - t->fb[st];
+                loss += sc * (lw * L + wf * (dA * dA + dB * dB));
+                for (a = 0; a < 5; a++)
+                    gout[a] = sc * lw * Gd[a] / L;
+                gout[5] = sc * 2.0 * wf * dA;
+                gout[6] = sc * 2.0 * wf * dB;
+                raw_grad(gout, jd, jx, graw);
+            } else {
+                double ct, sn, m11, m22, m31, amp, s2 = 0.0, ga = 0.0, gt = 0.0, g11 = 0.0, g22 = 0.0, g31 = 0.0, err;
+                double th = ths[sq], ro = ros[sq], fa = t->fa[st], fb = t->fb[st];
+                const double *dir = t->dir + st * n2 * 3, *f = t->f + st * n2, *w = t->w + st * n2;
+                unsigned q, nh = n2 / 2, nx = 1, ny;
+                uint64_t rs = rss[sq];
+                if (t->cfg.jitter) {
+                    nx = (unsigned)sqrt((double)nh);
+                    while (nx > 1 && nh % nx)
+                        nx--;
+                    fa = fb = 0.0;
+                }
+                ny = nh / nx;
+                map_outputs(cp->h[5], th, ro, out, jd, jx);
+                ct = cos(out[0]);
+                sn = sin(out[0]);
+                amp = out[1];
+                m11 = out[2];
+                m22 = out[3];
+                m31 = out[4];
+                {
+                    double va[3], al = ltc_ggx_alpha_d(ro), M[9], det = 1.0 / (m11 * m22), den = 0.0, lv;
+                    double phi = 2.0 * PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
+                    double cr = cos(phi), sr = sin(phi);
+                    va[0] = sin(th);
+                    va[1] = 0.0;
+                    va[2] = cos(th);
+                    lv = ltc_ggx_lambda_d(al, va[2]);
+                    M[0] = ct * m11 - sn * m31; M[1] = 0.0; M[2] = -sn;
+                    M[3] = 0.0; M[4] = m22; M[5] = 0.0;
+                    M[6] = sn * m11 + ct * m31; M[7] = 0.0; M[8] = ct;
+                    for (q = 0; q < n2; q++) {
+                        double wv[3], fq, pg, wq;
+                        double rx, ry, rz, ux, uy, uz, qq, D, r;
+                        if (q < nh && t->cfg.jitter) {
+                            double u1 = (q / ny + ltc__uniform(&rs)) / nx, u2 = (q % ny + ltc__uniform(&rs)) / ny;
+                            pg = ltc_ggx_sample_d(al, va, u1, u2, wv);
+                            fq = 0.0;
+                            if (wv[2] > 0.0 && pg > 0.0) {
+                                /* f / pdf = G2 / G1(v); the same samples estimate the two Fresnel terms */
+                                double ratio = (1.0 + lv) / (1.0 + lv + ltc_ggx_lambda_d(al, wv[2]));
+                                double vh = sqrt(0.5 * (1.0 + va[0] * wv[0] + va[2] * wv[2])), x5 = 1.0 - vh;
+                                x5 = x5 > 0.0 ? x5 : 0.0;
+                                x5 = x5 * x5 * x5 * x5 * x5;
+                                fq = pg * ratio;
+                                fa += ratio / nh;
+                                fb += ratio * x5 / nh;
+                            }
+                        } else if (q < nh) {
+                            wv[0] = dir[3 * q];
+                            wv[1] = dir[3 * q + 1];
+                            wv[2] = dir[3 * q + 2];
+                            fq = f[q];
+                            pg = w[q];
+                        } else {
+                            const double *c0 = dir + 3 * q;
+                            double cx = cr * c0[0] - sr * c0[1], cy = sr * c0[0] + cr * c0[1], cz = c0[2], len;
+                            wv[0] = M[0] * cx + M[2] * cz;
+                            wv[1] = M[4] * cy;
+                            wv[2] = M[6] * cx + M[8] * cz;
+                            len = sqrt(wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]);
+                            wv[0] /= len;
+                            wv[1] /= len;
+                            wv[2] /= len;
+                            ltc__ggx_lobe_pdf_d(al, va, lv, wv, &fq, &pg);
+                        }
+                        rx = ct * wv[0] + sn * wv[2];
+                        ry = wv[1];
+                        rz = -sn * wv[0] + ct * wv[2];
+                        ux = rx / m11;
+                        uy = ry / m22;
+                        uz = rz - m31 * ux;
+                        qq = ux * ux + uy * uy + uz * uz;
+                        D = (uz > 0.0 && qq > 0.0) ? det * uz / (PI_D * qq * qq) : 0.0;
+                        wq = 0.5 * (pg + D);
+                        if (!(wq > 0.0))
+                            continue;
+                        wq = 1.0 / wq;
+                        den += wq * fq * fq;
+                        r = amp * D - fq;
+                        s2 += wq * r * r;
+                        if (D > 0.0) {
+                            double kq = 4.0 / qq, cw = 2.0 * wq * r, dux, duz, gD;
+                            ga += cw * D;
+                            gD = cw * amp * D;
+                            dux = rz / m11;
+                            duz = -rx - m31 * dux;
+                            gt += gD * (duz / uz - kq * (ux * dux + uz * duz));
+                            dux = -ux / m11;
+                            duz = m31 * ux / m11;
+                            g11 += gD * (duz / uz - 1.0 / m11 - kq * (ux * dux + uz * duz));
+                            g22 += gD * (-1.0 / m22 + kq * uy * uy / m22);
+                            g31 += gD * (-ux / uz + kq * uz * ux);
+                        }
+                    }
+                    t->den[st] = den > 0.0 ? den : 1e-300;
+                }
+                err = sqrt(s2 / t->den[st]);
+                {
+                    double lw = t->lw[st], wf = t->cfg.fresnel_weight;
+                    double nsb = (double)t->ns / gj->nb; /* states in this step */
+                    double sc = lw / (nsb * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
+                    double dA = out[5] - fa, dB = out[6] - fb;
+                    loss += (lw * err + wf * (dA * dA + dB * dB)) / nsb;
+                    gout[0] = gt * sc;
+                    gout[1] = ga * sc;
+                    gout[2] = g11 * sc;
+                    gout[3] = g22 * sc;
+                    gout[4] = g31 * sc;
+                    gout[5] = 2.0 * wf * dA / nsb;
+                    gout[6] = 2.0 * wf * dB / nsb;
+                }
+                raw_grad(gout, jd, jx, graw);
             }
-            err = sqrt(s2 / t->den[st]);
-            {
-                double lw = t->lw[st], wf = t->cfg.fresnel_weight;
-                double nsb = (double)t->ns / gj->nb; /* states in this step */
-                double sc = lw / (nsb * 2.0 * (err > 1e-12 ? err : 1e-12) * t->den[st]);
-                double dA = out[5] - fa, dB = out[6] - fb;
-                loss += (lw * err + wf * (dA * dA + dB * dB)) / nsb;
-                gout[0] = gt * sc;
-                gout[1] = ga * sc;
-                gout[2] = g11 * sc;
-                gout[3] = g22 * sc;
-                gout[4] = g31 * sc;
-                gout[5] = 2.0 * wf * dA / nsb;
-                gout[6] = 2.0 * wf * dB / nsb;
-            }
-            raw_grad(gout, jd, jx, graw);
         }
-      }
-      net_backward(t->width, t->params, cs, (const double(*)[7])gr, nq, g);
+        net_backward(t->width, t->params, cs, (const double(*)[7])gr, nq, g);
     }
     t->loss_tasks[task] = loss;
 }

@@ -401,6 +401,11 @@ static void simd_batch(void)
                 ltc_mapper_lobe l, dl;
                 ltc_mapper_eval(&m[b], th[i], r[i], &l, &dl, NULL);
                 for (k = 0; k < 7; k++) {
+                    if (be == LTC_SIMD_SCALAR) /* the batch kernel's scalar instance gives the scalar call's bits */
+                        CHECK_MSG(o[k][i] == lobe_field(&l, k) && d[k][i] == lobe_field(&dl, k),
+                                  "%s scalar batch item %d output %d: %.9g vs %.9g, d %.9g vs %.9g", b ? "lut" : "mlp",
+                                  i, k, (double)o[k][i], (double)lobe_field(&l, k), (double)d[k][i],
+                                  (double)lobe_field(&dl, k));
                     CHECK_MSG(fabsf(o[k][i] - lobe_field(&l, k)) <= 1e-5f + 1e-4f * fabsf(lobe_field(&l, k)),
                               "%s backend %d item %d output %d", b ? "lut" : "mlp", be, i, k);
                     CHECK_MSG(fabsf(d[k][i] - lobe_field(&dl, k)) <= 1e-4f + 1e-3f * fabsf(lobe_field(&dl, k)),
@@ -463,6 +468,13 @@ static void mlp_symmetry(void)
     }
 }
 
+/* entry (i, j) of ltc__metric_gn's upper-triangle storage */
+static double gn_entry(const double *G, int i, int j)
+{
+    int a = i < j ? i : j, b = i < j ? j : i;
+    return G[a * 5 - a * (a - 1) / 2 + (b - a)];
+}
+
 /* the Gauss-Newton curvature of the lobe metric: its e is the metric's e; the amplitude entry is exact
  * (e^2 is quadratic in the amplitude); G is positive semi-definite; near an optimum with a small residual
  * d^T G d matches the second difference of e^2 along d */
@@ -504,7 +516,7 @@ static void metric_gn(void)
         }
         for (i = 0; i < 5; i++)
             for (j = 0; j < 5; j++)
-                Gv += v[i] * v[j] * G[i <= j ? i * 5 - i * (i - 1) / 2 + (j - i) : j * 5 - j * (j - 1) / 2 + (i - j)];
+                Gv += v[i] * v[j] * gn_entry(G, i, j);
         CHECK(Gv >= -1e-12 * len);
         if (k >= 8)
             continue;
@@ -531,7 +543,7 @@ static void metric_gn(void)
             w[4] = v[4] * p.m11;
             for (i = 0; i < 5; i++)
                 for (j = 0; j < 5; j++)
-                    Gw += w[i] * w[j] * G[i <= j ? i * 5 - i * (i - 1) / 2 + (j - i) : j * 5 - j * (j - 1) / 2 + (i - j)];
+                    Gw += w[i] * w[j] * gn_entry(G, i, j);
             fd = (ep * ep - 2.0 * e0 * e0 + em * em) / (2.0 * 1e-6);
             printf("direction %d: GN %.6e second difference %.6e\n", k, Gw, fd);
             CHECK_NEAR(fd, Gw, 1e-9, 0.2);
