@@ -74,10 +74,10 @@ typedef struct ltc__train_cfg {
     uint64_t seed;          /* weight initialisation and sample jitter */
     unsigned hidden;        /* width of the four hidden layers (<= 64) */
     unsigned rows, cols;    /* training states: rows roughness values x cols incidence angles */
-    unsigned fit_samples;   /* samples per half of the per-state Nelder-Mead fits (the regression targets) */
+    unsigned fit_samples;   /* samples per half of the per-state Nelder-Mead fits (the distillation targets) */
     unsigned fit_evals;     /* Nelder-Mead evaluations per state */
     unsigned lobe_samples;  /* samples per half and state of the lobe loss */
-    double lr;              /* Adam step size */
+    double lr;              /* Adam step size of the distillation (the tool decays it; the lobe loss has its own) */
     double fresnel_weight;  /* weight of the squared Fresnel-term error in the lobe loss */
     unsigned batches;       /* distillation (phase 0): mini-batches per pass over the states (1 = full batch) */
     unsigned lobe_batches;  /* the same for the lobe loss (phase 1) */
@@ -93,16 +93,17 @@ typedef struct ltc__trainer ltc__trainer;
 /* Arena bytes for a trainer using `workers` workers. */
 size_t ltc__train_bytes(const ltc__train_cfg *cfg, unsigned workers);
 ltc_status ltc__train_init(ltc__trainer **out, const ltc__train_cfg *cfg, unsigned workers, ltc_arena *arena);
-/* Per-state fits of rows [row_begin, row_end), one port task per row (call in chunks for progress). */
+/* Per-state fits of rows [row_begin, row_end) and their Gauss-Newton curvatures, one port task per row (call
+ * in chunks for progress). */
 ltc_status ltc__train_fit_rows(ltc__trainer *t, const ltc_port *port, unsigned row_begin, unsigned row_end);
-/* After all rows: regression targets, lobe-loss samples and Fresnel targets. */
+/* After all rows: state weights, the fixed lobe-loss samples (cfg.jitter = 0) and the Fresnel targets. */
 ltc_status ltc__train_prepare(ltc__trainer *t, const ltc_port *port);
 /* One Adam step. phase 0, distillation: mini-batch `epoch % batches` of the grid states (those congruent to
  * it), loss = mean over states of sqrt(e*^2 + d^T G d) (e* the state's fit error, G its Gauss-Newton
  * curvature, d the network's (theta_t, amplitude, m11, m22, m31) minus the fit) + fresnel_weight * squared
- * Fresnel error; phase 1, full batch: the lobe loss (mean over states of the relative L2 lobe error e +
- * fresnel_weight * squared Fresnel error; with cfg.jitter, states and VNDF samples drawn afresh each epoch).
- * Returns the loss before the step (of the mini-batch in phase 0). */
+ * Fresnel error; phase 1, mini-batch `epoch % lobe_batches` (default: all states): the lobe loss (mean over
+ * states of the relative L2 lobe error e + fresnel_weight * squared Fresnel error; with cfg.jitter, states and
+ * VNDF samples drawn afresh each epoch). Returns the loss before the step (of the step's mini-batch). */
 double ltc__train_step(ltc__trainer *t, const ltc_port *port, int phase, double lr);
 /* Loss without a step, over all states. */
 double ltc__train_loss(ltc__trainer *t, const ltc_port *port, int phase);
