@@ -263,6 +263,34 @@ static inline ltc_vm finite_mask(const ltc_vf *v, int n)
 
 #define FLAG_TWO_SIDED 1
 
+/* the r <= LTC_VW results of lanes i .. i + r - 1: E to pe (when not NULL), Phi to px, py, pz (with moments) */
+static inline void store_lanes(ltc_vf E, ltc_vf X, ltc_vf Y, ltc_vf Z, int moments, size_t i, size_t r, float *pe,
+                               float *px, float *py, float *pz)
+{
+    if (r == (size_t)LTC_VW) {
+        if (pe)
+            ltc_v_store_u(pe + i, E);
+        if (moments) {
+            ltc_v_store_u(px + i, X);
+            ltc_v_store_u(py + i, Y);
+            ltc_v_store_u(pz + i, Z);
+        }
+    } else {
+        float b[4][LTC_VW];
+        size_t j;
+        ltc_v_store_u(b[0], E);
+        ltc_v_store_u(b[1], X);
+        ltc_v_store_u(b[2], Y);
+        ltc_v_store_u(b[3], Z);
+        for (j = 0; j < r; j++) {
+            if (pe)
+                pe[i + j] = b[0][j];
+            if (moments)
+                px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
+        }
+    }
+}
+
 /* Many triangles (SoA v[0..8][i]) against one lobe. pe may be NULL with moments (then only Phi). */
 static inline void tris_body(const float *minv, const float *m, float amplitude, int two_sided, int moments,
                              size_t n, const float *const *v, float *pe, float *px, float *py, float *pz)
@@ -293,28 +321,7 @@ static inline void tris_body(const float *minv, const float *m, float amplitude,
         for (k = 0; k < 9; k++) /* keep NaN/Inf lanes out of the arithmetic */
             vv[k] = ltc_v_select(ok, vv[k], ltc_v_zero());
         tri_lanes(A, M, amp, vv, ok, two_sided, moments, &E, &X, &Y, &Z);
-        if (r == (size_t)LTC_VW) {
-            if (pe)
-                ltc_v_store_u(pe + i, E);
-            if (moments) {
-                ltc_v_store_u(px + i, X);
-                ltc_v_store_u(py + i, Y);
-                ltc_v_store_u(pz + i, Z);
-            }
-        } else {
-            float b[4][LTC_VW];
-            size_t j;
-            ltc_v_store_u(b[0], E);
-            ltc_v_store_u(b[1], X);
-            ltc_v_store_u(b[2], Y);
-            ltc_v_store_u(b[3], Z);
-            for (j = 0; j < r; j++) {
-                if (pe)
-                    pe[i + j] = b[0][j];
-                if (moments)
-                    px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
-            }
-        }
+        store_lanes(E, X, Y, Z, moments, i, r, pe, px, py, pz);
     }
 }
 
@@ -382,28 +389,7 @@ static inline void lobes_body(const float *const *minv, const float *const *m, c
         for (k = 0; k < 9; k++)
             M[k] = ltc_v_select(ok, M[k], ltc_v_zero());
         tri_lanes(A, M, A[9], V, ok, two_sided, moments, &E, &X, &Y, &Z);
-        if (r == (size_t)LTC_VW) {
-            if (pe)
-                ltc_v_store_u(pe + i, E);
-            if (moments) {
-                ltc_v_store_u(px + i, X);
-                ltc_v_store_u(py + i, Y);
-                ltc_v_store_u(pz + i, Z);
-            }
-        } else {
-            float b[4][LTC_VW];
-            size_t j;
-            ltc_v_store_u(b[0], E);
-            ltc_v_store_u(b[1], X);
-            ltc_v_store_u(b[2], Y);
-            ltc_v_store_u(b[3], Z);
-            for (j = 0; j < r; j++) {
-                if (pe)
-                    pe[i + j] = b[0][j];
-                if (moments)
-                    px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
-            }
-        }
+        store_lanes(E, X, Y, Z, moments, i, r, pe, px, py, pz);
     }
 }
 
