@@ -388,3 +388,11 @@ ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, s
     *size = (size_t)n;
     return LTC_OK;
 }
+
+ltc_status ltc_io_read_heap_opt(const ltc_io *io, const ltc_load_options *opt, void **data, size_t *size,
+                                ltc_error *err)
+{
+    ltc_load_limits lim;
+    ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
+    return ltc_io_read_heap(io, lim.max_file_bytes, data, size, err);
+}

@@ -58,15 +58,7 @@ static ltc_status load_frame_image(const ltc_io *io, const char *path, const ltc
     } else if (got >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01) {
         s = ltc_exr_load_io(&sub, opt, arena, img, err);
     } else if (got == 8 && head[0] == 0x89 && head[1] == 'P') {
-        ltc_load_limits lim;
-        void *data = NULL;
-        size_t size = 0;
-        ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
-        s = ltc_io_read_heap(&sub, lim.max_file_bytes, &data, &size, err);
-        if (s == LTC_OK) {
-            s = ltc_png_load_memory(data, size, LTC_PNG_LINEARIZE, opt, arena, img, err);
-            free(data);
-        }
+        s = ltc_png_load_io(&sub, LTC_PNG_LINEARIZE, opt, arena, img, err);
     } else {
         s = ltc_error_set(err, LTC_ERR_UNSUPPORTED, "%s: frame is neither EXR nor PNG", path);
     }
@@ -336,13 +328,11 @@ static ltc_status nerf_p_load_memory(void *user, const void *data, size_t size, 
 static ltc_status nerf_p_load_io(void *user, const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena,
                                  ltc_asset *out, ltc_error *err)
 {
-    ltc_load_limits lim;
     void *data = NULL;
     size_t size = 0;
     ltc_status s;
     (void)user;
-    ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
-    s = ltc_io_read_heap(io, lim.max_file_bytes, &data, &size, err);
+    s = ltc_io_read_heap_opt(io, opt, &data, &size, err);
     if (s != LTC_OK)
         return s;
     memset(out, 0, sizeof *out);

@@ -182,24 +182,27 @@ static ltc_status png_p_load_memory(void *user, const void *data, size_t size, c
     return ltc_png_load_memory(data, size, LTC_PNG_LINEARIZE, opt, arena, &out->image, err);
 }
 
+ltc_status ltc_png_load_io(const ltc_io *io, ltc_png_mode mode, const ltc_load_options *opt, ltc_arena *arena,
+                           ltc_image *out, ltc_error *err)
+{
+    void *data = NULL;
+    size_t size = 0;
+    ltc_status s = ltc_io_read_heap_opt(io, opt, &data, &size, err);
+    if (s != LTC_OK)
+        return s;
+    s = ltc_png_load_memory(data, size, mode, opt, arena, out, err);
+    free(data);
+    return s;
+}
+
 static ltc_status png_p_load_io(void *user, const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena,
                                 ltc_asset *out, ltc_error *err)
 {
-    ltc_load_limits lim;
-    void *data = NULL;
-    size_t size = 0;
-    ltc_status s;
     (void)user;
-    ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
-    s = ltc_io_read_heap(io, lim.max_file_bytes, &data, &size, err);
-    if (s != LTC_OK)
-        return s;
     memset(out, 0, sizeof *out);
     out->kind = LTC_ASSET_IMAGE;
     memcpy(out->format, "png", 4);
-    s = ltc_png_load_memory(data, size, LTC_PNG_LINEARIZE, opt, arena, &out->image, err);
-    free(data);
-    return s;
+    return ltc_png_load_io(io, LTC_PNG_LINEARIZE, opt, arena, &out->image, err);
 }
 
 static ltc_status png_p_write(void *user, const ltc_asset *asset, const ltc_write_options *opt,

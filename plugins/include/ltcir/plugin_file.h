@@ -35,6 +35,10 @@ ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_
 /* Read all of `io` into a malloc'd buffer (free() it) with a NUL after the last byte; LTC_ERR_LIMIT above
  * max_bytes. */
 ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, size_t *size, ltc_error *err);
+/* The same with the file-size limit of `opt` (NULL: the default limits): what a load_io that decodes from
+ * memory reads first. */
+ltc_status ltc_io_read_heap_opt(const ltc_io *io, const ltc_load_options *opt, void **data, size_t *size,
+                                ltc_error *err);
 
 /* Open `path` and load it with the registry (probing by content and file name). */
 ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,

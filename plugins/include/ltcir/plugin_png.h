@@ -26,6 +26,9 @@ const ltc_plugin *ltc_plugin_png(void);
 
 ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
                                ltc_arena *arena, ltc_image *out, ltc_error *err);
+/* The same from an io (read into the heap within the options' file limit, decoded, freed). */
+ltc_status ltc_png_load_io(const ltc_io *io, ltc_png_mode mode, const ltc_load_options *opt, ltc_arena *arena,
+                           ltc_image *out, ltc_error *err);
 /* Encode to a malloc'd PNG in memory (*png / *png_size; free() it). */
 ltc_status ltc_png_encode(const ltc_image *img, void **png, size_t *png_size, ltc_error *err);
 ltc_status ltc_png_write(const ltc_image *img, const ltc_writer *w, ltc_error *err);
