@@ -411,6 +411,20 @@ static void batch_task(void *arg, size_t task, unsigned worker)
     j->results[task] = r;
 }
 
+void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const arrays[LTC_SHADE_POINT_ARRAYS])
+{
+    int k;
+    points->count = count;
+    for (k = 0; k < 3; k++) {
+        points->n[k] = arrays[k];
+        points->v[k] = arrays[3 + k];
+        points->base_color[k] = arrays[6 + k];
+        points->rgb[k] = arrays[11 + k];
+    }
+    points->roughness = arrays[9];
+    points->metallic = arrays[10];
+}
+
 size_t ltc_shade_batch_bytes(size_t points, size_t n, unsigned workers)
 {
     size_t off = 0, scratch = ltc_shade_scratch_bytes(n), tasks = ltc_partition_count(points, LTC_SHADE_GRAIN), w;

@@ -97,6 +97,12 @@ typedef struct ltc_shade_points {
     float *rgb[3];              /* outputs */
 } ltc_shade_points;
 
+/* A batch kept as LTC_SHADE_POINT_ARRAYS float arrays of `count` entries, in this order: normal x y z, view
+ * x y z, base colour r g b, roughness, metallic, output rgb r g b. */
+#define LTC_SHADE_POINT_ARRAYS 14
+/* Point *points at such arrays. */
+void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const arrays[LTC_SHADE_POINT_ARRAYS]);
+
 /* Points per task of ltc_shade_batch: the fixed partition (results do not depend on the worker count). */
 #define LTC_SHADE_GRAIN 64u
 

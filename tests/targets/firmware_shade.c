@@ -100,9 +100,9 @@ int main(int argc, char **argv)
     }
     /* the batch path gives the same bits */
     {
-        float *a[14];
+        float *a[LTC_SHADE_POINT_ARRAYS];
         ltc_shade_points p;
-        for (k = 0; k < 14; k++)
+        for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
             if (ltc_arena_alloc_array(&arena, POINTS, sizeof(float), 0, (void **)&a[k]) != LTC_OK)
                 return printf("error arena too small\n"), 1;
         for (i = 0; i < POINTS; i++) {
@@ -114,15 +114,7 @@ int main(int argc, char **argv)
             a[9][i] = mats[i].roughness;
             a[10][i] = mats[i].metallic;
         }
-        p.count = POINTS;
-        for (k = 0; k < 3; k++) {
-            p.n[k] = a[k];
-            p.v[k] = a[3 + k];
-            p.base_color[k] = a[6 + k];
-            p.rgb[k] = a[11 + k];
-        }
-        p.roughness = a[9];
-        p.metallic = a[10];
+        ltc_shade_points_bind(&p, POINTS, a);
         if (ltc_shade_batch(&mapper, &mesh, backend, &p, &port, &arena, &err) != LTC_OK)
             return fail("ltc_shade_batch", &err);
         for (i = 0; i < POINTS; i++)

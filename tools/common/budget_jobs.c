@@ -58,9 +58,6 @@ static void sky(void *user, const float d[3], float rgb[3])
     rgb[2] = 0.5f + 0.5f * (d[2] > 0.0f ? d[2] : 0.0f);
 }
 
-/* the point arrays of a batch: 14 arrays of `points` floats */
-#define SHADE_POINT_ARRAYS 14
-
 static size_t shade_bytes(const void *cfg)
 {
     const shade_cfg *c = (const shade_cfg *)cfg;
@@ -68,7 +65,7 @@ static size_t shade_bytes(const void *cfg)
     int k;
     if (c->points == 0)
         return off + ltc_shade_scratch_bytes(n); /* the scratch follows the mesh at an aligned offset */
-    for (k = 0; k < SHADE_POINT_ARRAYS; k++)
+    for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
         off += ltc_arena_cost(off, c->points * sizeof(float), 0);
     return off + ltc_shade_batch_bytes(c->points, n, 1);
 }
@@ -90,11 +87,11 @@ static ltc_status shade_run(ltc_arena *a, const void *cfg)
         float rgb[3];
         return ltc_shade_point(&mp, &mesh, be, n, v, &m, a, rgb, NULL, NULL);
     } else {
-        float *arr[SHADE_POINT_ARRAYS];
+        float *arr[LTC_SHADE_POINT_ARRAYS];
         ltc_shade_points p;
         size_t i;
         int k;
-        for (k = 0; k < SHADE_POINT_ARRAYS; k++)
+        for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
             if ((st = ltc_arena_alloc_array(a, c->points, sizeof(float), 0, (void **)&arr[k])) != LTC_OK)
                 return st;
         for (i = 0; i < c->points; i++) {
@@ -104,15 +101,7 @@ static ltc_status shade_run(ltc_arena *a, const void *cfg)
             arr[6][i] = 0.8f, arr[7][i] = 0.5f, arr[8][i] = 0.3f;              /* base colour */
             arr[9][i] = 0.1f + 0.8f * t, arr[10][i] = i % 2 ? 1.0f : 0.0f;     /* roughness, metallic */
         }
-        p.count = c->points;
-        for (k = 0; k < 3; k++) {
-            p.n[k] = arr[k];
-            p.v[k] = arr[3 + k];
-            p.base_color[k] = arr[6 + k];
-            p.rgb[k] = arr[11 + k];
-        }
-        p.roughness = arr[9];
-        p.metallic = arr[10];
+        ltc_shade_points_bind(&p, c->points, arr);
         return ltc_shade_batch(&mp, &mesh, be, &p, NULL, a, NULL);
     }
 }

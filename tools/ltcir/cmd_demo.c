@@ -82,7 +82,6 @@ static void tile_material(const float p[3], float base[3], float *rough, float *
     *metal = pal[t][4];
 }
 
-#define DEMO_ARRAYS 14 /* normal 3, view 3, base 3, roughness, metallic, rgb 3 */
 #define DEMO_CHUNK (64u * LTC_SHADE_GRAIN) /* points per ltc_shade_batch call (for the progress bar) */
 
 /* Pixel p of a size x size image: 1 if it is on the unit sphere (screen coordinates written to sx, sy). */
@@ -107,7 +106,7 @@ int cmd_demo(int argc, char **argv)
     ltc_mapper mapper;
     ltc_light_mesh mesh;
     ltc_shade_points pts;
-    float *arr[DEMO_ARRAYS], *coverage = NULL;
+    float *arr[LTC_SHADE_POINT_ARRAYS], *coverage = NULL;
     float fwd[3] = {0.6f, 0.7f, -0.35f}, right[3], up[3];
     size_t n_pix, n_sphere = 0, need, p, *pixel_of = NULL;
     double t0, t_shade;
@@ -170,7 +169,7 @@ int cmd_demo(int argc, char **argv)
         n_sphere += pixel_on_sphere(p, (size_t)size, NULL, NULL);
     {
         size_t off = ltc_light_mesh_bytes(ltc_icosphere_triangles((unsigned)subdiv));
-        for (k = 0; k < DEMO_ARRAYS + 1; k++)
+        for (k = 0; k < LTC_SHADE_POINT_ARRAYS + 1; k++)
             off += ltc_arena_cost(off, n_pix * sizeof(float), 0);
         off += ltc_arena_cost(off, n_pix * sizeof(size_t), 0);
 #ifdef LTC_CLI_HAVE_PLUGINS
@@ -189,7 +188,7 @@ int cmd_demo(int argc, char **argv)
         fprintf(stderr, "ltcir demo: light: %s\n", err.message);
         goto done;
     }
-    for (k = 0; k < DEMO_ARRAYS; k++)
+    for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
         if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&arr[k]) != LTC_OK)
             goto nomem;
     if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&coverage) != LTC_OK ||
@@ -237,15 +236,7 @@ int cmd_demo(int argc, char **argv)
             }
         }
     }
-    pts.count = n_sphere;
-    for (k = 0; k < 3; k++) {
-        pts.n[k] = arr[k];
-        pts.v[k] = arr[3 + k];
-        pts.base_color[k] = arr[6 + k];
-        pts.rgb[k] = arr[11 + k];
-    }
-    pts.roughness = arr[9];
-    pts.metallic = arr[10];
+    ltc_shade_points_bind(&pts, n_sphere, arr);
     {
         tool_progress prog;
         size_t chunk = DEMO_CHUNK, done = 0;
