@@ -40,6 +40,10 @@ int cmd_integrate(int argc, char **argv)
     ltc_lobe lobe;
     ltc_error err = {0};
     int rc = 0;
+#ifdef LTC_CORE_DOUBLE
+    ltc__ref_lobe rl;
+    double dv[3][3], sgn = 1.0;
+#endif
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
@@ -94,6 +98,14 @@ int cmd_integrate(int argc, char **argv)
     } else {
         ltc_lobe_identity(&lobe);
     }
+#ifdef LTC_CORE_DOUBLE
+    if (reference) { /* the triangle and the lobe in double, for the *_ref lines */
+        for (k = 0; k < 9; k++)
+            dv[k / 3][k % 3] = (double)ft[k / 3][k % 3];
+        ltc__ref_lobe_of(&rl, &lobe);
+        sgn = one_sided && ltc__ref_orientation((const double(*)[3])dv) <= 0 ? 0.0 : 1.0;
+    }
+#endif
     {
         float om = ltc_sph_solid_angle(ft[0], ft[1], ft[2]);
         tool_print_value("solid_angle", (double)om);
@@ -139,12 +151,6 @@ int cmd_integrate(int argc, char **argv)
                              (double)ltc_integrate_grad(&lobe, (const float(*)[3])ft, &L[1], flags));
 #ifdef LTC_CORE_DOUBLE
         if (reference) {
-            ltc__ref_lobe rl;
-            double dv[3][3], sgn;
-            for (k = 0; k < 9; k++)
-                dv[k / 3][k % 3] = (double)ft[k / 3][k % 3];
-            ltc__ref_lobe_of(&rl, &lobe);
-            sgn = one_sided && ltc__ref_orientation((const double(*)[3])dv) <= 0 ? 0.0 : 1.0;
             for (m = 0; m < 2; m++)
                 if (ok[m]) {
                     double g[3] = {(double)L[m].g[0], (double)L[m].g[1], (double)L[m].g[2]};
@@ -162,12 +168,6 @@ int cmd_integrate(int argc, char **argv)
     }
 #ifdef LTC_CORE_DOUBLE
     if (reference) {
-        ltc__ref_lobe rl;
-        double dv[3][3], sgn;
-        for (k = 0; k < 9; k++)
-            dv[k / 3][k % 3] = (double)ft[k / 3][k % 3];
-        ltc__ref_lobe_of(&rl, &lobe);
-        sgn = one_sided && ltc__ref_orientation((const double(*)[3])dv) <= 0 ? 0.0 : 1.0;
         tool_print_value("clipped_cosine_ref", sgn * ltc__ref_clipped_cosine((const double(*)[3])dv));
         if (have_w) {
             double wd[3] = {(double)fw[0], (double)fw[1], (double)fw[2]}, vd[3] = {(double)fv[0], (double)fv[1], (double)fv[2]};
