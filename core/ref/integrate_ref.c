@@ -284,19 +284,27 @@ static double f_ltc0(const double u[3], void *ctx)
     return c->l->amplitude * u[2] / PI_D * (c->c + (c->g ? d3(c->g, w) : 0.0));
 }
 
-double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3], double phi[3])
+/* the triangle v mapped through the lobe's M^-1 onto the unit sphere and clipped to the upper hemisphere
+ * (the clamped cosine's domain): the vertex count of p (0..4); 0 also for a vertex M^-1 maps to zero */
+static int cosine_polygon(const ltc__ref_lobe *l, const double v[3][3], double p[4][3])
 {
     static const double z[3] = {0.0, 0.0, 1.0};
-    double q[3][3], p[4][3], r;
-    ltc_ctx cx;
-    int k, n;
+    double q[3][3];
+    int k;
     for (k = 0; k < 3; k++) {
         double t[3];
         mv(l->minv, v[k], t);
         if (!unit(t, q[k]))
-            return 0.0;
+            return 0;
     }
-    n = ltc__ref_clip((const double(*)[3])q, 3, z, p);
+    return ltc__ref_clip((const double(*)[3])q, 3, z, p);
+}
+
+double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3], double phi[3])
+{
+    double p[4][3], r;
+    ltc_ctx cx;
+    int k, n = cosine_polygon(l, v, p);
     cx.l = l;
     cx.c = c;
     cx.g = g;
@@ -437,16 +445,8 @@ void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int m
 
 double ltc__ref_sum_scale(const ltc__ref_lobe *l, const double v[3][3])
 {
-    static const double z[3] = {0.0, 0.0, 1.0};
-    double q[3][3], p[4][3], s = 0.0;
-    int k, n;
-    for (k = 0; k < 3; k++) {
-        double t[3];
-        mv(l->minv, v[k], t);
-        if (!unit(t, q[k]))
-            return 0.0;
-    }
-    n = ltc__ref_clip((const double(*)[3])q, 3, z, p);
+    double p[4][3], s = 0.0;
+    int k, n = cosine_polygon(l, v, p);
     for (k = 0; k < n; k++) {
         double c[3];
         x3(p[k], p[(k + 1) % n], c);
