@@ -140,6 +140,19 @@ static ltc__lobe_d to_d(const ltc_mapper_lobe *l)
 }
 
 /* ---- ltcir mapper ---- */
+/* the seven fields of a lobe, one `name value` a line, names prefixed with `prefix` */
+static void print_lobe(const char *prefix, const ltc_mapper_lobe *l)
+{
+    static const char *const names[7] = {"theta_t", "amplitude", "m11", "m22", "m31", "fresnel_a", "fresnel_b"};
+    const float v[7] = {l->theta_t, l->amplitude, l->m11, l->m22, l->m31, l->fresnel_a, l->fresnel_b};
+    char name[32];
+    int k;
+    for (k = 0; k < 7; k++) {
+        snprintf(name, sizeof name, "%s%s", prefix, names[k]);
+        tool_print_value(name, v[k]);
+    }
+}
+
 int cmd_mapper(int argc, char **argv)
 {
     double theta = -1.0, rough = -1.0;
@@ -182,27 +195,14 @@ int cmd_mapper(int argc, char **argv)
         free_weights(&ws);
         return 1;
     }
-    tool_print_value("theta_t", l.theta_t);
-    tool_print_value("amplitude", l.amplitude);
-    tool_print_value("m11", l.m11);
-    tool_print_value("m22", l.m22);
-    tool_print_value("m31", l.m31);
-    tool_print_value("fresnel_a", l.fresnel_a);
-    tool_print_value("fresnel_b", l.fresnel_b);
+    print_lobe("", &l);
     ltc_mapper_lobe_matrix(&l, M);
     for (k = 0; k < 9; k++) {
         snprintf(name, sizeof name, "M_%d%d", k / 3, k % 3);
         tool_print_value(name, M[k]);
     }
-    if (deriv) {
-        tool_print_value("d_theta_t", dl.theta_t);
-        tool_print_value("d_amplitude", dl.amplitude);
-        tool_print_value("d_m11", dl.m11);
-        tool_print_value("d_m22", dl.m22);
-        tool_print_value("d_m31", dl.m31);
-        tool_print_value("d_fresnel_a", dl.fresnel_a);
-        tool_print_value("d_fresnel_b", dl.fresnel_b);
-    }
+    if (deriv)
+        print_lobe("d_", &dl);
     free_weights(&ws);
     return 0;
 }
