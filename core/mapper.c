@@ -92,6 +92,18 @@ static void to_lobe(const float v[7], ltc_mapper_lobe *l)
     l->fresnel_b = v[6];
 }
 
+/* lobe l as entry i of the SoA arrays */
+static void soa_put(const ltc_mapper_soa *s, size_t i, const ltc_mapper_lobe *l)
+{
+    s->theta_t[i] = l->theta_t;
+    s->amplitude[i] = l->amplitude;
+    s->m11[i] = l->m11;
+    s->m22[i] = l->m22;
+    s->m31[i] = l->m31;
+    s->fresnel_a[i] = l->fresnel_a;
+    s->fresnel_b[i] = l->fresnel_b;
+}
+
 ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_mapper_lobe *out,
                            ltc_mapper_lobe *d_droughness, ltc_error *err)
 {
@@ -150,22 +162,9 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
         ltc_mapper_lobe l, dl;
         ltc__lut_eval(mapper->lut, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f),
                       &l, d_out ? &dl : 0);
-        out->theta_t[i] = l.theta_t;
-        out->amplitude[i] = l.amplitude;
-        out->m11[i] = l.m11;
-        out->m22[i] = l.m22;
-        out->m31[i] = l.m31;
-        out->fresnel_a[i] = l.fresnel_a;
-        out->fresnel_b[i] = l.fresnel_b;
-        if (d_out) {
-            d_out->theta_t[i] = dl.theta_t;
-            d_out->amplitude[i] = dl.amplitude;
-            d_out->m11[i] = dl.m11;
-            d_out->m22[i] = dl.m22;
-            d_out->m31[i] = dl.m31;
-            d_out->fresnel_a[i] = dl.fresnel_a;
-            d_out->fresnel_b[i] = dl.fresnel_b;
-        }
+        soa_put(out, i, &l);
+        if (d_out)
+            soa_put(d_out, i, &dl);
     }
     return LTC_OK;
 }
