@@ -1041,6 +1041,26 @@ int add_view(tinygltf::Model *m, size_t offset, size_t length, int target)
     return (int)m->bufferViews.size() - 1;
 }
 
+// an accessor of `count` elements of `type` (float components unless `component` says otherwise) in buffer
+// view `view` from byte `offset`
+tinygltf::Accessor make_accessor(int view, size_t offset, int type, size_t count,
+                                 int component = TINYGLTF_COMPONENT_TYPE_FLOAT)
+{
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.byteOffset = offset;
+    a.componentType = component;
+    a.type = type;
+    a.count = count;
+    return a;
+}
+
+int add_accessor(tinygltf::Model *m, const tinygltf::Accessor &a)
+{
+    m->accessors.push_back(a);
+    return (int)m->accessors.size() - 1;
+}
+
 ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
 {
     ltc_status s = ltc_mesh_validate(mesh, err);
@@ -1078,12 +1098,7 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
         tinygltf::Primitive prim;
         prim.mode = TINYGLTF_MODE_TRIANGLES;
         prim.material = lp.material;
-        tinygltf::Accessor a;
-        a.bufferView = vpos;
-        a.byteOffset = (size_t)lp.first_vertex * 12;
-        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-        a.type = TINYGLTF_TYPE_VEC3;
-        a.count = lp.vertex_count;
+        tinygltf::Accessor a = make_accessor(vpos, (size_t)lp.first_vertex * 12, TINYGLTF_TYPE_VEC3, lp.vertex_count);
         a.minValues.assign(3, 1e300);
         a.maxValues.assign(3, -1e300);
         for (uint32_t v = lp.first_vertex; v < lp.first_vertex + lp.vertex_count; v++)
@@ -1091,40 +1106,21 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
                 a.minValues[k] = std::min(a.minValues[k], (double)pos[3 * (size_t)v + k]);
                 a.maxValues[k] = std::max(a.maxValues[k], (double)pos[3 * (size_t)v + k]);
             }
-        m.accessors.push_back(a);
-        prim.attributes["POSITION"] = (int)m.accessors.size() - 1;
-        if (vnor >= 0 && lp.has_normals) {
-            tinygltf::Accessor n;
-            n.bufferView = vnor;
-            n.byteOffset = (size_t)lp.first_vertex * 12;
-            n.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-            n.type = TINYGLTF_TYPE_VEC3;
-            n.count = lp.vertex_count;
-            m.accessors.push_back(n);
-            prim.attributes["NORMAL"] = (int)m.accessors.size() - 1;
-        }
-        if (vuv >= 0 && lp.has_uvs) {
-            tinygltf::Accessor t;
-            t.bufferView = vuv;
-            t.byteOffset = (size_t)lp.first_vertex * 8;
-            t.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-            t.type = TINYGLTF_TYPE_VEC2;
-            t.count = lp.vertex_count;
-            m.accessors.push_back(t);
-            prim.attributes["TEXCOORD_0"] = (int)m.accessors.size() - 1;
-        }
+        prim.attributes["POSITION"] = add_accessor(&m, a);
+        if (vnor >= 0 && lp.has_normals)
+            prim.attributes["NORMAL"] = add_accessor(
+                &m, make_accessor(vnor, (size_t)lp.first_vertex * 12, TINYGLTF_TYPE_VEC3, lp.vertex_count));
+        if (vuv >= 0 && lp.has_uvs)
+            prim.attributes["TEXCOORD_0"] = add_accessor(
+                &m, make_accessor(vuv, (size_t)lp.first_vertex * 8, TINYGLTF_TYPE_VEC2, lp.vertex_count));
         std::vector<uint32_t> idx(lp.index_count);
         for (uint32_t i = 0; i < lp.index_count; i++)
             idx[i] = mesh->indices[lp.first_index + i] - lp.first_vertex;
         size_t io = bin.size();
         append(&bin, idx.data(), idx.size() * 4);
-        tinygltf::Accessor ia;
-        ia.bufferView = add_view(&m, io, idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-        ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        ia.type = TINYGLTF_TYPE_SCALAR;
-        ia.count = idx.size();
-        m.accessors.push_back(ia);
-        prim.indices = (int)m.accessors.size() - 1;
+        int vidx = add_view(&m, io, idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        prim.indices = add_accessor(
+            &m, make_accessor(vidx, 0, TINYGLTF_TYPE_SCALAR, idx.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT));
         tm.primitives.push_back(prim);
     }
     // textures as PNG
