@@ -1258,11 +1258,9 @@ ltc_status gltf_p_load_memory(void *, const void *data, size_t size, const ltc_l
 ltc_status gltf_p_load_io(void *, const ltc_io *io, const ltc_load_options *opt, ltc_arena *arena, ltc_asset *out,
                           ltc_error *err)
 {
-    ltc_load_limits lim;
     void *data = nullptr;
     size_t size = 0;
-    ltc_load_limits_resolve(opt ? &opt->limits : nullptr, &lim);
-    ltc_status s = ltc_io_read_heap(io, lim.max_file_bytes, &data, &size, err);
+    ltc_status s = ltc_io_read_heap_opt(io, opt, &data, &size, err);
     if (s != LTC_OK)
         return s;
     int d = 0;
