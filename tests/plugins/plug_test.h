@@ -1,5 +1,6 @@
-/* tests/plugins/plug_test.h -- helpers for the plugin tests: a big arena, file reading, shared-data paths,
- * half-float bit patterns (IEEE binary16, round to nearest even -- what OpenEXR's half(float) does). */
+/* tests/plugins/plug_test.h -- helpers for the plugin tests: a big arena, a registry of every plugin, file
+ * reading, shared-data paths, half-float bit patterns (IEEE binary16, round to nearest even -- what OpenEXR's
+ * half(float) does). */
 #ifndef LTC_PLUG_TEST_H
 #define LTC_PLUG_TEST_H
 
@@ -10,6 +11,7 @@
 
 #include "ltc_test.h"
 #include "ltcir/plugin.h"
+#include "ltcir/plugin_all.h"
 
 static unsigned char *plug_block;
 static ltc_arena plug_arena_storage;
@@ -26,6 +28,20 @@ static inline ltc_arena *plug_arena(void)
     }
     ltc_arena_init(&plug_arena_storage, plug_block, n);
     return &plug_arena_storage;
+}
+
+/* one registry with every plugin (link ltcir_plugin_all), built on first use */
+static inline ltc_registry *plug_registry(void)
+{
+    static ltc_registry reg;
+    static int ready;
+    if (!ready) {
+        ltc_registry_init(&reg);
+        if (ltc_plugins_register_all(&reg, NULL) != LTC_OK)
+            abort();
+        ready = 1;
+    }
+    return &reg;
 }
 
 static inline const char *data_path(const char *rel)

@@ -13,22 +13,9 @@
 #include "ltcir/plugin_gltf.h"
 #include "ltcir/plugin_png.h"
 
-static ltc_registry *registry(void)
-{
-    static ltc_registry reg;
-    static int ready;
-    if (!ready) {
-        ltc_registry_init(&reg);
-        if (ltc_plugins_register_all(&reg, NULL) != LTC_OK)
-            abort();
-        ready = 1;
-    }
-    return &reg;
-}
-
 static ltc_status load_asset(const char *path, ltc_asset *a, ltc_error *err)
 {
-    return ltc_load_file(registry(), path, NULL, plug_arena(), a, err);
+    return ltc_load_file(plug_registry(), path, NULL, plug_arena(), a, err);
 }
 
 static void drc_counts(void)
@@ -267,8 +254,8 @@ static void draco_agrees(void)
         ltc_error err = {LTC_OK, ""};
         ltc_arena *arena = plug_arena();
         double d;
-        CHECK(ltc_load_file(registry(), data_path(pairs[i][0]), NULL, arena, &a, &err) == LTC_OK);
-        CHECK(ltc_load_file(registry(), data_path(pairs[i][1]), NULL, arena, &b, &err) == LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), data_path(pairs[i][0]), NULL, arena, &a, &err) == LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), data_path(pairs[i][1]), NULL, arena, &b, &err) == LTC_OK);
         if (a.kind != LTC_ASSET_MESH || b.kind != LTC_ASSET_MESH)
             continue;
         CHECK(a.mesh.index_count == b.mesh.index_count);
@@ -438,7 +425,7 @@ static void gltf_uri_containment(void)
         CHECK_MSG(load_asset(path, &a, &err) == LTC_OK, "%s", err.message);
         memset(&opt, 0, sizeof opt);
         opt.limits.max_file_bytes = 2500;
-        CHECK(ltc_load_file(registry(), path, &opt, plug_arena(), &a, &err) != LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), path, &opt, plug_arena(), &a, &err) != LTC_OK);
         CHECK_MSG(strstr(err.message, "limit") != NULL, "%s", err.message);
     }
     /* from memory there is no folder at all */
@@ -490,7 +477,7 @@ static void gltf_hostile(void)
         ltc_load_options opt;
         memset(&opt, 0, sizeof opt);
         opt.limits.max_vertices = 10;
-        CHECK(ltc_load_file(registry(), data_path("gltf/Box/glTF-Binary/Box.glb"), &opt, plug_arena(), NULL, &err) != LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), data_path("gltf/Box/glTF-Binary/Box.glb"), &opt, plug_arena(), NULL, &err) != LTC_OK);
     }
     free(d);
 }
@@ -515,10 +502,10 @@ static void glb_roundtrip(void)
         char out[1024];
         uint32_t i;
         ltc_arena *arena = plug_arena();
-        CHECK(ltc_load_file(registry(), data_path(files[f]), NULL, arena, &a, &err) == LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), data_path(files[f]), NULL, arena, &a, &err) == LTC_OK);
         snprintf(out, sizeof out, "%s/roundtrip_%zu.glb", LTC_TEST_OUT_DIR, f);
-        CHECK_MSG(ltc_write_file(registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
-        CHECK_MSG(ltc_load_file(registry(), out, NULL, arena, &b, &err) == LTC_OK, "%s", err.message);
+        CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
+        CHECK_MSG(ltc_load_file(plug_registry(), out, NULL, arena, &b, &err) == LTC_OK, "%s", err.message);
         CHECK(strcmp(b.format, "glb") == 0);
         CHECK(a.mesh.vertex_count == b.mesh.vertex_count && a.mesh.index_count == b.mesh.index_count &&
               a.mesh.primitive_count == b.mesh.primitive_count && a.mesh.material_count == b.mesh.material_count &&
@@ -557,7 +544,7 @@ static void textures_match_png(void)
     ltc_arena *arena = plug_arena();
     int found = 0;
     uint32_t t;
-    CHECK(ltc_load_file(registry(), data_path("blender/sphere_tiles/gt.glb"), NULL, arena, &a, &err) == LTC_OK);
+    CHECK(ltc_load_file(plug_registry(), data_path("blender/sphere_tiles/gt.glb"), NULL, arena, &a, &err) == LTC_OK);
     d = read_file(data_path("blender/sphere_tiles/gt_basecolor.png"), &n);
     CHECK(d && ltc_png_load_memory(d, n, LTC_PNG_CODE_VALUES, NULL, arena, &p, &err) == LTC_OK);
     for (t = 0; d && t < a.mesh.texture_count; t++)
@@ -646,7 +633,7 @@ static void normals_world(void)
     ltc_error err = {LTC_OK, ""};
     uint32_t v;
     double worst = 1;
-    CHECK(ltc_load_file(registry(), data_path("blender/sphere_tiles/mesh.glb"), NULL, plug_arena(), &a, &err) == LTC_OK);
+    CHECK(ltc_load_file(plug_registry(), data_path("blender/sphere_tiles/mesh.glb"), NULL, plug_arena(), &a, &err) == LTC_OK);
     CHECK(a.mesh.normals != NULL);
     for (v = 0; a.mesh.normals && v < a.mesh.vertex_count; v++) {
         const float *p = &a.mesh.positions[3 * v], *n = &a.mesh.normals[3 * v];

@@ -10,19 +10,6 @@
 #include "ltcir/plugin_nerf.h"
 #include "ltcir/plugin_png.h"
 
-static ltc_registry *registry(void)
-{
-    static ltc_registry reg;
-    static int ready;
-    if (!ready) {
-        ltc_registry_init(&reg);
-        if (ltc_plugins_register_all(&reg, NULL) != LTC_OK)
-            abort();
-        ready = 1;
-    }
-    return &reg;
-}
-
 static void blender_datasets(void)
 {
     static const struct { const char *f; unsigned frames; } d[] = {
@@ -34,7 +21,7 @@ static void blender_datasets(void)
         ltc_asset a;
         ltc_error err = {LTC_OK, ""};
         uint32_t f;
-        ltc_status s = ltc_load_file(registry(), data_path(d[i].f), NULL, plug_arena(), &a, &err);
+        ltc_status s = ltc_load_file(plug_registry(), data_path(d[i].f), NULL, plug_arena(), &a, &err);
         CHECK_MSG(s == LTC_OK, "%s: %s", d[i].f, err.message);
         if (s != LTC_OK)
             continue;
@@ -109,7 +96,7 @@ static void png_dataset(void)
     free(png);
     snprintf(path, sizeof path, "%s/transforms_train.json", dir);
     write_bytes(path, json, strlen(json));
-    CHECK_MSG(ltc_load_file(registry(), path, NULL, arena, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_load_file(plug_registry(), path, NULL, arena, &a, &err) == LTC_OK, "%s", err.message);
     CHECK(a.dataset.frame_count == 2 && a.dataset.width == 8 && a.dataset.height == 6);
     if (a.dataset.frame_count == 2) {
         CHECK(strcmp(a.dataset.frames[0].resolved_path, "img/f0.png") == 0);
@@ -127,7 +114,7 @@ static void png_dataset(void)
         ltc_load_options opt;
         memset(&opt, 0, sizeof opt);
         opt.flags = LTC_LOAD_SKIP_FRAMES;
-        CHECK(ltc_load_file(registry(), path, &opt, arena, &a, &err) == LTC_OK);
+        CHECK(ltc_load_file(plug_registry(), path, &opt, arena, &a, &err) == LTC_OK);
         CHECK(a.dataset.width == 8 && a.dataset.frames[0].image.data == NULL);
     }
 }
