@@ -141,9 +141,16 @@ int cmd_demo(int argc, char **argv)
         }
     }
     ltc_error_clear(&err);
+#ifdef LTC_CLI_HAVE_PLUGINS
+    ltc_registry_init(&reg); /* one registry for the --env image and the outputs */
+    if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir demo: plugins: %s\n", err.message);
+        return 1;
+    }
+#endif
     if (env_path) {
 #ifdef LTC_CLI_HAVE_PLUGINS
-        if (ltc_plugins_register_all(&reg, &err) != LTC_OK || tool_arena_init(&env_arena, (size_t)256 << 20) ||
+        if (tool_arena_init(&env_arena, (size_t)256 << 20) ||
             ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
             env.kind != LTC_ASSET_IMAGE) {
             fprintf(stderr, "ltcir demo: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
@@ -282,13 +289,8 @@ int cmd_demo(int argc, char **argv)
     {   /* the image: RGBA float EXR plus an sRGB PNG preview, written atomically */
         ltc_write_options wo;
         char path[4096];
-        ltc_registry wreg;
         size_t q;
         memset(&wo, 0, sizeof wo);
-        if (ltc_plugins_register_all(&wreg, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: plugins: %s\n", err.message);
-            goto done;
-        }
         for (p = 0; p < n_pix; p++) { /* background: the light mesh's radiance along the camera ray */
             float d[3], l, rgb[3];
             size_t row = p / size, col = p % size;
@@ -308,7 +310,7 @@ int cmd_demo(int argc, char **argv)
         wo.version = LTC_PLUGIN_ABI_VERSION;
         wo.pixel_type = LTC_PIXEL_FLOAT;
         snprintf(path, sizeof path, "%s/demo.exr", out_dir);
-        if (ltc_write_file(&wreg, "exr", &img, &wo, path, &err) != LTC_OK) {
+        if (ltc_write_file(&reg, "exr", &img, &wo, path, &err) != LTC_OK) {
             fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
             goto done;
         }
@@ -318,7 +320,7 @@ int cmd_demo(int argc, char **argv)
                                            : ltc_linear_to_srgb(img.image.data[p] < 1.0f ? img.image.data[p] : 1.0f);
         img.image.encoding = LTC_IMAGE_SRGB;
         snprintf(path, sizeof path, "%s/demo.png", out_dir);
-        if (ltc_write_file(&wreg, "png", &img, &wo, path, &err) != LTC_OK) {
+        if (ltc_write_file(&reg, "png", &img, &wo, path, &err) != LTC_OK) {
             fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
             goto done;
         }

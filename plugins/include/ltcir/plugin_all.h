@@ -9,6 +9,7 @@
 extern "C" {
 #endif
 
+/* Adds every plugin to `reg`, which ltc_registry_init must have prepared. */
 ltc_status ltc_plugins_register_all(ltc_registry *reg, ltc_error *err);
 
 #ifdef __cplusplus
