@@ -5,6 +5,7 @@ add_library(ltcir_core STATIC
   arena.c
   port.c
   version.c
+  light.c
   shade.c
   simd/dispatch.c
   simd/kernels.c

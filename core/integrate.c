@@ -270,20 +270,20 @@ float ltc_clipped_cosine_quad(const float v[4][3], unsigned flags)
 
 /* ---- gradation ---- */
 
-ltc_status ltc_grad_fit(const float v[3][3], const float rad[3], ltc_grad_model model, ltc_grad *out,
+ltc_status ltc_gradation_fit(const float v[3][3], const float rad[3], ltc_gradation_model model, ltc_gradation *out,
                         ltc_error *err)
 {
     float u[3][3], e1[3], e2[3], nrm[3], t1[3], t2[3], d1, d2, n2;
     int k;
     if (!v || !rad || !out)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_grad_fit: NULL argument");
-    if (model != LTC_GRAD_LINEAR && model != LTC_GRAD_AFFINE)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_grad_fit: unknown model %d", (int)model);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_gradation_fit: NULL argument");
+    if (model != LTC_GRADATION_LINEAR && model != LTC_GRADATION_AFFINE)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_gradation_fit: unknown model %d", (int)model);
     for (k = 0; k < 3; k++) {
         if (!finite3(v[k]) || !(rad[k] - rad[k] == 0.0f))
-            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_grad_fit: vertex %d not finite", k);
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_gradation_fit: vertex %d not finite", k);
         if (!unit3(v[k], u[k]))
-            return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_grad_fit: vertex %d has zero length", k);
+            return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_gradation_fit: vertex %d has zero length", k);
     }
     for (k = 0; k < 3; k++) {
         e1[k] = u[1][k] - u[0][k];
@@ -292,36 +292,36 @@ ltc_status ltc_grad_fit(const float v[3][3], const float rad[3], ltc_grad_model 
     cross3(e1, e2, nrm); /* normal of the vertices' plane; u0 . nrm = det[u0 u1 u2] */
     n2 = dot3(nrm, nrm);
     if (!(n2 > 1e-30f))
-        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_grad_fit: collinear vertices");
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_gradation_fit: collinear vertices");
     /* the affine model: g in the plane, from edge differences (well conditioned) */
     d1 = rad[1] - rad[0];
     d2 = rad[2] - rad[0];
     cross3(e2, nrm, t1);
     cross3(nrm, e1, t2);
     for (k = 0; k < 3; k++)
-        out->g[k] = (d1 * t1[k] + d2 * t2[k]) / n2;
-    out->c = rad[0] - dot3(out->g, u[0]);
-    if (model == LTC_GRAD_LINEAR) {
+        out->slope[k] = (d1 * t1[k] + d2 * t2[k]) / n2;
+    out->constant = rad[0] - dot3(out->slope, u[0]);
+    if (model == LTC_GRADATION_LINEAR) {
         /* g_lin = g_aff + lambda nrm with g_lin . u0 = rad0: lambda = c_aff / (nrm . u0), nrm . u0 = det V */
         float det = dot3(u[0], nrm), lam;
         if (!(fabsf(det) > 1e-12f))
-            return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_grad_fit: vertices coplanar with the origin");
-        lam = out->c / det;
+            return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_gradation_fit: vertices coplanar with the origin");
+        lam = out->constant / det;
         for (k = 0; k < 3; k++)
-            out->g[k] += lam * nrm[k];
-        out->c = 0.0f;
+            out->slope[k] += lam * nrm[k];
+        out->constant = 0.0f;
     }
-    if (!finite3(out->g) || !(out->c - out->c == 0.0f))
-        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_grad_fit: ill-conditioned triangle");
+    if (!finite3(out->slope) || !(out->constant - out->constant == 0.0f))
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_gradation_fit: ill-conditioned triangle");
     return LTC_OK;
 }
 
-float ltc_grad_radiance(const ltc_grad *L, const float u[3])
+float ltc_gradation_radiance(const ltc_gradation *L, const float u[3])
 {
     float w[3];
     if (!L || !u || !unit3(u, w))
         return 0.0f;
-    return L->c + dot3(L->g, w);
+    return L->constant + dot3(L->slope, w);
 }
 
 /* ---- LTC integrals (scalar back end of the batch kernel) ---- */
@@ -366,27 +366,27 @@ void ltc_integrate_moments(const ltc_lobe *lobe, const float v[3][3], unsigned f
                          &out->phi[0], &out->phi[1], &out->phi[2]);
 }
 
-float ltc_grad_apply(const ltc_grad *L, const ltc_moments *mom)
+float ltc_gradation_apply(const ltc_gradation *L, const ltc_moments *mom)
 {
     float r;
     if (!L || !mom)
         return 0.0f;
-    r = L->c * mom->e + dot3(L->g, mom->phi);
+    r = L->constant * mom->e + dot3(L->slope, mom->phi);
     return r - r == 0.0f ? r : 0.0f;
 }
 
-float ltc_integrate_grad(const ltc_lobe *lobe, const float v[3][3], const ltc_grad *L, unsigned flags)
+float ltc_integrate_gradation(const ltc_lobe *lobe, const float v[3][3], const ltc_gradation *L, unsigned flags)
 {
     ltc_moments m;
     ltc_integrate_moments(lobe, v, flags, &m);
-    return ltc_grad_apply(L, &m);
+    return ltc_gradation_apply(L, &m);
 }
 
-float ltc_grad_diffuse(const float v[3][3], const ltc_grad *L, unsigned flags)
+float ltc_gradation_diffuse(const float v[3][3], const ltc_gradation *L, unsigned flags)
 {
     ltc_lobe id;
     ltc_lobe_identity(&id);
-    return ltc_integrate_grad(&id, v, L, flags);
+    return ltc_integrate_gradation(&id, v, L, flags);
 }
 
 /* ---- batches ---- */

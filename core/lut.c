@@ -60,7 +60,7 @@ void ltc__lut_packed_to_params(const float p[4], const float dp[4], float *theta
     }
 }
 
-void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_mapper_lobe *out, ltc_mapper_lobe *dl)
+void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_lobe_params *out, ltc_lobe_params *dl)
 {
     const float n1 = (float)(LTC_LUT_SIZE - 1);
     float u = sqrtf(1.0f - cosf(theta)), x = roughness * n1, y = u * n1, fx, fy, v[LTC_LUT_CHANNELS],

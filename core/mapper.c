@@ -81,7 +81,7 @@ ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, 
 
 static float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
-static void to_lobe(const float v[7], ltc_mapper_lobe *l)
+static void to_lobe(const float v[7], ltc_lobe_params *l)
 {
     l->theta_t = v[0];
     l->amplitude = v[1];
@@ -93,7 +93,7 @@ static void to_lobe(const float v[7], ltc_mapper_lobe *l)
 }
 
 /* lobe l as entry i of the SoA arrays */
-static void soa_put(const ltc_mapper_soa *s, size_t i, const ltc_mapper_lobe *l)
+static void soa_put(const ltc_lobe_params_soa *s, size_t i, const ltc_lobe_params *l)
 {
     s->theta_t[i] = l->theta_t;
     s->amplitude[i] = l->amplitude;
@@ -104,8 +104,8 @@ static void soa_put(const ltc_mapper_soa *s, size_t i, const ltc_mapper_lobe *l)
     s->fresnel_b[i] = l->fresnel_b;
 }
 
-ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_mapper_lobe *out,
-                           ltc_mapper_lobe *d_droughness, ltc_error *err)
+ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,
+                           ltc_lobe_params *d_droughness, ltc_error *err)
 {
     if (!mapper || !out)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval: NULL %s", mapper ? "out" : "mapper");
@@ -129,7 +129,7 @@ ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughnes
 }
 
 ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float *theta, const float *roughness,
-                                 const ltc_mapper_soa *out, const ltc_mapper_soa *d_out, ltc_error *err)
+                                 const ltc_lobe_params_soa *out, const ltc_lobe_params_soa *d_out, ltc_error *err)
 {
     size_t i;
     if (!mapper || !out || (n && (!theta || !roughness)))
@@ -159,7 +159,7 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
     if (mapper->kind != LTC_MAPPER_LUT)
         return ltc_error_set(err, LTC_ERR_STATE, "ltc_mapper_eval_batch: mapper not initialised");
     for (i = 0; i < n; i++) {
-        ltc_mapper_lobe l, dl;
+        ltc_lobe_params l, dl;
         ltc__lut_eval(mapper->lut, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f),
                       &l, d_out ? &dl : 0);
         soa_put(out, i, &l);
@@ -169,7 +169,7 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
     return LTC_OK;
 }
 
-void ltc_mapper_lobe_matrix(const ltc_mapper_lobe *lobe, float m[9])
+void ltc_lobe_params_matrix(const ltc_lobe_params *lobe, float m[9])
 {
     float c = cosf(lobe->theta_t), s = sinf(lobe->theta_t);
     m[0] = c * lobe->m11 - s * lobe->m31;

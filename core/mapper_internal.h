@@ -13,11 +13,11 @@ extern const float ltc__lut_data[LTC_LUT_SIZE * LTC_LUT_SIZE * LTC_LUT_CHANNELS]
 extern const unsigned ltc__mlp_default_width[LTC_MLP_LAYERS + 1];
 extern const float ltc__mlp_default_params[];
 
-/* Scalar MLP evaluation: the 7 mapper outputs in ltc_mapper_lobe order, and their derivatives with respect
+/* Scalar MLP evaluation: the 7 mapper outputs in ltc_lobe_params order, and their derivatives with respect
  * to roughness (dout may be NULL). theta, roughness already clamped. */
 void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7], float dout[7]);
 /* Bilinear LUT lookup (theta, roughness clamped). */
-void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_mapper_lobe *out, ltc_mapper_lobe *d);
+void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_lobe_params *out, ltc_lobe_params *d);
 /* Lobe parameters from the LUT's packed inverse {a, b, c, d} (and their derivatives from the packed
  * derivatives when dp/dlobe are not NULL). */
 void ltc__lut_packed_to_params(const float p[4], const float dp[4], float *theta_t, float *m11, float *m22,

@@ -39,7 +39,7 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
 
 
 /* ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) ---- */
-/* The mapper MLP over n states (inputs finite; clamped inside), outputs in ltc_mapper_lobe order into
+/* The mapper MLP over n states (inputs finite; clamped inside), outputs in ltc_lobe_params order into
  * out[0..7) and their roughness derivatives into dout[0..7) (dout may be NULL). core/kernels/mapper_mlp.c */
 struct ltc_mlp;
 LTC__DECLARE_KERNEL(void, ltc__mlp_batch, (const struct ltc_mlp *mlp, size_t n, const float *theta,

@@ -51,7 +51,7 @@
  * Inputs: the kernels accept transformed vertices M^-1 v of squared length in [1e-20, 1e20]; outside that
  * range (or zero, NaN, Inf) the item's results are 0.
  * Bad input: a NaN/Inf or zero-length vertex (or lobe entry) gives 0 for that item, never a NaN.
- * The LTC per-item functions (ltc_integrate_*, ltc_grad_diffuse) are the scalar back end's code; batch functions
+ * The LTC per-item functions (ltc_integrate_*, ltc_gradation_diffuse) are the scalar back end's code; batch functions
  * run the same IEEE operations in the same order on `backend` (no FMA), so every back end returns bit-identical
  * results (tested on 10^6 cases per back end). Pass the ltc_simd_best() you queried once: the *_batch functions
  * never query the CPU. The primitives above (ltc_sph_*, ltc_tau*, ltc_clipped_cosine_*) are plain float/libm
@@ -106,45 +106,45 @@ float ltc_clipped_cosine_quad(const float v[4][3], unsigned flags);
 
 /* ---- gradation light triangles ---------------------------------------------------------------------- */
 
-typedef enum ltc_grad_model {
+typedef enum ltc_gradation_model {
     /* L(u) = g.u with g = V^-1 L (rows of V: the unit vertices). Continuous across shared edges; above the
      * vertex values inside a triangle when they are equal (DESIGN §4). */
-    LTC_GRAD_LINEAR = 0,
+    LTC_GRADATION_LINEAR = 0,
     /* L(u) = c + g.u, g parallel to the plane of the three unit vertices. Constants are exact; slightly
      * discontinuous across edges. */
-    LTC_GRAD_AFFINE = 1
-} ltc_grad_model;
+    LTC_GRADATION_AFFINE = 1
+} ltc_gradation_model;
 
 /* The default model: affine. Measured (ltcir-bench integrate --models: a smooth sky with a sun on geodesic light
  * meshes of 320 / 1280 / 5120 triangles), the exact diffuse integral of the affine model is within 0.23 / 0.07 /
  * 0.018 % (mean over normals) of quadrature of the true radiance, the linear model's within 1.4 / 0.31 / 0.078 %
  * (its overshoot inside triangles biases the sum up); the per-triangle fit error is the same for both (RMS 12 / 4.7
  * / 1.3 %). */
-#define LTC_GRAD_DEFAULT LTC_GRAD_AFFINE
+#define LTC_GRADATION_DEFAULT LTC_GRADATION_AFFINE
 
 /* One channel of a gradation light in the frame of its vertices: L(u) = c + g.u (c = 0 for the linear
  * model). For RGB keep three. */
-typedef struct ltc_grad {
-    float c;
-    float g[3];
-} ltc_grad;
+typedef struct ltc_gradation {
+    float constant; /* c */
+    float slope[3]; /* g */
+} ltc_gradation;
 
 /* Fit the model to radiance rad[k] at vertex v[k] (directions, normalised here): afterwards L(v_k/|v_k|) =
  * rad[k] up to rounding. LTC_ERR_NOT_FINITE for a NaN/Inf input, LTC_ERR_DEGENERATE for a zero vertex or a
  * triangle whose vertices are (numerically) coplanar with the origin (linear) or collinear (affine),
  * LTC_ERR_INVALID_ARG for NULL or an unknown model. */
-ltc_status ltc_grad_fit(const float v[3][3], const float rad[3], ltc_grad_model model, ltc_grad *out,
+ltc_status ltc_gradation_fit(const float v[3][3], const float rad[3], ltc_gradation_model model, ltc_gradation *out,
                         ltc_error *err);
 /* L(u) at a direction (normalised here). */
-float ltc_grad_radiance(const ltc_grad *L, const float u[3]);
+float ltc_gradation_radiance(const ltc_gradation *L, const float u[3]);
 /* The exact diffuse integral int_T L(u) max(0, z)/pi du = c E(T) + g.mu/pi (mu: Arvo's tau11 vector of T
  * clipped), one- or two-sided. */
-float ltc_grad_diffuse(const float v[3][3], const ltc_grad *L, unsigned flags);
+float ltc_gradation_diffuse(const float v[3][3], const ltc_gradation *L, unsigned flags);
 
 /* ---- LTC integrals ---------------------------------------------------------------------------------- */
 
 /* e = int_T amplitude D; phi ~ int_T amplitude D(w) w dw (the approximation in the header comment). The
- * integral of a gradation light is c e + g.phi (ltc_grad_apply), for any number of channels. */
+ * integral of a gradation light is c e + g.phi (ltc_gradation_apply), for any number of channels. */
 typedef struct ltc_moments {
     float e;
     float phi[3];
@@ -152,9 +152,9 @@ typedef struct ltc_moments {
 
 float ltc_integrate_const(const ltc_lobe *lobe, const float v[3][3], unsigned flags);
 void ltc_integrate_moments(const ltc_lobe *lobe, const float v[3][3], unsigned flags, ltc_moments *out);
-float ltc_grad_apply(const ltc_grad *L, const ltc_moments *mom);
-/* ltc_grad_apply(L, moments of (lobe, v)). */
-float ltc_integrate_grad(const ltc_lobe *lobe, const float v[3][3], const ltc_grad *L, unsigned flags);
+float ltc_gradation_apply(const ltc_gradation *L, const ltc_moments *mom);
+/* ltc_gradation_apply(L, moments of (lobe, v)). */
+float ltc_integrate_gradation(const ltc_lobe *lobe, const float v[3][3], const ltc_gradation *L, unsigned flags);
 
 /* ---- batches over structure-of-arrays --------------------------------------------------------------- */
 

@@ -67,14 +67,14 @@ extern "C" {
 typedef enum ltc_mapper_kind { LTC_MAPPER_LUT = 1, LTC_MAPPER_MLP = 2 } ltc_mapper_kind;
 
 /* One lobe (or its derivative with respect to roughness). */
-typedef struct ltc_mapper_lobe {
+typedef struct ltc_lobe_params {
     float theta_t, amplitude, m11, m22, m31, fresnel_a, fresnel_b;
-} ltc_mapper_lobe;
+} ltc_lobe_params;
 
 /* Structure-of-arrays outputs of the batch call: 7 arrays of n floats (any alignment). */
-typedef struct ltc_mapper_soa {
+typedef struct ltc_lobe_params_soa {
     float *theta_t, *amplitude, *m11, *m22, *m31, *fresnel_a, *fresnel_b;
-} ltc_mapper_soa;
+} ltc_lobe_params_soa;
 
 /* MLP weights. Layer k maps width[k] inputs to width[k+1] outputs: out_j = b[k][j] + sum_i w[k][j*in + i]
  * in_i (row-major), width[0] = 2, width[5] = 7, hidden widths in [1, LTC_MLP_MAX_WIDTH]. The arrays are
@@ -102,16 +102,16 @@ ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_e
 ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, ltc_error *err);
 
 /* One state. d_droughness may be NULL. */
-ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_mapper_lobe *out,
-                           ltc_mapper_lobe *d_droughness, ltc_error *err);
+ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,
+                           ltc_lobe_params *d_droughness, ltc_error *err);
 /* n states from SoA inputs; d_out may be NULL (or have NULL arrays... all 7 must be set when non-NULL).
  * Uses the mapper's back end; the result equals ltc_mapper_eval to a few float ulps (bitwise for the
  * scalar back end). No allocation. */
 ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float *theta, const float *roughness,
-                                 const ltc_mapper_soa *out, const ltc_mapper_soa *d_out, ltc_error *err);
+                                 const ltc_lobe_params_soa *out, const ltc_lobe_params_soa *d_out, ltc_error *err);
 
 /* M = R(theta_t) S of a lobe, row-major. */
-void ltc_mapper_lobe_matrix(const ltc_mapper_lobe *lobe, float m[9]);
+void ltc_lobe_params_matrix(const ltc_lobe_params *lobe, float m[9]);
 
 /* Fill *mlp with the committed default weights (static data produced by `ltcir fit-mapper --seed N`, see
  * docs/mapper.md). */

@@ -1,7 +1,7 @@
 /* ltcir/shade.h -- shading points of a glTF metallic-roughness surface under a gradation light mesh.
  *
- * A light mesh is a set of spherical triangles around the shading point (an environment: directions, not
- * positions) with linearly varying RGB radiance (ltcir/integrate.h, DESIGN §4). Each point is shaded in
+ * A light mesh (ltcir/light.h) is a set of spherical triangles around the shading point (an environment:
+ * directions, not positions) with linearly varying RGB radiance. Each point is shaded in
  * closed form: the diffuse part exactly (clipped-cosine moments), the specular part with the LTC lobe the
  * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h:
  *
@@ -12,10 +12,9 @@
  *
  * The view direction v points from the surface to the camera; n is the surface normal (both world frame,
  * any length). A point seen from below its surface (n.v <= 0) is black. Light triangles are one-sided
- * from the inside: wound counter-clockwise seen from outside the sphere of directions, as ltc_light_icosphere
- * makes them (a constant-radiance sphere gives diffuse_c = specular_c = L, the test of the winding).
+ * from the inside (ltcir/light.h).
  *
- * Memory: the light mesh lives in an arena (ltc_light_mesh_bytes); shading a point needs a scratch arena of
+ * Memory: shading a point needs a scratch arena of
  * ltc_shade_scratch_bytes(n_triangles), rewound before return; a batch needs ltc_shade_batch_bytes. Every
  * number is exact (`ltcir budget` verifies it). Results are bitwise identical for any worker count.
  */
@@ -26,6 +25,7 @@
 
 #include "arena.h"
 #include "integrate.h"
+#include "light.h"
 #include "mapper.h"
 #include "port.h"
 #include "status.h"
@@ -33,33 +33,6 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* n triangles in structure-of-arrays form, world frame: tris.v[3*k + c][i] is coordinate c of (unit)
- * vertex k of triangle i; L_ch(u) = c[ch][i] + g[ch][axis][i] u_axis is channel ch's radiance. */
-typedef struct ltc_light_mesh {
-    size_t n;
-    ltc_grad_model model;
-    float *v[9];
-    float *c[3];
-    float *g[3][3];
-} ltc_light_mesh;
-
-/* Radiance of the environment in direction d (unit, world frame), written to rgb[3]. */
-typedef void (*ltc_radiance_fn)(void *user, const float d[3], float rgb[3]);
-
-/* Triangles of an icosphere subdivided `subdiv` times: 20 * 4^subdiv (80, 320, 1280 for 1, 2, 3). */
-size_t ltc_icosphere_triangles(unsigned subdiv);
-/* Arena bytes of a light mesh of n triangles (exact, from an arena at offset 0 aligned to
- * LTC_ARENA_BASE_ALIGN; in general ltc_arena_cost of each of its 21 arrays in order). */
-size_t ltc_light_mesh_bytes(size_t n);
-/* An icosphere light mesh (subdiv 0..6), radiance sampled at the vertices by `radiance` and fitted per
- * triangle with `model`. LTC_ERR_NOMEM if the arena is too small (nothing is left allocated),
- * LTC_ERR_NOT_FINITE if the callback returns a NaN/Inf (the message names the direction). */
-ltc_status ltc_light_icosphere(ltc_light_mesh *mesh, unsigned subdiv, ltc_grad_model model,
-                               ltc_radiance_fn radiance, void *user, ltc_arena *arena, ltc_error *err);
-/* Radiance of the mesh in direction d (the triangle containing d, by sign tests; 0 outside every triangle).
- * O(n): for references and tests. */
-void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float rgb[3]);
 
 /* The material at one shading point: a glTF metallic-roughness sample (ltcir/mesh.h's ltc_material holds the
  * factors and textures these come from). */
@@ -89,8 +62,8 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
 /* A batch of points in structure-of-arrays form. */
 typedef struct ltc_shade_points {
     size_t count;
-    const float *n[3];          /* normals */
-    const float *v[3];          /* view directions */
+    const float *normal[3];     /* surface normals */
+    const float *view[3];       /* directions from the surface to the eye */
     const float *base_color[3];
     const float *roughness;
     const float *metallic;

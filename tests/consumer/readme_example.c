@@ -12,7 +12,7 @@ int main(void)
     ltc_arena arena; ltc_error err = {0}; ltc_mapper mapper; ltc_light_mesh light; float rgb[3];
     ltc_arena_init(&arena, mem, sizeof mem);                         /* all memory: the caller's */
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK ||        /* the shipped LTC mapper */
-        ltc_light_icosphere(&light, 2, LTC_GRAD_AFFINE, sky, NULL, &arena, &err) != LTC_OK ||
+        ltc_light_icosphere(&light, 2, LTC_GRADATION_AFFINE, sky, NULL, &arena, &err) != LTC_OK ||
         ltc_shade_point(&mapper, &light, ltc_simd_best(), n, v, &gold, &arena, rgb, NULL, &err) != LTC_OK)
         return fprintf(stderr, "%s: %s\n", ltc_status_str(err.status), err.message), 1;
     printf("ltcir %s: rgb %.4f %.4f %.4f, peak arena %zu bytes\n", ltc_version(), rgb[0], rgb[1], rgb[2],

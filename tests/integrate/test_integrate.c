@@ -346,7 +346,7 @@ static void t_ltc_const(void)
 }
 
 /* ---- gradation ---- */
-static void t_grad_fit(void)
+static void t_gradation_fit(void)
 {
     ltc_test_rng r = {9};
     int i, model;
@@ -356,28 +356,28 @@ static void t_grad_fit(void)
         rand_tri(&r, i % 2 ? C_LARGE : C_ANY, fv, dv);
         rad[0] = (float)urand(&r, 0, 5), rad[1] = (float)urand(&r, 0, 5), rad[2] = (float)urand(&r, 0, 5);
         for (model = 0; model < 2; model++) {
-            ltc_grad L;
+            ltc_gradation L;
             int k;
-            CHECK(ltc_grad_fit((const float(*)[3])fv, rad, (ltc_grad_model)model, &L, NULL) == LTC_OK);
+            CHECK(ltc_gradation_fit((const float(*)[3])fv, rad, (ltc_gradation_model)model, &L, NULL) == LTC_OK);
             for (k = 0; k < 3; k++) /* float rounding of c + g.u: a few ulps of |c| + |g| */
-                CHECK_NEAR(ltc_grad_radiance(&L, fv[k]), rad[k],
-                           1e-6 * (fabs(L.c) + fabs(L.g[0]) + fabs(L.g[1]) + fabs(L.g[2])), 1e-6);
-            if (model == LTC_GRAD_AFFINE) { /* g in the vertices' plane */
+                CHECK_NEAR(ltc_gradation_radiance(&L, fv[k]), rad[k],
+                           1e-6 * (fabs(L.constant) + fabs(L.slope[0]) + fabs(L.slope[1]) + fabs(L.slope[2])), 1e-6);
+            if (model == LTC_GRADATION_AFFINE) { /* g in the vertices' plane */
                 float e1[3], e2[3], n[3];
                 for (k = 0; k < 3; k++)
                     e1[k] = fv[1][k] - fv[0][k], e2[k] = fv[2][k] - fv[0][k];
                 n[0] = e1[1] * e2[2] - e1[2] * e2[1], n[1] = e1[2] * e2[0] - e1[0] * e2[2],
                 n[2] = e1[0] * e2[1] - e1[1] * e2[0];
                 /* |n.g| / (|n| |g|): the test's float plane differs from the fit's by ~1e-7/size */
-                CHECK(fabs(n[0] * L.g[0] + n[1] * L.g[1] + n[2] * L.g[2]) <=
+                CHECK(fabs(n[0] * L.slope[0] + n[1] * L.slope[1] + n[2] * L.slope[2]) <=
                       1e-4 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) *
-                          sqrt(L.g[0] * L.g[0] + L.g[1] * L.g[1] + L.g[2] * L.g[2]));
+                          sqrt(L.slope[0] * L.slope[0] + L.slope[1] * L.slope[1] + L.slope[2] * L.slope[2]));
             }
         }
     }
 }
 
-static void t_grad_diffuse(void)
+static void t_gradation_diffuse(void)
 {
     ltc_test_rng r = {10};
     ltc__ref_lobe id;
@@ -393,15 +393,15 @@ static void t_grad_diffuse(void)
             rand_tri(&r, cls, fv, dv);
             rad[0] = (float)urand(&r, 0.1, 3), rad[1] = (float)urand(&r, 0.1, 3), rad[2] = (float)urand(&r, 0.1, 3);
             for (model = 0; model < 2; model++) {
-                ltc_grad L;
+                ltc_gradation L;
                 double g[3], ref, scale;
-                if (ltc_grad_fit((const float(*)[3])fv, rad, (ltc_grad_model)model, &L, NULL) != LTC_OK)
+                if (ltc_gradation_fit((const float(*)[3])fv, rad, (ltc_gradation_model)model, &L, NULL) != LTC_OK)
                     continue;
-                g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
-                ref = ltc__ref_ltc(&id, (const double(*)[3])dv, (double)L.c, g, NULL);
+                g[0] = L.slope[0], g[1] = L.slope[1], g[2] = L.slope[2];
+                ref = ltc__ref_ltc(&id, (const double(*)[3])dv, (double)L.constant, g, NULL);
                 /* the linear model's c = 0 + g.u can cancel: compare on the scale of |c| + |g| */
-                scale = fabs(L.c) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-                acc(&s, ltc_grad_diffuse((const float(*)[3])fv, &L, 0), ref,
+                scale = fabs(L.constant) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                acc(&s, ltc_gradation_diffuse((const float(*)[3])fv, &L, 0), ref,
                     1e-7 * scale, 1e-5, model ? "diffuse affine" : "diffuse linear", cls);
             }
         }
@@ -417,7 +417,7 @@ static int cmp_dbl(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static void t_ltc_grad(void)
+static void t_ltc_gradation(void)
 {
     ltc_test_rng r = {16};
     static double errs[300];
@@ -428,17 +428,17 @@ static void t_ltc_grad(void)
         double dv[3][3], g[3], ref, scale;
         ltc_lobe l;
         ltc__ref_lobe rl;
-        ltc_grad L;
+        ltc_gradation L;
         rand_tri(&r, i % 2 ? C_LARGE : C_STRADDLE, fv, dv);
         rad[0] = (float)urand(&r, 0, 1), rad[1] = (float)urand(&r, 0, 1), rad[2] = (float)urand(&r, 0, 1);
         CHECK(ltc_lobe_from_params(&l, (float)urand(&r, -1.2, 1.2), 0.8f, 1.0f, 1.0f, 0.0f, NULL) == LTC_OK);
         ltc__ref_lobe_of(&rl, &l);
-        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+        if (ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &L, NULL) != LTC_OK)
             continue;
-        g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
-        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
-        scale = fabs(L.c) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        CHECK_NEAR(ltc_integrate_grad(&l, (const float(*)[3])fv, &L, 0), ref, 2e-7 * scale, 1e-5);
+        g[0] = L.slope[0], g[1] = L.slope[1], g[2] = L.slope[2];
+        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.constant, g, NULL);
+        scale = fabs(L.constant) + sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        CHECK_NEAR(ltc_integrate_gradation(&l, (const float(*)[3])fv, &L, 0), ref, 2e-7 * scale, 1e-5);
     }
     /* (b) narrow and medium lobes, triangles where the lobe is: bounded error, and the float kernel is the
      * double closed form of the documented formula */
@@ -447,7 +447,7 @@ static void t_ltc_grad(void)
         double dv[3][3], g[3], ref, e, phi[3], closed, got;
         ltc_lobe l;
         ltc__ref_lobe rl;
-        ltc_grad L;
+        ltc_gradation L;
         int k, j;
         double rough = urand(&r, 0.1, 0.8), a = rough * rough, rho = urand(&r, 0.03, 0.4);
         CHECK(ltc_lobe_from_params(&l, (float)urand(&r, 0, 1.3), 1.0f, (float)a, (float)(a * urand(&r, 0.8, 1.2)),
@@ -471,15 +471,15 @@ static void t_ltc_grad(void)
         }
         if (det_d(dv) < 0)
             continue;
-        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+        if (ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &L, NULL) != LTC_OK)
             continue;
-        g[0] = L.g[0], g[1] = L.g[1], g[2] = L.g[2];
-        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
+        g[0] = L.slope[0], g[1] = L.slope[1], g[2] = L.slope[2];
+        ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.constant, g, NULL);
         if (!(ref > 1e-6))
             continue;
         ltc__ref_moments_closed(&rl, (const double(*)[3])dv, LTC__MP_JAC, &e, phi);
-        closed = (double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2];
-        got = ltc_integrate_grad(&l, (const float(*)[3])fv, &L, 0);
+        closed = (double)L.constant * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2];
+        got = ltc_integrate_gradation(&l, (const float(*)[3])fv, &L, 0);
         CHECK_NEAR(got, closed, 1e-6, 2e-4);
         errs[n++] = fabs(got - ref) / ref;
     }
@@ -604,7 +604,7 @@ static void t_sphere_identities(void)
     CHECK(ltc_lobe_from_params(&l, 0.8f, 0.7f, 0.25f, 0.3f, 0.05f, NULL) == LTC_OK);
     for (i = 0; i < n; i++) {
         ltc_moments m;
-        ltc_grad L;
+        ltc_gradation L;
         float rad[3] = {2.0f, 2.0f, 2.0f};
         e += ltc_clipped_cosine_tri((const float(*)[3])tri[i], 0);
         e2 += ltc_clipped_cosine_tri((const float(*)[3])tri[i], LTC_INT_TWO_SIDED);
@@ -613,8 +613,8 @@ static void t_sphere_identities(void)
         ltc_integrate_moments(&l, (const float(*)[3])tri[i], 0, &m);
         for (k = 0; k < 3; k++)
             lp += m.phi[k] * (k == 2);
-        CHECK(ltc_grad_fit((const float(*)[3])tri[i], rad, LTC_GRAD_AFFINE, &L, NULL) == LTC_OK);
-        lg += ltc_grad_apply(&L, &m);
+        CHECK(ltc_gradation_fit((const float(*)[3])tri[i], rad, LTC_GRADATION_AFFINE, &L, NULL) == LTC_OK);
+        lg += ltc_gradation_apply(&L, &m);
     }
     printf("sphere of %d triangles: E %.9f (two-sided %.9f), tau11 %.9f vs %.9f, ltc %.9f (amp 0.7), affine "
            "constant-2 gradation %.9f\n",
@@ -636,7 +636,7 @@ static void t_subdivision(void)
             float fv[3][3], kids[4][3][3], mid[3][3], w[3] = {0.2f, 0.9f, -0.3f}, u[3] = {0.5f, -0.1f, 0.7f};
             double dv[3][3], se = 0, st = 0, sl = 0, sd = 0, big;
             ltc_lobe l;
-            ltc_grad L = {0.7f, {0.3f, -0.4f, 0.2f}};
+            ltc_gradation L = {0.7f, {0.3f, -0.4f, 0.2f}};
             int k, j;
             if (cls == C_TINY || cls == C_DEGEN)
                 continue;
@@ -661,17 +661,17 @@ static void t_subdivision(void)
                 se += ltc_clipped_cosine_tri((const float(*)[3])kids[k], 0);
                 st += ltc_tau11((const float(*)[3])kids[k], 3, w, u);
                 sl += ltc_integrate_const(&l, (const float(*)[3])kids[k], 0);
-                sd += ltc_grad_diffuse((const float(*)[3])kids[k], &L, 0);
+                sd += ltc_gradation_diffuse((const float(*)[3])kids[k], &L, 0);
             }
             big = ltc_clipped_cosine_tri((const float(*)[3])fv, 0);
             CHECK_NEAR(se, big, 2e-7, 1e-5);
             CHECK_NEAR(st, ltc_tau11((const float(*)[3])fv, 3, w, u), 2e-7, 1e-5);
             CHECK_NEAR(sl, ltc_integrate_const(&l, (const float(*)[3])fv, 0), 2e-7, 1e-5);
-            CHECK_NEAR(sd, ltc_grad_diffuse((const float(*)[3])fv, &L, 0), 4e-7, 1e-5);
+            CHECK_NEAR(sd, ltc_gradation_diffuse((const float(*)[3])fv, &L, 0), 4e-7, 1e-5);
         }
 }
 
-static void t_grad_constant(void)
+static void t_gradation_constant(void)
 {
     ltc_test_rng r = {13};
     int i;
@@ -679,18 +679,18 @@ static void t_grad_constant(void)
         float fv[3][3], rad[3] = {1.7f, 1.7f, 1.7f};
         double dv[3][3];
         ltc_lobe l;
-        ltc_grad La, Ll;
+        ltc_gradation La, Ll;
         ltc_moments m;
         rand_tri(&r, i % 3 ? C_ANY : C_STRADDLE, fv, dv);
         rand_lobe(&r, &l);
-        CHECK(ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &La, NULL) == LTC_OK);
+        CHECK(ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &La, NULL) == LTC_OK);
         ltc_integrate_moments(&l, (const float(*)[3])fv, 0, &m);
-        CHECK_NEAR(ltc_grad_apply(&La, &m), 1.7 * ltc_integrate_const(&l, (const float(*)[3])fv, 0), 1e-7, 1e-5);
-        CHECK_NEAR(ltc_grad_diffuse((const float(*)[3])fv, &La, 0), 1.7 * ltc_clipped_cosine_tri((const float(*)[3])fv, 0),
+        CHECK_NEAR(ltc_gradation_apply(&La, &m), 1.7 * ltc_integrate_const(&l, (const float(*)[3])fv, 0), 1e-7, 1e-5);
+        CHECK_NEAR(ltc_gradation_diffuse((const float(*)[3])fv, &La, 0), 1.7 * ltc_clipped_cosine_tri((const float(*)[3])fv, 0),
                    1e-7, 1e-5);
         /* the linear model of a constant is above it inside the triangle: more light, never less */
-        if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &Ll, NULL) == LTC_OK)
-            CHECK(ltc_grad_diffuse((const float(*)[3])fv, &Ll, 0) >=
+        if (ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_LINEAR, &Ll, NULL) == LTC_OK)
+            CHECK(ltc_gradation_diffuse((const float(*)[3])fv, &Ll, 0) >=
                   (1.7f - 1e-5f) * ltc_clipped_cosine_tri((const float(*)[3])fv, 0) - 1e-7f);
     }
 }
@@ -803,7 +803,7 @@ static void t_bad_input(void)
     float v[3][3], out[4][3];
     ltc_lobe l;
     ltc_moments m;
-    ltc_grad L;
+    ltc_gradation L;
     ltc_error e = {0};
     float x[9] = {0}, rad[3] = {1, 2, 3};
     ltc_tri_soa soa;
@@ -821,18 +821,18 @@ static void t_bad_input(void)
         CHECK(ltc_sph_clip_triangle((const float(*)[3])v, out) == 0);
         CHECK(ltc_tau11((const float(*)[3])v, 3, good[0], good[1]) == 0.0f);
         CHECK(ltc_sph_solid_angle(v[0], v[1], v[2]) == 0.0f);
-        CHECK(ltc_grad_fit((const float(*)[3])v, rad, LTC_GRAD_AFFINE, &L, &e) != LTC_OK);
+        CHECK(ltc_gradation_fit((const float(*)[3])v, rad, LTC_GRADATION_AFFINE, &L, &e) != LTC_OK);
     }
     /* degenerate but finite: all three vertices equal */
     for (k = 0; k < 3; k++)
         for (j = 0; j < 3; j++)
             v[k][j] = good[0][j];
     CHECK(ltc_clipped_cosine_tri((const float(*)[3])v, 0) == 0.0f);
-    CHECK(ltc_integrate_grad(&l, (const float(*)[3])v, &L, 0) == 0.0f);
-    CHECK(ltc_grad_fit((const float(*)[3])v, rad, LTC_GRAD_LINEAR, &L, &e) == LTC_ERR_DEGENERATE);
-    CHECK(ltc_grad_fit((const float(*)[3])good, rad, (ltc_grad_model)7, &L, &e) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_integrate_gradation(&l, (const float(*)[3])v, &L, 0) == 0.0f);
+    CHECK(ltc_gradation_fit((const float(*)[3])v, rad, LTC_GRADATION_LINEAR, &L, &e) == LTC_ERR_DEGENERATE);
+    CHECK(ltc_gradation_fit((const float(*)[3])good, rad, (ltc_gradation_model)7, &L, &e) == LTC_ERR_INVALID_ARG);
     rad[1] = (float)NAN;
-    CHECK(ltc_grad_fit((const float(*)[3])good, rad, LTC_GRAD_LINEAR, &L, &e) == LTC_ERR_NOT_FINITE);
+    CHECK(ltc_gradation_fit((const float(*)[3])good, rad, LTC_GRADATION_LINEAR, &L, &e) == LTC_ERR_NOT_FINITE);
     /* batch argument checks */
     for (k = 0; k < 9; k++)
         soa.v[k] = x + k;
@@ -901,7 +901,7 @@ static void t_batch_api(void)
 }
 
 LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip", t_clip},
-              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_grad", t_ltc_grad}, {"world_frame", t_world_frame},
-              {"grad_fit", t_grad_fit}, {"grad_diffuse", t_grad_diffuse}, {"grad_constant", t_grad_constant},
+              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_gradation", t_ltc_gradation}, {"world_frame", t_world_frame},
+              {"gradation_fit", t_gradation_fit}, {"gradation_diffuse", t_gradation_diffuse}, {"gradation_constant", t_gradation_constant},
               {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
               {"simd_agree", t_simd_agree}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})

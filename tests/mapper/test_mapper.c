@@ -272,7 +272,7 @@ static void mlp_backward(void)
     free(g);
 }
 
-static float lobe_field(const ltc_mapper_lobe *l, int k)
+static float lobe_field(const ltc_lobe_params *l, int k)
 {
     const float f[7] = {l->theta_t, l->amplitude, l->m11, l->m22, l->m31, l->fresnel_a, l->fresnel_b};
     return f[k];
@@ -310,7 +310,7 @@ static void mapper_derivatives(void)
                 /* keep the LUT's stencil inside one cell: r = (i + 0.5)/63 is a cell centre */
                 float rr = b == 1 ? (floorf(rs[j] * 63.0f) + 0.5f) / 63.0f : rs[j];
                 float h = 0.2f / 63.0f;
-                ltc_mapper_lobe l, dl, lp, lm;
+                ltc_lobe_params l, dl, lp, lm;
                 double op[7], om[7];
                 CHECK(ltc_mapper_eval(&m[b], ths[i], rr, &l, &dl, NULL) == LTC_OK);
                 ltc_mapper_eval(&m[b], ths[i], rr + h, &lp, NULL, NULL);
@@ -338,7 +338,7 @@ static void lobes_integrate(void)
     for (b = 0; b < 2; b++)
         for (i = 0; i < 3; i++)
             for (j = 0; j < 3; j++) {
-                ltc_mapper_lobe l;
+                ltc_lobe_params l;
                 ltc_lobe lobe;
                 double sum = 0.0;
                 int a, c, na = 1000, nc = 256;
@@ -388,7 +388,7 @@ static void simd_batch(void)
     ltc_mapper_init_lut(&m[1], NULL);
     for (b = 0; b < 2; b++)
         for (be = 0; be < LTC_SIMD_BACKEND_COUNT; be++) {
-            ltc_mapper_soa so, sd;
+            ltc_lobe_params_soa so, sd;
             if (!ltc_simd_supported((ltc_simd_backend)be))
                 continue;
             CHECK(ltc_mapper_set_backend(&m[b], (ltc_simd_backend)be, NULL) == LTC_OK);
@@ -398,7 +398,7 @@ static void simd_batch(void)
             sd.fresnel_a = d[5]; sd.fresnel_b = d[6];
             CHECK(ltc_mapper_eval_batch(&m[b], N, th, r, &so, &sd, NULL) == LTC_OK);
             for (i = 0; i < N; i++) {
-                ltc_mapper_lobe l, dl;
+                ltc_lobe_params l, dl;
                 ltc_mapper_eval(&m[b], th[i], r[i], &l, &dl, NULL);
                 for (k = 0; k < 7; k++) {
                     if (be == LTC_SIMD_SCALAR) /* the batch kernel's scalar instance gives the scalar call's bits */
@@ -414,7 +414,7 @@ static void simd_batch(void)
             }
         }
     {   /* non-finite input is refused with the index */
-        ltc_mapper_soa so;
+        ltc_lobe_params_soa so;
         ltc_error err;
         float bad = th[5];
         so.theta_t = o[0]; so.amplitude = o[1]; so.m11 = o[2]; so.m22 = o[3]; so.m31 = o[4];
@@ -440,13 +440,13 @@ static void mlp_symmetry(void)
     }
     ltc_mapper_init_mlp(&m, NULL, NULL);
     for (i = 0; i < N; i++) {
-        ltc_mapper_lobe l, dl;
+        ltc_lobe_params l, dl;
         ltc_mapper_eval(&m, 0.0f, r[i], &l, &dl, NULL);
         CHECK_MSG(l.theta_t == 0.0f && l.m31 == 0.0f && l.m11 == l.m22, "scalar, roughness %g", (double)r[i]);
         CHECK_MSG(dl.theta_t == 0.0f && dl.m31 == 0.0f && dl.m11 == dl.m22, "scalar d/dr, roughness %g", (double)r[i]);
     }
     for (be = 0; be < LTC_SIMD_BACKEND_COUNT; be++) {
-        ltc_mapper_soa so, sd;
+        ltc_lobe_params_soa so, sd;
         if (!ltc_simd_supported((ltc_simd_backend)be))
             continue;
         CHECK(ltc_mapper_set_backend(&m, (ltc_simd_backend)be, NULL) == LTC_OK);
@@ -462,7 +462,7 @@ static void mlp_symmetry(void)
     }
     /* away from normal incidence the lobe is anisotropic: the constraint is not a constant output */
     {
-        ltc_mapper_lobe l;
+        ltc_lobe_params l;
         ltc_mapper_eval(&m, 1.0f, 0.5f, &l, NULL, NULL);
         CHECK(l.m22 < 0.95f * l.m11 && l.m31 != 0.0f && fabsf(l.theta_t - 1.0f) > 1e-3f);
     }
@@ -782,7 +782,7 @@ static void regression_guard(void)
             /* the guard setting: 2048 samples (1024 per half), the report's angles and seeds */
             ltc__metric mt;
             ltc_arena a;
-            ltc_mapper_lobe l;
+            ltc_lobe_params l;
             ltc__lobe_d p;
             double th = 89.0 * k / 31.0 * PI_D / 180.0;
             ltc_arena_init(&a, mem, sizeof mem);

@@ -40,7 +40,7 @@ static void studio_radiance(void *user, const float d[3], float rgb[3])
     rgb[2] = 0.25f + 0.9f * up + 0.6f * bump;
 }
 
-static void setup(ltc_arena *a, ltc_mapper *mp, ltc_light_mesh *mesh, unsigned subdiv, ltc_grad_model model,
+static void setup(ltc_arena *a, ltc_mapper *mp, ltc_light_mesh *mesh, unsigned subdiv, ltc_gradation_model model,
                   ltc_radiance_fn fn, void *user)
 {
     ltc_error err;
@@ -60,8 +60,8 @@ static void t_constant_env(void)
         ltc_arena a;
         ltc_mapper mp;
         ltc_light_mesh mesh;
-        setup(&a, &mp, &mesh, 1, (ltc_grad_model)model, const_radiance, (void *)L);
-        CHECK_EQ_INT(mesh.n, 80);
+        setup(&a, &mp, &mesh, 1, (ltc_gradation_model)model, const_radiance, (void *)L);
+        CHECK_EQ_INT(mesh.triangle_count, 80);
         for (vi = 0; vi < 4; vi++) {
             for (ri = 0; ri < 4; ri++) {
                 static const float n[3] = {0.0f, 0.0f, 1.0f};
@@ -77,7 +77,7 @@ static void t_constant_env(void)
                      * model (the linear model overshoots a constant inside triangles by up to 6% at subdiv 1,
                      * so it is checked only for the specular lobe's total, which is model-independent only
                      * in the affine model) */
-                    if (model == LTC_GRAD_AFFINE) {
+                    if (model == LTC_GRADATION_AFFINE) {
                         CHECK_NEAR(t.diffuse[ch], L[ch], 0.0, 2e-5);
                         CHECK_NEAR(t.specular[ch], L[ch], 0.0, 2e-4);
                     } else {
@@ -156,7 +156,7 @@ static void t_vs_monte_carlo(void)
     ltc_mapper mp;
     ltc_light_mesh mesh;
     size_t c;
-    setup(&a, &mp, &mesh, 2, LTC_GRAD_AFFINE, studio_radiance, NULL);
+    setup(&a, &mp, &mesh, 2, LTC_GRADATION_AFFINE, studio_radiance, NULL);
     for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         double th = cases[c].theta_deg * 3.14159265358979323846 / 180.0, ref[3], dref[3], s_ref = 0, s_ltc = 0, rel;
         float n[3] = {0.0f, 0.0f, 1.0f}, v[3], rgb[3];
@@ -210,8 +210,8 @@ static void points_view(ltc_shade_points *p, int slot)
     int k;
     p->count = NP;
     for (k = 0; k < 3; k++) {
-        p->n[k] = pn[k];
-        p->v[k] = pv[k];
+        p->normal[k] = pn[k];
+        p->view[k] = pv[k];
         p->base_color[k] = pb[k];
         p->rgb[k] = out[slot][k];
     }
@@ -230,7 +230,7 @@ static void t_batch(void)
     size_t i;
     int slot, k, nonzero = 0;
     make_points();
-    setup(&a, &mp, &mesh, 2, LTC_GRAD_LINEAR, studio_radiance, NULL);
+    setup(&a, &mp, &mesh, 2, LTC_GRADATION_LINEAR, studio_radiance, NULL);
     ltc_port_serial(&serial);
     points_view(&p, 0);
     CHECK_MSG(ltc_shade_batch(&mp, &mesh, ltc_simd_best(), &p, &serial, &a, &err) == LTC_OK, "%s", err.message);
@@ -287,17 +287,17 @@ static void t_sizes(void)
         ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
         ltc_mapper_init_mlp(&mp, NULL, NULL);
         ltc_arena_init(&a, mem, need);
-        CHECK(ltc_light_icosphere(&mesh, s, LTC_GRAD_AFFINE, const_radiance, (void *)L, &a, NULL) == LTC_OK);
+        CHECK(ltc_light_icosphere(&mesh, s, LTC_GRADATION_AFFINE, const_radiance, (void *)L, &a, NULL) == LTC_OK);
         CHECK_EQ_INT(ltc_arena_high_water(&a), need);
         ltc_arena_init(&a, mem, need - 1);
-        CHECK(ltc_light_icosphere(&mesh, s, LTC_GRAD_AFFINE, const_radiance, (void *)L, &a, NULL) == LTC_ERR_NOMEM);
-        CHECK(ltc_arena_used(&a) == 0 && mesh.n == 0);
+        CHECK(ltc_light_icosphere(&mesh, s, LTC_GRADATION_AFFINE, const_radiance, (void *)L, &a, NULL) == LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&a) == 0 && mesh.triangle_count == 0);
         /* scratch: exact, and left as it was */
         ltc_arena_init(&a, mem, need);
-        ltc_light_icosphere(&mesh, s, LTC_GRAD_AFFINE, const_radiance, (void *)L, &a, NULL);
+        ltc_light_icosphere(&mesh, s, LTC_GRADATION_AFFINE, const_radiance, (void *)L, &a, NULL);
         {
             ltc_arena sc;
-            scratch = ltc_shade_scratch_bytes(mesh.n);
+            scratch = ltc_shade_scratch_bytes(mesh.triangle_count);
             ltc_arena_init(&sc, mem_at(1u << 20), scratch);
             CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, &sc, rgb, NULL, NULL) == LTC_OK);
             CHECK_EQ_INT(ltc_arena_high_water(&sc), scratch);
@@ -329,7 +329,7 @@ static void t_bad_input(void)
     float rgb[3] = {7, 7, 7}, n[3] = {0, 0, 1}, v[3] = {0, 0.5f, 1}, z[3] = {0, 0, 0}, bad[3] = {0, (float)NAN, 1};
     ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
     ltc_shade_terms t;
-    setup(&a, &mp, &mesh, 1, LTC_GRAD_AFFINE, const_radiance, (void *)L);
+    setup(&a, &mp, &mesh, 1, LTC_GRADATION_AFFINE, const_radiance, (void *)L);
     ltc_error_clear(&err);
     CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, bad, v, &m, &a, rgb, NULL, &err) == LTC_ERR_NOT_FINITE);
     CHECK(strstr(err.message, "normal") != NULL);
@@ -348,9 +348,9 @@ static void t_bad_input(void)
     CHECK_NEAR(t.diffuse[0], 1.0, 0.0, 2e-5);
     /* a light whose radiance is NaN somewhere */
     ltc_arena_init(&a, mem, MEM_SIZE);
-    CHECK(ltc_light_icosphere(&mesh, 1, LTC_GRAD_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_NOT_FINITE);
+    CHECK(ltc_light_icosphere(&mesh, 1, LTC_GRADATION_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_NOT_FINITE);
     CHECK(strstr(err.message, "not finite") != NULL && ltc_arena_used(&a) == 0);
-    CHECK(ltc_light_icosphere(&mesh, 9, LTC_GRAD_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_light_icosphere(&mesh, 9, LTC_GRADATION_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
 }
 
 LTC_TEST_MAIN({"constant_env", t_constant_env}, {"batch", t_batch}, {"sizes", t_sizes},

@@ -85,12 +85,12 @@ int main(int argc, char **argv)
         return fail("ltc_mlp_read", &err);
     if (ltc_mapper_init_mlp(&mapper, &mlp, &err) != LTC_OK)
         return fail("ltc_mapper_init_mlp", &err);
-    if (ltc_light_icosphere(&mesh, 1, LTC_GRAD_LINEAR, sky, NULL, &arena, &err) != LTC_OK)
+    if (ltc_light_icosphere(&mesh, 1, LTC_GRADATION_LINEAR, sky, NULL, &arena, &err) != LTC_OK)
         return fail("ltc_light_icosphere", &err);
 
     /* %lu, not %zu: newlib's printf on small targets lacks C99's z modifier */
     printf("ltcir %s firmware_shade: %lu light triangles, SIMD %s, weights file %lu bytes\n", ltc_version(),
-           (unsigned long)mesh.n, ltc_simd_name(backend), (unsigned long)written);
+           (unsigned long)mesh.triangle_count, ltc_simd_name(backend), (unsigned long)written);
     for (i = 0; i < POINTS; i++) {
         if (ltc_shade_point(&mapper, &mesh, backend, nrm[i], view[i], &mats[i], &arena, rgb[i], NULL, &err) != LTC_OK)
             return fail("ltc_shade_point", &err);

@@ -171,7 +171,7 @@ static int approx_study(int ntri)
                 for (i = 0; i < ntri; i++) {
                     float c[3], fv[3][3], rad[3];
                     double dv[3][3], t1[3], t2[3], ref, g[3], l;
-                    ltc_grad L;
+                    ltc_gradation L;
                     int k, j;
                     ltc_lobe_sample(&fl, (float)urand(&seed), (float)urand(&seed), c);
                     /* tangent frame at c */
@@ -203,21 +203,21 @@ static int approx_study(int ntri)
                             if (j == 0)
                                 tf = rad[1], rad[1] = rad[2], rad[2] = tf;
                         }
-                    if (ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L, NULL) != LTC_OK)
+                    if (ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &L, NULL) != LTC_OK)
                         continue;
                     for (j = 0; j < 3; j++)
-                        g[j] = (double)L.g[j];
-                    ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.c, g, NULL);
+                        g[j] = (double)L.slope[j];
+                    ref = ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L.constant, g, NULL);
                     if (!(fabs(ref) > 1e-12))
                         continue;
                     for (vi = 0; vi + 1 < NV; vi++) {
                         double e, phi[3];
                         ltc__ref_moments_closed(&rl, (const double(*)[3])dv, modes[vi], &e, phi);
                         err[vi * ntri + n] =
-                            fabs((double)L.c * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2] - ref) / fabs(ref);
+                            fabs((double)L.constant * e + g[0] * phi[0] + g[1] * phi[1] + g[2] * phi[2] - ref) / fabs(ref);
                     }
                     err[(NV - 1) * ntri + n] =
-                        fabs((double)ltc_integrate_grad(&fl, (const float(*)[3])fv, &L, 0) - ref) / fabs(ref);
+                        fabs((double)ltc_integrate_gradation(&fl, (const float(*)[3])fv, &L, 0) - ref) / fabs(ref);
                     n++;
                 }
                 if (!n)
@@ -409,16 +409,16 @@ static int models_study(const char *exr_path)
         for (t = 0; t < n; t++) {
             float fv[3][3], rad[3];
             double dv[3][3], om;
-            ltc_grad L[3];
+            ltc_gradation L[3];
             static const double bary[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.6, 0.2, 0.2}, {0.2, 0.6, 0.2},
                                               {0.2, 0.2, 0.6}};
             for (k = 0; k < 9; k++)
                 fv[k / 3][k % 3] = v[k][t], dv[k / 3][k % 3] = (double)v[k][t];
             for (k = 0; k < 3; k++)
                 rad[k] = (float)env_true(dv[k]);
-            L[0].c = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].g[0] = L[0].g[1] = L[0].g[2] = 0.0f;
-            (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &L[1], NULL);
-            (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L[2], NULL);
+            L[0].constant = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].slope[0] = L[0].slope[1] = L[0].slope[2] = 0.0f;
+            (void)ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_LINEAR, &L[1], NULL);
+            (void)ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &L[2], NULL);
             om = (double)ltc_sph_solid_angle(fv[0], fv[1], fv[2]);
             for (j = 0; j < 4; j++) {
                 double p[3], l, lt;
@@ -430,7 +430,7 @@ static int models_study(const char *exr_path)
                     p[k] /= l, pf[k] = (float)p[k];
                 lt = env_true(p);
                 for (model = 0; model < 3; model++) {
-                    double d = (double)ltc_grad_radiance(&L[model], pf) - lt;
+                    double d = (double)ltc_gradation_radiance(&L[model], pf) - lt;
                     fit_num[model] += om * d * d / 4;
                     if (j == 0)
                         ctr[model] += fabs(d) / lt / (double)n;
@@ -443,18 +443,18 @@ static int models_study(const char *exr_path)
             for (t = 0; t < n; t++) {
                 float fv[3][3], rad[3];
                 double dv[3][3];
-                ltc_grad L[3];
+                ltc_gradation L[3];
                 for (k = 0; k < 9; k++)
                     dv[k / 3][k % 3] = (double)v[k][t];
                 for (k = 0; k < 3; k++) {
                     to_frame(normals[i], dv[k], fv[k]);
                     rad[k] = (float)env_true(dv[k]);
                 }
-                L[0].c = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].g[0] = L[0].g[1] = L[0].g[2] = 0.0f;
-                (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_LINEAR, &L[1], NULL);
-                (void)ltc_grad_fit((const float(*)[3])fv, rad, LTC_GRAD_AFFINE, &L[2], NULL);
+                L[0].constant = (rad[0] + rad[1] + rad[2]) / 3.0f, L[0].slope[0] = L[0].slope[1] = L[0].slope[2] = 0.0f;
+                (void)ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_LINEAR, &L[1], NULL);
+                (void)ltc_gradation_fit((const float(*)[3])fv, rad, LTC_GRADATION_AFFINE, &L[2], NULL);
                 for (model = 0; model < 3; model++)
-                    sum[model] += (double)ltc_grad_diffuse((const float(*)[3])fv, &L[model], 0);
+                    sum[model] += (double)ltc_gradation_diffuse((const float(*)[3])fv, &L[model], 0);
             }
             for (model = 0; model < 3; model++) {
                 double e = fabs(sum[model] - ref[i]) / ref[i];

@@ -14,7 +14,7 @@
 typedef struct mapper_arg {
     ltc_mapper m;
     float th[BN], r[BN], o[7][BN], d[7][BN];
-    ltc_mapper_soa so, sd;
+    ltc_lobe_params_soa so, sd;
     int with_d;
 } mapper_arg;
 

@@ -79,7 +79,7 @@ static ltc_status shade_run(ltc_arena *a, const void *cfg)
     ltc_simd_backend be = ltc_simd_best();
     if ((st = ltc_mapper_init_mlp(&mp, NULL, NULL)) != LTC_OK)
         return st;
-    if ((st = ltc_light_icosphere(&mesh, c->subdiv, LTC_GRAD_LINEAR, sky, NULL, a, NULL)) != LTC_OK)
+    if ((st = ltc_light_icosphere(&mesh, c->subdiv, LTC_GRADATION_LINEAR, sky, NULL, a, NULL)) != LTC_OK)
         return st;
     if (c->points == 0) {
         static const float n[3] = {0.0f, 0.0f, 1.0f}, v[3] = {0.5f, 0.1f, 0.8f};
@@ -126,7 +126,7 @@ static ltc_status mapper_run(ltc_arena *a, const void *cfg)
 {
     float *arr[MAPPER_ARRAYS];
     ltc_mapper mp;
-    ltc_mapper_soa out;
+    ltc_lobe_params_soa out;
     ltc_status st;
     size_t i;
     int k;

@@ -190,7 +190,7 @@ int cmd_demo(int argc, char **argv)
         goto cleanup_env;
     }
     t0 = tool_seconds();
-    if (ltc_light_icosphere(&mesh, (unsigned)subdiv, LTC_GRAD_AFFINE, radiance, radiance_user, &ta.arena, &err) !=
+    if (ltc_light_icosphere(&mesh, (unsigned)subdiv, LTC_GRADATION_AFFINE, radiance, radiance_user, &ta.arena, &err) !=
         LTC_OK) {
         fprintf(stderr, "ltcir demo: light: %s\n", err.message);
         goto done;
@@ -255,8 +255,8 @@ int cmd_demo(int argc, char **argv)
             size_t m = n_sphere - done < chunk ? n_sphere - done : chunk;
             part.count = m;
             for (k = 0; k < 3; k++) {
-                part.n[k] = pts.n[k] + done;
-                part.v[k] = pts.v[k] + done;
+                part.normal[k] = pts.normal[k] + done;
+                part.view[k] = pts.view[k] + done;
                 part.base_color[k] = pts.base_color[k] + done;
                 part.rgb[k] = pts.rgb[k] + done;
             }
@@ -273,11 +273,11 @@ int cmd_demo(int argc, char **argv)
         t_shade = tool_seconds() - t_shade;
     }
     printf("ltcir %s demo: %lux%lu pixels, %zu on the sphere, %zu gradation light triangles, %u workers, SIMD %s\n",
-           ltc_version(), size, size, n_sphere, mesh.n, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
+           ltc_version(), size, size, n_sphere, mesh.triangle_count, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
     printf("shading_seconds %.4g\n", t_shade);
     printf("points_per_second %.4g\n", (double)n_sphere / t_shade);
     /* two integrals per point and triangle: the diffuse and the specular lobe */
-    printf("point_triangle_integrals_per_second %.4g\n", (double)n_sphere * (double)mesh.n * 2.0 / t_shade);
+    printf("point_triangle_integrals_per_second %.4g\n", (double)n_sphere * (double)mesh.triangle_count * 2.0 / t_shade);
     printf("total_seconds %.4g\n", tool_seconds() - t0);
     printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
     printf("arena_predicted_bytes %zu\n", need);

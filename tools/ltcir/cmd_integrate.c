@@ -126,12 +126,12 @@ int cmd_integrate(int argc, char **argv)
             tool_print_value("tau11", o < 0.0f ? -(double)t : (double)t);
     }
     if (have_rad) {
-        ltc_grad L[2];
+        ltc_gradation L[2];
         int ok[2], m;
         for (k = 0; k < 3; k++)
             frad[k] = (float)rad[k];
         for (m = 0; m < 2; m++) {
-            ok[m] = ltc_grad_fit((const float(*)[3])ft, frad, (ltc_grad_model)m, &L[m], &err) == LTC_OK;
+            ok[m] = ltc_gradation_fit((const float(*)[3])ft, frad, (ltc_gradation_model)m, &L[m], &err) == LTC_OK;
             if (!ok[m]) {
                 fprintf(stderr, "ltcir integrate: %s model: %s: %s\n", m ? "affine" : "linear",
                         ltc_status_str(err.status), err.message);
@@ -139,27 +139,27 @@ int cmd_integrate(int argc, char **argv)
             }
         }
         if (ok[0])
-            tool_print_value("gradation_linear", (double)ltc_grad_diffuse((const float(*)[3])ft, &L[0], flags));
+            tool_print_value("gradation_linear", (double)ltc_gradation_diffuse((const float(*)[3])ft, &L[0], flags));
         if (ok[1])
-            tool_print_value("gradation_affine", (double)ltc_grad_diffuse((const float(*)[3])ft, &L[1], flags));
+            tool_print_value("gradation_affine", (double)ltc_gradation_diffuse((const float(*)[3])ft, &L[1], flags));
         tool_print_value("ltc", (double)ltc_integrate_const(&lobe, (const float(*)[3])ft, flags));
         if (ok[0])
             tool_print_value("ltc_gradation_linear",
-                             (double)ltc_integrate_grad(&lobe, (const float(*)[3])ft, &L[0], flags));
+                             (double)ltc_integrate_gradation(&lobe, (const float(*)[3])ft, &L[0], flags));
         if (ok[1])
             tool_print_value("ltc_gradation_affine",
-                             (double)ltc_integrate_grad(&lobe, (const float(*)[3])ft, &L[1], flags));
+                             (double)ltc_integrate_gradation(&lobe, (const float(*)[3])ft, &L[1], flags));
 #ifdef LTC_CORE_DOUBLE
         if (reference) {
             for (m = 0; m < 2; m++)
                 if (ok[m]) {
-                    double g[3] = {(double)L[m].g[0], (double)L[m].g[1], (double)L[m].g[2]};
+                    double g[3] = {(double)L[m].slope[0], (double)L[m].slope[1], (double)L[m].slope[2]};
                     ltc__ref_lobe id;
                     ltc__ref_lobe_params(&id, 0.0, 1.0, 1.0, 1.0, 0.0);
                     tool_print_value(m ? "gradation_affine_ref" : "gradation_linear_ref",
-                                     sgn * ltc__ref_ltc(&id, (const double(*)[3])dv, (double)L[m].c, g, NULL));
+                                     sgn * ltc__ref_ltc(&id, (const double(*)[3])dv, (double)L[m].constant, g, NULL));
                     tool_print_value(m ? "ltc_gradation_affine_ref" : "ltc_gradation_linear_ref",
-                                     sgn * ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L[m].c, g, NULL));
+                                     sgn * ltc__ref_ltc(&rl, (const double(*)[3])dv, (double)L[m].constant, g, NULL));
                 }
         }
 #endif

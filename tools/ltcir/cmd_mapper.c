@@ -128,7 +128,7 @@ static void free_weights(weights_src *w)
     free(w->file);
 }
 
-static ltc__lobe_d to_d(const ltc_mapper_lobe *l)
+static ltc__lobe_d to_d(const ltc_lobe_params *l)
 {
     ltc__lobe_d p;
     p.theta_t = l->theta_t;
@@ -141,7 +141,7 @@ static ltc__lobe_d to_d(const ltc_mapper_lobe *l)
 
 /* ---- ltcir mapper ---- */
 /* the seven fields of a lobe, one `name value` a line, names prefixed with `prefix` */
-static void print_lobe(const char *prefix, const ltc_mapper_lobe *l)
+static void print_lobe(const char *prefix, const ltc_lobe_params *l)
 {
     static const char *const names[7] = {"theta_t", "amplitude", "m11", "m22", "m31", "fresnel_a", "fresnel_b"};
     const float v[7] = {l->theta_t, l->amplitude, l->m11, l->m22, l->m31, l->fresnel_a, l->fresnel_b};
@@ -160,7 +160,7 @@ int cmd_mapper(int argc, char **argv)
     int use_lut = 0, deriv = 0, i, k;
     weights_src ws;
     ltc_mapper m;
-    ltc_mapper_lobe l, dl;
+    ltc_lobe_params l, dl;
     ltc_error err;
     float M[9];
     char name[16];
@@ -196,7 +196,7 @@ int cmd_mapper(int argc, char **argv)
         return 1;
     }
     print_lobe("", &l);
-    ltc_mapper_lobe_matrix(&l, M);
+    ltc_lobe_params_matrix(&l, M);
     for (k = 0; k < 9; k++) {
         snprintf(name, sizeof name, "M_%d%d", k / 3, k % 3);
         tool_print_value(name, M[k]);
@@ -227,7 +227,7 @@ static void report_task(void *arg, size_t task, unsigned worker)
     ltc__lobe_d init[32], fit[32];
     for (k = 0; k < 32; k++) {
         ltc__metric m;
-        ltc_mapper_lobe l;
+        ltc_lobe_params l;
         ltc__lobe_d p;
         double fa, fb;
         ltc_arena_mark mk = ltc_arena_save(a);
