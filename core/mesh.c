@@ -4,11 +4,13 @@
 #include <string.h>
 
 #include "ltcir/mesh.h"
+#include "ltcir/texture.h"
 
 void ltc_material_default(ltc_material *m)
 {
     ltc_texture_ref none;
     none.image = -1;
+    none.wrap_s = none.wrap_t = LTC_WRAP_REPEAT;
     none.texcoord = 0;
     memset(m, 0, sizeof *m);
     m->base_color[0] = m->base_color[1] = m->base_color[2] = m->base_color[3] = 1.0f;

@@ -29,6 +29,8 @@ ltc_add_test_cases(test_arena AREA arena SOURCES core/test_arena.c
 ltc_add_test_cases(test_status AREA status SOURCES core/test_status.c
   CASES strings error_detail format version
   DEFS "LTC_TEST_PROJECT_VERSION=\"${PROJECT_VERSION}\"")
+ltc_add_test_cases(test_texture AREA texture SOURCES core/test_texture.c
+  CASES equirect_mapping equirect_lookup texture_sample)
 ltc_add_test_cases(test_simd AREA simd SOURCES core/test_simd.c
   CASES backends normalize3 DEFS LTC_TEST_SIMD_BACKENDS=${_ltc_n_backends})
 

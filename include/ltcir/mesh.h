@@ -27,10 +27,12 @@ extern "C" {
 typedef enum ltc_alpha_mode { LTC_ALPHA_OPAQUE = 0, LTC_ALPHA_MASK = 1, LTC_ALPHA_BLEND = 2 } ltc_alpha_mode;
 
 /* A reference to a texture of the mesh: `image` indexes ltc_mesh.textures, -1 for none; `texcoord` is the
- * glTF TEXCOORD_n set it uses (only set 0 is loaded into uvs). */
+ * glTF TEXCOORD_n set it uses (only set 0 is loaded into uvs); wrap_s / wrap_t are its sampler's wrap modes
+ * (ltcir/texture.h's ltc_wrap_mode, glTF's default REPEAT when the texture has no sampler). */
 typedef struct ltc_texture_ref {
     int32_t image;
     uint32_t texcoord;
+    uint32_t wrap_s, wrap_t;
 } ltc_texture_ref;
 
 /* glTF 2.0 pbrMetallicRoughness with glTF's defaults (base colour 1, metallic 1, roughness 1). Texture

@@ -7,6 +7,8 @@
 #define TINYGLTF_NO_FS
 #include <tiny_gltf.h>
 
+#include "ltcir/texture.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -736,6 +738,7 @@ ltc_texture_ref tex_ref(const tinygltf::Model &m, int texture, int texcoord, boo
     ltc_texture_ref r;
     r.image = -1;
     r.texcoord = texcoord > 0 ? (uint32_t)texcoord : 0u;
+    r.wrap_s = r.wrap_t = LTC_WRAP_REPEAT;
     if (texture < 0)
         return r;
     if ((size_t)texture >= m.textures.size()) {
@@ -748,6 +751,13 @@ ltc_texture_ref tex_ref(const tinygltf::Model &m, int texture, int texcoord, boo
         return r;
     }
     r.image = src;
+    int smp = m.textures[texture].sampler;
+    if (smp >= 0 && (size_t)smp < m.samplers.size()) {
+        r.wrap_s = (uint32_t)m.samplers[smp].wrapS;
+        r.wrap_t = (uint32_t)m.samplers[smp].wrapT;
+    } else if (smp >= 0) {
+        *bad = true;
+    }
     return r;
 }
 

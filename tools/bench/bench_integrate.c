@@ -9,6 +9,7 @@
 
 #include "bench.h"
 #include "ltcir/integrate.h"
+#include "ltcir/texture.h"
 #include "simd/kernels.h"
 #ifdef LTC_CORE_DOUBLE
 #include "ref/integrate_ref.h"
@@ -243,26 +244,22 @@ static int approx_study(int ntri)
 }
 
 /* ---- --models: linear vs affine gradation on a smooth environment with a sun ---- */
-/* an equirectangular environment (DESIGN §3 mapping; nearest pixel; Rec. 709 luminance), when loaded */
-static const float *env_px;
+/* an equirectangular environment (bilinear, ltc_equirect_lookup; Rec. 709 luminance), when loaded */
+static const ltc_image *env_img;
 static unsigned env_w, env_h;
 
 static double env_map(const double u[3])
 {
-    double uu = 0.5 - atan2(u[1], u[0]) / (2 * PI_D), vv = 0.5 + asin(u[2] < -1 ? -1 : u[2] > 1 ? 1 : u[2]) / PI_D;
-    long j = (long)floor(uu * env_w), i = (long)floor((1.0 - vv) * env_h);
-    const float *p;
-    j = ((j % (long)env_w) + (long)env_w) % (long)env_w;
-    i = i < 0 ? 0 : i >= (long)env_h ? (long)env_h - 1 : i;
-    p = env_px + 4 * ((size_t)i * env_w + (size_t)j);
-    return 0.2126 * (double)p[0] + 0.7152 * (double)p[1] + 0.0722 * (double)p[2];
+    float d[3] = {(float)u[0], (float)u[1], (float)u[2]}, rgb[3];
+    ltc_equirect_lookup(env_img, d, rgb);
+    return 0.2126 * (double)rgb[0] + 0.7152 * (double)rgb[1] + 0.0722 * (double)rgb[2];
 }
 
 static double env_true(const double u[3])
 {
     static const double sdir[3] = {0.31234752, 0.20823168, 0.92684898}; /* normalize(0.3, 0.2, 0.89) */
     double d = u[0] * sdir[0] + u[1] * sdir[1] + u[2] * sdir[2];
-    if (env_px)
+    if (env_img)
         return env_map(u);
     return 0.2 + 0.3 * (1.0 + u[2]) + 4.0 * exp(60.0 * (d - 1.0)) +
            0.15 * (1.0 + sin(4.0 * u[0] + 1.0) * cos(3.0 * u[1]));
@@ -332,7 +329,14 @@ static int models_study(const char *exr_path)
             tool_arena_free(&ta);
             return 1;
         }
-        env_px = img.data, env_w = img.width, env_h = img.height;
+        if (ltc_equirect_check(&img, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir-bench integrate --models: %s: %s\n", exr_path, err.message);
+            free(file);
+            free(buf);
+            tool_arena_free(&ta);
+            return 1;
+        }
+        env_img = &img, env_w = img.width, env_h = img.height;
         printf("environment %s\n", exr_path);
     }
 #else
@@ -352,7 +356,7 @@ static int models_study(const char *exr_path)
     }
     /* the reference: int L_true (n.u)+ / pi over the sphere: the exact sum over the map's pixels (constant
      * over each), or adaptive quadrature over a level-4 mesh for the analytic sky */
-    if (env_px) {
+    if (env_img) {
         unsigned pi_, pj;
         for (i = 0; i < NN; i++)
             ref[i] = 0.0;
@@ -387,8 +391,8 @@ static int models_study(const char *exr_path)
             }
         }
     }
-    if (env_px)
-        printf("gradation models on an environment map (%ux%u, luminance, nearest pixel), geodesic light meshes:\n",
+    if (env_img)
+        printf("gradation models on an environment map (%ux%u, luminance, constant per pixel), geodesic light meshes:\n",
                env_w, env_h);
     else
         printf("gradation models on a smooth environment with a sun (L = 0.2 + 0.3 (1 + z) + 4 exp(60 (s.u - 1)) + "
@@ -474,7 +478,7 @@ static int models_study(const char *exr_path)
     free(buf);
 #ifdef LTC_BENCH_HAVE_EXR
     if (exr_path) {
-        env_px = NULL;
+        env_img = NULL;
         free(file);
         tool_arena_free(&ta);
     }

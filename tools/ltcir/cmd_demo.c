@@ -40,30 +40,8 @@ static void studio(void *user, const float d[3], float rgb[3])
 }
 
 #ifdef LTC_CLI_HAVE_PLUGINS
-/* An equirectangular map, Blender's mapping (DESIGN §3): u = 0.5 - atan2(y, x)/2pi, v = 0.5 + asin(z)/pi,
- * v = 1 at file row 0. Bilinear lookup. */
-static void envmap(void *user, const float d[3], float rgb[3])
-{
-    const ltc_image *img = (const ltc_image *)user;
-    float u = 0.5f - atan2f(d[1], d[0]) / (2.0f * DEMO_PI);
-    float v = 0.5f + asinf(d[2] > 1.0f ? 1.0f : d[2] < -1.0f ? -1.0f : d[2]) / DEMO_PI;
-    float x = u * (float)img->width - 0.5f, y = (1.0f - v) * (float)img->height - 0.5f, fx, fy;
-    long x0 = (long)floorf(x), y0 = (long)floorf(y);
-    int c, k;
-    fx = x - (float)x0, fy = y - (float)y0;
-    for (c = 0; c < 3; c++)
-        rgb[c] = 0.0f;
-    for (k = 0; k < 4; k++) {
-        long xi = x0 + (k & 1), yi = y0 + (k >> 1);
-        float w = ((k & 1) ? fx : 1.0f - fx) * ((k >> 1) ? fy : 1.0f - fy);
-        size_t at;
-        xi = ((xi % (long)img->width) + (long)img->width) % (long)img->width; /* wraps around in u */
-        yi = yi < 0 ? 0 : yi >= (long)img->height ? (long)img->height - 1 : yi;
-        at = ((size_t)yi * img->width + (size_t)xi) * img->channels;
-        for (c = 0; c < 3; c++)
-            rgb[c] += w * img->data[at + (img->channels >= 3 ? (size_t)c : 0)];
-    }
-}
+/* An equirectangular map (docs/conventions.md), bilinear (ltc_equirect_lookup). */
+static void envmap(void *user, const float d[3], float rgb[3]) { ltc_equirect_lookup((const ltc_image *)user, d, rgb); }
 #endif
 
 /* ---- the scene ------------------------------------------------------------------------------------ */
