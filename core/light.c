@@ -1,8 +1,10 @@
 /* core/light.c -- gradation light meshes: the triangle soup the kernels consume and the indexed form with
  * radiance per shared vertex (include/ltcir/light.h). */
+#include <math.h>
 #include <string.h>
 
 #include "ltcir/light.h"
+#include "ltcir/texture.h"
 #include "vec.h"
 
 #define SOUP_ARRAYS 21 /* 9 vertex coordinates, 3 constants, 9 slopes */
@@ -265,6 +267,201 @@ void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float
             rgb[ch] = mesh->constant[ch][i] + mesh->slope[ch][0][i] * d[0] + mesh->slope[ch][1][i] * d[1] +
                       mesh->slope[ch][2][i] * d[2];
         return;
+    }
+}
+
+/* ---- the locator ----------------------------------------------------------------------------------- */
+
+#define LOC_PI 3.14159265358979323846f
+
+static void locator_grid(size_t n, uint32_t *gu, uint32_t *gv)
+{
+    uint32_t g = (uint32_t)ceilf(sqrtf(0.5f * (float)n));
+    *gv = g < 8u ? 8u : g > 1024u ? 1024u : g;
+    *gu = 2u * *gv;
+}
+
+static void soup_vertex(const ltc_light_mesh *m, size_t i, int k, float v[3])
+{
+    v[0] = m->vertex[3 * k + 0][i], v[1] = m->vertex[3 * k + 1][i], v[2] = m->vertex[3 * k + 2][i];
+}
+
+/* the rows [*r0, *r1] and columns [*c0, *c1] (c1 may exceed gu - 1: they wrap) that triangle i's bounding cap
+ * reaches; all columns when the cap reaches a pole */
+static void cap_cells(const ltc_light_mesh *m, size_t i, uint32_t gu, uint32_t gv, long *r0, long *r1, long *c0,
+                      long *c1)
+{
+    float v[3][3], c[3] = {0.0f, 0.0f, 0.0f}, cu[3] = {0.0f, 0.0f, 1.0f}, cosr = 1.0f, r, lat, lon, top, bot;
+    const float margin = 1e-4f;
+    int k;
+    for (k = 0; k < 3; k++) {
+        soup_vertex(m, i, k, v[k]);
+        c[0] += v[k][0], c[1] += v[k][1], c[2] += v[k][2];
+    }
+    ltc__normalize3(c, cu);
+    for (k = 0; k < 3; k++) {
+        float u[3] = {0.0f, 0.0f, 1.0f}, d;
+        ltc__normalize3(v[k], u);
+        d = ltc__dot3(u, cu);
+        cosr = d < cosr ? d : cosr;
+    }
+    r = acosf(cosr < -1.0f ? -1.0f : cosr) + margin;
+    lat = asinf(cu[2] > 1.0f ? 1.0f : cu[2] < -1.0f ? -1.0f : cu[2]);
+    top = lat + r, bot = lat - r;
+    /* row of latitude x: (0.5 - x / pi) gv */
+    *r0 = top >= 0.5f * LOC_PI ? 0 : (long)floorf((0.5f - top / LOC_PI) * (float)gv);
+    *r1 = bot <= -0.5f * LOC_PI ? (long)gv - 1 : (long)floorf((0.5f - bot / LOC_PI) * (float)gv);
+    *r0 = *r0 < 0 ? 0 : *r0;
+    *r1 = *r1 > (long)gv - 1 ? (long)gv - 1 : *r1;
+    if (top >= 0.5f * LOC_PI || bot <= -0.5f * LOC_PI || r >= 0.5f * LOC_PI) {
+        *c0 = 0, *c1 = (long)gu - 1;
+        return;
+    }
+    {
+        float s = sinf(r) / cosf(lat), half = s >= 1.0f ? LOC_PI : asinf(s) + margin, u = 0.5f;
+        long a, b;
+        float vv;
+        ltc_equirect_uv(cu, &u, &vv);
+        lon = half / (2.0f * LOC_PI); /* the half-width in u */
+        if (lon >= 0.5f) {
+            *c0 = 0, *c1 = (long)gu - 1;
+            return;
+        }
+        a = (long)floorf((u - lon) * (float)gu);
+        b = (long)floorf((u + lon) * (float)gu);
+        if (a < 0)
+            a += (long)gu, b += (long)gu;
+        *c0 = a, *c1 = b;
+    }
+}
+
+/* count (cells NULL) or list the cell entries of every triangle; returns the number of entries */
+static size_t locator_pass(const ltc_light_mesh *m, uint32_t gu, uint32_t gv, uint32_t *start, uint32_t *cells)
+{
+    size_t i, total = 0;
+    for (i = 0; i < m->triangle_count; i++) {
+        long r0, r1, c0, c1, r, c;
+        cap_cells(m, i, gu, gv, &r0, &r1, &c0, &c1);
+        for (r = r0; r <= r1; r++)
+            for (c = c0; c <= c1 && c - c0 < (long)gu; c++) {
+                size_t cell = (size_t)r * gu + (size_t)(c % (long)gu);
+                if (cells)
+                    cells[start[cell]++] = (uint32_t)i;
+                else if (start)
+                    start[cell + 1]++;
+                total++;
+            }
+    }
+    return total;
+}
+
+size_t ltc_light_locator_bytes(const ltc_light_mesh *mesh)
+{
+    uint32_t gu, gv;
+    size_t entries, off;
+    if (!mesh)
+        return SIZE_MAX;
+    locator_grid(mesh->triangle_count, &gu, &gv);
+    entries = locator_pass(mesh, gu, gv, NULL, NULL);
+    off = arrays_end(0, 1, (size_t)gu * gv + 1u, sizeof(uint32_t));
+    return arrays_end(off, 1, entries, sizeof(uint32_t));
+}
+
+ltc_status ltc_light_locator_build(ltc_light_locator *loc, const ltc_light_mesh *mesh, ltc_arena *arena,
+                                   ltc_error *err)
+{
+    uint32_t gu, gv;
+    size_t cells, entries, c;
+    ltc_arena_mark mark;
+    ltc_status st;
+    if (!loc || !mesh || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light locator: NULL argument");
+    if (mesh->triangle_count > 0x7fffffffu)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "light locator: %zu triangles", mesh->triangle_count);
+    memset(loc, 0, sizeof *loc);
+    locator_grid(mesh->triangle_count, &gu, &gv);
+    cells = (size_t)gu * gv;
+    entries = locator_pass(mesh, gu, gv, NULL, NULL);
+    mark = ltc_arena_save(arena);
+    st = ltc_arena_alloc_array(arena, cells + 1u, sizeof(uint32_t), 0, (void **)&loc->cell_start);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, entries, sizeof(uint32_t), 0, (void **)&loc->cell_triangles);
+    if (st != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        memset(loc, 0, sizeof *loc);
+        return ltc_error_set(err, st, "light locator: %zu triangles need %zu arena bytes", mesh->triangle_count,
+                             ltc_light_locator_bytes(mesh));
+    }
+    memset(loc->cell_start, 0, (cells + 1u) * sizeof(uint32_t));
+    locator_pass(mesh, gu, gv, loc->cell_start, NULL); /* counts at [cell + 1] */
+    for (c = 0; c < cells; c++)
+        loc->cell_start[c + 1] += loc->cell_start[c];
+    locator_pass(mesh, gu, gv, loc->cell_start, loc->cell_triangles); /* start[c] ends at start[c + 1] */
+    for (c = cells; c > 0; c--)
+        loc->cell_start[c] = loc->cell_start[c - 1];
+    loc->cell_start[0] = 0;
+    loc->mesh = mesh;
+    loc->grid_u = gu;
+    loc->grid_v = gv;
+    return LTC_OK;
+}
+
+/* the smallest of the three (unit) edge-plane distances of d from triangle i: >= 0 inside */
+static float inside_margin(const ltc_light_mesh *m, size_t i, const float d[3])
+{
+    float v[3][3], worst = 1.0f;
+    int k;
+    for (k = 0; k < 3; k++)
+        soup_vertex(m, i, k, v[k]);
+    for (k = 0; k < 3; k++) {
+        float n[3], l;
+        ltc__cross3(v[k], v[(k + 1) % 3], n);
+        l = sqrtf(ltc__dot3(n, n));
+        l = l > 0.0f ? ltc__dot3(n, d) / l : -1.0f;
+        worst = l < worst ? l : worst;
+    }
+    return worst;
+}
+
+long ltc_light_locate(const ltc_light_locator *loc, const float d[3])
+{
+    float u, v, du[3], best_margin = -1.0f;
+    long col, row, best = -1;
+    uint32_t k, b, e;
+    if (!loc || !loc->mesh || !d || !ltc__normalize3(d, du))
+        return -1;
+    ltc_equirect_uv(du, &u, &v);
+    col = (long)floorf(u * (float)loc->grid_u);
+    row = (long)floorf((1.0f - v) * (float)loc->grid_v);
+    col = col < 0 ? 0 : col >= (long)loc->grid_u ? (long)loc->grid_u - 1 : col;
+    row = row < 0 ? 0 : row >= (long)loc->grid_v ? (long)loc->grid_v - 1 : row;
+    b = loc->cell_start[(size_t)row * loc->grid_u + (size_t)col];
+    e = loc->cell_start[(size_t)row * loc->grid_u + (size_t)col + 1u];
+    for (k = b; k < e; k++) {
+        uint32_t t = loc->cell_triangles[k];
+        float mg = inside_margin(loc->mesh, t, du);
+        if (mg >= 0.0f)
+            return (long)t;
+        if (mg > best_margin)
+            best_margin = mg, best = (long)t;
+    }
+    /* on an edge, rounding may put d outside both neighbours by a few ulps */
+    return best_margin > -1e-5f ? best : -1;
+}
+
+void ltc_light_locator_radiance(const ltc_light_locator *loc, const float d[3], float rgb[3])
+{
+    long t = ltc_light_locate(loc, d);
+    float du[3];
+    int ch;
+    rgb[0] = rgb[1] = rgb[2] = 0.0f;
+    if (t < 0 || !ltc__normalize3(d, du))
+        return;
+    for (ch = 0; ch < 3; ch++) {
+        const ltc_light_mesh *m = loc->mesh;
+        size_t i = (size_t)t;
+        rgb[ch] = m->constant[ch][i] + m->slope[ch][0][i] * du[0] + m->slope[ch][1][i] * du[1] +
+                  m->slope[ch][2][i] * du[2];
     }
 }
 

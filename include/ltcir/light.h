@@ -68,6 +68,33 @@ ltc_status ltc_light_icosphere(ltc_light_mesh *mesh, unsigned subdiv, ltc_gradat
  * O(n): for references and tests. */
 void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float rgb[3]);
 
+/* ---- finding the triangle of a direction ------------------------------------------------------------ */
+
+/* A bucket index over a soup: the sphere is cut into an equirectangular grid of cells (ltcir/texture.h's
+ * mapping) and each cell lists the triangles whose bounding cap reaches it, so finding the triangle that
+ * contains a direction tests a handful of triangles instead of all. Built once for a light's geometry; it
+ * borrows the soup (which must outlive it, vertices unchanged; the radiance may change). */
+typedef struct ltc_light_locator {
+    const ltc_light_mesh *mesh;
+    uint32_t grid_u, grid_v;   /* cells around the equator and pole to pole */
+    uint32_t *cell_start;      /* grid_u * grid_v + 1 offsets into cell_triangles */
+    uint32_t *cell_triangles;  /* triangle indices, ascending within a cell */
+} ltc_light_locator;
+
+/* Arena bytes of ltc_light_locator_build for this soup (exact; it depends on the geometry, so this runs the
+ * counting pass of the build). SIZE_MAX on overflow or a NULL mesh. */
+size_t ltc_light_locator_bytes(const ltc_light_mesh *mesh);
+/* Build the index (the grid has about one cell per triangle, at least 16 x 8). LTC_ERR_NOMEM (nothing left
+ * allocated), LTC_ERR_LIMIT for more than 2^31 triangles. */
+ltc_status ltc_light_locator_build(ltc_light_locator *loc, const ltc_light_mesh *mesh, ltc_arena *arena,
+                                   ltc_error *err);
+/* The index of the triangle containing direction d (need not be unit), or -1 when none does (a mesh with a
+ * hole, or a zero / non-finite d). A direction on a shared edge belongs to the lowest-numbered triangle of its
+ * cell that contains it (edges count as inside). */
+long ltc_light_locate(const ltc_light_locator *loc, const float d[3]);
+/* The radiance of the located triangle's gradation at d, 0 where none contains it. */
+void ltc_light_locator_radiance(const ltc_light_locator *loc, const float d[3], float rgb[3]);
+
 /* ---- the indexed form: shared vertices, radiance per vertex --------------------------------------- */
 
 typedef struct ltc_light {

@@ -1,3 +1,3 @@
 # Lights: the indexed form with shared vertices and the triangle soup (core/light.c).
 ltc_add_test_cases(test_light AREA light SOURCES test_light.c
-  CASES icosphere matches_soup basis validate sizes)
+  CASES icosphere locator matches_soup basis validate sizes)

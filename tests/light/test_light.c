@@ -200,5 +200,68 @@ static void t_sizes(void)
     CHECK(ltc_light_bytes(UINT32_MAX, UINT32_MAX) > (size_t)UINT32_MAX);
 }
 
-LTC_TEST_MAIN({"icosphere", t_icosphere}, {"matches_soup", t_matches_soup}, {"basis", t_basis},
+/* the locator finds, for every direction, a triangle that contains it -- the one brute force finds, or on a
+ * shared edge a neighbour that contains it as well -- and its size is exact */
+static void t_locator(void)
+{
+    unsigned s;
+    ltc_test_rng rng = {11};
+    for (s = 0; s <= 4; s++) {
+        ltc_arena a, b;
+        ltc_light_mesh m;
+        ltc_light_locator loc;
+        ltc_error err;
+        size_t need;
+        int i;
+        ltc_arena_init(&a, mem_aligned(), MEM_SIZE / 2);
+        CHECK(ltc_light_icosphere(&m, s, LTC_GRADATION_AFFINE, sky, NULL, &a, &err) == LTC_OK);
+        need = ltc_light_locator_bytes(&m);
+        /* exact: the index fits its size from offset 0 and fails cleanly with one byte less */
+        ltc_arena_init(&b, mem_aligned() + MEM_SIZE / 2, need - 1);
+        CHECK(ltc_light_locator_build(&loc, &m, &b, &err) == LTC_ERR_NOMEM && ltc_arena_used(&b) == 0);
+        ltc_arena_init(&b, mem_aligned() + MEM_SIZE / 2, need);
+        CHECK_MSG(ltc_light_locator_build(&loc, &m, &b, &err) == LTC_OK, "%s", err.message);
+        for (i = 0; i < 20000; i++) {
+            double z = 2 * ltc_test_uniform(&rng) - 1, p = 6.283185307179586 * ltc_test_uniform(&rng);
+            double r = sqrt(1 - z * z);
+            float d[3], got[3], want[3];
+            long t;
+            d[0] = (float)(r * cos(p)), d[1] = (float)(r * sin(p)), d[2] = (float)z;
+            if (i < 6) { /* the poles, the seam (-x) and +-y */
+                static const float special[6][3] = {{0, 0, 1}, {0, 0, -1}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0},
+                                                    {-0.6f, 0, 0.8f}};
+                d[0] = special[i][0], d[1] = special[i][1], d[2] = special[i][2];
+            }
+            t = ltc_light_locate(&loc, d);
+            CHECK_MSG(t >= 0, "subdiv %u: no triangle for (%g, %g, %g)", s, d[0], d[1], d[2]);
+            if (t < 0)
+                break;
+            ltc_light_locator_radiance(&loc, d, got);
+            ltc_light_mesh_radiance(&m, d, want);
+            /* equal unless d is on an edge, where the two triangles' values agree to rounding anyway */
+            CHECK_NEAR(got[0], want[0], 2e-3 * (fabs(want[0]) + 1), 0);
+            CHECK_NEAR(got[1], want[1], 2e-3 * (fabs(want[1]) + 1), 0);
+            {
+                /* it contains d: all three edge planes have d on their inside */
+                float v[3][3], n[3];
+                int k, j;
+                for (k = 0; k < 3; k++)
+                    for (j = 0; j < 3; j++)
+                        v[k][j] = m.vertex[3 * k + j][t];
+                for (k = 0; k < 3; k++) {
+                    const float *p0 = v[k], *p1 = v[(k + 1) % 3];
+                    n[0] = p0[1] * p1[2] - p0[2] * p1[1], n[1] = p0[2] * p1[0] - p0[0] * p1[2],
+                    n[2] = p0[0] * p1[1] - p0[1] * p1[0];
+                    CHECK(n[0] * d[0] + n[1] * d[1] + n[2] * d[2] >= -1e-5f);
+                }
+            }
+        }
+        {
+            float zero[3] = {0, 0, 0};
+            CHECK(ltc_light_locate(&loc, zero) == -1);
+        }
+    }
+}
+
+LTC_TEST_MAIN({"icosphere", t_icosphere}, {"locator", t_locator}, {"matches_soup", t_matches_soup}, {"basis", t_basis},
               {"validate", t_validate}, {"sizes", t_sizes})
