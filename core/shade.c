@@ -26,23 +26,43 @@ size_t ltc_shade_scratch_bytes(size_t n)
 
 static int in01(float x) { return x >= 0.0f && x <= 1.0f; }
 
-/* sum over triangles of c e + g.phi per channel (phi in the world frame) */
-static void accumulate(const ltc_light_mesh *mesh, const float *e, const float *px, const float *py,
-                       const float *pz, float out[3])
+/* sum over triangles of c e + g.phi per channel (phi in the world frame), each triangle weighted by its
+ * visibility / 255 when a visibility row is given */
+static void accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const float *e, const float *px,
+                       const float *py, const float *pz, float out[3])
 {
     size_t i;
     int ch;
     float s[3] = {0.0f, 0.0f, 0.0f};
-    for (i = 0; i < mesh->triangle_count; i++)
-        for (ch = 0; ch < 3; ch++)
-            s[ch] += mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] + mesh->slope[ch][1][i] * py[i] +
-                     mesh->slope[ch][2][i] * pz[i];
+    if (!vis) {
+        for (i = 0; i < mesh->triangle_count; i++)
+            for (ch = 0; ch < 3; ch++)
+                s[ch] += mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] + mesh->slope[ch][1][i] * py[i] +
+                         mesh->slope[ch][2][i] * pz[i];
+    } else {
+        for (i = 0; i < mesh->triangle_count; i++) {
+            float w = (float)vis[i] * (1.0f / 255.0f);
+            if (vis[i] == 0)
+                continue;
+            for (ch = 0; ch < 3; ch++)
+                s[ch] += w * (mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] +
+                              mesh->slope[ch][1][i] * py[i] + mesh->slope[ch][2][i] * pz[i]);
+        }
+    }
     out[0] = s[0], out[1] = s[1], out[2] = s[2];
 }
 
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_shade_terms *terms, ltc_error *err)
+{
+    return ltc_shade_point_visible(mapper, mesh, backend, n, v, mat, NULL, scratch, rgb, terms, err);
+}
+
+ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                   const float n[3], const float v[3], const ltc_surface *mat,
+                                   const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
+                                   ltc_shade_terms *terms, ltc_error *err)
 {
     float nn[3], vv[3], frame[9], cosv;
     float *arr[SHADE_SCRATCH_ARRAYS];
@@ -101,11 +121,11 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
             tris.v[k] = mesh->vertex[k];
         st = ltc_integrate_batch(backend, &diffuse, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         if (st == LTC_OK) {
-            accumulate(mesh, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
             st = ltc_integrate_batch(backend, &spec, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         }
         if (st == LTC_OK)
-            accumulate(mesh, arr[0], arr[1], arr[2], arr[3], t.specular);
+            accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
     }
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
@@ -151,6 +171,11 @@ static void point_inputs(const ltc_shade_points *p, size_t i, float n[3], float 
     m->metallic = p->metallic[i];
 }
 
+static const uint8_t *point_visibility(const ltc_shade_points *p, const ltc_light_mesh *mesh, size_t i)
+{
+    return p->visibility ? p->visibility + i * mesh->triangle_count : NULL;
+}
+
 static void batch_task(void *arg, size_t task, unsigned worker)
 {
     batch_job *j = (batch_job *)arg;
@@ -164,7 +189,8 @@ static void batch_task(void *arg, size_t task, unsigned worker)
         ltc_surface m;
         ltc_status st;
         point_inputs(j->pts, i, n, v, &m);
-        st = ltc_shade_point(j->mapper, j->mesh, j->backend, n, v, &m, &j->scratch[worker], rgb, NULL, NULL);
+        st = ltc_shade_point_visible(j->mapper, j->mesh, j->backend, n, v, &m, point_visibility(j->pts, j->mesh, i),
+                                     &j->scratch[worker], rgb, NULL, NULL);
         if (st != LTC_OK) {
             rgb[0] = rgb[1] = rgb[2] = 0.0f;
             if (r.status == LTC_OK)
@@ -189,6 +215,7 @@ void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const 
     }
     points->roughness = arrays[9];
     points->metallic = arrays[10];
+    points->visibility = NULL;
 }
 
 size_t ltc_shade_batch_bytes(size_t points, size_t n, unsigned workers)
@@ -259,7 +286,8 @@ ltc_status ltc_shade_batch(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
             ltc_error e1;
             ltc_error_clear(&e1);
             point_inputs(points, i, n, v, &m);
-            st = ltc_shade_point(mapper, mesh, backend, n, v, &m, &job.scratch[0], rgb, NULL, &e1);
+            st = ltc_shade_point_visible(mapper, mesh, backend, n, v, &m, point_visibility(points, mesh, i),
+                                         &job.scratch[0], rgb, NULL, &e1);
             ltc_arena_rewind(arena, mark);
             return ltc_error_set(err, job.results[t].status, "shade batch: point %zu: %s", i, e1.message);
         }

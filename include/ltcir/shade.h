@@ -22,6 +22,7 @@
 #define LTCIR_SHADE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "arena.h"
 #include "integrate.h"
@@ -59,6 +60,14 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_shade_terms *terms, ltc_error *err);
 
+/* As ltc_shade_point, with each light triangle i weighted by visibility[i] / 255 in both integrals (the
+ * fraction of it the point sees: self-shadowing, ltcir/scene.h); visibility holds mesh->triangle_count bytes,
+ * or is NULL for the unshadowed point (then the result is ltc_shade_point's, bit for bit). */
+ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                   const float n[3], const float v[3], const ltc_surface *mat,
+                                   const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
+                                   ltc_shade_terms *terms, ltc_error *err);
+
 /* A batch of points in structure-of-arrays form. */
 typedef struct ltc_shade_points {
     size_t count;
@@ -68,12 +77,13 @@ typedef struct ltc_shade_points {
     const float *roughness;
     const float *metallic;
     float *rgb[3];              /* outputs */
+    const uint8_t *visibility;  /* NULL (unshadowed), or count rows of triangle_count bytes (ltc_shade_point_visible) */
 } ltc_shade_points;
 
 /* A batch kept as LTC_SHADE_POINT_ARRAYS float arrays of `count` entries, in this order: normal x y z, view
  * x y z, base colour r g b, roughness, metallic, output rgb r g b. */
 #define LTC_SHADE_POINT_ARRAYS 14
-/* Point *points at such arrays. */
+/* Point *points at such arrays (visibility NULL). */
 void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const arrays[LTC_SHADE_POINT_ARRAYS]);
 
 /* Points per task of ltc_shade_batch: the fixed partition (results do not depend on the worker count). */

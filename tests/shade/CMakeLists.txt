@@ -1,5 +1,5 @@
 # Shading points under gradation light meshes (core/shade.c).
-set(_cases constant_env batch sizes bad_input)
+set(_cases constant_env visibility batch sizes bad_input)
 if(LTC_CORE_DOUBLE)
   list(APPEND _cases vs_monte_carlo) # the Monte Carlo reference uses core's double GGX
 endif()

@@ -217,6 +217,7 @@ static void points_view(ltc_shade_points *p, int slot)
     }
     p->roughness = pr;
     p->metallic = pm;
+    p->visibility = NULL;
 }
 
 static void t_batch(void)
@@ -353,5 +354,40 @@ static void t_bad_input(void)
     CHECK(ltc_light_icosphere(&mesh, 9, LTC_GRADATION_AFFINE, nan_radiance, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
 }
 
-LTC_TEST_MAIN({"constant_env", t_constant_env}, {"batch", t_batch}, {"sizes", t_sizes},
+/* visibility weights: all visible is the unshadowed result bit for bit, none visible is black, and hiding a
+ * set of triangles equals zeroing their radiance (the integrals are linear in each triangle's light) */
+static void t_visibility(void)
+{
+    static uint8_t vis[320];
+    static const float n[3] = {0.0f, 0.3f, 0.95f}, v[3] = {0.5f, -0.2f, 0.8f};
+    ltc_arena a;
+    ltc_mapper mp;
+    ltc_light_mesh mesh;
+    ltc_surface m = {{0.7f, 0.5f, 0.3f}, 0.35f, 0.4f};
+    float plain[3], seen[3], hidden[3], zeroed[3];
+    ltc_error err;
+    size_t i;
+    int ch;
+    setup(&a, &mp, &mesh, 2, LTC_GRADATION_AFFINE, studio_radiance, NULL);
+    CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, &a, plain, NULL, &err) == LTC_OK);
+    memset(vis, 255, sizeof vis);
+    CHECK(ltc_shade_point_visible(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, vis, &a, seen, NULL, &err) == LTC_OK);
+    CHECK(memcmp(plain, seen, sizeof plain) == 0);
+    memset(vis, 0, sizeof vis);
+    CHECK(ltc_shade_point_visible(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, vis, &a, hidden, NULL, &err) == LTC_OK);
+    CHECK(hidden[0] == 0.0f && hidden[1] == 0.0f && hidden[2] == 0.0f);
+    for (i = 0; i < mesh.triangle_count; i++)
+        vis[i] = (i % 3 == 0) ? 0 : 255;
+    CHECK(ltc_shade_point_visible(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, vis, &a, hidden, NULL, &err) == LTC_OK);
+    for (i = 0; i < mesh.triangle_count; i += 3)
+        for (ch = 0; ch < 3; ch++)
+            mesh.constant[ch][i] = mesh.slope[ch][0][i] = mesh.slope[ch][1][i] = mesh.slope[ch][2][i] = 0.0f;
+    CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &m, &a, zeroed, NULL, &err) == LTC_OK);
+    for (ch = 0; ch < 3; ch++) {
+        CHECK_NEAR(hidden[ch], zeroed[ch], 1e-6, 1e-6);
+        CHECK(hidden[ch] < 0.9f * plain[ch]);
+    }
+}
+
+LTC_TEST_MAIN({"constant_env", t_constant_env}, {"visibility", t_visibility}, {"batch", t_batch}, {"sizes", t_sizes},
               {"bad_input", t_bad_input} MC_CASE)
