@@ -45,7 +45,7 @@ endif()
 # left out with LTC_CORE_DOUBLE=OFF, for targets whose FPU is single-precision.
 if(LTC_CORE_DOUBLE)
   file(GLOB _ltc_ref_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ref/*.c)
-  target_sources(ltcir_core PRIVATE ${_ltc_ref_sources})
+  target_sources(ltcir_core PRIVATE ${_ltc_ref_sources} metrics.c)
   target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC

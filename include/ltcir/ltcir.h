@@ -26,6 +26,9 @@
 #include "light.h"
 #include "shade.h"
 #include "texture.h"
+#ifdef LTC_CORE_DOUBLE
+#include "metrics.h"
+#endif
 #include "image.h"
 #include "mesh.h"
 #include "camera.h"
