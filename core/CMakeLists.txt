@@ -7,6 +7,7 @@ add_library(ltcir_core STATIC
   version.c
   light.c
   texture.c
+  render.c
   shade.c
   simd/dispatch.c
   simd/kernels.c

@@ -24,6 +24,8 @@
 #include "ggx.h"
 #include "mapper.h"
 #include "light.h"
+#include "render.h"
+#include "scene.h"
 #include "shade.h"
 #include "texture.h"
 #ifdef LTC_CORE_DOUBLE

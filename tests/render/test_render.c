@@ -1,0 +1,275 @@
+/* tests/render/test_render.c -- frames of a procedural sphere: exact memory, compositing over the background,
+ * bitwise the same for any worker count, shadows on a convex object change nothing but quantisation, bad input. */
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "ltcir/port_serial.h"
+#include "ltcir/render.h"
+#ifdef LTC_TEST_HAVE_PTHREAD
+#  include "ltcir/port_pthread.h"
+#endif
+#include "ltc_test.h"
+
+#define SIZE 48u
+#define MEM ((size_t)16 << 20)
+static unsigned char *mem_raw;
+
+static unsigned char *mem_at(size_t offset)
+{
+    uintptr_t p;
+    if (!mem_raw && !(mem_raw = (unsigned char *)malloc(MEM + 64)))
+        exit(2);
+    p = (uintptr_t)mem_raw;
+    return (unsigned char *)((p + 63u) & ~(uintptr_t)63u) + offset;
+}
+
+static void sky(void *user, const float d[3], float rgb[3])
+{
+    float up = d[2] > 0.0f ? d[2] : 0.0f, s = 0.6f * d[0] + 0.8f * d[2];
+    (void)user;
+    rgb[0] = 0.2f + up + (s > 0.85f ? 4.0f : 0.0f);
+    rgb[1] = 0.25f + 0.8f * up + (s > 0.85f ? 3.0f : 0.0f);
+    rgb[2] = 0.3f + 0.5f * up;
+}
+
+/* a UV sphere of radius 1 at the origin with normals and uvs; `rings` x `segments` quads */
+static void make_sphere(ltc_mesh *m, ltc_arena *a, uint32_t rings, uint32_t segments)
+{
+    uint32_t i, j, nv = (rings + 1) * (segments + 1), ni = rings * segments * 6, k = 0;
+    ltc_error err;
+    CHECK(ltc_mesh_alloc(m, a, nv, ni, 1, 1, 0, 1, 1, &err) == LTC_OK);
+    for (i = 0; i <= rings; i++)
+        for (j = 0; j <= segments; j++) {
+            double th = 3.141592653589793 * i / rings, ph = 6.283185307179586 * j / segments;
+            float *p = &m->positions[3 * (i * (segments + 1) + j)];
+            p[0] = (float)(sin(th) * cos(ph)), p[1] = (float)(sin(th) * sin(ph)), p[2] = (float)cos(th);
+            memcpy(&m->normals[3 * (i * (segments + 1) + j)], p, 3 * sizeof(float));
+            m->uvs[2 * (i * (segments + 1) + j)] = (float)j / segments;
+            m->uvs[2 * (i * (segments + 1) + j) + 1] = (float)i / rings;
+        }
+    for (i = 0; i < rings; i++)
+        for (j = 0; j < segments; j++) {
+            uint32_t a0 = i * (segments + 1) + j, a1 = a0 + 1, b0 = a0 + segments + 1, b1 = b0 + 1;
+            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
+            memcpy(&m->indices[k], t, sizeof t);
+            k += 6;
+        }
+    m->primitives[0].vertex_count = nv;
+    m->primitives[0].index_count = ni;
+    m->primitives[0].material = 0;
+    m->primitives[0].has_normals = m->primitives[0].has_uvs = 1;
+    m->materials[0].base_color[0] = 0.8f, m->materials[0].base_color[1] = 0.5f, m->materials[0].base_color[2] = 0.3f;
+    m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.3f;
+    ltc_mesh_update_bounds(m);
+    CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
+}
+
+/* a camera 4 units away along (1, -1, 0.6), looking at the origin, 40 degrees */
+static void make_camera(ltc_camera *cam)
+{
+    float f[3] = {1.0f, -1.0f, 0.6f}, up[3] = {0, 0, 1}, x[3], y[3], l;
+    int k;
+    ltc_error err;
+    l = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    for (k = 0; k < 3; k++)
+        f[k] /= l; /* camera +z points away from the target: backwards = f */
+    x[0] = up[1] * f[2] - up[2] * f[1], x[1] = up[2] * f[0] - up[0] * f[2], x[2] = up[0] * f[1] - up[1] * f[0];
+    l = sqrtf(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (k = 0; k < 3; k++)
+        x[k] /= l;
+    y[0] = f[1] * x[2] - f[2] * x[1], y[1] = f[2] * x[0] - f[0] * x[2], y[2] = f[0] * x[1] - f[1] * x[0];
+    memset(cam, 0, sizeof *cam);
+    CHECK(ltc_camera_intrinsics(cam, SIZE, SIZE, 0.6981317f, 0, 0, 0, 0, &err) == LTC_OK);
+    for (k = 0; k < 3; k++) {
+        cam->c2w[4 * k + 0] = x[k];
+        cam->c2w[4 * k + 1] = y[k];
+        cam->c2w[4 * k + 2] = f[k];
+        cam->c2w[4 * k + 3] = 4.0f * f[k];
+    }
+    cam->c2w[15] = 1.0f;
+    CHECK_MSG(ltc_camera_validate(cam, &err) == LTC_OK, "%s", err.message);
+}
+
+typedef struct fixture {
+    ltc_arena a;
+    ltc_mesh mesh;
+    ltc_scene scene;
+    ltc_light_mesh light;
+    ltc_light_locator loc;
+    ltc_mapper mapper;
+    ltc_camera cam;
+    ltc_image out;
+} fixture;
+
+static void setup(fixture *f)
+{
+    ltc_error err;
+    ltc_arena_init(&f->a, mem_at(0), MEM / 2);
+    make_sphere(&f->mesh, &f->a, 24, 48);
+    CHECK_MSG(ltc_scene_build(&f->scene, &f->mesh, &f->a, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_light_icosphere(&f->light, 2, LTC_GRADATION_AFFINE, sky, NULL, &f->a, &err) == LTC_OK);
+    CHECK(ltc_light_locator_build(&f->loc, &f->light, &f->a, &err) == LTC_OK);
+    CHECK(ltc_mapper_init_mlp(&f->mapper, NULL, &err) == LTC_OK);
+    make_camera(&f->cam);
+    CHECK(ltc_image_alloc(&f->out, &f->a, SIZE, SIZE, 4, &err) == LTC_OK);
+}
+
+static ltc_status render(fixture *f, const ltc_render_config *cfg, const ltc_port *port, ltc_arena *scratch,
+                         ltc_image *out, ltc_error *err)
+{
+    return ltc_render_frame(&f->scene, &f->cam, &f->mapper, LTC_SIMD_SCALAR, &f->light, &f->loc, cfg, port, scratch,
+                            out, NULL, err);
+}
+
+/* the frame runs in exactly ltc_render_frame_bytes and fails cleanly with one byte less */
+static void t_exact_size(void)
+{
+    static fixture f;
+    ltc_render_config cfg;
+    int shadows;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    for (shadows = 0; shadows < 2; shadows++) {
+        size_t need;
+        ltc_arena s;
+        ltc_error err;
+        cfg.shadows = (unsigned)shadows;
+        need = ltc_render_frame_bytes(SIZE, SIZE, f.light.triangle_count, 1, &cfg);
+        ltc_arena_init(&s, mem_at(MEM / 2), need);
+        CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+        CHECK(ltc_arena_high_water(&s) == need && ltc_arena_used(&s) == 0);
+        ltc_arena_init(&s, mem_at(MEM / 2), need - 1);
+        CHECK(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_ERR_NOMEM && ltc_arena_used(&s) == 0);
+    }
+}
+
+/* background pixels are the light along the ray, A is the coverage, the middle is the sphere */
+static void t_composite(void)
+{
+    static fixture f;
+    static float bg_px[SIZE * SIZE * 4];
+    ltc_image bg = {SIZE, SIZE, 4, LTC_IMAGE_LINEAR, bg_px};
+    ltc_render_config cfg;
+    ltc_arena s;
+    ltc_error err;
+    size_t p, empty = 0, full = 0, partial = 0;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+    CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_render_background(&f.cam, NULL, &f.loc, &bg, &err) == LTC_OK);
+    for (p = 0; p < SIZE * SIZE; p++) {
+        const float *px = f.out.data + 4 * p, *b = bg_px + 4 * p;
+        CHECK(px[3] >= 0.0f && px[3] <= 1.0f);
+        if (px[3] == 0.0f) {
+            empty++;
+            CHECK(px[0] == b[0] && px[1] == b[1] && px[2] == b[2]);
+        } else if (px[3] == 1.0f) {
+            full++;
+        } else {
+            partial++;
+        }
+    }
+    /* the sphere (radius 1 at distance 4, 40 degrees) covers about pi (1/4 / tan 20deg)^2 / 4 ~ 37% of the frame */
+    CHECK_MSG(full > SIZE * SIZE / 4 && full < SIZE * SIZE / 2, "full %zu", full);
+    CHECK(partial > 20 && empty > SIZE * SIZE / 3);
+    {
+        const float *mid = f.out.data + 4 * (SIZE / 2 * SIZE + SIZE / 2);
+        CHECK(mid[3] == 1.0f && mid[0] > 0.0f && mid[0] < 10.0f);
+    }
+}
+
+/* bitwise the same frame for the serial port and 1, 2, 8 pthread workers, shadows on */
+static void t_workers(void)
+{
+    static fixture f;
+    static float ref_px[SIZE * SIZE * 4];
+    ltc_render_config cfg;
+    ltc_arena s;
+    ltc_error err;
+    ltc_port serial;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    ltc_port_serial(&serial);
+    ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+    CHECK_MSG(render(&f, &cfg, &serial, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    memcpy(ref_px, f.out.data, sizeof ref_px);
+#ifdef LTC_TEST_HAVE_PTHREAD
+    {
+        static const unsigned counts[] = {1, 2, 8};
+        int i;
+        for (i = 0; i < 3; i++) {
+            ltc_pthread_pool *pool;
+            void *pm = malloc(ltc_pthread_pool_bytes(counts[i]));
+            ltc_port port;
+            CHECK(pm && ltc_pthread_pool_start(&pool, counts[i], pm, ltc_pthread_pool_bytes(counts[i]), &err) == LTC_OK);
+            ltc_pthread_pool_port(pool, &port);
+            ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+            CHECK_MSG(render(&f, &cfg, &port, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+            CHECK_MSG(memcmp(ref_px, f.out.data, sizeof ref_px) == 0, "%u workers differ", counts[i]);
+            ltc_pthread_pool_stop(pool);
+            free(pm);
+        }
+    }
+#endif
+}
+
+/* a convex object does not shadow itself: with shadows the frame is the unshadowed one up to the 1/255
+ * quantisation of the visibility of light triangles cut by a point's horizon */
+static void t_convex_shadows(void)
+{
+    static fixture f;
+    static float off_px[SIZE * SIZE * 4];
+    ltc_render_config cfg;
+    ltc_arena s;
+    ltc_error err;
+    size_t p;
+    double worst = 0;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+    cfg.shadows = 0;
+    CHECK(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK);
+    memcpy(off_px, f.out.data, sizeof off_px);
+    cfg.shadows = 1;
+    CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    for (p = 0; p < SIZE * SIZE; p++) {
+        int k;
+        if (f.out.data[4 * p + 3] < 1.0f)
+            continue;
+        for (k = 0; k < 3; k++) {
+            double d = fabs(f.out.data[4 * p + k] - off_px[4 * p + k]) / (off_px[4 * p + k] + 1e-3);
+            worst = d > worst ? d : worst;
+        }
+    }
+    CHECK_MSG(worst < 0.02, "shadows on a convex sphere changed a pixel by %.3g", worst);
+}
+
+static void t_bad_input(void)
+{
+    static fixture f;
+    ltc_render_config cfg;
+    ltc_arena s;
+    ltc_error err;
+    ltc_image small;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+    small = f.out;
+    small.width = SIZE - 1;
+    CHECK(render(&f, &cfg, NULL, &s, &small, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "RGBA") != NULL);
+    cfg.supersample = 0;
+    CHECK(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_ERR_INVALID_ARG);
+    cfg.supersample = 4;
+    cfg.shadow_rays = 65;
+    CHECK(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_ERR_INVALID_ARG);
+    cfg.shadow_rays = 4;
+    CHECK(ltc_render_frame(&f.scene, &f.cam, &f.mapper, LTC_SIMD_SCALAR, &f.light, NULL, &cfg, NULL, &s, &f.out, NULL,
+                           &err) == LTC_ERR_INVALID_ARG);
+    f.cam.c2w[0] = NAN;
+    CHECK(render(&f, &cfg, NULL, &s, &f.out, &err) != LTC_OK);
+    CHECK(ltc_arena_used(&s) == 0);
+}
+
+LTC_TEST_MAIN({"exact_size", t_exact_size}, {"composite", t_composite}, {"workers", t_workers},
+              {"convex_shadows", t_convex_shadows}, {"bad_input", t_bad_input})
