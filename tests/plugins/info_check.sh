@@ -18,7 +18,7 @@ expect gltf/BoxTextured/glTF/BoxTextured.gltf "has_uv 1" "materials 1" "textures
 expect drc/google-draco/javascript/example/models/bunny.drc "vertices 34834" "triangles 69451" "draco 1"
 expect exr/tinyexr/test/unit/regression/2by2.exr "width 2" "height 2" "channels 4" "min 0" "max 1" "nan_count 0"
 expect exr/openexr-images/TestImages/BrightRingsNanInf.exr "width 800" "height 800"
-expect blender/sphere_tiles/transforms_train.json "frames 24" "width 128" "height 128" "camera_angle_x 0.69813168"
+expect blender/sphere_tiles/transforms_test.json "frames 8" "width 128" "height 128" "camera_angle_x 0.69813168"
 # the sphere of radius 1 (glTF Y up) in the world frame: z from -1 to 1
 out=$("$ltcir" info "$data/blender/sphere_tiles/mesh.glb")
 grep -q '^bbox_max 0.99999' <<<"$out" || { echo "FAIL: sphere bbox"; echo "$out"; fail=1; }

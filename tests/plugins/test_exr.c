@@ -28,13 +28,16 @@ static unsigned xor_rgba(const ltc_image *img)
 }
 
 /* XOR of the half bit patterns of R, G, B, A over all pixels, as OpenEXR's RgbaInputFile returns them
- * (SOURCES.md, checked there with the OpenEXR 3.1.5 C++ library; testSampleImages' 24988 / 46515). */
+ * (checked with the OpenEXR 3.1.5 C++ library; testSampleImages' 24988 / 46515). Left out of tests/data for
+ * size (tests/data/SOURCES.md): comp_zips (1.3 MB; ZIPS is decoded in uint_channel), comp_dwaa_piz (1.2 MB; PIZ:
+ * comp_b44_piz and seven smaller files) and the 1024x512 lat-long maps KernerEnvLatLong / OrientationLatLong
+ * (3.2 MB; a tiled mip-map: ColorCodedLevels; ZIP: BrightRingsNanInf, test.exr). */
 static void golden_xor(void)
 {
     static const struct { const char *file; unsigned w, h, x; } g[] = {
         {"exr/openexr-images/DisplayWindow/t08.exr", 400, 300, 15360},
         {"exr/openexr-images/LuminanceChroma/Garden.exr", 874, 493, 7242},
-        {"exr/openexr-images/MultiResolution/ColorCodedLevels.exr", 512, 512, 11264},
+        {"exr/openexr-images/MultiResolution/ColorCodedLevels.exr", 512, 512, 11264}, /* a mip-map: level 0 */
         {"exr/openexr-images/TestImages/AllHalfValues.exr", 256, 256, 0},
         {"exr/openexr-images/TestImages/BrightRingsNanInf.exr", 800, 800, 1024},
         {"exr/openexr-images/TestImages/GammaChart.exr", 800, 800, 0},
@@ -42,9 +45,7 @@ static void golden_xor(void)
         {"exr/openexr-images/TestImages/WideFloatRange.exr", 500, 500, 0},
         {"exr/openexr-images/TestImages/stripes.exr", 100, 50, 0},
         {"exr/openexr/src/test/OpenEXRTest/comp_b44_piz.exr", 586, 674, 30666},
-        {"exr/openexr/src/test/OpenEXRTest/comp_dwaa_piz.exr", 587, 675, 56767},
         {"exr/openexr/src/test/OpenEXRTest/comp_rle.exr", 587, 675, 24988},
-        {"exr/openexr/src/test/OpenEXRTest/comp_zips.exr", 587, 675, 24988},
         {"exr/openexr/src/test/OpenEXRTest/lineOrder_decreasing.exr", 237, 119, 46515},
         {"exr/openexr/src/test/OpenEXRTest/v1.7.test.1.exr", 178, 155, 7707},
         {"exr/openexr/src/test/OpenEXRTest/v1.7.test.tiled.exr", 217, 197, 1393},
@@ -54,8 +55,6 @@ static void golden_xor(void)
         {"exr/tinyexr/test/unit/regression/issue-160-piz-decode.exr", 420, 32, 6856},
         {"exr/tinyexr/test/unit/regression/piz-bug-issue-100.exr", 35, 1, 0},
         {"exr/tinyexr/test/unit/regression/tiled_half_1x1_alpha.exr", 1, 1, 15360},
-        {"envmap/openexr-images/MultiResolution/KernerEnvLatLong.exr", 1024, 512, 21778},
-        {"envmap/openexr-images/MultiResolution/OrientationLatLong.exr", 1024, 512, 332},
     };
     size_t i;
     for (i = 0; i < sizeof g / sizeof g[0]; i++) {
@@ -89,9 +88,6 @@ static void golden_pixels(void)
         float y = i == 34 ? 1.0f : 0.0f;
         CHECK(img.data[4 * i] == y && img.data[4 * i + 1] == y && img.data[4 * i + 2] == y && img.data[4 * i + 3] == 1.0f);
     }
-    /* the multiresolution envmap: level 0 only, 1024 x 512 */
-    CHECK(load("envmap/openexr-images/MultiResolution/KernerEnvLatLong.exr", &img, &err, NULL) == LTC_OK);
-    CHECK(img.width == 1024 && img.height == 512);
 }
 
 /* Lossy B44 against its PIZ reference. comp_b44 stores Y, RY, BY with 2x2-subsampled chroma (reconstructed
@@ -218,8 +214,8 @@ static void limits(void)
     ltc_error err = {LTC_OK, ""};
     ltc_load_options opt;
     memset(&opt, 0, sizeof opt);
-    opt.limits.max_image_width = 512;
-    CHECK(load("envmap/openexr-images/MultiResolution/KernerEnvLatLong.exr", &img, &err, &opt) != LTC_OK);
+    opt.limits.max_image_width = 256; /* level 0 is 512 wide, level 1 would fit */
+    CHECK(load("exr/openexr-images/MultiResolution/ColorCodedLevels.exr", &img, &err, &opt) != LTC_OK);
     memset(&opt, 0, sizeof opt);
     opt.limits.max_image_pixels = 1000;
     CHECK(load("exr/openexr/src/test/OpenEXRTest/comp_rle.exr", &img, &err, &opt) == LTC_ERR_LIMIT);

@@ -10,18 +10,24 @@
 #include "ltcir/plugin_nerf.h"
 #include "ltcir/plugin_png.h"
 
+/* Every camera of all three splits of both scenes; the frames (EXR) of the test splits, the frames tests/data
+ * holds (the train and relight splits' cameras are read with LTC_LOAD_SKIP_FRAMES). */
 static void blender_datasets(void)
 {
-    static const struct { const char *f; unsigned frames; } d[] = {
-        {"blender/sphere_tiles/transforms_train.json", 24}, {"blender/sphere_tiles/transforms_test.json", 8},
-        {"blender/sphere_tiles/transforms_relight.json", 8}, {"blender/suzanne_tiles/transforms_train.json", 24},
-        {"blender/suzanne_tiles/transforms_test.json", 8}, {"blender/suzanne_tiles/transforms_relight.json", 8}};
+    static const struct { const char *f; unsigned frames; int images; } d[] = {
+        {"blender/sphere_tiles/transforms_train.json", 24, 0}, {"blender/sphere_tiles/transforms_test.json", 8, 1},
+        {"blender/sphere_tiles/transforms_relight.json", 8, 0}, {"blender/suzanne_tiles/transforms_train.json", 24, 0},
+        {"blender/suzanne_tiles/transforms_test.json", 8, 1}, {"blender/suzanne_tiles/transforms_relight.json", 8, 0}};
     size_t i;
     for (i = 0; i < 6; i++) {
         ltc_asset a;
         ltc_error err = {LTC_OK, ""};
+        ltc_load_options opt;
         uint32_t f;
-        ltc_status s = ltc_load_file(plug_registry(), data_path(d[i].f), NULL, plug_arena(), &a, &err);
+        ltc_status s;
+        memset(&opt, 0, sizeof opt);
+        opt.flags = d[i].images ? 0 : LTC_LOAD_SKIP_FRAMES;
+        s = ltc_load_file(plug_registry(), data_path(d[i].f), &opt, plug_arena(), &a, &err);
         CHECK_MSG(s == LTC_OK, "%s: %s", d[i].f, err.message);
         if (s != LTC_OK)
             continue;
@@ -33,7 +39,8 @@ static void blender_datasets(void)
             const ltc_camera *c = &fr->camera;
             float o[3], dir[3], x, y, depth, zero[3] = {0, 0, 0}, p[3];
             double r;
-            CHECK(fr->image.width == 128 && fr->image.channels == 4 && fr->image.data != NULL);
+            if (d[i].images)
+                CHECK(fr->image.width == 128 && fr->image.channels == 4 && fr->image.data != NULL);
             CHECK_NEAR(c->fx, 64.0 / tan(20.0 * 3.14159265358979 / 180.0), 1e-3, 1e-6);
             CHECK(c->cx == 64.0f && c->cy == 64.0f);
             /* 4.2 units from the origin, looking at it: the origin projects near the image centre */
@@ -52,9 +59,14 @@ static void blender_datasets(void)
             CHECK_NEAR(x, 10.5, 1e-3, 0);
             CHECK_NEAR(y, 100.5, 1e-3, 0);
         }
-        /* coverage A: the object covers the image centre of the first frame, not the corners */
-        CHECK(a.dataset.frames[0].image.data[(64 * 128 + 64) * 4 + 3] > 0.99f);
-        CHECK(a.dataset.frames[0].image.data[3] < 0.01f);
+        /* coverage A: the object covers the image centre of every frame, not the corners */
+        for (f = 0; d[i].images && f < a.dataset.frame_count; f++) {
+            const float *px = a.dataset.frames[f].image.data;
+            if (!px)
+                continue;
+            CHECK_MSG(px[(64 * 128 + 64) * 4 + 3] > 0.99f, "%s frame %u: centre coverage", d[i].f, f);
+            CHECK_MSG(px[3] < 0.01f && px[(128 * 128 - 1) * 4 + 3] < 0.01f, "%s frame %u: corner coverage", d[i].f, f);
+        }
     }
 }
 
