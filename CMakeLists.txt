@@ -63,6 +63,7 @@ endif()
 include(CMakePackageConfigHelpers)
 get_property(LTC_CONFIG_EXTRA_DEPENDENCIES GLOBAL PROPERTY LTC_CONFIG_DEPENDENCIES)
 install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR}) # share/doc/ltcir/LICENSE
 install(EXPORT ltcirTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
 configure_package_config_file(cmake/ltcirConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/ltcirConfig.cmake"

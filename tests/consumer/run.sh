@@ -9,6 +9,7 @@ rm -rf "$work"
 mkdir -p "$work"
 "$cmake" --install "$build" --prefix "$work/prefix" >"$work/install.log"
 test -f "$work/prefix/include/ltcir/ltcir.h"
+test -f "$work/prefix/share/doc/ltcir/LICENSE"
 
 # 1. CMake package, from a directory outside the source and build trees
 "$cmake" -S "$src" -B "$work/cmake-build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_C_COMPILER="$cc" \
