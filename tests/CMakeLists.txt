@@ -1,7 +1,7 @@
 # ltcir tests. Each test executable holds named cases; every case is its own CTest test
-# (ctest -N lists them as <area>.<case>). Shared data is read from ../shared/data beside the project.
-get_filename_component(LTC_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
-set(LTC_SHARED_DATA "${LTC_SHARED_DATA}" CACHE PATH "shared test data (read-only)")
+# (ctest -N lists them as <area>.<case>). The input files the tests read are in tests/data (what each one is
+# for, where it comes from and its licence: tests/data/SOURCES.md); LTC_TEST_DATA points them elsewhere.
+set(LTC_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data" CACHE PATH "folder of the tests' input files (read-only)")
 
 # ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
 function(ltc_add_test_cases exe)
@@ -9,7 +9,7 @@ function(ltc_add_test_cases exe)
   add_executable(${exe} ${T_SOURCES} ${LTC_BAREMETAL_STARTUP})
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/core)
   target_link_libraries(${exe} PRIVATE ltcir_core ${T_LIBS})
-  target_compile_definitions(${exe} PRIVATE ${T_DEFS} "LTC_TEST_SHARED_DATA=\"${LTC_SHARED_DATA}\"")
+  target_compile_definitions(${exe} PRIVATE ${T_DEFS} "LTC_TEST_DATA_DIR=\"${LTC_TEST_DATA}\"")
   ltc_strict(${exe})
   foreach(c IN LISTS T_CASES)
     add_test(NAME ${T_AREA}.${c} COMMAND ${exe} ${c})

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tests/blender/check_glb.sh BUILD_DIR SHARED_DATA
+# tests/blender/check_glb.sh BUILD_DIR DATA_DIR (the tests' inputs: tests/data)
 # Imports each .glb that the plugin round-trip test wrote (BUILD_DIR/tests/plugins/out/roundtrip_N.glb) and
 # its source file with Blender's own glTF importer, and requires the same vertex, polygon, UV-layer,
 # material and textured-material counts and the same bounding box. Needs `blender` (Debian's 3.4) and

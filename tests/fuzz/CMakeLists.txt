@@ -1,17 +1,16 @@
 # Fuzz harnesses (tests/fuzz/fuzz_<loader>.c). Each is built as a standalone replay driver (always, with the
-# tests) that CTest runs over the seed corpora (the shared data files and tests/fuzz/corpus/<loader>/) and over
+# tests) that CTest runs over the seed corpora (files of tests/data and tests/fuzz/corpus/<loader>/) and over
 # every crash reproducer committed under tests/fuzz/crashes/<loader>/; with LTC_BUILD_FUZZERS=ON (clang) each
 # is also a libFuzzer binary fuzz_<loader> (see docs/plugins.md for how to run them).
 if(NOT LTC_BUILD_PLUGINS)
   return()
 endif()
 enable_language(CXX) # the plugins' imported dependencies carry C++ compile features
-set(_d "${LTC_SHARED_DATA}")
+set(_d "${LTC_TEST_DATA}")
 set(_c "${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 set(_x "${CMAKE_CURRENT_SOURCE_DIR}/crashes")
 set(LTC_FUZZ_exr_LIBS ltcir_plugin_exr)
-set(LTC_FUZZ_exr_SEEDS "${_d}/exr" "${_d}/envmap" "${_d}/blender/sphere_tiles/train/r_000.exr"
-                       "${_d}/blender/sphere_tiles/env_train.exr")
+set(LTC_FUZZ_exr_SEEDS "${_d}/exr" "${_d}/blender/sphere_tiles/test/r_000.exr" "${_d}/blender/sphere_tiles/env_train.exr")
 set(LTC_FUZZ_png_LIBS ltcir_plugin_png)
 set(LTC_FUZZ_png_SEEDS "${_d}/gltf" "${_d}/gltf-regression" "${_d}/blender/sphere_tiles/gt_basecolor.png")
 set(LTC_FUZZ_LOADERS exr png)

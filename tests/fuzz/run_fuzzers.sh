@@ -1,20 +1,23 @@
 #!/usr/bin/env bash
-# tests/fuzz/run_fuzzers.sh BUILD_DIR SECONDS LOADER...
+# tests/fuzz/run_fuzzers.sh [--seeds DIR] BUILD_DIR SECONDS LOADER...
 # Runs each libFuzzer binary BUILD_DIR/bin/fuzz_<loader> in turn, on one core at low priority, for SECONDS
-# each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus (LTC_FUZZ_WORK replaces BUILD_DIR/fuzz) seeded from the same seed inputs CTest replays.
+# each, with a working corpus BUILD_DIR/fuzz/<loader>/corpus (LTC_FUZZ_WORK replaces BUILD_DIR/fuzz) seeded from
+# the folders of DIR that hold that loader's inputs (DIR: tests/data, the files CTest replays, unless given; any
+# folder with the same layout, e.g. a larger collection of your own) and tests/fuzz/corpus/<loader>/.
 # Crash reproducers land in BUILD_DIR/fuzz/<loader>/artifacts/ (copy them to tests/fuzz/crashes/<loader>/).
 # The log of each run is BUILD_DIR/fuzz/<loader>/log.txt (executions are in its last "#N DONE" line).
 # With LTC_FUZZ_STRICT=1 the script exits 1 when any run left a crash, leak, timeout or out-of-memory
 # reproducer (CI); slow units are reported only. LTC_FUZZ_SEED fixes libFuzzer's seed (0: random).
 set -euo pipefail
 found=0
-build=$1 secs=$2; shift 2
 d=$(cd "$(dirname "$0")" && pwd)
-data=${LTC_SHARED_DATA:-$(cd "$d/../../.." && pwd)/shared/data}
+data=$(cd "$d/../data" && pwd)
+if [ "${1:-}" = --seeds ]; then data=$2; shift 2; fi
+build=$1 secs=$2; shift 2
 for l in "$@"; do
   maxlen=
   case $l in
-    exr)   seeds=("$data/exr" "$data/envmap") ;;
+    exr)   seeds=("$data/exr" "$data/envmap" "$data/blender/sphere_tiles/test") ;;
     png)   seeds=("$data/gltf" "$data/gltf-regression" "$data/blender/sphere_tiles") ;;
     draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco")
            maxlen=16384 ;; # the bunny seeds decode slowly under ASan; smaller inputs fuzz faster
@@ -23,6 +26,9 @@ for l in "$@"; do
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
+  have=(); for s in "${seeds[@]}"; do [ -e "$s" ] && have+=("$s"); done # a smaller DIR may lack some
+  [ ${#have[@]} -gt 0 ] || { echo "no seeds for $l under $data"; exit 2; }
+  seeds=("${have[@]}")
   maxlen=${LTC_FUZZ_MAXLEN:-${maxlen:-262144}}
   w="${LTC_FUZZ_WORK:-$build/fuzz}/$l"
   mkdir -p "$w/corpus" "$w/artifacts"

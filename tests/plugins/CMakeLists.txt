@@ -1,4 +1,4 @@
-# Plugin tests: every file of the shared data, golden values, round trips, hostile input, the one-tinygltf
+# Plugin tests: every file of tests/data, golden values, round trips, hostile input, the one-tinygltf
 # link, and `ltcir info`.
 if(NOT LTC_BUILD_PLUGINS)
   return()
@@ -19,7 +19,7 @@ ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
 
 if(TARGET ltcir)
   add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>
-           ${LTC_SHARED_DATA})
+           ${LTC_TEST_DATA})
   set_tests_properties(plugins.info_command PROPERTIES LABELS plugins TIMEOUT 120)
 endif()
 
@@ -35,6 +35,6 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE AND NOT LTC_BUILD_FUZZERS)
   add_test(NAME plugins.installed_consumer
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_SHARED_DATA})
+            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_TEST_DATA})
   set_tests_properties(plugins.installed_consumer PROPERTIES LABELS "plugins;install" TIMEOUT 600)
 endif()

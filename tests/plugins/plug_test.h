@@ -1,5 +1,5 @@
 /* tests/plugins/plug_test.h -- helpers for the plugin tests: a big arena, a registry of every plugin, file
- * reading, shared-data paths, half-float bit patterns (IEEE binary16, round to nearest even -- what OpenEXR's
+ * reading, test-input paths, half-float bit patterns (IEEE binary16, round to nearest even -- what OpenEXR's
  * half(float) does). */
 #ifndef LTC_PLUG_TEST_H
 #define LTC_PLUG_TEST_H
@@ -49,7 +49,7 @@ static inline const char *data_path(const char *rel)
     static char buf[4][1024];
     static int k;
     char *b = buf[k++ & 3];
-    snprintf(b, 1024, "%s/%s", LTC_TEST_SHARED_DATA, rel);
+    snprintf(b, 1024, "%s/%s", LTC_TEST_DATA_DIR, rel);
     return b;
 }
 

@@ -1,4 +1,4 @@
-/* tests/plugins/test_mesh.c -- Draco, glTF and PNG: every model / bitstream of the shared data with its
+/* tests/plugins/test_mesh.c -- Draco, glTF and PNG: every model / bitstream of tests/data with its
  * expected counts (SOURCES.md: draco_decoder 1.5.5 counts, glTF accessor counts), plain vs Draco agreement,
  * tinygltf's BoundsChecking expectations, hostile and edge-case files, node transforms and the Y-up -> Z-up
  * mapping on generated files, index types and strips / fans, external-URI containment, and the .glb round
