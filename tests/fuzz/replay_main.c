@@ -1,6 +1,7 @@
 /* tests/fuzz/replay_main.c -- the standalone replay driver linked with each harness instead of libFuzzer:
  * `replay_<loader> FILE_OR_DIR...` feeds every regular file (recursively) to LLVMFuzzerTestOneInput and
- * prints how many it ran. A crash or an invariant failure aborts (the CTest test fails). */
+ * prints how many it ran. A crash or an invariant failure aborts (the CTest test fails); a path that is not
+ * there fails it with "missing test input: PATH". */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
 #include <stdint.h>
@@ -41,7 +42,7 @@ static int run_path(const char *path)
 {
     struct stat st;
     if (stat(path, &st) != 0)
-        return fprintf(stderr, "replay: no such file %s\n", path), 1;
+        return fprintf(stderr, "missing test input: %s\n", path), 1;
     if (S_ISDIR(st.st_mode)) {
         DIR *d = opendir(path);
         struct dirent *e;

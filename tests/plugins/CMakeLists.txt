@@ -23,6 +23,19 @@ if(TARGET ltcir)
   set_tests_properties(plugins.info_command PROPERTIES LABELS plugins TIMEOUT 120)
 endif()
 
+# The same programs with their inputs gone (LTC_TEST_DATA pointing at a folder that does not exist) fail
+# cleanly, naming the missing files; so do a fuzz replay and the `ltcir info` check.
+if(TARGET ltcir)
+  set(_ltcir $<TARGET_FILE:ltcir>)
+else()
+  set(_ltcir -)
+endif()
+add_test(NAME plugins.missing_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/missing_input.sh ${CMAKE_CURRENT_BINARY_DIR}/no-such-data ${_ltcir}
+          $<TARGET_FILE:replay_exr> $<TARGET_FILE:test_plugin_exr> $<TARGET_FILE:test_plugin_mesh>
+          $<TARGET_FILE:test_plugin_nerf>)
+set_tests_properties(plugins.missing_input PROPERTIES LABELS plugins TIMEOUT 300)
+
 # One tinygltf in a program: ltcir (which links plugin_gltf and plugin_draco) must not need libdraco.so (whose
 # own tinygltf would then interpose), and must define tinygltf's loader exactly once.
 if(TARGET ltcir AND NOT CMAKE_CROSSCOMPILING)

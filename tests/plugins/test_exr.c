@@ -7,10 +7,13 @@
 
 #include <openexr.h>
 
+/* tests/data/rel into *img (zeroed first: after a failure it is an empty image) */
 static ltc_status load(const char *rel, ltc_image *img, ltc_error *err, const ltc_load_options *opt)
 {
     ltc_io io;
-    ltc_status s = ltc_file_io_open(data_path(rel), &io, err);
+    ltc_status s;
+    memset(img, 0, sizeof *img);
+    s = ltc_file_io_open(data_path(rel), &io, err);
     if (s != LTC_OK)
         return s;
     s = ltc_exr_load_io(&io, opt, plug_arena(), img, err);
@@ -78,13 +81,13 @@ static void golden_pixels(void)
     static const float p[4][4] = {{1, 1, 1, 1}, {1, 0, 0, 1}, {0, 0.447021f, 1, 0.250977f}, {0, 0, 0, 1}};
     int i, k;
     CHECK(load("exr/tinyexr/test/unit/regression/2by2.exr", &img, &err, NULL) == LTC_OK);
-    for (i = 0; i < 4; i++)
+    for (i = 0; i < 4 && img.width == 2 && img.height == 2; i++)
         for (k = 0; k < 4; k++)
             CHECK_NEAR(img.data[4 * i + k], p[i][k], 1e-6, 0);
     /* piz-bug-issue-100.exr: single Y, Y[0..33] = 0, Y[34] = 1 -> R = G = B = Y, A = 1 */
     CHECK(load("exr/tinyexr/test/unit/regression/piz-bug-issue-100.exr", &img, &err, NULL) == LTC_OK);
     CHECK(img.width == 35 && img.height == 1);
-    for (i = 0; i < 35; i++) {
+    for (i = 0; i < 35 && img.width == 35; i++) {
         float y = i == 34 ? 1.0f : 0.0f;
         CHECK(img.data[4 * i] == y && img.data[4 * i + 1] == y && img.data[4 * i + 2] == y && img.data[4 * i + 3] == 1.0f);
     }
@@ -234,7 +237,7 @@ static void limits(void)
         size_t n;
         void *d = read_file(data_path("exr/tinyexr/test/unit/regression/2by2.exr"), &n);
         ltc_arena_init(&a, small, 64);
-        CHECK(ltc_exr_load_memory(d, n, NULL, &a, &img, &err) == LTC_ERR_NOMEM);
+        CHECK(d && ltc_exr_load_memory(d, n, NULL, &a, &img, &err) == LTC_ERR_NOMEM);
         free(d);
     }
 }

@@ -13,9 +13,17 @@
 #include "ltcir/plugin_gltf.h"
 #include "ltcir/plugin_png.h"
 
+/* path into *a with every plugin (a is zeroed first: after a failure it is an empty asset) */
+static ltc_status load_asset_with(const char *path, const ltc_load_options *opt, ltc_arena *arena, ltc_asset *a,
+                                  ltc_error *err)
+{
+    memset(a, 0, sizeof *a);
+    return ltc_load_file(plug_registry(), path, opt, arena, a, err);
+}
+
 static ltc_status load_asset(const char *path, ltc_asset *a, ltc_error *err)
 {
-    return ltc_load_file(plug_registry(), path, NULL, plug_arena(), a, err);
+    return load_asset_with(path, NULL, plug_arena(), a, err);
 }
 
 static void drc_counts(void)
@@ -70,7 +78,7 @@ static void drc_counts(void)
         ltc_error err = {LTC_OK, ""};
         uint32_t v;
         CHECK(load_asset(data_path("drc/google-draco/testdata/cube_att.drc"), &a, &err) == LTC_OK);
-        CHECK(a.mesh.normals && a.mesh.uvs);
+        CHECK(a.mesh.normals && a.mesh.uvs); /* a failed load leaves both NULL */
         for (v = 0; v < a.mesh.vertex_count && a.mesh.normals; v++) {
             const float *n = &a.mesh.normals[3 * v];
             CHECK_NEAR(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0, 2e-3, 0);
@@ -254,9 +262,10 @@ static void draco_agrees(void)
         ltc_error err = {LTC_OK, ""};
         ltc_arena *arena = plug_arena();
         double d;
-        CHECK(ltc_load_file(plug_registry(), data_path(pairs[i][0]), NULL, arena, &a, &err) == LTC_OK);
-        CHECK(ltc_load_file(plug_registry(), data_path(pairs[i][1]), NULL, arena, &b, &err) == LTC_OK);
-        if (a.kind != LTC_ASSET_MESH || b.kind != LTC_ASSET_MESH)
+        ltc_status sa = load_asset_with(data_path(pairs[i][0]), NULL, arena, &a, &err);
+        ltc_status sb = load_asset_with(data_path(pairs[i][1]), NULL, arena, &b, &err);
+        CHECK(sa == LTC_OK && sb == LTC_OK);
+        if (sa != LTC_OK || sb != LTC_OK || a.kind != LTC_ASSET_MESH || b.kind != LTC_ASSET_MESH)
             continue;
         CHECK(a.mesh.index_count == b.mesh.index_count);
         d = match_meshes(&a.mesh, &b.mesh);
@@ -475,9 +484,10 @@ static void gltf_hostile(void)
     }
     {
         ltc_load_options opt;
+        ltc_asset a;
         memset(&opt, 0, sizeof opt);
-        opt.limits.max_vertices = 10;
-        CHECK(ltc_load_file(plug_registry(), data_path("gltf/Box/glTF-Binary/Box.glb"), &opt, plug_arena(), NULL, &err) != LTC_OK);
+        opt.limits.max_vertices = 10; /* Box has 24 */
+        CHECK(load_asset_with(data_path("gltf/Box/glTF-Binary/Box.glb"), &opt, plug_arena(), &a, &err) == LTC_ERR_LIMIT);
     }
     free(d);
 }
@@ -502,10 +512,16 @@ static void glb_roundtrip(void)
         char out[1024];
         uint32_t i;
         ltc_arena *arena = plug_arena();
-        CHECK(ltc_load_file(plug_registry(), data_path(files[f]), NULL, arena, &a, &err) == LTC_OK);
+        ltc_status s = load_asset_with(data_path(files[f]), NULL, arena, &a, &err);
+        CHECK_MSG(s == LTC_OK, "%s: %s", files[f], err.message);
+        if (s != LTC_OK)
+            continue;
         snprintf(out, sizeof out, "%s/roundtrip_%zu.glb", LTC_TEST_OUT_DIR, f);
         CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
-        CHECK_MSG(ltc_load_file(plug_registry(), out, NULL, arena, &b, &err) == LTC_OK, "%s", err.message);
+        s = load_asset_with(out, NULL, arena, &b, &err);
+        CHECK_MSG(s == LTC_OK, "%s: %s", out, err.message);
+        if (s != LTC_OK)
+            continue;
         CHECK(strcmp(b.format, "glb") == 0);
         CHECK(a.mesh.vertex_count == b.mesh.vertex_count && a.mesh.index_count == b.mesh.index_count &&
               a.mesh.primitive_count == b.mesh.primitive_count && a.mesh.material_count == b.mesh.material_count &&
@@ -544,13 +560,14 @@ static void textures_match_png(void)
     ltc_arena *arena = plug_arena();
     int found = 0;
     uint32_t t;
-    CHECK(ltc_load_file(plug_registry(), data_path("blender/sphere_tiles/gt.glb"), NULL, arena, &a, &err) == LTC_OK);
+    CHECK(load_asset_with(data_path("blender/sphere_tiles/gt.glb"), NULL, arena, &a, &err) == LTC_OK);
     d = read_file(data_path("blender/sphere_tiles/gt_basecolor.png"), &n);
+    memset(&p, 0, sizeof p);
     CHECK(d && ltc_png_load_memory(d, n, LTC_PNG_CODE_VALUES, NULL, arena, &p, &err) == LTC_OK);
-    for (t = 0; d && t < a.mesh.texture_count; t++)
+    for (t = 0; p.data && t < a.mesh.texture_count; t++)
         found |= images_equal(&a.mesh.textures[t], &p);
     CHECK(found);
-    CHECK(a.mesh.material_count == 1 && a.mesh.materials[0].base_color_texture.image >= 0);
+    CHECK(a.mesh.material_count == 1 && a.mesh.materials[0].base_color_texture.image >= 0); /* 0 when not loaded */
     free(d);
 }
 
@@ -633,8 +650,8 @@ static void normals_world(void)
     ltc_error err = {LTC_OK, ""};
     uint32_t v;
     double worst = 1;
-    CHECK(ltc_load_file(plug_registry(), data_path("blender/sphere_tiles/mesh.glb"), NULL, plug_arena(), &a, &err) == LTC_OK);
-    CHECK(a.mesh.normals != NULL);
+    CHECK(load_asset(data_path("blender/sphere_tiles/mesh.glb"), &a, &err) == LTC_OK);
+    CHECK(a.mesh.normals != NULL); /* NULL, and the loop empty, when not loaded */
     for (v = 0; a.mesh.normals && v < a.mesh.vertex_count; v++) {
         const float *p = &a.mesh.positions[3 * v], *n = &a.mesh.normals[3 * v];
         double r = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
