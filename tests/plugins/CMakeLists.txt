@@ -1,4 +1,4 @@
-# Plugin tests: every file of the shared data, golden values, round trips, hostile input, the one-tinygltf
+# Plugin tests: every file of tests/data, golden values, round trips, hostile input, the one-tinygltf
 # link, and `ltcir info`.
 if(NOT LTC_BUILD_PLUGINS)
   return()
@@ -19,9 +19,22 @@ ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
 
 if(TARGET ltcir)
   add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>
-           ${LTC_SHARED_DATA})
+           ${LTC_TEST_DATA})
   set_tests_properties(plugins.info_command PROPERTIES LABELS plugins TIMEOUT 120)
 endif()
+
+# The same programs with their inputs gone (LTC_TEST_DATA pointing at a folder that does not exist) fail
+# cleanly, naming the missing files; so do a fuzz replay and the `ltcir info` check.
+if(TARGET ltcir)
+  set(_ltcir $<TARGET_FILE:ltcir>)
+else()
+  set(_ltcir -)
+endif()
+add_test(NAME plugins.missing_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/missing_input.sh ${CMAKE_CURRENT_BINARY_DIR}/no-such-data ${_ltcir}
+          $<TARGET_FILE:replay_exr> $<TARGET_FILE:test_plugin_exr> $<TARGET_FILE:test_plugin_mesh>
+          $<TARGET_FILE:test_plugin_nerf>)
+set_tests_properties(plugins.missing_input PROPERTIES LABELS plugins TIMEOUT 300)
 
 # One tinygltf in a program: ltcir (which links plugin_gltf and plugin_draco) must not need libdraco.so (whose
 # own tinygltf would then interpose), and must define tinygltf's loader exactly once.
@@ -35,6 +48,6 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE AND NOT LTC_BUILD_FUZZERS)
   add_test(NAME plugins.installed_consumer
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_SHARED_DATA})
+            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_TEST_DATA})
   set_tests_properties(plugins.installed_consumer PROPERTIES LABELS "plugins;install" TIMEOUT 600)
 endif()
