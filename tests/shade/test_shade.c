@@ -6,6 +6,9 @@
 #include "ltcir/ggx.h"
 #include "ltcir/port_serial.h"
 #include "ltcir/shade.h"
+#ifdef LTC_CORE_DOUBLE
+#  include "ref/render_ref.h"
+#endif
 #ifdef LTC_TEST_HAVE_PTHREAD
 #  include "ltcir/port_pthread.h"
 #endif
@@ -89,57 +92,8 @@ static void t_constant_env(void)
     }
 }
 
-/* ---- Monte Carlo reference in double (needs core's double paths, LTC_CORE_DOUBLE) ---------------- */
+/* ---- Monte Carlo reference in double (core/ref/render_ref.h; needs core's double paths, LTC_CORE_DOUBLE) */
 #ifdef LTC_CORE_DOUBLE
-
-static void mesh_radiance_d(const ltc_light_mesh *mesh, const double d[3], double rgb[3])
-{
-    float df[3], r[3];
-    df[0] = (float)d[0], df[1] = (float)d[1], df[2] = (float)d[2];
-    ltc_light_mesh_radiance(mesh, df, r);
-    rgb[0] = r[0], rgb[1] = r[1], rgb[2] = r[2];
-}
-
-/* The glTF BRDF (Lambert + GGX with Schlick's Fresnel) times cos, integrated against the mesh's own
- * radiance, in the shading frame n = +z, v = (sin t, 0, cos t) with world = shading frame. Stratified
- * samples: cosine-weighted for the diffuse part, GGX VNDF for the specular part. */
-static void reference(const ltc_light_mesh *mesh, double theta, const ltc_surface *m, unsigned k, double out[3],
-                      double diffuse[3])
-{
-    double v[3], alpha = ltc_ggx_alpha_d(m->roughness), dif[3] = {0, 0, 0}, spe[3] = {0, 0, 0};
-    unsigned i, j;
-    int ch;
-    v[0] = sin(theta), v[1] = 0.0, v[2] = cos(theta);
-    for (i = 0; i < k; i++) {
-        for (j = 0; j < k; j++) {
-            double u1 = (i + 0.5) / k, u2 = (j + 0.5) / k, l[3], r = sqrt(u1), phi = 2.0 * 3.14159265358979323846 * u2;
-            double rad[3], pdf, f, h[3], hl, vh, fres5;
-            /* diffuse: cosine-weighted, weight = L (the 1/pi and cos cancel with the pdf) */
-            l[0] = r * cos(phi), l[1] = r * sin(phi), l[2] = sqrt(1.0 - u1);
-            mesh_radiance_d(mesh, l, rad);
-            for (ch = 0; ch < 3; ch++)
-                dif[ch] += rad[ch];
-            /* specular: VNDF sample, weight f F L / pdf */
-            pdf = ltc_ggx_sample_d(alpha, v, u1, u2, l);
-            if (!(pdf > 0.0) || l[2] <= 0.0)
-                continue;
-            f = ltc_ggx_lobe_d(alpha, v, l);
-            h[0] = v[0] + l[0], h[1] = v[1] + l[1], h[2] = v[2] + l[2];
-            hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-            vh = (v[0] * h[0] + v[1] * h[1] + v[2] * h[2]) / hl;
-            fres5 = pow(1.0 - vh, 5.0);
-            mesh_radiance_d(mesh, l, rad);
-            for (ch = 0; ch < 3; ch++) {
-                double f0 = 0.04 * (1.0 - m->metallic) + m->base_color[ch] * m->metallic;
-                spe[ch] += f * (f0 + (1.0 - f0) * fres5) / pdf * rad[ch];
-            }
-        }
-    }
-    for (ch = 0; ch < 3; ch++) {
-        diffuse[ch] = dif[ch] / ((double)k * k);
-        out[ch] = (1.0 - m->metallic) * m->base_color[ch] * diffuse[ch] + spe[ch] / ((double)k * k);
-    }
-}
 
 static void t_vs_monte_carlo(void)
 {
@@ -155,22 +109,38 @@ static void t_vs_monte_carlo(void)
     ltc_arena a;
     ltc_mapper mp;
     ltc_light_mesh mesh;
+    ltc_light_locator loc;
+    ltc__ref_mesh_source ms;
+    ltc__ref_source src;
+    ltc__ref_mc_options o;
+    ltc_error err;
     size_t c;
     setup(&a, &mp, &mesh, 2, LTC_GRADATION_AFFINE, studio_radiance, NULL);
+    CHECK_MSG(ltc_light_locator_build(&loc, &mesh, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc__ref_mesh_source_init(&ms, &loc, 0.1, &a, &err) == LTC_OK, "%s", err.message);
+    src = ltc__ref_mesh_source_view(&ms);
+    ltc__ref_mc_options_default(&o);
+    o.rounds = 65536; /* standard errors of the sums 1-3e-4 (within 3e-4 of 2^20 rounds) */
     for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        double th = cases[c].theta_deg * 3.14159265358979323846 / 180.0, ref[3], dref[3], s_ref = 0, s_ltc = 0, rel;
+        double th = cases[c].theta_deg * 3.14159265358979323846 / 180.0, s_ref = 0, s_ltc = 0, rel;
+        static const double nd[3] = {0.0, 0.0, 1.0}, pos[3] = {0.0, 0.0, 0.0};
+        double vd[3];
         float n[3] = {0.0f, 0.0f, 1.0f}, v[3], rgb[3];
         ltc_shade_terms t;
-        ltc_error err;
+        ltc__ref_mc_result ref;
         int ch;
         v[0] = (float)sin(th), v[1] = 0.0f, v[2] = (float)cos(th);
+        vd[0] = (double)v[0], vd[1] = (double)v[1], vd[2] = (double)v[2];
         CHECK_MSG(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &cases[c].m, &a, rgb, &t, &err) == LTC_OK, "%s",
                   err.message);
-        reference(&mesh, th, &cases[c].m, 256, ref, dref);
+        CHECK_MSG(ltc__ref_shade_mc(&src, &o, c, pos, nd, NULL, vd, &cases[c].m, &ref, &err) == LTC_OK, "%s",
+                  err.message);
         for (ch = 0; ch < 3; ch++) {
-            s_ref += ref[ch], s_ltc += rgb[ch];
-            /* the diffuse integral is exact: only the reference's stratified-sampling error remains */
-            CHECK_NEAR(t.diffuse[ch], dref[ch], 0.0, 1e-3);
+            double kd = (1.0 - (double)cases[c].m.metallic) * (double)cases[c].m.base_color[ch];
+            s_ref += ref.rgb[ch], s_ltc += rgb[ch];
+            /* the diffuse integral is exact: only the reference's sampling error remains */
+            if (kd > 0.0)
+                CHECK_NEAR(t.diffuse[ch], ref.diffuse[ch] / kd, 0.0, 1e-3);
         }
         rel = fabs(s_ltc - s_ref) / s_ref;
         printf("theta %4.1f roughness %.2f metallic %.0f: ltc %.5f reference %.5f relative error %.4f\n",
