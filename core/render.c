@@ -134,7 +134,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
     float *rgb[3];
     frame_sizes sz;
     ltc_status st;
-    uint32_t first, r, c;
+    uint32_t first;
     size_t p, np;
     int k;
     if (!scene || !camera || !mapper || !light || !cfg || !arena)
@@ -170,12 +170,10 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         return st;
     }
     /* the background everywhere, then the surface composited over it */
-    for (r = 0; r < camera->height; r++)
-        for (c = 0; c < camera->width; c++) {
-            float *px = out->data + ((size_t)r * camera->width + c) * 4u;
-            background_at(camera, cfg->background, locator, r, c, px);
-            px[3] = 0.0f;
-        }
+    if ((st = ltc_render_background(camera, cfg->background, locator, out, err)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st;
+    }
     if (info) {
         info->points = gb.point_count;
         info->full_pixels = 0;

@@ -56,6 +56,8 @@
 #include "ltcir/image.h"
 #include "ltcir/light.h"
 #include "ltcir/port.h"
+#include "ltcir/render.h"
+#include "ltcir/scene.h"
 #include "ltcir/shade.h"
 #include "ltcir/status.h"
 
@@ -225,5 +227,25 @@ size_t ltc__ref_shade_mc_points_bytes(size_t count);
 ltc_status ltc__ref_shade_mc_points(const ltc__ref_source *src, const ltc__ref_mc_options *opt,
                                     const ltc__ref_mc_points *pts, const ltc_port *port, ltc_arena *arena,
                                     ltc_error *err);
+
+/* ---- a frame of the reference ------------------------------------------------------------------------ */
+
+/* As ltc_render_frame, with each surface point estimated by ltc__ref_shade_mc_points under `src` (the light
+ * mesh, or the source map for the unfitted environment) instead of the LTC closed form: the same G-buffer,
+ * shadow rays through the scene's BVH when `shadows` (origin offset 1e-4 x scene scale along the geometric
+ * normal, as ltc_visibility_compute), the same compositing over `background` (or the light through
+ * `locator`). Points are estimated in chunks of LTC_RENDER_CHUNK; mc.rounds per point. */
+typedef struct ltc__ref_frame_options {
+    ltc__ref_mc_options mc;       /* occluded / occluded_user / ray_offset are set by the frame */
+    unsigned supersample;         /* 1..16 */
+    unsigned shadows;             /* 0 or 1 */
+    const ltc_image *background;  /* or NULL: the light */
+} ltc__ref_frame_options;
+
+/* Exact arena bytes of ltc__ref_render_frame for a width x height view and `workers` workers. */
+size_t ltc__ref_render_frame_bytes(uint32_t width, uint32_t height, unsigned workers);
+ltc_status ltc__ref_render_frame(const ltc_scene *scene, const ltc_camera *camera, const ltc__ref_source *src,
+                                 const ltc_light_locator *locator, const ltc__ref_frame_options *opt,
+                                 const ltc_port *port, ltc_arena *arena, ltc_image *out, ltc_error *err);
 
 #endif
