@@ -27,6 +27,9 @@ target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c)
 ltc_add_simd_sources(ltcir_core kernels/mapper_mlp.c)
 
+# ---- scene: BVH, watertight rays, G-buffer, visibility (include/ltcir/scene.h) ----------------------------
+target_sources(ltcir_core PRIVATE bvh.c scene.c gbuffer.c visibility.c)
+
 add_library(ltcir::core ALIAS ltcir_core)
 set_target_properties(ltcir_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ltcir_core)
 target_include_directories(ltcir_core

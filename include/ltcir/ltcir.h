@@ -30,6 +30,7 @@
 #include "mesh.h"
 #include "camera.h"
 #include "plugin.h"
+#include "scene.h"
 
 #ifdef __cplusplus
 extern "C" {
