@@ -44,7 +44,7 @@ else()
 endif()
 
 # Areas with their own CMakeLists.txt (integration kernels, mapper, plugins, fuzz replay, ...).
-foreach(area integrate mapper plugins fuzz light shade targets)
+foreach(area integrate mapper plugins fuzz light shade scene targets)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()
