@@ -19,6 +19,7 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
     ltc_load_limits lim;
     uint32_t channels, c;
     size_t n, i;
+    int sixteen;
     ltc_status s;
     unsigned char *tmp = NULL;
     void *p = NULL;
@@ -44,10 +45,16 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
         return s;
     }
     channels = ((im.format & PNG_FORMAT_FLAG_COLOR) ? 3u : 1u) + ((im.format & PNG_FORMAT_FLAG_ALPHA) ? 1u : 0u);
+    /* A 16-bit file read as 8-bit output would be taken for linear data and sRGB-encoded by libpng; for code
+     * values it is read as libpng's 16-bit linear format (the stored values when the file has no gAMA chunk,
+     * colour premultiplied by alpha, which is undone below). */
+    sixteen = mode == LTC_PNG_CODE_VALUES && (im.format & PNG_FORMAT_FLAG_LINEAR) != 0;
     im.format = (channels == 1) ? PNG_FORMAT_GRAY
               : (channels == 2) ? PNG_FORMAT_GA
               : (channels == 3) ? PNG_FORMAT_RGB
                                 : PNG_FORMAT_RGBA;
+    if (sixteen)
+        im.format |= PNG_FORMAT_FLAG_LINEAR;
     if (opt && (opt->flags & LTC_LOAD_HEADER_ONLY)) {
         out->width = im.width;
         out->height = im.height;
@@ -63,7 +70,7 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
     }
     n = (size_t)im.width * im.height * channels;
     mark = ltc_arena_save(arena);
-    s = ltc_arena_alloc_array(arena, n, 1, 0, &p);
+    s = ltc_arena_alloc_array(arena, n, sixteen ? 2u : 1u, 0, &p);
     if (s != LTC_OK) {
         png_image_free(&im);
         return ltc_error_set(err, s, "png: %zu-byte decode buffer does not fit the arena", n);
@@ -76,6 +83,22 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
         return s;
     }
     png_image_free(&im);
+    if (sixteen) {
+        const png_uint_16 *t16 = (const png_uint_16 *)p;
+        int has_alpha = channels == 2 || channels == 4;
+        for (i = 0; i < n; i += channels) {
+            float a = has_alpha ? (float)t16[i + channels - 1u] / 65535.0f : 1.0f;
+            for (c = 0; c < channels; c++) {
+                float v = (float)t16[i + c] / 65535.0f;
+                if (has_alpha && c + 1u < channels)
+                    v = a > 0.0f ? (v < a ? v / a : 1.0f) : 0.0f;
+                out->data[i + c] = v;
+            }
+        }
+        out->encoding = LTC_IMAGE_SRGB;
+        ltc_arena_rewind(arena, mark);
+        return LTC_OK;
+    }
     for (i = 0; i < 256; i++)
         lut[i] = mode == LTC_PNG_CODE_VALUES ? (float)i / 255.0f : ltc_srgb_to_linear((float)i / 255.0f);
     for (i = 0; i < n; i += channels)

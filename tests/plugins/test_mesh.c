@@ -489,8 +489,21 @@ static int images_equal(const ltc_image *a, const ltc_image *b)
            memcmp(a->data, b->data, n * sizeof(float)) == 0;
 }
 
+/* the largest difference of two images' samples (2 for different sizes) */
+static double images_max_diff(const ltc_image *a, const ltc_image *b)
+{
+    size_t n = (size_t)a->width * a->height * a->channels, i;
+    double m = 0.0;
+    if (a->width != b->width || a->height != b->height || a->channels != b->channels)
+        return 2.0;
+    for (i = 0; i < n; i++)
+        m = fabs((double)a->data[i] - b->data[i]) > m ? fabs((double)a->data[i] - b->data[i]) : m;
+    return m;
+}
+
 /* .glb write -> read keeps the mesh (bit for bit: the frame mapping only moves and negates) and the
- * textures (8-bit code values, exact). */
+ * textures (8-bit code values, exact; the writer's PNGs are 8-bit, so a 16-bit texture -- gt.glb's
+ * metallic-roughness -- comes back rounded to the nearest 8-bit code). */
 static void glb_roundtrip(void)
 {
     static const char *files[] = {"blender/sphere_tiles/gt.glb", "gltf/BoxTextured/glTF/BoxTextured.gltf",
@@ -521,8 +534,12 @@ static void glb_roundtrip(void)
         }
         if (a.mesh.uvs)
             CHECK(b.mesh.uvs && memcmp(a.mesh.uvs, b.mesh.uvs, 8u * a.mesh.vertex_count) == 0);
-        for (i = 0; i < a.mesh.texture_count && a.mesh.texture_count == b.mesh.texture_count; i++)
-            CHECK_MSG(images_equal(&a.mesh.textures[i], &b.mesh.textures[i]), "%s texture %u", files[f], i);
+        for (i = 0; i < a.mesh.texture_count && a.mesh.texture_count == b.mesh.texture_count; i++) {
+            int sixteen_bit = f == 0 && i == 1;
+            CHECK_MSG(sixteen_bit ? images_max_diff(&a.mesh.textures[i], &b.mesh.textures[i]) <= 0.5 / 255.0 + 1e-6
+                                  : images_equal(&a.mesh.textures[i], &b.mesh.textures[i]),
+                      "%s texture %u", files[f], i);
+        }
         for (i = 0; i < a.mesh.material_count && a.mesh.material_count == b.mesh.material_count; i++) {
             const ltc_material *x = &a.mesh.materials[i], *y = &b.mesh.materials[i];
             CHECK(x->metallic == y->metallic && x->roughness == y->roughness &&

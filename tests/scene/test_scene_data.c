@@ -232,6 +232,13 @@ static void t_palette(void)
         if (!load_scene(datasets[s], "gt.glb", a, &mesh, &sc) || !load_views(datasets[s], a, &views))
             continue;
         CHECK(mesh.mesh.texture_count == 2 && mesh.mesh.material_count == 1);
+        if (s == 0 && mesh.mesh.texture_count == 2) {
+            /* the 16-bit metallic-roughness PNG keeps its stored values: texel (0, 0) is the blue tile's
+             * roughness 29491 / 65535 = 0.45 (not its sRGB encoding, 0.70) */
+            const ltc_image *mr = &mesh.mesh.textures[mesh.mesh.materials[0].metallic_roughness_texture.image];
+            CHECK(mr->data && mr->channels == 4);
+            CHECK_NEAR(mr->data[1], 29491.0 / 65535.0, 1e-7, 0);
+        }
         for (f = 0; f < views.dataset.frame_count; f++) {
             ltc_arena_mark mk = ltc_arena_save(a);
             ltc_gbuffer gb;

@@ -1,11 +1,12 @@
 /* ltcir/plugin_png.h -- PNG images through libpng's simplified API (library ltcir::plugin_png).
  *
  * Reading gives 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA) float channels as the file has them (a
- * palette image gives RGB or RGBA), from libpng's 8-bit sRGB-encoded output (16-bit files are reduced to
- * 8 bits; files with a gAMA / iCCP other than sRGB are converted to sRGB codes by libpng). Mode
- * LTC_PNG_LINEARIZE (the plugin vtable's default, used by the dataset reader) sRGB-decodes the colour
- * channels to linear (alpha stays linear, v / 255); LTC_PNG_CODE_VALUES keeps v / 255 and marks the image
- * LTC_IMAGE_SRGB (glTF textures, so that write -> read is exact). The width and height are checked against
+ * palette image gives RGB or RGBA), from libpng's 8-bit sRGB-encoded output (files with a gAMA / iCCP other
+ * than sRGB are converted to sRGB codes by libpng). Mode LTC_PNG_LINEARIZE (the plugin vtable's default, used
+ * by the dataset reader) sRGB-decodes the colour channels to linear (alpha stays linear, v / 255; 16-bit files,
+ * which libpng takes for linear data, are reduced to 8-bit sRGB codes first); LTC_PNG_CODE_VALUES keeps the
+ * stored values, v / 255 (v / 65535 for a 16-bit file: libpng's 16-bit output, colour un-premultiplied by
+ * alpha), and marks the image LTC_IMAGE_SRGB (glTF textures, so that write -> read is exact). The width and height are checked against
  * ltc_load_limits before any pixel memory is taken.
  *
  * Writing: 8-bit PNG of 1..4 channels, code = round(255 * clamp(v, 0, 1)) of the stored values (no
