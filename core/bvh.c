@@ -41,6 +41,13 @@
 #define BVH_SAH_DEPTH 32u
 #define BVH_FAR_SCALE 1.0000004f /* 1 + 2 gamma(3), gamma(n) = n eps / (1 - n eps), eps = 2^-24 */
 
+/* the per-ray work of the traversal loops, inlined into them */
+#if defined(__GNUC__) || defined(__clang__)
+#  define BVH_INLINE static inline __attribute__((always_inline))
+#else
+#  define BVH_INLINE static inline
+#endif
+
 typedef struct build_item {
     uint32_t node, begin, end, depth;
 } build_item;
@@ -311,8 +318,8 @@ ltc_status ltc_bvh_build(ltc_bvh *bvh, const float *positions, uint32_t vertex_c
 
 typedef struct ray_pre {
     float o[3], inv[3];
-    int neg[3];
     int kx, ky, kz;
+    float okx, oky, okz; /* the origin's coordinates kx, ky, kz */
     float sx, sy, sz;
 } ray_pre;
 
@@ -323,7 +330,6 @@ static void ray_setup(ray_pre *r, const float o[3], const float d[3])
     for (k = 0; k < 3; k++) {
         r->o[k] = o[k];
         r->inv[k] = d[k] != 0.0f ? 1.0f / d[k] : copysignf(INFINITY, d[k]);
-        r->neg[k] = r->inv[k] < 0.0f;
         ad[k] = fabsf(d[k]);
     }
     r->kz = ad[0] >= ad[1] ? (ad[0] >= ad[2] ? 0 : 2) : (ad[1] >= ad[2] ? 1 : 2);
@@ -334,27 +340,27 @@ static void ray_setup(ray_pre *r, const float o[3], const float d[3])
         r->kx = r->ky;
         r->ky = s;
     }
+    r->okx = o[r->kx];
+    r->oky = o[r->ky];
+    r->okz = o[r->kz];
     r->sx = d[r->kx] / d[r->kz];
     r->sy = d[r->ky] / d[r->kz];
     r->sz = 1.0f / d[r->kz];
 }
 
 /* vertex p in ray space: (x, y) after the shear, z unscaled (the test scales it once) */
-static void ray_space(const ray_pre *r, const float *p, float out[3])
+BVH_INLINE void ray_space(const ray_pre *r, const float *p, float out[3])
 {
-    float a[3], sxz, syz;
-    a[0] = p[0] - r->o[0];
-    a[1] = p[1] - r->o[1];
-    a[2] = p[2] - r->o[2];
-    sxz = r->sx * a[r->kz];
-    syz = r->sy * a[r->kz];
-    out[0] = a[r->kx] - sxz;
-    out[1] = a[r->ky] - syz;
-    out[2] = a[r->kz];
+    float az = p[r->kz] - r->okz;
+    float sxz = r->sx * az;
+    float syz = r->sy * az;
+    out[0] = (p[r->kx] - r->okx) - sxz;
+    out[1] = (p[r->ky] - r->oky) - syz;
+    out[2] = az;
 }
 
 /* x0 y1 - y0 x1, exact in sign: recomputed in double when the float result is 0 */
-static float edge(float x0, float y0, float x1, float y1)
+BVH_INLINE float edge(float x0, float y0, float x1, float y1)
 {
     float p = x0 * y1;
     float q = y0 * x1;
@@ -369,7 +375,7 @@ static float edge(float x0, float y0, float x1, float y1)
     return e;
 }
 
-static int tri_test(const ray_pre *r, const float *p0, const float *p1, const float *p2, float t_min, float t_max,
+BVH_INLINE int tri_test(const ray_pre *r, const float *p0, const float *p1, const float *p2, float t_min, float t_max,
                     float *t_out, float *b1, float *b2)
 {
     float A[3], B[3], C[3], U, V, W, det, T, rcp, t, az, bz, cz;
@@ -413,24 +419,27 @@ int ltc_ray_triangle(const float origin[3], const float dir[3], const float v0[3
     return 1;
 }
 
-/* 1 and the entry distance when the node's box meets the ray within [t_min, t_max] */
-static int box_test(const ray_pre *r, const ltc_bvh_node *nd, float t_min, float t_max, float *t_enter)
+/* 1 and the entry distance when the node's box meets the ray within [t_min, t_max]. Per axis the slab's two
+ * distances are ordered by one comparison, so that a NaN (the origin on a slab plane of a direction parallel
+ * to it: 0 x inf) stays where the comparisons below ignore it; no branches. (The ordering makes an inverted
+ * box look like a real one: only an all-degenerate BVH's root is empty, and the queries skip that BVH.) */
+BVH_INLINE int box_test(const ray_pre *r, const ltc_bvh_node *nd, float t_min, float t_max, float *t_enter)
 {
     float tn = t_min, tf = t_max;
     int k;
     for (k = 0; k < 3; k++) {
-        float near_p = r->neg[k] ? nd->box_max[k] : nd->box_min[k];
-        float far_p = r->neg[k] ? nd->box_min[k] : nd->box_max[k];
-        float a = (near_p - r->o[k]) * r->inv[k];
-        float b = (far_p - r->o[k]) * r->inv[k] * BVH_FAR_SCALE;
-        tn = a > tn ? a : tn; /* a NaN (origin on the plane, direction parallel) is ignored */
-        tf = b < tf ? b : tf;
+        float a = (nd->box_min[k] - r->o[k]) * r->inv[k];
+        float b = (nd->box_max[k] - r->o[k]) * r->inv[k];
+        float lo = a > b ? b : a, hi = a > b ? a : b;
+        hi *= BVH_FAR_SCALE;
+        tn = lo > tn ? lo : tn;
+        tf = hi < tf ? hi : tf;
     }
     *t_enter = tn;
     return tn <= tf;
 }
 
-static const float *vtx(const ltc_bvh *bvh, uint32_t tri, int k)
+BVH_INLINE const float *vtx(const ltc_bvh *bvh, uint32_t tri, int k)
 {
     return bvh->positions + 3u * (size_t)bvh->indices[3u * (size_t)tri + (unsigned)k];
 }
@@ -444,7 +453,7 @@ int ltc_bvh_intersect(const ltc_bvh *bvh, const float origin[3], const float dir
     size_t sp = 0;
     int found = 0;
     ltc_ray_hit h;
-    if (!bvh || !bvh->nodes || bvh->node_count == 0 || !origin || !dir)
+    if (!bvh || !bvh->nodes || bvh->leaf_triangle_count == 0 || !origin || !dir)
         return 0;
     ray_setup(&r, origin, dir);
     if (!box_test(&r, &bvh->nodes[0], t_min, best, &tn))
@@ -500,7 +509,7 @@ int ltc_bvh_occluded(const ltc_bvh *bvh, const float origin[3], const float dir[
     uint32_t stack[LTC_BVH_STACK], idx = 0;
     size_t sp = 0;
     float tn;
-    if (!bvh || !bvh->nodes || bvh->node_count == 0 || !origin || !dir)
+    if (!bvh || !bvh->nodes || bvh->leaf_triangle_count == 0 || !origin || !dir)
         return 0;
     ray_setup(&r, origin, dir);
     if (!box_test(&r, &bvh->nodes[0], t_min, t_max, &tn))
