@@ -52,4 +52,12 @@ if(TARGET ltcir_plugin_exr) # integrate --models FILE.exr reads environment maps
 endif() # integrate
 # ---- mapper (issue 4): ltcir-bench mapper
 target_sources(ltcir-bench PRIVATE bench/bench_mapper.c)
+# ---- scene: ltcir-bench bvh (the Blender meshes through the plugins, else a procedural mesh only)
+target_sources(ltcir-bench PRIVATE bench/bench_bvh.c)
+if(LTC_BUILD_PLUGINS)
+  enable_language(CXX)
+  target_link_libraries(ltcir-bench PRIVATE ltcir_plugin_all)
+  get_filename_component(_ltc_bench_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+  target_compile_definitions(ltcir-bench PRIVATE LTC_BENCH_HAVE_PLUGINS=1 "LTC_BENCH_DATA_DIR=\"${_ltc_bench_data}\"")
+endif()
 ltc_strict(ltcir-bench)

@@ -28,5 +28,7 @@ int bench_simd(int argc, char **argv);
 int bench_integrate(int argc, char **argv);
 /* mapper (issue 4) */
 int bench_mapper(int argc, char **argv);
+/* scene */
+int bench_bvh(int argc, char **argv);
 
 #endif

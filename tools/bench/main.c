@@ -10,6 +10,8 @@ static const bench_entry benches[] = {
     {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
     /* mapper (issue 4) */
     {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT", bench_mapper},
+    /* scene */
+    {"bvh", "BVH build, primary / occlusion rays per second, visibility per 128x128 frame", bench_bvh},
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])
 
