@@ -43,7 +43,7 @@ static void check_structure(const ltc_bvh *b, const ltc_mesh *m, ltc_arena *a)
     for (i = b->leaf_triangle_count; i < b->triangle_count; i++)
         seen[b->triangle_order[i]] += 2u;
     for (i = 0; i < b->triangle_count; i++)
-        CHECK_MSG(seen[i] == 1u || seen[i] == 2u, "triangle %u seen %u", i, seen[i]);
+        CHECK_MSG(seen[i] == 1u || seen[i] == 2u, "triangle %u seen %u", (unsigned)i, (unsigned)seen[i]);
     ltc_arena_rewind(a, mk);
 }
 
@@ -101,10 +101,10 @@ static void t_bvh_brute(void)
             }
             a1 = ltc_bvh_intersect(&b, o, d, t_min, t_max, &h1);
             a2 = brute_intersect(&m, o, d, t_min, t_max, &h2);
-            CHECK_MSG(a1 == a2, "size %u ray %u: bvh %d brute %d", sizes[s], i, a1, a2);
+            CHECK_MSG(a1 == a2, "size %u ray %u: bvh %d brute %d", (unsigned)sizes[s], (unsigned)i, a1, a2);
             if (a1 && a2) {
                 hits++;
-                CHECK_MSG(h1.t == h2.t, "size %u ray %u: t %.9g vs %.9g", sizes[s], i, h1.t, h2.t);
+                CHECK_MSG(h1.t == h2.t, "size %u ray %u: t %.9g vs %.9g", (unsigned)sizes[s], (unsigned)i, h1.t, h2.t);
                 if (h1.triangle != h2.triangle) { /* a tie: the BVH's triangle has the same t */
                     ltc_ray_hit h3;
                     CHECK(ltc_ray_triangle(o, d, tri_vertex(&m, h1.triangle, 0), tri_vertex(&m, h1.triangle, 1),
@@ -117,7 +117,7 @@ static void t_bvh_brute(void)
             CHECK_EQ_INT(ltc_bvh_occluded(&b, o, d, t_min, t_max), brute_occluded(&m, o, d, t_min, t_max));
         }
         if (sizes[s] >= 200u)
-            CHECK_MSG(hits > rays / 10u, "size %u: only %u of %u rays hit", sizes[s], hits, rays);
+            CHECK_MSG(hits > rays / 10u, "size %u: only %u of %u rays hit", (unsigned)sizes[s], (unsigned)hits, (unsigned)rays);
     }
 }
 
@@ -207,7 +207,7 @@ static void t_watertight(void)
             misses += !ltc_bvh_intersect(&b, o, d, 0.0f, FLT_MAX, &h);
             misses += !ltc_bvh_occluded(&b, o, d, 0.0f, FLT_MAX);
         }
-    CHECK_MSG(misses == 0, "icosphere: %u of %u rays through vertices / edges missed", misses, rays);
+    CHECK_MSG(misses == 0, "icosphere: %u of %u rays through vertices / edges missed", (unsigned)misses, (unsigned)rays);
     /* a cube [-2, 2]^3 of 4 x 4 quads per face, integer grid coordinates */
     {
         uint32_t g = 4, f, i, j, nv = 0, nt = 0;
@@ -260,7 +260,8 @@ static void t_watertight(void)
                     misses += !ltc_bvh_occluded(&b, o, d, 0.0f, FLT_MAX);
                 }
         }
-        CHECK_MSG(misses == 0, "cube: %u of %u axis-aligned rays through grid vertices / edges missed", misses, rays);
+        CHECK_MSG(misses == 0, "cube: %u of %u axis-aligned rays through grid vertices / edges missed", (unsigned)misses,
+                  (unsigned)rays);
     }
 }
 
@@ -425,7 +426,7 @@ static void t_normal_map(void)
         CHECK(gb.point_count > 50);
         for (p = 0; p < gb.point_count; p++)
             for (k = 0; k < 3; k++)
-                CHECK_MSG(fabsf(gb.normal[k][p] - cases[c].expect[k]) < 1e-5f, "case %zu point %u axis %d: %g vs %g", c, p, k,
+                CHECK_MSG(fabsf(gb.normal[k][p] - cases[c].expect[k]) < 1e-5f, "case %zu point %u axis %d: %g vs %g", c, (unsigned)p, k,
                           gb.normal[k][p], cases[c].expect[k]);
     }
 }
@@ -470,7 +471,7 @@ static void t_sampling(void)
                 ltc__cross3(v2, v0, e);
                 bad += ltc__dot3(e, d) < -1e-6f;
             }
-        CHECK_MSG(bad == 0, "%u samples outside their triangle", bad);
+        CHECK_MSG(bad == 0, "%u samples outside their triangle", (unsigned)bad);
     }
     /* the strata: u1 in equal steps, u2 a permutation of the centred 1/m grid */
     for (n = 1; n <= 64; n++) {
@@ -622,11 +623,11 @@ static void t_visibility_brute(void)
             sum_err += fabs(got - ref);
             if (fabs(got - ref) > max_err)
                 max_err = fabs(got - ref);
-            CHECK_MSG(fabs(got - ref) < 0.2, "point %u triangle %u: %g vs brute force %g", p, t, got, ref);
+            CHECK_MSG(fabs(got - ref) < 0.2, "point %u triangle %u: %g vs brute force %g", (unsigned)p, (unsigned)t, got, ref);
         }
     }
     printf("visibility vs brute force: %u pairs (%u partly occluded), mean |error| %.4f, max %.4f; %u below the horizon\n",
-           pairs, partial, sum_err / pairs, max_err, zero_below);
+           (unsigned)pairs, (unsigned)partial, sum_err / pairs, max_err, (unsigned)zero_below);
     CHECK(pairs > 1000 && partial > 50 && zero_below > 1000);
     CHECK(sum_err / pairs < 0.02);
 }
@@ -663,7 +664,7 @@ static void t_visibility_convex(void)
             CHECK(vis.fraction[i] == 0);
             zero++;
         } else {
-            CHECK_MSG(vis.fraction[i] == 255, "point %u triangle %u: %u", p, t, vis.fraction[i]);
+            CHECK_MSG(vis.fraction[i] == 255, "point %u triangle %u: %u", (unsigned)p, (unsigned)t, (unsigned)vis.fraction[i]);
             open++;
         }
     }
