@@ -4,7 +4,8 @@
  * sphere and Suzanne seen from their first test view (--data DIR: the shared data folder).
  *
  * Single-core figures are this thread's CPU time (the best of 5 runs), so other processes on a shared machine
- * do not count; the visibility's 1- and 2-worker figures are wall-clock (the best of --reps runs). */
+ * do not count; the visibility's figures are the best of --reps runs: wall clock for 1 and 2 workers, and this
+ * thread's CPU time for 1 (the serial port runs every task on it). */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime(CLOCK_THREAD_CPUTIME_ID) */
 #include <float.h>
 #include <math.h>
@@ -262,7 +263,7 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
         rays = visibility_rays(&gb, &L, 4);
         for (workers = 1; workers <= 2; workers++) {
             tool_port port;
-            double best = 1e30;
+            double best = 1e30, best_cpu = 1e30;
             int r;
             char label[64];
             if (tool_port_start(&port, workers) != 0)
@@ -270,18 +271,24 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
             for (r = 0; r < reps; r++) {
                 ltc_arena_mark vm = ltc_arena_save(arena);
                 ltc_visibility vis;
-                double t0 = tool_seconds(), t;
+                double t0 = tool_seconds(), c0 = thread_seconds(), t, c;
                 if (ltc_visibility_compute(&vis, &sc, &gb, &L, 4, &port.port, arena, &err) != LTC_OK) {
                     fprintf(stderr, "bvh: visibility: %s\n", err.message);
                     break;
                 }
                 t = tool_seconds() - t0;
+                c = thread_seconds() - c0;
                 best = t < best ? t : best;
+                best_cpu = c < best_cpu ? c : best_cpu;
                 ltc_arena_rewind(arena, vm);
             }
             tool_port_stop(&port);
             snprintf(label, sizeof label, "visibility %zu tris, 4 rays, %u worker%s", L.triangle_count, workers, workers > 1 ? "s" : "");
-            printf("%-34s %10.1f ms/frame  %6.2f Mrays/s  (%.3g rays)\n", label, 1e3 * best, 1e-6 * rays / best, rays);
+            if (workers == 1) /* the serial port: this thread did all the work */
+                printf("%-34s %10.1f ms/frame wall %8.1f ms cpu  %6.2f Mrays/s cpu  (%.3g rays)\n", label, 1e3 * best,
+                       1e3 * best_cpu, 1e-6 * rays / best_cpu, rays);
+            else
+                printf("%-34s %10.1f ms/frame wall  %6.2f Mrays/s wall\n", label, 1e3 * best, 1e-6 * rays / best);
         }
         ltc_arena_rewind(arena, lm);
     }
