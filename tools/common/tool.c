@@ -1,5 +1,6 @@
 /* tools/common/tool.c */
 #include "tool.h"
+#include "tool_args.h"
 
 #include <errno.h>
 #include <math.h>
@@ -60,6 +61,23 @@ int tool_port_start(tool_port *t, unsigned threads)
 #endif
     ltc_port_serial(&t->port);
     return 0;
+}
+
+unsigned tool_threads(const char *prog, unsigned long requested)
+{
+    unsigned long cpus = 1;
+    const char *why = "built without the pthread port";
+#ifdef LTC_TOOL_HAVE_PTHREAD
+    cpus = ltc_pthread_cpu_count(); /* 1..LTC_PTHREAD_MAX_WORKERS */
+    why = "the CPU count";
+#endif
+    if (requested == 0)
+        return (unsigned)cpus;
+    if (requested > cpus) {
+        tool_note(prog, "--threads %lu clamped to %lu (%s)", requested, cpus, why);
+        return (unsigned)cpus;
+    }
+    return (unsigned)requested;
 }
 
 void tool_port_stop(tool_port *t)

@@ -24,6 +24,9 @@ typedef struct tool_port {
     void *mem;
 } tool_port;
 int tool_port_start(tool_port *t, unsigned threads); /* 0 on success */
+/* The workers for --threads N: 0 = one per CPU; more than the CPUs (more than 1 without the pthread port)
+ * are clamped, with one "PROG: note: --threads N clamped to M (...)" line on stderr. */
+unsigned tool_threads(const char *prog, unsigned long requested);
 void tool_port_stop(tool_port *t);
 
 /* Parse exactly n comma-separated finite numbers; 0 on success. */
