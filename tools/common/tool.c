@@ -2,8 +2,6 @@
 #include "tool.h"
 #include "tool_args.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -89,44 +87,6 @@ void tool_port_stop(tool_port *t)
     free(t->mem);
     t->pool = NULL;
     t->mem = NULL;
-}
-
-int tool_parse_floats(const char *s, double *out, size_t n)
-{
-    size_t i;
-    const char *p = s;
-    if (!s)
-        return 1;
-    for (i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
-        out[i] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(out[i]))
-            return 1;
-        p = end;
-        while (*p == ' ')
-            p++;
-        if (i + 1 < n) {
-            if (*p != ',')
-                return 1;
-            p++;
-        }
-    }
-    return *p != '\0';
-}
-
-int tool_parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out)
-{
-    char *end;
-    unsigned long v;
-    if (!s || !*s || *s == '-')
-        return 1;
-    errno = 0;
-    v = strtoul(s, &end, 10);
-    if (*end || errno || v < lo || v > hi)
-        return 1;
-    *out = v;
-    return 0;
 }
 
 void tool_progress_begin(tool_progress *p, const char *label, size_t total, int quiet)

@@ -1,6 +1,6 @@
-/* tools/common/tool.h -- what the ltcir tools share: heap-backed arenas, a port from --threads, number-list
- * parsing, a terminal progress bar, and a uniform "name value" output. Tools may use the heap and stdio;
- * core may not. */
+/* tools/common/tool.h -- what the ltcir tools share: heap-backed arenas, a port from --threads, a terminal
+ * progress bar, and a uniform "name value" output (the command line itself: tool_args.h). Tools may use the
+ * heap and stdio; core may not. */
 #ifndef LTC_TOOL_H
 #define LTC_TOOL_H
 
@@ -28,11 +28,6 @@ int tool_port_start(tool_port *t, unsigned threads); /* 0 on success */
  * are clamped, with one "PROG: note: --threads N clamped to M (...)" line on stderr. */
 unsigned tool_threads(const char *prog, unsigned long requested);
 void tool_port_stop(tool_port *t);
-
-/* Parse exactly n comma-separated finite numbers; 0 on success. */
-int tool_parse_floats(const char *s, double *out, size_t n);
-/* Parse an unsigned integer in [lo, hi]; 0 on success. */
-int tool_parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out);
 
 /* Progress on stderr when it is a terminal, silent when piped or when quiet is set. */
 typedef struct tool_progress {

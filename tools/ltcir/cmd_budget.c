@@ -1,22 +1,24 @@
 /* ltcir budget -- the memory-budget table: arena bytes of each typical job, verified exact. */
 #include <stdio.h>
-#include <string.h>
 
 #include "../common/budget.h"
 #include "commands.h"
+#include "tool_args.h"
 
 int cmd_budget(int argc, char **argv)
 {
     size_t i;
-    int markdown = 0, failures = 0;
-    for (i = 1; i < (size_t)argc; i++) {
-        if (!strcmp(argv[i], "--markdown")) {
-            markdown = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir budget [--markdown]\n");
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
+    int markdown = 0, failures = 0, rc;
+    tool_opt opts[] = {
+        TOOL_FLAG("--markdown", &markdown, "print a Markdown table (the README's) instead of `job bytes exact` lines"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir budget",
+                          "The arena bytes of each typical job, each verified to run in exactly that size and to fail "
+                          "cleanly with one byte less. Exit status 1 if a prediction is off.",
+                          opts);
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
     if (markdown) {
         printf("| job | what | arena bytes | KiB | exact size runs | one byte less |\n");
         printf("| --- | --- | ---: | ---: | --- | --- |\n");

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "../common/tool.h"
+#include "../common/tool_args.h"
 #include "commands.h"
 #include "ltcir/ltcir.h"
 #include "ltcir/shade.h"
@@ -118,28 +119,27 @@ int cmd_demo(int argc, char **argv)
     tool_arena env_arena;
     memset(&env_arena, 0, sizeof env_arena);
 #endif
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 0, 256, &threads))
-                return fprintf(stderr, "ltcir demo: --threads takes 0..256\n"), 2;
-        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 8, 4096, &size))
-                return fprintf(stderr, "ltcir demo: --size takes 8..4096\n"), 2;
-        } else if (!strcmp(argv[i], "--subdiv") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 0, 5, &subdiv))
-                return fprintf(stderr, "ltcir demo: --subdiv takes 0..5\n"), 2;
-        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
-            out_dir = argv[++i];
-        } else if (!strcmp(argv[i], "--env") && i + 1 < argc) {
-            env_path = argv[++i];
-        } else if (!strcmp(argv[i], "--quiet")) {
-            quiet = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir demo [--size N] [--subdiv S] [--threads N] [--env FILE.exr] [--out DIR] "
-                            "[--quiet]\n");
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
+    tool_opt opts[] = {
+        TOOL_UINT("--size", "N", &size, 8, 4096, "image width and height in pixels"),
+        TOOL_UINT("--subdiv", "S", &subdiv, 0, 5, "subdivision level of the icosphere light, 20 * 4^S triangles"),
+        TOOL_THREADS(&threads),
+        TOOL_STRING("--env", "FILE.exr", &env_path, "light from this equirectangular map, not the built-in studio"),
+        TOOL_STRING("--out", "DIR", &out_dir, "write demo.exr and demo.png to this folder, created if missing"),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir demo",
+                          "Shades a unit sphere with four materials in its UV tiles under an icosphere gradation "
+                          "light fitted to a procedural studio sky (or to --env), through the threading port; writes "
+                          "demo.exr (RGBA float, A = coverage) and demo.png (sRGB preview) to --out and prints timing "
+                          "and the arena's peak, which must equal the prediction. Prints `demo ok` at the end.",
+                          opts);
+    i = tool_args_parse(&c, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+#ifdef LTC_CLI_HAVE_PLUGINS
+    if (tool_out_dir(c.prog, out_dir)) /* before any work */
+        return 1;
+#endif
     ltc_error_clear(&err);
 #ifdef LTC_CLI_HAVE_PLUGINS
     ltc_registry_init(&reg); /* one registry for the --env image and the outputs */
@@ -168,7 +168,7 @@ int cmd_demo(int argc, char **argv)
         fprintf(stderr, "ltcir demo: mapper: %s\n", err.message);
         goto cleanup_env;
     }
-    if (tool_port_start(&tp, (unsigned)threads))
+    if (tool_port_start(&tp, tool_threads(c.prog, threads)))
         goto cleanup_env;
     /* the memory, sized up front: light mesh, pixel arrays, the batch's scratch and results */
     n_pix = (size_t)size * size;

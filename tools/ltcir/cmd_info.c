@@ -13,12 +13,7 @@
 #include "ltcir/plugin_all.h"
 #include "ltcir/plugin_file.h"
 #include "tool.h"
-
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: ltcir info FILE [--arena-mb N]\n"
-               "  FILE: .exr, .png, .gltf, .glb, .drc or a NeRF transforms_*.json\n");
-}
+#include "tool_args.h"
 
 int cmd_info(int argc, char **argv)
 {
@@ -29,27 +24,21 @@ int cmd_info(int argc, char **argv)
     ltc_asset a;
     tool_arena ta;
     ltc_status s;
-    int i;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(argv[i], "--arena-mb") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 1, 1u << 20, &arena_mb)) {
-                usage(stderr);
-                return 2;
-            }
-        } else if (!path && argv[i][0] != '-') {
-            path = argv[i];
-        } else {
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (!path) {
-        usage(stderr);
-        return 2;
-    }
+    int rc;
+    tool_opt opts[] = {
+        TOOL_UINT("--arena-mb", "N", &arena_mb, 1, 1u << 20, "the arena for the file's contents, in MiB"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir info",
+                          "What the plugins read from FILE (.exr, .png, .gltf, .glb, .drc or a NeRF "
+                          "transforms_*.json), one `name value` a line, then arena_peak_bytes. A file that cannot be "
+                          "read: exit status 1 and one line on stderr.",
+                          opts);
+    c.args = "FILE";
+    c.min_args = c.max_args = 1;
+    c.arg = &path;
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
     ltc_error_clear(&err);
     ltc_registry_init(&reg);
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {

@@ -7,34 +7,30 @@
 #include "commands.h"
 #include "ltcir/integrate.h"
 #include "tool.h"
+#include "tool_args.h"
 #ifdef LTC_CORE_DOUBLE
 #include "ref/integrate_ref.h"
 #endif
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: ltcir integrate --tri x0,y0,z0,x1,y1,z1,x2,y2,z2 [--ltc m11,m22,m31,theta_t]\n"
-            "                       [--radiance r0,r1,r2] [--w x,y,z --v x,y,z] [--one-sided] [--reference]\n"
-            "Directions are in the shading frame (normal +z) and need not be unit length. Integrals are over the\n"
-            "triangle's region (two-sided) unless --one-sided, which gives 0 for a triangle seen from its back\n"
-            "(clockwise from outside the sphere). Prints, one `name value` a line:\n"
-            "  solid_angle            Omega (Van Oosterom-Strackee)\n"
-            "  clipped_cosine         int max(0, z)/pi du over the triangle\n"
-            "  tau11                  int (w.u)(v.u) du over the triangle as given, unclipped (with --w --v)\n"
-            "  gradation_linear       int L(u) max(0, z)/pi du, L = g.u through the vertex radiances (--radiance)\n"
-            "  gradation_affine       the same with L = c + g.u, g in the vertices' plane\n"
-            "  ltc                    int D(w) dw over the triangle, amplitude 1 (--ltc; else the plain cosine)\n"
-            "  ltc_gradation_linear   int D(w) L(w) dw with the renderer's gradation-specular approximation\n"
-            "  ltc_gradation_affine   the same in the affine model\n"
-            "--ltc takes the mapper's parameters: M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]] (ltcir/ltc.h).\n"
-            "--reference also prints each value's double-precision quadrature reference as <name>_ref.\n");
-}
+static const char integrate_more[] =
+    "Directions are in the shading frame (normal +z) and need not be unit length. Integrals are over the "
+    "triangle's region (two-sided) unless --one-sided, which gives 0 for a triangle seen from its back "
+    "(clockwise from outside the sphere). Prints, one `name value` a line:\n"
+    "  solid_angle            Omega (Van Oosterom-Strackee)\n"
+    "  clipped_cosine         int max(0, z)/pi du over the triangle\n"
+    "  tau11                  int (w.u)(v.u) du over the triangle as given, unclipped (with --w --v)\n"
+    "  gradation_linear       int L(u) max(0, z)/pi du, L = g.u through the vertex radiances (--radiance)\n"
+    "  gradation_affine       the same with L = c + g.u, g in the vertices' plane\n"
+    "  ltc                    int D(w) dw over the triangle, amplitude 1 (--ltc; else the plain cosine)\n"
+    "  ltc_gradation_linear   int D(w) L(w) dw with the renderer's gradation-specular approximation\n"
+    "  ltc_gradation_affine   the same in the affine model\n"
+    "--ltc takes the mapper's parameters: M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]] (ltcir/ltc.h). "
+    "--reference also prints each value's double-precision quadrature reference as <name>_ref.";
 
 int cmd_integrate(int argc, char **argv)
 {
     double tri[9], ltcp[4], rad[3], w[3], v[3];
-    int have_tri = 0, have_ltc = 0, have_rad = 0, have_w = 0, have_v = 0, one_sided = 0, reference = 0, i, k;
+    int have_ltc, have_rad, have_w, one_sided = 0, reference = 0, i, k;
     float ft[3][3], frad[3], fw[3], fv[3];
     unsigned flags;
     ltc_lobe lobe;
@@ -44,47 +40,32 @@ int cmd_integrate(int argc, char **argv)
     ltc__ref_lobe rl;
     double dv[3][3], sgn = 1.0;
 #endif
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        int bad = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--tri")) {
-            bad = tool_parse_floats(val, tri, 9), have_tri = 1, i++;
-        } else if (!strcmp(a, "--ltc")) {
-            bad = tool_parse_floats(val, ltcp, 4), have_ltc = 1, i++;
-        } else if (!strcmp(a, "--radiance")) {
-            bad = tool_parse_floats(val, rad, 3), have_rad = 1, i++;
-        } else if (!strcmp(a, "--w")) {
-            bad = tool_parse_floats(val, w, 3), have_w = 1, i++;
-        } else if (!strcmp(a, "--v")) {
-            bad = tool_parse_floats(val, v, 3), have_v = 1, i++;
-        } else if (!strcmp(a, "--one-sided")) {
-            one_sided = 1;
-        } else if (!strcmp(a, "--reference")) {
-            reference = 1;
-        } else {
-            fprintf(stderr, "ltcir integrate: unknown option '%s'\n", a);
-            usage(stderr);
-            return 2;
-        }
-        if (bad) {
-            fprintf(stderr, "ltcir integrate: %s needs %s finite comma-separated numbers\n", a,
-                    !strcmp(a, "--tri") ? "9" : !strcmp(a, "--ltc") ? "4" : "3");
-            return 2;
-        }
-    }
-    if (!have_tri || have_w != have_v) {
-        fprintf(stderr, "ltcir integrate: %s\n", !have_tri ? "--tri is required" : "--w and --v go together");
-        usage(stderr);
-        return 2;
-    }
+    tool_opt opts[] = {
+        TOOL_OPTION("--tri", "x0,y0,z0,x1,y1,z1,x2,y2,z2", TOOL_OPT_REALS, 1 ? tri : (double *)0, 0.0, 0.0, 9u,
+                    TOOL_OPT_REQUIRED, 0, "the triangle's vertices"),
+        TOOL_REALS("--ltc", "m11,m22,m31,theta_t", ltcp, 4u, "the LTC lobe (else the plain cosine)"),
+        TOOL_REALS("--radiance", "r0,r1,r2", rad, 3u, "the vertex radiances of a gradation light"),
+        TOOL_REALS("--w", "x,y,z", w, 3u, "tau11's first direction (with --v)"),
+        TOOL_REALS("--v", "x,y,z", v, 3u, "tau11's second direction (with --w)"),
+        TOOL_FLAG("--one-sided", &one_sided, "0 for a triangle seen from its back"),
+        TOOL_FLAG("--reference", &reference, "also print the double-precision quadrature references"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir integrate",
+                          "One case of the integration kernels, for independent checks: `name value` lines with 9 "
+                          "significant digits.",
+                          opts);
+    c.more = integrate_more;
+    i = tool_args_parse(&c, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+    have_ltc = tool_args_given(&c, "--ltc") > 0;
+    have_rad = tool_args_given(&c, "--radiance") > 0;
+    have_w = tool_args_given(&c, "--w") > 0;
+    if (have_w != (tool_args_given(&c, "--v") > 0))
+        return tool_usage_error(&c, "--w and --v go together");
 #ifndef LTC_CORE_DOUBLE
-    if (reference) {
-        fprintf(stderr, "ltcir integrate: --reference needs a build with LTC_CORE_DOUBLE\n");
-        return 2;
-    }
+    if (reference)
+        return tool_usage_error(&c, "--reference needs a build with LTC_CORE_DOUBLE");
 #endif
     for (k = 0; k < 9; k++)
         ft[k / 3][k % 3] = (float)tri[k];

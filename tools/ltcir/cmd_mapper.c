@@ -1,12 +1,14 @@
 /* ltcir mapper, mapper-report, fit-lut, fit-mapper -- the LTC mapper (issue 4): evaluate one state, report
  * the DESIGN §5 lobe error of the MLP and the LUT side by side, regenerate the classic LUT, train the MLP.
  * See docs/mapper.md. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "../common/tool.h"
+#include "../common/tool_args.h"
 #include "commands.h"
 #include "ltcir/ggx.h"
 #include "ltcir/mapper.h"
@@ -20,41 +22,58 @@ static const double pub_limit[8] = {0.23, 0.82, 2.43, 4.24, 6.36, 8.51, 9.00, 5.
 static const double seed_t1[8] = {0.62, 0.2, 0.3, 1.02, 2.44, -1, -1, -1};
 
 /* ---- file helpers ---- */
-static int write_atomic(const char *path, const void *data, size_t size)
+/* one line on failure: "PROG: PATH: cannot write: reason" (PATH.tmp is written, then renamed to PATH) */
+static int write_atomic(const char *prog, const char *path, const void *data, size_t size)
 {
     char tmp[4096];
     FILE *f;
+    int e;
     if (strlen(path) + 8 >= sizeof tmp)
-        return fprintf(stderr, "ltcir: path too long: %s\n", path), 1;
+        return fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(ENAMETOOLONG)), 1;
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     f = fopen(tmp, "wb");
-    if (!f || fwrite(data, 1, size, f) != size || fclose(f) != 0) {
-        fprintf(stderr, "ltcir: cannot write %s\n", tmp);
+    if (!f)
+        return fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(errno)), 1;
+    errno = 0;
+    e = fwrite(data, 1, size, f) == size ? 0 : errno ? errno : EIO;
+    if (fclose(f) != 0 && !e)
+        e = errno ? errno : EIO;
+    if (e) {
+        remove(tmp);
+        fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(e));
         return 1;
     }
     if (rename(tmp, path) != 0) {
-        fprintf(stderr, "ltcir: cannot rename %s to %s\n", tmp, path);
+        e = errno;
         remove(tmp);
+        fprintf(stderr, "%s: %s: cannot rename the temporary file into place: %s\n", prog, path, strerror(e));
         return 1;
     }
     return 0;
 }
 
+/* the file's bytes, or NULL with errno set */
 static void *read_file(const char *path, size_t *size)
 {
     FILE *f = fopen(path, "rb");
     long n;
     void *buf;
+    int e;
     if (!f)
         return NULL;
+    errno = 0;
     if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        e = errno ? errno : EIO;
         fclose(f);
+        errno = e;
         return NULL;
     }
     buf = malloc((size_t)n + 1);
     if (!buf || fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        e = !buf ? ENOMEM : ferror(f) && errno ? errno : EIO;
         free(buf);
         fclose(f);
+        errno = e;
         return NULL;
     }
     fclose(f);
@@ -101,7 +120,7 @@ typedef struct weights_src {
     int loaded;
 } weights_src;
 
-static int load_weights(weights_src *w, const char *path)
+static int load_weights(const char *prog, weights_src *w, const char *path)
 {
     size_t size;
     ltc_error err;
@@ -112,12 +131,12 @@ static int load_weights(weights_src *w, const char *path)
     }
     w->file = read_file(path, &size);
     if (!w->file)
-        return fprintf(stderr, "ltcir: cannot read %s\n", path), 1;
+        return fprintf(stderr, "%s: %s: cannot read: %s\n", prog, path, strerror(errno)), 1;
     if (tool_arena_init(&w->ta, ltc_mlp_read_bytes(size) + LTC_ARENA_BASE_ALIGN))
         return 1;
     w->loaded = 1;
     if (ltc_mlp_read(&w->mlp, w->file, size, &w->ta.arena, &err) != LTC_OK)
-        return fprintf(stderr, "ltcir: %s: %s: %s\n", path, ltc_status_str(err.status), err.message), 1;
+        return fprintf(stderr, "%s: %s: %s: %s\n", prog, path, ltc_status_str(err.status), err.message), 1;
     return 0;
 }
 
@@ -157,41 +176,41 @@ int cmd_mapper(int argc, char **argv)
 {
     double theta = -1.0, rough = -1.0;
     const char *wpath = NULL;
-    int use_lut = 0, deriv = 0, i, k;
+    int use_lut = 0, use_mlp = 0, deriv = 0, i, k;
     weights_src ws;
     ltc_mapper m;
     ltc_mapper_lobe l, dl;
     ltc_error err;
     float M[9];
     char name[16];
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--theta") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &theta, 1) || theta < 0.0 || theta > 90.0)
-                return fprintf(stderr, "ltcir mapper: --theta takes degrees in [0, 90]\n"), 2;
-        } else if (!strcmp(argv[i], "--roughness") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &rough, 1) || rough < 0.0 || rough > 1.0)
-                return fprintf(stderr, "ltcir mapper: --roughness takes [0, 1]\n"), 2;
-        } else if (!strcmp(argv[i], "--lut")) {
-            use_lut = 1;
-        } else if (!strcmp(argv[i], "--mlp")) {
-            use_lut = 0;
-        } else if (!strcmp(argv[i], "--weights") && i + 1 < argc) {
-            wpath = argv[++i];
-        } else if (!strcmp(argv[i], "--derivatives")) {
-            deriv = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir mapper --theta DEG --roughness R [--mlp | --lut] [--weights FILE] "
-                            "[--derivatives]\n");
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
-    if (theta < 0.0 || rough < 0.0)
-        return fprintf(stderr, "usage: ltcir mapper --theta DEG --roughness R [--mlp | --lut]\n"), 2;
-    if (load_weights(&ws, wpath))
+    tool_opt opts[] = {
+        TOOL_OPTION("--theta", "DEG", TOOL_OPT_REAL, 1 ? &theta : (double *)0, 0.0, 90.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "incidence angle in degrees; above 89.5 clamped to 89.5, the mapper's domain"),
+        TOOL_OPTION("--roughness", "R", TOOL_OPT_REAL, 1 ? &rough : (double *)0, 0.0, 1.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "perceptual roughness"),
+        TOOL_FLAG_IN(1, "--mlp", &use_mlp, "the MLP mapper (the default)"),
+        TOOL_FLAG_IN(1, "--lut", &use_lut, "the classic 64x64 LUT"),
+        TOOL_STRING("--weights", "FILE", &wpath,
+                    "MLP weights, an .ltcmlp file as ltcir fit-mapper writes (else the built-in)"),
+        TOOL_FLAG("--derivatives", &deriv, "also print the derivatives by roughness, d_<name>"),
+    };
+    tool_cmd cmd = TOOL_CMD("ltcir mapper",
+                            "The LTC lobe of one state: theta_t, amplitude, m11, m22, m31, fresnel_a, fresnel_b and "
+                            "the matrix M_ij, one `name value` a line.",
+                            opts);
+    i = tool_args_parse(&cmd, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+    if (use_lut && wpath)
+        return tool_usage_error(&cmd, "--weights and --lut cannot be used together: the weights are the MLP's");
+    if (theta > LTC_MAPPER_THETA_MAX_D * 180.0 / PI_D) /* ltc_mapper_eval clamps it */
+        tool_note(cmd.prog, "--theta %g clamped to %g (the mapper's domain)", theta,
+                  LTC_MAPPER_THETA_MAX_D * 180.0 / PI_D);
+    if (load_weights(cmd.prog, &ws, wpath))
         return free_weights(&ws), 1;
     if ((use_lut ? ltc_mapper_init_lut(&m, &err) : ltc_mapper_init_mlp(&m, &ws.mlp, &err)) != LTC_OK ||
         ltc_mapper_eval(&m, (float)(theta * PI_D / 180.0), (float)rough, &l, &dl, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir mapper: %s\n", err.message);
+        fprintf(stderr, "%s: %s\n", cmd.prog, err.message);
         free_weights(&ws);
         return 1;
     }
@@ -283,7 +302,7 @@ int cmd_mapper_report(int argc, char **argv)
 {
     unsigned long threads = 0, n = 16384, evals = 1000;
     const char *wpath = NULL;
-    int i, quiet = 0, verbose = 0, rc = 0;
+    int i, quiet = 0, verbose = 0, limit = 0, rc = 0;
     unsigned ri, k, w;
     weights_src ws;
     tool_port tp;
@@ -291,48 +310,44 @@ int cmd_mapper_report(int argc, char **argv)
     report_job *j;
     ltc_error err;
     double t0;
+    tool_opt opts[] = {
+        TOOL_OPTION("--samples", "N", TOOL_OPT_UINT, 1 ? &n : (unsigned long *)0, 2.0, 4194304.0, 0u, TOOL_OPT_EVEN,
+                    0, "samples per state (half GGX VNDF, half LTC)"),
+        TOOL_STRING("--weights", "FILE", &wpath, "MLP weights (.ltcmlp; else the built-in)"),
+        TOOL_FLAG("--limit", &limit, "also fit each state on the same metric (the family's limit; slow)"),
+        TOOL_UINT("--limit-evals", "N", &evals, 20, 1000000, "Nelder-Mead evaluations per state of --limit"),
+        TOOL_THREADS(&threads),
+        TOOL_FLAG("--verbose", &verbose, "also print every state's error"),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd cmd = TOOL_CMD("ltcir mapper-report",
+                            "The DESIGN section 5 lobe error of the MLP and the LUT mappers side by side (8 roughness "
+                            "rows x 32 angles), against the published LUT and limit figures, and the Fresnel terms' "
+                            "error.",
+                            opts);
+    i = tool_args_parse(&cmd, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+    if (tool_args_given(&cmd, "--limit-evals") && !limit)
+        return tool_usage_error(&cmd, "--limit-evals needs --limit");
     j = (report_job *)calloc(1, sizeof *j);
     if (!j)
-        return 1;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 0, 256, &threads))
-                return free(j), fprintf(stderr, "ltcir mapper-report: --threads takes 0..256\n"), 2;
-        } else if (!strcmp(argv[i], "--samples") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 2, 1ul << 22, &n) || n % 2)
-                return free(j), fprintf(stderr, "ltcir mapper-report: --samples takes an even count\n"), 2;
-        } else if (!strcmp(argv[i], "--weights") && i + 1 < argc) {
-            wpath = argv[++i];
-        } else if (!strcmp(argv[i], "--limit")) {
-            j->limit = 1;
-        } else if (!strcmp(argv[i], "--limit-evals") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 20, 1000000, &evals))
-                return free(j), fprintf(stderr, "ltcir mapper-report: --limit-evals takes 20..1e6\n"), 2;
-        } else if (!strcmp(argv[i], "--verbose")) {
-            verbose = 1;
-        } else if (!strcmp(argv[i], "--quiet")) {
-            quiet = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir mapper-report [--samples N (16384)] [--weights FILE] [--limit "
-                            "[--limit-evals N]] [--threads N] [--verbose]\n");
-            free(j);
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
+        return fprintf(stderr, "%s: out of memory\n", cmd.prog), 1;
+    j->limit = limit;
     j->n = (unsigned)(n / 2);
     j->limit_evals = (unsigned)evals;
-    if (load_weights(&ws, wpath)) {
+    if (load_weights(cmd.prog, &ws, wpath)) {
         free_weights(&ws);
         free(j);
         return 1;
     }
     if (ltc_mapper_init_mlp(&j->mlp, &ws.mlp, &err) != LTC_OK || ltc_mapper_init_lut(&j->lut, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir mapper-report: %s\n", err.message);
+        fprintf(stderr, "%s: %s\n", cmd.prog, err.message);
         free_weights(&ws);
         free(j);
         return 1;
     }
-    if (tool_port_start(&tp, (unsigned)threads)) {
+    if (tool_port_start(&tp, tool_threads(cmd.prog, threads))) {
         free_weights(&ws);
         free(j);
         return 1;
@@ -468,26 +483,24 @@ int cmd_fit_lut(int argc, char **argv)
     tool_progress pr;
     text t = {0, 0, 0};
     double t0, mean = 0.0;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 0, 256, &threads))
-                return fprintf(stderr, "ltcir fit-lut: --threads takes 0..256\n"), 2;
-        } else if (!strcmp(argv[i], "--samples") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 2, 1ul << 20, &n) || n % 2)
-                return fprintf(stderr, "ltcir fit-lut: --samples takes an even count\n"), 2;
-        } else if (!strcmp(argv[i], "--evals") && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], 20, 100000, &evals))
-                return fprintf(stderr, "ltcir fit-lut: --evals takes 20..100000\n"), 2;
-        } else if (!strcmp(argv[i], "--out-c") && i + 1 < argc) {
-            out_c = argv[++i];
-        } else if (!strcmp(argv[i], "--quiet")) {
-            quiet = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir fit-lut [--samples N (2048)] [--evals N (300)] [--out-c FILE] [--threads N]\n");
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
-    if (tool_port_start(&tp, (unsigned)threads))
+    tool_opt opts[] = {
+        TOOL_OPTION("--samples", "N", TOOL_OPT_UINT, 1 ? &n : (unsigned long *)0, 2.0, 1048576.0, 0u, TOOL_OPT_EVEN,
+                    0, "samples per cell's metric"),
+        TOOL_UINT("--evals", "N", &evals, 20, 100000, "Nelder-Mead evaluations per cell"),
+        TOOL_STRING("--out-c", "FILE", &out_c, "write the table as C source (core/data/ltc_lut_data.c)"),
+        TOOL_THREADS(&threads),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd cmd = TOOL_CMD("ltcir fit-lut",
+                            "Regenerates the classic 64 x 64 LTC table (a Nelder-Mead fit per cell) and prints the "
+                            "mean fit error; --out-c writes it as the C source core/data/ltc_lut_data.c is.",
+                            opts);
+    i = tool_args_parse(&cmd, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+    if (out_c && tool_out_file(cmd.prog, out_c)) /* before the work */
+        return 1;
+    if (tool_port_start(&tp, tool_threads(cmd.prog, threads)))
         return 1;
     w = ltc_port_workers(&tp.port);
     j.n = (unsigned)(n / 2);
@@ -536,7 +549,7 @@ int cmd_fit_lut(int argc, char **argv)
             tprintf(&t, "\n");
         }
         tprintf(&t, "};\n");
-        rc = write_atomic(out_c, t.s, t.n);
+        rc = write_atomic(cmd.prog, out_c, t.s, t.n);
         if (!rc)
             printf("wrote %s\n", out_c);
     }
@@ -553,8 +566,9 @@ done:
 int cmd_fit_mapper(int argc, char **argv)
 {
     unsigned long threads = 0, seed = 1, reg = 40000, lobe = 1500, hidden = 56, rows = 40, cols = 32, ls = 128;
+    unsigned long batches, lobe_batches;
     const char *out = NULL, *out_c = NULL;
-    int i, quiet = 0, rc = 0;
+    int i, quiet = 0, fixed = 0, rc = 0;
     unsigned w, row, k, e;
     tool_port tp;
     tool_arena ta;
@@ -562,67 +576,51 @@ int cmd_fit_mapper(int argc, char **argv)
     ltc__trainer *tr;
     tool_progress pr;
     double t0, t_fit, t_reg, t_lobe, loss = 0.0, loss0 = 0.0, lobe_lr = 1e-3;
+    tool_opt opts[] = {
+        TOOL_UINT("--seed", "N", &seed, 0, 4294967295.0, "weight initialisation and sample jitter"),
+        TOOL_STRING("--out", "FILE.ltcmlp", &out,
+                    "write the weights to this .ltcmlp file, as ltcir mapper reads them"),
+        TOOL_STRING("--out-c", "FILE.c", &out_c, "write the weights as C source (core/data/ltc_mlp_default.c)"),
+        TOOL_THREADS(&threads),
+        TOOL_UINT("--distill-epochs", "N", &reg, 0, 10000000, "distillation steps (phase 0)"),
+        TOOL_UINT("--batches", "N", &batches, 1, 1024, "distillation mini-batches per pass over the states"),
+        TOOL_REAL_ABOVE("--lr", "X", &cfg.lr, 0.0, "distillation Adam step size (cosine-decayed)"),
+        TOOL_UINT("--lobe-epochs", "N", &lobe, 0, 1000000, "lobe-loss epochs (phase 1)"),
+        TOOL_REAL_ABOVE("--lobe-lr", "X", &lobe_lr, 0.0, "lobe-loss Adam step size (cosine-decayed)"),
+        TOOL_UINT("--lobe-batches", "N", &lobe_batches, 1, 1024, "lobe-loss mini-batches per epoch"),
+        TOOL_UINT("--lobe-samples", "N", &ls, 1, 65536, "lobe-loss samples per half and state"),
+        TOOL_UINT("--hidden", "N", &hidden, 1, LTC_MLP_MAX_WIDTH, "width of the four hidden layers"),
+        TOOL_UINT("--rows", "N", &rows, 2, 1024, "training states: roughness values"),
+        TOOL_UINT("--cols", "N", &cols, 2, 1024, "training states: incidence angles"),
+        TOOL_REAL("--fresnel-weight", "X", &cfg.fresnel_weight, 0.0, HUGE_VAL,
+                  "weight of the Fresnel terms' squared error in the lobe loss"),
+        TOOL_REAL("--lw-offset", "X", &cfg.lw_offset, 0.0, HUGE_VAL,
+                  "> 0: state weights 1 / (per-state limit + X); 0: unweighted"),
+        TOOL_FLAG("--fixed-states", &fixed, "lobe loss on the grid states and one fixed sample set (no jitter)"),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd cmd = TOOL_CMD("ltcir fit-mapper",
+                            "Trains the LTC mapper MLP: per-state Nelder-Mead fits on a rows x cols grid, "
+                            "distillation of the fits, then the lobe loss (DESIGN section 5). `ltcir fit-mapper "
+                            "--seed 1 --out-c core/data/ltc_mlp_default.c` regenerates the committed weights.",
+                            opts);
     ltc__train_cfg_default(&cfg);
-    for (i = 1; i < argc; i++) {
-        unsigned long *dst = NULL, lo = 0, hi = 0;
-        if (!strcmp(argv[i], "--threads")) { dst = &threads; lo = 0; hi = 256; }
-        else if (!strcmp(argv[i], "--seed")) { dst = &seed; lo = 0; hi = 0xFFFFFFFFul; }
-        else if (!strcmp(argv[i], "--distill-epochs")) { dst = &reg; lo = 0; hi = 10000000; }
-        else if (!strcmp(argv[i], "--lobe-epochs")) { dst = &lobe; lo = 0; hi = 1000000; }
-        else if (!strcmp(argv[i], "--hidden")) { dst = &hidden; lo = 1; hi = LTC_MLP_MAX_WIDTH; }
-        else if (!strcmp(argv[i], "--rows")) { dst = &rows; lo = 2; hi = 1024; }
-        else if (!strcmp(argv[i], "--cols")) { dst = &cols; lo = 2; hi = 1024; }
-        else if (!strcmp(argv[i], "--lobe-samples")) { dst = &ls; lo = 1; hi = 1u << 16; }
-        if (dst && i + 1 < argc) {
-            if (tool_parse_uint(argv[++i], lo, hi, dst))
-                return fprintf(stderr, "ltcir fit-mapper: %s takes %lu..%lu\n", argv[i - 1], lo, hi), 2;
-        } else if (!strcmp(argv[i], "--lw-offset") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &cfg.lw_offset, 1) || !(cfg.lw_offset >= 0.0))
-                return fprintf(stderr, "ltcir fit-mapper: --lw-offset takes a number >= 0\n"), 2;
-        } else if (!strcmp(argv[i], "--batches") && i + 1 < argc) {
-            unsigned long nb;
-            if (tool_parse_uint(argv[++i], 1, 1024, &nb))
-                return fprintf(stderr, "ltcir fit-mapper: --batches takes 1..1024\n"), 2;
-            cfg.batches = (unsigned)nb;
-        } else if (!strcmp(argv[i], "--lobe-batches") && i + 1 < argc) {
-            unsigned long nb;
-            if (tool_parse_uint(argv[++i], 1, 1024, &nb))
-                return fprintf(stderr, "ltcir fit-mapper: --lobe-batches takes 1..1024\n"), 2;
-            cfg.lobe_batches = (unsigned)nb;
-        } else if (!strcmp(argv[i], "--lobe-lr") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &lobe_lr, 1) || !(lobe_lr > 0.0))
-                return fprintf(stderr, "ltcir fit-mapper: --lobe-lr takes a positive number\n"), 2;
-        } else if (!strcmp(argv[i], "--fresnel-weight") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &cfg.fresnel_weight, 1) || !(cfg.fresnel_weight >= 0.0))
-                return fprintf(stderr, "ltcir fit-mapper: --fresnel-weight takes a number >= 0\n"), 2;
-        } else if (!strcmp(argv[i], "--fixed-states")) {
-            cfg.jitter = 0;
-        } else if (!strcmp(argv[i], "--lr") && i + 1 < argc) {
-            if (tool_parse_floats(argv[++i], &cfg.lr, 1) || !(cfg.lr > 0.0))
-                return fprintf(stderr, "ltcir fit-mapper: --lr takes a positive number\n"), 2;
-        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
-            out = argv[++i];
-        } else if (!strcmp(argv[i], "--out-c") && i + 1 < argc) {
-            out_c = argv[++i];
-        } else if (!strcmp(argv[i], "--quiet")) {
-            quiet = 1;
-        } else {
-            fprintf(stderr, "usage: ltcir fit-mapper [--seed N (1)] [--out FILE.ltcmlp] [--out-c FILE.c] [--threads N]\n"
-                            "       [--distill-epochs N (%lu)] [--batches N (%u)] [--lr X (%g)] [--lobe-epochs N (%lu)]\n"
-                            "       [--lobe-lr X (%g)] [--lobe-batches N (%u)] [--lobe-samples N (%lu)] [--hidden N (%lu)]\n"
-                            "       [--rows N (%lu)] [--cols N (%lu)]"
-                            " [--fresnel-weight X (%g)] [--lw-offset X (0: unweighted)] [--fixed-states]\n",
-                    reg, cfg.batches, cfg.lr, lobe, lobe_lr, cfg.lobe_batches, ls, hidden, rows, cols,
-                    cfg.fresnel_weight);
-            return strcmp(argv[i], "--help") ? 2 : 0;
-        }
-    }
+    batches = cfg.batches;
+    lobe_batches = cfg.lobe_batches;
+    i = tool_args_parse(&cmd, argc, argv);
+    if (i != TOOL_ARGS_RUN)
+        return i;
+    if ((out && tool_out_file(cmd.prog, out)) || (out_c && tool_out_file(cmd.prog, out_c))) /* before the work */
+        return 1;
+    cfg.batches = (unsigned)batches;
+    cfg.lobe_batches = (unsigned)lobe_batches;
+    cfg.jitter = !fixed;
     cfg.seed = seed;
     cfg.hidden = (unsigned)hidden;
     cfg.rows = (unsigned)rows;
     cfg.cols = (unsigned)cols;
     cfg.lobe_samples = (unsigned)ls;
-    if (tool_port_start(&tp, (unsigned)threads))
+    if (tool_port_start(&tp, tool_threads(cmd.prog, threads)))
         return 1;
     w = ltc_port_workers(&tp.port);
     if (tool_arena_init(&ta, ltc__train_bytes(&cfg, w) + LTC_ARENA_BASE_ALIGN)) {
@@ -702,10 +700,14 @@ int cmd_fit_mapper(int argc, char **argv)
             size_t sz = ltc_mlp_file_bytes(&mlp), wr;
             void *buf = malloc(sz);
             ltc_error err;
-            if (!buf || ltc_mlp_write(&mlp, buf, sz, &wr, &err) != LTC_OK || write_atomic(out, buf, wr))
+            if (!buf || ltc_mlp_write(&mlp, buf, sz, &wr, &err) != LTC_OK) {
+                fprintf(stderr, "%s: %s: %s\n", cmd.prog, out, buf ? err.message : "out of memory");
                 rc = 1;
-            else
+            } else if (write_atomic(cmd.prog, out, buf, wr)) {
+                rc = 1;
+            } else {
                 printf("wrote %s (%zu bytes, %zu parameters)\n", out, wr, np);
+            }
             free(buf);
         }
         if (out_c) {
@@ -722,7 +724,7 @@ int cmd_fit_mapper(int argc, char **argv)
             for (q = 0; q < np; q++)
                 tprintf(&t, "%s%.8ef,", q % 6 ? " " : "\n    ", (double)pf[q]);
             tprintf(&t, "\n};\n");
-            if (write_atomic(out_c, t.s, t.n))
+            if (write_atomic(cmd.prog, out_c, t.s, t.n))
                 rc = 1;
             else
                 printf("wrote %s\n", out_c);

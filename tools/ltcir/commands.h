@@ -1,13 +1,8 @@
-/* tools/ltcir/commands.h -- the subcommands of `ltcir`. Each lives in its own cmd_*.c file and returns the
- * process exit status (0 success, 1 failure of the job or its input, 2 a usage error). */
+/* tools/ltcir/commands.h -- the subcommands of `ltcir`. Each lives in its own cmd_*.c file, parses its
+ * options with tools/common/tool_args.h and returns the process exit status (0 success, 1 failure of the
+ * job or its input, 2 a usage error). argv[0] is the subcommand's name. */
 #ifndef LTC_CLI_COMMANDS_H
 #define LTC_CLI_COMMANDS_H
-
-typedef struct cli_command {
-    const char *name;
-    const char *summary;
-    int (*run)(int argc, char **argv); /* argv[0] is the subcommand's name */
-} cli_command;
 
 int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);

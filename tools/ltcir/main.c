@@ -1,12 +1,16 @@
-/* tools/ltcir/main.c -- `ltcir <command> [options]`; with no command, `ltcir demo`. */
+/* tools/ltcir/main.c -- `ltcir <command> [options]`; `ltcir`, `ltcir --help` and `ltcir help` list the
+ * commands, `ltcir help CMD` is `ltcir CMD --help`, `ltcir --version` is `ltcir version`. */
 #include <stdio.h>
 #include <string.h>
 
 #include "commands.h"
+#include "tool_args.h"
 
-static const cli_command commands[] = {
-    {"demo", "run the built-in demonstration job (the default)", cmd_demo},
-    {"version", "print the library version and build configuration", cmd_version},
+static int cmd_help(int argc, char **argv);
+
+static const tool_subcommand commands[] = {
+    {"demo", "run the built-in demonstration job: a tiled sphere under a gradation light", cmd_demo},
+    {"version", "print the library version and the SIMD back ends", cmd_version},
     {"budget", "arena bytes of each typical job, verified to be exact", cmd_budget},
     /* integration kernels (issue 3) */
     {"integrate", "evaluate one spherical-triangle integral (clipped cosine, tau11, gradation, LTC)", cmd_integrate},
@@ -21,31 +25,67 @@ static const cli_command commands[] = {
     {"fit-lut", "regenerate the classic 64x64 LTC table (Nelder-Mead per cell)", cmd_fit_lut},
     {"fit-mapper", "train the LTC mapper MLP (--seed N)", cmd_fit_mapper},
 #endif
+    {"help", "list the commands, or print one command's options (help CMD = CMD --help)", cmd_help},
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
-static void usage(FILE *f)
+static int version = 0;
+static tool_opt main_opts[] = {
+    TOOL_FLAG("--version", &version, "print the version and the SIMD back ends (= ltcir version) and exit"),
+};
+static tool_cmd main_cmd = {"ltcir",
+                            "Inverse rendering with Linearly Transformed Cosines. Exit status: 0 success, 1 failure, "
+                            "2 usage error.",
+                            main_opts, sizeof main_opts / sizeof main_opts[0], "COMMAND [options]", 0, 0, NULL,
+                            "`ltcir COMMAND --help` (or `ltcir help COMMAND`) prints a command's options.",
+                            commands, N_COMMANDS, 0, 0};
+
+static int cmd_help(int argc, char **argv)
 {
-    size_t i;
-    fprintf(f, "usage: ltcir <command> [options]   (ltcir <command> --help for its options)\n\ncommands:\n");
-    for (i = 0; i < N_COMMANDS; i++)
-        fprintf(f, "  %-16s %s\n", commands[i].name, commands[i].summary);
+    const char *name = NULL;
+    char *help_argv[3];
+    const tool_subcommand *sub;
+    tool_cmd c = TOOL_CMD_NO_OPTIONS("ltcir help", "Without COMMAND: the list of commands, as ltcir --help prints "
+                                                   "it. With COMMAND: its options, as ltcir COMMAND --help prints "
+                                                   "them.");
+    int rc;
+    c.args = "[COMMAND]";
+    c.max_args = 1;
+    c.arg = &name;
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    if (!name) {
+        tool_args_help(&main_cmd, stdout);
+        return 0;
+    }
+    sub = tool_args_find_sub(&main_cmd, name);
+    if (!sub)
+        return tool_usage_error(&main_cmd, "unknown command %s", name);
+    help_argv[0] = (char *)sub->name;
+    help_argv[1] = (char *)"--help";
+    help_argv[2] = NULL;
+    return sub->run(2, help_argv);
 }
 
 int main(int argc, char **argv)
 {
-    size_t i;
-    char *demo_argv[] = {"demo", NULL};
-    if (argc < 2)
-        return cmd_demo(1, demo_argv);
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        usage(stdout);
-        return 0;
+    const tool_subcommand *sub;
+    int rc = tool_args_parse(&main_cmd, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    if (version) {
+        char *version_argv[] = {(char *)"version", NULL};
+        if (main_cmd.argi < argc)
+            return tool_usage_error(&main_cmd, "--version takes no command (%s)", argv[main_cmd.argi]);
+        return cmd_version(1, version_argv);
     }
-    for (i = 0; i < N_COMMANDS; i++)
-        if (!strcmp(argv[1], commands[i].name))
-            return commands[i].run(argc - 1, argv + 1);
-    fprintf(stderr, "ltcir: unknown command '%s'\n", argv[1]);
-    usage(stderr);
-    return 2;
+    if (main_cmd.argi >= argc) { /* no command: a usage error, and no work done */
+        tool_args_help(&main_cmd, stderr);
+        return 2;
+    }
+    sub = tool_args_find_sub(&main_cmd, argv[main_cmd.argi]);
+    if (!sub)
+        return tool_usage_error(&main_cmd, "unknown command %s", argv[main_cmd.argi]);
+    return sub->run(argc - main_cmd.argi, argv + main_cmd.argi);
 }
