@@ -53,3 +53,4 @@ endif() # integrate
 # ---- mapper (issue 4): ltcir-bench mapper
 target_sources(ltcir-bench PRIVATE bench/bench_mapper.c)
 ltc_strict(ltcir-bench)
+install(TARGETS ltcir-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

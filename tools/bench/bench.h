@@ -1,16 +1,10 @@
 /* tools/bench/bench.h -- `ltcir-bench <name>`: each benchmark prints, in one run, throughput, ns and cycles
  * per item for the scalar reference and every supported SIMD back end, and the ratios to scalar. Never a
- * pass/fail on time. */
+ * pass/fail on time. Each bench_* function is a tool_subcommand's run (tool_args.h): argv[0] is its name. */
 #ifndef LTC_BENCH_H
 #define LTC_BENCH_H
 
 #include <stddef.h>
-
-typedef struct bench_entry {
-    const char *name;
-    const char *summary;
-    int (*run)(int argc, char **argv);
-} bench_entry;
 
 /* Cycle counter (rdtsc on x86, cntvct-scaled on AArch64 where readable, else 0) and its name. */
 unsigned long long bench_cycles(void);

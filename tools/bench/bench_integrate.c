@@ -1,6 +1,7 @@
 /* ltcir-bench integrate -- LTC integration kernels per SIMD back end (one core), and with --approx the error
  * of the gradation-specular approximation against quadrature over roughness x incidence x triangle size. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime(CLOCK_THREAD_CPUTIME_ID) */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
@@ -10,6 +11,7 @@
 #include "bench.h"
 #include "ltcir/integrate.h"
 #include "simd/kernels.h"
+#include "tool_args.h"
 #ifdef LTC_CORE_DOUBLE
 #include "ref/integrate_ref.h"
 #endif
@@ -308,14 +310,17 @@ static int models_study(const char *exr_path)
     void *file = NULL;
     ta.block = NULL;
     if (exr_path) {
-        FILE *f = fopen(exr_path, "rb");
+        FILE *f;
         long size;
         ltc_image img;
         ltc_load_options lo;
         ltc_error err = {0};
+        errno = 0;
+        f = fopen(exr_path, "rb");
         if (!f || fseek(f, 0, SEEK_END) || (size = ftell(f)) <= 0 || fseek(f, 0, SEEK_SET) ||
             !(file = malloc((size_t)size)) || fread(file, 1, (size_t)size, f) != (size_t)size) {
-            fprintf(stderr, "ltcir-bench integrate --models: cannot read %s\n", exr_path);
+            fprintf(stderr, "ltcir-bench integrate: %s: cannot read: %s\n", exr_path,
+                    errno ? strerror(errno) : "empty or short file");
             if (f)
                 fclose(f);
             free(file);
@@ -326,7 +331,7 @@ static int models_study(const char *exr_path)
         memset(&lo, 0, sizeof lo);
         if (tool_arena_init(&ta, (size_t)256 << 20) ||
             ltc_exr_load_memory(file, (size_t)size, &lo, &ta.arena, &img, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir-bench integrate --models: %s: %s\n", exr_path, err.message);
+            fprintf(stderr, "ltcir-bench integrate: %s: %s\n", exr_path, err.message);
             free(file);
             free(buf);
             tool_arena_free(&ta);
@@ -486,31 +491,46 @@ static int models_study(const char *exr_path)
 int bench_integrate(int argc, char **argv)
 {
     enum { CAP = 20 * 256 };
-    float *buf = (float *)malloc(sizeof(float) * CAP * (9 + 4 + 19));
+    float *buf;
     float *v[9];
     int_arg a;
     size_t n, i;
-    int k, b, mode;
-    if (argc > 1 && !strcmp(argv[1], "--models")) {
+    int k, b, mode, approx = 0, models = 0, rc;
+    unsigned long ntri = 200;
+    const char *exr_path = NULL;
+    tool_opt opts[] = {
+        TOOL_OPTION("--approx", "N", TOOL_OPT_UINT, 1 ? &ntri : (unsigned long *)0, 1.0, 1000000.0, 0u,
+                    TOOL_OPT_OPTIONAL_VALUE, 1,
+                    "instead: the gradation-specular approximation's error against quadrature, N triangles "
+                    "per cell"),
+        TOOL_OPTION("--models", "FILE.exr", TOOL_OPT_STRING, 1 ? &exr_path : (const char **)0, 0.0, 0.0, 0u,
+                    TOOL_OPT_OPTIONAL_VALUE, 1,
+                    "instead: linear vs affine gradation on a smooth sky with a sun, or on this environment map"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir-bench integrate",
+                          "LTC integrals of spherical triangles per SIMD back end, one core: 5120 triangles against "
+                          "one lobe and 5120 lobes against one triangle, constant and gradation lights.",
+                          opts);
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    approx = tool_args_given(&c, "--approx") > 0;
+    models = tool_args_given(&c, "--models") > 0;
+    if (models) {
 #ifdef LTC_CORE_DOUBLE
-        free(buf);
-        return models_study(argc > 2 ? argv[2] : NULL);
+        return models_study(exr_path);
 #else
-        fprintf(stderr, "ltcir-bench integrate --models needs LTC_CORE_DOUBLE\n");
-        free(buf);
-        return 2;
+        return tool_usage_error(&c, "--models needs LTC_CORE_DOUBLE");
 #endif
     }
-    if (argc > 1 && !strcmp(argv[1], "--approx")) {
+    if (approx) {
 #ifdef LTC_CORE_DOUBLE
-        free(buf);
-        return approx_study(argc > 2 ? atoi(argv[2]) : 200);
+        return approx_study((int)ntri);
 #else
-        fprintf(stderr, "ltcir-bench integrate --approx needs LTC_CORE_DOUBLE\n");
-        free(buf);
-        return 2;
+        return tool_usage_error(&c, "--approx needs LTC_CORE_DOUBLE");
 #endif
     }
+    buf = (float *)malloc(sizeof(float) * CAP * (9 + 4 + 19));
     if (!buf)
         return 1;
     memset(&a, 0, sizeof a);

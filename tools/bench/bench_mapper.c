@@ -8,6 +8,7 @@
 #include "bench.h"
 #include "ltcir/ltcir.h"
 #include "ltcir/mapper.h"
+#include "tool_args.h"
 
 #define BN 4096
 
@@ -26,12 +27,19 @@ static void run_once(void *p)
 
 int bench_mapper(int argc, char **argv)
 {
-    mapper_arg *a = (mapper_arg *)malloc(sizeof *a);
+    mapper_arg *a;
     double base = 0.0;
     int b, wd, k;
     size_t i;
     char label[64];
-    (void)argc, (void)argv;
+    tool_cmd c = TOOL_CMD_NO_OPTIONS("ltcir-bench mapper",
+                                     "LTC mapper cost per lobe (4096 lobes per batch call): the MLP on the scalar "
+                                     "reference and every supported SIMD back end against the classic LUT, with and "
+                                     "without the roughness derivatives.");
+    int rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    a = (mapper_arg *)malloc(sizeof *a);
     if (!a)
         return 1;
     for (i = 0; i < BN; i++) { /* a fixed pseudo-random set of states */

@@ -6,6 +6,7 @@
 #include "bench.h"
 #include "ltcir/ltcir.h"
 #include "simd/kernels.h"
+#include "tool_args.h"
 
 #define BN 4096
 
@@ -27,11 +28,17 @@ static void run_once(void *p)
 
 int bench_simd(int argc, char **argv)
 {
-    simd_arg *a = (simd_arg *)malloc(sizeof *a);
+    simd_arg *a;
     double scalar_s = 0.0;
     int b;
     size_t i;
-    (void)argc, (void)argv;
+    tool_cmd c = TOOL_CMD_NO_OPTIONS("ltcir-bench simd",
+                                     "The SIMD scaffold's normalise kernel (4096 SoA vectors per call), every "
+                                     "supported back end against scalar.");
+    int rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    a = (simd_arg *)malloc(sizeof *a);
     if (!a)
         return 1;
     for (i = 0; i < BN; i++) {

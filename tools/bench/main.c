@@ -1,10 +1,10 @@
-/* tools/bench/main.c -- `ltcir-bench <name>...`, or every benchmark with no name. */
+/* tools/bench/main.c -- `ltcir-bench [BENCH [options]]`: one benchmark, or every benchmark with no name. */
 #include <stdio.h>
-#include <string.h>
 
 #include "bench.h"
+#include "tool_args.h"
 
-static const bench_entry benches[] = {
+static const tool_subcommand benches[] = {
     {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
     /* integration kernels (issue 3) */
     {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
@@ -15,25 +15,31 @@ static const bench_entry benches[] = {
 
 int main(int argc, char **argv)
 {
+    const tool_subcommand *b;
     size_t i;
-    int rc = 0;
-    if (argc > 1 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
-        printf("usage: ltcir-bench [name [options]]\n");
-        for (i = 0; i < N_BENCHES; i++)
-            printf("  %-12s %s\n", benches[i].name, benches[i].summary);
-        return 0;
+    int rc;
+    tool_cmd c = {"ltcir-bench",
+                  "Speed: items/s, ns and cycles per item for the scalar reference and every supported SIMD back "
+                  "end, with the ratios measured in the same run; never a pass/fail on time. Without BENCH: every "
+                  "benchmark with its defaults. Exit status: 0 success, 1 failure, 2 usage error.",
+                  NULL, 0, "[BENCH [options]]", 0, 0, NULL, "`ltcir-bench BENCH --help` prints a benchmark's options.",
+                  benches, N_BENCHES, 0, 0};
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    if (c.argi < argc) {
+        b = tool_args_find_sub(&c, argv[c.argi]);
+        if (!b)
+            return tool_usage_error(&c, "unknown benchmark %s", argv[c.argi]);
+        return b->run(argc - c.argi, argv + c.argi);
     }
     for (i = 0; i < N_BENCHES; i++) {
-        if (argc > 1 && strcmp(argv[1], benches[i].name) != 0)
-            continue;
+        char *bench_argv[2];
+        bench_argv[0] = (char *)benches[i].name;
+        bench_argv[1] = NULL;
         printf("== %s ==\n", benches[i].name);
-        rc |= benches[i].run(argc > 1 ? argc - 1 : 1, argc > 1 ? argv + 1 : argv);
-        if (argc > 1)
-            return rc;
+        fflush(stdout);
+        rc |= benches[i].run(1, bench_argv);
     }
-    if (argc > 1) {
-        fprintf(stderr, "ltcir-bench: unknown benchmark '%s'\n", argv[1]);
-        return 2;
-    }
-    return rc;
+    return rc ? 1 : 0;
 }
