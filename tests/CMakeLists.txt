@@ -42,7 +42,7 @@ else()
 endif()
 
 # Areas with their own CMakeLists.txt (integration kernels, mapper, plugins, fuzz replay, ...).
-foreach(area integrate mapper plugins fuzz shade targets)
+foreach(area integrate mapper plugins fuzz shade targets tools)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()

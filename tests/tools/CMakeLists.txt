@@ -1,0 +1,16 @@
+# The command-line conventions of ltcir and ltcir-bench (tools/common/tool_args.h), one CTest test per case of
+# cli_check.sh; and ltcir-bench installed beside ltcir.
+if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
+  find_program(LTC_BASH bash)
+  if(LTC_BASH)
+    foreach(c no_args help command_help version unknown values conflict missing_file out_dir clamp_note
+              help_matches_parser bench)
+      add_test(NAME tools.cli_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.sh ${c}
+               $<TARGET_FILE:ltcir> $<TARGET_FILE:ltcir-bench> ${PROJECT_VERSION})
+      set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
+    endforeach()
+    add_test(NAME install.tools COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${CMAKE_COMMAND}
+             ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work ${CMAKE_INSTALL_BINDIR})
+    set_tests_properties(install.tools PROPERTIES LABELS "install;tools" TIMEOUT 300)
+  endif()
+endif()
