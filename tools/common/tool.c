@@ -1,8 +1,7 @@
 /* tools/common/tool.c */
 #include "tool.h"
+#include "tool_args.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -62,6 +61,23 @@ int tool_port_start(tool_port *t, unsigned threads)
     return 0;
 }
 
+unsigned tool_threads(const char *prog, unsigned long requested)
+{
+    unsigned long cpus = 1;
+    const char *why = "built without the pthread port";
+#ifdef LTC_TOOL_HAVE_PTHREAD
+    cpus = ltc_pthread_cpu_count(); /* 1..LTC_PTHREAD_MAX_WORKERS */
+    why = "the CPU count";
+#endif
+    if (requested == 0)
+        return (unsigned)cpus;
+    if (requested > cpus) {
+        tool_note(prog, "--threads %lu clamped to %lu (%s)", requested, cpus, why);
+        return (unsigned)cpus;
+    }
+    return (unsigned)requested;
+}
+
 void tool_port_stop(tool_port *t)
 {
 #ifdef LTC_TOOL_HAVE_PTHREAD
@@ -71,44 +87,6 @@ void tool_port_stop(tool_port *t)
     free(t->mem);
     t->pool = NULL;
     t->mem = NULL;
-}
-
-int tool_parse_floats(const char *s, double *out, size_t n)
-{
-    size_t i;
-    const char *p = s;
-    if (!s)
-        return 1;
-    for (i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
-        out[i] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(out[i]))
-            return 1;
-        p = end;
-        while (*p == ' ')
-            p++;
-        if (i + 1 < n) {
-            if (*p != ',')
-                return 1;
-            p++;
-        }
-    }
-    return *p != '\0';
-}
-
-int tool_parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out)
-{
-    char *end;
-    unsigned long v;
-    if (!s || !*s || *s == '-')
-        return 1;
-    errno = 0;
-    v = strtoul(s, &end, 10);
-    if (*end || errno || v < lo || v > hi)
-        return 1;
-    *out = v;
-    return 0;
 }
 
 void tool_progress_begin(tool_progress *p, const char *label, size_t total, int quiet)
