@@ -1,4 +1,4 @@
-/* ltcir/camera.h -- pinhole cameras and multiview datasets (NeRF-synthetic conventions, DESIGN §3).
+/* ltcir/camera.h -- pinhole cameras and multiview datasets (NeRF-synthetic conventions, docs/conventions.md).
  *
  * Camera frame: the camera looks down its -Z axis, +Y is up, +X right. `c2w` is the camera-to-world 4x4
  * matrix in row-major order (c2w[4 * row + col]), exactly the dataset's `transform_matrix`; world is Z up.

@@ -1,6 +1,6 @@
 /* ltcir/ggx.h -- the GGX (Trowbridge-Reitz) specular reference the LTC mapper is fitted to.
  *
- * Conventions (DESIGN §3): glTF metallic-roughness, alpha = roughness^2 (roughness is glTF's perceptual
+ * Conventions (docs/conventions.md): glTF metallic-roughness, alpha = roughness^2 (roughness is glTF's perceptual
  * roughness), isotropic GGX normal distribution, height-correlated Smith masking-shadowing
  *     D(h)   = alpha^2 / (pi * (cos^2(theta_h) * (alpha^2 - 1) + 1)^2)
  *     L(w)   = (sqrt(1 + alpha^2 tan^2 theta_w) - 1) / 2                 (Smith Lambda)
@@ -15,7 +15,7 @@
  *     pdf(l) = G1(v) D(h) / (4 cos theta_v)
  * (it integrates to 1 over the sphere; directions below the horizon have f = 0).
  *
- * Directional albedo and the Fresnel moment (DESIGN §3's two magnitude terms):
+ * Directional albedo and the Fresnel moment (docs/conventions.md, "BRDF"):
  *     fresnel_a = integral of f over the hemisphere                        (the albedo, F = 1)
  *     fresnel_b = integral of f * (1 - v.h)^5                              (the Schlick moment)
  * so that with Schlick's F = F0 + (1 - F0)(1 - v.h)^5 the reflected energy is F0 * a + (1 - F0) * b.

@@ -1,7 +1,7 @@
 /* ltcir/image.h -- a float image in caller memory: width x height pixels of 1..4 interleaved channels.
  *
  * Layout: data[(y * width + x) * channels + c], row y = 0 at the top (file order for EXR and PNG), pixel
- * (i, j) centred at (j + 0.5, i + 0.5) (DESIGN §3). Values are linear unless `encoding` says otherwise:
+ * (i, j) centred at (j + 0.5, i + 0.5) (docs/conventions.md). Values are linear unless `encoding` says otherwise:
  * EXR frames are linear radiance; PNG frames of a dataset are sRGB-decoded to linear on load; PNG textures of
  * a glTF material keep their stored 8-bit code values v/255 (encoding LTC_IMAGE_SRGB for base colour,
  * LTC_IMAGE_LINEAR for metallic-roughness), so a write -> read round trip is exact.

@@ -2,7 +2,7 @@
  * moments, gradation (linearly varying) light triangles, and their integrals against an LTC lobe, per item
  * and in batches over structure-of-arrays buffers on every SIMD back end.
  *
- * Conventions (DESIGN §3-§4). Directions are in the shading frame (normal +z); a vertex need not be unit
+ * Conventions (docs/conventions.md). Directions are in the shading frame (normal +z); a vertex need not be unit
  * length, only its direction matters. A polygon's vertices are counter-clockwise seen from outside the
  * sphere; for that orientation the edge sums below are positive. An edge from a to b has length
  * l = atan2(|a x b|, a.b) and plane normal n = (a x b)/|a x b|.
@@ -108,7 +108,7 @@ float ltc_clipped_cosine_quad(const float v[4][3], unsigned flags);
 
 typedef enum ltc_gradation_model {
     /* L(u) = g.u with g = V^-1 L (rows of V: the unit vertices). Continuous across shared edges; above the
-     * vertex values inside a triangle when they are equal (DESIGN §4). */
+     * vertex values inside a triangle when they are equal (docs/conventions.md, "Gradation lights"). */
     LTC_GRADATION_LINEAR = 0,
     /* L(u) = c + g.u, g parallel to the plane of the three unit vertices. Constants are exact; slightly
      * discontinuous across edges. */

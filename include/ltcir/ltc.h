@@ -7,12 +7,12 @@
  * and the lobe value is amplitude * D(w). D integrates to 1 over the sphere for every invertible M, so
  * the integral of amplitude * D over the sphere is the amplitude.
  *
- * Frame: every lobe lives in the shading frame of DESIGN §3: normal +z, view V = (sin theta, 0, cos theta),
+ * Frame: every lobe lives in the shading frame of docs/conventions.md: normal +z, view V = (sin theta, 0, cos theta),
  * so a specular lobe leans toward -x. Matrices are float[9], row-major: m[3*row + col], and act on column
  * vectors (w' = M w).
  *
  * Two constructions:
- *   - ltc_lobe_from_params: the mapper's parameters (theta_t, amplitude, m11, m22, m31), DESIGN §4:
+ *   - ltc_lobe_from_params: the mapper's parameters (theta_t, amplitude, m11, m22, m31), docs/conventions.md:
  *         S = [[m11, 0, 0], [0, m22, 0], [m31, 0, 1]],
  *         R(theta_t) = [[cos t, 0, -sin t], [0, 1, 0], [sin t, 0, cos t]]   (a rotation about +y by -t),
  *         M = R * S.
@@ -76,7 +76,7 @@ float ltc_lobe_eval(const ltc_lobe *lobe, float x, float y, float z);
  * and returns its density D(w) per steradian (> 0 except for u1 = 1 exactly, the horizon, where it is 0). */
 float ltc_lobe_sample(const ltc_lobe *lobe, float u1, float u2, float w[3]);
 
-/* The shading frame of DESIGN §3 for a unit normal n and view direction v (world space, pointing away from
+/* The shading frame (docs/conventions.md) for a unit normal n and view direction v (world space, pointing away from
  * the surface): rows T1 = normalize(v - n (v.n)), T2 = n x T1, N = n of `frame` (row-major), so that
  * frame * w is w in the shading frame and frame * v = (sin theta, 0, cos theta) with sin theta >= 0. At normal
  * incidence (v parallel to n) T1 is a fixed perpendicular of n. n is normalised here; LTC_ERR_DEGENERATE for a

@@ -8,7 +8,7 @@
  *     an output layer of 7 raw outputs o0..o6) trained by `ltcir fit-mapper` on the lobe difference; the
  *     committed default has hidden width 56 (10 143 parameters, docs/mapper.md gives its accuracy).
  *
- * Lobe (DESIGN §4, ltcir/ltc.h): M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]],
+ * Lobe (docs/conventions.md, "LTC lobes"; ltcir/ltc.h): M = R(theta_t) S, S = [[m11,0,0],[0,m22,0],[m31,0,1]],
  * R(t) = [[cos t,0,-sin t],[0,1,0],[sin t,0,cos t]], lobe = amplitude * D_M (D_M integrates to 1). Frame:
  * normal +z, V = (sin theta, 0, cos theta); the lobe leans toward -x. Fresnel: with Schlick's F0 the
  * specular energy is F0 * fresnel_a + (1 - F0) * fresnel_b (fresnel_a = directional albedo, fresnel_b = the

@@ -1,6 +1,6 @@
 /* ltcir/mesh.h -- a triangle mesh with glTF metallic-roughness materials, in caller (arena) memory.
  *
- * Frame: the world frame of DESIGN §3 (Blender's, Z up). Loaders of glTF files (Y up) flatten node
+ * Frame: the world frame of docs/conventions.md (Blender's, Z up). Loaders of glTF files (Y up) flatten node
  * transforms and map every glTF point (x, y, z) to (x, -z, y) -- normals likewise.
  * Storage: every primitive's vertices are appended to one vertex array; `indices` holds 3 vertex indices per
  * triangle into that array (already offset: primitive p uses vertices [first_vertex, first_vertex +

@@ -8,7 +8,7 @@
  *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact)
  *     specular_c = sum_T int_T D(u) L_c(u) du,   D the mapper's LTC lobe, amplitude 1 (D integrates to 1)
  *     rgb_c      = (1 - metallic) base_c diffuse_c + (F0_c fresnel_a + (1 - F0_c) fresnel_b) specular_c
- *     F0_c       = 0.04 (1 - metallic) + base_c metallic                         (DESIGN §3)
+ *     F0_c       = 0.04 (1 - metallic) + base_c metallic                         (docs/conventions.md, "BRDF")
  *
  * The view direction v points from the surface to the camera; n is the surface normal (both world frame,
  * any length). A point seen from below its surface (n.v <= 0) is black. Light triangles are one-sided

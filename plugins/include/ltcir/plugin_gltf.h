@@ -6,7 +6,7 @@
  * once, untransformed): every node's TRS or matrix is composed down the hierarchy, every triangle primitive
  * (mode TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN; points and lines are skipped) of every mesh instance is
  * appended with positions transformed by the node's world matrix and normals by its inverse transpose
- * (renormalised), then both mapped from glTF's Y-up to the world frame (x, y, z) -> (x, -z, y) of DESIGN §3.
+ * (renormalised), then both mapped from glTF's Y-up to the world frame (x, y, z) -> (x, -z, y) of docs/conventions.md.
  * Indices may be unsigned byte / short / int or absent (sequential); attributes float or (KHR_mesh_quantization)
  * normalised / integer byte and short; an accessor without a bufferView reads as zeros; sparse accessors are
  * applied. Draco primitives are decoded from the extension's bufferView with ltc_draco_decode using the

@@ -1,4 +1,4 @@
-/* ltcir/plugin_nerf.h -- NeRF-synthetic multiview datasets (DESIGN §3) with cJSON (library ltcir::plugin_nerf).
+/* ltcir/plugin_nerf.h -- NeRF-synthetic datasets (docs/conventions.md) with cJSON (library ltcir::plugin_nerf).
  *
  * A transforms_*.json holds camera_angle_x (radians; required unless fl_x is given), optional w, h, fl_x,
  * fl_y, cx, cy, and frames[] of {file_path, transform_matrix (4x4 camera-to-world, row-major)}. Each frame's
