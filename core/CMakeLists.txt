@@ -13,16 +13,16 @@ add_library(ltcir_core STATIC
 )
 ltc_add_simd_sources(ltcir_core kernels/vec3.c)
 
-# ---- integration kernels (issue 3): spherical polygons, clipped cosine, axial moments, LTC, gradation ----
+# ---- integration kernels: spherical polygons, clipped cosine, axial moments, LTC, gradation --------------
 # target_sources(ltcir_core PRIVATE ...) / ltc_add_simd_sources(ltcir_core kernels/...)
 target_sources(ltcir_core PRIVATE ltc.c integrate.c)
 ltc_add_simd_sources(ltcir_core kernels/integrate.c)
 
-# ---- plugin interface and core data types: mesh, image, camera, plugin registry (issue 5) ------------------
+# ---- plugin interface and core data types: mesh, image, camera, plugin registry ----------------------------
 # target_sources(ltcir_core PRIVATE ...)
 target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 
-# ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) --------------------------------------------------
+# ---- GGX reference, classic LUT, LTC mapper MLP ------------------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)
 target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c)
 ltc_add_simd_sources(ltcir_core kernels/mapper_mlp.c)

@@ -1,4 +1,4 @@
-/* core/camera.c -- pinhole camera intrinsics, rays and projection (DESIGN §3 conventions). */
+/* core/camera.c -- pinhole camera intrinsics, rays and projection (docs/conventions.md, "Cameras"). */
 #include <math.h>
 #include <stdint.h>
 

@@ -1,4 +1,4 @@
-/* core/mapper_internal.h -- internal: pieces of the LTC mapper (issue 4) shared by core/mapper.c,
+/* core/mapper_internal.h -- internal: pieces of the LTC mapper shared by core/mapper.c,
  * core/mlp.c, core/lut.c, the SIMD kernel core/kernels/mapper_mlp.c and the double trainer. Not installed. */
 #ifndef LTC_CORE_MAPPER_INTERNAL_H
 #define LTC_CORE_MAPPER_INTERNAL_H

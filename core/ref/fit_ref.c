@@ -1,4 +1,4 @@
-/* core/ref/fit_ref.c -- double-precision LTC lobe, the DESIGN §5 metric and the Nelder-Mead per-state fit
+/* core/ref/fit_ref.c -- double-precision LTC lobe, the lobe metric and the Nelder-Mead per-state fit
  * (see mapper_ref.h). */
 #include <math.h>
 

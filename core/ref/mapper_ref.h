@@ -1,5 +1,5 @@
-/* core/ref/mapper_ref.h -- internal: the double-precision side of the LTC mapper (issue 4): the LTC lobe in
- * double with its parameter gradient, the DESIGN §5 lobe metric, the Nelder-Mead per-state fit, and the
+/* core/ref/mapper_ref.h -- internal: the double-precision side of the LTC mapper: the LTC lobe in
+ * double with its parameter gradient, the lobe metric (docs/conventions.md), the Nelder-Mead per-state fit, and the
  * MLP trainer. Used by tests, ltcir fit-lut / fit-mapper / mapper-report and the benchmarks; compiled only
  * with LTC_CORE_DOUBLE. Not installed. */
 #ifndef LTC_CORE_REF_MAPPER_REF_H
@@ -12,7 +12,7 @@
 #include "ltcir/port.h"
 #include "ltcir/status.h"
 
-/* The mapper's lobe parameters (DESIGN §4, include/ltcir/ltc.h): M = R(theta_t) S,
+/* The mapper's lobe parameters (docs/conventions.md, include/ltcir/ltc.h): M = R(theta_t) S,
  * R(t) = [[cos t,0,-sin t],[0,1,0],[sin t,0,cos t]], S = [[m11,0,0],[0,m22,0],[m31,0,1]], lobe = amp * D. */
 typedef struct ltc__lobe_d {
     double theta_t, amp, m11, m22, m31;
@@ -28,7 +28,7 @@ double ltc__lobe_D_d(const double minv[9], double det_minv, const double w[3]);
 /* D(w) and its gradient with respect to (theta_t, m11, m22, m31) in g[4] (m11, m22 > 0). */
 double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4]);
 
-/* The DESIGN §5 metric at one state (theta, roughness): n GGX-VNDF samples (stored, they do not depend on
+/* The lobe metric at one state (theta, roughness): n GGX-VNDF samples (stored, they do not depend on
  * the LTC) and n cosine samples (mapped through each candidate's M), stratified on an nx x ny grid
  * (nx*ny = n, nx the largest divisor of n not above sqrt(n)) with a jitter from `seed`; weights are
  * 1 / (0.5 pdf_ggx + 0.5 D_ltc). */

@@ -18,7 +18,7 @@ int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, f
     }
 }
 
-/* ---- integration kernels (issue 3) ---- */
+/* ---- integration kernels ---- */
 #define LTC__DISPATCH(call_scalar, call_sse2, call_avx2, call_neon) \
     switch (backend) {                                             \
     case LTC_SIMD_SCALAR: call_scalar; return 1;                   \
@@ -61,7 +61,7 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
 #undef ARGS
 }
 
-/* ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) ---- */
+/* ---- GGX reference, classic LUT, LTC mapper MLP ---- */
 int ltc__mlp_batch_on(ltc_simd_backend backend, const struct ltc_mlp *mlp, size_t n, const float *theta,
                       const float *rough, float *const *out, float *const *dout)
 {

@@ -21,7 +21,7 @@ LTC__DECLARE_KERNEL(void, ltc__normalize3, (size_t n, float *x, float *y, float 
  * (it runs CPUID, which costs microseconds under a hypervisor): dispatch itself never queries the CPU. */
 int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, float *z, float *len);
 
-/* ---- integration kernels (issue 3): LTC integrals of spherical triangles (core/kernels/integrate.c) ----
+/* ---- integration kernels: LTC integrals of spherical triangles (core/kernels/integrate.c) ----
  * flags bit 0: two-sided. e (may be NULL when px is set) gets amplitude * int_T D (the clipped cosine in the
  * lobe's space); px, py, pz (all NULL, or all set) get Phi ~ int_T D(w) w dw (see ltcir/integrate.h).
  * ltc__int_tris: one lobe (minv, m row-major) against n triangles v[0..8][i] = x0,y0,z0,x1,y1,z1,x2,y2,z2.
@@ -38,7 +38,7 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
                       int flags, size_t n, const float *v, float *e, float *px, float *py, float *pz);
 
 
-/* ---- GGX reference, classic LUT, LTC mapper MLP (issue 4) ---- */
+/* ---- GGX reference, classic LUT, LTC mapper MLP ---- */
 /* The mapper MLP over n states (inputs finite; clamped inside), outputs in ltc_lobe_params order into
  * out[0..7) and their roughness derivatives into dout[0..7) (dout may be NULL). core/kernels/mapper_mlp.c */
 struct ltc_mlp;
