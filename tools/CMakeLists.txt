@@ -20,16 +20,16 @@ add_executable(ltcir
 # the tools reach core's internal kernels headers for per-back-end entry points
 target_include_directories(ltcir PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir PRIVATE ltcir_tool_common)
-# ---- integration kernels (issue 3): ltcir integrate
+# ---- integration kernels: ltcir integrate
 target_sources(ltcir PRIVATE ltcir/cmd_integrate.c)
-# ---- plugins (issue 5): ltcir info  (guard with if(LTC_BUILD_PLUGINS))
+# ---- plugins: ltcir info  (guard with if(LTC_BUILD_PLUGINS))
 if(LTC_BUILD_PLUGINS)
   enable_language(CXX) # the plugins are partly C++ and carry C++ compile features
   target_sources(ltcir PRIVATE ltcir/cmd_info.c)
   target_link_libraries(ltcir PRIVATE ltcir_plugin_all)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_PLUGINS=1)
 endif()
-# ---- mapper (issue 4): ltcir mapper, mapper-report, fit-mapper
+# ---- mapper: ltcir mapper, mapper-report, fit-mapper
 if(LTC_CORE_DOUBLE) # the fitters and the report use core/ref (double precision)
   target_sources(ltcir PRIVATE ltcir/cmd_mapper.c)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_MAPPER=1)
@@ -44,12 +44,12 @@ add_executable(ltcir-bench
 )
 target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
-# ---- integration kernels (issue 3): ltcir-bench integrate
+# ---- integration kernels: ltcir-bench integrate
 target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
 if(TARGET ltcir_plugin_exr) # integrate --models FILE.exr reads environment maps
   target_link_libraries(ltcir-bench PRIVATE ltcir_plugin_exr) # integrate
   target_compile_definitions(ltcir-bench PRIVATE LTC_BENCH_HAVE_EXR=1) # integrate
 endif() # integrate
-# ---- mapper (issue 4): ltcir-bench mapper
+# ---- mapper: ltcir-bench mapper
 target_sources(ltcir-bench PRIVATE bench/bench_mapper.c)
 ltc_strict(ltcir-bench)

@@ -24,9 +24,9 @@ double bench_time(void (*fn)(void *), void *arg, double min_seconds, double *cyc
 void bench_row(const char *label, double items, double seconds, double cycles, double scalar_seconds);
 
 int bench_simd(int argc, char **argv);
-/* integration kernels (issue 3) */
+/* integration kernels */
 int bench_integrate(int argc, char **argv);
-/* mapper (issue 4) */
+/* mapper */
 int bench_mapper(int argc, char **argv);
 
 #endif

@@ -6,9 +6,9 @@
 
 static const bench_entry benches[] = {
     {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
-    /* integration kernels (issue 3) */
+    /* integration kernels */
     {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
-    /* mapper (issue 4) */
+    /* mapper */
     {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT", bench_mapper},
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])

@@ -1,7 +1,7 @@
 /* ltcir demo -- the built-in job: a tiled glTF sphere shaded under a gradation environment light.
  *
  * A unit sphere with four materials in its UV tiles (red rough 0.25, green 0.6, gold metallic 0.35, blue
- * 0.45, as in shared/data/blender/sphere_tiles), seen from the front by an orthographic camera, is shaded
+ * 0.45, as in tests/data/blender/sphere_tiles), seen from the front by an orthographic camera, is shaded
  * in closed form (ltcir/shade.h) under a 1280-triangle icosphere light fitted to a procedural studio sky
  * (or to an equirectangular EXR given with --env), through the threading port. Pixels outside the sphere
  * show the light mesh's own radiance. With the plugins it writes demo.exr (RGBA float, A = coverage) and

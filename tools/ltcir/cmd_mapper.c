@@ -1,5 +1,5 @@
-/* ltcir mapper, mapper-report, fit-lut, fit-mapper -- the LTC mapper (issue 4): evaluate one state, report
- * the DESIGN §5 lobe error of the MLP and the LUT side by side, regenerate the classic LUT, train the MLP.
+/* ltcir mapper, mapper-report, fit-lut, fit-mapper -- the LTC mapper: evaluate one state, report
+ * the lobe error (docs/conventions.md) of the MLP and the LUT side by side, regenerate the classic LUT, train the MLP.
  * See docs/mapper.md. */
 #include <math.h>
 #include <stdio.h>
@@ -359,8 +359,8 @@ int cmd_mapper_report(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    printf("DESIGN §5 lobe error (%%): relative L2 of the cosine-weighted GGX lobe over the sphere, 32 angles in "
-           "[0, 89] deg, %lu samples (half GGX VNDF, half LTC, mixture weights)\n",
+    printf("lobe error (%%): relative L2 of the cosine-weighted GGX lobe over the sphere, 32 angles in "
+           "[0, 89] deg, %lu samples (half GGX VNDF, half LTC, mixture weights; docs/conventions.md, \"Metrics\")\n",
            n);
     printf("weights: %s; LUT: core/data/ltc_lut_data.c; %u workers, %.1f s\n", wpath ? wpath : "default (core/data)",
            w, tool_seconds() - t0);

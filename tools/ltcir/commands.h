@@ -12,11 +12,11 @@ typedef struct cli_command {
 int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);
 int cmd_budget(int argc, char **argv);
-/* integration kernels (issue 3) */
+/* integration kernels */
 int cmd_integrate(int argc, char **argv);
-/* plugins (issue 5) */
+/* plugins */
 int cmd_info(int argc, char **argv);
-/* mapper (issue 4) */
+/* mapper */
 int cmd_mapper(int argc, char **argv);
 int cmd_mapper_report(int argc, char **argv);
 int cmd_fit_lut(int argc, char **argv);

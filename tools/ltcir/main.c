@@ -8,16 +8,16 @@ static const cli_command commands[] = {
     {"demo", "run the built-in demonstration job (the default)", cmd_demo},
     {"version", "print the library version and build configuration", cmd_version},
     {"budget", "arena bytes of each typical job, verified to be exact", cmd_budget},
-    /* integration kernels (issue 3) */
+    /* integration kernels */
     {"integrate", "evaluate one spherical-triangle integral (clipped cosine, tau11, gradation, LTC)", cmd_integrate},
-    /* plugins (issue 5): #ifdef LTC_CLI_HAVE_PLUGINS */
+    /* plugins: #ifdef LTC_CLI_HAVE_PLUGINS */
 #ifdef LTC_CLI_HAVE_PLUGINS
     {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
 #endif
-    /* mapper (issue 4) */
+    /* mapper */
 #ifdef LTC_CLI_HAVE_MAPPER
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
-    {"mapper-report", "DESIGN 5 lobe error of the MLP and LUT mappers, side by side", cmd_mapper_report},
+    {"mapper-report", "lobe error of the MLP and LUT mappers, side by side (docs/conventions.md)", cmd_mapper_report},
     {"fit-lut", "regenerate the classic 64x64 LTC table (Nelder-Mead per cell)", cmd_fit_lut},
     {"fit-mapper", "train the LTC mapper MLP (--seed N)", cmd_fit_mapper},
 #endif
