@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# .ci/steps/30-mapper.sh -- the LTC mapper's command-line paths on the default build (issue 4): one lobe from
+# .ci/steps/30-mapper.sh -- the LTC mapper's command-line paths on the default build: one lobe from
 # each back end, the accuracy report in a reduced setting, and a seconds-long training run that writes and
 # re-reads a weights file. Seconds in total.
 set -euo pipefail

@@ -14,7 +14,7 @@ set(LTC_FUZZ_exr_SEEDS "${_d}/exr" "${_d}/blender/sphere_tiles/test/r_000.exr" "
 set(LTC_FUZZ_png_LIBS ltcir_plugin_png)
 set(LTC_FUZZ_png_SEEDS "${_d}/gltf" "${_d}/gltf-regression" "${_d}/blender/sphere_tiles/gt_basecolor.png")
 set(LTC_FUZZ_LOADERS exr png)
-# plugins (issue 5): later loaders append to LTC_FUZZ_LOADERS below
+# plugins: later loaders append to LTC_FUZZ_LOADERS below
 if(TARGET ltcir_plugin_draco)
   set(LTC_FUZZ_draco_LIBS ltcir_plugin_draco)
   set(LTC_FUZZ_draco_SEEDS "${_d}/drc" "${_d}/gltf/Box/glTF-Draco/0.bin" "${_d}/gltf/BoxMeta/glTF-Draco/buffer0.bin"

@@ -1,4 +1,4 @@
-# tests of the integration kernels (issue 3): LTC lobe, spherical polygons, clipped cosine, axial moments,
+# tests of the integration kernels: LTC lobe, spherical polygons, clipped cosine, axial moments,
 # gradation lights, batch kernels per SIMD back end.
 # Bare-metal targets (qemu-system-arm, a few MiB of RAM) run the same cases on fewer random inputs.
 set(_ltc_int_defs "")

@@ -490,7 +490,7 @@ static void t_ltc_gradation(void)
     CHECK(errs[n / 2] < 0.01 && errs[(n * 95) / 100] < 0.05 && errs[n - 1] < 0.15);
 }
 
-/* world-space lobes: the frame of DESIGN §3 and ltc_lobe_to_world */
+/* world-space lobes: the shading frame of docs/conventions.md and ltc_lobe_to_world */
 static void t_world_frame(void)
 {
     ltc_test_rng r = {17};

@@ -1,4 +1,4 @@
-# tests of the GGX reference, the classic LUT and the LTC mapper MLP (issue 4)
+# tests of the GGX reference, the classic LUT and the LTC mapper MLP
 if(LTC_CORE_DOUBLE)
   set(_ltc_map_libs ltcir_port_serial)
   ltc_add_test_cases(test_mapper AREA mapper SOURCES test_mapper.c

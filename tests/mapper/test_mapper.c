@@ -1,4 +1,4 @@
-/* tests/mapper -- GGX reference, classic LUT and LTC mapper MLP (issue 4). Independent references: 1D/2D
+/* tests/mapper -- GGX reference, classic LUT and LTC mapper MLP. Independent references: 1D/2D
  * quadrature in double, finite differences, a hand-built byte image of the weights file. */
 #include <math.h>
 #include <stdio.h>

@@ -1,4 +1,4 @@
-/* tests/plugins/test_nerf.c -- the dataset reader on both Blender datasets (DESIGN §3 conventions checked
+/* tests/plugins/test_nerf.c -- the dataset reader on both Blender datasets (docs/conventions.md checked
  * with the cameras' geometry), PNG frames (sRGB-decoded) and extension-less paths on a generated dataset,
  * and malformed JSON. */
 #include <math.h>
