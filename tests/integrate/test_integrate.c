@@ -706,7 +706,7 @@ static void t_gradation_constant(void)
 static float *sv[9], *se_[8], *sm[9], *sminv[9], *samp;
 
 /* The kernels use no FMA and the same operation order on every back end: results must be bit-identical
- * (stronger than the issue's "4 ulp-scale"; a fused variant would need ltc__ref_sum_scale as its scale). */
+ * (stronger than the required "4 ulp-scale"; a fused variant would need ltc__ref_sum_scale as its scale). */
 
 static void t_simd_agree(void)
 {

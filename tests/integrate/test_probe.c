@@ -1,5 +1,5 @@
 /* tests/integrate/test_probe.c -- `ltcir integrate` end to end: runs the tool (path in LTC_TEST_LTCIR), checks
- * that every output the issue names is there as one `name value` line with 9 significant digits, that each
+ * that every output the README lists is there as one `name value` line with 9 significant digits, that each
  * value round-trips to the library's float result, and that it agrees with the tool's --reference values
  * (double quadrature): max(1e-7, 1e-5 relative), the gradation-specular approximation within 5 %. */
 #define _POSIX_C_SOURCE 200809L /* popen */
