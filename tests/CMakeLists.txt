@@ -94,6 +94,17 @@ add_test(NAME install.readme_example_matches
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme_example.cmake)
 set_tests_properties(install.readme_example_matches PROPERTIES LABELS install)
 
+# ---- the sources and docs stand alone: no pointers to files outside the repository or to tracker issues --
+# (the conventions they rely on are docs/conventions.md); the self-test proves the scan finds each pattern.
+find_package(Git QUIET)
+add_test(NAME docs.no_outside_refs
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DGIT=${GIT_EXECUTABLE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_outside_refs.cmake)
+add_test(NAME docs.no_outside_refs_detects
+  COMMAND ${CMAKE_COMMAND} -DSELFTEST=${CMAKE_CURRENT_BINARY_DIR}/no-outside-refs-selftest
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_outside_refs.cmake)
+set_tests_properties(docs.no_outside_refs docs.no_outside_refs_detects PROPERTIES LABELS docs)
+
 # ---- the installed package, used from a separate project (CMake and pkg-config) ---------------------
 if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE)
   find_program(LTC_BASH bash)
