@@ -490,7 +490,7 @@ static void t_ltc_gradation(void)
     CHECK(errs[n / 2] < 0.01 && errs[(n * 95) / 100] < 0.05 && errs[n - 1] < 0.15);
 }
 
-/* world-space lobes: the frame of DESIGN §3 and ltc_lobe_to_world */
+/* world-space lobes: the shading frame of docs/conventions.md and ltc_lobe_to_world */
 static void t_world_frame(void)
 {
     ltc_test_rng r = {17};
@@ -706,7 +706,7 @@ static void t_gradation_constant(void)
 static float *sv[9], *se_[8], *sm[9], *sminv[9], *samp;
 
 /* The kernels use no FMA and the same operation order on every back end: results must be bit-identical
- * (stronger than the issue's "4 ulp-scale"; a fused variant would need ltc__ref_sum_scale as its scale). */
+ * (stronger than the required "4 ulp-scale"; a fused variant would need ltc__ref_sum_scale as its scale). */
 
 static void t_simd_agree(void)
 {
