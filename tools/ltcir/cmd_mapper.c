@@ -321,7 +321,7 @@ int cmd_mapper_report(int argc, char **argv)
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
     };
     tool_cmd cmd = TOOL_CMD("ltcir mapper-report",
-                            "The DESIGN section 5 lobe error of the MLP and the LUT mappers side by side (8 roughness "
+                            "The lobe error (docs/conventions.md, \"Metrics\") of the MLP and the LUT mappers side by side (8 roughness "
                             "rows x 32 angles), against the published LUT and limit figures, and the Fresnel terms' "
                             "error.",
                             opts);
@@ -601,7 +601,7 @@ int cmd_fit_mapper(int argc, char **argv)
     };
     tool_cmd cmd = TOOL_CMD("ltcir fit-mapper",
                             "Trains the LTC mapper MLP: per-state Nelder-Mead fits on a rows x cols grid, "
-                            "distillation of the fits, then the lobe loss (DESIGN section 5). `ltcir fit-mapper "
+                            "distillation of the fits, then the lobe loss (the metric of docs/conventions.md). `ltcir fit-mapper "
                             "--seed 1 --out-c core/data/ltc_mlp_default.c` regenerates the committed weights.",
                             opts);
     ltc__train_cfg_default(&cfg);
