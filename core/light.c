@@ -488,7 +488,8 @@ ltc_status ltc_light_alloc(ltc_light *light, uint32_t vertex_capacity, uint32_t 
         ltc_arena_rewind(arena, mark);
         memset(light, 0, sizeof *light);
         return ltc_error_set(err, st, "light: %u vertices and %u triangles need %zu arena bytes, %zu left",
-                             vertex_capacity, triangle_capacity, ltc_light_bytes(vertex_capacity, triangle_capacity),
+                             (unsigned)vertex_capacity, (unsigned)triangle_capacity,
+                             ltc_light_bytes(vertex_capacity, triangle_capacity),
                              ltc_arena_remaining(arena));
     }
     light->vertex_capacity = vertex_capacity;
@@ -560,7 +561,7 @@ ltc_status ltc_light_set_icosphere(ltc_light *light, unsigned subdiv, ltc_error 
     if (light->vertex_capacity < nv || light->triangle_capacity < nt)
         return ltc_error_set(err, LTC_ERR_LIMIT,
                              "light icosphere: subdiv %u needs %zu vertices and %zu triangles, the light holds %u and %u",
-                             subdiv, nv, nt, light->vertex_capacity, light->triangle_capacity);
+                             subdiv, nv, nt, (unsigned)light->vertex_capacity, (unsigned)light->triangle_capacity);
     light->vertex_count = 0;
     light->triangle_count = 0;
     ctx.light = light;
@@ -598,7 +599,8 @@ ltc_status ltc_light_gradation_basis(const ltc_light *light, uint32_t t, float b
     if (!light || !basis)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light basis: NULL argument");
     if (t >= light->triangle_count)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light basis: triangle %u of %u", t, light->triangle_count);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light basis: triangle %u of %u", (unsigned)t,
+                             (unsigned)light->triangle_count);
     triangle_vertices(light, t, v);
     for (k = 0; k < 3; k++) {
         float unit[3] = {0.0f, 0.0f, 0.0f};
@@ -622,7 +624,7 @@ ltc_status ltc_light_to_mesh(const ltc_light *light, ltc_light_mesh *mesh, size_
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light to mesh: NULL %s", !light ? "light" : "mesh");
     if (mesh_capacity < light->triangle_count)
         return ltc_error_set(err, LTC_ERR_LIMIT, "light to mesh: %u triangles, the mesh holds %zu",
-                             light->triangle_count, mesh_capacity);
+                             (unsigned)light->triangle_count, mesh_capacity);
     if (mesh->model != light->model)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light to mesh: gradation models differ (%d, %d)",
                              (int)light->model, (int)mesh->model);
@@ -639,7 +641,7 @@ ltc_status ltc_light_to_mesh(const ltc_light *light, ltc_light_mesh *mesh, size_
         }
         ltc_error_clear(&e1);
         if ((st = soup_put(mesh, t, p, (const float(*)[3])rad, &e1)) != LTC_OK)
-            return ltc_error_set(err, st, "light to mesh: triangle %u: %s", t, e1.message);
+            return ltc_error_set(err, st, "light to mesh: triangle %u: %s", (unsigned)t, e1.message);
     }
     mesh->triangle_count = light->triangle_count;
     return LTC_OK;
@@ -651,8 +653,9 @@ ltc_status ltc_light_validate(const ltc_light *light, ltc_error *err)
     if (!light)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light: NULL");
     if (light->vertex_count > light->vertex_capacity || light->triangle_count > light->triangle_capacity)
-        return ltc_error_set(err, LTC_ERR_FORMAT, "light: counts %u/%u above capacities %u/%u", light->vertex_count,
-                             light->triangle_count, light->vertex_capacity, light->triangle_capacity);
+        return ltc_error_set(err, LTC_ERR_FORMAT, "light: counts %u/%u above capacities %u/%u",
+                             (unsigned)light->vertex_count, (unsigned)light->triangle_count,
+                             (unsigned)light->vertex_capacity, (unsigned)light->triangle_capacity);
     if ((light->vertex_count && (!light->direction || !light->radiance)) || (light->triangle_count && !light->triangles))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light: NULL arrays");
     if (!model_ok(light->model))
@@ -661,12 +664,12 @@ ltc_status ltc_light_validate(const ltc_light *light, ltc_error *err)
         const float *d = &light->direction[3 * i], *r = &light->radiance[3 * i];
         float l2 = ltc__dot3(d, d);
         if (!ltc__finite3(d) || !(l2 > 0.9998f && l2 < 1.0002f))
-            return ltc_error_set(err, LTC_ERR_FORMAT, "light: vertex %u direction (%g, %g, %g) is not unit", i,
+            return ltc_error_set(err, LTC_ERR_FORMAT, "light: vertex %u direction (%g, %g, %g) is not unit", (unsigned)i,
                                  (double)d[0], (double)d[1], (double)d[2]);
         if (!ltc__finite3(r))
-            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "light: vertex %u radiance is not finite", i);
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "light: vertex %u radiance is not finite", (unsigned)i);
         if (r[0] < 0.0f || r[1] < 0.0f || r[2] < 0.0f)
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light: vertex %u radiance (%g, %g, %g) is negative", i,
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light: vertex %u radiance (%g, %g, %g) is negative", (unsigned)i,
                                  (double)r[0], (double)r[1], (double)r[2]);
     }
     for (t = 0; t < light->triangle_count; t++) {
@@ -675,14 +678,14 @@ ltc_status ltc_light_validate(const ltc_light *light, ltc_error *err)
         int k;
         if (tri[0] >= light->vertex_count || tri[1] >= light->vertex_count || tri[2] >= light->vertex_count)
             return ltc_error_set(err, LTC_ERR_FORMAT, "light: triangle %u has a vertex index out of range (%u vertices)",
-                                 t, light->vertex_count);
+                                 (unsigned)t, (unsigned)light->vertex_count);
         triangle_vertices(light, t, v);
         for (k = 0; k < 3; k++)
             e1[k] = v[1][k] - v[0][k], e2[k] = v[2][k] - v[0][k];
         ltc__cross3(e1, e2, n);
         if (!(ltc__dot3(n, v[0]) > 0.0f))
             return ltc_error_set(err, LTC_ERR_DEGENERATE,
-                                 "light: triangle %u is degenerate or wound clockwise seen from outside", t);
+                                 "light: triangle %u is degenerate or wound clockwise seen from outside", (unsigned)t);
     }
     return LTC_OK;
 }

@@ -79,7 +79,8 @@ ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float 
         return st;
     if (pred->width != ref->width || pred->height != ref->height || pred->channels < 3 || ref->channels < 3)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image compare: %ux%u (%u channels) against %ux%u (%u channels)",
-                             pred->width, pred->height, pred->channels, ref->width, ref->height, ref->channels);
+                             (unsigned)pred->width, (unsigned)pred->height, (unsigned)pred->channels, (unsigned)ref->width,
+                             (unsigned)ref->height, (unsigned)ref->channels);
     memset(out, 0, sizeof *out);
     n = (size_t)pred->width * pred->height;
     for (p = 0; p < n; p++)
@@ -93,7 +94,8 @@ ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float 
     for (k = 0; k < SSIM_MAPS; k++)
         if ((st = ltc_arena_alloc_array(scratch, n, sizeof(float), 0, (void **)&map[k])) != LTC_OK) {
             ltc_arena_rewind(scratch, mark);
-            return ltc_error_set(err, st, "image compare: %ux%u needs %zu scratch bytes", pred->width, pred->height,
+            return ltc_error_set(err, st, "image compare: %ux%u needs %zu scratch bytes", (unsigned)pred->width,
+                                 (unsigned)pred->height,
                                  ltc_image_compare_bytes(pred->width, pred->height));
         }
     {

@@ -76,7 +76,7 @@ static ltc_status check_output(const ltc_camera *camera, const ltc_image *out, c
 {
     if (!out || !out->data || out->channels != 4 || out->width != camera->width || out->height != camera->height)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: the output must be an RGBA %ux%u image", what,
-                             camera->width, camera->height);
+                             (unsigned)camera->width, (unsigned)camera->height);
     return LTC_OK;
 }
 
@@ -162,7 +162,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return ltc_error_set(err, st, "render: a %ux%u frame with %zu light triangles and %u workers needs %zu arena bytes",
-                             camera->width, camera->height, light->triangle_count, workers,
+                             (unsigned)camera->width, (unsigned)camera->height, light->triangle_count, workers,
                              ltc_render_frame_bytes(camera->width, camera->height, light->triangle_count, workers, cfg));
     }
     if ((st = ltc_gbuffer_render(&gb, scene, camera, cfg->supersample, port, &gb_arena, err)) != LTC_OK) {

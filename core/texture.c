@@ -46,13 +46,14 @@ ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err)
     if (st != LTC_OK)
         return st;
     if (img->channels < 3)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "environment map: %u channel(s), RGB needed", img->channels);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "environment map: %u channel(s), RGB needed",
+                             (unsigned)img->channels);
     if (img->encoding != LTC_IMAGE_LINEAR)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                              "environment map: sRGB-encoded values; an equirectangular map holds linear radiance");
     if (img->width != 2u * img->height)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "environment map: %ux%u is not 2:1 (equirectangular)",
-                             img->width, img->height);
+                             (unsigned)img->width, (unsigned)img->height);
     return LTC_OK;
 }
 

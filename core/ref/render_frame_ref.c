@@ -70,8 +70,8 @@ ltc_status ltc__ref_render_frame(const ltc_scene *scene, const ltc_camera *camer
         st = ltc_arena_split(arena, ltc__ref_shade_mc_points_bytes(LTC_RENDER_CHUNK), &mc_arena);
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
-        return ltc_error_set(err, st, "reference frame: %ux%u with %u workers needs %zu arena bytes", camera->width,
-                             camera->height, workers, ltc__ref_render_frame_bytes(camera->width, camera->height, workers));
+        return ltc_error_set(err, st, "reference frame: %ux%u with %u workers needs %zu arena bytes",
+                             (unsigned)camera->width, (unsigned)camera->height, workers, ltc__ref_render_frame_bytes(camera->width, camera->height, workers));
     }
     if ((st = ltc_gbuffer_render(&gb, scene, camera, opt->supersample, port, &gb_arena, err)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);

@@ -511,7 +511,7 @@ ltc_status ltc__ref_equirect_source_init(ltc__ref_equirect_source *es, const ltc
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         memset(es, 0, sizeof *es);
-        return ltc_error_set(err, st, "mc map source: %ux%u needs %zu arena bytes, %zu left", W, H,
+        return ltc_error_set(err, st, "mc map source: %ux%u needs %zu arena bytes, %zu left", (unsigned)W, (unsigned)H,
                              ltc__ref_equirect_source_bytes(W, H), ltc_arena_remaining(arena));
     }
     /* pass 1: luminances into col_cdf[.. + 1 + j], the mean luminance over the sphere */
@@ -526,7 +526,8 @@ ltc_status ltc__ref_equirect_source_init(ltc__ref_equirect_source *es, const ltc
             if (!finite3(rgb)) {
                 ltc_arena_rewind(arena, mark);
                 memset(es, 0, sizeof *es);
-                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mc map source: pixel (%u, %u) not finite", i, j);
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mc map source: pixel (%u, %u) not finite", (unsigned)i,
+                                     (unsigned)j);
             }
             y = luminance(rgb);
             c[1 + j] = y > 0.0 ? y : 0.0;
@@ -677,11 +678,12 @@ static ltc_status check_options(const ltc__ref_source *src, const ltc__ref_mc_op
     if (!src || !src->lookup || !src->sample)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: NULL source");
     if (o->rounds < 2u)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: %u rounds (at least 2 for an error estimate)", o->rounds);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: %u rounds (at least 2 for an error estimate)",
+                             (unsigned)o->rounds);
     if (o->stratify && (o->batches < 2u || o->rounds % o->batches != 0u))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                              "mc: %u rounds in %u batches (stratified: at least 2 batches, rounds a multiple of them)",
-                             o->rounds, o->batches);
+                             (unsigned)o->rounds, (unsigned)o->batches);
     if ((o->strategies & LTC__REF_STRATEGY_ALL) == 0u || (o->strategies & ~(unsigned)LTC__REF_STRATEGY_ALL) != 0u)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: strategy set 0x%x", o->strategies);
     if (o->heuristic != LTC__REF_MIS_BALANCE && o->heuristic != LTC__REF_MIS_POWER)

@@ -1,4 +1,8 @@
 # The Monte Carlo reference renderer (core/ref/render_ref.c): double precision, so only with LTC_CORE_DOUBLE.
+# Not on bare-metal targets: the Monte Carlo cases hold megabytes of static buffers.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  return()
+endif()
 if(LTC_CORE_DOUBLE)
   set(_cases mis_weights sph_triangle mesh_source constant_light vs_ltc equirect_source equirect_diffuse
              stderr_scaling occlusion determinism bad_input)

@@ -684,13 +684,13 @@ static void t_stderr_scaling(void)
                 rate = (double)res[0].samples / ((double)(c1 - c0) / CLOCKS_PER_SEC);
             if (k > 0 && !strat) { /* independent rounds: the error falls as 1/sqrt(N) */
                 double ratio = se_prev[strat] / res[strat].rgb_se[0];
-                CHECK_MSG(ratio > 1.75 && ratio < 2.3, "N %u: se ratio %.3f", Ns[k], ratio);
+                CHECK_MSG(ratio > 1.75 && ratio < 2.3, "N %u: se ratio %.3f", (unsigned)Ns[k], ratio);
             }
             if (k == 0)
                 se_first[strat] = res[strat].rgb_se[0];
             se_prev[strat] = res[strat].rgb_se[0];
         }
-        printf("%6u  %.6f +- %.2e (%.2f)   %.6f +- %.2e   %.3g\n", Ns[k], res[1].rgb[0], res[1].rgb_se[0],
+        printf("%6u  %.6f +- %.2e (%.2f)   %.6f +- %.2e   %.3g\n", (unsigned)Ns[k], res[1].rgb[0], res[1].rgb_se[0],
                fabs(res[1].diffuse[0] - dref) / res[1].diffuse_se[0], res[0].rgb[0], res[0].rgb_se[0], rate);
     }
     /* stratified: at least as fast as 1/sqrt(N) over the 64-fold range (the batch estimate of the error has

@@ -94,6 +94,8 @@ static void t_bvh_brute(void)
             float o[3], d[3], t_min = 0.0f, t_max = FLT_MAX;
             ltc_ray_hit h1, h2;
             int a1, a2;
+            memset(&h1, 0, sizeof h1);
+            memset(&h2, 0, sizeof h2);
             random_ray(&r, &m, i, o, d);
             if (i % 5u == 1u) { /* a window */
                 t_min = (float)ltc_test_uniform(&r);

@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "bench.h"
+#include "tool_args.h"
 #include "ltcir/scene.h"
 #include "tool.h"
 #ifdef LTC_BENCH_HAVE_PLUGINS
@@ -298,23 +299,27 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
 int bench_bvh(int argc, char **argv)
 {
     const char *data = NULL;
-    int i, reps = 3;
+    unsigned long reps_opt = 3;
+    int reps, rc;
     tool_arena ta;
     ltc_mesh bumpy;
     ltc_camera cam;
+    tool_opt opts[] = {
+        TOOL_STRING("--data", "DIR", &data, "the test data folder holding blender/sphere_tiles and suzanne_tiles"),
+        TOOL_UINT("--reps", "N", &reps_opt, 1, 1000, "runs of each visibility measurement (the best is printed)"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir-bench bvh",
+                          "BVH build time, closest-hit and occlusion rays per second (one core, thread CPU time), and the "
+                          "visibility of 320 / 1280 light triangles per 128x128 frame on 1 and 2 workers: a procedural "
+                          "bumpy sphere, and the Blender sphere and Suzanne when the plugins are built.",
+                          opts);
 #ifdef LTC_BENCH_DATA_DIR
     data = LTC_BENCH_DATA_DIR;
 #endif
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--data") && i + 1 < argc)
-            data = argv[++i];
-        else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
-            reps = atoi(argv[++i]) > 0 ? atoi(argv[i]) : 1;
-        else {
-            fprintf(stderr, "usage: ltcir-bench bvh [--data DIR] [--reps N]\n");
-            return 2;
-        }
-    }
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    reps = (int)reps_opt;
     if (tool_arena_init(&ta, (size_t)512 << 20) != 0)
         return 1;
     if (!bumpy_sphere(&bumpy, &ta.arena, 90)) {
