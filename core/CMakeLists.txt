@@ -6,6 +6,7 @@ add_library(ltcir_core STATIC
   port.c
   version.c
   light.c
+  light_fit.c
   texture.c
   shade.c
   simd/dispatch.c

@@ -24,6 +24,7 @@
 #include "ggx.h"
 #include "mapper.h"
 #include "light.h"
+#include "light_fit.h"
 #include "shade.h"
 #include "texture.h"
 #include "image.h"

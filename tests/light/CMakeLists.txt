@@ -1,3 +1,19 @@
 # Lights: the indexed form with shared vertices and the triangle soup (core/light.c).
 ltc_add_test_cases(test_light AREA light SOURCES test_light.c
   CASES icosphere locator matches_soup basis validate sizes)
+# Fitting lights to equirectangular maps, refinement, export (core/light_fit.c). The real-map case reads an EXR
+# when the plugins are built; the worker-count case runs the pthread port where there is one.
+set(_fit_libs ltcir_port_serial)
+set(_fit_defs "")
+if(LTC_HAVE_PTHREAD_PORT)
+  list(APPEND _fit_libs ltcir_port_pthread)
+  list(APPEND _fit_defs LTC_TEST_HAVE_PTHREAD=1)
+endif()
+if(LTC_BUILD_PLUGINS AND TARGET ltcir_plugin_exr)
+  enable_language(CXX) # the plugin's imported dependencies carry C++ compile features
+  list(APPEND _fit_libs ltcir_plugin_exr)
+  list(APPEND _fit_defs LTC_TEST_HAVE_EXR=1)
+endif()
+ltc_add_test_cases(test_light_fit AREA light_fit SOURCES test_light_fit.c
+  CASES recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input
+  LIBS ${_fit_libs} DEFS ${_fit_defs})

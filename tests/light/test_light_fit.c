@@ -1,0 +1,608 @@
+/* tests/light/test_light_fit.c -- fitting gradation lights to equirectangular maps (core/light_fit.c): a map
+ * rendered from a light is fitted back to float precision, the fit is non-negative, its error falls with the
+ * level and the budget, refinement keeps the mesh conforming and puts triangles where the map is sharp,
+ * results are bitwise the same for any worker count, arena sizes are exact, bad input is refused.
+ *
+ * Synthetic maps are 128 x 64 so the case fits a Cortex-M board's 3 MiB of RAM; the real map (blender
+ * sphere_tiles, 256 x 128) is read when the EXR plugin is built and the data file exists. */
+#include <stdint.h>
+
+#include "ltcir/light_fit.h"
+#include "ltcir/port_serial.h"
+#include "ltcir/texture.h"
+#ifdef LTC_TEST_HAVE_PTHREAD
+#  include "ltcir/port_pthread.h"
+#endif
+#ifdef LTC_TEST_HAVE_EXR
+#  include "ltcir/plugin_exr.h"
+#endif
+#include "ltc_test.h"
+
+/* where the reference data is (tests/data, with the same sub-paths, once it moves there) */
+#define FIT_TEST_DATA LTC_TEST_SHARED_DATA
+
+#define MW 128u
+#define MH 64u
+#define MEM_SIZE ((size_t)2 << 20)
+static unsigned char mem_raw[MEM_SIZE + 64];
+static float map_px[MW * MH * 3], out_px[MW * MH * 3];
+
+static unsigned char *mem_at(size_t off)
+{
+    uintptr_t p = (uintptr_t)mem_raw;
+    return (unsigned char *)((p + 63u) & ~(uintptr_t)63u) + off;
+}
+
+static ltc_image image_of(float *px, uint32_t w, uint32_t h)
+{
+    ltc_image im;
+    im.width = w, im.height = h, im.channels = 3, im.encoding = LTC_IMAGE_LINEAR, im.data = px;
+    return im;
+}
+
+/* ---- synthetic maps ---------------------------------------------------------------------------------- */
+
+/* a studio soft box: azimuth 0.3..0.9 rad, elevation 0.35..0.75 rad (texture.h's frame) */
+static int in_box(const float d[3])
+{
+    float az = atan2f(d[1], d[0]), el = asinf(d[2] > 1.0f ? 1.0f : d[2] < -1.0f ? -1.0f : d[2]);
+    return az > 0.3f && az < 0.9f && el > 0.35f && el < 0.75f;
+}
+
+static void smooth_sky(const float d[3], float rgb[3])
+{
+    float up = d[2] > 0.0f ? d[2] : 0.0f;
+    rgb[0] = 0.2f + 0.6f * up + 0.3f * d[0] * d[0];
+    rgb[1] = 0.25f + 0.5f * up + 0.2f * d[1] * d[1];
+    rgb[2] = 0.3f + 0.9f * up;
+}
+
+/* the sky plus a sharp box of radiance 8 (point-sampled at the pixel centres) */
+static void make_box_map(float *px, uint32_t w, uint32_t h)
+{
+    uint32_t i, j;
+    for (i = 0; i < h; i++)
+        for (j = 0; j < w; j++) {
+            float d[3], *p = px + ((size_t)i * w + j) * 3;
+            ltc_equirect_direction(((float)j + 0.5f) / (float)w, 1.0f - ((float)i + 0.5f) / (float)h, d);
+            smooth_sky(d, p);
+            if (in_box(d))
+                p[0] += 8.0f, p[1] += 7.0f, p[2] += 6.0f;
+        }
+}
+
+static void sky_cb(void *user, const float d[3], float rgb[3])
+{
+    (void)user;
+    smooth_sky(d, rgb);
+}
+
+/* ---- helpers ----------------------------------------------------------------------------------------- */
+
+static int alloc_icosphere(ltc_light *l, unsigned level, ltc_gradation_model model, ltc_arena *a)
+{
+    ltc_error err;
+    if (ltc_light_alloc(l, (uint32_t)ltc_icosphere_vertices(level), (uint32_t)ltc_icosphere_triangles(level), model, a,
+                        &err) != LTC_OK ||
+        ltc_light_set_icosphere(l, level, &err) != LTC_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 0;
+    }
+    return 1;
+}
+
+static int alloc_budget(ltc_light *l, uint32_t budget, ltc_gradation_model model, ltc_arena *a)
+{
+    uint32_t vc, tc;
+    ltc_light_refine_capacity(budget, &vc, &tc);
+    return ltc_light_alloc(l, vc, tc, model, a, NULL) == LTC_OK;
+}
+
+/* the fitted light rendered at the map's size (4 x 4 samples a pixel) against the map: relative RMS */
+static float map_error(const ltc_light *l, const ltc_image *map, ltc_arena *a)
+{
+    ltc_arena_mark mark = ltc_arena_save(a);
+    ltc_image out;
+    ltc_equirect_error e;
+    ltc_error err;
+    e.rms_relative = -1.0f;
+    if (ltc_image_alloc(&out, a, map->width, map->height, 3, &err) != LTC_OK ||
+        ltc_light_to_equirect(l, 4, NULL, a, &out, &err) != LTC_OK)
+        fprintf(stderr, "%s\n", err.message);
+    else
+        CHECK(ltc_equirect_compare(&out, map, &e, &err) == LTC_OK);
+    ltc_arena_rewind(a, mark);
+    return e.rms_relative;
+}
+
+/* Every directed edge once and its reverse once, every vertex used, Euler's V - E + F = 2. */
+static int conforming(const ltc_light *l, ltc_arena *a)
+{
+    uint32_t V = l->vertex_count, T = l->triangle_count, *start, *tri, i, t, q, edges = 0;
+    ltc_arena_mark mark = ltc_arena_save(a);
+    int ok = 1, k;
+    if (ltc_arena_calloc(a, (size_t)V + 1u, sizeof(uint32_t), 0, (void **)&start) != LTC_OK ||
+        ltc_arena_alloc_array(a, (size_t)T * 3u, sizeof(uint32_t), 0, (void **)&tri) != LTC_OK)
+        return 0;
+    for (q = 0; q < 3u * T; q++)
+        start[l->triangles[q] + 1u]++;
+    for (i = 0; i < V; i++) {
+        if (start[i + 1] == 0) {
+            fprintf(stderr, "vertex %u is used by no triangle\n", i);
+            ok = 0;
+        }
+        start[i + 1] += start[i];
+    }
+    for (q = 0; q < 3u * T; q++)
+        tri[start[l->triangles[q]]++] = q / 3u;
+    for (i = V; i > 0; i--)
+        start[i] = start[i - 1];
+    start[0] = 0;
+    for (t = 0; t < T && ok; t++)
+        for (k = 0; k < 3; k++) {
+            uint32_t va = l->triangles[3 * t + (uint32_t)k], vb = l->triangles[3 * t + (uint32_t)(k + 1) % 3];
+            int same = 0, rev = 0, j;
+            for (q = start[va]; q < start[va + 1]; q++) {
+                const uint32_t *u = &l->triangles[3 * tri[q]];
+                for (j = 0; j < 3; j++) {
+                    same += u[j] == va && u[(j + 1) % 3] == vb;
+                    rev += u[j] == vb && u[(j + 1) % 3] == va;
+                }
+            }
+            if (same != 1 || rev != 1) {
+                fprintf(stderr, "edge %u -> %u of triangle %u: %d copies, %d reverses\n", va, vb, t, same, rev);
+                ok = 0;
+            }
+            edges += va < vb;
+        }
+    if (ok && (long)V - (long)edges + (long)T != 2) {
+        fprintf(stderr, "Euler: V %u - E %u + F %u != 2\n", V, edges, T);
+        ok = 0;
+    }
+    ltc_arena_rewind(a, mark);
+    return ok;
+}
+
+static uint32_t triangles_in_box(const ltc_light *l)
+{
+    uint32_t t, n = 0;
+    for (t = 0; t < l->triangle_count; t++) {
+        float c[3] = {0.0f, 0.0f, 0.0f};
+        int k, j;
+        for (k = 0; k < 3; k++)
+            for (j = 0; j < 3; j++)
+                c[j] += l->direction[3 * l->triangles[3 * t + (uint32_t)k] + (uint32_t)j];
+        {
+            float len = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+            c[0] /= len, c[1] /= len, c[2] /= len;
+        }
+        n += (uint32_t)in_box(c);
+    }
+    return n;
+}
+
+/* ---- cases ------------------------------------------------------------------------------------------- */
+
+/* A map rendered from a gradation light (one sample per pixel) is fitted back (one sample per pixel) to float
+ * precision, for both models. */
+static void t_recover(void)
+{
+    int model;
+    for (model = 0; model < 2; model++) {
+        ltc_arena a;
+        ltc_light truth, fit;
+        ltc_image map = image_of(map_px, MW, MH);
+        ltc_light_fit_options o;
+        ltc_light_fit_stats st;
+        ltc_error err;
+        float top = 0.0f, worst = 0.0f;
+        uint32_t i;
+        ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+        CHECK(alloc_icosphere(&truth, 2, (ltc_gradation_model)model, &a));
+        CHECK(ltc_light_sample(&truth, sky_cb, NULL, &err) == LTC_OK);
+        CHECK_MSG(ltc_light_to_equirect(&truth, 1, NULL, &a, &map, &err) == LTC_OK, "%s", err.message);
+        CHECK(alloc_icosphere(&fit, 2, (ltc_gradation_model)model, &a));
+        ltc_light_fit_options_init(&o);
+        o.subsamples = 1;
+        CHECK_MSG(ltc_light_fit(&fit, &map, &o, NULL, &a, NULL, &st, &err) == LTC_OK, "%s", err.message);
+        for (i = 0; i < 3u * truth.vertex_count; i++) {
+            float d = fabsf(fit.radiance[i] - truth.radiance[i]);
+            top = truth.radiance[i] > top ? truth.radiance[i] : top;
+            worst = d > worst ? d : worst;
+        }
+        printf("model %d: %u sweeps, converged %d, largest vertex error %.3g of %.3g, rms %.3g\n", model, st.sweeps,
+               st.converged, (double)worst, (double)top, (double)st.rms_relative);
+        CHECK(st.converged);
+        CHECK_MSG(worst <= 4e-6f * top, "model %d: vertex error %g", model, (double)worst);
+        CHECK(st.rms_relative < 1e-5f);
+        CHECK_EQ_INT(st.samples_covered, st.samples);
+        CHECK_EQ_INT(st.empty_triangles, 0);
+        CHECK(ltc_light_validate(&fit, &err) == LTC_OK);
+    }
+}
+
+/* A sharp box on a black background: least squares rings below zero beside it; the fit stays >= 0 exactly and
+ * the constraint is active. */
+static void t_nonnegative(void)
+{
+    ltc_arena a;
+    ltc_light l;
+    ltc_image map = image_of(map_px, MW, MH);
+    ltc_light_fit_stats st;
+    ltc_error err;
+    uint32_t i, p, zeros = 0;
+    for (p = 0; p < MW * MH; p++) {
+        float d[3];
+        ltc_equirect_direction(((float)(p % MW) + 0.5f) / (float)MW, 1.0f - ((float)(p / MW) + 0.5f) / (float)MH, d);
+        map_px[3 * p] = map_px[3 * p + 1] = map_px[3 * p + 2] = in_box(d) ? 10.0f : 0.0f;
+    }
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, &a));
+    CHECK_MSG(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, &st, &err) == LTC_OK, "%s", err.message);
+    for (i = 0; i < 3u * l.vertex_count; i++) {
+        CHECK(l.radiance[i] >= 0.0f);
+        zeros += l.radiance[i] == 0.0f;
+    }
+    printf("%u of %u values held at 0, %u sweeps\n", zeros, 3u * l.vertex_count, st.sweeps);
+    CHECK(zeros > 0 && zeros == st.zero_values);
+    CHECK(zeros < 3u * l.vertex_count); /* the box is lit */
+    CHECK(st.converged);
+    CHECK(ltc_light_validate(&l, &err) == LTC_OK);
+}
+
+static void levels_fall(const ltc_image *map, ltc_arena *a, const char *what)
+{
+    float prev = 1e30f;
+    unsigned level;
+    for (level = 1; level <= 4; level++) {
+        ltc_arena_mark mark = ltc_arena_save(a);
+        ltc_light l;
+        ltc_light_fit_stats st;
+        ltc_error err;
+        float e;
+        CHECK(alloc_icosphere(&l, level, LTC_GRADATION_AFFINE, a));
+        CHECK_MSG(ltc_light_fit(&l, map, NULL, NULL, a, NULL, &st, &err) == LTC_OK, "%s", err.message);
+        e = map_error(&l, map, a);
+        printf("%s level %u: map error %.4f, objective rms %.4f, %u sweeps\n", what, level, (double)e,
+               (double)st.rms_relative, st.sweeps);
+        CHECK_MSG(e < prev, "%s: level %u error %g not below %g", what, level, (double)e, (double)prev);
+        CHECK(st.converged);
+        prev = e;
+        ltc_arena_rewind(a, mark);
+    }
+}
+
+static void t_error_falls_level(void)
+{
+    ltc_arena a;
+    ltc_image map = image_of(map_px, MW, MH);
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    levels_fall(&map, &a, "box");
+#ifdef LTC_TEST_HAVE_EXR
+    {
+        char path[1024];
+        FILE *f;
+        snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", FIT_TEST_DATA);
+        f = fopen(path, "rb");
+        if (!f) {
+            printf("real map skipped: %s not found\n", path);
+        } else {
+            size_t n = 8u << 20, got;
+            unsigned char *buf = (unsigned char *)malloc(n), *big = (unsigned char *)malloc((size_t)24 << 20);
+            ltc_image env;
+            ltc_arena b;
+            ltc_error err;
+            got = buf ? fread(buf, 1, n, f) : 0;
+            fclose(f);
+            CHECK(buf && big && got > 0 && got < n);
+            if (buf && big) {
+                ltc_arena_init(&b, big, (size_t)24 << 20);
+                CHECK_MSG(ltc_exr_load_memory(buf, got, NULL, &b, &env, &err) == LTC_OK, "%s", err.message);
+                levels_fall(&env, &b, "sphere_tiles env_train");
+            }
+            free(buf);
+            free(big);
+        }
+    }
+#endif
+}
+
+/* Error falls with the budget, and adaptive 1280 beats uniform level 3 (1280 triangles) on a sharp map. */
+static void t_error_falls_budget(void)
+{
+    static const uint32_t budgets[] = {320, 1280, 5120};
+    ltc_arena a;
+    ltc_image map = image_of(map_px, MW, MH);
+    float prev = 1e30f, e1280 = 0.0f, uniform;
+    size_t i;
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    for (i = 0; i < 3; i++) {
+        ltc_arena_mark mark = ltc_arena_save(&a);
+        ltc_light l;
+        ltc_light_refine_stats rs;
+        ltc_error err;
+        float e;
+        CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_AFFINE, &a));
+        CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], NULL, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+                  err.message);
+        e = map_error(&l, &map, &a);
+        printf("budget %u: %u triangles from level %u in %u rounds, map error %.4f\n", budgets[i], l.triangle_count,
+               rs.start_level, rs.rounds, (double)e);
+        CHECK(e < prev);
+        CHECK(l.triangle_count <= budgets[i]);
+        prev = e;
+        if (budgets[i] == 1280)
+            e1280 = e;
+        ltc_arena_rewind(&a, mark);
+    }
+    {
+        ltc_light l;
+        CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, &a));
+        CHECK(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, NULL, NULL) == LTC_OK);
+        uniform = map_error(&l, &map, &a);
+        printf("uniform level 3: map error %.4f (adaptive 1280: %.4f)\n", (double)uniform, (double)e1280);
+        CHECK(e1280 < 0.9f * uniform);
+    }
+}
+
+/* Refinement keeps the mesh closed and conforming, stays within the budget and concentrates on the box. */
+static void t_refine_conforming(void)
+{
+    static const uint32_t budgets[] = {80, 1000, 1281, 3000};
+    ltc_arena a;
+    ltc_image map = image_of(map_px, MW, MH);
+    uint32_t uniform_in_box;
+    size_t i;
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    {
+        ltc_light u;
+        ltc_arena_mark mark = ltc_arena_save(&a);
+        CHECK(alloc_icosphere(&u, 3, LTC_GRADATION_AFFINE, &a));
+        uniform_in_box = triangles_in_box(&u);
+        ltc_arena_rewind(&a, mark);
+    }
+    for (i = 0; i < sizeof budgets / sizeof budgets[0]; i++) {
+        ltc_arena_mark mark = ltc_arena_save(&a);
+        ltc_light l;
+        ltc_light_refine_stats rs;
+        ltc_error err;
+        uint32_t vc, tc, t;
+        CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_LINEAR, &a));
+        ltc_light_refine_capacity(budgets[i], &vc, &tc);
+        CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], NULL, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+                  err.message);
+        printf("budget %u: %u triangles, %u vertices, %u bisections, %u in the box (uniform level 3: %u)\n",
+               budgets[i], l.triangle_count, l.vertex_count, rs.bisections, triangles_in_box(&l), uniform_in_box);
+        CHECK(l.triangle_count <= budgets[i] && l.triangle_count <= tc && l.vertex_count <= vc);
+        CHECK_EQ_INT(l.vertex_count, l.triangle_count / 2u + 2u);
+        CHECK_EQ_INT(rs.bisections * 2u + ltc_icosphere_triangles(rs.start_level), l.triangle_count);
+        CHECK(budgets[i] < 160 || l.triangle_count + 2u > budgets[i]); /* the box keeps refinement going */
+        CHECK_MSG(ltc_light_validate(&l, &err) == LTC_OK, "%s", err.message);
+        CHECK(conforming(&l, &a));
+        for (t = 0; t < 3u * l.vertex_count; t++)
+            CHECK(l.radiance[t] >= 0.0f);
+        if (budgets[i] == 1281)
+            CHECK(triangles_in_box(&l) > 2u * uniform_in_box);
+        ltc_arena_rewind(&a, mark);
+    }
+}
+
+/* The same bits for any port and worker count: a fit, a refinement, an export. */
+typedef struct run_result {
+    float radiance[3 * 1500];
+    uint32_t triangles[3 * 2560];
+    uint32_t nt;
+    float fit[3 * 642];
+} run_result;
+static run_result results[5];
+static float export_px[5][MW * MH * 3];
+
+static void run_all(const ltc_port *port, run_result *r, float *px)
+{
+    ltc_arena a;
+    ltc_light l;
+    ltc_image map = image_of(map_px, MW, MH), out = image_of(px, MW, MH);
+    ltc_error err;
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, &a));
+    CHECK_MSG(ltc_light_fit(&l, &map, NULL, port, &a, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    memcpy(r->fit, l.radiance, sizeof r->fit);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(alloc_budget(&l, 2560, LTC_GRADATION_AFFINE, &a));
+    CHECK_MSG(ltc_light_fit_adaptive(&l, &map, 2560, NULL, port, &a, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    memset(r->radiance, 0, sizeof r->radiance);
+    memcpy(r->radiance, l.radiance, (size_t)l.vertex_count * 3u * sizeof(float));
+    memcpy(r->triangles, l.triangles, (size_t)l.triangle_count * 3u * sizeof(uint32_t));
+    r->nt = l.triangle_count;
+    CHECK_MSG(ltc_light_to_equirect(&l, 0, port, &a, &out, &err) == LTC_OK, "%s", err.message);
+}
+
+static void t_workers(void)
+{
+    ltc_port serial;
+    make_box_map(map_px, MW, MH);
+    run_all(NULL, &results[0], export_px[0]);
+    ltc_port_serial(&serial);
+    run_all(&serial, &results[1], export_px[1]);
+    CHECK(memcmp(&results[0], &results[1], sizeof results[0]) == 0);
+    CHECK(memcmp(export_px[0], export_px[1], sizeof export_px[0]) == 0);
+#ifdef LTC_TEST_HAVE_PTHREAD
+    {
+        static const unsigned workers[] = {1, 2, 8};
+        static unsigned char pool_mem[1 << 16];
+        int w;
+        for (w = 0; w < 3; w++) {
+            ltc_pthread_pool *pool;
+            ltc_port port;
+            ltc_error err;
+            CHECK(ltc_pthread_pool_start(&pool, workers[w], pool_mem, sizeof pool_mem, &err) == LTC_OK);
+            ltc_pthread_pool_port(pool, &port);
+            run_all(&port, &results[2 + w], export_px[2 + w]);
+            CHECK_MSG(memcmp(&results[0], &results[2 + w], sizeof results[0]) == 0, "%u workers differ", workers[w]);
+            CHECK(memcmp(export_px[0], export_px[2 + w], sizeof export_px[0]) == 0);
+            ltc_pthread_pool_stop(pool);
+        }
+    }
+#endif
+}
+
+/* Exact arena sizes: from a 64-aligned offset-0 arena of the size the *_bytes function gives, one byte less
+ * fails cleanly (nothing left allocated, the light and the image untouched). */
+static void t_sizes(void)
+{
+    static unsigned char light_mem[(1 << 18) + 64];
+    uintptr_t lp = ((uintptr_t)light_mem + 63u) & ~(uintptr_t)63u;
+    ltc_image map = image_of(map_px, MW, MH), out = image_of(out_px, MW, MH);
+    ltc_arena la, a;
+    ltc_light l;
+    ltc_error err;
+    unsigned s;
+    make_box_map(map_px, MW, MH);
+    for (s = 1; s <= 4; s += 3) {
+        size_t need;
+        float before;
+        ltc_light_fit_options o;
+        ltc_light_fit_options_init(&o);
+        o.subsamples = s;
+        /* the fit */
+        ltc_arena_init(&la, (void *)lp, 1 << 18);
+        CHECK(alloc_icosphere(&l, 2, LTC_GRADATION_AFFINE, &la));
+        need = ltc_light_fit_bytes(MW, MH, s, l.vertex_count, l.triangle_count);
+        ltc_arena_init(&a, mem_at(0), need);
+        CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_OK);
+        CHECK_EQ_INT(ltc_arena_high_water(&a), need);
+        CHECK_EQ_INT(ltc_arena_used(&a), 0);
+        before = l.radiance[7];
+        ltc_arena_init(&a, mem_at(0), need - 1);
+        CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&a) == 0 && l.radiance[7] == before);
+        CHECK(strstr(err.message, "arena bytes") != NULL);
+        /* the refinement */
+        {
+            ltc_light_refine_options ro;
+            ltc_light_refine_options_init(&ro);
+            ro.fit.subsamples = s;
+            ltc_arena_init(&la, (void *)lp, 1 << 18);
+            CHECK(alloc_budget(&l, 1000, LTC_GRADATION_AFFINE, &la));
+            need = ltc_light_refine_bytes(MW, MH, s, 1000);
+            ltc_arena_init(&a, mem_at(0), need);
+            CHECK_MSG(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_OK, "%s",
+                      err.message);
+            CHECK_EQ_INT(ltc_arena_high_water(&a), need);
+            CHECK_EQ_INT(ltc_arena_used(&a), 0);
+            l.triangle_count = 0;
+            ltc_arena_init(&a, mem_at(0), need - 1);
+            CHECK(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOMEM);
+            CHECK(ltc_arena_used(&a) == 0 && l.triangle_count == 0);
+        }
+        /* the export, indexed and soup */
+        ltc_arena_init(&la, (void *)lp, 1 << 18);
+        CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, &la));
+        need = ltc_light_to_equirect_bytes(l.triangle_count, MW, MH, s);
+        ltc_arena_init(&a, mem_at(0), need);
+        CHECK(ltc_light_to_equirect(&l, s, NULL, &a, &out, &err) == LTC_OK);
+        CHECK_EQ_INT(ltc_arena_high_water(&a), need);
+        out_px[5] = 42.0f;
+        ltc_arena_init(&a, mem_at(0), need - 1);
+        CHECK(ltc_light_to_equirect(&l, s, NULL, &a, &out, &err) == LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&a) == 0 && out_px[5] == 42.0f);
+        {
+            ltc_light_mesh mesh;
+            ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+            CHECK(ltc_light_mesh_alloc(&mesh, l.triangle_count, l.model, &a, NULL) == LTC_OK);
+            CHECK(ltc_light_to_mesh(&l, &mesh, l.triangle_count, NULL) == LTC_OK);
+            {
+                ltc_arena b;
+                need = ltc_light_mesh_to_equirect_bytes(mesh.triangle_count, MW, MH, s);
+                ltc_arena_init(&b, mem_at(1u << 20), need);
+                CHECK(ltc_light_mesh_to_equirect(&mesh, s, NULL, &b, &out, &err) == LTC_OK);
+                CHECK_EQ_INT(ltc_arena_high_water(&b), need);
+                ltc_arena_init(&b, mem_at(1u << 20), need - 1);
+                CHECK(ltc_light_mesh_to_equirect(&mesh, s, NULL, &b, &out, &err) == LTC_ERR_NOMEM);
+                CHECK(ltc_arena_used(&b) == 0);
+            }
+        }
+    }
+    CHECK(ltc_light_fit_bytes(MW, MH, 17, 10, 10) == SIZE_MAX);
+    CHECK(ltc_light_fit_bytes(0, MH, 1, 10, 10) == SIZE_MAX);
+    CHECK(ltc_light_refine_bytes(1u << 30, 1u << 29, 4, 100) == SIZE_MAX);
+    {
+        uint32_t vc, tc;
+        ltc_light_refine_capacity(1281, &vc, &tc);
+        CHECK(vc == 642 && tc == 1280);
+    }
+}
+
+static void t_bad_input(void)
+{
+    ltc_arena a, zero;
+    ltc_light l;
+    ltc_image map = image_of(map_px, MW, MH), narrow = image_of(map_px, MW / 2u + 2u, MH);
+    ltc_light_fit_options o;
+    ltc_light_refine_options ro;
+    ltc_error err;
+    float keep;
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(alloc_icosphere(&l, 2, LTC_GRADATION_AFFINE, &a));
+    ltc_error_clear(&err);
+    /* not 2:1 */
+    CHECK(ltc_light_fit(&l, &narrow, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "not 2:1") != NULL, "%s", err.message);
+    /* a NaN pixel is refused, named by row and column; the light is untouched */
+    keep = l.radiance[0];
+    map_px[(5u * MW + 7u) * 3u + 1u] = (float)NAN;
+    CHECK(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOT_FINITE);
+    CHECK_MSG(strstr(err.message, "row 5, column 7") != NULL && strstr(err.message, "channel G") != NULL, "%s",
+              err.message);
+    CHECK(ltc_arena_used(&a) == ltc_light_bytes(l.vertex_capacity, l.triangle_capacity) && l.radiance[0] == keep);
+    map_px[(5u * MW + 7u) * 3u + 1u] = (float)INFINITY;
+    CHECK(ltc_light_fit_adaptive(&l, &map, 320, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOT_FINITE);
+    CHECK(ltc_equirect_compare(&map, &map, &(ltc_equirect_error){0}, &err) == LTC_ERR_NOT_FINITE);
+    make_box_map(map_px, MW, MH);
+    /* zero arena */
+    ltc_arena_init(&zero, NULL, 0);
+    CHECK(ltc_light_fit(&l, &map, NULL, NULL, &zero, NULL, NULL, &err) == LTC_ERR_NOMEM);
+    CHECK(ltc_light_to_equirect(&l, 1, NULL, &zero, &map, &err) == LTC_ERR_NOMEM);
+    /* options out of range */
+    ltc_light_fit_options_init(&o);
+    o.subsamples = 17;
+    CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    ltc_light_fit_options_init(&o);
+    o.tolerance = 0.0f;
+    CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    o.tolerance = 1e-6f, o.smoothness = -1.0f;
+    CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    /* NULLs, an index out of range, a degenerate triangle */
+    CHECK(ltc_light_fit(NULL, &map, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_light_fit(&l, NULL, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    l.triangles[4] = l.vertex_count;
+    CHECK(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    l.triangles[4] = l.triangles[3];
+    CHECK(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_DEGENERATE);
+    CHECK_MSG(strstr(err.message, "triangle 1") != NULL, "%s", err.message);
+    /* budget below the start level, too small a light, bad refinement options */
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(alloc_budget(&l, 1280, LTC_GRADATION_AFFINE, &a));
+    ltc_light_refine_options_init(&ro);
+    ro.start_level = 3;
+    CHECK(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "below start level 3") != NULL, "%s", err.message);
+    CHECK(ltc_light_fit_adaptive(&l, &map, 10, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_light_fit_adaptive(&l, &map, 1282, NULL, NULL, &a, NULL, NULL, &err) == LTC_ERR_LIMIT);
+    ro.start_level = 9;
+    CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    ltc_light_refine_options_init(&ro);
+    ro.growth = 1.0f;
+    CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_light_fit_adaptive(&l, &map, 1280, NULL, NULL, &zero, NULL, NULL, &err) == LTC_ERR_NOMEM);
+    /* export into a bad image */
+    CHECK(ltc_light_to_equirect(&l, 1, NULL, &a, &narrow, &err) == LTC_ERR_INVALID_ARG);
+}
+
+LTC_TEST_MAIN({"recover", t_recover}, {"nonnegative", t_nonnegative}, {"error_falls_level", t_error_falls_level},
+              {"error_falls_budget", t_error_falls_budget}, {"refine_conforming", t_refine_conforming},
+              {"workers", t_workers}, {"sizes", t_sizes}, {"bad_input", t_bad_input})
