@@ -165,7 +165,7 @@ static void row_setup(const tri_raster *tr, float ce, float se, row_coef *rc)
     }
 }
 
-static int row_owns(const row_coef *rc, uint32_t tie, float cp, float sp)
+static inline int row_owns(const row_coef *rc, uint32_t tie, float cp, float sp)
 {
     float s0 = rc->a[0] * cp + rc->b[0] * sp + rc->c[0];
     float s1 = rc->a[1] * cp + rc->b[1] * sp + rc->c[1];

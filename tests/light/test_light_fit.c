@@ -16,6 +16,10 @@
 #ifdef LTC_TEST_HAVE_EXR
 #  include "ltcir/plugin_exr.h"
 #endif
+#ifdef LTC_CORE_DOUBLE
+#  include "ltcir/ggx.h"
+#  include "ref/env_ref.h"
+#endif
 #include "ltc_test.h"
 
 /* where the reference data is (tests/data, with the same sub-paths, once it moves there) */
@@ -603,6 +607,67 @@ static void t_bad_input(void)
     CHECK(ltc_light_to_equirect(&l, 1, NULL, &a, &narrow, &err) == LTC_ERR_INVALID_ARG);
 }
 
+#ifdef LTC_CORE_DOUBLE
+/* The double references `ltcir light-fit` measures against: a constant map gives diffuse = L and specular =
+ * the GGX albedo times L; inside a box, a narrow lobe sees the box's radiance. */
+static void t_env_reference(void)
+{
+    static const float L[3] = {1.0f, 2.0f, 0.5f};
+    static const double rough[3] = {0.1, 0.3, 0.6};
+    ltc_image map = image_of(map_px, MW, MH);
+    ltc__ref_env env;
+    ltc_arena a;
+    ltc_error err;
+    uint32_t p;
+    int r, c, vi;
+    for (p = 0; p < MW * MH; p++)
+        map_px[3 * p] = L[0], map_px[3 * p + 1] = L[1], map_px[3 * p + 2] = L[2];
+    ltc_arena_init(&a, mem_at(0), ltc__ref_env_bytes(MW, MH));
+    CHECK_MSG(ltc__ref_env_init(&env, &map, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_EQ_INT(ltc_arena_high_water(&a), ltc__ref_env_bytes(MW, MH));
+    for (vi = 0; vi < 2; vi++) {
+        double n[3] = {0.3, -0.5, 0.81}, v[3], len = sqrt(0.09 + 0.25 + 0.81 * 0.81), d[3], s[3];
+        for (c = 0; c < 3; c++)
+            n[c] = (double)(float)(n[c] / len); /* as a float normal arrives: not unit in double */
+        v[0] = n[0], v[1] = n[1], v[2] = n[2];
+        if (vi) /* 45 degrees off the normal */
+            v[0] = n[0] + 0.5 * n[2], v[2] = n[2] - 0.5 * n[0];
+        ltc__ref_env_diffuse(&env, n, d);
+        for (c = 0; c < 3; c++)
+            CHECK_NEAR(d[c], L[c], 0.0, 1e-4);
+        for (r = 0; r < 3; r++) {
+            double fa, cv;
+            len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            cv = (v[0] * n[0] + v[1] * n[1] + v[2] * n[2]) / len;
+            ltc_ggx_albedo_d(ltc_ggx_alpha_d(rough[r]), cv, 64, &fa, NULL);
+            ltc__ref_env_specular(&env, n, v, rough[r], 1024, 99u, s);
+            for (c = 0; c < 3; c++)
+                CHECK_MSG(fabs(s[c] - fa * L[c]) <= 5e-3 * fa * L[c], "roughness %.1f view %d: %g vs %g", rough[r], vi,
+                          s[c], fa * L[c]);
+        }
+    }
+    /* the box: a normal at its centre, normal incidence, roughness 0.1 sees the box */
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    CHECK(ltc__ref_env_init(&env, &map, &a, &err) == LTC_OK);
+    {
+        double n[3] = {cos(0.55) * cos(0.6), cos(0.55) * sin(0.6), sin(0.55)}, s[3], fa, sky[3];
+        float nf[3], rgb[3];
+        nf[0] = (float)n[0], nf[1] = (float)n[1], nf[2] = (float)n[2];
+        n[0] = nf[0], n[1] = nf[1], n[2] = nf[2]; /* a float normal, as ltcir light-fit has */
+        smooth_sky(nf, rgb); /* the box's pixels: the sky there (nearly constant over the lobe) plus the box */
+        sky[0] = rgb[0] + 8.0, sky[1] = rgb[1] + 7.0, sky[2] = rgb[2] + 6.0;
+        ltc_ggx_albedo_d(ltc_ggx_alpha_d(0.1), 1.0, 64, &fa, NULL);
+        ltc__ref_env_specular(&env, n, n, 0.1, 1024, 5u, s);
+        for (c = 0; c < 3; c++)
+            CHECK_MSG(fabs(s[c] - fa * sky[c]) <= 0.03 * fa * sky[c], "box: %g vs %g", s[c], fa * sky[c]);
+    }
+}
+#  define ENV_REF_CASE , {"env_reference", t_env_reference}
+#else
+#  define ENV_REF_CASE
+#endif
+
 LTC_TEST_MAIN({"recover", t_recover}, {"nonnegative", t_nonnegative}, {"error_falls_level", t_error_falls_level},
               {"error_falls_budget", t_error_falls_budget}, {"refine_conforming", t_refine_conforming},
-              {"workers", t_workers}, {"sizes", t_sizes}, {"bad_input", t_bad_input})
+              {"workers", t_workers}, {"sizes", t_sizes}, {"bad_input", t_bad_input} ENV_REF_CASE)

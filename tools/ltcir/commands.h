@@ -16,6 +16,8 @@ int cmd_budget(int argc, char **argv);
 int cmd_integrate(int argc, char **argv);
 /* plugins (issue 5) */
 int cmd_info(int argc, char **argv);
+/* light fitting (plugins and core's double references) */
+int cmd_light_fit(int argc, char **argv);
 /* mapper (issue 4) */
 int cmd_mapper(int argc, char **argv);
 int cmd_mapper_report(int argc, char **argv);

@@ -15,6 +15,9 @@ static const cli_command commands[] = {
     {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
 #endif
     /* mapper (issue 4) */
+#ifdef LTC_CLI_HAVE_LIGHT_FIT
+    {"light-fit", "fit a gradation light to an equirectangular EXR (--level N | --budget K), with --report", cmd_light_fit},
+#endif
 #ifdef LTC_CLI_HAVE_MAPPER
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
     {"mapper-report", "DESIGN 5 lobe error of the MLP and LUT mappers, side by side", cmd_mapper_report},

@@ -1,0 +1,496 @@
+/* ltcir light-fit -- fit a gradation light to an equirectangular EXR (ltcir/light_fit.h): a uniform icosphere
+ * level or an adaptive mesh under a triangle budget, and measure it:
+ *   fit error       the light rendered back to the map's size (4 x 4 samples a pixel) against the map:
+ *                   relative RMS (solid-angle weighted, RGB) and the largest pixel error;
+ *   rendered error  a sphere of --normals normals (a Fibonacci lattice, each seen along its normal) shaded with
+ *                   ltc_shade_point under the fitted light -- diffuse (Lambert, base 1) and GGX specular at
+ *                   roughness 0.1 / 0.3 / 0.6 (metallic 1, base 1) -- against double-precision references of
+ *                   the same shading under the true map (core/ref/env_ref.h: the exact pixel sum for diffuse,
+ *                   MIS of the GGX lobe and the map for specular): relative RMS over the normals.
+ * --report runs the table: levels 1-4 and budgets 320, 1280, 5120. --floor splits the specular error: the
+ * references under the fitted light (rendered to the map's size) against the true map's is the light's share,
+ * the LTC shading against that reference is the LTC lobe's. A thin client: the maths are in the library. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../common/tool.h"
+#include "commands.h"
+#include "ltcir/light_fit.h"
+#include "ltcir/ltcir.h"
+#include "ltcir/plugin_all.h"
+#include "ltcir/plugin_file.h"
+#include "ltcir/shade.h"
+#include "ref/env_ref.h"
+
+#define N_ROUGH 3
+static const float roughness[N_ROUGH] = {0.1f, 0.3f, 0.6f};
+
+typedef struct lf_ctx {
+    const ltc_image *env;
+    ltc_gradation_model model;
+    unsigned subsamples, samples, start_level;
+    float growth;
+    size_t n;                 /* normals */
+    float *normal, *view;     /* 3 n */
+    double *ref_d, *ref_s;    /* the true map's references: 3 n, 3 n N_ROUGH */
+    const ltc_port *port;
+    ltc_mapper mapper;
+    int floor;
+} lf_ctx;
+
+typedef struct lf_row {
+    uint32_t triangles;
+    double fit_s;
+    ltc_light_fit_stats fit;
+    ltc_equirect_error map;
+    double diffuse, spec[N_ROUGH];         /* relative RMS against the true map's references */
+    double spec_light[N_ROUGH], spec_ltc[N_ROUGH]; /* --floor */
+} lf_row;
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: ltcir light-fit --env FILE.exr [--level N | --budget K] [--model affine|linear|both]\n"
+               "         [--out light.exr] [--report] [--floor] [--threads N] [--subsamples S] [--normals N]\n"
+               "         [--samples N] [--start-level L] [--growth G] [--ref-check]\n"
+               "  --level N     uniform icosphere level 0..6 (default 3)\n"
+               "  --budget K    adaptive refinement under K triangles\n"
+               "  --report      the table: levels 1-4, budgets 320, 1280, 5120\n"
+               "  --normals N   test-sphere normals (default 2000; 0: no rendered error)\n"
+               "  --samples N   reference MIS samples per strategy and point (default 1024)\n"
+               "  --ref-check   run the specular reference twice (two seeds) and print its noise\n");
+}
+
+/* sqrt(sum |a - b|^2 / sum |b|^2) over n RGB triples (a float, b double) */
+static double rel_rms(const float *a, size_t stride_a, const double *b, size_t stride_b, size_t n)
+{
+    double e = 0.0, m = 0.0;
+    size_t i;
+    int c;
+    for (i = 0; i < n; i++)
+        for (c = 0; c < 3; c++) {
+            double d = (double)a[i * stride_a + (size_t)c] - b[i * stride_b + (size_t)c];
+            e += d * d, m += b[i * stride_b + (size_t)c] * b[i * stride_b + (size_t)c];
+        }
+    return m > 0.0 ? sqrt(e / m) : 0.0;
+}
+
+static double rel_rms_dd(const double *a, const double *b, size_t stride, size_t n)
+{
+    double e = 0.0, m = 0.0;
+    size_t i;
+    int c;
+    for (i = 0; i < n; i++)
+        for (c = 0; c < 3; c++) {
+            double d = a[i * stride + (size_t)c] - b[i * stride + (size_t)c];
+            e += d * d, m += b[i * stride + (size_t)c] * b[i * stride + (size_t)c];
+        }
+    return m > 0.0 ? sqrt(e / m) : 0.0;
+}
+
+/* references (diffuse, specular) of an image for the context's normals */
+static int references(const lf_ctx *c, const ltc_image *map, uint64_t seed, double *d, double *s)
+{
+    tool_arena ta;
+    ltc__ref_env env;
+    ltc_error err;
+    int rc = 1;
+    if (tool_arena_init(&ta, ltc__ref_env_bytes(map->width, map->height) + LTC_ARENA_BASE_ALIGN))
+        return 1;
+    if (ltc__ref_env_init(&env, map, &ta.arena, &err) != LTC_OK)
+        fprintf(stderr, "ltcir light-fit: reference: %s\n", err.message);
+    else if (ltc__ref_env_shade(&env, c->n, c->normal, c->view, roughness, N_ROUGH, c->samples, seed, c->port, d, s) !=
+             LTC_OK)
+        fprintf(stderr, "ltcir light-fit: reference: the port failed\n");
+    else
+        rc = 0;
+    tool_arena_free(&ta);
+    return rc;
+}
+
+/* Fit one configuration (level, or budget > 0) and measure it. out_path: write the light rendered to the map's
+ * size. */
+static int run_config(lf_ctx *c, unsigned level, uint32_t budget, const char *out_path, ltc_registry *reg,
+                      lf_row *row)
+{
+    const ltc_image *env = c->env;
+    uint32_t vc, tc;
+    size_t need, pts = c->n * N_ROUGH;
+    tool_arena ta;
+    ltc_light light;
+    ltc_light_mesh mesh;
+    ltc_asset img;
+    ltc_error err;
+    double t0;
+    int rc = 1, k;
+    float *arr[LTC_SHADE_POINT_ARRAYS], *dif = NULL;
+    memset(row, 0, sizeof *row);
+    if (budget) {
+        ltc_light_refine_capacity(budget, &vc, &tc);
+    } else {
+        vc = (uint32_t)ltc_icosphere_vertices(level);
+        tc = (uint32_t)ltc_icosphere_triangles(level);
+    }
+    /* one arena for everything, in sequence: an upper bound of the peak */
+    need = ltc_light_bytes(vc, tc) + LTC_ARENA_BASE_ALIGN;
+    need += budget ? ltc_light_refine_bytes(env->width, env->height, c->subsamples, budget)
+                   : ltc_light_fit_bytes(env->width, env->height, c->subsamples, vc, tc);
+    need += ltc_image_bytes(env->width, env->height, 4) + ltc_light_to_equirect_bytes(tc, env->width, env->height, 4);
+    need += ltc_light_mesh_bytes(tc) + ltc_shade_batch_bytes(pts, tc, ltc_port_workers(c->port)) +
+            ltc_shade_scratch_bytes(tc) + (LTC_SHADE_POINT_ARRAYS + 1) * (pts * sizeof(float) + 64u) + 65536u;
+    if (tool_arena_init(&ta, need))
+        return 1;
+    ltc_error_clear(&err);
+    if (ltc_light_alloc(&light, vc, tc, c->model, &ta.arena, &err) != LTC_OK)
+        goto fail;
+    t0 = tool_seconds();
+    if (budget) {
+        ltc_light_refine_options ro;
+        ltc_light_refine_stats rs;
+        ltc_light_refine_options_init(&ro);
+        ro.fit.subsamples = c->subsamples;
+        ro.start_level = c->start_level;
+        ro.growth = c->growth;
+        if (ltc_light_fit_adaptive(&light, env, budget, &ro, c->port, &ta.arena, NULL, &rs, &err) != LTC_OK)
+            goto fail;
+        row->fit = rs.fit;
+    } else {
+        ltc_light_fit_options o;
+        ltc_light_fit_options_init(&o);
+        o.subsamples = c->subsamples;
+        if (ltc_light_set_icosphere(&light, level, &err) != LTC_OK ||
+            ltc_light_fit(&light, env, &o, c->port, &ta.arena, NULL, &row->fit, &err) != LTC_OK)
+            goto fail;
+    }
+    row->fit_s = tool_seconds() - t0;
+    row->triangles = light.triangle_count;
+    /* the fit error: the light rendered back */
+    memset(&img, 0, sizeof img);
+    img.kind = LTC_ASSET_IMAGE;
+    if (ltc_image_alloc(&img.image, &ta.arena, env->width, env->height, 4, &err) != LTC_OK ||
+        ltc_light_to_equirect(&light, 4, c->port, &ta.arena, &img.image, &err) != LTC_OK ||
+        ltc_equirect_compare(&img.image, env, &row->map, &err) != LTC_OK)
+        goto fail;
+    if (out_path) {
+        ltc_write_options wo;
+        memset(&wo, 0, sizeof wo);
+        wo.version = LTC_PLUGIN_ABI_VERSION;
+        wo.pixel_type = LTC_PIXEL_FLOAT;
+        if (ltc_write_file(reg, "exr", &img, &wo, out_path, &err) != LTC_OK)
+            goto fail;
+        printf("wrote %s\n", out_path);
+    }
+    if (c->n == 0) {
+        rc = 0;
+        goto done;
+    }
+    /* the rendered error */
+    if (ltc_light_mesh_alloc(&mesh, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
+        ltc_light_to_mesh(&light, &mesh, light.triangle_count, &err) != LTC_OK)
+        goto fail;
+    for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
+        if (ltc_arena_alloc_array(&ta.arena, pts, sizeof(float), 0, (void **)&arr[k]) != LTC_OK)
+            goto nomem;
+    if (ltc_arena_alloc_array(&ta.arena, c->n * 3u, sizeof(float), 0, (void **)&dif) != LTC_OK)
+        goto nomem;
+    {
+        ltc_shade_points sp;
+        size_t i, r;
+        ltc_simd_backend be = ltc_simd_best();
+        ltc_arena scratch;
+        for (i = 0; i < c->n; i++)
+            for (r = 0; r < N_ROUGH; r++) {
+                size_t q = i * N_ROUGH + r;
+                for (k = 0; k < 3; k++) {
+                    arr[k][q] = c->normal[3 * i + (size_t)k];
+                    arr[3 + k][q] = c->view[3 * i + (size_t)k];
+                    arr[6 + k][q] = 1.0f;
+                }
+                arr[9][q] = roughness[r];
+                arr[10][q] = 1.0f;
+            }
+        ltc_shade_points_bind(&sp, pts, arr);
+        if (ltc_shade_batch(&c->mapper, &mesh, be, &sp, c->port, &ta.arena, &err) != LTC_OK)
+            goto fail;
+        /* the diffuse term (the same for any roughness): ltc_shade_point's terms */
+        if (ltc_arena_split(&ta.arena, ltc_shade_scratch_bytes(mesh.triangle_count), &scratch) != LTC_OK)
+            goto nomem;
+        for (i = 0; i < c->n; i++) {
+            ltc_surface m = {{1.0f, 1.0f, 1.0f}, 0.5f, 0.0f};
+            ltc_shade_terms t;
+            float rgb[3];
+            if (ltc_shade_point(&c->mapper, &mesh, be, &c->normal[3 * i], &c->view[3 * i], &m, &scratch, rgb, &t,
+                                &err) != LTC_OK)
+                goto fail;
+            memcpy(&dif[3 * i], t.diffuse, sizeof t.diffuse);
+        }
+        row->diffuse = rel_rms(dif, 3, c->ref_d, 3, c->n);
+        for (r = 0; r < N_ROUGH; r++) {
+            double e = 0.0, mm = 0.0;
+            for (i = 0; i < c->n; i++)
+                for (k = 0; k < 3; k++) {
+                    double ref = c->ref_s[(i * N_ROUGH + r) * 3u + (size_t)k];
+                    double d = (double)sp.rgb[k][i * N_ROUGH + r] - ref;
+                    e += d * d, mm += ref * ref;
+                }
+            row->spec[r] = mm > 0.0 ? sqrt(e / mm) : 0.0;
+        }
+        if (c->floor) { /* the references under the fitted light, rendered to the map's size */
+            double *fd = (double *)malloc(c->n * 3u * sizeof(double)), *fs = (double *)malloc(pts * 3u * sizeof(double));
+            if (!fd || !fs || references(c, &img.image, 0x5eedULL, fd, fs)) {
+                free(fd), free(fs);
+                goto done;
+            }
+            for (r = 0; r < N_ROUGH; r++) {
+                double e = 0.0, mm = 0.0, el = 0.0, ml = 0.0;
+                for (i = 0; i < c->n; i++)
+                    for (k = 0; k < 3; k++) {
+                        size_t q = (i * N_ROUGH + r) * 3u + (size_t)k;
+                        double d = fs[q] - c->ref_s[q], dl = (double)sp.rgb[k][i * N_ROUGH + r] - fs[q];
+                        e += d * d, mm += c->ref_s[q] * c->ref_s[q];
+                        el += dl * dl, ml += fs[q] * fs[q];
+                    }
+                row->spec_light[r] = mm > 0.0 ? sqrt(e / mm) : 0.0;
+                row->spec_ltc[r] = ml > 0.0 ? sqrt(el / ml) : 0.0;
+            }
+            free(fd), free(fs);
+        }
+    }
+    rc = 0;
+    goto done;
+nomem:
+    fprintf(stderr, "ltcir light-fit: arena sizing is wrong (internal error)\n");
+    goto done;
+fail:
+    fprintf(stderr, "ltcir light-fit: %s\n", err.message);
+done:
+    tool_arena_free(&ta);
+    return rc;
+}
+
+static void pct(char *b, size_t n, double x) { snprintf(b, n, "%.3g %%", 100.0 * x); }
+
+static void print_header(const lf_ctx *c)
+{
+    printf("| light | model | triangles | fit s | sweeps | map rel RMS | max pixel (rel) |");
+    if (c->n)
+        printf(" diffuse | spec 0.1 | spec 0.3 | spec 0.6 |");
+    if (c->floor)
+        printf(" light 0.1 / 0.3 / 0.6 | LTC 0.1 / 0.3 / 0.6 |");
+    printf("\n|---|---|---|---|---|---|---|");
+    if (c->n)
+        printf("---|---|---|---|");
+    if (c->floor)
+        printf("---|---|");
+    printf("\n");
+}
+
+static void print_row(const lf_ctx *c, const char *name, const lf_row *r)
+{
+    char a[32], b[32], d[32], s0[32], s1[32], s2[32];
+    pct(a, sizeof a, r->map.rms_relative);
+    pct(b, sizeof b, r->map.max_relative);
+    printf("| %s | %s | %u | %.3f | %u%s | %s | %s |", name, c->model == LTC_GRADATION_AFFINE ? "affine" : "linear",
+           r->triangles, r->fit_s, r->fit.sweeps, r->fit.converged ? "" : " (not converged)", a, b);
+    if (c->n) {
+        pct(d, sizeof d, r->diffuse);
+        pct(s0, sizeof s0, r->spec[0]);
+        pct(s1, sizeof s1, r->spec[1]);
+        pct(s2, sizeof s2, r->spec[2]);
+        printf(" %s | %s | %s | %s |", d, s0, s1, s2);
+    }
+    if (c->floor)
+        printf(" %.3g / %.3g / %.3g %% | %.3g / %.3g / %.3g %% |", 100.0 * r->spec_light[0], 100.0 * r->spec_light[1],
+               100.0 * r->spec_light[2], 100.0 * r->spec_ltc[0], 100.0 * r->spec_ltc[1], 100.0 * r->spec_ltc[2]);
+    printf("\n");
+    fflush(stdout);
+}
+
+int cmd_light_fit(int argc, char **argv)
+{
+    const char *env_path = NULL, *out_path = NULL;
+    unsigned long level = 3, budget = 0, threads = 0, subsamples = 0, normals = 2000, samples = 1024, start = 0;
+    int report = 0, have_level = 0, ref_check = 0, i, models = 1, rc = 1, m;
+    double growth = 1.5;
+    ltc_gradation_model model = LTC_GRADATION_AFFINE;
+    ltc_registry reg;
+    ltc_asset env;
+    tool_arena env_arena;
+    tool_port tp;
+    ltc_error err;
+    lf_ctx c;
+    memset(&c, 0, sizeof c);
+    c.start_level = LTC_LIGHT_REFINE_AUTO_LEVEL;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int more = i + 1 < argc;
+        if (!strcmp(a, "--env") && more) {
+            env_path = argv[++i];
+        } else if (!strcmp(a, "--out") && more) {
+            out_path = argv[++i];
+        } else if (!strcmp(a, "--level") && more) {
+            if (tool_parse_uint(argv[++i], 0, LTC_ICOSPHERE_MAX_SUBDIV, &level))
+                return fprintf(stderr, "ltcir light-fit: --level takes 0..%u\n", LTC_ICOSPHERE_MAX_SUBDIV), 2;
+            have_level = 1;
+        } else if (!strcmp(a, "--budget") && more) {
+            if (tool_parse_uint(argv[++i], 20, 1ul << 22, &budget))
+                return fprintf(stderr, "ltcir light-fit: --budget takes 20..4194304\n"), 2;
+        } else if (!strcmp(a, "--model") && more) {
+            const char *v = argv[++i];
+            if (!strcmp(v, "affine"))
+                model = LTC_GRADATION_AFFINE;
+            else if (!strcmp(v, "linear"))
+                model = LTC_GRADATION_LINEAR;
+            else if (!strcmp(v, "both"))
+                models = 2;
+            else
+                return fprintf(stderr, "ltcir light-fit: --model takes affine, linear or both\n"), 2;
+        } else if (!strcmp(a, "--threads") && more) {
+            if (tool_parse_uint(argv[++i], 0, 256, &threads))
+                return fprintf(stderr, "ltcir light-fit: --threads takes 0..256\n"), 2;
+        } else if (!strcmp(a, "--subsamples") && more) {
+            if (tool_parse_uint(argv[++i], 0, LTC_LIGHT_FIT_MAX_SUBSAMPLES, &subsamples))
+                return fprintf(stderr, "ltcir light-fit: --subsamples takes 0..%u\n", LTC_LIGHT_FIT_MAX_SUBSAMPLES), 2;
+        } else if (!strcmp(a, "--normals") && more) {
+            if (tool_parse_uint(argv[++i], 0, 1000000, &normals))
+                return fprintf(stderr, "ltcir light-fit: --normals takes 0..1000000\n"), 2;
+        } else if (!strcmp(a, "--samples") && more) {
+            if (tool_parse_uint(argv[++i], 1, 1ul << 24, &samples))
+                return fprintf(stderr, "ltcir light-fit: --samples takes 1..16777216\n"), 2;
+        } else if (!strcmp(a, "--start-level") && more) {
+            if (tool_parse_uint(argv[++i], 0, LTC_ICOSPHERE_MAX_SUBDIV, &start))
+                return fprintf(stderr, "ltcir light-fit: --start-level takes 0..%u\n", LTC_ICOSPHERE_MAX_SUBDIV), 2;
+            c.start_level = (unsigned)start;
+        } else if (!strcmp(a, "--growth") && more) {
+            if (tool_parse_floats(argv[++i], &growth, 1) || !(growth > 1.0))
+                return fprintf(stderr, "ltcir light-fit: --growth takes a number > 1\n"), 2;
+        } else if (!strcmp(a, "--report")) {
+            report = 1;
+        } else if (!strcmp(a, "--floor")) {
+            c.floor = 1;
+        } else if (!strcmp(a, "--ref-check")) {
+            ref_check = 1;
+        } else {
+            usage(!strcmp(a, "--help") || !strcmp(a, "-h") ? stdout : stderr);
+            return !strcmp(a, "--help") || !strcmp(a, "-h") ? 0 : 2;
+        }
+    }
+    if (!env_path || (have_level && budget) || (report && (have_level || budget || out_path))) {
+        fprintf(stderr, "ltcir light-fit: %s\n", !env_path ? "--env is required"
+                                                : report   ? "--report runs its own levels and budgets (no --level, --budget, --out)"
+                                                           : "--level or --budget, not both");
+        usage(stderr);
+        return 2;
+    }
+    if (c.floor && normals == 0)
+        return fprintf(stderr, "ltcir light-fit: --floor needs --normals > 0\n"), 2;
+    ltc_error_clear(&err);
+    ltc_registry_init(&reg);
+    if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir light-fit: plugins: %s\n", err.message);
+        return 1;
+    }
+    if (tool_arena_init(&env_arena, (size_t)1 << 30))
+        return 1;
+    if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK || env.kind != LTC_ASSET_IMAGE) {
+        fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
+        tool_arena_free(&env_arena);
+        return 1;
+    }
+    if (tool_port_start(&tp, (unsigned)threads)) {
+        tool_arena_free(&env_arena);
+        return 1;
+    }
+    c.env = &env.image;
+    c.subsamples = subsamples ? (unsigned)subsamples : ltc_light_fit_default_subsamples(env.image.width);
+    c.samples = (unsigned)samples;
+    c.growth = (float)growth;
+    c.n = normals;
+    c.port = &tp.port;
+    if (ltc_equirect_check(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
+        fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message);
+        goto out;
+    }
+    printf("map %s: %ux%u, %u x %u sub-samples a pixel, %u workers, SIMD %s\n", env_path, c.env->width, c.env->height,
+           c.subsamples, c.subsamples, ltc_port_workers(c.port), ltc_simd_name(ltc_simd_best()));
+    if (c.n) { /* the test sphere and the true map's references */
+        size_t k;
+        double t0 = tool_seconds();
+        c.normal = (float *)malloc(c.n * 3u * sizeof(float));
+        c.view = (float *)malloc(c.n * 3u * sizeof(float));
+        c.ref_d = (double *)malloc(c.n * 3u * sizeof(double));
+        c.ref_s = (double *)malloc(c.n * 3u * N_ROUGH * sizeof(double));
+        if (!c.normal || !c.view || !c.ref_d || !c.ref_s) {
+            fprintf(stderr, "ltcir light-fit: out of memory\n");
+            goto out;
+        }
+        for (k = 0; k < c.n; k++) { /* Fibonacci lattice: uniform over the sphere */
+            double z = 1.0 - 2.0 * ((double)k + 0.5) / (double)c.n, r = sqrt(1.0 - z * z);
+            double phi = (double)k * 2.39996322972865332;
+            c.normal[3 * k] = c.view[3 * k] = (float)(r * cos(phi));
+            c.normal[3 * k + 1] = c.view[3 * k + 1] = (float)(r * sin(phi));
+            c.normal[3 * k + 2] = c.view[3 * k + 2] = (float)z;
+        }
+        if (references(&c, c.env, 0x1234ULL, c.ref_d, c.ref_s))
+            goto out;
+        printf("references: %zu normals (views along the normals), diffuse by the pixel sum, specular by MIS of %u lobe + "
+               "%u map samples: %.2f s\n", c.n, c.samples, c.samples, tool_seconds() - t0);
+        if (ref_check) {
+            double *d2 = (double *)malloc(c.n * 3u * sizeof(double)), *s2 = (double *)malloc(c.n * 3u * N_ROUGH * sizeof(double));
+            unsigned r;
+            if (!d2 || !s2 || references(&c, c.env, 0x9876ULL, d2, s2)) {
+                free(d2), free(s2);
+                goto out;
+            }
+            for (r = 0; r < N_ROUGH; r++) /* two independent estimates: one's noise is their difference / sqrt 2 */
+                printf("reference noise, specular roughness %.1f: %.3g %% relative RMS\n", (double)roughness[r],
+                       100.0 * rel_rms_dd(s2 + 3 * r, c.ref_s + 3 * r, 3 * N_ROUGH, c.n) / sqrt(2.0));
+            free(d2), free(s2);
+        }
+    }
+    if (report)
+        printf("\n");
+    for (m = 0; m < models; m++) {
+        c.model = models == 2 ? (m == 0 ? LTC_GRADATION_AFFINE : LTC_GRADATION_LINEAR) : model;
+        if (m == 0)
+            print_header(&c);
+        if (report) {
+            static const uint32_t budgets[] = {320, 1280, 5120};
+            unsigned l;
+            size_t b;
+            for (l = 1; l <= 4; l++) {
+                lf_row row;
+                char name[32];
+                if (run_config(&c, l, 0, NULL, &reg, &row))
+                    goto out;
+                snprintf(name, sizeof name, "level %u", l);
+                print_row(&c, name, &row);
+            }
+            for (b = 0; b < 3; b++) {
+                lf_row row;
+                char name[32];
+                if (run_config(&c, 0, budgets[b], NULL, &reg, &row))
+                    goto out;
+                snprintf(name, sizeof name, "adaptive %u", budgets[b]);
+                print_row(&c, name, &row);
+            }
+        } else {
+            lf_row row;
+            char name[32];
+            if (run_config(&c, (unsigned)level, (uint32_t)budget, m == models - 1 ? out_path : NULL, &reg, &row))
+                goto out;
+            if (budget)
+                snprintf(name, sizeof name, "adaptive %lu", budget);
+            else
+                snprintf(name, sizeof name, "level %lu", level);
+            print_row(&c, name, &row);
+        }
+    }
+    rc = 0;
+out:
+    free(c.normal), free(c.view), free(c.ref_d), free(c.ref_s);
+    tool_port_stop(&tp);
+    tool_arena_free(&env_arena);
+    return rc;
+}
