@@ -618,29 +618,39 @@ static void solve(fit_ws *ws, const ltc_light *l, const ltc_light_fit_options *o
             }
         }
     }
+    /* A value's change is measured against the magnitude of the terms of its update,
+     * (|b_i| + sum_j |N_ij x_j|) / N_ii >= |x_i|: relative to its own size where it dominates its row, and to what
+     * its neighbours feed in where they do (a dim vertex beside a sun), which is as far as float rounding lets the
+     * update settle. */
     st->converged = 0;
     for (sweep = 0; sweep < o->max_sweeps; sweep++) {
-        float top = 0.0f;
         change = 0.0f;
         for (i = 0; i < V; i++) {
-            float s0 = ws->b[3 * i], s1 = ws->b[3 * i + 1], s2 = ws->b[3 * i + 2], d = ws->diag[i], nx[3];
+            float s[3], m[3], d = ws->diag[i];
+            for (ch = 0; ch < 3; ch++) {
+                s[ch] = ws->b[3 * i + (uint32_t)ch];
+                m[ch] = fabsf(s[ch]);
+            }
             for (q = ws->rowptr[i]; q < ws->rowptr[i + 1]; q++) {
                 const float a = ws->val[q], *xj = &ws->x[3 * ws->col[q]];
-                s0 -= a * xj[0], s1 -= a * xj[1], s2 -= a * xj[2];
-            }
-            if (d > 0.0f) {
-                nx[0] = s0 / d, nx[1] = s1 / d, nx[2] = s2 / d;
-            } else {
-                nx[0] = nx[1] = nx[2] = 0.0f;
+                for (ch = 0; ch < 3; ch++) {
+                    float t = a * xj[ch];
+                    s[ch] -= t;
+                    m[ch] += fabsf(t);
+                }
             }
             for (ch = 0; ch < 3; ch++) {
-                float x = nx[ch] > 0.0f ? nx[ch] : 0.0f, dx = fabsf(x - ws->x[3 * i + (uint32_t)ch]);
-                change = dx > change ? dx : change;
-                top = x > top ? x : top;
+                float x = d > 0.0f ? s[ch] / d : 0.0f, dx, scale;
+                x = x > 0.0f ? x : 0.0f; /* NaN too */
+                dx = fabsf(x - ws->x[3 * i + (uint32_t)ch]);
+                scale = d > 0.0f ? m[ch] / d : 0.0f;
+                if (dx > 0.0f) {
+                    float rel = scale > 0.0f ? dx / scale : 1.0f;
+                    change = rel > change ? rel : change;
+                }
                 ws->x[3 * i + (uint32_t)ch] = x;
             }
         }
-        change = top > 0.0f ? change / top : change;
         if (change <= o->tolerance) {
             st->converged = 1;
             sweep++;
@@ -788,10 +798,11 @@ static unsigned auto_level(uint32_t budget)
 static size_t refine_bytes(const grid *g, uint32_t vcap, uint32_t tcap)
 {
     size_t off = cost_add(0, (size_t)tcap * 3u, sizeof(uint32_t)); /* neighbours */
-    off = cost_add(off, tcap, 1);                                   /* split this round */
+    off = cost_add(off, tcap, 1);                                   /* split flags */
     off = cost_add(off, tcap, sizeof(float));                       /* scores */
-    off = cost_add(off, tcap, sizeof(uint32_t));                    /* order */
-    off = cost_add(off, tcap, sizeof(uint32_t));                    /* merge buffer */
+    off = cost_add(off, tcap, sizeof(float));                       /* solid angles */
+    off = cost_add(off, tcap, sizeof(uint32_t));                    /* the heap */
+    off = cost_add(off, tcap, sizeof(uint32_t));                    /* heap positions */
     return ws_bytes(off, g, vcap, tcap);
 }
 
@@ -805,13 +816,73 @@ size_t ltc_light_refine_bytes(uint32_t width, uint32_t height, unsigned subsampl
     return refine_bytes(&g, vcap, tcap);
 }
 
+/* The triangles a round may split, most residual first (ties: lower index), in a binary max-heap with each
+ * triangle's position (HEAP_NONE: not in it). */
+#define HEAP_NONE 0xffffffffu
+
 typedef struct refiner {
     ltc_light *l;
     uint32_t *nbr;         /* nbr[3 t + k]: the triangle across edge k (from vertex k to vertex k + 1) */
-    unsigned char *split;  /* set when a triangle (index) was split this round */
+    unsigned char *split;  /* set when a bisection changes a triangle (index) */
+    float *score;          /* residual energy, halved for each child of a bisection until the next fit */
+    float *area;           /* solid angle */
+    uint32_t *heap, *pos, heap_n;
+    float min_area;
     uint32_t tmax;
     uint32_t bisections;
 } refiner;
+
+static int heap_before(const refiner *R, uint32_t a, uint32_t b)
+{
+    return R->score[a] > R->score[b] || (R->score[a] == R->score[b] && a < b);
+}
+
+static void heap_set(refiner *R, uint32_t i, uint32_t t)
+{
+    R->heap[i] = t;
+    R->pos[t] = i;
+}
+
+static void heap_sift(refiner *R, uint32_t i)
+{
+    uint32_t t = R->heap[i];
+    while (i > 0 && heap_before(R, t, R->heap[(i - 1) / 2])) {
+        heap_set(R, i, R->heap[(i - 1) / 2]);
+        i = (i - 1) / 2;
+    }
+    for (;;) {
+        uint32_t c = 2 * i + 1;
+        if (c >= R->heap_n)
+            break;
+        if (c + 1 < R->heap_n && heap_before(R, R->heap[c + 1], R->heap[c]))
+            c++;
+        if (!heap_before(R, R->heap[c], t))
+            break;
+        heap_set(R, i, R->heap[c]);
+        i = c;
+    }
+    heap_set(R, i, t);
+}
+
+/* put t in, move it, or take it out, as its score and size now say */
+static void heap_refresh(refiner *R, uint32_t t)
+{
+    int want = R->area[t] > R->min_area && R->score[t] > 0.0f;
+    uint32_t i = R->pos[t];
+    if (want && i == HEAP_NONE) {
+        heap_set(R, R->heap_n++, t);
+        heap_sift(R, R->heap_n - 1);
+    } else if (want) {
+        heap_sift(R, i);
+    } else if (i != HEAP_NONE) {
+        uint32_t last = R->heap[--R->heap_n];
+        R->pos[t] = HEAP_NONE;
+        if (last != t) {
+            heap_set(R, i, last);
+            heap_sift(R, i);
+        }
+    }
+}
 
 static float edge_len2(const ltc_light *l, uint32_t a, uint32_t b)
 {
@@ -865,12 +936,15 @@ static void set_nbr_back(refiner *R, uint32_t u, uint32_t from, uint32_t to)
 }
 
 static void put_tri(refiner *R, uint32_t t, uint32_t a, uint32_t b, uint32_t c, uint32_t nab, uint32_t nbc,
-                    uint32_t nca)
+                    uint32_t nca, float score)
 {
+    const float *d = R->l->direction;
     uint32_t *v = &R->l->triangles[3 * t], *n = &R->nbr[3 * t];
     v[0] = a, v[1] = b, v[2] = c;
     n[0] = nab, n[1] = nbc, n[2] = nca;
     R->split[t] = 1;
+    R->score[t] = score;
+    R->area[t] = ltc_sph_solid_angle(&d[3 * a], &d[3 * b], &d[3 * c]);
 }
 
 /* Split the edge k1 of t1 (a -> b), shared with t2 (b -> a at its edge k2), at m = normalize(a + b):
@@ -883,7 +957,7 @@ static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
     uint32_t nbc = R->nbr[3 * t1 + (uint32_t)(k1 + 1) % 3], nca = R->nbr[3 * t1 + (uint32_t)(k1 + 2) % 3];
     uint32_t nad = R->nbr[3 * t2 + (uint32_t)(k2 + 1) % 3], ndb = R->nbr[3 * t2 + (uint32_t)(k2 + 2) % 3];
     uint32_t m = l->vertex_count++, n1 = l->triangle_count, n2 = n1 + 1u;
-    float s[3];
+    float s[3], h1 = 0.5f * R->score[t1], h2 = 0.5f * R->score[t2];
     int k;
     l->triangle_count += 2u;
     for (k = 0; k < 3; k++) {
@@ -891,12 +965,17 @@ static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
         l->radiance[3 * m + (uint32_t)k] = 0.5f * (l->radiance[3 * a + (uint32_t)k] + l->radiance[3 * b + (uint32_t)k]);
     }
     ltc__normalize3(s, &l->direction[3 * m]); /* a and b are not antipodal: they share a triangle */
-    put_tri(R, t1, a, m, c, n2, n1, nca);
-    put_tri(R, n1, m, b, c, t2, nbc, t1);
-    put_tri(R, t2, b, m, d, n1, n2, ndb);
-    put_tri(R, n2, m, a, d, t1, nad, t2);
+    put_tri(R, t1, a, m, c, n2, n1, nca, h1);
+    put_tri(R, n1, m, b, c, t2, nbc, t1, h1);
+    put_tri(R, t2, b, m, d, n1, n2, ndb, h2);
+    put_tri(R, n2, m, a, d, t1, nad, t2, h2);
     set_nbr_back(R, nbc, t1, n1);
     set_nbr_back(R, nad, t2, n2);
+    R->pos[n1] = R->pos[n2] = HEAP_NONE;
+    heap_refresh(R, t1);
+    heap_refresh(R, n1);
+    heap_refresh(R, t2);
+    heap_refresh(R, n2);
     R->bisections++;
 }
 
@@ -904,6 +983,7 @@ static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
  * 0 when the budget stops it first, -1 for broken adjacency (not reached on a mesh this file built). */
 static int refine_triangle(refiner *R, uint32_t t)
 {
+    R->split[t] = 0;
     while (!R->split[t]) {
         uint32_t cur = t, steps;
         if (R->l->triangle_count + 2u > R->tmax)
@@ -924,25 +1004,6 @@ static int refine_triangle(refiner *R, uint32_t t)
         }
     }
     return 1;
-}
-
-/* stable merge sort of idx[0..n) by score, descending (ties keep index order) */
-static void sort_by_score(uint32_t *idx, uint32_t *tmp, uint32_t n, const float *score)
-{
-    uint32_t width, i;
-    for (width = 1; width < n; width *= 2u) {
-        for (i = 0; i < n; i += 2u * width) {
-            uint32_t mid = i + width < n ? i + width : n, end = i + 2u * width < n ? i + 2u * width : n;
-            uint32_t p = i, q = mid, o = i;
-            while (p < mid && q < end)
-                tmp[o++] = score[idx[q]] > score[idx[p]] ? idx[q++] : idx[p++];
-            while (p < mid)
-                tmp[o++] = idx[p++];
-            while (q < end)
-                tmp[o++] = idx[q++];
-        }
-        memcpy(idx, tmp, (size_t)n * sizeof(uint32_t));
-    }
 }
 
 static ltc_status build_neighbours(refiner *R, const fit_ws *ws)
@@ -974,8 +1035,7 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     fit_ws ws;
     grid g;
     refiner R;
-    float *score = NULL, min_area;
-    uint32_t *order = NULL, *tmp = NULL, vcap, tcap;
+    uint32_t vcap, tcap;
     unsigned level;
     ltc_arena_mark mark;
     ltc_status st;
@@ -1015,11 +1075,13 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     if (st == LTC_OK)
         st = ltc_arena_alloc_array(arena, tcap, 1, 0, (void **)&R.split);
     if (st == LTC_OK)
-        st = ltc_arena_alloc_array(arena, tcap, sizeof(float), 0, (void **)&score);
+        st = ltc_arena_alloc_array(arena, tcap, sizeof(float), 0, (void **)&R.score);
     if (st == LTC_OK)
-        st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&order);
+        st = ltc_arena_alloc_array(arena, tcap, sizeof(float), 0, (void **)&R.area);
     if (st == LTC_OK)
-        st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&tmp);
+        st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&R.heap);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&R.pos);
     if (st == LTC_OK)
         st = ws_alloc(&ws, &g, vcap, tcap, arena);
     if (st != LTC_OK) {
@@ -1038,10 +1100,10 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         st = ltc_error_set(err, st, "light refine: the start mesh is not closed");
         goto out;
     }
-    min_area = ro.min_pixels * 4.0f * FIT_PI / ((float)map->width * (float)map->height);
+    R.min_area = ro.min_pixels * 4.0f * FIT_PI / ((float)map->width * (float)map->height);
     fo.warm_start = 0;
     for (;;) {
-        uint32_t T, target, n = 0, q, before;
+        uint32_t T, target, q, before;
         if ((st = fit_run(&ws, light, map, &fo, port, NULL, &rs.fit, err)) != LTC_OK)
             goto out;
         T = light->triangle_count;
@@ -1052,22 +1114,21 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
             target = want >= (float)tcap ? tcap : (uint32_t)want;
             target = target < T + 2u ? T + 2u : target;
         }
+        /* this round: split the most residual triangle, its children inheriting half its score each, until
+         * the count reaches the target (a sharp feature can be split several times over in one round) */
+        R.heap_n = 0;
         for (q = 0; q < T; q++) {
-            score[q] = ws.sums[q].e;
-            if (ws.tri[q].omega > min_area && score[q] > 0.0f)
-                order[n++] = q;
+            R.score[q] = ws.sums[q].e;
+            R.area[q] = ws.tri[q].omega;
+            R.pos[q] = HEAP_NONE;
+            heap_refresh(&R, q);
         }
-        if (n == 0)
-            break;
-        sort_by_score(order, tmp, n, score);
-        memset(R.split, 0, tcap);
         before = R.bisections;
-        for (q = 0; q < n && light->triangle_count < target; q++) {
-            int done;
-            if (R.split[order[q]])
-                continue;
-            if ((done = refine_triangle(&R, order[q])) < 0) {
-                st = ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", order[q]);
+        while (R.heap_n > 0 && light->triangle_count < target) {
+            uint32_t t = R.heap[0];
+            int done = refine_triangle(&R, t);
+            if (done < 0) {
+                st = ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", t);
                 goto out;
             }
             if (!done)

@@ -19,13 +19,18 @@
  * assembled from per-triangle sums (each triangle sums its own samples: no reduction across tasks, the same
  * bits for any worker count) and solved by projected Gauss-Seidel, x_i <- max(0, x_i - r_i / N_ii) in vertex
  * order, from a lumped first guess (or the light's radiance, `warm_start`), until one sweep changes no value
- * by more than `tolerance` times the largest value (or `max_sweeps`). The result is exactly non-negative and
- * deterministic. Non-finite map pixels are refused (LTC_ERR_NOT_FINITE naming the pixel); negative ones are
+ * by more than `tolerance` times the magnitude of the terms of its update, (|b_i| + sum_j |N_ij x_j|) / N_ii
+ * (at least |x_i|: relative to the value itself where it dominates its row, to what its neighbours feed in
+ * where they do, e.g. a dim vertex beside a sun, which is as far as float rounding lets it settle), or
+ * `max_sweeps`. The result is exactly non-negative and deterministic. Non-finite map pixels are refused (LTC_ERR_NOT_FINITE naming the pixel); negative ones are
  * fitted as they are (the fit stays >= 0).
  *
  * The refinement (ltc_light_fit_adaptive). From an icosphere of `start_level`, repeatedly: fit, score every
- * triangle by its residual energy sum weight |L_fit - m|^2 (RGB summed) and bisect the worst in score order
- * until the triangle count has grown by `growth` (or reached the budget); then refit. A triangle is bisected by
+ * triangle by its residual energy sum weight |L_fit - m|^2 (RGB summed), then split the highest-scoring
+ * triangle (a max-heap; ties: the lower index), the two halves of every triangle a bisection cuts inheriting
+ * half its score each (so a sharp feature can be refined several levels deep in one round), until the triangle
+ * count has grown by `growth` (or reached the budget); then refit. The residual is where the map's edges are:
+ * window frames, soft boxes and suns collect the triangles. A triangle is bisected by
  * Rivara's longest-edge rule: follow the longest-edge propagation path to an edge that is the longest of both
  * its triangles (edges ordered by chord length, ties by vertex indices) and split that edge and both its
  * triangles at the normalised midpoint of the great-circle edge, until the triangle itself has been split. Every
@@ -71,8 +76,8 @@ unsigned ltc_light_fit_default_subsamples(uint32_t width);
 typedef struct ltc_light_fit_options {
     unsigned subsamples;  /* s per pixel axis, 1..LTC_LIGHT_FIT_MAX_SUBSAMPLES; 0: the default for the width */
     float smoothness;     /* eps >= 0 above (default 1e-6) */
-    float tolerance;      /* > 0: Gauss-Seidel stops when a sweep's largest change <= tolerance * largest value
-                           * (default 1e-6) */
+    float tolerance;      /* > 0: Gauss-Seidel stops when no value changes by more than tolerance times its
+                           * update's magnitude (header comment; default 1e-6) */
     unsigned max_sweeps;  /* >= 1 (default 2000) */
     int warm_start;       /* nonzero: start from the light's radiance (clamped to >= 0) */
 } ltc_light_fit_options;
@@ -82,7 +87,7 @@ void ltc_light_fit_options_init(ltc_light_fit_options *opt);
 typedef struct ltc_light_fit_stats {
     unsigned sweeps;          /* Gauss-Seidel sweeps run */
     int converged;            /* 1 when the last sweep changed no value by more than the tolerance */
-    float last_change;        /* the last sweep's largest change over the largest value */
+    float last_change;        /* the last sweep's largest change relative to its update's magnitude */
     float objective;          /* sum over samples of weight |L_fit - m|^2 (RGB summed) [sr radiance^2] */
     float map_energy;         /* sum over samples of weight |m|^2 */
     float rms_relative;       /* sqrt(objective / map_energy); 0 for a black map */

@@ -185,6 +185,45 @@ static uint32_t triangles_in_box(const ltc_light *l)
     return n;
 }
 
+/* The real map (blender sphere_tiles env_train.exr, 256 x 128) in a heap arena of 24 MiB; 0 (and a note) when
+ * the EXR plugin is not built or the file is missing. */
+static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
+{
+#ifdef LTC_TEST_HAVE_EXR
+    char path[1024];
+    size_t n = (size_t)8 << 20, got;
+    unsigned char *buf;
+    ltc_error err;
+    FILE *f;
+    snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", FIT_TEST_DATA);
+    if (!(f = fopen(path, "rb"))) {
+        printf("real map skipped: %s not found\n", path);
+        return 0;
+    }
+    buf = (unsigned char *)malloc(n);
+    *block = (unsigned char *)malloc((size_t)24 << 20);
+    got = buf ? fread(buf, 1, n, f) : 0;
+    fclose(f);
+    if (!buf || !*block || got == 0 || got == n) {
+        CHECK(!"cannot read the real map");
+        free(buf);
+        return 0;
+    }
+    ltc_arena_init(a, *block, (size_t)24 << 20);
+    if (ltc_exr_load_memory(buf, got, NULL, a, env, &err) != LTC_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        free(buf);
+        return 0;
+    }
+    free(buf);
+    return 1;
+#else
+    (void)env, (void)a, (void)block;
+    printf("real map skipped: built without the EXR plugin\n");
+    return 0;
+#endif
+}
+
 /* ---- cases ------------------------------------------------------------------------------------------- */
 
 /* A map rendered from a gradation light (one sample per pixel) is fitted back (one sample per pixel) to float
@@ -283,72 +322,77 @@ static void t_error_falls_level(void)
     make_box_map(map_px, MW, MH);
     ltc_arena_init(&a, mem_at(0), MEM_SIZE);
     levels_fall(&map, &a, "box");
-#ifdef LTC_TEST_HAVE_EXR
     {
-        char path[1024];
-        FILE *f;
-        snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", FIT_TEST_DATA);
-        f = fopen(path, "rb");
-        if (!f) {
-            printf("real map skipped: %s not found\n", path);
-        } else {
-            size_t n = 8u << 20, got;
-            unsigned char *buf = (unsigned char *)malloc(n), *big = (unsigned char *)malloc((size_t)24 << 20);
-            ltc_image env;
-            ltc_arena b;
-            ltc_error err;
-            got = buf ? fread(buf, 1, n, f) : 0;
-            fclose(f);
-            CHECK(buf && big && got > 0 && got < n);
-            if (buf && big) {
-                ltc_arena_init(&b, big, (size_t)24 << 20);
-                CHECK_MSG(ltc_exr_load_memory(buf, got, NULL, &b, &env, &err) == LTC_OK, "%s", err.message);
-                levels_fall(&env, &b, "sphere_tiles env_train");
-            }
-            free(buf);
-            free(big);
-        }
+        ltc_image env;
+        ltc_arena b;
+        unsigned char *block = NULL;
+        if (load_real_map(&env, &b, &block))
+            levels_fall(&env, &b, "sphere_tiles env_train");
+        free(block);
     }
-#endif
 }
 
-/* Error falls with the budget, and adaptive 1280 beats uniform level 3 (1280 triangles) on a sharp map. */
-static void t_error_falls_budget(void)
+static void budgets_fall(const ltc_image *map, ltc_arena *a, const uint32_t *budgets, size_t n, const char *what)
 {
-    static const uint32_t budgets[] = {320, 1280, 5120};
-    ltc_arena a;
-    ltc_image map = image_of(map_px, MW, MH);
-    float prev = 1e30f, e1280 = 0.0f, uniform;
+    float prev = 1e30f;
     size_t i;
-    make_box_map(map_px, MW, MH);
-    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
-    for (i = 0; i < 3; i++) {
-        ltc_arena_mark mark = ltc_arena_save(&a);
+    for (i = 0; i < n; i++) {
+        ltc_arena_mark mark = ltc_arena_save(a);
         ltc_light l;
         ltc_light_refine_stats rs;
         ltc_error err;
         float e;
-        CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_AFFINE, &a));
-        CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], NULL, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+        CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_AFFINE, a));
+        CHECK_MSG(ltc_light_fit_adaptive(&l, map, budgets[i], NULL, NULL, a, NULL, &rs, &err) == LTC_OK, "%s",
                   err.message);
-        e = map_error(&l, &map, &a);
-        printf("budget %u: %u triangles from level %u in %u rounds, map error %.4f\n", budgets[i], l.triangle_count,
-               rs.start_level, rs.rounds, (double)e);
-        CHECK(e < prev);
+        e = map_error(&l, map, a);
+        printf("%s budget %u: %u triangles from level %u in %u rounds, map error %.4f\n", what, budgets[i],
+               l.triangle_count, rs.start_level, rs.rounds, (double)e);
+        CHECK_MSG(e < prev, "%s: budget %u error %g not below %g", what, budgets[i], (double)e, (double)prev);
         CHECK(l.triangle_count <= budgets[i]);
         prev = e;
-        if (budgets[i] == 1280)
-            e1280 = e;
-        ltc_arena_rewind(&a, mark);
+        ltc_arena_rewind(a, mark);
     }
-    {
+}
+
+/* Error falls with the budget (up to where the 128 x 64 map has nothing finer to show), and adaptive 1280 beats
+ * uniform level 3 (1280 triangles) on a sharp map, synthetic and real. */
+static void t_error_falls_budget(void)
+{
+    static const uint32_t small[] = {160, 320, 640}, real[] = {320, 1280, 5120};
+    ltc_arena a;
+    ltc_image map = image_of(map_px, MW, MH), env;
+    unsigned char *block = NULL;
+    int k;
+    make_box_map(map_px, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    budgets_fall(&map, &a, small, 3, "box");
+    for (k = 0; k < 2; k++) {
+        const ltc_image *m = &map;
+        ltc_arena *ar = &a, b;
         ltc_light l;
-        CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, &a));
-        CHECK(ltc_light_fit(&l, &map, NULL, NULL, &a, NULL, NULL, NULL) == LTC_OK);
-        uniform = map_error(&l, &map, &a);
-        printf("uniform level 3: map error %.4f (adaptive 1280: %.4f)\n", (double)uniform, (double)e1280);
-        CHECK(e1280 < 0.9f * uniform);
+        float uniform, adaptive;
+        ltc_arena_mark mark;
+        if (k == 1) {
+            if (!load_real_map(&env, &b, &block))
+                break;
+            budgets_fall(&env, &b, real, 3, "sphere_tiles env_train");
+            m = &env, ar = &b;
+        }
+        mark = ltc_arena_save(ar);
+        CHECK(alloc_icosphere(&l, 3, LTC_GRADATION_AFFINE, ar));
+        CHECK(ltc_light_fit(&l, m, NULL, NULL, ar, NULL, NULL, NULL) == LTC_OK);
+        uniform = map_error(&l, m, ar);
+        ltc_arena_rewind(ar, mark);
+        CHECK(alloc_budget(&l, 1280, LTC_GRADATION_AFFINE, ar));
+        CHECK(ltc_light_fit_adaptive(&l, m, 1280, NULL, NULL, ar, NULL, NULL, NULL) == LTC_OK);
+        adaptive = map_error(&l, m, ar);
+        ltc_arena_rewind(ar, mark);
+        printf("%s: uniform level 3 map error %.4f, adaptive 1280 %.4f\n", k ? "sphere_tiles env_train" : "box",
+               (double)uniform, (double)adaptive);
+        CHECK(adaptive < 0.8f * uniform);
     }
+    free(block);
 }
 
 /* Refinement keeps the mesh closed and conforming, stays within the budget and concentrates on the box. */
