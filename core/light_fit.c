@@ -358,7 +358,7 @@ static ltc_status check_map(const ltc_image *map, const char *what, ltc_error *e
                 ;
             return ltc_error_set(err, LTC_ERR_NOT_FINITE,
                                  "%s: pixel (row %u, column %u) channel %s is not finite (%g); fill or mask it first",
-                                 what, i, j, channel_name(c), (double)p[c]);
+                                 what, (unsigned)i, (unsigned)j, channel_name(c), (double)p[c]);
         }
     return LTC_OK;
 }
@@ -370,15 +370,17 @@ static ltc_status check_light(const ltc_light *l, ltc_error *err)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light fit: the light is not allocated");
     if (l->triangle_count == 0 || l->vertex_count > l->vertex_capacity || l->triangle_count > l->triangle_capacity)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light fit: %u vertices, %u triangles (capacities %u, %u)",
-                             l->vertex_count, l->triangle_count, l->vertex_capacity, l->triangle_capacity);
+                             (unsigned)l->vertex_count, (unsigned)l->triangle_count, (unsigned)l->vertex_capacity,
+                             (unsigned)l->triangle_capacity);
     for (i = 0; i < l->vertex_count; i++)
         if (!ltc__finite3(&l->direction[3 * i]))
-            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "light fit: vertex %u direction is not finite", i);
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "light fit: vertex %u direction is not finite", (unsigned)i);
     for (t = 0; t < l->triangle_count; t++) {
         const uint32_t *v = &l->triangles[3 * t];
         if (v[0] >= l->vertex_count || v[1] >= l->vertex_count || v[2] >= l->vertex_count)
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light fit: triangle %u has a vertex index out of range (%u vertices)",
-                                 t, l->vertex_count);
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                                 "light fit: triangle %u has a vertex index out of range (%u vertices)",
+                                 (unsigned)t, (unsigned)l->vertex_count);
     }
     return LTC_OK;
 }
@@ -681,7 +683,7 @@ static ltc_status fit_run(fit_ws *ws, ltc_light *l, const ltc_image *map, const 
         for (k = 0; k < 3; k++)
             memcpy(v[k], &l->direction[3 * l->triangles[3 * t + (uint32_t)k]], sizeof v[k]);
         if ((s = ltc_light_gradation_basis(l, t, basis, &e1)) != LTC_OK)
-            return ltc_error_set(err, s, "light fit: triangle %u: %s", t, e1.message);
+            return ltc_error_set(err, s, "light fit: triangle %u: %s", (unsigned)t, e1.message);
         for (k = 0; k < 3; k++)
             for (a = 0; a < 4; a++)
                 tr->f[k][a] = basis[a][k];
@@ -728,8 +730,9 @@ static ltc_status resolve_options(const ltc_light_fit_options *opt, const ltc_im
     if ((st = check_options(o, err)) != LTC_OK)
         return st;
     if (!grid_dims(map->width, map->height, o->subsamples, g))
-        return ltc_error_set(err, LTC_ERR_LIMIT, "light fit: a %ux%u map with %u sub-samples exceeds the %u-sample grid",
-                             map->width, map->height, o->subsamples, LTC_LIGHT_FIT_MAX_GRID);
+        return ltc_error_set(err, LTC_ERR_LIMIT,
+                             "light fit: a %ux%u map with %u sub-samples exceeds the %u-sample grid",
+                             (unsigned)map->width, (unsigned)map->height, o->subsamples, LTC_LIGHT_FIT_MAX_GRID);
     o->subsamples = g->s;
     return LTC_OK;
 }
@@ -756,9 +759,13 @@ ltc_status ltc_light_fit(ltc_light *light, const ltc_image *map, const ltc_light
     mark = ltc_arena_save(arena);
     if ((st = ws_alloc(&ws, &g, light->vertex_count, light->triangle_count, arena)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);
-        return ltc_error_set(err, st, "light fit: %u vertices and %u triangles on a %ux%u map (s = %u) need %zu arena bytes, %zu left",
-                             light->vertex_count, light->triangle_count, map->width, map->height, g.s,
-                             ltc_light_fit_bytes(map->width, map->height, g.s, light->vertex_count, light->triangle_count),
+        return ltc_error_set(err, st,
+                             "light fit: %u vertices and %u triangles on a %ux%u map (s = %u) need %zu arena bytes, "
+                             "%zu left",
+                             (unsigned)light->vertex_count, (unsigned)light->triangle_count, (unsigned)map->width,
+                             (unsigned)map->height, (unsigned)g.s,
+                             ltc_light_fit_bytes(map->width, map->height, g.s, light->vertex_count,
+                                                 light->triangle_count),
                              ltc_arena_remaining(arena));
     }
     st = fit_run(&ws, light, map, &o, port, triangle_residual, stats, err);
@@ -1040,7 +1047,8 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     ltc_arena_mark mark;
     ltc_status st;
     if (!light || !map || !arena)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: NULL %s", !light ? "light" : !map ? "map" : "arena");
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: NULL %s",
+                             !light ? "light" : !map ? "map" : "arena");
     if (opt)
         ro = *opt;
     else
@@ -1058,15 +1066,18 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: start level %u outside 0..%u", level,
                              LTC_ICOSPHERE_MAX_SUBDIV);
     if (budget < ltc_icosphere_triangles(level))
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: budget %u is below start level %u's %zu triangles",
-                             budget, level, ltc_icosphere_triangles(level));
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "light refine: budget %u is below start level %u's %zu triangles",
+                             (unsigned)budget, level, ltc_icosphere_triangles(level));
     if (!light->direction || !light->radiance || !light->triangles)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: the light is not allocated");
     ltc_light_refine_capacity(budget, &vcap, &tcap);
     if (light->vertex_capacity < vcap || light->triangle_capacity < tcap)
         return ltc_error_set(err, LTC_ERR_LIMIT,
-                             "light refine: a budget of %u triangles needs capacities of %u vertices and %u triangles, the light holds %u and %u",
-                             budget, vcap, tcap, light->vertex_capacity, light->triangle_capacity);
+                             "light refine: a budget of %u triangles needs capacities of %u vertices and %u triangles, "
+                             "the light holds %u and %u",
+                             (unsigned)budget, (unsigned)vcap, (unsigned)tcap, (unsigned)light->vertex_capacity,
+                             (unsigned)light->triangle_capacity);
     if (port && (st = ltc_port_validate(port, err)) != LTC_OK)
         return st;
     mark = ltc_arena_save(arena);
@@ -1086,8 +1097,11 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         st = ws_alloc(&ws, &g, vcap, tcap, arena);
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
-        return ltc_error_set(err, st, "light refine: a budget of %u triangles on a %ux%u map (s = %u) needs %zu arena bytes, %zu left",
-                             budget, map->width, map->height, g.s, refine_bytes(&g, vcap, tcap), ltc_arena_remaining(arena));
+        return ltc_error_set(err, st,
+                             "light refine: a budget of %u triangles on a %ux%u map (s = %u) needs %zu arena bytes, "
+                             "%zu left",
+                             (unsigned)budget, (unsigned)map->width, (unsigned)map->height, (unsigned)g.s,
+                             refine_bytes(&g, vcap, tcap), ltc_arena_remaining(arena));
     }
     memset(&rs, 0, sizeof rs);
     rs.start_level = level;
@@ -1128,7 +1142,7 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
             uint32_t t = R.heap[0];
             int done = refine_triangle(&R, t);
             if (done < 0) {
-                st = ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", t);
+                st = ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", (unsigned)t);
                 goto out;
             }
             if (!done)
@@ -1240,7 +1254,8 @@ ltc_status ltc_light_mesh_to_equirect(const ltc_light_mesh *mesh, unsigned subsa
     ltc_status st;
     ltc_error_clear(&e1);
     if (!mesh || !arena || !out)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: NULL %s", !mesh ? "mesh" : !arena ? "arena" : "image");
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: NULL %s",
+                             !mesh ? "mesh" : !arena ? "arena" : "image");
     if (ltc_equirect_check(out, &e1) != LTC_OK)
         return ltc_error_set(err, e1.status, "light export: %s", e1.message);
     if (subsamples > LTC_LIGHT_FIT_MAX_SUBSAMPLES)
@@ -1248,7 +1263,7 @@ ltc_status ltc_light_mesh_to_equirect(const ltc_light_mesh *mesh, unsigned subsa
                              LTC_LIGHT_FIT_MAX_SUBSAMPLES);
     if (!grid_dims(out->width, out->height, subsamples, &g))
         return ltc_error_set(err, LTC_ERR_LIMIT, "light export: a %ux%u image with %u sub-samples exceeds the grid",
-                             out->width, out->height, subsamples);
+                             (unsigned)out->width, (unsigned)out->height, subsamples);
     if (port && (st = ltc_port_validate(port, err)) != LTC_OK)
         return st;
     mark = ltc_arena_save(arena);
@@ -1258,7 +1273,7 @@ ltc_status ltc_light_mesh_to_equirect(const ltc_light_mesh *mesh, unsigned subsa
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return ltc_error_set(err, st, "light export: %zu triangles to a %ux%u image need %zu arena bytes, %zu left",
-                             mesh->triangle_count, out->width, out->height,
+                             mesh->triangle_count, (unsigned)out->width, (unsigned)out->height,
                              ltc_light_mesh_to_equirect_bytes(mesh->triangle_count, out->width, out->height, g.s),
                              ltc_arena_remaining(arena));
     }
@@ -1266,7 +1281,9 @@ ltc_status ltc_light_mesh_to_equirect(const ltc_light_mesh *mesh, unsigned subsa
         float v[3][3];
         int k, ch;
         for (k = 0; k < 3; k++) {
-            v[k][0] = mesh->vertex[3 * k][t], v[k][1] = mesh->vertex[3 * k + 1][t], v[k][2] = mesh->vertex[3 * k + 2][t];
+            v[k][0] = mesh->vertex[3 * k][t];
+            v[k][1] = mesh->vertex[3 * k + 1][t];
+            v[k][2] = mesh->vertex[3 * k + 2][t];
         }
         for (ch = 0; ch < 3; ch++) {
             tri[t].f[ch][0] = mesh->constant[ch][t];
@@ -1292,7 +1309,8 @@ ltc_status ltc_light_to_equirect(const ltc_light *light, unsigned subsamples, co
     ltc_arena_mark mark;
     ltc_status st;
     if (!light || !arena || !out)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: NULL %s", !light ? "light" : !arena ? "arena" : "image");
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: NULL %s",
+                             !light ? "light" : !arena ? "arena" : "image");
     mark = ltc_arena_save(arena);
     if ((st = ltc_light_mesh_alloc(&mesh, light->triangle_count, light->model, arena, err)) != LTC_OK)
         return st;
@@ -1317,8 +1335,9 @@ ltc_status ltc_equirect_compare(const ltc_image *a, const ltc_image *reference, 
         (st = check_map(reference, "map compare: reference", err)) != LTC_OK)
         return st;
     if (a->width != reference->width || a->height != reference->height)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "map compare: %ux%u against a %ux%u reference", a->width,
-                             a->height, reference->width, reference->height);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "map compare: %ux%u against a %ux%u reference",
+                             (unsigned)a->width, (unsigned)a->height, (unsigned)reference->width,
+                             (unsigned)reference->height);
     memset(&r, 0, sizeof r);
     for (i = 0; i < a->height; i++) {
         float omega = ltc_equirect_pixel_solid_angle(a->width, a->height, i), pe = 0.0f, pm = 0.0f;

@@ -66,7 +66,7 @@ ltc_status ltc__ref_env_init(ltc__ref_env *env, const ltc_image *map, ltc_arena 
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         memset(env, 0, sizeof *env);
-        return ltc_error_set(err, st, "env reference: a %ux%u map needs %zu arena bytes", W, H,
+        return ltc_error_set(err, st, "env reference: a %ux%u map needs %zu arena bytes", (unsigned)W, (unsigned)H,
                              ltc__ref_env_bytes(W, H));
     }
     env->map = map, env->W = W, env->H = H;

@@ -3,8 +3,8 @@
  * level and the budget, refinement keeps the mesh conforming and puts triangles where the map is sharp,
  * results are bitwise the same for any worker count, arena sizes are exact, bad input is refused.
  *
- * Synthetic maps are 128 x 64 so the case fits a Cortex-M board's 3 MiB of RAM; the real map (blender
- * sphere_tiles, 256 x 128) is read when the EXR plugin is built and the data file exists. */
+ * Synthetic maps are 128 x 64 so the cases fit a Cortex-M board's 3 MiB of RAM (about 2.3 MiB of static data);
+ * the real map (blender sphere_tiles, 256 x 128) is read when the EXR plugin is built and the file exists. */
 #include <stdint.h>
 
 #include "ltcir/light_fit.h"
@@ -27,7 +27,7 @@
 
 #define MW 128u
 #define MH 64u
-#define MEM_SIZE ((size_t)2 << 20)
+#define MEM_SIZE ((size_t)3 << 19) /* 1.5 MiB */
 static unsigned char mem_raw[MEM_SIZE + 64];
 static float map_px[MW * MH * 3], out_px[MW * MH * 3];
 
@@ -132,7 +132,7 @@ static int conforming(const ltc_light *l, ltc_arena *a)
         start[l->triangles[q] + 1u]++;
     for (i = 0; i < V; i++) {
         if (start[i + 1] == 0) {
-            fprintf(stderr, "vertex %u is used by no triangle\n", i);
+            fprintf(stderr, "vertex %u is used by no triangle\n", (unsigned)i);
             ok = 0;
         }
         start[i + 1] += start[i];
@@ -154,13 +154,14 @@ static int conforming(const ltc_light *l, ltc_arena *a)
                 }
             }
             if (same != 1 || rev != 1) {
-                fprintf(stderr, "edge %u -> %u of triangle %u: %d copies, %d reverses\n", va, vb, t, same, rev);
+                fprintf(stderr, "edge %u -> %u of triangle %u: %d copies, %d reverses\n", (unsigned)va,
+                        (unsigned)vb, (unsigned)t, same, rev);
                 ok = 0;
             }
             edges += va < vb;
         }
     if (ok && (long)V - (long)edges + (long)T != 2) {
-        fprintf(stderr, "Euler: V %u - E %u + F %u != 2\n", V, edges, T);
+        fprintf(stderr, "Euler: V %u - E %u + F %u != 2\n", (unsigned)V, (unsigned)edges, (unsigned)T);
         ok = 0;
     }
     ltc_arena_rewind(a, mark);
@@ -286,7 +287,7 @@ static void t_nonnegative(void)
         CHECK(l.radiance[i] >= 0.0f);
         zeros += l.radiance[i] == 0.0f;
     }
-    printf("%u of %u values held at 0, %u sweeps\n", zeros, 3u * l.vertex_count, st.sweeps);
+    printf("%u of %u values held at 0, %u sweeps\n", (unsigned)zeros, (unsigned)(3u * l.vertex_count), st.sweeps);
     CHECK(zeros > 0 && zeros == st.zero_values);
     CHECK(zeros < 3u * l.vertex_count); /* the box is lit */
     CHECK(st.converged);
@@ -346,9 +347,9 @@ static void budgets_fall(const ltc_image *map, ltc_arena *a, const uint32_t *bud
         CHECK_MSG(ltc_light_fit_adaptive(&l, map, budgets[i], NULL, NULL, a, NULL, &rs, &err) == LTC_OK, "%s",
                   err.message);
         e = map_error(&l, map, a);
-        printf("%s budget %u: %u triangles from level %u in %u rounds, map error %.4f\n", what, budgets[i],
-               l.triangle_count, rs.start_level, rs.rounds, (double)e);
-        CHECK_MSG(e < prev, "%s: budget %u error %g not below %g", what, budgets[i], (double)e, (double)prev);
+        printf("%s budget %u: %u triangles from level %u in %u rounds, map error %.4f\n", what, (unsigned)budgets[i],
+               (unsigned)l.triangle_count, rs.start_level, rs.rounds, (double)e);
+        CHECK_MSG(e < prev, "%s: budget %u error %g not below %g", what, (unsigned)budgets[i], (double)e, (double)prev);
         CHECK(l.triangle_count <= budgets[i]);
         prev = e;
         ltc_arena_rewind(a, mark);
@@ -423,7 +424,8 @@ static void t_refine_conforming(void)
         CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], NULL, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
                   err.message);
         printf("budget %u: %u triangles, %u vertices, %u bisections, %u in the box (uniform level 3: %u)\n",
-               budgets[i], l.triangle_count, l.vertex_count, rs.bisections, triangles_in_box(&l), uniform_in_box);
+               (unsigned)budgets[i], (unsigned)l.triangle_count, (unsigned)l.vertex_count, (unsigned)rs.bisections,
+               (unsigned)triangles_in_box(&l), (unsigned)uniform_in_box);
         CHECK(l.triangle_count <= budgets[i] && l.triangle_count <= tc && l.vertex_count <= vc);
         CHECK_EQ_INT(l.vertex_count, l.triangle_count / 2u + 2u);
         CHECK_EQ_INT(rs.bisections * 2u + ltc_icosphere_triangles(rs.start_level), l.triangle_count);
@@ -445,8 +447,8 @@ typedef struct run_result {
     uint32_t nt;
     float fit[3 * 642];
 } run_result;
-static run_result results[5];
-static float export_px[5][MW * MH * 3];
+static run_result results[2]; /* the first run, and the run compared with it */
+static float export_px[2][MW * MH * 3];
 
 static void run_all(const ltc_port *port, run_result *r, float *px)
 {
@@ -488,9 +490,9 @@ static void t_workers(void)
             ltc_error err;
             CHECK(ltc_pthread_pool_start(&pool, workers[w], pool_mem, sizeof pool_mem, &err) == LTC_OK);
             ltc_pthread_pool_port(pool, &port);
-            run_all(&port, &results[2 + w], export_px[2 + w]);
-            CHECK_MSG(memcmp(&results[0], &results[2 + w], sizeof results[0]) == 0, "%u workers differ", workers[w]);
-            CHECK(memcmp(export_px[0], export_px[2 + w], sizeof export_px[0]) == 0);
+            run_all(&port, &results[1], export_px[1]);
+            CHECK_MSG(memcmp(&results[0], &results[1], sizeof results[0]) == 0, "%u workers differ", workers[w]);
+            CHECK(memcmp(export_px[0], export_px[1], sizeof export_px[0]) == 0);
             ltc_pthread_pool_stop(pool);
         }
     }

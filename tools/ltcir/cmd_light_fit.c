@@ -292,7 +292,7 @@ static void print_row(const lf_ctx *c, const char *name, const lf_row *r)
     pct(a, sizeof a, r->map.rms_relative);
     pct(b, sizeof b, r->map.max_relative);
     printf("| %s | %s | %u | %.3f | %u%s | %s | %s |", name, c->model == LTC_GRADATION_AFFINE ? "affine" : "linear",
-           r->triangles, r->fit_s, r->fit.sweeps, r->fit.converged ? "" : " (not converged)", a, b);
+           (unsigned)r->triangles, r->fit_s, r->fit.sweeps, r->fit.converged ? "" : " (not converged)", a, b);
     if (c->n) {
         pct(d, sizeof d, r->diffuse);
         pct(s0, sizeof s0, r->spec[0]);
@@ -412,7 +412,7 @@ int cmd_light_fit(int argc, char **argv)
         fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message);
         goto out;
     }
-    printf("map %s: %ux%u, %u x %u sub-samples a pixel, %u workers, SIMD %s\n", env_path, c.env->width, c.env->height,
+    printf("map %s: %ux%u, %u x %u sub-samples a pixel, %u workers, SIMD %s\n", env_path, (unsigned)c.env->width, (unsigned)c.env->height,
            c.subsamples, c.subsamples, ltc_port_workers(c.port), ltc_simd_name(ltc_simd_best()));
     if (c.n) { /* the test sphere and the true map's references */
         size_t k;
@@ -472,7 +472,7 @@ int cmd_light_fit(int argc, char **argv)
                 char name[32];
                 if (run_config(&c, 0, budgets[b], NULL, &reg, &row))
                     goto out;
-                snprintf(name, sizeof name, "adaptive %u", budgets[b]);
+                snprintf(name, sizeof name, "adaptive %u", (unsigned)budgets[b]);
                 print_row(&c, name, &row);
             }
         } else {
