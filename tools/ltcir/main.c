@@ -18,6 +18,9 @@ static const tool_subcommand commands[] = {
 #ifdef LTC_CLI_HAVE_PLUGINS
     {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
 #endif
+#ifdef LTC_CLI_HAVE_LIGHT_FIT
+    {"light-fit", "fit a gradation light to an equirectangular EXR (--level N | --budget K), with --report", cmd_light_fit},
+#endif
     /* mapper */
 #ifdef LTC_CLI_HAVE_MAPPER
     {"mapper", "print the LTC lobe of one state (--theta DEG --roughness R)", cmd_mapper},
