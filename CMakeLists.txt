@@ -6,8 +6,8 @@ project(ltcir VERSION ${_ltc_ver} LANGUAGES C
         DESCRIPTION "Multiview inverse rendering with Linearly Transformed Cosines")
 
 # ---- options (all prefixed LTC_) -------------------------------------------------------------
-set(LTC_SIMD "auto" CACHE STRING "SIMD back end: auto|avx2|sse2|neon|scalar")
-set_property(CACHE LTC_SIMD PROPERTY STRINGS auto avx2 sse2 neon scalar)
+set(LTC_SIMD "auto" CACHE STRING "SIMD back end: auto|avx512|avx2|sse2|neon|scalar")
+set_property(CACHE LTC_SIMD PROPERTY STRINGS auto avx512 avx2 sse2 neon scalar)
 set(LTC_PORT "pthread" CACHE STRING "Default threading port for the tools: pthread|serial")
 set_property(CACHE LTC_PORT PROPERTY STRINGS pthread serial)
 option(LTC_BUILD_PLUGINS "Build the file-format plugins (OpenEXR, glTF, Draco, dataset)" ON)

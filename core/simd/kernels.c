@@ -11,6 +11,9 @@ int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, f
 #ifdef LTC_HAVE_AVX2
     case LTC_SIMD_AVX2: ltc__normalize3_avx2(n, x, y, z, len); return 1;
 #endif
+#ifdef LTC_HAVE_AVX512
+    case LTC_SIMD_AVX512: ltc__normalize3_avx512(n, x, y, z, len); return 1;
+#endif
 #ifdef LTC_HAVE_NEON
     case LTC_SIMD_NEON: ltc__normalize3_neon(n, x, y, z, len); return 1;
 #endif
@@ -19,13 +22,14 @@ int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, f
 }
 
 /* ---- integration kernels (issue 3) ---- */
-#define LTC__DISPATCH(call_scalar, call_sse2, call_avx2, call_neon) \
-    switch (backend) {                                             \
-    case LTC_SIMD_SCALAR: call_scalar; return 1;                   \
-    LTC__CASE_SSE2(call_sse2)                                      \
-    LTC__CASE_AVX2(call_avx2)                                      \
-    LTC__CASE_NEON(call_neon)                                      \
-    default: return 0;                                             \
+#define LTC__DISPATCH(call_scalar, call_sse2, call_avx2, call_avx512, call_neon) \
+    switch (backend) {                                                          \
+    case LTC_SIMD_SCALAR: call_scalar; return 1;                                \
+    LTC__CASE_SSE2(call_sse2)                                                   \
+    LTC__CASE_AVX2(call_avx2)                                                   \
+    LTC__CASE_AVX512(call_avx512)                                               \
+    LTC__CASE_NEON(call_neon)                                                   \
+    default: return 0;                                                          \
     }
 #ifdef LTC_HAVE_SSE2
 #define LTC__CASE_SSE2(c) case LTC_SIMD_SSE2: c; return 1;
@@ -36,6 +40,11 @@ int ltc__normalize3_on(ltc_simd_backend backend, size_t n, float *x, float *y, f
 #define LTC__CASE_AVX2(c) case LTC_SIMD_AVX2: c; return 1;
 #else
 #define LTC__CASE_AVX2(c)
+#endif
+#ifdef LTC_HAVE_AVX512
+#define LTC__CASE_AVX512(c) case LTC_SIMD_AVX512: c; return 1;
+#else
+#define LTC__CASE_AVX512(c)
 #endif
 #ifdef LTC_HAVE_NEON
 #define LTC__CASE_NEON(c) case LTC_SIMD_NEON: c; return 1;
@@ -48,7 +57,7 @@ int ltc__int_tris_on(ltc_simd_backend backend, const float *minv, const float *m
 {
 #define ARGS (minv, m, amplitude, flags, n, v, e, px, py, pz)
     LTC__DISPATCH(ltc__int_tris_scalar ARGS, ltc__int_tris_sse2 ARGS, ltc__int_tris_avx2 ARGS,
-                  ltc__int_tris_neon ARGS)
+                  ltc__int_tris_avx512 ARGS, ltc__int_tris_neon ARGS)
 #undef ARGS
 }
 
@@ -57,7 +66,7 @@ int ltc__int_lobes_on(ltc_simd_backend backend, const float *const *minv, const 
 {
 #define ARGS (minv, m, amp, flags, n, v, e, px, py, pz)
     LTC__DISPATCH(ltc__int_lobes_scalar ARGS, ltc__int_lobes_sse2 ARGS, ltc__int_lobes_avx2 ARGS,
-                  ltc__int_lobes_neon ARGS)
+                  ltc__int_lobes_avx512 ARGS, ltc__int_lobes_neon ARGS)
 #undef ARGS
 }
 
@@ -72,6 +81,9 @@ int ltc__mlp_batch_on(ltc_simd_backend backend, const struct ltc_mlp *mlp, size_
 #endif
 #ifdef LTC_HAVE_AVX2
     case LTC_SIMD_AVX2: ltc__mlp_batch_avx2(mlp, n, theta, rough, out, dout); return 1;
+#endif
+#ifdef LTC_HAVE_AVX512
+    case LTC_SIMD_AVX512: ltc__mlp_batch_avx512(mlp, n, theta, rough, out, dout); return 1;
 #endif
 #ifdef LTC_HAVE_NEON
     case LTC_SIMD_NEON: ltc__mlp_batch_neon(mlp, n, theta, rough, out, dout); return 1;

@@ -1,5 +1,5 @@
 /* core/simd/kernels.h -- internal: per-back-end entry points of core's SIMD kernels and their dispatch.
- * Each kernel `k` exists as k_scalar (always) and k_sse2 / k_avx2 / k_neon where built. Tests and the
+ * Each kernel `k` exists as k_scalar (always) and k_sse2 / k_avx2 / k_avx512 / k_neon where built. Tests and the
  * benchmarks call the per-back-end forms; library code calls the dispatching form. */
 #ifndef LTC_CORE_SIMD_KERNELS_H
 #define LTC_CORE_SIMD_KERNELS_H
@@ -11,6 +11,7 @@
     ret name##_scalar params;                  \
     ret name##_sse2 params;                    \
     ret name##_avx2 params;                    \
+    ret name##_avx512 params;                  \
     ret name##_neon params
 
 /* Normalise n SoA 3-vectors in place and write their lengths (len may be NULL). A vector whose length is

@@ -3,7 +3,7 @@
  * Kernels with a batch form are compiled once per back end (see core/simd/simd.h and cmake/LtcSimd.cmake):
  * the scalar back end is always built and is the reference the others are tested against. The build's
  * LTC_SIMD option picks the widest back end; at run time ltcir uses the widest built back end the CPU
- * supports (AVX2 is checked with CPUID and XGETBV).
+ * supports (AVX2 and AVX-512 are checked with CPUID and XGETBV).
  */
 #ifndef LTCIR_SIMD_H
 #define LTCIR_SIMD_H
@@ -17,10 +17,11 @@ typedef enum ltc_simd_backend {
     LTC_SIMD_SSE2,       /* x86-64, 4 lanes */
     LTC_SIMD_AVX2,       /* x86-64 AVX2 + FMA, 8 lanes */
     LTC_SIMD_NEON,       /* AArch64 Advanced SIMD, 4 lanes */
+    LTC_SIMD_AVX512,     /* x86-64 AVX-512 F + VL, 16 lanes (appended: the values above are unchanged) */
     LTC_SIMD_BACKEND_COUNT
 } ltc_simd_backend;
 
-/* "scalar", "sse2", "avx2", "neon"; "unknown" otherwise. */
+/* "scalar", "sse2", "avx2", "neon", "avx512"; "unknown" otherwise. */
 const char *ltc_simd_name(ltc_simd_backend backend);
 /* Lanes of a back end's float vector (0 for an unknown one). */
 unsigned ltc_simd_width(ltc_simd_backend backend);
