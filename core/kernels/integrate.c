@@ -275,18 +275,13 @@ static inline void store_lanes(ltc_vf E, ltc_vf X, ltc_vf Y, ltc_vf Z, int momen
             ltc_v_store_u(py + i, Y);
             ltc_v_store_u(pz + i, Z);
         }
-    } else {
-        float b[4][LTC_VW];
-        size_t j;
-        ltc_v_store_u(b[0], E);
-        ltc_v_store_u(b[1], X);
-        ltc_v_store_u(b[2], Y);
-        ltc_v_store_u(b[3], Z);
-        for (j = 0; j < r; j++) {
-            if (pe)
-                pe[i + j] = b[0][j];
-            if (moments)
-                px[i + j] = b[1][j], py[i + j] = b[2][j], pz[i + j] = b[3][j];
+    } else { /* partial vectors: masked stores on AVX-512, a padded copy elsewhere (core/simd/simd.h) */
+        if (pe)
+            ltc_v_store_n(pe + i, E, r);
+        if (moments) {
+            ltc_v_store_n(px + i, X, r);
+            ltc_v_store_n(py + i, Y, r);
+            ltc_v_store_n(pz + i, Z, r);
         }
     }
 }
@@ -308,14 +303,9 @@ static inline void tris_body(const float *minv, const float *m, float amplitude,
         if (r == (size_t)LTC_VW) {
             for (k = 0; k < 9; k++)
                 vv[k] = ltc_v_load_u(v[k] + i);
-        } else { /* the tail goes through the same code on a padded copy */
-            float buf[9][LTC_VW];
-            size_t j;
-            for (k = 0; k < 9; k++) {
-                for (j = 0; j < (size_t)LTC_VW; j++)
-                    buf[k][j] = j < r ? v[k][i + j] : 0.0f;
-                vv[k] = ltc_v_load_u(buf[k]);
-            }
+        } else { /* the tail goes through the same code, zero-padded (zero vertices: ok is cleared) */
+            for (k = 0; k < 9; k++)
+                vv[k] = ltc_v_load_n(v[k] + i, r);
         }
         ok = finite_mask(vv, 9);
         for (k = 0; k < 9; k++) /* keep NaN/Inf lanes out of the arithmetic */
@@ -365,21 +355,14 @@ static inline void lobes_body(const float *const *minv, const float *const *m, c
                 M[k] = moments ? ltc_v_load_u(m[k] + i) : ltc_v_zero();
             }
             A[9] = ltc_v_load_u(amp + i);
-        } else {
-            float buf[19][LTC_VW];
-            size_t j;
-            for (j = 0; j < (size_t)LTC_VW; j++) {
-                for (k = 0; k < 9; k++) {
-                    buf[k][j] = j < r ? minv[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
-                    buf[9 + k][j] = (moments && j < r) ? m[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
-                }
-                buf[18][j] = j < r ? amp[i + j] : 0.0f;
-            }
+        } else { /* the tail: lanes >= r get identity matrices and amplitude 0 */
+            ltc_vm in = ltc_m_first(r);
             for (k = 0; k < 9; k++) {
-                A[k] = ltc_v_load_u(buf[k]);
-                M[k] = ltc_v_load_u(buf[9 + k]);
+                ltc_vf pad = ltc_v_set1(k % 4 == 0 ? 1.0f : 0.0f);
+                A[k] = ltc_v_select(in, ltc_v_load_n(minv[k] + i, r), pad);
+                M[k] = moments ? ltc_v_select(in, ltc_v_load_n(m[k] + i, r), pad) : pad;
             }
-            A[9] = ltc_v_load_u(buf[18]);
+            A[9] = ltc_v_load_n(amp + i, r);
         }
         ok = ltc_m_and(vok, finite_mask(A, 10));
         if (moments)

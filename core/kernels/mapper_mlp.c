@@ -127,18 +127,11 @@ static void lanes(const ltc_mlp *mlp, const float *tin, const float *rin, float 
             if (dout)
                 ltc_v_store_u(dout[j] + at, dres[j]);
         }
-    } else {
-        float buf[LTC_VW];
-        size_t m;
+    } else { /* partial vectors: masked stores on AVX-512, a padded copy elsewhere */
         for (j = 0; j < 7; j++) {
-            ltc_v_store_u(buf, res[j]);
-            for (m = 0; m < count; m++)
-                out[j][at + m] = buf[m];
-            if (dout) {
-                ltc_v_store_u(buf, dres[j]);
-                for (m = 0; m < count; m++)
-                    dout[j][at + m] = buf[m];
-            }
+            ltc_v_store_n(out[j] + at, res[j], count);
+            if (dout)
+                ltc_v_store_n(dout[j] + at, dres[j], count);
         }
     }
 }

@@ -28,29 +28,14 @@ void LTC_SIMD_FN(ltc__normalize3)(size_t n, float *x, float *y, float *z, float 
         if (len)
             ltc_v_store_u(len + i, vl);
     }
-    if (i < n) { /* the tail goes through the same vector code on a padded copy */
-        float bx[LTC_VW], by[LTC_VW], bz[LTC_VW], bl[LTC_VW];
-        size_t k, r = n - i;
-        ltc_vf vx, vy, vz, vl;
-        for (k = 0; k < (size_t)LTC_VW; k++) {
-            bx[k] = k < r ? x[i + k] : 0.0f;
-            by[k] = k < r ? y[i + k] : 0.0f;
-            bz[k] = k < r ? z[i + k] : 0.0f;
-        }
-        vx = ltc_v_load_u(bx);
-        vy = ltc_v_load_u(by);
-        vz = ltc_v_load_u(bz);
+    if (i < n) { /* the tail goes through the same vector code, zero-padded (masked moves on AVX-512) */
+        size_t r = n - i;
+        ltc_vf vx = ltc_v_load_n(x + i, r), vy = ltc_v_load_n(y + i, r), vz = ltc_v_load_n(z + i, r), vl;
         normalize_lanes(&vx, &vy, &vz, &vl);
-        ltc_v_store_u(bx, vx);
-        ltc_v_store_u(by, vy);
-        ltc_v_store_u(bz, vz);
-        ltc_v_store_u(bl, vl);
-        for (k = 0; k < r; k++) {
-            x[i + k] = bx[k];
-            y[i + k] = by[k];
-            z[i + k] = bz[k];
-            if (len)
-                len[i + k] = bl[k];
-        }
+        ltc_v_store_n(x + i, vx, r);
+        ltc_v_store_n(y + i, vy, r);
+        ltc_v_store_n(z + i, vz, r);
+        if (len)
+            ltc_v_store_n(len + i, vl, r);
     }
 }

@@ -11,6 +11,13 @@ static void t_backends(void)
     CHECK(ltc_simd_built(LTC_SIMD_SCALAR) && ltc_simd_supported(LTC_SIMD_SCALAR));
     CHECK(!ltc_simd_built(LTC_SIMD_BACKEND_COUNT));
     CHECK_STR(ltc_simd_name(LTC_SIMD_AVX2), "avx2");
+    CHECK_STR(ltc_simd_name(LTC_SIMD_AVX512), "avx512");
+    CHECK(ltc_simd_width(LTC_SIMD_AVX512) == 16);
+    /* the values the enum had before AVX-512 was appended (ABI) */
+    CHECK(LTC_SIMD_SCALAR == 0 && LTC_SIMD_SSE2 == 1 && LTC_SIMD_AVX2 == 2 && LTC_SIMD_NEON == 3 && LTC_SIMD_AVX512 == 4);
+    /* an AVX-512 CPU always has AVX2 (the dispatch checks both) */
+    if (ltc_simd_supported(LTC_SIMD_AVX512))
+        CHECK(ltc_simd_supported(LTC_SIMD_AVX2));
     CHECK(ltc_simd_supported(ltc_simd_best()));
     for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
         n_built += ltc_simd_built((ltc_simd_backend)b);
@@ -20,6 +27,7 @@ static void t_backends(void)
                ltc_simd_built((ltc_simd_backend)b), ltc_simd_supported((ltc_simd_backend)b));
     }
     CHECK_EQ_INT(n_built, LTC_TEST_SIMD_BACKENDS); /* what CMake said it would build */
+    printf("simd_best %s\n", ltc_simd_name(ltc_simd_best()));
 }
 
 static void fill(ltc_test_rng *r, float *x, float *y, float *z)
@@ -69,6 +77,42 @@ static void t_normalize3(void)
             CHECK_NEAR(y[i], ry[i], 1e-30, 4.8e-7);
             CHECK_NEAR(z[i], rz[i], 1e-30, 4.8e-7);
             CHECK_NEAR(l[i], rl[i], 1e-30, 4.8e-7);
+        }
+    }
+    /* AVX-512 and AVX2 run the same operations, FMA included: their results agree bit for bit */
+    if (ltc_simd_supported(LTC_SIMD_AVX512) && ltc_simd_supported(LTC_SIMD_AVX2)) {
+        ltc_test_rng r2 = {42}, r3 = {42};
+        unsigned bad = 0;
+        fill(&r2, rx, ry, rz);
+        fill(&r3, x, y, z);
+        CHECK(ltc__normalize3_on(LTC_SIMD_AVX2, N, rx, ry, rz, rl));
+        CHECK(ltc__normalize3_on(LTC_SIMD_AVX512, N, x, y, z, l));
+        for (i = 0; i < N; i++)
+            bad += memcmp(&x[i], &rx[i], sizeof(float)) != 0 || memcmp(&y[i], &ry[i], sizeof(float)) != 0 ||
+                   memcmp(&z[i], &rz[i], sizeof(float)) != 0 || memcmp(&l[i], &rl[i], sizeof(float)) != 0;
+        printf("normalize3 avx512 vs avx2, %d vectors: %u not bit-identical\n", N, bad);
+        CHECK(bad == 0);
+    }
+    /* every length 0 .. 40 (the tails of every width): the vectors beyond n are neither read nor written */
+    for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) {
+        size_t n;
+        if (!ltc_simd_supported((ltc_simd_backend)b))
+            continue;
+        for (n = 0; n <= 40; n++) {
+            ltc_test_rng r2 = {7};
+            fill(&r2, x, y, z);
+            for (i = n; i < N; i++)
+                x[i] = y[i] = z[i] = l[i] = -123.0f;
+            memcpy(rx, x, sizeof rx), memcpy(ry, y, sizeof ry), memcpy(rz, z, sizeof rz);
+            ltc__normalize3_scalar(n, rx, ry, rz, rl);
+            CHECK(ltc__normalize3_on((ltc_simd_backend)b, n, x, y, z, l));
+            for (i = 0; i < n; i++) {
+                CHECK_NEAR(x[i], rx[i], 1e-30, 4.8e-7);
+                CHECK_NEAR(l[i], rl[i], 1e-30, 4.8e-7);
+            }
+            for (i = n; i < 48; i++)
+                CHECK_MSG(x[i] == -123.0f && y[i] == -123.0f && z[i] == -123.0f && l[i] == -123.0f,
+                          "%s n %u: item %u written", ltc_simd_name((ltc_simd_backend)b), (unsigned)n, (unsigned)i);
         }
     }
     /* length output is optional; n = 0 touches nothing */

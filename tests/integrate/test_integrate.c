@@ -883,6 +883,8 @@ static void t_batch_api(void)
         if (!ltc_simd_supported((ltc_simd_backend)b))
             continue;
         for (n = 0; n <= N; n += 1 + (n > 20) * 4) {
+            for (i = 0; i < N; i++) /* the items beyond n must stay untouched (masked tails) */
+                e[i] = px[i] = py[i] = pz[i] = le[i] = -5.0f;
             CHECK(ltc_integrate_batch((ltc_simd_backend)b, &l, &soa, n, 0, e, px, py, pz, NULL) == LTC_OK);
             CHECK(ltc_integrate_lobes_batch((ltc_simd_backend)b, &ls, n, (const float(*)[3])tri0, 0, le, NULL, NULL,
                                             NULL, NULL) == LTC_OK);
@@ -896,6 +898,9 @@ static void t_batch_api(void)
                 CHECK(px[i] == m.phi[0] && py[i] == m.phi[1] && pz[i] == m.phi[2]);
                 CHECK(le[i] == ltc_integrate_const(&lobes[i], (const float(*)[3])tri0, 0));
             }
+            for (i = n; i < N; i++)
+                CHECK_MSG(e[i] == -5.0f && px[i] == -5.0f && py[i] == -5.0f && pz[i] == -5.0f && le[i] == -5.0f,
+                          "%s n %u: item %u written", ltc_simd_name((ltc_simd_backend)b), (unsigned)n, (unsigned)i);
         }
     }
 }

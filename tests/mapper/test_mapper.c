@@ -376,9 +376,10 @@ static void lobes_integrate(void)
 static void simd_batch(void)
 {
     enum { N = 203 };
-    float th[N], r[N], o[7][N], d[7][N];
+    float th[N], r[N], o[7][N], d[7][N], o2[7][N], d2[7][N];
     ltc_mapper m[2];
     ltc_test_rng g = {21};
+    int have_avx2 = 0;
     int b, be, i, k;
     for (i = 0; i < N; i++) {
         th[i] = (float)(1.6 * ltc_test_uniform(&g));
@@ -397,6 +398,24 @@ static void simd_batch(void)
             sd.theta_t = d[0]; sd.amplitude = d[1]; sd.m11 = d[2]; sd.m22 = d[3]; sd.m31 = d[4];
             sd.fresnel_a = d[5]; sd.fresnel_b = d[6];
             CHECK(ltc_mapper_eval_batch(&m[b], N, th, r, &so, &sd, NULL) == LTC_OK);
+            if (be == LTC_SIMD_SCALAR) /* the first back end of each mapper */
+                have_avx2 = 0;
+            if (be == LTC_SIMD_AVX2) {
+                memcpy(o2, o, sizeof o), memcpy(d2, d, sizeof d);
+                have_avx2 = 1;
+            }
+            if (be == LTC_SIMD_AVX512 && have_avx2) {
+                /* AVX-512 runs AVX2's operations (FMA included) on twice the lanes: the same bits */
+                unsigned bad = 0;
+                for (k = 0; k < 7; k++)
+                    for (i = 0; i < N; i++)
+                        bad += memcmp(&o[k][i], &o2[k][i], sizeof(float)) != 0 ||
+                               memcmp(&d[k][i], &d2[k][i], sizeof(float)) != 0;
+                printf("%s batch avx512 vs avx2, %d states x 7 outputs + derivatives: %u not bit-identical\n",
+                       b ? "lut" : "mlp", N, bad);
+                CHECK(bad == 0);
+            }
+            printf("%s batch on %s\n", b ? "lut" : "mlp", ltc_simd_name((ltc_simd_backend)be));
             for (i = 0; i < N; i++) {
                 ltc_lobe_params l, dl;
                 ltc_mapper_eval(&m[b], th[i], r[i], &l, &dl, NULL);
