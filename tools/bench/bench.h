@@ -23,6 +23,21 @@ double bench_time(void (*fn)(void *), void *arg, double min_seconds, double *cyc
 /* One result row: label, items per call, seconds and cycles per call, and the scalar row to compare. */
 void bench_row(const char *label, double items, double seconds, double cycles, double scalar_seconds);
 
+/* This thread's CPU time in seconds; seconds of it per call of fn(arg), the best of `reps` windows of at
+ * least `window` seconds (on a shared machine the wall clock also counts the time other processes hold the
+ * core). */
+double bench_thread_seconds(void);
+double bench_cpu_time(void (*fn)(void *), void *arg, int reps, double window);
+
+/* --rounds R: `nvar` variants of one workload (back ends), set(arg, v) selects variant v, interleaved over
+ * `rounds` rounds (alternating order; thread CPU time, best of 3 x 20 ms per variant and round). Prints per
+ * variant the median [min, max] ns per item and, for v > 0, the ratios to variant 0 and to variant v - 1
+ * taken within each round (median [min, max]). */
+#define BENCH_MAX_ROUNDS 64
+#define BENCH_MAX_VARIANTS 8
+void bench_rounds(const char *workload, int nvar, const char *const *names, void (*set)(void *arg, int variant),
+                  void (*fn)(void *), void *arg, double items, int rounds);
+
 int bench_simd(int argc, char **argv);
 /* integration kernels (issue 3) */
 int bench_integrate(int argc, char **argv);

@@ -1,6 +1,5 @@
 /* ltcir-bench integrate -- LTC integration kernels per SIMD back end (one core), and with --approx the error
  * of the gradation-specular approximation against quadrature over roughness x incidence x triangle size. */
-#define _POSIX_C_SOURCE 200809L /* clock_gettime(CLOCK_THREAD_CPUTIME_ID) */
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
@@ -45,29 +44,9 @@ static void run_once(void *p)
 
 /* Seconds of this thread's CPU time per call, the best of 5 runs of >= 0.05 s each: on a shared machine the
  * wall clock (bench_time) also counts the time other processes hold the core. */
-static double thread_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static double cpu_time(void (*fn)(void *), void *arg)
 {
-    double best = 1e30;
-    int r;
-    for (r = 0; r < 5; r++) {
-        double t0 = thread_seconds(), t;
-        unsigned long calls = 0;
-        do {
-            fn(arg);
-            calls++;
-            t = thread_seconds() - t0;
-        } while (t < 0.05);
-        if (t / (double)calls < best)
-            best = t / (double)calls;
-    }
-    return best;
+    return bench_cpu_time(fn, arg, 5, 0.05);
 }
 
 /* a geodesic sphere: 20 * 4^level triangles, CCW from outside -- an environment's light mesh */
@@ -487,6 +466,74 @@ static int models_study(const char *exr_path)
 }
 #endif
 
+/* --rounds R: the supported back ends interleaved over R rounds, per workload (see bench_rounds) */
+typedef struct rounds_arg {
+    int_arg *a;
+    int nb;
+    ltc_simd_backend be[LTC_SIMD_BACKEND_COUNT];
+} rounds_arg;
+
+static void rounds_set(void *p, int v)
+{
+    rounds_arg *r = (rounds_arg *)p;
+    r->a->backend = r->be[v];
+}
+
+static void rounds_run(void *p)
+{
+    run_once(((rounds_arg *)p)->a);
+}
+
+static int rounds_study(int_arg *a, int rounds)
+{
+    static const char *const wl[6] = {"tris const", "tris grad", "lobes const", "lobes grad", "tris const upper",
+                                      "tris grad upper"};
+    const char *names[LTC_SIMD_BACKEND_COUNT];
+    rounds_arg r;
+    size_t n_all = a->n, n_up = 0, i;
+    const float *v_all[9];
+    float *up = (float *)malloc(sizeof(float) * 9 * a->n);
+    int k, w, b;
+    if (!up)
+        return 1;
+    /* the upper hemisphere of the mesh: triangles with every vertex at z >= 0 (no horizon culling) */
+    for (k = 0; k < 9; k++)
+        v_all[k] = a->v[k];
+    for (i = 0; i < n_all; i++)
+        if (v_all[2][i] >= 0.0f && v_all[5][i] >= 0.0f && v_all[8][i] >= 0.0f) {
+            for (k = 0; k < 9; k++)
+                up[(size_t)k * n_all + n_up] = v_all[k][i];
+            n_up++;
+        }
+    r.a = a;
+    r.nb = 0;
+    for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) { /* in order of width */
+        static const ltc_simd_backend order[LTC_SIMD_BACKEND_COUNT] = {LTC_SIMD_SCALAR, LTC_SIMD_SSE2, LTC_SIMD_NEON,
+                                                                       LTC_SIMD_AVX2, LTC_SIMD_AVX512};
+        if (ltc_simd_supported(order[b])) {
+            r.be[r.nb] = order[b];
+            names[r.nb++] = ltc_simd_name(order[b]);
+        }
+    }
+    printf("--rounds %d: back ends interleaved (alternating order), thread CPU time per item, best of 3 x 20 ms per\n"
+           "back end and round; median [min, max] over the rounds; ratios taken within each round, against the\n"
+           "first row and against the row above. 'upper': the %u triangles with every vertex at z >= 0\n",
+           rounds, (unsigned)n_up);
+    for (w = 0; w < 6; w++) {
+        a->moments = w & 1;
+        a->lobes = w == 2 || w == 3;
+        for (k = 0; k < 9; k++)
+            a->v[k] = w >= 4 ? up + (size_t)k * n_all : v_all[k];
+        a->n = w >= 4 ? n_up : n_all;
+        bench_rounds(wl[w], r.nb, names, rounds_set, rounds_run, &r, (double)a->n, rounds);
+    }
+    for (k = 0; k < 9; k++)
+        a->v[k] = v_all[k];
+    a->n = n_all;
+    free(up);
+    return 0;
+}
+
 int bench_integrate(int argc, char **argv)
 {
     enum { CAP = 20 * 256 };
@@ -546,6 +593,11 @@ int bench_integrate(int argc, char **argv)
             a.tri1[k] = (float[9]){0.1f, 0.0f, 1.0f, -0.1f, 0.12f, 1.0f, -0.1f, -0.12f, 1.0f}[k];
     }
     a.n = n;
+    if (argc > 1 && !strcmp(argv[1], "--rounds")) {
+        int rc = rounds_study(&a, argc > 2 ? atoi(argv[2]) : 11);
+        free(buf);
+        return rc;
+    }
     printf("LTC integrals of spherical triangles, one core, %u items per call; cycles are %s\n", (unsigned)n,
            bench_cycles_unit());
     printf("  tris: %u triangles of a geodesic sphere (half below the horizon) against one lobe (the shading loop)\n"

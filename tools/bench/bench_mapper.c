@@ -24,6 +24,44 @@ static void run_once(void *p)
     ltc_mapper_eval_batch(&a->m, BN, a->th, a->r, &a->so, a->with_d ? &a->sd : NULL, NULL);
 }
 
+/* --rounds R: the MLP on every supported back end, interleaved over R rounds (see bench_rounds) */
+typedef struct rounds_arg {
+    mapper_arg *a;
+    ltc_simd_backend be[LTC_SIMD_BACKEND_COUNT];
+} rounds_arg;
+
+static void rounds_set(void *p, int v)
+{
+    rounds_arg *r = (rounds_arg *)p;
+    ltc_mapper_set_backend(&r->a->m, r->be[v], NULL);
+}
+
+static void rounds_run(void *p)
+{
+    run_once(((rounds_arg *)p)->a);
+}
+
+static void rounds_study(mapper_arg *a, int rounds)
+{
+    static const ltc_simd_backend order[LTC_SIMD_BACKEND_COUNT] = {LTC_SIMD_SCALAR, LTC_SIMD_SSE2, LTC_SIMD_NEON,
+                                                                   LTC_SIMD_AVX2, LTC_SIMD_AVX512};
+    const char *names[LTC_SIMD_BACKEND_COUNT];
+    rounds_arg r;
+    int nb = 0, b;
+    r.a = a;
+    for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++) /* in order of width */
+        if (ltc_simd_supported(order[b])) {
+            r.be[nb] = order[b];
+            names[nb++] = ltc_simd_name(order[b]);
+        }
+    printf("--rounds %d: the MLP's back ends interleaved (alternating order), thread CPU time per lobe, best of\n"
+           "3 x 20 ms per back end and round; median [min, max] over the rounds; ratios taken within each round,\n"
+           "against the first row and against the row above\n", rounds);
+    ltc_mapper_init_mlp(&a->m, NULL, NULL);
+    for (a->with_d = 0; a->with_d < 2; a->with_d++)
+        bench_rounds(a->with_d ? "mlp +d/dr" : "mlp", nb, names, rounds_set, rounds_run, &r, BN, rounds);
+}
+
 int bench_mapper(int argc, char **argv)
 {
     mapper_arg *a = (mapper_arg *)malloc(sizeof *a);
@@ -31,7 +69,6 @@ int bench_mapper(int argc, char **argv)
     int b, wd, k;
     size_t i;
     char label[64];
-    (void)argc, (void)argv;
     if (!a)
         return 1;
     for (i = 0; i < BN; i++) { /* a fixed pseudo-random set of states */
@@ -42,6 +79,11 @@ int bench_mapper(int argc, char **argv)
     a->so.m31 = a->o[4]; a->so.fresnel_a = a->o[5]; a->so.fresnel_b = a->o[6];
     a->sd.theta_t = a->d[0]; a->sd.amplitude = a->d[1]; a->sd.m11 = a->d[2]; a->sd.m22 = a->d[3];
     a->sd.m31 = a->d[4]; a->sd.fresnel_a = a->d[5]; a->sd.fresnel_b = a->d[6];
+    if (argc > 1 && !strcmp(argv[1], "--rounds")) {
+        rounds_study(a, argc > 2 ? atoi(argv[2]) : 11);
+        free(a);
+        return 0;
+    }
     printf("mapper: %d lobes per call (batch API); MLP widths", BN);
     {
         ltc_mlp w;

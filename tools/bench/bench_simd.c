@@ -11,6 +11,7 @@
 
 typedef struct simd_arg {
     ltc_simd_backend backend;
+    ltc_simd_backend be[LTC_SIMD_BACKEND_COUNT]; /* --rounds: the supported back ends in order of width */
     float x[BN], y[BN], z[BN], l[BN];
     float sx[BN], sy[BN], sz[BN];
 } simd_arg;
@@ -25,19 +26,39 @@ static void run_once(void *p)
     ltc__normalize3_on(a->backend, BN, a->x, a->y, a->z, a->l);
 }
 
+static void rounds_set(void *p, int v)
+{
+    simd_arg *a = (simd_arg *)p;
+    a->backend = a->be[v];
+}
+
 int bench_simd(int argc, char **argv)
 {
     simd_arg *a = (simd_arg *)malloc(sizeof *a);
     double scalar_s = 0.0;
     int b;
     size_t i;
-    (void)argc, (void)argv;
     if (!a)
         return 1;
     for (i = 0; i < BN; i++) {
         a->sx[i] = (float)(i % 7) - 3.0f;
         a->sy[i] = (float)(i % 5) + 0.5f;
         a->sz[i] = (float)(i % 3) - 1.0f;
+    }
+    if (argc > 1 && !strcmp(argv[1], "--rounds")) { /* interleaved, see bench_rounds */
+        static const ltc_simd_backend order[LTC_SIMD_BACKEND_COUNT] = {LTC_SIMD_SCALAR, LTC_SIMD_SSE2, LTC_SIMD_NEON,
+                                                                       LTC_SIMD_AVX2, LTC_SIMD_AVX512};
+        const char *names[LTC_SIMD_BACKEND_COUNT];
+        int nb = 0;
+        for (b = 0; b < LTC_SIMD_BACKEND_COUNT; b++)
+            if (ltc_simd_supported(order[b])) {
+                a->be[nb] = order[b];
+                names[nb++] = ltc_simd_name(order[b]);
+            }
+        printf("--rounds: back ends interleaved, thread CPU time per vector (with the memcpy refill), median [min, max]\n");
+        bench_rounds("normalise3", nb, names, rounds_set, run_once, a, BN, argc > 2 ? atoi(argv[2]) : 11);
+        free(a);
+        return 0;
     }
     printf("normalise3 (SoA, %d vectors per call, includes a memcpy refill of the inputs); cycles are %s\n", BN,
            bench_cycles_unit());

@@ -5,11 +5,11 @@
 #include "bench.h"
 
 static const bench_entry benches[] = {
-    {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
+    {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar (--rounds R: interleaved)", bench_simd},
     /* integration kernels (issue 3) */
-    {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
+    {"integrate", "LTC integrals of spherical triangles per back end (--rounds R: interleaved; --approx: the gradation error)", bench_integrate},
     /* mapper (issue 4) */
-    {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT", bench_mapper},
+    {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT (--rounds R: interleaved)", bench_mapper},
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])
 
