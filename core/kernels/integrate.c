@@ -172,30 +172,64 @@ static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int
     }
 }
 
+/* The front of a lane group: q_k = M^-1 v_k normalised, `ok` cleared where a transformed vertex is degenerate,
+ * up[k] = q_k.z >= 0. */
+static inline void tri_front(const ltc_vf A[9], const ltc_vf v[9], ltc_vm *ok, lv3 q[3], ltc_vm up[3])
+{
+    const ltc_vf zero = ltc_v_zero();
+    int k;
+    for (k = 0; k < 3; k++)
+        q[k] = lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    lv3_unit3(q, ok);
+    for (k = 0; k < 3; k++)
+        up[k] = ltc_v_ge(q[k].z, zero);
+}
+
+/* The lanes with work: inputs fine and some vertex above the lobe's horizon. */
+static inline ltc_vm tri_active(ltc_vm ok, const ltc_vm up[3])
+{
+    return ltc_m_and(ok, ltc_m_or(up[0], ltc_m_or(up[1], up[2])));
+}
+
+/* E of a lane without work: the same bits as the full path gives it (amplitude * ltc_v_abs(+0), which is -0
+ * with SSE max semantics, where the input is fine; +0 where not), and Phi = +0. */
+static inline ltc_vf tri_idle_e(ltc_vf amp, ltc_vm ok)
+{
+    const ltc_vf zero = ltc_v_zero();
+    return ltc_v_select(ok, ltc_v_mul(amp, ltc_v_abs(zero)), zero);
+}
+
+static inline void tri_back(const ltc_vf M[9], ltc_vf amp, const lv3 q[3], const ltc_vm up[3], ltc_vm ok,
+                            int two_sided, int moments, ltc_vf *E, ltc_vf *px, ltc_vf *py, ltc_vf *pz);
+
 /* One lane group: lobe (A = M^-1, M, amplitude), triangle v[9] = x0,y0,z0,x1,...; `ok` is the lanes whose
  * inputs are finite. Writes E and (moments) Phi. */
 static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, const ltc_vf v[9], ltc_vm ok,
                              int two_sided, int moments, ltc_vf *E, ltc_vf *px, ltc_vf *py, ltc_vf *pz)
 {
     const ltc_vf zero = ltc_v_zero();
-    lv3 q[3], X[3], xout, xin;
-    ltc_vm up[3], anyexit = ltc_v_lt(zero, zero);
-    edge_acc acc;
-    ltc_vf e, sgn;
-    int k;
-    for (k = 0; k < 3; k++)
-        q[k] = lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    lv3_unit3(q, &ok);
-    for (k = 0; k < 3; k++)
-        up[k] = ltc_v_ge(q[k].z, zero);
-    if (!ltc_m_any(ltc_m_and(ok, ltc_m_or(up[0], ltc_m_or(up[1], up[2]))))) {
-        /* every lane below the horizon (half of an environment, typically): the same bits as the full path
-         * gives them (amplitude * ltc_v_abs(+0), which is -0 with SSE max semantics) */
-        *E = ltc_v_select(ok, ltc_v_mul(amp, ltc_v_abs(zero)), zero);
+    lv3 q[3];
+    ltc_vm up[3];
+    tri_front(A, v, &ok, q, up);
+    if (!ltc_m_any(tri_active(ok, up))) { /* every lane below the horizon (half of an environment, typically) */
+        *E = tri_idle_e(amp, ok);
         if (moments)
             *px = *py = *pz = zero;
         return;
     }
+    tri_back(M, amp, q, up, ok, two_sided, moments, E, px, py, pz);
+}
+
+/* The rest of a lane group after tri_front: clipping, edges, E and Phi. */
+static inline void tri_back(const ltc_vf M[9], ltc_vf amp, const lv3 q[3], const ltc_vm up[3], ltc_vm ok,
+                            int two_sided, int moments, ltc_vf *E, ltc_vf *px, ltc_vf *py, ltc_vf *pz)
+{
+    const ltc_vf zero = ltc_v_zero();
+    lv3 X[3], xout, xin;
+    ltc_vm anyexit = ltc_v_lt(zero, zero);
+    edge_acc acc;
+    ltc_vf e, sgn;
+    int k;
     crossings(q, X);
     acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
     xout = X[0];
@@ -315,6 +349,89 @@ static inline void tris_body(const float *minv, const float *m, float amplitude,
     }
 }
 
+#ifdef LTC_SIMD_HAS_COMPRESS
+/* The same, with lane compaction (AVX-512): of a chunk of triangles, pass 1 transforms and normalises every
+ * vertex and packs the q of the triangles with work (some vertex above the lobe's horizon) together; pass 2
+ * runs tri_back on full groups of those only; pass 3 expands the results back into place, with the idle
+ * lanes' bits (tri_idle_e, Phi = 0) in between. Lanes are independent and tri_back sees the same q, up and
+ * ok (true) as in tris_body, so every result has the same bits; but where half of the triangles are below the
+ * horizon, a group of 16 with a single triangle above no longer runs 16 lanes of clipping and edges. */
+#define CHUNK 256 /* 14 KiB of staging on the stack; 512 measured no faster (within 1 %) */
+static inline void tris_body_compact(const float *minv, const float *m, float amplitude, int two_sided,
+                                     int moments, size_t n, const float *const *v, float *pe, float *px, float *py,
+                                     float *pz)
+{
+    const ltc_vf zero = ltc_v_zero();
+    ltc_vf A[9], M[9], amp = ltc_v_set1(amplitude);
+    float sq[9][CHUNK + LTC_VW], so[4][CHUNK + LTC_VW]; /* staged q_k.x/y/z, staged E, Phi */
+    ltc_vm act[CHUNK / LTC_VW], okm[CHUNK / LTC_VW];
+    size_t c, k;
+    for (k = 0; k < 9; k++) {
+        A[k] = ltc_v_set1(minv[k]);
+        M[k] = ltc_v_set1(m[k]);
+    }
+    for (c = 0; c < n; c += CHUNK) {
+        size_t cn = n - c < (size_t)CHUNK ? n - c : (size_t)CHUNK, ns = 0, i, g, s;
+        for (g = 0, i = 0; i < cn; i += LTC_VW, g++) { /* pass 1 */
+            size_t r = cn - i < (size_t)LTC_VW ? cn - i : (size_t)LTC_VW;
+            ltc_vf vv[9];
+            lv3 q[3];
+            ltc_vm ok, up[3], a;
+            for (k = 0; k < 9; k++)
+                vv[k] = r == (size_t)LTC_VW ? ltc_v_load_u(v[k] + c + i) : ltc_v_load_n(v[k] + c + i, r);
+            ok = finite_mask(vv, 9);
+            for (k = 0; k < 9; k++)
+                vv[k] = ltc_v_select(ok, vv[k], zero);
+            tri_front(A, vv, &ok, q, up);
+            a = tri_active(ok, up);
+            act[g] = a;
+            okm[g] = ok;
+            for (k = 0; k < 3; k++) { /* full stores: the staging rows have LTC_VW floats of slack */
+                ltc_v_store_u(sq[3 * k] + ns, ltc_v_compress(a, q[k].x));
+                ltc_v_store_u(sq[3 * k + 1] + ns, ltc_v_compress(a, q[k].y));
+                ltc_v_store_u(sq[3 * k + 2] + ns, ltc_v_compress(a, q[k].z));
+            }
+            ns += ltc_m_count(a);
+        }
+        for (s = 0; s < ns; s += LTC_VW) { /* pass 2: the lanes with work, packed */
+            size_t r = ns - s < (size_t)LTC_VW ? ns - s : (size_t)LTC_VW;
+            ltc_vf E, X = zero, Y = zero, Z = zero;
+            lv3 q[3];
+            ltc_vm up[3];
+            for (k = 0; k < 3; k++) {
+                q[k].x = ltc_v_load_n(sq[3 * k] + s, r);
+                q[k].y = ltc_v_load_n(sq[3 * k + 1] + s, r);
+                q[k].z = ltc_v_load_n(sq[3 * k + 2] + s, r);
+                up[k] = ltc_v_ge(q[k].z, zero);
+            }
+            tri_back(M, amp, q, up, ltc_m_first(r), two_sided, moments, &E, &X, &Y, &Z);
+            ltc_v_store_u(so[0] + s, E);
+            if (moments) {
+                ltc_v_store_u(so[1] + s, X);
+                ltc_v_store_u(so[2] + s, Y);
+                ltc_v_store_u(so[3] + s, Z);
+            }
+        }
+        for (g = 0, i = 0, s = 0; i < cn; i += LTC_VW, g++) { /* pass 3: back into place */
+            size_t r = cn - i < (size_t)LTC_VW ? cn - i : (size_t)LTC_VW, na = ltc_m_count(act[g]);
+            ltc_vf E = ltc_v_expand(act[g], ltc_v_load_n(so[0] + s, na), tri_idle_e(amp, okm[g]));
+            ltc_vf X = zero, Y = zero, Z = zero;
+            if (moments) {
+                X = ltc_v_expand(act[g], ltc_v_load_n(so[1] + s, na), zero);
+                Y = ltc_v_expand(act[g], ltc_v_load_n(so[2] + s, na), zero);
+                Z = ltc_v_expand(act[g], ltc_v_load_n(so[3] + s, na), zero);
+            }
+            store_lanes(E, X, Y, Z, moments, c + i, r, pe, px, py, pz);
+            s += na;
+        }
+    }
+}
+#undef CHUNK
+#define TRIS_BODY tris_body_compact
+#else
+#define TRIS_BODY tris_body
+#endif
+
 void LTC_SIMD_FN(ltc__int_tris)(const float *minv, const float *m, float amplitude, int flags, size_t n,
                                 const float *const *v, float *e, float *px, float *py, float *pz)
 {
@@ -322,14 +439,14 @@ void LTC_SIMD_FN(ltc__int_tris)(const float *minv, const float *m, float amplitu
     /* constant-folded copies: the compiler drops the moment code from the first two */
     if (!px) {
         if (two)
-            tris_body(minv, m, amplitude, 1, 0, n, v, e, NULL, NULL, NULL);
+            TRIS_BODY(minv, m, amplitude, 1, 0, n, v, e, NULL, NULL, NULL);
         else
-            tris_body(minv, m, amplitude, 0, 0, n, v, e, NULL, NULL, NULL);
+            TRIS_BODY(minv, m, amplitude, 0, 0, n, v, e, NULL, NULL, NULL);
     } else {
         if (two)
-            tris_body(minv, m, amplitude, 1, 1, n, v, e, px, py, pz);
+            TRIS_BODY(minv, m, amplitude, 1, 1, n, v, e, px, py, pz);
         else
-            tris_body(minv, m, amplitude, 0, 1, n, v, e, px, py, pz);
+            TRIS_BODY(minv, m, amplitude, 0, 1, n, v, e, px, py, pz);
     }
 }
 

@@ -55,6 +55,14 @@ static inline ltc_vm ltc_m_first(size_t n) { return (ltc_vm)((1u << n) - 1u); }
  * memory outside p[0 .. n) (no fault, no read or write beyond the end) */
 static inline ltc_vf ltc_v_load_n(const float *p, size_t n) { return _mm512_maskz_loadu_ps(ltc_m_first(n), p); }
 static inline void ltc_v_store_n(float *p, ltc_vf x, size_t n) { _mm512_mask_storeu_ps(p, ltc_m_first(n), x); }
+/* Lane compaction (LTC_SIMD_HAS_COMPRESS; kernels may use it to run only the lanes with work):
+ * ltc_m_count: the lanes set; ltc_v_compress: the lanes of x set in m, in order, in lanes 0 .. count-1 (the
+ * others 0); ltc_v_expand: lanes 0 .. count-1 of x into the lanes set in m, in order, src in the others.
+ * Register forms (vcompressps/vexpandps zmm, zmm): the memory form of vcompressps is microcoded on Zen 4. */
+#define LTC_SIMD_HAS_COMPRESS 1
+static inline unsigned ltc_m_count(ltc_vm m) { return (unsigned)__builtin_popcount((unsigned)m); }
+static inline ltc_vf ltc_v_compress(ltc_vm m, ltc_vf x) { return _mm512_maskz_compress_ps(m, x); }
+static inline ltc_vf ltc_v_expand(ltc_vm m, ltc_vf x, ltc_vf src) { return _mm512_mask_expand_ps(src, m, x); }
 static inline float ltc_v_lane(ltc_vf x, int i)
 {
     float t[16];

@@ -797,6 +797,66 @@ static void t_simd_agree(void)
     free(samp);
 }
 
+/* Structured patterns of triangles above and below the lobe's horizon (the AVX-512 kernel packs the lanes
+ * with work together, chunk by chunk): every back end gives the scalar bits for each pattern, for lengths
+ * across chunk boundaries, with non-finite and zero-length items mixed in. */
+static void t_simd_patterns(void)
+{
+    enum { NP = 2 * 256 + 53 };
+    static float v[9][NP], out[8][NP];
+    const float *vv[9];
+    static const float up_tri[9] = {0.1f, 0.0f, 1.0f, -0.1f, 0.12f, 1.0f, -0.1f, -0.12f, 1.0f};
+    ltc_lobe l;
+    ltc_test_rng r = {99};
+    int pat, k, b, two, mom;
+    size_t i, n;
+    CHECK(ltc_lobe_from_params(&l, 0.6f, 0.9f, 0.09f, 0.1f, 0.01f, NULL) == LTC_OK);
+    for (k = 0; k < 9; k++)
+        vv[k] = v[k];
+    for (pat = 0; pat < 8; pat++) {
+        unsigned bad = 0;
+        for (i = 0; i < NP; i++) {
+            int above;
+            switch (pat) {
+            case 0: above = 0; break;                               /* all below */
+            case 1: above = 1; break;                               /* all above */
+            case 2: above = (int)(i & 1); break;                    /* alternating */
+            case 3: above = i % 16 == 5; break;                     /* one per group of 16 */
+            case 4: above = i % 16 != 9; break;                     /* all but one per group */
+            case 5: above = (i / 5) & 1; break;                     /* runs of 5 */
+            case 6: above = (i / 37) & 1; break;                    /* runs of 37 */
+            default: above = ltc_test_uniform(&r) < 0.5; break;     /* random */
+            }
+            for (k = 0; k < 9; k++) { /* jittered, so that no two items are equal */
+                float f = up_tri[k] * (1.0f + 0.01f * (float)ltc_test_uniform(&r));
+                v[k][i] = (k % 3 == 2 && !above) ? -f : f;
+            }
+        }
+        v[0][17] = (float)NAN, v[4][40] = (float)INFINITY; /* bad items inside active and idle runs */
+        v[0][300] = v[1][300] = v[2][300] = 0.0f;
+        for (two = 0; two < 2; two++)
+            for (mom = 0; mom < 2; mom++)
+                for (n = NP - 53; n <= NP; n += 53) { /* 512 (two whole chunks) and 565 */
+                    ltc__int_tris_on(LTC_SIMD_SCALAR, l.minv, l.m, l.amplitude, two, n, vv, out[0],
+                                     mom ? out[1] : NULL, mom ? out[2] : NULL, mom ? out[3] : NULL);
+                    for (b = 1; b < LTC_SIMD_BACKEND_COUNT; b++) {
+                        if (!ltc_simd_supported((ltc_simd_backend)b))
+                            continue;
+                        CHECK(ltc__int_tris_on((ltc_simd_backend)b, l.minv, l.m, l.amplitude, two, n, vv, out[4],
+                                               mom ? out[5] : NULL, mom ? out[6] : NULL, mom ? out[7] : NULL));
+                        for (i = 0; i < n; i++)
+                            for (k = 0; k < (mom ? 4 : 1); k++)
+                                if (memcmp(&out[k][i], &out[k + 4][i], sizeof(float)) != 0 && bad++ < 4)
+                                    fprintf(stderr, "  pattern %d %s n %u #%u out %d: %.9g vs scalar %.9g\n", pat,
+                                            ltc_simd_name((ltc_simd_backend)b), (unsigned)n, (unsigned)i, k,
+                                            (double)out[k + 4][i], (double)out[k][i]);
+                    }
+                }
+        CHECK_MSG(bad == 0, "pattern %d: %u results not bit-identical", pat, bad);
+        CHECK(out[0][17] == 0.0f && out[0][40] == 0.0f && out[0][300] == 0.0f);
+    }
+}
+
 static void t_bad_input(void)
 {
     const float good[3][3] = {{0.1f, 0.2f, 1.0f}, {0.5f, 0.1f, 0.8f}, {0.0f, 0.6f, 0.7f}};
@@ -909,4 +969,4 @@ LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip",
               {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_gradation", t_ltc_gradation}, {"world_frame", t_world_frame},
               {"gradation_fit", t_gradation_fit}, {"gradation_diffuse", t_gradation_diffuse}, {"gradation_constant", t_gradation_constant},
               {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
-              {"simd_agree", t_simd_agree}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})
+              {"simd_agree", t_simd_agree}, {"simd_patterns", t_simd_patterns}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})
