@@ -105,8 +105,9 @@ int ltc_simd_supported(ltc_simd_backend backend)
     return supported_at(backend, level);
 }
 
-/* The widest supported back end, with one CPU query. AVX-512 is preferred over AVX2 for every kernel: on
- * the Zen 4 development VM it is faster on each measured kernel (docs/integrate.md, "AVX-512"). */
+/* The widest supported back end, with one CPU query. One choice for every kernel: AVX-512 where it runs, as
+ * it was the fastest back end on each kernel measured (1.2-2.2x AVX2 on the development VM's Zen 5 host;
+ * Zen 4 not measured; docs/integrate.md, "AVX-512"). Callers that know better pass a back end explicitly. */
 ltc_simd_backend ltc_simd_best(void)
 {
     int level = 0;

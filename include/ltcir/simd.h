@@ -31,7 +31,8 @@ int ltc_simd_built(ltc_simd_backend backend);
  * hypervisor in a virtual machine (microseconds): query once, keep the answer in your context object (core
  * has no mutable globals to cache it in), never per item or per batch. */
 int ltc_simd_supported(ltc_simd_backend backend);
-/* The back end batch functions dispatch to: the widest supported one. */
+/* The back end batch functions dispatch to: the widest supported one (AVX-512 before AVX2; one choice for
+ * every kernel, see docs/integrate.md "AVX-512"). Runs CPUID like ltc_simd_supported: query once. */
 ltc_simd_backend ltc_simd_best(void);
 
 #ifdef __cplusplus
