@@ -5,11 +5,11 @@
 #include "tool_args.h"
 
 static const tool_subcommand benches[] = {
-    {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar", bench_simd},
+    {"simd", "the SIMD scaffold (normalise SoA vectors), every back end vs scalar (--rounds R: interleaved)", bench_simd},
     /* integration kernels */
-    {"integrate", "LTC integrals of spherical triangles per back end (--approx: the gradation error)", bench_integrate},
+    {"integrate", "LTC integrals of spherical triangles per back end (--rounds R: interleaved; --approx: the gradation error)", bench_integrate},
     /* mapper */
-    {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT", bench_mapper},
+    {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT (--rounds R: interleaved)", bench_mapper},
     /* scene */
     {"bvh", "BVH build, primary / occlusion rays per second, visibility per 128x128 frame", bench_bvh},
 };
