@@ -1361,3 +1361,85 @@ ltc_status ltc_equirect_compare(const ltc_image *a, const ltc_image *reference, 
     *out = r;
     return LTC_OK;
 }
+
+/* ---- one call ----------------------------------------------------------------------------------------- */
+
+static void from_map_counts(unsigned level, uint32_t budget, uint32_t *vc, uint32_t *tc)
+{
+    if (budget) {
+        ltc_light_refine_capacity(budget, vc, tc);
+    } else {
+        *vc = (uint32_t)ltc_icosphere_vertices(level);
+        *tc = (uint32_t)ltc_icosphere_triangles(level);
+    }
+}
+
+size_t ltc_light_from_map_bytes(uint32_t width, uint32_t height, unsigned level, uint32_t budget)
+{
+    uint32_t vc, tc;
+    size_t light, fit;
+    if (!budget && level > LTC_ICOSPHERE_MAX_SUBDIV)
+        return SIZE_MAX;
+    from_map_counts(level, budget, &vc, &tc);
+    light = ltc_light_bytes(vc, tc);
+    fit = budget ? ltc_light_refine_bytes(width, height, 0, budget) : ltc_light_fit_bytes(width, height, 0, vc, tc);
+    if (light == SIZE_MAX || fit == SIZE_MAX)
+        return SIZE_MAX;
+    /* the scratch starts where the light ends: its own padding from that offset */
+    return ltc_arena_cost(light, fit, LTC_ARENA_BASE_ALIGN) > SIZE_MAX - light
+               ? SIZE_MAX
+               : light + ltc_arena_cost(light, fit, LTC_ARENA_BASE_ALIGN);
+}
+
+ltc_status ltc_light_from_map(ltc_light *light, const ltc_image *map, unsigned level, uint32_t budget,
+                              ltc_gradation_model model, const ltc_port *port, ltc_arena *arena,
+                              ltc_light_refine_stats *stats, ltc_error *err)
+{
+    uint32_t vc, tc;
+    ltc_arena_mark mark, after_light;
+    ltc_arena scratch;
+    ltc_status st;
+    size_t fit;
+    if (!light || !map || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light from map: NULL argument");
+    if (!budget && level > LTC_ICOSPHERE_MAX_SUBDIV)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light from map: level %u outside 0..%u", level,
+                             LTC_ICOSPHERE_MAX_SUBDIV);
+    if ((st = ltc_equirect_check(map, err)) != LTC_OK)
+        return st;
+    from_map_counts(level, budget, &vc, &tc);
+    fit = budget ? ltc_light_refine_bytes(map->width, map->height, 0, budget)
+                 : ltc_light_fit_bytes(map->width, map->height, 0, vc, tc);
+    if (fit == SIZE_MAX)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "light from map: a %ux%u map with %u triangles is too large",
+                             (unsigned)map->width, (unsigned)map->height, (unsigned)tc);
+    mark = ltc_arena_save(arena);
+    if ((st = ltc_light_alloc(light, vc, tc, model, arena, err)) != LTC_OK)
+        return st;
+    /* the fit's scratch as its own arena after the light's arrays, released at the end */
+    after_light = ltc_arena_save(arena);
+    if ((st = ltc_arena_split(arena, fit, &scratch)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return ltc_error_set(err, st, "light from map: %zu arena bytes needed",
+                             ltc_light_from_map_bytes(map->width, map->height, level, budget));
+    }
+    if (budget) {
+        st = ltc_light_fit_adaptive(light, map, budget, NULL, port, &scratch, NULL, stats, err);
+    } else {
+        ltc_light_fit_stats fs;
+        st = ltc_light_set_icosphere(light, level, err);
+        if (st == LTC_OK)
+            st = ltc_light_fit(light, map, NULL, port, &scratch, NULL, &fs, err);
+        if (st == LTC_OK && stats) {
+            memset(stats, 0, sizeof *stats);
+            stats->start_level = level;
+            stats->fit = fs;
+        }
+    }
+    if (st != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st;
+    }
+    ltc_arena_rewind(arena, after_light);
+    return LTC_OK;
+}

@@ -181,6 +181,19 @@ typedef struct ltc_equirect_error {
 ltc_status ltc_equirect_compare(const ltc_image *a, const ltc_image *reference, ltc_equirect_error *out,
                                 ltc_error *err);
 
+/* ---- one call: a light allocated and fitted to a map ---------------------------------------------------- */
+
+/* Arena bytes of ltc_light_from_map (exact, from an arena at offset 0: the light's arrays, which stay, then the
+ * fit's scratch, which is released; the peak). SIZE_MAX on overflow or a size out of range. */
+size_t ltc_light_from_map_bytes(uint32_t width, uint32_t height, unsigned level, uint32_t budget);
+/* Allocate `light` in `arena` and fit it to `map` with the default options: a uniform icosphere of `level`
+ * (0..LTC_ICOSPHERE_MAX_SUBDIV) when budget is 0, else the adaptive refinement under `budget` triangles (level
+ * ignored). stats may be NULL (for a uniform level only stats->fit is filled). Errors as ltc_light_fit /
+ * ltc_light_fit_adaptive; on an error nothing is left allocated. */
+ltc_status ltc_light_from_map(ltc_light *light, const ltc_image *map, unsigned level, uint32_t budget,
+                              ltc_gradation_model model, const ltc_port *port, ltc_arena *arena,
+                              ltc_light_refine_stats *stats, ltc_error *err);
+
 #ifdef __cplusplus
 }
 #endif

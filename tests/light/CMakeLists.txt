@@ -14,15 +14,15 @@ if(LTC_BUILD_PLUGINS AND TARGET ltcir_plugin_exr)
   list(APPEND _fit_libs ltcir_plugin_exr)
   list(APPEND _fit_defs LTC_TEST_HAVE_EXR=1)
 endif()
-set(_fit_cases recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input)
+set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input)
 if(LTC_CORE_DOUBLE)
   list(APPEND _fit_cases env_reference) # core/ref/env_ref.c, the references of ltcir light-fit
 endif()
 ltc_add_test_cases(test_light_fit AREA light_fit SOURCES test_light_fit.c CASES ${_fit_cases}
   LIBS ${_fit_libs} DEFS ${_fit_defs})
 # `ltcir light-fit` end to end on a real map: a fit, its rendered error, the light written as EXR.
-set(_fit_env "${LTC_SHARED_DATA}/blender/sphere_tiles/env_train.exr")
-if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE AND EXISTS "${_fit_env}")
+set(_fit_env "${LTC_TEST_DATA}/blender/sphere_tiles/env_train.exr")
+if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
   add_test(NAME tools.light_fit COMMAND ltcir light-fit --env "${_fit_env}" --budget 320 --normals 64 --samples 64
            --out "${CMAKE_CURRENT_BINARY_DIR}/light_fit.exr")
   set_tests_properties(tools.light_fit PROPERTIES LABELS tools TIMEOUT 300

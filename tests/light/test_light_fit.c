@@ -718,6 +718,47 @@ static void t_env_reference(void)
 #  define ENV_REF_CASE
 #endif
 
-LTC_TEST_MAIN({"recover", t_recover}, {"nonnegative", t_nonnegative}, {"error_falls_level", t_error_falls_level},
+/* ltc_light_from_map: exact size (fits, one byte less fails and leaves nothing), the same light as the steps
+ * by hand, for a uniform level and for a budget */
+static void t_from_map(void)
+{
+    ltc_image map = image_of(map_px, MW, MH);
+    ltc_arena a;
+    ltc_light by_hand, one_call;
+    ltc_light_refine_stats rs;
+    ltc_error err;
+    int pass;
+    make_box_map(map_px, MW, MH);
+    for (pass = 0; pass < 2; pass++) {
+        unsigned level = 2;
+        uint32_t budget = pass ? 400u : 0u;
+        size_t need = ltc_light_from_map_bytes(MW, MH, level, budget);
+        CHECK(need != SIZE_MAX && need < MEM_SIZE / 2);
+        ltc_arena_init(&a, mem_at(MEM_SIZE / 2), need - 1);
+        CHECK(ltc_light_from_map(&one_call, &map, level, budget, LTC_GRADATION_AFFINE, NULL, &a, &rs, &err) ==
+              LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&a) == 0);
+        ltc_arena_init(&a, mem_at(MEM_SIZE / 2), need);
+        CHECK_MSG(ltc_light_from_map(&one_call, &map, level, budget, LTC_GRADATION_AFFINE, NULL, &a, &rs, &err) ==
+                      LTC_OK, "%s", err.message);
+        CHECK(ltc_arena_high_water(&a) == need && ltc_arena_used(&a) == ltc_light_bytes(one_call.vertex_capacity,
+                                                                                       one_call.triangle_capacity));
+        ltc_arena_init(&a, mem_at(0), MEM_SIZE / 2);
+        if (budget) {
+            CHECK(alloc_budget(&by_hand, budget, LTC_GRADATION_AFFINE, &a));
+            CHECK(ltc_light_fit_adaptive(&by_hand, &map, budget, NULL, NULL, &a, NULL, NULL, &err) == LTC_OK);
+        } else {
+            CHECK(alloc_icosphere(&by_hand, level, LTC_GRADATION_AFFINE, &a));
+            CHECK(ltc_light_fit(&by_hand, &map, NULL, NULL, &a, NULL, NULL, &err) == LTC_OK);
+        }
+        CHECK(by_hand.vertex_count == one_call.vertex_count && by_hand.triangle_count == one_call.triangle_count);
+        CHECK(memcmp(by_hand.radiance, one_call.radiance, 3 * sizeof(float) * by_hand.vertex_count) == 0);
+        CHECK(memcmp(by_hand.triangles, one_call.triangles, 3 * sizeof(uint32_t) * by_hand.triangle_count) == 0);
+        CHECK(rs.fit.sweeps > 0);
+    }
+    CHECK(ltc_light_from_map(&one_call, &map, 7, 0, LTC_GRADATION_AFFINE, NULL, &a, NULL, &err) == LTC_ERR_INVALID_ARG);
+}
+
+LTC_TEST_MAIN({"from_map", t_from_map}, {"recover", t_recover}, {"nonnegative", t_nonnegative}, {"error_falls_level", t_error_falls_level},
               {"error_falls_budget", t_error_falls_budget}, {"refine_conforming", t_refine_conforming},
               {"workers", t_workers}, {"sizes", t_sizes}, {"bad_input", t_bad_input} ENV_REF_CASE)
