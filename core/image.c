@@ -123,3 +123,58 @@ float ltc_linear_to_srgb(float v)
         return v * 12.92f;
     return 1.055f * powf(v, 1.0f / 2.4f) - 0.055f;
 }
+
+ltc_status ltc_image_preview(const ltc_image *src, float exposure, ltc_image *dst, ltc_error *err)
+{
+    size_t n, p;
+    ltc_status st;
+    if ((st = ltc_image_validate(src, err)) != LTC_OK || (st = ltc_image_validate(dst, err)) != LTC_OK)
+        return st;
+    if (src->width != dst->width || src->height != dst->height || dst->channels < 3)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image preview: %lux%lu into %lux%lu with %lu channels",
+                             (unsigned long)src->width, (unsigned long)src->height, (unsigned long)dst->width,
+                             (unsigned long)dst->height, (unsigned long)dst->channels);
+    if (!(exposure >= 0.0f) || exposure - exposure != 0.0f)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "image preview: exposure %g", (double)exposure);
+    n = (size_t)src->width * src->height;
+    for (p = 0; p < n; p++) {
+        float rgb[3];
+        uint32_t c;
+        for (c = 0; c < 3; c++) {
+            float v = src->data[p * src->channels + (src->channels >= 3 ? c : 0u)] * exposure;
+            rgb[c] = v == v ? ltc_linear_to_srgb(v) : 0.0f; /* clamps to [0, 1] */
+        }
+        for (c = 0; c < 3; c++)
+            dst->data[p * dst->channels + c] = rgb[c];
+        if (dst->channels == 4)
+            dst->data[p * 4 + 3] = 1.0f;
+    }
+    dst->encoding = LTC_IMAGE_SRGB;
+    return LTC_OK;
+}
+
+ltc_status ltc_image_blit(ltc_image *dst, const ltc_image *src, uint32_t x, uint32_t y, ltc_error *err)
+{
+    uint32_t r, c, k;
+    ltc_status st;
+    if ((st = ltc_image_validate(src, err)) != LTC_OK || (st = ltc_image_validate(dst, err)) != LTC_OK)
+        return st;
+    for (r = 0; r < src->height && y < dst->height && r < dst->height - y; r++)
+        for (c = 0; c < src->width && x < dst->width && c < dst->width - x; c++) {
+            const float *s = src->data + ((size_t)r * src->width + c) * src->channels;
+            float *d = dst->data + ((size_t)(y + r) * dst->width + (x + c)) * dst->channels;
+            for (k = 0; k < dst->channels; k++)
+                d[k] = k < src->channels ? s[k] : (k == 3 ? 1.0f : 0.0f);
+        }
+    return LTC_OK;
+}
+
+void ltc_image_fill(ltc_image *img, float value)
+{
+    size_t n, i;
+    if (!img || !img->data)
+        return;
+    n = (size_t)img->width * img->height * img->channels;
+    for (i = 0; i < n; i++)
+        img->data[i] = value;
+}

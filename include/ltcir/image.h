@@ -58,6 +58,18 @@ ltc_status ltc_image_validate(const ltc_image *img, ltc_error *err);
 
 ltc_status ltc_image_stats_compute(const ltc_image *img, ltc_image_stats *out, ltc_error *err);
 
+/* An sRGB preview of a linear image: dst (allocated by the caller, the same size, 3 or 4 channels) gets
+ * ltc_linear_to_srgb(exposure x src) of the first three channels, clamped to [0, 1] (a 1- or 2-channel
+ * source is grey; NaN shows as 0), and alpha 1: opaque, since a rendered frame's RGB already holds its
+ * background. dst->encoding becomes LTC_IMAGE_SRGB. dst may be src. LTC_ERR_INVALID_ARG for different sizes,
+ * a dst of 1-2 channels or a non-finite or negative exposure. */
+ltc_status ltc_image_preview(const ltc_image *src, float exposure, ltc_image *dst, ltc_error *err);
+/* Copy src into dst with src's top-left pixel at column x, row y of dst, clipped to dst: channels beyond src's
+ * get 1 if they are dst's alpha (its fourth), else 0. Values are copied as they are (no encoding change). */
+ltc_status ltc_image_blit(ltc_image *dst, const ltc_image *src, uint32_t x, uint32_t y, ltc_error *err);
+/* Fill every sample of every pixel with `value`. */
+void ltc_image_fill(ltc_image *img, float value);
+
 /* The sRGB transfer functions of IEC 61966-2-1 (piecewise: linear below 0.04045 / 0.0031308), in float.
  * Inputs below 0 give 0, above 1 give 1. Agree with the double formulas to 2 ulp. */
 float ltc_srgb_to_linear(float v);
