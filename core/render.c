@@ -14,6 +14,7 @@ void ltc_render_config_init(ltc_render_config *cfg)
     cfg->shadows = 1;
     cfg->shadow_rays = 4;
     cfg->background = NULL;
+    cfg->background_filter = LTC_EQUIRECT_NEAREST;
 }
 
 static size_t add_cost(size_t off, size_t size, size_t align)
@@ -61,13 +62,15 @@ size_t ltc_render_frame_bytes(uint32_t width, uint32_t height, size_t triangles,
     return add_cost(off, s.batch, LTC_ARENA_BASE_ALIGN);
 }
 
-static void background_at(const ltc_camera *camera, const ltc_image *map, const ltc_light_locator *locator,
-                          uint32_t row, uint32_t col, float rgb[3])
+static void background_at(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
+                          const ltc_light_locator *locator, uint32_t row, uint32_t col, float rgb[3])
 {
     float o[3], d[3];
     ltc_camera_ray(camera, (float)col + 0.5f, (float)row + 0.5f, o, d);
-    if (map)
+    if (map && filter == LTC_EQUIRECT_BILINEAR)
         ltc_equirect_lookup(map, d, rgb);
+    else if (map)
+        ltc_equirect_lookup_nearest(map, d, rgb);
     else
         ltc_light_locator_radiance(locator, d, rgb);
 }
@@ -80,8 +83,8 @@ static ltc_status check_output(const ltc_camera *camera, const ltc_image *out, c
     return LTC_OK;
 }
 
-ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, const ltc_light_locator *locator,
-                                 ltc_image *out, ltc_error *err)
+ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
+                                 const ltc_light_locator *locator, ltc_image *out, ltc_error *err)
 {
     uint32_t r, c;
     ltc_status st;
@@ -91,10 +94,12 @@ ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map,
         return st;
     if (map && (st = ltc_equirect_check(map, err)) != LTC_OK)
         return st;
+    if (filter != LTC_EQUIRECT_NEAREST && filter != LTC_EQUIRECT_BILINEAR)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: unknown filter %d", (int)filter);
     for (r = 0; r < camera->height; r++)
         for (c = 0; c < camera->width; c++) {
             float *px = out->data + ((size_t)r * camera->width + c) * 4u;
-            background_at(camera, map, locator, r, c, px);
+            background_at(camera, map, filter, locator, r, c, px);
             px[3] = 0.0f;
         }
     return LTC_OK;
@@ -170,7 +175,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         return st;
     }
     /* the background everywhere, then the surface composited over it */
-    if ((st = ltc_render_background(camera, cfg->background, locator, out, err)) != LTC_OK) {
+    if ((st = ltc_render_background(camera, cfg->background, cfg->background_filter, locator, out, err)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return st;
     }

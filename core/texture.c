@@ -89,6 +89,23 @@ void ltc_equirect_lookup(const ltc_image *img, const float d[3], float rgb[3])
     }
 }
 
+void ltc_equirect_lookup_nearest(const ltc_image *img, const float d[3], float rgb[3])
+{
+    float u, v;
+    int W = (int)img->width, H = (int)img->height, x, y, ch;
+    const float *p;
+    ltc_equirect_uv(d, &u, &v);
+    x = floor_int(u * (float)W);
+    y = floor_int((1.0f - v) * (float)H);
+    x %= W;
+    if (x < 0)
+        x += W;
+    y = y < 0 ? 0 : y > H - 1 ? H - 1 : y;
+    p = img->data + ((size_t)y * (size_t)W + (size_t)x) * img->channels;
+    for (ch = 0; ch < 3; ch++)
+        rgb[ch] = p[ch];
+}
+
 /* texel index of integer coordinate i on an axis of n texels */
 static int wrap_index(int i, int n, ltc_wrap_mode mode)
 {

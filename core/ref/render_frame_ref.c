@@ -56,7 +56,7 @@ ltc_status ltc__ref_render_frame(const ltc_scene *scene, const ltc_camera *camer
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "reference frame: shadows %u (0/1), background %s",
                              opt->shadows, opt->background ? "map" : locator ? "light" : "missing");
     /* the background first (it checks the camera, the output and the map) */
-    if ((st = ltc_render_background(camera, opt->background, locator, out, err)) != LTC_OK)
+    if ((st = ltc_render_background(camera, opt->background, opt->background_filter, locator, out, err)) != LTC_OK)
         return st;
     mc = opt->mc;
     mc.occluded = opt->shadows ? bvh_occluded : NULL;

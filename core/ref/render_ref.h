@@ -240,6 +240,7 @@ typedef struct ltc__ref_frame_options {
     unsigned supersample;         /* 1..16 */
     unsigned shadows;             /* 0 or 1 */
     const ltc_image *background;  /* or NULL: the light */
+    ltc_equirect_filter background_filter; /* how the map is read (0: nearest, as ltc_render_config's default) */
 } ltc__ref_frame_options;
 
 /* Exact arena bytes of ltc__ref_render_frame for a width x height view and `workers` workers. */

@@ -5,7 +5,8 @@
  * A pixel is  coverage x surface + (1 - coverage) x background  with A = coverage, as in the datasets
  * (docs/conventions.md): coverage from supersample^2 rays per pixel, the surface radiance of the pixel's
  * surface point, the background the environment along the ray through the pixel centre -- the source map
- * when the configuration gives one (bilinear, ltc_equirect_lookup), else the light itself (its locator).
+ * when the configuration gives one (read as the configuration's filter says: nearest by default, as Blender
+ * shows a map with "Closest" interpolation), else the light itself (its locator).
  *
  * Points are shaded in chunks of LTC_RENDER_CHUNK, so the memory of a frame is known before it starts and
  * does not depend on what the camera sees: ltc_render_frame_bytes is exact. Results are bitwise the same for
@@ -26,6 +27,7 @@
 #include "scene.h"
 #include "simd.h"
 #include "status.h"
+#include "texture.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -39,6 +41,7 @@ typedef struct ltc_render_config {
     unsigned shadows;               /* 1: weight each light triangle by its visibility (default 1) */
     unsigned shadow_rays;           /* rays per (point, light triangle), 1..64 (default 4) */
     const ltc_image *background;    /* equirectangular map shown behind the object, or NULL: the light */
+    ltc_equirect_filter background_filter; /* how the map is read (default LTC_EQUIRECT_NEAREST) */
 } ltc_render_config;
 
 /* The defaults above. */
@@ -65,9 +68,9 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
                             ltc_arena *arena, ltc_image *out, ltc_render_info *info, ltc_error *err);
 
 /* The background of a view alone: RGBA with A = 0, the environment along each pixel centre's ray (the map if
- * given, else the light through its locator). */
-ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, const ltc_light_locator *locator,
-                                 ltc_image *out, ltc_error *err);
+ * given, read with `filter`, else the light through its locator). */
+ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
+                                 const ltc_light_locator *locator, ltc_image *out, ltc_error *err);
 
 #ifdef __cplusplus
 }

@@ -38,6 +38,13 @@ float ltc_equirect_pixel_solid_angle(uint32_t width, uint32_t height, uint32_t r
 ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err);
 /* Bilinear RGB of the map in direction d (the first three channels). img must pass ltc_equirect_check. */
 void ltc_equirect_lookup(const ltc_image *img, const float d[3], float rgb[3]);
+/* The RGB of the pixel containing direction d: the map as piecewise constant, which is how Blender's
+ * environment texture with "Closest" interpolation shows it and how ltcir/light_fit.h fits it (the Blender
+ * datasets' backgrounds agree with it to 61 dB, with the bilinear lookup to 27 dB: docs/render.md). */
+void ltc_equirect_lookup_nearest(const ltc_image *img, const float d[3], float rgb[3]);
+
+/* The two ways to read a map, where an API lets the caller choose. */
+typedef enum ltc_equirect_filter { LTC_EQUIRECT_NEAREST = 0, LTC_EQUIRECT_BILINEAR = 1 } ltc_equirect_filter;
 
 /* ---- material textures --------------------------------------------------------------------------------- */
 

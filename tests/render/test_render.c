@@ -157,7 +157,7 @@ static void t_composite(void)
     ltc_render_config_init(&cfg);
     ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
     CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
-    CHECK(ltc_render_background(&f.cam, NULL, &f.loc, &bg, &err) == LTC_OK);
+    CHECK(ltc_render_background(&f.cam, NULL, LTC_EQUIRECT_NEAREST, &f.loc, &bg, &err) == LTC_OK);
     for (p = 0; p < SIZE * SIZE; p++) {
         const float *px = f.out.data + 4 * p, *b = bg_px + 4 * p;
         CHECK(px[3] >= 0.0f && px[3] <= 1.0f);

@@ -11,6 +11,9 @@ int cmd_budget(int argc, char **argv);
 int cmd_integrate(int argc, char **argv);
 /* plugins */
 int cmd_info(int argc, char **argv);
+/* rendering and evaluation (plugins and core's double paths) */
+int cmd_render(int argc, char **argv);
+int cmd_eval(int argc, char **argv);
 /* light fitting (plugins and core's double references) */
 int cmd_light_fit(int argc, char **argv);
 /* mapper */

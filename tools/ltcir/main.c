@@ -18,6 +18,11 @@ static const tool_subcommand commands[] = {
 #ifdef LTC_CLI_HAVE_PLUGINS
     {"info", "print what the plugins read from a mesh, image or dataset file", cmd_info},
 #endif
+#ifdef LTC_CLI_HAVE_RENDER
+    {"render", "render a mesh from a dataset's cameras under a light fitted to an EXR (LTC, or --reference-mc)",
+     cmd_render},
+    {"eval", "PSNR, SSIM and scale-aligned PSNR of rendered frames against a dataset's", cmd_eval},
+#endif
 #ifdef LTC_CLI_HAVE_LIGHT_FIT
     {"light-fit", "fit a gradation light to an equirectangular EXR (--level N | --budget K), with --report", cmd_light_fit},
 #endif

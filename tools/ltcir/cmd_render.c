@@ -1,0 +1,260 @@
+/* ltcir render -- render a mesh from a dataset's cameras under a light fitted to an environment map
+ * (ltcir/render.h), or with --reference-mc SPP the double-precision Monte Carlo reference of the same model
+ * (core/ref/render_ref.h). One RGBA float EXR per frame, named like the frame's file_path, a PNG preview beside
+ * it and a contact sheet (contact.png). The output folder is created (or refused) before any work starts; the
+ * arena bytes of a frame are computed before it and checked against the arena's peak after it. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../common/tool.h"
+#include "commands.h"
+#include "ltcir/light_fit.h"
+#include "ltcir/ltcir.h"
+#include "ltcir/plugin_all.h"
+#include "ltcir/plugin_file.h"
+#include "ref/render_ref.h"
+#include "tool_args.h"
+#include "tool_images.h"
+
+#define PROG "ltcir render"
+
+/* "on" / "off" */
+static int on_off(const tool_cmd *c, const char *opt, const char *v, unsigned *out)
+{
+    if (!strcmp(v, "on"))
+        *out = 1;
+    else if (!strcmp(v, "off"))
+        *out = 0;
+    else
+        return tool_usage_error(c, "%s %s: expected on or off", opt, v);
+    return 0;
+}
+
+/* Load FILE through the registry as the given kind; one error line naming it. */
+static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_options *opt, ltc_arena *arena,
+                     ltc_asset_kind kind, const char *what, ltc_asset *out)
+{
+    ltc_error err;
+    ltc_error_clear(&err);
+    if (ltc_load_file(reg, path, opt, arena, out, &err) != LTC_OK) {
+        if (strstr(err.message, path))
+            fprintf(stderr, PROG ": %s\n", err.message);
+        else
+            fprintf(stderr, PROG ": %s: %s\n", path, err.message);
+        return 1;
+    }
+    if (out->kind != kind) {
+        fprintf(stderr, PROG ": %s: not %s\n", path, what);
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_render(int argc, char **argv)
+{
+    const char *mesh_path = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
+    unsigned long level = 3, budget = 0, spp = 0, threads = 0, supersample = 4, shadow_rays = 4;
+    int quiet = 0, rc = 1;
+    unsigned shadows = 1;
+    ltc_registry reg;
+    ltc_error err;
+    ltc_asset mesh, env, cams;
+    ltc_load_options lo;
+    tool_arena data, work;
+    tool_port tp;
+    tool_progress prog;
+    tool_sheet sheet;
+    ltc_light light;
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_light_refine_stats rs;
+    ltc_scene scene;
+    ltc_mapper mapper;
+    ltc_render_config cfg;
+    ltc__ref_mesh_source msrc;
+    ltc__ref_source src;
+    ltc__ref_frame_options ro;
+    ltc_image frame;
+    size_t frame_bytes, need;
+    ltc_arena_mark base;
+    uint32_t f;
+    double t0, t_frames = 0.0;
+    tool_opt opts[] = {
+        TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the mesh and its glTF PBR material (.glb, .gltf, .drc)"),
+        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the equirectangular environment: the light is fitted to it and the background shows it"),
+        TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &cams_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs"),
+        TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the output folder, created if missing"),
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
+                    "the light: a uniform icosphere of level N, 20 * 4^N triangles"),
+        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, 1,
+                    "the light: adaptive refinement under K triangles (edge-aware)"),
+        TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
+        TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle) for the visibility"),
+        TOOL_UINT("--supersample", "S", &supersample, 1, 16, "S x S rays per pixel for the coverage"),
+        TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
+                    "the Monte Carlo reference of the same model instead, SPP rounds per pixel (double precision)"),
+        TOOL_THREADS(&threads),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd c = TOOL_CMD(PROG,
+                          "Render a mesh from a dataset's cameras under a gradation light fitted to an environment "
+                          "map: LTC shading, self-shadowing, compositing over the map (A = coverage). Writes one RGBA "
+                          "float EXR per frame named like its file_path, a PNG preview of each and contact.png.",
+                          opts);
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    rc = 1;
+    if (on_off(&c, "--shadows", shadows_s, &shadows))
+        return 2;
+    if (tool_out_dir(PROG, out_dir))
+        return 1;
+    memset(&tp, 0, sizeof tp);
+    memset(&sheet, 0, sizeof sheet);
+    memset(&work, 0, sizeof work);
+    ltc_error_clear(&err);
+    ltc_registry_init(&reg);
+    if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        return 1;
+    }
+    if (tool_arena_init(&data, (size_t)1 << 30))
+        return 1;
+    memset(&lo, 0, sizeof lo);
+    lo.registry = &reg;
+    if (load_kind(&reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
+        load_kind(&reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
+        goto out;
+    lo.flags = LTC_LOAD_SKIP_FRAMES;
+    if (load_kind(&reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
+        goto out;
+    if (ltc_equirect_check(&env.image, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s: %s\n", env_path, err.message);
+        goto out;
+    }
+    if (cams.dataset.frame_count == 0) {
+        fprintf(stderr, PROG ": %s: no frames\n", cams_path);
+        goto out;
+    }
+    if (tool_port_start(&tp, tool_threads(PROG, threads)))
+        goto out;
+    /* the light, its soup and locator, the scene, the mapper */
+    t0 = tool_seconds();
+    if (ltc_light_from_map(&light, &env.image, (unsigned)level, (uint32_t)budget, LTC_GRADATION_DEFAULT, &tp.port,
+                           &data.arena, &rs, &err) != LTC_OK ||
+        ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &data.arena, &err) != LTC_OK ||
+        ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
+        ltc_light_locator_build(&loc, &soup, &data.arena, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the light from %s: %s\n", env_path, err.message);
+        goto out;
+    }
+    printf("light %u triangles (%s), fitted to %s in %.3g s: relative RMS %.4g\n", light.triangle_count,
+           budget ? "adaptive" : "uniform", env_path, tool_seconds() - t0, (double)rs.fit.rms_relative);
+    if (ltc_scene_build(&scene, &mesh.mesh, &data.arena, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
+        goto out;
+    }
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": mapper: %s\n", err.message);
+        goto out;
+    }
+    ltc_render_config_init(&cfg);
+    cfg.supersample = (unsigned)supersample;
+    cfg.shadows = shadows;
+    cfg.shadow_rays = (unsigned)shadow_rays;
+    cfg.background = &env.image;
+    memset(&ro, 0, sizeof ro);
+    if (spp) {
+        if (ltc__ref_mesh_source_init(&msrc, &loc, 0.1, &data.arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the reference's light source: %s\n", err.message);
+            goto out;
+        }
+        src = ltc__ref_mesh_source_view(&msrc);
+        ltc__ref_mc_options_default(&ro.mc);
+        ro.mc.rounds = (uint32_t)spp;
+        if (ro.mc.rounds % ro.mc.batches)
+            ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
+        ro.supersample = (unsigned)supersample;
+        ro.shadows = shadows;
+        ro.background = &env.image;
+    }
+    /* every frame's memory, known before the first one */
+    frame_bytes = spp ? ltc__ref_render_frame_bytes(cams.dataset.width, cams.dataset.height, ltc_port_workers(&tp.port))
+                      : ltc_render_frame_bytes(cams.dataset.width, cams.dataset.height, soup.triangle_count,
+                                               ltc_port_workers(&tp.port), &cfg);
+    need = frame_bytes + ltc_image_bytes(cams.dataset.width, cams.dataset.height, 4) + LTC_ARENA_BASE_ALIGN;
+    printf("%u frames %ux%u, %s, shadows %s, %u workers, SIMD %s; arena per frame %zu bytes\n",
+           cams.dataset.frame_count, cams.dataset.width, cams.dataset.height,
+           spp ? "Monte Carlo reference" : "LTC", shadows ? "on" : "off", ltc_port_workers(&tp.port),
+           ltc_simd_name(ltc_simd_best()), frame_bytes);
+    if (spp)
+        printf("reference: %lu rounds per pixel (light, GGX and cosine sampling with MIS)\n", spp);
+    else if (shadows)
+        printf("visibility: %u bytes per (point, light triangle), %zu bytes for a chunk of %u points\n", 1u,
+               (size_t)LTC_RENDER_CHUNK * soup.triangle_count, LTC_RENDER_CHUNK);
+    if (tool_arena_init(&work, need) ||
+        tool_sheet_init(&sheet, cams.dataset.frame_count, cams.dataset.width, cams.dataset.height))
+        goto out;
+    if (ltc_image_alloc(&frame, &work.arena, cams.dataset.width, cams.dataset.height, 4, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s\n", err.message);
+        goto out;
+    }
+    base = ltc_arena_save(&work.arena);
+    tool_progress_begin(&prog, "rendering", cams.dataset.frame_count, quiet);
+    for (f = 0; f < cams.dataset.frame_count; f++) {
+        const ltc_frame *fr = &cams.dataset.frames[f];
+        ltc_arena fa;
+        ltc_render_info info;
+        ltc_status st;
+        double t1 = tool_seconds();
+        ltc_arena_rewind(&work.arena, base); /* every frame's arena at the same offset */
+        if (ltc_arena_split(&work.arena, frame_bytes, &fa) != LTC_OK) {
+            tool_progress_end(&prog);
+            fprintf(stderr, PROG ": no room for a frame's arena (internal error)\n");
+            goto out;
+        }
+        st = spp ? ltc__ref_render_frame(&scene, &fr->camera, &src, &loc, &ro, &tp.port, &fa, &frame, &err)
+                 : ltc_render_frame(&scene, &fr->camera, &mapper, ltc_simd_best(), &soup, &loc, &cfg, &tp.port, &fa,
+                                    &frame, &info, &err);
+        if (st != LTC_OK) {
+            tool_progress_end(&prog);
+            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path, err.message);
+            goto out;
+        }
+        if (ltc_arena_high_water(&fa) != frame_bytes) {
+            tool_progress_end(&prog);
+            fprintf(stderr, PROG ": frame %u: arena peak %zu, predicted %zu (internal error)\n", f,
+                    ltc_arena_high_water(&fa), frame_bytes);
+            goto out;
+        }
+        t_frames += tool_seconds() - t1;
+        if (tool_write_frame(PROG, &reg, out_dir, fr->file_path, &frame)) {
+            tool_progress_end(&prog);
+            goto out;
+        }
+        tool_sheet_put(&sheet, f, &frame);
+        tool_progress_update(&prog, f + 1);
+    }
+    tool_progress_end(&prog);
+    {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/contact.png", out_dir);
+        if (tool_sheet_write(PROG, &reg, &sheet, path))
+            goto out;
+    }
+    printf("frames_seconds %.4g\nseconds_per_frame %.4g\narena_frame_bytes %zu\nwrote %u frames and contact.png to %s\n",
+           t_frames, t_frames / cams.dataset.frame_count, frame_bytes, cams.dataset.frame_count, out_dir);
+    rc = 0;
+out:
+    tool_sheet_free(&sheet);
+    tool_port_stop(&tp);
+    if (work.block)
+        tool_arena_free(&work);
+    tool_arena_free(&data);
+    return rc;
+}
