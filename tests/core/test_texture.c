@@ -91,6 +91,23 @@ static void t_equirect_lookup(void)
         ltc_equirect_lookup(&img, d, rgb);
         CHECK_NEAR(rgb[1], 0.0, 1e-6, 0);
     }
+    /* nearest: the pixel containing the direction, anywhere inside it, wrapping at the seam */
+    for (i = 0; i < 32; i += 3)
+        for (j = 0; j < 64; j += 5) {
+            float d[3], rgb[3];
+            ltc_equirect_direction((j + 0.9f) / 64.0f, 1.0f - (i + 0.1f) / 32.0f, d);
+            ltc_equirect_lookup_nearest(&img, d, rgb);
+            CHECK(rgb[0] == (float)j && rgb[1] == (float)i);
+        }
+    {
+        float d[3], rgb[3];
+        ltc_equirect_direction(-0.2f / 64.0f, 0.5f, d); /* just left of u = 0: the last column */
+        ltc_equirect_lookup_nearest(&img, d, rgb);
+        CHECK(rgb[0] == 63.0f);
+        ltc_equirect_direction(0.5f, 1.0f, d); /* the pole: the top row */
+        ltc_equirect_lookup_nearest(&img, d, rgb);
+        CHECK(rgb[1] == 0.0f);
+    }
     img.width = 60;
     CHECK(ltc_equirect_check(&img, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "60x32") != NULL);
     img = image_of(64, 32, 1, LTC_IMAGE_LINEAR);

@@ -9,6 +9,13 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                $<TARGET_FILE:ltcir> $<TARGET_FILE:ltcir-bench> ${PROJECT_VERSION})
       set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
     endforeach()
+    if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
+      foreach(c frames errors)
+        add_test(NAME tools.render_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/render_check.sh ${c}
+                 $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
+        set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
+      endforeach()
+    endif()
     add_test(NAME install.tools COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${CMAKE_COMMAND}
              ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work ${CMAKE_INSTALL_BINDIR})
     set_tests_properties(install.tools PROPERTIES LABELS "install;tools" TIMEOUT 300)

@@ -54,6 +54,7 @@ static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_o
 int cmd_render(int argc, char **argv)
 {
     const char *mesh_path = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
+    const char *source_s = "light";
     unsigned long level = 3, budget = 0, spp = 0, threads = 0, supersample = 4, shadow_rays = 4;
     int quiet = 0, rc = 1;
     unsigned shadows = 1;
@@ -73,6 +74,7 @@ int cmd_render(int argc, char **argv)
     ltc_mapper mapper;
     ltc_render_config cfg;
     ltc__ref_mesh_source msrc;
+    ltc__ref_equirect_source esrc;
     ltc__ref_source src;
     ltc__ref_frame_options ro;
     ltc_image frame;
@@ -98,6 +100,8 @@ int cmd_render(int argc, char **argv)
         TOOL_UINT("--supersample", "S", &supersample, 1, 16, "S x S rays per pixel for the coverage"),
         TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
                     "the Monte Carlo reference of the same model instead, SPP rounds per pixel (double precision)"),
+        TOOL_STRING("--reference-source", "light|map", &source_s,
+                    "what the reference integrates: the fitted light, or the map itself (the fit's error then shows)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
     };
@@ -112,6 +116,10 @@ int cmd_render(int argc, char **argv)
     rc = 1;
     if (on_off(&c, "--shadows", shadows_s, &shadows))
         return 2;
+    if (strcmp(source_s, "light") && strcmp(source_s, "map"))
+        return tool_usage_error(&c, "--reference-source %s: expected light or map", source_s);
+    if (!spp && tool_args_given(&c, "--reference-source"))
+        return tool_usage_error(&c, "--reference-source needs --reference-mc");
     if (tool_out_dir(PROG, out_dir))
         return 1;
     memset(&tp, 0, sizeof tp);
@@ -170,11 +178,20 @@ int cmd_render(int argc, char **argv)
     cfg.background = &env.image;
     memset(&ro, 0, sizeof ro);
     if (spp) {
-        if (ltc__ref_mesh_source_init(&msrc, &loc, 0.1, &data.arena, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": the reference's light source: %s\n", err.message);
-            goto out;
+        if (!strcmp(source_s, "map")) {
+            if (ltc__ref_equirect_source_init(&esrc, &env.image, LTC__REF_EQUIRECT_NEAREST, 0.1, &data.arena, &err) !=
+                LTC_OK) {
+                fprintf(stderr, PROG ": the reference's map source: %s\n", err.message);
+                goto out;
+            }
+            src = ltc__ref_equirect_source_view(&esrc);
+        } else {
+            if (ltc__ref_mesh_source_init(&msrc, &loc, 0.1, &data.arena, &err) != LTC_OK) {
+                fprintf(stderr, PROG ": the reference's light source: %s\n", err.message);
+                goto out;
+            }
+            src = ltc__ref_mesh_source_view(&msrc);
         }
-        src = ltc__ref_mesh_source_view(&msrc);
         ltc__ref_mc_options_default(&ro.mc);
         ro.mc.rounds = (uint32_t)spp;
         if (ro.mc.rounds % ro.mc.batches)
@@ -193,7 +210,8 @@ int cmd_render(int argc, char **argv)
            spp ? "Monte Carlo reference" : "LTC", shadows ? "on" : "off", ltc_port_workers(&tp.port),
            ltc_simd_name(ltc_simd_best()), frame_bytes);
     if (spp)
-        printf("reference: %lu rounds per pixel (light, GGX and cosine sampling with MIS)\n", spp);
+        printf("reference: %lu rounds per pixel (light, GGX and cosine sampling with MIS) under the %s\n", spp,
+               strcmp(source_s, "map") ? "fitted light" : "map itself");
     else if (shadows)
         printf("visibility: %u bytes per (point, light triangle), %zu bytes for a chunk of %u points\n", 1u,
                (size_t)LTC_RENDER_CHUNK * soup.triangle_count, LTC_RENDER_CHUNK);
