@@ -21,13 +21,14 @@ frames)
   done
   [ -s "$work/out/contact.png" ] || fail "no contact.png"
   grep -q "^arena_frame_bytes [0-9]" "$work/render.txt" || fail "no arena_frame_bytes line"
+  "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" > "$work/eval.txt" || fail "eval exited $?"
   "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" --json > "$work/eval.json" \
-    || fail "eval exited $?"
-  mean=$(python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(d['mean']['object']['psnr'])" \
-         "$work/eval.json") || fail "eval --json is not JSON"
+    || fail "eval --json exited $?"
+  [ "$(grep -c '"frame": "./test/r_00[0-7].exr"' "$work/eval.json")" = 8 ] || fail "eval --json lacks frames"
+  grep -q '"mean"' "$work/eval.json" || fail "eval --json lacks the mean"
+  mean=$(awk '$1 == "mean" { print $2 }' "$work/eval.txt")
   # measured 30.3 dB (level-2 light, unshadowed, 2x2 coverage); the floor leaves 1.8 dB
-  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) >= 28.5 else 1)" "$mean" \
-    || fail "mean object PSNR $mean dB below 28.5"
+  awk -v m="$mean" 'BEGIN { exit !(m + 0 >= 28.5) }' || fail "mean object PSNR '$mean' dB below 28.5"
   echo "mean object PSNR $mean dB"
   ;;
 errors)
