@@ -3,9 +3,13 @@
  * function uses the library's own sizing functions, never a measured constant. */
 #include "budget.h"
 
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "ltcir/light_fit.h"
 #include "ltcir/mapper.h"
+#include "ltcir/render.h"
 #include "ltcir/shade.h"
 #include "simd/kernels.h"
 
@@ -178,6 +182,191 @@ static ltc_status train_run(ltc_arena *a, const void *cfg)
 #  define TRAIN_JOB
 #endif
 
+/* ---- rendering: a light fitted to a map; a frame of a sphere under a light -------------------------------- */
+
+/* each component in its own 64-aligned split of its exact size, so the total is the sum of their costs */
+static size_t add_split(size_t off, size_t bytes)
+{
+    size_t c;
+    if (off == SIZE_MAX || bytes == SIZE_MAX)
+        return SIZE_MAX;
+    c = ltc_arena_cost(off, bytes, LTC_ARENA_BASE_ALIGN);
+    return c > SIZE_MAX - off ? SIZE_MAX : off + c;
+}
+
+#define MAP_W 256u
+#define MAP_H 128u
+
+static void map_fill(ltc_image *m)
+{
+    uint32_t r, c;
+    for (r = 0; r < m->height; r++)
+        for (c = 0; c < m->width; c++) {
+            float *px = m->data + ((size_t)r * m->width + c) * 3u;
+            float d[3], rgb[3];
+            ltc_equirect_direction(((float)c + 0.5f) / (float)m->width, 1.0f - ((float)r + 0.5f) / (float)m->height, d);
+            sky(NULL, d, rgb);
+            px[0] = rgb[0] + (c / 32u == 3u && r < 40u ? 8.0f : 0.0f); /* a soft box */
+            px[1] = rgb[1], px[2] = rgb[2];
+        }
+}
+
+typedef struct light_fit_cfg {
+    unsigned level;
+    uint32_t budget;
+} light_fit_cfg;
+
+static size_t light_fit_job_bytes(const void *cfg)
+{
+    const light_fit_cfg *c = (const light_fit_cfg *)cfg;
+    return add_split(add_split(0, ltc_image_bytes(MAP_W, MAP_H, 3)),
+                     ltc_light_from_map_bytes(MAP_W, MAP_H, c->level, c->budget));
+}
+
+static ltc_status light_fit_job_run(ltc_arena *a, const void *cfg)
+{
+    const light_fit_cfg *c = (const light_fit_cfg *)cfg;
+    ltc_arena am, al;
+    ltc_image map;
+    ltc_light light;
+    ltc_status st;
+    if ((st = ltc_arena_split(a, ltc_image_bytes(MAP_W, MAP_H, 3), &am)) != LTC_OK ||
+        (st = ltc_image_alloc(&map, &am, MAP_W, MAP_H, 3, NULL)) != LTC_OK)
+        return st;
+    map_fill(&map);
+    if ((st = ltc_arena_split(a, ltc_light_from_map_bytes(MAP_W, MAP_H, c->level, c->budget), &al)) != LTC_OK)
+        return st;
+    return ltc_light_from_map(&light, &map, c->level, c->budget, LTC_GRADATION_DEFAULT, NULL, &al, NULL, NULL);
+}
+
+static const light_fit_cfg fit_l3 = {3, 0}, fit_b1280 = {0, 1280};
+
+#define FRAME 64u
+#define SPHERE_RINGS 16u
+#define SPHERE_SEGMENTS 32u
+#define SPHERE_V ((SPHERE_RINGS + 1) * (SPHERE_SEGMENTS + 1))
+#define SPHERE_I (SPHERE_RINGS * SPHERE_SEGMENTS * 6)
+
+typedef struct frame_cfg {
+    unsigned subdiv, shadows;
+} frame_cfg;
+
+static void sphere_mesh(ltc_mesh *m)
+{
+    uint32_t i, j, k = 0;
+    for (i = 0; i <= SPHERE_RINGS; i++)
+        for (j = 0; j <= SPHERE_SEGMENTS; j++) {
+            float th = 3.14159265f * (float)i / (float)SPHERE_RINGS, ph = 6.2831853f * (float)j / (float)SPHERE_SEGMENTS;
+            float *p = &m->positions[3 * (i * (SPHERE_SEGMENTS + 1) + j)];
+            p[0] = sinf(th) * cosf(ph), p[1] = sinf(th) * sinf(ph), p[2] = cosf(th);
+            memcpy(&m->normals[3 * (i * (SPHERE_SEGMENTS + 1) + j)], p, 3 * sizeof(float));
+        }
+    for (i = 0; i < SPHERE_RINGS; i++)
+        for (j = 0; j < SPHERE_SEGMENTS; j++) {
+            uint32_t a0 = i * (SPHERE_SEGMENTS + 1) + j, a1 = a0 + 1, b0 = a0 + SPHERE_SEGMENTS + 1, b1 = b0 + 1;
+            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
+            memcpy(&m->indices[k], t, sizeof t);
+            k += 6;
+        }
+    m->primitives[0].vertex_count = m->vertex_count;
+    m->primitives[0].index_count = m->index_count;
+    m->primitives[0].has_normals = 1;
+    m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.0f;
+    ltc_mesh_update_bounds(m);
+}
+
+/* the inputs of a frame job, each in its own split: the mesh, the scene, the soup, its locator, the output */
+typedef struct frame_inputs {
+    ltc_mesh mesh;
+    ltc_scene scene;
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_image out;
+} frame_inputs;
+
+/* Build the inputs; sizes (NULL or 5 entries) receives each component's size (the scene's and the locator's
+ * depend on the geometry, so the sizing function builds them on the heap to ask). */
+static ltc_status frame_inputs_build(frame_inputs *f, unsigned subdiv, ltc_arena *a, size_t sizes[5])
+{
+    ltc_arena part;
+    ltc_status st;
+    size_t sz[5];
+    sz[0] = ltc_mesh_bytes(SPHERE_V, SPHERE_I, 1, 1, 0, 1, 0);
+    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK ||
+        (st = ltc_mesh_alloc(&f->mesh, &part, SPHERE_V, SPHERE_I, 1, 1, 0, 1, 0, NULL)) != LTC_OK)
+        return st;
+    sphere_mesh(&f->mesh);
+    sz[1] = ltc_scene_bytes(&f->mesh);
+    if ((st = ltc_arena_split(a, sz[1], &part)) != LTC_OK ||
+        (st = ltc_scene_build(&f->scene, &f->mesh, &part, NULL)) != LTC_OK)
+        return st;
+    sz[2] = ltc_light_mesh_bytes(ltc_icosphere_triangles(subdiv));
+    if ((st = ltc_arena_split(a, sz[2], &part)) != LTC_OK ||
+        (st = ltc_light_icosphere(&f->soup, subdiv, LTC_GRADATION_DEFAULT, sky, NULL, &part, NULL)) != LTC_OK)
+        return st;
+    sz[3] = ltc_light_locator_bytes(&f->soup);
+    if ((st = ltc_arena_split(a, sz[3], &part)) != LTC_OK ||
+        (st = ltc_light_locator_build(&f->loc, &f->soup, &part, NULL)) != LTC_OK)
+        return st;
+    sz[4] = ltc_image_bytes(FRAME, FRAME, 4);
+    if ((st = ltc_arena_split(a, sz[4], &part)) != LTC_OK ||
+        (st = ltc_image_alloc(&f->out, &part, FRAME, FRAME, 4, NULL)) != LTC_OK)
+        return st;
+    if (sizes)
+        memcpy(sizes, sz, sizeof sz);
+    return LTC_OK;
+}
+
+static size_t frame_job_bytes(const void *cfg)
+{
+    const frame_cfg *c = (const frame_cfg *)cfg;
+    size_t sizes[5], off = 0, heap = (size_t)64 << 20;
+    void *block = malloc(heap);
+    ltc_render_config rc;
+    frame_inputs f;
+    ltc_arena t;
+    int k;
+    if (!block)
+        return SIZE_MAX;
+    ltc_arena_init(&t, block, heap);
+    if (frame_inputs_build(&f, c->subdiv, &t, sizes) != LTC_OK) {
+        free(block);
+        return SIZE_MAX;
+    }
+    free(block);
+    for (k = 0; k < 5; k++)
+        off = add_split(off, sizes[k]);
+    ltc_render_config_init(&rc);
+    rc.shadows = c->shadows;
+    return add_split(off, ltc_render_frame_bytes(FRAME, FRAME, ltc_icosphere_triangles(c->subdiv), 1, &rc));
+}
+
+static ltc_status frame_job_run(ltc_arena *a, const void *cfg)
+{
+    /* 4 units along -y looking at the origin along +y, z up */
+    static const float c2w[16] = {1, 0, 0, 0, 0, 0, -1, -4, 0, 1, 0, 0, 0, 0, 0, 1};
+    const frame_cfg *c = (const frame_cfg *)cfg;
+    frame_inputs f;
+    ltc_render_config rc;
+    ltc_mapper mp;
+    ltc_camera cam;
+    ltc_arena fa;
+    ltc_status st;
+    if ((st = frame_inputs_build(&f, c->subdiv, a, NULL)) != LTC_OK || (st = ltc_mapper_init_mlp(&mp, NULL, NULL)) != LTC_OK)
+        return st;
+    ltc_render_config_init(&rc);
+    rc.shadows = c->shadows;
+    if ((st = ltc_arena_split(a, ltc_render_frame_bytes(FRAME, FRAME, f.soup.triangle_count, 1, &rc), &fa)) != LTC_OK)
+        return st;
+    memset(&cam, 0, sizeof cam);
+    if ((st = ltc_camera_intrinsics(&cam, FRAME, FRAME, 0.6981317f, 0, 0, 0, 0, NULL)) != LTC_OK)
+        return st;
+    memcpy(cam.c2w, c2w, sizeof c2w);
+    return ltc_render_frame(&f.scene, &cam, &mp, ltc_simd_best(), &f.soup, &f.loc, &rc, NULL, &fa, &f.out, NULL, NULL);
+}
+
+static const frame_cfg frame_320 = {2, 0}, frame_320_shadows = {2, 1};
+
 static const budget_job jobs[] = {
     {"normalize_4096", "normalise 4096 SoA 3-vectors with their lengths (the foundation's demo kernel)",
      vec_bytes, vec_run, &vec_4096},
@@ -193,6 +382,16 @@ static const budget_job jobs[] = {
     {"mapper_batch_4096", "evaluate the MLP mapper for 4096 states (SoA inputs and outputs in the arena; the "
                           "weights are static data)",
      mapper_bytes, mapper_run, NULL},
+    {"light_fit_level3", "fit a 1280-triangle icosphere light to a 256x128 equirectangular map (the map in the "
+                         "arena too; the fit's scratch released afterwards)",
+     light_fit_job_bytes, light_fit_job_run, &fit_l3},
+    {"light_fit_budget1280", "the same light refined under a budget of 1280 triangles", light_fit_job_bytes,
+     light_fit_job_run, &fit_b1280},
+    {"render_frame_64_320", "render a 64x64 frame of a 1024-triangle sphere under 320 light triangles, unshadowed "
+                            "(mesh, BVH, light, locator and output in the arena), one worker",
+     frame_job_bytes, frame_job_run, &frame_320},
+    {"render_frame_64_320_shadows", "the same with shadows (visibility rows for a chunk of 4096 points)",
+     frame_job_bytes, frame_job_run, &frame_320_shadows},
     TRAIN_JOB
 };
 
