@@ -161,9 +161,19 @@ void ltc_file_io_close(ltc_io *io)
 typedef struct writer_state {
     int fd;
     int failed;
+    int err_no;          /* errno of the first call that failed, and that call (for the message) */
+    const char *err_op;
     char *path;
     char *tmp;
 } writer_state;
+
+static void wr_note(writer_state *w, const char *op, int e)
+{
+    if (!w->err_op) {
+        w->err_op = op;
+        w->err_no = e;
+    }
+}
 
 static void wr_free(writer_state *w)
 {
@@ -181,6 +191,7 @@ static ltc_status wr_write(void *user, const void *data, size_t n)
         if (r < 0) {
             if (errno == EINTR)
                 continue;
+            wr_note(w, "write", errno);
             w->failed = 1;
             break;
         }
@@ -198,20 +209,36 @@ static void wr_abort(void *user)
     wr_free(w);
 }
 
-static ltc_status wr_commit(void *user)
+/* fsync, close, rename into place; on failure the temporary file is removed and `err` names the target and
+ * the call that failed with its errno text. Frees the state (and the path the message is built from: the
+ * message is written first). errno is left as the failing call set it. */
+static ltc_status wr_finish(writer_state *w, ltc_error *err)
 {
-    writer_state *w = (writer_state *)user;
     ltc_status s = LTC_OK;
-    if (w->failed || fsync(w->fd) != 0)
+    if (w->failed)
         s = LTC_ERR_IO;
-    if (close(w->fd) != 0)
-        s = LTC_ERR_IO;
+    else if (fsync(w->fd) != 0)
+        wr_note(w, "fsync", errno), s = LTC_ERR_IO;
+    if (close(w->fd) != 0 && s == LTC_OK)
+        wr_note(w, "close", errno), s = LTC_ERR_IO;
     if (s == LTC_OK && rename(w->tmp, w->path) != 0)
-        s = LTC_ERR_IO;
-    if (s != LTC_OK)
+        wr_note(w, "rename into place", errno), s = LTC_ERR_IO;
+    if (s != LTC_OK) {
+        int e = w->err_op ? w->err_no : EIO;
+        ltc_error_set(err, s, "%s: cannot write the file (%s: %s)", w->path, w->err_op ? w->err_op : "write",
+                      strerror(e));
         unlink(w->tmp);
+        wr_free(w);
+        errno = e;
+        return s;
+    }
     wr_free(w);
     return s;
+}
+
+static ltc_status wr_commit(void *user)
+{
+    return wr_finish((writer_state *)user, NULL);
 }
 
 ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *err)
@@ -249,6 +276,56 @@ ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *er
     out->commit = wr_commit;
     out->abort = wr_abort;
     return LTC_OK;
+}
+
+ltc_status ltc_writer_write(const ltc_writer *w, const void *data, size_t n, ltc_error *err)
+{
+    const char *name;
+    int e;
+    ltc_status s;
+    if (!w || !w->write || (!data && n))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "write: NULL writer or data");
+    name = w->name ? w->name : "output";
+    errno = 0;
+    s = w->write(w->user, data, n);
+    e = errno;
+    if (s == LTC_OK)
+        return LTC_OK;
+    if (w->write == wr_write) {
+        const writer_state *ws = (const writer_state *)w->user;
+        if (ws->err_op)
+            return ltc_error_set(err, s, "%s: cannot write the file (%s: %s)", name, ws->err_op,
+                                 strerror(ws->err_no));
+    }
+    if (e)
+        return ltc_error_set(err, s, "%s: write failed (%s)", name, strerror(e));
+    return ltc_error_set(err, s, "%s: write failed (%s)", name, ltc_status_str(s));
+}
+
+ltc_status ltc_writer_commit(const ltc_writer *w, ltc_error *err)
+{
+    char name[LTC_ERROR_MESSAGE_MAX];
+    size_t n;
+    int e;
+    ltc_status s;
+    if (!w || !w->commit)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "commit: NULL writer");
+    if (w->commit == wr_commit)
+        return wr_finish((writer_state *)w->user, err);
+    /* the name may live in the state commit frees: copy it first */
+    n = w->name ? strlen(w->name) : 0;
+    if (n >= sizeof name)
+        n = sizeof name - 1;
+    memcpy(name, w->name ? w->name : "", n);
+    name[n] = 0;
+    errno = 0;
+    s = w->commit(w->user);
+    e = errno;
+    if (s == LTC_OK)
+        return LTC_OK;
+    if (e)
+        return ltc_error_set(err, s, "%s: commit failed (%s)", n ? name : "output", strerror(e));
+    return ltc_error_set(err, s, "%s: commit failed (%s)", n ? name : "output", ltc_status_str(s));
 }
 
 /* ---- memory writer ---- */

@@ -8,6 +8,7 @@
 #include <openexr.h>
 
 #include "ltcir/plugin_exr.h"
+#include "ltcir/plugin_file.h"
 
 #define EXR_PLUGIN_VERSION 1u
 
@@ -708,15 +709,13 @@ done:
     }
     if (s == LTC_OK && buf.failed)
         s = ltc_error_set(err, LTC_ERR_NOMEM, "%s: out of heap memory while encoding", name);
-    if (s == LTC_OK && w->write(w->user, buf.p, buf.size) != LTC_OK)
-        s = ltc_error_set(err, LTC_ERR_IO, "%s: write failed", name);
+    if (s == LTC_OK)
+        s = ltc_writer_write(w, buf.p, buf.size, err);
     free(buf.p);
-    if (s == LTC_OK) {
-        if (w->commit(w->user) != LTC_OK)
-            s = ltc_error_set(err, LTC_ERR_IO, "%s: commit (fsync/rename) failed", name);
-    } else {
+    if (s == LTC_OK)
+        s = ltc_writer_commit(w, err); /* frees the file writer's name: `name` is not used after it */
+    else
         w->abort(w->user);
-    }
     return s;
 }
 

@@ -1207,15 +1207,13 @@ extern "C" ltc_status ltc_gltf_write_glb(const ltc_mesh *mesh, const ltc_writer 
     } catch (...) {
         s = ltc_error_set(err, LTC_ERR_INTERNAL, "glb write: exception");
     }
-    if (s == LTC_OK && w->write(w->user, bytes.data(), bytes.size()) != LTC_OK)
-        s = ltc_error_set(err, LTC_ERR_IO, "%s: write failed", w->name ? w->name : "glb");
+    if (s == LTC_OK)
+        s = ltc_writer_write(w, bytes.data(), bytes.size(), err);
     if (s != LTC_OK) {
         w->abort(w->user);
         return s;
     }
-    if (w->commit(w->user) != LTC_OK)
-        return ltc_error_set(err, LTC_ERR_IO, "%s: commit failed", w->name ? w->name : "glb");
-    return LTC_OK;
+    return ltc_writer_commit(w, err);
 }
 
 namespace {

@@ -147,16 +147,14 @@ ltc_status ltc_png_write(const ltc_image *img, const ltc_writer *w, ltc_error *e
     if (!w || !w->write || !w->commit || !w->abort)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png write: incomplete writer");
     s = ltc_png_encode(img, &mem, &n, err);
-    if (s == LTC_OK && w->write(w->user, mem, n) != LTC_OK)
-        s = ltc_error_set(err, LTC_ERR_IO, "%s: write failed", w->name ? w->name : "png");
+    if (s == LTC_OK)
+        s = ltc_writer_write(w, mem, n, err);
     free(mem);
     if (s != LTC_OK) {
         w->abort(w->user);
         return s;
     }
-    if (w->commit(w->user) != LTC_OK)
-        return ltc_error_set(err, LTC_ERR_IO, "%s: commit failed", w->name ? w->name : "png");
-    return LTC_OK;
+    return ltc_writer_commit(w, err);
 }
 
 static int png_probe(void *user, const void *head, size_t n, const char *hint)

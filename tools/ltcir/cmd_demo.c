@@ -82,6 +82,18 @@ static void tile_material(const float p[3], float base[3], float *rough, float *
     *metal = pal[t][4];
 }
 
+#ifdef LTC_CLI_HAVE_PLUGINS
+/* "ltcir demo: PATH: problem" with PATH once: the file layer's messages name the file already */
+static void file_error(const char *path, const ltc_error *err, const char *fallback)
+{
+    const char *msg = err->message[0] ? err->message : fallback;
+    if (strncmp(msg, path, strlen(path)) == 0)
+        fprintf(stderr, "ltcir demo: %s\n", msg);
+    else
+        fprintf(stderr, "ltcir demo: %s: %s\n", path, msg);
+}
+#endif
+
 #define DEMO_CHUNK (64u * LTC_SHADE_GRAIN) /* points per ltc_shade_batch call (for the progress bar) */
 
 /* Pixel p of a size x size image: 1 if it is on the unit sphere (screen coordinates written to sx, sy). */
@@ -311,7 +323,7 @@ int cmd_demo(int argc, char **argv)
         wo.pixel_type = LTC_PIXEL_FLOAT;
         snprintf(path, sizeof path, "%s/demo.exr", out_dir);
         if (ltc_write_file(&reg, "exr", &img, &wo, path, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            file_error(path, &err, "cannot write");
             goto done;
         }
         printf("wrote %s\n", path);
@@ -321,7 +333,7 @@ int cmd_demo(int argc, char **argv)
         img.image.encoding = LTC_IMAGE_SRGB;
         snprintf(path, sizeof path, "%s/demo.png", out_dir);
         if (ltc_write_file(&reg, "png", &img, &wo, path, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            file_error(path, &err, "cannot write");
             goto done;
         }
         printf("wrote %s\n", path);

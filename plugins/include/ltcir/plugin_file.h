@@ -28,6 +28,14 @@ int ltc_path_is_contained(const char *rel);
  * freed by commit or abort. */
 ltc_status ltc_file_writer_open(const char *path, ltc_writer *w, ltc_error *err);
 
+/* What a plugin's writer calls instead of w->write / w->commit: the same, and on failure `err` names the
+ * target (w->name) once with the reason. For a file writer that is the call that failed and its errno text,
+ * e.g. "out/demo.exr: cannot write the file (rename into place: Is a directory)"; for another writer, the
+ * errno its callback left, else the status. ltc_writer_commit never reads w->name after the commit (the file
+ * writer's commit frees it). After a failed ltc_writer_write the caller still calls w->abort. */
+ltc_status ltc_writer_write(const ltc_writer *w, const void *data, size_t n, ltc_error *err);
+ltc_status ltc_writer_commit(const ltc_writer *w, ltc_error *err);
+
 /* A writer into a growing heap buffer (for tests and in-memory round trips): after commit, *data / *size
  * hold the bytes (free() them); after abort they are NULL / 0. */
 ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_error *err);
