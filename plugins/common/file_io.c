@@ -99,6 +99,23 @@ static void fs_close(ltc_io *io)
     ltc_file_io_close(io);
 }
 
+static const char *file_type(mode_t m)
+{
+    if (S_ISDIR(m))
+        return "a directory";
+    if (S_ISFIFO(m))
+        return "a FIFO";
+    if (S_ISCHR(m))
+        return "a character device";
+    if (S_ISBLK(m))
+        return "a block device";
+    if (S_ISSOCK(m))
+        return "a socket";
+    return "not a file";
+}
+
+/* The one place the plugins open a file for reading (ltc_file_io_open, and through io->open every external
+ * file: glTF buffers and images, dataset frames): only regular files, never blocking in open(). */
 static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
 {
     file_state *f;
@@ -108,12 +125,27 @@ static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
     int fd;
     if (!path || !io)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "open: NULL path");
-    fd = open(path, O_RDONLY);
+    /* O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer (forever); the type is
+     * checked on the open descriptor (no race with a rename), then reads block again as usual */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
     if (fd < 0)
         return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(errno));
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
         close(fd);
-        return ltc_error_set(err, LTC_ERR_IO, "%s: not a regular file", path);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: cannot stat (%s)", path, strerror(e));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(fd);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: not a regular file (%s)", path, file_type(st.st_mode));
+    }
+    {
+        int fl = fcntl(fd, F_GETFL);
+        if (fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) != 0) {
+            int e = errno;
+            close(fd);
+            return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(e));
+        }
     }
     pn = strlen(path);
     slash = strrchr(path, '/');

@@ -77,6 +77,8 @@ static ltc_status resolve_frame(const ltc_io *io, ltc_arena *arena, const char *
     const char *slash, *dot;
     size_t n, i;
     char buf[NERF_MAX_PATH + 8];
+    ltc_error first;
+    ltc_error_clear(&first);
     while (p[0] == '.' && p[1] == '/')
         p += 2;
     n = strlen(p);
@@ -96,7 +98,10 @@ static ltc_status resolve_frame(const ltc_io *io, ltc_arena *arena, const char *
         memcpy(buf, p, n);
         memcpy(buf + n, exts[i], el + 1);
         ltc_error_clear(&e);
-        if (io->open(io->user, buf, &sub, &e) == LTC_OK) {
+        if (io->open(io->user, buf, &sub, &e) != LTC_OK) {
+            if (i == 0)
+                first = e; /* why the name as given does not open (missing, not a regular file, ...) */
+        } else {
             if (sub.close)
                 sub.close(&sub);
             *resolved = arena_strdup(arena, buf, n + el);
@@ -105,8 +110,10 @@ static ltc_status resolve_frame(const ltc_io *io, ltc_arena *arena, const char *
             return LTC_OK;
         }
     }
-    return ltc_error_set(err, LTC_ERR_IO, "frame '%s' not found (tried the name%s)", path,
-                         dot && (!slash || dot > slash) ? "" : ", .png and .exr");
+    if (dot && (!slash || dot > slash)) /* only the name was tried: its own reason, which names it */
+        return ltc_error_set(err, first.status ? first.status : LTC_ERR_IO, "%s",
+                             first.message[0] ? first.message : "frame not found");
+    return ltc_error_set(err, LTC_ERR_IO, "frame '%s' not found (tried the name, .png and .exr)", path);
 }
 
 ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const ltc_load_options *opt,

@@ -15,7 +15,7 @@ ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
         gltf_hostile glb_roundtrip textures_match_png png_roundtrip registry_rules normals_world
   LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_file_io AREA plugins SOURCES test_file_io.c
-  CASES write_to_directory LIBS ltcir_plugin_all DEFS ${_defs})
+  CASES write_to_directory fifo_refused LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
   CASES blender_datasets png_dataset malformed_json LIBS ltcir_plugin_all DEFS ${_defs})
 

@@ -1,11 +1,13 @@
 /* tests/plugins/test_file_io.c -- the plugins' file layer (plugins/common/file_io.c) against the file system:
- * a writer whose commit fails reports the target once with the errno text. Every input is made here, in
- * LTC_TEST_OUT_DIR. */
-#define _POSIX_C_SOURCE 200809L /* mkdir, opendir */
+ * a writer whose commit fails reports the target once with the errno text; FIFOs (and other non-regular
+ * files) are refused at once, as the file itself and as a glTF buffer, a glTF image or a dataset frame.
+ * Every input is made here, in LTC_TEST_OUT_DIR. */
+#define _POSIX_C_SOURCE 200809L /* mkdir, mkfifo, opendir, alarm */
 #include <dirent.h>
 #include <errno.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include "plug_test.h"
 #include "ltcir/plugin_file.h"
@@ -75,4 +77,87 @@ static void write_to_directory(void)
     CHECK_MSG(entries_in(dir) == 3, "%d entries in %s: a temporary file was left", entries_in(dir), dir);
 }
 
-LTC_TEST_MAIN({"write_to_directory", write_to_directory})
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "wb");
+    CHECK(f != NULL);
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
+}
+
+static void make_fifo(const char *path)
+{
+    remove(path);
+    CHECK_MSG(mkfifo(path, 0644) == 0, "mkfifo %s: %s", path, strerror(errno));
+}
+
+/* Reading a FIFO used to block in open() until a writer came (forever). Now every load that meets one --
+ * the file named, a glTF buffer or image URI, a dataset frame -- fails (or for a glTF image, whose failure
+ * tinygltf forgives, at least returns) at once; alarm() turns a regression into a failure, not a hang. */
+static void fifo_refused(void)
+{
+    char dir[1024], path[1100], fifo[1100];
+    ltc_asset a;
+    ltc_error err = {LTC_OK, ""};
+    ltc_status s;
+    static const char *const gltf_buffer =
+        "{\"asset\":{\"version\":\"2.0\"},\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"buf.bin\"}]}";
+    static const char *const gltf_image =
+        "{\"asset\":{\"version\":\"2.0\"},\"images\":[{\"uri\":\"tex.png\"}]}";
+    static const char *const nerf =
+        "{\"camera_angle_x\": 0.5, \"frames\": [{\"file_path\": \"./frame.png\", \"transform_matrix\": "
+        "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}";
+    alarm(60); /* a blocking open would hang here */
+    snprintf(dir, sizeof dir, "%s/fifo", LTC_TEST_OUT_DIR);
+    mkdir(dir, 0755);
+    /* the file itself, by every plugin's name */
+    {
+        static const char *const names[] = {"f.exr", "f.png", "f.gltf", "f.glb", "f.drc", "transforms_f.json"};
+        size_t i;
+        for (i = 0; i < sizeof names / sizeof names[0]; i++) {
+            snprintf(fifo, sizeof fifo, "%s/%s", dir, names[i]);
+            make_fifo(fifo);
+            ltc_error_clear(&err);
+            s = ltc_load_file(plug_registry(), fifo, NULL, plug_arena(), &a, &err);
+            CHECK_MSG(s == LTC_ERR_IO, "%s: %s", names[i], ltc_status_str(s));
+            CHECK_MSG(strstr(err.message, fifo) && strstr(err.message, "not a regular file"), "%s", err.message);
+        }
+    }
+    /* a directory is refused the same way */
+    ltc_error_clear(&err);
+    CHECK(ltc_load_file(plug_registry(), dir, NULL, plug_arena(), &a, &err) == LTC_ERR_IO);
+    CHECK_MSG(strstr(err.message, "not a regular file") != NULL, "%s", err.message);
+    /* a glTF buffer URI naming a FIFO */
+    snprintf(fifo, sizeof fifo, "%s/buf.bin", dir);
+    make_fifo(fifo);
+    snprintf(path, sizeof path, "%s/buffer.gltf", dir);
+    write_text(path, gltf_buffer);
+    ltc_error_clear(&err);
+    CHECK(ltc_load_file(plug_registry(), path, NULL, plug_arena(), &a, &err) != LTC_OK);
+    CHECK_MSG(strstr(err.message, "buf.bin") && strstr(err.message, "not a regular file"), "%s", err.message);
+    /* a glTF image URI naming a FIFO: returns (tinygltf keeps a missing image as a reference) */
+    snprintf(fifo, sizeof fifo, "%s/tex.png", dir);
+    make_fifo(fifo);
+    snprintf(path, sizeof path, "%s/image.gltf", dir);
+    write_text(path, gltf_image);
+    ltc_error_clear(&err);
+    s = ltc_load_file(plug_registry(), path, NULL, plug_arena(), &a, &err);
+    CHECK_MSG(s == LTC_OK || err.message[0], "%s", ltc_status_str(s));
+    if (s == LTC_OK)
+        CHECK(a.mesh.texture_count == 1 && a.mesh.textures[0].data == NULL);
+    /* a dataset frame naming a FIFO */
+    snprintf(fifo, sizeof fifo, "%s/frame.png", dir);
+    make_fifo(fifo);
+    snprintf(path, sizeof path, "%s/transforms_fifo.json", dir);
+    write_text(path, nerf);
+    ltc_error_clear(&err);
+    CHECK(ltc_load_file(plug_registry(), path, NULL, plug_arena(), &a, &err) != LTC_OK);
+    CHECK_MSG(strstr(err.message, "frame.png") && strstr(err.message, "not a regular file"), "%s", err.message);
+    alarm(0);
+}
+
+LTC_TEST_MAIN({"write_to_directory", write_to_directory}, {"fifo_refused", fifo_refused})

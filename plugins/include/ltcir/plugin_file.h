@@ -14,7 +14,9 @@ extern "C" {
 #endif
 
 /* Open `path` for reading. On success *io is usable until ltc_file_io_close(io). External names given to
- * io->open are resolved relative to the folder of `path` (see ltc_path_is_contained). */
+ * io->open are resolved relative to the folder of `path` (see ltc_path_is_contained). Only regular files
+ * are opened, `path` and every external name alike: a FIFO, directory, device or socket is refused with
+ * LTC_ERR_IO ("...: not a regular file (a FIFO)") without waiting (the open does not block). */
 ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err);
 void ltc_file_io_close(ltc_io *io);
 
