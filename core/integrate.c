@@ -38,12 +38,34 @@ static void cross_edge(const float a[3], const float b[3], float c[3])
     cross3(a, d, c);
 }
 
-/* 1 and unit u on success; 0 for a zero/tiny or non-finite vector */
-static int unit3(const float a[3], float u[3])
+/* b = a times a power of two that brings its largest component into [2^-32, 2^32] (a itself when it is there
+ * already, or zero): two steps reach that from any finite float. The direction is kept exactly (components
+ * more than 2^90 below the largest may lose bits as subnormals), and the squared length can then neither
+ * overflow nor underflow. The SIMD kernels do the same (core/kernels/integrate.c, lv3_unit3). */
+static void prescale3(const float a[3], float b[3])
 {
-    float l2, inv;
-    if (!finite3(a))
+    float s = fabsf(a[0]), f;
+    int k, step;
+    if (fabsf(a[1]) > s)
+        s = fabsf(a[1]);
+    if (fabsf(a[2]) > s)
+        s = fabsf(a[2]);
+    b[0] = a[0], b[1] = a[1], b[2] = a[2];
+    for (step = 0; step < 2; step++) {
+        f = s > 0x1p32f ? 0x1p-64f : s < 0x1p-32f && s > 0.0f ? 0x1p64f : 1.0f;
+        for (k = 0; k < 3; k++)
+            b[k] *= f;
+        s *= f;
+    }
+}
+
+/* 1 and unit u on success; 0 for a zero or non-finite vector (any finite non-zero length is fine) */
+static int unit3(const float a_in[3], float u[3])
+{
+    float l2, inv, a[3];
+    if (!finite3(a_in))
         return 0;
+    prescale3(a_in, a);
     l2 = dot3(a, a);
     if (!(l2 > 1e-30f) || !(l2 < 3.0e38f))
         return 0;
@@ -171,11 +193,13 @@ typedef float acc_t;
 #  define ACC_ATAN2 atan2f
 #  define ACC_TINY 1e-36f
 #endif
-static int unit3d(const float a[3], acc_t u[3])
+static int unit3d(const float a_in[3], acc_t u[3])
 {
     acc_t l;
-    if (!finite3(a))
+    float a[3];
+    if (!finite3(a_in))
         return 0;
+    prescale3(a_in, a); /* for the float accumulator; in double an exact no-op on the result */
     u[0] = (acc_t)a[0], u[1] = (acc_t)a[1], u[2] = (acc_t)a[2];
     l = ACC_SQRT(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     if (!(l > ACC(1e-15)) || !(l < ACC(1e38)))

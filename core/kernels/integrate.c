@@ -65,19 +65,51 @@ static inline lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
     return r;
 }
 
-/* Normalise three vectors with one division (1/|a| = |b||c| / (|a||b||c|)); *ok is cleared in lanes where a
- * squared length is outside [1e-20, 1e20] (the products then stay inside float's range) or not finite. */
+/* One step of bringing a vector's largest component s into [2^-32, 2^32]: multiply by 2^-64 where s > 2^32,
+ * by 2^64 where s < 2^-32, in the lanes of `m` only. Powers of two: the direction is kept exactly (bar
+ * components more than 2^90 below the largest, which may lose bits as subnormals). */
+static inline void lv3_rescale_step(lv3 *v, ltc_vf *s, ltc_vm m)
+{
+    const ltc_vf one = ltc_v_set1(1.0f);
+    ltc_vf f = ltc_v_select(ltc_v_gt(*s, ltc_v_set1(0x1p32f)), ltc_v_set1(0x1p-64f), one);
+    f = ltc_v_select(ltc_v_lt(*s, ltc_v_set1(0x1p-32f)), ltc_v_set1(0x1p64f), f);
+    f = ltc_v_select(m, f, one);
+    v->x = ltc_v_mul(v->x, f);
+    v->y = ltc_v_mul(v->y, f);
+    v->z = ltc_v_mul(v->z, f);
+    *s = ltc_v_mul(*s, f);
+}
+
+/* Normalise three vectors with one division (1/|a| = |b||c| / (|a||b||c|)). A vector whose squared length is
+ * outside [1e-20, 1e20] (where the squares and the products would leave float's range) is first scaled by
+ * powers of two until its largest component is in [2^-32, 2^32] (two steps reach that from any finite
+ * non-zero float); vectors in range are left exactly as they are, so the result of every lane depends on
+ * that lane alone (bit-identical back ends). *ok is cleared in lanes where a vector is zero or not finite. */
 static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
 {
     const ltc_vf one = ltc_v_set1(1.0f);
     ltc_vf r[3], p, ip, inv[3];
+    ltc_vm good[3], all;
     int k;
     for (k = 0; k < 3; k++) {
         ltc_vf l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
-        ltc_vm good = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
-        *ok = ltc_m_and(*ok, good);
-        r[k] = ltc_v_sqrt(ltc_v_select(good, l2, one));
+        good[k] = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
+        r[k] = ltc_v_sqrt(ltc_v_select(good[k], l2, one));
     }
+    all = ltc_m_and(good[0], ltc_m_and(good[1], good[2]));
+    if (!ltc_m_all(all)) { /* rare: very long or short vectors (or zero ones) in some lane */
+        for (k = 0; k < 3; k++) {
+            ltc_vm out = ltc_m_not(good[k]);
+            ltc_vf s = ltc_v_max(ltc_v_abs(v[k].x), ltc_v_max(ltc_v_abs(v[k].y), ltc_v_abs(v[k].z))), l2;
+            lv3_rescale_step(&v[k], &s, out);
+            lv3_rescale_step(&v[k], &s, out);
+            l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
+            good[k] = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
+            r[k] = ltc_v_select(out, ltc_v_sqrt(ltc_v_select(good[k], l2, one)), r[k]);
+        }
+        all = ltc_m_and(good[0], ltc_m_and(good[1], good[2]));
+    }
+    *ok = ltc_m_and(*ok, all);
     p = ltc_v_mul(ltc_v_mul(r[0], r[1]), r[2]);
     ip = ltc_v_div(one, p);
     inv[0] = ltc_v_mul(ltc_v_mul(r[1], r[2]), ip);

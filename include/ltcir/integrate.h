@@ -48,8 +48,12 @@
  * E = 1 - 5e-8. The kernels evaluate l (n.z) as (theta/sin theta) (a x b).z with a degree-9 polynomial
  * (1.1e-7 relative) and the solid angle with the atan2 of core/simd/simd_math.h (1.9e-7 relative).
  *
- * Inputs: the kernels accept transformed vertices M^-1 v of squared length in [1e-20, 1e20]; outside that
- * range (or zero, NaN, Inf) the item's results are 0.
+ * Inputs: vertices of any finite non-zero length. The kernels (and the primitives) scale a vertex M^-1 v
+ * whose squared length is outside [1e-20, 1e20] by powers of two until its largest component is in
+ * [2^-32, 2^32] before they normalise it, which keeps its direction exactly (the same steps in every back end,
+ * lane by lane); in-range vertices are used as they are. The same triangle scaled by 1e-30 or 1e30 gives the
+ * same integrals up to the rounding of its scaled coordinates, scaled by a power of two the same bits. Only
+ * M^-1 v itself must be finite: a vertex near FLT_MAX times a lobe entry above 1 overflows to Inf (result 0).
  * Bad input: a NaN/Inf or zero-length vertex (or lobe entry) gives 0 for that item, never a NaN.
  * The LTC per-item functions (ltc_integrate_*, ltc_grad_diffuse) are the scalar back end's code; batch functions
  * run the same IEEE operations in the same order on `backend` (no FMA), so every back end returns bit-identical

@@ -16,7 +16,7 @@ if(LTC_CORE_DOUBLE)
 endif()
 # the probe, end to end (a host build with the tools and the double references)
 if(TARGET ltcir AND LTC_CORE_DOUBLE AND NOT CMAKE_CROSSCOMPILING)
-  ltc_add_test_cases(test_probe AREA integrate SOURCES test_probe.c CASES probe
+  ltc_add_test_cases(test_probe AREA integrate SOURCES test_probe.c CASES probe scale
     DEFS "LTC_TEST_LTCIR=\"$<TARGET_FILE:ltcir>\"")
   add_dependencies(test_probe ltcir)
 endif()

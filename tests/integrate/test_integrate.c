@@ -743,6 +743,12 @@ static void t_simd_agree(void)
         }
         for (k = 0; k < 9; k++)
             sv[k][i] = fv[k / 3][k % 3];
+        if (i % 13 == 11) { /* vertices of any length (the kernels rescale very long and short ones): mixed in
+                               among unscaled lanes, and triangle 11 is the lobes kernel's */
+            static const float scale[6] = {1e-30f, 1e-11f, 1e10f, 1e30f, 3e-7f, 2e12f};
+            for (k = 0; k < 9; k++)
+                sv[k][i] *= scale[(i / 13 + (size_t)(k / 3)) % 6];
+        }
         rand_lobe(&r, &li);
         for (k = 0; k < 9; k++)
             sm[k][i] = li.m[k], sminv[k][i] = li.minv[k];
