@@ -124,6 +124,7 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
     const cJSON *frames, *fr;
     double angle = -1.0, w = -1.0, h = -1.0, flx = -1.0, fly = -1.0, cx = -1.0, cy = -1.0;
     int r, nframes, i, skip;
+    int have_angle, have_w, have_h, have_flx, have_fly, have_cx, have_cy;
     ltc_status s = LTC_OK;
     void *p = NULL;
     uint32_t width = 0, height = 0;
@@ -142,27 +143,55 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
         s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: top level is not an object");
         goto done;
     }
-#define NUM(key, var)                                                                                     \
+    /* every field, when present, must be valid: a bad value is refused by name, never taken for "absent"
+     * (-1 below, which ltc_camera_intrinsics reads as absent) */
+#define NUM(key, var, have)                                                                               \
     r = get_number(root, key, &var);                                                                      \
     if (r < 0) {                                                                                          \
         s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is not a finite number", key);                 \
         goto done;                                                                                        \
-    }
-    NUM("camera_angle_x", angle)
-    NUM("w", w)
-    NUM("h", h)
-    NUM("fl_x", flx)
-    NUM("fl_y", fly)
-    NUM("cx", cx)
-    NUM("cy", cy)
+    }                                                                                                     \
+    have = r > 0;
+    NUM("camera_angle_x", angle, have_angle)
+    NUM("w", w, have_w)
+    NUM("h", h, have_h)
+    NUM("fl_x", flx, have_flx)
+    NUM("fl_y", fly, have_fly)
+    NUM("cx", cx, have_cx)
+    NUM("cy", cy, have_cy)
 #undef NUM
-    if ((w >= 0 && (w < 1 || w > lim.max_image_width || w != floor(w))) ||
-        (h >= 0 && (h < 1 || h > lim.max_image_height || h != floor(h)))) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: w / h (%g x %g) not a valid image size", w, h);
+    if (have_w && !(w >= 1 && w <= lim.max_image_width && w == floor(w))) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'w' is %g, not an image width (a whole number in 1..%u)", w,
+                          lim.max_image_width);
         goto done;
     }
-    if (!(angle > 0 && angle < 3.14159) && !(flx > 0)) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: camera_angle_x missing or outside (0, pi) and no fl_x");
+    if (have_h && !(h >= 1 && h <= lim.max_image_height && h == floor(h))) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'h' is %g, not an image height (a whole number in 1..%u)",
+                          h, lim.max_image_height);
+        goto done;
+    }
+    if (have_w != have_h) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is given without '%s'", have_w ? "w" : "h",
+                          have_w ? "h" : "w");
+        goto done;
+    }
+    {
+        static const char *const keys[4] = {"fl_x", "fl_y", "cx", "cy"};
+        const double vals[4] = {flx, fly, cx, cy};
+        const int have[4] = {have_flx, have_fly, have_cx, have_cy};
+        for (i = 0; i < 4; i++)
+            if (have[i] && !(vals[i] > 0 && vals[i] <= 1e30)) {
+                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is %g, not a positive number of pixels", keys[i],
+                                  vals[i]);
+                goto done;
+            }
+    }
+    if (have_angle && !(angle > 0 && angle < 3.14159)) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'camera_angle_x' is %g, outside (0, pi)", angle);
+        goto done;
+    }
+    if (!have_angle && !have_flx) {
+        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: no camera_angle_x and no fl_x");
         goto done;
     }
     frames = cJSON_GetObjectItemCaseSensitive(root, "frames");

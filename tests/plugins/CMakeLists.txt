@@ -17,7 +17,7 @@ ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
 ltc_add_test_cases(test_plugin_file_io AREA plugins SOURCES test_file_io.c
   CASES write_to_directory fifo_refused LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
-  CASES blender_datasets png_dataset malformed_json LIBS ltcir_plugin_all DEFS ${_defs})
+  CASES blender_datasets png_dataset malformed_json bad_intrinsics LIBS ltcir_plugin_all DEFS ${_defs})
 
 if(TARGET ltcir)
   add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>

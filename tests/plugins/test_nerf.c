@@ -159,5 +159,59 @@ static void malformed_json(void)
     }
 }
 
+/* A present w, h, fl_x, fl_y, cx, cy or camera_angle_x with a bad value is refused by name; it used to be taken
+ * for "absent" when negative ("w": -128 loaded, the size then came from the frames or the error named
+ * something else). Cameras only, from memory: nothing else can fail. */
+static void bad_intrinsics(void)
+{
+    static const struct {
+        const char *fields, *name;
+    } bad[] = {
+        {"\"camera_angle_x\": 0.5, \"w\": -128, \"h\": 4", "'w'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 0, \"h\": 4", "'w'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4.5, \"h\": 4", "'w'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 1e12, \"h\": 4", "'w'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": -3", "'h'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 0.25", "'h'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 99999999", "'h'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4", "'w'"},
+        {"\"camera_angle_x\": 0.5, \"h\": 4", "'h'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 4, \"fl_x\": -100", "'fl_x'"},
+        {"\"w\": 4, \"h\": 4, \"fl_x\": 0", "'fl_x'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 4, \"fl_y\": -1", "'fl_y'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 4, \"cx\": -2", "'cx'"},
+        {"\"camera_angle_x\": 0.5, \"w\": 4, \"h\": 4, \"cy\": -0.5", "'cy'"},
+        {"\"camera_angle_x\": -0.5, \"w\": 4, \"h\": 4, \"fl_x\": 100", "'camera_angle_x'"},
+    };
+    static const char *const frames = ", \"frames\": [{\"file_path\": \"a\", \"transform_matrix\": "
+                                      "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}";
+    ltc_load_options opt;
+    size_t i;
+    memset(&opt, 0, sizeof opt);
+    opt.flags = LTC_LOAD_SKIP_FRAMES;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char json[512];
+        ltc_dataset ds;
+        ltc_error err = {LTC_OK, ""};
+        ltc_status s;
+        snprintf(json, sizeof json, "{%s%s", bad[i].fields, frames);
+        s = ltc_nerf_load(json, strlen(json), NULL, &opt, plug_arena(), &ds, &err);
+        CHECK_MSG(s == LTC_ERR_FORMAT, "{%s}: %s (%s)", bad[i].fields, ltc_status_str(s), err.message);
+        CHECK_MSG(strstr(err.message, bad[i].name) != NULL, "{%s}: the message does not name %s: %s",
+                  bad[i].fields, bad[i].name, err.message);
+    }
+    /* the valid forms still load: positive intrinsics, fl_x without camera_angle_x */
+    {
+        const char *good = "{\"w\": 4, \"h\": 3, \"fl_x\": 100, \"fl_y\": 90, \"cx\": 2, \"cy\": 1.5, \"frames\": "
+                           "[{\"file_path\": \"a\", \"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}";
+        ltc_dataset ds;
+        ltc_error err = {LTC_OK, ""};
+        CHECK_MSG(ltc_nerf_load(good, strlen(good), NULL, &opt, plug_arena(), &ds, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK(ds.width == 4 && ds.height == 3 && ds.frames[0].camera.fx == 100.0f && ds.frames[0].camera.fy == 90.0f &&
+              ds.frames[0].camera.cx == 2.0f && ds.frames[0].camera.cy == 1.5f);
+    }
+}
+
 LTC_TEST_MAIN({"blender_datasets", blender_datasets}, {"png_dataset", png_dataset},
-              {"malformed_json", malformed_json})
+              {"malformed_json", malformed_json}, {"bad_intrinsics", bad_intrinsics})

@@ -1,7 +1,9 @@
 /* ltcir/plugin_nerf.h -- NeRF-synthetic multiview datasets (DESIGN §3) with cJSON (library ltcir::plugin_nerf).
  *
- * A transforms_*.json holds camera_angle_x (radians; required unless fl_x is given), optional w, h, fl_x,
- * fl_y, cx, cy, and frames[] of {file_path, transform_matrix (4x4 camera-to-world, row-major)}. Each frame's
+ * A transforms_*.json holds camera_angle_x (radians in (0, pi); required unless fl_x is given), optional w
+ * and h (together; whole numbers in 1..the image limits), fl_x, fl_y, cx, cy (pixels, positive), and
+ * frames[] of {file_path, transform_matrix (4x4 camera-to-world, row-major)}. A field that is present with an
+ * invalid value is refused (LTC_ERR_FORMAT, the message names it), never taken for absent. Each frame's
  * image is opened through io->open relative to the JSON's folder (a leading "./" is dropped; a path without
  * extension tries ".png" then ".exr"), and loaded with the registry of the options if given, else with the
  * EXR (linear RGBA) and PNG (sRGB-decoded) plugins linked here. Every frame must have the same size, equal to
