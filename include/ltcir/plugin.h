@@ -91,15 +91,26 @@ void ltc_load_limits_resolve(const ltc_load_limits *in, ltc_load_limits *out);
 enum {
     LTC_LOAD_SKIP_TEXTURES = 1u << 0, /* meshes: leave textures empty (data NULL) but keep references */
     LTC_LOAD_SKIP_FRAMES = 1u << 1,   /* datasets: cameras only, no frame images */
-    LTC_LOAD_HEADER_ONLY = 1u << 2    /* images: width/height/channels only, data NULL */
+    LTC_LOAD_HEADER_ONLY = 1u << 2,   /* images: width/height/channels only, data NULL */
+    LTC_LOAD_REQUIRE_TRIANGLES = 1u << 3 /* meshes: refuse (LTC_ERR_FORMAT) a mesh without triangles */
 };
 
+/* A loader's report of something it loads anyway but that the caller should hear about: what it drops
+ * (glTF POINTS / LINES primitives) and an empty mesh. One NUL-terminated line that names the file; valid
+ * during the call only. May be called several times per load, also for a load that then fails. */
+typedef void (*ltc_warning_fn)(void *user, const char *message);
+
+/* Empty meshes: a valid file may hold no triangles at all (a glTF without meshes, only points or lines; a
+ * Draco point cloud). Loaders return it (index_count 0, LTC_OK) with a warning, so that tools can inspect it;
+ * whoever needs triangles -- a renderer -- sets LTC_LOAD_REQUIRE_TRIANGLES (or checks index_count). */
 typedef struct ltc_load_options {
     uint32_t version;                  /* LTC_PLUGIN_ABI_VERSION, or 0 (same) */
     uint32_t flags;                    /* LTC_LOAD_* */
     ltc_load_limits limits;            /* zero fields take defaults */
     const struct ltc_registry *registry; /* for loaders that load other files (a dataset's frames, glTF
                                             textures); NULL: the plugin uses the ones it links */
+    ltc_warning_fn warning;            /* NULL: warnings are dropped */
+    void *warning_user;
 } ltc_load_options;
 
 typedef enum ltc_pixel_type { LTC_PIXEL_HALF = 1, LTC_PIXEL_FLOAT = 2 } ltc_pixel_type;

@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <fcntl.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -438,6 +439,32 @@ ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_
     w->write = mw_write;
     w->commit = mw_commit;
     w->abort = mw_abort;
+    return LTC_OK;
+}
+
+void ltc_load_warn(const ltc_load_options *opt, const char *fmt, ...)
+{
+    char msg[LTC_ERROR_MESSAGE_MAX];
+    va_list ap;
+    if (!opt || !opt->warning || !fmt)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    opt->warning(opt->warning_user, msg);
+}
+
+ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *name, const ltc_mesh *mesh,
+                                    const char *why, ltc_error *err)
+{
+    if (!mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mesh check: NULL mesh");
+    if (mesh->index_count > 0)
+        return LTC_OK;
+    if (opt && (opt->flags & LTC_LOAD_REQUIRE_TRIANGLES))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "%s: no triangles, the mesh is empty (%s)", name ? name : "mesh",
+                             why ? why : "nothing to load");
+    ltc_load_warn(opt, "%s: no triangles, the mesh is empty (%s)", name ? name : "mesh", why ? why : "nothing to load");
     return LTC_OK;
 }
 

@@ -366,8 +366,10 @@ extern "C" ltc_status ltc_draco_decode(const void *data, size_t size, const ltc_
     }
 }
 
-extern "C" ltc_status ltc_draco_load_mesh(const void *data, size_t size, const ltc_load_options *opt,
-                                          ltc_arena *arena, ltc_mesh *out, ltc_error *err)
+namespace {
+
+ltc_status load_mesh(const void *data, size_t size, const ltc_load_options *opt, ltc_arena *arena, ltc_mesh *out,
+                     const char *name, ltc_error *err)
 {
     ltc_draco_result r;
     ltc_status s;
@@ -397,7 +399,18 @@ extern "C" ltc_status ltc_draco_load_mesh(const void *data, size_t size, const l
     out->indices = r.indices;
     out->primitives = prim;
     ltc_mesh_update_bounds(out);
-    return ltc_mesh_validate(out, err);
+    s = ltc_mesh_validate(out, err);
+    if (s != LTC_OK)
+        return s;
+    return ltc_load_check_triangles(opt, name, out, r.point_cloud ? "a point cloud" : "no faces", err);
+}
+
+}  // namespace
+
+extern "C" ltc_status ltc_draco_load_mesh(const void *data, size_t size, const ltc_load_options *opt,
+                                          ltc_arena *arena, ltc_mesh *out, ltc_error *err)
+{
+    return load_mesh(data, size, opt, arena, out, "draco", err);
 }
 
 namespace {
@@ -431,7 +444,11 @@ ltc_status drc_load_io(void *user, const ltc_io *io, const ltc_load_options *opt
     ltc_status s = ltc_io_read_heap_opt(io, opt, &data, &size, err);
     if (s != LTC_OK)
         return s;
-    s = drc_load_memory(user, data, size, opt, arena, out, err);
+    (void)user;
+    std::memset(out, 0, sizeof *out);
+    out->kind = LTC_ASSET_MESH;
+    std::memcpy(out->format, "drc", 4);
+    s = load_mesh(data, size, opt, arena, &out->mesh, io->name ? io->name : "draco", err);
     std::free(data);
     return s;
 }

@@ -513,6 +513,38 @@ int find_attr(const tinygltf::Primitive &p, const char *name)
     return it == p.attributes.end() ? -1 : it->second;
 }
 
+const char *type_name(int t)
+{
+    switch (t) {
+    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    case TINYGLTF_TYPE_MAT2: return "MAT2";
+    case TINYGLTF_TYPE_MAT3: return "MAT3";
+    case TINYGLTF_TYPE_MAT4: return "MAT4";
+    default: return "of an unknown type";
+    }
+}
+
+// The glTF attribute semantics fix the accessor type: POSITION and NORMAL are VEC3, TEXCOORD_n VEC2 (a VEC2
+// NORMAL used to be read as (x, y, 0)). The index itself is checked by read_accessor.
+ltc_status check_attr_type(const tinygltf::Model &m, int index, int type, const char *attr, const char *what,
+                           ltc_error *err)
+{
+    if (index >= 0 && (size_t)index < m.accessors.size() && m.accessors[index].type != type)
+        GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: %s accessor %d is %s, glTF requires %s", what, attr, index,
+                  type_name(m.accessors[index].type), type_name(type));
+    return LTC_OK;
+}
+
+const char *mode_name(int mode)
+{
+    static const char *const n[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP", "TRIANGLES", "TRIANGLE_STRIP",
+                                    "TRIANGLE_FAN"};
+    return mode >= 0 && mode <= 6 ? n[mode] : "unknown";
+}
+
 ltc_status decode_draco_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, const tinygltf::Value &ext,
                              int draco_indices, const ltc_load_limits &lim, ltc_arena *scratch, Prim *out,
                              const char *what, ltc_error *err)
@@ -604,7 +636,9 @@ ltc_status load_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, int
         if (pa < 0)
             GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: primitive without POSITION", what);
         size_t n = 0;
-        ltc_status s = read_accessor(m, pa, 3, lim.max_vertices, &out->pos, &n, what, err);
+        ltc_status s = check_attr_type(m, pa, TINYGLTF_TYPE_VEC3, "POSITION", what, err);
+        if (s == LTC_OK)
+            s = read_accessor(m, pa, 3, lim.max_vertices, &out->pos, &n, what, err);
         if (s != LTC_OK)
             return s;
         out->nverts = n;
@@ -624,7 +658,9 @@ ltc_status load_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, int
     int na = find_attr(p, "NORMAL"), ta = find_attr(p, "TEXCOORD_0");
     size_t cnt = 0;
     if (!out->has_n && na >= 0) {
-        ltc_status s = read_accessor(m, na, 3, lim.max_vertices, &out->nor, &cnt, what, err);
+        ltc_status s = check_attr_type(m, na, TINYGLTF_TYPE_VEC3, "NORMAL", what, err);
+        if (s == LTC_OK)
+            s = read_accessor(m, na, 3, lim.max_vertices, &out->nor, &cnt, what, err);
         if (s != LTC_OK)
             return s;
         if (cnt != out->nverts)
@@ -632,7 +668,9 @@ ltc_status load_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, int
         out->has_n = true;
     }
     if (!out->has_uv && ta >= 0) {
-        ltc_status s = read_accessor(m, ta, 2, lim.max_vertices, &out->uv, &cnt, what, err);
+        ltc_status s = check_attr_type(m, ta, TINYGLTF_TYPE_VEC2, "TEXCOORD_0", what, err);
+        if (s == LTC_OK)
+            s = read_accessor(m, ta, 2, lim.max_vertices, &out->uv, &cnt, what, err);
         if (s != LTC_OK)
             return s;
         if (cnt != out->nverts)
@@ -672,6 +710,21 @@ struct Instance {
     int mesh;
     Mat4 world;
 };
+
+// The upper 3x3 of a transform is singular (or numerically so): its determinant is 0 relative to the product
+// of its column lengths (scale-free: a tiny but regular scale is fine, an all-zero matrix or a zero scale or
+// coplanar columns are not).
+bool singular(const Mat4 &t)
+{
+    const double *c0 = t.m, *c1 = t.m + 4, *c2 = t.m + 8;
+    double det = c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1]) +
+                 c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]);
+    double l0 = std::sqrt(c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
+    double l1 = std::sqrt(c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2]);
+    double l2 = std::sqrt(c2[0] * c2[0] + c2[1] * c2[1] + c2[2] * c2[2]);
+    double vol = l0 * l1 * l2;
+    return !(vol > 0) || !(std::fabs(det) > 1e-12 * vol);
+}
 
 ltc_status collect_instances(const tinygltf::Model &m, const ltc_load_limits &lim, std::vector<Instance> *out,
                              ltc_error *err)
@@ -715,6 +768,9 @@ ltc_status collect_instances(const tinygltf::Model &m, const ltc_load_limits &li
         Mat4 local;
         if (!node_local(n, &local))
             GLTF_FAIL(LTC_ERR_FORMAT, "gltf: node %d has a non-finite or degenerate transform", ni);
+        if (singular(local))
+            GLTF_FAIL(LTC_ERR_DEGENERATE, "gltf: node %d has a singular %s (its geometry would collapse and its "
+                      "normals cannot be transformed)", ni, n.matrix.size() == 16 ? "matrix" : "scale");
         Mat4 world = mul(top.second, local);
         if (n.mesh >= 0) {
             if ((size_t)n.mesh >= m.meshes.size())
@@ -849,6 +905,7 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
     uint64_t total_v = 0, total_i = 0, total_p = 0;
     bool any_n = false, any_uv = false;
     int draco_used = 0;
+    unsigned dropped = 0;
     char what[96];
     for (const Instance &in : inst) {
         if (!loaded[in.mesh]) {
@@ -857,6 +914,9 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
             if (tm.primitives.size() > lim.max_primitives)
                 GLTF_FAIL(LTC_ERR_LIMIT, "%s: mesh %d has %zu primitives (limit %u)", name, in.mesh,
                           tm.primitives.size(), lim.max_primitives);
+            if (tm.primitives.empty()) // required, at least one (tinygltf 2.7 passes a non-array as none)
+                GLTF_FAIL(LTC_ERR_FORMAT, "%s: mesh %d has no primitives (glTF requires a non-empty primitives array)",
+                          name, in.mesh);
             for (size_t pi = 0; pi < tm.primitives.size(); pi++) {
                 Prim p;
                 bool skipped = false;
@@ -866,8 +926,14 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
                               &p, &skipped, what, err);
                 if (s != LTC_OK)
                     return s;
-                if (!skipped)
+                if (skipped) {
+                    int mode = tm.primitives[pi].mode;
+                    dropped++;
+                    ltc_load_warn(opt, "%s: %s: %s primitive dropped (only triangles are loaded)", name, what,
+                                  mode_name(mode));
+                } else {
                     meshes[in.mesh].push_back(std::move(p));
+                }
             }
         }
         for (const Prim &p : meshes[in.mesh]) {
@@ -994,7 +1060,17 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
     ltc_mesh_update_bounds(mesh);
     if (used_draco)
         *used_draco = draco_used;
-    return ltc_mesh_validate(mesh, err);
+    s = ltc_mesh_validate(mesh, err);
+    if (s != LTC_OK)
+        return s;
+    char why[96];
+    if (inst.empty())
+        ltc_format(why, sizeof why, "no mesh in the scene");
+    else if (dropped)
+        ltc_format(why, sizeof why, "%u point / line primitive%s dropped", dropped, dropped == 1 ? "" : "s");
+    else
+        ltc_format(why, sizeof why, "its primitives hold no triangles");
+    return ltc_load_check_triangles(opt, name, mesh, why, err);
 }
 
 }  // namespace
@@ -1093,7 +1169,7 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
     tinygltf::Mesh tm;
     for (uint32_t pi = 0; pi < mesh->primitive_count; pi++) {
         const ltc_primitive &lp = mesh->primitives[pi];
-        if (lp.vertex_count == 0)
+        if (lp.vertex_count == 0 || lp.index_count == 0) // glTF has no empty accessors or bufferViews
             continue;
         tinygltf::Primitive prim;
         prim.mode = TINYGLTF_MODE_TRIANGLES;
@@ -1176,14 +1252,16 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
     } else {
         m.bufferViews.clear();
     }
-    m.meshes.push_back(tm);
-    tinygltf::Node node;
-    node.mesh = 0;
-    m.nodes.push_back(node);
-    tinygltf::Scene scene;
-    scene.nodes.push_back(0);
-    m.scenes.push_back(scene);
-    m.defaultScene = 0;
+    if (!tm.primitives.empty()) { // an empty mesh is written as a file without meshes (glTF: a mesh has primitives)
+        m.meshes.push_back(tm);
+        tinygltf::Node node;
+        node.mesh = 0;
+        m.nodes.push_back(node);
+        tinygltf::Scene scene;
+        scene.nodes.push_back(0);
+        m.scenes.push_back(scene);
+        m.defaultScene = 0;
+    }
     std::ostringstream ss;
     tinygltf::TinyGLTF w;
     if (!w.WriteGltfSceneToStream(&m, ss, false, true))

@@ -16,6 +16,8 @@ ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
   LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_file_io AREA plugins SOURCES test_file_io.c
   CASES write_to_directory fifo_refused LIBS ltcir_plugin_all DEFS ${_defs})
+ltc_add_test_cases(test_plugin_gltf_checks AREA plugins SOURCES test_gltf_checks.c
+  CASES gltf_refused gltf_dropped_warned empty_mesh LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
   CASES blender_datasets png_dataset malformed_json bad_intrinsics LIBS ltcir_plugin_all DEFS ${_defs})
 

@@ -12,7 +12,7 @@ expect() { # file, then expected "name value" lines
   done
 }
 expect gltf/Box/glTF/Box.gltf "vertices 24" "triangles 12" "primitives 1" "materials 1" \
-  "bbox_min -0.5,-0.5,-0.5" "bbox_max 0.5,0.5,0.5" "has_uv 0" "has_normals 1" "draco 0"
+  "bbox_min -0.5,-0.5,-0.5" "bbox_max 0.5,0.5,0.5" "has_uv 0" "has_normals 1" "draco 0" "empty 0"
 expect gltf/Box/glTF-Draco-Binary/Box_Draco.glb "vertices 24" "triangles 12" "draco 1"
 expect gltf/BoxTextured/glTF/BoxTextured.gltf "has_uv 1" "materials 1" "textures 1"
 expect drc/google-draco/javascript/example/models/bunny.drc "vertices 34834" "triangles 69451" "draco 1"
@@ -22,6 +22,16 @@ expect blender/sphere_tiles/transforms_train.json "frames 24" "width 128" "heigh
 # the sphere of radius 1 (glTF Y up) in the world frame: z from -1 to 1
 out=$("$ltcir" info "$data/blender/sphere_tiles/mesh.glb")
 grep -q '^bbox_max 0.99999' <<<"$out" || { echo "FAIL: sphere bbox"; echo "$out"; fail=1; }
+# a file without triangles loads (exit 0), says "empty 1", and warns once on stderr
+f=gltf-regression/assimp/test/models/glTF2/TestNoRootNode/NoScene.gltf
+out=$("$ltcir" info "$data/$f" 2>/dev/null); rc=$?
+warn=$("$ltcir" info "$data/$f" 2>&1 >/dev/null)
+if [ $rc -ne 0 ] || ! grep -qx "empty 1" <<<"$out" || [ "$(printf '%s\n' "$warn" | wc -l)" -ne 1 ] ||
+   ! grep -q "^warning $data/$f: no triangles" <<<"$warn"; then
+  echo "FAIL: $f: rc=$rc, stderr: $warn"; echo "$out"; fail=1
+else
+  echo "ok: $warn"
+fi
 for bad in exr/openexr/src/test/OpenEXRTest/comp_dwab_v2.exr gltf-regression/tinygltf/models/BoundsChecking/invalid-buffer-index.gltf \
            exr/openexr-images/Damaged/heap_overflow_exr SOURCES.md no/such/file.glb; do
   err=$("$ltcir" info "$data/$bad" 2>&1 >/dev/null); rc=$?

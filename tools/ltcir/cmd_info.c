@@ -4,8 +4,10 @@
  *   image:   format width height channels min max nan_count (over every sample of every channel; min / max
  *            of the finite ones)
  *   dataset: format frames width height camera_angle_x (frames are loaded and checked too)
- * then arena_peak_bytes. A file that cannot be read: exit status 1 and one line on stderr,
- * "ltcir info: FILE: problem". */
+ *            empty (1 when the mesh has no triangles: it loads, for inspection, with a warning)
+ * then arena_peak_bytes. What the loader dropped or found suspicious but loaded anyway (ltc_load_options'
+ * warning): one "warning MESSAGE" line each on stderr. A file that cannot be read: exit status 1 and one
+ * line on stderr, "ltcir info: FILE: problem". */
 #include <stdio.h>
 #include <string.h>
 
@@ -13,6 +15,22 @@
 #include "ltcir/plugin_all.h"
 #include "ltcir/plugin_file.h"
 #include "tool.h"
+
+/* the loader's warnings, printed after a successful load (a failed one prints only its error line) */
+#define INFO_MAX_WARNINGS 32
+typedef struct info_warnings {
+    char msg[INFO_MAX_WARNINGS][LTC_ERROR_MESSAGE_MAX];
+    unsigned n, more;
+} info_warnings;
+
+static void on_warning(void *user, const char *message)
+{
+    info_warnings *w = (info_warnings *)user;
+    if (w->n < INFO_MAX_WARNINGS)
+        snprintf(w->msg[w->n++], sizeof w->msg[0], "%s", message);
+    else
+        w->more++;
+}
 
 static void usage(FILE *f)
 {
@@ -29,6 +47,9 @@ int cmd_info(int argc, char **argv)
     ltc_asset a;
     tool_arena ta;
     ltc_status s;
+    ltc_load_options opt;
+    static info_warnings warnings;
+    unsigned w;
     int i;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -58,7 +79,11 @@ int cmd_info(int argc, char **argv)
     }
     if (tool_arena_init(&ta, (size_t)arena_mb << 20))
         return 1;
-    s = ltc_load_file(&reg, path, NULL, &ta.arena, &a, &err);
+    memset(&opt, 0, sizeof opt);
+    opt.version = LTC_PLUGIN_ABI_VERSION;
+    opt.warning = on_warning;
+    opt.warning_user = &warnings;
+    s = ltc_load_file(&reg, path, &opt, &ta.arena, &a, &err);
     if (s != LTC_OK) {
         /* one line: the message names the file already when it comes from the file layer */
         if (strncmp(err.message, path, strlen(path)) == 0)
@@ -69,6 +94,10 @@ int cmd_info(int argc, char **argv)
         tool_arena_free(&ta);
         return 1;
     }
+    for (w = 0; w < warnings.n; w++)
+        fprintf(stderr, "warning %s\n", warnings.msg[w]);
+    if (warnings.more)
+        fprintf(stderr, "warning %u more warnings\n", warnings.more);
     printf("format %s\n", a.format);
     if (a.kind == LTC_ASSET_MESH) {
         const ltc_mesh *m = &a.mesh;
@@ -81,6 +110,7 @@ int cmd_info(int argc, char **argv)
         printf("bbox_min %.9g,%.9g,%.9g\n", (double)m->bbox_min[0], (double)m->bbox_min[1], (double)m->bbox_min[2]);
         printf("bbox_max %.9g,%.9g,%.9g\n", (double)m->bbox_max[0], (double)m->bbox_max[1], (double)m->bbox_max[2]);
         printf("has_uv %d\nhas_normals %d\ndraco %d\n", m->uvs != NULL, m->normals != NULL, draco);
+        printf("empty %d\n", m->index_count == 0);
     } else if (a.kind == LTC_ASSET_IMAGE) {
         ltc_image_stats st;
         ltc_image_stats_compute(&a.image, &st, NULL);

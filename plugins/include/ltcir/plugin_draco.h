@@ -43,7 +43,8 @@ ltc_status ltc_draco_decode(const void *data, size_t size, const ltc_draco_reque
                             const ltc_load_limits *limits, ltc_arena *arena, ltc_draco_result *out,
                             ltc_error *err);
 
-/* A .drc file as an ltc_mesh (one primitive, default material, coordinates as stored). */
+/* A .drc file as an ltc_mesh (one primitive, default material, coordinates as stored). A point cloud loads
+ * as a mesh without triangles, with a warning (or fails under LTC_LOAD_REQUIRE_TRIANGLES; ltcir/plugin.h). */
 ltc_status ltc_draco_load_mesh(const void *data, size_t size, const ltc_load_options *opt, ltc_arena *arena,
                                ltc_mesh *out, ltc_error *err);
 

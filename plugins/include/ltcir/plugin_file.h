@@ -50,6 +50,19 @@ ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, s
 ltc_status ltc_io_read_heap_opt(const ltc_io *io, const ltc_load_options *opt, void **data, size_t *size,
                                 ltc_error *err);
 
+/* Warnings (ltcir/plugin.h): format one line and pass it to opt->warning (nothing when opt or the callback
+ * is NULL). */
+void ltc_load_warn(const ltc_load_options *opt, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* What a mesh loader does last with a mesh that has no triangles (nothing for one that has): warn
+ * "NAME: no triangles, the mesh is empty (WHY)" and return LTC_OK, or under LTC_LOAD_REQUIRE_TRIANGLES fail
+ * with LTC_ERR_FORMAT and that text. */
+ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *name, const ltc_mesh *mesh,
+                                    const char *why, ltc_error *err);
+
 /* Open `path` and load it with the registry (probing by content and file name). */
 ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
                          ltc_arena *arena, ltc_asset *out, ltc_error *err);

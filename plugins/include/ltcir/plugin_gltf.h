@@ -4,9 +4,14 @@
  *
  * Loading flattens the default scene (else scene 0; with no scene the root nodes; with no node every mesh
  * once, untransformed): every node's TRS or matrix is composed down the hierarchy, every triangle primitive
- * (mode TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN; points and lines are skipped) of every mesh instance is
- * appended with positions transformed by the node's world matrix and normals by its inverse transpose
- * (renormalised), then both mapped from glTF's Y-up to the world frame (x, y, z) -> (x, -z, y) of DESIGN §3.
+ * (mode TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN; POINTS and LINES primitives are dropped, each with a
+ * warning through ltc_load_options' callback) of every mesh instance is appended with positions transformed
+ * by the node's world matrix and normals by its inverse transpose (renormalised), then both mapped from
+ * glTF's Y-up to the world frame (x, y, z) -> (x, -z, y) of DESIGN §3. A node with a singular transform (an
+ * all-zero matrix, a zero scale: LTC_ERR_DEGENERATE naming the node), a mesh without primitives, and a
+ * POSITION / NORMAL accessor that is not VEC3 or a TEXCOORD_0 that is not VEC2 are refused. A file with no
+ * triangles at all (no mesh, or only points and lines) loads as an empty mesh with a warning, or fails
+ * under LTC_LOAD_REQUIRE_TRIANGLES (ltcir/plugin.h).
  * Indices may be unsigned byte / short / int or absent (sequential); attributes float or (KHR_mesh_quantization)
  * normalised / integer byte and short; an accessor without a bufferView reads as zeros; sparse accessors are
  * applied. Draco primitives are decoded from the extension's bufferView with ltc_draco_decode using the
@@ -22,9 +27,10 @@
  * before allocation; node cycles and nodes reached twice are refused; external URIs go through io->open,
  * which refuses absolute names and names leaving the file's folder (a memory load has no external files).
  *
- * Writing produces a .glb: one buffer, one node, one mesh with a primitive per ltc_primitive (positions
- * mapped back to Y-up, normals, uvs, u32 indices, POSITION min/max), the materials, and every texture
- * PNG-encoded (ltc_png_encode) into the binary chunk.
+ * Writing produces a .glb: one buffer, one node, one mesh with a primitive per ltc_primitive that has
+ * triangles (positions mapped back to Y-up, normals, uvs, u32 indices, POSITION min/max; a mesh without
+ * triangles gives a file without mesh and node), the materials, and every texture PNG-encoded
+ * (ltc_png_encode) into the binary chunk.
  */
 #ifndef LTCIR_PLUGIN_GLTF_H
 #define LTCIR_PLUGIN_GLTF_H
