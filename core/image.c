@@ -102,6 +102,29 @@ ltc_status ltc_image_stats_compute(const ltc_image *img, ltc_image_stats *out, l
     return LTC_OK;
 }
 
+ltc_status ltc_image_check_equirect(const ltc_image *img, ltc_error *err)
+{
+    size_t i, n;
+    ltc_status s = ltc_image_validate(img, err);
+    if (s != LTC_OK)
+        return s;
+    if (img->height > UINT32_MAX / 2 || img->width != 2 * img->height)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "environment map: %lux%lu pixels, not 2:1 (an equirectangular map "
+                             "is twice as wide as high)", (unsigned long)img->width, (unsigned long)img->height);
+    if (img->encoding != LTC_IMAGE_LINEAR)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "environment map: sRGB-encoded values (it must hold linear "
+                             "radiance)");
+    n = image_samples(img->width, img->height, img->channels);
+    for (i = 0; i < n; i++)
+        if (!(img->data[i] - img->data[i] == 0.0f)) {
+            size_t px = i / img->channels;
+            return ltc_error_set(err, LTC_ERR_FORMAT, "environment map: pixel (%lu, %lu) channel %lu is not finite",
+                                 (unsigned long)(px % img->width), (unsigned long)(px / img->width),
+                                 (unsigned long)(i % img->channels));
+        }
+    return LTC_OK;
+}
+
 float ltc_srgb_to_linear(float v)
 {
     if (!(v > 0.0f))

@@ -6,7 +6,9 @@
  * a glTF material keep their stored 8-bit code values v/255 (encoding LTC_IMAGE_SRGB for base colour,
  * LTC_IMAGE_LINEAR for metallic-roughness), so a write -> read round trip is exact.
  * Loaders that produce RGBA fill missing channels as OpenEXR's RgbaInputFile does: R = G = B = Y for a
- * luminance-only image, A = 1 when there is no alpha, 0 for a missing colour channel.
+ * luminance-only image, A = 1 when there is no alpha, 0 for a missing colour channel (an alpha-only matte:
+ * black with its alpha); an image with none of R, G, B, Y or A (a depth-only EXR: nothing of it would be read)
+ * is refused rather than read as black.
  */
 #ifndef LTCIR_IMAGE_H
 #define LTCIR_IMAGE_H
@@ -57,6 +59,14 @@ ltc_status ltc_image_alloc(ltc_image *img, ltc_arena *arena, uint32_t width, uin
 ltc_status ltc_image_validate(const ltc_image *img, ltc_error *err);
 
 ltc_status ltc_image_stats_compute(const ltc_image *img, ltc_image_stats *out, ltc_error *err);
+
+/* Check that img can serve as an equirectangular environment map (DESIGN §3 mapping: u = longitude, v =
+ * latitude, twice as wide as high): a valid image, width == 2 * height, linear values (not
+ * LTC_IMAGE_SRGB) and every sample finite. LTC_ERR_FORMAT naming the size found ("environment map: 1000x700
+ * pixels, not 2:1 ...") or the first non-finite pixel; LTC_ERR_INVALID_ARG for an invalid image. The image
+ * should be linear HDR radiance, i.e. come from an EXR: an 8-bit PNG decoded to linear still passes here,
+ * so callers that load from files refuse other formats themselves (ltcir demo --env does). */
+ltc_status ltc_image_check_equirect(const ltc_image *img, ltc_error *err);
 
 /* The sRGB transfer functions of IEC 61966-2-1 (piecewise: linear below 0.04045 / 0.0031308), in float.
  * Inputs below 0 give 0, above 1 give 1. Agree with the double formulas to 2 ulp. */

@@ -361,6 +361,24 @@ static ltc_status read_image(const ltc_io *io, const ltc_load_options *opt, ltc_
     }
     if (job.slot[SLOT_R].index >= 0 || job.slot[SLOT_G].index >= 0 || job.slot[SLOT_B].index >= 0)
         job.slot[SLOT_Y].index = job.slot[SLOT_RY].index = job.slot[SLOT_BY].index = -1;
+    else if (job.slot[SLOT_Y].index < 0 && job.slot[SLOT_A].index < 0) {
+        /* nothing this loader reads (a depth-only file): refuse rather than invent black with A = 1. An alpha-only
+         * matte keeps its data in A (black colour, as OpenEXR's RgbaInputFile reads it). */
+        char list[160];
+        size_t used = 0;
+        list[0] = 0;
+        for (c = 0; c < chl->num_channels && used + 8 < sizeof list; c++) {
+            const char *nm = chl->entries[c].name.str ? chl->entries[c].name.str : "?";
+            used += ltc_format(list + used, sizeof list - used, "%s%s", c ? ", " : "", nm);
+            if (used >= sizeof list)
+                used = sizeof list - 1;
+        }
+        if (c < chl->num_channels && used + 4 < sizeof list)
+            ltc_format(list + used, sizeof list - used, ", ...");
+        s = ltc_error_set(err, LTC_ERR_UNSUPPORTED, "%s: no colour channels: %s (none of R, G, B, Y or A)", name,
+                          chl->num_channels ? list : "none");
+        goto done;
+    }
     if (opt && (opt->flags & LTC_LOAD_HEADER_ONLY)) {
         out->width = (uint32_t)job.w;
         out->height = (uint32_t)job.h;

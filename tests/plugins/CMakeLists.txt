@@ -9,6 +9,7 @@ file(MAKE_DIRECTORY "${_out}")
 set(_defs "LTC_TEST_OUT_DIR=\"${_out}\"")
 ltc_add_test_cases(test_plugin_exr AREA plugins SOURCES test_exr.c
   CASES golden_xor golden_pixels lossy_b44 dwa_unsupported malformed limits roundtrip atomic_write uint_channel
+        depth_only equirect_check
   LIBS ltcir_plugin_exr ltcir_plugin_common DEFS ${_defs})
 ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
   CASES drc_counts drc_hostile gltf_models gltf_wrong_types draco_agrees gltf_transforms gltf_uri_containment

@@ -416,6 +416,81 @@ static void uint_channel(void)
     }
 }
 
+/* A depth-only file (one FLOAT channel Z, written here into memory): refused by name ("no colour channels: Z"),
+ * also for a header-only load, instead of an image of black with A = 1. */
+static void depth_only(void)
+{
+    static membuf m;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    exr_context_t ctx;
+    exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+    exr_chunk_info_t ci;
+    float z[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    int part = 0, i;
+    ltc_image img;
+    ltc_load_options opt;
+    ltc_error err = {LTC_OK, ""};
+    m.n = 0;
+    init.user_data = &m;
+    init.write_fn = mem_write;
+    CHECK(exr_start_write(&ctx, "depth.exr", EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS);
+    CHECK(exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS);
+    CHECK(exr_initialize_required_attr_simple(ctx, part, 4, 2, EXR_COMPRESSION_NONE) == EXR_ERR_SUCCESS);
+    CHECK(exr_add_channel(ctx, part, "Z", EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR, 1, 1) == EXR_ERR_SUCCESS);
+    CHECK(exr_write_header(ctx) == EXR_ERR_SUCCESS);
+    for (i = 0; i < 2; i++) { /* NONE: one line per chunk */
+        CHECK(exr_write_scanline_chunk_info(ctx, part, i, &ci) == EXR_ERR_SUCCESS);
+        if (i == 0)
+            CHECK(exr_encoding_initialize(ctx, part, &ci, &enc) == EXR_ERR_SUCCESS);
+        else
+            CHECK(exr_encoding_update(ctx, part, &ci, &enc) == EXR_ERR_SUCCESS);
+        enc.channels[0].user_bytes_per_element = 4;
+        enc.channels[0].user_data_type = EXR_PIXEL_FLOAT;
+        enc.channels[0].user_pixel_stride = 4;
+        enc.channels[0].user_line_stride = 16;
+        enc.channels[0].encode_from_ptr = (const uint8_t *)(z + 4 * i);
+        if (i == 0)
+            CHECK(exr_encoding_choose_default_routines(ctx, part, &enc) == EXR_ERR_SUCCESS);
+        CHECK(exr_encoding_run(ctx, part, &enc) == EXR_ERR_SUCCESS);
+    }
+    exr_encoding_destroy(ctx, &enc);
+    CHECK(exr_finish(&ctx) == EXR_ERR_SUCCESS);
+    CHECK(ltc_exr_load_memory(m.p, m.n, NULL, plug_arena(), &img, &err) == LTC_ERR_UNSUPPORTED);
+    CHECK_MSG(strstr(err.message, "no colour channels: Z") != NULL, "%s", err.message);
+    memset(&opt, 0, sizeof opt);
+    opt.flags = LTC_LOAD_HEADER_ONLY;
+    ltc_error_clear(&err);
+    CHECK(ltc_exr_load_memory(m.p, m.n, &opt, plug_arena(), &img, &err) == LTC_ERR_UNSUPPORTED);
+    CHECK_MSG(strstr(err.message, "no colour channels: Z") != NULL, "%s", err.message);
+}
+
+/* ltc_image_check_equirect: a 2:1 lat-long EXR passes; another aspect (naming the size found), sRGB values,
+ * a non-finite sample and an invalid image are refused. */
+static void equirect_check(void)
+{
+    ltc_image img, bad;
+    ltc_error err = {LTC_OK, ""};
+    CHECK_MSG(load("envmap/openexr-images/MultiResolution/KernerEnvLatLong.exr", &img, &err, NULL) == LTC_OK, "%s",
+              err.message);
+    CHECK_MSG(ltc_image_check_equirect(&img, &err) == LTC_OK, "%s", err.message);
+    CHECK(load("exr/tinyexr/test/unit/regression/2by2.exr", &bad, &err, NULL) == LTC_OK);
+    CHECK(ltc_image_check_equirect(&bad, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "2x2 pixels") && strstr(err.message, "not 2:1"), "%s", err.message);
+    bad = img;
+    bad.width = img.width / 2; /* 1:1 over the same pixels */
+    CHECK(ltc_image_check_equirect(&bad, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "512x512") != NULL, "%s", err.message);
+    bad = img;
+    bad.encoding = LTC_IMAGE_SRGB;
+    CHECK(ltc_image_check_equirect(&bad, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "sRGB") != NULL, "%s", err.message);
+    img.data[(5 * img.width + 7) * img.channels + 1] = (float)NAN;
+    CHECK(ltc_image_check_equirect(&img, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "pixel (7, 5) channel 1") != NULL, "%s", err.message);
+    CHECK(ltc_image_check_equirect(NULL, &err) == LTC_ERR_INVALID_ARG);
+}
+
 LTC_TEST_MAIN({"golden_xor", golden_xor}, {"golden_pixels", golden_pixels}, {"lossy_b44", lossy_b44},
               {"dwa_unsupported", dwa_unsupported}, {"malformed", malformed}, {"limits", limits},
-              {"roundtrip", roundtrip}, {"atomic_write", atomic_write}, {"uint_channel", uint_channel})
+              {"roundtrip", roundtrip}, {"atomic_write", atomic_write}, {"uint_channel", uint_channel},
+              {"depth_only", depth_only}, {"equirect_check", equirect_check})

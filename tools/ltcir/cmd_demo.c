@@ -162,10 +162,16 @@ int cmd_demo(int argc, char **argv)
 #endif
     if (env_path) {
 #ifdef LTC_CLI_HAVE_PLUGINS
-        if (tool_arena_init(&env_arena, (size_t)256 << 20) ||
-            ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
-            env.kind != LTC_ASSET_IMAGE) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
+        /* an equirectangular map of linear HDR radiance: an EXR, 2:1 (the check the renderer uses too) */
+        if (tool_arena_init(&env_arena, (size_t)256 << 20))
+            return 1;
+        if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
+            (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
+            (strcmp(env.format, "exr") != 0 &&
+             ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
+                           "radiance", env.format)) ||
+            ltc_image_check_equirect(&env.image, &err) != LTC_OK) {
+            file_error(env_path, &err, "not an image");
             tool_arena_free(&env_arena);
             return 1;
         }
