@@ -220,12 +220,9 @@ void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float
         return;
     for (i = 0; i < mesh->n; i++) {
         float a[3], b[3], c[3], t[3];
-        int k;
-        for (k = 0; k < 3; k++) {
-            a[k] = mesh->v[k][i];
-            b[k] = mesh->v[3 + k][i];
-            c[k] = mesh->v[6 + k][i];
-        }
+        a[0] = mesh->v[0][i], a[1] = mesh->v[1][i], a[2] = mesh->v[2][i]; /* spelled out: -O2 does not unroll */
+        b[0] = mesh->v[3][i], b[1] = mesh->v[4][i], b[2] = mesh->v[5][i];
+        c[0] = mesh->v[6][i], c[1] = mesh->v[7][i], c[2] = mesh->v[8][i];
         cross3(a, b, t);
         if (dot3(d, t) < 0.0f)
             continue;
@@ -260,18 +257,41 @@ size_t ltc_shade_scratch_bytes(size_t n)
 
 static int in01(float x) { return x >= 0.0f && x <= 1.0f; }
 
-/* sum over triangles of c e + g.phi per channel (phi in the world frame) */
+/* sum over triangles of c e + g.phi per channel (phi in the world frame), in triangle order. Written as a
+ * loop over channels inside the loop over triangles, GCC -O2 kept the sums in memory and reloaded the 15
+ * pointers every triangle (2x slower than at -O3, which vectorises the terms). So: the arrays in locals, the
+ * terms of a block of ACC_BLOCK triangles first (a loop of a constant count, which -O2 vectorises too), then
+ * their sums in order. Same operations, same order, same bits. */
+#define ACC_BLOCK 16
 static void accumulate(const ltc_light_mesh *mesh, const float *e, const float *px, const float *py,
                        const float *pz, float out[3])
 {
-    size_t i;
-    int ch;
-    float s[3] = {0.0f, 0.0f, 0.0f};
-    for (i = 0; i < mesh->n; i++)
-        for (ch = 0; ch < 3; ch++)
-            s[ch] += mesh->c[ch][i] * e[i] + mesh->g[ch][0][i] * px[i] + mesh->g[ch][1][i] * py[i] +
-                     mesh->g[ch][2][i] * pz[i];
-    out[0] = s[0], out[1] = s[1], out[2] = s[2];
+    const float *c0 = mesh->c[0], *c1 = mesh->c[1], *c2 = mesh->c[2];
+    const float *g0x = mesh->g[0][0], *g0y = mesh->g[0][1], *g0z = mesh->g[0][2];
+    const float *g1x = mesh->g[1][0], *g1y = mesh->g[1][1], *g1z = mesh->g[1][2];
+    const float *g2x = mesh->g[2][0], *g2y = mesh->g[2][1], *g2z = mesh->g[2][2];
+    const size_t n = mesh->n;
+    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, t0[ACC_BLOCK], t1[ACC_BLOCK], t2[ACC_BLOCK];
+    size_t i = 0, j;
+    for (; i + ACC_BLOCK <= n; i += ACC_BLOCK) {
+        for (j = 0; j < ACC_BLOCK; j++) {
+            const size_t k = i + j;
+            t0[j] = c0[k] * e[k] + g0x[k] * px[k] + g0y[k] * py[k] + g0z[k] * pz[k];
+            t1[j] = c1[k] * e[k] + g1x[k] * px[k] + g1y[k] * py[k] + g1z[k] * pz[k];
+            t2[j] = c2[k] * e[k] + g2x[k] * px[k] + g2y[k] * py[k] + g2z[k] * pz[k];
+        }
+        for (j = 0; j < ACC_BLOCK; j++) {
+            s0 += t0[j];
+            s1 += t1[j];
+            s2 += t2[j];
+        }
+    }
+    for (; i < n; i++) {
+        s0 += c0[i] * e[i] + g0x[i] * px[i] + g0y[i] * py[i] + g0z[i] * pz[i];
+        s1 += c1[i] * e[i] + g1x[i] * px[i] + g1y[i] * py[i] + g1z[i] * pz[i];
+        s2 += c2[i] * e[i] + g2x[i] * px[i] + g2y[i] * py[i] + g2z[i] * pz[i];
+    }
+    out[0] = s0, out[1] = s1, out[2] = s2;
 }
 
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,

@@ -30,7 +30,7 @@
 /* theta/sin(theta) as a function of x = cos(theta) in [0, 1]: a degree-9 polynomial in u = 1 - x (its own
  * Chebyshev interpolation of acos(x)/sqrt(1 - x^2); max relative error 2e-8 in exact arithmetic, 1.1e-7
  * evaluated in float). For x < 0, theta/sin(theta) = pi/sin(theta) - P(1 + x). */
-static inline ltc_vf theta_over_sin(ltc_vf u)
+LTC_KERNEL_INLINE ltc_vf theta_over_sin(ltc_vf u)
 {
     ltc_vf p = FMA(u, ltc_v_set1(1.116282400e-02f), ltc_v_set1(-3.259168938e-02f));
     p = FMA(u, p, ltc_v_set1(5.097575858e-02f));
@@ -47,7 +47,7 @@ typedef struct lv3 {
     ltc_vf x, y, z;
 } lv3;
 
-static inline lv3 lv3_mat(const ltc_vf a[9], ltc_vf x, ltc_vf y, ltc_vf z)
+LTC_KERNEL_INLINE lv3 lv3_mat(const ltc_vf a[9], ltc_vf x, ltc_vf y, ltc_vf z)
 {
     lv3 r;
     r.x = FMA(a[0], x, FMA(a[1], y, ltc_v_mul(a[2], z)));
@@ -56,7 +56,7 @@ static inline lv3 lv3_mat(const ltc_vf a[9], ltc_vf x, ltc_vf y, ltc_vf z)
     return r;
 }
 
-static inline lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
+LTC_KERNEL_INLINE lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
 {
     lv3 r;
     r.x = ltc_v_select(m, a.x, b.x);
@@ -68,7 +68,7 @@ static inline lv3 lv3_sel(ltc_vm m, lv3 a, lv3 b)
 /* One step of bringing a vector's largest component s into [2^-32, 2^32]: multiply by 2^-64 where s > 2^32,
  * by 2^64 where s < 2^-32, in the lanes of `m` only. Powers of two: the direction is kept exactly (bar
  * components more than 2^90 below the largest, which may lose bits as subnormals). */
-static inline void lv3_rescale_step(lv3 *v, ltc_vf *s, ltc_vm m)
+LTC_KERNEL_INLINE void lv3_rescale_step(lv3 *v, ltc_vf *s, ltc_vm m)
 {
     const ltc_vf one = ltc_v_set1(1.0f);
     ltc_vf f = ltc_v_select(ltc_v_gt(*s, ltc_v_set1(0x1p32f)), ltc_v_set1(0x1p-64f), one);
@@ -85,12 +85,13 @@ static inline void lv3_rescale_step(lv3 *v, ltc_vf *s, ltc_vm m)
  * powers of two until its largest component is in [2^-32, 2^32] (two steps reach that from any finite
  * non-zero float); vectors in range are left exactly as they are, so the result of every lane depends on
  * that lane alone (bit-identical back ends). *ok is cleared in lanes where a vector is zero or not finite. */
-static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
+LTC_KERNEL_INLINE void lv3_unit3(lv3 *v, ltc_vm *ok)
 {
     const ltc_vf one = ltc_v_set1(1.0f);
     ltc_vf r[3], p, ip, inv[3];
     ltc_vm good[3], all;
     int k;
+    LTC_UNROLL
     for (k = 0; k < 3; k++) {
         ltc_vf l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
         good[k] = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
@@ -98,6 +99,7 @@ static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
     }
     all = ltc_m_and(good[0], ltc_m_and(good[1], good[2]));
     if (!ltc_m_all(all)) { /* rare: very long or short vectors (or zero ones) in some lane */
+        LTC_UNROLL
         for (k = 0; k < 3; k++) {
             ltc_vm out = ltc_m_not(good[k]);
             ltc_vf s = ltc_v_max(ltc_v_abs(v[k].x), ltc_v_max(ltc_v_abs(v[k].y), ltc_v_abs(v[k].z))), l2;
@@ -115,6 +117,7 @@ static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
     inv[0] = ltc_v_mul(ltc_v_mul(r[1], r[2]), ip);
     inv[1] = ltc_v_mul(ltc_v_mul(r[0], r[2]), ip);
     inv[2] = ltc_v_mul(ltc_v_mul(r[0], r[1]), ip);
+    LTC_UNROLL
     for (k = 0; k < 3; k++) {
         v[k].x = ltc_v_mul(v[k].x, inv[k]);
         v[k].y = ltc_v_mul(v[k].y, inv[k]);
@@ -125,11 +128,12 @@ static inline void lv3_unit3(lv3 *v, ltc_vm *ok)
 /* The horizon crossings of the three edges (q_k, q_k+1) where q_k.z and q_k+1.z have opposite signs:
  * |p.z| q + |q.z| p on z = 0, normalised (three at once, one division). Lanes without a crossing compute a
  * harmless value (p when q.z = 0, (1, 0, 0) when both are 0), masked later. */
-static inline void crossings(const lv3 *q, lv3 *X)
+LTC_KERNEL_INLINE void crossings(const lv3 *q, lv3 *X)
 {
     const ltc_vf one = ltc_v_set1(1.0f), zero = ltc_v_zero();
     ltc_vf r[3], p, ip, inv[3];
     int k;
+    LTC_UNROLL
     for (k = 0; k < 3; k++) {
         const lv3 *a = &q[k], *b = &q[(k + 1) % 3];
         ltc_vf wa = ltc_v_abs(b->z), wb = ltc_v_abs(a->z), l2;
@@ -148,6 +152,7 @@ static inline void crossings(const lv3 *q, lv3 *X)
     inv[0] = ltc_v_mul(ltc_v_mul(r[1], r[2]), ip);
     inv[1] = ltc_v_mul(ltc_v_mul(r[0], r[2]), ip);
     inv[2] = ltc_v_mul(ltc_v_mul(r[0], r[1]), ip);
+    LTC_UNROLL
     for (k = 0; k < 3; k++) {
         X[k].x = ltc_v_mul(X[k].x, inv[k]);
         X[k].y = ltc_v_mul(X[k].y, inv[k]);
@@ -165,7 +170,7 @@ typedef struct edge_acc {
  * for arcs longer than pi/2 (exact for an arc of the great circle with normal n, and better conditioned
  * there than the equivalent tan(l/2)(a + b)), so n.z I_e = c.z ((b - a) x c)/|c|^2 with c = a x b; shorter
  * arcs use n.z tan(l/2)(a + b) = c.z (a + b)/(1 + a.b), better conditioned for short ones. */
-static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int horizon)
+LTC_KERNEL_INLINE void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int horizon)
 {
     const ltc_vf zero = ltc_v_zero(), one = ltc_v_set1(1.0f);
     ltc_vf dx = ltc_v_sub(b.x, a.x), dy = ltc_v_sub(b.y, a.y), dz = ltc_v_sub(b.z, a.z);
@@ -205,7 +210,8 @@ static inline void edge(edge_acc *acc, lv3 a, lv3 b, ltc_vm on, int moments, int
 }
 
 /* One lane group: lobe (A = M^-1, M, amplitude), triangle v[9] = x0,y0,z0,x1,...; `ok` is the lanes whose
- * inputs are finite. Writes E and (moments) Phi. */
+ * inputs are finite. Writes E and (moments) Phi. Plain `static inline` on purpose: forced into its eight
+ * callers (tris_body / lobes_body x flags) it made the kernels 3x larger for a few per cent. */
 static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, const ltc_vf v[9], ltc_vm ok,
                              int two_sided, int moments, ltc_vf *E, ltc_vf *px, ltc_vf *py, ltc_vf *pz)
 {
@@ -215,9 +221,11 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
     edge_acc acc;
     ltc_vf e, sgn;
     int k;
+    LTC_UNROLL
     for (k = 0; k < 3; k++)
         q[k] = lv3_mat(A, v[3 * k], v[3 * k + 1], v[3 * k + 2]);
     lv3_unit3(q, &ok);
+    LTC_UNROLL
     for (k = 0; k < 3; k++)
         up[k] = ltc_v_ge(q[k].z, zero);
     if (!ltc_m_any(ltc_m_and(ok, ltc_m_or(up[0], ltc_m_or(up[1], up[2]))))) {
@@ -232,6 +240,7 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
     acc.e = acc.om = acc.mx = acc.my = acc.mz = zero;
     xout = X[0];
     xin = X[0];
+    LTC_UNROLL
     for (k = 0; k < 3; k++) {
         int k1 = (k + 1) % 3;
         ltc_vm ex = ltc_m_and(up[k], ltc_m_not(up[k1])), en = ltc_m_and(ltc_m_not(up[k]), up[k1]);
@@ -283,11 +292,12 @@ static inline void tri_lanes(const ltc_vf A[9], const ltc_vf M[9], ltc_vf amp, c
     }
 }
 
-static inline ltc_vm finite_mask(const ltc_vf *v, int n)
+LTC_KERNEL_INLINE ltc_vm finite_mask(const ltc_vf *v, int n)
 {
     const ltc_vf zero = ltc_v_zero();
     ltc_vm ok = ltc_v_eq(zero, zero);
     int k;
+    LTC_UNROLL
     for (k = 0; k < n; k++)
         ok = ltc_m_and(ok, ltc_v_eq(ltc_v_sub(v[k], v[k]), zero));
     return ok;
@@ -296,7 +306,7 @@ static inline ltc_vm finite_mask(const ltc_vf *v, int n)
 #define FLAG_TWO_SIDED 1
 
 /* the r <= LTC_VW results of lanes i .. i + r - 1: E to pe (when not NULL), Phi to px, py, pz (with moments) */
-static inline void store_lanes(ltc_vf E, ltc_vf X, ltc_vf Y, ltc_vf Z, int moments, size_t i, size_t r, float *pe,
+LTC_KERNEL_INLINE void store_lanes(ltc_vf E, ltc_vf X, ltc_vf Y, ltc_vf Z, int moments, size_t i, size_t r, float *pe,
                                float *px, float *py, float *pz)
 {
     if (r == (size_t)LTC_VW) {
@@ -324,11 +334,12 @@ static inline void store_lanes(ltc_vf E, ltc_vf X, ltc_vf Y, ltc_vf Z, int momen
 }
 
 /* Many triangles (SoA v[0..8][i]) against one lobe. pe may be NULL with moments (then only Phi). */
-static inline void tris_body(const float *minv, const float *m, float amplitude, int two_sided, int moments,
+LTC_KERNEL_INLINE void tris_body(const float *minv, const float *m, float amplitude, int two_sided, int moments,
                              size_t n, const float *const *v, float *pe, float *px, float *py, float *pz)
 {
     ltc_vf A[9], M[9], amp = ltc_v_set1(amplitude);
     size_t i = 0, k;
+    LTC_UNROLL
     for (k = 0; k < 9; k++) {
         A[k] = ltc_v_set1(minv[k]);
         M[k] = ltc_v_set1(m[k]);
@@ -338,11 +349,13 @@ static inline void tris_body(const float *minv, const float *m, float amplitude,
         ltc_vm ok;
         size_t r = n - i < (size_t)LTC_VW ? n - i : (size_t)LTC_VW;
         if (r == (size_t)LTC_VW) {
+            LTC_UNROLL
             for (k = 0; k < 9; k++)
                 vv[k] = ltc_v_load_u(v[k] + i);
         } else { /* the tail goes through the same code on a padded copy */
             float buf[9][LTC_VW];
             size_t j;
+            LTC_UNROLL
             for (k = 0; k < 9; k++) {
                 for (j = 0; j < (size_t)LTC_VW; j++)
                     buf[k][j] = j < r ? v[k][i + j] : 0.0f;
@@ -350,6 +363,7 @@ static inline void tris_body(const float *minv, const float *m, float amplitude,
             }
         }
         ok = finite_mask(vv, 9);
+        LTC_UNROLL
         for (k = 0; k < 9; k++) /* keep NaN/Inf lanes out of the arithmetic */
             vv[k] = ltc_v_select(ok, vv[k], ltc_v_zero());
         tri_lanes(A, M, amp, vv, ok, two_sided, moments, &E, &X, &Y, &Z);
@@ -361,7 +375,7 @@ void LTC_SIMD_FN(ltc__int_tris)(const float *minv, const float *m, float amplitu
                                 const float *const *v, float *e, float *px, float *py, float *pz)
 {
     int two = (flags & FLAG_TWO_SIDED) != 0;
-    /* constant-folded copies: the compiler drops the moment code from the first two */
+    /* one copy of the loop per flag combination, the flags constants in each (tri_lanes branches on them) */
     if (!px) {
         if (two)
             tris_body(minv, m, amplitude, 1, 0, n, v, e, NULL, NULL, NULL);
@@ -376,15 +390,17 @@ void LTC_SIMD_FN(ltc__int_tris)(const float *minv, const float *m, float amplitu
 }
 
 /* Many lobes (SoA minv[0..8][i], m[0..8][i], amp[i]) against one triangle v[9]. */
-static inline void lobes_body(const float *const *minv, const float *const *m, const float *amp, int two_sided,
+LTC_KERNEL_INLINE void lobes_body(const float *const *minv, const float *const *m, const float *amp, int two_sided,
                               int moments, size_t n, const float *v, float *pe, float *px, float *py, float *pz)
 {
     ltc_vf V[9];
     size_t i = 0, k;
     ltc_vm vok;
+    LTC_UNROLL
     for (k = 0; k < 9; k++)
         V[k] = ltc_v_set1(v[k]);
     vok = finite_mask(V, 9);
+    LTC_UNROLL
     for (k = 0; k < 9; k++)
         V[k] = ltc_v_select(vok, V[k], ltc_v_zero());
     for (; i < n; i += LTC_VW) {
@@ -392,6 +408,7 @@ static inline void lobes_body(const float *const *minv, const float *const *m, c
         ltc_vm ok;
         size_t r = n - i < (size_t)LTC_VW ? n - i : (size_t)LTC_VW;
         if (r == (size_t)LTC_VW) {
+            LTC_UNROLL
             for (k = 0; k < 9; k++) {
                 A[k] = ltc_v_load_u(minv[k] + i);
                 M[k] = moments ? ltc_v_load_u(m[k] + i) : ltc_v_zero();
@@ -401,12 +418,14 @@ static inline void lobes_body(const float *const *minv, const float *const *m, c
             float buf[19][LTC_VW];
             size_t j;
             for (j = 0; j < (size_t)LTC_VW; j++) {
+                LTC_UNROLL
                 for (k = 0; k < 9; k++) {
                     buf[k][j] = j < r ? minv[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
                     buf[9 + k][j] = (moments && j < r) ? m[k][i + j] : (k % 4 == 0 ? 1.0f : 0.0f);
                 }
                 buf[18][j] = j < r ? amp[i + j] : 0.0f;
             }
+            LTC_UNROLL
             for (k = 0; k < 9; k++) {
                 A[k] = ltc_v_load_u(buf[k]);
                 M[k] = ltc_v_load_u(buf[9 + k]);
@@ -416,8 +435,10 @@ static inline void lobes_body(const float *const *minv, const float *const *m, c
         ok = ltc_m_and(vok, finite_mask(A, 10));
         if (moments)
             ok = ltc_m_and(ok, finite_mask(M, 9));
+        LTC_UNROLL
         for (k = 0; k < 10; k++)
             A[k] = ltc_v_select(ok, A[k], ltc_v_zero());
+        LTC_UNROLL
         for (k = 0; k < 9; k++)
             M[k] = ltc_v_select(ok, M[k], ltc_v_zero());
         tri_lanes(A, M, A[9], V, ok, two_sided, moments, &E, &X, &Y, &Z);

@@ -35,6 +35,27 @@
 #  error "core/simd/simd.h: compile kernel sources through ltc_add_simd_sources() (one LTC_SIMD_IMPL_* macro)"
 #endif
 
+/* The kernels are written as small functions over vector values (edge(), tri_lanes(), ...) and rely on them
+ * being inlined into their callers: the vectors then stay in registers and the constant `moments` /
+ * `horizon` / `two_sided` arguments fold away. GCC's -O2 heuristics (CMake's RelWithDebInfo) leave the larger
+ * ones out of line -- `ltcir demo` ran 1.7x slower than at -O3 -- so kernel helpers are declared
+ * LTC_KERNEL_INLINE, which forces it. Not when optimising for size (-Os, the Cortex-M firmware build), where
+ * the compiler's choice keeps the code small. */
+#if defined(__GNUC__) && defined(__OPTIMIZE__) && !defined(__OPTIMIZE_SIZE__)
+#  define LTC_KERNEL_INLINE static inline __attribute__((always_inline))
+#else
+#  define LTC_KERNEL_INLINE static inline
+#endif
+/* The same for the kernels' short fixed-count loops over arrays of vectors (the three vertices, the nine
+ * matrix entries): unrolled completely, their arrays become registers. GCC unrolls such loops only at -O3 (at
+ * -O2 only where the code does not grow), so at -O2 they went through the stack. LTC_UNROLL before such a
+ * `for` asks GCC for it at any optimisation level but -Os (clang unrolls them at -O2 by itself). */
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8 && defined(__OPTIMIZE__) && !defined(__OPTIMIZE_SIZE__)
+#  define LTC_UNROLL _Pragma("GCC unroll 16")
+#else
+#  define LTC_UNROLL
+#endif
+
 /* Operations every back end derives the same way. */
 static inline ltc_vf ltc_v_clamp(ltc_vf x, ltc_vf lo, ltc_vf hi) { return ltc_v_min(ltc_v_max(x, lo), hi); }
 static inline ltc_vf ltc_v_abs(ltc_vf x) { return ltc_v_max(x, ltc_v_neg(x)); }
