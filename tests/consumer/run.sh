@@ -26,9 +26,20 @@ mkdir -p "$work/pc" && cd "$work/pc"
 # shellcheck disable=SC2046
 "$cc" -std=c99 -Wall -Werror "$src/consumer.c" -o consumer $(pkg-config --cflags --libs ltcir)
 ./consumer
-# the README's C example, verbatim (tests/readme_example_matches checks it is the README's text)
+# the README's C example, verbatim (tests/readme_example_matches checks it is the README's text), and what it
+# prints: the README quotes it ("It prints `...`"), and that quote must be what the program says
 "$cc" -std=c99 -Wall -Wextra -pedantic -Werror "$src/readme_example.c" -o readme_example $(pkg-config --cflags --libs ltcir)
-./readme_example
+printed=$(./readme_example)
+printf '%s\n' "$printed"
+quoted=$(tr '\n' ' ' <"$src/../../README.md" | sed -n 's/.*It prints `\([^`]*\)`.*/\1/p')
+if [ -z "$quoted" ]; then
+  echo "consumer: README.md has no 'It prints \`...\`' for its C example" >&2
+  exit 1
+fi
+case "$printed" in
+  *"$quoted"*) echo "consumer: the README example prints what README.md says: $quoted" ;;
+  *) echo "consumer: the README example prints '$printed', README.md says it prints '$quoted'" >&2; exit 1 ;;
+esac
 if pkg-config --exists ltcir-pthread; then
   # shellcheck disable=SC2046
   "$cc" -std=c99 -Wall -Werror -DCONSUMER_PTHREAD "$src/consumer.c" -o consumer_pthread \
