@@ -80,6 +80,30 @@ LTC_KERNEL_INLINE void lv3_rescale_step(lv3 *v, ltc_vf *s, ltc_vm m)
     *s = ltc_v_mul(*s, f);
 }
 
+/* The vectors k with !good[k] in some lane: rescaled there (two steps), their squared lengths, good[k] and
+ * r[k] = |v[k]| recomputed. The rare path: out of line in the vector back ends, where inline its code cost
+ * the common path about 4 % (register pressure); inline in the scalar one, where the call cost 30 %
+ * (ltcir-bench integrate, min of 6 runs). */
+#if LTC_VW > 1
+LTC_KERNEL_NOINLINE void lv3_rescale3(lv3 *v, ltc_vf *r, ltc_vm *good)
+#else
+LTC_KERNEL_INLINE void lv3_rescale3(lv3 *v, ltc_vf *r, ltc_vm *good)
+#endif
+{
+    const ltc_vf one = ltc_v_set1(1.0f);
+    int k;
+    LTC_UNROLL
+    for (k = 0; k < 3; k++) {
+        ltc_vm out = ltc_m_not(good[k]);
+        ltc_vf s = ltc_v_max(ltc_v_abs(v[k].x), ltc_v_max(ltc_v_abs(v[k].y), ltc_v_abs(v[k].z))), l2;
+        lv3_rescale_step(&v[k], &s, out);
+        lv3_rescale_step(&v[k], &s, out);
+        l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
+        good[k] = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
+        r[k] = ltc_v_select(out, ltc_v_sqrt(ltc_v_select(good[k], l2, one)), r[k]);
+    }
+}
+
 /* Normalise three vectors with one division (1/|a| = |b||c| / (|a||b||c|)). A vector whose squared length is
  * outside [1e-20, 1e20] (where the squares and the products would leave float's range) is first scaled by
  * powers of two until its largest component is in [2^-32, 2^32] (two steps reach that from any finite
@@ -99,16 +123,16 @@ LTC_KERNEL_INLINE void lv3_unit3(lv3 *v, ltc_vm *ok)
     }
     all = ltc_m_and(good[0], ltc_m_and(good[1], good[2]));
     if (!ltc_m_all(all)) { /* rare: very long or short vectors (or zero ones) in some lane */
+        lv3 vc[3];
+        ltc_vf rc[3];
+        ltc_vm gc[3];
         LTC_UNROLL
-        for (k = 0; k < 3; k++) {
-            ltc_vm out = ltc_m_not(good[k]);
-            ltc_vf s = ltc_v_max(ltc_v_abs(v[k].x), ltc_v_max(ltc_v_abs(v[k].y), ltc_v_abs(v[k].z))), l2;
-            lv3_rescale_step(&v[k], &s, out);
-            lv3_rescale_step(&v[k], &s, out);
-            l2 = DOT3(v[k].x, v[k].y, v[k].z, v[k].x, v[k].y, v[k].z);
-            good[k] = ltc_m_and(ltc_v_ge(l2, ltc_v_set1(1e-20f)), ltc_v_le(l2, ltc_v_set1(1e20f)));
-            r[k] = ltc_v_select(out, ltc_v_sqrt(ltc_v_select(good[k], l2, one)), r[k]);
-        }
+        for (k = 0; k < 3; k++) /* copies: the hot path's own values keep no address (registers) */
+            vc[k] = v[k], rc[k] = r[k], gc[k] = good[k];
+        lv3_rescale3(vc, rc, gc);
+        LTC_UNROLL
+        for (k = 0; k < 3; k++)
+            v[k] = vc[k], r[k] = rc[k], good[k] = gc[k];
         all = ltc_m_and(good[0], ltc_m_and(good[1], good[2]));
     }
     *ok = ltc_m_and(*ok, all);

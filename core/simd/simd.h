@@ -46,6 +46,12 @@
 #else
 #  define LTC_KERNEL_INLINE static inline
 #endif
+/* ... and for a rare path that must stay out of the hot code */
+#if defined(__GNUC__)
+#  define LTC_KERNEL_NOINLINE static __attribute__((noinline))
+#else
+#  define LTC_KERNEL_NOINLINE static
+#endif
 /* The same for the kernels' short fixed-count loops over arrays of vectors (the three vertices, the nine
  * matrix entries): unrolled completely, their arrays become registers. GCC unrolls such loops only at -O3 (at
  * -O2 only where the code does not grow), so at -O2 they went through the stack. LTC_UNROLL before such a
