@@ -337,29 +337,16 @@ static ltc_status check_options(const ltc_light_fit_options *o, ltc_error *err)
     return LTC_OK;
 }
 
-static const char *channel_name(uint32_t c) { return c == 0 ? "R" : c == 1 ? "G" : c == 2 ? "B" : "A"; }
-
-/* an equirectangular map with finite RGB; `what` names it in messages */
+/* an equirectangular map with finite samples (ltc_equirect_check names the first bad pixel); `what` names the
+ * map in messages */
 static ltc_status check_map(const ltc_image *map, const char *what, ltc_error *err)
 {
     ltc_error e1;
-    uint32_t i, j, c;
     ltc_error_clear(&e1);
     if (!map)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: NULL map", what);
     if (ltc_equirect_check(map, &e1) != LTC_OK)
         return ltc_error_set(err, e1.status, "%s: %s", what, e1.message);
-    for (i = 0; i < map->height; i++)
-        for (j = 0; j < map->width; j++) {
-            const float *p = map->data + ((size_t)i * map->width + j) * map->channels;
-            if (ltc__finite3(p))
-                continue;
-            for (c = 0; c < 3 && p[c] - p[c] == 0.0f; c++)
-                ;
-            return ltc_error_set(err, LTC_ERR_NOT_FINITE,
-                                 "%s: pixel (row %u, column %u) channel %s is not finite (%g); fill or mask it first",
-                                 what, (unsigned)i, (unsigned)j, channel_name(c), (double)p[c]);
-        }
     return LTC_OK;
 }
 
@@ -1256,7 +1243,7 @@ ltc_status ltc_light_mesh_to_equirect(const ltc_light_mesh *mesh, unsigned subsa
     if (!mesh || !arena || !out)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: NULL %s",
                              !mesh ? "mesh" : !arena ? "arena" : "image");
-    if (ltc_equirect_check(out, &e1) != LTC_OK)
+    if (ltc_equirect_check_shape(out, &e1) != LTC_OK)
         return ltc_error_set(err, e1.status, "light export: %s", e1.message);
     if (subsamples > LTC_LIGHT_FIT_MAX_SUBSAMPLES)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light export: subsamples %u outside 0..%u", subsamples,

@@ -26,30 +26,54 @@ size_t ltc_shade_scratch_bytes(size_t n)
 
 static int in01(float x) { return x >= 0.0f && x <= 1.0f; }
 
-/* sum over triangles of c e + g.phi per channel (phi in the world frame), each triangle weighted by its
- * visibility / 255 when a visibility row is given */
+/* sum over triangles of c e + g.phi per channel (phi in the world frame), in triangle order, each triangle
+ * weighted by its visibility / 255 when a visibility row is given. Written as a loop over channels inside the
+ * loop over triangles, GCC -O2 kept the sums in memory and reloaded the 15 pointers every triangle (2x slower
+ * than at -O3, which vectorises the terms). So: the arrays in locals, the terms of a block of ACC_BLOCK
+ * triangles first (a loop of a constant count, which -O2 vectorises too), then their sums in order. Same
+ * operations, same order, same bits. */
+#define ACC_BLOCK 16
 static void accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const float *e, const float *px,
                        const float *py, const float *pz, float out[3])
 {
-    size_t i;
-    int ch;
-    float s[3] = {0.0f, 0.0f, 0.0f};
+    const float *c0 = mesh->constant[0], *c1 = mesh->constant[1], *c2 = mesh->constant[2];
+    const float *g0x = mesh->slope[0][0], *g0y = mesh->slope[0][1], *g0z = mesh->slope[0][2];
+    const float *g1x = mesh->slope[1][0], *g1y = mesh->slope[1][1], *g1z = mesh->slope[1][2];
+    const float *g2x = mesh->slope[2][0], *g2y = mesh->slope[2][1], *g2z = mesh->slope[2][2];
+    const size_t n = mesh->triangle_count;
+    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, t0[ACC_BLOCK], t1[ACC_BLOCK], t2[ACC_BLOCK];
+    size_t i = 0, j;
     if (!vis) {
-        for (i = 0; i < mesh->triangle_count; i++)
-            for (ch = 0; ch < 3; ch++)
-                s[ch] += mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] + mesh->slope[ch][1][i] * py[i] +
-                         mesh->slope[ch][2][i] * pz[i];
+        for (; i + ACC_BLOCK <= n; i += ACC_BLOCK) {
+            for (j = 0; j < ACC_BLOCK; j++) {
+                const size_t k = i + j;
+                t0[j] = c0[k] * e[k] + g0x[k] * px[k] + g0y[k] * py[k] + g0z[k] * pz[k];
+                t1[j] = c1[k] * e[k] + g1x[k] * px[k] + g1y[k] * py[k] + g1z[k] * pz[k];
+                t2[j] = c2[k] * e[k] + g2x[k] * px[k] + g2y[k] * py[k] + g2z[k] * pz[k];
+            }
+            for (j = 0; j < ACC_BLOCK; j++) {
+                s0 += t0[j];
+                s1 += t1[j];
+                s2 += t2[j];
+            }
+        }
+        for (; i < n; i++) {
+            s0 += c0[i] * e[i] + g0x[i] * px[i] + g0y[i] * py[i] + g0z[i] * pz[i];
+            s1 += c1[i] * e[i] + g1x[i] * px[i] + g1y[i] * py[i] + g1z[i] * pz[i];
+            s2 += c2[i] * e[i] + g2x[i] * px[i] + g2y[i] * py[i] + g2z[i] * pz[i];
+        }
     } else {
-        for (i = 0; i < mesh->triangle_count; i++) {
+        /* a hidden triangle adds nothing (its terms are skipped, not multiplied by 0) */
+        for (; i < n; i++) {
             float w = (float)vis[i] * (1.0f / 255.0f);
             if (vis[i] == 0)
                 continue;
-            for (ch = 0; ch < 3; ch++)
-                s[ch] += w * (mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] +
-                              mesh->slope[ch][1][i] * py[i] + mesh->slope[ch][2][i] * pz[i]);
+            s0 += w * (c0[i] * e[i] + g0x[i] * px[i] + g0y[i] * py[i] + g0z[i] * pz[i]);
+            s1 += w * (c1[i] * e[i] + g1x[i] * px[i] + g1y[i] * py[i] + g1z[i] * pz[i]);
+            s2 += w * (c2[i] * e[i] + g2x[i] * px[i] + g2y[i] * py[i] + g2z[i] * pz[i]);
         }
     }
-    out[0] = s[0], out[1] = s[1], out[2] = s[2];
+    out[0] = s0, out[1] = s1, out[2] = s2;
 }
 
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,

@@ -40,7 +40,7 @@ float ltc_equirect_pixel_solid_angle(uint32_t width, uint32_t height, uint32_t r
     return 2.0f * TEX_PI / (float)width * (sinf(top) - sinf(bottom));
 }
 
-ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err)
+ltc_status ltc_equirect_check_shape(const ltc_image *img, ltc_error *err)
 {
     ltc_status st = ltc_image_validate(img, err);
     if (st != LTC_OK)
@@ -51,9 +51,28 @@ ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err)
     if (img->encoding != LTC_IMAGE_LINEAR)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                              "environment map: sRGB-encoded values; an equirectangular map holds linear radiance");
-    if (img->width != 2u * img->height)
+    if (img->height > UINT32_MAX / 2u || img->width != 2u * img->height)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "environment map: %ux%u is not 2:1 (equirectangular)",
                              (unsigned)img->width, (unsigned)img->height);
+    return LTC_OK;
+}
+
+ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err)
+{
+    ltc_status st = ltc_equirect_check_shape(img, err);
+    if (st != LTC_OK)
+        return st;
+    {
+        size_t i, n = (size_t)img->width * img->height * img->channels;
+        for (i = 0; i < n; i++)
+            if (!(img->data[i] - img->data[i] == 0.0f)) {
+                size_t px = i / img->channels;
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE,
+                                     "environment map: pixel (row %lu, column %lu) channel %c is not finite",
+                                     (unsigned long)(px / img->width), (unsigned long)(px % img->width),
+                                     "RGBA"[i % img->channels]);
+            }
+    }
     return LTC_OK;
 }
 

@@ -6,7 +6,9 @@
  * a glTF material keep their stored 8-bit code values v/255 (encoding LTC_IMAGE_SRGB for base colour,
  * LTC_IMAGE_LINEAR for metallic-roughness), so a write -> read round trip is exact.
  * Loaders that produce RGBA fill missing channels as OpenEXR's RgbaInputFile does: R = G = B = Y for a
- * luminance-only image, A = 1 when there is no alpha, 0 for a missing colour channel.
+ * luminance-only image, A = 1 when there is no alpha, 0 for a missing colour channel (an alpha-only matte:
+ * black with its alpha); an image with none of R, G, B, Y or A (a depth-only EXR: nothing of it would be read)
+ * is refused rather than read as black.
  */
 #ifndef LTCIR_IMAGE_H
 #define LTCIR_IMAGE_H

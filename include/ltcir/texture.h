@@ -33,9 +33,13 @@ void ltc_equirect_direction(float u, float v, float d[3]);
 /* Solid angle of one pixel of row `row` of a width x height map: (2 pi / width) (sin(top) - sin(bottom)),
  * top and bottom the row's elevations. The rows' solid angles sum to 4 pi. 0 for a row out of range. */
 float ltc_equirect_pixel_solid_angle(uint32_t width, uint32_t height, uint32_t row);
-/* Check that img can serve as an environment map: valid, 3 or 4 channels, linear, width = 2 height.
- * LTC_ERR_INVALID_ARG with the size or encoding found. */
+/* Check that img can serve as an environment map: valid, 3 or 4 channels, linear, width = 2 height, every
+ * sample finite. LTC_ERR_INVALID_ARG with the size, channels or encoding found; LTC_ERR_NOT_FINITE naming the
+ * first non-finite pixel. An 8-bit PNG decoded to linear still passes: callers that load from files refuse
+ * other formats than EXR themselves (ltcir demo --env does). */
 ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err);
+/* The same without looking at the samples: for an image about to be written (an output). */
+ltc_status ltc_equirect_check_shape(const ltc_image *img, ltc_error *err);
 /* Bilinear RGB of the map in direction d (the first three channels). img must pass ltc_equirect_check. */
 void ltc_equirect_lookup(const ltc_image *img, const float d[3], float rgb[3]);
 /* The RGB of the pixel containing direction d: the map as piecewise constant, which is how Blender's

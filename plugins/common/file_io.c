@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <fcntl.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,6 +100,23 @@ static void fs_close(ltc_io *io)
     ltc_file_io_close(io);
 }
 
+static const char *file_type(mode_t m)
+{
+    if (S_ISDIR(m))
+        return "a directory";
+    if (S_ISFIFO(m))
+        return "a FIFO";
+    if (S_ISCHR(m))
+        return "a character device";
+    if (S_ISBLK(m))
+        return "a block device";
+    if (S_ISSOCK(m))
+        return "a socket";
+    return "not a file";
+}
+
+/* The one place the plugins open a file for reading (ltc_file_io_open, and through io->open every external
+ * file: glTF buffers and images, dataset frames): only regular files, never blocking in open(). */
 static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
 {
     file_state *f;
@@ -108,12 +126,27 @@ static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
     int fd;
     if (!path || !io)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "open: NULL path");
-    fd = open(path, O_RDONLY);
+    /* O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer (forever); the type is
+     * checked on the open descriptor (no race with a rename), then reads block again as usual */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
     if (fd < 0)
         return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(errno));
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
         close(fd);
-        return ltc_error_set(err, LTC_ERR_IO, "%s: not a regular file", path);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: cannot stat (%s)", path, strerror(e));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(fd);
+        return ltc_error_set(err, LTC_ERR_IO, "%s: not a regular file (%s)", path, file_type(st.st_mode));
+    }
+    {
+        int fl = fcntl(fd, F_GETFL);
+        if (fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) != 0) {
+            int e = errno;
+            close(fd);
+            return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(e));
+        }
     }
     pn = strlen(path);
     slash = strrchr(path, '/');
@@ -161,9 +194,19 @@ void ltc_file_io_close(ltc_io *io)
 typedef struct writer_state {
     int fd;
     int failed;
+    int err_no;          /* errno of the first call that failed, and that call (for the message) */
+    const char *err_op;
     char *path;
     char *tmp;
 } writer_state;
+
+static void wr_note(writer_state *w, const char *op, int e)
+{
+    if (!w->err_op) {
+        w->err_op = op;
+        w->err_no = e;
+    }
+}
 
 static void wr_free(writer_state *w)
 {
@@ -181,6 +224,7 @@ static ltc_status wr_write(void *user, const void *data, size_t n)
         if (r < 0) {
             if (errno == EINTR)
                 continue;
+            wr_note(w, "write", errno);
             w->failed = 1;
             break;
         }
@@ -198,20 +242,36 @@ static void wr_abort(void *user)
     wr_free(w);
 }
 
-static ltc_status wr_commit(void *user)
+/* fsync, close, rename into place; on failure the temporary file is removed and `err` names the target and
+ * the call that failed with its errno text. Frees the state (and the path the message is built from: the
+ * message is written first). errno is left as the failing call set it. */
+static ltc_status wr_finish(writer_state *w, ltc_error *err)
 {
-    writer_state *w = (writer_state *)user;
     ltc_status s = LTC_OK;
-    if (w->failed || fsync(w->fd) != 0)
+    if (w->failed)
         s = LTC_ERR_IO;
-    if (close(w->fd) != 0)
-        s = LTC_ERR_IO;
+    else if (fsync(w->fd) != 0)
+        wr_note(w, "fsync", errno), s = LTC_ERR_IO;
+    if (close(w->fd) != 0 && s == LTC_OK)
+        wr_note(w, "close", errno), s = LTC_ERR_IO;
     if (s == LTC_OK && rename(w->tmp, w->path) != 0)
-        s = LTC_ERR_IO;
-    if (s != LTC_OK)
+        wr_note(w, "rename into place", errno), s = LTC_ERR_IO;
+    if (s != LTC_OK) {
+        int e = w->err_op ? w->err_no : EIO;
+        ltc_error_set(err, s, "%s: cannot write the file (%s: %s)", w->path, w->err_op ? w->err_op : "write",
+                      strerror(e));
         unlink(w->tmp);
+        wr_free(w);
+        errno = e;
+        return s;
+    }
     wr_free(w);
     return s;
+}
+
+static ltc_status wr_commit(void *user)
+{
+    return wr_finish((writer_state *)user, NULL);
 }
 
 ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *err)
@@ -249,6 +309,56 @@ ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *er
     out->commit = wr_commit;
     out->abort = wr_abort;
     return LTC_OK;
+}
+
+ltc_status ltc_writer_write(const ltc_writer *w, const void *data, size_t n, ltc_error *err)
+{
+    const char *name;
+    int e;
+    ltc_status s;
+    if (!w || !w->write || (!data && n))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "write: NULL writer or data");
+    name = w->name ? w->name : "output";
+    errno = 0;
+    s = w->write(w->user, data, n);
+    e = errno;
+    if (s == LTC_OK)
+        return LTC_OK;
+    if (w->write == wr_write) {
+        const writer_state *ws = (const writer_state *)w->user;
+        if (ws->err_op)
+            return ltc_error_set(err, s, "%s: cannot write the file (%s: %s)", name, ws->err_op,
+                                 strerror(ws->err_no));
+    }
+    if (e)
+        return ltc_error_set(err, s, "%s: write failed (%s)", name, strerror(e));
+    return ltc_error_set(err, s, "%s: write failed (%s)", name, ltc_status_str(s));
+}
+
+ltc_status ltc_writer_commit(const ltc_writer *w, ltc_error *err)
+{
+    char name[LTC_ERROR_MESSAGE_MAX];
+    size_t n;
+    int e;
+    ltc_status s;
+    if (!w || !w->commit)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "commit: NULL writer");
+    if (w->commit == wr_commit)
+        return wr_finish((writer_state *)w->user, err);
+    /* the name may live in the state commit frees: copy it first */
+    n = w->name ? strlen(w->name) : 0;
+    if (n >= sizeof name)
+        n = sizeof name - 1;
+    memcpy(name, w->name ? w->name : "", n);
+    name[n] = 0;
+    errno = 0;
+    s = w->commit(w->user);
+    e = errno;
+    if (s == LTC_OK)
+        return LTC_OK;
+    if (e)
+        return ltc_error_set(err, s, "%s: commit failed (%s)", n ? name : "output", strerror(e));
+    return ltc_error_set(err, s, "%s: commit failed (%s)", n ? name : "output", ltc_status_str(s));
 }
 
 /* ---- memory writer ---- */
@@ -329,6 +439,32 @@ ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_
     w->write = mw_write;
     w->commit = mw_commit;
     w->abort = mw_abort;
+    return LTC_OK;
+}
+
+void ltc_load_warn(const ltc_load_options *opt, const char *fmt, ...)
+{
+    char msg[LTC_ERROR_MESSAGE_MAX];
+    va_list ap;
+    if (!opt || !opt->warning || !fmt)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    opt->warning(opt->warning_user, msg);
+}
+
+ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *name, const ltc_mesh *mesh,
+                                    const char *why, ltc_error *err)
+{
+    if (!mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mesh check: NULL mesh");
+    if (mesh->index_count > 0)
+        return LTC_OK;
+    if (opt && (opt->flags & LTC_LOAD_REQUIRE_TRIANGLES))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "%s: no triangles, the mesh is empty (%s)", name ? name : "mesh",
+                             why ? why : "nothing to load");
+    ltc_load_warn(opt, "%s: no triangles, the mesh is empty (%s)", name ? name : "mesh", why ? why : "nothing to load");
     return LTC_OK;
 }
 

@@ -61,6 +61,18 @@ static void tile_material(const float p[3], float base[3], float *rough, float *
     *metal = pal[t][4];
 }
 
+#ifdef LTC_CLI_HAVE_PLUGINS
+/* "ltcir demo: PATH: problem" with PATH once: the file layer's messages name the file already */
+static void file_error(const char *path, const ltc_error *err, const char *fallback)
+{
+    const char *msg = err->message[0] ? err->message : fallback;
+    if (strncmp(msg, path, strlen(path)) == 0)
+        fprintf(stderr, "ltcir demo: %s\n", msg);
+    else
+        fprintf(stderr, "ltcir demo: %s: %s\n", path, msg);
+}
+#endif
+
 #define DEMO_CHUNK (64u * LTC_SHADE_GRAIN) /* points per ltc_shade_batch call (for the progress bar) */
 
 /* Pixel p of a size x size image: 1 if it is on the unit sphere (screen coordinates written to sx, sy). */
@@ -128,10 +140,16 @@ int cmd_demo(int argc, char **argv)
 #endif
     if (env_path) {
 #ifdef LTC_CLI_HAVE_PLUGINS
-        if (tool_arena_init(&env_arena, (size_t)256 << 20) ||
-            ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
-            env.kind != LTC_ASSET_IMAGE) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
+        /* an equirectangular map of linear HDR radiance: an EXR, 2:1 (the check the renderer uses too) */
+        if (tool_arena_init(&env_arena, (size_t)256 << 20))
+            return 1;
+        if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
+            (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
+            (strcmp(env.format, "exr") != 0 &&
+             ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
+                           "radiance", env.format)) ||
+            ltc_equirect_check(&env.image, &err) != LTC_OK) {
+            file_error(env_path, &err, "not an image");
             tool_arena_free(&env_arena);
             return 1;
         }
@@ -289,7 +307,7 @@ int cmd_demo(int argc, char **argv)
         wo.pixel_type = LTC_PIXEL_FLOAT;
         snprintf(path, sizeof path, "%s/demo.exr", out_dir);
         if (ltc_write_file(&reg, "exr", &img, &wo, path, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            file_error(path, &err, "cannot write");
             goto done;
         }
         printf("wrote %s\n", path);
@@ -299,7 +317,7 @@ int cmd_demo(int argc, char **argv)
         img.image.encoding = LTC_IMAGE_SRGB;
         snprintf(path, sizeof path, "%s/demo.png", out_dir);
         if (ltc_write_file(&reg, "png", &img, &wo, path, &err) != LTC_OK) {
-            fprintf(stderr, "ltcir demo: %s: %s\n", path, err.message);
+            file_error(path, &err, "cannot write");
             goto done;
         }
         printf("wrote %s\n", path);

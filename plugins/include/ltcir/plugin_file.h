@@ -14,7 +14,9 @@ extern "C" {
 #endif
 
 /* Open `path` for reading. On success *io is usable until ltc_file_io_close(io). External names given to
- * io->open are resolved relative to the folder of `path` (see ltc_path_is_contained). */
+ * io->open are resolved relative to the folder of `path` (see ltc_path_is_contained). Only regular files
+ * are opened, `path` and every external name alike: a FIFO, directory, device or socket is refused with
+ * LTC_ERR_IO ("...: not a regular file (a FIFO)") without waiting (the open does not block). */
 ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err);
 void ltc_file_io_close(ltc_io *io);
 
@@ -28,6 +30,14 @@ int ltc_path_is_contained(const char *rel);
  * freed by commit or abort. */
 ltc_status ltc_file_writer_open(const char *path, ltc_writer *w, ltc_error *err);
 
+/* What a plugin's writer calls instead of w->write / w->commit: the same, and on failure `err` names the
+ * target (w->name) once with the reason. For a file writer that is the call that failed and its errno text,
+ * e.g. "out/demo.exr: cannot write the file (rename into place: Is a directory)"; for another writer, the
+ * errno its callback left, else the status. ltc_writer_commit never reads w->name after the commit (the file
+ * writer's commit frees it). After a failed ltc_writer_write the caller still calls w->abort. */
+ltc_status ltc_writer_write(const ltc_writer *w, const void *data, size_t n, ltc_error *err);
+ltc_status ltc_writer_commit(const ltc_writer *w, ltc_error *err);
+
 /* A writer into a growing heap buffer (for tests and in-memory round trips): after commit, *data / *size
  * hold the bytes (free() them); after abort they are NULL / 0. */
 ltc_status ltc_memory_writer_open(ltc_writer *w, void **data, size_t *size, ltc_error *err);
@@ -39,6 +49,19 @@ ltc_status ltc_io_read_heap(const ltc_io *io, uint64_t max_bytes, void **data, s
  * memory reads first. */
 ltc_status ltc_io_read_heap_opt(const ltc_io *io, const ltc_load_options *opt, void **data, size_t *size,
                                 ltc_error *err);
+
+/* Warnings (ltcir/plugin.h): format one line and pass it to opt->warning (nothing when opt or the callback
+ * is NULL). */
+void ltc_load_warn(const ltc_load_options *opt, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* What a mesh loader does last with a mesh that has no triangles (nothing for one that has): warn
+ * "NAME: no triangles, the mesh is empty (WHY)" and return LTC_OK, or under LTC_LOAD_REQUIRE_TRIANGLES fail
+ * with LTC_ERR_FORMAT and that text. */
+ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *name, const ltc_mesh *mesh,
+                                    const char *why, ltc_error *err);
 
 /* Open `path` and load it with the registry (probing by content and file name). */
 ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
