@@ -4,7 +4,7 @@
 #include <math.h>
 
 #include "ltcir/mapper.h"
-#include "mapper_internal.h"
+#include "lut_internal.h"
 
 /* value and derivative */
 typedef struct dual {

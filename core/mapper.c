@@ -36,19 +36,16 @@ ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_e
     unsigned k;
     size_t i, n;
     ltc_mlp def;
+    ltc_status st;
     if (!mapper)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: NULL mapper");
     if (!weights) {
         ltc_mlp_default(&def);
         weights = &def;
     }
-    if (weights->width[0] != LTC_MLP_INPUTS || weights->width[LTC_MLP_LAYERS] != LTC_MLP_OUTPUTS)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: widths must be %u ... %u",
-                             LTC_MLP_INPUTS, LTC_MLP_OUTPUTS);
+    if ((st = ltc__mlp_check_widths(weights->width, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp", err)) != LTC_OK)
+        return st;
     for (k = 0; k < LTC_MLP_LAYERS; k++) {
-        if (k > 0 && (weights->width[k] < 1 || weights->width[k] > LTC_MLP_MAX_WIDTH))
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: hidden width %u is %u", k,
-                                 weights->width[k]);
         if (!weights->w[k] || !weights->b[k])
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_init_mlp: layer %u has NULL arrays", k);
     }

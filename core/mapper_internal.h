@@ -1,55 +1,10 @@
-/* core/mapper_internal.h -- internal: pieces of the LTC mapper shared by core/mapper.c,
- * core/mlp.c, core/lut.c, the SIMD kernel core/kernels/mapper_mlp.c and the double trainer. Not installed. */
+/* core/mapper_internal.h -- internal: the LTC mapper's private pieces, the table's (lut_internal.h) and the
+ * MLP's (mlp_internal.h). Not installed. */
 #ifndef LTC_CORE_MAPPER_INTERNAL_H
 #define LTC_CORE_MAPPER_INTERNAL_H
 
-#include <math.h>
+#include "lut_internal.h"
+#include "mlp_internal.h"
 
-#include "ltcir/mapper.h"
-
-/* The committed data (core/data/). */
-extern const float ltc__lut_data[LTC_LUT_SIZE * LTC_LUT_SIZE * LTC_LUT_CHANNELS];
-/* default weights: widths and parameters in weights-file order (layer by layer, W row-major then b) */
-extern const unsigned ltc__mlp_default_width[LTC_MLP_LAYERS + 1];
-extern const float ltc__mlp_default_params[];
-
-/* Scalar MLP evaluation: the 7 mapper outputs in ltc_lobe_params order, and their derivatives with respect
- * to roughness (dout may be NULL). theta, roughness already clamped. */
-void ltc__mlp_eval(const ltc_mlp *mlp, float theta, float roughness, float out[7], float dout[7]);
-/* Bilinear LUT lookup (theta, roughness clamped). */
-void ltc__lut_eval(const float *lut, float theta, float roughness, ltc_lobe_params *out, ltc_lobe_params *d);
-/* Lobe parameters from the LUT's packed inverse {a, b, c, d} (and their derivatives from the packed
- * derivatives when dp/dlobe are not NULL). */
-void ltc__lut_packed_to_params(const float p[4], const float dp[4], float *theta_t, float *m11, float *m22,
-                               float *m31, float dparams[4]);
-
-/* the MLP's first input from theta in [0, LTC_MAPPER_THETA_MAX] (see ltcir/mapper.h) */
-static inline float ltc__mlp_input0(float theta)
-{
-    /* ln(cos(89.5 deg)) = -4.74182...: 0.5 / that */
-    return 2.0f * (0.5f * theta / LTC_MAPPER_THETA_MAX + logf(cosf(theta)) * (-0.10544517f)) - 1.0f;
-}
-
-/* the activations, float, with the same operations in the same order as the batch kernel
- * (core/kernels/mapper_mlp.c), so that its scalar instance gives these bits.
- * s(x) = 0.5 + 0.5 x / sqrt(1 + x^2); *d = s'(x) */
-static inline float ltc__act_s(float x, float *d)
-{
-    float r = 1.0f / sqrtf(x * x + 1.0f);
-    if (d)
-        *d = 0.5f * (r * (r * r));
-    return 0.5f * x * r + 0.5f;
-}
-/* E(x) = (1 + x/256)^256, x clamped to [-200, 60]; *d = E'(x) (0 where clamped) */
-static inline float ltc__act_e(float x, float *d)
-{
-    float c = x < -200.0f ? -200.0f : (x > 60.0f ? 60.0f : x), t = 1.0f + c * (1.0f / 256.0f), e = t;
-    int k;
-    for (k = 0; k < 8; k++)
-        e = e * e;
-    if (d)
-        *d = (x == c) ? e / t : 0.0f;
-    return e;
-}
 
 #endif

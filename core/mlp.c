@@ -3,7 +3,7 @@
 #include <math.h>
 
 #include "ltcir/mapper.h"
-#include "mapper_internal.h"
+#include "mlp_internal.h"
 
 #define HALF_PI_F 1.57079632679489662f
 
@@ -166,17 +166,30 @@ size_t ltc_mlp_file_bytes(const ltc_mlp *mlp)
     return MLP_HEADER + 4u * ltc_mlp_param_count(mlp) + 4u;
 }
 
-static ltc_status check_widths(const unsigned *width, ltc_error *err)
+int ltc_mlp_widths_valid(const unsigned width[LTC_MLP_LAYERS + 1])
 {
     unsigned k;
-    if (width[0] != LTC_MLP_INPUTS || width[LTC_MLP_LAYERS] != LTC_MLP_OUTPUTS)
-        return ltc_error_set(err, LTC_ERR_FORMAT, "mlp: widths must start with %u and end with %u (got %u, %u)",
-                             LTC_MLP_INPUTS, LTC_MLP_OUTPUTS, width[0], width[LTC_MLP_LAYERS]);
+    if (!width || width[0] != LTC_MLP_INPUTS || width[LTC_MLP_LAYERS] != LTC_MLP_OUTPUTS)
+        return 0;
     for (k = 1; k < LTC_MLP_LAYERS; k++)
         if (width[k] < 1 || width[k] > LTC_MLP_MAX_WIDTH)
-            return ltc_error_set(err, LTC_ERR_FORMAT, "mlp: hidden width %u is %u, not in [1, %u]", k, width[k],
-                                 LTC_MLP_MAX_WIDTH);
-    return LTC_OK;
+            return 0;
+    return 1;
+}
+
+ltc_status ltc__mlp_check_widths(const unsigned width[LTC_MLP_LAYERS + 1], ltc_status code, const char *who,
+                                 ltc_error *err)
+{
+    unsigned k;
+    if (ltc_mlp_widths_valid(width))
+        return LTC_OK;
+    if (width[0] != LTC_MLP_INPUTS || width[LTC_MLP_LAYERS] != LTC_MLP_OUTPUTS)
+        return ltc_error_set(err, code, "%s: widths must start with %u and end with %u (got %u, %u)", who,
+                             LTC_MLP_INPUTS, LTC_MLP_OUTPUTS, width[0], width[LTC_MLP_LAYERS]);
+    for (k = 1; k < LTC_MLP_LAYERS && width[k] >= 1 && width[k] <= LTC_MLP_MAX_WIDTH; k++)
+        ;
+    return ltc_error_set(err, code, "%s: hidden width %u is %u, not in [1, %u]", who, k, width[k],
+                         LTC_MLP_MAX_WIDTH);
 }
 
 ltc_status ltc_mlp_write(const ltc_mlp *mlp, void *buf, size_t size, size_t *written, ltc_error *err)
@@ -187,7 +200,7 @@ ltc_status ltc_mlp_write(const ltc_mlp *mlp, void *buf, size_t size, size_t *wri
     ltc_status st;
     if (!mlp || !buf)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mlp_write: NULL %s", mlp ? "buffer" : "mlp");
-    if ((st = check_widths(mlp->width, err)) != LTC_OK)
+    if ((st = ltc__mlp_check_widths(mlp->width, LTC_ERR_FORMAT, "ltc_mlp_write", err)) != LTC_OK)
         return st;
     need = ltc_mlp_file_bytes(mlp);
     if (size < need)
@@ -253,7 +266,7 @@ ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *a
         uint32_t w = get_u32(p + 16 + 4 * k);
         width[k] = w > 4096u ? 4096u : (unsigned)w;
     }
-    if ((st = check_widths(width, err)) != LTC_OK)
+    if ((st = ltc__mlp_check_widths(width, LTC_ERR_FORMAT, "ltc_mlp_read", err)) != LTC_OK)
         return st;
     for (k = 0; k <= LTC_MLP_LAYERS; k++)
         tmp.width[k] = width[k];

@@ -4,7 +4,7 @@
 #include "../simd/simd.h"
 #include "../simd/kernels.h"
 #include "ltcir/mapper.h"
-#include "../mapper_internal.h"
+#include "../mlp_internal.h"
 
 static inline ltc_vf v_s(ltc_vf x, ltc_vf *ds)
 {

@@ -72,7 +72,7 @@ double ltc__uniform(uint64_t *s);
 #define LTC_MAPPER_THETA_MAX_D 1.5620696805349117 /* 89.5 degrees, LTC_MAPPER_THETA_MAX */
 typedef struct ltc__train_cfg {
     uint64_t seed;          /* weight initialisation and sample jitter */
-    unsigned hidden;        /* width of the four hidden layers (<= 64) */
+    unsigned hidden;        /* width of the four hidden layers, in [1, LTC_MLP_MAX_WIDTH] */
     unsigned rows, cols;    /* training states: rows roughness values x cols incidence angles */
     unsigned fit_samples;   /* samples per half of the per-state Nelder-Mead fits (the distillation targets) */
     unsigned fit_evals;     /* Nelder-Mead evaluations per state */

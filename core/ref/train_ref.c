@@ -11,10 +11,11 @@
 #include <string.h>
 
 #include "ltcir/ggx.h"
+#include "ltcir/mlp.h"
 #include "mapper_ref.h"
 
 #define PI_D 3.14159265358979323846
-#define MAXW 64
+#define MAXW LTC_MLP_MAX_WIDTH
 #define GRAIN 32u /* states per gradient task: 40 tasks for 1280 states (a small serial reduction) */
  /* states per gradient task */
 
@@ -352,6 +353,13 @@ ltc_status ltc__train_init(ltc__trainer **out, const ltc__train_cfg *cfg, unsign
     if (!out || !cfg || !arena || cfg->rows < 2 || cfg->cols < 2 || cfg->lobe_samples < 1 ||
         cfg->fit_samples < 1)
         return LTC_ERR_INVALID_ARG;
+    {
+        unsigned w[LTC_MLP_LAYERS + 1] = {LTC_MLP_INPUTS, 0, 0, 0, 0, LTC_MLP_OUTPUTS};
+        for (k = 1; k < LTC_MLP_LAYERS; k++)
+            w[k] = cfg->hidden;
+        if (!ltc_mlp_widths_valid(w))
+            return LTC_ERR_INVALID_ARG;
+    }
     if (workers < 1)
         workers = 1;
     ta.arena = arena;

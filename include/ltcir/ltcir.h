@@ -22,6 +22,8 @@
 #include "ltc.h"
 #include "integrate.h"
 #include "ggx.h"
+#include "lut.h"
+#include "mlp.h"
 #include "mapper.h"
 #include "light.h"
 #include "light_fit.h"

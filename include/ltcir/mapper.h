@@ -31,6 +31,7 @@
  * Hidden activation phi(z) = z / sqrt(1 + z^2). Inputs x0 = 2 w(theta) - 1, x1 = 2 roughness - 1, where the
  * monotone warp w(theta) = 0.5 theta / THETA_MAX + 0.5 ln(cos theta) / ln(cos THETA_MAX) resolves grazing
  * incidence (where the lobe changes like ln cos theta) without losing resolution at normal incidence.
+ * The MLP's type, shipped weights and weights file are in ltcir/mlp.h, the table's geometry in ltcir/lut.h.
  * Derivatives with respect to roughness are exact for both back ends (forward-mode through the network;
  * the LUT's are those of the bilinear interpolant, constant within a cell, taken from the side of larger
  * roughness at a cell boundary).
@@ -42,6 +43,8 @@
 #include <stdint.h>
 
 #include "arena.h"
+#include "lut.h"
+#include "mlp.h"
 #include "simd.h"
 #include "status.h"
 
@@ -51,18 +54,6 @@ extern "C" {
 
 /* 89.5 degrees, in radians */
 #define LTC_MAPPER_THETA_MAX 1.5620696805349117f
-
-/* LUT geometry */
-#define LTC_LUT_SIZE 64
-#define LTC_LUT_CHANNELS 7 /* packed a, b, c, d; amplitude; fresnel_a; fresnel_b */
-
-/* MLP geometry */
-#define LTC_MLP_LAYERS 5
-#define LTC_MLP_INPUTS 2
-#define LTC_MLP_OUTPUTS 7
-#define LTC_MLP_MAX_WIDTH 64
-/* The weights file format version this build reads and writes (see ltc_mlp_read). */
-#define LTC_MLP_FILE_VERSION 2u
 
 typedef enum ltc_mapper_kind { LTC_MAPPER_LUT = 1, LTC_MAPPER_MLP = 2 } ltc_mapper_kind;
 
@@ -75,15 +66,6 @@ typedef struct ltc_lobe_params {
 typedef struct ltc_lobe_params_soa {
     float *theta_t, *amplitude, *m11, *m22, *m31, *fresnel_a, *fresnel_b;
 } ltc_lobe_params_soa;
-
-/* MLP weights. Layer k maps width[k] inputs to width[k+1] outputs: out_j = b[k][j] + sum_i w[k][j*in + i]
- * in_i (row-major), width[0] = 2, width[5] = 7, hidden widths in [1, LTC_MLP_MAX_WIDTH]. The arrays are
- * borrowed (static data or arena memory). */
-typedef struct ltc_mlp {
-    unsigned width[LTC_MLP_LAYERS + 1];
-    const float *w[LTC_MLP_LAYERS];
-    const float *b[LTC_MLP_LAYERS];
-} ltc_mlp;
 
 typedef struct ltc_mapper {
     ltc_mapper_kind kind;
@@ -112,34 +94,6 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
 
 /* M = R(theta_t) S of a lobe, row-major. */
 void ltc_lobe_params_matrix(const ltc_lobe_params *lobe, float m[9]);
-
-/* Fill *mlp with the committed default weights (static data produced by `ltcir fit-mapper --seed N`, see
- * docs/mapper.md). */
-void ltc_mlp_default(ltc_mlp *mlp);
-/* Number of parameters (weights and biases) of an MLP. */
-size_t ltc_mlp_param_count(const ltc_mlp *mlp);
-
-/* Weights file, version 2 (LTC_MLP_FILE_VERSION), little-endian regardless of the host:
- *   0   8  magic "LTCMLPW1"
- *   8   4  u32 format version (2: the output activations above)
- *   12  4  u32 layer count (5)
- *   16 24  u32 width[0..5]
- *   40  4  u32 parameter count P
- *   44 4P  IEEE-754 binary32 parameters, layer by layer, W (row-major) then b
- *   44+4P 4 u32 CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of bytes [0, 44+4P)
- * Floats are encoded and decoded arithmetically from sign, exponent and mantissa bits, so the file reads
- * the same on big-endian hosts. */
-size_t ltc_mlp_file_bytes(const ltc_mlp *mlp);
-ltc_status ltc_mlp_write(const ltc_mlp *mlp, void *buf, size_t size, size_t *written, ltc_error *err);
-/* Arena bytes ltc_mlp_read needs for a file of `size` bytes (an upper bound: 4 bytes per parameter slot plus
- * alignment). */
-size_t ltc_mlp_read_bytes(size_t size);
-/* Parse a weights file into arena memory. LTC_ERR_FORMAT (bad magic, truncated, inconsistent counts, widths
- * out of range), LTC_ERR_VERSION, LTC_ERR_CHECKSUM, LTC_ERR_NOT_FINITE (an Inf/NaN weight), LTC_ERR_NOMEM. */
-ltc_status ltc_mlp_read(ltc_mlp *mlp, const void *buf, size_t size, ltc_arena *arena, ltc_error *err);
-
-/* CRC-32 (zlib's) of a buffer, exposed for tools and tests. */
-uint32_t ltc_crc32(const void *buf, size_t size);
 
 #ifdef __cplusplus
 }

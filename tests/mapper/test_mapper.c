@@ -611,6 +611,22 @@ static void weights_file(void)
         ltc_arena_init(&small, mem, 256);
         CHECK(ltc_mlp_read(&back, buf, n, &small, &err) == LTC_ERR_NOMEM);
     }
+    {   /* one width check behind the mapper, the writer and the reader */
+        ltc_mlp bad = def;
+        ltc_mapper m;
+        CHECK(ltc_mlp_widths_valid(def.width));
+        bad.width[2] = LTC_MLP_MAX_WIDTH + 1;
+        CHECK(!ltc_mlp_widths_valid(bad.width));
+        CHECK(ltc_mapper_init_mlp(&m, &bad, &err) == LTC_ERR_INVALID_ARG);
+        CHECK(strstr(err.message, "hidden width 2 is 65") != NULL);
+        CHECK(ltc_mlp_write(&bad, buf, n, &wr, &err) == LTC_ERR_FORMAT);
+        bad.width[2] = 0;
+        CHECK(!ltc_mlp_widths_valid(bad.width));
+        bad.width[2] = def.width[2];
+        bad.width[0] = 3;
+        CHECK(!ltc_mlp_widths_valid(bad.width));
+        CHECK(ltc_mapper_init_mlp(&m, &bad, &err) == LTC_ERR_INVALID_ARG);
+    }
     free(buf);
     free(mem);
 }
