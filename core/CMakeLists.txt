@@ -46,11 +46,11 @@ ltc_strict(ltcir_core)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ltcir_core PRIVATE -Wdouble-promotion)
 endif()
-# Double-precision reference implementations (tests, benchmarks, the trainer) live in core/ref/*.c and are
-# left out with LTC_CORE_DOUBLE=OFF, for targets whose FPU is single-precision.
+# Core's double-precision paths are left out with LTC_CORE_DOUBLE=OFF, for targets whose FPU is
+# single-precision: the image metrics and the double GGX of include/ltcir/ggx.h (public API, in core). The
+# double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
 if(LTC_CORE_DOUBLE)
-  file(GLOB _ltc_ref_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ref/*.c)
-  target_sources(ltcir_core PRIVATE ${_ltc_ref_sources} metrics.c)
+  target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c)
   target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC
@@ -58,3 +58,5 @@ if(NOT MSVC)
   target_link_libraries(ltcir_core PUBLIC m)
 endif()
 install(TARGETS ltcir_core EXPORT ltcirTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# the double references and trainers: their own library, ltcir_ref (LTC_CORE_DOUBLE only)
+add_subdirectory(ref)

@@ -90,6 +90,22 @@ add_test(NAME purity.detects_violations
           -DCHECK_GLOBALS=ON -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
 set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
+# The double references and trainers are their own library (ltcir_ref, core/ref/): core code all the same, and
+# none of it in libltcir_core.a.
+add_test(NAME purity.core_no_ref
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=none
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
+set_tests_properties(purity.core_no_ref PROPERTIES LABELS purity)
+if(TARGET ltcir_ref)
+  add_test(NAME purity.ref_symbols
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=clean
+            -DCHECK_GLOBALS=${_ltc_check_globals} -DFORBID_SOFT_DOUBLE=OFF
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+  add_test(NAME purity.no_ref_detects
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=some
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
+  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS purity)
+endif()
 
 # ---- the README's C example is the file the consumer test compiles -------------------------------------
 add_test(NAME install.readme_example_matches

@@ -3,6 +3,9 @@ add_library(ltcir_tool_common STATIC common/tool.c common/tool_args.c common/bud
 target_include_directories(ltcir_tool_common PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_include_directories(ltcir_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ltcir_tool_common PUBLIC ltcir_core ltcir_port_serial)
+if(LTC_CORE_DOUBLE) # the double references and trainers (core/ref/) behind the budget jobs and the commands
+  target_link_libraries(ltcir_tool_common PUBLIC ltcir_ref)
+endif()
 # clock_gettime, isatty, fileno are POSIX
 target_compile_definitions(ltcir_tool_common PRIVATE _POSIX_C_SOURCE=200809L)
 if(LTC_HAVE_PTHREAD_PORT)

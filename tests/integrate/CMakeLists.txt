@@ -12,7 +12,7 @@ ltc_add_test_cases(test_ltc AREA integrate SOURCES test_ltc.c
 if(LTC_CORE_DOUBLE)
   ltc_add_test_cases(test_integrate AREA integrate SOURCES test_integrate.c
     CASES simd_math primitives clip clipped_cosine tau11 ltc_const ltc_gradation world_frame gradation_fit gradation_diffuse gradation_constant
-          sphere_identities subdivision simd_agree simd_patterns bad_input batch_api DEFS ${_ltc_int_defs})
+          sphere_identities subdivision simd_agree simd_patterns bad_input batch_api LIBS ltcir_ref DEFS ${_ltc_int_defs})
 endif()
 # the probe, end to end (a host build with the tools and the double references)
 if(TARGET ltcir AND LTC_CORE_DOUBLE AND NOT CMAKE_CROSSCOMPILING)

@@ -17,6 +17,7 @@ endif()
 set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input)
 if(LTC_CORE_DOUBLE)
   list(APPEND _fit_cases env_reference) # core/ref/env_ref.c, the references of ltcir light-fit
+  list(APPEND _fit_libs ltcir_ref)
 endif()
 ltc_add_test_cases(test_light_fit AREA light_fit SOURCES test_light_fit.c CASES ${_fit_cases}
   LIBS ${_fit_libs} DEFS ${_fit_defs})

@@ -1,6 +1,6 @@
 # tests of the GGX reference, the classic LUT and the LTC mapper MLP
 if(LTC_CORE_DOUBLE)
-  set(_ltc_map_libs ltcir_port_serial)
+  set(_ltc_map_libs ltcir_port_serial ltcir_ref)
   ltc_add_test_cases(test_mapper AREA mapper SOURCES test_mapper.c
     CASES ggx_normalisation ggx_reciprocity ggx_albedo ggx_float_double ggx_sampling
           lobe_pdf_fused lobe_grad mlp_backward mapper_derivatives lobes_integrate simd_batch mlp_symmetry metric_gn

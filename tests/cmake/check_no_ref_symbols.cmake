@@ -1,0 +1,26 @@
+# cmake -DNM=<nm> -DLIB=<archive> -DEXPECT=none|some -P check_no_ref_symbols.cmake
+# The double references and trainers (core/ref/, library ltcir_ref) stay out of libltcir_core.a: fails
+# (EXPECT=none) if the archive defines a symbol of theirs (ltc__ref_*, ltc__train_*, ltc__fit_*). With
+# EXPECT=some it passes only if it finds one (run on ltcir_ref, it proves the check sees them).
+if(NOT NM OR NOT LIB OR NOT EXPECT)
+  message(FATAL_ERROR "usage: -DNM=<nm> -DLIB=<archive> -DEXPECT=none|some")
+endif()
+execute_process(COMMAND ${NM} ${LIB} OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${NM} ${LIB} failed: ${err}")
+endif()
+string(REPLACE "\n" ";" lines "${out}")
+set(hits "")
+foreach(line IN LISTS lines)
+  if(line MATCHES "^[0-9a-fA-F]+[ \t]+[A-TV-Za-tv-z][ \t]+_?(ltc__(ref|train|fit)_[A-Za-z0-9_]*)$")
+    list(APPEND hits "${CMAKE_MATCH_1}")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES hits)
+list(LENGTH hits n)
+if(EXPECT STREQUAL "none" AND n GREATER 0)
+  message(FATAL_ERROR "${LIB} defines ${n} reference symbols (they belong in ltcir_ref): ${hits}")
+elseif(EXPECT STREQUAL "some" AND n EQUAL 0)
+  message(FATAL_ERROR "${LIB}: no reference symbols found; the check would not see them")
+endif()
+message(STATUS "${LIB}: ${n} reference symbols (expected ${EXPECT})")
