@@ -11,10 +11,15 @@
 #include "ltcir/mapper.h"
 #include "ltcir/port_serial.h"
 #include "ltcir/simd.h"
+#if defined(LTC_CORE_DOUBLE)
 #include "ref/mapper_ref.h"
+#endif
 
 #define PI_D 3.14159265358979323846
 
+/* The cases that need core's double paths (the double GGX, core/ref/: LTC_CORE_DOUBLE) are left out of the
+ * float-only build; the rest (LUT and MLP evaluation, batch back ends, weights file) run in both. */
+#if defined(LTC_CORE_DOUBLE)
 /* ∫ D(h) cos θh dω_h = 2π ∫_0^{π/2} D(θ) cosθ sinθ dθ; substitution c = cos²θ spreads the sharp peak:
  * dc = -2 cosθ sinθ dθ, so the integral is π ∫_0^1 D(sqrt(c)) dc; Simpson on a graded grid in c. */
 static void ggx_normalisation(void)
@@ -272,12 +277,15 @@ static void mlp_backward(void)
     free(g);
 }
 
+#endif /* LTC_CORE_DOUBLE */
+
 static float lobe_field(const ltc_lobe_params *l, int k)
 {
     const float f[7] = {l->theta_t, l->amplitude, l->m11, l->m22, l->m31, l->fresnel_a, l->fresnel_b};
     return f[k];
 }
 
+#if defined(LTC_CORE_DOUBLE)
 /* d/droughness of both back ends against central differences: the MLP's against the same network (the
  * default weights) evaluated in double (a float difference quotient would see E's float quantisation, ~2e-5
  * relative, as noise), the LUT's against its own scalar evaluation inside one cell */
@@ -327,6 +335,8 @@ static void mapper_derivatives(void)
             }
     free(pd);
 }
+
+#endif /* LTC_CORE_DOUBLE */
 
 static void lobes_integrate(void)
 {
@@ -487,6 +497,7 @@ static void mlp_symmetry(void)
     }
 }
 
+#if defined(LTC_CORE_DOUBLE)
 /* entry (i, j) of ltc__metric_gn's upper-triangle storage */
 static double gn_entry(const double *G, int i, int j)
 {
@@ -569,6 +580,8 @@ static void metric_gn(void)
         }
     }
 }
+
+#endif /* LTC_CORE_DOUBLE */
 
 static void weights_file(void)
 {
@@ -692,6 +705,7 @@ static void weights_decoding(void)
     CHECK(ltc_mlp_read(&m, buf, off + 4, &a, &err) == LTC_ERR_NOT_FINITE);
 }
 
+#if defined(LTC_CORE_DOUBLE)
 /* a small trainer: regression and lobe loss both go down by stated factors */
 static ltc__trainer *small_trainer(ltc__train_cfg *cfg, void **mem, const ltc_port *port)
 {
@@ -845,3 +859,7 @@ LTC_TEST_MAIN({"ggx_normalisation", ggx_normalisation}, {"ggx_reciprocity", ggx_
               {"metric_gn", metric_gn}, {"weights_file", weights_file},
               {"weights_decoding", weights_decoding}, {"training_short", training_short},
               {"train_determinism", train_determinism}, {"regression_guard", regression_guard})
+#else
+LTC_TEST_MAIN({"lobes_integrate", lobes_integrate}, {"simd_batch", simd_batch}, {"mlp_symmetry", mlp_symmetry},
+              {"weights_file", weights_file}, {"weights_decoding", weights_decoding})
+#endif
