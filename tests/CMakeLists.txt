@@ -68,6 +68,22 @@ file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c" CONTENT
 add_library(ltc_header_check STATIC ${_ltc_header_tus} "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c")
 target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
 ltc_strict(ltc_header_check)
+# the same for the plugins' headers (C ABIs: compiled as C), when the plugins are built
+if(LTC_BUILD_PLUGINS)
+  file(GLOB _ltc_plugin_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/plugins/include/ltcir/*.h")
+  set(_ltc_plugin_header_tus "")
+  foreach(h IN LISTS _ltc_plugin_headers)
+    get_filename_component(hn "${h}" NAME_WE)
+    set(tu "${CMAKE_CURRENT_BINARY_DIR}/headers/plugins/${hn}.c")
+    file(CONFIGURE OUTPUT "${tu}" CONTENT "#include \"ltcir/${hn}.h\"\n#include \"ltcir/${hn}.h\"\nint ltc_header_${hn}_ok;\n")
+    list(APPEND _ltc_plugin_header_tus "${tu}")
+  endforeach()
+  add_library(ltc_plugin_header_check STATIC ${_ltc_plugin_header_tus})
+  set_target_properties(ltc_plugin_header_check PROPERTIES LINKER_LANGUAGE C)
+  target_include_directories(ltc_plugin_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include
+                             ${PROJECT_SOURCE_DIR}/plugins/include)
+  ltc_strict(ltc_plugin_header_check)
+endif()
 
 # ---- core purity: no heap, no stdio, no threads, no mutable globals in libltcir_core.a -------------
 # A deliberately impure archive proves the check catches each kind of violation.
