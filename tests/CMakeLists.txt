@@ -123,10 +123,10 @@ if(TARGET ltcir_ref)
   set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS purity)
 endif()
 
-# ---- the README's C example is the file the consumer test compiles -------------------------------------
+# ---- the README's C example is the file the consumer tests compile (examples/readme.c) -------------------------------------
 add_test(NAME install.readme_example_matches
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
-          -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/readme_example.c
+          -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/readme.c
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme_example.cmake)
 set_tests_properties(install.readme_example_matches PROPERTIES LABELS install)
 

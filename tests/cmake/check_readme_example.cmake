@@ -1,4 +1,4 @@
-# cmake -DREADME=<README.md> -DEXAMPLE=<readme_example.c> -P check_readme_example.cmake
+# cmake -DREADME=<README.md> -DEXAMPLE=<examples/readme.c> -P check_readme_example.cmake
 # Passes when the README's first ```c block is exactly the example file the consumer test compiles and runs.
 file(READ "${README}" readme)
 file(READ "${EXAMPLE}" example)

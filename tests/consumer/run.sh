@@ -27,8 +27,8 @@ mkdir -p "$work/pc" && cd "$work/pc"
 # shellcheck disable=SC2046
 "$cc" -std=c99 -Wall -Werror "$src/consumer.c" -o consumer $(pkg-config --cflags --libs ltcir)
 ./consumer
-# the README's C example, verbatim (tests/readme_example_matches checks it is the README's text)
-"$cc" -std=c99 -Wall -Wextra -pedantic -Werror "$src/readme_example.c" -o readme_example $(pkg-config --cflags --libs ltcir)
+# the README's C example, verbatim (install.readme_example_matches checks it is the README's text)
+"$cc" -std=c99 -Wall -Wextra -pedantic -Werror "$src/../../examples/readme.c" -o readme_example $(pkg-config --cflags --libs ltcir)
 ./readme_example
 if pkg-config --exists ltcir-pthread; then
   # shellcheck disable=SC2046

@@ -44,10 +44,16 @@ if(TARGET ltcir AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(plugins.one_tinygltf PROPERTIES LABELS plugins)
 endif()
 
-# The installed plugin package, used from a separate C/C++ project.
+# The installed plugin package, used from a separate C/C++ project; then the examples (examples/) against the
+# same install (shade_gltf where the pthread port is built).
 if(NOT CMAKE_CROSSCOMPILING AND NOT LTC_SANITIZE AND NOT LTC_BUILD_FUZZERS)
+  if(LTC_HAVE_PTHREAD_PORT)
+    set(_ltc_examples_pthread ON)
+  else()
+    set(_ltc_examples_pthread OFF)
+  endif()
   add_test(NAME plugins.installed_consumer
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_TEST_DATA})
+            ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${CMAKE_COMMAND} ${LTC_TEST_DATA} ${_ltc_examples_pthread})
   set_tests_properties(plugins.installed_consumer PROPERTIES LABELS "plugins;install" TIMEOUT 600)
 endif()
