@@ -22,12 +22,14 @@
 #endif
 #include "ltc_test.h"
 
+#ifdef LTC_TEST_HAVE_EXR /* the only reader of the test data */
 /* the test data folder (tests/data; the LTC_TEST_DATA environment variable overrides it) */
 static const char *fit_test_data(void)
 {
     const char *e = getenv("LTC_TEST_DATA");
     return e && *e ? e : LTC_TEST_DATA_DIR;
 }
+#endif
 
 #define MW 128u
 #define MH 64u
