@@ -1,5 +1,6 @@
 /* core/mlp.c -- the LTC mapper's MLP back end: scalar forward with the roughness tangent, the weights file
- * format (explicit little-endian byte and IEEE-754 bit decoding) and CRC-32. See include/ltcir/mapper.h. */
+ * format (explicit little-endian byte and IEEE-754 bit decoding), the width check and CRC-32. See
+ * include/ltcir/mlp.h (include/ltcir/mapper.h for the activations). */
 #include <math.h>
 
 #include "ltcir/mapper.h"
