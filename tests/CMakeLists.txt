@@ -68,6 +68,22 @@ file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c" CONTENT
 add_library(ltc_header_check STATIC ${_ltc_header_tus} "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c")
 target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
 ltc_strict(ltc_header_check)
+# the same for the plugins' headers (C ABIs: compiled as C), when the plugins are built
+if(LTC_BUILD_PLUGINS)
+  file(GLOB _ltc_plugin_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/plugins/include/ltcir/*.h")
+  set(_ltc_plugin_header_tus "")
+  foreach(h IN LISTS _ltc_plugin_headers)
+    get_filename_component(hn "${h}" NAME_WE)
+    set(tu "${CMAKE_CURRENT_BINARY_DIR}/headers/plugins/${hn}.c")
+    file(CONFIGURE OUTPUT "${tu}" CONTENT "#include \"ltcir/${hn}.h\"\n#include \"ltcir/${hn}.h\"\nint ltc_header_${hn}_ok;\n")
+    list(APPEND _ltc_plugin_header_tus "${tu}")
+  endforeach()
+  add_library(ltc_plugin_header_check STATIC ${_ltc_plugin_header_tus})
+  set_target_properties(ltc_plugin_header_check PROPERTIES LINKER_LANGUAGE C)
+  target_include_directories(ltc_plugin_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include
+                             ${PROJECT_SOURCE_DIR}/plugins/include)
+  ltc_strict(ltc_plugin_header_check)
+endif()
 
 # ---- core purity: no heap, no stdio, no threads, no mutable globals in libltcir_core.a -------------
 # A deliberately impure archive proves the check catches each kind of violation.
@@ -90,11 +106,27 @@ add_test(NAME purity.detects_violations
           -DCHECK_GLOBALS=ON -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
 set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
+# The double references and trainers are their own library (ltcir_ref, core/ref/): core code all the same, and
+# none of it in libltcir_core.a.
+add_test(NAME purity.core_no_ref
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=none
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
+set_tests_properties(purity.core_no_ref PROPERTIES LABELS purity)
+if(TARGET ltcir_ref)
+  add_test(NAME purity.ref_symbols
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=clean
+            -DCHECK_GLOBALS=${_ltc_check_globals} -DFORBID_SOFT_DOUBLE=OFF
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
+  add_test(NAME purity.no_ref_detects
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=some
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
+  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS purity)
+endif()
 
-# ---- the README's C example is the file the consumer test compiles -------------------------------------
+# ---- the README's C example is the file the consumer tests compile (examples/readme.c) -------------------------------------
 add_test(NAME install.readme_example_matches
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
-          -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/readme_example.c
+          -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/readme.c
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme_example.cmake)
 set_tests_properties(install.readme_example_matches PROPERTIES LABELS install)
 

@@ -27,9 +27,9 @@ mkdir -p "$work/pc" && cd "$work/pc"
 # shellcheck disable=SC2046
 "$cc" -std=c99 -Wall -Werror "$src/consumer.c" -o consumer $(pkg-config --cflags --libs ltcir)
 ./consumer
-# the README's C example, verbatim (tests/readme_example_matches checks it is the README's text), and what it
+# the README's C example, verbatim (install.readme_example_matches checks it is the README's text), and what it
 # prints: the README quotes it ("It prints `...`"), and that quote must be what the program says
-"$cc" -std=c99 -Wall -Wextra -pedantic -Werror "$src/readme_example.c" -o readme_example $(pkg-config --cflags --libs ltcir)
+"$cc" -std=c99 -Wall -Wextra -pedantic -Werror "$src/../../examples/readme.c" -o readme_example $(pkg-config --cflags --libs ltcir)
 printed=$(./readme_example)
 printf '%s\n' "$printed"
 quoted=$(tr '\n' ' ' <"$src/../../README.md" | sed -n 's/.*It prints `\([^`]*\)`.*/\1/p')

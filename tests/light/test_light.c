@@ -197,7 +197,10 @@ static void t_sizes(void)
         CHECK(ltc_light_mesh_alloc(&m, nt[i], LTC_GRADATION_LINEAR, &a, &err) == LTC_ERR_NOMEM);
         CHECK(ltc_arena_used(&a) == 0);
     }
-    CHECK(ltc_light_bytes(UINT32_MAX, UINT32_MAX) > (size_t)UINT32_MAX);
+    {   /* the largest capacities: 120 GiB on a 64-bit host, an overflow (SIZE_MAX) with a 32-bit size_t */
+        size_t b = ltc_light_bytes(UINT32_MAX, UINT32_MAX);
+        CHECK(sizeof(size_t) > 4 ? b > (size_t)UINT32_MAX && b != SIZE_MAX : b == SIZE_MAX);
+    }
 }
 
 /* the locator finds, for every direction, a triangle that contains it -- the one brute force finds, or on a
