@@ -131,3 +131,12 @@ size_t ltc_arena_used(const ltc_arena *arena) { return arena ? arena->used : 0; 
 size_t ltc_arena_remaining(const ltc_arena *arena) { return arena ? arena->capacity - arena->used : 0; }
 size_t ltc_arena_high_water(const ltc_arena *arena) { return arena ? arena->high_water : 0; }
 size_t ltc_arena_needed(const ltc_arena *arena) { return arena ? arena->needed : 0; }
+
+size_t ltc_arena_next(size_t offset, size_t size, size_t align)
+{
+    size_t c;
+    if (offset == SIZE_MAX || size == SIZE_MAX)
+        return SIZE_MAX;
+    c = ltc_arena_cost(offset, size, align);
+    return c > SIZE_MAX - offset ? SIZE_MAX : offset + c;
+}

@@ -1373,9 +1373,7 @@ size_t ltc_light_from_map_bytes(uint32_t width, uint32_t height, unsigned level,
     if (light == SIZE_MAX || fit == SIZE_MAX)
         return SIZE_MAX;
     /* the scratch starts where the light ends: its own padding from that offset */
-    return ltc_arena_cost(light, fit, LTC_ARENA_BASE_ALIGN) > SIZE_MAX - light
-               ? SIZE_MAX
-               : light + ltc_arena_cost(light, fit, LTC_ARENA_BASE_ALIGN);
+    return ltc_arena_next(light, fit, LTC_ARENA_BASE_ALIGN);
 }
 
 ltc_status ltc_light_from_map(ltc_light *light, const ltc_image *map, unsigned level, uint32_t budget,

@@ -17,15 +17,6 @@ void ltc_render_config_init(ltc_render_config *cfg)
     cfg->background_filter = LTC_EQUIRECT_NEAREST;
 }
 
-static size_t add_cost(size_t off, size_t size, size_t align)
-{
-    size_t c;
-    if (off == SIZE_MAX || size == SIZE_MAX)
-        return SIZE_MAX;
-    c = ltc_arena_cost(off, size, align);
-    return c > SIZE_MAX - off ? SIZE_MAX : off + c;
-}
-
 /* the layout: the G-buffer's arena, three output arrays of a chunk, the chunk's visibility arena (shadows),
  * the shading batch's arena -- each component carved at a fixed size, so the total does not depend on what
  * the camera sees */
@@ -54,12 +45,12 @@ size_t ltc_render_frame_bytes(uint32_t width, uint32_t height, size_t triangles,
     if (workers == 0)
         workers = 1;
     s = sizes_of(width, height, triangles, workers, cfg);
-    off = add_cost(off, s.gbuffer, LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, s.gbuffer, LTC_ARENA_BASE_ALIGN);
     for (k = 0; k < 3; k++)
-        off = add_cost(off, LTC_RENDER_CHUNK * sizeof(float), 0);
+        off = ltc_arena_next(off, LTC_RENDER_CHUNK * sizeof(float), 0);
     if (cfg->shadows)
-        off = add_cost(off, s.visibility, LTC_ARENA_BASE_ALIGN);
-    return add_cost(off, s.batch, LTC_ARENA_BASE_ALIGN);
+        off = ltc_arena_next(off, s.visibility, LTC_ARENA_BASE_ALIGN);
+    return ltc_arena_next(off, s.batch, LTC_ARENA_BASE_ALIGN);
 }
 
 static void background_at(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,

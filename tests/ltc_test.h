@@ -93,6 +93,36 @@ static inline int ltc_test_main(int argc, char **argv, const ltc_test_case *case
         return ltc_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);          \
     }
 
+#ifdef LTC_TEST_DATA_DIR
+/* The folder of the test inputs: LTC_TEST_DATA in the environment when set (plugins.missing_input points it at
+ * a folder that does not exist), else LTC_TEST_DATA_DIR (CMake's LTC_TEST_DATA, tests/data by default). */
+static inline const char *ltc_test_data_dir(void)
+{
+    const char *e = getenv("LTC_TEST_DATA");
+    return e && *e ? e : LTC_TEST_DATA_DIR;
+}
+
+/* ltc_test_data_dir()/rel. An input that cannot be opened fails the running case with "missing test input:
+ * PATH"; the path is returned all the same, the loaders then fail on it with a status (never use their output
+ * after a failed load). Four results stay valid at a time. */
+static inline const char *ltc_test_data_path(const char *rel)
+{
+    static char buf[4][1024];
+    static int k;
+    char *b = buf[k++ & 3];
+    FILE *f;
+    snprintf(b, 1024, "%s/%s", ltc_test_data_dir(), rel);
+    f = fopen(b, "rb");
+    if (f) {
+        fclose(f);
+    } else {
+        fprintf(stderr, "missing test input: %s\n", b);
+        ltc_test_failures++;
+    }
+    return b;
+}
+#endif
+
 /* Deterministic PRNG for property tests (splitmix64 -> uniform double in [0, 1)). */
 typedef struct ltc_test_rng {
     unsigned long long s;

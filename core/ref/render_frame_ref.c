@@ -5,25 +5,16 @@
 
 #include "ref/render_ref.h"
 
-static size_t add_cost(size_t off, size_t size, size_t align)
-{
-    size_t c;
-    if (off == SIZE_MAX || size == SIZE_MAX)
-        return SIZE_MAX;
-    c = ltc_arena_cost(off, size, align);
-    return c > SIZE_MAX - off ? SIZE_MAX : off + c;
-}
-
 size_t ltc__ref_render_frame_bytes(uint32_t width, uint32_t height, unsigned workers)
 {
     size_t off = 0;
     int k;
     if (workers == 0)
         workers = 1;
-    off = add_cost(off, ltc_gbuffer_bytes(width, height, workers), LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, ltc_gbuffer_bytes(width, height, workers), LTC_ARENA_BASE_ALIGN);
     for (k = 0; k < 3; k++)
-        off = add_cost(off, LTC_RENDER_CHUNK * sizeof(double), 0);
-    return add_cost(off, ltc__ref_shade_mc_points_bytes(LTC_RENDER_CHUNK), LTC_ARENA_BASE_ALIGN);
+        off = ltc_arena_next(off, LTC_RENDER_CHUNK * sizeof(double), 0);
+    return ltc_arena_next(off, ltc__ref_shade_mc_points_bytes(LTC_RENDER_CHUNK), LTC_ARENA_BASE_ALIGN);
 }
 
 /* V(w) from the BVH: the ray from origin along dir, any hit beyond 0 */

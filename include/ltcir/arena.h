@@ -88,6 +88,9 @@ size_t ltc_arena_needed(const ltc_arena *arena);
 /* Bytes that `size` bytes at `align` occupy in an arena currently at `offset` (padding included): the
  * building block of the `*_bytes()` sizing functions. Saturates at SIZE_MAX. */
 size_t ltc_arena_cost(size_t offset, size_t size, size_t align);
+/* offset + ltc_arena_cost(offset, size, align): where the next allocation starts, saturating at SIZE_MAX (an
+ * offset or size of SIZE_MAX gives SIZE_MAX). Chain it to size a sequence of allocations. */
+size_t ltc_arena_next(size_t offset, size_t size, size_t align);
 
 #ifdef __cplusplus
 }

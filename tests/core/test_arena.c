@@ -128,11 +128,13 @@ static ltc_status job(ltc_arena *a, size_t *predicted)
 {
     static const size_t sizes[] = {7, 130, 1, 64, 4095, 33, 0, 900};
     static const size_t aligns[] = {0, 4, 1, 16, 64, 8, 32, 2};
-    size_t i, off = 0;
+    size_t i, off = 0, next = 0;
     void *p;
     for (i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
         ltc_status st = ltc_arena_alloc(a, sizes[i], aligns[i], &p);
         off += ltc_arena_cost(off, sizes[i], aligns[i]);
+        next = ltc_arena_next(next, sizes[i], aligns[i]);
+        CHECK(next == off);
         if (st != LTC_OK)
             return st;
         memset(p, (int)i, sizes[i]);
@@ -156,6 +158,9 @@ static void t_exact_size(void)
     CHECK(job(&a, NULL) == LTC_OK);
     ltc_arena_init(&a, aligned, need - 1);
     CHECK(job(&a, NULL) == LTC_ERR_NOMEM);
+    /* ltc_arena_next saturates */
+    CHECK(ltc_arena_next(SIZE_MAX, 1, 0) == SIZE_MAX && ltc_arena_next(0, SIZE_MAX, 0) == SIZE_MAX);
+    CHECK(ltc_arena_next(SIZE_MAX - 8, 64, 0) == SIZE_MAX);
     /* at any address, need + BASE_ALIGN - 1 bytes are enough */
     for (shift = 0; shift < LTC_ARENA_BASE_ALIGN; shift += 7) {
         ltc_arena_init(&a, aligned + shift, need + LTC_ARENA_BASE_ALIGN - 1);

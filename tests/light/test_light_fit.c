@@ -23,12 +23,7 @@
 #include "ltc_test.h"
 
 #ifdef LTC_TEST_HAVE_EXR /* the only reader of the test data */
-/* the test data folder (tests/data; the LTC_TEST_DATA environment variable overrides it) */
-static const char *fit_test_data(void)
-{
-    const char *e = getenv("LTC_TEST_DATA");
-    return e && *e ? e : LTC_TEST_DATA_DIR;
-}
+
 #endif
 
 #define MW 128u
@@ -202,7 +197,7 @@ static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
     unsigned char *buf;
     ltc_error err;
     FILE *f;
-    snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", fit_test_data());
+    snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", ltc_test_data_dir());
     if (!(f = fopen(path, "rb"))) {
         CHECK_MSG(0, "missing test input: %s", path);
         return 0;

@@ -44,33 +44,9 @@ static inline ltc_registry *plug_registry(void)
     return &reg;
 }
 
-/* The folder of the test inputs: LTC_TEST_DATA in the environment when set (plugins.missing_input points it at
- * a folder that does not exist), else LTC_TEST_DATA_DIR (CMake's LTC_TEST_DATA, tests/data by default). */
-static inline const char *data_dir(void)
-{
-    const char *e = getenv("LTC_TEST_DATA");
-    return e && *e ? e : LTC_TEST_DATA_DIR;
-}
-
-/* data_dir()/rel. An input that cannot be opened fails the running case with "missing test input: PATH";
- * the path is returned all the same, the loaders then fail on it with a status (never use their output
- * after a failed load). */
-static inline const char *data_path(const char *rel)
-{
-    static char buf[4][1024];
-    static int k;
-    char *b = buf[k++ & 3];
-    FILE *f;
-    snprintf(b, 1024, "%s/%s", data_dir(), rel);
-    f = fopen(b, "rb");
-    if (f) {
-        fclose(f);
-    } else {
-        fprintf(stderr, "missing test input: %s\n", b);
-        ltc_test_failures++;
-    }
-    return b;
-}
+/* the test inputs' folder and paths (tests/ltc_test.h) */
+#define data_dir ltc_test_data_dir
+#define data_path ltc_test_data_path
 
 /* The whole file in malloc'd memory (free it), or NULL with *n = 0 when it cannot be read. */
 static inline void *read_file(const char *path, size_t *n)

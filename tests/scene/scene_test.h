@@ -32,27 +32,8 @@ static inline unsigned char *scene_mem(size_t offset)
 
 /* ---- shared data ---------------------------------------------------------------------------------------- */
 
-#ifdef LTC_TEST_DATA_DIR
-/* the test data folder (LTC_TEST_DATA_DIR, or the LTC_TEST_DATA environment variable)/rel; an input that
- * cannot be opened fails the running case with "missing test input: PATH" */
-static inline const char *scene_data_path(const char *rel)
-{
-    static char buf[4][1024];
-    static int k;
-    char *b = buf[k++ & 3];
-    const char *dir = getenv("LTC_TEST_DATA");
-    FILE *f;
-    snprintf(b, sizeof buf[0], "%s/%s", dir && *dir ? dir : LTC_TEST_DATA_DIR, rel);
-    f = fopen(b, "rb");
-    if (f) {
-        fclose(f);
-    } else {
-        fprintf(stderr, "missing test input: %s\n", b);
-        ltc_test_failures++;
-    }
-    return b;
-}
-#endif
+/* the test inputs (tests/ltc_test.h) */
+#define scene_data_path ltc_test_data_path
 
 /* ---- procedural meshes ---------------------------------------------------------------------------------- */
 

@@ -185,14 +185,7 @@ static ltc_status train_run(ltc_arena *a, const void *cfg)
 /* ---- rendering: a light fitted to a map; a frame of a sphere under a light -------------------------------- */
 
 /* each component in its own 64-aligned split of its exact size, so the total is the sum of their costs */
-static size_t add_split(size_t off, size_t bytes)
-{
-    size_t c;
-    if (off == SIZE_MAX || bytes == SIZE_MAX)
-        return SIZE_MAX;
-    c = ltc_arena_cost(off, bytes, LTC_ARENA_BASE_ALIGN);
-    return c > SIZE_MAX - off ? SIZE_MAX : off + c;
-}
+static size_t add_split(size_t off, size_t bytes) { return ltc_arena_next(off, bytes, LTC_ARENA_BASE_ALIGN); }
 
 #define MAP_W 256u
 #define MAP_H 128u
