@@ -155,7 +155,7 @@ ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float 
         blur(map[6], map[2], map[1], w, h, g);
         blur(map[7], map[2], map[5], w, h, g);
         for (p = 0; p < n; p++) {
-            double mx = map[3][p], my = map[4][p];
+            double mx = (double)map[3][p], my = (double)map[4][p];
             double vx = (double)map[0][p] - mx * mx, vy = (double)map[1][p] - my * my, cxy = (double)map[5][p] - mx * my;
             if (!compared(ref, coverage_min, p))
                 continue;

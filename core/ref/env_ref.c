@@ -273,10 +273,10 @@ static void shade_task(void *arg, size_t task, unsigned worker)
         double n[3], v[3];
         int c;
         for (c = 0; c < 3; c++)
-            n[c] = j->normal[3 * i + (size_t)c], v[c] = j->view[3 * i + (size_t)c];
+            n[c] = (double)j->normal[3 * i + (size_t)c], v[c] = (double)j->view[3 * i + (size_t)c];
         ltc__ref_env_diffuse(j->env, n, &j->diffuse[3 * i]);
         for (r = 0; r < j->n_rough; r++)
-            ltc__ref_env_specular(j->env, n, v, j->roughness[r], j->samples,
+            ltc__ref_env_specular(j->env, n, v, (double)j->roughness[r], j->samples,
                                   j->seed ^ ((uint64_t)i * 0x100000001B3ull + r + 1u) * 0x9E3779B97F4A7C15ull,
                                   &j->specular[(i * j->n_rough + r) * 3u]);
     }

@@ -199,10 +199,14 @@ static void t_workers(void)
         static const unsigned counts[] = {1, 2, 8};
         int i;
         for (i = 0; i < 3; i++) {
-            ltc_pthread_pool *pool;
+            ltc_pthread_pool *pool = NULL;
             void *pm = malloc(ltc_pthread_pool_bytes(counts[i]));
             ltc_port port;
-            CHECK(pm && ltc_pthread_pool_start(&pool, counts[i], pm, ltc_pthread_pool_bytes(counts[i]), &err) == LTC_OK);
+            if (!pm || ltc_pthread_pool_start(&pool, counts[i], pm, ltc_pthread_pool_bytes(counts[i]), &err) != LTC_OK) {
+                CHECK_MSG(0, "no pthread pool of %u workers", counts[i]);
+                free(pm);
+                return;
+            }
             ltc_pthread_pool_port(pool, &port);
             ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
             CHECK_MSG(render(&f, &cfg, &port, &s, &f.out, &err) == LTC_OK, "%s", err.message);
