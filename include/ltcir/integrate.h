@@ -33,12 +33,9 @@
  *                       Jacobian J at m' gives
  *                           |Phi| = |E| - (|E| - |mu|/pi) |J|_F^2 / 2,  clamped to [0, |E|],
  *                           |J|_F^2 = (|M|_F^2 - |M^T W|^2/|W|^2) |mu|^2/|W|^2,   W = M mu,
- *                       exact for orthogonal M (so for diffuse, M = identity). Over roughness 0.1-1 x incidence
- *                       0-80 deg x triangle radius 0.05-0.5 rad (ltcir-bench integrate --approx, 200 triangles
- *                       per cell) the mean p95 relative error of int D L is 2.07 % against 2.78 % for the
- *                       uncorrected m' = mu/|mu| and 6.6 % for the normalised centroid (worst cases 5.3 / 6.2 /
- *                       26 %); for large triangles at roughness 0.1 it is 0.1 % against 1.5-5 %, at roughness
- *                       0.5 slightly above the uncorrected one. docs/integrate.md has the table.
+ *                       exact for orthogonal M (so for diffuse, M = identity). Its error against quadrature,
+ *                       and against the uncorrected m' and the normalised centroid, is measured in
+ *                       docs/integrate.md (ltcir-bench integrate --approx).
  *
  * Accuracy (float, measured by tests/integrate against double-precision adaptive quadrature): clipped
  * cosine, tau11 and the constant LTC integral within max(1e-7 absolute, 1e-5 relative) on random triangles
@@ -119,11 +116,9 @@ typedef enum ltc_gradation_model {
     LTC_GRADATION_AFFINE = 1
 } ltc_gradation_model;
 
-/* The default model: affine. Measured (ltcir-bench integrate --models: a smooth sky with a sun on geodesic light
- * meshes of 320 / 1280 / 5120 triangles), the exact diffuse integral of the affine model is within 0.23 / 0.07 /
- * 0.018 % (mean over normals) of quadrature of the true radiance, the linear model's within 1.4 / 0.31 / 0.078 %
- * (its overshoot inside triangles biases the sum up); the per-triangle fit error is the same for both (RMS 12 / 4.7
- * / 1.3 %). */
+/* The default model: affine, chosen by measurement (ltcir-bench integrate --models; the numbers are in
+ * docs/integrate.md): its exact diffuse integral is closer to quadrature of the true radiance than the linear
+ * model's, whose overshoot inside triangles biases the sum up; the per-triangle fit error is the same. */
 #define LTC_GRADATION_DEFAULT LTC_GRADATION_AFFINE
 
 /* One channel of a gradation light in the frame of its vertices: L(u) = c + g.u (c = 0 for the linear
@@ -178,7 +173,7 @@ typedef struct ltc_lobe_soa {
 /* Many triangles against one lobe (the shading inner loop): e[i] = ltc_integrate_const(lobe, tri i) and,
  * when phi_x, phi_y, phi_z are all non-NULL, the moments' phi (e may then be NULL). Any n (0 is fine), any
  * alignment. LTC_ERR_INVALID_ARG for NULL lobe/tris/outputs or a partial phi triple, LTC_ERR_UNSUPPORTED
- * for a back end that is not built. The results equal those of the scalar back end to a few ulps (FMA). */
+ * for a back end that is not built. The results equal those of the scalar back end bit for bit (no FMA, see above). */
 ltc_status ltc_integrate_batch(ltc_simd_backend backend, const ltc_lobe *lobe, const ltc_tri_soa *tris, size_t n,
                                unsigned flags, float *e, float *phi_x, float *phi_y, float *phi_z, ltc_error *err);
 

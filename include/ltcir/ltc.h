@@ -47,7 +47,7 @@ typedef struct ltc_lobe {
 /* The plain clamped cosine: M = M^-1 = identity, |det| = 1, amplitude 1. */
 void ltc_lobe_identity(ltc_lobe *lobe);
 
-/* From M (row-major). M^-1 is computed by the adjugate in double precision and rounded to float.
+/* From M (row-major). M^-1 is computed in float by the adjugate (cofactors over the determinant).
  * LTC_ERR_INVALID_ARG for NULL lobe/m; LTC_ERR_NOT_FINITE for a NaN/Inf entry or amplitude;
  * LTC_ERR_DEGENERATE when |det M| < 1e-12 * (max |m_ij|)^3 (numerically singular). On failure *lobe is left
  * unchanged. */
