@@ -5,8 +5,8 @@
 
 #include "ltcir/integrate.h"
 #include "simd/kernels.h"
+#include "internal.h"
 
-#define PI_F 3.14159265358979323846f
 
 static int finite3(const float a[3])
 {
@@ -173,7 +173,7 @@ float ltc_sph_polygon_cosine(const float (*v)[3], int n)
     static const float z[3] = {0.0f, 0.0f, 1.0f};
     if (!v || n < 3)
         return 0.0f;
-    return edge_sum(v, n, z) / (2.0f * PI_F);
+    return edge_sum(v, n, z) / (2.0f * LTC__PI_F);
 }
 
 /* tau1 and tau11 are per-item primitives (not the shading loop): they accumulate in double, which keeps the

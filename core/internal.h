@@ -14,4 +14,8 @@ ltc_status ltc__verror(ltc_error *err, ltc_status status, const char *fmt, va_li
 
 #define LTC__UNUSED(x) ((void)(x))
 
+/* pi, once for core: float and double (the double one only where core's double paths use it) */
+#define LTC__PI_F 3.14159265358979323846f
+#define LTC__PI_D 3.14159265358979323846
+
 #endif

@@ -6,6 +6,7 @@
 #include "ltcir/light.h"
 #include "ltcir/texture.h"
 #include "vec.h"
+#include "internal.h"
 
 #define SOUP_ARRAYS 21 /* 9 vertex coordinates, 3 constants, 9 slopes */
 
@@ -272,7 +273,6 @@ void ltc_light_mesh_radiance(const ltc_light_mesh *mesh, const float d[3], float
 
 /* ---- the locator ----------------------------------------------------------------------------------- */
 
-#define LOC_PI 3.14159265358979323846f
 
 static void locator_grid(size_t n, uint32_t *gu, uint32_t *gv)
 {
@@ -309,20 +309,20 @@ static void cap_cells(const ltc_light_mesh *m, size_t i, uint32_t gu, uint32_t g
     lat = asinf(cu[2] > 1.0f ? 1.0f : cu[2] < -1.0f ? -1.0f : cu[2]);
     top = lat + r, bot = lat - r;
     /* row of latitude x: (0.5 - x / pi) gv */
-    *r0 = top >= 0.5f * LOC_PI ? 0 : (long)floorf((0.5f - top / LOC_PI) * (float)gv);
-    *r1 = bot <= -0.5f * LOC_PI ? (long)gv - 1 : (long)floorf((0.5f - bot / LOC_PI) * (float)gv);
+    *r0 = top >= 0.5f * LTC__PI_F ? 0 : (long)floorf((0.5f - top / LTC__PI_F) * (float)gv);
+    *r1 = bot <= -0.5f * LTC__PI_F ? (long)gv - 1 : (long)floorf((0.5f - bot / LTC__PI_F) * (float)gv);
     *r0 = *r0 < 0 ? 0 : *r0;
     *r1 = *r1 > (long)gv - 1 ? (long)gv - 1 : *r1;
-    if (top >= 0.5f * LOC_PI || bot <= -0.5f * LOC_PI || r >= 0.5f * LOC_PI) {
+    if (top >= 0.5f * LTC__PI_F || bot <= -0.5f * LTC__PI_F || r >= 0.5f * LTC__PI_F) {
         *c0 = 0, *c1 = (long)gu - 1;
         return;
     }
     {
-        float s = sinf(r) / cosf(lat), half = s >= 1.0f ? LOC_PI : asinf(s) + margin, u = 0.5f;
+        float s = sinf(r) / cosf(lat), half = s >= 1.0f ? LTC__PI_F : asinf(s) + margin, u = 0.5f;
         long a, b;
         float vv;
         ltc_equirect_uv(cu, &u, &vv);
-        lon = half / (2.0f * LOC_PI); /* the half-width in u */
+        lon = half / (2.0f * LTC__PI_F); /* the half-width in u */
         if (lon >= 0.5f) {
             *c0 = 0, *c1 = (long)gu - 1;
             return;

@@ -7,8 +7,8 @@
 #include "ltcir/light_fit.h"
 #include "ltcir/texture.h"
 #include "vec.h"
+#include "internal.h"
 
-#define FIT_PI 3.14159265358979323846f
 #define FIT_TRI_GRAIN 16u /* triangles per task of the fit's passes */
 #define FIT_ROW_GRAIN 2u  /* pixel rows per task of the export */
 #define FIT_NSUM 17       /* per-triangle sums: 6 of w_k w_l, 9 of m_ch w_k, weight, |m|^2 */
@@ -28,15 +28,15 @@ typedef struct grid {
 static void grid_fill(grid *g)
 {
     uint32_t r, c;
-    float half = sinf(0.5f * FIT_PI / (float)g->rows), dphi = 2.0f * FIT_PI / (float)g->cols;
+    float half = sinf(0.5f * LTC__PI_F / (float)g->rows), dphi = 2.0f * LTC__PI_F / (float)g->cols;
     for (r = 0; r < g->rows; r++) {
-        float el = (0.5f - ((float)r + 0.5f) / (float)g->rows) * FIT_PI;
+        float el = (0.5f - ((float)r + 0.5f) / (float)g->rows) * LTC__PI_F;
         g->se[r] = sinf(el);
         g->ce[r] = cosf(el);
         g->wr[r] = dphi * 2.0f * g->ce[r] * half;
     }
     for (c = 0; c < g->cols; c++) {
-        float phi = (0.5f - ((float)c + 0.5f) / (float)g->cols) * 2.0f * FIT_PI;
+        float phi = (0.5f - ((float)c + 0.5f) / (float)g->cols) * 2.0f * LTC__PI_F;
         g->cp[c] = cosf(phi);
         g->sp[c] = sinf(phi);
     }
@@ -112,8 +112,8 @@ static void raster_setup(tri_raster *tr, const float v[3][3], uint32_t rows, uin
     el_hi = asinf(clampf(zmax + 1e-6f, -1.0f, 1.0f)) + 1e-5f;
     el_lo = asinf(clampf(zmin - 1e-6f, -1.0f, 1.0f)) - 1e-5f;
     {
-        float r0 = floorf((0.5f - el_hi / FIT_PI) * (float)rows - 0.5f) - 1.0f;
-        float r1 = ceilf((0.5f - el_lo / FIT_PI) * (float)rows - 0.5f) + 1.0f;
+        float r0 = floorf((0.5f - el_hi / LTC__PI_F) * (float)rows - 0.5f) - 1.0f;
+        float r1 = ceilf((0.5f - el_lo / LTC__PI_F) * (float)rows - 0.5f) + 1.0f;
         tr->r0 = (int32_t)clampf(r0, 0.0f, (float)rows - 1.0f);
         tr->r1 = (int32_t)clampf(r1, 0.0f, (float)rows - 1.0f);
     }
@@ -124,7 +124,7 @@ static void raster_setup(tri_raster *tr, const float v[3][3], uint32_t rows, uin
      * of its vertices, lifted along its edges (each the short way round); lifting all the way round must come
      * back (else a pole is inside, or rounding says so: all columns). */
     for (k = 0; k < 3; k++)
-        lon[k] = 0.5f - atan2f(u[k][1], u[k][0]) / (2.0f * FIT_PI);
+        lon[k] = 0.5f - atan2f(u[k][1], u[k][0]) / (2.0f * LTC__PI_F);
     {
         float d1 = wrap_half(lon[1] - lon[0]), d2 = wrap_half(lon[2] - lon[1]), d3 = wrap_half(lon[0] - lon[2]);
         float lo = 0.0f, hi = 0.0f, c0, c1;
@@ -1101,7 +1101,7 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         st = ltc_error_set(err, st, "light refine: the start mesh is not closed");
         goto out;
     }
-    R.min_area = ro.min_pixels * 4.0f * FIT_PI / ((float)map->width * (float)map->height);
+    R.min_area = ro.min_pixels * 4.0f * LTC__PI_F / ((float)map->width * (float)map->height);
     fo.warm_start = 0;
     for (;;) {
         uint32_t T, target, q, before;

@@ -2,8 +2,8 @@
 #include <math.h>
 
 #include "ltcir/ltc.h"
+#include "internal.h"
 
-#define LTC__PI_F 3.14159265358979323846f
 
 static int finite9(const float a[9])
 {

@@ -3,8 +3,8 @@
 #include <stdint.h>
 
 #include "ltcir/texture.h"
+#include "internal.h"
 
-#define TEX_PI 3.14159265358979323846f
 
 void ltc_equirect_uv(const float d[3], float *u, float *v)
 {
@@ -15,15 +15,15 @@ void ltc_equirect_uv(const float d[3], float *u, float *v)
     }
     z = d[2] / sqrtf(l2);
     z = z > 1.0f ? 1.0f : z < -1.0f ? -1.0f : z;
-    *u = 0.5f - atan2f(d[1], d[0]) / (2.0f * TEX_PI);
-    *v = 0.5f + asinf(z) / TEX_PI;
+    *u = 0.5f - atan2f(d[1], d[0]) / (2.0f * LTC__PI_F);
+    *v = 0.5f + asinf(z) / LTC__PI_F;
 }
 
 void ltc_equirect_direction(float u, float v, float d[3])
 {
-    float phi = (0.5f - u) * 2.0f * TEX_PI, el;
+    float phi = (0.5f - u) * 2.0f * LTC__PI_F, el;
     v = v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
-    el = (v - 0.5f) * TEX_PI;
+    el = (v - 0.5f) * LTC__PI_F;
     d[0] = cosf(el) * cosf(phi);
     d[1] = cosf(el) * sinf(phi);
     d[2] = sinf(el);
@@ -35,9 +35,9 @@ float ltc_equirect_pixel_solid_angle(uint32_t width, uint32_t height, uint32_t r
     if (width == 0 || height == 0 || row >= height)
         return 0.0f;
     /* elevation of v is (v - 0.5) pi; row i spans v in [1 - (i+1)/H, 1 - i/H] */
-    top = (0.5f - (float)row / (float)height) * TEX_PI;
-    bottom = (0.5f - (float)(row + 1u) / (float)height) * TEX_PI;
-    return 2.0f * TEX_PI / (float)width * (sinf(top) - sinf(bottom));
+    top = (0.5f - (float)row / (float)height) * LTC__PI_F;
+    bottom = (0.5f - (float)(row + 1u) / (float)height) * LTC__PI_F;
+    return 2.0f * LTC__PI_F / (float)width * (sinf(top) - sinf(bottom));
 }
 
 ltc_status ltc_equirect_check_shape(const ltc_image *img, ltc_error *err)

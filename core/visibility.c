@@ -19,10 +19,10 @@
 
 #include "ltcir/scene.h"
 #include "vec.h"
+#include "internal.h"
 
 #define VIS_GRAIN 16u
 #define VIS_MAX_RAYS 64u
-#define VIS_PI 3.14159265358979323846f
 
 /* ---- directions ----------------------------------------------------------------------------------------- */
 

@@ -6,8 +6,8 @@
 #include "env_ref.h"
 #include "ltcir/ggx.h"
 #include "ltcir/texture.h"
+#include "internal.h"
 
-#define ER_PI 3.14159265358979323846
 
 static size_t cost_add(size_t off, size_t count, size_t size)
 {
@@ -71,19 +71,19 @@ ltc_status ltc__ref_env_init(ltc__ref_env *env, const ltc_image *map, ltc_arena 
     }
     env->map = map, env->W = W, env->H = H;
     for (i = 0; i <= H; i++)
-        env->zt[i] = sin((0.5 - (double)i / H) * ER_PI);
+        env->zt[i] = sin((0.5 - (double)i / H) * LTC__PI_D);
     for (i = 0; i < H; i++) {
-        double el = (0.5 - (i + 0.5) / H) * ER_PI;
+        double el = (0.5 - (i + 0.5) / H) * LTC__PI_D;
         env->se[i] = sin(el), env->ce[i] = cos(el);
     }
     for (j = 0; j < W; j++) {
-        double phi = (0.5 - (j + 0.5) / W) * 2.0 * ER_PI;
+        double phi = (0.5 - (j + 0.5) / W) * 2.0 * LTC__PI_D;
         env->cp[j] = cos(phi), env->sp[j] = sin(phi);
     }
     env->cdf[0] = 0.0;
     for (i = 0; i < H; i++) {
         /* (2 pi / W)(sin top - sin bottom), written as 2 cos(centre) sin(half height) */
-        double omega = 2.0 * ER_PI / W * 2.0 * env->ce[i] * sin(0.5 * ER_PI / H);
+        double omega = 2.0 * LTC__PI_D / W * 2.0 * env->ce[i] * sin(0.5 * LTC__PI_D / H);
         for (j = 0; j < W; j++) {
             size_t p = (size_t)i * W + j;
             const float *px = map->data + p * map->channels;
@@ -117,7 +117,7 @@ void ltc__ref_env_diffuse(const ltc__ref_env *env, const double n[3], double rgb
             }
         }
     }
-    rgb[0] = s[0] / ER_PI, rgb[1] = s[1] / ER_PI, rgb[2] = s[2] / ER_PI;
+    rgb[0] = s[0] / LTC__PI_D, rgb[1] = s[1] / LTC__PI_D, rgb[2] = s[2] / LTC__PI_D;
 }
 
 /* ---- sampling ------------------------------------------------------------------------------------- */
@@ -141,8 +141,8 @@ static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + 
 /* the pixel that contains direction d (unit) */
 static size_t pixel_of(const ltc__ref_env *env, const double d[3])
 {
-    double u = 0.5 - atan2(d[1], d[0]) / (2.0 * ER_PI), z = d[2] > 1.0 ? 1.0 : d[2] < -1.0 ? -1.0 : d[2];
-    double v = 0.5 + asin(z) / ER_PI;
+    double u = 0.5 - atan2(d[1], d[0]) / (2.0 * LTC__PI_D), z = d[2] > 1.0 ? 1.0 : d[2] < -1.0 ? -1.0 : d[2];
+    double v = 0.5 + asin(z) / LTC__PI_D;
     long j = (long)floor(u * env->W), i = (long)floor((1.0 - v) * env->H);
     j = j < 0 ? 0 : j >= (long)env->W ? (long)env->W - 1 : j;
     i = i < 0 ? 0 : i >= (long)env->H ? (long)env->H - 1 : i;
@@ -231,7 +231,7 @@ void ltc__ref_env_specular(const ltc__ref_env *env, const double n[3], const dou
         size_t p = cdf_find(env, (q + rng_uniform(&r)) / samples);
         uint32_t pi = (uint32_t)(p / env->W), pj = (uint32_t)(p % env->W);
         double z = env->zt[pi + 1] + (env->zt[pi] - env->zt[pi + 1]) * rng_uniform(&r);
-        double phi = (0.5 - (pj + rng_uniform(&r)) / env->W) * 2.0 * ER_PI, ce = sqrt(1.0 - z * z);
+        double phi = (0.5 - (pj + rng_uniform(&r)) / env->W) * 2.0 * LTC__PI_D, ce = sqrt(1.0 - z * z);
         double l[3], ll[3], f, pb, w;
         const float *px = env->map->data + p * C;
         l[0] = ce * cos(phi), l[1] = ce * sin(phi), l[2] = z;

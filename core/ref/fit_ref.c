@@ -4,8 +4,8 @@
 
 #include "ltcir/ggx.h"
 #include "mapper_ref.h"
+#include "internal.h"
 
-#define PI_D 3.14159265358979323846
 
 uint64_t ltc__splitmix(uint64_t *s)
 {
@@ -73,7 +73,7 @@ double ltc__lobe_D_d(const double minv[9], double det_minv, const double w[3])
     double q = x * x + y * y + z * z;
     if (!(z > 0.0) || !(q > 0.0))
         return 0.0;
-    return det_minv * z / (PI_D * q * q);
+    return det_minv * z / (LTC__PI_D * q * q);
 }
 
 double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4])
@@ -86,7 +86,7 @@ double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4])
     q = ux * ux + uy * uy + uz * uz;
     if (!(uz > 0.0) || !(q > 0.0))
         return 0.0;
-    D = uz / (PI_D * a * b * q * q);
+    D = uz / (LTC__PI_D * a * b * q * q);
     /* dD = D [duz/uz - da/a - db/b - 4 (u.du)/q] */
     k = 4.0 / q;
     /* theta: d(R^T w) = (rz, 0, -rx) */
@@ -157,7 +157,7 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
             u1 = (i + ltc__uniform(&s)) / nx;
             u2 = (j + ltc__uniform(&s)) / ny;
             r = sqrt(u1);
-            phi = 2.0 * PI_D * u2;
+            phi = 2.0 * LTC__PI_D * u2;
             c[0] = r * cos(phi);
             c[1] = r * sin(phi);
             c[2] = sqrt(1.0 - u1 > 0.0 ? 1.0 - u1 : 0.0);
@@ -204,7 +204,7 @@ double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp,
         double w[3], len = map_cosine(M, c, w), D, f, q;
         if (!(len > 0.0))
             continue;
-        D = c[2] / PI_D * det * len * len * len;
+        D = c[2] / LTC__PI_D * det * len * len * len;
         ltc__ggx_lobe_pdf_d(m->alpha, m->v, m->lv, w, &f, &q);
         q = 0.5 * (q + D);
         if (q > 0.0) {

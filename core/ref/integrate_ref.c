@@ -3,8 +3,8 @@
 #include <math.h>
 
 #include "integrate_ref.h"
+#include "internal.h"
 
-#define PI_D 3.14159265358979323846
 
 static double d3(const double a[3], const double b[3])
 {
@@ -82,7 +82,7 @@ double ltc__ref_lobe_eval(const ltc__ref_lobe *l, const double w[3])
     lq = sqrt(d3(q, q));
     if (!(q[2] > 0.0))
         return 0.0;
-    return l->amplitude * fabs(det3(l->minv)) * (q[2] / lq) / (PI_D * lq * lq * lq);
+    return l->amplitude * fabs(det3(l->minv)) * (q[2] / lq) / (LTC__PI_D * lq * lq * lq);
 }
 
 /* ---- adaptive quadrature over a radially projected flat triangle ---- */
@@ -99,7 +99,7 @@ static void gl_nodes(quad_ctx *q)
 {
     int i, j, it;
     for (i = 0; i < GL_N; i++) {
-        double x = cos(PI_D * (i + 0.75) / (GL_N + 0.5)), dp = 1.0;
+        double x = cos(LTC__PI_D * (i + 0.75) / (GL_N + 0.5)), dp = 1.0;
         for (it = 0; it < 100; it++) {
             double p0 = 1.0, p1 = x, dx;
             for (j = 2; j <= GL_N; j++) {
@@ -229,7 +229,7 @@ static double quad_poly(double (*p)[3], int n, ltc__ref_fn f, void *ctx, double 
 static double f_cos(const double u[3], void *ctx)
 {
     (void)ctx;
-    return u[2] > 0.0 ? u[2] / PI_D : 0.0;
+    return u[2] > 0.0 ? u[2] / LTC__PI_D : 0.0;
 }
 
 double ltc__ref_clipped_cosine(const double v[3][3])
@@ -280,8 +280,8 @@ static double f_ltc0(const double u[3], void *ctx)
     lw = sqrt(d3(w, w));
     w[0] /= lw, w[1] /= lw, w[2] /= lw;
     if (c->comp >= 0)
-        return c->l->amplitude * u[2] / PI_D * w[c->comp];
-    return c->l->amplitude * u[2] / PI_D * (c->c + (c->g ? d3(c->g, w) : 0.0));
+        return c->l->amplitude * u[2] / LTC__PI_D * w[c->comp];
+    return c->l->amplitude * u[2] / LTC__PI_D * (c->c + (c->g ? d3(c->g, w) : 0.0));
 }
 
 /* the triangle v mapped through the lobe's M^-1 onto the unit sphere and clipped to the upper hemisphere
@@ -385,7 +385,7 @@ void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int m
     mu[2] += om;
     for (k = 0; k < 3; k++)
         mu[k] /= 3.0;
-    es /= 2.0 * PI_D;
+    es /= 2.0 * LTC__PI_D;
     sgn = es < 0.0 ? -1.0 : 1.0;
     *e = l->amplitude * fabs(es);
     for (k = 0; k < 3; k++)
@@ -413,7 +413,7 @@ void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int m
         mtw[1] = l->m[1] * wh[0] + l->m[4] * wh[1] + l->m[7] * wh[2];
         mtw[2] = l->m[2] * wh[0] + l->m[5] * wh[1] + l->m[8] * wh[2];
         j2 = (mf2 - d3(mtw, mtw)) / mm2;
-        r0 = lm / (PI_D * fabs(es));
+        r0 = lm / (LTC__PI_D * fabs(es));
         rr = 1.0 - (1.0 - r0) * 0.5 * j2;
         rr = rr < 0.0 ? 0.0 : rr > 1.0 ? 1.0 : rr;
         for (k = 0; k < 3; k++)
@@ -429,18 +429,18 @@ void ltc__ref_moments_closed(const ltc__ref_lobe *l, const double v[3][3], int m
         }
         hb += 0.25 * hv / n;
         for (k = 0; k < 3; k++)
-            phi[k] = l->amplitude * w[k] * hb / PI_D;
+            phi[k] = l->amplitude * w[k] * hb / LTC__PI_D;
         return;
     }
     if (mp == LTC__MP_EFULL || mp == LTC__MP_GEO) { /* |phi| = E, or sqrt(E |mu|/pi), along M mu */
-        double mag = mp == LTC__MP_EFULL ? fabs(es) : sqrt(fabs(es) * lm / PI_D);
+        double mag = mp == LTC__MP_EFULL ? fabs(es) : sqrt(fabs(es) * lm / LTC__PI_D);
         for (k = 0; k < 3; k++)
             phi[k] = l->amplitude * mag * w[k] / lw;
         return;
     }
     /* phi = amplitude M mu / (pi |M m'|), m' = (mu or centroid)/|.| */
     for (k = 0; k < 3; k++)
-        phi[k] = l->amplitude * w[k] * lm / (PI_D * lw);
+        phi[k] = l->amplitude * w[k] * lm / (LTC__PI_D * lw);
 }
 
 double ltc__ref_sum_scale(const ltc__ref_lobe *l, const double v[3][3])
@@ -452,5 +452,5 @@ double ltc__ref_sum_scale(const ltc__ref_lobe *l, const double v[3][3])
         x3(p[k], p[(k + 1) % n], c);
         s += atan2(sqrt(d3(c, c)), d3(p[k], p[(k + 1) % n]));
     }
-    return fabs(l->amplitude) * s / (2.0 * PI_D);
+    return fabs(l->amplitude) * s / (2.0 * LTC__PI_D);
 }

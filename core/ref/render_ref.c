@@ -8,8 +8,8 @@
 
 #include "ltcir/ggx.h"
 #include "ltcir/texture.h"
+#include "internal.h"
 
-#define PI_D 3.14159265358979323846
 
 static double d3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -148,7 +148,7 @@ static double angle_between(const double a[3], const double b[3])
     if (d3(a, b) < 0.0) {
         s[0] = a[0] + b[0], s[1] = a[1] + b[1], s[2] = a[2] + b[2];
         l = sqrt(d3(s, s)) * 0.5;
-        return PI_D - 2.0 * asin(l > 1.0 ? 1.0 : l);
+        return LTC__PI_D - 2.0 * asin(l > 1.0 ? 1.0 : l);
     }
     s[0] = a[0] - b[0], s[1] = a[1] - b[1], s[2] = a[2] - b[2];
     l = sqrt(d3(s, s)) * 0.5;
@@ -211,10 +211,10 @@ int ltc__ref_sph_tri_sample(const double a[3], const double b[3], const double c
     be = angle_between(nbc, mnab);
     ga = angle_between(nca, mnbc);
     api = al + be + ga;
-    if (!(api > PI_D))
+    if (!(api > LTC__PI_D))
         return 0;
     /* Arvo: the sub-triangle a b' c' of area u1 * area fixes c' on the arc a..c */
-    appi = PI_D + u1 * (api - PI_D);
+    appi = LTC__PI_D + u1 * (api - LTC__PI_D);
     ca = cos(al), sa = sin(al);
     sphi = sin(appi) * ca - cos(appi) * sa;
     cphi = cos(appi) * ca + sin(appi) * sa;
@@ -461,14 +461,14 @@ size_t ltc__ref_equirect_source_bytes(uint32_t width, uint32_t height)
 }
 
 /* elevation sin of the top of row i of h rows */
-static double row_top_z(uint32_t h, uint32_t i) { return sin((0.5 - (double)i / (double)h) * PI_D); }
+static double row_top_z(uint32_t h, uint32_t i) { return sin((0.5 - (double)i / (double)h) * LTC__PI_D); }
 
 void ltc__ref_equirect_pixel(uint32_t width, uint32_t height, const double w[3], uint32_t *row, uint32_t *col)
 {
     double l = sqrt(d3(w, w)), z = l > 0.0 ? w[2] / l : 0.0, u, v, x, y;
     z = z > 1.0 ? 1.0 : z < -1.0 ? -1.0 : z;
-    u = 0.5 - atan2(w[1], w[0]) / (2.0 * PI_D);
-    v = 0.5 + asin(z) / PI_D;
+    u = 0.5 - atan2(w[1], w[0]) / (2.0 * LTC__PI_D);
+    v = 0.5 + asin(z) / LTC__PI_D;
     x = floor(u * (double)width);
     y = floor((1.0 - v) * (double)height);
     x = x < 0.0 ? 0.0 : x;
@@ -516,7 +516,7 @@ ltc_status ltc__ref_equirect_source_init(ltc__ref_equirect_source *es, const ltc
     }
     /* pass 1: luminances into col_cdf[.. + 1 + j], the mean luminance over the sphere */
     for (i = 0; i < H; i++) {
-        double *c = es->col_cdf + (size_t)i * w1, om = 2.0 * PI_D / (double)W * (row_top_z(H, i) - row_top_z(H, i + 1u));
+        double *c = es->col_cdf + (size_t)i * w1, om = 2.0 * LTC__PI_D / (double)W * (row_top_z(H, i) - row_top_z(H, i + 1u));
         es->pixel_solid_angle[i] = om;
         for (j = 0; j < W; j++) {
             const float *px = img->data + ((size_t)i * W + j) * img->channels;
@@ -534,7 +534,7 @@ ltc_status ltc__ref_equirect_source_init(ltc__ref_equirect_source *es, const ltc
             total_y += om * c[1 + j];
         }
     }
-    fl = floor_rel * total_y / (4.0 * PI_D);
+    fl = floor_rel * total_y / (4.0 * LTC__PI_D);
     /* pass 2: per row the conditional CDF over columns, the row weight (sum of weights x solid angle) */
     for (i = 0; i < H; i++) {
         double *c = es->col_cdf + (size_t)i * w1, s = 0.0;
@@ -598,7 +598,7 @@ static double map_sample(const void *self, double u1, double u2, double w[3], do
     z1 = row_top_z(es->height, (uint32_t)row);
     z0 = row_top_z(es->height, (uint32_t)row + 1u);
     z = z0 + cdf_remap(es->row_cdf, row, u1) * (z1 - z0);
-    phi = (0.5 - ((double)col + cdf_remap(c, col, u2)) / (double)es->width) * 2.0 * PI_D;
+    phi = (0.5 - ((double)col + cdf_remap(c, col, u2)) / (double)es->width) * 2.0 * LTC__PI_D;
     r = sqrt(1.0 - z * z > 0.0 ? 1.0 - z * z : 0.0);
     w[0] = r * cos(phi), w[1] = r * sin(phi), w[2] = z;
     map_radiance(es, (uint32_t)row, (uint32_t)col, w, rgb);
@@ -729,7 +729,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                                  bc[2], (double)mat->roughness, (double)mat->metallic);
         for (ch = 0; ch < 3; ch++) {
             double m = (double)mat->metallic;
-            kd[ch] = (1.0 - m) * bc[ch] / PI_D;
+            kd[ch] = (1.0 - m) * bc[ch] / LTC__PI_D;
             f0[ch] = 0.04 * (1.0 - m) + bc[ch] * m;
             kd_max = kd[ch] > kd_max ? kd[ch] : kd_max;
         }
@@ -776,9 +776,9 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                 pdf[1] = ps;
                 have_l = 1;
             } else { /* cosine */
-                double rr = sqrt(u[0]), phi = 2.0 * PI_D * u[1];
+                double rr = sqrt(u[0]), phi = 2.0 * LTC__PI_D * u[1];
                 l[0] = rr * cos(phi), l[1] = rr * sin(phi), l[2] = sqrt(1.0 - u[0]);
-                ps = l[2] / PI_D;
+                ps = l[2] / LTC__PI_D;
                 pdf[2] = ps;
                 have_l = 1;
             }
@@ -807,7 +807,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             if (s != 1u)
                 pdf[1] = ltc_ggx_pdf_d(alpha, vl, l);
             if (s != 2u)
-                pdf[2] = l[2] / PI_D;
+                pdf[2] = l[2] / LTC__PI_D;
             wt = ltc__ref_mis_weight(opt->heuristic, LTC__REF_STRATEGIES, count, pdf, s);
             if (!(wt > 0.0))
                 continue;

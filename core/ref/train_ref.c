@@ -13,8 +13,8 @@
 #include "ltcir/ggx.h"
 #include "ltcir/mlp.h"
 #include "mapper_ref.h"
+#include "internal.h"
 
-#define PI_D 3.14159265358979323846
 #define MAXW LTC_MLP_MAX_WIDTH
 #define GRAIN 32u /* states per gradient task: 40 tasks for 1280 states (a small serial reduction) */
  /* states per gradient task */
@@ -495,7 +495,7 @@ static void prep_task(void *arg, size_t task, unsigned worker)
         }
         for (i = 0; i < n; i++, k++) {
             double u1 = (i / ny + ltc__uniform(&s)) / nx, u2 = (i % ny + ltc__uniform(&s)) / ny, *l = dir + 3 * k;
-            double rr = sqrt(u1), ph = 2.0 * PI_D * u2;
+            double rr = sqrt(u1), ph = 2.0 * LTC__PI_D * u2;
             l[0] = rr * cos(ph);
             l[1] = rr * sin(ph);
             l[2] = sqrt(1.0 - u1);
@@ -638,7 +638,7 @@ static void grad_task(void *arg, size_t task, unsigned worker)
                 m31 = out[4];
                 {
                     double va[3], al = ltc_ggx_alpha_d(ro), M[9], det = 1.0 / (m11 * m22), den = 0.0, lv;
-                    double phi = 2.0 * PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
+                    double phi = 2.0 * LTC__PI_D * fmod(0.6180339887498949 * (t->epoch + 1) + 0.7548776662466927 * st, 1.0);
                     double cr = cos(phi), sr = sin(phi);
                     va[0] = sin(th);
                     va[1] = 0.0;
@@ -689,7 +689,7 @@ static void grad_task(void *arg, size_t task, unsigned worker)
                         uy = ry / m22;
                         uz = rz - m31 * ux;
                         qq = ux * ux + uy * uy + uz * uz;
-                        D = (uz > 0.0 && qq > 0.0) ? det * uz / (PI_D * qq * qq) : 0.0;
+                        D = (uz > 0.0 && qq > 0.0) ? det * uz / (LTC__PI_D * qq * qq) : 0.0;
                         wq = 0.5 * (pg + D);
                         if (!(wq > 0.0))
                             continue;
