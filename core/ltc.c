@@ -83,13 +83,10 @@ ltc_status ltc_lobe_from_inverse(ltc_lobe *lobe, const float minv[9], float ampl
     return build(lobe, minv, amplitude, 1, err);
 }
 
-ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, float m11, float m22,
-                                float m31, ltc_error *err)
+void ltc_lobe_rs_matrix(float theta_t, float m11, float m22, float m31, float m[9])
 {
-    float c = cosf(theta_t), s = sinf(theta_t), m[9];
-    if (!(theta_t - theta_t == 0.0f))
-        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_lobe_from_params: theta_t not finite");
     /* R = [[c,0,-s],[0,1,0],[s,0,c]], S = [[m11,0,0],[0,m22,0],[m31,0,1]], M = R S */
+    float c = cosf(theta_t), s = sinf(theta_t);
     m[0] = c * m11 - s * m31;
     m[1] = 0.0f;
     m[2] = -s;
@@ -99,6 +96,15 @@ ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, 
     m[6] = s * m11 + c * m31;
     m[7] = 0.0f;
     m[8] = c;
+}
+
+ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, float m11, float m22,
+                                float m31, ltc_error *err)
+{
+    float m[9];
+    if (!(theta_t - theta_t == 0.0f))
+        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_lobe_from_params: theta_t not finite");
+    ltc_lobe_rs_matrix(theta_t, m11, m22, m31, m);
     return build(lobe, m, amplitude, 0, err);
 }
 

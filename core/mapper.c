@@ -1,6 +1,7 @@
 /* core/mapper.c -- the LTC mapper interface over its two back ends (include/ltcir/mapper.h). */
 #include <math.h>
 
+#include "ltcir/ltc.h"
 #include "ltcir/mapper.h"
 #include "mapper_internal.h"
 #include "simd/kernels.h"
@@ -168,14 +169,5 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
 
 void ltc_lobe_params_matrix(const ltc_lobe_params *lobe, float m[9])
 {
-    float c = cosf(lobe->theta_t), s = sinf(lobe->theta_t);
-    m[0] = c * lobe->m11 - s * lobe->m31;
-    m[1] = 0.0f;
-    m[2] = -s;
-    m[3] = 0.0f;
-    m[4] = lobe->m22;
-    m[5] = 0.0f;
-    m[6] = s * lobe->m11 + c * lobe->m31;
-    m[7] = 0.0f;
-    m[8] = c;
+    ltc_lobe_rs_matrix(lobe->theta_t, lobe->m11, lobe->m22, lobe->m31, m);
 }

@@ -56,6 +56,10 @@ ltc_status ltc_lobe_from_matrix(ltc_lobe *lobe, const float m[9], float amplitud
 /* From M^-1 (row-major), as ltc_lobe_from_matrix with the roles swapped. */
 ltc_status ltc_lobe_from_inverse(ltc_lobe *lobe, const float minv[9], float amplitude, ltc_error *err);
 
+/* M = R(theta_t) S of the mapper's parameters (header comment), row-major into m: the one construction the
+ * lobe and the mapper (ltc_lobe_params_matrix) share. */
+void ltc_lobe_rs_matrix(float theta_t, float m11, float m22, float m31, float m[9]);
+
 /* The mapper's parameterisation, M = R(theta_t) * S as in the header comment (theta_t in radians).
  * Fails like ltc_lobe_from_matrix (m11 = 0 or m22 = 0 is LTC_ERR_DEGENERATE). */
 ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, float m11, float m22,
