@@ -131,7 +131,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
     frame_sizes sz;
     ltc_status st;
     uint32_t first;
-    size_t p, np;
+    size_t p;
     int k;
     if (!scene || !camera || !mapper || !light || !cfg || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render: NULL argument");
@@ -199,8 +199,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         ltc_arena_reset(&batch_arena);
         if ((st = ltc_shade_batch(mapper, light, backend, &pts, port, &batch_arena, err)) != LTC_OK)
             break;
-        np = count;
-        for (p = 0; p < np; p++) {
+        for (p = 0; p < count; p++) {
             uint32_t pix = part.pixel[p];
             float *px = out->data + (size_t)pix * 4u, cov = gb.coverage[pix];
             for (k = 0; k < 3; k++)

@@ -213,7 +213,7 @@ int cmd_render(int argc, char **argv)
         printf("reference: %lu rounds per pixel (light, GGX and cosine sampling with MIS) under the %s\n", spp,
                strcmp(source_s, "map") ? "fitted light" : "map itself");
     else if (shadows)
-        printf("visibility: %u bytes per (point, light triangle), %zu bytes for a chunk of %u points\n", 1u,
+        printf("visibility: 1 byte per (point, light triangle), %zu bytes for a chunk of %u points\n",
                (size_t)LTC_RENDER_CHUNK * soup.triangle_count, LTC_RENDER_CHUNK);
     if (tool_arena_init(&work, need) ||
         tool_sheet_init(&sheet, cams.dataset.frame_count, cams.dataset.width, cams.dataset.height))
