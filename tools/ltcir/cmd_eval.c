@@ -36,25 +36,27 @@ static void print_text(const char *name, const frame_result *r)
            r->object.ssim, r->object.psnr_scaled, r->full.psnr, r->full.ssim, r->full.psnr_scaled, r->object.pixels);
 }
 
+/* {"psnr": .., "psnr_srgb": .., "ssim": .., "psnr_scaled": ..} of one pixel set */
+static void print_json_metrics(const ltc_image_metrics *m)
+{
+    printf("{\"psnr\": ");
+    json_number(m->psnr);
+    printf(", \"psnr_srgb\": ");
+    json_number(m->psnr_srgb);
+    printf(", \"ssim\": ");
+    json_number(m->ssim);
+    printf(", \"psnr_scaled\": ");
+    json_number(m->psnr_scaled);
+    printf("}");
+}
+
 static void print_json(const char *name, const frame_result *r, int last)
 {
-    printf("    {\"frame\": \"%s\", \"object_pixels\": %zu, \"object\": {\"psnr\": ", name, r->object.pixels);
-    json_number(r->object.psnr);
-    printf(", \"psnr_srgb\": ");
-    json_number(r->object.psnr_srgb);
-    printf(", \"ssim\": ");
-    json_number(r->object.ssim);
-    printf(", \"psnr_scaled\": ");
-    json_number(r->object.psnr_scaled);
-    printf("}, \"full\": {\"psnr\": ");
-    json_number(r->full.psnr);
-    printf(", \"psnr_srgb\": ");
-    json_number(r->full.psnr_srgb);
-    printf(", \"ssim\": ");
-    json_number(r->full.ssim);
-    printf(", \"psnr_scaled\": ");
-    json_number(r->full.psnr_scaled);
-    printf("}}%s\n", last ? "" : ",");
+    printf("    {\"frame\": \"%s\", \"object_pixels\": %zu, \"object\": ", name, r->object.pixels);
+    print_json_metrics(&r->object);
+    printf(", \"full\": ");
+    print_json_metrics(&r->full);
+    printf("}%s\n", last ? "" : ",");
 }
 
 /* the mean of a metric over frames, skipping frames where it is NaN (no pixel); +inf stays +inf */
