@@ -15,6 +15,7 @@
 #include "ref/integrate_ref.h"
 #include "ref/render_ref.h"
 #include "ltc_test.h"
+#include "ltc_test_lights.h"
 
 #define PI_D 3.14159265358979323846
 #define MEM_SIZE ((size_t)8 << 20)
@@ -24,25 +25,6 @@ static unsigned char *mem_at(size_t offset)
 {
     uintptr_t p = (uintptr_t)mem_raw;
     return (unsigned char *)((p + 63u) & ~(uintptr_t)63u) + offset;
-}
-
-static void const_radiance(void *user, const float d[3], float rgb[3])
-{
-    const float *c = (const float *)user;
-    (void)d;
-    rgb[0] = c[0], rgb[1] = c[1], rgb[2] = c[2];
-}
-
-/* a sky gradient with a warm sun-like bump (the light of tests/shade) */
-static void studio_radiance(void *user, const float d[3], float rgb[3])
-{
-    static const float s[3] = {0.48f, -0.36f, 0.8f};
-    float up = d[2] > 0.0f ? d[2] : 0.0f, c = d[0] * s[0] + d[1] * s[1] + d[2] * s[2];
-    float bump = c > 0.0f ? 4.0f * c * c * c * c * c * c * c * c : 0.0f;
-    (void)user;
-    rgb[0] = 0.15f + 0.6f * up + bump;
-    rgb[1] = 0.18f + 0.7f * up + 0.9f * bump;
-    rgb[2] = 0.25f + 0.9f * up + 0.6f * bump;
 }
 
 /* an icosphere light, its locator and the mesh source in arena a */
