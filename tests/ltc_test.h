@@ -4,6 +4,7 @@
 #define LTC_TEST_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,6 +123,14 @@ static inline const char *ltc_test_data_path(const char *rel)
     return b;
 }
 #endif
+
+/* buf rounded up to a 64-byte boundary (LTC_ARENA_BASE_ALIGN), so arena sizes measured on it are the exact
+ * ones; give buf 63 bytes of slack */
+static inline unsigned char *ltc_test_align64(unsigned char *buf)
+{
+    uintptr_t p = (uintptr_t)buf;
+    return (unsigned char *)((p + 63u) & ~(uintptr_t)63u);
+}
 
 /* Deterministic PRNG for property tests (splitmix64 -> uniform double in [0, 1)). */
 typedef struct ltc_test_rng {

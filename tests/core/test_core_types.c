@@ -14,8 +14,7 @@ static unsigned char mem_raw[(1 << 16) + 64];
 static ltc_arena arena(void)
 {
     ltc_arena a;
-    uintptr_t p = (uintptr_t)mem_raw;
-    ltc_arena_init(&a, (unsigned char *)((p + 63u) & ~(uintptr_t)63u), (size_t)1 << 16);
+    ltc_arena_init(&a, ltc_test_align64(mem_raw), (size_t)1 << 16);
     return a;
 }
 

@@ -13,8 +13,7 @@ static unsigned char mem_raw[(1 << 20) + 64];
 static ltc_arena scratch(void)
 {
     ltc_arena a;
-    uintptr_t p = (uintptr_t)mem_raw;
-    ltc_arena_init(&a, (unsigned char *)((p + 63u) & ~(uintptr_t)63u), (size_t)1 << 20);
+    ltc_arena_init(&a, ltc_test_align64(mem_raw), (size_t)1 << 20);
     return a;
 }
 

@@ -7,11 +7,7 @@
 
 static unsigned char mem_raw[(1 << 20) + 64]; /* fits a Cortex-M board's RAM */
 #define MEM_SIZE ((size_t)1 << 20)
-static unsigned char *mem_aligned(void)
-{
-    uintptr_t p = (uintptr_t)mem_raw;
-    return (unsigned char *)((p + 63u) & ~(uintptr_t)63u);
-}
+static unsigned char *mem_aligned(void) { return ltc_test_align64(mem_raw); }
 
 static void sky(void *user, const float d[3], float rgb[3])
 {
