@@ -9,6 +9,7 @@ add_library(ltcir_core STATIC
   light_fit.c
   texture.c
   render.c
+  invert.c
   shade.c
   simd/dispatch.c
   simd/kernels.c

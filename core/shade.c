@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "ltcir/shade.h"
+#include "shade_internal.h"
 #include "vec.h"
 
 #define SHADE_SCRATCH_ARRAYS 4 /* e, phi x/y/z per triangle */
@@ -33,8 +34,8 @@ static int in01(float x) { return x >= 0.0f && x <= 1.0f; }
  * triangles first (a loop of a constant count, which -O2 vectorises too), then their sums in order. Same
  * operations, same order, same bits. */
 #define ACC_BLOCK 16
-static void accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const float *e, const float *px,
-                       const float *py, const float *pz, float out[3])
+void ltc__shade_accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const float *e, const float *px,
+                           const float *py, const float *pz, float out[3])
 {
     const float *c0 = mesh->constant[0], *c1 = mesh->constant[1], *c2 = mesh->constant[2];
     const float *g0x = mesh->slope[0][0], *g0y = mesh->slope[0][1], *g0z = mesh->slope[0][2];
@@ -145,11 +146,11 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
             tris.v[k] = mesh->vertex[k];
         st = ltc_integrate_batch(backend, &diffuse, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         if (st == LTC_OK) {
-            accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
             st = ltc_integrate_batch(backend, &spec, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         }
         if (st == LTC_OK)
-            accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
+            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
     }
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)

@@ -157,6 +157,27 @@ static void axis_coord(float u, int n, ltc_wrap_mode mode, int *i0, float *f)
     *f = x - (float)*i0;
 }
 
+void ltc_texture_footprint(uint32_t width, uint32_t height, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u,
+                           float v, uint32_t texel[4], float weight[4])
+{
+    int W = (int)width, H = (int)height, x0, y0, xa, xb, ya, yb;
+    float fx, fy;
+    axis_coord(u, W, wrap_s, &x0, &fx);
+    axis_coord(v, H, wrap_t, &y0, &fy);
+    xa = wrap_index(x0, W, wrap_s);
+    xb = wrap_index(x0 + 1, W, wrap_s);
+    ya = wrap_index(y0, H, wrap_t);
+    yb = wrap_index(y0 + 1, H, wrap_t);
+    texel[0] = (uint32_t)ya * width + (uint32_t)xa;
+    texel[1] = (uint32_t)ya * width + (uint32_t)xb;
+    texel[2] = (uint32_t)yb * width + (uint32_t)xa;
+    texel[3] = (uint32_t)yb * width + (uint32_t)xb;
+    weight[0] = (1.0f - fx) * (1.0f - fy);
+    weight[1] = fx * (1.0f - fy);
+    weight[2] = (1.0f - fx) * fy;
+    weight[3] = fx * fy;
+}
+
 void ltc_texture_sample(const ltc_image *img, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u, float v,
                         float out[4])
 {

@@ -49,7 +49,7 @@ else()
 endif()
 
 # Areas with their own CMakeLists.txt (integration kernels, mapper, plugins, fuzz replay, ...).
-foreach(area integrate mapper plugins fuzz light shade ref scene render targets tools)
+foreach(area integrate mapper plugins fuzz light shade ref scene render invert targets tools)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()

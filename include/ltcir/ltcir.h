@@ -28,6 +28,7 @@
 #include "light.h"
 #include "light_fit.h"
 #include "render.h"
+#include "invert.h"
 #include "scene.h"
 #include "shade.h"
 #include "texture.h"

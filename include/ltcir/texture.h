@@ -65,6 +65,14 @@ typedef enum ltc_wrap_mode {
 void ltc_texture_sample(const ltc_image *img, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u, float v,
                         float out[4]);
 
+/* The four texels ltc_texture_sample blends at (u, v) on a width x height texture (indices row * width +
+ * column, row 0 the image's top) and their bilinear weights (summing to 1, up to rounding): the sample is
+ * sum_k weight[k] texel[k] for linear data (ltc_texture_sample lerps in the same order, so its result
+ * equals this sum up to rounding). For optimisers that need the derivative of a sample with respect to
+ * the texels. */
+void ltc_texture_footprint(uint32_t width, uint32_t height, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u,
+                           float v, uint32_t texel[4], float weight[4]);
+
 #ifdef __cplusplus
 }
 #endif

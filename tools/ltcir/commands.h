@@ -14,6 +14,9 @@ int cmd_info(int argc, char **argv);
 /* rendering and evaluation (plugins and core's double paths) */
 int cmd_render(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
+/* inverse rendering */
+int cmd_invert(int argc, char **argv);
+int cmd_relight(int argc, char **argv);
 /* light fitting (plugins and core's double references) */
 int cmd_light_fit(int argc, char **argv);
 /* mapper */

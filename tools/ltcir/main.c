@@ -22,6 +22,9 @@ static const tool_subcommand commands[] = {
     {"render", "render a mesh from a dataset's cameras under a light fitted to an EXR (LTC, or --reference-mc)",
      cmd_render},
     {"eval", "PSNR, SSIM and scale-aligned PSNR of rendered frames against a dataset's", cmd_eval},
+    {"invert", "recover the material (textures) and the light from a dataset's photographs of a mesh", cmd_invert},
+    {"relight", "render an `ltcir invert` result (DIR/result.glb) under another light from a dataset's cameras",
+     cmd_relight},
 #endif
 #ifdef LTC_CLI_HAVE_LIGHT_FIT
     {"light-fit", "fit a gradation light to an equirectangular EXR (--level N | --budget K), with --report", cmd_light_fit},

@@ -1,0 +1,265 @@
+/* ltcir/invert.h -- inverse rendering: recover a mesh's spatially varying glTF metallic-roughness material
+ * (textures in its UV space) and the environment light (per-vertex RGB radiance of an indexed light,
+ * ltcir/light.h) from calibrated HDR photographs of it, under the forward model of ltcir/render.h (LTC
+ * shading, optional self-shadowing, A = coverage compositing).
+ *
+ * The data. Every view's G-buffer (ltcir/scene.h) splits its pixels into object points (coverage > 0: the
+ * pixel is coverage x surface + (1 - coverage) x background) and background pixels (coverage 0: the pixel is
+ * the light itself along the ray through its centre). A pixel whose RGB is not finite is masked (left out and
+ * counted in the plan). The geometry is fixed, so everything that depends on it alone is computed once: the
+ * points' normals, views and uvs, their texels' bilinear footprints, the visibility of every light triangle
+ * from every point (shadows on), and for every background pixel its light triangle and the three weights that
+ * give its radiance from the triangle's vertex radiances.
+ *
+ * The objective (docs/invert.md has the derivation and the measurements behind each default):
+ *     mean over object points of  w_p |pred_p - y_p|^2
+ *   + background_weight x mean over background pixels of  w_p |L(d_p) - y_p|^2
+ *   + light_smoothness x sum over light edges (L_i - L_j)^2 / (s^2 x edges)
+ *   + texture_smoothness x mean over texel neighbours of (a_i - a_j)^2 for every material channel
+ *   + metallic_prior x mean metallic + roughness_prior x mean (roughness - 0.5)^2,
+ * a relative L2 loss on HDR radiance: w_p = 1 / (mean_c y_p + eps)^2 with eps = loss_epsilon x the mean target
+ * of the object points (so a bright sun and a dark floor pixel weigh alike, and the loss does not depend on
+ * the units), s the mean background target. The background term pins the light's absolute scale: the
+ * recovered material needs no rescaling to relight.
+ *
+ * The solver alternates two steps that exploit the model's structure:
+ *   light step   for a fixed material every pixel is linear in the vertex radiances (ltc_light_gradation_basis):
+ *                non-negative least squares per channel (conjugate gradients on the normal equations with an
+ *                active set), over every background pixel, `light_rows` object points drawn at random
+ *                (seeded) and the smoothness term. The first light step sees the background alone.
+ *   material     Adam on the texels (base colour, roughness, metallic), projected to their ranges. For a fixed
+ *                light the surface radiance of a point is (1 - m) b D + (F0 fresnel_a(r) + (1 - F0)
+ *                fresnel_b(r)) S(r) with D (diffuse) independent of the material and S, fresnel_a, fresnel_b
+ *                functions of the roughness alone: after each light step they are tabulated per point at three
+ *                roughness knots around its current roughness (r0 - delta, r0, r0 + delta: closed-form LTC
+ *                integrals of the mapper's lobes) and the steps use the quadratic through them, with each
+ *                texel's roughness kept within its trust region [r0 - delta, r0 + delta]; delta halves from
+ *                `trust_radius` every outer iteration. Gradients: exact for base colour and metallic, the
+ *                derivative of the quadratic model for roughness (it converges to the LTC integral's as delta
+ *                shrinks; tests/invert checks both against finite differences).
+ * An outer iteration is a light step, the tables, then `material_steps` Adam steps; a final light step ends
+ * the run. Every pass over the points runs through the port on a fixed partition and every sum is reduced in
+ * point order: results are bitwise the same for any worker count, and for a given seed.
+ *
+ * Memory: ltc_invert_plan counts what the views see (one G-buffer per view, in a scratch arena of
+ * ltc_invert_plan_bytes); ltc_invert_bytes of that plan is the exact arena of ltc_invert_init and every later
+ * call. Checkpoints: the state (light radiance, texels, Adam moments, step counter) is ltc_invert_state_bytes
+ * long; ltc_invert_state_save / _load write and read it, and a run resumed from a saved state continues to the
+ * same result, bit for bit, as the uninterrupted run.
+ */
+#ifndef LTCIR_INVERT_H
+#define LTCIR_INVERT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "arena.h"
+#include "camera.h"
+#include "image.h"
+#include "light.h"
+#include "mapper.h"
+#include "port.h"
+#include "scene.h"
+#include "simd.h"
+#include "status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* material channels of the texels, in this order */
+#define LTC_INVERT_CHANNELS 5 /* base colour r, g, b, roughness, metallic */
+#define LTC_INVERT_KNOTS 3    /* roughness knots per point */
+#define LTC_INVERT_ROUGHNESS_MIN 0.02f
+/* the largest change of a texel value in one Gauss-Newton step */
+#define LTC_INVERT_MAX_STEP 0.1
+
+/* How the material steps move the texels. */
+typedef enum ltc_invert_optimizer {
+    LTC_INVERT_GAUSS_NEWTON = 0, /* damped Gauss-Newton on the lumped diagonal of J^T W J (the default) */
+    LTC_INVERT_ADAM = 1          /* Adam, its step decaying exponentially to a tenth over the run */
+} ltc_invert_optimizer;
+
+typedef struct ltc_invert_config {
+    uint32_t tex_res;          /* texture width = height, 4..4096 (default 128) */
+    unsigned supersample;      /* coverage rays per pixel axis, 1..16 (default 4) */
+    unsigned shadows;          /* 1: visibility of each light triangle from each point (default 1) */
+    unsigned shadow_rays;      /* 1..64 (default 2) */
+    unsigned outer_iterations; /* light step + tables + material steps, 1..1000 (default 4) */
+    unsigned material_steps;   /* Adam steps per outer iteration, 1..100000 (default 100) */
+    uint32_t light_rows;       /* object points in each light step (default 8192; all when fewer) */
+    unsigned optimizer;        /* ltc_invert_optimizer (default LTC_INVERT_GAUSS_NEWTON) */
+    float damping;             /* Gauss-Newton: the damping, relative to the mean curvature (default 0.1) */
+    float learning_rate;       /* Adam: the step size on the [0, 1] material values (default 0.02) */
+    float trust_radius;        /* the first outer iteration's roughness trust radius (default 0.25) */
+    float loss_epsilon;        /* eps of the relative loss, relative to the mean object target (default 0.1) */
+    float background_weight;   /* (default 1) */
+    float light_smoothness;    /* (default 1e-3) */
+    float texture_smoothness;  /* (default 1e-3) */
+    float roughness_prior;     /* (default 1e-4) */
+    float metallic_prior;      /* (default 1e-3) */
+    uint64_t seed;             /* draws the light step's object points (default 1) */
+} ltc_invert_config;
+
+void ltc_invert_config_init(ltc_invert_config *cfg);
+/* LTC_ERR_INVALID_ARG naming the first field out of range. */
+ltc_status ltc_invert_config_validate(const ltc_invert_config *cfg, ltc_error *err);
+
+/* One photograph: its camera and its RGBA float image (RGB radiance; the alpha is not used: coverage comes from
+ * the mesh). The image must be the camera's size. */
+typedef struct ltc_invert_view {
+    const ltc_camera *camera;
+    const ltc_image *image;
+} ltc_invert_view;
+
+/* What the views see. */
+typedef struct ltc_invert_plan {
+    uint32_t view_count, width, height;
+    uint32_t point_count;        /* object points (coverage > 0, finite RGB) */
+    uint32_t full_points;        /* of those, coverage 1 */
+    uint32_t background_count;   /* background pixels (coverage 0, finite RGB) */
+    uint32_t masked_pixels;      /* pixels left out for a NaN / Inf in their RGB */
+    uint32_t empty_views;        /* views that see no object point */
+    uint32_t light_vertices, light_triangles;
+    size_t locator_bytes;        /* of the light's locator (it depends on the geometry) */
+    size_t visibility_bytes;     /* the visibility table (0 with shadows off) */
+} ltc_invert_plan;
+
+/* Scratch arena bytes of ltc_invert_plan_compute for views of width x height and a light of `triangles`
+ * triangles (exact). */
+size_t ltc_invert_plan_bytes(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers);
+/* Count the points and pixels: one G-buffer per view. All views must have the same size. The light gives the
+ * topology (its radiance is not read). LTC_ERR_INVALID_ARG for a bad configuration or view (its index named: a
+ * NULL or mismatched image, an invalid camera), a mesh without uvs, an invalid light (ltc_light_validate
+ * without the radiance), no object point in any view; LTC_ERR_NOMEM. The scratch arena is rewound. */
+ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
+                                   uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
+                                   const ltc_port *port, ltc_arena *scratch, ltc_error *err);
+
+/* Exact arena bytes of ltc_invert_init and everything after it for this plan (SIZE_MAX on overflow). */
+size_t ltc_invert_bytes(const ltc_invert_plan *plan, const ltc_invert_config *cfg, unsigned workers);
+
+/* Per-step figures, for progress and reports. */
+typedef struct ltc_invert_progress {
+    uint32_t step, total_steps;  /* material steps done, and planned */
+    uint32_t outer;              /* outer iterations done */
+    double loss;                 /* the objective at the last step (data + regularisers) */
+    double data_loss;            /* the object term alone */
+    double psnr;                 /* of the model's prediction on coverage-1 object points, [0, 1] clamped */
+} ltc_invert_progress;
+
+/* The solver's state and its precomputed data (all in the arena of ltc_invert_init). */
+typedef struct ltc_invert {
+    ltc_invert_config cfg;
+    ltc_invert_plan plan;
+    const ltc_scene *scene;
+    const ltc_mapper *mapper;
+    ltc_simd_backend backend;
+    const ltc_port *port;
+    ltc_light *light;            /* the caller's light: its radiance is the unknown, updated in place */
+    ltc_light_mesh soup;         /* the light as the kernels see it */
+    ltc_light_locator locator;
+    float *basis;                /* 12 floats per light triangle: ltc_light_gradation_basis */
+    uint32_t edge_count;
+    uint32_t *edges;             /* 2 vertex indices per light edge */
+    /* object points */
+    float *normal[3], *view[3];
+    float *coverage, *target[3], *weight, *background[3];
+    uint32_t *texel;             /* 4 texel indices per point */
+    float *texel_weight;         /* 4 bilinear weights per point */
+    uint32_t *point_view;        /* the view of each point */
+    uint32_t *full_index;        /* the coverage-1 points, ascending */
+    uint32_t *pt_bg_vertex;      /* 3 light vertices per point: its background (for coverage < 1) */
+    float *pt_bg_weight;         /* their weights */
+    uint8_t *visibility;         /* point_count x light_triangles, or NULL */
+    /* tables of the current light */
+    float *diffuse;              /* 3 per point */
+    float *knot_r;               /* the middle knot of each point */
+    float *knot_delta;           /* its spacing */
+    float *knot_spec;            /* 3 knots x 3 channels per point */
+    float *knot_fresnel;         /* 3 knots x (fresnel_a, fresnel_b) per point */
+    /* background pixels */
+    uint32_t *bg_vertex;         /* 3 light vertices per pixel */
+    float *bg_weight;            /* their 3 weights */
+    float *bg_target;            /* 3 per pixel */
+    float *bg_loss_weight;
+    float *bg_direction;         /* 3 per pixel: the ray through its centre */
+    /* material */
+    float *texels[LTC_INVERT_CHANNELS];   /* tex_res^2 each, row 0 at the image's top (glTF uv (0, 0)) */
+    float *adam_m[LTC_INVERT_CHANNELS], *adam_v[LTC_INVERT_CHANNELS];
+    float *grad[LTC_INVERT_CHANNELS];
+    float *hess[LTC_INVERT_CHANNELS];     /* the lumped Gauss-Newton diagonal of the objective */
+    float *rough0;               /* per texel roughness at this outer iteration's light step (the trust
+                                    region's centre) */
+    float *texel_seen;           /* per texel sum of footprint weights */
+    uint32_t texels_seen;        /* texels with a point in their footprint */
+    float *point_grad;           /* LTC_INVERT_CHANNELS per point (the parallel part of a step) */
+    float *point_hess;           /* LTC_INVERT_CHANNELS per point: diagonal of J^T W J */
+    float *point_loss;           /* per point */
+    /* scratch for the passes and the light step */
+    ltc_arena scratch;
+    double eps, bg_scale;
+    uint32_t step;               /* material steps done */
+    uint32_t light_steps;        /* light steps done (outer iterations started, + 1 after the final one) */
+    int tables_valid;            /* the tables match the light and rough0 */
+    int material_given;          /* ltc_invert_set_material was called: the first light step sees the objects */
+    double background_loss;      /* the background term at the last light step */
+    ltc_invert_progress last;
+} ltc_invert;
+
+/* Build everything the geometry determines (G-buffers again, visibility, footprints, background weights) and
+ * the initial state: base colour 0.5, roughness 0.5, metallic 0, the light's radiance zero. The arena must
+ * hold ltc_invert_bytes(plan); the views, scene, mapper, port and light are borrowed for the object's life.
+ * The plan must come from ltc_invert_plan_compute of the same inputs (checked: LTC_ERR_INVALID_ARG). */
+ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_scene *scene,
+                           const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
+                           const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
+                           const ltc_port *port, ltc_arena *arena, ltc_error *err);
+
+/* Steps of the whole run: outer_iterations x material_steps. */
+uint32_t ltc_invert_total_steps(const ltc_invert_config *cfg);
+/* Run until `until` material steps are done (or the run's end; ltc_invert_total_steps), calling `progress`
+ * (may be NULL) after every material step; a non-zero return from it stops the run after that step (the state
+ * is then consistent and can be saved). When the last step is done the final light step runs. Returns
+ * LTC_OK, or the first failing step's status. */
+typedef int (*ltc_invert_progress_fn)(void *user, const ltc_invert_progress *p);
+ltc_status ltc_invert_run(ltc_invert *inv, uint32_t until, ltc_invert_progress_fn progress, void *user,
+                          ltc_error *err);
+/* The objective at the current state (loss may be NULL) and, in inv->grad, its gradient with respect to every
+ * texel's five channels: what a material step descends (for tests and for callers' own solvers; texels
+ * outside their range are evaluated as they are). Needs a light step done (LTC_ERR_INVALID_ARG before). */
+ltc_status ltc_invert_evaluate(ltc_invert *inv, double *loss, ltc_error *err);
+/* 1 when every step and the final light step are done. */
+int ltc_invert_done(const ltc_invert *inv);
+
+/* The recovered material as images of tex_res x tex_res (allocated by the caller with ltc_image_alloc):
+ * base colour RGB (linear, encoding LTC_IMAGE_LINEAR) and metallic-roughness as glTF stores it (R = 1, G =
+ * roughness, B = metallic). Either may be NULL. */
+ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc_image *metallic_roughness,
+                               ltc_error *err);
+
+/* A first estimate of the light as an equirectangular RGBA map (caller-allocated, 2:1): each texel that a
+ * background pixel's centre ray falls in gets the mean of those pixels, every other texel the fallback's
+ * value (an equirectangular image of the same size, e.g. a light recovered at a coarse level and rendered with
+ * ltc_light_to_equirect; NULL: 0). A = 1. *observed (may be NULL): the texels the background saw. For the
+ * edge-aware refinement of a light topology (ltc_light_fit_adaptive) before a second inversion. */
+ltc_status ltc_invert_observed_map(const ltc_invert *inv, const ltc_image *fallback, ltc_image *map,
+                                   uint32_t *observed, ltc_error *err);
+
+/* Start from a given material instead of the defaults (tex_res x tex_res images laid out as
+ * ltc_invert_textures writes them: base colour linear RGB, metallic-roughness G and B; values in [0, 1]);
+ * the first light step then uses the object points too. Only before the first step (LTC_ERR_INVALID_ARG). */
+ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color, const ltc_image *metallic_roughness,
+                                   ltc_error *err);
+
+/* Checkpoints: the state in a portable little-endian byte layout with a header (magic, version, the plan's
+ * counts and the configuration, so a state is refused by a different problem) and a checksum. */
+size_t ltc_invert_state_bytes(const ltc_invert *inv);
+ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, ltc_error *err);
+/* LTC_ERR_FORMAT for a corrupt or truncated state or one of another problem (the message says which). */
+ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size, ltc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LTCIR_INVERT_H */

@@ -1,0 +1,12 @@
+# Inverse rendering (core/invert.c) on a procedural scene the LTC renderer photographs.
+# Not on bare-metal targets: a problem needs tens of megabytes.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  return()
+endif()
+set(_cases recovers gradient roughness_model workers resume bad_input)
+if(LTC_HAVE_PTHREAD_PORT)
+  ltc_add_test_cases(test_invert AREA invert SOURCES test_invert.c CASES ${_cases}
+    LIBS ltcir_port_serial ltcir_port_pthread DEFS LTC_TEST_HAVE_PTHREAD=1)
+else()
+  ltc_add_test_cases(test_invert AREA invert SOURCES test_invert.c CASES ${_cases} LIBS ltcir_port_serial)
+endif()

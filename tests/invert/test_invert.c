@@ -1,0 +1,557 @@
+/* tests/invert/test_invert.c -- inverse rendering on a procedural scene whose photographs the LTC renderer made:
+ * the material and light come back, the gradient is the objective's (finite differences), memory is exact,
+ * results are bitwise the same for any worker count and after a resume, bad input is refused or counted. */
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "ltcir/invert.h"
+#include "ltcir/port_serial.h"
+#include "ltcir/render.h"
+#include "ltcir/shade.h"
+#ifdef LTC_TEST_HAVE_PTHREAD
+#  include "ltcir/port_pthread.h"
+#endif
+#include "ltc_test.h"
+
+#define SIZE 40u   /* views SIZE x SIZE */
+#define VIEWS 12u
+#define TEX 8u     /* texture resolution: 2 x 2 tiles of 4 x 4 texels */
+#define LEVEL 1u   /* light: 80 triangles */
+#define MEM ((size_t)64 << 20)
+
+static unsigned char *arena_mem(size_t bytes)
+{
+    unsigned char *p = (unsigned char *)malloc(bytes + 64); /* freed at exit */
+    if (!p)
+        exit(2);
+    return ltc_test_align64(p);
+}
+
+static void sky(void *user, const float d[3], float rgb[3])
+{
+    float up = d[2] > 0.0f ? d[2] : 0.0f, s = 0.6f * d[0] + 0.8f * d[2];
+    (void)user;
+    rgb[0] = 0.2f + up + (s > 0.8f ? 3.0f : 0.0f);
+    rgb[1] = 0.25f + 0.8f * up + (s > 0.8f ? 2.5f : 0.0f);
+    rgb[2] = 0.3f + 0.5f * up;
+}
+
+/* the tiles: base colour, roughness, metallic of tile (u >= 0.5) + 2 (v >= 0.5) */
+static const float tile_base[4][3] = {{0.8f, 0.15f, 0.1f}, {0.1f, 0.55f, 0.2f}, {0.85f, 0.75f, 0.45f}, {0.15f, 0.25f, 0.7f}};
+static const float tile_rough[4] = {0.3f, 0.6f, 0.35f, 0.5f};
+static const float tile_metal[4] = {0.0f, 0.0f, 1.0f, 0.0f};
+
+static int tile_of(uint32_t texel)
+{
+    uint32_t x = texel % TEX, y = texel / TEX;
+    return (x >= TEX / 2) + 2 * (y >= TEX / 2);
+}
+
+typedef struct fixture {
+    ltc_mesh mesh;
+    ltc_scene scene;
+    ltc_mapper mapper;
+    ltc_light truth;
+    ltc_camera cams[VIEWS];
+    ltc_image images[VIEWS];
+    ltc_invert_view views[VIEWS];
+    ltc_arena arena;
+} fixture;
+
+/* a UV sphere of radius 1 with the tiled material as two TEX x TEX textures (linear data) */
+static void make_sphere(fixture *fx, uint32_t rings, uint32_t segments)
+{
+    ltc_mesh *m = &fx->mesh;
+    uint32_t i, j, nv = (rings + 1) * (segments + 1), ni = rings * segments * 6, k = 0;
+    ltc_material *mat;
+    ltc_error err;
+    CHECK(ltc_mesh_alloc(m, &fx->arena, nv, ni, 1, 1, 2, 1, 1, &err) == LTC_OK);
+    for (i = 0; i <= rings; i++)
+        for (j = 0; j <= segments; j++) {
+            double th = 3.141592653589793 * i / rings, ph = 6.283185307179586 * j / segments;
+            float *p = &m->positions[3 * (i * (segments + 1) + j)];
+            p[0] = (float)(sin(th) * cos(ph)), p[1] = (float)(sin(th) * sin(ph)), p[2] = (float)cos(th);
+            memcpy(&m->normals[3 * (i * (segments + 1) + j)], p, 3 * sizeof(float));
+            m->uvs[2 * (i * (segments + 1) + j)] = (float)j / segments;
+            m->uvs[2 * (i * (segments + 1) + j) + 1] = (float)i / rings;
+        }
+    for (i = 0; i < rings; i++)
+        for (j = 0; j < segments; j++) {
+            uint32_t a0 = i * (segments + 1) + j, a1 = a0 + 1, b0 = a0 + segments + 1, b1 = b0 + 1;
+            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
+            memcpy(&m->indices[k], t, sizeof t);
+            k += 6;
+        }
+    m->primitives[0].vertex_count = nv;
+    m->primitives[0].index_count = ni;
+    m->primitives[0].material = 0;
+    m->primitives[0].has_normals = m->primitives[0].has_uvs = 1;
+    mat = &m->materials[0];
+    ltc_material_default(mat);
+    mat->base_color_texture.image = 0;
+    mat->metallic_roughness_texture.image = 1;
+    mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_REPEAT;
+    mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_REPEAT;
+    CHECK(ltc_image_alloc(&m->textures[0], &fx->arena, TEX, TEX, 3, &err) == LTC_OK);
+    CHECK(ltc_image_alloc(&m->textures[1], &fx->arena, TEX, TEX, 3, &err) == LTC_OK);
+    for (i = 0; i < TEX * TEX; i++) {
+        int t = tile_of(i);
+        for (k = 0; k < 3; k++)
+            m->textures[0].data[3 * i + k] = tile_base[t][k];
+        m->textures[1].data[3 * i] = 1.0f;
+        m->textures[1].data[3 * i + 1] = tile_rough[t];
+        m->textures[1].data[3 * i + 2] = tile_metal[t];
+    }
+    ltc_mesh_update_bounds(m);
+    CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
+}
+
+/* camera v of VIEWS, 4 units away, looking at the origin, 40 degrees */
+static void make_camera(ltc_camera *cam, unsigned v)
+{
+    double az = 6.283185307179586 * v / VIEWS * 2.0, el = 1.2 * ((double)v / (VIEWS - 1) - 0.5);
+    float f[3], up[3] = {0, 0, 1}, x[3], y[3], l;
+    int k;
+    ltc_error err;
+    f[0] = (float)(cos(el) * cos(az)), f[1] = (float)(cos(el) * sin(az)), f[2] = (float)sin(el);
+    x[0] = up[1] * f[2] - up[2] * f[1], x[1] = up[2] * f[0] - up[0] * f[2], x[2] = up[0] * f[1] - up[1] * f[0];
+    l = sqrtf(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (k = 0; k < 3; k++)
+        x[k] /= l;
+    y[0] = f[1] * x[2] - f[2] * x[1], y[1] = f[2] * x[0] - f[0] * x[2], y[2] = f[0] * x[1] - f[1] * x[0];
+    CHECK(ltc_camera_intrinsics(cam, SIZE, SIZE, 0.6981317f, 0.0f, 0.0f, 0.0f, 0.0f, &err) == LTC_OK);
+    memset(cam->c2w, 0, sizeof cam->c2w);
+    for (k = 0; k < 3; k++) {
+        cam->c2w[4 * k + 0] = x[k];
+        cam->c2w[4 * k + 1] = y[k];
+        cam->c2w[4 * k + 2] = f[k];
+        cam->c2w[4 * k + 3] = 4.0f * f[k];
+    }
+    cam->c2w[15] = 1.0f;
+    CHECK_MSG(ltc_camera_validate(cam, &err) == LTC_OK, "%s", err.message);
+}
+
+/* the scene, the true light and the photographs (the LTC renderer's frames, shadows off) */
+static void make_fixture(fixture *fx)
+{
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_render_config rc;
+    ltc_error err;
+    ltc_arena fa;
+    unsigned v;
+    ltc_error_clear(&err);
+    CHECK(ltc_arena_init(&fx->arena, arena_mem(MEM), MEM) == LTC_OK);
+    make_sphere(fx, 24, 48);
+    CHECK_MSG(ltc_scene_build(&fx->scene, &fx->mesh, &fx->arena, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_mapper_init_mlp(&fx->mapper, NULL, &err) == LTC_OK);
+    CHECK(ltc_light_alloc(&fx->truth, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                          LTC_GRADATION_DEFAULT, &fx->arena, &err) == LTC_OK);
+    CHECK(ltc_light_set_icosphere(&fx->truth, LEVEL, &err) == LTC_OK);
+    CHECK(ltc_light_sample(&fx->truth, sky, NULL, &err) == LTC_OK);
+    CHECK(ltc_light_mesh_alloc(&soup, fx->truth.triangle_count, fx->truth.model, &fx->arena, &err) == LTC_OK);
+    CHECK(ltc_light_to_mesh(&fx->truth, &soup, soup.triangle_count, &err) == LTC_OK);
+    CHECK(ltc_light_locator_build(&loc, &soup, &fx->arena, &err) == LTC_OK);
+    ltc_render_config_init(&rc);
+    rc.shadows = 0;
+    CHECK(ltc_arena_split(&fx->arena, ltc_render_frame_bytes(SIZE, SIZE, soup.triangle_count, 1, &rc), &fa) == LTC_OK);
+    for (v = 0; v < VIEWS; v++) {
+        make_camera(&fx->cams[v], v);
+        CHECK(ltc_image_alloc(&fx->images[v], &fx->arena, SIZE, SIZE, 4, &err) == LTC_OK);
+        ltc_arena_reset(&fa);
+        CHECK_MSG(ltc_render_frame(&fx->scene, &fx->cams[v], &fx->mapper, ltc_simd_best(), &soup, &loc, &rc, NULL, &fa,
+                                   &fx->images[v], NULL, &err) == LTC_OK,
+                  "%s", err.message);
+        fx->views[v].camera = &fx->cams[v];
+        fx->views[v].image = &fx->images[v];
+    }
+}
+
+static void test_config(ltc_invert_config *cfg)
+{
+    ltc_invert_config_init(cfg);
+    cfg->tex_res = TEX;
+    cfg->shadows = 0;
+    cfg->outer_iterations = 4;
+    cfg->material_steps = 100;
+    cfg->learning_rate = 0.03f;
+    cfg->texture_smoothness = 0.0f;
+    cfg->light_smoothness = 1e-5f;
+}
+
+/* an inversion of the fixture with its own light and arena */
+typedef struct solve {
+    ltc_light light;
+    ltc_invert_plan plan;
+    ltc_invert inv;
+    ltc_arena arena;
+    size_t bytes;
+} solve;
+
+static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, const ltc_port *port)
+{
+    ltc_arena scratch;
+    ltc_error err;
+    size_t pb;
+    ltc_error_clear(&err);
+    CHECK(ltc_arena_init(&s->arena, arena_mem(MEM), MEM) == LTC_OK);
+    CHECK(ltc_light_alloc(&s->light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                          LTC_GRADATION_DEFAULT, &s->arena, &err) == LTC_OK);
+    CHECK(ltc_light_set_icosphere(&s->light, LEVEL, &err) == LTC_OK);
+    pb = ltc_invert_plan_bytes(SIZE, SIZE, s->light.triangle_count, ltc_port_workers(port));
+    CHECK(ltc_arena_split(&s->arena, pb, &scratch) == LTC_OK);
+    CHECK_MSG(ltc_invert_plan_compute(&s->plan, &fx->scene, fx->views, VIEWS, &s->light, cfg, port, &scratch, &err) == LTC_OK,
+              "%s", err.message);
+    CHECK_MSG(ltc_arena_high_water(&scratch) == pb, "plan scratch peak %zu, predicted %zu", ltc_arena_high_water(&scratch), pb);
+    s->bytes = ltc_invert_bytes(&s->plan, cfg, ltc_port_workers(port));
+    {
+        ltc_arena_mark m = ltc_arena_save(&s->arena);
+        size_t before = ltc_arena_used(&s->arena);
+        CHECK_MSG(ltc_invert_init(&s->inv, &s->plan, &fx->scene, fx->views, VIEWS, &s->light, &fx->mapper, ltc_simd_best(),
+                                  cfg, port, &s->arena, &err) == LTC_OK,
+                  "%s", err.message);
+        (void)m;
+        s->bytes += before; /* the arena's offset before init */
+    }
+}
+
+static fixture fx;
+static int fx_made;
+static fixture *get_fixture(void)
+{
+    if (!fx_made) {
+        make_fixture(&fx);
+        fx_made = 1;
+    }
+    return &fx;
+}
+
+/* the photographs' frames give a complete plan; the run reaches a close fit and the material comes back */
+static void test_recovers(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_image base, mr;
+    ltc_error err;
+    solve s;
+    uint32_t i, good_base = 0, good_rough = 0, good_metal = 0, seen = 0, close_base = 0;
+    double first_loss = 0.0;
+    test_config(&cfg);
+    solve_init(&s, f, &cfg, NULL);
+    CHECK(s.plan.point_count > 1000 && s.plan.background_count > 4000 && s.plan.masked_pixels == 0 && s.plan.empty_views == 0);
+    CHECK(ltc_invert_run(&s.inv, 1, NULL, NULL, &err) == LTC_OK);
+    first_loss = s.inv.last.loss;
+    CHECK_MSG(ltc_invert_run(&s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_done(&s.inv));
+    CHECK_MSG(s.inv.last.loss < 0.05 * first_loss, "loss %g after the first step %g", s.inv.last.loss, first_loss);
+    CHECK_MSG(s.inv.last.psnr > 38.0, "training PSNR %.2f dB", s.inv.last.psnr);
+    CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
+    CHECK(ltc_image_alloc(&base, &s.arena, TEX, TEX, 3, &err) != LTC_OK || 1); /* the arena is full: use the fixture's */
+    CHECK(ltc_image_alloc(&base, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
+    CHECK(ltc_image_alloc(&mr, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
+    CHECK(ltc_invert_textures(&s.inv, &base, &mr, &err) == LTC_OK);
+    for (i = 0; i < TEX * TEX; i++) {
+        int t = tile_of(i), k, ok = 1;
+        if (!(s.inv.texel_seen[i] > 0.5f))
+            continue;
+        seen++;
+        for (k = 0; k < 3; k++)
+            ok &= fabsf(base.data[3 * i + k] - tile_base[t][k]) < 0.1f;
+        good_base += ok;
+        ok = 1;
+        for (k = 0; k < 3; k++)
+            ok &= fabsf(base.data[3 * i + k] - tile_base[t][k]) < 0.05f;
+        close_base += ok;
+        if (getenv("LTC_TEST_VERBOSE"))
+            fprintf(stderr, "texel %2u tile %d seen %.2f: base %.3f %.3f %.3f (%.3f %.3f %.3f) r %.3f (%.3f) m %.3f (%.3f)\n", i, t,
+                    (double)s.inv.texel_seen[i], (double)base.data[3 * i], (double)base.data[3 * i + 1],
+                    (double)base.data[3 * i + 2], (double)tile_base[t][0], (double)tile_base[t][1], (double)tile_base[t][2],
+                    (double)mr.data[3 * i + 1], (double)tile_rough[t], (double)mr.data[3 * i + 2], (double)tile_metal[t]);
+        good_rough += fabsf(mr.data[3 * i + 1] - tile_rough[t]) < 0.08f;
+        good_metal += fabsf(mr.data[3 * i + 2] - tile_metal[t]) < 0.1f;
+    }
+    CHECK_MSG(seen >= TEX * TEX / 2, "%u texels seen", seen);
+    if (getenv("LTC_TEST_VERBOSE"))
+        for (i = 0; i < s.light.vertex_count; i++)
+            fprintf(stderr, "vertex %2u: %.3f %.3f %.3f (%.3f %.3f %.3f)\n", i, (double)s.light.radiance[3 * i],
+                    (double)s.light.radiance[3 * i + 1], (double)s.light.radiance[3 * i + 2], (double)f->truth.radiance[3 * i],
+                    (double)f->truth.radiance[3 * i + 1], (double)f->truth.radiance[3 * i + 2]);
+    /* some light directions light the object but no background pixel sees them: there light and albedo trade
+     * (the base colour of the red tile comes back 8 % dark under a light 8 % bright there), so the base
+     * colour's tolerance here is wider than on a dataset whose backgrounds see the whole sphere */
+    CHECK_MSG(good_base >= 0.95 * seen && close_base >= 0.6 * seen && good_rough >= 0.9 * seen && good_metal >= 0.85 * seen,
+              "of %u texels: base %u (within 0.1) %u (within 0.05), roughness %u, metallic %u within tolerance", seen,
+              good_base, close_base, good_rough, good_metal);
+}
+
+/* the gradient of ltc_invert_evaluate is the objective's: central differences on texels of every channel */
+static void test_gradient(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    solve s;
+    int k, checked = 0;
+    test_config(&cfg);
+    cfg.texture_smoothness = 1e-2f; /* the regularisers' gradients too */
+    cfg.roughness_prior = 1e-2f;
+    cfg.metallic_prior = 1e-2f;
+    solve_init(&s, f, &cfg, NULL);
+    CHECK(ltc_invert_evaluate(&s.inv, NULL, &err) == LTC_ERR_INVALID_ARG); /* before the first light step */
+    CHECK(ltc_invert_run(&s.inv, 20, NULL, NULL, &err) == LTC_OK);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
+        uint32_t i;
+        for (i = 0; i < TEX * TEX; i += 7) {
+            float x0 = s.inv.texels[k][i], h = 1e-2f, g;
+            double lp, lm, fd, loss;
+            if (!(s.inv.texel_seen[i] > 0.5f) || x0 < h || x0 > 1.0f - h)
+                continue;
+            CHECK(ltc_invert_evaluate(&s.inv, &loss, &err) == LTC_OK);
+            g = s.inv.grad[k][i];
+            s.inv.texels[k][i] = x0 + h;
+            CHECK(ltc_invert_evaluate(&s.inv, &lp, &err) == LTC_OK);
+            s.inv.texels[k][i] = x0 - h;
+            CHECK(ltc_invert_evaluate(&s.inv, &lm, &err) == LTC_OK);
+            s.inv.texels[k][i] = x0;
+            fd = (lp - lm) / (2.0 * (double)h);
+            CHECK_MSG(fabs(fd - (double)g) <= 2e-3 * fabs(fd) + 1e-4 * loss,
+                      "channel %d texel %u: gradient %.6g, central difference %.6g (loss %.6g)", k, i, (double)g, fd, loss);
+            checked++;
+        }
+    }
+    CHECK_MSG(checked >= 10, "%d texels checked", checked);
+}
+
+/* the quadratic roughness model's derivative at its middle knot against central differences of the exact
+ * LTC specular integral (ltc_shade_point's terms) */
+static void test_roughness_model(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    ltc_light_mesh soup;
+    ltc_arena scratch;
+    solve s;
+    size_t p;
+    int checked = 0;
+    test_config(&cfg);
+    cfg.trust_radius = 0.02f;
+    solve_init(&s, f, &cfg, NULL);
+    CHECK(ltc_invert_run(&s.inv, 1, NULL, NULL, &err) == LTC_OK);
+    CHECK(ltc_light_mesh_alloc(&soup, s.light.triangle_count, s.light.model, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_light_to_mesh(&s.light, &soup, soup.triangle_count, &err) == LTC_OK);
+    CHECK(ltc_arena_split(&f->arena, ltc_shade_scratch_bytes(soup.triangle_count), &scratch) == LTC_OK);
+    for (p = 0; p < s.plan.point_count; p += 97) {
+        float n[3], v[3], rgb[3], r = s.inv.knot_r[p], d = s.inv.knot_delta[p], h = 2e-3f;
+        ltc_surface m;
+        ltc_shade_terms tp, tm, t0;
+        int k;
+        for (k = 0; k < 3; k++) {
+            n[k] = s.inv.normal[k][p];
+            v[k] = s.inv.view[k][p];
+            m.base_color[k] = 0.5f;
+        }
+        m.metallic = 0.0f;
+        m.roughness = r;
+        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &t0, &err) == LTC_OK);
+        if (!(t0.specular[0] > 0.02f))
+            continue;
+        m.roughness = r + h;
+        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &tp, &err) == LTC_OK);
+        m.roughness = r - h;
+        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &tm, &err) == LTC_OK);
+        for (k = 0; k < 3; k++) {
+            const float *ks = s.inv.knot_spec + 9 * p;
+            float model = 0.5f * (ks[6 + k] - ks[k]) / d, fd = (tp.specular[k] - tm.specular[k]) / (2.0f * h);
+            CHECK_MSG(fabsf(ks[3 + k] - t0.specular[k]) <= 1e-4f * t0.specular[k] + 1e-6f,
+                      "point %zu: table %.7g, shading %.7g", p, (double)ks[3 + k], (double)t0.specular[k]);
+            /* the quadratic's derivative is a central difference of step delta: to O(delta^2) */
+            CHECK_MSG(fabsf(model - fd) <= 0.02f * fabsf(fd) + 5e-3f * t0.specular[k],
+                      "point %zu channel %d: model derivative %.6g, central difference %.6g (specular %.6g at r %.4f)", p, k,
+                      (double)model, (double)fd, (double)t0.specular[k], (double)r);
+        }
+        checked++;
+    }
+    CHECK_MSG(checked >= 5, "%d points checked", checked);
+}
+
+static void same_state(const solve *a, const solve *b, const char *what)
+{
+    size_t X = (size_t)TEX * TEX;
+    int k;
+    CHECK_MSG(a->inv.step == b->inv.step && a->inv.light_steps == b->inv.light_steps, "%s: counters differ", what);
+    CHECK_MSG(memcmp(a->light.radiance, b->light.radiance, 3u * a->light.vertex_count * sizeof(float)) == 0,
+              "%s: the light differs", what);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        CHECK_MSG(memcmp(a->inv.texels[k], b->inv.texels[k], X * sizeof(float)) == 0, "%s: texels of channel %d differ",
+                  what, k);
+    CHECK_MSG(a->inv.last.loss == b->inv.last.loss, "%s: loss %.17g vs %.17g", what, a->inv.last.loss, b->inv.last.loss);
+}
+
+/* 1 and 2 workers (and the serial port): the same bits */
+static void test_workers(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    solve a, b;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 10;
+    solve_init(&a, f, &cfg, NULL);
+    CHECK(ltc_invert_run(&a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+#ifdef LTC_TEST_HAVE_PTHREAD
+    {
+        ltc_pthread_pool *pool = NULL;
+        void *pm = malloc(ltc_pthread_pool_bytes(3));
+        ltc_port port;
+        if (!pm || ltc_pthread_pool_start(&pool, 3, pm, ltc_pthread_pool_bytes(3), &err) != LTC_OK) {
+            CHECK_MSG(0, "no pthread pool of 3 workers");
+            free(pm);
+            return;
+        }
+        ltc_pthread_pool_port(pool, &port);
+        solve_init(&b, f, &cfg, &port);
+        CHECK(ltc_invert_run(&b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        ltc_pthread_pool_stop(pool);
+        free(pm);
+        same_state(&a, &b, "3 workers");
+    }
+#else
+    {
+        ltc_port port;
+        ltc_port_serial(&port);
+        solve_init(&b, f, &cfg, &port);
+        CHECK(ltc_invert_run(&b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        same_state(&a, &b, "serial port");
+    }
+#endif
+}
+
+static int stop_after(void *user, const ltc_invert_progress *p)
+{
+    return p->step >= *(const uint32_t *)user;
+}
+
+/* stop in the middle of an outer iteration, save, load into a fresh problem, go on: the same bits as one run */
+static void test_resume(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    solve a, b, c;
+    unsigned char *state;
+    size_t n;
+    uint32_t stop = 13;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 10;
+    solve_init(&a, f, &cfg, NULL);
+    CHECK(ltc_invert_run(&a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    solve_init(&b, f, &cfg, NULL);
+    CHECK(ltc_invert_run(&b.inv, UINT32_MAX, stop_after, &stop, &err) == LTC_OK);
+    CHECK(b.inv.step == stop && !ltc_invert_done(&b.inv));
+    n = ltc_invert_state_bytes(&b.inv);
+    state = (unsigned char *)malloc(n);
+    CHECK(state != NULL);
+    CHECK(ltc_invert_state_save(&b.inv, state, n - 1, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_invert_state_save(&b.inv, state, n, &err) == LTC_OK);
+    solve_init(&c, f, &cfg, NULL);
+    /* corrupt, truncated and foreign states are refused */
+    state[n / 2] ^= 1u;
+    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "checksum"));
+    state[n / 2] ^= 1u;
+    CHECK(ltc_invert_state_load(&c.inv, state, n - 8, &err) == LTC_ERR_FORMAT);
+    state[0] = 'X';
+    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "magic"));
+    state[0] = 'L';
+    c.inv.cfg.seed++;
+    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT);
+    c.inv.cfg.seed--;
+    CHECK_MSG(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_run(&c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    same_state(&a, &c, "resumed");
+    free(state);
+}
+
+/* mismatched sizes, no uvs, NaN pixels, cameras that see nothing, bad configuration */
+static void test_bad_input(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_view views[VIEWS];
+    ltc_invert_plan plan;
+    ltc_image small, nan_img;
+    ltc_camera away;
+    ltc_arena scratch;
+    ltc_light light;
+    ltc_error err;
+    ltc_mesh no_uv;
+    ltc_scene sc;
+    unsigned v;
+    test_config(&cfg);
+    memcpy(views, f->views, sizeof views);
+    CHECK(ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                          LTC_GRADATION_DEFAULT, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_light_set_icosphere(&light, LEVEL, &err) == LTC_OK);
+    CHECK(ltc_arena_split(&f->arena, ltc_invert_plan_bytes(SIZE, SIZE, light.triangle_count, 1), &scratch) == LTC_OK);
+    /* an image of another size than its camera */
+    CHECK(ltc_image_alloc(&small, &f->arena, SIZE / 2, SIZE, 4, &err) == LTC_OK);
+    views[3].image = &small;
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "view 3") != NULL, "%s", err.message);
+    /* NaN pixels are masked and counted */
+    CHECK(ltc_image_alloc(&nan_img, &f->arena, SIZE, SIZE, 4, &err) == LTC_OK);
+    memcpy(nan_img.data, f->images[1].data, (size_t)SIZE * SIZE * 4 * sizeof(float));
+    nan_img.data[4 * (SIZE * SIZE / 2 + SIZE / 2)] = NAN; /* the centre: the object */
+    nan_img.data[4 * 1 + 1] = INFINITY;                  /* a corner: the background */
+    views[3].image = f->views[3].image;
+    views[1].image = &nan_img;
+    CHECK_MSG(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK, "%s",
+              err.message);
+    CHECK_MSG(plan.masked_pixels == 2, "%u masked", plan.masked_pixels);
+    /* cameras that do not see the mesh */
+    away = f->cams[0];
+    away.c2w[3] *= 100.0f, away.c2w[7] *= 100.0f, away.c2w[11] *= 100.0f; /* far away, looking away? no: flip it */
+    away.c2w[2] = -f->cams[0].c2w[2], away.c2w[6] = -f->cams[0].c2w[6], away.c2w[10] = -f->cams[0].c2w[10];
+    away.c2w[0] = -f->cams[0].c2w[0], away.c2w[4] = -f->cams[0].c2w[4], away.c2w[8] = -f->cams[0].c2w[8];
+    CHECK(ltc_camera_validate(&away, &err) == LTC_OK);
+    for (v = 0; v < VIEWS; v++) {
+        views[v].camera = &away;
+        views[v].image = f->views[v].image;
+    }
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "no view sees the mesh") != NULL, "%s", err.message);
+    /* a mesh without uvs */
+    no_uv = f->mesh;
+    no_uv.uvs = NULL;
+    no_uv.primitives = NULL;
+    no_uv.primitive_count = 0;
+    CHECK(ltc_scene_build(&sc, &no_uv, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_invert_plan_compute(&plan, &sc, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "texture coordinates") != NULL, "%s", err.message);
+    /* configuration */
+    cfg.tex_res = 2;
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "tex_res") != NULL, "%s", err.message);
+    test_config(&cfg);
+    cfg.learning_rate = NAN;
+    CHECK(ltc_invert_config_validate(&cfg, &err) == LTC_ERR_INVALID_ARG);
+    /* no views */
+    test_config(&cfg);
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, 0, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    /* a too small arena */
+    {
+        ltc_invert inv;
+        ltc_arena tiny;
+        static unsigned char buf[4096];
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
+        CHECK(ltc_arena_init(&tiny, buf, sizeof buf) == LTC_OK);
+        CHECK(ltc_invert_init(&inv, &plan, &f->scene, f->views, VIEWS, &light, &f->mapper, ltc_simd_best(), &cfg, NULL,
+                              &tiny, &err) == LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&tiny) == 0);
+    }
+}
+
+LTC_TEST_MAIN({"recovers", test_recovers}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
+              {"workers", test_workers}, {"resume", test_resume}, {"bad_input", test_bad_input})
