@@ -108,6 +108,57 @@ ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, 
     return build(lobe, m, amplitude, 0, err);
 }
 
+/* d/dt of M = R(theta_t) S = dR S + R dS and of M^-1 = S^-1 R^T = d(S^-1) R^T + S^-1 dR^T, with
+ * S^-1 = [[1/m11, 0, 0], [0, 1/m22, 0], [-m31/m11, 0, 1]] and dR = R'(theta_t) d_theta_t: closed forms, without
+ * the cancellation of -M^-1 dM M^-1 in float for sharp lobes */
+static void rs_tangent(float theta_t, float m11, float m22, float m31, float d_theta_t, float d_m11, float d_m22,
+                       float d_m31, float dm[9], float dminv[9])
+{
+    float c = cosf(theta_t), s = sinf(theta_t), dc = -s * d_theta_t, ds = c * d_theta_t;
+    float a = 1.0f / m11, e = -m31 / m11, da = -d_m11 / (m11 * m11), de = (m31 * d_m11 - m11 * d_m31) / (m11 * m11);
+    int i;
+    for (i = 0; i < 9; i++)
+        dm[i] = dminv[i] = 0.0f;
+    /* M = [[c m11 - s m31, 0, -s], [0, m22, 0], [s m11 + c m31, 0, c]] */
+    dm[0] = dc * m11 + c * d_m11 - ds * m31 - s * d_m31;
+    dm[2] = -ds;
+    dm[4] = d_m22;
+    dm[6] = ds * m11 + s * d_m11 + dc * m31 + c * d_m31;
+    dm[8] = dc;
+    /* M^-1 = [[a c, 0, a s], [0, 1/m22, 0], [e c - s, 0, e s + c]] */
+    dminv[0] = da * c + a * dc;
+    dminv[2] = da * s + a * ds;
+    dminv[4] = -d_m22 / (m22 * m22);
+    dminv[6] = de * c + e * dc - ds;
+    dminv[8] = de * s + e * ds + dc;
+}
+
+ltc_status ltc_lobe_from_params_tangent(ltc_lobe *lobe, ltc_lobe *dlobe, float theta_t, float amplitude, float m11,
+                                        float m22, float m31, float d_theta_t, float d_amplitude, float d_m11,
+                                        float d_m22, float d_m31, ltc_error *err)
+{
+    const float d[5] = {d_theta_t, d_amplitude, d_m11, d_m22, d_m31};
+    ltc_lobe l, dl;
+    ltc_status st;
+    int k;
+    if (!lobe || !dlobe)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_lobe_from_params_tangent: NULL %s", lobe ? "dlobe" : "lobe");
+    for (k = 0; k < 5; k++)
+        if (!(d[k] - d[k] == 0.0f))
+            return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_lobe_from_params_tangent: derivative %d not finite", k);
+    if ((st = ltc_lobe_from_params(&l, theta_t, amplitude, m11, m22, m31, err)) != LTC_OK)
+        return st;
+    rs_tangent(theta_t, m11, m22, m31, d_theta_t, d_m11, d_m22, d_m31, dl.m, dl.minv);
+    /* det M = m11 m22 (det R = 1): d|det M^-1| = -|det M^-1| (d_m11/m11 + d_m22/m22) */
+    dl.det_minv = -l.det_minv * (d_m11 / m11 + d_m22 / m22);
+    dl.amplitude = d_amplitude;
+    if (!finite9(dl.minv) || !finite9(dl.m) || !(dl.det_minv - dl.det_minv == 0.0f))
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "ltc_lobe_from_params_tangent: derivative not finite");
+    *lobe = l;
+    *dlobe = dl;
+    return LTC_OK;
+}
+
 ltc_status ltc_lobe_from_lut(ltc_lobe *lobe, const float packed[4], float amplitude, ltc_error *err)
 {
     float minv[9];

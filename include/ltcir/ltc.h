@@ -65,6 +65,18 @@ void ltc_lobe_rs_matrix(float theta_t, float m11, float m22, float m31, float m[
 ltc_status ltc_lobe_from_params(ltc_lobe *lobe, float theta_t, float amplitude, float m11, float m22,
                                 float m31, ltc_error *err);
 
+/* A lobe and its derivative along one parameter t, for params (theta_t, amplitude, m11, m22, m31) moving at
+ * rates (d_theta_t, ..., d_m31): *lobe is ltc_lobe_from_params's, and *dlobe holds the derivatives of its fields,
+ *     dlobe->m = dM/dt = R'(theta_t) S d_theta_t + R dS,   dlobe->minv = d(S^-1) R^T + S^-1 R'(theta_t)^T d_theta_t
+ *     (= -M^-1 dM M^-1),   dlobe->det_minv = -|det M^-1| (d_m11/m11 + d_m22/m22),   dlobe->amplitude = d_amplitude
+ * (closed forms in float, free of the cancellation of the matrix products). The parameters' derivatives come from the mapper
+ * (ltc_mapper_eval's d_droughness, ltcir/mapper.h). Fails like ltc_lobe_from_params, plus LTC_ERR_INVALID_ARG
+ * for a NULL dlobe and LTC_ERR_NOT_FINITE for a non-finite derivative; on failure neither lobe is written.
+ * Such a tangent lobe is the dlobe of ltc_integrate_moments_tangent (ltcir/integrate.h). */
+ltc_status ltc_lobe_from_params_tangent(ltc_lobe *lobe, ltc_lobe *dlobe, float theta_t, float amplitude, float m11,
+                                        float m22, float m31, float d_theta_t, float d_amplitude, float d_m11,
+                                        float d_m22, float d_m31, ltc_error *err);
+
 /* The classic LUT's packed inverse {a, b, c, d}: M^-1 = [[a,0,c],[0,1,0],[b,0,d]] (row-major). */
 ltc_status ltc_lobe_from_lut(ltc_lobe *lobe, const float packed[4], float amplitude, ltc_error *err);
 
@@ -89,7 +101,9 @@ ltc_status ltc_shading_frame(const float n[3], const float v[3], float frame[9],
 
 /* The lobe expressed in world space: D_world(w) = D(frame * w), i.e. M^-1 -> M^-1 frame, M -> frame^T M
  * (frame orthonormal, as ltc_shading_frame makes it; |det| and amplitude unchanged). Integrate world-space
- * light triangles against the result directly. `out` may be `lobe`. */
+ * light triangles against the result directly. `out` may be `lobe`. The map is linear in (M^-1, M) and leaves
+ * det_minv and amplitude as they are, so it also takes a tangent lobe (the derivatives of a lobe's fields,
+ * ltc_lobe_from_params_tangent) to the world-space lobe's tangent: call it on dlobe with the same frame. */
 void ltc_lobe_to_world(const ltc_lobe *lobe, const float frame[9], ltc_lobe *out);
 
 #ifdef __cplusplus
