@@ -17,7 +17,7 @@ ltc_add_simd_sources(ltcir_core kernels/vec3.c)
 
 # ---- integration kernels: spherical polygons, clipped cosine, axial moments, LTC, gradation --------------
 # target_sources(ltcir_core PRIVATE ...) / ltc_add_simd_sources(ltcir_core kernels/...)
-target_sources(ltcir_core PRIVATE ltc.c integrate.c)
+target_sources(ltcir_core PRIVATE ltc.c integrate.c integrate_tangent.c)
 ltc_add_simd_sources(ltcir_core kernels/integrate.c)
 
 # ---- plugin interface and core data types: mesh, image, camera, plugin registry ----------------------------

@@ -155,6 +155,28 @@ float ltc_gradation_apply(const ltc_gradation *L, const ltc_moments *mom);
 /* ltc_gradation_apply(L, moments of (lobe, v)). */
 float ltc_integrate_gradation(const ltc_lobe *lobe, const float v[3][3], const ltc_gradation *L, unsigned flags);
 
+/* ---- derivatives ------------------------------------------------------------------------------------ */
+
+/* Forward-mode derivative of ltc_integrate_moments along one parameter t of the lobe: `dlobe` holds the
+ * derivatives d/dt of the lobe's minv, m and amplitude (ltc_lobe_from_params_tangent makes them from the
+ * mapper's parameters; ltc_lobe_to_world carries them to world space like the lobe; det_minv is not used: the
+ * integrals of the header comment do not involve it, and minv and m are taken as independent inputs, so a
+ * dlobe need not be consistent with M M^-1 = I). *out gets the moments (e, phi) -- the formulas of
+ * ltc_integrate_moments: T0 = M^-1 T normalised and clipped to the lobe-space horizon, the one-sided rule,
+ * Phi = amplitude |Phi| normalize(M mu) with the Jacobian-corrected |Phi| and its clamp to [0, |E|] -- and
+ * *dout their derivatives d e/dt, d phi/dt. The vertices v do not depend on t.
+ *
+ * It is ltc_integrate_moments' computation on dual numbers (value, derivative), scalar float, one triangle;
+ * *out agrees with ltc_integrate_moments to float rounding (the edge factor theta/sin theta is evaluated
+ * with atan2 instead of the kernels' polynomial; within 1e-5 of the sum's scale, tests/shade). Where the
+ * result is not differentiable -- a vertex of T0 on the horizon (the clipped polygon changes), the one-sided
+ * cut at e = 0, the clamp of |Phi| -- *dout is the derivative of the branch taken (the one-sided zero, the
+ * clamp's bound). A NULL or non-finite input (lobe, dlobe or vertex), a degenerate transformed vertex, or a
+ * non-finite result gives zeros in both, never a NaN. Agreement with central differences and the cost per
+ * triangle: docs/integrate.md, "Derivatives". */
+void ltc_integrate_moments_tangent(const ltc_lobe *lobe, const ltc_lobe *dlobe, const float v[3][3], unsigned flags,
+                                   ltc_moments *out, ltc_moments *dout);
+
 /* ---- batches over structure-of-arrays --------------------------------------------------------------- */
 
 /* Triangles: v[3*k + c][i] is coordinate c (0 x, 1 y, 2 z) of vertex k of triangle i. */
