@@ -83,47 +83,73 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
     return ltc_shade_point_visible(mapper, mesh, backend, n, v, mat, NULL, scratch, rgb, terms, err);
 }
 
+/* rgb_c = (1 - m) base_c diffuse_c + (F0_c fresnel_a + (1 - F0_c) fresnel_b) specular_c */
+static void shade_rgb(const ltc_shade_terms *t, const ltc_surface *mat, float rgb[3])
+{
+    int ch;
+    for (ch = 0; ch < 3; ch++) {
+        float base = mat->base_color[ch];
+        float f0 = 0.04f * (1.0f - mat->metallic) + base * mat->metallic;
+        rgb[ch] = (1.0f - mat->metallic) * base * t->diffuse[ch] +
+                  (f0 * t->fresnel_a + (1.0f - f0) * t->fresnel_b) * t->specular[ch];
+    }
+}
+
+/* The checks every shading entry point makes (`who` names it in the messages), then the shading frame and the
+ * incidence angle. LTC_OK with *above = 0 for a point seen from below its surface (black). */
+static ltc_status point_setup(const char *who, const float n[3], const float v[3], const ltc_surface *mat,
+                              float frame[9], float *theta, int *above, ltc_error *err)
+{
+    float nn[3], vv[3], cosv;
+    *above = 0;
+    if (!ltc__finite3(n) || !ltc__finite3(v) || !ltc__finite3(mat->base_color) || mat->roughness - mat->roughness != 0.0f ||
+        mat->metallic - mat->metallic != 0.0f)
+        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "%s: %s is not finite", who,
+                             !ltc__finite3(n) ? "normal" : !ltc__finite3(v) ? "view" : "material");
+    if (!in01(mat->roughness) || !in01(mat->metallic) || !in01(mat->base_color[0]) || !in01(mat->base_color[1]) ||
+        !in01(mat->base_color[2]))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "%s: material outside [0, 1] (base %g %g %g, roughness %g, metallic %g)", who,
+                             (double)mat->base_color[0], (double)mat->base_color[1], (double)mat->base_color[2],
+                             (double)mat->roughness, (double)mat->metallic);
+    if (!ltc__normalize3(n, nn) || !ltc__normalize3(v, vv))
+        return ltc_error_set(err, LTC_ERR_DEGENERATE, "%s: zero-length %s", who, ltc__normalize3(n, nn) ? "view" : "normal");
+    cosv = ltc__dot3(nn, vv);
+    if (!(cosv > 0.0f)) /* seen from below the surface */
+        return LTC_OK;
+    if (cosv > 1.0f)
+        cosv = 1.0f;
+    *theta = acosf(cosv);
+    *above = 1;
+    return ltc_shading_frame(nn, vv, frame, err);
+}
+
 ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                                    const float n[3], const float v[3], const ltc_surface *mat,
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_shade_terms *terms, ltc_error *err)
 {
-    float nn[3], vv[3], frame[9], cosv;
+    float frame[9], theta;
     float *arr[SHADE_SCRATCH_ARRAYS];
     ltc_lobe diffuse, spec;
     ltc_lobe_params ml;
     ltc_shade_terms t;
     ltc_arena_mark mark;
     ltc_status st = LTC_OK;
-    int k, ch;
+    int k, above;
     if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument");
-    if (!ltc__finite3(n) || !ltc__finite3(v) || !ltc__finite3(mat->base_color) || mat->roughness - mat->roughness != 0.0f ||
-        mat->metallic - mat->metallic != 0.0f)
-        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "shade point: %s is not finite",
-                             !ltc__finite3(n) ? "normal" : !ltc__finite3(v) ? "view" : "material");
-    if (!in01(mat->roughness) || !in01(mat->metallic) || !in01(mat->base_color[0]) || !in01(mat->base_color[1]) ||
-        !in01(mat->base_color[2]))
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
-                             "shade point: material outside [0, 1] (base %g %g %g, roughness %g, metallic %g)",
-                             (double)mat->base_color[0], (double)mat->base_color[1], (double)mat->base_color[2],
-                             (double)mat->roughness, (double)mat->metallic);
-    if (!ltc__normalize3(n, nn) || !ltc__normalize3(v, vv))
-        return ltc_error_set(err, LTC_ERR_DEGENERATE, "shade point: zero-length %s", ltc__normalize3(n, nn) ? "view" : "normal");
+    if ((st = point_setup("shade point", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
+        return st;
     memset(&t, 0, sizeof t);
     rgb[0] = rgb[1] = rgb[2] = 0.0f;
-    cosv = ltc__dot3(nn, vv);
-    if (!(cosv > 0.0f)) { /* seen from below the surface */
+    if (!above) {
         if (terms)
             *terms = t;
         return LTC_OK;
     }
-    if (cosv > 1.0f)
-        cosv = 1.0f;
     /* both lobes expressed in the world frame: the light triangles are integrated as they are */
-    if ((st = ltc_shading_frame(nn, vv, frame, err)) != LTC_OK)
-        return st;
-    if ((st = ltc_mapper_eval(mapper, acosf(cosv), mat->roughness, &ml, NULL, err)) != LTC_OK)
+    if ((st = ltc_mapper_eval(mapper, theta, mat->roughness, &ml, NULL, err)) != LTC_OK)
         return st;
     if ((st = ltc_lobe_from_params(&spec, ml.theta_t, 1.0f, ml.m11, ml.m22, ml.m31, err)) != LTC_OK)
         return st;
@@ -156,15 +182,104 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
         return st;
     t.fresnel_a = ml.fresnel_a;
     t.fresnel_b = ml.fresnel_b;
-    for (ch = 0; ch < 3; ch++) {
-        float base = mat->base_color[ch];
-        float f0 = 0.04f * (1.0f - mat->metallic) + base * mat->metallic;
-        rgb[ch] = (1.0f - mat->metallic) * base * t.diffuse[ch] +
-                  (f0 * ml.fresnel_a + (1.0f - f0) * ml.fresnel_b) * t.specular[ch];
-    }
+    shade_rgb(&t, mat, rgb);
     if (terms)
         *terms = t;
     return LTC_OK;
+}
+
+/* ---- derivatives with respect to the material ------------------------------------------------------- */
+
+/* c e + g.phi of triangle i's radiance in channel ch */
+static float tri_radiance_moments(const ltc_light_mesh *mesh, int ch, size_t i, const ltc_moments *mo)
+{
+    return mesh->constant[ch][i] * mo->e + mesh->slope[ch][0][i] * mo->phi[0] + mesh->slope[ch][1][i] * mo->phi[1] +
+           mesh->slope[ch][2][i] * mo->phi[2];
+}
+
+ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
+                                      const float v[3], const ltc_surface *mat, const uint8_t *visibility,
+                                      ltc_shade_terms *terms, ltc_shade_terms *d_terms, ltc_error *err)
+{
+    float frame[9], theta;
+    ltc_lobe diffuse, spec, dspec;
+    ltc_lobe_params ml, dml;
+    ltc_shade_terms t, dt;
+    ltc_status st;
+    size_t i;
+    int k, ch, above;
+    if (!mapper || !mesh || !n || !v || !mat || !d_terms)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point droughness: NULL argument");
+    if ((st = point_setup("shade point droughness", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
+        return st;
+    memset(&t, 0, sizeof t);
+    memset(&dt, 0, sizeof dt);
+    if (above) {
+        if ((st = ltc_mapper_eval(mapper, theta, mat->roughness, &ml, &dml, err)) != LTC_OK)
+            return st;
+        /* the specular lobe has amplitude 1 (shade.h): only M moves with the roughness */
+        if ((st = ltc_lobe_from_params_tangent(&spec, &dspec, ml.theta_t, 1.0f, ml.m11, ml.m22, ml.m31, dml.theta_t,
+                                               0.0f, dml.m11, dml.m22, dml.m31, err)) != LTC_OK)
+            return st;
+        ltc_lobe_to_world(&spec, frame, &spec);
+        ltc_lobe_to_world(&dspec, frame, &dspec); /* linear: the tangent goes with the same frame */
+        ltc_lobe_identity(&diffuse);
+        ltc_lobe_to_world(&diffuse, frame, &diffuse);
+        /* per triangle, in triangle order and with the weights of accumulate() (so the diffuse sums have
+         * ltc_shade_point_visible's bits) */
+        for (i = 0; i < mesh->triangle_count; i++) {
+            float tri[3][3], w = visibility ? (float)visibility[i] * (1.0f / 255.0f) : 1.0f;
+            ltc_moments md, ms, dms;
+            if (visibility && visibility[i] == 0)
+                continue;
+            for (k = 0; k < 9; k++)
+                tri[k / 3][k % 3] = mesh->vertex[k][i];
+            ltc_integrate_moments(&diffuse, (const float(*)[3])tri, 0u, &md);
+            ltc_integrate_moments_tangent(&spec, &dspec, (const float(*)[3])tri, 0u, &ms, &dms);
+            for (ch = 0; ch < 3; ch++) {
+                float a = tri_radiance_moments(mesh, ch, i, &md), b = tri_radiance_moments(mesh, ch, i, &ms);
+                float db = tri_radiance_moments(mesh, ch, i, &dms);
+                if (visibility)
+                    a *= w, b *= w, db *= w;
+                t.diffuse[ch] += a;
+                t.specular[ch] += b;
+                dt.specular[ch] += db;
+            }
+        }
+        t.fresnel_a = ml.fresnel_a;
+        t.fresnel_b = ml.fresnel_b;
+        dt.fresnel_a = dml.fresnel_a;
+        dt.fresnel_b = dml.fresnel_b;
+    }
+    if (terms)
+        *terms = t;
+    *d_terms = dt;
+    return LTC_OK;
+}
+
+void ltc_shade_rgb_gradient(const ltc_shade_terms *t, const ltc_shade_terms *dt_droughness, const ltc_surface *mat,
+                            float rgb[3], float d_rgb[5][3])
+{
+    const ltc_shade_terms *dt = dt_droughness;
+    float m;
+    int ch, j;
+    if (!t || !dt || !mat || !rgb || !d_rgb)
+        return;
+    m = mat->metallic;
+    shade_rgb(t, mat, rgb);
+    for (ch = 0; ch < 3; ch++) {
+        float b = mat->base_color[ch], f0 = 0.04f * (1.0f - m) + b * m, fab = t->fresnel_a - t->fresnel_b;
+        for (j = 0; j < 3; j++)
+            d_rgb[j][ch] = 0.0f;
+        /* d/d base_ch: (1 - m) D + m (fa - fb) S (F0_ch = 0.04 (1 - m) + base_ch m) */
+        d_rgb[ch][ch] = (1.0f - m) * t->diffuse[ch] + m * fab * t->specular[ch];
+        /* d/d roughness: diffuse does not move; the Fresnel terms and the specular integral do */
+        d_rgb[3][ch] = (1.0f - m) * b * dt->diffuse[ch] +
+                       (f0 * dt->fresnel_a + (1.0f - f0) * dt->fresnel_b) * t->specular[ch] +
+                       (f0 * t->fresnel_a + (1.0f - f0) * t->fresnel_b) * dt->specular[ch];
+        /* d/d metallic: dF0/dm = base - 0.04 */
+        d_rgb[4][ch] = -b * t->diffuse[ch] + (b - 0.04f) * fab * t->specular[ch];
+    }
 }
 
 /* ---- batches ---------------------------------------------------------------------------------------- */

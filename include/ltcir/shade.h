@@ -68,6 +68,41 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_shade_terms *terms, ltc_error *err);
 
+/* ---- derivatives with respect to the material (for an inverse-rendering optimiser) ---------------------
+ *
+ * With the terms fixed, rgb_c is a polynomial in the material: for c, j in {r, g, b},
+ *     d rgb_c / d base_j    = [c = j] ((1 - m) diffuse_c + m (fresnel_a - fresnel_b) specular_c)
+ *     d rgb_c / d metallic  = -base_c diffuse_c + (base_c - 0.04) (fresnel_a - fresnel_b) specular_c
+ * and the roughness moves the terms themselves, through the mapper's lobe and Fresnel terms:
+ *     d rgb_c / d roughness = (1 - m) base_c d diffuse_c + (F0_c d fresnel_a + (1 - F0_c) d fresnel_b) specular_c
+ *                             + (F0_c fresnel_a + (1 - F0_c) fresnel_b) d specular_c
+ * (d = d/d roughness; d diffuse = 0). The derivatives with respect to the light are those of a linear map: rgb
+ * is linear in every triangle's gradation coefficients, and through ltc_light_gradation_basis (ltcir/light.h)
+ * in the vertex radiances. */
+
+/* terms as ltc_shade_point_visible computes them (the same validation, statuses and messages, prefixed "shade
+ * point droughness"; the same visibility weighting: triangle i weighted by visibility[i] / 255 and skipped
+ * when 0, visibility NULL for the unshadowed point) and d_terms = their derivatives with respect to
+ * mat->roughness: d_terms->diffuse = 0, d_terms->specular = d/d roughness of the specular integrals (the mapper's
+ * exact derivatives d lobe params / d roughness, ltc_mapper_eval, carried through ltc_lobe_from_params_tangent
+ * and ltc_integrate_moments_tangent, ltcir/integrate.h), d_terms->fresnel_a/b = the mapper's. At a point seen
+ * from below its surface both are zero. No scratch memory: a scalar loop over the triangles (its cost per
+ * triangle against ltc_shade_point's SIMD batches: docs/integrate.md, "Derivatives"). terms->diffuse has
+ * ltc_shade_point_visible's bits; terms->specular agrees with it to float rounding (the integrals are the scalar
+ * tangent code's, not the batch kernels'). The derivative is that of the formulas: exact where they are smooth,
+ * the branch taken at a light triangle's vertex crossing the lobe's horizon (a kink, not a jump, of the
+ * integral). terms may be NULL. */
+ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
+                                      const float v[3], const ltc_surface *mat, const uint8_t *visibility,
+                                      ltc_shade_terms *terms, ltc_shade_terms *d_terms, ltc_error *err);
+
+/* From a point's terms t and their roughness derivatives dt_droughness (ltc_shade_point_droughness): rgb as
+ * ltc_shade_point computes it from t (the same expression, the same bits) and the Jacobian
+ *     d_rgb[j][c] = d rgb_c / d p_j,   p = (base_r, base_g, base_b, roughness, metallic)
+ * of the formulas above. Pure arithmetic; nothing is written when a pointer is NULL. */
+void ltc_shade_rgb_gradient(const ltc_shade_terms *t, const ltc_shade_terms *dt_droughness, const ltc_surface *mat,
+                            float rgb[3], float d_rgb[5][3]);
+
 /* A batch of points in structure-of-arrays form. */
 typedef struct ltc_shade_points {
     size_t count;
