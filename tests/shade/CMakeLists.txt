@@ -12,3 +12,19 @@ if(LTC_HAVE_PTHREAD_PORT)
 else()
   ltc_add_test_cases(test_shade AREA shade SOURCES test_shade.c CASES ${_cases} LIBS ${_shade_libs} ltcir_port_serial)
 endif()
+
+# Derivatives with respect to the material (core/integrate_tangent.c, ltc_shade_point_droughness). The cases
+# against the double closed forms need core/ref (LTC_CORE_DOUBLE); bare-metal targets run fewer random cases
+# and leave out the shading differences (about 300 shaded points).
+set(_grad_cases moments_tangent_rules rgb_gradient droughness_bad_input)
+set(_grad_defs "")
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(_grad_defs LTC_TEST_SMALL=1)
+else()
+  list(APPEND _grad_cases shade_droughness)
+endif()
+if(LTC_CORE_DOUBLE)
+  list(APPEND _grad_cases lobe_tangent moments_tangent)
+endif()
+ltc_add_test_cases(test_shade_gradient AREA shade SOURCES test_shade_gradient.c CASES ${_grad_cases}
+  LIBS ${_shade_libs} DEFS ${_grad_defs})
