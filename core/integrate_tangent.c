@@ -7,8 +7,9 @@
  * |Phi| and its clamp, Phi = amplitude |Phi| normalize(M mu). Scalar float; two differences from the kernel's
  * arithmetic, both within float rounding of its values: the edge factor l/|a x b| is atan2(|c|, a.b)/|c| (the
  * kernel's degree-9 polynomial agrees to 1.1e-7), and each vertex is normalised with its own division (the
- * kernel shares one among three). The tangents are exact derivatives of these formulas; at a discontinuity
- * (a vertex crossing the horizon, the one-sided cut, the clamp of |Phi|) they are those of the branch taken.
+ * kernel shares one among three). The tangents are exact derivatives of these formulas; where the formulas
+ * switch branch (a vertex crossing the horizon, the one-sided cut, the clamp of |Phi|) they are those of the
+ * branch taken. Cost per triangle against the forward kernels: docs/integrate.md, "Derivatives".
  */
 #include <math.h>
 
@@ -27,77 +28,78 @@ typedef struct dual3 {
     dual x, y, z;
 } dual3;
 
-static dual dn(float v, float d)
+static inline dual dn(float v, float d)
 {
     dual r;
     r.v = v, r.d = d;
     return r;
 }
 
-static dual dn_add(dual a, dual b) { return dn(a.v + b.v, a.d + b.d); }
-static dual dn_sub(dual a, dual b) { return dn(a.v - b.v, a.d - b.d); }
-static dual dn_mul(dual a, dual b) { return dn(a.v * b.v, a.d * b.v + a.v * b.d); }
-static dual dn_scale(dual a, float s) { return dn(a.v * s, a.d * s); }
-static dual dn_abs(dual a) { return a.v < 0.0f ? dn(-a.v, -a.d) : a; }
+static inline dual dn_add(dual a, dual b) { return dn(a.v + b.v, a.d + b.d); }
+static inline dual dn_sub(dual a, dual b) { return dn(a.v - b.v, a.d - b.d); }
+static inline dual dn_mul(dual a, dual b) { return dn(a.v * b.v, a.d * b.v + a.v * b.d); }
+static inline dual dn_scale(dual a, float s) { return dn(a.v * s, a.d * s); }
+static inline dual dn_abs(dual a) { return a.v < 0.0f ? dn(-a.v, -a.d) : a; }
 
-static dual dn_div(dual a, dual b)
+static inline dual dn_div(dual a, dual b)
 {
     float q = a.v / b.v;
     return dn(q, (a.d - q * b.d) / b.v);
 }
 
 /* sqrt of a positive value */
-static dual dn_sqrt(dual a)
+static inline dual dn_sqrt(dual a)
 {
     float s = sqrtf(a.v);
     return dn(s, a.d / (2.0f * s));
 }
 
 /* atan2 of (y, x) not both zero */
-static dual dn_atan2(dual y, dual x)
+static inline dual dn_atan2(dual y, dual x)
 {
     float r2 = x.v * x.v + y.v * y.v;
     return dn(atan2f(y.v, x.v), r2 > 0.0f ? (x.v * y.d - y.v * x.d) / r2 : 0.0f);
 }
 
-static dual3 d3(dual x, dual y, dual z)
+static inline dual3 d3(dual x, dual y, dual z)
 {
     dual3 r;
     r.x = x, r.y = y, r.z = z;
     return r;
 }
 
-static dual3 d3_add(dual3 a, dual3 b) { return d3(dn_add(a.x, b.x), dn_add(a.y, b.y), dn_add(a.z, b.z)); }
-static dual3 d3_sub(dual3 a, dual3 b) { return d3(dn_sub(a.x, b.x), dn_sub(a.y, b.y), dn_sub(a.z, b.z)); }
-static dual3 d3_mul(dual3 a, dual s) { return d3(dn_mul(a.x, s), dn_mul(a.y, s), dn_mul(a.z, s)); }
+static inline dual3 d3_add(dual3 a, dual3 b) { return d3(dn_add(a.x, b.x), dn_add(a.y, b.y), dn_add(a.z, b.z)); }
+static inline dual3 d3_sub(dual3 a, dual3 b) { return d3(dn_sub(a.x, b.x), dn_sub(a.y, b.y), dn_sub(a.z, b.z)); }
+static inline dual3 d3_mul(dual3 a, dual s) { return d3(dn_mul(a.x, s), dn_mul(a.y, s), dn_mul(a.z, s)); }
 
-static dual d3_dot(dual3 a, dual3 b)
+static inline dual d3_dot(dual3 a, dual3 b)
 {
     return dn_add(dn_mul(a.x, b.x), dn_add(dn_mul(a.y, b.y), dn_mul(a.z, b.z)));
 }
 
-static dual3 d3_cross(dual3 a, dual3 b)
+static inline dual3 d3_cross(dual3 a, dual3 b)
 {
     return d3(dn_sub(dn_mul(a.y, b.z), dn_mul(a.z, b.y)), dn_sub(dn_mul(a.z, b.x), dn_mul(a.x, b.z)),
               dn_sub(dn_mul(a.x, b.y), dn_mul(a.y, b.x)));
 }
 
-/* (A + t dA) w for row-major A (transposed: its transpose) */
-static dual3 d3_mat(const float a[9], const float da[9], dual3 w, int transposed)
+/* (A + t dA) w and (A + t dA)^T w for row-major A */
+static inline dual mat_row(const float *a, const float *da, int s, dual3 w)
 {
-    dual3 r;
-    dual *o[3];
-    int i;
-    o[0] = &r.x, o[1] = &r.y, o[2] = &r.z;
-    for (i = 0; i < 3; i++) {
-        int s = transposed ? 3 : 1, j = transposed ? i : 3 * i; /* entries j, j + s, j + 2s of row / column i */
-        dual e0 = dn(a[j], da[j]), e1 = dn(a[j + s], da[j + s]), e2 = dn(a[j + 2 * s], da[j + 2 * s]);
-        *o[i] = dn_add(dn_mul(e0, w.x), dn_add(dn_mul(e1, w.y), dn_mul(e2, w.z)));
-    }
-    return r;
+    return dn_add(dn_mul(dn(a[0], da[0]), w.x), dn_add(dn_mul(dn(a[s], da[s]), w.y), dn_mul(dn(a[2 * s], da[2 * s]), w.z)));
 }
 
-static int finite_n(const float *a, int n)
+static inline dual3 d3_mat(const float a[9], const float da[9], dual3 w)
+{
+    return d3(mat_row(a, da, 1, w), mat_row(a + 3, da + 3, 1, w), mat_row(a + 6, da + 6, 1, w));
+}
+
+static inline dual3 d3_mat_t(const float a[9], const float da[9], dual3 w)
+{
+    return d3(mat_row(a, da, 3, w), mat_row(a + 1, da + 1, 3, w), mat_row(a + 2, da + 2, 3, w));
+}
+
+static inline int finite_n(const float *a, int n)
 {
     int i;
     for (i = 0; i < n; i++)
@@ -219,14 +221,14 @@ static void d_phi(const ltc_lobe *lobe, const ltc_lobe *dlobe, const dual_acc *a
     mu.x = dn_scale(acc->m.x, sgn / 3.0f);
     mu.y = dn_scale(acc->m.y, sgn / 3.0f);
     mu.z = dn_scale(dn_add(dn_scale(acc->om, 2.0f), acc->m.z), sgn / 3.0f);
-    w = d3_mat(lobe->m, dlobe->m, mu, 0);
+    w = d3_mat(lobe->m, dlobe->m, mu);
     lm2 = d3_dot(mu, mu);
     lw2 = d3_dot(w, w);
     if (!(lm2.v > 1e-30f) || !(lw2.v > 1e-30f))
         return;
     inv_lw = dn_div(dn(1.0f, 0.0f), dn_sqrt(lw2));
     inv_lw2 = dn_mul(inv_lw, inv_lw);
-    mtw = d3_mat(lobe->m, dlobe->m, w, 1);
+    mtw = d3_mat_t(lobe->m, dlobe->m, w);
     for (k = 0; k < 9; k++) {
         dual mk = dn(lobe->m[k], dlobe->m[k]);
         mf2 = dn_add(mf2, dn_mul(mk, mk));
@@ -266,7 +268,7 @@ void ltc_integrate_moments_tangent(const ltc_lobe *lobe, const ltc_lobe *dlobe, 
         if (!finite_n(v[k], 3))
             return;
         p = d3(dn(v[k][0], 0.0f), dn(v[k][1], 0.0f), dn(v[k][2], 0.0f));
-        if (!d3_unit(d3_mat(lobe->minv, dlobe->minv, p, 0), &q[k]))
+        if (!d3_unit(d3_mat(lobe->minv, dlobe->minv, p), &q[k]))
             return;
         up[k] = q[k].z.v >= 0.0f;
     }

@@ -168,12 +168,13 @@ float ltc_integrate_gradation(const ltc_lobe *lobe, const float v[3][3], const l
  *
  * It is ltc_integrate_moments' computation on dual numbers (value, derivative), scalar float, one triangle;
  * *out agrees with ltc_integrate_moments to float rounding (the edge factor theta/sin theta is evaluated
- * with atan2 instead of the kernels' polynomial; within 1e-5 of the sum's scale, tests/shade). Where the
- * result is not differentiable -- a vertex of T0 on the horizon (the clipped polygon changes), the one-sided
- * cut at e = 0, the clamp of |Phi| -- *dout is the derivative of the branch taken (the one-sided zero, the
- * clamp's bound). A NULL or non-finite input (lobe, dlobe or vertex), a degenerate transformed vertex, or a
- * non-finite result gives zeros in both, never a NaN. Agreement with central differences and the cost per
- * triangle: docs/integrate.md, "Derivatives". */
+ * with atan2 instead of the kernels' polynomial; measured within 2.2e-7 of the terms' scale, tests/shade).
+ * Where the formulas switch branch, *dout is the derivative of the branch taken: a vertex of T0 crossing the
+ * horizon changes the clipped polygon, but e and mu stay continuously differentiable there (their integrands
+ * vanish on the horizon); the one-sided cut at e = 0 (the zero) and the clamp of |Phi| (its bound) are kinks.
+ * A NULL or non-finite input (lobe, dlobe or vertex), a degenerate transformed vertex, or a non-finite result
+ * gives zeros in both, never a NaN. Agreement with central differences and the cost per triangle:
+ * docs/integrate.md, "Derivatives". */
 void ltc_integrate_moments_tangent(const ltc_lobe *lobe, const ltc_lobe *dlobe, const float v[3][3], unsigned flags,
                                    ltc_moments *out, ltc_moments *dout);
 

@@ -89,9 +89,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
  * from below its surface both are zero. No scratch memory: a scalar loop over the triangles (its cost per
  * triangle against ltc_shade_point's SIMD batches: docs/integrate.md, "Derivatives"). terms->diffuse has
  * ltc_shade_point_visible's bits; terms->specular agrees with it to float rounding (the integrals are the scalar
- * tangent code's, not the batch kernels'). The derivative is that of the formulas: exact where they are smooth,
- * the branch taken at a light triangle's vertex crossing the lobe's horizon (a kink, not a jump, of the
- * integral). terms may be NULL. */
+ * tangent code's, not the batch kernels'). The derivative is that of the formulas, exact to float rounding
+ * (continuous where a light triangle's vertex crosses the lobe's horizon; the branch taken at the clamp of a
+ * triangle's |Phi|, ltcir/integrate.h). terms may be NULL. */
 ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
                                       const float v[3], const ltc_surface *mat, const uint8_t *visibility,
                                       ltc_shade_terms *terms, ltc_shade_terms *d_terms, ltc_error *err);

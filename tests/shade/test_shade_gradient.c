@@ -387,6 +387,30 @@ static void t_moments_tangent_rules(void)
     CHECK_NEAR(dout2.e, dout.e, 1e-7, 1e-5);
     for (j = 0; j < 3; j++)
         CHECK_NEAR(dout2.phi[j], dout.phi[j], 1e-7, 1e-4);
+    /* a vertex crossing the lobe's horizon (theta_t moving): the clipped polygon changes, the derivative stays
+     * continuous (measured: de and dphi change by 1 % between 1e-3 on either side, as they do between 1e-3
+     * and 3e-3 on one side) */
+    {
+        float vc[3][3] = {{1.0f, 0.0f, 0.3f}, {0.3f, 0.5f, 1.0f}, {0.2f, -0.5f, 1.0f}}, tc = -2.0f, t;
+        ltc_lobe lc, dlc;
+        ltc_moments ob, db, oa, da;
+        for (t = -1.5f; t < 1.5f; t += 1e-5f) { /* where vertex 0 leaves the upper side (z0 = 0) */
+            CHECK(ltc_lobe_from_params(&lc, t, 1.0f, 0.3f, 0.4f, 0.1f, NULL) == LTC_OK);
+            if (lc.minv[6] + 0.3f * lc.minv[8] < 0.0f) {
+                tc = t;
+                break;
+            }
+        }
+        CHECK(tc > -1.5f);
+        CHECK(ltc_lobe_from_params_tangent(&lc, &dlc, tc - 1e-3f, 1.0f, 0.3f, 0.4f, 0.1f, 1.0f, 0, 0, 0, 0, NULL) == LTC_OK);
+        ltc_integrate_moments_tangent(&lc, &dlc, (const float(*)[3])vc, 0u, &ob, &db);
+        CHECK(ltc_lobe_from_params_tangent(&lc, &dlc, tc + 1e-3f, 1.0f, 0.3f, 0.4f, 0.1f, 1.0f, 0, 0, 0, 0, NULL) == LTC_OK);
+        ltc_integrate_moments_tangent(&lc, &dlc, (const float(*)[3])vc, 0u, &oa, &da);
+        CHECK(ob.e > 0.1f && db.e < -0.5f);
+        CHECK_NEAR(da.e, db.e, 0.0, 0.02);
+        for (k = 0; k < 3; k++)
+            CHECK_NEAR(da.phi[k], db.phi[k], 1e-3, 0.02);
+    }
     /* a zero-rate tangent: zero derivatives, the moments still there */
     memset(&dlw, 0, sizeof dlw);
     ltc_integrate_moments_tangent(&l, &dlw, (const float(*)[3])v, 0u, &out2, &dout2);
