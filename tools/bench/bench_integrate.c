@@ -10,6 +10,7 @@
 
 #include "bench.h"
 #include "ltcir/integrate.h"
+#include "ltcir/shade.h"
 #include "ltcir/texture.h"
 #include "simd/kernels.h"
 #include "tool_args.h"
@@ -99,8 +100,7 @@ static size_t geosphere(int level, float *v[9], size_t cap)
     return n;
 }
 
-#ifdef LTC_CORE_DOUBLE
-/* ---- --approx: the gradation-specular approximation against quadrature ---- */
+/* splitmix64 -> uniform in [0, 1) */
 static double urand(unsigned long long *s)
 {
     unsigned long long z = (*s += 0x9E3779B97F4A7C15ull);
@@ -110,6 +110,8 @@ static double urand(unsigned long long *s)
     return (double)(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
+#ifdef LTC_CORE_DOUBLE
+/* ---- --approx: the gradation-specular approximation against quadrature ---- */
 static int cmp_d(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -540,6 +542,137 @@ static int rounds_study(int_arg *a, int rounds)
     return 0;
 }
 
+/* ---- --tangent: the forward-mode derivative against the forward integrals, and the shading derivative ---- */
+
+typedef struct tangent_arg {
+    const int_arg *a;
+    ltc_lobe dlobe;
+    ltc_moments *out, *dout;
+} tangent_arg;
+
+static void tangent_once(void *p)
+{
+    tangent_arg *t = (tangent_arg *)p;
+    size_t i;
+    int k;
+    for (i = 0; i < t->a->n; i++) {
+        float v[3][3];
+        for (k = 0; k < 9; k++)
+            v[k / 3][k % 3] = t->a->v[k][i];
+        ltc_integrate_moments_tangent(&t->a->lobe, &t->dlobe, (const float(*)[3])v, 0u, &t->out[i], &t->dout[i]);
+    }
+}
+
+enum { SHADE_POINTS = 64 };
+typedef struct shade_arg {
+    const ltc_mapper *mapper;
+    const ltc_light_mesh *mesh;
+    ltc_arena *scratch;
+    float n[SHADE_POINTS][3], v[SHADE_POINTS][3];
+    ltc_surface m[SHADE_POINTS];
+    int mode; /* 0 ltc_shade_point on the best back end, 1 on scalar, 2 ltc_shade_point_droughness */
+    float sink;
+} shade_arg;
+
+static void shade_once(void *p)
+{
+    shade_arg *s = (shade_arg *)p;
+    int i;
+    for (i = 0; i < SHADE_POINTS; i++) {
+        ltc_shade_terms t, dt;
+        float rgb[3];
+        if (s->mode == 2) {
+            (void)ltc_shade_point_droughness(s->mapper, s->mesh, s->n[i], s->v[i], &s->m[i], NULL, &t, &dt, NULL);
+            s->sink += dt.specular[0];
+        } else {
+            (void)ltc_shade_point(s->mapper, s->mesh, s->mode ? LTC_SIMD_SCALAR : ltc_simd_best(), s->n[i], s->v[i],
+                                  &s->m[i], s->scratch, rgb, &t, NULL);
+            s->sink += rgb[0];
+        }
+    }
+}
+
+static void sky_radiance(void *user, const float d[3], float rgb[3])
+{
+    float up = d[2] > 0.0f ? d[2] : 0.0f;
+    (void)user;
+    rgb[0] = 0.2f + 0.6f * up, rgb[1] = 0.25f + 0.7f * up, rgb[2] = 0.3f + 0.9f * up + 0.2f * d[0];
+}
+
+static int tangent_study(int_arg *a)
+{
+    tangent_arg t;
+    shade_arg *s = (shade_arg *)calloc(1, sizeof(shade_arg));
+    ltc_moments *mom = (ltc_moments *)malloc(sizeof(ltc_moments) * 2 * a->n);
+    ltc_mapper mp;
+    ltc_light_mesh mesh;
+    ltc_arena arena, scratch;
+    unsigned long long seed = 5;
+    size_t need_mesh = ltc_light_mesh_bytes(ltc_icosphere_triangles(3)), need_scratch;
+    unsigned char *mem = (unsigned char *)malloc(need_mesh + ltc_shade_scratch_bytes(ltc_icosphere_triangles(3)) + 128);
+    double fwd_s, fwd_b, tan_s, sh[3];
+    ltc_lobe l;
+    int i, k;
+    if (!s || !mom || !mem) {
+        free(s), free(mom), free(mem);
+        return 1;
+    }
+    t.a = a;
+    t.out = mom, t.dout = mom + a->n;
+    /* the benchmark's lobe (0.6, 0.9, 0.09, 0.1, 0.01) moving along a roughness-like direction */
+    (void)ltc_lobe_from_params_tangent(&l, &t.dlobe, 0.6f, 0.9f, 0.09f, 0.1f, 0.01f, 0.3f, -0.1f, 0.6f, 0.6f, 0.05f, NULL);
+    a->moments = 1, a->lobes = 0;
+    a->backend = LTC_SIMD_SCALAR;
+    fwd_s = cpu_time(run_once, a);
+    a->backend = ltc_simd_best();
+    fwd_b = cpu_time(run_once, a);
+    tan_s = cpu_time(tangent_once, &t);
+    printf("--tangent: thread CPU time per item, best of 5 x 50 ms\n"
+           "LTC moments (e, phi) of the %u triangles of a geodesic sphere (half below the horizon) against one lobe:\n",
+           (unsigned)a->n);
+    printf("  %-44s %9.2f ns/triangle\n", "forward, scalar (ltc_integrate_batch)", 1e9 * fwd_s / (double)a->n);
+    printf("  %-44s %9.2f ns/triangle  (%s)\n", "forward, best SIMD", 1e9 * fwd_b / (double)a->n,
+           ltc_simd_name(ltc_simd_best()));
+    printf("  %-44s %9.2f ns/triangle  %.2fx forward scalar, %.2fx forward %s\n",
+           "tangent, scalar (ltc_integrate_moments_tangent)", 1e9 * tan_s / (double)a->n, tan_s / fwd_s,
+           tan_s / fwd_b, ltc_simd_name(ltc_simd_best()));
+    /* shading: points under an icosphere light, the MLP mapper */
+    if (ltc_mapper_init_mlp(&mp, NULL, NULL) != LTC_OK) {
+        free(s), free(mom), free(mem);
+        return 1;
+    }
+    ltc_arena_init(&arena, mem, need_mesh + 64);
+    if (ltc_light_icosphere(&mesh, 3, LTC_GRADATION_AFFINE, sky_radiance, NULL, &arena, NULL) != LTC_OK) {
+        free(s), free(mom), free(mem);
+        return 1;
+    }
+    need_scratch = ltc_shade_scratch_bytes(mesh.triangle_count);
+    ltc_arena_init(&scratch, mem + need_mesh + 64, need_scratch + 64);
+    s->mapper = &mp, s->mesh = &mesh, s->scratch = &scratch;
+    for (i = 0; i < SHADE_POINTS; i++) { /* normals near +z, views above them, materials across the range */
+        double th = 1.4 * urand(&seed), ph = 2 * PI_D * urand(&seed);
+        s->n[i][0] = (float)(0.2 * urand(&seed) - 0.1), s->n[i][1] = (float)(0.2 * urand(&seed) - 0.1);
+        s->n[i][2] = 1.0f;
+        s->v[i][0] = (float)(sin(th) * cos(ph)), s->v[i][1] = (float)(sin(th) * sin(ph)), s->v[i][2] = (float)cos(th);
+        for (k = 0; k < 3; k++)
+            s->m[i].base_color[k] = (float)urand(&seed);
+        s->m[i].roughness = (float)(0.05 + 0.9 * urand(&seed));
+        s->m[i].metallic = (float)urand(&seed);
+    }
+    for (k = 0; k < 3; k++) {
+        s->mode = k;
+        sh[k] = cpu_time(shade_once, s) / ((double)SHADE_POINTS * (double)mesh.triangle_count);
+    }
+    printf("shading %d points (views 0..80 deg, roughness 0.05..0.95) under a %u-triangle icosphere light, per "
+           "(point, triangle):\n", SHADE_POINTS, (unsigned)mesh.triangle_count);
+    printf("  %-44s %9.2f ns  (%s)\n", "ltc_shade_point, best SIMD", 1e9 * sh[0], ltc_simd_name(ltc_simd_best()));
+    printf("  %-44s %9.2f ns\n", "ltc_shade_point, scalar", 1e9 * sh[1]);
+    printf("  %-44s %9.2f ns  %.2fx ltc_shade_point best, %.2fx scalar\n", "ltc_shade_point_droughness (terms + d/dr)",
+           1e9 * sh[2], sh[2] / sh[0], sh[2] / sh[1]);
+    free(s), free(mom), free(mem);
+    return 0;
+}
+
 int bench_integrate(int argc, char **argv)
 {
     enum { CAP = 20 * 256 };
@@ -547,7 +680,7 @@ int bench_integrate(int argc, char **argv)
     float *v[9];
     int_arg a;
     size_t n, i;
-    int k, b, mode, approx = 0, models = 0, rc;
+    int k, b, mode, approx = 0, models = 0, tangent = 0, rc;
     unsigned long ntri = 200, rounds = 11;
     const char *exr_path = NULL;
     tool_opt opts[] = {
@@ -557,6 +690,9 @@ int bench_integrate(int argc, char **argv)
                     TOOL_OPT_OPTIONAL_VALUE, 1,
                     "instead: the gradation-specular approximation's error against quadrature, N triangles "
                     "per cell"),
+        TOOL_FLAG_IN(1, "--tangent", &tangent,
+                     "instead: ns per triangle of the tangent moments (ltc_integrate_moments_tangent) against the "
+                     "forward ones, and of ltc_shade_point_droughness against ltc_shade_point"),
         TOOL_OPTION("--models", "FILE.exr", TOOL_OPT_STRING, 1 ? &exr_path : (const char **)0, 0.0, 0.0, 0u,
                     TOOL_OPT_OPTIONAL_VALUE, 1,
                     "instead: linear vs affine gradation on a smooth sky with a sun, or on this environment map"),
@@ -616,6 +752,11 @@ int bench_integrate(int argc, char **argv)
             a.tri1[k] = (float[9]){0.1f, 0.0f, 1.0f, -0.1f, 0.12f, 1.0f, -0.1f, -0.12f, 1.0f}[k];
     }
     a.n = n;
+    if (tangent) {
+        rc = tangent_study(&a);
+        free(buf);
+        return rc;
+    }
     if (tool_args_given(&c, "--rounds")) {
         rc = rounds_study(&a, (int)rounds);
         free(buf);
