@@ -29,6 +29,9 @@ static double urand(ltc_test_rng *r, double lo, double hi)
     return lo + (hi - lo) * ltc_test_uniform(r);
 }
 
+/* ---- the tangent lobe of the mapper's parameters ------------------------------------------------------ */
+
+#ifdef LTC_CORE_DOUBLE
 static double dot_d(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -56,9 +59,6 @@ static float maxabs9(const float a[9])
     return s;
 }
 
-/* ---- the tangent lobe of the mapper's parameters ------------------------------------------------------ */
-
-#ifdef LTC_CORE_DOUBLE
 static void t_lobe_tangent(void)
 {
     ltc_test_rng r = {11};
