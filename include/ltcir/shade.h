@@ -88,8 +88,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
  * and ltc_integrate_moments_tangent, ltcir/integrate.h), d_terms->fresnel_a/b = the mapper's. At a point seen
  * from below its surface both are zero. No scratch memory: a scalar loop over the triangles (its cost per
  * triangle against ltc_shade_point's SIMD batches: docs/integrate.md, "Derivatives"). terms->diffuse has
- * ltc_shade_point_visible's bits; terms->specular agrees with it to float rounding (the integrals are the scalar
- * tangent code's, not the batch kernels'). The derivative is that of the formulas, exact to float rounding
+ * ltc_shade_point_visible's bits; terms->specular agrees with it to float rounding (measured within 4.5e-6
+ * relative: the integrals are the scalar tangent code's, not the batch kernels'). The derivative is that of
+ * the formulas, exact to float rounding
  * (continuous where a light triangle's vertex crosses the lobe's horizon; the branch taken at the clamp of a
  * triangle's |Phi|, ltcir/integrate.h). terms may be NULL. */
 ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
