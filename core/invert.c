@@ -1765,3 +1765,80 @@ ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color,
     inv->material_given = 1;
     return LTC_OK;
 }
+
+/* ---- comparing with a known material ------------------------------------------------------------------ */
+
+/* the glTF sample of a material at uv: factors x textures (base colour linear) */
+static void material_sample(const ltc_material *m, const ltc_image *textures, uint32_t texture_count, float u, float v,
+                            float base[3], float *rough, float *metal)
+{
+    float t[4];
+    int k;
+    for (k = 0; k < 3; k++)
+        base[k] = m->base_color[k];
+    *rough = m->roughness;
+    *metal = m->metallic;
+    if (m->base_color_texture.image >= 0 && (uint32_t)m->base_color_texture.image < texture_count &&
+        textures[m->base_color_texture.image].data) {
+        const ltc_image *img = &textures[m->base_color_texture.image];
+        ltc_texture_sample(img, (ltc_wrap_mode)m->base_color_texture.wrap_s, (ltc_wrap_mode)m->base_color_texture.wrap_t,
+                           u, v, t);
+        for (k = 0; k < 3; k++)
+            base[k] *= img->channels >= 3 ? t[k] : t[0];
+    }
+    if (m->metallic_roughness_texture.image >= 0 && (uint32_t)m->metallic_roughness_texture.image < texture_count &&
+        textures[m->metallic_roughness_texture.image].data && textures[m->metallic_roughness_texture.image].channels >= 3) {
+        const ltc_image *img = &textures[m->metallic_roughness_texture.image];
+        ltc_texture_sample(img, (ltc_wrap_mode)m->metallic_roughness_texture.wrap_s,
+                           (ltc_wrap_mode)m->metallic_roughness_texture.wrap_t, u, v, t);
+        *rough *= t[1];
+        *metal *= t[2];
+    }
+}
+
+ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
+                                       ltc_error *err)
+{
+    const uint32_t R = inv ? inv->cfg.tex_res : 0u;
+    ltc_material def;
+    const ltc_material *m;
+    uint32_t x, y;
+    double sb = 0.0, sr = 0.0, sm = 0.0;
+    if (!inv || !truth || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert compare: NULL");
+    memset(out, 0, sizeof *out);
+    ltc_material_default(&def);
+    m = truth->primitive_count && truth->primitives[0].material >= 0 &&
+                (uint32_t)truth->primitives[0].material < truth->material_count
+            ? &truth->materials[truth->primitives[0].material]
+            : &def;
+    for (y = 0; y < R; y++)
+        for (x = 0; x < R; x++) {
+            size_t i = (size_t)y * R + x;
+            float base[3], r, mt, eb = 0.0f, er, em;
+            int k;
+            if (!(inv->texel_seen[i] > 0.0f))
+                continue;
+            material_sample(m, truth->textures, truth->texture_count, ((float)x + 0.5f) / (float)R,
+                            ((float)y + 0.5f) / (float)R, base, &r, &mt);
+            for (k = 0; k < 3; k++) {
+                float e = fabsf(inv->texels[k][i] - clampf(base[k], 0.0f, 1.0f));
+                eb = e > eb ? e : eb;
+            }
+            er = fabsf(inv->texels[3][i] - clampf(r, 0.0f, 1.0f));
+            em = fabsf(inv->texels[4][i] - clampf(mt, 0.0f, 1.0f));
+            out->texels++;
+            out->base_color_within += eb <= 0.03f;
+            out->roughness_within += er <= 0.08f;
+            out->metallic_within += em <= 0.1f;
+            sb += (double)eb;
+            sr += (double)er;
+            sm += (double)em;
+        }
+    if (out->texels) {
+        out->base_color_mean = sb / out->texels;
+        out->roughness_mean = sr / out->texels;
+        out->metallic_mean = sm / out->texels;
+    }
+    return LTC_OK;
+}

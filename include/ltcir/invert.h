@@ -58,6 +58,7 @@
 #include "image.h"
 #include "light.h"
 #include "mapper.h"
+#include "mesh.h"
 #include "port.h"
 #include "scene.h"
 #include "simd.h"
@@ -251,6 +252,18 @@ ltc_status ltc_invert_observed_map(const ltc_invert *inv, const ltc_image *fallb
  * the first light step then uses the object points too. Only before the first step (LTC_ERR_INVALID_ARG). */
 ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color, const ltc_image *metallic_roughness,
                                    ltc_error *err);
+
+/* The recovered material against a known one (a ground-truth mesh with the same uvs: its first primitive's
+ * material, glTF factors x textures, base colour linear), over the texels the views see, sampled at the texel
+ * centres: how many are within 0.03 (base colour, every channel), 0.08 (roughness) and 0.1 (metallic), and the
+ * mean absolute errors (base colour: of the largest channel error). */
+typedef struct ltc_invert_material_error {
+    uint32_t texels;
+    uint32_t base_color_within, roughness_within, metallic_within;
+    double base_color_mean, roughness_mean, metallic_mean;
+} ltc_invert_material_error;
+ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
+                                       ltc_error *err);
 
 /* Checkpoints: the state in a portable little-endian byte layout with a header (magic, version, the plan's
  * counts and the configuration, so a state is refused by a different problem) and a checksum. */

@@ -322,15 +322,14 @@ static void test_gradient(void)
     CHECK_MSG(checked >= 10, "%d texels checked", checked);
 }
 
-/* the quadratic roughness model's derivative at its middle knot against central differences of the exact
- * LTC specular integral (ltc_shade_point's terms) */
+/* the quadratic roughness model's derivative at its middle knot against the exact derivative of the LTC
+ * specular integral (ltc_shade_point_droughness: forward mode through the mapper and the integrals) */
 static void test_roughness_model(void)
 {
     fixture *f = get_fixture();
     ltc_invert_config cfg;
     ltc_error err;
     ltc_light_mesh soup;
-    ltc_arena scratch;
     solve s;
     size_t p;
     int checked = 0;
@@ -340,11 +339,11 @@ static void test_roughness_model(void)
     CHECK(ltc_invert_run(&s.inv, 1, NULL, NULL, &err) == LTC_OK);
     CHECK(ltc_light_mesh_alloc(&soup, s.light.triangle_count, s.light.model, &f->arena, &err) == LTC_OK);
     CHECK(ltc_light_to_mesh(&s.light, &soup, soup.triangle_count, &err) == LTC_OK);
-    CHECK(ltc_arena_split(&f->arena, ltc_shade_scratch_bytes(soup.triangle_count), &scratch) == LTC_OK);
     for (p = 0; p < s.plan.point_count; p += 97) {
-        float n[3], v[3], rgb[3], r = s.inv.knot_r[p], d = s.inv.knot_delta[p], h = 2e-3f;
+        float n[3], v[3], r = s.inv.knot_r[p], d = s.inv.knot_delta[p];
         ltc_surface m;
-        ltc_shade_terms tp, tm, t0;
+        ltc_shade_terms t0, dt;
+        const float *ks = s.inv.knot_spec + 9 * p, *kf = s.inv.knot_fresnel + 6 * p;
         int k;
         for (k = 0; k < 3; k++) {
             n[k] = s.inv.normal[k][p];
@@ -353,23 +352,21 @@ static void test_roughness_model(void)
         }
         m.metallic = 0.0f;
         m.roughness = r;
-        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &t0, &err) == LTC_OK);
+        CHECK_MSG(ltc_shade_point_droughness(&f->mapper, &soup, n, v, &m, NULL, &t0, &dt, &err) == LTC_OK, "%s", err.message);
         if (!(t0.specular[0] > 0.02f))
             continue;
-        m.roughness = r + h;
-        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &tp, &err) == LTC_OK);
-        m.roughness = r - h;
-        CHECK(ltc_shade_point(&f->mapper, &soup, ltc_simd_best(), n, v, &m, &scratch, rgb, &tm, &err) == LTC_OK);
         for (k = 0; k < 3; k++) {
-            const float *ks = s.inv.knot_spec + 9 * p;
-            float model = 0.5f * (ks[6 + k] - ks[k]) / d, fd = (tp.specular[k] - tm.specular[k]) / (2.0f * h);
+            float model = 0.5f * (ks[6 + k] - ks[k]) / d;
             CHECK_MSG(fabsf(ks[3 + k] - t0.specular[k]) <= 1e-4f * t0.specular[k] + 1e-6f,
                       "point %zu: table %.7g, shading %.7g", p, (double)ks[3 + k], (double)t0.specular[k]);
-            /* the quadratic's derivative is a central difference of step delta: to O(delta^2) */
-            CHECK_MSG(fabsf(model - fd) <= 0.02f * fabsf(fd) + 5e-3f * t0.specular[k],
-                      "point %zu channel %d: model derivative %.6g, central difference %.6g (specular %.6g at r %.4f)", p, k,
-                      (double)model, (double)fd, (double)t0.specular[k], (double)r);
+            /* the quadratic's derivative is a central difference of step delta: exact to O(delta^2) */
+            CHECK_MSG(fabsf(model - dt.specular[k]) <= 0.02f * fabsf(dt.specular[k]) + 5e-3f * t0.specular[k],
+                      "point %zu channel %d: model derivative %.6g, exact %.6g (specular %.6g at r %.4f)", p, k,
+                      (double)model, (double)dt.specular[k], (double)t0.specular[k], (double)r);
         }
+        CHECK_MSG(fabsf(0.5f * (kf[4] - kf[0]) / d - dt.fresnel_a) <= 0.02f * fabsf(dt.fresnel_a) + 1e-3f,
+                  "point %zu: fresnel_a derivative %.6g, exact %.6g", p, (double)(0.5f * (kf[4] - kf[0]) / d),
+                  (double)dt.fresnel_a);
         checked++;
     }
     CHECK_MSG(checked >= 5, "%d points checked", checked);

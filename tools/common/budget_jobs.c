@@ -253,6 +253,10 @@ static void sphere_mesh(ltc_mesh *m)
             float *p = &m->positions[3 * (i * (SPHERE_SEGMENTS + 1) + j)];
             p[0] = sinf(th) * cosf(ph), p[1] = sinf(th) * sinf(ph), p[2] = cosf(th);
             memcpy(&m->normals[3 * (i * (SPHERE_SEGMENTS + 1) + j)], p, 3 * sizeof(float));
+            if (m->uvs) {
+                m->uvs[2 * (i * (SPHERE_SEGMENTS + 1) + j)] = (float)j / (float)SPHERE_SEGMENTS;
+                m->uvs[2 * (i * (SPHERE_SEGMENTS + 1) + j) + 1] = (float)i / (float)SPHERE_RINGS;
+            }
         }
     for (i = 0; i < SPHERE_RINGS; i++)
         for (j = 0; j < SPHERE_SEGMENTS; j++) {
@@ -264,6 +268,7 @@ static void sphere_mesh(ltc_mesh *m)
     m->primitives[0].vertex_count = m->vertex_count;
     m->primitives[0].index_count = m->index_count;
     m->primitives[0].has_normals = 1;
+    m->primitives[0].has_uvs = m->uvs != NULL;
     m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.0f;
     ltc_mesh_update_bounds(m);
 }
@@ -360,6 +365,127 @@ static ltc_status frame_job_run(ltc_arena *a, const void *cfg)
 
 static const frame_cfg frame_320 = {2, 0}, frame_320_shadows = {2, 1};
 
+/* ---- inversion: two 32x32 photographs of the sphere (with uvs), a level-1 light, 16x16 textures ---------- */
+
+#define INV_VIEW 32u
+#define INV_VIEWS 2u
+
+typedef struct invert_inputs {
+    ltc_mesh mesh;
+    ltc_scene scene;
+    ltc_light light;
+    ltc_camera cams[INV_VIEWS];
+    ltc_image images[INV_VIEWS];
+    ltc_invert_view views[INV_VIEWS];
+    ltc_invert_plan plan;
+    ltc_invert_config cfg;
+} invert_inputs;
+
+/* the inputs, the plan (its scratch in its own split); sizes (NULL or 5 entries): mesh, scene, light, images,
+ * plan scratch */
+static ltc_status invert_inputs_build(invert_inputs *f, ltc_arena *a, size_t sizes[5])
+{
+    static const float c2w[INV_VIEWS][16] = {{1, 0, 0, 0, 0, 0, -1, -4, 0, 1, 0, 0, 0, 0, 0, 1},
+                                             {0, 0, 1, 4, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1}};
+    ltc_arena part;
+    ltc_status st;
+    size_t sz[5];
+    uint32_t v, i;
+    ltc_invert_config_init(&f->cfg);
+    f->cfg.tex_res = 16;
+    f->cfg.outer_iterations = 2;
+    f->cfg.material_steps = 2;
+    f->cfg.light_rows = 64;
+    f->cfg.shadow_rays = 1;
+    sz[0] = ltc_mesh_bytes(SPHERE_V, SPHERE_I, 1, 1, 0, 1, 1);
+    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK ||
+        (st = ltc_mesh_alloc(&f->mesh, &part, SPHERE_V, SPHERE_I, 1, 1, 0, 1, 1, NULL)) != LTC_OK)
+        return st;
+    sphere_mesh(&f->mesh);
+    sz[1] = ltc_scene_bytes(&f->mesh);
+    if ((st = ltc_arena_split(a, sz[1], &part)) != LTC_OK || (st = ltc_scene_build(&f->scene, &f->mesh, &part, NULL)) != LTC_OK)
+        return st;
+    sz[2] = ltc_light_bytes((uint32_t)ltc_icosphere_vertices(1), (uint32_t)ltc_icosphere_triangles(1));
+    if ((st = ltc_arena_split(a, sz[2], &part)) != LTC_OK ||
+        (st = ltc_light_alloc(&f->light, (uint32_t)ltc_icosphere_vertices(1), (uint32_t)ltc_icosphere_triangles(1),
+                              LTC_GRADATION_DEFAULT, &part, NULL)) != LTC_OK ||
+        (st = ltc_light_set_icosphere(&f->light, 1, NULL)) != LTC_OK)
+        return st;
+    sz[3] = 0;
+    for (v = 0; v < INV_VIEWS; v++)
+        sz[3] = ltc_arena_next(sz[3], ltc_image_bytes(INV_VIEW, INV_VIEW, 4), 0);
+    if ((st = ltc_arena_split(a, sz[3], &part)) != LTC_OK)
+        return st;
+    for (v = 0; v < INV_VIEWS; v++) {
+        if ((st = ltc_image_alloc(&f->images[v], &part, INV_VIEW, INV_VIEW, 4, NULL)) != LTC_OK ||
+            (st = ltc_camera_intrinsics(&f->cams[v], INV_VIEW, INV_VIEW, 0.6981317f, 0, 0, 0, 0, NULL)) != LTC_OK)
+            return st;
+        memcpy(f->cams[v].c2w, c2w[v], sizeof c2w[v]);
+        for (i = 0; i < INV_VIEW * INV_VIEW * 4u; i++)
+            f->images[v].data[i] = 0.4f;
+        f->views[v].camera = &f->cams[v];
+        f->views[v].image = &f->images[v];
+    }
+    sz[4] = ltc_invert_plan_bytes(INV_VIEW, INV_VIEW, f->light.triangle_count, 1);
+    if ((st = ltc_arena_split(a, sz[4], &part)) != LTC_OK ||
+        (st = ltc_invert_plan_compute(&f->plan, &f->scene, f->views, INV_VIEWS, &f->light, &f->cfg, NULL, &part, NULL)) !=
+            LTC_OK)
+        return st;
+    if (sizes)
+        memcpy(sizes, sz, sizeof sz);
+    return LTC_OK;
+}
+
+static size_t invert_job_bytes(const void *cfg)
+{
+    size_t sizes[5], off = 0, heap = (size_t)64 << 20;
+    void *block = malloc(heap);
+    invert_inputs *f = (invert_inputs *)malloc(sizeof *f);
+    ltc_arena t;
+    int k;
+    (void)cfg;
+    if (!block || !f) {
+        free(block);
+        free(f);
+        return SIZE_MAX;
+    }
+    ltc_arena_init(&t, block, heap);
+    if (invert_inputs_build(f, &t, sizes) != LTC_OK) {
+        free(block);
+        free(f);
+        return SIZE_MAX;
+    }
+    for (k = 0; k < 5; k++)
+        off = add_split(off, sizes[k]);
+    off = add_split(off, ltc_invert_bytes(&f->plan, &f->cfg, 1));
+    free(block);
+    free(f);
+    return off;
+}
+
+static ltc_status invert_job_run(ltc_arena *a, const void *cfg)
+{
+    invert_inputs *f = (invert_inputs *)malloc(sizeof *f); /* the job's small structs; its memory is the arena */
+    ltc_invert *inv = (ltc_invert *)malloc(sizeof *inv);
+    ltc_mapper mp;
+    ltc_arena ia;
+    ltc_status st;
+    (void)cfg;
+    if (!f || !inv) {
+        free(f);
+        free(inv);
+        return LTC_ERR_NOMEM;
+    }
+    if ((st = invert_inputs_build(f, a, NULL)) == LTC_OK && (st = ltc_mapper_init_mlp(&mp, NULL, NULL)) == LTC_OK &&
+        (st = ltc_arena_split(a, ltc_invert_bytes(&f->plan, &f->cfg, 1), &ia)) == LTC_OK &&
+        (st = ltc_invert_init(inv, &f->plan, &f->scene, f->views, INV_VIEWS, &f->light, &mp, ltc_simd_best(), &f->cfg, NULL,
+                              &ia, NULL)) == LTC_OK)
+        st = ltc_invert_run(inv, UINT32_MAX, NULL, NULL, NULL);
+    free(f);
+    free(inv);
+    return st;
+}
+
 static const budget_job jobs[] = {
     {"normalize_4096", "normalise 4096 SoA 3-vectors with their lengths (the foundation's demo kernel)",
      vec_bytes, vec_run, &vec_4096},
@@ -385,6 +511,9 @@ static const budget_job jobs[] = {
      frame_job_bytes, frame_job_run, &frame_320},
     {"render_frame_64_320_shadows", "the same with shadows (visibility rows for a chunk of 4096 points)",
      frame_job_bytes, frame_job_run, &frame_320_shadows},
+    {"invert_32x2_80", "invert two 32x32 photographs of the sphere (with uvs) for 16x16 textures and an 80-triangle "
+                       "light, shadows on, 2 x 2 steps (inputs, plan scratch and the solver in the arena), one worker",
+     invert_job_bytes, invert_job_run, NULL},
     TRAIN_JOB
 };
 

@@ -334,7 +334,10 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
 
 int cmd_invert(int argc, char **argv)
 {
-    const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on";
+    const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
+    ltc_asset truth;
+    ltc_invert_material_error me;
+    int have_truth = 0;
     unsigned long level = 3, budget = 0, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
     double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior;
     int quiet = 0, resume = 0, dry = 0, rc = 1, k;
@@ -402,6 +405,8 @@ int cmd_invert(int argc, char **argv)
         TOOL_UINT("--seed", "S", &seed, 0, 4294967295.0, "the light steps' draw of object points"),
         TOOL_FLAG("--resume", &resume, "continue from DIR/checkpoint.bin (to the same result as an uninterrupted run)"),
         TOOL_FLAG("--dry-run", &dry, "print the plan and the arena bytes, then exit"),
+        TOOL_STRING("--truth", "GT.glb", &truth_path,
+                    "the same mesh with its true material: report the recovered textures' errors (and in report.json)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress"),
     };
@@ -585,6 +590,22 @@ int cmd_invert(int argc, char **argv)
            ltc_arena_high_water(&work.arena));
     V = final_light->vertex_count;
     T = final_light->triangle_count;
+    if (truth_path) {
+        ltc_load_options tlo;
+        memset(&tlo, 0, sizeof tlo);
+        tlo.registry = &reg;
+        if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH ||
+            ltc_invert_compare_material(&inv, &truth.mesh, &me, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
+            goto out;
+        }
+        have_truth = 1;
+        printf("material vs %s over %u seen texels: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
+               "0.08 %.1f %% (%.4f), metallic within 0.1 %.1f %% (%.4f)\n",
+               truth_path, me.texels, 100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
+               100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean,
+               100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
+    }
     {
         /* the outputs */
         tool_arena outa;
@@ -732,6 +753,14 @@ int cmd_invert(int argc, char **argv)
                 ltc_arena_high_water(&work.arena), plan.visibility_bytes);
         fprintf(jf, "  \"timings\": {\"setup_seconds\": %.4g, \"solve_seconds\": %.4g%s},\n", t_setup, t_run,
                 resume ? ", \"resumed\": true" : "");
+        if (have_truth)
+            fprintf(jf, "  \"material_error\": {\"truth\": \"%s\", \"texels\": %u, \"base_color_within_0.03\": %.6g, "
+                        "\"roughness_within_0.08\": %.6g, \"metallic_within_0.1\": %.6g, \"base_color_mean\": %.6g, "
+                        "\"roughness_mean\": %.6g, \"metallic_mean\": %.6g},\n",
+                    truth_path, me.texels, (double)me.base_color_within / (me.texels ? me.texels : 1),
+                    (double)me.roughness_within / (me.texels ? me.texels : 1),
+                    (double)me.metallic_within / (me.texels ? me.texels : 1), me.base_color_mean, me.roughness_mean,
+                    me.metallic_mean);
         fprintf(jf, "  \"final\": {\"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.6g},\n", inv.last.loss, inv.last.data_loss,
                 inv.last.psnr);
         fprintf(jf, "  \"curve\": [");
