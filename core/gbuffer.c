@@ -141,6 +141,28 @@ static void tex_sample(const ltc_image *img, const ltc_texture_ref *r, int linea
         out[1] = out[2] = out[0];
 }
 
+void ltc_material_sample(const ltc_mesh *mesh, const ltc_material *mat, const float uv[2], float base[3],
+                         float *roughness, float *metallic)
+{
+    float tx[4];
+    int k;
+    for (k = 0; k < 3; k++)
+        base[k] = mat->base_color[k];
+    *roughness = mat->roughness;
+    *metallic = mat->metallic;
+    if (tex_usable(mesh, &mat->base_color_texture)) {
+        tex_sample(&mesh->textures[mat->base_color_texture.image], &mat->base_color_texture, 0, uv, tx);
+        for (k = 0; k < 3; k++)
+            base[k] *= tx[k];
+    }
+    if (tex_usable(mesh, &mat->metallic_roughness_texture) &&
+        mesh->textures[mat->metallic_roughness_texture.image].channels >= 3u) {
+        tex_sample(&mesh->textures[mat->metallic_roughness_texture.image], &mat->metallic_roughness_texture, 1, uv, tx);
+        *roughness *= tx[1];
+        *metallic *= tx[2];
+    }
+}
+
 /* tangent-space normal map (glTF: +x along +u, +y towards the image's top, i.e. along -v) on a per-triangle
  * tangent frame from the uv derivatives, orthogonalised against the shading normal n (updated in place) */
 static void apply_normal_map(const float *p[3], const float *uv[3], const float tn[3], float n[3])
@@ -238,20 +260,13 @@ static void shade_task(void *arg, size_t task, unsigned worker)
         if (ltc__dot3(ng, view) < 0.0f) /* face the camera; the shading normal follows */
             for (k = 0; k < 3; k++)
                 ng[k] = -ng[k], n[k] = -n[k];
-        for (k = 0; k < 3; k++)
-            base[k] = mat->base_color[k];
-        rough = mat->roughness;
-        metal = mat->metallic;
-        if (has_uv && tex_usable(mesh, &mat->base_color_texture)) {
-            tex_sample(&mesh->textures[mat->base_color_texture.image], &mat->base_color_texture, 0, uv, tx);
+        if (has_uv)
+            ltc_material_sample(mesh, mat, uv, base, &rough, &metal);
+        else {
             for (k = 0; k < 3; k++)
-                base[k] *= tx[k];
-        }
-        if (has_uv && tex_usable(mesh, &mat->metallic_roughness_texture) &&
-            mesh->textures[mat->metallic_roughness_texture.image].channels >= 3u) {
-            tex_sample(&mesh->textures[mat->metallic_roughness_texture.image], &mat->metallic_roughness_texture, 1, uv, tx);
-            rough *= tx[1];
-            metal *= tx[2];
+                base[k] = mat->base_color[k];
+            rough = mat->roughness;
+            metal = mat->metallic;
         }
         gb->pixel[slot] = (uint32_t)px;
         for (k = 0; k < 3; k++) {

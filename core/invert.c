@@ -1768,34 +1768,6 @@ ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color,
 
 /* ---- comparing with a known material ------------------------------------------------------------------ */
 
-/* the glTF sample of a material at uv: factors x textures (base colour linear) */
-static void material_sample(const ltc_material *m, const ltc_image *textures, uint32_t texture_count, float u, float v,
-                            float base[3], float *rough, float *metal)
-{
-    float t[4];
-    int k;
-    for (k = 0; k < 3; k++)
-        base[k] = m->base_color[k];
-    *rough = m->roughness;
-    *metal = m->metallic;
-    if (m->base_color_texture.image >= 0 && (uint32_t)m->base_color_texture.image < texture_count &&
-        textures[m->base_color_texture.image].data) {
-        const ltc_image *img = &textures[m->base_color_texture.image];
-        ltc_texture_sample(img, (ltc_wrap_mode)m->base_color_texture.wrap_s, (ltc_wrap_mode)m->base_color_texture.wrap_t,
-                           u, v, t);
-        for (k = 0; k < 3; k++)
-            base[k] *= img->channels >= 3 ? t[k] : t[0];
-    }
-    if (m->metallic_roughness_texture.image >= 0 && (uint32_t)m->metallic_roughness_texture.image < texture_count &&
-        textures[m->metallic_roughness_texture.image].data && textures[m->metallic_roughness_texture.image].channels >= 3) {
-        const ltc_image *img = &textures[m->metallic_roughness_texture.image];
-        ltc_texture_sample(img, (ltc_wrap_mode)m->metallic_roughness_texture.wrap_s,
-                           (ltc_wrap_mode)m->metallic_roughness_texture.wrap_t, u, v, t);
-        *rough *= t[1];
-        *metal *= t[2];
-    }
-}
-
 ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
                                        ltc_error *err)
 {
@@ -1815,12 +1787,13 @@ ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *tr
     for (y = 0; y < R; y++)
         for (x = 0; x < R; x++) {
             size_t i = (size_t)y * R + x;
-            float base[3], r, mt, eb = 0.0f, er, em;
+            float base[3], uv[2], r, mt, eb = 0.0f, er, em;
             int k;
             if (!(inv->texel_seen[i] > 0.0f))
                 continue;
-            material_sample(m, truth->textures, truth->texture_count, ((float)x + 0.5f) / (float)R,
-                            ((float)y + 0.5f) / (float)R, base, &r, &mt);
+            uv[0] = ((float)x + 0.5f) / (float)R;
+            uv[1] = ((float)y + 0.5f) / (float)R;
+            ltc_material_sample(truth, m, uv, base, &r, &mt);
             for (k = 0; k < 3; k++) {
                 float e = fabsf(inv->texels[k][i] - clampf(base[k], 0.0f, 1.0f));
                 eb = e > eb ? e : eb;

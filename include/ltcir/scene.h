@@ -142,6 +142,11 @@ typedef struct ltc_gbuffer {
     uint32_t *triangle;
 } ltc_gbuffer;
 
+/* The material sample of the G-buffer at texture coordinates uv (set 0) for one of the mesh's materials: glTF
+ * factors x textures, as above (base colour linear, not clamped). For comparisons with known materials. */
+void ltc_material_sample(const ltc_mesh *mesh, const ltc_material *mat, const float uv[2], float base[3],
+                         float *roughness, float *metallic);
+
 /* Exact arena bytes of ltc_gbuffer_render for a width x height view with `workers` workers (room for every
  * pixel to hold a point; the scratch, released before the render returns, included; no memory per worker, so
  * the size is the same for every worker count). SIZE_MAX for a zero size or more than 2^32 - 1 pixels. */
