@@ -37,8 +37,8 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->trust_radius = 0.25f;
     cfg->loss_epsilon = 0.1f;
     cfg->background_weight = 1.0f;
-    cfg->light_smoothness = 1e-3f;
-    cfg->texture_smoothness = 1e-3f;
+    cfg->light_smoothness = 1e-4f;
+    cfg->texture_smoothness = 0.1f;
     cfg->roughness_prior = 1e-4f;
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;

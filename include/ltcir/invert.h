@@ -95,8 +95,8 @@ typedef struct ltc_invert_config {
     float trust_radius;        /* the first outer iteration's roughness trust radius (default 0.25) */
     float loss_epsilon;        /* eps of the relative loss, relative to the mean object target (default 0.1) */
     float background_weight;   /* (default 1) */
-    float light_smoothness;    /* (default 1e-3) */
-    float texture_smoothness;  /* (default 1e-3) */
+    float light_smoothness;    /* (default 1e-4) */
+    float texture_smoothness;  /* (default 0.1) */
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points (default 1) */

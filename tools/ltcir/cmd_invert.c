@@ -335,11 +335,12 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
+    const char *optimizer_s = "gn";
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
-    unsigned long level = 3, budget = 0, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
-    double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior;
+    unsigned long level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
+    double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior, damping;
     int quiet = 0, resume = 0, dry = 0, rc = 1, k;
     ltc_registry reg;
     ltc_error err;
@@ -368,6 +369,7 @@ int cmd_invert(int argc, char **argv)
     light_rows = cfg.light_rows;
     seed = (unsigned long)cfg.seed;
     lr = cfg.learning_rate;
+    damping = cfg.damping;
     trust = cfg.trust_radius;
     eps = cfg.loss_epsilon;
     bgw = cfg.background_weight;
@@ -386,14 +388,17 @@ int cmd_invert(int argc, char **argv)
         TOOL_UINT("--outer", "K", &outer, 1, 1000, "outer iterations: light step, tables, material steps"),
         TOOL_OPTION("--light-level", "L", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 0,
                     "the light: a uniform icosphere of level L (with --light-budget: the first stage's)"),
-        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 20.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
+        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 0.0, 1048576.0, 0u, 0u, 0,
                     "two stages: invert on level L, refine the light's topology to K triangles where the first light "
-                    "and the backgrounds have edges, invert again"),
+                    "and the backgrounds have edges, invert again (0: the uniform level alone)"),
         TOOL_UINT("--tex-res", "R", &tex_res, 4, 4096, "texture resolution R x R"),
         TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
         TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle)"),
         TOOL_UINT("--light-rows", "N", &light_rows, 1, 16777216, "object points in each light step"),
-        TOOL_REAL("--learning-rate", "X", &lr, 1e-6, 1.0, "Adam's step on the [0, 1] material values"),
+        TOOL_STRING("--optimizer", "gn|adam", &optimizer_s,
+                    "material steps: damped Gauss-Newton on the lumped diagonal, or Adam"),
+        TOOL_REAL("--damping", "X", &damping, 1e-6, 1e6, "Gauss-Newton: the damping, relative to the mean curvature"),
+        TOOL_REAL("--learning-rate", "X", &lr, 1e-6, 1.0, "Adam: the step on the [0, 1] material values"),
         TOOL_REAL("--trust-radius", "X", &trust, 1e-3, 0.5, "the first outer iteration's roughness trust radius (halved each)"),
         TOOL_REAL("--loss-epsilon", "X", &eps, 1e-6, 1e3, "the relative loss's eps, times the mean object radiance"),
         TOOL_REAL("--background-weight", "X", &bgw, 0.0, 1e6, "weight of the background pixels' term"),
@@ -426,6 +431,15 @@ int cmd_invert(int argc, char **argv)
         cfg.shadows = 0;
     else
         return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
+    if (budget && budget < 20u)
+        return tool_usage_error(&c, "--light-budget %lu: at least 20 triangles (or 0 for the uniform level)", budget);
+    if (!strcmp(optimizer_s, "gn"))
+        cfg.optimizer = LTC_INVERT_GAUSS_NEWTON;
+    else if (!strcmp(optimizer_s, "adam"))
+        cfg.optimizer = LTC_INVERT_ADAM;
+    else
+        return tool_usage_error(&c, "--optimizer %s: expected gn or adam", optimizer_s);
+    cfg.damping = (float)damping;
     cfg.outer_iterations = (unsigned)outer;
     {
         if (steps < cfg.outer_iterations)
@@ -725,7 +739,7 @@ int cmd_invert(int argc, char **argv)
         }
         tool_arena_free(&outa);
         /* report.json */
-        snprintf(path, sizeof path, "%s/report.json", out_dir);
+        snprintf(path, sizeof path, "%s/report.json.tmp", out_dir); /* written whole, then renamed into place */
         jf = fopen(path, "w");
         if (!jf) {
             fprintf(stderr, PROG ": %s: cannot write\n", path);
@@ -737,11 +751,12 @@ int cmd_invert(int argc, char **argv)
         json_string(jf, data_path);
         fprintf(jf, ",\n  \"settings\": {\"tex_res\": %u, \"light_level\": %lu, \"light_vertices\": %u, \"light_triangles\": %u, "
                     "\"outer_iterations\": %u, \"material_steps\": %u, \"light_rows\": %u, \"shadows\": %u, \"shadow_rays\": %u, "
-                    "\"supersample\": %u, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
+                    "\"supersample\": %u, \"optimizer\": \"%s\", \"damping\": %g, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
                     "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"roughness_prior\": %g, "
                     "\"metallic_prior\": %g, \"seed\": %lu, \"workers\": %u},\n",
                 cfg.tex_res, level, plan.light_vertices, plan.light_triangles, cfg.outer_iterations, cfg.material_steps,
-                cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, (double)cfg.learning_rate,
+                cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, optimizer_s, (double)cfg.damping,
+                (double)cfg.learning_rate,
                 (double)cfg.trust_radius, (double)cfg.loss_epsilon, (double)cfg.background_weight,
                 (double)cfg.light_smoothness, (double)cfg.texture_smoothness, (double)cfg.roughness_prior,
                 (double)cfg.metallic_prior, seed, ltc_port_workers(&tp.port));
@@ -769,9 +784,19 @@ int cmd_invert(int argc, char **argv)
                     i ? "," : "", (unsigned)rs.curve[i].step, rs.curve[i].seconds, rs.curve[i].loss, rs.curve[i].data_loss,
                     rs.curve[i].psnr);
         fprintf(jf, "\n  ]\n}\n");
-        if (fclose(jf) != 0) {
+        if (ferror(jf) | fclose(jf)) {
             fprintf(stderr, PROG ": %s: cannot write\n", path);
+            remove(path);
             goto out;
+        }
+        {
+            char final_path[4096];
+            snprintf(final_path, sizeof final_path, "%s/report.json", out_dir);
+            if (rename(path, final_path) != 0) {
+                fprintf(stderr, PROG ": %s: cannot rename into place\n", final_path);
+                remove(path);
+                goto out;
+            }
         }
     }
     printf("wrote result.glb, env.exr, env.png, base_color.png, metallic_roughness.png, contact.png, report.json, "
@@ -790,42 +815,61 @@ out:
     return rc;
 }
 
-/* ltcir relight DIR --env E.exr --cameras T.json --out DIR2 [render options]: ltcir render of DIR/result.glb */
+/* ltcir relight DIR --env E.exr --cameras T.json --out DIR2 [options]: ltcir render's job on DIR/result.glb */
 int cmd_relight(int argc, char **argv)
 {
-    char mesh[4096], **av;
-    int i, n = 0, rc;
-    if (argc < 2 || argv[1][0] == '-') {
-        if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
-            printf("usage: ltcir relight DIR --env E.exr --cameras transforms.json --out DIR2 [options]\n\n"
-                   "Render the object recovered by `ltcir invert` (DIR/result.glb: the mesh and its recovered textures) "
-                   "under a new environment from a dataset's cameras: `ltcir render --mesh DIR/result.glb` with the "
-                   "other options passed on (with --env DIR/env.exr and test cameras it renders novel views under the "
-                   "recovered light). The options are ltcir render's:\n\n");
-            fflush(stdout);
-            {
-                char *h[3] = {(char *)"render", (char *)"--help", NULL};
-                return cmd_render(2, h);
-            }
-        }
-        fprintf(stderr, "ltcir relight: expected the folder of an `ltcir invert` result first (see ltcir relight --help)\n");
-        return 2;
-    }
-    snprintf(mesh, sizeof mesh, "%s/result.glb", argv[1]);
+    const char *dir = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
+    unsigned long level = 3, budget = 0, threads = 0, supersample = 4, shadow_rays = 4;
+    char mesh[4096];
+    int quiet = 0, rc;
+    render_job job;
+    tool_opt opts[] = {
+        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the new environment (DIR/env.exr: the recovered light, for novel views)"),
+        TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &cams_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs"),
+        TOOL_OPTION("--out", "DIR2", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the output folder, created if missing"),
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
+                    "the light: a uniform icosphere of level N fitted to the environment"),
+        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, 1,
+                    "the light: adaptive refinement under K triangles (edge-aware)"),
+        TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
+        TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle) for the visibility"),
+        TOOL_UINT("--supersample", "S", &supersample, 1, 16, "S x S rays per pixel for the coverage"),
+        TOOL_THREADS(&threads),
+        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+    };
+    tool_cmd c = TOOL_CMD("ltcir relight",
+                          "Render the object `ltcir invert` recovered (DIR/result.glb: the mesh and its recovered "
+                          "textures) under a new environment from a dataset's cameras, as ltcir render does; with "
+                          "--env DIR/env.exr and test cameras, novel views under the recovered light.",
+                          opts);
+    c.args = "DIR";
+    c.min_args = c.max_args = 1;
+    c.arg = &dir;
+    rc = tool_args_parse(&c, argc, argv);
+    if (rc != TOOL_ARGS_RUN)
+        return rc;
+    if (strcmp(shadows_s, "on") && strcmp(shadows_s, "off"))
+        return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
+    snprintf(mesh, sizeof mesh, "%s/result.glb", dir);
     if (access(mesh, R_OK) != 0) {
-        fprintf(stderr, "ltcir relight: %s: no result.glb there (run ltcir invert first)\n", argv[1]);
+        fprintf(stderr, "ltcir relight: %s: no result.glb there (run ltcir invert first)\n", dir);
         return 1;
     }
-    av = (char **)calloc((size_t)argc + 3u, sizeof *av);
-    if (!av)
-        return 1;
-    av[n++] = (char *)"render";
-    av[n++] = (char *)"--mesh";
-    av[n++] = mesh;
-    for (i = 2; i < argc; i++)
-        av[n++] = argv[i];
-    av[n] = NULL;
-    rc = cmd_render(n, av);
-    free(av);
-    return rc;
+    memset(&job, 0, sizeof job);
+    job.mesh_path = mesh;
+    job.env_path = env_path;
+    job.cams_path = cams_path;
+    job.out_dir = out_dir;
+    job.source_s = "light";
+    job.level = level;
+    job.budget = budget;
+    job.threads = threads;
+    job.supersample = supersample;
+    job.shadow_rays = shadow_rays;
+    job.shadows = !strcmp(shadows_s, "on");
+    job.quiet = quiet;
+    return render_job_run(&job);
 }

@@ -53,35 +53,12 @@ static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_o
 
 int cmd_render(int argc, char **argv)
 {
+    render_job job;
     const char *mesh_path = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
     const char *source_s = "light";
     unsigned long level = 3, budget = 0, spp = 0, threads = 0, supersample = 4, shadow_rays = 4;
-    int quiet = 0, rc = 1;
+    int quiet = 0, rc;
     unsigned shadows = 1;
-    ltc_registry reg;
-    ltc_error err;
-    ltc_asset mesh, env, cams;
-    ltc_load_options lo;
-    tool_arena data, work;
-    tool_port tp;
-    tool_progress prog;
-    tool_sheet sheet;
-    ltc_light light;
-    ltc_light_mesh soup;
-    ltc_light_locator loc;
-    ltc_light_refine_stats rs;
-    ltc_scene scene;
-    ltc_mapper mapper;
-    ltc_render_config cfg;
-    ltc__ref_mesh_source msrc;
-    ltc__ref_equirect_source esrc;
-    ltc__ref_source src;
-    ltc__ref_frame_options ro;
-    ltc_image frame;
-    size_t frame_bytes, need;
-    ltc_arena_mark base;
-    uint32_t f;
-    double t0, t_frames = 0.0;
     tool_opt opts[] = {
         TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the mesh and its glTF PBR material (.glb, .gltf, .drc)"),
@@ -113,13 +90,60 @@ int cmd_render(int argc, char **argv)
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    rc = 1;
     if (on_off(&c, "--shadows", shadows_s, &shadows))
         return 2;
     if (strcmp(source_s, "light") && strcmp(source_s, "map"))
         return tool_usage_error(&c, "--reference-source %s: expected light or map", source_s);
     if (!spp && tool_args_given(&c, "--reference-source"))
         return tool_usage_error(&c, "--reference-source needs --reference-mc");
+    job.mesh_path = mesh_path;
+    job.env_path = env_path;
+    job.cams_path = cams_path;
+    job.out_dir = out_dir;
+    job.source_s = source_s;
+    job.level = level;
+    job.budget = budget;
+    job.spp = spp;
+    job.threads = threads;
+    job.supersample = supersample;
+    job.shadow_rays = shadow_rays;
+    job.shadows = shadows;
+    job.quiet = quiet;
+    return render_job_run(&job);
+}
+
+int render_job_run(const render_job *job)
+{
+    const char *mesh_path = job->mesh_path, *env_path = job->env_path, *cams_path = job->cams_path;
+    const char *out_dir = job->out_dir, *source_s = job->source_s;
+    unsigned long level = job->level, budget = job->budget, spp = job->spp, threads = job->threads;
+    unsigned long supersample = job->supersample, shadow_rays = job->shadow_rays;
+    unsigned shadows = job->shadows;
+    int quiet = job->quiet, rc = 1;
+    ltc_registry reg;
+    ltc_error err;
+    ltc_asset mesh, env, cams;
+    ltc_load_options lo;
+    tool_arena data, work;
+    tool_port tp;
+    tool_progress prog;
+    tool_sheet sheet;
+    ltc_light light;
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_light_refine_stats rs;
+    ltc_scene scene;
+    ltc_mapper mapper;
+    ltc_render_config cfg;
+    ltc__ref_mesh_source msrc;
+    ltc__ref_equirect_source esrc;
+    ltc__ref_source src;
+    ltc__ref_frame_options ro;
+    ltc_image frame;
+    size_t frame_bytes, need;
+    ltc_arena_mark base;
+    uint32_t f;
+    double t0, t_frames = 0.0;
     if (tool_out_dir(PROG, out_dir))
         return 1;
     memset(&tp, 0, sizeof tp);

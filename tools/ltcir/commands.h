@@ -13,6 +13,14 @@ int cmd_integrate(int argc, char **argv);
 int cmd_info(int argc, char **argv);
 /* rendering and evaluation (plugins and core's double paths) */
 int cmd_render(int argc, char **argv);
+/* ltcir render's job, parsed (ltcir relight runs it on an inversion's result.glb) */
+typedef struct render_job {
+    const char *mesh_path, *env_path, *cams_path, *out_dir, *source_s;
+    unsigned long level, budget, spp, threads, supersample, shadow_rays;
+    unsigned shadows;
+    int quiet;
+} render_job;
+int render_job_run(const render_job *job);
 int cmd_eval(int argc, char **argv);
 /* inverse rendering */
 int cmd_invert(int argc, char **argv);
