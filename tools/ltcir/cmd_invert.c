@@ -35,7 +35,7 @@ static void on_sigint(int sig)
 }
 
 typedef struct curve_point {
-    uint32_t step;
+    uint32_t stage, step;
     double seconds, loss, data_loss, psnr;
 } curve_point;
 
@@ -43,6 +43,7 @@ typedef struct run_state {
     curve_point *curve;
     uint32_t n;
     double t0, seconds;     /* the stage's start; the stages' solve time so far */
+    uint32_t stage;         /* 1 or 2 with --light-budget, else 0 */
     int tty, quiet;
     uint32_t total;
 } run_state;
@@ -50,9 +51,10 @@ typedef struct run_state {
 static int on_progress(void *user, const ltc_invert_progress *p)
 {
     run_state *r = (run_state *)user;
-    double t = tool_seconds() - r->t0;
+    double t = r->seconds + (tool_seconds() - r->t0); /* solve time since the first stage's first step */
     if (r->n < CURVE_MAX) {
         curve_point *c = &r->curve[r->n++];
+        c->stage = r->stage;
         c->step = p->step;
         c->seconds = t;
         c->loss = p->loss;
@@ -60,12 +62,14 @@ static int on_progress(void *user, const ltc_invert_progress *p)
         c->psnr = p->psnr;
     }
     if (!r->quiet) {
-        double eta = p->step ? t / p->step * (double)(r->total - p->step) : 0.0;
+        double ts = tool_seconds() - r->t0, eta = p->step ? ts / p->step * (double)(r->total - p->step) : 0.0;
         if (r->tty)
-            fprintf(stderr, "\rstep %5u/%u  outer %u  loss %.5g  PSNR %.2f dB  %.0f s, ETA %.0f s   ", (unsigned)p->step,
+            fprintf(stderr, "\r%sstep %5u/%u  outer %u  loss %.5g  PSNR %.2f dB  %.0f s, ETA %.0f s   ",
+                    r->stage == 1 ? "stage 1: " : r->stage == 2 ? "stage 2: " : "", (unsigned)p->step,
                     (unsigned)r->total, (unsigned)p->outer, p->loss, p->psnr, t, eta);
         else if (p->step % 25u == 0 || p->step == r->total)
-            fprintf(stderr, "step %u/%u outer %u loss %.6g psnr %.3f seconds %.1f\n", (unsigned)p->step,
+            fprintf(stderr, "stage %u step %u/%u outer %u loss %.6g psnr %.3f seconds %.1f\n", (unsigned)r->stage,
+                    (unsigned)p->step,
                     (unsigned)r->total, (unsigned)p->outer, p->loss, p->psnr, t);
     }
     return interrupted != 0;
@@ -546,6 +550,7 @@ int cmd_invert(int argc, char **argv)
         size_t bytes1;
         c1.outer_iterations = cfg.outer_iterations > 2u ? 2u : cfg.outer_iterations;
         printf("stage 1: level %lu, %u outer iterations x %u steps\n", level, c1.outer_iterations, c1.material_steps);
+        rs.stage = 1;
         rc = run_stage(&x, "stage 1", &light, &c1, NULL, NULL, 0, &work, &inv, &plan, &bytes1, &rs);
         if (rc)
             goto out;
@@ -592,6 +597,7 @@ int cmd_invert(int argc, char **argv)
         printf("stage 2: %u light triangles, %u outer iterations x %u steps\n", light2.triangle_count,
                cfg.outer_iterations, cfg.material_steps);
         final_light = &light2;
+        rs.stage = 2;
         rc = run_stage(&x, "stage 2", &light2, &cfg, &base1, &mr1, 1, &work, &inv, &plan, &bytes, &rs);
     } else
         rc = run_stage(&x, "", &light, &cfg, NULL, NULL, 1, &work, &inv, &plan, &bytes, &rs);
@@ -766,8 +772,8 @@ int cmd_invert(int argc, char **argv)
                 plan.masked_pixels, plan.empty_views, inv.texels_seen);
         fprintf(jf, "  \"memory\": {\"arena_bytes\": %zu, \"arena_peak\": %zu, \"visibility_bytes\": %zu},\n", bytes,
                 ltc_arena_high_water(&work.arena), plan.visibility_bytes);
-        fprintf(jf, "  \"timings\": {\"setup_seconds\": %.4g, \"solve_seconds\": %.4g%s},\n", t_setup, t_run,
-                resume ? ", \"resumed\": true" : "");
+        fprintf(jf, "  \"timings\": {\"load_seconds\": %.4g, \"solve_seconds\": %.4g, \"total_seconds\": %.4g%s},\n",
+                t_setup, t_run, tool_seconds() - t_start, resume ? ", \"resumed\": true" : "");
         if (have_truth)
             fprintf(jf, "  \"material_error\": {\"truth\": \"%s\", \"texels\": %u, \"base_color_within_0.03\": %.6g, "
                         "\"roughness_within_0.08\": %.6g, \"metallic_within_0.1\": %.6g, \"base_color_mean\": %.6g, "
@@ -780,9 +786,10 @@ int cmd_invert(int argc, char **argv)
                 inv.last.psnr);
         fprintf(jf, "  \"curve\": [");
         for (i = 0; i < rs.n; i++)
-            fprintf(jf, "%s\n    {\"step\": %u, \"seconds\": %.4g, \"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.5g}",
-                    i ? "," : "", (unsigned)rs.curve[i].step, rs.curve[i].seconds, rs.curve[i].loss, rs.curve[i].data_loss,
-                    rs.curve[i].psnr);
+            fprintf(jf, "%s\n    {\"stage\": %u, \"step\": %u, \"seconds\": %.4g, \"loss\": %.9g, \"data_loss\": %.9g, "
+                        "\"psnr\": %.5g}",
+                    i ? "," : "", (unsigned)rs.curve[i].stage, (unsigned)rs.curve[i].step, rs.curve[i].seconds,
+                    rs.curve[i].loss, rs.curve[i].data_loss, rs.curve[i].psnr);
         fprintf(jf, "\n  ]\n}\n");
         if (ferror(jf) | fclose(jf)) {
             fprintf(stderr, PROG ": %s: cannot write\n", path);
