@@ -3,6 +3,7 @@
 #include <stdint.h>
 
 #include "ltcir/camera.h"
+#include "vec.h"
 
 static int present(float v)
 {
@@ -31,6 +32,38 @@ ltc_status ltc_camera_intrinsics(ltc_camera *cam, uint32_t width, uint32_t heigh
     cam->fy = present(fl_y) ? fl_y : cam->fx;
     cam->cx = present(cx) ? cx : 0.5f * (float)width;
     cam->cy = present(cy) ? cy : 0.5f * (float)height;
+    return LTC_OK;
+}
+
+ltc_status ltc_camera_look_at(ltc_camera *cam, uint32_t width, uint32_t height, float fov_x, const float eye[3],
+                              const float target[3], ltc_error *err)
+{
+    float f[3], r[3], u[3], up[3] = {0.0f, 0.0f, 1.0f};
+    ltc_status st;
+    int k;
+    if (!cam || !eye || !target)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera look-at: NULL argument");
+    if (!ltc__finite3(eye) || !ltc__finite3(target))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera look-at: eye or target not finite");
+    for (k = 0; k < 3; k++)
+        f[k] = target[k] - eye[k];
+    if (!ltc__normalize3(f, f))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera look-at: eye and target coincide");
+    if ((st = ltc_camera_intrinsics(cam, width, height, fov_x, 0.0f, 0.0f, 0.0f, 0.0f, err)) != LTC_OK)
+        return st;
+    if (fabsf(f[2]) > 0.9999f) /* straight up or down: +Y is the image's up */
+        up[1] = 1.0f, up[2] = 0.0f;
+    ltc__cross3(f, up, r);
+    ltc__normalize3(r, r);
+    ltc__cross3(r, f, u);
+    for (k = 0; k < 4; k++)
+        cam->c2w[12 + k] = k == 3 ? 1.0f : 0.0f;
+    for (k = 0; k < 3; k++) {
+        cam->c2w[4 * k + 0] = r[k];
+        cam->c2w[4 * k + 1] = u[k];
+        cam->c2w[4 * k + 2] = -f[k];
+        cam->c2w[4 * k + 3] = eye[k];
+    }
     return LTC_OK;
 }
 

@@ -5,6 +5,7 @@
 
 #include "ltcir/mesh.h"
 #include "ltcir/texture.h"
+#include "internal.h"
 
 void ltc_material_default(ltc_material *m)
 {
@@ -182,4 +183,140 @@ void ltc_world_to_gltf(const float in[3], float out[3])
     out[0] = x;
     out[1] = z;
     out[2] = -y;
+}
+
+/* ---- procedural meshes and materials -------------------------------------------------------------------- */
+
+static int uv_sphere_counts(uint32_t rings, uint32_t segments, uint32_t *vertices, uint32_t *indices)
+{
+    if (rings < 2u || rings > LTC_UV_SPHERE_MAX_RINGS || segments < 3u || segments > LTC_UV_SPHERE_MAX_SEGMENTS)
+        return 0;
+    *vertices = (rings + 1u) * (segments + 1u);
+    *indices = 6u * segments * (rings - 1u); /* 2 segments (rings - 1) triangles */
+    return 1;
+}
+
+size_t ltc_mesh_uv_sphere_bytes(uint32_t rings, uint32_t segments, uint32_t textures)
+{
+    uint32_t nv, ni;
+    if (!uv_sphere_counts(rings, segments, &nv, &ni))
+        return SIZE_MAX;
+    return ltc_mesh_bytes(nv, ni, 1, 1, textures, 1, 1);
+}
+
+ltc_status ltc_mesh_uv_sphere(ltc_mesh *mesh, uint32_t rings, uint32_t segments, float radius, uint32_t textures,
+                              ltc_arena *arena, ltc_error *err)
+{
+    uint32_t nv, ni, i, j, k = 0, row = segments + 1u;
+    ltc_arena_mark mark;
+    ltc_status st;
+    if (!mesh || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "uv sphere: NULL mesh or arena");
+    if (!uv_sphere_counts(rings, segments, &nv, &ni))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "uv sphere: %lu rings (2..%u) x %lu segments (3..%u)",
+                             (unsigned long)rings, LTC_UV_SPHERE_MAX_RINGS, (unsigned long)segments,
+                             LTC_UV_SPHERE_MAX_SEGMENTS);
+    if (!(radius > 0.0f) || radius - radius != 0.0f)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "uv sphere: radius %g is not finite and positive", (double)radius);
+    mark = ltc_arena_save(arena);
+    if ((st = ltc_mesh_alloc(mesh, arena, nv, ni, 1, 1, textures, 1, 1, err)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st;
+    }
+    for (i = 0; i <= rings; i++) {
+        float th = LTC__PI_F * (float)i / (float)rings, st_ = sinf(th), ct = cosf(th);
+        if (i == 0 || i == rings) /* the poles exactly */
+            st_ = 0.0f, ct = i == 0 ? 1.0f : -1.0f;
+        for (j = 0; j <= segments; j++) {
+            uint32_t v = i * row + j;
+            float *n = mesh->normals + 3u * (size_t)v, *p = mesh->positions + 3u * (size_t)v;
+            int c;
+            if (j == segments) { /* the seam: column 0 again, bit for bit */
+                memcpy(n, n - 3u * (size_t)segments, 3 * sizeof(float));
+            } else {
+                float ph = 2.0f * LTC__PI_F * (float)j / (float)segments;
+                n[0] = st_ * cosf(ph), n[1] = st_ * sinf(ph), n[2] = ct;
+            }
+            for (c = 0; c < 3; c++)
+                p[c] = radius * n[c];
+            mesh->uvs[2u * (size_t)v] = (float)j / (float)segments;
+            mesh->uvs[2u * (size_t)v + 1u] = (float)i / (float)rings;
+        }
+    }
+    for (i = 0; i < rings; i++)
+        for (j = 0; j < segments; j++) {
+            uint32_t a0 = i * row + j, a1 = a0 + 1u, b0 = a0 + row, b1 = b0 + 1u;
+            if (i > 0) { /* a0 b0 a1: not at the +Z pole, where a0 and a1 are the same point */
+                mesh->indices[k++] = a0, mesh->indices[k++] = b0, mesh->indices[k++] = a1;
+            }
+            if (i + 1u < rings) { /* a1 b0 b1 (a0 b0 b1 at the pole): not at the -Z pole */
+                mesh->indices[k++] = i > 0 ? a1 : a0, mesh->indices[k++] = b0, mesh->indices[k++] = b1;
+            }
+        }
+    mesh->primitives[0].vertex_count = nv;
+    mesh->primitives[0].index_count = ni;
+    mesh->primitives[0].material = 0;
+    mesh->primitives[0].has_normals = mesh->primitives[0].has_uvs = 1;
+    ltc_mesh_update_bounds(mesh);
+    return LTC_OK;
+}
+
+size_t ltc_material_tiles_bytes(uint32_t size)
+{
+    size_t one = ltc_image_bytes(size, size, 3);
+    return one == SIZE_MAX ? SIZE_MAX : ltc_arena_next(one, one, 0);
+}
+
+ltc_status ltc_material_set_tiles(ltc_mesh *mesh, uint32_t material, uint32_t first_texture,
+                                  const ltc_material_tile *tiles, uint32_t cols, uint32_t rows, uint32_t size,
+                                  ltc_arena *arena, ltc_error *err)
+{
+    ltc_image base, mr;
+    ltc_material *m;
+    char name[LTC_MESH_NAME_MAX];
+    ltc_arena_mark mark;
+    ltc_status st;
+    uint32_t x, y, k;
+    if (!mesh || !tiles || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "tiles: NULL mesh, tiles or arena");
+    if (material >= mesh->material_count || first_texture >= mesh->texture_count ||
+        mesh->texture_count - first_texture < 2u)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "tiles: material %lu of %lu, texture slots %lu and %lu of %lu", (unsigned long)material,
+                             (unsigned long)mesh->material_count, (unsigned long)first_texture,
+                             (unsigned long)first_texture + 1ul, (unsigned long)mesh->texture_count);
+    if (cols == 0 || rows == 0 || size == 0 || size % cols || size % rows || size > 65535u)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "tiles: %lux%lu tiles on %lux%lu texels (a multiple of both, "
+                             "at most 65535)",
+                             (unsigned long)cols, (unsigned long)rows, (unsigned long)size, (unsigned long)size);
+    for (k = 0; k < cols * rows; k++) {
+        const ltc_material_tile *t = &tiles[k];
+        float s = t->base_color[0] + t->base_color[1] + t->base_color[2] + t->roughness + t->metallic;
+        if (s - s != 0.0f)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "tiles: tile %lu has a non-finite value", (unsigned long)k);
+    }
+    mark = ltc_arena_save(arena);
+    if ((st = ltc_image_alloc(&base, arena, size, size, 3, err)) != LTC_OK ||
+        (st = ltc_image_alloc(&mr, arena, size, size, 3, err)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st;
+    }
+    for (y = 0; y < size; y++)
+        for (x = 0; x < size; x++) {
+            const ltc_material_tile *t = &tiles[(y / (size / rows)) * cols + x / (size / cols)];
+            float *b = base.data + 3u * ((size_t)y * size + x), *q = mr.data + 3u * ((size_t)y * size + x);
+            b[0] = t->base_color[0], b[1] = t->base_color[1], b[2] = t->base_color[2];
+            q[0] = 0.0f, q[1] = t->roughness, q[2] = t->metallic;
+        }
+    base.encoding = mr.encoding = LTC_IMAGE_LINEAR;
+    mesh->textures[first_texture] = base;
+    mesh->textures[first_texture + 1u] = mr;
+    m = &mesh->materials[material];
+    memcpy(name, m->name, sizeof name);
+    ltc_material_default(m); /* factors 1: the textures are the values */
+    memcpy(m->name, name, sizeof name);
+    m->base_color_texture.image = (int32_t)first_texture;
+    m->metallic_roughness_texture.image = (int32_t)(first_texture + 1u);
+    m->base_color_texture.wrap_t = m->metallic_roughness_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+    return LTC_OK;
 }

@@ -32,6 +32,15 @@ typedef struct ltc_camera {
 ltc_status ltc_camera_intrinsics(ltc_camera *cam, uint32_t width, uint32_t height, float camera_angle_x,
                                  float fl_x, float fl_y, float cx, float cy, ltc_error *err);
 
+/* A camera of width x height pixels with horizontal field of view fov_x (radians; the intrinsics as
+ * ltc_camera_intrinsics gives them without overrides) at `eye`, looking at `target`, the world's +Z up in the
+ * image (+Y when the view is within about 0.8 degrees of straight up or down): c2w's columns are right = f x up
+ * normalised, up' = right x f, back = -f and eye, f = the unit direction from eye to target. How the datasets'
+ * cameras are aimed (docs/conventions.md). LTC_ERR_INVALID_ARG for what ltc_camera_intrinsics refuses, a
+ * non-finite eye or target, or eye == target. */
+ltc_status ltc_camera_look_at(ltc_camera *cam, uint32_t width, uint32_t height, float fov_x, const float eye[3],
+                              const float target[3], ltc_error *err);
+
 /* The world-space ray through image point (x, y): origin = the camera centre (c2w's last column), dir =
  * unit direction. */
 void ltc_camera_ray(const ltc_camera *cam, float x, float y, float origin[3], float dir[3]);

@@ -99,6 +99,52 @@ void ltc_mesh_update_bounds(ltc_mesh *mesh);
  * names the vertex). Loaders call it before returning a mesh. */
 ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err);
 
+/* ---- procedural meshes and materials (the demo's object, tests, benchmarks) ------------------------------ */
+
+#define LTC_UV_SPHERE_MAX_RINGS 4096u
+#define LTC_UV_SPHERE_MAX_SEGMENTS 8192u
+
+/* A UV sphere of `radius` centred at the origin (world frame, poles on the Z axis): `rings` bands of latitude
+ * (2..LTC_UV_SPHERE_MAX_RINGS) by `segments` of longitude (3..LTC_UV_SPHERE_MAX_SEGMENTS). Vertex (i, j),
+ * i = 0..rings from the +Z pole, j = 0..segments, has index i (segments + 1) + j, colatitude pi i / rings and
+ * longitude 2 pi j / segments (from +X towards +Y); column j = segments repeats column 0's position and normal
+ * bit for bit (a closed seam), the pole rows are exactly (0, 0, +-radius). Normals: the unit radial direction.
+ * uvs (glTF's convention): u = j / segments, v = i / rings (v = 0 at the +Z pole, the image's top). Triangles
+ * wind counter-clockwise seen from outside and none is degenerate: the bands at the poles have one triangle per
+ * segment, the others two, 2 segments (rings - 1) in all. One primitive (all of it, normals and uvs) using
+ * material 0, glTF's default until the caller changes it; `textures` empty texture slots for the caller
+ * (ltc_material_set_tiles fills two). The arena takes exactly ltc_mesh_uv_sphere_bytes (SIZE_MAX for counts
+ * out of range). LTC_ERR_INVALID_ARG for counts out of range or a radius that is not finite and positive,
+ * LTC_ERR_NOMEM (the arena is left as it was). */
+size_t ltc_mesh_uv_sphere_bytes(uint32_t rings, uint32_t segments, uint32_t textures);
+ltc_status ltc_mesh_uv_sphere(ltc_mesh *mesh, uint32_t rings, uint32_t segments, float radius, uint32_t textures,
+                              ltc_arena *arena, ltc_error *err);
+
+/* One tile of a tiled glTF metallic-roughness material. */
+typedef struct ltc_material_tile {
+    float base_color[3]; /* linear */
+    float roughness;     /* perceptual */
+    float metallic;
+} ltc_material_tile;
+
+/* Arena bytes of ltc_material_set_tiles's two textures, size x size RGB float each (SIZE_MAX on overflow). */
+size_t ltc_material_tiles_bytes(uint32_t size);
+/* Make material `material` of `mesh` a grid of cols x rows tiles in uv space, glTF-style: tile k = r cols + c
+ * (row r from the image's top) covers u in [c / cols, (c + 1) / cols), v in [r / rows, (r + 1) / rows) and has
+ * tiles[k]'s base colour, roughness and metallic. Two size x size RGB images are allocated from `arena` into
+ * mesh->textures[first_texture] (base colour, LTC_IMAGE_LINEAR) and [first_texture + 1] (metallic-roughness:
+ * R 0, G roughness, B metallic); the material references them (texcoord 0, u wraps REPEAT, v CLAMP_TO_EDGE so
+ * the poles of a UV sphere do not blend the top tiles with the bottom ones) and its factors become 1 (base
+ * colour RGBA 1, roughness 1, metallic 1), everything else glTF's default. size is a multiple of cols and of
+ * rows, so tile borders fall on texel borders: the renderer's bilinear lookup returns a tile's values exactly
+ * inside it and blends neighbours only within half a texel of a border. Values are stored as given (the
+ * G-buffer clamps them to [0, 1]); the material keeps its name. LTC_ERR_INVALID_ARG (NULLs, a material or
+ * texture slot out of range, zero counts, size not a multiple or above 65535, a non-finite tile value),
+ * LTC_ERR_NOMEM (the arena is left as it was). */
+ltc_status ltc_material_set_tiles(ltc_mesh *mesh, uint32_t material, uint32_t first_texture,
+                                  const ltc_material_tile *tiles, uint32_t cols, uint32_t rows, uint32_t size,
+                                  ltc_arena *arena, ltc_error *err);
+
 /* Map a glTF (Y-up) vector to the world frame (Z-up): (x, y, z) -> (x, -z, y). */
 void ltc_gltf_to_world(const float in[3], float out[3]);
 /* The inverse: (x, y, z) -> (x, z, -y). */

@@ -1,12 +1,13 @@
 /* tests/core/test_core_types.c -- the types the renderer takes as input, without the plugins, so the
  * constrained builds (Cortex-M, s390x, minimal) test them too: meshes (allocation, validation, bounds, the glTF
- * frame), cameras (intrinsics, rays, projection, validation) and the plugin registry (adding, finding,
- * probing, loading through a fake plugin). */
+ * frame, the procedural UV sphere and tiled material), cameras (intrinsics, look-at, rays, projection,
+ * validation) and the plugin registry (adding, finding, probing, loading through a fake plugin). */
 #include <stdint.h>
 
 #include "ltcir/camera.h"
 #include "ltcir/mesh.h"
 #include "ltcir/plugin.h"
+#include "ltcir/texture.h"
 #include "ltc_test.h"
 
 static unsigned char mem_raw[(1 << 16) + 64];
@@ -86,6 +87,178 @@ static void t_camera(void)
     CHECK(ltc_camera_validate(&cam, &err) != LTC_OK);
 }
 
+/* ltc_mesh_uv_sphere: exact bytes, the layout its header promises (poles, seam, normals, uvs), no degenerate
+ * triangle, counter-clockwise from outside, a closed surface (its signed volume that of an inscribed
+ * polyhedron), bad counts and a short arena refused */
+static void t_uv_sphere(void)
+{
+    ltc_arena a = arena();
+    ltc_mesh m;
+    ltc_error err;
+    const uint32_t R = 8, S = 16, row = S + 1;
+    const float r = 2.0f;
+    uint32_t i, j, t;
+    double vol = 0.0, pi = 3.14159265358979323846;
+    size_t bytes = ltc_mesh_uv_sphere_bytes(R, S, 2);
+    CHECK(bytes == ltc_mesh_bytes(row * (R + 1), 6u * S * (R - 1), 1, 1, 2, 1, 1));
+    CHECK_MSG(ltc_mesh_uv_sphere(&m, R, S, r, 2, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_EQ_INT(ltc_arena_used(&a), bytes);
+    CHECK_MSG(ltc_mesh_validate(&m, &err) == LTC_OK, "%s", err.message);
+    CHECK_EQ_INT(m.vertex_count, (R + 1) * row);
+    CHECK_EQ_INT(m.index_count / 3u, 2u * S * (R - 1));
+    CHECK(m.primitive_count == 1 && m.primitives[0].material == 0 && m.primitives[0].has_normals &&
+          m.primitives[0].has_uvs && m.material_count == 1 && m.texture_count == 2);
+    CHECK(m.materials[0].roughness == 1.0f && m.textures[0].data == NULL);
+    for (j = 0; j <= S; j++) { /* the poles exactly */
+        const float *n = m.positions + 3u * j, *s_ = m.positions + 3u * (R * row + j);
+        CHECK(n[0] == 0.0f && n[1] == 0.0f && n[2] == r && s_[0] == 0.0f && s_[1] == 0.0f && s_[2] == -r);
+    }
+    for (i = 0; i <= R; i++) {
+        uint32_t v0 = i * row, vs = v0 + S;
+        CHECK(memcmp(m.positions + 3u * v0, m.positions + 3u * vs, 3 * sizeof(float)) == 0); /* the seam */
+        CHECK(memcmp(m.normals + 3u * v0, m.normals + 3u * vs, 3 * sizeof(float)) == 0);
+        for (j = 0; j <= S; j++) {
+            uint32_t v = i * row + j;
+            const float *p = m.positions + 3u * v, *n = m.normals + 3u * v;
+            double len = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+            CHECK_NEAR(len, r, 1e-6, 0);
+            CHECK_NEAR(n[0] * r, p[0], 1e-6, 0);
+            CHECK_NEAR(n[2] * r, p[2], 1e-6, 0);
+            CHECK(m.uvs[2u * v] == (float)j / (float)S && m.uvs[2u * v + 1u] == (float)i / (float)R);
+        }
+    }
+    CHECK_NEAR(m.positions[3u * (2u * row + 4u) + 1u], r * sin(pi * 2 / R) * sin(2 * pi * 4 / S), 1e-6, 0);
+    for (t = 0; t < m.index_count / 3u; t++) {
+        const float *v0 = m.positions + 3u * m.indices[3u * t], *v1 = m.positions + 3u * m.indices[3u * t + 1u],
+                    *v2 = m.positions + 3u * m.indices[3u * t + 2u];
+        double e1[3], e2[3], c[3], cen[3];
+        int k;
+        for (k = 0; k < 3; k++)
+            e1[k] = (double)v1[k] - v0[k], e2[k] = (double)v2[k] - v0[k], cen[k] = ((double)v0[k] + v1[k] + v2[k]) / 3.0;
+        c[0] = e1[1] * e2[2] - e1[2] * e2[1], c[1] = e1[2] * e2[0] - e1[0] * e2[2], c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        CHECK_MSG(c[0] * cen[0] + c[1] * cen[1] + c[2] * cen[2] > 1e-4, "triangle %u degenerate or wound inwards",
+                  (unsigned)t);
+        vol += (v0[0] * ((double)v1[1] * v2[2] - (double)v1[2] * v2[1]) + v0[1] * ((double)v1[2] * v2[0] - (double)v1[0] * v2[2]) +
+                v0[2] * ((double)v1[0] * v2[1] - (double)v1[1] * v2[0])) / 6.0;
+    }
+    CHECK_MSG(vol > 0.85 * 4.0 / 3.0 * pi * r * r * r && vol < 4.0 / 3.0 * pi * r * r * r, "volume %g", vol);
+    /* refused */
+    CHECK(ltc_mesh_uv_sphere_bytes(1, S, 0) == SIZE_MAX && ltc_mesh_uv_sphere_bytes(R, 2, 0) == SIZE_MAX);
+    CHECK(ltc_mesh_uv_sphere_bytes(LTC_UV_SPHERE_MAX_RINGS + 1u, S, 0) == SIZE_MAX);
+    CHECK(ltc_mesh_uv_sphere(&m, 1, S, r, 0, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_mesh_uv_sphere(&m, R, S, 0.0f, 0, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_mesh_uv_sphere(&m, R, S, NAN, 0, &a, &err) == LTC_ERR_INVALID_ARG);
+    {
+        static unsigned char small[4096 + 64];
+        ltc_arena b;
+        ltc_arena_init(&b, ltc_test_align64(small), ltc_mesh_uv_sphere_bytes(4, 8, 0) - 1u);
+        CHECK(ltc_mesh_uv_sphere(&m, 4, 8, 1.0f, 0, &b, &err) == LTC_ERR_NOMEM && ltc_arena_used(&b) == 0);
+        ltc_arena_init(&b, ltc_test_align64(small), ltc_mesh_uv_sphere_bytes(4, 8, 0));
+        CHECK(ltc_mesh_uv_sphere(&m, 4, 8, 1.0f, 0, &b, &err) == LTC_OK);
+    }
+}
+
+/* ltc_material_set_tiles: exact bytes, each tile's values exactly at its texels and inside it through the
+ * texture lookup the G-buffer uses, the references and wrap modes, the checks */
+static void t_tiles(void)
+{
+    static const ltc_material_tile tiles[6] = {{{0.8f, 0.1f, 0.1f}, 0.25f, 0.0f}, {{0.1f, 0.6f, 0.1f}, 0.6f, 0.0f},
+                                               {{1.0f, 0.8f, 0.3f}, 0.35f, 1.0f}, {{0.1f, 0.1f, 0.7f}, 0.45f, 0.0f},
+                                               {{0.5f, 0.5f, 0.5f}, 0.9f, 0.5f}, {{0.0f, 0.0f, 0.0f}, 0.1f, 0.2f}};
+    ltc_arena a = arena(), ta;
+    ltc_mesh m;
+    ltc_error err;
+    ltc_material *mt;
+    ltc_material_tile bad = tiles[0];
+    size_t before;
+    uint32_t c, rr;
+    CHECK(ltc_mesh_uv_sphere(&m, 4, 8, 1.0f, 2, &a, &err) == LTC_OK);
+    strcpy(m.materials[0].name, "tiles");
+    m.materials[0].base_color[0] = 0.5f;
+    /* 3 x 2 tiles on 12 x 12 texels: 4 x 6 texels each, in an arena of exactly the predicted size */
+    CHECK(ltc_arena_split(&a, ltc_material_tiles_bytes(12), &ta) == LTC_OK);
+    CHECK_MSG(ltc_material_set_tiles(&m, 0, 0, tiles, 3, 2, 12, &ta, &err) == LTC_OK, "%s", err.message);
+    CHECK_EQ_INT(ltc_arena_high_water(&ta), ltc_material_tiles_bytes(12));
+    CHECK_MSG(ltc_mesh_validate(&m, &err) == LTC_OK, "%s", err.message);
+    mt = &m.materials[0];
+    CHECK(strcmp(mt->name, "tiles") == 0 && mt->base_color[0] == 1.0f && mt->roughness == 1.0f && mt->metallic == 1.0f);
+    CHECK(mt->base_color_texture.image == 0 && mt->metallic_roughness_texture.image == 1 &&
+          mt->normal_texture.image == -1);
+    CHECK(mt->base_color_texture.wrap_s == LTC_WRAP_REPEAT && mt->base_color_texture.wrap_t == LTC_WRAP_CLAMP_TO_EDGE);
+    CHECK(m.textures[0].width == 12 && m.textures[0].channels == 3 && m.textures[0].encoding == LTC_IMAGE_LINEAR);
+    for (rr = 0; rr < 2; rr++)
+        for (c = 0; c < 3; c++) {
+            const ltc_material_tile *t = &tiles[rr * 3 + c];
+            float bc[4], q[4], u0 = (float)c / 3.0f, v0 = (float)rr / 2.0f;
+            /* the tile's corners just inside (half a texel plus a little from its borders) and its centre */
+            float us[3] = {u0 + 0.55f / 12.0f, u0 + 1.0f / 6.0f, u0 + 1.0f / 3.0f - 0.55f / 12.0f};
+            float vs[3] = {v0 + 0.55f / 12.0f, v0 + 0.25f, v0 + 0.5f - 0.55f / 12.0f};
+            int x, y;
+            CHECK(m.textures[0].data[3u * ((rr * 6u + 5u) * 12u + c * 4u)] == t->base_color[0]);
+            for (y = 0; y < 3; y++)
+                for (x = 0; x < 3; x++) {
+                    ltc_texture_sample(&m.textures[0], (ltc_wrap_mode)mt->base_color_texture.wrap_s,
+                                       (ltc_wrap_mode)mt->base_color_texture.wrap_t, us[x], vs[y], bc);
+                    ltc_texture_sample(&m.textures[1], (ltc_wrap_mode)mt->metallic_roughness_texture.wrap_s,
+                                       (ltc_wrap_mode)mt->metallic_roughness_texture.wrap_t, us[x], vs[y], q);
+                    CHECK_MSG(bc[0] == t->base_color[0] && bc[1] == t->base_color[1] && bc[2] == t->base_color[2] &&
+                                  q[1] == t->roughness && q[2] == t->metallic,
+                              "tile (%u, %u) at uv (%g, %g)", (unsigned)rr, (unsigned)c, (double)us[x], (double)vs[y]);
+                }
+        }
+    before = ltc_arena_used(&a);
+    CHECK(ltc_material_set_tiles(&m, 0, 0, tiles, 3, 2, 10, &a, &err) == LTC_ERR_INVALID_ARG); /* 10 % 3 */
+    CHECK(ltc_material_set_tiles(&m, 1, 0, tiles, 3, 2, 12, &a, &err) == LTC_ERR_INVALID_ARG); /* no material 1 */
+    CHECK(ltc_material_set_tiles(&m, 0, 1, tiles, 3, 2, 12, &a, &err) == LTC_ERR_INVALID_ARG); /* one slot left */
+    CHECK(ltc_material_set_tiles(&m, 0, 0, tiles, 0, 2, 12, &a, &err) == LTC_ERR_INVALID_ARG);
+    bad.roughness = NAN;
+    CHECK(ltc_material_set_tiles(&m, 0, 0, &bad, 1, 1, 12, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_arena_used(&a) == before);
+    {
+        ltc_arena b;
+        static unsigned char small[4096 + 64];
+        ltc_arena_init(&b, ltc_test_align64(small), ltc_material_tiles_bytes(12) - 1u);
+        CHECK(ltc_material_set_tiles(&m, 0, 0, tiles, 3, 2, 12, &b, &err) == LTC_ERR_NOMEM && ltc_arena_used(&b) == 0);
+    }
+}
+
+/* ltc_camera_look_at: a valid rigid camera at the eye whose centre ray meets the target, world +Z up in the
+ * image (+Y looking straight down), and the refusals */
+static void t_look_at(void)
+{
+    static const float eye[3] = {3.0f, -2.0f, 1.5f}, target[3] = {0.1f, 0.2f, -0.3f}, down[3] = {0.0f, 0.0f, 5.0f},
+                       origin[3] = {0.0f, 0.0f, 0.0f};
+    const float bad[3] = {NAN, 0.0f, 0.0f};
+    ltc_camera cam;
+    ltc_error err;
+    float x, y, depth, o[3], d[3], above[3];
+    double len;
+    memset(&cam, 0, sizeof cam);
+    CHECK_MSG(ltc_camera_look_at(&cam, 64, 48, 0.6981317f, eye, target, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_camera_validate(&cam, &err) == LTC_OK, "%s", err.message);
+    CHECK(cam.width == 64 && cam.height == 48 && cam.cx == 32.0f && cam.cy == 24.0f);
+    CHECK_NEAR(cam.fx, 32.0 / tan(0.5 * 0.6981317), 1e-3, 1e-6);
+    CHECK(cam.c2w[3] == eye[0] && cam.c2w[7] == eye[1] && cam.c2w[11] == eye[2] && cam.c2w[15] == 1.0f);
+    CHECK(ltc_camera_project(&cam, target, &x, &y, &depth) == 1);
+    len = sqrt(2.9 * 2.9 + 2.2 * 2.2 + 1.8 * 1.8);
+    CHECK_NEAR(x, 32.0, 1e-3, 0);
+    CHECK_NEAR(y, 24.0, 1e-3, 0);
+    CHECK_NEAR(depth, len, 1e-4, 1e-5);
+    ltc_camera_ray(&cam, 32.0f, 24.0f, o, d);
+    CHECK_NEAR(d[0], -2.9 / len, 1e-6, 0);
+    CHECK_NEAR(d[2], -1.8 / len, 1e-6, 0);
+    CHECK(cam.c2w[8] == 0.0f && cam.c2w[9] > 0.0f); /* right is horizontal, up has +Z */
+    above[0] = target[0], above[1] = target[1], above[2] = target[2] + 0.5f; /* above the target: higher in the image */
+    CHECK(ltc_camera_project(&cam, above, &x, &y, &depth) == 1 && y < 24.0f);
+    CHECK_MSG(ltc_camera_look_at(&cam, 16, 16, 1.0f, down, origin, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_camera_validate(&cam, &err) == LTC_OK, "%s", err.message);
+    CHECK(cam.c2w[5] == 1.0f && cam.c2w[10] == 1.0f); /* up' = +Y, back = +Z */
+    CHECK(ltc_camera_look_at(&cam, 16, 16, 1.0f, eye, eye, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_camera_look_at(&cam, 16, 16, 1.0f, bad, origin, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_camera_look_at(&cam, 16, 16, 4.0f, eye, origin, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_camera_look_at(&cam, 0, 16, 1.0f, eye, origin, &err) == LTC_ERR_INVALID_ARG);
+}
+
 /* a fake plugin: "fake" files start with FAKE and load as a 1x1 image of their second byte's value */
 static int fake_probe(void *user, const void *head, size_t n, const char *hint)
 {
@@ -161,4 +334,5 @@ static void t_registry(void)
     }
 }
 
-LTC_TEST_MAIN({"mesh", t_mesh}, {"camera", t_camera}, {"registry", t_registry})
+LTC_TEST_MAIN({"mesh", t_mesh}, {"uv_sphere", t_uv_sphere}, {"tiles", t_tiles}, {"camera", t_camera},
+              {"look_at", t_look_at}, {"registry", t_registry})

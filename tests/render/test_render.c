@@ -1,5 +1,6 @@
-/* tests/render/test_render.c -- frames of a procedural sphere: exact memory, compositing over the background,
- * bitwise the same for any worker count, shadows on a convex object change nothing but quantisation, bad input. */
+/* tests/render/test_render.c -- frames of a procedural sphere (ltc_mesh_uv_sphere): exact memory, compositing over
+ * the background, bitwise the same for any worker count, shadows on a convex object change nothing but
+ * quantisation, the tiled material the demo shows, bad input. */
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -32,61 +33,26 @@ static void sky(void *user, const float d[3], float rgb[3])
     rgb[2] = 0.3f + 0.5f * up;
 }
 
-/* a UV sphere of radius 1 at the origin with normals and uvs; `rings` x `segments` quads */
+/* a UV sphere of radius 1 at the origin (ltc_mesh_uv_sphere) with one plain material */
 static void make_sphere(ltc_mesh *m, ltc_arena *a, uint32_t rings, uint32_t segments)
 {
-    uint32_t i, j, nv = (rings + 1) * (segments + 1), ni = rings * segments * 6, k = 0;
     ltc_error err;
-    CHECK(ltc_mesh_alloc(m, a, nv, ni, 1, 1, 0, 1, 1, &err) == LTC_OK);
-    for (i = 0; i <= rings; i++)
-        for (j = 0; j <= segments; j++) {
-            double th = 3.141592653589793 * i / rings, ph = 6.283185307179586 * j / segments;
-            float *p = &m->positions[3 * (i * (segments + 1) + j)];
-            p[0] = (float)(sin(th) * cos(ph)), p[1] = (float)(sin(th) * sin(ph)), p[2] = (float)cos(th);
-            memcpy(&m->normals[3 * (i * (segments + 1) + j)], p, 3 * sizeof(float));
-            m->uvs[2 * (i * (segments + 1) + j)] = (float)j / segments;
-            m->uvs[2 * (i * (segments + 1) + j) + 1] = (float)i / rings;
-        }
-    for (i = 0; i < rings; i++)
-        for (j = 0; j < segments; j++) {
-            uint32_t a0 = i * (segments + 1) + j, a1 = a0 + 1, b0 = a0 + segments + 1, b1 = b0 + 1;
-            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
-            memcpy(&m->indices[k], t, sizeof t);
-            k += 6;
-        }
-    m->primitives[0].vertex_count = nv;
-    m->primitives[0].index_count = ni;
-    m->primitives[0].material = 0;
-    m->primitives[0].has_normals = m->primitives[0].has_uvs = 1;
+    CHECK_MSG(ltc_mesh_uv_sphere(m, rings, segments, 1.0f, 0, a, &err) == LTC_OK, "%s", err.message);
     m->materials[0].base_color[0] = 0.8f, m->materials[0].base_color[1] = 0.5f, m->materials[0].base_color[2] = 0.3f;
     m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.3f;
-    ltc_mesh_update_bounds(m);
     CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
 }
 
 /* a camera 4 units away along (1, -1, 0.6), looking at the origin, 40 degrees */
 static void make_camera(ltc_camera *cam)
 {
-    float f[3] = {1.0f, -1.0f, 0.6f}, up[3] = {0, 0, 1}, x[3], y[3], l;
+    float f[3] = {1.0f, -1.0f, 0.6f}, eye[3], at[3] = {0, 0, 0}, l;
     int k;
     ltc_error err;
     l = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
     for (k = 0; k < 3; k++)
-        f[k] /= l; /* camera +z points away from the target: backwards = f */
-    x[0] = up[1] * f[2] - up[2] * f[1], x[1] = up[2] * f[0] - up[0] * f[2], x[2] = up[0] * f[1] - up[1] * f[0];
-    l = sqrtf(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    for (k = 0; k < 3; k++)
-        x[k] /= l;
-    y[0] = f[1] * x[2] - f[2] * x[1], y[1] = f[2] * x[0] - f[0] * x[2], y[2] = f[0] * x[1] - f[1] * x[0];
-    memset(cam, 0, sizeof *cam);
-    CHECK(ltc_camera_intrinsics(cam, SIZE, SIZE, 0.6981317f, 0, 0, 0, 0, &err) == LTC_OK);
-    for (k = 0; k < 3; k++) {
-        cam->c2w[4 * k + 0] = x[k];
-        cam->c2w[4 * k + 1] = y[k];
-        cam->c2w[4 * k + 2] = f[k];
-        cam->c2w[4 * k + 3] = 4.0f * f[k];
-    }
-    cam->c2w[15] = 1.0f;
+        eye[k] = 4.0f * f[k] / l;
+    CHECK_MSG(ltc_camera_look_at(cam, SIZE, SIZE, 0.6981317f, eye, at, &err) == LTC_OK, "%s", err.message);
     CHECK_MSG(ltc_camera_validate(cam, &err) == LTC_OK, "%s", err.message);
 }
 
@@ -249,6 +215,47 @@ static void t_convex_shadows(void)
     CHECK_MSG(worst < 0.02, "shadows on a convex sphere changed a pixel by %.3g", worst);
 }
 
+/* the tiled material of ltc_material_set_tiles on ltc_mesh_uv_sphere (what ltcir demo renders): every G-buffer
+ * point more than 1.5 texels from a tile border has exactly its tile's base colour, roughness and metallic, and
+ * each of the 2 x 2 tiles is seen */
+static void t_tiled_sphere(void)
+{
+    static const ltc_material_tile tiles[4] = {{{0.05f, 0.6f, 0.1f}, 0.6f, 0.0f}, {{0.8f, 0.05f, 0.05f}, 0.25f, 0.0f},
+                                               {{0.05f, 0.1f, 0.7f}, 0.45f, 0.0f}, {{1.0f, 0.766f, 0.336f}, 0.35f, 1.0f}};
+    static const float eye[3] = {-3.8f, -0.4f, 0.3f}, at[3] = {0, 0, 0}; /* facing the u = 0.5 border */
+    const uint32_t texels = 64;
+    const float margin = 1.5f / 64.0f;
+    ltc_arena a;
+    ltc_mesh m;
+    ltc_scene sc;
+    ltc_camera cam;
+    ltc_gbuffer gb;
+    ltc_error err;
+    uint32_t p, seen[4] = {0, 0, 0, 0}, checked = 0;
+    ltc_arena_init(&a, mem_at(0), MEM);
+    CHECK_MSG(ltc_mesh_uv_sphere(&m, 32, 64, 1.0f, 2, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_material_set_tiles(&m, 0, 0, tiles, 2, 2, texels, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_scene_build(&sc, &m, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_camera_look_at(&cam, SIZE, SIZE, 0.6981317f, eye, at, &err) == LTC_OK);
+    CHECK_MSG(ltc_gbuffer_render(&gb, &sc, &cam, 1, NULL, &a, &err) == LTC_OK, "%s", err.message);
+    for (p = 0; p < gb.point_count; p++) {
+        float u = gb.uv[0][p], v = gb.uv[1][p];
+        uint32_t k = (u < 0.5f ? 0u : 1u) + (v < 0.5f ? 0u : 2u);
+        const ltc_material_tile *t = &tiles[k];
+        if (u < margin || u > 1.0f - margin || fabsf(u - 0.5f) < margin || fabsf(v - 0.5f) < margin)
+            continue;
+        seen[k]++;
+        checked++;
+        CHECK_MSG(gb.base_color[0][p] == t->base_color[0] && gb.base_color[1][p] == t->base_color[1] &&
+                      gb.base_color[2][p] == t->base_color[2] && gb.roughness[p] == t->roughness &&
+                      gb.metallic[p] == t->metallic,
+                  "point %u at uv (%g, %g): tile %u expected", (unsigned)p, (double)u, (double)v, (unsigned)k);
+    }
+    CHECK_MSG(checked > gb.point_count / 2, "%u of %u points checked", (unsigned)checked, (unsigned)gb.point_count);
+    for (p = 0; p < 4; p++)
+        CHECK_MSG(seen[p] > gb.point_count / 20, "tile %u: %u points", (unsigned)p, (unsigned)seen[p]);
+}
+
 static void t_bad_input(void)
 {
     static fixture f;
@@ -276,4 +283,4 @@ static void t_bad_input(void)
 }
 
 LTC_TEST_MAIN({"exact_size", t_exact_size}, {"composite", t_composite}, {"workers", t_workers},
-              {"convex_shadows", t_convex_shadows}, {"bad_input", t_bad_input})
+              {"convex_shadows", t_convex_shadows}, {"tiled_sphere", t_tiled_sphere}, {"bad_input", t_bad_input})
