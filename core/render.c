@@ -118,6 +118,23 @@ static ltc_gbuffer gbuffer_slice(const ltc_gbuffer *gb, uint32_t first, uint32_t
     return s;
 }
 
+void ltc_render_bind_points(ltc_shade_points *points, const ltc_gbuffer *gb, uint32_t first, uint32_t count,
+                            float *const rgb[3], const uint8_t *visibility)
+{
+    int k;
+    memset(points, 0, sizeof *points);
+    points->count = count;
+    for (k = 0; k < 3; k++) {
+        points->normal[k] = gb->normal[k] + first;
+        points->view[k] = gb->view[k] + first;
+        points->base_color[k] = gb->base_color[k] + first;
+        points->rgb[k] = rgb[k];
+    }
+    points->roughness = gb->roughness + first;
+    points->metallic = gb->metallic + first;
+    points->visibility = visibility;
+}
+
 ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, const ltc_mapper *mapper,
                             ltc_simd_backend backend, const ltc_light_mesh *light,
                             const ltc_light_locator *locator, const ltc_render_config *cfg, const ltc_port *port,
@@ -179,23 +196,13 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         ltc_gbuffer part = gbuffer_slice(&gb, first, count);
         ltc_visibility vis;
         ltc_shade_points pts;
-        memset(&pts, 0, sizeof pts);
         if (cfg->shadows) {
             ltc_arena_reset(&vis_arena);
             st = ltc_visibility_compute(&vis, scene, &part, light, cfg->shadow_rays, port, &vis_arena, err);
             if (st != LTC_OK)
                 break;
-            pts.visibility = vis.fraction;
         }
-        pts.count = count;
-        for (k = 0; k < 3; k++) {
-            pts.normal[k] = part.normal[k];
-            pts.view[k] = part.view[k];
-            pts.base_color[k] = part.base_color[k];
-            pts.rgb[k] = rgb[k];
-        }
-        pts.roughness = part.roughness;
-        pts.metallic = part.metallic;
+        ltc_render_bind_points(&pts, &gb, first, count, rgb, cfg->shadows ? vis.fraction : NULL);
         ltc_arena_reset(&batch_arena);
         if ((st = ltc_shade_batch(mapper, light, backend, &pts, port, &batch_arena, err)) != LTC_OK)
             break;

@@ -25,6 +25,7 @@
 #include "mapper.h"
 #include "port.h"
 #include "scene.h"
+#include "shade.h"
 #include "simd.h"
 #include "status.h"
 #include "texture.h"
@@ -66,6 +67,13 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
                             ltc_simd_backend backend, const ltc_light_mesh *light,
                             const ltc_light_locator *locator, const ltc_render_config *cfg, const ltc_port *port,
                             ltc_arena *arena, ltc_image *out, ltc_render_info *info, ltc_error *err);
+
+/* Points [first, first + count) of a G-buffer as a shading batch (ltcir/shade.h): their shading normals, views
+ * and material samples, the outputs rgb[0..2] (count floats each, the caller's) and `visibility` (NULL, or count
+ * rows of the light's triangle count: ltc_visibility_compute of the same points). What ltc_render_frame shades
+ * chunk by chunk; for callers that time or replace one step of a frame. */
+void ltc_render_bind_points(ltc_shade_points *points, const ltc_gbuffer *gb, uint32_t first, uint32_t count,
+                            float *const rgb[3], const uint8_t *visibility);
 
 /* The background of a view alone: RGBA with A = 0, the environment along each pixel centre's ray (the map if
  * given, read with `filter`, else the light through its locator). */

@@ -16,6 +16,10 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
     endif()
+    # ltcir-bench render runs (a smoke test: --quick, no timing is judged) and checks every frame's arena peak
+    add_test(NAME tools.bench_render_quick COMMAND $<TARGET_FILE:ltcir-bench> render --quick --data ${LTC_TEST_DATA})
+    set_tests_properties(tools.bench_render_quick PROPERTIES LABELS tools TIMEOUT 300
+                         PASS_REGULAR_EXPRESSION "load average [^\n]* after")
     add_test(NAME install.tools COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${CMAKE_COMMAND}
              ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work ${CMAKE_INSTALL_BINDIR})
     set_tests_properties(install.tools PROPERTIES LABELS "install;tools" TIMEOUT 300)

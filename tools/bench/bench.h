@@ -39,5 +39,7 @@ int bench_integrate(int argc, char **argv);
 int bench_mapper(int argc, char **argv);
 /* scene */
 int bench_bvh(int argc, char **argv);
+/* renderer */
+int bench_render(int argc, char **argv);
 
 #endif

@@ -12,6 +12,8 @@ static const tool_subcommand benches[] = {
     {"mapper", "LTC mapper cost per lobe: MLP (scalar, SIMD) vs the classic LUT (--rounds R: interleaved)", bench_mapper},
     /* scene */
     {"bvh", "BVH build, primary / occlusion rays per second, visibility per 128x128 frame", bench_bvh},
+    /* renderer */
+    {"render", "ms per 128x128 frame per light and shadows, 1 vs 2 workers, the parts, ns per point-triangle (--quick)", bench_render},
 };
 #define N_BENCHES (sizeof benches / sizeof benches[0])
 

@@ -1,12 +1,21 @@
-/* ltcir demo -- the built-in job: a tiled glTF sphere shaded under a gradation environment light.
+/* ltcir demo -- the built-in job: a tiled glTF sphere rendered under a gradation environment light, all of it
+ * through the library's renderer.
  *
- * A unit sphere with four materials in its UV tiles (red rough 0.25, green 0.6, gold metallic 0.35, blue
- * 0.45, as in tests/data/blender/sphere_tiles), seen from the front by an orthographic camera, is shaded
- * in closed form (ltcir/shade.h) under a 1280-triangle icosphere light fitted to a procedural studio sky
- * (or to an equirectangular EXR given with --env), through the threading port. Pixels outside the sphere
- * show the light mesh's own radiance. With the plugins it writes demo.exr (RGBA float, A = coverage) and
- * demo.png (an opaque sRGB preview, clamped to [0, 1]) to --out; it always prints timing and the arena's peak against the prediction
- * (they must be equal). */
+ * The object: a UV sphere of radius 1 (ltc_mesh_uv_sphere, 64 x 128, 16 128 triangles) whose one material is
+ * four tiles in uv (ltc_material_set_tiles: 2 x 2 tiles on 256 x 256 base-colour and metallic-roughness
+ * textures): red rough 0.25, green 0.6, gold metallic 0.35, blue 0.45, the roughnesses and metals of
+ * tests/data/blender/sphere_tiles. The light: an icosphere of 20 * 4^S triangles (--subdiv S, default 3: 1280)
+ * with vertex-sampled affine gradation (ltc_light_icosphere) of a procedural studio sky, or of an
+ * equirectangular EXR given with --env. The view: a dataset-style camera (ltc_camera_look_at), 40 degrees at
+ * 4.2 units, the size --size square. ltc_render_frame renders it unshadowed (a sphere is convex: with shadows
+ * the frame differs only by the 1/255 quantisation of the visibility and costs many times more,
+ * docs/render.md) with 4 x 4 coverage rays per pixel, over the light itself (or over the --env map, as the
+ * datasets show it), through the threading port.
+ *
+ * Every part's memory is sized before it is built (mesh, textures and light from their formulas; the scene and
+ * the light's locator once the mesh and light exist; the frame: ltc_render_frame_bytes) and each part's arena
+ * peak is checked against its size. With the plugins it writes demo.exr (RGBA float, A = coverage) and demo.png
+ * (an opaque sRGB preview) to --out; it always prints timing and the arena's peak against the prediction. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,15 +25,30 @@
 #include "../common/tool_args.h"
 #include "commands.h"
 #include "ltcir/ltcir.h"
-#include "ltcir/shade.h"
+#include "ltcir/render.h"
 #ifdef LTC_CLI_HAVE_PLUGINS
 #  include "ltcir/plugin_all.h"
 #  include "ltcir/plugin_file.h"
+#  include "../common/tool_images.h"
 #endif
 
-#define DEMO_PI 3.14159265358979323846f
+#define PROG "ltcir demo"
 
-/* ---- lighting ------------------------------------------------------------------------------------- */
+/* ---- the scene: object, light, camera ------------------------------------------------------------------- */
+
+#define DEMO_RINGS 64u
+#define DEMO_SEGMENTS 128u
+#define DEMO_TEXELS 256u /* a tile is 128 x 128 texels: borders blend over half a texel, 0.7 degrees */
+#define DEMO_FOV 0.6981317f /* 40 degrees, as the datasets */
+#define DEMO_DISTANCE 4.2f
+
+/* The 2 x 2 tiles, row 0 (v < 1/2) the upper hemisphere, column 0 (u < 1/2) longitudes 0..180 degrees. */
+static const ltc_material_tile demo_tiles[4] = {
+    {{0.05f, 0.6f, 0.1f}, 0.6f, 0.0f},      /* green */
+    {{0.8f, 0.05f, 0.05f}, 0.25f, 0.0f},    /* red */
+    {{0.05f, 0.1f, 0.7f}, 0.45f, 0.0f},     /* blue */
+    {{1.0f, 0.766f, 0.336f}, 0.35f, 1.0f},  /* gold */
+};
 
 /* A studio: dim floor, sky gradient, a warm key light and a cool rim light (smooth lobes, world Z up). */
 static void studio(void *user, const float d[3], float rgb[3])
@@ -45,20 +69,69 @@ static void studio(void *user, const float d[3], float rgb[3])
 static void envmap(void *user, const float d[3], float rgb[3]) { ltc_equirect_lookup((const ltc_image *)user, d, rgb); }
 #endif
 
-/* ---- the scene ------------------------------------------------------------------------------------ */
+/* Each part of the job in its own arena of exactly its predicted size; `name` for the messages. */
+typedef struct demo_part {
+    const char *name;
+    size_t bytes;
+    ltc_arena arena;
+} demo_part;
 
-/* The sphere_tiles palette by UV tile: u = longitude / 2pi, v = latitude; tiles 2 x 2. */
-static void tile_material(const float p[3], float base[3], float *rough, float *metal)
+/* Carve a part of `bytes` from the job's arena (sized for every part: no failure but an internal error). */
+static int part_begin(demo_part *p, const char *name, size_t bytes, ltc_arena *job)
 {
-    static const float pal[4][5] = {{0.8f, 0.05f, 0.05f, 0.25f, 0.0f},
-                                    {0.05f, 0.6f, 0.1f, 0.6f, 0.0f},
-                                    {1.0f, 0.766f, 0.336f, 0.35f, 1.0f},
-                                    {0.05f, 0.1f, 0.7f, 0.45f, 0.0f}};
-    float u = 0.5f + atan2f(p[1], p[0]) / (2.0f * DEMO_PI);
-    int t = (u < 0.5f ? 0 : 1) + (p[2] < 0.0f ? 2 : 0);
-    base[0] = pal[t][0], base[1] = pal[t][1], base[2] = pal[t][2];
-    *rough = pal[t][3];
-    *metal = pal[t][4];
+    p->name = name;
+    p->bytes = bytes;
+    if (bytes == SIZE_MAX || ltc_arena_split(job, bytes, &p->arena) != LTC_OK) {
+        fprintf(stderr, PROG ": no room for the %s's %zu bytes (internal error)\n", name, bytes);
+        return 1;
+    }
+    return 0;
+}
+
+/* The part's peak must be its prediction. */
+static int part_check(const demo_part *p)
+{
+    if (ltc_arena_high_water(&p->arena) != p->bytes) {
+        fprintf(stderr, PROG ": the %s's arena peak %zu bytes, predicted %zu (internal error)\n", p->name,
+                ltc_arena_high_water(&p->arena), p->bytes);
+        return 1;
+    }
+    return 0;
+}
+
+/* The object: the UV sphere with the tiles (mesh and textures in two parts). */
+static int object_build(ltc_mesh *mesh, demo_part *mesh_part, demo_part *tex_part, ltc_arena *job)
+{
+    ltc_error err;
+    ltc_error_clear(&err);
+    if (part_begin(mesh_part, "mesh", ltc_mesh_uv_sphere_bytes(DEMO_RINGS, DEMO_SEGMENTS, 2), job) ||
+        part_begin(tex_part, "textures", ltc_material_tiles_bytes(DEMO_TEXELS), job))
+        return 1;
+    if (ltc_mesh_uv_sphere(mesh, DEMO_RINGS, DEMO_SEGMENTS, 1.0f, 2, &mesh_part->arena, &err) != LTC_OK ||
+        ltc_material_set_tiles(mesh, 0, 0, demo_tiles, 2, 2, DEMO_TEXELS, &tex_part->arena, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the sphere: %s\n", err.message);
+        return 1;
+    }
+    memcpy(mesh->materials[0].name, "tiles", 6);
+    return part_check(mesh_part) || part_check(tex_part);
+}
+
+/* The camera: looking at the origin from DEMO_DISTANCE along (-0.6, -0.7, 0.35) (from the front left, a little
+ * above: the red, green and gold tiles and a strip of blue in view). */
+static int demo_camera(ltc_camera *cam, uint32_t size)
+{
+    static const float dir[3] = {-0.6f, -0.7f, 0.35f}, target[3] = {0.0f, 0.0f, 0.0f};
+    float eye[3], l = sqrtf(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    ltc_error err;
+    int k;
+    for (k = 0; k < 3; k++)
+        eye[k] = DEMO_DISTANCE * dir[k] / l;
+    ltc_error_clear(&err);
+    if (ltc_camera_look_at(cam, size, size, DEMO_FOV, eye, target, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": camera: %s\n", err.message);
+        return 1;
+    }
+    return 0;
 }
 
 #ifdef LTC_CLI_HAVE_PLUGINS
@@ -67,45 +140,58 @@ static void file_error(const char *path, const ltc_error *err, const char *fallb
 {
     const char *msg = err->message[0] ? err->message : fallback;
     if (strncmp(msg, path, strlen(path)) == 0)
-        fprintf(stderr, "ltcir demo: %s\n", msg);
+        fprintf(stderr, PROG ": %s\n", msg);
     else
-        fprintf(stderr, "ltcir demo: %s: %s\n", path, msg);
+        fprintf(stderr, PROG ": %s: %s\n", path, msg);
+}
+
+/* --env: an equirectangular map of linear HDR radiance, an EXR, 2:1 (the check the renderer uses too). */
+static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, ltc_image *map)
+{
+    ltc_asset env;
+    ltc_error err;
+    ltc_error_clear(&err);
+    if (tool_arena_init(ta, (size_t)256 << 20))
+        return 1;
+    if (ltc_load_file(reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
+        (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
+        (strcmp(env.format, "exr") != 0 &&
+         ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
+                       "radiance", env.format)) ||
+        ltc_equirect_check(&env.image, &err) != LTC_OK) {
+        file_error(path, &err, "not an image");
+        return 1;
+    }
+    *map = env.image;
+    return 0;
 }
 #endif
-
-#define DEMO_CHUNK (64u * LTC_SHADE_GRAIN) /* points per ltc_shade_batch call (for the progress bar) */
-
-/* Pixel p of a size x size image: 1 if it is on the unit sphere (screen coordinates written to sx, sy). */
-static int pixel_on_sphere(size_t p, size_t size, float *sx_out, float *sy_out)
-{
-    size_t row = p / size, col = p % size;
-    float sx = (2.0f * ((float)col + 0.5f) / (float)size - 1.0f) * 1.15f;
-    float sy = (1.0f - 2.0f * ((float)row + 0.5f) / (float)size) * 1.15f;
-    if (sx_out)
-        *sx_out = sx, *sy_out = sy;
-    return sx * sx + sy * sy < 1.0f;
-}
 
 int cmd_demo(int argc, char **argv)
 {
     unsigned long threads = 0, size = 256, subdiv = 3;
     const char *out_dir = ".", *env_path = NULL;
-    int quiet = 0, i, rc = 1, k;
-    tool_arena ta;
+    int quiet = 0, i, rc = 1;
+    tool_arena inputs, job;
     tool_port tp;
+    tool_progress prog;
     ltc_error err;
     ltc_mapper mapper;
-    ltc_light_mesh mesh;
-    ltc_shade_points pts;
-    float *arr[LTC_SHADE_POINT_ARRAYS], *coverage = NULL;
-    float fwd[3] = {0.6f, 0.7f, -0.35f}, right[3], up[3];
-    size_t n_pix, n_sphere = 0, need, p, *pixel_of = NULL;
-    double t0, t_shade;
+    ltc_mesh mesh;
+    ltc_scene scene;
+    ltc_light_mesh light;
+    ltc_light_locator loc;
+    ltc_camera cam;
+    ltc_render_config cfg;
+    ltc_render_info info;
+    ltc_image img, map;
+    demo_part parts[7]; /* mesh, textures, light, scene, locator, image, frame */
+    size_t p, predicted = 0, peak = 0;
+    double t0, t_scene, t_light, t_frame;
     ltc_radiance_fn radiance = studio;
     void *radiance_user = NULL;
 #ifdef LTC_CLI_HAVE_PLUGINS
     ltc_registry reg;
-    ltc_asset env, img;
     tool_arena env_arena;
     memset(&env_arena, 0, sizeof env_arena);
 #endif
@@ -117,223 +203,154 @@ int cmd_demo(int argc, char **argv)
         TOOL_STRING("--out", "DIR", &out_dir, "write demo.exr and demo.png to this folder, created if missing"),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
     };
-    tool_cmd c = TOOL_CMD("ltcir demo",
-                          "Shades a unit sphere with four materials in its UV tiles under an icosphere gradation "
-                          "light fitted to a procedural studio sky (or to --env), through the threading port; writes "
-                          "demo.exr (RGBA float, A = coverage) and demo.png (sRGB preview) to --out and prints timing "
-                          "and the arena's peak, which must equal the prediction. Prints `demo ok` at the end.",
+    tool_cmd c = TOOL_CMD(PROG,
+                          "Renders a unit sphere with four materials in its UV tiles (a 16 128-triangle mesh with "
+                          "glTF textures) under an icosphere gradation light sampled from a procedural studio sky (or "
+                          "from --env, which then shows behind it), with the library's renderer through the "
+                          "threading port; writes demo.exr (RGBA float, A = coverage) and demo.png (sRGB preview) "
+                          "to --out and prints timing and the arena's peak, which must equal the prediction. Prints "
+                          "`demo ok` at the end.",
                           opts);
     i = tool_args_parse(&c, argc, argv);
     if (i != TOOL_ARGS_RUN)
         return i;
 #ifdef LTC_CLI_HAVE_PLUGINS
-    if (tool_out_dir(c.prog, out_dir)) /* before any work */
+    if (tool_out_dir(PROG, out_dir)) /* before any work */
         return 1;
 #endif
+    memset(&map, 0, sizeof map);
+    memset(&inputs, 0, sizeof inputs);
+    memset(&job, 0, sizeof job);
+    memset(&tp, 0, sizeof tp);
     ltc_error_clear(&err);
 #ifdef LTC_CLI_HAVE_PLUGINS
     ltc_registry_init(&reg); /* one registry for the --env image and the outputs */
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir demo: plugins: %s\n", err.message);
+        fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
 #endif
     if (env_path) {
 #ifdef LTC_CLI_HAVE_PLUGINS
-        /* an equirectangular map of linear HDR radiance: an EXR, 2:1 (the check the renderer uses too) */
-        if (tool_arena_init(&env_arena, (size_t)256 << 20))
-            return 1;
-        if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
-            (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
-            (strcmp(env.format, "exr") != 0 &&
-             ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
-                           "radiance", env.format)) ||
-            ltc_equirect_check(&env.image, &err) != LTC_OK) {
-            file_error(env_path, &err, "not an image");
-            tool_arena_free(&env_arena);
-            return 1;
-        }
+        if (load_env(&reg, env_path, &env_arena, &map))
+            goto out;
         radiance = envmap;
-        radiance_user = &env.image;
+        radiance_user = &map;
 #else
-        fprintf(stderr, "ltcir demo: --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
+        fprintf(stderr, PROG ": --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
         return 2;
 #endif
     }
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir demo: mapper: %s\n", err.message);
-        goto cleanup_env;
+        fprintf(stderr, PROG ": mapper: %s\n", err.message);
+        goto out;
     }
-    if (tool_port_start(&tp, tool_threads(c.prog, threads)))
-        goto cleanup_env;
-    /* the memory, sized up front: light mesh, pixel arrays, the batch's scratch and results */
-    n_pix = (size_t)size * size;
-    for (p = 0; p < n_pix; p++) /* the pixels on the sphere (the same test as below) */
-        n_sphere += pixel_on_sphere(p, (size_t)size, NULL, NULL);
-    {
-        size_t off = ltc_light_mesh_bytes(ltc_icosphere_triangles((unsigned)subdiv));
-        for (k = 0; k < LTC_SHADE_POINT_ARRAYS + 1; k++)
-            off += ltc_arena_cost(off, n_pix * sizeof(float), 0);
-        off += ltc_arena_cost(off, n_pix * sizeof(size_t), 0);
-#ifdef LTC_CLI_HAVE_PLUGINS
-        off += ltc_arena_cost(off, n_pix * 4 * sizeof(float), 0); /* the RGBA image (ltc_image_alloc) */
-#endif
-        need = off + ltc_shade_batch_bytes(n_sphere < DEMO_CHUNK ? n_sphere : DEMO_CHUNK,
-                                           ltc_icosphere_triangles((unsigned)subdiv), ltc_port_workers(&tp.port));
-    }
-    if (tool_arena_init(&ta, need + LTC_ARENA_BASE_ALIGN)) {
-        tool_port_stop(&tp);
-        goto cleanup_env;
-    }
+    if (tool_port_start(&tp, tool_threads(PROG, threads)) || demo_camera(&cam, (uint32_t)size))
+        goto out;
+    ltc_render_config_init(&cfg);
+    cfg.shadows = 0; /* convex: see the header comment */
+    cfg.background = env_path ? &map : NULL;
+    /* the inputs whose sizes are formulas: mesh, textures, light */
     t0 = tool_seconds();
-    if (ltc_light_icosphere(&mesh, (unsigned)subdiv, LTC_GRADATION_AFFINE, radiance, radiance_user, &ta.arena, &err) !=
-        LTC_OK) {
-        fprintf(stderr, "ltcir demo: light: %s\n", err.message);
-        goto done;
-    }
-    for (k = 0; k < LTC_SHADE_POINT_ARRAYS; k++)
-        if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&arr[k]) != LTC_OK)
-            goto nomem;
-    if (ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(float), 0, (void **)&coverage) != LTC_OK ||
-        ltc_arena_alloc_array(&ta.arena, n_pix, sizeof(size_t), 0, (void **)&pixel_of) != LTC_OK)
-        goto nomem;
-#ifdef LTC_CLI_HAVE_PLUGINS
-    memset(&img, 0, sizeof img);
-    if (ltc_image_alloc(&img.image, &ta.arena, (uint32_t)size, (uint32_t)size, 4, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir demo: image: %s\n", err.message);
-        goto done;
-    }
-    img.kind = LTC_ASSET_IMAGE;
-#endif
-    /* an orthographic camera looking along fwd (world Z up); the background is seen through a perspective
-     * of the same orientation (about 53 degrees wide) */
     {
-        float l;
-        l = sqrtf(fwd[0] * fwd[0] + fwd[1] * fwd[1] + fwd[2] * fwd[2]);
-        for (k = 0; k < 3; k++)
-            fwd[k] /= l;
-        right[0] = fwd[1], right[1] = -fwd[0], right[2] = 0.0f; /* fwd x z */
-        l = sqrtf(right[0] * right[0] + right[1] * right[1]);
-        right[0] /= l, right[1] /= l;
-        up[0] = right[1] * fwd[2] - right[2] * fwd[1];
-        up[1] = right[2] * fwd[0] - right[0] * fwd[2];
-        up[2] = right[0] * fwd[1] - right[1] * fwd[0];
-        size_t q = 0;
-        for (p = 0; p < n_pix; p++) {
-            float sx, sy;
-            int on = pixel_on_sphere(p, (size_t)size, &sx, &sy);
-            coverage[p] = on ? 1.0f : 0.0f;
-            if (on) { /* on the sphere: n = the point; v = -fwd */
-                float dz = sqrtf(1.0f - sx * sx - sy * sy), n[3], base[3], rough, metal;
-                for (k = 0; k < 3; k++)
-                    n[k] = sx * right[k] + sy * up[k] - dz * fwd[k];
-                tile_material(n, base, &rough, &metal);
-                for (k = 0; k < 3; k++) {
-                    arr[k][q] = n[k];
-                    arr[3 + k][q] = -fwd[k];
-                    arr[6 + k][q] = base[k];
-                }
-                arr[9][q] = rough;
-                arr[10][q] = metal;
-                pixel_of[q++] = p;
-            }
+        size_t light_bytes = ltc_light_mesh_bytes(ltc_icosphere_triangles((unsigned)subdiv)), off = 0;
+        off = ltc_arena_next(off, ltc_mesh_uv_sphere_bytes(DEMO_RINGS, DEMO_SEGMENTS, 2), LTC_ARENA_BASE_ALIGN);
+        off = ltc_arena_next(off, ltc_material_tiles_bytes(DEMO_TEXELS), LTC_ARENA_BASE_ALIGN);
+        off = ltc_arena_next(off, light_bytes, LTC_ARENA_BASE_ALIGN);
+        if (tool_arena_init(&inputs, off + LTC_ARENA_BASE_ALIGN) || object_build(&mesh, &parts[0], &parts[1], &inputs.arena))
+            goto out;
+        t_scene = tool_seconds();
+        if (part_begin(&parts[2], "light", light_bytes, &inputs.arena))
+            goto out;
+        if (ltc_light_icosphere(&light, (unsigned)subdiv, LTC_GRADATION_AFFINE, radiance, radiance_user,
+                                &parts[2].arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": light: %s\n", err.message);
+            goto out;
         }
+        t_light = tool_seconds() - t_scene;
+        t_scene -= t0;
     }
-    ltc_shade_points_bind(&pts, n_sphere, arr);
+    /* then those that depend on them: the scene (the mesh's triangles), the locator (the light's geometry), and
+     * the output image and the frame */
     {
-        tool_progress prog;
-        size_t chunk = DEMO_CHUNK, done = 0;
-        ltc_simd_backend be = ltc_simd_best();
-        tool_progress_begin(&prog, "shading", n_sphere, quiet);
-        t_shade = tool_seconds();
-        while (done < n_sphere) { /* chunks only for the progress bar: each point's result is independent */
-            ltc_shade_points part = pts;
-            size_t m = n_sphere - done < chunk ? n_sphere - done : chunk;
-            part.count = m;
-            for (k = 0; k < 3; k++) {
-                part.normal[k] = pts.normal[k] + done;
-                part.view[k] = pts.view[k] + done;
-                part.base_color[k] = pts.base_color[k] + done;
-                part.rgb[k] = pts.rgb[k] + done;
-            }
-            part.roughness = pts.roughness + done;
-            part.metallic = pts.metallic + done;
-            if (ltc_shade_batch(&mapper, &mesh, be, &part, &tp.port, &ta.arena, &err) != LTC_OK) {
-                fprintf(stderr, "ltcir demo: shading: %s\n", err.message);
-                goto done;
-            }
-            done += m;
-            tool_progress_update(&prog, done);
+        size_t off = 0, sizes[4];
+        sizes[0] = ltc_scene_bytes(&mesh);
+        sizes[1] = env_path ? 0 : ltc_light_locator_bytes(&light); /* the map is the background with --env */
+        sizes[2] = ltc_image_bytes((uint32_t)size, (uint32_t)size, 4);
+        sizes[3] = ltc_render_frame_bytes((uint32_t)size, (uint32_t)size, light.triangle_count,
+                                          ltc_port_workers(&tp.port), &cfg);
+        for (i = 0; i < 4; i++)
+            off = ltc_arena_next(off, sizes[i], LTC_ARENA_BASE_ALIGN);
+        if (tool_arena_init(&job, off + LTC_ARENA_BASE_ALIGN) || part_begin(&parts[3], "scene", sizes[0], &job.arena) ||
+            part_begin(&parts[4], "locator", sizes[1], &job.arena) ||
+            part_begin(&parts[5], "image", sizes[2], &job.arena) || part_begin(&parts[6], "frame", sizes[3], &job.arena))
+            goto out;
+    }
+    {
+        double t1 = tool_seconds();
+        if (ltc_scene_build(&scene, &mesh, &parts[3].arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": scene: %s\n", err.message);
+            goto out;
         }
+        t_scene += tool_seconds() - t1;
+        t1 = tool_seconds();
+        if (!env_path && ltc_light_locator_build(&loc, &light, &parts[4].arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": light locator: %s\n", err.message);
+            goto out;
+        }
+        t_light += tool_seconds() - t1;
+    }
+    if (ltc_image_alloc(&img, &parts[5].arena, (uint32_t)size, (uint32_t)size, 4, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": image: %s\n", err.message);
+        goto out;
+    }
+    tool_progress_begin(&prog, "rendering", 1, quiet);
+    t_frame = tool_seconds();
+    if (ltc_render_frame(&scene, &cam, &mapper, ltc_simd_best(), &light, env_path ? NULL : &loc, &cfg, &tp.port,
+                         &parts[6].arena, &img, &info, &err) != LTC_OK) {
         tool_progress_end(&prog);
-        t_shade = tool_seconds() - t_shade;
+        fprintf(stderr, PROG ": render: %s\n", err.message);
+        goto out;
     }
-    printf("ltcir %s demo: %lux%lu pixels, %zu on the sphere, %zu gradation light triangles, %u workers, SIMD %s\n",
-           ltc_version(), size, size, n_sphere, mesh.triangle_count, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
-    printf("shading_seconds %.4g\n", t_shade);
-    printf("points_per_second %.4g\n", (double)n_sphere / t_shade);
+    t_frame = tool_seconds() - t_frame;
+    tool_progress_update(&prog, 1);
+    tool_progress_end(&prog);
+    for (p = 0; p < 7; p++) {
+        if (part_check(&parts[p]))
+            goto out;
+        predicted += parts[p].bytes;
+        peak += ltc_arena_high_water(&parts[p].arena);
+    }
+    printf("ltcir %s demo: %lux%lu pixels, %u on the sphere (%u fully covered), %u-triangle UV sphere, %zu gradation "
+           "light triangles, %u workers, SIMD %s\n",
+           ltc_version(), size, size, (unsigned)info.points, (unsigned)info.full_pixels, mesh.index_count / 3u,
+           light.triangle_count, ltc_port_workers(&tp.port), ltc_simd_name(ltc_simd_best()));
+    printf("scene_seconds %.4g\n", t_scene);
+    printf("light_seconds %.4g\n", t_light);
+    printf("frame_seconds %.4g\n", t_frame);
+    printf("points_per_second %.4g\n", (double)info.points / t_frame);
     /* two integrals per point and triangle: the diffuse and the specular lobe */
-    printf("point_triangle_integrals_per_second %.4g\n", (double)n_sphere * (double)mesh.triangle_count * 2.0 / t_shade);
+    printf("point_triangle_integrals_per_second %.4g\n",
+           (double)info.points * (double)light.triangle_count * 2.0 / t_frame);
     printf("total_seconds %.4g\n", tool_seconds() - t0);
-    printf("arena_peak_bytes %zu\n", ltc_arena_high_water(&ta.arena));
-    printf("arena_predicted_bytes %zu\n", need);
-    if (ltc_arena_high_water(&ta.arena) != need) {
-        fprintf(stderr, "ltcir demo: arena prediction is off (internal error)\n");
-        goto done;
-    }
+    printf("arena_frame_bytes %zu\n", parts[6].bytes); /* ltc_render_frame_bytes, = the frame's peak (checked) */
+    printf("arena_peak_bytes %zu\n", peak);
+    printf("arena_predicted_bytes %zu\n", predicted);
 #ifdef LTC_CLI_HAVE_PLUGINS
-    {   /* the image: RGBA float EXR plus an sRGB PNG preview, written atomically */
-        ltc_write_options wo;
-        char path[4096];
-        size_t q;
-        memset(&wo, 0, sizeof wo);
-        for (p = 0; p < n_pix; p++) { /* background: the light mesh's radiance along the camera ray */
-            float d[3], l, rgb[3];
-            size_t row = p / size, col = p % size;
-            float sx = 2.0f * ((float)col + 0.5f) / (float)size - 1.0f, sy = 1.0f - 2.0f * ((float)row + 0.5f) / (float)size;
-            for (k = 0; k < 3; k++)
-                d[k] = fwd[k] + 0.5f * (sx * right[k] + sy * up[k]);
-            l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            d[0] /= l, d[1] /= l, d[2] /= l;
-            ltc_light_mesh_radiance(&mesh, d, rgb);
-            for (k = 0; k < 3; k++)
-                img.image.data[4 * p + (size_t)k] = rgb[k];
-            img.image.data[4 * p + 3] = coverage[p];
-        }
-        for (q = 0; q < n_sphere; q++)
-            for (k = 0; k < 3; k++)
-                img.image.data[4 * pixel_of[q] + (size_t)k] = pts.rgb[k][q];
-        wo.version = LTC_PLUGIN_ABI_VERSION;
-        wo.pixel_type = LTC_PIXEL_FLOAT;
-        snprintf(path, sizeof path, "%s/demo.exr", out_dir);
-        if (ltc_write_file(&reg, "exr", &img, &wo, path, &err) != LTC_OK) {
-            file_error(path, &err, "cannot write");
-            goto done;
-        }
-        printf("wrote %s\n", path);
-        for (p = 0; p < 4 * n_pix; p++) /* the preview: linear -> sRGB, opaque (the background shows) */
-            img.image.data[p] = p % 4 == 3 ? 1.0f
-                                           : ltc_linear_to_srgb(img.image.data[p] < 1.0f ? img.image.data[p] : 1.0f);
-        img.image.encoding = LTC_IMAGE_SRGB;
-        snprintf(path, sizeof path, "%s/demo.png", out_dir);
-        if (ltc_write_file(&reg, "png", &img, &wo, path, &err) != LTC_OK) {
-            file_error(path, &err, "cannot write");
-            goto done;
-        }
-        printf("wrote %s\n", path);
-    }
+    if (tool_write_frame(PROG, &reg, out_dir, "demo", &img))
+        goto out;
+    printf("wrote %s/demo.exr\nwrote %s/demo.png\n", out_dir, out_dir);
 #else
     printf("images not written to %s: built without the plugins\n", out_dir);
 #endif
     printf("demo ok\n");
     rc = 0;
-    goto done;
-nomem:
-    fprintf(stderr, "ltcir demo: arena sizing is wrong (internal error)\n");
-done:
+out:
     tool_port_stop(&tp);
-    tool_arena_free(&ta);
-cleanup_env:
+    if (job.block)
+        tool_arena_free(&job);
+    if (inputs.block)
+        tool_arena_free(&inputs);
 #ifdef LTC_CLI_HAVE_PLUGINS
     if (env_arena.block)
         tool_arena_free(&env_arena);
