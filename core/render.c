@@ -74,10 +74,51 @@ static ltc_status check_output(const ltc_camera *camera, const ltc_image *out, c
     return LTC_OK;
 }
 
+/* pixels per task of the background: a fixed partition of the frame's pixels, so the frame is the same for any
+ * worker count (each pixel is computed alone) */
+#define BACKGROUND_GRAIN 1024u
+
+typedef struct background_job {
+    const ltc_camera *camera;
+    const ltc_image *map;
+    ltc_equirect_filter filter;
+    const ltc_light_locator *locator;
+    ltc_image *out;
+} background_job;
+
+static void background_task(void *arg, size_t task, unsigned worker)
+{
+    const background_job *j = (const background_job *)arg;
+    uint32_t W = j->camera->width;
+    size_t begin, end, p;
+    (void)worker;
+    ltc_partition_range((size_t)W * j->camera->height, BACKGROUND_GRAIN, task, &begin, &end);
+    for (p = begin; p < end; p++) {
+        float *px = j->out->data + p * 4u;
+        background_at(j->camera, j->map, j->filter, j->locator, (uint32_t)(p / W), (uint32_t)(p % W), px);
+        px[3] = 0.0f;
+    }
+}
+
+/* the background through the port, the inputs checked already (the frame checks the map once) */
+static ltc_status background_run(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
+                                 const ltc_light_locator *locator, const ltc_port *port, ltc_image *out,
+                                 ltc_error *err)
+{
+    background_job j;
+    size_t tasks = ltc_partition_count((size_t)camera->width * camera->height, BACKGROUND_GRAIN);
+    ltc_status st;
+    if (filter != LTC_EQUIRECT_NEAREST && filter != LTC_EQUIRECT_BILINEAR)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: unknown filter %d", (int)filter);
+    j.camera = camera, j.map = map, j.filter = filter, j.locator = locator, j.out = out;
+    if ((st = ltc_port_run(port, tasks, background_task, &j)) != LTC_OK)
+        return ltc_error_set(err, st, "render background: the port failed to run %zu tasks", tasks);
+    return LTC_OK;
+}
+
 ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
                                  const ltc_light_locator *locator, ltc_image *out, ltc_error *err)
 {
-    uint32_t r, c;
     ltc_status st;
     if (!camera || (!map && !locator))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: NULL camera, or neither map nor light");
@@ -85,15 +126,7 @@ ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map,
         return st;
     if (map && (st = ltc_equirect_check(map, err)) != LTC_OK)
         return st;
-    if (filter != LTC_EQUIRECT_NEAREST && filter != LTC_EQUIRECT_BILINEAR)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: unknown filter %d", (int)filter);
-    for (r = 0; r < camera->height; r++)
-        for (c = 0; c < camera->width; c++) {
-            float *px = out->data + ((size_t)r * camera->width + c) * 4u;
-            background_at(camera, map, filter, locator, r, c, px);
-            px[3] = 0.0f;
-        }
-    return LTC_OK;
+    return background_run(camera, map, filter, locator, NULL, out, err);
 }
 
 /* a view of points [first, first + count) of a G-buffer */
@@ -183,7 +216,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         return st;
     }
     /* the background everywhere, then the surface composited over it */
-    if ((st = ltc_render_background(camera, cfg->background, cfg->background_filter, locator, out, err)) != LTC_OK) {
+    if ((st = background_run(camera, cfg->background, cfg->background_filter, locator, port, out, err)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return st;
     }

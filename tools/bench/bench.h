@@ -28,6 +28,8 @@ double bench_cpu_time(void (*fn)(void *), void *arg, int reps, double window);
  * variant the median [min, max] ns per item and, for v > 0, the ratios to variant 0 and to variant v - 1
  * taken within each round (median [min, max]). */
 #define BENCH_MAX_ROUNDS 64
+/* median, min and max of x[0..n), n <= BENCH_MAX_ROUNDS (sorts a copy) */
+void bench_stats(const double *x, int n, double *med, double *lo, double *hi);
 #define BENCH_MAX_VARIANTS 8
 void bench_rounds(const char *workload, int nvar, const char *const *names, void (*set)(void *arg, int variant),
                   void (*fn)(void *), void *arg, double items, int rounds);

@@ -79,24 +79,12 @@ static int bumpy_sphere(ltc_mesh *m, ltc_arena *a, uint32_t n)
 /* 128 x 128, 40 degrees, 4.2 units from the origin, looking at it (the datasets' cameras) */
 static void orbit_camera(ltc_camera *c)
 {
-    float e[3] = {2.8f, -2.6f, 1.7f}, f[3], r[3], u[3], l;
+    float e[3] = {2.8f, -2.6f, 1.7f}, at[3] = {0.0f, 0.0f, 0.0f}, l;
     int k;
-    memset(c, 0, sizeof *c);
-    ltc_camera_intrinsics(c, 128, 128, 40.0f * 3.14159265f / 180.0f, 0, 0, 0, 0, NULL);
     l = sqrtf(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     for (k = 0; k < 3; k++)
-        e[k] *= 4.2f / l, f[k] = -e[k] / 4.2f;
-    r[0] = f[1], r[1] = -f[0], r[2] = 0.0f; /* f x (0, 0, 1) */
-    l = sqrtf(r[0] * r[0] + r[1] * r[1]);
-    r[0] /= l, r[1] /= l;
-    u[0] = r[1] * f[2] - r[2] * f[1], u[1] = r[2] * f[0] - r[0] * f[2], u[2] = r[0] * f[1] - r[1] * f[0];
-    for (k = 0; k < 3; k++) {
-        c->c2w[4 * k] = r[k];
-        c->c2w[4 * k + 1] = u[k];
-        c->c2w[4 * k + 2] = -f[k];
-        c->c2w[4 * k + 3] = e[k];
-    }
-    c->c2w[15] = 1.0f;
+        e[k] *= 4.2f / l;
+    ltc_camera_look_at(c, 128, 128, 40.0f * 3.14159265f / 180.0f, e, at, NULL);
 }
 
 /* ---- the measurements ----------------------------------------------------------------------------------- */

@@ -76,8 +76,7 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* median, min, max of x[0..n) (sorts a copy) */
-static void stats(const double *x, int n, double *med, double *lo, double *hi)
+void bench_stats(const double *x, int n, double *med, double *lo, double *hi)
 {
     double s[BENCH_MAX_ROUNDS];
     int i;
@@ -113,16 +112,16 @@ void bench_rounds(const char *workload, int nvar, const char *const *names, void
         }
     for (v = 0; v < nvar; v++) {
         double med, lo, hi;
-        stats(t[v], rounds, &med, &lo, &hi);
+        bench_stats(t[v], rounds, &med, &lo, &hi);
         printf("%-18s %-8s %8.3f ns [%7.3f, %7.3f]", workload, names[v], 1e9 * med, 1e9 * lo, 1e9 * hi);
         if (v > 0) {
             for (r = 0; r < rounds; r++)
                 q[r] = t[0][r] / t[v][r];
-            stats(q, rounds, &med, &lo, &hi);
+            bench_stats(q, rounds, &med, &lo, &hi);
             printf("  %6.2fx %s [%5.2f, %5.2f]", med, names[0], lo, hi);
             for (r = 0; r < rounds; r++)
                 q[r] = t[v - 1][r] / t[v][r];
-            stats(q, rounds, &med, &lo, &hi);
+            bench_stats(q, rounds, &med, &lo, &hi);
             printf("  %5.2fx %s [%4.2f, %4.2f]", med, names[v - 1], lo, hi);
         }
         printf("\n");

@@ -73,25 +73,6 @@ static void cpu_model(char *buf, size_t n)
         fclose(f);
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* median, min, max of x[0..n) (n <= BENCH_MAX_ROUNDS; sorts a copy) */
-static void stats(const double *x, int n, double *med, double *lo, double *hi)
-{
-    double s[BENCH_MAX_ROUNDS];
-    int i;
-    for (i = 0; i < n; i++)
-        s[i] = x[i];
-    qsort(s, (size_t)n, sizeof s[0], cmp_double);
-    *med = n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-    *lo = s[0];
-    *hi = s[n - 1];
-}
-
 static double best_of(const double *x, int n)
 {
     double b = x[0];
@@ -138,8 +119,10 @@ typedef struct frame_time {
     uint32_t points;
 } frame_time;
 
-/* One frame; 0 on success, else 1 after a message (the arena's peak must be ltc_render_frame_bytes). */
-static int frame(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shadows, int w, frame_time *t)
+/* One frame through `port`; t->cpu is the process's CPU time when `process_cpu`, else this thread's. 0 on success,
+ * else 1 after a message (the arena's peak must be ltc_render_frame_bytes). */
+static int frame(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shadows, const ltc_port *port,
+                 int process_cpu, frame_time *t)
 {
     ltc_render_config cfg;
     ltc_render_info info;
@@ -149,7 +132,6 @@ static int frame(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shado
     ltc_arena_mark mk = ltc_arena_save(b->arena);
     size_t need;
     double w0, c0;
-    const ltc_port *port = &b->ports[w].port;
     ltc_render_config_init(&cfg);
     cfg.shadows = shadows;
     cfg.shadow_rays = b->shadow_rays;
@@ -162,13 +144,13 @@ static int frame(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shado
         return 1;
     }
     w0 = tool_seconds();
-    c0 = w ? process_seconds() : bench_thread_seconds();
+    c0 = process_cpu ? process_seconds() : bench_thread_seconds();
     if (ltc_render_frame(&b->scene, cam, &b->mapper, b->be, &L->soup, &L->loc, &cfg, port, &fa, &out, &info, &err) !=
         LTC_OK) {
         fprintf(stderr, "render: %s\n", err.message);
         return 1;
     }
-    t->cpu = (w ? process_seconds() : bench_thread_seconds()) - c0;
+    t->cpu = (process_cpu ? process_seconds() : bench_thread_seconds()) - c0;
     t->wall = tool_seconds() - w0;
     t->points = info.points;
     ltc_arena_rewind(b->arena, mk);
@@ -177,6 +159,63 @@ static int frame(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shado
         return 1;
     }
     return 0;
+}
+
+/* ---- a model of 2 idle cores ---------------------------------------------------------------------------------
+ * A port of 2 workers that runs every task on the calling thread, timing each with the thread's CPU clock, and
+ * adds up what the pthread pool's shared task counter would take on two idle, equal cores: each task in index
+ * order goes to the worker that is free first (the one with less time so far in this parallel_for); a
+ * parallel_for lasts as long as its busier worker. The frame's modelled 2-worker time is its thread CPU time
+ * less the tasks' plus those makespans: the serial parts (the background, compositing, prefix sums) stay whole
+ * and the tasks' granularity shows; wake-up latency and memory bandwidth are not modelled. */
+
+typedef struct model_port {
+    ltc_port port;
+    double tasks;    /* CPU seconds inside tasks */
+    double makespan; /* the modelled seconds of the parallel_fors */
+} model_port;
+
+static unsigned model_workers(void *user)
+{
+    (void)user;
+    return 2u;
+}
+
+static ltc_status model_parallel_for(void *user, size_t n_tasks, ltc_task_fn fn, void *arg)
+{
+    model_port *m = (model_port *)user;
+    double busy[2] = {0.0, 0.0};
+    size_t t;
+    for (t = 0; t < n_tasks; t++) {
+        unsigned w = busy[1] < busy[0] ? 1u : 0u;
+        double c0 = bench_thread_seconds(), c;
+        fn(arg, t, w);
+        c = bench_thread_seconds() - c0;
+        busy[w] += c;
+        m->tasks += c;
+    }
+    m->makespan += busy[0] > busy[1] ? busy[0] : busy[1];
+    return LTC_OK;
+}
+
+static void model_init(model_port *m)
+{
+    memset(m, 0, sizeof *m);
+    m->port.version = LTC_PORT_VERSION;
+    m->port.user = m;
+    m->port.worker_count = model_workers;
+    m->port.parallel_for = model_parallel_for;
+}
+
+/* the modelled 1w / 2w ratio of one frame (0 on failure) */
+static double model_ratio(rb *b, const rb_light *L, const ltc_camera *cam, unsigned shadows)
+{
+    model_port m;
+    frame_time t;
+    model_init(&m);
+    if (frame(b, L, cam, shadows, &m.port, 0, &t))
+        return 0.0;
+    return t.cpu / (t.cpu - m.tasks + m.makespan);
 }
 
 /* ---- the three studies ------------------------------------------------------------------------------------- */
@@ -188,25 +227,26 @@ static int study_frames(rb *b, const ltc_camera *cam, int rounds)
     int l;
     printf("\n-- frames: %ux%u, supersample 4, %u shadow rays; best wall ms of %d rounds; 1 worker: thread CPU ms "
            "too; 2 workers: cores used = process CPU / wall (median); ratio = wall 1 / wall 2 within a round, "
-           "median [min, max]; ns per point-triangle from the 1-worker CPU time\n",
+           "median [min, max]; model = the ratio on 2 idle cores the tasks' CPU times give (one run, see the source); "
+           "ns per point-triangle from the 1-worker CPU time\n",
            cam->width, cam->height, b->shadow_rays, rounds);
-    printf("%-16s %-7s %8s %11s %11s %11s %6s %20s %14s %12s\n", "light", "shadows", "points", "1w wall ms",
-           "1w cpu ms", "2w wall ms", "cores", "ratio 1w/2w", "Mpt-tri/s 2w", "ns/pt-tri 1w");
+    printf("%-16s %-7s %8s %11s %11s %11s %6s %20s %8s %14s %12s\n", "light", "shadows", "points", "1w wall ms",
+           "1w cpu ms", "2w wall ms", "cores", "ratio 1w/2w", "model", "Mpt-tri/s 2w", "ns/pt-tri 1w");
     for (l = 0; l < b->n_lights; l++)
         for (shadows = 0; shadows <= 1; shadows++) {
             const rb_light *L = &b->lights[l];
             double w1[BENCH_MAX_ROUNDS], c1[BENCH_MAX_ROUNDS], w2[BENCH_MAX_ROUNDS], share[BENCH_MAX_ROUNDS];
-            double q[BENCH_MAX_ROUNDS], med, lo, hi, smed, slo, shi, pt;
+            double q[BENCH_MAX_ROUNDS], med, lo, hi, smed, slo, shi, pt, model;
             frame_time t;
             uint32_t points = 0;
             int r, k;
             memset(w1, 0, sizeof w1), memset(c1, 0, sizeof c1), memset(w2, 0, sizeof w2), memset(share, 0, sizeof share);
-            if (frame(b, L, cam, shadows, 1, &t)) /* warm up */
+            if (frame(b, L, cam, shadows, &b->ports[1].port, 1, &t)) /* warm up */
                 return 1;
             for (r = 0; r < rounds; r++)
                 for (k = 0; k < 2; k++) {
                     int w = (r % 2) ? 1 - k : k;
-                    if (frame(b, L, cam, shadows, w, &t))
+                    if (frame(b, L, cam, shadows, &b->ports[w].port, w, &t))
                         return 1;
                     points = t.points;
                     if (w == 0)
@@ -214,15 +254,17 @@ static int study_frames(rb *b, const ltc_camera *cam, int rounds)
                     else
                         w2[r] = t.wall, share[r] = t.cpu / t.wall;
                 }
+            if ((model = model_ratio(b, L, cam, shadows)) == 0.0)
+                return 1;
             for (r = 0; r < rounds; r++)
                 q[r] = w1[r] / w2[r];
-            stats(q, rounds, &med, &lo, &hi);
-            stats(share, rounds, &smed, &slo, &shi);
+            bench_stats(q, rounds, &med, &lo, &hi);
+            bench_stats(share, rounds, &smed, &slo, &shi);
             pt = (double)points * (double)L->soup.triangle_count;
-            printf("%-16s %-7s %8u %11.1f %11.1f %11.1f %6.2f %7.2fx [%4.2f, %4.2f] %14.2f %12.2f\n", L->name,
-                   shadows ? "on" : "off", (unsigned)points, 1e3 * best_of(w1, rounds), 1e3 * best_of(c1, rounds),
-                   1e3 * best_of(w2, rounds), smed, med, lo, hi, 1e-6 * pt / best_of(w2, rounds),
-                   1e9 * best_of(c1, rounds) / pt);
+            printf("%-16s %-7s %8u %11.1f %11.1f %11.1f %6.2f %7.2fx [%4.2f, %4.2f] %7.2fx %14.2f %12.2f\n",
+                   L->name, shadows ? "on" : "off", (unsigned)points, 1e3 * best_of(w1, rounds),
+                   1e3 * best_of(c1, rounds), 1e3 * best_of(w2, rounds), smed, med, lo, hi, model,
+                   1e-6 * pt / best_of(w2, rounds), 1e9 * best_of(c1, rounds) / pt);
             fflush(stdout);
         }
     return 0;
@@ -283,7 +325,7 @@ static int study_parts(rb *b, const ltc_camera *cam, const rb_light *L, int roun
                 }
             }
             ltc_arena_rewind(b->arena, mk);
-            if (frame(b, L, cam, 1, w, &ft))
+            if (frame(b, L, cam, 1, port, w, &ft))
                 return 1;
             t[4] = ft.wall, c[4] = ft.cpu;
             for (k = 0; k < 5; k++) {
@@ -333,7 +375,7 @@ static int study_linearity(rb *b, const uint32_t sizes[RB_SIZES], int rounds)
             double best = 1e30, pt;
             frame_time t;
             for (r = 0; r < rounds; r++) {
-                if (frame(b, L, &cam, 0, 0, &t))
+                if (frame(b, L, &cam, 0, &b->ports[0].port, 0, &t))
                     return 1;
                 best = t.cpu < best ? t.cpu : best;
             }
