@@ -9,8 +9,9 @@
  * shows a map with "Closest" interpolation), else the light itself (its locator).
  *
  * Points are shaded in chunks of LTC_RENDER_CHUNK, so the memory of a frame is known before it starts and
- * does not depend on what the camera sees: ltc_render_frame_bytes is exact. Results are bitwise the same for
- * any worker count.
+ * does not depend on what the camera sees: ltc_render_frame_bytes is exact. Every step but the compositing of
+ * the points (G-buffer, background, visibility, shading) runs through the port over a fixed partition, so
+ * results are bitwise the same for any worker count.
  */
 #ifndef LTCIR_RENDER_H
 #define LTCIR_RENDER_H

@@ -349,7 +349,8 @@ static int study_linearity(rb *b, const uint32_t sizes[RB_SIZES], int rounds)
 {
     int s, l, r;
     printf("\n-- cost per (surface point x light triangle), shadows off, 1 worker, thread CPU (best of %d); net: less "
-           "the G-buffer and background of that size\n", rounds);
+           "the G-buffer and background of that size; fit: the net cost per point against the light's triangles "
+           "(least squares over the three lights)\n", rounds);
     printf("%-9s %8s %-16s %10s %12s %14s %14s\n", "size", "points", "light", "tris", "cpu ms", "ns/pt-tri",
            "net ns/pt-tri");
     for (s = 0; s < RB_SIZES; s++) {
@@ -370,20 +371,30 @@ static int study_linearity(rb *b, const uint32_t sizes[RB_SIZES], int rounds)
             fixed = c < fixed ? c : fixed;
             ltc_arena_rewind(b->arena, mk);
         }
+        double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, slope, icpt;
+        uint32_t points = 0;
         for (l = 0; l < 3 && l < b->n_lights; l++) { /* the uniform levels */
             const rb_light *L = &b->lights[l];
-            double best = 1e30, pt;
+            double best = 1e30, pt, x = (double)L->soup.triangle_count, y;
             frame_time t;
             for (r = 0; r < rounds; r++) {
                 if (frame(b, L, &cam, 0, &b->ports[0].port, 0, &t))
                     return 1;
                 best = t.cpu < best ? t.cpu : best;
             }
-            pt = (double)t.points * (double)L->soup.triangle_count;
+            points = t.points;
+            pt = (double)t.points * x;
             printf("%4ux%-4u %8u %-16s %10zu %12.1f %14.2f %14.2f\n", sizes[s], sizes[s], (unsigned)t.points, L->name,
                    L->soup.triangle_count, 1e3 * best, 1e9 * best / pt, 1e9 * (best - fixed) / pt);
+            y = (best - fixed) / (double)(t.points ? t.points : 1u); /* net seconds per point */
+            sx += x, sy += y, sxx += x * x, sxy += x * y, n += 1.0;
             fflush(stdout);
         }
+        /* least squares over the lights: net seconds per point = icpt + slope x triangles */
+        slope = n > 1.0 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : 0.0;
+        icpt = (sy - slope * sx) / (n > 0.0 ? n : 1.0);
+        printf("%4ux%-4u %8u fit: %.2f us per point + %.2f ns per point-triangle; G-buffer + background %.1f ms\n",
+               sizes[s], sizes[s], (unsigned)points, 1e6 * icpt, 1e9 * slope, 1e3 * fixed);
     }
     return 0;
 }
