@@ -333,8 +333,9 @@ int cmd_demo(int argc, char **argv)
     printf("point_triangle_integrals_per_second %.4g\n",
            (double)info.points * (double)light.triangle_count * 2.0 / t_frame);
     printf("total_seconds %.4g\n", tool_seconds() - t0);
-    printf("arena_frame_bytes %zu\n", parts[6].bytes); /* ltc_render_frame_bytes, = the frame's peak (checked) */
-    printf("arena_peak_bytes %zu\n", peak);
+    printf("arena_frame_peak_bytes %zu\n", ltc_arena_high_water(&parts[6].arena));
+    printf("arena_frame_predicted_bytes %zu\n", parts[6].bytes); /* ltc_render_frame_bytes (equal: checked) */
+    printf("arena_peak_bytes %zu\n", peak);             /* the whole job: every part's peak */
     printf("arena_predicted_bytes %zu\n", predicted);
 #ifdef LTC_CLI_HAVE_PLUGINS
     if (tool_write_frame(PROG, &reg, out_dir, "demo", &img))
