@@ -74,10 +74,51 @@ static ltc_status check_output(const ltc_camera *camera, const ltc_image *out, c
     return LTC_OK;
 }
 
+/* pixels per task of the background: a fixed partition of the frame's pixels, so the frame is the same for any
+ * worker count (each pixel is computed alone) */
+#define BACKGROUND_GRAIN 1024u
+
+typedef struct background_job {
+    const ltc_camera *camera;
+    const ltc_image *map;
+    ltc_equirect_filter filter;
+    const ltc_light_locator *locator;
+    ltc_image *out;
+} background_job;
+
+static void background_task(void *arg, size_t task, unsigned worker)
+{
+    const background_job *j = (const background_job *)arg;
+    uint32_t W = j->camera->width;
+    size_t begin, end, p;
+    (void)worker;
+    ltc_partition_range((size_t)W * j->camera->height, BACKGROUND_GRAIN, task, &begin, &end);
+    for (p = begin; p < end; p++) {
+        float *px = j->out->data + p * 4u;
+        background_at(j->camera, j->map, j->filter, j->locator, (uint32_t)(p / W), (uint32_t)(p % W), px);
+        px[3] = 0.0f;
+    }
+}
+
+/* the background through the port, the inputs checked already (the frame checks the map once) */
+static ltc_status background_run(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
+                                 const ltc_light_locator *locator, const ltc_port *port, ltc_image *out,
+                                 ltc_error *err)
+{
+    background_job j;
+    size_t tasks = ltc_partition_count((size_t)camera->width * camera->height, BACKGROUND_GRAIN);
+    ltc_status st;
+    if (filter != LTC_EQUIRECT_NEAREST && filter != LTC_EQUIRECT_BILINEAR)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: unknown filter %d", (int)filter);
+    j.camera = camera, j.map = map, j.filter = filter, j.locator = locator, j.out = out;
+    if ((st = ltc_port_run(port, tasks, background_task, &j)) != LTC_OK)
+        return ltc_error_set(err, st, "render background: the port failed to run %zu tasks", tasks);
+    return LTC_OK;
+}
+
 ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map, ltc_equirect_filter filter,
                                  const ltc_light_locator *locator, ltc_image *out, ltc_error *err)
 {
-    uint32_t r, c;
     ltc_status st;
     if (!camera || (!map && !locator))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: NULL camera, or neither map nor light");
@@ -85,15 +126,7 @@ ltc_status ltc_render_background(const ltc_camera *camera, const ltc_image *map,
         return st;
     if (map && (st = ltc_equirect_check(map, err)) != LTC_OK)
         return st;
-    if (filter != LTC_EQUIRECT_NEAREST && filter != LTC_EQUIRECT_BILINEAR)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "render background: unknown filter %d", (int)filter);
-    for (r = 0; r < camera->height; r++)
-        for (c = 0; c < camera->width; c++) {
-            float *px = out->data + ((size_t)r * camera->width + c) * 4u;
-            background_at(camera, map, filter, locator, r, c, px);
-            px[3] = 0.0f;
-        }
-    return LTC_OK;
+    return background_run(camera, map, filter, locator, NULL, out, err);
 }
 
 /* a view of points [first, first + count) of a G-buffer */
@@ -116,6 +149,23 @@ static ltc_gbuffer gbuffer_slice(const ltc_gbuffer *gb, uint32_t first, uint32_t
     s.metallic = gb->metallic + first;
     s.triangle = gb->triangle + first;
     return s;
+}
+
+void ltc_render_bind_points(ltc_shade_points *points, const ltc_gbuffer *gb, uint32_t first, uint32_t count,
+                            float *const rgb[3], const uint8_t *visibility)
+{
+    int k;
+    memset(points, 0, sizeof *points);
+    points->count = count;
+    for (k = 0; k < 3; k++) {
+        points->normal[k] = gb->normal[k] + first;
+        points->view[k] = gb->view[k] + first;
+        points->base_color[k] = gb->base_color[k] + first;
+        points->rgb[k] = rgb[k];
+    }
+    points->roughness = gb->roughness + first;
+    points->metallic = gb->metallic + first;
+    points->visibility = visibility;
 }
 
 ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, const ltc_mapper *mapper,
@@ -166,7 +216,7 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         return st;
     }
     /* the background everywhere, then the surface composited over it */
-    if ((st = ltc_render_background(camera, cfg->background, cfg->background_filter, locator, out, err)) != LTC_OK) {
+    if ((st = background_run(camera, cfg->background, cfg->background_filter, locator, port, out, err)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return st;
     }
@@ -179,23 +229,13 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
         ltc_gbuffer part = gbuffer_slice(&gb, first, count);
         ltc_visibility vis;
         ltc_shade_points pts;
-        memset(&pts, 0, sizeof pts);
         if (cfg->shadows) {
             ltc_arena_reset(&vis_arena);
             st = ltc_visibility_compute(&vis, scene, &part, light, cfg->shadow_rays, port, &vis_arena, err);
             if (st != LTC_OK)
                 break;
-            pts.visibility = vis.fraction;
         }
-        pts.count = count;
-        for (k = 0; k < 3; k++) {
-            pts.normal[k] = part.normal[k];
-            pts.view[k] = part.view[k];
-            pts.base_color[k] = part.base_color[k];
-            pts.rgb[k] = rgb[k];
-        }
-        pts.roughness = part.roughness;
-        pts.metallic = part.metallic;
+        ltc_render_bind_points(&pts, &gb, first, count, rgb, cfg->shadows ? vis.fraction : NULL);
         ltc_arena_reset(&batch_arena);
         if ((st = ltc_shade_batch(mapper, light, backend, &pts, port, &batch_arena, err)) != LTC_OK)
             break;
