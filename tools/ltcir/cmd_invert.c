@@ -243,6 +243,7 @@ typedef struct stage_ctx {
     const char *out_dir;
     int quiet, dry, resume;
     uint32_t every;
+    uint32_t stop_after;     /* 0, or the steps this invocation runs in the checkpointed stage */
 } stage_ctx;
 
 /* One inversion: plan, arena, init (from a material when given), --resume, the run with checkpoints (when
@@ -305,8 +306,19 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
     }
     rs->t0 = tool_seconds();
     rs->total = ltc_invert_total_steps(cfg);
+    {
+        uint32_t stop_at = checkpoints && x->stop_after ? inv->step + x->stop_after : UINT32_MAX;
     while (!ltc_invert_done(inv)) {
         uint32_t until = inv->step + x->every;
+        if (until > stop_at)
+            until = stop_at;
+        if (inv->step >= stop_at) {
+            if (rs->tty && !x->quiet)
+                fputc('\n', stderr);
+            printf("stopped after step %u (--stop-after): checkpoint written to %s/checkpoint.bin; continue with --resume\n",
+                   (unsigned)inv->step, x->out_dir);
+            return 3;
+        }
         if (ltc_invert_run(inv, until, on_progress, rs, &err) != LTC_OK) {
             if (rs->tty && !x->quiet)
                 fputc('\n', stderr);
@@ -326,6 +338,7 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
             return 130;
         }
     }
+    }
     if (rs->tty && !x->quiet)
         fputc('\n', stderr);
     rs->seconds += tool_seconds() - rs->t0;
@@ -343,7 +356,7 @@ int cmd_invert(int argc, char **argv)
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
-    unsigned long level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
+    unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
     double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior, damping;
     int quiet = 0, resume = 0, dry = 0, rc = 1, k;
     ltc_registry reg;
@@ -412,6 +425,8 @@ int cmd_invert(int argc, char **argv)
         TOOL_REAL("--metallic-prior", "X", &mprior, 0.0, 1e6, "weight of the mean metallic"),
         TOOL_UINT("--checkpoint-every", "N", &every, 1, 1000000, "write checkpoint.bin every N steps"),
         TOOL_UINT("--seed", "S", &seed, 0, 4294967295.0, "the light steps' draw of object points"),
+        TOOL_OPTION("--stop-after", "N", TOOL_OPT_UINT, &stop_after, 1.0, 1e9, 0u, TOOL_OPT_NO_DEFAULT, 0,
+                    "stop after N more steps (of the checkpointed stage), write the checkpoint and exit; --resume goes on"),
         TOOL_FLAG("--resume", &resume, "continue from DIR/checkpoint.bin (to the same result as an uninterrupted run)"),
         TOOL_FLAG("--dry-run", &dry, "print the plan and the arena bytes, then exit"),
         TOOL_STRING("--truth", "GT.glb", &truth_path,
@@ -534,6 +549,7 @@ int cmd_invert(int argc, char **argv)
     x.dry = dry;
     x.resume = resume;
     x.every = (uint32_t)every;
+    x.stop_after = (uint32_t)stop_after;
     rs.curve = curve;
     rs.quiet = quiet;
     rs.tty = isatty(fileno(stderr));
@@ -601,6 +617,10 @@ int cmd_invert(int argc, char **argv)
         rc = run_stage(&x, "stage 2", &light2, &cfg, &base1, &mr1, 1, &work, &inv, &plan, &bytes, &rs);
     } else
         rc = run_stage(&x, "", &light, &cfg, NULL, NULL, 1, &work, &inv, &plan, &bytes, &rs);
+    if (rc == 3) { /* --stop-after: the checkpoint is written, the outputs come with the last invocation */
+        rc = 0;
+        goto out;
+    }
     if (rc || dry)
         goto out;
     rc = 1;
@@ -670,7 +690,7 @@ int cmd_invert(int argc, char **argv)
                 goto out;
             }
             if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 3, &err) != LTC_OK ||
-                ltc_image_preview(&env, 0.0f, &prev, &err) != LTC_OK || write_image(&reg, out_dir, "env.png", "png", &prev)) {
+                ltc_image_preview(&env, 1.0f, &prev, &err) != LTC_OK || write_image(&reg, out_dir, "env.png", "png", &prev)) {
                 tool_arena_free(&outa);
                 goto out;
             }
