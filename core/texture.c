@@ -157,21 +157,29 @@ static void axis_coord(float u, int n, ltc_wrap_mode mode, int *i0, float *f)
     *f = x - (float)*i0;
 }
 
+/* the two texel columns and rows a bilinear sample at (u, v) blends and its fractions */
+static void bilinear_coords(uint32_t width, uint32_t height, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u,
+                            float v, int x[2], int y[2], float *fx, float *fy)
+{
+    int W = (int)width, H = (int)height, x0, y0;
+    axis_coord(u, W, wrap_s, &x0, fx);
+    axis_coord(v, H, wrap_t, &y0, fy);
+    x[0] = wrap_index(x0, W, wrap_s);
+    x[1] = wrap_index(x0 + 1, W, wrap_s);
+    y[0] = wrap_index(y0, H, wrap_t);
+    y[1] = wrap_index(y0 + 1, H, wrap_t);
+}
+
 void ltc_texture_footprint(uint32_t width, uint32_t height, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u,
                            float v, uint32_t texel[4], float weight[4])
 {
-    int W = (int)width, H = (int)height, x0, y0, xa, xb, ya, yb;
+    int x[2], y[2];
     float fx, fy;
-    axis_coord(u, W, wrap_s, &x0, &fx);
-    axis_coord(v, H, wrap_t, &y0, &fy);
-    xa = wrap_index(x0, W, wrap_s);
-    xb = wrap_index(x0 + 1, W, wrap_s);
-    ya = wrap_index(y0, H, wrap_t);
-    yb = wrap_index(y0 + 1, H, wrap_t);
-    texel[0] = (uint32_t)ya * width + (uint32_t)xa;
-    texel[1] = (uint32_t)ya * width + (uint32_t)xb;
-    texel[2] = (uint32_t)yb * width + (uint32_t)xa;
-    texel[3] = (uint32_t)yb * width + (uint32_t)xb;
+    bilinear_coords(width, height, wrap_s, wrap_t, u, v, x, y, &fx, &fy);
+    texel[0] = (uint32_t)y[0] * width + (uint32_t)x[0];
+    texel[1] = (uint32_t)y[0] * width + (uint32_t)x[1];
+    texel[2] = (uint32_t)y[1] * width + (uint32_t)x[0];
+    texel[3] = (uint32_t)y[1] * width + (uint32_t)x[1];
     weight[0] = (1.0f - fx) * (1.0f - fy);
     weight[1] = fx * (1.0f - fy);
     weight[2] = (1.0f - fx) * fy;
@@ -181,16 +189,12 @@ void ltc_texture_footprint(uint32_t width, uint32_t height, ltc_wrap_mode wrap_s
 void ltc_texture_sample(const ltc_image *img, ltc_wrap_mode wrap_s, ltc_wrap_mode wrap_t, float u, float v,
                         float out[4])
 {
-    int W = (int)img->width, H = (int)img->height, x0, y0, xa, xb, ya, yb;
+    int W = (int)img->width, xa, xb, ya, yb, x[2], y[2];
     uint32_t c = img->channels, ch;
     float fx, fy;
     const float *t[4];
-    axis_coord(u, W, wrap_s, &x0, &fx);
-    axis_coord(v, H, wrap_t, &y0, &fy);
-    xa = wrap_index(x0, W, wrap_s);
-    xb = wrap_index(x0 + 1, W, wrap_s);
-    ya = wrap_index(y0, H, wrap_t);
-    yb = wrap_index(y0 + 1, H, wrap_t);
+    bilinear_coords(img->width, img->height, wrap_s, wrap_t, u, v, x, y, &fx, &fy);
+    xa = x[0], xb = x[1], ya = y[0], yb = y[1];
     t[0] = img->data + ((size_t)ya * (size_t)W + (size_t)xa) * c;
     t[1] = img->data + ((size_t)ya * (size_t)W + (size_t)xb) * c;
     t[2] = img->data + ((size_t)yb * (size_t)W + (size_t)xa) * c;
