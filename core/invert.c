@@ -864,7 +864,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
             }
             inv->coverage[P] = cov;
             inv->point_view[P] = v;
-            ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_WRAP_REPEAT, LTC_WRAP_REPEAT, gb.uv[0][p], gb.uv[1][p],
+            ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_INVERT_WRAP_S, LTC_INVERT_WRAP_T, gb.uv[0][p], gb.uv[1][p],
                                   inv->texel + 4u * P, inv->texel_weight + 4u * P);
             ltc_camera_ray(cam, (float)(pix % w) + 0.5f, (float)(pix / w) + 0.5f, o, d);
             if (!background_weights(inv, d, inv->pt_bg_vertex + 3u * P, inv->pt_bg_weight + 3u * P)) {

@@ -63,6 +63,7 @@
 #include "scene.h"
 #include "simd.h"
 #include "status.h"
+#include "texture.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -72,6 +73,11 @@ extern "C" {
 #define LTC_INVERT_CHANNELS 5 /* base colour r, g, b, roughness, metallic */
 #define LTC_INVERT_KNOTS 3    /* roughness knots per point */
 #define LTC_INVERT_ROUGHNESS_MIN 0.02f
+/* The recovered textures' sampler: u wraps (a UV sphere's seam), v clamps (its poles do not blend the top row
+ * with the bottom one). Render them with these wrap modes (result.glb's sampler) to see what was fitted. */
+#define LTC_INVERT_WRAP_S LTC_WRAP_REPEAT
+#define LTC_INVERT_WRAP_T LTC_WRAP_CLAMP_TO_EDGE
+
 /* the largest change of a texel value in one Gauss-Newton step */
 #define LTC_INVERT_MAX_STEP 0.1
 

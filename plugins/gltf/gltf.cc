@@ -1209,11 +1209,29 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
             &m, make_accessor(vidx, 0, TINYGLTF_TYPE_SCALAR, idx.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT));
         tm.primitives.push_back(prim);
     }
-    // textures as PNG
-    if (mesh->texture_count) {
+    // textures as PNG, each with a sampler of the wrap modes of the first material reference to it (REPEAT,
+    // glTF's default, for a texture no material references)
+    for (uint32_t t = 0; t < mesh->texture_count; t++) {
         tinygltf::Sampler smp;
         smp.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
         smp.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+        smp.wrapS = smp.wrapT = LTC_WRAP_REPEAT;
+        bool found = false;
+        for (uint32_t i = 0; i < mesh->material_count && !found; i++) {
+            const ltc_material &mm = mesh->materials[i];
+            const ltc_texture_ref *refs[5] = {&mm.base_color_texture, &mm.metallic_roughness_texture, &mm.normal_texture,
+                                              &mm.occlusion_texture, &mm.emissive_texture};
+            for (int k = 0; k < 5 && !found; k++)
+                if (refs[k]->image == (int32_t)t) {
+                    if (refs[k]->wrap_s == LTC_WRAP_REPEAT || refs[k]->wrap_s == LTC_WRAP_CLAMP_TO_EDGE ||
+                        refs[k]->wrap_s == LTC_WRAP_MIRRORED_REPEAT)
+                        smp.wrapS = (int)refs[k]->wrap_s;
+                    if (refs[k]->wrap_t == LTC_WRAP_REPEAT || refs[k]->wrap_t == LTC_WRAP_CLAMP_TO_EDGE ||
+                        refs[k]->wrap_t == LTC_WRAP_MIRRORED_REPEAT)
+                        smp.wrapT = (int)refs[k]->wrap_t;
+                    found = true;
+                }
+        }
         m.samplers.push_back(smp);
     }
     for (uint32_t t = 0; t < mesh->texture_count; t++) {
@@ -1230,7 +1248,7 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
         im.mimeType = "image/png";
         m.images.push_back(im);
         tinygltf::Texture tx;
-        tx.sampler = 0;
+        tx.sampler = (int)t;
         tx.source = (int)t;
         m.textures.push_back(tx);
     }

@@ -90,8 +90,8 @@ static void make_sphere(fixture *fx, uint32_t rings, uint32_t segments)
     ltc_material_default(mat);
     mat->base_color_texture.image = 0;
     mat->metallic_roughness_texture.image = 1;
-    mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_REPEAT;
-    mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_REPEAT;
+    mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+    mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
     CHECK(ltc_image_alloc(&m->textures[0], &fx->arena, TEX, TEX, 3, &err) == LTC_OK);
     CHECK(ltc_image_alloc(&m->textures[1], &fx->arena, TEX, TEX, 3, &err) == LTC_OK);
     for (i = 0; i < TEX * TEX; i++) {

@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include "plug_test.h"
+#include "ltcir/texture.h"
 #include "ltcir/plugin_all.h"
 #include "ltcir/plugin_draco.h"
 #include "ltcir/plugin_exr.h"
@@ -562,7 +563,35 @@ static void glb_roundtrip(void)
                   memcmp(x->base_color, y->base_color, sizeof x->base_color) == 0 &&
                   x->base_color_texture.image == y->base_color_texture.image &&
                   x->metallic_roughness_texture.image == y->metallic_roughness_texture.image);
+            /* the samplers' wrap modes come back */
+            CHECK_MSG(x->base_color_texture.image < 0 || (x->base_color_texture.wrap_s == y->base_color_texture.wrap_s &&
+                                                           x->base_color_texture.wrap_t == y->base_color_texture.wrap_t),
+                      "%s material %u: wrap %u %u came back as %u %u", files[f], i, x->base_color_texture.wrap_s,
+                      x->base_color_texture.wrap_t, y->base_color_texture.wrap_s, y->base_color_texture.wrap_t);
         }
+    }
+    /* a clamped v axis survives the round trip (one sampler per texture, from its first reference) */
+    {
+        ltc_asset a, b;
+        ltc_error err = {LTC_OK, ""};
+        char out[1024];
+        ltc_arena *arena = plug_arena();
+        ltc_status s = load_asset_with(data_path(files[0]), NULL, arena, &a, &err);
+        CHECK_MSG(s == LTC_OK, "%s: %s", files[0], err.message);
+        if (s != LTC_OK || a.mesh.material_count == 0)
+            return;
+        a.mesh.materials[0].base_color_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+        a.mesh.materials[0].metallic_roughness_texture.wrap_s = LTC_WRAP_MIRRORED_REPEAT;
+        snprintf(out, sizeof out, "%s/roundtrip_wrap.glb", LTC_TEST_OUT_DIR);
+        CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
+        s = load_asset_with(out, NULL, arena, &b, &err);
+        CHECK_MSG(s == LTC_OK && b.mesh.material_count == 1, "%s: %s", out, err.message);
+        if (s != LTC_OK || b.mesh.material_count == 0)
+            return;
+        CHECK(b.mesh.materials[0].base_color_texture.wrap_s == LTC_WRAP_REPEAT &&
+              b.mesh.materials[0].base_color_texture.wrap_t == LTC_WRAP_CLAMP_TO_EDGE);
+        CHECK(b.mesh.materials[0].metallic_roughness_texture.wrap_s == LTC_WRAP_MIRRORED_REPEAT &&
+              b.mesh.materials[0].metallic_roughness_texture.wrap_t == LTC_WRAP_REPEAT);
     }
 }
 

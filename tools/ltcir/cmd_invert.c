@@ -181,6 +181,8 @@ static int write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image
     mat->metallic = mat->roughness = 1.0f;
     mat->base_color_texture.image = 0;
     mat->metallic_roughness_texture.image = 1;
+    mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+    mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
     for (k = 0; k < in->primitive_count; k++) {
         prims[k] = in->primitives[k];
         prims[k].material = 0;
@@ -722,6 +724,8 @@ int cmd_invert(int argc, char **argv)
             ltc_material_default(&mat);
             mat.base_color_texture.image = 0;
             mat.metallic_roughness_texture.image = 1;
+            mat.base_color_texture.wrap_s = mat.metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+            mat.base_color_texture.wrap_t = mat.metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
             if (ltc_arena_alloc_array(&outa.arena, rm.primitive_count ? rm.primitive_count : 1u, sizeof *prims, 0,
                                       (void **)&prims) != LTC_OK ||
                 ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {

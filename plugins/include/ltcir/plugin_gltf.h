@@ -30,7 +30,8 @@
  * Writing produces a .glb: one buffer, one node, one mesh with a primitive per ltc_primitive that has
  * triangles (positions mapped back to Y-up, normals, uvs, u32 indices, POSITION min/max; a mesh without
  * triangles gives a file without mesh and node), the materials, and every texture PNG-encoded
- * (ltc_png_encode) into the binary chunk.
+ * (ltc_png_encode) into the binary chunk with a sampler of the wrap modes of the first material reference to it
+ * (REPEAT when none references it).
  */
 #ifndef LTCIR_PLUGIN_GLTF_H
 #define LTCIR_PLUGIN_GLTF_H
