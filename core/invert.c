@@ -908,7 +908,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
     /* the loss weights */
     inv->eps = (double)cfg->loss_epsilon * (sum_obj / (3.0 * (double)P));
     if (!(inv->eps > 0.0))
-        inv->eps = cfg->loss_epsilon;
+        inv->eps = (double)cfg->loss_epsilon;
     inv->bg_scale = B ? sum_bg / (3.0 * (double)B) : sum_obj / (3.0 * (double)P);
     if (!(inv->bg_scale > 0.0))
         inv->bg_scale = 1.0;
