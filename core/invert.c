@@ -939,7 +939,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
         for (k = 0; k < 4; k++)
             inv->texel_seen[inv->texel[4u * i + (size_t)k]] += inv->texel_weight[4u * i + (size_t)k];
     for (i = 0; i < X; i++)
-        inv->texels_seen += inv->texel_seen[i] > 0.0f;
+        inv->texels_seen += inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT;
     if ((st = light_changed(inv, err)) != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return st;
@@ -1789,7 +1789,7 @@ ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *tr
             size_t i = (size_t)y * R + x;
             float base[3], uv[2], r, mt, eb = 0.0f, er, em;
             int k;
-            if (!(inv->texel_seen[i] > 0.0f))
+            if (!(inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT))
                 continue;
             uv[0] = ((float)x + 0.5f) / (float)R;
             uv[1] = ((float)y + 0.5f) / (float)R;

@@ -78,6 +78,10 @@ extern "C" {
 #define LTC_INVERT_WRAP_S LTC_WRAP_REPEAT
 #define LTC_INVERT_WRAP_T LTC_WRAP_CLAMP_TO_EDGE
 
+/* A texel the views "see": its bilinear footprint weights over every object point sum to at least this (the
+ * weight of one point); texels that only catch the fringe of a footprint are set by the regularisers. */
+#define LTC_INVERT_SEEN_WEIGHT 1.0f
+
 /* the largest change of a texel value in one Gauss-Newton step */
 #define LTC_INVERT_MAX_STEP 0.1
 
@@ -199,7 +203,7 @@ typedef struct ltc_invert {
     float *rough0;               /* per texel roughness at this outer iteration's light step (the trust
                                     region's centre) */
     float *texel_seen;           /* per texel sum of footprint weights */
-    uint32_t texels_seen;        /* texels with a point in their footprint */
+    uint32_t texels_seen;        /* texels seen (LTC_INVERT_SEEN_WEIGHT) */
     float *point_grad;           /* LTC_INVERT_CHANNELS per point (the parallel part of a step) */
     float *point_hess;           /* LTC_INVERT_CHANNELS per point: diagonal of J^T W J */
     float *point_loss;           /* per point */
@@ -260,7 +264,8 @@ ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color,
                                    ltc_error *err);
 
 /* The recovered material against a known one (a ground-truth mesh with the same uvs: its first primitive's
- * material, glTF factors x textures, base colour linear), over the texels the views see, sampled at the texel
+ * material, glTF factors x textures, base colour linear), over the texels the views see (LTC_INVERT_SEEN_WEIGHT),
+ * sampled at the texel
  * centres: how many are within 0.03 (base colour, every channel), 0.08 (roughness) and 0.1 (metallic), and the
  * mean absolute errors (base colour: of the largest channel error). */
 typedef struct ltc_invert_material_error {

@@ -12,11 +12,19 @@ ltc_strict(firmware_shade)
 add_test(NAME firmware.shade COMMAND firmware_shade)
 set_tests_properties(firmware.shade PROPERTIES LABELS firmware PASS_REGULAR_EXPRESSION "firmware_shade ok")
 
-# The README's main job, small: `ltcir demo` renders, checks its arena prediction and writes its images.
+# The demo's forward render, small: `ltcir demo --render-only` renders, checks its arena prediction and writes its
+# images. The README's main job, `ltcir demo` (the mission: photographs, inversion, relighting), in --quick.
 if(TARGET ltcir)
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/demo")
-  add_test(NAME tools.demo COMMAND ltcir demo --size 48 --subdiv 2 --quiet --out "${CMAKE_CURRENT_BINARY_DIR}/demo")
+  add_test(NAME tools.demo COMMAND ltcir demo --render-only --size 48 --subdiv 2 --quiet
+           --out "${CMAKE_CURRENT_BINARY_DIR}/demo")
   set_tests_properties(tools.demo PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "demo ok")
+  if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
+    file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/demo_mission")
+    add_test(NAME tools.demo_mission COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_mission_check.sh
+             $<TARGET_FILE:ltcir> "${CMAKE_CURRENT_BINARY_DIR}/demo_mission")
+    set_tests_properties(tools.demo_mission PROPERTIES LABELS tools TIMEOUT 600)
+  endif()
   if(LTC_BUILD_PLUGINS)
     add_test(NAME tools.demo_env COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_env_check.sh $<TARGET_FILE:ltcir>
              ${LTC_TEST_DATA} "${CMAKE_CURRENT_BINARY_DIR}/demo_env")

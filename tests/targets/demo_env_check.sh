@@ -8,7 +8,7 @@ fail=0
 mkdir -p "$out"
 refuse() { # file, expected text
   local f=$data/$1 err rc
-  err=$("$ltcir" demo --size 8 --subdiv 0 --quiet --env "$f" --out "$out" 2>&1 >/dev/null); rc=$?
+  err=$("$ltcir" demo --render-only --size 8 --subdiv 0 --quiet --env "$f" --out "$out" 2>&1 >/dev/null); rc=$?
   if [ $rc -ne 1 ] || [ "$(printf '%s\n' "$err" | wc -l)" -ne 1 ] || ! grep -qF -- "$2" <<<"$err" ||
      [ "$(grep -o -F -- "$f" <<<"$err" | wc -l)" -ne 1 ]; then
     echo "FAIL: --env $1: rc=$rc: $err"; fail=1
@@ -19,7 +19,7 @@ refuse() { # file, expected text
 refuse gltf/BoxTextured/glTF/CesiumLogoFlat.png "not an EXR"
 refuse exr/tinyexr/test/unit/regression/2by2.exr "2x2 is not 2:1"
 refuse exr/openexr-images/TestImages/GammaChart.exr "800x800 is not 2:1"
-if ! "$ltcir" demo --size 8 --subdiv 0 --quiet --env "$data/blender/sphere_tiles/env_train.exr" \
+if ! "$ltcir" demo --render-only --size 8 --subdiv 0 --quiet --env "$data/blender/sphere_tiles/env_train.exr" \
      --out "$out" | grep -q "demo ok"; then
   echo "FAIL: the 2:1 EXR env_train.exr was refused"; fail=1
 fi

@@ -198,7 +198,7 @@ out_dir) # --out DIR: created (mkdir -p) before the work, or refused before the 
   run "$ltcir" demo --out regular/sub
   expect_rc 1 "ltcir demo --out <a file>/sub"
   [ -z "$out" ] && grep -q "Not a directory" <<<"$err" || bad "ltcir demo --out <a file>/sub: $out $err"
-  run "$ltcir" demo --size 8 --subdiv 0 --quiet --out a/b/c
+  run "$ltcir" demo --render-only --size 8 --subdiv 0 --quiet --out a/b/c
   expect_rc 0 "ltcir demo --out a/b/c"
   [ -f a/b/c/demo.exr ] && [ -f a/b/c/demo.png ] || bad "ltcir demo --out a/b/c: no images: $(find . -type f)"
   if have_command fit-mapper; then
@@ -211,10 +211,10 @@ out_dir) # --out DIR: created (mkdir -p) before the work, or refused before the 
   fi
   ;;
 clamp_note) # a clamped value says so, once, and the job goes on
-  run "$ltcir" demo --threads 100000 --size 8 --subdiv 0 --quiet --out .
+  run "$ltcir" demo --render-only --threads 100000 --size 8 --subdiv 0 --quiet --out .
   expect_rc 0 "ltcir demo --threads 100000"
   [ "$(grep -c 'note: --threads 100000 clamped to [0-9]' <<<"$err")" -eq 1 ] || bad "ltcir demo --threads 100000: $err"
-  run "$ltcir" demo --threads 1 --size 8 --subdiv 0 --quiet --out .
+  run "$ltcir" demo --render-only --threads 1 --size 8 --subdiv 0 --quiet --out .
   [ -z "$err" ] || bad "ltcir demo --threads 1: stderr: $err"
   if have_command mapper; then
     run "$ltcir" mapper --theta 90 --roughness 0.5

@@ -1,5 +1,18 @@
-/* ltcir demo -- the built-in job: a tiled glTF sphere rendered under a gradation environment light, all of it
- * through the library's renderer.
+/* ltcir demo -- the built-in job: the mission end to end on a procedural scene, all of it through the library.
+ *
+ * The mission (the default): the tiled sphere below under a procedural studio with a hard-edged soft box and a
+ * strip light; 24 training photographs (64 x 64, a spiral of cameras 4.2 units away, elevations -40..52 degrees)
+ * and 4 novel views, rendered by the double-precision Monte Carlo reference (core/ref: light, GGX and cosine
+ * sampling with MIS) under the equirectangular map itself, not by the LTC model; the same 4 views under a
+ * sunset map (relighting's ground truth); ltc_invert from the training photographs and the mesh alone (64 x 64
+ * textures, a level-3 light, shadows off, 4 x 80 steps); the recovered object rendered (ltc_render_frame) from the novel
+ * views under the recovered light and under a 1280-triangle light fitted to the sunset; a table of PSNRs,
+ * material errors (ltc_invert_compare_material against the true tiles), times and the inversion's exact arena;
+ * the files listed in the README. --quick: 8 training views of 48 x 48 and 3 x 40 steps. --seed: the
+ * photographs' Monte Carlo seed and the inversion's draw.
+ *
+ * --render-only: one forward render of the tiled sphere under a gradation environment light, through the library's
+ * renderer.
  *
  * The object: a UV sphere of radius 1 (ltc_mesh_uv_sphere, 64 x 128, 16 128 triangles) whose one material is
  * four tiles in uv (ltc_material_set_tiles: 2 x 2 tiles on 256 x 256 base-colour and metallic-roughness
@@ -16,6 +29,7 @@
  * the light's locator once the mesh and light exist; the frame: ltc_render_frame_bytes) and each part's arena
  * peak is checked against its size. With the plugins it writes demo.exr (RGBA float, A = coverage) and demo.png
  * (an opaque sRGB preview) to --out; it always prints timing and the arena's peak against the prediction. */
+#define _POSIX_C_SOURCE 200809L /* fileno, isatty */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +40,13 @@
 #include "commands.h"
 #include "ltcir/ltcir.h"
 #include "ltcir/render.h"
+#ifdef LTC_CLI_HAVE_RENDER
+#  include <unistd.h>
+#  include "ltcir/invert.h"
+#  include "ltcir/light_fit.h"
+#  include "ltcir/metrics.h"
+#  include "ref/render_ref.h"
+#endif
 #ifdef LTC_CLI_HAVE_PLUGINS
 #  include "ltcir/plugin_all.h"
 #  include "ltcir/plugin_file.h"
@@ -167,11 +188,411 @@ static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, l
 }
 #endif
 
+#ifdef LTC_CLI_HAVE_RENDER
+/* ---- the mission end to end: photographs, inversion, novel views, relighting ----------------------------- */
+
+/* The training environment: the studio with a hard-edged soft box (a rectangle in azimuth and elevation) and a
+ * strip light, so the light has sharp edges to recover. */
+static void studio_boxes(void *user, const float d[3], float rgb[3])
+{
+    float az = atan2f(d[1], d[0]), el = asinf(d[2] > 1.0f ? 1.0f : d[2] < -1.0f ? -1.0f : d[2]);
+    studio(user, d, rgb);
+    if (az > 2.0f && az < 2.6f && el > 0.35f && el < 0.75f) { /* the soft box */
+        rgb[0] += 6.0f, rgb[1] += 5.6f, rgb[2] += 5.0f;
+    }
+    if (az > -1.2f && az < 0.2f && el > 0.05f && el < 0.12f) { /* a strip light */
+        rgb[0] += 2.0f, rgb[1] += 2.4f, rgb[2] += 3.0f;
+    }
+}
+
+/* The relighting environment: a sunset, warm horizon, blue zenith, a small sun. */
+static void sunset(void *user, const float d[3], float rgb[3])
+{
+    static const float sun[3] = {0.62f, -0.74f, 0.26f};
+    float up = d[2] > 0.0f ? d[2] : 0.0f, s = d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2];
+    float horizon = expf(-8.0f * fabsf(d[2]));
+    (void)user;
+    rgb[0] = 0.05f + 0.9f * horizon + 0.10f * up;
+    rgb[1] = 0.04f + 0.45f * horizon + 0.25f * up;
+    rgb[2] = 0.05f + 0.20f * horizon + 0.60f * up;
+    if (s > 0.9985f) { /* 3 degrees across */
+        rgb[0] += 60.0f, rgb[1] += 45.0f, rgb[2] += 25.0f;
+    }
+}
+
+/* an equirectangular map of a radiance function, sampled at the pixels' centres */
+static int make_map(ltc_radiance_fn fn, uint32_t w, ltc_arena *a, ltc_image *map)
+{
+    uint32_t r, c;
+    ltc_error err;
+    if (ltc_image_alloc(map, a, w, w / 2u, 4, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": map: %s\n", err.message);
+        return 1;
+    }
+    for (r = 0; r < map->height; r++)
+        for (c = 0; c < w; c++) {
+            float d[3], *px = map->data + ((size_t)r * w + c) * 4u;
+            ltc_equirect_direction(((float)c + 0.5f) / (float)w, 1.0f - ((float)r + 0.5f) / (float)map->height, d);
+            fn(NULL, d, px);
+            px[3] = 1.0f;
+        }
+    return 0;
+}
+
+/* camera k of n on a spiral around the object, elevations from el0 to el1 (radians), azimuth offset az0 */
+static int spiral_camera(ltc_camera *cam, uint32_t size, unsigned k, unsigned n, float el0, float el1, float az0)
+{
+    static const float target[3] = {0.0f, 0.0f, 0.0f};
+    float t = n > 1 ? (float)k / (float)(n - 1) : 0.5f, el = el0 + (el1 - el0) * t, az = az0 + 2.39996323f * (float)k;
+    float eye[3];
+    ltc_error err;
+    eye[0] = DEMO_DISTANCE * cosf(el) * cosf(az);
+    eye[1] = DEMO_DISTANCE * cosf(el) * sinf(az);
+    eye[2] = DEMO_DISTANCE * sinf(el);
+    ltc_error_clear(&err);
+    if (ltc_camera_look_at(cam, size, size, DEMO_FOV, eye, target, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": camera: %s\n", err.message);
+        return 1;
+    }
+    return 0;
+}
+
+#define DEMO_TRAIN_VIEWS 24u
+#define DEMO_TEST_VIEWS 4u
+
+typedef struct mission_opts {
+    const char *out_dir;
+    unsigned long threads, seed;
+    int quick, quiet;
+} mission_opts;
+
+/* the object with another material's textures (its mesh arrays shared) */
+static void with_textures(const ltc_mesh *in, ltc_mesh *out, ltc_material *mat, ltc_image tex[2], ltc_primitive *prim,
+                          const ltc_image *base, const ltc_image *mr)
+{
+    *out = *in;
+    ltc_material_default(mat);
+    mat->base_color_texture.image = 0;
+    mat->metallic_roughness_texture.image = 1;
+    mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+    mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
+    tex[0] = *base;
+    tex[1] = *mr;
+    *prim = in->primitives[0];
+    prim->material = 0;
+    out->primitives = prim;
+    out->primitive_count = 1;
+    out->materials = mat;
+    out->material_count = 1;
+    out->textures = tex;
+    out->texture_count = 2;
+}
+
+/* render views with LTC under a light (soup + locator) over a map; compare with the photographs: mean PSNR of
+ * their object pixels; previews into sheet rows (photo | render | error) from row0 */
+static int render_compare(const ltc_scene *scene, const ltc_camera *cams, const ltc_image *photos, unsigned n,
+                          const ltc_mapper *mapper, const ltc_light_mesh *soup, const ltc_light_locator *loc,
+                          const ltc_image *map, const ltc_port *port, ltc_arena *a, ltc_image *out, tool_sheet *sheet,
+                          double *psnr)
+{
+    ltc_render_config rc;
+    ltc_error err;
+    ltc_arena fa, ca;
+    unsigned k;
+    double sum = 0.0;
+    ltc_render_config_init(&rc);
+    rc.shadows = 0;
+    rc.background = map;
+    ltc_error_clear(&err);
+    if (ltc_arena_split(a, ltc_render_frame_bytes(cams[0].width, cams[0].height, soup->triangle_count,
+                                                  ltc_port_workers(port), &rc), &fa) != LTC_OK ||
+        ltc_arena_split(a, ltc_image_compare_bytes(cams[0].width, cams[0].height), &ca) != LTC_OK) {
+        fprintf(stderr, PROG ": out of memory for the views\n");
+        return 1;
+    }
+    for (k = 0; k < n; k++) {
+        ltc_image_metrics m;
+        ltc_arena_reset(&fa);
+        ltc_arena_reset(&ca);
+        if (ltc_render_frame(scene, &cams[k], mapper, ltc_simd_best(), soup, loc, &rc, port, &fa, &out[k], NULL, &err) !=
+                LTC_OK ||
+            ltc_image_compare(&out[k], &photos[k], 0.99f, &ca, &m, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": view %u: %s\n", k, err.message);
+            return 1;
+        }
+        sum += m.psnr;
+        tool_sheet_put(sheet, 3u * k, &photos[k]);
+        tool_sheet_put(sheet, 3u * k + 1u, &out[k]);
+        tool_sheet_put_error(sheet, 3u * k + 2u, &out[k], &photos[k], 0.1f);
+    }
+    *psnr = sum / (double)n;
+    return 0;
+}
+
+static int demo_mission(const mission_opts *o)
+{
+    const unsigned n_train = o->quick ? 8u : DEMO_TRAIN_VIEWS, n_test = DEMO_TEST_VIEWS;
+    const uint32_t size = o->quick ? 48u : 64u, spp = o->quick ? 32u : 64u;
+    ltc_registry reg;
+    ltc_error err;
+    tool_arena ta;
+    tool_port tp;
+    tool_sheet sheets[3];
+    ltc_mapper mapper;
+    ltc_mesh mesh, rec_mesh;
+    ltc_material rec_mat;
+    ltc_image rec_tex[2];
+    ltc_primitive rec_prim;
+    ltc_scene scene, rec_scene;
+    ltc_image map_train, map_relight, base, mr, env_rec;
+    ltc_camera cams[DEMO_TRAIN_VIEWS + DEMO_TEST_VIEWS];
+    ltc_image photos[DEMO_TRAIN_VIEWS + 2 * DEMO_TEST_VIEWS], renders[2 * DEMO_TEST_VIEWS];
+    ltc_invert_view views[DEMO_TRAIN_VIEWS];
+    ltc_light light, relight;
+    ltc_light_mesh soup, resoup;
+    ltc_light_locator loc, reloc;
+    ltc_invert_config cfg;
+    ltc_invert_plan plan;
+    ltc_invert inv;
+    ltc_invert_material_error me;
+    demo_part mesh_part, tex_part;
+    ltc__ref_equirect_source es_train, es_relight;
+    ltc__ref_frame_options ro;
+    ltc_arena scratch;
+    double t0 = tool_seconds(), t_photos, t_invert, t_relight, psnr_novel, psnr_relight;
+    unsigned k;
+    int rc = 1;
+    size_t peak;
+    memset(&tp, 0, sizeof tp);
+    memset(sheets, 0, sizeof sheets);
+    memset(&ta, 0, sizeof ta);
+    ltc_error_clear(&err);
+    ltc_registry_init(&reg);
+    if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        return 1;
+    }
+    if (tool_arena_init(&ta, (size_t)1 << 30) || tool_port_start(&tp, tool_threads(PROG, o->threads)) ||
+        ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK)
+        goto out;
+    /* the object, the two environments, the cameras */
+    if (object_build(&mesh, &mesh_part, &tex_part, &ta.arena) ||
+        ltc_scene_build(&scene, &mesh, &ta.arena, &err) != LTC_OK || make_map(studio_boxes, 256, &ta.arena, &map_train) ||
+        make_map(sunset, 256, &ta.arena, &map_relight)) {
+        fprintf(stderr, PROG ": the scene: %s\n", err.message);
+        goto out;
+    }
+    for (k = 0; k < n_train; k++)
+        if (spiral_camera(&cams[k], size, k, n_train, -0.7f, 0.9f, 0.3f))
+            goto out;
+    for (k = 0; k < n_test; k++)
+        if (spiral_camera(&cams[n_train + k], size, k, n_test, -0.1f, 0.8f, 1.5f))
+            goto out;
+    /* the photographs: the Monte Carlo reference under the maps themselves (not the LTC model) */
+    printf("ltcir %s demo: a %u-triangle sphere with 4 material tiles; %u training photographs and %u novel + %u "
+           "relit views, %ux%u, Monte Carlo %u rounds per pixel (light, GGX and cosine sampling with MIS) under "
+           "the maps themselves\n",
+           ltc_version(), mesh.index_count / 3u, n_train, n_test, n_test, size, size, spp);
+    ltc__ref_mc_options_default(&ro.mc);
+    ro.mc.rounds = spp;
+    ro.mc.seed = o->seed;
+    ro.supersample = 2;
+    ro.shadows = 0;
+    ro.background_filter = LTC_EQUIRECT_NEAREST;
+    if (ltc__ref_equirect_source_init(&es_train, &map_train, LTC__REF_EQUIRECT_NEAREST, 0.1, &ta.arena, &err) != LTC_OK ||
+        ltc__ref_equirect_source_init(&es_relight, &map_relight, LTC__REF_EQUIRECT_NEAREST, 0.1, &ta.arena, &err) != LTC_OK ||
+        ltc_arena_split(&ta.arena, ltc__ref_render_frame_bytes(size, size, ltc_port_workers(&tp.port)), &scratch) != LTC_OK) {
+        fprintf(stderr, PROG ": the reference: %s\n", err.message);
+        goto out;
+    }
+    for (k = 0; k < n_train + 2u * n_test; k++) {
+        int relit = k >= n_train + n_test;
+        const ltc_camera *cam = &cams[relit ? k - n_test : k];
+        ltc__ref_source src = ltc__ref_equirect_source_view(relit ? &es_relight : &es_train);
+        ro.background = relit ? &map_relight : &map_train;
+        ltc_arena_reset(&scratch);
+        if (ltc_image_alloc(&photos[k], &ta.arena, size, size, 4, &err) != LTC_OK ||
+            ltc__ref_render_frame(&scene, cam, &src, NULL, &ro, &tp.port, &scratch, &photos[k], &err) != LTC_OK) {
+            fprintf(stderr, PROG ": photograph %u: %s\n", k, err.message);
+            goto out;
+        }
+        if (!o->quiet && isatty(fileno(stderr)))
+            fprintf(stderr, "\rphotographs %u/%u", k + 1u, n_train + 2u * n_test);
+    }
+    if (!o->quiet && isatty(fileno(stderr)))
+        fputc('\n', stderr);
+    t_photos = tool_seconds() - t0;
+    /* the inversion from the training photographs and the mesh alone */
+    ltc_invert_config_init(&cfg);
+    cfg.tex_res = 64;
+    cfg.shadows = 0;
+    cfg.outer_iterations = o->quick ? 3u : 4u;
+    cfg.material_steps = o->quick ? 40u : 80u;
+    cfg.seed = o->seed;
+    for (k = 0; k < n_train; k++) {
+        views[k].camera = &cams[k];
+        views[k].image = &photos[k];
+    }
+    t0 = tool_seconds();
+    {
+        ltc_arena ps, ia;
+        size_t bytes;
+        if (ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(3), (uint32_t)ltc_icosphere_triangles(3),
+                            LTC_GRADATION_DEFAULT, &ta.arena, &err) != LTC_OK ||
+            ltc_light_set_icosphere(&light, 3, &err) != LTC_OK ||
+            ltc_arena_split(&ta.arena, ltc_invert_plan_bytes(size, size, light.triangle_count, ltc_port_workers(&tp.port)),
+                            &ps) != LTC_OK ||
+            ltc_invert_plan_compute(&plan, &scene, views, n_train, &light, &cfg, &tp.port, &ps, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": inversion: %s\n", err.message);
+            goto out;
+        }
+        bytes = ltc_invert_bytes(&plan, &cfg, ltc_port_workers(&tp.port));
+        if (ltc_arena_split(&ta.arena, bytes, &ia) != LTC_OK ||
+            ltc_invert_init(&inv, &plan, &scene, views, n_train, &light, &mapper, ltc_simd_best(), &cfg, &tp.port, &ia,
+                            &err) != LTC_OK ||
+            ltc_invert_run(&inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": inversion: %s\n", err.message);
+            goto out;
+        }
+        if (ltc_arena_high_water(&ia) != bytes) {
+            fprintf(stderr, PROG ": the inversion's arena peak %zu, predicted %zu (internal error)\n",
+                    ltc_arena_high_water(&ia), bytes);
+            goto out;
+        }
+        peak = bytes;
+    }
+    t_invert = tool_seconds() - t0;
+    /* the recovered object: novel views under the recovered light, relit views under the new map */
+    t0 = tool_seconds();
+    if (ltc_image_alloc(&base, &ta.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
+        ltc_image_alloc(&mr, &ta.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
+        ltc_invert_textures(&inv, &base, &mr, &err) != LTC_OK || ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
+        ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
+        ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
+        ltc_light_locator_build(&loc, &soup, &ta.arena, &err) != LTC_OK ||
+        ltc_light_from_map(&relight, &map_relight, 0, 1280, LTC_GRADATION_DEFAULT, &tp.port, &ta.arena, NULL, &err) != LTC_OK ||
+        ltc_light_mesh_alloc(&resoup, relight.triangle_count, relight.model, &ta.arena, &err) != LTC_OK ||
+        ltc_light_to_mesh(&relight, &resoup, resoup.triangle_count, &err) != LTC_OK ||
+        ltc_light_locator_build(&reloc, &resoup, &ta.arena, &err) != LTC_OK ||
+        ltc_image_alloc(&env_rec, &ta.arena, 256, 128, 4, &err) != LTC_OK ||
+        ltc_light_to_equirect(&light, 4, &tp.port, &ta.arena, &env_rec, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
+        goto out;
+    }
+    with_textures(&mesh, &rec_mesh, &rec_mat, rec_tex, &rec_prim, &base, &mr);
+    if (ltc_scene_build(&rec_scene, &rec_mesh, &ta.arena, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
+        goto out;
+    }
+    for (k = 0; k < 2u * n_test; k++)
+        if (ltc_image_alloc(&renders[k], &ta.arena, size, size, 4, &err) != LTC_OK)
+            goto out;
+    if (tool_sheet_init_grid(&sheets[0], 3, 3u * n_test, size, size) ||
+        tool_sheet_init_grid(&sheets[1], 3, 3u * n_test, size, size) || tool_sheet_init_grid(&sheets[2], 3, 3, 256, 128))
+        goto out;
+    if (render_compare(&rec_scene, &cams[n_train], &photos[n_train], n_test, &mapper, &soup, &loc, &map_train, &tp.port,
+                       &ta.arena, renders, &sheets[0], &psnr_novel) ||
+        render_compare(&rec_scene, &cams[n_train], &photos[n_train + n_test], n_test, &mapper, &resoup, &reloc,
+                       &map_relight, &tp.port, &ta.arena, renders + n_test, &sheets[1], &psnr_relight))
+        goto out;
+    t_relight = tool_seconds() - t0;
+    tool_sheet_put(&sheets[2], 0, &map_train);
+    tool_sheet_put(&sheets[2], 1, &env_rec);
+    tool_sheet_put(&sheets[2], 2, &map_relight);
+    /* the table */
+    printf("\n| | ground truth | recovered |\n| --- | --- | --- |\n");
+    printf("| novel views (training light), object PSNR | Monte Carlo photographs | %.2f dB |\n", psnr_novel);
+    printf("| relit under the sunset, object PSNR | Monte Carlo photographs | %.2f dB |\n", psnr_relight);
+    printf("| base colour within 0.03 (linear) | 4 tiles | %.1f %% of %u texels seen (mean error %.3f) |\n",
+           100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.texels, me.base_color_mean);
+    printf("| roughness within 0.08 | 0.25 / 0.6 / 0.35 / 0.45 | %.1f %% (mean error %.3f) |\n",
+           100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean);
+    printf("| metallic within 0.1 | 0 / 0 / 1 / 0 | %.1f %% (mean error %.3f) |\n",
+           100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
+    printf("| training fit | | %.2f dB |\n", inv.last.psnr);
+    printf("| time: photographs / inversion / views | | %.1f / %.1f / %.1f s (%u workers) |\n", t_photos, t_invert,
+           t_relight, ltc_port_workers(&tp.port));
+    printf("| inversion arena (exact) | | %zu bytes |\n\n", peak);
+    /* the files */
+    {
+        char path[4096];
+        ltc_asset a;
+        ltc_write_options wo;
+        memset(&wo, 0, sizeof wo);
+        wo.version = LTC_PLUGIN_ABI_VERSION;
+        wo.pixel_type = LTC_PIXEL_FLOAT;
+        memset(&a, 0, sizeof a);
+        a.kind = LTC_ASSET_IMAGE;
+        a.image = env_rec;
+        snprintf(path, sizeof path, "%s/env.exr", o->out_dir);
+        if (tool_write_frame(PROG, &reg, o->out_dir, "demo", &renders[n_test]) ||
+            invert_write_result_glb(o->out_dir, &mesh, &base, &mr, &ta.arena) ||
+            ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
+            if (err.message[0])
+                fprintf(stderr, PROG ": %s\n", err.message);
+            goto out;
+        }
+        {
+            ltc_image prev;
+            size_t i;
+            a.image = mr;
+            snprintf(path, sizeof path, "%s/metallic_roughness.png", o->out_dir);
+            if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK ||
+                ltc_image_alloc(&prev, &ta.arena, base.width, base.height, 3, &err) != LTC_OK) {
+                fprintf(stderr, PROG ": %s\n", err.message);
+                goto out;
+            }
+            for (i = 0; i < 3u * (size_t)base.width * base.height; i++)
+                prev.data[i] = ltc_linear_to_srgb(base.data[i]);
+            prev.encoding = LTC_IMAGE_SRGB;
+            a.image = prev;
+            snprintf(path, sizeof path, "%s/base_color.png", o->out_dir);
+            if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK) {
+                fprintf(stderr, PROG ": %s\n", err.message);
+                goto out;
+            }
+        }
+        snprintf(path, sizeof path, "%s/novel_views.png", o->out_dir);
+        if (tool_sheet_write(PROG, &reg, &sheets[0], path))
+            goto out;
+        snprintf(path, sizeof path, "%s/relit_views.png", o->out_dir);
+        if (tool_sheet_write(PROG, &reg, &sheets[1], path))
+            goto out;
+        snprintf(path, sizeof path, "%s/environments.png", o->out_dir);
+        if (tool_sheet_write(PROG, &reg, &sheets[2], path))
+            goto out;
+        for (k = 0; k < n_test; k++) {
+            char name[64];
+            snprintf(name, sizeof name, "novel/r_%03u", k);
+            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[k]))
+                goto out;
+            snprintf(name, sizeof name, "relit/r_%03u", k);
+            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[n_test + k]))
+                goto out;
+        }
+    }
+    printf("wrote %s: demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
+           "env.exr, novel/ and relit/ views, "
+           "novel_views.png and relit_views.png (photograph | recovered | error), environments.png (training map | "
+           "recovered light | relighting map)\n",
+           o->out_dir);
+    printf("demo ok\n");
+    rc = 0;
+out:
+    for (k = 0; k < 3; k++)
+        tool_sheet_free(&sheets[k]);
+    tool_port_stop(&tp);
+    if (ta.block)
+        tool_arena_free(&ta);
+    return rc;
+}
+#endif
+
 int cmd_demo(int argc, char **argv)
 {
-    unsigned long threads = 0, size = 256, subdiv = 3;
+    unsigned long threads = 0, size = 256, subdiv = 3, seed = 1;
     const char *out_dir = ".", *env_path = NULL;
-    int quiet = 0, i, rc = 1;
+    int quiet = 0, i, rc = 1, render_only = 0, quick = 0;
     tool_arena inputs, job;
     tool_port tp;
     tool_progress prog;
@@ -202,14 +623,18 @@ int cmd_demo(int argc, char **argv)
         TOOL_STRING("--env", "FILE.exr", &env_path, "light from this equirectangular map, not the built-in studio"),
         TOOL_STRING("--out", "DIR", &out_dir, "write demo.exr and demo.png to this folder, created if missing"),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+        TOOL_FLAG("--render-only", &render_only, "only the forward render of the sphere (--size, --subdiv, --env)"),
+        TOOL_FLAG("--quick", &quick, "the mission with fewer, smaller photographs and steps"),
+        TOOL_UINT("--seed", "S", &seed, 0, 4294967295.0, "the photographs' Monte Carlo seed and the inversion's draw"),
     };
     tool_cmd c = TOOL_CMD(PROG,
-                          "Renders a unit sphere with four materials in its UV tiles (a 16 128-triangle mesh with "
-                          "glTF textures) under an icosphere gradation light sampled from a procedural studio sky (or "
-                          "from --env, which then shows behind it), with the library's renderer through the "
-                          "threading port; writes demo.exr (RGBA float, A = coverage) and demo.png (sRGB preview) "
-                          "to --out and prints timing and the arena's peak, which must equal the prediction. Prints "
-                          "`demo ok` at the end.",
+                          "The mission end to end with no files: Monte Carlo photographs of a sphere with four material "
+                          "tiles under a procedural studio, the inversion of its material and light from them, novel "
+                          "views and relighting under a sunset; prints a table (PSNRs, material errors, times, memory) "
+                          "and writes demo.exr / demo.png, result.glb, the textures, env.exr and contact sheets to "
+                          "--out. --render-only: one forward render of the sphere (--size, --subdiv, --env) with the "
+                          "arena's peak checked against the prediction (the only mode of builds without the plugins "
+                          "or double precision). Prints `demo ok` at the end.",
                           opts);
     i = tool_args_parse(&c, argc, argv);
     if (i != TOOL_ARGS_RUN)
@@ -218,6 +643,23 @@ int cmd_demo(int argc, char **argv)
     if (tool_out_dir(PROG, out_dir)) /* before any work */
         return 1;
 #endif
+#ifdef LTC_CLI_HAVE_RENDER
+    if (!render_only) {
+        mission_opts mo;
+        if (env_path || tool_args_given(&c, "--size") || tool_args_given(&c, "--subdiv"))
+            return tool_usage_error(&c, "--env, --size and --subdiv are the forward render's: add --render-only");
+        mo.out_dir = out_dir;
+        mo.threads = threads;
+        mo.seed = seed;
+        mo.quick = quick;
+        mo.quiet = quiet;
+        return demo_mission(&mo);
+    }
+#else
+    (void)render_only;
+#endif
+    if (quick || tool_args_given(&c, "--seed"))
+        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
     memset(&map, 0, sizeof map);
     memset(&inputs, 0, sizeof inputs);
     memset(&job, 0, sizeof job);

@@ -148,7 +148,7 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
 }
 
 /* result.glb: the input mesh with one material of the two recovered textures on every primitive */
-static int write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image *base_lin, const ltc_image *mr,
+int invert_write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image *base_lin, const ltc_image *mr,
                             ltc_arena *arena)
 {
     char path[4096];
@@ -672,7 +672,7 @@ int cmd_invert(int argc, char **argv)
             tool_arena_free(&outa);
             goto out;
         }
-        if (write_result_glb(out_dir, &mesh.mesh, &base, &mr, &outa.arena) ||
+        if (invert_write_result_glb(out_dir, &mesh.mesh, &base, &mr, &outa.arena) ||
             write_image(&reg, out_dir, "env.exr", "exr", &env)) {
             tool_arena_free(&outa);
             goto out;

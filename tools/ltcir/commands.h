@@ -25,6 +25,13 @@ int cmd_eval(int argc, char **argv);
 /* inverse rendering */
 int cmd_invert(int argc, char **argv);
 int cmd_relight(int argc, char **argv);
+/* DIR/result.glb: `mesh` with one material of the recovered textures (base colour linear RGB, metallic-roughness
+ * as ltc_invert_textures writes them) on every primitive; scratch from `arena`. 0, or 1 after a message. */
+struct ltc_mesh;
+struct ltc_image;
+struct ltc_arena;
+int invert_write_result_glb(const char *dir, const struct ltc_mesh *mesh, const struct ltc_image *base_lin,
+                            const struct ltc_image *mr, struct ltc_arena *arena);
 /* light fitting (plugins and core's double references) */
 int cmd_light_fit(int argc, char **argv);
 /* mapper */
