@@ -130,6 +130,23 @@ static int background_weights(const ltc_invert *inv, const float d[3], uint32_t 
     return 1;
 }
 
+/* err's message prefixed with "invert: <what> <index>: " (copied first: the message is rewritten in place) */
+static ltc_status prefix_error(ltc_error *err, ltc_status st, const char *what, unsigned index, const char *fallback)
+{
+    char msg[sizeof err->message];
+    const char *src;
+    size_t i;
+    if (!err)
+        return st;
+    src = err->message[0] ? err->message : fallback;
+    for (i = 0; i + 1 < sizeof msg && src[i]; i++)
+        msg[i] = src[i];
+    msg[i] = '\0';
+    if (index == ~0u)
+        return ltc_error_set(err, st, "invert: %s: %s", what, msg);
+    return ltc_error_set(err, st, "invert: %s %u: %s", what, index, msg);
+}
+
 static ltc_status check_views(const ltc_invert_view *views, uint32_t n, ltc_error *err)
 {
     uint32_t i;
@@ -142,7 +159,7 @@ static ltc_status check_views(const ltc_invert_view *views, uint32_t n, ltc_erro
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: NULL camera or image, or fewer than 3 channels",
                                  (unsigned)i);
         if ((st = ltc_camera_validate(v->camera, err)) != LTC_OK)
-            return ltc_error_set(err, st, "invert: view %u: camera: %s", (unsigned)i, err ? err->message : "invalid");
+            return prefix_error(err, st, "camera of view", (unsigned)i, "invalid");
         if (v->image->width != v->camera->width || v->image->height != v->camera->height)
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: image %ux%u, camera %ux%u", (unsigned)i,
                                  (unsigned)v->image->width, (unsigned)v->image->height, (unsigned)v->camera->width,
@@ -250,7 +267,7 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
         ltc_arena_reset(&gb_arena);
         if ((st = ltc_gbuffer_render(&gb, scene, views[v].camera, cfg->supersample, port, &gb_arena, err)) != LTC_OK) {
             ltc_arena_rewind(scratch, mark);
-            return ltc_error_set(err, st, "invert: view %u: %s", (unsigned)v, err ? err->message : "G-buffer");
+            return prefix_error(err, st, "view", (unsigned)v, "G-buffer");
         }
         mark_points(&gb, flag);
         for (p = 0; p < w * h; p++) {
@@ -810,7 +827,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
         st = ltc_arena_split(arena, scratch_bytes(plan, cfg, workers), &inv->scratch);
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
-        return ltc_error_set(err, st, "invert init: %s", err ? err->message : "arena");
+        return prefix_error(err, st, "init", ~0u, "arena");
     }
     for (t = 0; t < light->triangle_count; t++) {
         float b[4][3];
@@ -843,7 +860,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
             st = ltc_visibility_compute(&vis, scene, &gb, &inv->soup, cfg->shadow_rays, port, &visa, err);
         if (st != LTC_OK) {
             ltc_arena_rewind(arena, mark);
-            return ltc_error_set(err, st, "invert: view %u: %s", (unsigned)v, err ? err->message : "");
+            return prefix_error(err, st, "view", (unsigned)v, "G-buffer or visibility");
         }
         mark_points(&gb, flag);
         for (p = 0; p < gb.point_count; p++) {

@@ -24,10 +24,12 @@
  *
  * The solver alternates two steps that exploit the model's structure:
  *   light step   for a fixed material every pixel is linear in the vertex radiances (ltc_light_gradation_basis):
- *                non-negative least squares per channel (conjugate gradients on the normal equations with an
- *                active set), over every background pixel, `light_rows` object points drawn at random
- *                (seeded) and the smoothness term. The first light step sees the background alone.
- *   material     Adam on the texels (base colour, roughness, metallic), projected to their ranges. For a fixed
+ *                non-negative least squares per channel (the normal equations formed explicitly, solved by
+ *                projected coordinate descent from the current radiance), over every background pixel,
+ *                `light_rows` coverage-1 object points drawn at random (seeded) and the smoothness term. The
+ *                first light step sees the background alone (unless ltc_invert_set_material gave a material).
+ *   material     steps on the texels (base colour, roughness, metallic): damped Gauss-Newton on the lumped
+ *                diagonal of J^T W J (or Adam), projected to their ranges. For a fixed
  *                light the surface radiance of a point is (1 - m) b D + (F0 fresnel_a(r) + (1 - F0)
  *                fresnel_b(r)) S(r) with D (diffuse) independent of the material and S, fresnel_a, fresnel_b
  *                functions of the roughness alone: after each light step they are tabulated per point at three
@@ -36,14 +38,15 @@
  *                texel's roughness kept within its trust region [r0 - delta, r0 + delta]; delta halves from
  *                `trust_radius` every outer iteration. Gradients: exact for base colour and metallic, the
  *                derivative of the quadratic model for roughness (it converges to the LTC integral's as delta
- *                shrinks; tests/invert checks both against finite differences).
- * An outer iteration is a light step, the tables, then `material_steps` Adam steps; a final light step ends
+ *                shrinks; tests/invert checks the objective's gradient against central differences and the
+ *                roughness model against ltc_shade_point_droughness, the exact derivative).
+ * An outer iteration is a light step, the tables, then `material_steps` material steps; a final light step ends
  * the run. Every pass over the points runs through the port on a fixed partition and every sum is reduced in
  * point order: results are bitwise the same for any worker count, and for a given seed.
  *
  * Memory: ltc_invert_plan counts what the views see (one G-buffer per view, in a scratch arena of
  * ltc_invert_plan_bytes); ltc_invert_bytes of that plan is the exact arena of ltc_invert_init and every later
- * call. Checkpoints: the state (light radiance, texels, Adam moments, step counter) is ltc_invert_state_bytes
+ * call. Checkpoints: the state (light radiance, texels, Adam moments, the trust regions' centres, the counters) is ltc_invert_state_bytes
  * long; ltc_invert_state_save / _load write and read it, and a run resumed from a saved state continues to the
  * same result, bit for bit, as the uninterrupted run.
  */
@@ -97,7 +100,7 @@ typedef struct ltc_invert_config {
     unsigned shadows;          /* 1: visibility of each light triangle from each point (default 1) */
     unsigned shadow_rays;      /* 1..64 (default 2) */
     unsigned outer_iterations; /* light step + tables + material steps, 1..1000 (default 4) */
-    unsigned material_steps;   /* Adam steps per outer iteration, 1..100000 (default 100) */
+    unsigned material_steps;   /* material steps per outer iteration, 1..100000 (default 100) */
     uint32_t light_rows;       /* object points in each light step (default 8192; all when fewer) */
     unsigned optimizer;        /* ltc_invert_optimizer (default LTC_INVERT_GAUSS_NEWTON) */
     float damping;             /* Gauss-Newton: the damping, relative to the mean curvature (default 0.1) */

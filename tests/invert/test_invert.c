@@ -497,6 +497,20 @@ static void test_bad_input(void)
     views[3].image = &small;
     CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
     CHECK_MSG(strstr(err.message, "view 3") != NULL, "%s", err.message);
+    /* an invalid camera: named, with the camera check's own reason after the prefix (not overwritten by it) */
+    {
+        ltc_camera bad = f->cams[2];
+        char reason[256];
+        bad.c2w[3] = NAN;
+        CHECK(ltc_camera_validate(&bad, &err) != LTC_OK);
+        snprintf(reason, sizeof reason, "%s", err.message);
+        views[3].image = f->views[3].image;
+        views[2].camera = &bad;
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) != LTC_OK);
+        CHECK_MSG(strstr(err.message, "camera of view 2: ") && strstr(err.message, reason), "'%s' (reason '%s')",
+                  err.message, reason);
+        views[2].camera = f->views[2].camera;
+    }
     /* NaN pixels are masked and counted */
     CHECK(ltc_image_alloc(&nan_img, &f->arena, SIZE, SIZE, 4, &err) == LTC_OK);
     memcpy(nan_img.data, f->images[1].data, (size_t)SIZE * SIZE * 4 * sizeof(float));

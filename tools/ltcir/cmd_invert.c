@@ -360,7 +360,7 @@ int cmd_invert(int argc, char **argv)
     int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
     double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior, damping;
-    int quiet = 0, resume = 0, dry = 0, rc = 1, k;
+    int quiet = 0, resume = 0, dry = 0, rc = 1;
     ltc_registry reg;
     ltc_error err;
     ltc_asset mesh, data;
@@ -496,16 +496,19 @@ int cmd_invert(int argc, char **argv)
     }
     if (tool_arena_init(&store, (size_t)2 << 30))
         return 1;
+    memset(&mesh, 0, sizeof mesh);
+    memset(&data, 0, sizeof data);
+    memset(&truth, 0, sizeof truth);
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
     lo.flags = LTC_LOAD_SKIP_TEXTURES;
     if (ltc_load_file(&reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
-        fprintf(stderr, PROG ": %s: %s\n", mesh_path, mesh.kind != LTC_ASSET_MESH && !err.message[0] ? "not a mesh" : err.message);
+        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message[0] ? err.message : "not a mesh");
         goto out;
     }
     lo.flags = 0;
     if (ltc_load_file(&reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
-        fprintf(stderr, PROG ": %s: %s\n", data_path, data.kind != LTC_ASSET_DATASET && !err.message[0] ? "not a dataset" : err.message);
+        fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
         goto out;
     }
     nv = data.dataset.frame_count;
@@ -834,7 +837,6 @@ int cmd_invert(int argc, char **argv)
            "checkpoint.bin to %s\n",
            out_dir);
     rc = 0;
-    (void)k;
 out:
     signal(SIGINT, SIG_DFL);
     tool_port_stop(&tp);
