@@ -19,11 +19,13 @@
 #define LEVEL 1u   /* light: 80 triangles */
 #define MEM ((size_t)64 << 20)
 
-static unsigned char *arena_mem(size_t bytes)
+/* a 64-aligned block; *raw receives what to free */
+static unsigned char *arena_mem(size_t bytes, void **raw)
 {
-    unsigned char *p = (unsigned char *)malloc(bytes + 64); /* freed at exit */
+    unsigned char *p = (unsigned char *)malloc(bytes + 64);
     if (!p)
         exit(2);
+    *raw = p;
     return ltc_test_align64(p);
 }
 
@@ -56,6 +58,7 @@ typedef struct fixture {
     ltc_image images[VIEWS];
     ltc_invert_view views[VIEWS];
     ltc_arena arena;
+    void *raw;
 } fixture;
 
 /* a UV sphere of radius 1 with the tiled material as two TEX x TEX textures (linear data) */
@@ -141,7 +144,7 @@ static void make_fixture(fixture *fx)
     ltc_arena fa;
     unsigned v;
     ltc_error_clear(&err);
-    CHECK(ltc_arena_init(&fx->arena, arena_mem(MEM), MEM) == LTC_OK);
+    CHECK(ltc_arena_init(&fx->arena, arena_mem(MEM, &fx->raw), MEM) == LTC_OK);
     make_sphere(fx, 24, 48);
     CHECK_MSG(ltc_scene_build(&fx->scene, &fx->mesh, &fx->arena, &err) == LTC_OK, "%s", err.message);
     CHECK(ltc_mapper_init_mlp(&fx->mapper, NULL, &err) == LTC_OK);
@@ -186,7 +189,14 @@ typedef struct solve {
     ltc_invert inv;
     ltc_arena arena;
     size_t bytes;
+    void *raw;
 } solve;
+
+static void solve_free(solve *s)
+{
+    free(s->raw);
+    s->raw = NULL;
+}
 
 static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, const ltc_port *port)
 {
@@ -194,7 +204,7 @@ static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, cons
     ltc_error err;
     size_t pb;
     ltc_error_clear(&err);
-    CHECK(ltc_arena_init(&s->arena, arena_mem(MEM), MEM) == LTC_OK);
+    CHECK(ltc_arena_init(&s->arena, arena_mem(MEM, &s->raw), MEM) == LTC_OK);
     CHECK(ltc_light_alloc(&s->light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
                           LTC_GRADATION_DEFAULT, &s->arena, &err) == LTC_OK);
     CHECK(ltc_light_set_icosphere(&s->light, LEVEL, &err) == LTC_OK);
@@ -217,11 +227,13 @@ static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, cons
 
 static fixture fx;
 static int fx_made;
+static void free_fixture(void) { free(fx.raw); }
 static fixture *get_fixture(void)
 {
     if (!fx_made) {
         make_fixture(&fx);
         fx_made = 1;
+        atexit(free_fixture);
     }
     return &fx;
 }
@@ -279,6 +291,7 @@ static void test_recovers(void)
     /* some light directions light the object but no background pixel sees them: there light and albedo trade
      * (the base colour of the red tile comes back 8 % dark under a light 8 % bright there), so the base
      * colour's tolerance here is wider than on a dataset whose backgrounds see the whole sphere */
+    solve_free(&s);
     CHECK_MSG(good_base >= 0.95 * seen && close_base >= 0.6 * seen && good_rough >= 0.9 * seen && good_metal >= 0.85 * seen,
               "of %u texels: base %u (within 0.1) %u (within 0.05), roughness %u, metallic %u within tolerance", seen,
               good_base, close_base, good_rough, good_metal);
@@ -319,6 +332,7 @@ static void test_gradient(void)
             checked++;
         }
     }
+    solve_free(&s);
     CHECK_MSG(checked >= 10, "%d texels checked", checked);
 }
 
@@ -369,6 +383,7 @@ static void test_roughness_model(void)
                   (double)dt.fresnel_a);
         checked++;
     }
+    solve_free(&s);
     CHECK_MSG(checked >= 5, "%d points checked", checked);
 }
 
@@ -405,6 +420,7 @@ static void test_workers(void)
         if (!pm || ltc_pthread_pool_start(&pool, 3, pm, ltc_pthread_pool_bytes(3), &err) != LTC_OK) {
             CHECK_MSG(0, "no pthread pool of 3 workers");
             free(pm);
+            solve_free(&a);
             return;
         }
         ltc_pthread_pool_port(pool, &port);
@@ -413,6 +429,7 @@ static void test_workers(void)
         ltc_pthread_pool_stop(pool);
         free(pm);
         same_state(&a, &b, "3 workers");
+        solve_free(&b);
     }
 #else
     {
@@ -421,8 +438,10 @@ static void test_workers(void)
         solve_init(&b, f, &cfg, &port);
         CHECK(ltc_invert_run(&b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
         same_state(&a, &b, "serial port");
+        solve_free(&b);
     }
 #endif
+    solve_free(&a);
 }
 
 static int stop_after(void *user, const ltc_invert_progress *p)
@@ -469,6 +488,9 @@ static void test_resume(void)
     CHECK(ltc_invert_run(&c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
     same_state(&a, &c, "resumed");
     free(state);
+    solve_free(&a);
+    solve_free(&b);
+    solve_free(&c);
 }
 
 /* mismatched sizes, no uvs, NaN pixels, cameras that see nothing, bad configuration */
