@@ -9,7 +9,6 @@ add_library(ltcir_core STATIC
   light_fit.c
   texture.c
   render.c
-  invert.c
   shade.c
   simd/dispatch.c
   simd/kernels.c
@@ -51,7 +50,7 @@ endif()
 # single-precision: the image metrics and the double GGX of include/ltcir/ggx.h (public API, in core). The
 # double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
 if(LTC_CORE_DOUBLE)
-  target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c)
+  target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert.c)
   target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC

@@ -44,6 +44,9 @@
  * the run. Every pass over the points runs through the port on a fixed partition and every sum is reduced in
  * point order: results are bitwise the same for any worker count, and for a given seed.
  *
+ * Built only with LTC_CORE_DOUBLE (the default): the solver accumulates its sums and normal equations in
+ * double, which float-only targets would emulate in software.
+ *
  * Memory: ltc_invert_plan counts what the views see (one G-buffer per view, in a scratch arena of
  * ltc_invert_plan_bytes); ltc_invert_bytes of that plan is the exact arena of ltc_invert_init and every later
  * call. Checkpoints: the state (light radiance, texels, Adam moments, the trust regions' centres, the counters) is ltc_invert_state_bytes

@@ -28,11 +28,11 @@
 #include "light.h"
 #include "light_fit.h"
 #include "render.h"
-#include "invert.h"
 #include "scene.h"
 #include "shade.h"
 #include "texture.h"
 #ifdef LTC_CORE_DOUBLE
+#include "invert.h"
 #include "metrics.h"
 #endif
 #include "image.h"

@@ -1,6 +1,7 @@
 # Inverse rendering (core/invert.c) on a procedural scene the LTC renderer photographs.
-# Not on bare-metal targets: a problem needs tens of megabytes.
-if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+# Not on bare-metal targets (a problem needs tens of megabytes) nor without LTC_CORE_DOUBLE (the solver is
+# double precision).
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic" OR NOT LTC_CORE_DOUBLE)
   return()
 endif()
 set(_cases recovers gradient roughness_model workers resume bad_input)

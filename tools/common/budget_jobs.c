@@ -365,6 +365,7 @@ static ltc_status frame_job_run(ltc_arena *a, const void *cfg)
 
 static const frame_cfg frame_320 = {2, 0}, frame_320_shadows = {2, 1};
 
+#ifdef LTC_CORE_DOUBLE
 /* ---- inversion: two 32x32 photographs of the sphere (with uvs), a level-1 light, 16x16 textures ---------- */
 
 #define INV_VIEW 32u
@@ -486,6 +487,14 @@ static ltc_status invert_job_run(ltc_arena *a, const void *cfg)
     return st;
 }
 
+#  define INVERT_JOB \
+    {"invert_32x2_80", "invert two 32x32 photographs of the sphere (with uvs) for 16x16 textures and an 80-triangle " \
+                       "light, shadows on, 2 x 2 steps (inputs, plan scratch and the solver in the arena), one worker", \
+     invert_job_bytes, invert_job_run, NULL},
+#else
+#  define INVERT_JOB
+#endif
+
 static const budget_job jobs[] = {
     {"normalize_4096", "normalise 4096 SoA 3-vectors with their lengths (the foundation's demo kernel)",
      vec_bytes, vec_run, &vec_4096},
@@ -511,9 +520,7 @@ static const budget_job jobs[] = {
      frame_job_bytes, frame_job_run, &frame_320},
     {"render_frame_64_320_shadows", "the same with shadows (visibility rows for a chunk of 4096 points)",
      frame_job_bytes, frame_job_run, &frame_320_shadows},
-    {"invert_32x2_80", "invert two 32x32 photographs of the sphere (with uvs) for 16x16 textures and an 80-triangle "
-                       "light, shadows on, 2 x 2 steps (inputs, plan scratch and the solver in the arena), one worker",
-     invert_job_bytes, invert_job_run, NULL},
+    INVERT_JOB
     TRAIN_JOB
 };
 
