@@ -266,28 +266,6 @@ typedef struct mission_opts {
     int quick, quiet;
 } mission_opts;
 
-/* the object with another material's textures (its mesh arrays shared) */
-static void with_textures(const ltc_mesh *in, ltc_mesh *out, ltc_material *mat, ltc_image tex[2], ltc_primitive *prim,
-                          const ltc_image *base, const ltc_image *mr)
-{
-    *out = *in;
-    ltc_material_default(mat);
-    mat->base_color_texture.image = 0;
-    mat->metallic_roughness_texture.image = 1;
-    mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
-    mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
-    tex[0] = *base;
-    tex[1] = *mr;
-    *prim = in->primitives[0];
-    prim->material = 0;
-    out->primitives = prim;
-    out->primitive_count = 1;
-    out->materials = mat;
-    out->material_count = 1;
-    out->textures = tex;
-    out->texture_count = 2;
-}
-
 /* render views with LTC under a light (soup + locator) over a map; compare with the photographs: mean PSNR of
  * their object pixels; previews into sheet rows (photo | render | error) from row0 */
 static int render_compare(const ltc_scene *scene, const ltc_camera *cams, const ltc_image *photos, unsigned n,
@@ -340,9 +318,6 @@ static int demo_mission(const mission_opts *o)
     tool_sheet sheets[3];
     ltc_mapper mapper;
     ltc_mesh mesh, rec_mesh;
-    ltc_material rec_mat;
-    ltc_image rec_tex[2];
-    ltc_primitive rec_prim;
     ltc_scene scene, rec_scene;
     ltc_image map_train, map_relight, base, mr, env_rec;
     ltc_camera cams[DEMO_TRAIN_VIEWS + DEMO_TEST_VIEWS];
@@ -479,7 +454,10 @@ static int demo_mission(const mission_opts *o)
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
     }
-    with_textures(&mesh, &rec_mesh, &rec_mat, rec_tex, &rec_prim, &base, &mr);
+    if (invert_textured_mesh(&mesh, &base, &mr, &ta.arena, &rec_mesh)) {
+        fprintf(stderr, PROG ": the recovered object: out of memory\n");
+        goto out;
+    }
     if (ltc_scene_build(&rec_scene, &rec_mesh, &ta.arena, &err) != LTC_OK) {
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;

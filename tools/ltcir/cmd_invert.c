@@ -147,38 +147,22 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
     return rc;
 }
 
-/* result.glb: the input mesh with one material of the two recovered textures on every primitive */
-int invert_write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image *base_lin, const ltc_image *mr,
-                            ltc_arena *arena)
+/* the recovered object, for rendering and for result.glb (commands.h) */
+int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_image *mr, ltc_arena *arena,
+                         ltc_mesh *out)
 {
-    char path[4096];
-    ltc_mesh m = *in;
     ltc_material *mat;
     ltc_image *tex;
     ltc_primitive *prims;
-    ltc_writer w;
-    ltc_error err;
-    size_t i, n = (size_t)base_lin->width * base_lin->height;
     uint32_t k;
-    ltc_error_clear(&err);
     if (ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat) != LTC_OK ||
         ltc_arena_alloc_array(arena, 2, sizeof *tex, 0, (void **)&tex) != LTC_OK ||
-        ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0, (void **)&prims) != LTC_OK ||
-        ltc_image_alloc(&tex[0], arena, base_lin->width, base_lin->height, 3, &err) != LTC_OK ||
-        ltc_image_alloc(&tex[1], arena, mr->width, mr->height, 3, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": result.glb: out of memory\n");
+        ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
+                              (void **)&prims) != LTC_OK)
         return 1;
-    }
-    for (i = 0; i < 3u * n; i++) {
-        tex[0].data[i] = ltc_linear_to_srgb(base_lin->data[i]);
-        tex[1].data[i] = mr->data[i];
-    }
-    tex[0].encoding = LTC_IMAGE_SRGB;
-    tex[1].encoding = LTC_IMAGE_LINEAR;
+    tex[0] = *base;
+    tex[1] = *mr;
     ltc_material_default(mat);
-    snprintf(mat->name, sizeof mat->name, "recovered");
-    mat->base_color[0] = mat->base_color[1] = mat->base_color[2] = mat->base_color[3] = 1.0f;
-    mat->metallic = mat->roughness = 1.0f;
     mat->base_color_texture.image = 0;
     mat->metallic_roughness_texture.image = 1;
     mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
@@ -187,11 +171,39 @@ int invert_write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image
         prims[k] = in->primitives[k];
         prims[k].material = 0;
     }
-    m.primitives = prims;
-    m.materials = mat;
-    m.material_count = 1;
-    m.textures = tex;
-    m.texture_count = 2;
+    *out = *in;
+    out->primitives = prims;
+    out->materials = mat;
+    out->material_count = 1;
+    out->textures = tex;
+    out->texture_count = 2;
+    return 0;
+}
+
+/* result.glb: the input mesh with one material of the two recovered textures on every primitive (glTF's base colour
+ * texture is sRGB-encoded: a converted copy) */
+int invert_write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image *base_lin, const ltc_image *mr,
+                            ltc_arena *arena)
+{
+    char path[4096];
+    ltc_mesh m;
+    ltc_image srgb;
+    ltc_writer w;
+    ltc_error err;
+    size_t i, n = (size_t)base_lin->width * base_lin->height;
+    ltc_error_clear(&err);
+    if (ltc_image_alloc(&srgb, arena, base_lin->width, base_lin->height, 3, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": result.glb: out of memory\n");
+        return 1;
+    }
+    for (i = 0; i < 3u * n; i++)
+        srgb.data[i] = ltc_linear_to_srgb(base_lin->data[i]);
+    srgb.encoding = LTC_IMAGE_SRGB;
+    if (invert_textured_mesh(in, &srgb, mr, arena, &m)) {
+        fprintf(stderr, PROG ": result.glb: out of memory\n");
+        return 1;
+    }
+    snprintf(m.materials[0].name, sizeof m.materials[0].name, "recovered");
     snprintf(path, sizeof path, "%s/result.glb", dir);
     if (ltc_file_writer_open(path, &w, &err) != LTC_OK || ltc_gltf_write_glb(&m, &w, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s\n", err.message);
@@ -716,35 +728,15 @@ int cmd_invert(int argc, char **argv)
         }
         {
             /* the recovered material on the mesh, for rendering */
-            ltc_mesh rm = mesh.mesh;
-            ltc_material mat;
-            ltc_image tex[2];
-            ltc_primitive *prims = NULL;
+            ltc_mesh rm;
             size_t fb = ltc_render_frame_bytes(plan.width, plan.height, soup.triangle_count, ltc_port_workers(&tp.port), &rcfg);
             ltc_arena fa;
-            tex[0] = base;
-            tex[1] = mr;
-            ltc_material_default(&mat);
-            mat.base_color_texture.image = 0;
-            mat.metallic_roughness_texture.image = 1;
-            mat.base_color_texture.wrap_s = mat.metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
-            mat.base_color_texture.wrap_t = mat.metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
-            if (ltc_arena_alloc_array(&outa.arena, rm.primitive_count ? rm.primitive_count : 1u, sizeof *prims, 0,
-                                      (void **)&prims) != LTC_OK ||
+            if (invert_textured_mesh(&mesh.mesh, &base, &mr, &outa.arena, &rm) ||
                 ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
                 fprintf(stderr, PROG ": contact sheet: out of memory\n");
                 tool_arena_free(&outa);
                 goto out;
             }
-            for (i = 0; i < rm.primitive_count; i++) {
-                prims[i] = rm.primitives[i];
-                prims[i].material = 0;
-            }
-            rm.primitives = prims;
-            rm.materials = &mat;
-            rm.material_count = 1;
-            rm.textures = tex;
-            rm.texture_count = 2;
             scene.mesh = &rm;
             rcfg.background = NULL;
             for (i = 0; i < shown; i++) {

@@ -25,11 +25,17 @@ int cmd_eval(int argc, char **argv);
 /* inverse rendering */
 int cmd_invert(int argc, char **argv);
 int cmd_relight(int argc, char **argv);
-/* DIR/result.glb: `mesh` with one material of the recovered textures (base colour linear RGB, metallic-roughness
- * as ltc_invert_textures writes them) on every primitive; scratch from `arena`. 0, or 1 after a message. */
 struct ltc_mesh;
 struct ltc_image;
 struct ltc_arena;
+/* `in` with one material made of the recovered textures on every primitive (texture 0 `base`, 1 `mr`, as
+ * ltc_invert_textures writes them, wrapped as the inversion's texels; glTF's default material otherwise), its
+ * geometry shared: the material, the two image headers (the texels stay base's and mr's) and the primitives from
+ * `arena`. 0, or 1 when the arena is full (no message). */
+int invert_textured_mesh(const struct ltc_mesh *in, const struct ltc_image *base, const struct ltc_image *mr,
+                         struct ltc_arena *arena, struct ltc_mesh *out);
+/* DIR/result.glb: invert_textured_mesh of `mesh` (base colour linear RGB, converted to sRGB for glTF) with the
+ * material named "recovered"; scratch from `arena`. 0, or 1 after a message. */
 int invert_write_result_glb(const char *dir, const struct ltc_mesh *mesh, const struct ltc_image *base_lin,
                             const struct ltc_image *mr, struct ltc_arena *arena);
 /* light fitting (plugins and core's double references) */
