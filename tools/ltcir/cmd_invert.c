@@ -843,27 +843,20 @@ out:
 /* ltcir relight DIR --env E.exr --cameras T.json --out DIR2 [options]: ltcir render's job on DIR/result.glb */
 int cmd_relight(int argc, char **argv)
 {
-    const char *dir = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
-    unsigned long level = 3, budget = 0, threads = 0, supersample = 4, shadow_rays = 4;
+    const char *dir = NULL;
     char mesh[4096];
-    int quiet = 0, rc;
+    int rc;
     render_job job;
     tool_opt opts[] = {
-        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &job.env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the new environment (DIR/env.exr: the recovered light, for novel views)"),
-        TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &cams_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
-                    "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs"),
-        TOOL_OPTION("--out", "DIR2", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+        RENDER_JOB_CAMERAS_ROW(&job),
+        TOOL_OPTION("--out", "DIR2", TOOL_OPT_STRING, &job.out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
-        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
                     "the light: a uniform icosphere of level N fitted to the environment"),
-        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, 1,
-                    "the light: adaptive refinement under K triangles (edge-aware)"),
-        TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
-        TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle) for the visibility"),
-        TOOL_UINT("--supersample", "S", &supersample, 1, 16, "S x S rays per pixel for the coverage"),
-        TOOL_THREADS(&threads),
-        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+        RENDER_JOB_LIGHT_ROWS(&job),
+        RENDER_JOB_RUN_ROWS(&job),
     };
     tool_cmd c = TOOL_CMD("ltcir relight",
                           "Render the object `ltcir invert` recovered (DIR/result.glb: the mesh and its recovered "
@@ -873,28 +866,17 @@ int cmd_relight(int argc, char **argv)
     c.args = "DIR";
     c.min_args = c.max_args = 1;
     c.arg = &dir;
+    render_job_init(&job);
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    if (strcmp(shadows_s, "on") && strcmp(shadows_s, "off"))
-        return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
+    if (render_job_shadows(&c, &job))
+        return 2;
     snprintf(mesh, sizeof mesh, "%s/result.glb", dir);
     if (access(mesh, R_OK) != 0) {
         fprintf(stderr, "ltcir relight: %s: no result.glb there (run ltcir invert first)\n", dir);
         return 1;
     }
-    memset(&job, 0, sizeof job);
     job.mesh_path = mesh;
-    job.env_path = env_path;
-    job.cams_path = cams_path;
-    job.out_dir = out_dir;
-    job.source_s = "light";
-    job.level = level;
-    job.budget = budget;
-    job.threads = threads;
-    job.supersample = supersample;
-    job.shadow_rays = shadow_rays;
-    job.shadows = !strcmp(shadows_s, "on");
-    job.quiet = quiet;
     return render_job_run(&job);
 }

@@ -19,18 +19,6 @@
 
 #define PROG "ltcir render"
 
-/* "on" / "off" */
-static int on_off(const tool_cmd *c, const char *opt, const char *v, unsigned *out)
-{
-    if (!strcmp(v, "on"))
-        *out = 1;
-    else if (!strcmp(v, "off"))
-        *out = 0;
-    else
-        return tool_usage_error(c, "%s %s: expected on or off", opt, v);
-    return 0;
-}
-
 /* Load FILE through the registry as the given kind; one error line naming it. */
 static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_options *opt, ltc_arena *arena,
                      ltc_asset_kind kind, const char *what, ltc_asset *out)
@@ -51,64 +39,64 @@ static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_o
     return 0;
 }
 
+void render_job_init(render_job *job)
+{
+    memset(job, 0, sizeof *job);
+    job->source_s = "light";
+    job->shadows_s = "on";
+    job->level = 3;
+    job->supersample = 4;
+    job->shadow_rays = 4;
+    job->shadows = 1;
+}
+
+int render_job_shadows(const tool_cmd *c, render_job *job)
+{
+    if (!strcmp(job->shadows_s, "on"))
+        job->shadows = 1;
+    else if (!strcmp(job->shadows_s, "off"))
+        job->shadows = 0;
+    else
+        return tool_usage_error(c, "--shadows %s: expected on or off", job->shadows_s);
+    return 0;
+}
+
 int cmd_render(int argc, char **argv)
 {
     render_job job;
-    const char *mesh_path = NULL, *env_path = NULL, *cams_path = NULL, *out_dir = NULL, *shadows_s = "on";
-    const char *source_s = "light";
-    unsigned long level = 3, budget = 0, spp = 0, threads = 0, supersample = 4, shadow_rays = 4;
-    int quiet = 0, rc;
-    unsigned shadows = 1;
+    int rc;
     tool_opt opts[] = {
-        TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+        TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &job.mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the mesh and its glTF PBR material (.glb, .gltf, .drc)"),
-        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+        TOOL_OPTION("--env", "E.exr", TOOL_OPT_STRING, &job.env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the equirectangular environment: the light is fitted to it and the background shows it"),
-        TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &cams_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
-                    "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs"),
-        TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+        RENDER_JOB_CAMERAS_ROW(&job),
+        TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &job.out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
-        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
                     "the light: a uniform icosphere of level N, 20 * 4^N triangles"),
-        TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, 1,
-                    "the light: adaptive refinement under K triangles (edge-aware)"),
-        TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
-        TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle) for the visibility"),
-        TOOL_UINT("--supersample", "S", &supersample, 1, 16, "S x S rays per pixel for the coverage"),
-        TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
+        RENDER_JOB_LIGHT_ROWS(&job),
+        TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &job.spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
                     "the Monte Carlo reference of the same model instead, SPP rounds per pixel (double precision)"),
-        TOOL_STRING("--reference-source", "light|map", &source_s,
+        TOOL_STRING("--reference-source", "light|map", &job.source_s,
                     "what the reference integrates: the fitted light, or the map itself (the fit's error then shows)"),
-        TOOL_THREADS(&threads),
-        TOOL_FLAG("--quiet", &quiet, "no progress bar"),
+        RENDER_JOB_RUN_ROWS(&job),
     };
     tool_cmd c = TOOL_CMD(PROG,
                           "Render a mesh from a dataset's cameras under a gradation light fitted to an environment "
                           "map: LTC shading, self-shadowing, compositing over the map (A = coverage). Writes one RGBA "
                           "float EXR per frame named like its file_path, a PNG preview of each and contact.png.",
                           opts);
+    render_job_init(&job);
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    if (on_off(&c, "--shadows", shadows_s, &shadows))
+    if (render_job_shadows(&c, &job))
         return 2;
-    if (strcmp(source_s, "light") && strcmp(source_s, "map"))
-        return tool_usage_error(&c, "--reference-source %s: expected light or map", source_s);
-    if (!spp && tool_args_given(&c, "--reference-source"))
+    if (strcmp(job.source_s, "light") && strcmp(job.source_s, "map"))
+        return tool_usage_error(&c, "--reference-source %s: expected light or map", job.source_s);
+    if (!job.spp && tool_args_given(&c, "--reference-source"))
         return tool_usage_error(&c, "--reference-source needs --reference-mc");
-    job.mesh_path = mesh_path;
-    job.env_path = env_path;
-    job.cams_path = cams_path;
-    job.out_dir = out_dir;
-    job.source_s = source_s;
-    job.level = level;
-    job.budget = budget;
-    job.spp = spp;
-    job.threads = threads;
-    job.supersample = supersample;
-    job.shadow_rays = shadow_rays;
-    job.shadows = shadows;
-    job.quiet = quiet;
     return render_job_run(&job);
 }
 
