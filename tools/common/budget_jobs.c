@@ -3,7 +3,6 @@
  * function uses the library's own sizing functions, never a measured constant. */
 #include "budget.h"
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -237,40 +236,18 @@ static const light_fit_cfg fit_l3 = {3, 0}, fit_b1280 = {0, 1280};
 #define FRAME 64u
 #define SPHERE_RINGS 16u
 #define SPHERE_SEGMENTS 32u
-#define SPHERE_V ((SPHERE_RINGS + 1) * (SPHERE_SEGMENTS + 1))
-#define SPHERE_I (SPHERE_RINGS * SPHERE_SEGMENTS * 6)
-
 typedef struct frame_cfg {
     unsigned subdiv, shadows;
 } frame_cfg;
 
-static void sphere_mesh(ltc_mesh *m)
+/* the sphere of the frame and inversion jobs: the library's UV sphere of radius 1 (960 triangles), one rough
+ * dielectric material */
+static ltc_status sphere_mesh(ltc_mesh *m, ltc_arena *a)
 {
-    uint32_t i, j, k = 0;
-    for (i = 0; i <= SPHERE_RINGS; i++)
-        for (j = 0; j <= SPHERE_SEGMENTS; j++) {
-            float th = 3.14159265f * (float)i / (float)SPHERE_RINGS, ph = 6.2831853f * (float)j / (float)SPHERE_SEGMENTS;
-            float *p = &m->positions[3 * (i * (SPHERE_SEGMENTS + 1) + j)];
-            p[0] = sinf(th) * cosf(ph), p[1] = sinf(th) * sinf(ph), p[2] = cosf(th);
-            memcpy(&m->normals[3 * (i * (SPHERE_SEGMENTS + 1) + j)], p, 3 * sizeof(float));
-            if (m->uvs) {
-                m->uvs[2 * (i * (SPHERE_SEGMENTS + 1) + j)] = (float)j / (float)SPHERE_SEGMENTS;
-                m->uvs[2 * (i * (SPHERE_SEGMENTS + 1) + j) + 1] = (float)i / (float)SPHERE_RINGS;
-            }
-        }
-    for (i = 0; i < SPHERE_RINGS; i++)
-        for (j = 0; j < SPHERE_SEGMENTS; j++) {
-            uint32_t a0 = i * (SPHERE_SEGMENTS + 1) + j, a1 = a0 + 1, b0 = a0 + SPHERE_SEGMENTS + 1, b1 = b0 + 1;
-            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
-            memcpy(&m->indices[k], t, sizeof t);
-            k += 6;
-        }
-    m->primitives[0].vertex_count = m->vertex_count;
-    m->primitives[0].index_count = m->index_count;
-    m->primitives[0].has_normals = 1;
-    m->primitives[0].has_uvs = m->uvs != NULL;
-    m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.0f;
-    ltc_mesh_update_bounds(m);
+    ltc_status st = ltc_mesh_uv_sphere(m, SPHERE_RINGS, SPHERE_SEGMENTS, 1.0f, 0, a, NULL);
+    if (st == LTC_OK)
+        m->materials[0].roughness = 0.4f, m->materials[0].metallic = 0.0f;
+    return st;
 }
 
 /* the inputs of a frame job, each in its own split: the mesh, the scene, the soup, its locator, the output */
@@ -289,11 +266,9 @@ static ltc_status frame_inputs_build(frame_inputs *f, unsigned subdiv, ltc_arena
     ltc_arena part;
     ltc_status st;
     size_t sz[5];
-    sz[0] = ltc_mesh_bytes(SPHERE_V, SPHERE_I, 1, 1, 0, 1, 0);
-    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK ||
-        (st = ltc_mesh_alloc(&f->mesh, &part, SPHERE_V, SPHERE_I, 1, 1, 0, 1, 0, NULL)) != LTC_OK)
+    sz[0] = ltc_mesh_uv_sphere_bytes(SPHERE_RINGS, SPHERE_SEGMENTS, 0);
+    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK || (st = sphere_mesh(&f->mesh, &part)) != LTC_OK)
         return st;
-    sphere_mesh(&f->mesh);
     sz[1] = ltc_scene_bytes(&f->mesh);
     if ((st = ltc_arena_split(a, sz[1], &part)) != LTC_OK ||
         (st = ltc_scene_build(&f->scene, &f->mesh, &part, NULL)) != LTC_OK)
@@ -398,11 +373,9 @@ static ltc_status invert_inputs_build(invert_inputs *f, ltc_arena *a, size_t siz
     f->cfg.material_steps = 2;
     f->cfg.light_rows = 64;
     f->cfg.shadow_rays = 1;
-    sz[0] = ltc_mesh_bytes(SPHERE_V, SPHERE_I, 1, 1, 0, 1, 1);
-    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK ||
-        (st = ltc_mesh_alloc(&f->mesh, &part, SPHERE_V, SPHERE_I, 1, 1, 0, 1, 1, NULL)) != LTC_OK)
+    sz[0] = ltc_mesh_uv_sphere_bytes(SPHERE_RINGS, SPHERE_SEGMENTS, 0);
+    if ((st = ltc_arena_split(a, sz[0], &part)) != LTC_OK || (st = sphere_mesh(&f->mesh, &part)) != LTC_OK)
         return st;
-    sphere_mesh(&f->mesh);
     sz[1] = ltc_scene_bytes(&f->mesh);
     if ((st = ltc_arena_split(a, sz[1], &part)) != LTC_OK || (st = ltc_scene_build(&f->scene, &f->mesh, &part, NULL)) != LTC_OK)
         return st;
@@ -515,7 +488,7 @@ static const budget_job jobs[] = {
      light_fit_job_bytes, light_fit_job_run, &fit_l3},
     {"light_fit_budget1280", "the same light refined under a budget of 1280 triangles", light_fit_job_bytes,
      light_fit_job_run, &fit_b1280},
-    {"render_frame_64_320", "render a 64x64 frame of a 1024-triangle sphere under 320 light triangles, unshadowed "
+    {"render_frame_64_320", "render a 64x64 frame of a 960-triangle sphere under 320 light triangles, unshadowed "
                             "(mesh, BVH, light, locator and output in the arena), one worker",
      frame_job_bytes, frame_job_run, &frame_320},
     {"render_frame_64_320_shadows", "the same with shadows (visibility rows for a chunk of 4096 points)",
