@@ -91,6 +91,46 @@ ltc_status ltc_mesh_alloc(ltc_mesh *mesh, ltc_arena *arena, uint32_t vertices, u
     return LTC_OK;
 }
 
+size_t ltc_mesh_vertex_material_bytes(uint32_t vertices)
+{
+    size_t at = 0;
+    at = add_cost(at, vertices, 4u * sizeof(float));
+    at = add_cost(at, vertices, 2u * sizeof(float));
+    return at;
+}
+
+ltc_status ltc_mesh_add_vertex_material(ltc_mesh *mesh, ltc_arena *arena, ltc_error *err)
+{
+    ltc_arena_mark mark;
+    float *colors = NULL, *rm = NULL;
+    size_t v, n;
+    uint32_t p;
+    if (!mesh || !arena)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "vertex material: NULL mesh or arena");
+    if (mesh->colors || mesh->roughness_metallic)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "vertex material: the mesh already has %s",
+                             mesh->colors ? "vertex colours" : "vertex roughness / metallic");
+    if (mesh->primitive_count && !mesh->primitives)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "vertex material: NULL primitives with a non-zero count");
+    n = mesh->vertex_count;
+    mark = ltc_arena_save(arena);
+    if (ltc_arena_alloc_array(arena, n, 4u * sizeof(float), 0, (void **)&colors) != LTC_OK ||
+        ltc_arena_alloc_array(arena, n, 2u * sizeof(float), 0, (void **)&rm) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return ltc_error_set(err, LTC_ERR_NOMEM, "vertex material: %lu vertices need %zu arena bytes",
+                             (unsigned long)mesh->vertex_count, ltc_mesh_vertex_material_bytes(mesh->vertex_count));
+    }
+    for (v = 0; v < 4u * n; v++)
+        colors[v] = 1.0f;
+    for (v = 0; v < 2u * n; v++)
+        rm[v] = 1.0f;
+    mesh->colors = colors;
+    mesh->roughness_metallic = rm;
+    for (p = 0; p < mesh->primitive_count; p++)
+        mesh->primitives[p].has_colors = mesh->primitives[p].has_roughness_metallic = 1u;
+    return LTC_OK;
+}
+
 void ltc_mesh_update_bounds(ltc_mesh *mesh)
 {
     uint32_t v;
@@ -119,6 +159,7 @@ static int tex_ok(const ltc_texture_ref *t, uint32_t n)
 ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err)
 {
     uint32_t i, p;
+    size_t k;
     uint64_t next_index = 0, next_vertex = 0;
     if (!mesh)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mesh: NULL");
@@ -139,8 +180,25 @@ ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err)
             return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mesh: vertex %lu position is not finite",
                                  (unsigned long)(i / 3u));
     }
+    if (mesh->colors)
+        for (k = 0; k < 4u * (size_t)mesh->vertex_count; k++) {
+            float x = mesh->colors[k];
+            if (x != x || x - x != 0.0f)
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mesh: vertex %lu colour is not finite",
+                                     (unsigned long)(k / 4u));
+        }
+    if (mesh->roughness_metallic)
+        for (k = 0; k < 2u * (size_t)mesh->vertex_count; k++) {
+            float x = mesh->roughness_metallic[k];
+            if (x != x || x - x != 0.0f)
+                return ltc_error_set(err, LTC_ERR_NOT_FINITE, "mesh: vertex %lu %s is not finite",
+                                     (unsigned long)(k / 2u), k % 2u ? "metallic" : "roughness");
+        }
     for (p = 0; p < mesh->primitive_count; p++) {
         const ltc_primitive *pr = &mesh->primitives[p];
+        if ((pr->has_colors && !mesh->colors) || (pr->has_roughness_metallic && !mesh->roughness_metallic))
+            return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu has_%s set without the mesh's array",
+                                 (unsigned long)p, pr->has_colors && !mesh->colors ? "colors" : "roughness_metallic");
         if (pr->first_index != next_index || pr->first_vertex != next_vertex || pr->index_count % 3u)
             return ltc_error_set(err, LTC_ERR_FORMAT, "mesh: primitive %lu ranges out of order", (unsigned long)p);
         next_index += pr->index_count;

@@ -8,6 +8,12 @@
  * (glTF's texture convention: u to the right, v down from the top row of the image).
  * `normals` and `uvs` are NULL when no primitive has them; a primitive without them in a mesh where others
  * have them gets zero normals / zero uvs and its `has_normals` / `has_uvs` flag says so.
+ * Per-vertex material (docs/conventions.md, "Per-vertex material"): `colors` (colors[4 * v + k], linear RGBA,
+ * glTF's COLOR_0) and `roughness_metallic` (roughness_metallic[2 * v] = perceptual roughness,
+ * [2 * v + 1] = metallic; ltcir's glTF attributes _ROUGHNESS and _METALLIC) multiply the material's factor x
+ * texture at each point, interpolated barycentrically like the uvs (the G-buffer, ltcir/scene.h, ignores the
+ * alpha). Each is NULL when no primitive has it; a primitive without it in a mesh where others have it holds
+ * 1s there and its `has_colors` / `has_roughness_metallic` flag is 0.
  */
 #ifndef LTCIR_MESH_H
 #define LTCIR_MESH_H
@@ -59,6 +65,7 @@ typedef struct ltc_primitive {
     uint32_t first_index, index_count; /* into ltc_mesh.indices; index_count = 3 * triangles */
     int32_t material;                  /* index into ltc_mesh.materials, -1 for glTF's default material */
     uint32_t has_normals, has_uvs;
+    uint32_t has_colors, has_roughness_metallic; /* its vertices carry COLOR_0 / _ROUGHNESS, _METALLIC */
     uint32_t draco;                    /* 1 if decoded from Draco (KHR_draco_mesh_compression or .drc) */
 } ltc_primitive;
 
@@ -71,6 +78,8 @@ typedef struct ltc_mesh {
     float *positions;                  /* 3 * vertex_count */
     float *normals;                    /* 3 * vertex_count or NULL */
     float *uvs;                        /* 2 * vertex_count or NULL */
+    float *colors;                     /* 4 * vertex_count (linear RGBA, x base colour) or NULL */
+    float *roughness_metallic;         /* 2 * vertex_count (x roughness, x metallic) or NULL */
     uint32_t *indices;                 /* index_count, each < vertex_count */
     ltc_primitive *primitives;
     ltc_material *materials;
@@ -82,7 +91,8 @@ typedef struct ltc_mesh {
 void ltc_material_default(ltc_material *m);
 
 /* Allocate the arrays of a mesh with the given counts (normals / uvs only when the flags are non-zero)
- * and zero them; materials are set to the default, textures to empty images. */
+ * and zero them; materials are set to the default, textures to empty images. No per-vertex material:
+ * colors and roughness_metallic are NULL, every primitive's flags 0 (ltc_mesh_add_vertex_material adds it). */
 ltc_status ltc_mesh_alloc(ltc_mesh *mesh, ltc_arena *arena, uint32_t vertices, uint32_t indices,
                           uint32_t primitives, uint32_t materials, uint32_t textures, int with_normals,
                           int with_uvs, ltc_error *err);
@@ -91,12 +101,26 @@ ltc_status ltc_mesh_alloc(ltc_mesh *mesh, ltc_arena *arena, uint32_t vertices, u
 size_t ltc_mesh_bytes(uint32_t vertices, uint32_t indices, uint32_t primitives, uint32_t materials,
                       uint32_t textures, int with_normals, int with_uvs);
 
+/* Arena bytes of ltc_mesh_add_vertex_material for a mesh of `vertices` vertices, taken from an arena whose
+ * used bytes are a multiple of LTC_ARENA_DEFAULT_ALIGN (e.g. 0; after other allocations, round their end up
+ * to that multiple first: ltc_mesh_alloc + this call take ltc_arena_next(ltc_mesh_bytes(...), 0, 0) + this).
+ * SIZE_MAX on overflow. */
+size_t ltc_mesh_vertex_material_bytes(uint32_t vertices);
+/* Give the mesh a per-vertex material that changes nothing yet: allocates `colors` (every vertex 1, 1, 1, 1)
+ * and `roughness_metallic` (1, 1) for all mesh->vertex_count vertices and sets has_colors and
+ * has_roughness_metallic on every primitive. The caller then writes the values. LTC_ERR_INVALID_ARG for
+ * NULL arguments or a mesh that already has either array, LTC_ERR_NOMEM (the arena and the mesh are left as
+ * they were). */
+ltc_status ltc_mesh_add_vertex_material(ltc_mesh *mesh, ltc_arena *arena, ltc_error *err);
+
 /* Recompute bbox_min / bbox_max from the positions. */
 void ltc_mesh_update_bounds(ltc_mesh *mesh);
 
 /* Check every invariant a loader promises: index_count % 3 == 0, every index < vertex_count, primitives
- * inside the arrays and in order, material / texture references in range, finite positions (LTC_ERR_NOT_FINITE
- * names the vertex). Loaders call it before returning a mesh. */
+ * inside the arrays and in order, material / texture references in range, finite positions, colours and
+ * roughness / metallic values (LTC_ERR_NOT_FINITE names the vertex), no primitive flagged has_colors /
+ * has_roughness_metallic in a mesh without that array (LTC_ERR_FORMAT). Loaders call it before returning a
+ * mesh. */
 ltc_status ltc_mesh_validate(const ltc_mesh *mesh, ltc_error *err);
 
 /* ---- procedural meshes and materials (the demo's object, tests, benchmarks) ------------------------------ */

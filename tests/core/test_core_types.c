@@ -53,6 +53,113 @@ static void t_mesh(void)
     CHECK(ltc_mesh_bytes(0xffffffffu, 0xffffffffu, 1, 1, 0, 1, 1) == SIZE_MAX || sizeof(size_t) > 4);
 }
 
+/* ltc_mesh_add_vertex_material: exact bytes (alone and after ltc_mesh_alloc), the 1s and flags it sets,
+ * NULL / twice / a short arena refused with the arena and mesh unchanged; ltc_mesh_alloc leaves no vertex
+ * material; ltc_mesh_validate checks the values and the flags */
+static void t_vertex_material(void)
+{
+    static unsigned char other_raw[1024 + 64];
+    ltc_arena a = arena();
+    ltc_mesh m, before;
+    ltc_error err;
+    static const float pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+    static const uint32_t idx[6] = {0, 1, 2, 1, 3, 2};
+    size_t used, need, k;
+    uint32_t v;
+    void *p;
+    CHECK(ltc_mesh_vertex_material_bytes(0) == 0);
+    CHECK(ltc_mesh_vertex_material_bytes(1) == 64 + 8);
+    CHECK(ltc_mesh_vertex_material_bytes(5) == 128 + 40);
+    CHECK(ltc_mesh_vertex_material_bytes(0xffffffffu) == SIZE_MAX || sizeof(size_t) > 4);
+    /* two primitives: all four vertices, and an empty one */
+    CHECK(ltc_mesh_alloc(&m, &a, 4, 6, 2, 1, 0, 1, 0, &err) == LTC_OK);
+    CHECK(m.colors == NULL && m.roughness_metallic == NULL);
+    CHECK(!m.primitives[0].has_colors && !m.primitives[0].has_roughness_metallic && !m.primitives[1].has_colors &&
+          !m.primitives[1].has_roughness_metallic);
+    memcpy(m.positions, pos, sizeof pos);
+    memcpy(m.indices, idx, sizeof idx);
+    m.primitives[0].vertex_count = 4, m.primitives[0].index_count = 6;
+    m.primitives[1].first_vertex = 4, m.primitives[1].first_index = 6;
+    CHECK_MSG(ltc_mesh_validate(&m, &err) == LTC_OK, "%s", err.message);
+    /* a flag without its array */
+    m.primitives[1].has_colors = 1;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "primitive 1") && strstr(err.message, "has_colors"), "%s", err.message);
+    m.primitives[1].has_colors = 0;
+    m.primitives[0].has_roughness_metallic = 1;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_ERR_FORMAT);
+    CHECK_MSG(strstr(err.message, "primitive 0") && strstr(err.message, "roughness_metallic"), "%s", err.message);
+    m.primitives[0].has_roughness_metallic = 0;
+    /* after ltc_mesh_alloc the arrays start at the next 64-byte boundary: an arena at the same offset with one
+     * byte less than that refuses, leaving arena and mesh as they were; with exactly that it fits */
+    CHECK(ltc_arena_used(&a) == ltc_mesh_bytes(4, 6, 2, 1, 0, 1, 0));
+    used = ltc_arena_used(&a);
+    need = ltc_arena_next(used, 0, 0) + ltc_mesh_vertex_material_bytes(4);
+    before = m;
+    {
+        ltc_arena small;
+        ltc_arena_init(&small, ltc_test_align64(other_raw), need - 1);
+        CHECK(ltc_arena_alloc(&small, used, 1, &p) == LTC_OK && ltc_arena_used(&small) == used);
+        CHECK(ltc_mesh_add_vertex_material(&m, &small, &err) == LTC_ERR_NOMEM);
+        CHECK(ltc_arena_used(&small) == used && memcmp(&m, &before, sizeof m) == 0);
+        CHECK_MSG(strstr(err.message, "4 vertices") != NULL, "%s", err.message);
+        CHECK(!m.primitives[0].has_colors && !m.primitives[1].has_roughness_metallic);
+    }
+    CHECK(ltc_mesh_add_vertex_material(NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_mesh_add_vertex_material(&m, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_arena_used(&a) == used);
+    CHECK_MSG(ltc_mesh_add_vertex_material(&m, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_arena_used(&a) == need);
+    CHECK(m.colors && m.roughness_metallic);
+    for (k = 0; m.colors && k < 16; k++)
+        CHECK(m.colors[k] == 1.0f);
+    for (k = 0; m.roughness_metallic && k < 8; k++)
+        CHECK(m.roughness_metallic[k] == 1.0f);
+    CHECK(m.primitives[0].has_colors && m.primitives[0].has_roughness_metallic && m.primitives[1].has_colors &&
+          m.primitives[1].has_roughness_metallic);
+    CHECK_MSG(ltc_mesh_validate(&m, &err) == LTC_OK, "%s", err.message);
+    if (!m.colors || !m.roughness_metallic)
+        return;
+    /* a second time, or a mesh with either array: refused, nothing taken */
+    CHECK(ltc_mesh_add_vertex_material(&m, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "already") != NULL, "%s", err.message);
+    before = m;
+    before.colors = NULL;
+    CHECK(ltc_mesh_add_vertex_material(&before, &a, &err) == LTC_ERR_INVALID_ARG);
+    before = m;
+    before.roughness_metallic = NULL;
+    CHECK(ltc_mesh_add_vertex_material(&before, &a, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_arena_used(&a) == need);
+    /* from offset 0: exactly the bytes, and no primitives is fine */
+    {
+        ltc_arena b;
+        ltc_mesh bare;
+        ltc_arena_init(&b, ltc_test_align64(other_raw), 1024);
+        memset(&bare, 0, sizeof bare);
+        bare.vertex_count = 5;
+        CHECK(ltc_mesh_add_vertex_material(&bare, &b, &err) == LTC_OK);
+        CHECK(ltc_arena_used(&b) == ltc_mesh_vertex_material_bytes(5));
+        CHECK(bare.colors && bare.colors[19] == 1.0f && bare.roughness_metallic && bare.roughness_metallic[9] == 1.0f);
+    }
+    for (k = 0; k < 16; k++)
+        m.colors[k] = 0.25f * (float)(k % 4u);
+    for (v = 0; v < 4; v++)
+        m.roughness_metallic[2 * v] = 0.5f, m.roughness_metallic[2 * v + 1] = 0.0f;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_OK);
+    /* non-finite values are named */
+    m.colors[4 * 2 + 1] = NAN;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_ERR_NOT_FINITE);
+    CHECK_MSG(strstr(err.message, "vertex 2 colour") != NULL, "%s", err.message);
+    m.colors[4 * 2 + 1] = 1.0f;
+    m.roughness_metallic[2 * 3 + 1] = INFINITY;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_ERR_NOT_FINITE);
+    CHECK_MSG(strstr(err.message, "vertex 3 metallic") != NULL, "%s", err.message);
+    m.roughness_metallic[2 * 3 + 1] = 0.0f;
+    m.roughness_metallic[0] = -INFINITY;
+    CHECK(ltc_mesh_validate(&m, &err) == LTC_ERR_NOT_FINITE);
+    CHECK_MSG(strstr(err.message, "vertex 0 roughness") != NULL, "%s", err.message);
+}
+
 static void t_camera(void)
 {
     ltc_camera cam;
@@ -334,5 +441,5 @@ static void t_registry(void)
     }
 }
 
-LTC_TEST_MAIN({"mesh", t_mesh}, {"uv_sphere", t_uv_sphere}, {"tiles", t_tiles}, {"camera", t_camera},
+LTC_TEST_MAIN({"mesh", t_mesh}, {"vertex_material", t_vertex_material}, {"uv_sphere", t_uv_sphere}, {"tiles", t_tiles}, {"camera", t_camera},
               {"look_at", t_look_at}, {"registry", t_registry})
