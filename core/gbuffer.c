@@ -16,7 +16,8 @@
 #include "vec.h"
 
 #define GB_GRAIN 64u
-#define GB_FLOAT_ARRAYS 20 /* coverage, position 3, geometric normal 3, normal 3, view 3, uv 2, base 3, r, m */
+#define GB_FLOAT_ARRAYS 22 /* coverage, position 3, geometric normal 3, normal 3, view 3, uv 2, base 3, r, m,
+                             barycentric 2 */
 
 typedef struct gb_job {
     const ltc_scene *scene;
@@ -209,7 +210,7 @@ static void shade_task(void *arg, size_t task, unsigned worker)
         const ltc_material *mat = &def;
         const float *p[3], *uvp[3];
         float w[3], pos[3], e1[3], e2[3], ng[3], n[3], view[3], uv[2] = {0.0f, 0.0f}, base[3], rough, metal, tx[4];
-        int k, c, has_n, has_uv;
+        int k, c, has_n, has_uv, has_col, has_rm;
         if (tri == UINT32_MAX)
             continue;
         prim = j->scene->triangle_primitive[tri];
@@ -217,6 +218,8 @@ static void shade_task(void *arg, size_t task, unsigned worker)
             mat = &mesh->materials[mesh->primitives[prim].material];
         has_n = mesh->normals && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_normals);
         has_uv = mesh->uvs && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_uvs);
+        has_col = mesh->colors && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_colors);
+        has_rm = mesh->roughness_metallic && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_roughness_metallic);
         w[1] = j->hit_b1[px];
         w[2] = j->hit_b2[px];
         w[0] = 1.0f - w[1] - w[2];
@@ -268,6 +271,18 @@ static void shade_task(void *arg, size_t task, unsigned worker)
             rough = mat->roughness;
             metal = mat->metallic;
         }
+        if (has_col) /* COLOR_0 rgb (its alpha is ignored, like the material's) */
+            for (k = 0; k < 3; k++)
+                base[k] *= w[0] * mesh->colors[4u * (size_t)vi[0] + (unsigned)k] +
+                           w[1] * mesh->colors[4u * (size_t)vi[1] + (unsigned)k] +
+                           w[2] * mesh->colors[4u * (size_t)vi[2] + (unsigned)k];
+        if (has_rm) {
+            const float *r0 = mesh->roughness_metallic + 2u * (size_t)vi[0];
+            const float *r1 = mesh->roughness_metallic + 2u * (size_t)vi[1];
+            const float *r2 = mesh->roughness_metallic + 2u * (size_t)vi[2];
+            rough *= w[0] * r0[0] + w[1] * r1[0] + w[2] * r2[0];
+            metal *= w[0] * r0[1] + w[1] * r1[1] + w[2] * r2[1];
+        }
         gb->pixel[slot] = (uint32_t)px;
         for (k = 0; k < 3; k++) {
             gb->position[k][slot] = pos[k];
@@ -280,6 +295,8 @@ static void shade_task(void *arg, size_t task, unsigned worker)
         gb->uv[1][slot] = uv[1];
         gb->roughness[slot] = clamp01(rough);
         gb->metallic[slot] = clamp01(metal);
+        gb->barycentric[0][slot] = w[1];
+        gb->barycentric[1][slot] = w[2];
         gb->triangle[slot] = tri;
         slot++;
     }
@@ -354,6 +371,8 @@ ltc_status ltc_gbuffer_render(ltc_gbuffer *gb, const ltc_scene *scene, const ltc
     out.uv[1] = fa[14];
     out.roughness = fa[18];
     out.metallic = fa[19];
+    out.barycentric[0] = fa[20];
+    out.barycentric[1] = fa[21];
     job.scene = scene;
     job.cam = camera;
     job.ss = supersample;

@@ -147,6 +147,8 @@ static ltc_gbuffer gbuffer_slice(const ltc_gbuffer *gb, uint32_t first, uint32_t
     s.uv[1] = gb->uv[1] + first;
     s.roughness = gb->roughness + first;
     s.metallic = gb->metallic + first;
+    s.barycentric[0] = gb->barycentric[0] + first;
+    s.barycentric[1] = gb->barycentric[1] + first;
     s.triangle = gb->triangle + first;
     return s;
 }

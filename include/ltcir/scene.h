@@ -119,14 +119,20 @@ ltc_status ltc_scene_build(ltc_scene *scene, const ltc_mesh *mesh, ltc_arena *ar
  *   position (the barycentric interpolation of the hit triangle's vertices), geometric normal (unit, facing
  *   the camera), shading normal (interpolated vertex normals, or the geometric one; the material's normal map
  *   applied when it has one; flipped with the geometric normal), view (unit, from the point to the camera),
- *   uv (texture set 0; 0 without uvs), the material sample (glTF factors x textures: base colour linear,
- *   roughness, metallic, all clamped to [0, 1]), the triangle.
- * Materials: a primitive's material, glTF's default for material -1. Textures are sampled bilinearly with
- * their sampler's wrap modes at the point's set-0 uv (whatever texcoord a reference names) through
- * ltc_texture_sample: base colour RGB (sRGB-decoded when its image is LTC_IMAGE_SRGB; a 1- or 2-channel
- * image is grey), metallic-roughness G = roughness and B = metallic, normal map RGB, the last two always as
- * linear data (whatever their image's encoding flag says). A texture whose image holds no pixels (loaded with
- * LTC_LOAD_SKIP_TEXTURES) is ignored. Alpha (alpha_mode, alpha_cutoff) is ignored: every triangle is opaque.
+ *   uv (texture set 0; 0 without uvs), the material sample (glTF factors x textures x the per-vertex
+ *   material: base colour linear, roughness, metallic, each product clamped to [0, 1]), the triangle and
+ *   barycentric = (b1, b2), the weights of the triangle's vertices 1 and 2 (vertex 0 has 1 - b1 - b2) with
+ *   which every attribute of the point was interpolated.
+ * Materials: a primitive's material, glTF's default for material -1. Per-vertex material (ltcir/mesh.h):
+ * when the hit primitive has_colors (with no primitive: when the mesh has `colors`), the base colour is
+ * multiplied by the interpolated rgb of its vertices' colours (alpha ignored); when it has_roughness_metallic
+ * (with no primitive: when the mesh has the array), roughness and metallic by the interpolated vertex values
+ * -- with or without uvs (a point without uvs samples no texture: the factors alone are multiplied).
+ * Textures are sampled bilinearly with their sampler's wrap modes at the point's set-0 uv (whatever texcoord
+ * a reference names) through ltc_texture_sample: base colour RGB (sRGB-decoded when its image is
+ * LTC_IMAGE_SRGB; a 1- or 2-channel image is grey), metallic-roughness G = roughness and B = metallic, normal
+ * map RGB, the last two always as linear data (whatever their image's encoding flag says). A texture whose
+ * image holds no pixels (loaded with LTC_LOAD_SKIP_TEXTURES) is ignored. Alpha (alpha_mode, alpha_cutoff) is ignored: every triangle is opaque.
  * Normal maps (glTF: n = normalize((2 rgb - 1) (scale, scale, 1)) in tangent space, +x along +u, +y towards
  * the image's top) use a per-triangle tangent frame: the tangent dp/du of the triangle's uv mapping made
  * orthogonal to the interpolated normal, the bitangent their cross product with the sign of -dp/dv (the
@@ -140,10 +146,12 @@ typedef struct ltc_gbuffer {
     float *position[3], *geometric_normal[3], *normal[3], *view[3], *uv[2];
     float *base_color[3], *roughness, *metallic;
     uint32_t *triangle;
+    float *barycentric[2];    /* (b1, b2) of the hit triangle */
 } ltc_gbuffer;
 
 /* The material sample of the G-buffer at texture coordinates uv (set 0) for one of the mesh's materials: glTF
- * factors x textures, as above (base colour linear, not clamped). For comparisons with known materials. */
+ * factors x textures, as above (base colour linear, not clamped), without the per-vertex material. For
+ * comparisons with known materials. */
 void ltc_material_sample(const ltc_mesh *mesh, const ltc_material *mat, const float uv[2], float base[3],
                          float *roughness, float *metallic);
 

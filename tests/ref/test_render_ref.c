@@ -1,7 +1,8 @@
 /* tests/ref/test_render_ref.c -- the Monte Carlo reference renderer (core/ref/render_ref.c): MIS weights,
  * spherical triangles, both radiance sources, the constant-light identities, agreement with the closed form
  * (diffuse exact, specular within the LTC family's accuracy), the equirectangular map against exact pixel
- * sums, the standard error's scaling and calibration, occlusion, determinism across worker counts. */
+ * sums, the standard error's scaling and calibration, occlusion, determinism across worker counts, a frame
+ * of a mesh with a per-vertex material. */
 #include <stdint.h>
 #include <time.h>
 
@@ -883,6 +884,80 @@ static void t_determinism(void)
 
 /* ---- bad input -------------------------------------------------------------------------------------- */
 
+/* ---- frames -------------------------------------------------------------------------------------------- */
+
+/* The reference frame shades the G-buffer's material, so it sees the per-vertex material: a sphere of factors
+ * 1 whose every vertex holds colour (0.8, 0.5, 0.3) and roughness / metallic (0.4, 0.3) gives the frame of a
+ * sphere with those factors (same seeds; to the float rounding of the interpolation), unlike the white one. */
+static void t_vertex_material_frame(void)
+{
+    enum { W = 24 };
+    mesh_env e;
+    ltc__ref_frame_options fo;
+    ltc_mesh plain, vm;
+    ltc_scene sc;
+    ltc_camera cam;
+    ltc_image want, white, got;
+    ltc_error err;
+    ltc_arena scratch;
+    const float eye[3] = {0.5f, -3.6f, 1.2f}, at[3] = {0.0f, 0.0f, 0.0f};
+    double worst = 0.0, white_diff = 0.0, sum = 0.0;
+    uint32_t v, covered = 0;
+    size_t p;
+    int pass;
+    ltc_error_clear(&err);
+    mesh_env_init(&e, 1, studio_radiance, NULL);
+    CHECK(ltc_camera_look_at(&cam, W, W, 0.7f, eye, at, &err) == LTC_OK);
+    CHECK(ltc_image_alloc(&want, &e.a, W, W, 4, &err) == LTC_OK && ltc_image_alloc(&white, &e.a, W, W, 4, &err) == LTC_OK &&
+          ltc_image_alloc(&got, &e.a, W, W, 4, &err) == LTC_OK);
+    CHECK_MSG(ltc_mesh_uv_sphere(&plain, 12, 24, 1.0f, 0, &e.a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_mesh_uv_sphere(&vm, 12, 24, 1.0f, 0, &e.a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_mesh_add_vertex_material(&vm, &e.a, &err) == LTC_OK, "%s", err.message);
+    for (v = 0; v < vm.vertex_count; v++) {
+        vm.colors[4 * v] = 0.8f, vm.colors[4 * v + 1] = 0.5f, vm.colors[4 * v + 2] = 0.3f, vm.colors[4 * v + 3] = 1.0f;
+        vm.roughness_metallic[2 * v] = 0.4f, vm.roughness_metallic[2 * v + 1] = 0.3f;
+    }
+    memset(&fo, 0, sizeof fo);
+    ltc__ref_mc_options_default(&fo.mc);
+    fo.mc.rounds = 64;
+    fo.supersample = 1;
+    CHECK(ltc_arena_split(&e.a, ltc__ref_render_frame_bytes(W, W, 1), &scratch) == LTC_OK);
+    for (pass = 0; pass < 3; pass++) { /* the factors; white; the vertex material */
+        ltc_image *out = pass == 0 ? &want : pass == 1 ? &white : &got;
+        ltc_arena_mark mk = ltc_arena_save(&e.a);
+        if (pass == 0) {
+            plain.materials[0].base_color[0] = 0.8f, plain.materials[0].base_color[1] = 0.5f;
+            plain.materials[0].base_color[2] = 0.3f;
+            plain.materials[0].roughness = 0.4f, plain.materials[0].metallic = 0.3f;
+        } else if (pass == 1) {
+            ltc_material_default(&plain.materials[0]);
+        }
+        CHECK_MSG(ltc_scene_build(&sc, pass == 2 ? &vm : &plain, &e.a, &err) == LTC_OK, "%s", err.message);
+        ltc_arena_reset(&scratch);
+        CHECK_MSG(ltc__ref_render_frame(&sc, &cam, &e.src, &e.loc, &fo, NULL, &scratch, out, &err) == LTC_OK, "%s",
+                  err.message);
+        ltc_arena_rewind(&e.a, mk);
+    }
+    for (p = 0; p < (size_t)W * W; p++) {
+        int k;
+        if (want.data[4 * p + 3] <= 0.0f)
+            continue;
+        covered++;
+        for (k = 0; k < 3; k++) {
+            double d = fabs(got.data[4 * p + (unsigned)k] - want.data[4 * p + (unsigned)k]) /
+                       (fabs(want.data[4 * p + (unsigned)k]) + 1e-3);
+            worst = d > worst ? d : worst;
+            white_diff += fabs(white.data[4 * p + (unsigned)k] - want.data[4 * p + (unsigned)k]);
+            sum += want.data[4 * p + (unsigned)k];
+        }
+    }
+    printf("vertex material vs factors: worst relative difference %.3g over %u pixels; white differs by %.3g of %.3g\n",
+           worst, covered, white_diff, sum);
+    CHECK(covered > (uint32_t)(W * W / 8));
+    CHECK_MSG(worst < 1e-4, "worst %.3g", worst);
+    CHECK(white_diff > 0.2 * sum);
+}
+
 static void t_bad_input(void)
 {
     static const float one[3] = {1.0f, 1.0f, 1.0f};
@@ -943,4 +1018,5 @@ static void t_bad_input(void)
 LTC_TEST_MAIN({"mis_weights", t_mis_weights}, {"sph_triangle", t_sph_triangle}, {"mesh_source", t_mesh_source},
               {"constant_light", t_constant_light}, {"vs_ltc", t_vs_ltc}, {"equirect_source", t_equirect_source},
               {"equirect_diffuse", t_equirect_diffuse}, {"stderr_scaling", t_stderr_scaling},
-              {"occlusion", t_occlusion}, {"determinism", t_determinism}, {"bad_input", t_bad_input})
+              {"occlusion", t_occlusion}, {"determinism", t_determinism}, {"vertex_material_frame", t_vertex_material_frame},
+              {"bad_input", t_bad_input})

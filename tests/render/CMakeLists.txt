@@ -3,7 +3,7 @@
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   return()
 endif()
-set(_cases exact_size composite workers convex_shadows tiled_sphere bad_input)
+set(_cases exact_size composite workers convex_shadows tiled_sphere vertex_material bad_input)
 if(LTC_HAVE_PTHREAD_PORT)
   ltc_add_test_cases(test_render AREA render SOURCES test_render.c CASES ${_cases}
     LIBS ltcir_port_serial ltcir_port_pthread DEFS LTC_TEST_HAVE_PTHREAD=1)

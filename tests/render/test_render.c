@@ -256,6 +256,51 @@ static void t_tiled_sphere(void)
         CHECK_MSG(seen[p] > gb.point_count / 20, "tile %u: %u points", (unsigned)p, (unsigned)seen[p]);
 }
 
+/* the per-vertex material reaches the frame: a sphere whose material factors are 1 and whose every vertex holds
+ * colour (0.8, 0.5, 0.3) and roughness / metallic (0.4, 0.3) renders as the fixture's sphere of those factors
+ * (to float rounding of the interpolation); without the vertex values it renders white and rough */
+static void t_vertex_material(void)
+{
+    static fixture f;
+    static float want_px[SIZE * SIZE * 4];
+    ltc_render_config cfg;
+    ltc_arena s;
+    ltc_error err;
+    ltc_mesh vm;
+    ltc_scene plain_scene, vm_scene;
+    size_t p;
+    uint32_t v;
+    double worst = 0.0, white_diff = 0.0, sum = 0.0;
+    setup(&f);
+    ltc_render_config_init(&cfg);
+    ltc_arena_init(&s, mem_at(MEM / 2), MEM / 2);
+    CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    memcpy(want_px, f.out.data, sizeof want_px);
+    CHECK_MSG(ltc_mesh_uv_sphere(&vm, 24, 48, 1.0f, 0, &f.a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_scene_build(&plain_scene, &vm, &f.a, &err) == LTC_OK, "%s", err.message);
+    f.scene = plain_scene; /* factors 1, no vertex material: white */
+    CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    for (p = 0; p < SIZE * SIZE; p++)
+        if (f.out.data[4 * p + 3] == 1.0f) {
+            white_diff += fabs(f.out.data[4 * p] - want_px[4 * p]) + fabs(f.out.data[4 * p + 2] - want_px[4 * p + 2]);
+            sum += want_px[4 * p] + want_px[4 * p + 2];
+        }
+    CHECK_MSG(white_diff > 0.2 * sum, "white sphere differs by %.3g of %.3g", white_diff, sum);
+    CHECK_MSG(ltc_mesh_add_vertex_material(&vm, &f.a, &err) == LTC_OK, "%s", err.message);
+    for (v = 0; v < vm.vertex_count; v++) {
+        vm.colors[4 * v] = 0.8f, vm.colors[4 * v + 1] = 0.5f, vm.colors[4 * v + 2] = 0.3f, vm.colors[4 * v + 3] = 0.0f;
+        vm.roughness_metallic[2 * v] = 0.4f, vm.roughness_metallic[2 * v + 1] = 0.3f;
+    }
+    CHECK_MSG(ltc_scene_build(&vm_scene, &vm, &f.a, &err) == LTC_OK, "%s", err.message);
+    f.scene = vm_scene;
+    CHECK_MSG(render(&f, &cfg, NULL, &s, &f.out, &err) == LTC_OK, "%s", err.message);
+    for (p = 0; p < SIZE * SIZE * 4; p++) {
+        double d = fabs(f.out.data[p] - want_px[p]) / (fabs(want_px[p]) + 1e-3);
+        worst = d > worst ? d : worst;
+    }
+    CHECK_MSG(worst < 1e-4, "vertex material vs factors: a pixel differs by %.3g", worst);
+}
+
 static void t_bad_input(void)
 {
     static fixture f;
@@ -283,4 +328,5 @@ static void t_bad_input(void)
 }
 
 LTC_TEST_MAIN({"exact_size", t_exact_size}, {"composite", t_composite}, {"workers", t_workers},
-              {"convex_shadows", t_convex_shadows}, {"tiled_sphere", t_tiled_sphere}, {"bad_input", t_bad_input})
+              {"convex_shadows", t_convex_shadows}, {"tiled_sphere", t_tiled_sphere},
+              {"vertex_material", t_vertex_material}, {"bad_input", t_bad_input})

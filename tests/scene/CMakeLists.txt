@@ -1,6 +1,6 @@
 # The scene module (core/bvh.c, scene.c, gbuffer.c, visibility.c): procedural meshes here, the Blender datasets
 # (through the plugins) in test_scene_data.
-set(_cases bvh_brute ray_triangle watertight gbuffer_quad normal_map sampling visibility_brute visibility_convex
+set(_cases bvh_brute ray_triangle watertight gbuffer_quad vertex_material normal_map sampling visibility_brute visibility_convex
            determinism sizes bad_input)
 if(LTC_HAVE_PTHREAD_PORT)
   ltc_add_test_cases(test_scene AREA scene SOURCES test_scene.c CASES ${_cases}

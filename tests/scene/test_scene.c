@@ -386,6 +386,236 @@ static void t_gbuffer_quad(void)
         CHECK(gb.geometric_normal[2][p] == -1.0f && gb.normal[2][p] == -1.0f);
 }
 
+/* ---- per-vertex material ---------------------------------------------------------------------------- */
+
+/* vertex values affine in the position: then the barycentric interpolation on either triangle of the quad is
+ * the same affine function of the hit point, known by hand (alpha 0.3 must be ignored) */
+static void vm_color(double x, double y, double c[4])
+{
+    c[0] = 0.5 + 0.25 * x, c[1] = 0.5 + 0.25 * y, c[2] = 0.4 + 0.1 * x + 0.2 * y, c[3] = 0.3;
+}
+static double vm_rough(double x, double y) { return 0.6 + 0.2 * x - 0.1 * y; }
+static double vm_metal(double x, double y) { return 0.5 - 0.1 * x + 0.3 * y; }
+
+static void vm_fill(ltc_mesh *m)
+{
+    uint32_t v;
+    int k;
+    for (v = 0; v < m->vertex_count; v++) {
+        double c[4], x = m->positions[3 * v], y = m->positions[3 * v + 1];
+        vm_color(x, y, c);
+        for (k = 0; k < 4; k++)
+            m->colors[4 * v + (unsigned)k] = (float)c[k];
+        m->roughness_metallic[2 * v] = (float)vm_rough(x, y);
+        m->roughness_metallic[2 * v + 1] = (float)vm_metal(x, y);
+    }
+}
+
+static double clamp01d(double x) { return x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x; }
+
+/* the weights of the quad's triangles by hand: triangle 0 = (v0, v1, v2) = ((-1,-1), (1,-1), (1,1)) has
+ * q = v0 + b1 (2, 0) + b2 (2, 2); triangle 1 = (v0, v2, v3) = ((-1,-1), (1,1), (-1,1)) has q = v0 + b1 (2, 2) +
+ * b2 (0, 2) */
+static void quad_weights(uint32_t tri, double x, double y, double *b1, double *b2)
+{
+    if (tri == 0)
+        *b2 = 0.5 * (y + 1.0), *b1 = 0.5 * (x - y);
+    else
+        *b1 = 0.5 * (x + 1.0), *b2 = 0.5 * (y - x);
+}
+
+/* every point's barycentric weights: those of its triangle by hand, and the position is the interpolation of
+ * the triangle's vertices with them */
+static void check_barycentric(const ltc_gbuffer *gb, const ltc_mesh *m, int quad)
+{
+    uint32_t p;
+    for (p = 0; p < gb->point_count; p++) {
+        uint32_t t = gb->triangle[p];
+        float b1 = gb->barycentric[0][p], b2 = gb->barycentric[1][p], b0 = 1.0f - b1 - b2;
+        int k;
+        CHECK(b1 >= -1e-6f && b2 >= -1e-6f && b0 >= -1e-6f);
+        for (k = 0; k < 3; k++) {
+            float want = b0 * tri_vertex(m, t, 0)[k] + b1 * tri_vertex(m, t, 1)[k] + b2 * tri_vertex(m, t, 2)[k];
+            CHECK_NEAR(gb->position[k][p], want, 1e-6, 0);
+        }
+        if (quad) {
+            double h1, h2;
+            quad_weights(t, gb->position[0][p], gb->position[1][p], &h1, &h2);
+            CHECK_NEAR(b1, h1, 2e-6, 0);
+            CHECK_NEAR(b2, h2, 2e-6, 0);
+        }
+    }
+}
+
+/* COLOR_0 x base colour, roughness and metallic x theirs, interpolated per point: with uvs (factors x textures
+ * x vertex values, clamped), without uvs (factors x vertex values), a vertex breaking the affine field (the
+ * per-triangle interpolation by hand), two primitives each with one of the attributes (the other's values
+ * ignored), no primitive at all (the arrays used) */
+static void t_vertex_material(void)
+{
+    static const float texel[4][4] = {{0.5f, 0.2f, 0.9f, 1.0f}, {1.0f, 1.0f, 1.0f, 1.0f}, {0.0f, 0.25f, 0.5f, 1.0f},
+                                      {0.04f, 0.6f, 0.7f, 1.0f}};
+    float eye[3] = {0.3f, -0.2f, 4.0f}, at[3] = {0.0f, 0.0f, 0.0f};
+    ltc_camera cam;
+    int pass;
+    look_at(&cam, 40, 32, 0.9f, eye, at);
+    for (pass = 0; pass < 3; pass++) { /* 0: with uvs and textures, 1: without uvs, 2: vertex 3 off the field */
+        ltc_arena a;
+        ltc_mesh m;
+        ltc_scene sc;
+        ltc_gbuffer gb;
+        ltc_error err;
+        ltc_material *mat;
+        uint32_t p, i, seen[2] = {0, 0};
+        int k;
+        ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
+        quad_make(&m, &a, 2);
+        CHECK_MSG(ltc_mesh_add_vertex_material(&m, &a, &err) == LTC_OK, "%s", err.message);
+        vm_fill(&m);
+        if (pass == 2) {
+            m.colors[12] = 1.0f, m.colors[13] = 0.0f, m.colors[14] = 0.9f;
+            m.roughness_metallic[6] = 0.05f, m.roughness_metallic[7] = 1.0f;
+        }
+        mat = &m.materials[0];
+        mat->base_color[0] = 0.8f, mat->base_color[1] = 0.5f, mat->base_color[2] = 2.0f; /* 2: clamped */
+        mat->roughness = 0.5f;
+        mat->metallic = 1.0f;
+        for (i = 0; i < 2; i++) {
+            CHECK(ltc_image_alloc(&m.textures[i], &a, 2, 2, 4, NULL) == LTC_OK);
+            memcpy(m.textures[i].data, texel, sizeof texel);
+            m.textures[i].encoding = LTC_IMAGE_SRGB;
+        }
+        mat->base_color_texture.image = 0;
+        mat->metallic_roughness_texture.image = 1;
+        mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+        mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+        if (pass > 0) { /* no uvs: the textures are not sampled */
+            m.uvs = NULL;
+            m.primitives[0].has_uvs = 0;
+        }
+        ltc_error_clear(&err);
+        CHECK_MSG(ltc_scene_build(&sc, &m, &a, &err) == LTC_OK, "%s", err.message);
+        CHECK_MSG(ltc_gbuffer_render(&gb, &sc, &cam, 2, NULL, &a, &err) == LTC_OK, "%s", err.message);
+        CHECK(gb.point_count > 200u);
+        check_barycentric(&gb, &m, 1);
+        for (p = 0; p < gb.point_count; p++) {
+            double x = gb.position[0][p], y = gb.position[1][p], c[4], r = vm_rough(x, y), mt = vm_metal(x, y);
+            double tb[3] = {1.0, 1.0, 1.0}, tr = 1.0, tm = 1.0;
+            uint32_t t = gb.triangle[p];
+            seen[t < 2u ? t : 0]++;
+            vm_color(x, y, c);
+            if (pass == 2) { /* by hand: w0 v0 + b1 v1 + b2 v2 of the triangle's vertices */
+                static const uint32_t tv[2][3] = {{0, 1, 2}, {0, 2, 3}};
+                double b1, b2, w[3];
+                quad_weights(t, x, y, &b1, &b2);
+                w[0] = 1.0 - b1 - b2, w[1] = b1, w[2] = b2;
+                for (k = 0; k < 3; k++) {
+                    int j;
+                    c[k] = 0.0;
+                    for (j = 0; j < 3; j++)
+                        c[k] += w[j] * m.colors[4 * tv[t][j] + (unsigned)k];
+                }
+                r = mt = 0.0;
+                for (k = 0; k < 3; k++) {
+                    r += w[k] * m.roughness_metallic[2 * tv[t][k]];
+                    mt += w[k] * m.roughness_metallic[2 * tv[t][k] + 1];
+                }
+            }
+            if (pass == 0) {
+                float tx[4];
+                ltc_image lin = m.textures[1];
+                ltc_texture_sample(&m.textures[0], LTC_WRAP_CLAMP_TO_EDGE, LTC_WRAP_CLAMP_TO_EDGE, gb.uv[0][p],
+                                   gb.uv[1][p], tx);
+                tb[0] = tx[0], tb[1] = tx[1], tb[2] = tx[2];
+                lin.encoding = LTC_IMAGE_LINEAR;
+                ltc_texture_sample(&lin, LTC_WRAP_CLAMP_TO_EDGE, LTC_WRAP_CLAMP_TO_EDGE, gb.uv[0][p], gb.uv[1][p], tx);
+                tr = tx[1], tm = tx[2];
+            }
+            CHECK_NEAR(gb.base_color[0][p], clamp01d(0.8 * tb[0] * c[0]), 1e-5, 0);
+            CHECK_NEAR(gb.base_color[1][p], clamp01d(0.5 * tb[1] * c[1]), 1e-5, 0);
+            CHECK_NEAR(gb.base_color[2][p], clamp01d(2.0 * tb[2] * c[2]), 1e-5, 0);
+            CHECK_NEAR(gb.roughness[p], clamp01d(0.5 * tr * r), 1e-5, 0);
+            CHECK_NEAR(gb.metallic[p], clamp01d(tm * mt), 1e-5, 0);
+        }
+        CHECK(seen[0] > 50u && seen[1] > 50u); /* both triangles */
+        /* one point by hand in full: the pixel whose centre ray meets the quad nearest (0.25, 0.5) */
+        {
+            uint32_t best = 0;
+            double bd = 1e9, x, y;
+            for (p = 0; p < gb.point_count; p++) {
+                double dx = gb.position[0][p] - 0.25, dy = gb.position[1][p] - 0.5;
+                if (dx * dx + dy * dy < bd)
+                    bd = dx * dx + dy * dy, best = p;
+            }
+            CHECK(bd < 0.01);
+            x = gb.position[0][best], y = gb.position[1][best];
+            CHECK(gb.triangle[best] == 1u); /* y > x */
+            CHECK_NEAR(gb.barycentric[0][best], 0.5 * (x + 1.0), 2e-6, 0);
+            CHECK_NEAR(gb.barycentric[1][best], 0.5 * (y - x), 2e-6, 0);
+            if (pass == 1) { /* factors (0.8, 0.5, 2) x (0.5 + x / 4, 0.5 + y / 4, 0.4 + x / 10 + y / 5), 0.5 x (0.6 + x / 5 - y / 10) */
+                CHECK_NEAR(gb.base_color[0][best], 0.8 * (0.5 + 0.25 * x), 1e-5, 0);
+                CHECK_NEAR(gb.base_color[2][best], clamp01d(2.0 * (0.4 + 0.1 * x + 0.2 * y)), 1e-5, 0);
+                CHECK_NEAR(gb.roughness[best], 0.5 * (0.6 + 0.2 * x - 0.1 * y), 1e-5, 0);
+            }
+        }
+    }
+    /* two primitives of one triangle each: the first has colours only, the second roughness / metallic only;
+     * the values of the attribute a primitive lacks are ignored */
+    {
+        static const float p6[6][3] = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+        ltc_arena a;
+        ltc_mesh m;
+        ltc_scene sc;
+        ltc_gbuffer gb;
+        ltc_error err;
+        uint32_t p, v, seen[2] = {0, 0};
+        int k, noprim;
+        for (noprim = 0; noprim < 2; noprim++) {
+            ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
+            CHECK(ltc_mesh_alloc(&m, &a, 6, 6, 2, 1, 0, 0, 0, NULL) == LTC_OK);
+            for (v = 0; v < 6; v++) {
+                for (k = 0; k < 3; k++)
+                    m.positions[3 * v + (unsigned)k] = p6[v][k];
+                m.indices[v] = v;
+            }
+            for (v = 0; v < 2; v++) {
+                m.primitives[v].first_vertex = m.primitives[v].first_index = 3 * v;
+                m.primitives[v].vertex_count = m.primitives[v].index_count = 3;
+                m.primitives[v].material = 0;
+            }
+            m.materials[0].base_color[0] = 0.5f, m.materials[0].base_color[1] = 1.0f, m.materials[0].base_color[2] = 0.25f;
+            m.materials[0].roughness = 0.75f, m.materials[0].metallic = 0.5f;
+            ltc_mesh_update_bounds(&m);
+            CHECK(ltc_mesh_add_vertex_material(&m, &a, &err) == LTC_OK);
+            vm_fill(&m);
+            m.primitives[0].has_roughness_metallic = 0;
+            m.primitives[1].has_colors = 0;
+            if (noprim) { /* no primitive: glTF's default material (factors 1), every array used */
+                m.primitives = NULL;
+                m.primitive_count = 0;
+            }
+            CHECK_MSG(ltc_scene_build(&sc, &m, &a, &err) == LTC_OK, "%s", err.message);
+            CHECK_MSG(ltc_gbuffer_render(&gb, &sc, &cam, 1, NULL, &a, &err) == LTC_OK, "%s", err.message);
+            check_barycentric(&gb, &m, 1);
+            for (p = 0; p < gb.point_count; p++) {
+                double x = gb.position[0][p], y = gb.position[1][p], c[4], f[5] = {0.5, 1.0, 0.25, 0.75, 0.5};
+                uint32_t t = gb.triangle[p];
+                int col = noprim || t == 0, rm = noprim || t == 1;
+                seen[t < 2u ? t : 0]++;
+                if (noprim)
+                    for (k = 0; k < 5; k++)
+                        f[k] = 1.0;
+                vm_color(x, y, c);
+                for (k = 0; k < 3; k++)
+                    CHECK_NEAR(gb.base_color[k][p], f[k] * (col ? c[k] : 1.0), 1e-5, 0);
+                CHECK_NEAR(gb.roughness[p], f[3] * (rm ? vm_rough(x, y) : 1.0), 1e-5, 0);
+                CHECK_NEAR(gb.metallic[p], f[4] * (rm ? vm_metal(x, y) : 1.0), 1e-5, 0);
+            }
+            CHECK(seen[0] > 50u && seen[1] > 50u);
+        }
+    }
+}
+
 /* normal maps: a constant tangent-space normal tilts the shading normal towards +u (x) or the image's top
  * (y); mirrored uvs flip the tangent with them; normal_scale scales the tilt */
 static void t_normal_map(void)
@@ -944,6 +1174,6 @@ static void t_bad_input(void)
 }
 
 LTC_TEST_MAIN({"bvh_brute", t_bvh_brute}, {"ray_triangle", t_ray_triangle}, {"watertight", t_watertight},
-              {"gbuffer_quad", t_gbuffer_quad}, {"normal_map", t_normal_map}, {"sampling", t_sampling},
+              {"gbuffer_quad", t_gbuffer_quad}, {"vertex_material", t_vertex_material}, {"normal_map", t_normal_map}, {"sampling", t_sampling},
               {"visibility_brute", t_visibility_brute}, {"visibility_convex", t_visibility_convex},
               {"determinism", t_determinism}, {"sizes", t_sizes}, {"bad_input", t_bad_input})
