@@ -503,10 +503,12 @@ ltc_status read_indices(const tinygltf::Model &m, int index, uint32_t max_count,
 // One primitive, ready to be transformed: local positions / normals / uvs and triangle indices.
 struct Prim {
     std::vector<double> pos, nor, uv;
+    std::vector<double> col, rough, metal; // COLOR_0 as RGBA; _ROUGHNESS, _METALLIC (empty: absent, read as 1)
     std::vector<uint32_t> tri;
     size_t nverts = 0;
-    bool has_n = false, has_uv = false, draco = false;
+    bool has_n = false, has_uv = false, has_col = false, has_rm = false, draco = false;
     int material = -1;
+    std::string draco_unread; // vertex-material attributes inside the Draco buffer (not decoded)
 };
 
 int find_attr(const tinygltf::Primitive &p, const char *name)
@@ -611,6 +613,82 @@ ltc_status decode_draco_prim(const tinygltf::Model &m, const tinygltf::Primitive
     return LTC_OK;
 }
 
+// The per-vertex material of a primitive: COLOR_0 (VEC3 or VEC4; FLOAT, or normalised UNSIGNED_BYTE /
+// UNSIGNED_SHORT, as glTF allows; VEC3 gets alpha 1) and ltcir's _ROUGHNESS / _METALLIC (SCALAR FLOAT, either
+// may come alone). Each must have POSITION's count. Attributes that a Draco primitive keeps in its compressed
+// buffer are not decoded (their accessors hold no data): they are named in out->draco_unread and read as 1.
+ltc_status load_vertex_material(const tinygltf::Model &m, const tinygltf::Primitive &p, const tinygltf::Value *draco,
+                                const ltc_load_limits &lim, Prim *out, const char *what, ltc_error *err)
+{
+    auto in_draco = [&](const char *name) {
+        return draco && draco->IsObject() && draco->Has("attributes") && draco->Get("attributes").IsObject() &&
+               draco->Get("attributes").Has(name);
+    };
+    // present with any index (a negative one is out of range, not absent)
+    auto index_of = [&](const char *name, bool *present) {
+        auto it = p.attributes.find(name);
+        *present = it != p.attributes.end();
+        return *present ? it->second : -1;
+    };
+    size_t cnt = 0;
+    bool present = false;
+    int ca = index_of("COLOR_0", &present);
+    if (present && in_draco("COLOR_0")) {
+        out->draco_unread += out->draco_unread.empty() ? "COLOR_0" : ", COLOR_0";
+    } else if (present) {
+        if (ca < 0 || (size_t)ca >= m.accessors.size())
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: COLOR_0 accessor %d out of range (%zu accessors)", what, ca,
+                      m.accessors.size());
+        const tinygltf::Accessor &a = m.accessors[ca];
+        if (a.type != TINYGLTF_TYPE_VEC3 && a.type != TINYGLTF_TYPE_VEC4)
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: COLOR_0 accessor %d is %s, glTF requires VEC3 or VEC4", what, ca,
+                      type_name(a.type));
+        if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT &&
+            !((a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+               a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) && a.normalized))
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: COLOR_0 accessor %d has componentType %d%s, glTF requires FLOAT or "
+                      "normalized UNSIGNED_BYTE / UNSIGNED_SHORT", what, ca, a.componentType,
+                      a.normalized ? " (normalized)" : "");
+        std::string w = std::string(what) + ": COLOR_0";
+        ltc_status s = read_accessor(m, ca, 4, lim.max_vertices, &out->col, &cnt, w.c_str(), err);
+        if (s != LTC_OK)
+            return s;
+        if (cnt != out->nverts)
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: COLOR_0 count %zu != POSITION count %zu", what, cnt, out->nverts);
+        if (a.type == TINYGLTF_TYPE_VEC3)
+            for (size_t v = 0; v < cnt; v++)
+                out->col[4 * v + 3] = 1.0;
+        out->has_col = true;
+    }
+    static const char *const names[2] = {"_ROUGHNESS", "_METALLIC"};
+    std::vector<double> *dst[2] = {&out->rough, &out->metal};
+    for (int k = 0; k < 2; k++) {
+        int ia = index_of(names[k], &present);
+        if (!present)
+            continue;
+        if (in_draco(names[k])) {
+            out->draco_unread += out->draco_unread.empty() ? names[k] : std::string(", ") + names[k];
+            continue;
+        }
+        if (ia < 0 || (size_t)ia >= m.accessors.size())
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: %s accessor %d out of range (%zu accessors)", what, names[k], ia,
+                      m.accessors.size());
+        const tinygltf::Accessor &a = m.accessors[ia];
+        if (a.type != TINYGLTF_TYPE_SCALAR || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: %s accessor %d is %s of componentType %d, ltcir requires SCALAR "
+                      "FLOAT (5126)", what, names[k], ia, type_name(a.type), a.componentType);
+        std::string w = std::string(what) + ": " + names[k];
+        ltc_status s = read_accessor(m, ia, 1, lim.max_vertices, dst[k], &cnt, w.c_str(), err);
+        if (s != LTC_OK)
+            return s;
+        if (cnt != out->nverts)
+            GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: %s count %zu != POSITION count %zu", what, names[k], cnt,
+                      out->nverts);
+        out->has_rm = true;
+    }
+    return LTC_OK;
+}
+
 ltc_status load_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, int draco_indices,
                      const ltc_load_limits &lim, ltc_arena *scratch, Prim *out, bool *skipped, const char *what,
                      ltc_error *err)
@@ -680,6 +758,9 @@ ltc_status load_prim(const tinygltf::Model &m, const tinygltf::Primitive &p, int
                       out->nverts);
         out->has_uv = true;
     }
+    ltc_status s = load_vertex_material(m, p, dr != p.extensions.end() ? &dr->second : nullptr, lim, out, what, err);
+    if (s != LTC_OK)
+        return s;
     for (uint32_t v : raw)
         if (v >= out->nverts)
             GLTF_FAIL(LTC_ERR_FORMAT, "gltf: %s: index %u out of range (%zu vertices)", what, v, out->nverts);
@@ -913,7 +994,7 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
     std::vector<std::vector<Prim>> meshes(model.meshes.size());
     std::vector<char> loaded(model.meshes.size(), 0);
     uint64_t total_v = 0, total_i = 0, total_p = 0;
-    bool any_n = false, any_uv = false;
+    bool any_n = false, any_uv = false, any_col = false, any_rm = false;
     int draco_used = 0;
     unsigned dropped = 0;
     char what[96];
@@ -942,6 +1023,10 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
                     ltc_load_warn(opt, "%s: %s: %s primitive dropped (only triangles are loaded)", name, what,
                                   mode_name(mode));
                 } else {
+                    if (!p.draco_unread.empty())
+                        ltc_load_warn(opt, "%s: %s: %s inside the Draco buffer not read (the per-vertex material "
+                                      "of Draco primitives is not decoded; read as 1)", name, what,
+                                      p.draco_unread.c_str());
                     meshes[in.mesh].push_back(std::move(p));
                 }
             }
@@ -952,6 +1037,8 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
             total_p++;
             any_n |= p.has_n;
             any_uv |= p.has_uv;
+            any_col |= p.has_col;
+            any_rm |= p.has_rm;
             draco_used |= p.draco;
         }
         if (total_v > lim.max_vertices || total_i > lim.max_indices || total_p > lim.max_primitives)
@@ -962,6 +1049,22 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
                        (uint32_t)model.materials.size(), (uint32_t)model.images.size(), any_n, any_uv, err);
     if (s != LTC_OK)
         return s;
+    // the per-vertex material, 1 where a primitive does not have it
+    float **vm[2] = {&mesh->colors, &mesh->roughness_metallic};
+    const bool any_vm[2] = {any_col, any_rm};
+    const size_t vm_comps[2] = {4, 2};
+    for (int k = 0; k < 2; k++) {
+        if (!any_vm[k])
+            continue;
+        void *q = nullptr;
+        s = ltc_arena_alloc_array(arena, (size_t)total_v, vm_comps[k] * sizeof(float), 0, &q);
+        if (s != LTC_OK)
+            GLTF_FAIL(s, "%s: vertex %s (%lu vertices) do not fit the arena", name,
+                      k ? "roughness / metallic" : "colours", (unsigned long)total_v);
+        *vm[k] = static_cast<float *>(q);
+        for (size_t i = 0; i < vm_comps[k] * (size_t)total_v; i++)
+            (*vm[k])[i] = 1.0f;
+    }
     // materials
     for (size_t i = 0; i < model.materials.size(); i++) {
         const tinygltf::Material &tm = model.materials[i];
@@ -1031,6 +1134,8 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
             lp.material = p.material;
             lp.has_normals = p.has_n;
             lp.has_uvs = p.has_uv;
+            lp.has_colors = p.has_col;
+            lp.has_roughness_metallic = p.has_rm;
             lp.draco = p.draco;
             for (size_t v = 0; v < p.nverts; v++) {
                 double x = p.pos[3 * v], y = p.pos[3 * v + 1], z = p.pos[3 * v + 2];
@@ -1060,6 +1165,13 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
                 if (mesh->uvs && p.has_uv)
                     for (int r = 0; r < 2; r++)
                         mesh->uvs[2 * (size_t)(v0 + v) + r] = (float)p.uv[2 * v + r];
+                if (mesh->colors && p.has_col)
+                    for (int r = 0; r < 4; r++)
+                        mesh->colors[4 * (size_t)(v0 + v) + r] = (float)p.col[4 * v + r];
+                if (mesh->roughness_metallic && !p.rough.empty())
+                    mesh->roughness_metallic[2 * (size_t)(v0 + v)] = (float)p.rough[v];
+                if (mesh->roughness_metallic && !p.metal.empty())
+                    mesh->roughness_metallic[2 * (size_t)(v0 + v) + 1] = (float)p.metal[v];
             }
             for (size_t t = 0; t < p.tri.size(); t++)
                 mesh->indices[i0 + t] = v0 + p.tri[t];
@@ -1173,9 +1285,39 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
     size_t uv_off = bin.size();
     if (mesh->uvs)
         append(&bin, mesh->uvs, 2 * (size_t)mesh->vertex_count * 4);
+    // the per-vertex material of the primitives that have it: COLOR_0 as stored (VEC4 float), roughness and
+    // metallic de-interleaved into two SCALAR float arrays (_ROUGHNESS, _METALLIC)
+    size_t nv = mesh->vertex_count;
+    bool write_col = false, write_rm = false;
+    for (uint32_t pi = 0; pi < mesh->primitive_count; pi++)
+        if (mesh->primitives[pi].vertex_count && mesh->primitives[pi].index_count) {
+            write_col |= mesh->colors && mesh->primitives[pi].has_colors;
+            write_rm |= mesh->roughness_metallic && mesh->primitives[pi].has_roughness_metallic;
+        }
+    size_t col_off = bin.size();
+    if (write_col)
+        append(&bin, mesh->colors, 4 * nv * 4);
+    std::vector<float> rough, metal;
+    if (write_rm) {
+        rough.resize(nv);
+        metal.resize(nv);
+        for (size_t v = 0; v < nv; v++) {
+            rough[v] = mesh->roughness_metallic[2 * v];
+            metal[v] = mesh->roughness_metallic[2 * v + 1];
+        }
+    }
+    size_t rough_off = bin.size();
+    if (!rough.empty())
+        append(&bin, rough.data(), nv * 4);
+    size_t metal_off = bin.size();
+    if (!metal.empty())
+        append(&bin, metal.data(), nv * 4);
     int vpos = add_view(&m, pos_off, pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
     int vnor = nor.empty() ? -1 : add_view(&m, nor_off, nor.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
     int vuv = mesh->uvs ? add_view(&m, uv_off, 2 * (size_t)mesh->vertex_count * 4, TINYGLTF_TARGET_ARRAY_BUFFER) : -1;
+    int vcol = write_col ? add_view(&m, col_off, 4 * nv * 4, TINYGLTF_TARGET_ARRAY_BUFFER) : -1;
+    int vrough = !rough.empty() ? add_view(&m, rough_off, nv * 4, TINYGLTF_TARGET_ARRAY_BUFFER) : -1;
+    int vmetal = !metal.empty() ? add_view(&m, metal_off, nv * 4, TINYGLTF_TARGET_ARRAY_BUFFER) : -1;
     tinygltf::Mesh tm;
     for (uint32_t pi = 0; pi < mesh->primitive_count; pi++) {
         const ltc_primitive &lp = mesh->primitives[pi];
@@ -1199,6 +1341,15 @@ ltc_status write_glb(const ltc_mesh *mesh, std::string *out, ltc_error *err)
         if (vuv >= 0 && lp.has_uvs)
             prim.attributes["TEXCOORD_0"] = add_accessor(
                 &m, make_accessor(vuv, (size_t)lp.first_vertex * 8, TINYGLTF_TYPE_VEC2, lp.vertex_count));
+        if (vcol >= 0 && lp.has_colors)
+            prim.attributes["COLOR_0"] = add_accessor(
+                &m, make_accessor(vcol, (size_t)lp.first_vertex * 16, TINYGLTF_TYPE_VEC4, lp.vertex_count));
+        if (vrough >= 0 && lp.has_roughness_metallic) {
+            prim.attributes["_ROUGHNESS"] = add_accessor(
+                &m, make_accessor(vrough, (size_t)lp.first_vertex * 4, TINYGLTF_TYPE_SCALAR, lp.vertex_count));
+            prim.attributes["_METALLIC"] = add_accessor(
+                &m, make_accessor(vmetal, (size_t)lp.first_vertex * 4, TINYGLTF_TYPE_SCALAR, lp.vertex_count));
+        }
         std::vector<uint32_t> idx(lp.index_count);
         for (uint32_t i = 0; i < lp.index_count; i++)
             idx[i] = mesh->indices[lp.first_index + i] - lp.first_vertex;

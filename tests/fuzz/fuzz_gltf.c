@@ -28,6 +28,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 fprintf(stderr, "re-reading the written .glb failed: %s\n", err.message);
             LTC_FUZZ_ASSERT(s == LTC_OK);
             LTC_FUZZ_ASSERT(back.vertex_count <= mesh.vertex_count && back.index_count == mesh.index_count);
+            /* the writer adds no per-vertex material */
+            LTC_FUZZ_ASSERT((!back.colors || mesh.colors) && (!back.roughness_metallic || mesh.roughness_metallic));
             free(glb);
         }
     }

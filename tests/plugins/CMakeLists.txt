@@ -13,12 +13,13 @@ ltc_add_test_cases(test_plugin_exr AREA plugins SOURCES test_exr.c
   LIBS ltcir_plugin_exr ltcir_plugin_common DEFS ${_defs})
 ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
   CASES drc_counts drc_hostile gltf_models gltf_wrong_types draco_agrees gltf_transforms gltf_uri_containment
-        gltf_hostile glb_roundtrip textures_match_png png_roundtrip registry_rules normals_world
+        gltf_hostile glb_roundtrip glb_vertex_material textures_match_png png_roundtrip registry_rules normals_world
   LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_file_io AREA plugins SOURCES test_file_io.c
   CASES write_to_directory fifo_refused LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_gltf_checks AREA plugins SOURCES test_gltf_checks.c
-  CASES gltf_refused gltf_dropped_warned empty_mesh LIBS ltcir_plugin_all DEFS ${_defs})
+  CASES gltf_refused gltf_dropped_warned empty_mesh vertex_material_load vertex_material_refused
+        vertex_material_draco LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
   CASES blender_datasets png_dataset malformed_json bad_intrinsics LIBS ltcir_plugin_all DEFS ${_defs})
 

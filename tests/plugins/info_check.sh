@@ -15,7 +15,8 @@ expect() { # file, then expected "name value" lines
   done
 }
 expect gltf/Box/glTF/Box.gltf "vertices 24" "triangles 12" "primitives 1" "materials 1" \
-  "bbox_min -0.5,-0.5,-0.5" "bbox_max 0.5,0.5,0.5" "has_uv 0" "has_normals 1" "draco 0" "empty 0"
+  "bbox_min -0.5,-0.5,-0.5" "bbox_max 0.5,0.5,0.5" "has_uv 0" "has_normals 1" "has_colors 0" \
+  "has_roughness_metallic 0" "draco 0" "empty 0"
 expect gltf/Box/glTF-Draco-Binary/Box_Draco.glb "vertices 24" "triangles 12" "draco 1"
 expect gltf/BoxTextured/glTF/BoxTextured.gltf "has_uv 1" "materials 1" "textures 1"
 expect drc/google-draco/javascript/example/models/bunny.drc "vertices 34834" "triangles 69451" "draco 1"

@@ -595,6 +595,117 @@ static void glb_roundtrip(void)
     }
 }
 
+/* the JSON chunk of a .glb as a NUL-terminated string (malloc'd), NULL if it is not one */
+static char *glb_json(const unsigned char *d, size_t n)
+{
+    uint32_t len;
+    char *j;
+    if (n < 20 || memcmp(d, "glTF", 4) != 0)
+        return NULL;
+    len = (uint32_t)d[12] | (uint32_t)d[13] << 8 | (uint32_t)d[14] << 16 | (uint32_t)d[15] << 24;
+    if (len > n - 20)
+        return NULL;
+    j = (char *)malloc(len + 1u);
+    memcpy(j, d + 20, len);
+    j[len] = 0;
+    return j;
+}
+
+/* The per-vertex material survives .glb write -> read bit for bit: a made mesh of three primitives (both
+ * attributes; colours only; neither) with values outside [0, 1] too, and sphere_tiles/mesh.glb with
+ * ltc_mesh_add_vertex_material's arrays filled with random values. The file holds COLOR_0 as VEC4 float and
+ * _ROUGHNESS / _METALLIC as SCALAR float. */
+static void glb_vertex_material(void)
+{
+    ltc_arena *arena = plug_arena();
+    ltc_test_rng rng;
+    int which;
+    rng.s = 11;
+    for (which = 0; which < 2; which++) {
+        ltc_asset a, b;
+        ltc_error err = {LTC_OK, ""};
+        char out[1024], *json;
+        unsigned char *bytes;
+        size_t n, k;
+        uint32_t v, p;
+        memset(&a, 0, sizeof a);
+        if (which == 0) {
+            static const float pos[10][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0},
+                                             {3, 0, 0}, {2, 1, 0}, {4, 0, 0}, {5, 0, 0}, {4, 1, 0}};
+            static const uint32_t idx[12] = {0, 1, 2, 0, 2, 3, 4, 5, 6, 7, 8, 9};
+            ltc_mesh *m = &a.mesh;
+            a.kind = LTC_ASSET_MESH;
+            CHECK(ltc_mesh_alloc(m, arena, 10, 12, 3, 1, 0, 1, 0, &err) == LTC_OK);
+            memcpy(m->positions, pos, sizeof pos);
+            memcpy(m->indices, idx, sizeof idx);
+            for (v = 0; v < 10; v++)
+                m->normals[3 * v + 2] = 1.0f;
+            m->primitives[0].vertex_count = 4, m->primitives[0].index_count = 6;
+            m->primitives[1].first_vertex = 4, m->primitives[1].vertex_count = 3;
+            m->primitives[1].first_index = 6, m->primitives[1].index_count = 3;
+            m->primitives[2].first_vertex = 7, m->primitives[2].vertex_count = 3;
+            m->primitives[2].first_index = 9, m->primitives[2].index_count = 3;
+            for (p = 0; p < 3; p++)
+                m->primitives[p].has_normals = 1, m->primitives[p].material = 0;
+            ltc_mesh_update_bounds(m);
+        } else {
+            CHECK_MSG(load_asset_with(data_path("blender/sphere_tiles/mesh.glb"), NULL, arena, &a, &err) == LTC_OK,
+                      "%s", err.message);
+            CHECK(a.mesh.colors == NULL && a.mesh.roughness_metallic == NULL);
+        }
+        CHECK_MSG(ltc_mesh_add_vertex_material(&a.mesh, arena, &err) == LTC_OK, "%s", err.message);
+        if (!a.mesh.colors || !a.mesh.roughness_metallic)
+            continue;
+        for (k = 0; k < 4u * a.mesh.vertex_count; k++)
+            a.mesh.colors[k] = (float)(1.5 * ltc_test_uniform(&rng) - 0.25);
+        for (k = 0; k < 2u * a.mesh.vertex_count; k++)
+            a.mesh.roughness_metallic[k] = (float)ltc_test_uniform(&rng);
+        if (which == 0) {
+            a.mesh.primitives[1].has_roughness_metallic = 0;
+            a.mesh.primitives[2].has_colors = a.mesh.primitives[2].has_roughness_metallic = 0;
+            for (v = 4; v < 10; v++) /* what a loader leaves where the flag is 0 */
+                a.mesh.roughness_metallic[2 * v] = a.mesh.roughness_metallic[2 * v + 1] = 1.0f;
+            for (k = 4 * 7; k < 40; k++)
+                a.mesh.colors[k] = 1.0f;
+        }
+        snprintf(out, sizeof out, "%s/vertex_material_%d.glb", LTC_TEST_OUT_DIR, which);
+        CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
+        bytes = (unsigned char *)read_file(out, &n);
+        json = bytes ? glb_json(bytes, n) : NULL;
+        CHECK(json && strstr(json, "\"COLOR_0\"") && strstr(json, "\"_ROUGHNESS\"") && strstr(json, "\"_METALLIC\"") &&
+              strstr(json, "\"VEC4\""));
+        free(json);
+        free(bytes);
+        CHECK_MSG(load_asset_with(out, NULL, arena, &b, &err) == LTC_OK, "%s: %s", out, err.message);
+        CHECK(b.mesh.vertex_count == a.mesh.vertex_count && b.mesh.primitive_count == a.mesh.primitive_count);
+        CHECK(b.mesh.colors && b.mesh.roughness_metallic);
+        if (b.mesh.vertex_count != a.mesh.vertex_count || b.mesh.primitive_count != a.mesh.primitive_count ||
+            !b.mesh.colors || !b.mesh.roughness_metallic)
+            continue;
+        CHECK(memcmp(a.mesh.colors, b.mesh.colors, 16u * a.mesh.vertex_count) == 0);
+        CHECK(memcmp(a.mesh.roughness_metallic, b.mesh.roughness_metallic, 8u * a.mesh.vertex_count) == 0);
+        for (k = 0; k < 3u * a.mesh.vertex_count; k++) /* equal (a zero may come back as -0: y -> -z -> y) */
+            CHECK(a.mesh.positions[k] == b.mesh.positions[k]);
+        for (p = 0; p < a.mesh.primitive_count; p++)
+            CHECK_MSG(a.mesh.primitives[p].has_colors == b.mesh.primitives[p].has_colors &&
+                          a.mesh.primitives[p].has_roughness_metallic == b.mesh.primitives[p].has_roughness_metallic,
+                      "mesh %d primitive %u: flags %u %u came back as %u %u", which, p, a.mesh.primitives[p].has_colors,
+                      a.mesh.primitives[p].has_roughness_metallic, b.mesh.primitives[p].has_colors,
+                      b.mesh.primitives[p].has_roughness_metallic);
+    }
+    /* a mesh without them writes none and reads back without them */
+    {
+        ltc_asset a, b;
+        ltc_error err = {LTC_OK, ""};
+        char out[1024];
+        CHECK(load_asset_with(data_path("gltf/Box/glTF/Box.gltf"), NULL, arena, &a, &err) == LTC_OK);
+        snprintf(out, sizeof out, "%s/vertex_material_none.glb", LTC_TEST_OUT_DIR);
+        CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
+        CHECK(load_asset_with(out, NULL, arena, &b, &err) == LTC_OK);
+        CHECK(b.mesh.colors == NULL && b.mesh.roughness_metallic == NULL && !b.mesh.primitives[0].has_colors);
+    }
+}
+
 /* gt.glb's textures are the dataset's PNG files: the same code values. */
 static void textures_match_png(void)
 {
@@ -712,6 +823,6 @@ static void normals_world(void)
 LTC_TEST_MAIN({"drc_counts", drc_counts}, {"drc_hostile", drc_hostile}, {"gltf_models", gltf_models},
               {"gltf_wrong_types", gltf_wrong_types}, {"draco_agrees", draco_agrees},
               {"gltf_transforms", gltf_transforms}, {"gltf_uri_containment", gltf_uri_containment},
-              {"gltf_hostile", gltf_hostile}, {"glb_roundtrip", glb_roundtrip},
+              {"gltf_hostile", gltf_hostile}, {"glb_roundtrip", glb_roundtrip}, {"glb_vertex_material", glb_vertex_material},
               {"textures_match_png", textures_match_png}, {"png_roundtrip", png_roundtrip},
               {"registry_rules", registry_rules}, {"normals_world", normals_world})

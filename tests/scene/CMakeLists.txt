@@ -11,7 +11,7 @@ endif()
 
 if(LTC_BUILD_PLUGINS)
   enable_language(CXX) # the plugins' imported dependencies carry C++ compile features
-  set(_data_cases bvh_meshes coverage_datasets palette sphere_visible suzanne_occluded determinism_suzanne)
+  set(_data_cases bvh_meshes coverage_datasets palette vertex_palette sphere_visible suzanne_occluded determinism_suzanne)
   if(LTC_HAVE_PTHREAD_PORT)
     ltc_add_test_cases(test_scene_data AREA scene SOURCES test_scene_data.c CASES ${_data_cases}
       LIBS ltcir_plugin_all ltcir_port_serial ltcir_port_pthread DEFS LTC_TEST_HAVE_PTHREAD=1)

@@ -1,11 +1,13 @@
 /* tests/scene/test_scene_data.c -- the scene module on the Blender datasets (through the plugins): BVH hits
  * against brute force on the real meshes, G-buffer coverage against the frames' alpha (the camera convention),
- * the ground-truth material's tile palette, a convex sphere fully visible, Suzanne self-shadowing (and the
+ * the ground-truth material's tile palette (from its textures, and baked into a per-vertex material written and
+ * read back as .glb), a convex sphere fully visible, Suzanne self-shadowing (and the
  * visibility's rays against brute-force occlusion), bitwise determinism across ports on a real view. */
 #include <stdlib.h>
 
 #include "ltcir/plugin_all.h"
 #include "ltcir/plugin_file.h"
+#include "ltcir/plugin_gltf.h"
 #include "scene_test.h"
 
 static unsigned char *big_block;
@@ -271,6 +273,96 @@ static void t_palette(void)
     }
 }
 
+/* The same palette from a per-vertex material: gt.glb's textures sampled at every vertex's uv into COLOR_0 /
+ * _ROUGHNESS / _METALLIC of a copy without uvs, textures or material, written as a .glb and loaded back (the
+ * path of `ltcir invert`'s result.glb into `ltcir render` / `relight`). The G-buffer's points whose triangle lies
+ * inside one tile carry that tile's values; the others blend across a triangle instead of a texel. */
+static void t_vertex_palette(void)
+{
+    static const float pal[4][5] = {{0.8f, 0.15f, 0.1f, 0.25f, 0.0f},
+                                    {0.1f, 0.55f, 0.2f, 0.6f, 0.0f},
+                                    {0.85f, 0.75f, 0.45f, 0.35f, 1.0f},
+                                    {0.15f, 0.25f, 0.7f, 0.45f, 0.0f}};
+    int s;
+    for (s = 0; s < 2; s++) {
+        ltc_arena *a = big_arena();
+        ltc_asset mesh, views;
+        ltc_scene sc;
+        ltc_mesh vm, back;
+        ltc_primitive *prims;
+        ltc_material white;
+        ltc_writer w;
+        ltc_error err;
+        void *glb = NULL;
+        size_t glb_size = 0, points = 0, matched = 0, per[4] = {0, 0, 0, 0}, f;
+        uint32_t v, p;
+        int k;
+        if (!load_scene(datasets[s], "gt.glb", a, &mesh, &sc) || !load_views(datasets[s], a, &views))
+            continue;
+        CHECK(mesh.mesh.uvs && mesh.mesh.material_count == 1 && mesh.mesh.primitive_count >= 1);
+        if (!mesh.mesh.uvs || mesh.mesh.material_count != 1)
+            continue;
+        vm = mesh.mesh;
+        ltc_material_default(&white);
+        CHECK(ltc_arena_alloc_array(a, vm.primitive_count, sizeof *prims, 0, (void **)&prims) == LTC_OK);
+        for (p = 0; p < vm.primitive_count; p++) {
+            prims[p] = mesh.mesh.primitives[p];
+            prims[p].has_uvs = 0;
+            prims[p].material = 0;
+        }
+        vm.primitives = prims;
+        vm.uvs = NULL;
+        vm.materials = &white;
+        vm.textures = NULL;
+        vm.texture_count = 0;
+        ltc_error_clear(&err);
+        CHECK_MSG(ltc_mesh_add_vertex_material(&vm, a, &err) == LTC_OK, "%s", err.message);
+        for (v = 0; v < vm.vertex_count; v++) {
+            float base[3];
+            ltc_material_sample(&mesh.mesh, &mesh.mesh.materials[0], mesh.mesh.uvs + 2 * v, base,
+                                &vm.roughness_metallic[2 * v], &vm.roughness_metallic[2 * v + 1]);
+            for (k = 0; k < 3; k++)
+                vm.colors[4 * v + (unsigned)k] = base[k];
+            vm.colors[4 * v + 3] = 1.0f;
+        }
+        CHECK(ltc_memory_writer_open(&w, &glb, &glb_size, &err) == LTC_OK);
+        CHECK_MSG(ltc_gltf_write_glb(&vm, &w, &err) == LTC_OK, "%s", err.message);
+        CHECK_MSG(ltc_gltf_load_memory(glb, glb_size, NULL, NULL, a, &back, NULL, &err) == LTC_OK, "%s", err.message);
+        free(glb);
+        CHECK(back.uvs == NULL && back.texture_count == 0 && back.colors && back.roughness_metallic);
+        CHECK(back.vertex_count == vm.vertex_count && back.colors &&
+              memcmp(back.colors, vm.colors, 16u * vm.vertex_count) == 0);
+        CHECK_MSG(ltc_scene_build(&sc, &back, a, &err) == LTC_OK, "%s", err.message);
+        for (f = 0; f < views.dataset.frame_count; f++) {
+            ltc_arena_mark mk = ltc_arena_save(a);
+            ltc_gbuffer gb;
+            CHECK(ltc_gbuffer_render(&gb, &sc, &views.dataset.frames[f].camera, 1, NULL, a, NULL) == LTC_OK);
+            for (p = 0; p < gb.point_count; p++) {
+                float x[5] = {gb.base_color[0][p], gb.base_color[1][p], gb.base_color[2][p], gb.roughness[p], gb.metallic[p]};
+                int e, best = 0;
+                double bd = 1e9;
+                for (e = 0; e < 4; e++) {
+                    double dd = 0.0;
+                    for (k = 0; k < 5; k++)
+                        dd = fmax(dd, fabs((double)x[k] - pal[e][k]));
+                    if (dd < bd)
+                        bd = dd, best = e;
+                }
+                points++;
+                if (bd < 0.01) {
+                    matched++;
+                    per[best]++;
+                }
+            }
+            ltc_arena_rewind(a, mk);
+        }
+        printf("%s per-vertex material from gt.glb: %zu points, %.2f%% on a palette entry: %zu %zu %zu %zu\n",
+               datasets[s], points, 100.0 * matched / points, per[0], per[1], per[2], per[3]);
+        CHECK(matched > 0.7 * points); /* measured 77.4 % (sphere: vertices on tile borders), 90.5 % (Suzanne) */
+        CHECK(per[0] > points / 20u && per[1] > points / 20u && per[2] > points / 20u && per[3] > points / 20u);
+    }
+}
+
 /* ---- visibility ----------------------------------------------------------------------------------------- */
 
 static void t_sphere_visible(void)
@@ -433,5 +525,6 @@ static void t_determinism_suzanne(void)
 }
 
 LTC_TEST_MAIN({"bvh_meshes", t_bvh_meshes}, {"coverage_datasets", t_coverage_datasets}, {"palette", t_palette},
+              {"vertex_palette", t_vertex_palette},
               {"sphere_visible", t_sphere_visible}, {"suzanne_occluded", t_suzanne_occluded},
               {"determinism_suzanne", t_determinism_suzanne})

@@ -1,6 +1,6 @@
 /* ltcir info FILE -- what the plugins read from FILE, one `name value` a line:
  *   mesh:    format vertices triangles primitives materials textures bbox_min bbox_max (world frame, x,y,z)
- *            has_uv has_normals draco
+ *            has_uv has_normals has_colors has_roughness_metallic (the per-vertex material) draco
  *   image:   format width height channels min max nan_count (over every sample of every channel; min / max
  *            of the finite ones)
  *   dataset: format frames width height camera_angle_x (frames are loaded and checked too)
@@ -99,7 +99,8 @@ int cmd_info(int argc, char **argv)
                m->index_count / 3, m->primitive_count, m->material_count, m->texture_count);
         printf("bbox_min %.9g,%.9g,%.9g\n", (double)m->bbox_min[0], (double)m->bbox_min[1], (double)m->bbox_min[2]);
         printf("bbox_max %.9g,%.9g,%.9g\n", (double)m->bbox_max[0], (double)m->bbox_max[1], (double)m->bbox_max[2]);
-        printf("has_uv %d\nhas_normals %d\ndraco %d\n", m->uvs != NULL, m->normals != NULL, draco);
+        printf("has_uv %d\nhas_normals %d\nhas_colors %d\nhas_roughness_metallic %d\ndraco %d\n", m->uvs != NULL,
+               m->normals != NULL, m->colors != NULL, m->roughness_metallic != NULL, draco);
         printf("empty %d\n", m->index_count == 0);
     } else if (a.kind == LTC_ASSET_IMAGE) {
         ltc_image_stats st;

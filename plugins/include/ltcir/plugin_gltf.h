@@ -16,7 +16,13 @@
  * normalised / integer byte and short; an accessor without a bufferView reads as zeros; sparse accessors are
  * applied. Draco primitives are decoded from the extension's bufferView with ltc_draco_decode using the
  * extension's attribute ids (attributes outside the Draco map are read from their accessors) and must agree
- * with the accessors' counts. Materials keep the metallic-roughness factors and texture references;
+ * with the accessors' counts. The per-vertex material (docs/conventions.md, "Per-vertex material") is read into
+ * ltc_mesh's colors / roughness_metallic: COLOR_0 (VEC3 or VEC4 of FLOAT, or of normalised UNSIGNED_BYTE /
+ * UNSIGNED_SHORT; VEC3 gets alpha 1; linear, no sRGB decoding) and ltcir's _ROUGHNESS / _METALLIC (SCALAR FLOAT,
+ * either alone, the other 1), each with POSITION's count -- another type, component type or count is
+ * LTC_ERR_FORMAT naming the primitive and attribute; a primitive without them gets 1s and its flags 0. Those
+ * attributes of a Draco primitive that are inside its Draco buffer are not decoded: the primitive loads
+ * without them, with a warning. Materials keep the metallic-roughness factors and texture references;
  * textures (PNG) are decoded to code values v / 255 (ltc_png_load_memory, LTC_PNG_CODE_VALUES; other image
  * types stay empty with data NULL).
  *
@@ -28,7 +34,8 @@
  * which refuses absolute names and names leaving the file's folder (a memory load has no external files).
  *
  * Writing produces a .glb: one buffer, one node, one mesh with a primitive per ltc_primitive that has
- * triangles (positions mapped back to Y-up, normals, uvs, u32 indices, POSITION min/max; a mesh without
+ * triangles (positions mapped back to Y-up, normals, uvs, COLOR_0 as VEC4 FLOAT and _ROUGHNESS / _METALLIC
+ * as SCALAR FLOAT for the primitives flagged with them, u32 indices, POSITION min/max; a mesh without
  * triangles gives a file without mesh and node), the materials, and every texture PNG-encoded
  * (ltc_png_encode) into the binary chunk with a sampler of the wrap modes of the first material reference to it
  * (REPEAT when none references it).
