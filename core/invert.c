@@ -25,6 +25,7 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
         return;
     memset(cfg, 0, sizeof *cfg);
     cfg->tex_res = 128;
+    cfg->domain = LTC_INVERT_DOMAIN_AUTO;
     cfg->supersample = 4;
     cfg->shadows = 1;
     cfg->shadow_rays = 2;
@@ -53,6 +54,8 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: NULL configuration");
     if (c->tex_res < 4 || c->tex_res > 4096)
         bad = "tex_res (4..4096)";
+    else if (c->domain > LTC_INVERT_DOMAIN_VERTEX)
+        bad = "domain (LTC_INVERT_DOMAIN_AUTO, _TEXTURE or _VERTEX)";
     else if (c->supersample < 1 || c->supersample > 16)
         bad = "supersample (1..16)";
     else if (c->shadows > 1)
@@ -100,15 +103,6 @@ uint32_t ltc_invert_total_steps(const ltc_invert_config *cfg)
 static int finite_rgb(const float *p)
 {
     return p[0] - p[0] == 0.0f && p[1] - p[1] == 0.0f && p[2] - p[2] == 0.0f;
-}
-
-/* splitmix64 */
-static uint64_t mix64(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
 }
 
 static float clampf(float x, float lo, float hi) { return x < lo ? lo : x > hi ? hi : x; }
@@ -220,6 +214,31 @@ static void mark_points(const ltc_gbuffer *gb, uint8_t *flag)
             flag[gb->pixel[p]] = 1;
 }
 
+/* the material's domain, its values per channel and the vertex domain's room for smoothness pairs */
+static ltc_status resolve_domain(const ltc_invert_config *cfg, const ltc_mesh *mesh, ltc_invert_plan *plan,
+                                 ltc_error *err)
+{
+    uint64_t pairs;
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE && !mesh->uvs)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert: the mesh has no texture coordinates (TEXCOORD_0), so its material cannot be "
+                             "recovered as textures (the vertex domain can: LTC_INVERT_DOMAIN_VERTEX or _AUTO)");
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE || (cfg->domain == LTC_INVERT_DOMAIN_AUTO && mesh->uvs)) {
+        plan->domain = LTC_INVERT_DOMAIN_TEXTURE;
+        plan->texel_count = cfg->tex_res * cfg->tex_res;
+        plan->pair_capacity = 0;
+        return LTC_OK;
+    }
+    pairs = 3u * (uint64_t)(mesh->index_count / 3u) + mesh->vertex_count;
+    if (mesh->vertex_count == 0 || pairs > UINT32_MAX / 2u)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: %u vertices are out of the vertex domain's range",
+                             (unsigned)mesh->vertex_count);
+    plan->domain = LTC_INVERT_DOMAIN_VERTEX;
+    plan->texel_count = mesh->vertex_count;
+    plan->pair_capacity = (uint32_t)pairs;
+    return LTC_OK;
+}
+
 ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
                                    uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
                                    const ltc_port *port, ltc_arena *scratch, ltc_error *err)
@@ -238,10 +257,10 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
     if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = check_views(views, view_count, err)) != LTC_OK ||
         (st = check_light(light, err)) != LTC_OK)
         return st;
-    if (!scene->mesh || !scene->mesh->uvs)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
-                             "invert: the mesh has no texture coordinates (TEXCOORD_0): the material is recovered as "
-                             "textures in its UV space");
+    if (!scene->mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: the scene has no mesh");
+    if ((st = resolve_domain(cfg, scene->mesh, plan, err)) != LTC_OK)
+        return st;
     w = views[0].camera->width;
     h = views[0].camera->height;
     mark = ltc_arena_save(scratch);
@@ -356,6 +375,8 @@ static size_t scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_config
     light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* right-hand sides */
     light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* gradients */
     (void)T;
+    if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) /* the vertices sorted by position (the welded pairs) */
+        init = init > (size_t)plan->texel_count * sizeof(uint32_t) ? init : (size_t)plan->texel_count * sizeof(uint32_t);
     return init > light ? init : light;
 }
 
@@ -363,7 +384,7 @@ static int layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert
 {
     int n = 0, k;
     size_t P = plan->point_count, B = plan->background_count, T = plan->light_triangles, V = plan->light_vertices;
-    size_t X = (size_t)cfg->tex_res * cfg->tex_res;
+    size_t X = plan->texel_count;
 #define SLOT(p, c, z)                                                                                               \
     do {                                                                                                            \
         s[n].ptr = (void **)(p);                                                                                    \
@@ -408,6 +429,8 @@ static int layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert
         SLOT(&d->hess[k], X, sizeof(float));
     }
     SLOT(&d->rough0, X, sizeof(float));
+    if (plan->domain == LTC_INVERT_DOMAIN_VERTEX)
+        SLOT(&d->pairs, (size_t)plan->pair_capacity * 2u, sizeof(uint32_t));
     SLOT(&d->texel_seen, X, sizeof(float));
     SLOT(&d->point_grad, P * LTC_INVERT_CHANNELS, sizeof(float));
     SLOT(&d->point_hess, P * LTC_INVERT_CHANNELS, sizeof(float));
@@ -737,6 +760,89 @@ static ltc_status pass_run(ltc_invert *inv, pass_job *job, size_t count, ltc_tas
 /* ---- init --------------------------------------------------------------------------------------------- */
 
 /* the light's edges (each shared edge once: from the triangle that lists it as (a, b) with a < b) */
+/* the vertex domain's footprint of a point: its triangle's vertices and barycentric weights (the fourth entry
+ * repeats the first with weight 0) */
+static void vertex_footprint(const ltc_mesh *mesh, uint32_t tri, float b1, float b2, uint32_t texel[4],
+                             float weight[4])
+{
+    int c;
+    for (c = 0; c < 3; c++)
+        texel[c] = mesh->indices[3u * (size_t)tri + (unsigned)c];
+    texel[3] = texel[0];
+    weight[0] = 1.0f - b1 - b2;
+    weight[1] = b1;
+    weight[2] = b2;
+    weight[3] = 0.0f;
+}
+
+/* vertex order by position (x, then y, then z), ties by index: a total order, so the sort is deterministic */
+static int vertex_before(const float *pos, uint32_t a, uint32_t b)
+{
+    const float *p = pos + 3u * (size_t)a, *q = pos + 3u * (size_t)b;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (p[k] != q[k])
+            return p[k] < q[k];
+    return a < b;
+}
+
+static void sift_down(const float *pos, uint32_t *o, size_t root, size_t n)
+{
+    for (;;) {
+        size_t child = 2u * root + 1u;
+        uint32_t t;
+        if (child >= n)
+            return;
+        if (child + 1u < n && vertex_before(pos, o[child], o[child + 1u]))
+            child++;
+        if (!vertex_before(pos, o[root], o[child]))
+            return;
+        t = o[root], o[root] = o[child], o[child] = t;
+        root = child;
+    }
+}
+
+/* The vertex domain's smoothness pairs: each triangle's three edges (an edge two triangles share counts twice,
+ * a degenerate one not at all) and, for vertices at the same position (a seam or a split normal), a chain
+ * through them, so the regulariser joins what the mesh's topology splits. `order` is scratch of one index per
+ * vertex (heapsorted by position). */
+static uint32_t vertex_pairs(const ltc_mesh *mesh, uint32_t *pairs, uint32_t *order)
+{
+    const uint32_t V = mesh->vertex_count, T = mesh->index_count / 3u;
+    uint32_t n = 0, t, i;
+    size_t k;
+    for (t = 0; t < T; t++) {
+        const uint32_t *v = mesh->indices + 3u * (size_t)t;
+        int c;
+        for (c = 0; c < 3; c++) {
+            uint32_t a = v[c], b = v[(c + 1) % 3];
+            if (a == b)
+                continue;
+            pairs[2u * n] = a < b ? a : b;
+            pairs[2u * n + 1u] = a < b ? b : a;
+            n++;
+        }
+    }
+    for (i = 0; i < V; i++)
+        order[i] = i;
+    for (k = V / 2u; k-- > 0;)
+        sift_down(mesh->positions, order, k, V);
+    for (k = V; k-- > 1;) {
+        uint32_t x = order[0];
+        order[0] = order[k], order[k] = x;
+        sift_down(mesh->positions, order, 0, k);
+    }
+    for (i = 1; i < V; i++) {
+        const float *p = mesh->positions + 3u * (size_t)order[i - 1u], *q = mesh->positions + 3u * (size_t)order[i];
+        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+            pairs[2u * n] = order[i - 1u];
+            pairs[2u * n + 1u] = order[i];
+            n++;
+        }
+    }
+    return n;
+}
+
 static uint32_t light_edges(const ltc_light *light, uint32_t *edges)
 {
     uint32_t t, n = 0;
@@ -794,6 +900,14 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
         plan->light_vertices != light->vertex_count || plan->width != views[0].camera->width ||
         plan->height != views[0].camera->height)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views or another light");
+    {
+        ltc_invert_plan d;
+        memset(&d, 0, sizeof d);
+        if (!scene->mesh || (st = resolve_domain(cfg, scene->mesh, &d, err)) != LTC_OK)
+            return scene->mesh ? st : ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the scene has no mesh");
+        if (d.domain != plan->domain || d.texel_count != plan->texel_count || d.pair_capacity != plan->pair_capacity)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of another mesh or material domain");
+    }
     need = ltc_invert_bytes(plan, cfg, workers);
     if (ltc_arena_remaining(arena) < need)
         return ltc_error_set(err, LTC_ERR_NOMEM, "invert: the arena has %zu bytes free, %zu needed",
@@ -808,7 +922,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
     inv->light = light;
     w = plan->width;
     h = plan->height;
-    X = (size_t)cfg->tex_res * cfg->tex_res;
+    X = plan->texel_count;
     mark = ltc_arena_save(arena);
     /* the layout of ltc_invert_bytes, in its order */
     st = ltc_light_mesh_alloc(&inv->soup, plan->light_triangles, light->model, arena, err);
@@ -881,8 +995,12 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
             }
             inv->coverage[P] = cov;
             inv->point_view[P] = v;
-            ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_INVERT_WRAP_S, LTC_INVERT_WRAP_T, gb.uv[0][p], gb.uv[1][p],
-                                  inv->texel + 4u * P, inv->texel_weight + 4u * P);
+            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
+                ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_INVERT_WRAP_S, LTC_INVERT_WRAP_T, gb.uv[0][p],
+                                      gb.uv[1][p], inv->texel + 4u * P, inv->texel_weight + 4u * P);
+            else
+                vertex_footprint(scene->mesh, gb.triangle[p], gb.barycentric[0][p], gb.barycentric[1][p],
+                                 inv->texel + 4u * P, inv->texel_weight + 4u * P);
             ltc_camera_ray(cam, (float)(pix % w) + 0.5f, (float)(pix / w) + 0.5f, o, d);
             if (!background_weights(inv, d, inv->pt_bg_vertex + 3u * P, inv->pt_bg_weight + 3u * P)) {
                 memset(inv->pt_bg_vertex + 3u * P, 0, 3u * sizeof(uint32_t));
@@ -942,6 +1060,15 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
             m += inv->bg_target[3u * i + (size_t)k] > 0.0f ? (double)inv->bg_target[3u * i + (size_t)k] : 0.0;
         m = m / 3.0 + e;
         inv->bg_loss_weight[i] = (float)(1.0 / (m * m));
+    }
+    if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) {
+        uint32_t *order;
+        if ((st = ltc_arena_alloc_array(&inv->scratch, X, sizeof(uint32_t), 0, (void **)&order)) != LTC_OK) {
+            ltc_arena_rewind(arena, mark);
+            return prefix_error(err, st, "init", ~0u, "arena");
+        }
+        inv->pair_count = vertex_pairs(scene->mesh, inv->pairs, order);
+        ltc_arena_reset(&inv->scratch);
     }
     /* the initial material */
     for (i = 0; i < X; i++) {
@@ -1042,7 +1169,7 @@ static ltc_status light_step(ltc_invert *inv, ltc_error *err)
         uint64_t rng = inv->cfg.seed * 0x9E3779B97F4A7C15ull + inv->light_steps;
         memcpy(draw, inv->full_index, F * sizeof(uint32_t));
         for (r = 0; r < R; r++) {
-            size_t pick = r + (size_t)(mix64(&rng) % (uint64_t)(F - r));
+            size_t pick = r + (size_t)(ltc__splitmix64(&rng) % (uint64_t)(F - r));
             uint32_t tswap = draw[r];
             draw[r] = draw[pick];
             draw[pick] = tswap;
@@ -1228,38 +1355,43 @@ static void material_task(void *arg, size_t task, unsigned worker)
     j->status[task] = LTC_OK;
 }
 
+/* one smoothness pair's value, with its gradient and a stable diagonal (the row sums of the pair's |Hessian|)
+ * added to channel k */
+static double smooth_pair(ltc_invert *inv, int k, size_t i0, size_t i1, double ls)
+{
+    const double d = (double)inv->texels[k][i0] - (double)inv->texels[k][i1];
+    inv->grad[k][i0] += (float)(2.0 * ls * d);
+    inv->grad[k][i1] -= (float)(2.0 * ls * d);
+    inv->hess[k][i0] += (float)(4.0 * ls);
+    inv->hess[k][i1] += (float)(4.0 * ls);
+    return ls * d * d;
+}
+
 /* the regularisers of the texels: their value, and their gradient added to inv->grad */
 static double regularise(ltc_invert *inv)
 {
-    const uint32_t R = inv->cfg.tex_res;
-    const size_t X = (size_t)R * R, pairs = 2u * (size_t)R * (R - 1u);
-    const double ls = (double)inv->cfg.texture_smoothness / (double)pairs;
+    const size_t X = inv->plan.texel_count;
     double value = 0.0;
-    uint32_t y, x;
     size_t i;
     int k;
-    for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
-        float *a = inv->texels[k], *g = inv->grad[k], *hs = inv->hess[k];
-        for (y = 0; y < R; y++)
-            for (x = 0; x < R; x++) {
-                size_t i0 = (size_t)y * R + x;
-                if (x + 1 < R) {
-                    double d = (double)a[i0] - (double)a[i0 + 1];
-                    value += ls * d * d;
-                    g[i0] += (float)(2.0 * ls * d);
-                    g[i0 + 1] -= (float)(2.0 * ls * d);
-                    hs[i0] += (float)(4.0 * ls); /* row sums of the pair's |Hessian| (a stable diagonal) */
-                    hs[i0 + 1] += (float)(4.0 * ls);
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
+        const uint32_t R = inv->cfg.tex_res;
+        const double ls = (double)inv->cfg.texture_smoothness / (double)(2u * (size_t)R * (R - 1u));
+        uint32_t y, x;
+        for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+            for (y = 0; y < R; y++)
+                for (x = 0; x < R; x++) {
+                    size_t i0 = (size_t)y * R + x;
+                    if (x + 1 < R)
+                        value += smooth_pair(inv, k, i0, i0 + 1u, ls);
+                    if (y + 1 < R)
+                        value += smooth_pair(inv, k, i0, i0 + R, ls);
                 }
-                if (y + 1 < R) {
-                    double d = (double)a[i0] - (double)a[i0 + R];
-                    value += ls * d * d;
-                    g[i0] += (float)(2.0 * ls * d);
-                    g[i0 + R] -= (float)(2.0 * ls * d);
-                    hs[i0] += (float)(4.0 * ls);
-                    hs[i0 + R] += (float)(4.0 * ls);
-                }
-            }
+    } else if (inv->pair_count) {
+        const double ls = (double)inv->cfg.texture_smoothness / (double)inv->pair_count;
+        for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+            for (i = 0; i < inv->pair_count; i++)
+                value += smooth_pair(inv, k, inv->pairs[2u * i], inv->pairs[2u * i + 1u], ls);
     }
     for (i = 0; i < X; i++) {
         double dr = (double)inv->texels[3][i] - 0.5;
@@ -1275,7 +1407,7 @@ static double regularise(ltc_invert *inv)
  * coverage-1 points */
 static ltc_status evaluate(ltc_invert *inv, double *loss, double *data_loss, double *psnr, ltc_error *err)
 {
-    const size_t P = inv->plan.point_count, X = (size_t)inv->cfg.tex_res * inv->cfg.tex_res;
+    const size_t P = inv->plan.point_count, X = inv->plan.texel_count;
     const double invP = 1.0 / (double)P;
     pass_job job;
     double data = 0.0, sq = 0.0, reg;
@@ -1333,7 +1465,7 @@ ltc_status ltc_invert_evaluate(ltc_invert *inv, double *loss, ltc_error *err)
 
 static ltc_status material_step(ltc_invert *inv, ltc_error *err)
 {
-    const size_t X = (size_t)inv->cfg.tex_res * inv->cfg.tex_res;
+    const size_t X = inv->plan.texel_count;
     double loss, data, psnr, b1t, b2t;
     float delta = trust_delta(inv), lr;
     ltc_status st;
@@ -1420,7 +1552,7 @@ ltc_status ltc_invert_run(ltc_invert *inv, uint32_t until, ltc_invert_progress_f
         if (inv->light_steps == o) { /* an outer iteration starts: its light step, the trust region's centre */
             if ((st = light_step(inv, err)) != LTC_OK)
                 return st;
-            memcpy(inv->rough0, inv->texels[3], (size_t)inv->cfg.tex_res * inv->cfg.tex_res * sizeof(float));
+            memcpy(inv->rough0, inv->texels[3], (size_t)inv->plan.texel_count * sizeof(float));
         }
         if (!inv->tables_valid && (st = tables(inv, err)) != LTC_OK)
             return st;
@@ -1442,6 +1574,9 @@ ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc
     int k;
     if (!inv)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert textures: NULL");
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_TEXTURE)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert textures: the material is per vertex (ltc_invert_vertex_material)");
     if ((base_color && (base_color->width != R || base_color->height != R || base_color->channels < 3 || !base_color->data)) ||
         (metallic_roughness && (metallic_roughness->width != R || metallic_roughness->height != R ||
                                 metallic_roughness->channels < 3 || !metallic_roughness->data)))
@@ -1474,8 +1609,8 @@ ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 1u
-#define STATE_HEADER_U32 26u /* version + the counts and the configuration below */
+#define STATE_VERSION 2u
+#define STATE_HEADER_U32 28u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -1570,6 +1705,8 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     for (k = 0; k < 9; k++)
         memcpy(&w[16 + k], &f[k], 4);
     w[25] = c->optimizer;
+    w[26] = inv->plan.domain;
+    w[27] = inv->plan.texel_count;
     /* the seed follows as its own field */
 }
 
@@ -1578,7 +1715,7 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv)
     size_t X, V;
     if (!inv)
         return 0;
-    X = (size_t)inv->cfg.tex_res * inv->cfg.tex_res;
+    X = inv->plan.texel_count;
     V = inv->plan.light_vertices;
     return 8u + 4u * STATE_HEADER_U32 + 8u /* magic, header, seed */
            + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
@@ -1593,7 +1730,7 @@ ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, 
     int k;
     if (!inv || !out || size < n)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert state: NULL or a buffer under %zu bytes", n);
-    X = (size_t)inv->cfg.tex_res * inv->cfg.tex_res;
+    X = inv->plan.texel_count;
     memset(&c, 0, sizeof c);
     c.w = (unsigned char *)out;
     memcpy(c.w, STATE_MAGIC, 8);
@@ -1663,7 +1800,7 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
         light_steps < (step + inv->cfg.material_steps - 1u) / inv->cfg.material_steps)
         return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: inconsistent counters (step %u, light steps %u)",
                              (unsigned)step, (unsigned)light_steps);
-    X = (size_t)inv->cfg.tex_res * inv->cfg.tex_res;
+    X = inv->plan.texel_count;
     inv->step = step;
     inv->light_steps = light_steps;
     inv->material_given = (int)given;
@@ -1759,6 +1896,9 @@ ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color,
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: NULL");
     if (inv->step != 0 || inv->light_steps != 0)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: only before the first step");
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_TEXTURE)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert set material: the material is per vertex (ltc_invert_set_vertex_material)");
     if (base_color->width != R || base_color->height != R || base_color->channels < 3 || metallic_roughness->width != R ||
         metallic_roughness->height != R || metallic_roughness->channels < 3)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: the images must be %ux%u with 3 or 4 channels",
@@ -1783,48 +1923,134 @@ ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color,
     return LTC_OK;
 }
 
+/* a mesh that can hold the vertex domain's material */
+static ltc_status check_vertex_mesh(const ltc_invert *inv, const ltc_mesh *mesh, const char *what, ltc_error *err)
+{
+    if (!inv || !mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert %s: NULL", what);
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_VERTEX)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert %s: the material is textures (ltc_invert_textures)", what);
+    if (mesh->vertex_count != inv->plan.texel_count || !mesh->colors || !mesh->roughness_metallic)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert %s: the mesh must have %u vertices and per-vertex material arrays "
+                             "(ltc_mesh_add_vertex_material)",
+                             what, (unsigned)inv->plan.texel_count);
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_vertex_material(const ltc_invert *inv, ltc_mesh *mesh, ltc_error *err)
+{
+    ltc_status st = check_vertex_mesh(inv, mesh, "vertex material", err);
+    size_t i;
+    int k;
+    if (st != LTC_OK)
+        return st;
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        for (k = 0; k < 3; k++)
+            mesh->colors[4u * i + (size_t)k] = inv->texels[k][i];
+        mesh->colors[4u * i + 3u] = 1.0f;
+        mesh->roughness_metallic[2u * i] = inv->texels[3][i];
+        mesh->roughness_metallic[2u * i + 1u] = inv->texels[4][i];
+    }
+    for (i = 0; i < mesh->primitive_count; i++)
+        mesh->primitives[i].has_colors = mesh->primitives[i].has_roughness_metallic = 1u;
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_set_vertex_material(ltc_invert *inv, const ltc_mesh *mesh, ltc_error *err)
+{
+    ltc_status st = check_vertex_mesh(inv, mesh, "set vertex material", err);
+    size_t i;
+    int k;
+    if (st != LTC_OK)
+        return st;
+    if (inv->step != 0 || inv->light_steps != 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set vertex material: only before the first step");
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        const float *c = mesh->colors + 4u * i, *rm = mesh->roughness_metallic + 2u * i;
+        for (k = 0; k < 3; k++)
+            if (!(c[k] >= 0.0f && c[k] <= 1.0f))
+                return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set vertex material: vertex %zu's colour outside [0, 1]", i);
+        if (!(rm[0] >= 0.0f && rm[0] <= 1.0f) || !(rm[1] >= 0.0f && rm[1] <= 1.0f))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                                 "invert set vertex material: vertex %zu's roughness or metallic outside [0, 1]", i);
+    }
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        for (k = 0; k < 3; k++)
+            inv->texels[k][i] = mesh->colors[4u * i + (size_t)k];
+        inv->texels[3][i] = clampf(mesh->roughness_metallic[2u * i], LTC_INVERT_ROUGHNESS_MIN, 1.0f);
+        inv->texels[4][i] = mesh->roughness_metallic[2u * i + 1u];
+        inv->rough0[i] = inv->texels[3][i];
+    }
+    inv->material_given = 1;
+    return LTC_OK;
+}
+
 /* ---- comparing with a known material ------------------------------------------------------------------ */
 
 ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
                                        ltc_error *err)
 {
-    const uint32_t R = inv ? inv->cfg.tex_res : 0u;
     ltc_material def;
     const ltc_material *m;
-    uint32_t x, y;
+    size_t i, X;
     double sb = 0.0, sr = 0.0, sm = 0.0;
+    int vertex;
     if (!inv || !truth || !out)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert compare: NULL");
     memset(out, 0, sizeof *out);
+    X = inv->plan.texel_count;
+    vertex = inv->plan.domain == LTC_INVERT_DOMAIN_VERTEX;
+    if (vertex && truth->vertex_count != X)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert compare: the material is per vertex and the ground truth has %u vertices, not %u",
+                             (unsigned)truth->vertex_count, (unsigned)X);
     ltc_material_default(&def);
     m = truth->primitive_count && truth->primitives[0].material >= 0 &&
                 (uint32_t)truth->primitives[0].material < truth->material_count
             ? &truth->materials[truth->primitives[0].material]
             : &def;
-    for (y = 0; y < R; y++)
-        for (x = 0; x < R; x++) {
-            size_t i = (size_t)y * R + x;
-            float base[3], uv[2], r, mt, eb = 0.0f, er, em;
-            int k;
-            if (!(inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT))
-                continue;
-            uv[0] = ((float)x + 0.5f) / (float)R;
-            uv[1] = ((float)y + 0.5f) / (float)R;
-            ltc_material_sample(truth, m, uv, base, &r, &mt);
-            for (k = 0; k < 3; k++) {
-                float e = fabsf(inv->texels[k][i] - clampf(base[k], 0.0f, 1.0f));
-                eb = e > eb ? e : eb;
-            }
-            er = fabsf(inv->texels[3][i] - clampf(r, 0.0f, 1.0f));
-            em = fabsf(inv->texels[4][i] - clampf(mt, 0.0f, 1.0f));
-            out->texels++;
-            out->base_color_within += eb <= 0.03f;
-            out->roughness_within += er <= 0.08f;
-            out->metallic_within += em <= 0.1f;
-            sb += (double)eb;
-            sr += (double)er;
-            sm += (double)em;
+    for (i = 0; i < X; i++) {
+        float base[3], uv[2], r, mt, eb = 0.0f, er, em;
+        int k;
+        if (!(inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT))
+            continue;
+        if (!vertex) {
+            uv[0] = ((float)(i % inv->cfg.tex_res) + 0.5f) / (float)inv->cfg.tex_res;
+            uv[1] = ((float)(i / inv->cfg.tex_res) + 0.5f) / (float)inv->cfg.tex_res;
+        } else {
+            uv[0] = truth->uvs ? truth->uvs[2u * i] : 0.0f;
+            uv[1] = truth->uvs ? truth->uvs[2u * i + 1u] : 0.0f;
         }
+        if (!vertex || truth->uvs)
+            ltc_material_sample(truth, m, uv, base, &r, &mt);
+        else {
+            for (k = 0; k < 3; k++)
+                base[k] = m->base_color[k];
+            r = m->roughness;
+            mt = m->metallic;
+        }
+        if (vertex && truth->colors)
+            for (k = 0; k < 3; k++)
+                base[k] *= truth->colors[4u * i + (size_t)k];
+        if (vertex && truth->roughness_metallic) {
+            r *= truth->roughness_metallic[2u * i];
+            mt *= truth->roughness_metallic[2u * i + 1u];
+        }
+        for (k = 0; k < 3; k++) {
+            float e = fabsf(inv->texels[k][i] - clampf(base[k], 0.0f, 1.0f));
+            eb = e > eb ? e : eb;
+        }
+        er = fabsf(inv->texels[3][i] - clampf(r, 0.0f, 1.0f));
+        em = fabsf(inv->texels[4][i] - clampf(mt, 0.0f, 1.0f));
+        out->texels++;
+        out->base_color_within += eb <= 0.03f;
+        out->roughness_within += er <= 0.08f;
+        out->metallic_within += em <= 0.1f;
+        sb += (double)eb;
+        sr += (double)er;
+        sm += (double)em;
+    }
     if (out->texels) {
         out->base_color_mean = sb / out->texels;
         out->roughness_mean = sr / out->texels;

@@ -9,10 +9,7 @@
 
 uint64_t ltc__splitmix(uint64_t *s)
 {
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
+    return ltc__splitmix64(s);
 }
 
 double ltc__uniform(uint64_t *s)

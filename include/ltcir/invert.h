@@ -1,6 +1,6 @@
 /* ltcir/invert.h -- inverse rendering: recover a mesh's spatially varying glTF metallic-roughness material
- * (textures in its UV space) and the environment light (per-vertex RGB radiance of an indexed light,
- * ltcir/light.h) from calibrated HDR photographs of it, under the forward model of ltcir/render.h (LTC
+ * (textures in its UV space, or one value per vertex for a mesh without uvs) and the environment light
+ * (per-vertex RGB radiance of an indexed light, ltcir/light.h) from calibrated HDR photographs of it, under the forward model of ltcir/render.h (LTC
  * shading, optional self-shadowing, A = coverage compositing).
  *
  * The data. Every view's G-buffer (ltcir/scene.h) splits its pixels into object points (coverage > 0: the
@@ -16,6 +16,7 @@
  *   + background_weight x mean over background pixels of  w_p |L(d_p) - y_p|^2
  *   + light_smoothness x sum over light edges (L_i - L_j)^2 / (s^2 x edges)
  *   + texture_smoothness x mean over texel neighbours of (a_i - a_j)^2 for every material channel
+ *     (per vertex: over the mesh's edges and its vertices at the same position)
  *   + metallic_prior x mean metallic + roughness_prior x mean (roughness - 0.5)^2,
  * a relative L2 loss on HDR radiance: w_p = 1 / (mean_c y_p + eps)^2 with eps = loss_epsilon x the mean target
  * of the object points (so a bright sun and a dark floor pixel weigh alike, and the loss does not depend on
@@ -91,6 +92,16 @@ extern "C" {
 /* the largest change of a texel value in one Gauss-Newton step */
 #define LTC_INVERT_MAX_STEP 0.1
 
+/* Where the material lives. In the vertex domain a "texel" below is a vertex of the mesh: its values are
+ * interpolated barycentrically over each triangle (the G-buffer's ltc_mesh.colors / roughness_metallic, glTF
+ * COLOR_0 and ltcir's _ROUGHNESS / _METALLIC), and its footprint on a point is the point's three barycentric
+ * weights. */
+typedef enum ltc_invert_domain {
+    LTC_INVERT_DOMAIN_AUTO = 0,    /* textures when the mesh has uvs, else per vertex (the default) */
+    LTC_INVERT_DOMAIN_TEXTURE = 1, /* tex_res x tex_res texels in the mesh's uv space (the mesh needs uvs) */
+    LTC_INVERT_DOMAIN_VERTEX = 2   /* one value per mesh vertex (tex_res is not used) */
+} ltc_invert_domain;
+
 /* How the material steps move the texels. */
 typedef enum ltc_invert_optimizer {
     LTC_INVERT_GAUSS_NEWTON = 0, /* damped Gauss-Newton on the lumped diagonal of J^T W J (the default) */
@@ -99,6 +110,7 @@ typedef enum ltc_invert_optimizer {
 
 typedef struct ltc_invert_config {
     uint32_t tex_res;          /* texture width = height, 4..4096 (default 128) */
+    unsigned domain;           /* ltc_invert_domain (default LTC_INVERT_DOMAIN_AUTO) */
     unsigned supersample;      /* coverage rays per pixel axis, 1..16 (default 4) */
     unsigned shadows;          /* 1: visibility of each light triangle from each point (default 1) */
     unsigned shadow_rays;      /* 1..64 (default 2) */
@@ -138,6 +150,10 @@ typedef struct ltc_invert_plan {
     uint32_t masked_pixels;      /* pixels left out for a NaN / Inf in their RGB */
     uint32_t empty_views;        /* views that see no object point */
     uint32_t light_vertices, light_triangles;
+    uint32_t domain;             /* LTC_INVERT_DOMAIN_TEXTURE or LTC_INVERT_DOMAIN_VERTEX (AUTO resolved) */
+    uint32_t texel_count;        /* material values per channel: tex_res^2 texels or the mesh's vertices */
+    uint32_t pair_capacity;      /* vertex domain: room for the smoothness pairs (3 per mesh triangle + one per
+                                    vertex); 0 for textures */
     size_t locator_bytes;        /* of the light's locator (it depends on the geometry) */
     size_t visibility_bytes;     /* the visibility table (0 with shadows off) */
 } ltc_invert_plan;
@@ -147,7 +163,7 @@ typedef struct ltc_invert_plan {
 size_t ltc_invert_plan_bytes(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers);
 /* Count the points and pixels: one G-buffer per view. All views must have the same size. The light gives the
  * topology (its radiance is not read). LTC_ERR_INVALID_ARG for a bad configuration or view (its index named: a
- * NULL or mismatched image, an invalid camera), a mesh without uvs, an invalid light (ltc_light_validate
+ * NULL or mismatched image, an invalid camera), the texture domain for a mesh without uvs, an invalid light (ltc_light_validate
  * without the radiance), no object point in any view; LTC_ERR_NOMEM. The scratch arena is rewound. */
 ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
                                    uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
@@ -182,8 +198,9 @@ typedef struct ltc_invert {
     /* object points */
     float *normal[3], *view[3];
     float *coverage, *target[3], *weight, *background[3];
-    uint32_t *texel;             /* 4 texel indices per point */
-    float *texel_weight;         /* 4 bilinear weights per point */
+    uint32_t *texel;             /* 4 texel indices per point (vertex domain: the triangle's 3 vertices, the
+                                    first again with weight 0) */
+    float *texel_weight;         /* 4 bilinear (barycentric) weights per point */
     uint32_t *point_view;        /* the view of each point */
     uint32_t *full_index;        /* the coverage-1 points, ascending */
     uint32_t *pt_bg_vertex;      /* 3 light vertices per point: its background (for coverage < 1) */
@@ -208,6 +225,8 @@ typedef struct ltc_invert {
     float *hess[LTC_INVERT_CHANNELS];     /* the lumped Gauss-Newton diagonal of the objective */
     float *rough0;               /* per texel roughness at this outer iteration's light step (the trust
                                     region's centre) */
+    uint32_t pair_count;         /* vertex domain: the smoothness pairs (vertex a, vertex b) */
+    uint32_t *pairs;
     float *texel_seen;           /* per texel sum of footprint weights */
     uint32_t texels_seen;        /* texels seen (LTC_INVERT_SEEN_WEIGHT) */
     float *point_grad;           /* LTC_INVERT_CHANNELS per point (the parallel part of a step) */
@@ -251,7 +270,8 @@ int ltc_invert_done(const ltc_invert *inv);
 
 /* The recovered material as images of tex_res x tex_res (allocated by the caller with ltc_image_alloc):
  * base colour RGB (linear, encoding LTC_IMAGE_LINEAR) and metallic-roughness as glTF stores it (R = 1, G =
- * roughness, B = metallic). Either may be NULL. */
+ * roughness, B = metallic). Either may be NULL. The texture domain only (LTC_ERR_INVALID_ARG for the vertex
+ * domain: ltc_invert_vertex_material). */
 ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc_image *metallic_roughness,
                                ltc_error *err);
 
@@ -263,16 +283,27 @@ ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc
 ltc_status ltc_invert_observed_map(const ltc_invert *inv, const ltc_image *fallback, ltc_image *map,
                                    uint32_t *observed, ltc_error *err);
 
+/* The vertex domain's material, written into a mesh with the inverted mesh's vertex count and per-vertex
+ * material arrays (ltc_mesh_add_vertex_material; e.g. a copy of the inverted mesh): colors = (base colour, 1),
+ * roughness_metallic = (roughness, metallic), and every primitive's has_colors / has_roughness_metallic set.
+ * Rendered with material factors of 1 and no textures it is what was fitted. LTC_ERR_INVALID_ARG for the texture
+ * domain or a mesh that does not match. */
+ltc_status ltc_invert_vertex_material(const ltc_invert *inv, ltc_mesh *mesh, ltc_error *err);
+/* Start the vertex domain from a given material: a mesh of the same vertex count with per-vertex material
+ * arrays (values in [0, 1]); otherwise as ltc_invert_set_material below. */
+ltc_status ltc_invert_set_vertex_material(ltc_invert *inv, const ltc_mesh *mesh, ltc_error *err);
+
 /* Start from a given material instead of the defaults (tex_res x tex_res images laid out as
  * ltc_invert_textures writes them: base colour linear RGB, metallic-roughness G and B; values in [0, 1]);
- * the first light step then uses the object points too. Only before the first step (LTC_ERR_INVALID_ARG). */
+ * the first light step then uses the object points too. Only before the first step, and in the texture domain
+ * (LTC_ERR_INVALID_ARG). */
 ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color, const ltc_image *metallic_roughness,
                                    ltc_error *err);
 
 /* The recovered material against a known one (a ground-truth mesh with the same uvs: its first primitive's
  * material, glTF factors x textures, base colour linear), over the texels the views see (LTC_INVERT_SEEN_WEIGHT),
- * sampled at the texel
- * centres: how many are within 0.03 (base colour, every channel), 0.08 (roughness) and 0.1 (metallic), and the
+ * sampled at the texel centres (vertex domain: a ground truth with the same vertices, sampled at each vertex's
+ * uv when it has uvs, times its per-vertex material when it has that; else LTC_ERR_INVALID_ARG): how many are within 0.03 (base colour, every channel), 0.08 (roughness) and 0.1 (metallic), and the
  * mean absolute errors (base colour: of the largest channel error). */
 typedef struct ltc_invert_material_error {
     uint32_t texels;

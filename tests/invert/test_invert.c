@@ -61,36 +61,16 @@ typedef struct fixture {
     void *raw;
 } fixture;
 
-/* a UV sphere of radius 1 with the tiled material as two TEX x TEX textures (linear data) */
+/* the library's UV sphere of radius 1 with the tiled material as two TEX x TEX textures (linear data) */
 static void make_sphere(fixture *fx, uint32_t rings, uint32_t segments)
 {
     ltc_mesh *m = &fx->mesh;
-    uint32_t i, j, nv = (rings + 1) * (segments + 1), ni = rings * segments * 6, k = 0;
     ltc_material *mat;
     ltc_error err;
-    CHECK(ltc_mesh_alloc(m, &fx->arena, nv, ni, 1, 1, 2, 1, 1, &err) == LTC_OK);
-    for (i = 0; i <= rings; i++)
-        for (j = 0; j <= segments; j++) {
-            double th = 3.141592653589793 * i / rings, ph = 6.283185307179586 * j / segments;
-            float *p = &m->positions[3 * (i * (segments + 1) + j)];
-            p[0] = (float)(sin(th) * cos(ph)), p[1] = (float)(sin(th) * sin(ph)), p[2] = (float)cos(th);
-            memcpy(&m->normals[3 * (i * (segments + 1) + j)], p, 3 * sizeof(float));
-            m->uvs[2 * (i * (segments + 1) + j)] = (float)j / segments;
-            m->uvs[2 * (i * (segments + 1) + j) + 1] = (float)i / rings;
-        }
-    for (i = 0; i < rings; i++)
-        for (j = 0; j < segments; j++) {
-            uint32_t a0 = i * (segments + 1) + j, a1 = a0 + 1, b0 = a0 + segments + 1, b1 = b0 + 1;
-            uint32_t t[6] = {a0, b0, a1, a1, b0, b1};
-            memcpy(&m->indices[k], t, sizeof t);
-            k += 6;
-        }
-    m->primitives[0].vertex_count = nv;
-    m->primitives[0].index_count = ni;
-    m->primitives[0].material = 0;
-    m->primitives[0].has_normals = m->primitives[0].has_uvs = 1;
+    uint32_t i;
+    int k;
+    CHECK_MSG(ltc_mesh_uv_sphere(m, rings, segments, 1.0f, 2, &fx->arena, &err) == LTC_OK, "%s", err.message);
     mat = &m->materials[0];
-    ltc_material_default(mat);
     mat->base_color_texture.image = 0;
     mat->metallic_roughness_texture.image = 1;
     mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
@@ -100,12 +80,11 @@ static void make_sphere(fixture *fx, uint32_t rings, uint32_t segments)
     for (i = 0; i < TEX * TEX; i++) {
         int t = tile_of(i);
         for (k = 0; k < 3; k++)
-            m->textures[0].data[3 * i + k] = tile_base[t][k];
+            m->textures[0].data[3 * i + (uint32_t)k] = tile_base[t][k];
         m->textures[1].data[3 * i] = 1.0f;
         m->textures[1].data[3 * i + 1] = tile_rough[t];
         m->textures[1].data[3 * i + 2] = tile_metal[t];
     }
-    ltc_mesh_update_bounds(m);
     CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
 }
 
@@ -493,6 +472,115 @@ static void test_resume(void)
     solve_free(&c);
 }
 
+static float clamp01f(float x) { return x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x; }
+
+/* the PSNR of frame `a` against the photograph `b` on the pixels the object covers fully ([0, 1] clamped) */
+static double object_psnr(const ltc_image *a, const ltc_image *b)
+{
+    double sq = 0.0;
+    size_t i, n = 0;
+    int k;
+    for (i = 0; i < (size_t)a->width * a->height; i++) {
+        if (!(b->data[4 * i + 3] >= 1.0f))
+            continue;
+        for (k = 0; k < 3; k++) {
+            double d = (double)clamp01f(a->data[4 * i + (size_t)k]) - (double)clamp01f(b->data[4 * i + (size_t)k]);
+            sq += d * d;
+        }
+        n++;
+    }
+    return sq > 0.0 ? 10.0 * log10(3.0 * (double)n / sq) : 99.0;
+}
+
+/* the vertex domain: one material value per vertex, smoothness pairs along the edges and across the seam and
+ * the poles; the recovered material, as the mesh's per-vertex attributes, renders what was optimised */
+static void test_vertex_domain(void)
+{
+    fixture *f = get_fixture();
+    const uint32_t rings = 24, segments = 48;
+    ltc_invert_config cfg;
+    ltc_invert_material_error me;
+    ltc_mesh fitted;
+    ltc_scene fs;
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_render_config rc;
+    ltc_image frame, tex;
+    ltc_arena fa;
+    ltc_error err;
+    solve s, t;
+    double psnr_sum = 0.0;
+    unsigned char *state;
+    size_t i;
+    unsigned v;
+    test_config(&cfg);
+    cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
+    cfg.texture_smoothness = 0.1f; /* the default: unsmoothed vertices over- and undershoot at the tiles' borders */
+    solve_init(&s, f, &cfg, NULL);
+    CHECK(s.plan.domain == LTC_INVERT_DOMAIN_VERTEX && s.plan.texel_count == f->mesh.vertex_count);
+    CHECK(s.plan.pair_capacity == f->mesh.index_count + f->mesh.vertex_count);
+    /* 3 edges per triangle, a pole's segments + 1 vertices in a chain of segments pairs, the seam's rings - 1 */
+    CHECK_MSG(s.inv.pair_count == 6u * segments * (rings - 1u) + 2u * segments + (rings - 1u), "%u pairs", s.inv.pair_count);
+    CHECK_MSG(ltc_invert_run(&s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_done(&s.inv));
+    CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
+    CHECK_MSG(s.inv.last.psnr > 30.0, "training PSNR %.2f dB", s.inv.last.psnr);
+    CHECK(ltc_invert_compare_material(&s.inv, &f->mesh, &me, &err) == LTC_OK);
+    if (getenv("LTC_TEST_VERBOSE"))
+        fprintf(stderr, "vertex domain: PSNR %.2f dB; %u vertices seen: base %u, roughness %u, metallic %u within\n",
+                s.inv.last.psnr, me.texels, me.base_color_within, me.roughness_within, me.metallic_within);
+    /* the tiles' borders run between vertex columns and rows, where a linear interpolation cannot follow them */
+    CHECK_MSG(me.texels > f->mesh.vertex_count / 2 && me.base_color_within >= 0.35 * me.texels &&
+                  me.roughness_within >= 0.8 * me.texels && me.metallic_within >= 0.7 * me.texels,
+              "of %u vertices: base %u, roughness %u, metallic %u within", me.texels, me.base_color_within,
+              me.roughness_within, me.metallic_within);
+    CHECK(ltc_image_alloc(&tex, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
+    CHECK(ltc_invert_textures(&s.inv, &tex, NULL, &err) == LTC_ERR_INVALID_ARG);
+    /* the recovered material on a copy of the mesh, rendered by the LTC renderer under the recovered light */
+    CHECK(ltc_mesh_uv_sphere(&fitted, rings, segments, 1.0f, 0, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_invert_vertex_material(&s.inv, &fitted, &err) == LTC_ERR_INVALID_ARG); /* no per-vertex arrays yet */
+    CHECK_MSG(ltc_mesh_add_vertex_material(&fitted, &f->arena, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_invert_vertex_material(&s.inv, &fitted, &err) == LTC_OK, "%s", err.message);
+    for (i = 0; i < f->mesh.vertex_count; i++)
+        CHECK(fitted.colors[4 * i + 1] == s.inv.texels[1][i] && fitted.roughness_metallic[2 * i + 1] == s.inv.texels[4][i]);
+    CHECK_MSG(ltc_mesh_validate(&fitted, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_scene_build(&fs, &fitted, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_light_mesh_alloc(&soup, s.light.triangle_count, s.light.model, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_light_to_mesh(&s.light, &soup, soup.triangle_count, &err) == LTC_OK);
+    CHECK(ltc_light_locator_build(&loc, &soup, &f->arena, &err) == LTC_OK);
+    ltc_render_config_init(&rc);
+    rc.shadows = 0;
+    CHECK(ltc_image_alloc(&frame, &f->arena, SIZE, SIZE, 4, &err) == LTC_OK);
+    CHECK(ltc_arena_split(&f->arena, ltc_render_frame_bytes(SIZE, SIZE, soup.triangle_count, 1, &rc), &fa) == LTC_OK);
+    for (v = 0; v < VIEWS; v++) {
+        ltc_arena_reset(&fa);
+        CHECK_MSG(ltc_render_frame(&fs, &f->cams[v], &f->mapper, ltc_simd_best(), &soup, &loc, &rc, NULL, &fa, &frame,
+                                   NULL, &err) == LTC_OK,
+                  "%s", err.message);
+        psnr_sum += object_psnr(&frame, &f->images[v]);
+    }
+    /* the frames' PSNR is of every fully covered pixel, the solver's of its points at the last material step
+     * (the final light step then lowers the loss further): a footprint that did not match the G-buffer's
+     * interpolation would render well below the model */
+    CHECK_MSG(psnr_sum / VIEWS > s.inv.last.psnr - 0.5, "rendered %.2f dB, the solver's model %.2f dB",
+              psnr_sum / VIEWS, s.inv.last.psnr);
+    /* a second inversion starts from it; a state of the texture domain is not one of the vertex domain */
+    solve_init(&t, f, &cfg, NULL);
+    CHECK_MSG(ltc_invert_set_vertex_material(&t.inv, &fitted, &err) == LTC_OK, "%s", err.message);
+    CHECK(t.inv.material_given && t.inv.texels[0][7] == s.inv.texels[0][7] && t.inv.texels[4][9] == s.inv.texels[4][9]);
+    CHECK(ltc_invert_set_material(&t.inv, &tex, &tex, &err) == LTC_ERR_INVALID_ARG);
+    solve_free(&t);
+    test_config(&cfg);
+    solve_init(&t, f, &cfg, NULL);
+    CHECK(ltc_invert_set_vertex_material(&t.inv, &fitted, &err) == LTC_ERR_INVALID_ARG);
+    state = (unsigned char *)malloc(ltc_invert_state_bytes(&t.inv));
+    CHECK(state && ltc_invert_state_save(&t.inv, state, ltc_invert_state_bytes(&t.inv), &err) == LTC_OK);
+    CHECK(ltc_invert_state_load(&s.inv, state, ltc_invert_state_bytes(&t.inv), &err) == LTC_ERR_FORMAT);
+    free(state);
+    solve_free(&t);
+    solve_free(&s);
+}
+
 /* mismatched sizes, no uvs, NaN pixels, cameras that see nothing, bad configuration */
 static void test_bad_input(void)
 {
@@ -555,14 +643,35 @@ static void test_bad_input(void)
     }
     CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
     CHECK_MSG(strstr(err.message, "no view sees the mesh") != NULL, "%s", err.message);
-    /* a mesh without uvs */
+    /* a mesh without uvs: refused in the texture domain, per vertex in the automatic one */
     no_uv = f->mesh;
     no_uv.uvs = NULL;
     no_uv.primitives = NULL;
     no_uv.primitive_count = 0;
     CHECK(ltc_scene_build(&sc, &no_uv, &f->arena, &err) == LTC_OK);
+    cfg.domain = LTC_INVERT_DOMAIN_TEXTURE;
     CHECK(ltc_invert_plan_compute(&plan, &sc, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
     CHECK_MSG(strstr(err.message, "texture coordinates") != NULL, "%s", err.message);
+    cfg.domain = LTC_INVERT_DOMAIN_AUTO;
+    CHECK_MSG(ltc_invert_plan_compute(&plan, &sc, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK, "%s",
+              err.message);
+    CHECK(plan.domain == LTC_INVERT_DOMAIN_VERTEX && plan.texel_count == no_uv.vertex_count);
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
+    CHECK(plan.domain == LTC_INVERT_DOMAIN_TEXTURE && plan.texel_count == TEX * TEX && plan.pair_capacity == 0);
+    cfg.domain = 3;
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "domain") != NULL, "%s", err.message);
+    test_config(&cfg);
+    /* a plan of the texture domain does not initialise the vertex domain */
+    {
+        ltc_invert inv;
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
+        cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
+        CHECK(ltc_invert_init(&inv, &plan, &f->scene, f->views, VIEWS, &light, &f->mapper, ltc_simd_best(), &cfg, NULL,
+                              &scratch, &err) == LTC_ERR_INVALID_ARG);
+        CHECK_MSG(strstr(err.message, "domain") != NULL, "%s", err.message);
+        test_config(&cfg);
+    }
     /* configuration */
     cfg.tex_res = 2;
     CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
@@ -587,4 +696,5 @@ static void test_bad_input(void)
 }
 
 LTC_TEST_MAIN({"recovers", test_recovers}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
-              {"workers", test_workers}, {"resume", test_resume}, {"bad_input", test_bad_input})
+              {"workers", test_workers}, {"resume", test_resume}, {"vertex_domain", test_vertex_domain},
+              {"bad_input", test_bad_input})

@@ -15,7 +15,7 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
-      foreach(c run resume errors)
+      foreach(c run vertex resume errors)
         add_test(NAME tools.invert_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/invert_check.sh ${c}
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/invert-${c})
         set_tests_properties(tools.invert_${c} PROPERTIES LABELS tools TIMEOUT 600)

@@ -3,8 +3,10 @@
 # sphere_tiles frames in tests/data (its 8 test views stand in for training photographs; small settings).
 #   run:     every output is written (result.glb readable by the glTF plugin, env.exr, textures, report.json,
 #            contact.png, checkpoint.bin), the arena is exact, --truth reports, relight renders every frame
+#   vertex:  --material vertex (what a mesh without uvs gets): result.glb carries per-vertex COLOR_0 / _ROUGHNESS /
+#            _METALLIC and no textures, the two stages hand the material over, relight renders it
 #   resume:  --stop-after then --resume gives the uninterrupted run's result.glb and env.exr byte for byte
-#   errors:  a dry run writes nothing; a mesh without uvs, a missing frame, a frame of another size, a corrupt
+#   errors:  a dry run writes nothing; textures on a mesh without uvs, a missing frame, a frame of another size, a corrupt
 #            checkpoint and bad options fail with a message naming the problem
 set -u
 case_name=$1 ltcir=$2 data=$3 work=$4
@@ -33,6 +35,27 @@ run)
     --light-level 2 --shadows off --supersample 1 --quiet > /dev/null 2> "$work/relight.err" || fail "relight: $(cat "$work/relight.err")"
   for i in 0 7; do [ -s "$work/relit/relight/r_00$i.exr" ] || fail "no relight/r_00$i.exr"; done
   ;;
+vertex)
+  inv --out "$work/out" --material vertex --light-budget 40 --truth "$D/gt.glb" > "$work/inv.txt" 2> "$work/inv.err" \
+    || fail "invert: $(cat "$work/inv.err")"
+  for f in result.glb env.exr env.png report.json contact.png checkpoint.bin; do [ -s "$work/out/$f" ] || fail "no $f"; done
+  [ ! -e "$work/out/base_color.png" ] || fail "textures written in the vertex domain"
+  grep -q "^unknowns: .*material per mesh vertex" "$work/inv.txt" || fail "no vertex unknowns: $(cat "$work/inv.txt")"
+  grep -q "^stage 2: " "$work/inv.txt" || fail "no second stage"
+  grep -q "^material vs .* seen vertices: base colour within 0.03" "$work/inv.txt" || fail "no material comparison"
+  grep -q '"material": "vertex"' "$work/out/report.json" || fail "report.json lacks the domain"
+  a=$(awk '$1 == "arena_bytes" { print $2 }' "$work/inv.txt" | tail -1); p=$(awk '$1 == "arena_peak" { print $2 }' "$work/inv.txt")
+  [ -n "$a" ] && [ "$a" = "$p" ] || fail "arena bytes $a, peak $p"
+  "$ltcir" info "$work/out/result.glb" > "$work/info.txt" || fail "result.glb does not load"
+  grep -q "^textures 0" "$work/info.txt" && grep -q "^has_colors 1" "$work/info.txt" &&
+    grep -q "^has_roughness_metallic 1" "$work/info.txt" || fail "result.glb: $(cat "$work/info.txt")"
+  # the per-vertex object under its recovered light, from the photographs' cameras, scores what the solver fitted
+  "$ltcir" relight "$work/out" --env "$work/out/env.exr" --cameras "$D/transforms_test.json" --out "$work/relit" \
+    --light-level 3 --shadows off --supersample 1 --quiet > /dev/null 2> "$work/relight.err" || fail "relight: $(cat "$work/relight.err")"
+  "$ltcir" eval --pred "$work/relit" --ref "$D/transforms_test.json" > "$work/eval.txt" || fail "eval failed"
+  psnr=$(tail -1 "$work/eval.txt" | awk '{print $2}'); fit=$(awk '$1 == "final_psnr" { print $2 }' "$work/inv.txt")
+  awk -v p="$psnr" -v f="$fit" 'BEGIN { exit !(p > f - 1) }' || fail "rendered at $psnr dB, the solver fitted $fit dB"
+  ;;
 resume)
   inv --out "$work/a" > /dev/null 2>&1 || fail "the uninterrupted run failed"
   inv --out "$work/b" --stop-after 3 --checkpoint-every 2 > "$work/b1.txt" 2>&1 || fail "--stop-after: $(cat "$work/b1.txt")"
@@ -46,12 +69,15 @@ errors)
   inv --out "$work/dry" --dry-run > "$work/dry.txt" 2>&1 || fail "dry run failed: $(cat "$work/dry.txt")"
   grep -q "^arena_bytes [0-9]" "$work/dry.txt" || fail "dry run printed no arena bytes"
   [ ! -e "$work/dry" ] || fail "the dry run wrote $work/dry"
-  # a mesh without uvs (Khronos' Box has normals only)
+  # textures asked of a mesh without uvs (Khronos' Box has normals only); an unknown domain
   nouv="$data/gltf/Box/glTF-Binary/Box.glb"
   [ -f "$nouv" ] || fail "missing test input: $nouv"
-  "$ltcir" invert --mesh "$nouv" --data "$D/transforms_test.json" --out "$work/nouv" --quiet > /dev/null \
-    2> "$work/nouv.err" && fail "a mesh without uvs was accepted"
+  "$ltcir" invert --mesh "$nouv" --material texture --data "$D/transforms_test.json" --out "$work/nouv" --quiet \
+    > /dev/null 2> "$work/nouv.err" && fail "textures on a mesh without uvs were accepted"
   grep -q "texture coordinates" "$work/nouv.err" || fail "no uvs: $(cat "$work/nouv.err")"
+  "$ltcir" invert --mesh "$D/mesh.glb" --material uv --data "$D/transforms_test.json" --out "$work/o0" --quiet \
+    > /dev/null 2> "$work/dom.err" && fail "--material uv was accepted"
+  grep -q "expected auto, texture or vertex" "$work/dom.err" || fail "--material uv: $(cat "$work/dom.err")"
   # a missing frame
   mkdir -p "$work/ds/test" && cp "$D/transforms_test.json" "$work/ds/" && cp "$D"/test/r_00[0-6].exr "$work/ds/test/"
   "$ltcir" invert --mesh "$D/mesh.glb" --data "$work/ds/transforms_test.json" --out "$work/o1" --quiet > /dev/null \

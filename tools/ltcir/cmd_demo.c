@@ -439,9 +439,7 @@ static int demo_mission(const mission_opts *o)
     t_invert = tool_seconds() - t0;
     /* the recovered object: novel views under the recovered light, relit views under the new map */
     t0 = tool_seconds();
-    if (ltc_image_alloc(&base, &ta.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-        ltc_image_alloc(&mr, &ta.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-        ltc_invert_textures(&inv, &base, &mr, &err) != LTC_OK || ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
+    if (ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &ta.arena, &err) != LTC_OK ||
@@ -454,10 +452,10 @@ static int demo_mission(const mission_opts *o)
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
     }
-    if (invert_textured_mesh(&mesh, &base, &mr, &ta.arena, &rec_mesh)) {
-        fprintf(stderr, PROG ": the recovered object: out of memory\n");
+    if (invert_recovered_mesh(&inv, &mesh, 0, &ta.arena, &rec_mesh))
         goto out;
-    }
+    base = rec_mesh.textures[0]; /* the demo's sphere has uvs: the texture domain */
+    mr = rec_mesh.textures[1];
     if (ltc_scene_build(&rec_scene, &rec_mesh, &ta.arena, &err) != LTC_OK) {
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
@@ -504,7 +502,7 @@ static int demo_mission(const mission_opts *o)
         a.image = env_rec;
         snprintf(path, sizeof path, "%s/env.exr", o->out_dir);
         if (tool_write_frame(PROG, &reg, o->out_dir, "demo", &renders[n_test]) ||
-            invert_write_result_glb(o->out_dir, &mesh, &base, &mr, &ta.arena) ||
+            invert_write_result_glb(o->out_dir, &inv, &mesh, &ta.arena) ||
             ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
             if (err.message[0])
                 fprintf(stderr, PROG ": %s\n", err.message);

@@ -1,9 +1,10 @@
-/* ltcir invert -- recover a mesh's material (textures) and the environment light from a dataset's photographs
- * (ltcir/invert.h); ltcir relight -- render the recovered object under another light (ltcir render on
- * DIR/result.glb).
+/* ltcir invert -- recover a mesh's material (textures, or per vertex) and the environment light from a dataset's
+ * photographs (ltcir/invert.h); ltcir relight -- render the recovered object under another light (ltcir render
+ * on DIR/result.glb).
  *
- * Outputs in --out: result.glb (the mesh with the recovered base-colour and metallic-roughness textures),
- * base_color.png / metallic_roughness.png (the textures), env.exr + env.png (the recovered light,
+ * Outputs in --out: result.glb (the mesh with the recovered base-colour and metallic-roughness textures, or with
+ * per-vertex COLOR_0 / _ROUGHNESS / _METALLIC), base_color.png / metallic_roughness.png (the textures; not in
+ * the vertex domain), env.exr + env.png (the recovered light,
  * equirectangular), report.json (settings, plan, memory, the loss / PSNR curve with times), checkpoint.bin
  * (the solver's state, written atomically every --checkpoint-every steps, at the end and on SIGINT) and
  * contact.png (per training view: photograph | the recovered model rendered | error heat map). */
@@ -148,8 +149,12 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
 }
 
 /* the recovered object, for rendering and for result.glb (commands.h) */
-int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_image *mr, ltc_arena *arena,
-                         ltc_mesh *out)
+/* `in` with one material made of the recovered textures on every primitive (texture 0 `base`, 1 `mr`, as
+ * ltc_invert_textures writes them, wrapped as the inversion's texels; glTF's default material otherwise), its
+ * geometry shared and any per-vertex material it carried dropped: the material, the two image headers (the
+ * texels stay base's and mr's) and the primitives from `arena`. 0, or 1 when the arena is full (no message). */
+static int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_image *mr, ltc_arena *arena,
+                                ltc_mesh *out)
 {
     ltc_material *mat;
     ltc_image *tex;
@@ -170,6 +175,7 @@ int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_im
     for (k = 0; k < in->primitive_count; k++) {
         prims[k] = in->primitives[k];
         prims[k].material = 0;
+        prims[k].has_colors = prims[k].has_roughness_metallic = 0;
     }
     *out = *in;
     out->primitives = prims;
@@ -177,32 +183,93 @@ int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_im
     out->material_count = 1;
     out->textures = tex;
     out->texture_count = 2;
+    out->colors = NULL;
+    out->roughness_metallic = NULL;
     return 0;
 }
 
 /* result.glb: the input mesh with one material of the two recovered textures on every primitive (glTF's base colour
  * texture is sRGB-encoded: a converted copy) */
-int invert_write_result_glb(const char *dir, const ltc_mesh *in, const ltc_image *base_lin, const ltc_image *mr,
-                            ltc_arena *arena)
+int invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, int srgb, ltc_arena *arena, ltc_mesh *out)
+{
+    ltc_error err;
+    ltc_error_clear(&err);
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
+        ltc_image base, mr;
+        size_t i;
+        if (ltc_image_alloc(&base, arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
+            ltc_image_alloc(&mr, arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
+            ltc_invert_textures(inv, &base, &mr, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the recovered textures: %s\n", err.message);
+            return 1;
+        }
+        if (srgb) {
+            for (i = 0; i < 3u * (size_t)base.width * base.height; i++)
+                base.data[i] = ltc_linear_to_srgb(base.data[i]);
+            base.encoding = LTC_IMAGE_SRGB;
+        }
+        if (invert_textured_mesh(in, &base, &mr, arena, out)) {
+            fprintf(stderr, PROG ": the recovered object: out of memory\n");
+            return 1;
+        }
+    } else {
+        ltc_material *mat;
+        ltc_primitive *prims;
+        uint32_t k;
+        if (ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat) != LTC_OK ||
+            ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
+                                  (void **)&prims) != LTC_OK) {
+            fprintf(stderr, PROG ": the recovered object: out of memory\n");
+            return 1;
+        }
+        ltc_material_default(mat); /* factors of 1: the per-vertex values are the material */
+        for (k = 0; k < in->primitive_count; k++) {
+            prims[k] = in->primitives[k];
+            prims[k].material = 0;
+        }
+        *out = *in;
+        out->primitives = prims;
+        out->materials = mat;
+        out->material_count = 1;
+        out->textures = NULL;
+        out->texture_count = 0;
+        out->colors = NULL; /* whatever the input carried is replaced */
+        out->roughness_metallic = NULL;
+        if (ltc_mesh_add_vertex_material(out, arena, &err) != LTC_OK ||
+            ltc_invert_vertex_material(inv, out, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the recovered vertex material: %s\n", err.message);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+int invert_start_from(ltc_invert *inv, const ltc_mesh *rec)
+{
+    ltc_error err;
+    ltc_status st;
+    ltc_error_clear(&err);
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE)
+        st = rec->texture_count >= 2u ? ltc_invert_set_material(inv, &rec->textures[0], &rec->textures[1], &err)
+                                      : ltc_error_set(&err, LTC_ERR_INVALID_ARG, "no recovered textures");
+    else
+        st = ltc_invert_set_vertex_material(inv, rec, &err);
+    if (st != LTC_OK) {
+        fprintf(stderr, PROG ": the starting material: %s\n", err.message);
+        return 1;
+    }
+    return 0;
+}
+
+int invert_write_result_glb(const char *dir, const ltc_invert *inv, const ltc_mesh *in, ltc_arena *arena)
 {
     char path[4096];
     ltc_mesh m;
-    ltc_image srgb;
     ltc_writer w;
     ltc_error err;
-    size_t i, n = (size_t)base_lin->width * base_lin->height;
     ltc_error_clear(&err);
-    if (ltc_image_alloc(&srgb, arena, base_lin->width, base_lin->height, 3, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": result.glb: out of memory\n");
+    if (invert_recovered_mesh(inv, in, 1, arena, &m))
         return 1;
-    }
-    for (i = 0; i < 3u * n; i++)
-        srgb.data[i] = ltc_linear_to_srgb(base_lin->data[i]);
-    srgb.encoding = LTC_IMAGE_SRGB;
-    if (invert_textured_mesh(in, &srgb, mr, arena, &m)) {
-        fprintf(stderr, PROG ": result.glb: out of memory\n");
-        return 1;
-    }
     snprintf(m.materials[0].name, sizeof m.materials[0].name, "recovered");
     snprintf(path, sizeof path, "%s/result.glb", dir);
     if (ltc_file_writer_open(path, &w, &err) != LTC_OK || ltc_gltf_write_glb(&m, &w, &err) != LTC_OK) {
@@ -263,7 +330,7 @@ typedef struct stage_ctx {
 /* One inversion: plan, arena, init (from a material when given), --resume, the run with checkpoints (when
  * `checkpoints`). 0 done (or planned, with --dry-run), 1 failed (message printed), 130 interrupted. */
 static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, const ltc_invert_config *cfg,
-                     const ltc_image *base, const ltc_image *mr, int checkpoints, tool_arena *work, ltc_invert *inv,
+                     const ltc_mesh *start, int checkpoints, tool_arena *work, ltc_invert *inv,
                      ltc_invert_plan *plan, size_t *bytes, run_state *rs)
 {
     ltc_error err;
@@ -285,12 +352,18 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
            "%u views see nothing\n",
            name, *name ? " " : "", plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points,
            plan->background_count, plan->masked_pixels, plan->empty_views);
-    printf("unknowns: light %u vertices x RGB (%u triangles); material %ux%u texels x 5 (base colour, roughness, "
-           "metallic)\n",
-           plan->light_vertices, plan->light_triangles, cfg->tex_res, cfg->tex_res);
-    printf("solver: %u outer iterations x %u Adam steps, %u object rows per light step, shadows %s (%u rays), "
+    if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
+        printf("unknowns: light %u vertices x RGB (%u triangles); material %ux%u texels x 5 (base colour, roughness, "
+               "metallic)\n",
+               plan->light_vertices, plan->light_triangles, cfg->tex_res, cfg->tex_res);
+    else
+        printf("unknowns: light %u vertices x RGB (%u triangles); material per mesh vertex: %u vertices x 5 (base "
+               "colour, roughness, metallic)\n",
+               plan->light_vertices, plan->light_triangles, plan->texel_count);
+    printf("solver: %u outer iterations x %u %s steps, %u object rows per light step, shadows %s (%u rays), "
            "%u workers, SIMD %s\n",
-           cfg->outer_iterations, cfg->material_steps, cfg->light_rows < plan->full_points ? cfg->light_rows : plan->full_points,
+           cfg->outer_iterations, cfg->material_steps, cfg->optimizer == LTC_INVERT_ADAM ? "Adam" : "Gauss-Newton",
+           cfg->light_rows < plan->full_points ? cfg->light_rows : plan->full_points,
            cfg->shadows ? "on" : "off", cfg->shadow_rays, workers, ltc_simd_name(ltc_simd_best()));
     printf("arena_bytes %zu (visibility %zu)\nplan_arena_bytes %zu\n", *bytes, plan->visibility_bytes, plan_bytes);
     if (x->dry)
@@ -303,11 +376,12 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
         return 1;
     t0 = tool_seconds();
     if (ltc_invert_init(inv, plan, x->scene, x->views, x->nv, light, x->mapper, ltc_simd_best(), cfg, x->port, &work->arena,
-                        &err) != LTC_OK ||
-        (base && ltc_invert_set_material(inv, base, mr, &err) != LTC_OK)) {
+                        &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s\n", err.message);
         return 1;
     }
+    if (start && invert_start_from(inv, start))
+        return 1;
     printf("init_seconds %.3g (G-buffers, visibility, footprints)\n", tool_seconds() - t0);
     if (checkpoints && x->resume) {
         int r = load_checkpoint(inv, x->out_dir);
@@ -366,7 +440,7 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
-    const char *optimizer_s = "gn";
+    const char *optimizer_s = "gn", *domain_s = "auto";
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
@@ -410,7 +484,7 @@ int cmd_invert(int argc, char **argv)
     mprior = cfg.metallic_prior;
     tool_opt opts[] = {
         TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
-                    "the mesh (its geometry and uvs; any material is ignored)"),
+                    "the mesh (its geometry and uvs, if any; any material is ignored)"),
         TOOL_OPTION("--data", "transforms.json", TOOL_OPT_STRING, &data_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the photographs: a NeRF-style dataset of RGBA float EXR frames"),
         TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
@@ -422,6 +496,9 @@ int cmd_invert(int argc, char **argv)
         TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &budget, 0.0, 1048576.0, 0u, 0u, 0,
                     "two stages: invert on level L, refine the light's topology to K triangles where the first light "
                     "and the backgrounds have edges, invert again (0: the uniform level alone)"),
+        TOOL_STRING("--material", "auto|texture|vertex", &domain_s,
+                    "where the material lives: textures in the mesh's uv space, or per mesh vertex (auto: textures "
+                    "when the mesh has uvs)"),
         TOOL_UINT("--tex-res", "R", &tex_res, 4, 4096, "texture resolution R x R"),
         TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
         TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle)"),
@@ -449,10 +526,11 @@ int cmd_invert(int argc, char **argv)
         TOOL_FLAG("--quiet", &quiet, "no progress"),
     };
     tool_cmd c = TOOL_CMD(PROG,
-                          "Recover a mesh's glTF metallic-roughness material (textures in its UV space) and the "
-                          "environment light (a gradation light mesh) from calibrated HDR photographs: alternating "
-                          "non-negative least-squares light steps and Adam material steps on the LTC model. Writes "
-                          "result.glb, env.exr, the textures, report.json, checkpoint.bin and contact.png.",
+                          "Recover a mesh's glTF metallic-roughness material (textures in its UV space, or per vertex "
+                          "for a mesh without uvs) and the environment light (a gradation light mesh) from calibrated "
+                          "HDR photographs: alternating non-negative least-squares light steps and Gauss-Newton (or "
+                          "Adam) material steps on the LTC model. Writes result.glb, env.exr, the textures, "
+                          "report.json, checkpoint.bin and contact.png.",
                           opts);
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
@@ -472,6 +550,14 @@ int cmd_invert(int argc, char **argv)
         cfg.optimizer = LTC_INVERT_ADAM;
     else
         return tool_usage_error(&c, "--optimizer %s: expected gn or adam", optimizer_s);
+    if (!strcmp(domain_s, "auto"))
+        cfg.domain = LTC_INVERT_DOMAIN_AUTO;
+    else if (!strcmp(domain_s, "texture"))
+        cfg.domain = LTC_INVERT_DOMAIN_TEXTURE;
+    else if (!strcmp(domain_s, "vertex"))
+        cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
+    else
+        return tool_usage_error(&c, "--material %s: expected auto, texture or vertex", domain_s);
     cfg.damping = (float)damping;
     cfg.outer_iterations = (unsigned)outer;
     {
@@ -578,13 +664,14 @@ int cmd_invert(int argc, char **argv)
         ltc_invert_config c1 = cfg;
         ltc_light_refine_options ro;
         ltc_light_refine_stats rst;
-        ltc_image lmap, omap, base1, mr1;
+        ltc_image lmap, omap;
+        ltc_mesh rec1;
         uint32_t vc, tc, seen;
         size_t bytes1;
         c1.outer_iterations = cfg.outer_iterations > 2u ? 2u : cfg.outer_iterations;
         printf("stage 1: level %lu, %u outer iterations x %u steps\n", level, c1.outer_iterations, c1.material_steps);
         rs.stage = 1;
-        rc = run_stage(&x, "stage 1", &light, &c1, NULL, NULL, 0, &work, &inv, &plan, &bytes1, &rs);
+        rc = run_stage(&x, "stage 1", &light, &c1, NULL, 0, &work, &inv, &plan, &bytes1, &rs);
         if (rc)
             goto out;
         if (dry) {
@@ -596,13 +683,14 @@ int cmd_invert(int argc, char **argv)
         ltc_light_refine_capacity((uint32_t)budget, &vc, &tc);
         if (ltc_image_alloc(&lmap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
             ltc_image_alloc(&omap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
-            ltc_image_alloc(&base1, &store.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_image_alloc(&mr1, &store.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
             ltc_light_alloc(&light2, vc, tc, light.model, &store.arena, &err) != LTC_OK ||
-            ltc_invert_textures(&inv, &base1, &mr1, &err) != LTC_OK ||
             ltc_light_to_equirect(&light, 4, &tp.port, &store.arena, &lmap, &err) != LTC_OK ||
             ltc_invert_observed_map(&inv, &lmap, &omap, &seen, &err) != LTC_OK) {
             fprintf(stderr, PROG ": stage 1's light: %s\n", err.message);
+            rc = 1;
+            goto out;
+        }
+        if (invert_recovered_mesh(&inv, &mesh.mesh, 0, &store.arena, &rec1)) {
             rc = 1;
             goto out;
         }
@@ -631,9 +719,9 @@ int cmd_invert(int argc, char **argv)
                cfg.outer_iterations, cfg.material_steps);
         final_light = &light2;
         rs.stage = 2;
-        rc = run_stage(&x, "stage 2", &light2, &cfg, &base1, &mr1, 1, &work, &inv, &plan, &bytes, &rs);
+        rc = run_stage(&x, "stage 2", &light2, &cfg, &rec1, 1, &work, &inv, &plan, &bytes, &rs);
     } else
-        rc = run_stage(&x, "", &light, &cfg, NULL, NULL, 1, &work, &inv, &plan, &bytes, &rs);
+        rc = run_stage(&x, "", &light, &cfg, NULL, 1, &work, &inv, &plan, &bytes, &rs);
     if (rc == 3) { /* --stop-after: the checkpoint is written, the outputs come with the last invocation */
         rc = 0;
         goto out;
@@ -657,16 +745,17 @@ int cmd_invert(int argc, char **argv)
             goto out;
         }
         have_truth = 1;
-        printf("material vs %s over %u seen texels: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
+        printf("material vs %s over %u seen %s: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
                "0.08 %.1f %% (%.4f), metallic within 0.1 %.1f %% (%.4f)\n",
-               truth_path, me.texels, 100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
+               truth_path, me.texels, plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices", 100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
                100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean,
                100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
     }
     {
         /* the outputs */
         tool_arena outa;
-        ltc_image base, mr, env;
+        ltc_image env;
+        ltc_mesh rec; /* the recovered object, base colour linear */
         tool_sheet sheet;
         ltc_render_config rcfg;
         ltc_light_mesh soup;
@@ -678,33 +767,34 @@ int cmd_invert(int argc, char **argv)
         memset(&sheet, 0, sizeof sheet);
         if (tool_arena_init(&outa, (size_t)1 << 28))
             goto out;
-        if (ltc_image_alloc(&base, &outa.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_image_alloc(&mr, &outa.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_invert_textures(&inv, &base, &mr, &err) != LTC_OK ||
-            ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
+        if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
             ltc_light_to_equirect(final_light, 4, &tp.port, &outa.arena, &env, &err) != LTC_OK) {
             fprintf(stderr, PROG ": outputs: %s\n", err.message);
             tool_arena_free(&outa);
             goto out;
         }
-        if (invert_write_result_glb(out_dir, &mesh.mesh, &base, &mr, &outa.arena) ||
+        if (invert_recovered_mesh(&inv, &mesh.mesh, 0, &outa.arena, &rec) ||
+            invert_write_result_glb(out_dir, &inv, &mesh.mesh, &outa.arena) ||
             write_image(&reg, out_dir, "env.exr", "exr", &env)) {
             tool_arena_free(&outa);
             goto out;
         }
         {
             ltc_image prev;
-            if (ltc_image_alloc(&prev, &outa.arena, base.width, base.height, 3, &err) != LTC_OK) {
-                tool_arena_free(&outa);
-                goto out;
-            }
-            for (i = 0; i < base.width * base.height * 3u; i++)
-                prev.data[i] = ltc_linear_to_srgb(base.data[i]);
-            prev.encoding = LTC_IMAGE_SRGB;
-            if (write_image(&reg, out_dir, "base_color.png", "png", &prev) ||
-                write_image(&reg, out_dir, "metallic_roughness.png", "png", &mr)) {
-                tool_arena_free(&outa);
-                goto out;
+            if (plan.domain == LTC_INVERT_DOMAIN_TEXTURE) { /* the textures' previews (the vertex domain has none) */
+                const ltc_image *base = &rec.textures[0];
+                if (ltc_image_alloc(&prev, &outa.arena, base->width, base->height, 3, &err) != LTC_OK) {
+                    tool_arena_free(&outa);
+                    goto out;
+                }
+                for (i = 0; i < base->width * base->height * 3u; i++)
+                    prev.data[i] = ltc_linear_to_srgb(base->data[i]);
+                prev.encoding = LTC_IMAGE_SRGB;
+                if (write_image(&reg, out_dir, "base_color.png", "png", &prev) ||
+                    write_image(&reg, out_dir, "metallic_roughness.png", "png", &rec.textures[1])) {
+                    tool_arena_free(&outa);
+                    goto out;
+                }
             }
             if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 3, &err) != LTC_OK ||
                 ltc_image_preview(&env, 1.0f, &prev, &err) != LTC_OK || write_image(&reg, out_dir, "env.png", "png", &prev)) {
@@ -727,17 +817,14 @@ int cmd_invert(int argc, char **argv)
             goto out;
         }
         {
-            /* the recovered material on the mesh, for rendering */
-            ltc_mesh rm;
             size_t fb = ltc_render_frame_bytes(plan.width, plan.height, soup.triangle_count, ltc_port_workers(&tp.port), &rcfg);
             ltc_arena fa;
-            if (invert_textured_mesh(&mesh.mesh, &base, &mr, &outa.arena, &rm) ||
-                ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
+            if (ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
                 fprintf(stderr, PROG ": contact sheet: out of memory\n");
                 tool_arena_free(&outa);
                 goto out;
             }
-            scene.mesh = &rm;
+            scene.mesh = &rec;
             rcfg.background = NULL;
             for (i = 0; i < shown; i++) {
                 ltc_arena_reset(&fa);
@@ -774,12 +861,13 @@ int cmd_invert(int argc, char **argv)
         json_string(jf, mesh_path);
         fprintf(jf, ",\n  \"data\": ");
         json_string(jf, data_path);
-        fprintf(jf, ",\n  \"settings\": {\"tex_res\": %u, \"light_level\": %lu, \"light_vertices\": %u, \"light_triangles\": %u, "
+        fprintf(jf, ",\n  \"settings\": {\"material\": \"%s\", \"tex_res\": %u, \"light_level\": %lu, \"light_vertices\": %u, \"light_triangles\": %u, "
                     "\"outer_iterations\": %u, \"material_steps\": %u, \"light_rows\": %u, \"shadows\": %u, \"shadow_rays\": %u, "
                     "\"supersample\": %u, \"optimizer\": \"%s\", \"damping\": %g, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
                     "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"roughness_prior\": %g, "
                     "\"metallic_prior\": %g, \"seed\": %lu, \"workers\": %u},\n",
-                cfg.tex_res, level, plan.light_vertices, plan.light_triangles, cfg.outer_iterations, cfg.material_steps,
+                plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex", cfg.tex_res, level, plan.light_vertices,
+                plan.light_triangles, cfg.outer_iterations, cfg.material_steps,
                 cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, optimizer_s, (double)cfg.damping,
                 (double)cfg.learning_rate,
                 (double)cfg.trust_radius, (double)cfg.loss_epsilon, (double)cfg.background_weight,
@@ -825,9 +913,8 @@ int cmd_invert(int argc, char **argv)
             }
         }
     }
-    printf("wrote result.glb, env.exr, env.png, base_color.png, metallic_roughness.png, contact.png, report.json, "
-           "checkpoint.bin to %s\n",
-           out_dir);
+    printf("wrote result.glb, env.exr, env.png, %scontact.png, report.json, checkpoint.bin to %s\n",
+           plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "base_color.png, metallic_roughness.png, " : "", out_dir);
     rc = 0;
 out:
     signal(SIGINT, SIG_DFL);

@@ -50,16 +50,21 @@ int cmd_relight(int argc, char **argv);
 struct ltc_mesh;
 struct ltc_image;
 struct ltc_arena;
-/* `in` with one material made of the recovered textures on every primitive (texture 0 `base`, 1 `mr`, as
- * ltc_invert_textures writes them, wrapped as the inversion's texels; glTF's default material otherwise), its
- * geometry shared: the material, the two image headers (the texels stay base's and mr's) and the primitives from
- * `arena`. 0, or 1 when the arena is full (no message). */
-int invert_textured_mesh(const struct ltc_mesh *in, const struct ltc_image *base, const struct ltc_image *mr,
-                         struct ltc_arena *arena, struct ltc_mesh *out);
-/* DIR/result.glb: invert_textured_mesh of `mesh` (base colour linear RGB, converted to sRGB for glTF) with the
- * material named "recovered"; scratch from `arena`. 0, or 1 after a message. */
-int invert_write_result_glb(const char *dir, const struct ltc_mesh *mesh, const struct ltc_image *base_lin,
-                            const struct ltc_image *mr, struct ltc_arena *arena);
+struct ltc_invert;
+/* The recovered object: `in` with the inversion's material on every primitive, its geometry shared. Texture
+ * domain: one material of the textures of ltc_invert_textures (the base colour sRGB-encoded when `srgb`, as glTF stores
+ * it, else linear); vertex domain: glTF's default material (factors of 1) over per-vertex arrays of
+ * ltc_invert_vertex_material (any colours the input carried are replaced). From `arena`. 0, or 1 after a
+ * message. */
+int invert_recovered_mesh(const struct ltc_invert *inv, const struct ltc_mesh *in, int srgb, struct ltc_arena *arena,
+                          struct ltc_mesh *out);
+/* Start an inversion (before its first step) from a recovered object of the same domain (invert_recovered_mesh
+ * with srgb 0). 0, or 1 after a message. */
+int invert_start_from(struct ltc_invert *inv, const struct ltc_mesh *rec);
+/* DIR/result.glb: invert_recovered_mesh of `mesh` (sRGB base colour textures) with the material named
+ * "recovered"; scratch from `arena`. 0, or 1 after a message. */
+int invert_write_result_glb(const char *dir, const struct ltc_invert *inv, const struct ltc_mesh *mesh,
+                            struct ltc_arena *arena);
 /* light fitting (plugins and core's double references) */
 int cmd_light_fit(int argc, char **argv);
 /* mapper */

@@ -22,7 +22,7 @@ static const tool_subcommand commands[] = {
     {"render", "render a mesh from a dataset's cameras under a light fitted to an EXR (LTC, or --reference-mc)",
      cmd_render},
     {"eval", "PSNR, SSIM and scale-aligned PSNR of rendered frames against a dataset's", cmd_eval},
-    {"invert", "recover the material (textures) and the light from a dataset's photographs of a mesh", cmd_invert},
+    {"invert", "recover the material (textures, or per vertex) and the light from a dataset's photographs of a mesh", cmd_invert},
     {"relight", "render an `ltcir invert` result (DIR/result.glb) under another light from a dataset's cameras",
      cmd_relight},
 #endif
