@@ -270,6 +270,28 @@ int invert_write_result_glb(const char *dir, const ltc_invert *inv, const ltc_me
     ltc_error_clear(&err);
     if (invert_recovered_mesh(inv, in, 1, arena, &m))
         return 1;
+    if (m.roughness_metallic) {
+        /* viewers that ignore _ROUGHNESS / _METALLIC (Blender's importer, for one) see the factors alone: make
+         * them the mean values and the attributes relative to them (factor x attribute = the fitted value, to
+         * within a rounding) rather than glTF's default of a fully rough metal */
+        double mean[2] = {0.0, 0.0};
+        size_t v;
+        int k;
+        for (v = 0; v < m.vertex_count; v++)
+            for (k = 0; k < 2; k++)
+                mean[k] += (double)m.roughness_metallic[2u * v + (size_t)k];
+        for (k = 0; k < 2; k++) {
+            float f = (float)(mean[k] / (double)(m.vertex_count ? m.vertex_count : 1u));
+            if (!(f > 0.0f))
+                continue; /* every value 0: a factor of 1 keeps them */
+            for (v = 0; v < m.vertex_count; v++)
+                m.roughness_metallic[2u * v + (size_t)k] /= f;
+            if (k == 0)
+                m.materials[0].roughness = f;
+            else
+                m.materials[0].metallic = f;
+        }
+    }
     snprintf(m.materials[0].name, sizeof m.materials[0].name, "recovered");
     snprintf(path, sizeof path, "%s/result.glb", dir);
     if (ltc_file_writer_open(path, &w, &err) != LTC_OK || ltc_gltf_write_glb(&m, &w, &err) != LTC_OK) {

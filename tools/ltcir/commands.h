@@ -62,7 +62,9 @@ int invert_recovered_mesh(const struct ltc_invert *inv, const struct ltc_mesh *i
  * with srgb 0). 0, or 1 after a message. */
 int invert_start_from(struct ltc_invert *inv, const struct ltc_mesh *rec);
 /* DIR/result.glb: invert_recovered_mesh of `mesh` (sRGB base colour textures) with the material named
- * "recovered"; scratch from `arena`. 0, or 1 after a message. */
+ * "recovered"; in the vertex domain its roughness and metallic factors are the mean values and _ROUGHNESS /
+ * _METALLIC are relative to them (what viewers that ignore those attributes show). Scratch from `arena`. 0, or
+ * 1 after a message. */
 int invert_write_result_glb(const char *dir, const struct ltc_invert *inv, const struct ltc_mesh *mesh,
                             struct ltc_arena *arena);
 /* light fitting (plugins and core's double references) */
