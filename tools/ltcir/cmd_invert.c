@@ -148,30 +148,19 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
     return rc;
 }
 
-/* the recovered object, for rendering and for result.glb (commands.h) */
-/* `in` with one material made of the recovered textures on every primitive (texture 0 `base`, 1 `mr`, as
- * ltc_invert_textures writes them, wrapped as the inversion's texels; glTF's default material otherwise), its
- * geometry shared and any per-vertex material it carried dropped: the material, the two image headers (the
- * texels stay base's and mr's) and the primitives from `arena`. 0, or 1 when the arena is full (no message). */
-static int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const ltc_image *mr, ltc_arena *arena,
-                                ltc_mesh *out)
+/* `in` with one material (glTF's default, from `arena`) on every primitive and neither textures nor per-vertex
+ * material: the geometry is shared, the material and the primitives come from `arena`. 0, or 1 when the arena
+ * is full (no message). */
+static int one_material_copy(const ltc_mesh *in, ltc_arena *arena, ltc_mesh *out)
 {
     ltc_material *mat;
-    ltc_image *tex;
     ltc_primitive *prims;
     uint32_t k;
     if (ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat) != LTC_OK ||
-        ltc_arena_alloc_array(arena, 2, sizeof *tex, 0, (void **)&tex) != LTC_OK ||
         ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
                               (void **)&prims) != LTC_OK)
         return 1;
-    tex[0] = *base;
-    tex[1] = *mr;
     ltc_material_default(mat);
-    mat->base_color_texture.image = 0;
-    mat->metallic_roughness_texture.image = 1;
-    mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
-    mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
     for (k = 0; k < in->primitive_count; k++) {
         prims[k] = in->primitives[k];
         prims[k].material = 0;
@@ -181,65 +170,49 @@ static int invert_textured_mesh(const ltc_mesh *in, const ltc_image *base, const
     out->primitives = prims;
     out->materials = mat;
     out->material_count = 1;
-    out->textures = tex;
-    out->texture_count = 2;
-    out->colors = NULL;
+    out->textures = NULL;
+    out->texture_count = 0;
+    out->colors = NULL; /* whatever material the input carried is replaced */
     out->roughness_metallic = NULL;
     return 0;
 }
 
-/* result.glb: the input mesh with one material of the two recovered textures on every primitive (glTF's base colour
- * texture is sRGB-encoded: a converted copy) */
+/* the recovered object, for rendering and for result.glb (commands.h) */
 int invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, int srgb, ltc_arena *arena, ltc_mesh *out)
 {
     ltc_error err;
     ltc_error_clear(&err);
+    if (one_material_copy(in, arena, out)) {
+        fprintf(stderr, PROG ": the recovered object: out of memory\n");
+        return 1;
+    }
     if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
-        ltc_image base, mr;
+        /* texture 0 the base colour, 1 the metallic-roughness, wrapped as the inversion's texels */
+        ltc_material *mat = &out->materials[0];
+        ltc_image *tex;
         size_t i;
-        if (ltc_image_alloc(&base, arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_image_alloc(&mr, arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_invert_textures(inv, &base, &mr, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": the recovered textures: %s\n", err.message);
+        if (ltc_arena_alloc_array(arena, 2, sizeof *tex, 0, (void **)&tex) != LTC_OK ||
+            ltc_image_alloc(&tex[0], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
+            ltc_image_alloc(&tex[1], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
+            ltc_invert_textures(inv, &tex[0], &tex[1], &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the recovered textures: %s\n", err.message[0] ? err.message : "out of memory");
             return 1;
         }
         if (srgb) {
-            for (i = 0; i < 3u * (size_t)base.width * base.height; i++)
-                base.data[i] = ltc_linear_to_srgb(base.data[i]);
-            base.encoding = LTC_IMAGE_SRGB;
+            for (i = 0; i < 3u * (size_t)tex[0].width * tex[0].height; i++)
+                tex[0].data[i] = ltc_linear_to_srgb(tex[0].data[i]);
+            tex[0].encoding = LTC_IMAGE_SRGB;
         }
-        if (invert_textured_mesh(in, &base, &mr, arena, out)) {
-            fprintf(stderr, PROG ": the recovered object: out of memory\n");
-            return 1;
-        }
-    } else {
-        ltc_material *mat;
-        ltc_primitive *prims;
-        uint32_t k;
-        if (ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat) != LTC_OK ||
-            ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
-                                  (void **)&prims) != LTC_OK) {
-            fprintf(stderr, PROG ": the recovered object: out of memory\n");
-            return 1;
-        }
-        ltc_material_default(mat); /* factors of 1: the per-vertex values are the material */
-        for (k = 0; k < in->primitive_count; k++) {
-            prims[k] = in->primitives[k];
-            prims[k].material = 0;
-        }
-        *out = *in;
-        out->primitives = prims;
-        out->materials = mat;
-        out->material_count = 1;
-        out->textures = NULL;
-        out->texture_count = 0;
-        out->colors = NULL; /* whatever the input carried is replaced */
-        out->roughness_metallic = NULL;
-        if (ltc_mesh_add_vertex_material(out, arena, &err) != LTC_OK ||
-            ltc_invert_vertex_material(inv, out, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": the recovered vertex material: %s\n", err.message);
-            return 1;
-        }
+        mat->base_color_texture.image = 0;
+        mat->metallic_roughness_texture.image = 1;
+        mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+        mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
+        out->textures = tex;
+        out->texture_count = 2;
+    } else if (ltc_mesh_add_vertex_material(out, arena, &err) != LTC_OK || /* factors of 1: the values are it */
+               ltc_invert_vertex_material(inv, out, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered vertex material: %s\n", err.message);
+        return 1;
     }
     return 0;
 }
