@@ -36,7 +36,7 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->damping = 0.1f;
     cfg->learning_rate = 0.02f;
     cfg->trust_radius = 0.25f;
-    cfg->loss_epsilon = 0.1f;
+    cfg->loss_epsilon = 2.0f;
     cfg->background_weight = 1.0f;
     cfg->light_smoothness = 1e-4f;
     cfg->texture_smoothness = 0.1f;

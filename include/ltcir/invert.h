@@ -18,9 +18,11 @@
  *   + texture_smoothness x mean over texel neighbours of (a_i - a_j)^2 for every material channel
  *     (per vertex: over the mesh's edges and its vertices at the same position)
  *   + metallic_prior x mean metallic + roughness_prior x mean (roughness - 0.5)^2,
- * a relative L2 loss on HDR radiance: w_p = 1 / (mean_c y_p + eps)^2 with eps = loss_epsilon x the mean target
- * of the object points (so a bright sun and a dark floor pixel weigh alike, and the loss does not depend on
- * the units), s the mean background target. The background term pins the light's absolute scale: the
+ * a weighted L2 loss on HDR radiance: w_p = 1 / (mean_c y_p + eps)^2 with eps = loss_epsilon x the mean target
+ * of the object points (of the background pixels for theirs), so the loss does not depend on the units and a
+ * pixel far brighter than the mean (a highlight, the sun) weighs less than plain L2 would give it; with the
+ * default of 2 the loss is close to L2 for the pixels near the mean (docs/invert.md has why); s is the mean
+ * background target. The background term pins the light's absolute scale: the
  * recovered material needs no rescaling to relight.
  *
  * The solver alternates two steps that exploit the model's structure:
@@ -121,7 +123,7 @@ typedef struct ltc_invert_config {
     float damping;             /* Gauss-Newton: the damping, relative to the mean curvature (default 0.1) */
     float learning_rate;       /* Adam: the step size on the [0, 1] material values (default 0.02) */
     float trust_radius;        /* the first outer iteration's roughness trust radius (default 0.25) */
-    float loss_epsilon;        /* eps of the relative loss, relative to the mean object target (default 0.1) */
+    float loss_epsilon;        /* eps of the relative loss, relative to the mean object target (default 2) */
     float background_weight;   /* (default 1) */
     float light_smoothness;    /* (default 1e-4) */
     float texture_smoothness;  /* (default 0.1) */

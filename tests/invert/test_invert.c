@@ -159,6 +159,10 @@ static void test_config(ltc_invert_config *cfg)
     cfg->learning_rate = 0.03f;
     cfg->texture_smoothness = 0.0f;
     cfg->light_smoothness = 1e-5f;
+    /* these photographs are the LTC model's own, so there is no model error for a relative loss to overfit
+     * (the default of 2 guards against that on real photographs) and its weight on dark pixels recovers the
+     * material best */
+    cfg->loss_epsilon = 0.1f;
 }
 
 /* an inversion of the fixture with its own light and arena */
