@@ -292,6 +292,29 @@ static void quad_make(ltc_mesh *m, ltc_arena *a, uint32_t textures)
     ltc_mesh_update_bounds(m);
 }
 
+/* the quad's material for the G-buffer tests: factors (0.8, 0.5, 2: clamped), roughness 0.5, metallic 1, times a
+ * 2x2 sRGB base colour texture and a 2x2 metallic-roughness one (marked sRGB too, as the glTF loader marks it),
+ * CLAMP_TO_EDGE */
+static const float quad_texel[4][4] = {{0.5f, 0.2f, 0.9f, 1.0f}, {1.0f, 1.0f, 1.0f, 1.0f}, {0.0f, 0.25f, 0.5f, 1.0f},
+                                       {0.04f, 0.6f, 0.7f, 1.0f}};
+static void quad_textured_material(ltc_mesh *m, ltc_arena *a)
+{
+    ltc_material *mat = &m->materials[0];
+    uint32_t i;
+    mat->base_color[0] = 0.8f, mat->base_color[1] = 0.5f, mat->base_color[2] = 2.0f;
+    mat->roughness = 0.5f;
+    mat->metallic = 1.0f;
+    for (i = 0; i < 2; i++) {
+        CHECK(ltc_image_alloc(&m->textures[i], a, 2, 2, 4, NULL) == LTC_OK);
+        memcpy(m->textures[i].data, quad_texel, sizeof quad_texel);
+        m->textures[i].encoding = LTC_IMAGE_SRGB;
+    }
+    mat->base_color_texture.image = 0;
+    mat->metallic_roughness_texture.image = 1;
+    mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+    mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+}
+
 static void t_gbuffer_quad(void)
 {
     ltc_arena a;
@@ -300,27 +323,12 @@ static void t_gbuffer_quad(void)
     ltc_camera cam;
     ltc_gbuffer gb;
     ltc_error err;
-    ltc_material *mat;
     float eye[3] = {0.0f, 0.0f, 4.0f}, at[3] = {0.0f, 0.0f, 0.0f};
     uint32_t p, i;
     int k;
-    static const float texel[4][4] = {{0.5f, 0.2f, 0.9f, 1.0f}, {1.0f, 1.0f, 1.0f, 1.0f}, {0.0f, 0.25f, 0.5f, 1.0f}, {0.04f, 0.6f, 0.7f, 1.0f}};
     ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
     quad_make(&m, &a, 2);
-    mat = &m.materials[0];
-    mat->base_color[0] = 0.8f, mat->base_color[1] = 0.5f, mat->base_color[2] = 2.0f; /* 2: clamped */
-    mat->roughness = 0.5f;
-    mat->metallic = 1.0f;
-    /* a 2x2 sRGB base colour texture and a 2x2 metallic-roughness one, CLAMP_TO_EDGE */
-    for (i = 0; i < 2; i++) {
-        CHECK(ltc_image_alloc(&m.textures[i], &a, 2, 2, 4, NULL) == LTC_OK);
-        memcpy(m.textures[i].data, texel, sizeof texel);
-        m.textures[i].encoding = LTC_IMAGE_SRGB; /* the metallic-roughness texture too, as the glTF loader marks it */
-    }
-    mat->base_color_texture.image = 0;
-    mat->metallic_roughness_texture.image = 1;
-    mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
-    mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+    quad_textured_material(&m, &a);
     ltc_error_clear(&err);
     CHECK_MSG(ltc_scene_build(&sc, &m, &a, &err) == LTC_OK, "%s", err.message);
     CHECK_NEAR(sc.scale, sqrt(8.0), 1e-6, 0);
@@ -453,8 +461,6 @@ static void check_barycentric(const ltc_gbuffer *gb, const ltc_mesh *m, int quad
  * ignored), no primitive at all (the arrays used) */
 static void t_vertex_material(void)
 {
-    static const float texel[4][4] = {{0.5f, 0.2f, 0.9f, 1.0f}, {1.0f, 1.0f, 1.0f, 1.0f}, {0.0f, 0.25f, 0.5f, 1.0f},
-                                      {0.04f, 0.6f, 0.7f, 1.0f}};
     float eye[3] = {0.3f, -0.2f, 4.0f}, at[3] = {0.0f, 0.0f, 0.0f};
     ltc_camera cam;
     int pass;
@@ -465,8 +471,7 @@ static void t_vertex_material(void)
         ltc_scene sc;
         ltc_gbuffer gb;
         ltc_error err;
-        ltc_material *mat;
-        uint32_t p, i, seen[2] = {0, 0};
+        uint32_t p, seen[2] = {0, 0};
         int k;
         ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
         quad_make(&m, &a, 2);
@@ -476,19 +481,7 @@ static void t_vertex_material(void)
             m.colors[12] = 1.0f, m.colors[13] = 0.0f, m.colors[14] = 0.9f;
             m.roughness_metallic[6] = 0.05f, m.roughness_metallic[7] = 1.0f;
         }
-        mat = &m.materials[0];
-        mat->base_color[0] = 0.8f, mat->base_color[1] = 0.5f, mat->base_color[2] = 2.0f; /* 2: clamped */
-        mat->roughness = 0.5f;
-        mat->metallic = 1.0f;
-        for (i = 0; i < 2; i++) {
-            CHECK(ltc_image_alloc(&m.textures[i], &a, 2, 2, 4, NULL) == LTC_OK);
-            memcpy(m.textures[i].data, texel, sizeof texel);
-            m.textures[i].encoding = LTC_IMAGE_SRGB;
-        }
-        mat->base_color_texture.image = 0;
-        mat->metallic_roughness_texture.image = 1;
-        mat->base_color_texture.wrap_s = mat->base_color_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
-        mat->metallic_roughness_texture.wrap_s = mat->metallic_roughness_texture.wrap_t = LTC_WRAP_CLAMP_TO_EDGE;
+        quad_textured_material(&m, &a);
         if (pass > 0) { /* no uvs: the textures are not sampled */
             m.uvs = NULL;
             m.primitives[0].has_uvs = 0;

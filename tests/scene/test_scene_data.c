@@ -217,13 +217,39 @@ static void t_coverage_datasets(void)
 
 /* ---- the ground-truth material: the tile palette -------------------------------------------------------- */
 
+/* gt.json: base colour (linear), roughness, metallic of the four tiles */
+static const float tile_palette[4][5] = {{0.8f, 0.15f, 0.1f, 0.25f, 0.0f},
+                                         {0.1f, 0.55f, 0.2f, 0.6f, 0.0f},
+                                         {0.85f, 0.75f, 0.45f, 0.35f, 1.0f},
+                                         {0.15f, 0.25f, 0.7f, 0.45f, 0.0f}};
+
+/* Tally the G-buffer's points whose material lies within 0.01 of a palette entry (every channel): *points,
+ * *matched, per[entry]; *worst is the largest such distance. */
+static void palette_tally(const ltc_gbuffer *gb, size_t *points, size_t *matched, size_t per[4], double *worst)
+{
+    uint32_t p;
+    for (p = 0; p < gb->point_count; p++) {
+        float x[5] = {gb->base_color[0][p], gb->base_color[1][p], gb->base_color[2][p], gb->roughness[p], gb->metallic[p]};
+        int e, k, best = 0;
+        double bd = 1e9;
+        for (e = 0; e < 4; e++) {
+            double dd = 0.0;
+            for (k = 0; k < 5; k++)
+                dd = fmax(dd, fabs((double)x[k] - tile_palette[e][k]));
+            if (dd < bd)
+                bd = dd, best = e;
+        }
+        (*points)++;
+        if (bd < 0.01) { /* inside a tile (bilinear filtering blends the tiles near their borders) */
+            (*matched)++;
+            per[best]++;
+            *worst = fmax(*worst, bd);
+        }
+    }
+}
+
 static void t_palette(void)
 {
-    /* gt.json: base colour (linear), roughness, metallic of the four tiles */
-    static const float pal[4][5] = {{0.8f, 0.15f, 0.1f, 0.25f, 0.0f},
-                                    {0.1f, 0.55f, 0.2f, 0.6f, 0.0f},
-                                    {0.85f, 0.75f, 0.45f, 0.35f, 1.0f},
-                                    {0.15f, 0.25f, 0.7f, 0.45f, 0.0f}};
     int s;
     for (s = 0; s < 2; s++) {
         ltc_arena *a = big_arena();
@@ -244,26 +270,8 @@ static void t_palette(void)
         for (f = 0; f < views.dataset.frame_count; f++) {
             ltc_arena_mark mk = ltc_arena_save(a);
             ltc_gbuffer gb;
-            uint32_t p;
             CHECK(ltc_gbuffer_render(&gb, &sc, &views.dataset.frames[f].camera, 1, NULL, a, NULL) == LTC_OK);
-            for (p = 0; p < gb.point_count; p++) {
-                float x[5] = {gb.base_color[0][p], gb.base_color[1][p], gb.base_color[2][p], gb.roughness[p], gb.metallic[p]};
-                int e, k, best = 0;
-                double bd = 1e9;
-                for (e = 0; e < 4; e++) {
-                    double dd = 0.0;
-                    for (k = 0; k < 5; k++)
-                        dd = fmax(dd, fabs((double)x[k] - pal[e][k]));
-                    if (dd < bd)
-                        bd = dd, best = e;
-                }
-                points++;
-                if (bd < 0.01) { /* inside a tile (bilinear filtering blends the tiles near their borders) */
-                    matched++;
-                    per[best]++;
-                    worst = fmax(worst, bd);
-                }
-            }
+            palette_tally(&gb, &points, &matched, per, &worst);
             ltc_arena_rewind(a, mk);
         }
         printf("%s gt.glb: %zu points, %.2f%% on a palette entry (worst %.4f): %zu %zu %zu %zu\n", datasets[s], points,
@@ -279,10 +287,6 @@ static void t_palette(void)
  * inside one tile carry that tile's values; the others blend across a triangle instead of a texel. */
 static void t_vertex_palette(void)
 {
-    static const float pal[4][5] = {{0.8f, 0.15f, 0.1f, 0.25f, 0.0f},
-                                    {0.1f, 0.55f, 0.2f, 0.6f, 0.0f},
-                                    {0.85f, 0.75f, 0.45f, 0.35f, 1.0f},
-                                    {0.15f, 0.25f, 0.7f, 0.45f, 0.0f}};
     int s;
     for (s = 0; s < 2; s++) {
         ltc_arena *a = big_arena();
@@ -295,6 +299,7 @@ static void t_vertex_palette(void)
         ltc_error err;
         void *glb = NULL;
         size_t glb_size = 0, points = 0, matched = 0, per[4] = {0, 0, 0, 0}, f;
+        double worst = 0.0;
         uint32_t v, p;
         int k;
         if (!load_scene(datasets[s], "gt.glb", a, &mesh, &sc) || !load_views(datasets[s], a, &views))
@@ -337,23 +342,7 @@ static void t_vertex_palette(void)
             ltc_arena_mark mk = ltc_arena_save(a);
             ltc_gbuffer gb;
             CHECK(ltc_gbuffer_render(&gb, &sc, &views.dataset.frames[f].camera, 1, NULL, a, NULL) == LTC_OK);
-            for (p = 0; p < gb.point_count; p++) {
-                float x[5] = {gb.base_color[0][p], gb.base_color[1][p], gb.base_color[2][p], gb.roughness[p], gb.metallic[p]};
-                int e, best = 0;
-                double bd = 1e9;
-                for (e = 0; e < 4; e++) {
-                    double dd = 0.0;
-                    for (k = 0; k < 5; k++)
-                        dd = fmax(dd, fabs((double)x[k] - pal[e][k]));
-                    if (dd < bd)
-                        bd = dd, best = e;
-                }
-                points++;
-                if (bd < 0.01) {
-                    matched++;
-                    per[best]++;
-                }
-            }
+            palette_tally(&gb, &points, &matched, per, &worst);
             ltc_arena_rewind(a, mk);
         }
         printf("%s per-vertex material from gt.glb: %zu points, %.2f%% on a palette entry: %zu %zu %zu %zu\n",
