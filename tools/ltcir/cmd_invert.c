@@ -503,7 +503,7 @@ int cmd_invert(int argc, char **argv)
         TOOL_REAL("--damping", "X", &damping, 1e-6, 1e6, "Gauss-Newton: the damping, relative to the mean curvature"),
         TOOL_REAL("--learning-rate", "X", &lr, 1e-6, 1.0, "Adam: the step on the [0, 1] material values"),
         TOOL_REAL("--trust-radius", "X", &trust, 1e-3, 0.5, "the first outer iteration's roughness trust radius (halved each)"),
-        TOOL_REAL("--loss-epsilon", "X", &eps, 1e-6, 1e3, "the relative loss's eps, times the mean object radiance"),
+        TOOL_REAL("--loss-epsilon", "X", &eps, 1e-6, 1e3, "the loss weights 1 / (y + eps)^2: eps, times the mean radiance"),
         TOOL_REAL("--background-weight", "X", &bgw, 0.0, 1e6, "weight of the background pixels' term"),
         TOOL_REAL("--light-smoothness", "X", &lsmooth, 0.0, 1e6, "weight of the light's smoothness (squared edge differences)"),
         TOOL_REAL("--texture-smoothness", "X", &tsmooth, 0.0, 1e6, "weight of the textures' smoothness"),
@@ -516,7 +516,7 @@ int cmd_invert(int argc, char **argv)
         TOOL_FLAG("--resume", &resume, "continue from DIR/checkpoint.bin (to the same result as an uninterrupted run)"),
         TOOL_FLAG("--dry-run", &dry, "print the plan and the arena bytes, then exit"),
         TOOL_STRING("--truth", "GT.glb", &truth_path,
-                    "the same mesh with its true material: report the recovered textures' errors (and in report.json)"),
+                    "the same mesh with its true material: report the recovered material's errors (and in report.json)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress"),
     };
