@@ -39,7 +39,8 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->loss_epsilon = 2.0f;
     cfg->background_weight = 1.0f;
     cfg->light_smoothness = 1e-4f;
-    cfg->texture_smoothness = 0.1f;
+    cfg->texture_smoothness = 1.0f;
+    cfg->texture_smoothness_delta = 0.02f;
     cfg->roughness_prior = 1e-4f;
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;
@@ -84,6 +85,8 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "light_smoothness (0..1e6)";
     else if (!in_range(c->texture_smoothness, 0.0f, 1e6f))
         bad = "texture_smoothness (0..1e6)";
+    else if (!in_range(c->texture_smoothness_delta, 0.0f, 1.0f))
+        bad = "texture_smoothness_delta (0..1)";
     else if (!in_range(c->roughness_prior, 0.0f, 1e6f))
         bad = "roughness_prior (0..1e6)";
     else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
@@ -1355,22 +1358,36 @@ static void material_task(void *arg, size_t task, unsigned worker)
     j->status[task] = LTC_OK;
 }
 
-/* one smoothness pair's value, with its gradient and a stable diagonal (the row sums of the pair's |Hessian|)
- * added to channel k */
-static double smooth_pair(ltc_invert *inv, int k, size_t i0, size_t i1, double ls)
+/* One smoothness pair's value, with its gradient and a stable diagonal (the row sums of the pair's |Hessian|)
+ * added to channel k. The penalty is Huber's: d^2 up to |d| = delta, 2 delta |d| - delta^2 beyond (continuous
+ * with its derivative), so a material edge costs in proportion to its height, not its square, and the
+ * smoothing can be strong inside a region without blurring its borders; there the diagonal is the penalty's
+ * secant curvature 2 delta / |d| (iteratively reweighted least squares). delta 0: squares everywhere. */
+static double smooth_pair(ltc_invert *inv, int k, size_t i0, size_t i1, double ls, double delta)
 {
-    const double d = (double)inv->texels[k][i0] - (double)inv->texels[k][i1];
-    inv->grad[k][i0] += (float)(2.0 * ls * d);
-    inv->grad[k][i1] -= (float)(2.0 * ls * d);
-    inv->hess[k][i0] += (float)(4.0 * ls);
-    inv->hess[k][i1] += (float)(4.0 * ls);
-    return ls * d * d;
+    const double d = (double)inv->texels[k][i0] - (double)inv->texels[k][i1], ad = fabs(d);
+    double g, h, v;
+    if (delta > 0.0 && ad > delta) {
+        g = 2.0 * ls * delta * (d > 0.0 ? 1.0 : -1.0);
+        h = 4.0 * ls * delta / ad;
+        v = ls * (2.0 * delta * ad - delta * delta);
+    } else {
+        g = 2.0 * ls * d;
+        h = 4.0 * ls;
+        v = ls * d * d;
+    }
+    inv->grad[k][i0] += (float)g;
+    inv->grad[k][i1] -= (float)g;
+    inv->hess[k][i0] += (float)h;
+    inv->hess[k][i1] += (float)h;
+    return v;
 }
 
 /* the regularisers of the texels: their value, and their gradient added to inv->grad */
 static double regularise(ltc_invert *inv)
 {
     const size_t X = inv->plan.texel_count;
+    const double delta = (double)inv->cfg.texture_smoothness_delta;
     double value = 0.0;
     size_t i;
     int k;
@@ -1383,15 +1400,15 @@ static double regularise(ltc_invert *inv)
                 for (x = 0; x < R; x++) {
                     size_t i0 = (size_t)y * R + x;
                     if (x + 1 < R)
-                        value += smooth_pair(inv, k, i0, i0 + 1u, ls);
+                        value += smooth_pair(inv, k, i0, i0 + 1u, ls, delta);
                     if (y + 1 < R)
-                        value += smooth_pair(inv, k, i0, i0 + R, ls);
+                        value += smooth_pair(inv, k, i0, i0 + R, ls, delta);
                 }
     } else if (inv->pair_count) {
         const double ls = (double)inv->cfg.texture_smoothness / (double)inv->pair_count;
         for (k = 0; k < LTC_INVERT_CHANNELS; k++)
             for (i = 0; i < inv->pair_count; i++)
-                value += smooth_pair(inv, k, inv->pairs[2u * i], inv->pairs[2u * i + 1u], ls);
+                value += smooth_pair(inv, k, inv->pairs[2u * i], inv->pairs[2u * i + 1u], ls, delta);
     }
     for (i = 0; i < X; i++) {
         double dr = (double)inv->texels[3][i] - 0.5;
@@ -1609,8 +1626,8 @@ ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 2u
-#define STATE_HEADER_U32 28u /* version + the counts and the configuration below */
+#define STATE_VERSION 3u
+#define STATE_HEADER_U32 29u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -1682,9 +1699,9 @@ static uint64_t fnv1a(const unsigned char *p, size_t n)
 static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
 {
     const ltc_invert_config *c = &inv->cfg;
-    const float f[9] = {c->learning_rate,    c->trust_radius,       c->loss_epsilon,    c->background_weight,
-                        c->light_smoothness, c->texture_smoothness, c->roughness_prior, c->metallic_prior,
-                        c->damping};
+    const float f[10] = {c->learning_rate,      c->trust_radius,       c->loss_epsilon,    c->background_weight,
+                         c->light_smoothness,   c->texture_smoothness, c->roughness_prior, c->metallic_prior,
+                         c->damping,            c->texture_smoothness_delta};
     int k;
     w[0] = STATE_VERSION;
     w[1] = inv->plan.point_count;
@@ -1702,11 +1719,11 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[13] = c->shadow_rays;
     w[14] = c->supersample;
     w[15] = c->light_rows;
-    for (k = 0; k < 9; k++)
+    for (k = 0; k < 10; k++)
         memcpy(&w[16 + k], &f[k], 4);
-    w[25] = c->optimizer;
-    w[26] = inv->plan.domain;
-    w[27] = inv->plan.texel_count;
+    w[26] = c->optimizer;
+    w[27] = inv->plan.domain;
+    w[28] = inv->plan.texel_count;
     /* the seed follows as its own field */
 }
 

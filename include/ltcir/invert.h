@@ -15,8 +15,9 @@
  *     mean over object points of  w_p |pred_p - y_p|^2
  *   + background_weight x mean over background pixels of  w_p |L(d_p) - y_p|^2
  *   + light_smoothness x sum over light edges (L_i - L_j)^2 / (s^2 x edges)
- *   + texture_smoothness x mean over texel neighbours of (a_i - a_j)^2 for every material channel
- *     (per vertex: over the mesh's edges and its vertices at the same position)
+ *   + texture_smoothness x mean over texel neighbours of huber(a_i - a_j) for every material channel
+ *     (per vertex: over the mesh's edges and its vertices at the same position), huber(d) = d^2 for |d| <=
+ *     texture_smoothness_delta, 2 delta |d| - delta^2 beyond (a piecewise-constant material keeps its edges)
  *   + metallic_prior x mean metallic + roughness_prior x mean (roughness - 0.5)^2,
  * a weighted L2 loss on HDR radiance: w_p = 1 / (mean_c y_p + eps)^2 with eps = loss_epsilon x the mean target
  * of the object points (of the background pixels for theirs), so the loss does not depend on the units and a
@@ -126,7 +127,9 @@ typedef struct ltc_invert_config {
     float loss_epsilon;        /* eps of the relative loss, relative to the mean object target (default 2) */
     float background_weight;   /* (default 1) */
     float light_smoothness;    /* (default 1e-4) */
-    float texture_smoothness;  /* (default 0.1) */
+    float texture_smoothness;  /* (default 1) */
+    float texture_smoothness_delta; /* its Huber threshold: a difference beyond it costs linearly, so edges stay
+                                       sharp; 0: squared differences everywhere (default 0.02) */
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points (default 1) */

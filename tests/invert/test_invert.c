@@ -281,24 +281,20 @@ static void test_recovers(void)
 }
 
 /* the gradient of ltc_invert_evaluate is the objective's: central differences on texels of every channel */
-static void test_gradient(void)
+/* central differences of step h on every 7th seen texel of every channel after 20 steps */
+static void check_gradient(const ltc_invert_config *cfg, float h, const char *what)
 {
     fixture *f = get_fixture();
-    ltc_invert_config cfg;
     ltc_error err;
     solve s;
     int k, checked = 0;
-    test_config(&cfg);
-    cfg.texture_smoothness = 1e-2f; /* the regularisers' gradients too */
-    cfg.roughness_prior = 1e-2f;
-    cfg.metallic_prior = 1e-2f;
-    solve_init(&s, f, &cfg, NULL);
+    solve_init(&s, f, cfg, NULL);
     CHECK(ltc_invert_evaluate(&s.inv, NULL, &err) == LTC_ERR_INVALID_ARG); /* before the first light step */
     CHECK(ltc_invert_run(&s.inv, 20, NULL, NULL, &err) == LTC_OK);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
         uint32_t i;
         for (i = 0; i < TEX * TEX; i += 7) {
-            float x0 = s.inv.texels[k][i], h = 1e-2f, g;
+            float x0 = s.inv.texels[k][i], g;
             double lp, lm, fd, loss;
             if (!(s.inv.texel_seen[i] > 0.5f) || x0 < h || x0 > 1.0f - h)
                 continue;
@@ -311,12 +307,29 @@ static void test_gradient(void)
             s.inv.texels[k][i] = x0;
             fd = (lp - lm) / (2.0 * (double)h);
             CHECK_MSG(fabs(fd - (double)g) <= 2e-3 * fabs(fd) + 1e-4 * loss,
-                      "channel %d texel %u: gradient %.6g, central difference %.6g (loss %.6g)", k, i, (double)g, fd, loss);
+                      "%s: channel %d texel %u: gradient %.6g, central difference %.6g (loss %.6g)", what, k, i, (double)g,
+                      fd, loss);
             checked++;
         }
     }
     solve_free(&s);
-    CHECK_MSG(checked >= 10, "%d texels checked", checked);
+    CHECK_MSG(checked >= 10, "%s: %d texels checked", what, checked);
+}
+
+static void test_gradient(void)
+{
+    ltc_invert_config cfg;
+    test_config(&cfg);
+    cfg.texture_smoothness = 1e-2f; /* the regularisers' gradients too */
+    cfg.texture_smoothness_delta = 0.0f;
+    cfg.roughness_prior = 1e-2f;
+    cfg.metallic_prior = 1e-2f;
+    check_gradient(&cfg, 1e-2f, "squared smoothness");
+    /* Huber's: strong enough to matter, with a threshold that the tiles' borders (differences of 0.1 to 0.9)
+     * pass and the tiles' insides do not; a smaller step, as the penalty's curvature jumps at the threshold */
+    cfg.texture_smoothness = 1.0f;
+    cfg.texture_smoothness_delta = 0.02f;
+    check_gradient(&cfg, 1e-3f, "Huber smoothness");
 }
 
 /* the quadratic roughness model's derivative at its middle knot against the exact derivative of the LTC
@@ -519,7 +532,9 @@ static void test_vertex_domain(void)
     unsigned v;
     test_config(&cfg);
     cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
-    cfg.texture_smoothness = 0.1f; /* the default: unsmoothed vertices over- and undershoot at the tiles' borders */
+    /* the default smoothness (unsmoothed vertices over- and undershoot at the tiles' borders) */
+    cfg.texture_smoothness = 1.0f;
+    cfg.texture_smoothness_delta = 0.02f;
     solve_init(&s, f, &cfg, NULL);
     CHECK(s.plan.domain == LTC_INVERT_DOMAIN_VERTEX && s.plan.texel_count == f->mesh.vertex_count);
     CHECK(s.plan.pair_capacity == f->mesh.index_count + f->mesh.vertex_count);

@@ -16,7 +16,7 @@ done
 novel=$(awk -F'|' '/novel views \(training light\)/ { print $4 }' "$out/a.txt" | tr -dc '0-9.')
 relit=$(awk -F'|' '/relit under the sunset/ { print $4 }' "$out/a.txt" | tr -dc '0-9.')
 echo "novel $novel dB, relit $relit dB"
-# --quick measured 25.12 / 30.55 dB on the development VM; the floors leave about 3 dB
+# --quick measured 25.47 / 30.59 dB on the development VM; the floors leave about 3 dB
 awk -v n="$novel" -v r="$relit" 'BEGIN { exit !(n + 0 >= 22 && r + 0 >= 27.5) }' || fail "PSNR below the floors: $novel / $relit"
 "$ltcir" demo --quick --quiet --out "$out/b" --threads 1 > "$out/b.txt" 2>&1 || fail "demo (1 thread) failed"
 diff <(grep "^|" "$out/a.txt" | grep -v "time\|arena") <(grep "^|" "$out/b.txt" | grep -v "time\|arena") > /dev/null \

@@ -440,7 +440,7 @@ int cmd_invert(int argc, char **argv)
     ltc_invert_material_error me;
     int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
-    double lr, trust, eps, bgw, lsmooth, tsmooth, rprior, mprior, damping;
+    double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
     int quiet = 0, resume = 0, dry = 0, rc = 1;
     ltc_registry reg;
     ltc_error err;
@@ -475,6 +475,7 @@ int cmd_invert(int argc, char **argv)
     bgw = cfg.background_weight;
     lsmooth = cfg.light_smoothness;
     tsmooth = cfg.texture_smoothness;
+    tdelta = cfg.texture_smoothness_delta;
     rprior = cfg.roughness_prior;
     mprior = cfg.metallic_prior;
     tool_opt opts[] = {
@@ -506,7 +507,9 @@ int cmd_invert(int argc, char **argv)
         TOOL_REAL("--loss-epsilon", "X", &eps, 1e-6, 1e3, "the loss weights 1 / (y + eps)^2: eps, times the mean radiance"),
         TOOL_REAL("--background-weight", "X", &bgw, 0.0, 1e6, "weight of the background pixels' term"),
         TOOL_REAL("--light-smoothness", "X", &lsmooth, 0.0, 1e6, "weight of the light's smoothness (squared edge differences)"),
-        TOOL_REAL("--texture-smoothness", "X", &tsmooth, 0.0, 1e6, "weight of the textures' smoothness"),
+        TOOL_REAL("--texture-smoothness", "X", &tsmooth, 0.0, 1e6, "weight of the material's smoothness"),
+        TOOL_REAL("--texture-smoothness-delta", "X", &tdelta, 0.0, 1.0,
+                  "the smoothness's Huber threshold: larger differences cost linearly, keeping edges (0: squares)"),
         TOOL_REAL("--roughness-prior", "X", &rprior, 0.0, 1e6, "weight of (roughness - 0.5)^2"),
         TOOL_REAL("--metallic-prior", "X", &mprior, 0.0, 1e6, "weight of the mean metallic"),
         TOOL_UINT("--checkpoint-every", "N", &every, 1, 1000000, "write checkpoint.bin every N steps"),
@@ -573,6 +576,7 @@ int cmd_invert(int argc, char **argv)
     cfg.background_weight = (float)bgw;
     cfg.light_smoothness = (float)lsmooth;
     cfg.texture_smoothness = (float)tsmooth;
+    cfg.texture_smoothness_delta = (float)tdelta;
     cfg.roughness_prior = (float)rprior;
     cfg.metallic_prior = (float)mprior;
     if (!dry && tool_out_dir(PROG, out_dir))
@@ -859,14 +863,15 @@ int cmd_invert(int argc, char **argv)
         fprintf(jf, ",\n  \"settings\": {\"material\": \"%s\", \"tex_res\": %u, \"light_level\": %lu, \"light_vertices\": %u, \"light_triangles\": %u, "
                     "\"outer_iterations\": %u, \"material_steps\": %u, \"light_rows\": %u, \"shadows\": %u, \"shadow_rays\": %u, "
                     "\"supersample\": %u, \"optimizer\": \"%s\", \"damping\": %g, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
-                    "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"roughness_prior\": %g, "
+                    "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"texture_smoothness_delta\": %g, \"roughness_prior\": %g, "
                     "\"metallic_prior\": %g, \"seed\": %lu, \"workers\": %u},\n",
                 plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex", cfg.tex_res, level, plan.light_vertices,
                 plan.light_triangles, cfg.outer_iterations, cfg.material_steps,
                 cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, optimizer_s, (double)cfg.damping,
                 (double)cfg.learning_rate,
                 (double)cfg.trust_radius, (double)cfg.loss_epsilon, (double)cfg.background_weight,
-                (double)cfg.light_smoothness, (double)cfg.texture_smoothness, (double)cfg.roughness_prior,
+                (double)cfg.light_smoothness, (double)cfg.texture_smoothness, (double)cfg.texture_smoothness_delta,
+                (double)cfg.roughness_prior,
                 (double)cfg.metallic_prior, seed, ltc_port_workers(&tp.port));
         fprintf(jf, "  \"plan\": {\"views\": %u, \"width\": %u, \"height\": %u, \"object_points\": %u, \"full_points\": %u, "
                     "\"background_pixels\": %u, \"masked_pixels\": %u, \"empty_views\": %u, \"texels_seen\": %u},\n",
