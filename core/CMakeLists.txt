@@ -10,6 +10,7 @@ add_library(ltcir_core STATIC
   texture.c
   render.c
   shade.c
+  brdf.c
   simd/dispatch.c
   simd/kernels.c
 )

@@ -5,6 +5,7 @@
 
 #include "internal.h"
 #include "shade_internal.h"
+#include "ltcir/brdf.h"
 #include "ltcir/integrate.h"
 #include "ltcir/invert.h"
 #include "ltcir/ltc.h"
@@ -716,10 +717,13 @@ static void row_task(void *arg, size_t task, unsigned worker)
         if ((st = lobe_of(&lb.soa, i, frames[i], &lobe)) != LTC_OK || (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
             break;
         scatter_row(inv, point_vis(inv, p), &a, rs);
-        for (c = 0; c < 3; c++) {
-            float f0 = 0.04f * (1.0f - m) + base[i][c] * m;
-            cf[1 + c] = (1.0f - m) * base[i][c];
-            cf[4 + c] = f0 * lb.soa.fresnel_a[i] + (1.0f - f0) * lb.soa.fresnel_b[i];
+        {
+            ltc_surface mat;
+            for (c = 0; c < 3; c++)
+                mat.base_color[c] = base[i][c];
+            mat.roughness = lb.rough[i];
+            mat.metallic = m;
+            ltc_brdf_weights(&mat, lb.soa.fresnel_a[i], lb.soa.fresnel_b[i], cf + 1, cf + 4);
         }
     }
     j->status[task] = st;
@@ -1303,22 +1307,29 @@ typedef struct point_model {
 static void model_point(const ltc_invert *inv, size_t p, const float base[3], float r, float m, point_model *o)
 {
     const float *ks = inv->knot_spec + 9u * p, *kf = inv->knot_fresnel + 6u * p, *dif = inv->diffuse + 3u * p;
-    float delta = inv->knot_delta[p], t = (r - inv->knot_r[p]) / delta, fa, dfa, fb, dfb;
+    float delta = inv->knot_delta[p], t = (r - inv->knot_r[p]) / delta, rgb[3], d_rgb[5][3];
+    ltc_brdf_terms tm, dtm;
+    ltc_surface mat;
     int c;
-    quadratic(kf[0], kf[2], kf[4], t, &fa, &dfa);
-    quadratic(kf[1], kf[3], kf[5], t, &fb, &dfb);
-    dfa /= delta;
-    dfb /= delta;
+    quadratic(kf[0], kf[2], kf[4], t, &tm.fresnel_a, &dtm.fresnel_a);
+    quadratic(kf[1], kf[3], kf[5], t, &tm.fresnel_b, &dtm.fresnel_b);
+    dtm.fresnel_a /= delta;
+    dtm.fresnel_b /= delta;
     for (c = 0; c < 3; c++) {
-        float S, dS, f0 = 0.04f * (1.0f - m) + base[c] * m, F, dF;
-        quadratic(ks[c], ks[3 + c], ks[6 + c], t, &S, &dS);
-        dS /= delta;
-        F = f0 * fa + (1.0f - f0) * fb;
-        dF = f0 * dfa + (1.0f - f0) * dfb;
-        o->surf[c] = (1.0f - m) * base[c] * dif[c] + F * S;
-        o->d_base[c] = (1.0f - m) * dif[c] + m * (fa - fb) * S;
-        o->d_r[c] = dF * S + F * dS;
-        o->d_m[c] = -base[c] * dif[c] + (base[c] - 0.04f) * (fa - fb) * S;
+        quadratic(ks[c], ks[3 + c], ks[6 + c], t, &tm.specular[c], &dtm.specular[c]);
+        dtm.specular[c] /= delta;
+        tm.diffuse[c] = dif[c];
+        dtm.diffuse[c] = 0.0f; /* the diffuse lobe does not depend on the roughness */
+        mat.base_color[c] = base[c];
+    }
+    mat.roughness = r;
+    mat.metallic = m;
+    ltc_brdf_rgb_gradient(&tm, &dtm, &mat, rgb, d_rgb);
+    for (c = 0; c < 3; c++) {
+        o->surf[c] = rgb[c];
+        o->d_base[c] = d_rgb[c][c];
+        o->d_r[c] = d_rgb[3][c];
+        o->d_m[c] = d_rgb[4][c];
     }
 }
 

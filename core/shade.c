@@ -79,21 +79,9 @@ void ltc__shade_accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const
 
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
-                           float rgb[3], ltc_shade_terms *terms, ltc_error *err)
+                           float rgb[3], ltc_brdf_terms *terms, ltc_error *err)
 {
     return ltc_shade_point_visible(mapper, mesh, backend, n, v, mat, NULL, scratch, rgb, terms, err);
-}
-
-/* rgb_c = (1 - m) base_c diffuse_c + (F0_c fresnel_a + (1 - F0_c) fresnel_b) specular_c */
-static void shade_rgb(const ltc_shade_terms *t, const ltc_surface *mat, float rgb[3])
-{
-    int ch;
-    for (ch = 0; ch < 3; ch++) {
-        float base = mat->base_color[ch];
-        float f0 = 0.04f * (1.0f - mat->metallic) + base * mat->metallic;
-        rgb[ch] = (1.0f - mat->metallic) * base * t->diffuse[ch] +
-                  (f0 * t->fresnel_a + (1.0f - f0) * t->fresnel_b) * t->specular[ch];
-    }
 }
 
 /* The checks every shading entry point makes (`who` names it in the messages), then the shading frame and the
@@ -128,13 +116,13 @@ static ltc_status point_setup(const char *who, const float n[3], const float v[3
 ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                                    const float n[3], const float v[3], const ltc_surface *mat,
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
-                                   ltc_shade_terms *terms, ltc_error *err)
+                                   ltc_brdf_terms *terms, ltc_error *err)
 {
     float frame[9], theta;
     float *arr[SHADE_SCRATCH_ARRAYS];
     ltc_lobe diffuse, spec;
     ltc_lobe_params ml;
-    ltc_shade_terms t;
+    ltc_brdf_terms t;
     ltc_arena_mark mark;
     ltc_status st = LTC_OK;
     int k, above;
@@ -183,7 +171,7 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
         return st;
     t.fresnel_a = ml.fresnel_a;
     t.fresnel_b = ml.fresnel_b;
-    shade_rgb(&t, mat, rgb);
+    ltc_brdf_rgb(&t, mat, rgb);
     if (terms)
         *terms = t;
     return LTC_OK;
@@ -200,12 +188,12 @@ static float tri_radiance_moments(const ltc_light_mesh *mesh, int ch, size_t i, 
 
 ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
                                       const float v[3], const ltc_surface *mat, const uint8_t *visibility,
-                                      ltc_shade_terms *terms, ltc_shade_terms *d_terms, ltc_error *err)
+                                      ltc_brdf_terms *terms, ltc_brdf_terms *d_terms, ltc_error *err)
 {
     float frame[9], theta;
     ltc_lobe diffuse, spec, dspec;
     ltc_lobe_params ml, dml;
-    ltc_shade_terms t, dt;
+    ltc_brdf_terms t, dt;
     ltc_status st;
     size_t i;
     int k, ch, above;
@@ -256,31 +244,6 @@ ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_
         *terms = t;
     *d_terms = dt;
     return LTC_OK;
-}
-
-void ltc_shade_rgb_gradient(const ltc_shade_terms *t, const ltc_shade_terms *dt_droughness, const ltc_surface *mat,
-                            float rgb[3], float d_rgb[5][3])
-{
-    const ltc_shade_terms *dt = dt_droughness;
-    float m;
-    int ch, j;
-    if (!t || !dt || !mat || !rgb || !d_rgb)
-        return;
-    m = mat->metallic;
-    shade_rgb(t, mat, rgb);
-    for (ch = 0; ch < 3; ch++) {
-        float b = mat->base_color[ch], f0 = 0.04f * (1.0f - m) + b * m, fab = t->fresnel_a - t->fresnel_b;
-        for (j = 0; j < 3; j++)
-            d_rgb[j][ch] = 0.0f;
-        /* d/d base_ch: (1 - m) D + m (fa - fb) S (F0_ch = 0.04 (1 - m) + base_ch m) */
-        d_rgb[ch][ch] = (1.0f - m) * t->diffuse[ch] + m * fab * t->specular[ch];
-        /* d/d roughness: diffuse does not move; the Fresnel terms and the specular integral do */
-        d_rgb[3][ch] = (1.0f - m) * b * dt->diffuse[ch] +
-                       (f0 * dt->fresnel_a + (1.0f - f0) * dt->fresnel_b) * t->specular[ch] +
-                       (f0 * t->fresnel_a + (1.0f - f0) * t->fresnel_b) * dt->specular[ch];
-        /* d/d metallic: dF0/dm = base - 0.04 */
-        d_rgb[4][ch] = -b * t->diffuse[ch] + (b - 0.04f) * fab * t->specular[ch];
-    }
 }
 
 /* ---- batches ---------------------------------------------------------------------------------------- */

@@ -6,6 +6,7 @@
 
 #include "render_ref.h"
 
+#include "ltcir/brdf.h"
 #include "ltcir/ggx.h"
 #include "ltcir/texture.h"
 #include "internal.h"
@@ -727,12 +728,9 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                                  "mc: material outside [0, 1] (base %g %g %g, roughness %g, metallic %g)", bc[0], bc[1],
                                  bc[2], (double)mat->roughness, (double)mat->metallic);
-        for (ch = 0; ch < 3; ch++) {
-            double m = (double)mat->metallic;
-            kd[ch] = (1.0 - m) * bc[ch] / LTC__PI_D;
-            f0[ch] = 0.04 * (1.0 - m) + bc[ch] * m;
+        ltc_brdf_weights_d(mat, kd, f0);
+        for (ch = 0; ch < 3; ch++)
             kd_max = kd[ch] > kd_max ? kd[ch] : kd_max;
-        }
     }
     if (!unit3(n_in, n) || !unit3(v_in, v) || (ng_in && !unit3(ng_in, ng)))
         return ltc_error_set(err, LTC_ERR_DEGENERATE, "mc: zero-length %s",
@@ -763,7 +761,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
         double y[9];
         memset(y, 0, sizeof y);
         for (s = 0; s < LTC__REF_STRATEGIES; s++) {
-            double u[2], w[3], l[3], L[3], pdf[LTC__REF_STRATEGIES], ps, fs, h[3], hl, vh, q, fres5, wt, sc;
+            double u[2], w[3], l[3], L[3], pdf[LTC__REF_STRATEGIES], ps, fd[3], fsp[3], wt, sc;
             int have_l = 0;
             if (!((active >> s) & 1u))
                 continue;
@@ -792,14 +790,6 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             }
             if (!(l[2] > 0.0))
                 continue;
-            /* the BRDF x cos */
-            fs = ltc_ggx_lobe_d(alpha, vl, l);
-            h[0] = vl[0] + l[0], h[1] = vl[1] + l[1], h[2] = vl[2] + l[2];
-            hl = sqrt(d3(h, h));
-            vh = hl > 0.0 ? d3(vl, h) / hl : 0.0;
-            q = 1.0 - vh;
-            q = q < 0.0 ? 0.0 : q > 1.0 ? 1.0 : q;
-            fres5 = q * q * q * q * q;
             if (s != 0u)
                 pdf[0] = src->lookup(src->self, w, L);
             if (L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
@@ -818,10 +808,10 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                     continue;
             }
             sc = wt / ps;
+            ltc_brdf_eval_d(alpha, kd, f0, vl, l, sc, fd, fsp); /* the BRDF x cos, weighted */
             for (ch = 0; ch < 3; ch++) {
-                double fsp = (f0[ch] + (1.0 - f0[ch]) * fres5) * fs;
-                y[ch] += sc * kd[ch] * l[2] * L[ch];
-                y[3 + ch] += sc * fsp * L[ch];
+                y[ch] += fd[ch] * L[ch];
+                y[3 + ch] += fsp[ch] * L[ch];
             }
         }
         for (ch = 0; ch < 3; ch++)

@@ -173,7 +173,7 @@ typedef struct ltc__ref_mc_options {
 void ltc__ref_mc_options_default(ltc__ref_mc_options *opt);
 
 /* Estimates and standard errors per channel: the total and its two parts (the diffuse part is
- * (1 - metallic) base_c times the clipped-cosine integral of L, ltc_shade_terms' diffuse times the weight). */
+ * (1 - metallic) base_c times the clipped-cosine integral of L, ltc_brdf_terms' diffuse times the weight). */
 typedef struct ltc__ref_mc_result {
     double rgb[3], rgb_se[3];
     double diffuse[3], diffuse_se[3];

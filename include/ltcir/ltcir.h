@@ -20,6 +20,7 @@
 #include "port.h"
 #include "simd.h"
 #include "ltc.h"
+#include "brdf.h"
 #include "integrate.h"
 #include "ggx.h"
 #include "lut.h"

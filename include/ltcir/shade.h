@@ -3,12 +3,12 @@
  * A light mesh (ltcir/light.h) is a set of spherical triangles around the shading point (an environment:
  * directions, not positions) with linearly varying RGB radiance. Each point is shaded in
  * closed form: the diffuse part exactly (clipped-cosine moments), the specular part with the LTC lobe the
- * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h:
+ * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h,
+ * giving the light integrals of ltcir/brdf.h, which combines them with the material:
  *
  *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact)
  *     specular_c = sum_T int_T D(u) L_c(u) du,   D the mapper's LTC lobe, amplitude 1 (D integrates to 1)
- *     rgb_c      = (1 - metallic) base_c diffuse_c + (F0_c fresnel_a + (1 - F0_c) fresnel_b) specular_c
- *     F0_c       = 0.04 (1 - metallic) + base_c metallic                         (docs/conventions.md, "BRDF")
+ *     rgb_c      = kd_c diffuse_c + ks_c specular_c                              (ltc_brdf_rgb)
  *
  * The view direction v points from the surface to the camera; n is the surface normal (both world frame,
  * any length). A point seen from below its surface (n.v <= 0) is black. Light triangles are one-sided
@@ -25,6 +25,7 @@
 #include <stdint.h>
 
 #include "arena.h"
+#include "brdf.h"
 #include "integrate.h"
 #include "light.h"
 #include "mapper.h"
@@ -35,21 +36,6 @@
 extern "C" {
 #endif
 
-/* The material at one shading point: a glTF metallic-roughness sample (ltcir/mesh.h's ltc_material holds the
- * factors and textures these come from). */
-typedef struct ltc_surface {
-    float base_color[3]; /* linear, [0, 1] */
-    float roughness;     /* glTF perceptual roughness, [0, 1] */
-    float metallic;      /* [0, 1] */
-} ltc_surface;
-
-/* The two integrals before the material weights (see the header comment). */
-typedef struct ltc_shade_terms {
-    float diffuse[3];
-    float specular[3];
-    float fresnel_a, fresnel_b;
-} ltc_shade_terms;
-
 /* Scratch bytes of one point against n triangles (exact, as for ltc_light_mesh_bytes). */
 size_t ltc_shade_scratch_bytes(size_t n);
 
@@ -58,7 +44,7 @@ size_t ltc_shade_scratch_bytes(size_t n);
  * (zero normal or view), LTC_ERR_NOMEM (scratch too small; the scratch arena is left as it was). */
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
-                           float rgb[3], ltc_shade_terms *terms, ltc_error *err);
+                           float rgb[3], ltc_brdf_terms *terms, ltc_error *err);
 
 /* As ltc_shade_point, with each light triangle i weighted by visibility[i] / 255 in both integrals (the
  * fraction of it the point sees: self-shadowing, ltcir/scene.h); visibility holds mesh->triangle_count bytes,
@@ -66,19 +52,15 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
 ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                                    const float n[3], const float v[3], const ltc_surface *mat,
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
-                                   ltc_shade_terms *terms, ltc_error *err);
+                                   ltc_brdf_terms *terms, ltc_error *err);
 
 /* ---- derivatives with respect to the material (for an inverse-rendering optimiser) ---------------------
  *
- * With the terms fixed, rgb_c is a polynomial in the material: for c, j in {r, g, b},
- *     d rgb_c / d base_j    = [c = j] ((1 - m) diffuse_c + m (fresnel_a - fresnel_b) specular_c)
- *     d rgb_c / d metallic  = -base_c diffuse_c + (base_c - 0.04) (fresnel_a - fresnel_b) specular_c
- * and the roughness moves the terms themselves, through the mapper's lobe and Fresnel terms:
- *     d rgb_c / d roughness = (1 - m) base_c d diffuse_c + (F0_c d fresnel_a + (1 - F0_c) d fresnel_b) specular_c
- *                             + (F0_c fresnel_a + (1 - F0_c) fresnel_b) d specular_c
- * (d = d/d roughness; d diffuse = 0). The derivatives with respect to the light are those of a linear map: rgb
- * is linear in every triangle's gradation coefficients, and through ltc_light_gradation_basis (ltcir/light.h)
- * in the vertex radiances. */
+ * With the terms fixed, rgb is a polynomial in base colour and metallic (ltc_brdf_rgb_gradient, ltcir/brdf.h);
+ * the roughness moves the terms themselves, through the mapper's lobe and Fresnel terms (below; the diffuse
+ * term does not depend on it). The derivatives with respect to the light are those of a linear map: rgb is
+ * linear in every triangle's gradation coefficients, and through ltc_light_gradation_basis (ltcir/light.h) in
+ * the vertex radiances. */
 
 /* terms as ltc_shade_point_visible computes them (the same validation, statuses and messages, prefixed "shade
  * point droughness"; the same visibility weighting: triangle i weighted by visibility[i] / 255 and skipped
@@ -95,14 +77,7 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
  * triangle's |Phi|, ltcir/integrate.h). terms may be NULL. */
 ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_mesh *mesh, const float n[3],
                                       const float v[3], const ltc_surface *mat, const uint8_t *visibility,
-                                      ltc_shade_terms *terms, ltc_shade_terms *d_terms, ltc_error *err);
-
-/* From a point's terms t and their roughness derivatives dt_droughness (ltc_shade_point_droughness): rgb as
- * ltc_shade_point computes it from t (the same expression, the same bits) and the Jacobian
- *     d_rgb[j][c] = d rgb_c / d p_j,   p = (base_r, base_g, base_b, roughness, metallic)
- * of the formulas above. Pure arithmetic; nothing is written when a pointer is NULL. */
-void ltc_shade_rgb_gradient(const ltc_shade_terms *t, const ltc_shade_terms *dt_droughness, const ltc_surface *mat,
-                            float rgb[3], float d_rgb[5][3]);
+                                      ltc_brdf_terms *terms, ltc_brdf_terms *d_terms, ltc_error *err);
 
 /* A batch of points in structure-of-arrays form. */
 typedef struct ltc_shade_points {

@@ -352,7 +352,7 @@ static void test_roughness_model(void)
     for (p = 0; p < s.plan.point_count; p += 97) {
         float n[3], v[3], r = s.inv.knot_r[p], d = s.inv.knot_delta[p];
         ltc_surface m;
-        ltc_shade_terms t0, dt;
+        ltc_brdf_terms t0, dt;
         const float *ks = s.inv.knot_spec + 9 * p, *kf = s.inv.knot_fresnel + 6 * p;
         int k;
         for (k = 0; k < 3; k++) {

@@ -385,7 +385,7 @@ static void t_vs_ltc(void)
         double v[3], th = cases[c].theta_deg * PI_D / 180.0, s_mc = 0.0, s_ltc = 0.0, s_se = 0.0, rel, dz = 0.0,
                t_mc = 0.0, t_ltc = 0.0;
         float nf[3], vf[3], rgb[3];
-        ltc_shade_terms t;
+        ltc_brdf_terms t;
         ltc__ref_mc_result res;
         int ch, k;
         view_at(n, toward, th, v);
@@ -644,7 +644,7 @@ static void t_stderr_scaling(void)
     ltc_surface m = {{0.8f, 0.6f, 0.4f}, 0.4f, 0.0f};
     double n[3] = {0.0, 0.0, 1.0}, v[3] = {0.5, 0.0, 0.866}, se_prev[2] = {0, 0}, se_first[2] = {0, 0}, dref;
     float nf[3] = {0, 0, 1}, vf[3] = {0.5f, 0.0f, 0.866f}, rgb[3];
-    ltc_shade_terms t;
+    ltc_brdf_terms t;
     size_t k;
     int strat;
     unit(v);

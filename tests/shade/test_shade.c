@@ -51,7 +51,7 @@ static void t_constant_env(void)
             for (ri = 0; ri < 4; ri++) {
                 static const float n[3] = {0.0f, 0.0f, 1.0f};
                 ltc_surface m = {{1.0f, 1.0f, 1.0f}, 0.0f, 0.0f};
-                ltc_shade_terms t;
+                ltc_brdf_terms t;
                 float rgb[3];
                 ltc_error err;
                 m.roughness = rough[ri];
@@ -108,7 +108,7 @@ static void t_vs_monte_carlo(void)
         static const double nd[3] = {0.0, 0.0, 1.0}, pos[3] = {0.0, 0.0, 0.0};
         double vd[3];
         float n[3] = {0.0f, 0.0f, 1.0f}, v[3], rgb[3];
-        ltc_shade_terms t;
+        ltc_brdf_terms t;
         ltc__ref_mc_result ref;
         int ch;
         v[0] = (float)sin(th), v[1] = 0.0f, v[2] = (float)cos(th);
@@ -281,7 +281,7 @@ static void t_bad_input(void)
     ltc_error err;
     float rgb[3] = {7, 7, 7}, n[3] = {0, 0, 1}, v[3] = {0, 0.5f, 1}, z[3] = {0, 0, 0}, bad[3] = {0, (float)NAN, 1};
     ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
-    ltc_shade_terms t;
+    ltc_brdf_terms t;
     setup(&a, &mp, &mesh, 1, LTC_GRADATION_AFFINE, const_radiance, (void *)L);
     ltc_error_clear(&err);
     CHECK(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, bad, v, &m, &a, rgb, NULL, &err) == LTC_ERR_NOT_FINITE);

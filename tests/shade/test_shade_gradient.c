@@ -472,7 +472,7 @@ static void shade_setup(ltc_arena *a, ltc_mapper *mp, ltc_light_mesh *mesh, unsi
 static void shade_at(const ltc_mapper *mp, const ltc_light_mesh *mesh, const float n[3], const float v[3],
                      ltc_surface m, double r, const uint8_t *vis, ltc_arena *a, double out[8])
 {
-    ltc_shade_terms t;
+    ltc_brdf_terms t;
     float rgb[3];
     int ch;
     m.roughness = (float)r;
@@ -482,16 +482,16 @@ static void shade_at(const ltc_mapper *mp, const ltc_light_mesh *mesh, const flo
     out[3] = (double)t.fresnel_a, out[4] = (double)t.fresnel_b;
 }
 
-/* the same eight quantities' roughness derivatives from ltc_shade_point_droughness and ltc_shade_rgb_gradient */
+/* the same eight quantities' roughness derivatives from ltc_shade_point_droughness and ltc_brdf_rgb_gradient */
 static void droughness_at(const ltc_mapper *mp, const ltc_light_mesh *mesh, const float n[3], const float v[3],
                           ltc_surface m, double r, const uint8_t *vis, double out[8])
 {
-    ltc_shade_terms t, dt;
+    ltc_brdf_terms t, dt;
     float rgb[3], d_rgb[5][3];
     int ch;
     m.roughness = (float)r;
     CHECK(ltc_shade_point_droughness(mp, mesh, n, v, &m, vis, &t, &dt, NULL) == LTC_OK);
-    ltc_shade_rgb_gradient(&t, &dt, &m, rgb, d_rgb);
+    ltc_brdf_rgb_gradient(&t, &dt, &m, rgb, d_rgb);
     for (ch = 0; ch < 3; ch++)
         out[ch] = (double)dt.specular[ch], out[5 + ch] = (double)d_rgb[3][ch];
     out[3] = (double)dt.fresnel_a, out[4] = (double)dt.fresnel_b;
@@ -529,7 +529,7 @@ static void t_shade_droughness(void)
                 const float *n = points[pi][0], *v = points[pi][1];
                 const uint8_t *vrow = use_vis ? vis : NULL;
                 ltc_surface m = {{0.8f, 0.5f, 0.2f}, 0.0f, 0.3f};
-                ltc_shade_terms t, dt, tp;
+                ltc_brdf_terms t, dt, tp;
                 float rgb_plain[3];
                 double got[8], size[8], p1[8], m1[8], p2[8], m2[8], h, H, x0, x1, dsum[8], dabs[8], f0[8], f1[8];
                 ltc_error err;
@@ -610,7 +610,7 @@ static void t_shade_droughness(void)
     {
         static const float n[3] = {0.0f, 0.0f, 1.0f}, v[3] = {0.3f, 0.0f, -0.5f};
         ltc_surface m = {{0.8f, 0.5f, 0.2f}, 0.4f, 0.3f};
-        ltc_shade_terms t, dt;
+        ltc_brdf_terms t, dt;
         memset(&dt, 0x7f, sizeof dt);
         CHECK(ltc_shade_point_droughness(&mp, &mesh, n, v, &m, NULL, &t, &dt, NULL) == LTC_OK);
         CHECK(t.specular[0] == 0.0f && dt.specular[0] == 0.0f && dt.fresnel_a == 0.0f && t.diffuse[2] == 0.0f);
@@ -620,7 +620,7 @@ static void t_shade_droughness(void)
 /* ---- the rgb Jacobian against central differences of the shade formula -------------------------------- */
 
 /* rgb of shade.h's formula in double, the terms moved linearly in roughness from r0: t + (r - r0) dt */
-static void rgb_formula(const ltc_shade_terms *t, const ltc_shade_terms *dt, double r0, const double p[5],
+static void rgb_formula(const ltc_brdf_terms *t, const ltc_brdf_terms *dt, double r0, const double p[5],
                         double rgb[3])
 {
     double dr = p[3] - r0, m = p[4], fa = (double)t->fresnel_a + dr * (double)dt->fresnel_a;
@@ -640,7 +640,7 @@ static void t_rgb_gradient(void)
     double worst = 0.0;
     int i, j, c;
     for (i = 0; i < NREP(2000); i++) {
-        ltc_shade_terms t, dt;
+        ltc_brdf_terms t, dt;
         ltc_surface m;
         float rgb[3], d_rgb[5][3];
         double p[5], rgbd[3];
@@ -653,7 +653,7 @@ static void t_rgb_gradient(void)
         t.fresnel_a = (float)urand(&r, 0.2, 1), t.fresnel_b = t.fresnel_a * (float)urand(&r, 0, 0.5);
         dt.fresnel_a = (float)urand(&r, -1, 1), dt.fresnel_b = (float)urand(&r, -1, 1);
         m.roughness = (float)urand(&r, 0, 1), m.metallic = i % 3 == 0 ? (float)(i % 2) : (float)urand(&r, 0, 1);
-        ltc_shade_rgb_gradient(&t, &dt, &m, rgb, d_rgb);
+        ltc_brdf_rgb_gradient(&t, &dt, &m, rgb, d_rgb);
         for (c = 0; c < 3; c++)
             p[c] = (double)m.base_color[c];
         p[3] = (double)m.roughness, p[4] = (double)m.metallic;
@@ -687,15 +687,15 @@ static void t_rgb_gradient(void)
         ltc_light_mesh mesh;
         static const float n[3] = {0.0f, 0.3f, 0.95f}, v[3] = {0.5f, -0.2f, 0.8f};
         ltc_surface m = {{0.7f, 0.5f, 0.3f}, 0.35f, 0.4f};
-        ltc_shade_terms t, dt;
+        ltc_brdf_terms t, dt;
         float rgb[3], mine[3], d_rgb[5][3];
         shade_setup(&a, &mp, &mesh, 1);
         CHECK(ltc_shade_point(&mp, &mesh, ltc_simd_best(), n, v, &m, &a, rgb, &t, NULL) == LTC_OK);
         memset(&dt, 0, sizeof dt);
-        ltc_shade_rgb_gradient(&t, &dt, &m, mine, d_rgb);
+        ltc_brdf_rgb_gradient(&t, &dt, &m, mine, d_rgb);
         CHECK(memcmp(rgb, mine, sizeof rgb) == 0);
         CHECK(d_rgb[0][1] == 0.0f && d_rgb[2][0] == 0.0f); /* base_j moves channel j only */
-        ltc_shade_rgb_gradient(NULL, &dt, &m, mine, d_rgb); /* NULL: nothing written, no crash */
+        ltc_brdf_rgb_gradient(NULL, &dt, &m, mine, d_rgb); /* NULL: nothing written, no crash */
     }
 }
 
@@ -709,7 +709,7 @@ static void t_droughness_bad_input(void)
     ltc_error err;
     float n[3] = {0, 0, 1}, v[3] = {0, 0.5f, 1}, z[3] = {0, 0, 0}, bad[3] = {0, (float)NAN, 1};
     ltc_surface m = {{0.5f, 0.5f, 0.5f}, 0.4f, 0.0f};
-    ltc_shade_terms t, dt;
+    ltc_brdf_terms t, dt;
     shade_setup(&a, &mp, &mesh, 1);
     CHECK(ltc_shade_point_droughness(&mp, &mesh, bad, v, &m, NULL, &t, &dt, &err) == LTC_ERR_NOT_FINITE);
     CHECK_MSG(strstr(err.message, "shade point droughness: normal") != NULL, "%s", err.message);

@@ -579,7 +579,7 @@ static void shade_once(void *p)
     shade_arg *s = (shade_arg *)p;
     int i;
     for (i = 0; i < SHADE_POINTS; i++) {
-        ltc_shade_terms t, dt;
+        ltc_brdf_terms t, dt;
         float rgb[3];
         if (s->mode == 2) {
             (void)ltc_shade_point_droughness(s->mapper, s->mesh, s->n[i], s->v[i], &s->m[i], NULL, &t, &dt, NULL);

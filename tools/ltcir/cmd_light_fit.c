@@ -206,7 +206,7 @@ static int run_config(lf_ctx *c, unsigned level, uint32_t budget, const char *ou
             goto nomem;
         for (i = 0; i < c->n; i++) {
             ltc_surface m = {{1.0f, 1.0f, 1.0f}, 0.5f, 0.0f};
-            ltc_shade_terms t;
+            ltc_brdf_terms t;
             float rgb[3];
             if (ltc_shade_point(&c->mapper, &mesh, be, &c->normal[3 * i], &c->view[3 * i], &m, &scratch, rgb, &t,
                                 &err) != LTC_OK)
