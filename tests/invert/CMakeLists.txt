@@ -1,4 +1,4 @@
-# Inverse rendering (core/invert.c) on a procedural scene the LTC renderer photographs.
+# Inverse rendering (core/invert_*.c) on a procedural scene the LTC renderer photographs.
 # Not on bare-metal targets (a problem needs tens of megabytes) nor without LTC_CORE_DOUBLE (the solver is
 # double precision).
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic" OR NOT LTC_CORE_DOUBLE)

@@ -1,0 +1,202 @@
+/* core/invert_light.c -- the light step: non-negative least squares on the vertex radiances (the normal
+ * equations of the object rows, the background pixels and the smoothness term, projected coordinate descent). */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "invert_internal.h"
+#include "ltcir/invert.h"
+
+/* ---- light step --------------------------------------------------------------------------------------- */
+
+/* add w a a^T to the upper triangle of H (V x V, row-major) and w a y to g, for the nonzero entries of a */
+static void rank_update(double *H, double *g, size_t V, const double *a, const uint32_t *nz, size_t nnz, double w,
+                        double y)
+{
+    size_t i, j;
+    for (i = 0; i < nnz; i++) {
+        size_t r = nz[i];
+        double wa = w * a[r];
+        double *row = H + r * V;
+        g[r] += wa * y;
+        for (j = i; j < nnz; j++)
+            row[nz[j]] += wa * a[nz[j]];
+    }
+}
+
+/* the background term of the objective for the current light */
+static double background_loss(const ltc_invert *inv)
+{
+    double s = 0.0;
+    size_t b;
+    int c, k;
+    if (inv->plan.background_count == 0)
+        return 0.0;
+    for (b = 0; b < inv->plan.background_count; b++) {
+        double e2 = 0.0;
+        for (c = 0; c < 3; c++) {
+            double pred = 0.0, d;
+            for (k = 0; k < 3; k++)
+                pred += (double)inv->bg_weight[3u * b + (size_t)k] *
+                        (double)inv->light->radiance[3u * inv->bg_vertex[3u * b + (size_t)k] + (size_t)c];
+            d = pred - (double)inv->bg_target[3u * b + (size_t)c];
+            e2 += d * d;
+        }
+        s += (double)inv->bg_loss_weight[b] * e2;
+    }
+    return (double)inv->cfg.background_weight * s / (double)inv->plan.background_count;
+}
+
+ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
+{
+    const size_t V = inv->plan.light_vertices;
+    const int use_objects = inv->light_steps > 0 || inv->material_given;
+    const size_t R = use_objects ? ltc__invert_light_rows(&inv->plan, &inv->cfg) : 0u;
+    ltc__invert_pass_job job;
+    float *rows, *coef;
+    uint32_t *row_pt, *draw, *nz;
+    double *H, *g, *tmp, lap;
+    size_t i, j, r, F = inv->plan.full_points;
+    unsigned sweep;
+    ltc_status st;
+    int c, k;
+    ltc_arena_reset(&inv->scratch);
+    if ((st = ltc__invert_pass_setup(inv, &job, err)) != LTC_OK)
+        return st;
+    st = ltc_arena_alloc_array(&inv->scratch, R * V * 2u, sizeof(float), 0, (void **)&rows);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, R * 7u, sizeof(float), 0, (void **)&coef);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, R, sizeof(uint32_t), 0, (void **)&row_pt);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, F, sizeof(uint32_t), 0, (void **)&draw);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, 3u * V * V, sizeof(double), 0, (void **)&H);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, 3u * V, sizeof(double), 0, (void **)&g);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(&inv->scratch, 3u * V, sizeof(double), 0, (void **)&tmp);
+    if (st != LTC_OK)
+        return ltc_error_set(err, st, "invert: light step scratch (internal sizing error)");
+    /* the object rows: R coverage-1 points drawn without replacement (partial Fisher-Yates, seeded by the
+     * seed and the light step) */
+    if (R) {
+        uint64_t rng = inv->cfg.seed * 0x9E3779B97F4A7C15ull + inv->light_steps;
+        memcpy(draw, inv->full_index, F * sizeof(uint32_t));
+        for (r = 0; r < R; r++) {
+            size_t pick = r + (size_t)(ltc__splitmix64(&rng) % (uint64_t)(F - r));
+            uint32_t tswap = draw[r];
+            draw[r] = draw[pick];
+            draw[pick] = tswap;
+            row_pt[r] = draw[r];
+        }
+        job.row_point = row_pt;
+        job.rows = rows;
+        job.row_coef = coef;
+        if ((st = ltc__invert_pass_run(inv, &job, R, ltc__invert_row_task, err)) != LTC_OK)
+            return st;
+    }
+    /* the normal equations per channel (upper triangles; `draw` is reused for the nonzero indices) */
+    memset(H, 0, 3u * V * V * sizeof(double));
+    memset(g, 0, 3u * V * sizeof(double));
+    nz = draw;
+    for (r = 0; r < R; r++) {
+        const float *rd = rows + 2u * V * r, *rs = rd + V, *cf = coef + 7u * r;
+        size_t nnz = 0;
+        uint32_t p = row_pt[r];
+        for (i = 0; i < V; i++)
+            if (rd[i] != 0.0f || rs[i] != 0.0f)
+                nz[nnz++] = (uint32_t)i;
+        for (c = 0; c < 3; c++) {
+            for (i = 0; i < nnz; i++)
+                tmp[nz[i]] = (double)cf[1 + c] * (double)rd[nz[i]] + (double)cf[4 + c] * (double)rs[nz[i]];
+            rank_update(H + (size_t)c * V * V, g + (size_t)c * V, V, tmp, nz, nnz, (double)cf[0] / (double)R,
+                        (double)inv->target[c][p]);
+        }
+    }
+    for (r = 0; r < inv->plan.background_count; r++) {
+        double ww = (double)inv->cfg.background_weight * (double)inv->bg_loss_weight[r] / (double)inv->plan.background_count;
+        const uint32_t *bv = inv->bg_vertex + 3u * r;
+        const float *bw = inv->bg_weight + 3u * r;
+        for (c = 0; c < 3; c++) {
+            double *Hc = H + (size_t)c * V * V;
+            for (k = 0; k < 3; k++) {
+                int l;
+                g[(size_t)c * V + bv[k]] += ww * (double)bw[k] * (double)inv->bg_target[3u * r + (size_t)c];
+                for (l = 0; l < 3; l++) /* the vertices of a triangle are distinct: one term per entry */
+                    if (bv[l] >= bv[k])
+                        Hc[(size_t)bv[k] * V + bv[l]] += ww * (double)bw[k] * (double)bw[l];
+            }
+        }
+    }
+    lap = inv->edge_count ? (double)inv->cfg.light_smoothness / (inv->bg_scale * inv->bg_scale * (double)inv->edge_count) : 0.0;
+    for (c = 0; c < 3; c++) {
+        double *Hc = H + (size_t)c * V * V;
+        for (i = 0; i < inv->edge_count; i++) {
+            size_t a = inv->edges[2u * i], b = inv->edges[2u * i + 1u];
+            Hc[a * V + a] += lap;
+            Hc[b * V + b] += lap;
+            Hc[(a < b ? a : b) * V + (a < b ? b : a)] -= lap;
+        }
+        for (i = 0; i < V; i++) /* mirror the upper triangle */
+            for (j = i + 1; j < V; j++)
+                Hc[j * V + i] = Hc[i * V + j];
+    }
+    /* non-negative least squares by projected coordinate descent from the current radiance: the gradient
+     * G = H x - g is kept up to date column by column */
+    for (c = 0; c < 3; c++) {
+        double *Hc = H + (size_t)c * V * V, *gc = g + (size_t)c * V, *G = tmp + (size_t)c * V, xmax = 0.0;
+        float *rad = inv->light->radiance;
+        for (i = 0; i < V; i++) {
+            double s = -gc[i];
+            for (j = 0; j < V; j++)
+                s += Hc[i * V + j] * (double)rad[3u * j + (size_t)c];
+            G[i] = s;
+        }
+        for (sweep = 0; sweep < LIGHT_SWEEPS; sweep++) {
+            double moved = 0.0;
+            for (i = 0; i < V; i++) {
+                double hii = Hc[i * V + i], x = (double)rad[3u * i + (size_t)c], xn, dx;
+                if (!(hii > 0.0))
+                    continue;
+                xn = x - G[i] / hii;
+                if (xn < 0.0)
+                    xn = 0.0;
+                dx = (double)(float)xn - x;
+                if (dx == 0.0)
+                    continue;
+                rad[3u * i + (size_t)c] = (float)xn;
+                for (j = 0; j < V; j++)
+                    G[j] += dx * Hc[i * V + j];
+                if (fabs(dx) > moved)
+                    moved = fabs(dx);
+                if (xn > xmax)
+                    xmax = xn;
+            }
+            if (moved <= 1e-6 * xmax)
+                break;
+        }
+    }
+    inv->light_steps++;
+    inv->background_loss = background_loss(inv);
+    ltc_arena_reset(&inv->scratch);
+    return ltc__invert_light_changed(inv, err);
+}
+
+ltc_status ltc__invert_light_changed(ltc_invert *inv, ltc_error *err)
+{
+    ltc_status st;
+    size_t p;
+    int c, k;
+    if ((st = ltc_light_to_mesh(inv->light, &inv->soup, inv->plan.light_triangles, err)) != LTC_OK)
+        return st;
+    for (p = 0; p < inv->plan.point_count; p++)
+        for (c = 0; c < 3; c++) {
+            float s = 0.0f;
+            for (k = 0; k < 3; k++)
+                s += inv->pt_bg_weight[3u * p + (size_t)k] * inv->light->radiance[3u * inv->pt_bg_vertex[3u * p + (size_t)k] + (size_t)c];
+            inv->background[c][p] = s;
+        }
+    inv->tables_valid = 0;
+    return LTC_OK;
+}

@@ -1,0 +1,420 @@
+/* core/invert_plan.c -- the inversion's configuration, its plan (what the views see) and its memory layout
+ * (include/ltcir/invert.h). */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "invert_internal.h"
+#include "ltcir/invert.h"
+
+/* ---- configuration ---------------------------------------------------------------------------------- */
+
+void ltc_invert_config_init(ltc_invert_config *cfg)
+{
+    if (!cfg)
+        return;
+    memset(cfg, 0, sizeof *cfg);
+    cfg->tex_res = 128;
+    cfg->domain = LTC_INVERT_DOMAIN_AUTO;
+    cfg->supersample = 4;
+    cfg->shadows = 1;
+    cfg->shadow_rays = 2;
+    cfg->outer_iterations = 4;
+    cfg->material_steps = 100;
+    cfg->light_rows = 8192;
+    cfg->optimizer = LTC_INVERT_GAUSS_NEWTON;
+    cfg->damping = 0.1f;
+    cfg->learning_rate = 0.02f;
+    cfg->trust_radius = 0.25f;
+    cfg->loss_epsilon = 2.0f;
+    cfg->background_weight = 1.0f;
+    cfg->light_smoothness = 1e-4f;
+    cfg->texture_smoothness = 1.0f;
+    cfg->texture_smoothness_delta = 0.02f;
+    cfg->roughness_prior = 1e-4f;
+    cfg->metallic_prior = 1e-3f;
+    cfg->seed = 1;
+}
+
+static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
+
+ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err)
+{
+    const char *bad = NULL;
+    if (!c)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: NULL configuration");
+    if (c->tex_res < 4 || c->tex_res > 4096)
+        bad = "tex_res (4..4096)";
+    else if (c->domain > LTC_INVERT_DOMAIN_VERTEX)
+        bad = "domain (LTC_INVERT_DOMAIN_AUTO, _TEXTURE or _VERTEX)";
+    else if (c->supersample < 1 || c->supersample > 16)
+        bad = "supersample (1..16)";
+    else if (c->shadows > 1)
+        bad = "shadows (0 or 1)";
+    else if (c->shadows && (c->shadow_rays < 1 || c->shadow_rays > 64))
+        bad = "shadow_rays (1..64)";
+    else if (c->outer_iterations < 1 || c->outer_iterations > 1000)
+        bad = "outer_iterations (1..1000)";
+    else if (c->material_steps < 1 || c->material_steps > 100000)
+        bad = "material_steps (1..100000)";
+    else if (c->light_rows < 1 || c->light_rows > (1u << 24))
+        bad = "light_rows (1..2^24)";
+    else if (c->optimizer != LTC_INVERT_GAUSS_NEWTON && c->optimizer != LTC_INVERT_ADAM)
+        bad = "optimizer (LTC_INVERT_GAUSS_NEWTON or LTC_INVERT_ADAM)";
+    else if (!in_range(c->damping, 1e-6f, 1e6f))
+        bad = "damping (1e-6..1e6)";
+    else if (!in_range(c->learning_rate, 1e-6f, 1.0f))
+        bad = "learning_rate (1e-6..1)";
+    else if (!in_range(c->trust_radius, 1e-3f, 0.5f))
+        bad = "trust_radius (0.001..0.5)";
+    else if (!in_range(c->loss_epsilon, 1e-6f, 1e3f))
+        bad = "loss_epsilon (1e-6..1000)";
+    else if (!in_range(c->background_weight, 0.0f, 1e6f))
+        bad = "background_weight (0..1e6)";
+    else if (!in_range(c->light_smoothness, 0.0f, 1e6f))
+        bad = "light_smoothness (0..1e6)";
+    else if (!in_range(c->texture_smoothness, 0.0f, 1e6f))
+        bad = "texture_smoothness (0..1e6)";
+    else if (!in_range(c->texture_smoothness_delta, 0.0f, 1.0f))
+        bad = "texture_smoothness_delta (0..1)";
+    else if (!in_range(c->roughness_prior, 0.0f, 1e6f))
+        bad = "roughness_prior (0..1e6)";
+    else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
+        bad = "metallic_prior (0..1e6)";
+    if (bad)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: configuration field %s out of range", bad);
+    return LTC_OK;
+}
+
+uint32_t ltc_invert_total_steps(const ltc_invert_config *cfg)
+{
+    return cfg ? cfg->outer_iterations * cfg->material_steps : 0u;
+}
+
+/* err's message prefixed with "invert: <what> <index>: " (copied first: the message is rewritten in place) */
+ltc_status ltc__invert_prefix_error(ltc_error *err, ltc_status st, const char *what, unsigned index, const char *fallback)
+{
+    char msg[sizeof err->message];
+    const char *src;
+    size_t i;
+    if (!err)
+        return st;
+    src = err->message[0] ? err->message : fallback;
+    for (i = 0; i + 1 < sizeof msg && src[i]; i++)
+        msg[i] = src[i];
+    msg[i] = '\0';
+    if (index == ~0u)
+        return ltc_error_set(err, st, "invert: %s: %s", what, msg);
+    return ltc_error_set(err, st, "invert: %s %u: %s", what, index, msg);
+}
+
+ltc_status ltc__invert_check_views(const ltc_invert_view *views, uint32_t n, ltc_error *err)
+{
+    uint32_t i;
+    ltc_status st;
+    if (!views || n == 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: no views");
+    for (i = 0; i < n; i++) {
+        const ltc_invert_view *v = &views[i];
+        if (!v->camera || !v->image || !v->image->data || v->image->channels < 3)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: NULL camera or image, or fewer than 3 channels",
+                                 (unsigned)i);
+        if ((st = ltc_camera_validate(v->camera, err)) != LTC_OK)
+            return ltc__invert_prefix_error(err, st, "camera of view", (unsigned)i, "invalid");
+        if (v->image->width != v->camera->width || v->image->height != v->camera->height)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: image %ux%u, camera %ux%u", (unsigned)i,
+                                 (unsigned)v->image->width, (unsigned)v->image->height, (unsigned)v->camera->width,
+                                 (unsigned)v->camera->height);
+        if (v->camera->width != views[0].camera->width || v->camera->height != views[0].camera->height)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u is %ux%u, view 0 %ux%u", (unsigned)i,
+                                 (unsigned)v->camera->width, (unsigned)v->camera->height,
+                                 (unsigned)views[0].camera->width, (unsigned)views[0].camera->height);
+    }
+    return LTC_OK;
+}
+
+/* the light's geometry alone: as ltc_light_validate with the radiance ignored */
+ltc_status ltc__invert_check_light(const ltc_light *light, ltc_error *err)
+{
+    uint32_t i;
+    if (!light || !light->direction || !light->triangles || light->triangle_count == 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: no light geometry");
+    for (i = 0; i < 3u * light->triangle_count; i++)
+        if (light->triangles[i] >= light->vertex_count)
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: light triangle %u: vertex index out of range",
+                                 (unsigned)(i / 3u));
+    return LTC_OK;
+}
+
+/* ---- plan ------------------------------------------------------------------------------------------- */
+
+size_t ltc_invert_plan_bytes(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers)
+{
+    size_t g = ltc_gbuffer_bytes(width, height, workers), off;
+    if (g == SIZE_MAX || triangles == 0)
+        return SIZE_MAX;
+    off = ltc_arena_next(0, ltc_light_mesh_bytes(triangles), LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, g, LTC_ARENA_BASE_ALIGN);
+    return ltc_arena_next(off, (size_t)width * height, 0);
+}
+
+/* the soup's vertices from the light (its radiance coefficients are not touched) */
+static void soup_geometry(const ltc_light *light, ltc_light_mesh *soup)
+{
+    uint32_t t;
+    int k, c;
+    soup->triangle_count = light->triangle_count;
+    for (t = 0; t < light->triangle_count; t++)
+        for (k = 0; k < 3; k++)
+            for (c = 0; c < 3; c++)
+                soup->vertex[3 * k + c][t] = light->direction[3u * light->triangles[3u * t + (uint32_t)k] + (uint32_t)c];
+}
+
+/* which pixels of a G-buffer hold an object point (coverage > 0): flag[pixel] = 1 + point index below 255, or
+ * simply nonzero */
+void ltc__invert_mark_points(const ltc_gbuffer *gb, uint8_t *flag)
+{
+    uint32_t p;
+    memset(flag, 0, (size_t)gb->width * gb->height);
+    for (p = 0; p < gb->point_count; p++)
+        if (gb->coverage[gb->pixel[p]] > 0.0f)
+            flag[gb->pixel[p]] = 1;
+}
+
+/* the material's domain, its values per channel and the vertex domain's room for smoothness pairs */
+ltc_status ltc__invert_resolve_domain(const ltc_invert_config *cfg, const ltc_mesh *mesh, ltc_invert_plan *plan,
+                                 ltc_error *err)
+{
+    uint64_t pairs;
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE && !mesh->uvs)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert: the mesh has no texture coordinates (TEXCOORD_0), so its material cannot be "
+                             "recovered as textures (the vertex domain can: LTC_INVERT_DOMAIN_VERTEX or _AUTO)");
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE || (cfg->domain == LTC_INVERT_DOMAIN_AUTO && mesh->uvs)) {
+        plan->domain = LTC_INVERT_DOMAIN_TEXTURE;
+        plan->texel_count = cfg->tex_res * cfg->tex_res;
+        plan->pair_capacity = 0;
+        return LTC_OK;
+    }
+    pairs = 3u * (uint64_t)(mesh->index_count / 3u) + mesh->vertex_count;
+    if (mesh->vertex_count == 0 || pairs > UINT32_MAX / 2u)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: %u vertices are out of the vertex domain's range",
+                             (unsigned)mesh->vertex_count);
+    plan->domain = LTC_INVERT_DOMAIN_VERTEX;
+    plan->texel_count = mesh->vertex_count;
+    plan->pair_capacity = (uint32_t)pairs;
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
+                                   uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
+                                   const ltc_port *port, ltc_arena *scratch, ltc_error *err)
+{
+    ltc_status st;
+    ltc_arena_mark mark;
+    ltc_arena gb_arena;
+    ltc_light_mesh soup;
+    uint8_t *flag;
+    uint32_t v, w, h;
+    uint64_t points = 0, full = 0, bg = 0, masked = 0;
+    unsigned workers = ltc_port_workers(port);
+    if (!plan || !scene || !scratch)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: NULL argument");
+    memset(plan, 0, sizeof *plan);
+    if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_views(views, view_count, err)) != LTC_OK ||
+        (st = ltc__invert_check_light(light, err)) != LTC_OK)
+        return st;
+    if (!scene->mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: the scene has no mesh");
+    if ((st = ltc__invert_resolve_domain(cfg, scene->mesh, plan, err)) != LTC_OK)
+        return st;
+    w = views[0].camera->width;
+    h = views[0].camera->height;
+    mark = ltc_arena_save(scratch);
+    st = ltc_arena_split(scratch, ltc_light_mesh_bytes(light->triangle_count), &gb_arena);
+    if (st == LTC_OK)
+        st = ltc_light_mesh_alloc(&soup, light->triangle_count, light->model, &gb_arena, err);
+    if (st == LTC_OK) {
+        soup_geometry(light, &soup);
+        plan->locator_bytes = ltc_light_locator_bytes(&soup);
+        st = ltc_arena_split(scratch, ltc_gbuffer_bytes(w, h, workers), &gb_arena);
+    }
+    if (st == LTC_OK)
+        st = ltc_arena_alloc(scratch, (size_t)w * h, 0, (void **)&flag);
+    if (st != LTC_OK) {
+        ltc_arena_rewind(scratch, mark);
+        return ltc_error_set(err, st, "invert plan: %zu scratch bytes needed",
+                             ltc_invert_plan_bytes(w, h, light->triangle_count, workers));
+    }
+    for (v = 0; v < view_count; v++) {
+        ltc_gbuffer gb;
+        uint32_t p, view_points = 0;
+        const ltc_image *img = views[v].image;
+        ltc_arena_reset(&gb_arena);
+        if ((st = ltc_gbuffer_render(&gb, scene, views[v].camera, cfg->supersample, port, &gb_arena, err)) != LTC_OK) {
+            ltc_arena_rewind(scratch, mark);
+            return ltc__invert_prefix_error(err, st, "view", (unsigned)v, "G-buffer");
+        }
+        ltc__invert_mark_points(&gb, flag);
+        for (p = 0; p < w * h; p++) {
+            const float *px = img->data + (size_t)p * img->channels;
+            if (!ltc__invert_finite_rgb(px)) {
+                masked++;
+                continue;
+            }
+            if (flag[p]) {
+                points++;
+                view_points++;
+                if (gb.coverage[p] >= 1.0f)
+                    full++;
+            } else
+                bg++;
+        }
+        if (view_points == 0)
+            plan->empty_views++;
+    }
+    ltc_arena_rewind(scratch, mark);
+    if (points == 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: no view sees the mesh (check the cameras and the mesh's frame)");
+    if (points > UINT32_MAX / 2u || bg > UINT32_MAX / 2u)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: more than 2^31 points or background pixels");
+    if (plan->locator_bytes == SIZE_MAX)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: the light's locator is too large");
+    plan->view_count = view_count;
+    plan->width = w;
+    plan->height = h;
+    plan->point_count = (uint32_t)points;
+    plan->full_points = (uint32_t)full;
+    plan->background_count = (uint32_t)bg;
+    plan->masked_pixels = (uint32_t)(masked > UINT32_MAX ? UINT32_MAX : masked);
+    plan->light_vertices = light->vertex_count;
+    plan->light_triangles = light->triangle_count;
+    plan->visibility_bytes = cfg->shadows ? (size_t)points * light->triangle_count : 0u;
+    return LTC_OK;
+}
+
+/* ---- memory layout ---------------------------------------------------------------------------------- */
+
+size_t ltc__invert_worker_scratch_bytes(uint32_t triangles)
+{
+    size_t off = 0;
+    int k;
+    for (k = 0; k < 4; k++)
+        off = ltc_arena_next(off, (size_t)triangles * sizeof(float), 0);
+    return off;
+}
+
+uint32_t ltc__invert_light_rows(const ltc_invert_plan *plan, const ltc_invert_config *cfg)
+{
+    return cfg->light_rows < plan->full_points ? cfg->light_rows : plan->full_points;
+}
+
+/* scratch of the phases (each resets the scratch arena): init (G-buffer, flags, visibility of one view),
+ * passes (one scratch per worker), light step (rows and normal matrices) */
+size_t ltc__invert_scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_config *cfg, unsigned workers)
+{
+    size_t init = 0, pass = 0, light = 0, V = plan->light_vertices, T = plan->light_triangles, rows, w;
+    size_t ws = ltc__invert_worker_scratch_bytes(plan->light_triangles);
+    init = ltc_arena_next(init, ltc_gbuffer_bytes(plan->width, plan->height, workers), LTC_ARENA_BASE_ALIGN);
+    init = ltc_arena_next(init, (size_t)plan->width * plan->height, 0);
+    if (cfg->shadows)
+        init = ltc_arena_next(init, ltc_visibility_bytes(plan->width * plan->height, plan->light_triangles, workers),
+                              LTC_ARENA_BASE_ALIGN);
+    pass = ltc_arena_next(pass, (size_t)workers * sizeof(ltc_arena), 0);
+    for (w = 0; w < workers; w++)
+        pass = ltc_arena_next(pass, ws, LTC_ARENA_BASE_ALIGN);
+    pass = ltc_arena_next(pass, ltc_partition_count(plan->point_count, POINT_GRAIN) * sizeof(ltc_status), 0);
+    rows = ltc__invert_light_rows(plan, cfg);
+    light = pass; /* the rows are computed by a pass */
+    light = ltc_arena_next(light, rows * V * 2u * sizeof(float), 0);      /* diffuse and specular rows */
+    light = ltc_arena_next(light, rows * 7u * sizeof(float), 0);          /* weight, alpha[3], beta[3] */
+    light = ltc_arena_next(light, rows * sizeof(uint32_t), 0);            /* the rows' points */
+    light = ltc_arena_next(light, (size_t)plan->full_points * sizeof(uint32_t), 0); /* the draw */
+    light = ltc_arena_next(light, 3u * V * V * sizeof(double), 0);        /* normal matrices */
+    light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* right-hand sides */
+    light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* gradients */
+    (void)T;
+    if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) /* the vertices sorted by position (the welded pairs) */
+        init = init > (size_t)plan->texel_count * sizeof(uint32_t) ? init : (size_t)plan->texel_count * sizeof(uint32_t);
+    return init > light ? init : light;
+}
+
+int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert_config *cfg, ltc__invert_slot *s)
+{
+    int n = 0, k;
+    size_t P = plan->point_count, B = plan->background_count, T = plan->light_triangles, V = plan->light_vertices;
+    size_t X = plan->texel_count;
+#define SLOT(p, c, z)                                                                                               \
+    do {                                                                                                            \
+        s[n].ptr = (void **)(p);                                                                                    \
+        s[n].count = (c);                                                                                           \
+        s[n].size = (z);                                                                                            \
+        n++;                                                                                                        \
+    } while (0)
+    ltc_invert dummy, *d = inv ? inv : &dummy;
+    SLOT(&d->basis, T * 12u, sizeof(float));
+    SLOT(&d->edges, T * 6u, sizeof(uint32_t));
+    for (k = 0; k < 3; k++) {
+        SLOT(&d->normal[k], P, sizeof(float));
+        SLOT(&d->view[k], P, sizeof(float));
+        SLOT(&d->target[k], P, sizeof(float));
+        SLOT(&d->background[k], P, sizeof(float));
+    }
+    SLOT(&d->coverage, P, sizeof(float));
+    SLOT(&d->weight, P, sizeof(float));
+    SLOT(&d->texel, P * 4u, sizeof(uint32_t));
+    SLOT(&d->texel_weight, P * 4u, sizeof(float));
+    SLOT(&d->point_view, P, sizeof(uint32_t));
+    SLOT(&d->full_index, plan->full_points, sizeof(uint32_t));
+    SLOT(&d->pt_bg_vertex, P * 3u, sizeof(uint32_t));
+    SLOT(&d->pt_bg_weight, P * 3u, sizeof(float));
+    if (cfg->shadows)
+        SLOT(&d->visibility, P * T, 1u);
+    SLOT(&d->diffuse, P * 3u, sizeof(float));
+    SLOT(&d->knot_r, P, sizeof(float));
+    SLOT(&d->knot_delta, P, sizeof(float));
+    SLOT(&d->knot_spec, P * 9u, sizeof(float));
+    SLOT(&d->knot_fresnel, P * 6u, sizeof(float));
+    SLOT(&d->bg_vertex, B * 3u, sizeof(uint32_t));
+    SLOT(&d->bg_weight, B * 3u, sizeof(float));
+    SLOT(&d->bg_target, B * 3u, sizeof(float));
+    SLOT(&d->bg_direction, B * 3u, sizeof(float));
+    SLOT(&d->bg_loss_weight, B, sizeof(float));
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
+        SLOT(&d->texels[k], X, sizeof(float));
+        SLOT(&d->adam_m[k], X, sizeof(float));
+        SLOT(&d->adam_v[k], X, sizeof(float));
+        SLOT(&d->grad[k], X, sizeof(float));
+        SLOT(&d->hess[k], X, sizeof(float));
+    }
+    SLOT(&d->rough0, X, sizeof(float));
+    if (plan->domain == LTC_INVERT_DOMAIN_VERTEX)
+        SLOT(&d->pairs, (size_t)plan->pair_capacity * 2u, sizeof(uint32_t));
+    SLOT(&d->texel_seen, X, sizeof(float));
+    SLOT(&d->point_grad, P * LTC_INVERT_CHANNELS, sizeof(float));
+    SLOT(&d->point_hess, P * LTC_INVERT_CHANNELS, sizeof(float));
+    SLOT(&d->point_loss, P * 2u, sizeof(float));
+#undef SLOT
+    (void)V;
+    return n;
+}
+
+size_t ltc_invert_bytes(const ltc_invert_plan *plan, const ltc_invert_config *cfg, unsigned workers)
+{
+    ltc__invert_slot s[LTC__INVERT_MAX_SLOTS];
+    size_t off = 0, loc, soup;
+    int n, i;
+    if (!plan || !cfg || plan->light_triangles == 0 || workers == 0)
+        return SIZE_MAX;
+    n = ltc__invert_layout(NULL, plan, cfg, s);
+    soup = ltc_light_mesh_bytes(plan->light_triangles);
+    loc = plan->locator_bytes;
+    off = ltc_arena_next(off, soup, LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, loc, LTC_ARENA_BASE_ALIGN);
+    for (i = 0; i < n; i++) {
+        if (s[i].size && s[i].count > SIZE_MAX / s[i].size)
+            return SIZE_MAX;
+        off = ltc_arena_next(off, s[i].count * s[i].size, 0);
+    }
+    return ltc_arena_next(off, ltc__invert_scratch_bytes(plan, cfg, workers), LTC_ARENA_BASE_ALIGN);
+}

@@ -1,0 +1,274 @@
+/* core/invert_result.c -- what the inversion recovered: textures or per-vertex material, a first estimate of
+ * the light, a given starting material, the comparison with a known material. */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "invert_internal.h"
+#include "ltcir/invert.h"
+#include "ltcir/texture.h"
+
+ltc_status ltc_invert_textures(const ltc_invert *inv, ltc_image *base_color, ltc_image *metallic_roughness,
+                               ltc_error *err)
+{
+    const uint32_t R = inv ? inv->cfg.tex_res : 0u;
+    size_t i, X = (size_t)R * R;
+    int k;
+    if (!inv)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert textures: NULL");
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_TEXTURE)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert textures: the material is per vertex (ltc_invert_vertex_material)");
+    if ((base_color && (base_color->width != R || base_color->height != R || base_color->channels < 3 || !base_color->data)) ||
+        (metallic_roughness && (metallic_roughness->width != R || metallic_roughness->height != R ||
+                                metallic_roughness->channels < 3 || !metallic_roughness->data)))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert textures: images must be %ux%u with 3 or 4 channels",
+                             (unsigned)R, (unsigned)R);
+    for (i = 0; i < X; i++) {
+        if (base_color) {
+            float *px = base_color->data + i * base_color->channels;
+            for (k = 0; k < 3; k++)
+                px[k] = inv->texels[k][i];
+            if (base_color->channels == 4)
+                px[3] = 1.0f;
+        }
+        if (metallic_roughness) {
+            float *px = metallic_roughness->data + i * metallic_roughness->channels;
+            px[0] = 1.0f;
+            px[1] = inv->texels[3][i];
+            px[2] = inv->texels[4][i];
+            if (metallic_roughness->channels == 4)
+                px[3] = 1.0f;
+        }
+    }
+    if (base_color)
+        base_color->encoding = LTC_IMAGE_LINEAR;
+    if (metallic_roughness)
+        metallic_roughness->encoding = LTC_IMAGE_LINEAR;
+    return LTC_OK;
+}
+
+/* ---- a first estimate of the light, and a given starting material ------------------------------------- */
+
+ltc_status ltc_invert_observed_map(const ltc_invert *inv, const ltc_image *fallback, ltc_image *map,
+                                   uint32_t *observed, ltc_error *err)
+{
+    size_t i, n, b;
+    uint32_t seen = 0;
+    ltc_status st;
+    if (!inv || !map || !map->data || map->channels != 4)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert observed map: NULL, or the map is not RGBA");
+    if ((st = ltc_equirect_check_shape(map, err)) != LTC_OK)
+        return st;
+    if (fallback && (fallback->width != map->width || fallback->height != map->height || fallback->channels < 3 ||
+                     !fallback->data))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert observed map: the fallback must be %ux%u with RGB",
+                             (unsigned)map->width, (unsigned)map->height);
+    n = (size_t)map->width * map->height;
+    memset(map->data, 0, n * 4u * sizeof(float));
+    for (b = 0; b < inv->plan.background_count; b++) {
+        float u, v, *px;
+        uint32_t col, row;
+        int c;
+        ltc_equirect_uv(inv->bg_direction + 3u * b, &u, &v);
+        col = (uint32_t)(u * (float)map->width);
+        row = (uint32_t)((1.0f - v) * (float)map->height);
+        if (col >= map->width)
+            col = map->width - 1u;
+        if (row >= map->height)
+            row = map->height - 1u;
+        px = map->data + ((size_t)row * map->width + col) * 4u;
+        for (c = 0; c < 3; c++)
+            px[c] += inv->bg_target[3u * b + (size_t)c];
+        px[3] += 1.0f;
+    }
+    for (i = 0; i < n; i++) {
+        float *px = map->data + i * 4u;
+        int c;
+        if (px[3] > 0.0f) {
+            for (c = 0; c < 3; c++)
+                px[c] /= px[3];
+            seen++;
+        } else
+            for (c = 0; c < 3; c++)
+                px[c] = fallback ? fallback->data[i * fallback->channels + (size_t)c] : 0.0f;
+        px[3] = 1.0f;
+    }
+    map->encoding = LTC_IMAGE_LINEAR;
+    if (observed)
+        *observed = seen;
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_set_material(ltc_invert *inv, const ltc_image *base_color, const ltc_image *metallic_roughness,
+                                   ltc_error *err)
+{
+    const uint32_t R = inv ? inv->cfg.tex_res : 0u;
+    size_t i, X = (size_t)R * R;
+    int k;
+    if (!inv || !base_color || !metallic_roughness || !base_color->data || !metallic_roughness->data)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: NULL");
+    if (inv->step != 0 || inv->light_steps != 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: only before the first step");
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_TEXTURE)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert set material: the material is per vertex (ltc_invert_set_vertex_material)");
+    if (base_color->width != R || base_color->height != R || base_color->channels < 3 || metallic_roughness->width != R ||
+        metallic_roughness->height != R || metallic_roughness->channels < 3)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: the images must be %ux%u with 3 or 4 channels",
+                             (unsigned)R, (unsigned)R);
+    for (i = 0; i < X; i++) {
+        const float *b = base_color->data + i * base_color->channels, *mr = metallic_roughness->data + i * metallic_roughness->channels;
+        for (k = 0; k < 3; k++)
+            if (!(b[k] >= 0.0f && b[k] <= 1.0f))
+                return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: base colour texel %zu outside [0, 1]", i);
+        if (!(mr[1] >= 0.0f && mr[1] <= 1.0f) || !(mr[2] >= 0.0f && mr[2] <= 1.0f))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set material: metallic-roughness texel %zu outside [0, 1]", i);
+    }
+    for (i = 0; i < X; i++) {
+        const float *b = base_color->data + i * base_color->channels, *mr = metallic_roughness->data + i * metallic_roughness->channels;
+        for (k = 0; k < 3; k++)
+            inv->texels[k][i] = b[k];
+        inv->texels[3][i] = ltc__invert_clampf(mr[1], LTC_INVERT_ROUGHNESS_MIN, 1.0f);
+        inv->texels[4][i] = mr[2];
+        inv->rough0[i] = inv->texels[3][i];
+    }
+    inv->material_given = 1;
+    return LTC_OK;
+}
+
+/* a mesh that can hold the vertex domain's material */
+static ltc_status check_vertex_mesh(const ltc_invert *inv, const ltc_mesh *mesh, const char *what, ltc_error *err)
+{
+    if (!inv || !mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert %s: NULL", what);
+    if (inv->plan.domain != LTC_INVERT_DOMAIN_VERTEX)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert %s: the material is textures (ltc_invert_textures)", what);
+    if (mesh->vertex_count != inv->plan.texel_count || !mesh->colors || !mesh->roughness_metallic)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert %s: the mesh must have %u vertices and per-vertex material arrays "
+                             "(ltc_mesh_add_vertex_material)",
+                             what, (unsigned)inv->plan.texel_count);
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_vertex_material(const ltc_invert *inv, ltc_mesh *mesh, ltc_error *err)
+{
+    ltc_status st = check_vertex_mesh(inv, mesh, "vertex material", err);
+    size_t i;
+    int k;
+    if (st != LTC_OK)
+        return st;
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        for (k = 0; k < 3; k++)
+            mesh->colors[4u * i + (size_t)k] = inv->texels[k][i];
+        mesh->colors[4u * i + 3u] = 1.0f;
+        mesh->roughness_metallic[2u * i] = inv->texels[3][i];
+        mesh->roughness_metallic[2u * i + 1u] = inv->texels[4][i];
+    }
+    for (i = 0; i < mesh->primitive_count; i++)
+        mesh->primitives[i].has_colors = mesh->primitives[i].has_roughness_metallic = 1u;
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_set_vertex_material(ltc_invert *inv, const ltc_mesh *mesh, ltc_error *err)
+{
+    ltc_status st = check_vertex_mesh(inv, mesh, "set vertex material", err);
+    size_t i;
+    int k;
+    if (st != LTC_OK)
+        return st;
+    if (inv->step != 0 || inv->light_steps != 0)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set vertex material: only before the first step");
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        const float *c = mesh->colors + 4u * i, *rm = mesh->roughness_metallic + 2u * i;
+        for (k = 0; k < 3; k++)
+            if (!(c[k] >= 0.0f && c[k] <= 1.0f))
+                return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert set vertex material: vertex %zu's colour outside [0, 1]", i);
+        if (!(rm[0] >= 0.0f && rm[0] <= 1.0f) || !(rm[1] >= 0.0f && rm[1] <= 1.0f))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                                 "invert set vertex material: vertex %zu's roughness or metallic outside [0, 1]", i);
+    }
+    for (i = 0; i < inv->plan.texel_count; i++) {
+        for (k = 0; k < 3; k++)
+            inv->texels[k][i] = mesh->colors[4u * i + (size_t)k];
+        inv->texels[3][i] = ltc__invert_clampf(mesh->roughness_metallic[2u * i], LTC_INVERT_ROUGHNESS_MIN, 1.0f);
+        inv->texels[4][i] = mesh->roughness_metallic[2u * i + 1u];
+        inv->rough0[i] = inv->texels[3][i];
+    }
+    inv->material_given = 1;
+    return LTC_OK;
+}
+
+/* ---- comparing with a known material ------------------------------------------------------------------ */
+
+ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
+                                       ltc_error *err)
+{
+    ltc_material def;
+    const ltc_material *m;
+    size_t i, X;
+    double sb = 0.0, sr = 0.0, sm = 0.0;
+    int vertex;
+    if (!inv || !truth || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert compare: NULL");
+    memset(out, 0, sizeof *out);
+    X = inv->plan.texel_count;
+    vertex = inv->plan.domain == LTC_INVERT_DOMAIN_VERTEX;
+    if (vertex && truth->vertex_count != X)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert compare: the material is per vertex and the ground truth has %u vertices, not %u",
+                             (unsigned)truth->vertex_count, (unsigned)X);
+    ltc_material_default(&def);
+    m = truth->primitive_count && truth->primitives[0].material >= 0 &&
+                (uint32_t)truth->primitives[0].material < truth->material_count
+            ? &truth->materials[truth->primitives[0].material]
+            : &def;
+    for (i = 0; i < X; i++) {
+        float base[3], uv[2], r, mt, eb = 0.0f, er, em;
+        int k;
+        if (!(inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT))
+            continue;
+        if (!vertex) {
+            uv[0] = ((float)(i % inv->cfg.tex_res) + 0.5f) / (float)inv->cfg.tex_res;
+            uv[1] = ((float)(i / inv->cfg.tex_res) + 0.5f) / (float)inv->cfg.tex_res;
+        } else {
+            uv[0] = truth->uvs ? truth->uvs[2u * i] : 0.0f;
+            uv[1] = truth->uvs ? truth->uvs[2u * i + 1u] : 0.0f;
+        }
+        if (!vertex || truth->uvs)
+            ltc_material_sample(truth, m, uv, base, &r, &mt);
+        else {
+            for (k = 0; k < 3; k++)
+                base[k] = m->base_color[k];
+            r = m->roughness;
+            mt = m->metallic;
+        }
+        if (vertex && truth->colors)
+            for (k = 0; k < 3; k++)
+                base[k] *= truth->colors[4u * i + (size_t)k];
+        if (vertex && truth->roughness_metallic) {
+            r *= truth->roughness_metallic[2u * i];
+            mt *= truth->roughness_metallic[2u * i + 1u];
+        }
+        for (k = 0; k < 3; k++) {
+            float e = fabsf(inv->texels[k][i] - ltc__invert_clampf(base[k], 0.0f, 1.0f));
+            eb = e > eb ? e : eb;
+        }
+        er = fabsf(inv->texels[3][i] - ltc__invert_clampf(r, 0.0f, 1.0f));
+        em = fabsf(inv->texels[4][i] - ltc__invert_clampf(mt, 0.0f, 1.0f));
+        out->texels++;
+        out->base_color_within += eb <= 0.03f;
+        out->roughness_within += er <= 0.08f;
+        out->metallic_within += em <= 0.1f;
+        sb += (double)eb;
+        sr += (double)er;
+        sm += (double)em;
+    }
+    if (out->texels) {
+        out->base_color_mean = sb / out->texels;
+        out->roughness_mean = sr / out->texels;
+        out->metallic_mean = sm / out->texels;
+    }
+    return LTC_OK;
+}

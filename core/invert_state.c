@@ -1,0 +1,236 @@
+/* core/invert_state.c -- checkpoints: the solver's state in a portable little-endian layout with a header that
+ * ties it to its problem and a checksum. */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "invert_internal.h"
+#include "ltcir/invert.h"
+
+/* ---- checkpoints -------------------------------------------------------------------------------------- */
+
+#define STATE_MAGIC "LTCIRINV"
+#define STATE_VERSION 3u
+#define STATE_HEADER_U32 29u /* version + the counts and the configuration below */
+
+typedef struct cursor {
+    unsigned char *w;       /* writing, or NULL */
+    const unsigned char *r; /* reading */
+    size_t at, size;
+} cursor;
+
+static void put_u32(cursor *c, uint32_t v)
+{
+    int k;
+    for (k = 0; k < 4; k++)
+        c->w[c->at++] = (unsigned char)(v >> (8 * k));
+}
+static void put_u64(cursor *c, uint64_t v)
+{
+    put_u32(c, (uint32_t)v);
+    put_u32(c, (uint32_t)(v >> 32));
+}
+static void put_f32(cursor *c, float f)
+{
+    uint32_t v;
+    memcpy(&v, &f, 4);
+    put_u32(c, v);
+}
+static void put_f64(cursor *c, double d)
+{
+    uint64_t v;
+    memcpy(&v, &d, 8);
+    put_u64(c, v);
+}
+static uint32_t get_u32(cursor *c)
+{
+    uint32_t v = 0;
+    int k;
+    for (k = 0; k < 4; k++)
+        v |= (uint32_t)c->r[c->at++] << (8 * k);
+    return v;
+}
+static uint64_t get_u64(cursor *c)
+{
+    uint64_t lo = get_u32(c);
+    return lo | (uint64_t)get_u32(c) << 32;
+}
+static float get_f32(cursor *c)
+{
+    uint32_t v = get_u32(c);
+    float f;
+    memcpy(&f, &v, 4);
+    return f;
+}
+static double get_f64(cursor *c)
+{
+    uint64_t v = get_u64(c);
+    double d;
+    memcpy(&d, &v, 8);
+    return d;
+}
+
+static uint64_t fnv1a(const unsigned char *p, size_t n)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    size_t i;
+    for (i = 0; i < n; i++)
+        h = (h ^ p[i]) * 0x100000001b3ull;
+    return h;
+}
+
+/* the header words that tie a state to its problem */
+static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
+{
+    const ltc_invert_config *c = &inv->cfg;
+    const float f[10] = {c->learning_rate,      c->trust_radius,       c->loss_epsilon,    c->background_weight,
+                         c->light_smoothness,   c->texture_smoothness, c->roughness_prior, c->metallic_prior,
+                         c->damping,            c->texture_smoothness_delta};
+    int k;
+    w[0] = STATE_VERSION;
+    w[1] = inv->plan.point_count;
+    w[2] = inv->plan.background_count;
+    w[3] = inv->plan.full_points;
+    w[4] = inv->plan.light_vertices;
+    w[5] = inv->plan.light_triangles;
+    w[6] = c->tex_res;
+    w[7] = inv->plan.view_count;
+    w[8] = c->outer_iterations;
+    w[9] = c->material_steps;
+    w[10] = inv->plan.width;
+    w[11] = inv->plan.height;
+    w[12] = c->shadows;
+    w[13] = c->shadow_rays;
+    w[14] = c->supersample;
+    w[15] = c->light_rows;
+    for (k = 0; k < 10; k++)
+        memcpy(&w[16 + k], &f[k], 4);
+    w[26] = c->optimizer;
+    w[27] = inv->plan.domain;
+    w[28] = inv->plan.texel_count;
+    /* the seed follows as its own field */
+}
+
+size_t ltc_invert_state_bytes(const ltc_invert *inv)
+{
+    size_t X, V;
+    if (!inv)
+        return 0;
+    X = inv->plan.texel_count;
+    V = inv->plan.light_vertices;
+    return 8u + 4u * STATE_HEADER_U32 + 8u /* magic, header, seed */
+           + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
+           + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 8u;
+}
+
+ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, ltc_error *err)
+{
+    uint32_t hw[STATE_HEADER_U32];
+    cursor c;
+    size_t X, i, n = ltc_invert_state_bytes(inv);
+    int k;
+    if (!inv || !out || size < n)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert state: NULL or a buffer under %zu bytes", n);
+    X = inv->plan.texel_count;
+    memset(&c, 0, sizeof c);
+    c.w = (unsigned char *)out;
+    memcpy(c.w, STATE_MAGIC, 8);
+    c.at = 8;
+    header_words(inv, hw);
+    for (k = 0; k < (int)STATE_HEADER_U32; k++)
+        put_u32(&c, hw[k]);
+    put_u64(&c, inv->cfg.seed);
+    put_u32(&c, inv->step);
+    put_u32(&c, inv->light_steps);
+    put_u32(&c, (uint32_t)inv->material_given);
+    put_f64(&c, inv->background_loss);
+    put_u32(&c, inv->last.step);
+    put_u32(&c, inv->last.outer);
+    put_f64(&c, inv->last.loss);
+    put_f64(&c, inv->last.data_loss);
+    put_f64(&c, inv->last.psnr);
+    for (i = 0; i < 3u * (size_t)inv->plan.light_vertices; i++)
+        put_f32(&c, inv->light->radiance[i]);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            put_f32(&c, inv->texels[k][i]);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            put_f32(&c, inv->adam_m[k][i]);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            put_f32(&c, inv->adam_v[k][i]);
+    for (i = 0; i < X; i++)
+        put_f32(&c, inv->rough0[i]);
+    put_u64(&c, fnv1a(c.w, c.at));
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size, ltc_error *err)
+{
+    uint32_t hw[STATE_HEADER_U32];
+    cursor c;
+    size_t X, i, n;
+    uint32_t step, light_steps, given;
+    int k;
+    if (!inv || !data)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert state: NULL");
+    n = ltc_invert_state_bytes(inv);
+    if (size != n)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: %zu bytes, this problem's state has %zu (truncated or of another problem)",
+                             size, n);
+    memset(&c, 0, sizeof c);
+    c.r = (const unsigned char *)data;
+    if (memcmp(c.r, STATE_MAGIC, 8) != 0)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: not an ltcir inversion state (bad magic)");
+    c.at = n - 8u;
+    if (get_u64(&c) != fnv1a(c.r, n - 8u))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: checksum mismatch (corrupt)");
+    c.at = 8;
+    header_words(inv, hw);
+    for (k = 0; k < (int)STATE_HEADER_U32; k++)
+        if (get_u32(&c) != hw[k])
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: header word %d differs: %s", k,
+                                 k == 0 ? "another format version" : "of another problem or configuration");
+    if (get_u64(&c) != inv->cfg.seed)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: of another configuration (the seed)");
+    step = get_u32(&c);
+    light_steps = get_u32(&c);
+    given = get_u32(&c);
+    if (given > 1u || step > ltc_invert_total_steps(&inv->cfg) || light_steps > inv->cfg.outer_iterations + 1u ||
+        light_steps < (step + inv->cfg.material_steps - 1u) / inv->cfg.material_steps)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: inconsistent counters (step %u, light steps %u)",
+                             (unsigned)step, (unsigned)light_steps);
+    X = inv->plan.texel_count;
+    inv->step = step;
+    inv->light_steps = light_steps;
+    inv->material_given = (int)given;
+    inv->background_loss = get_f64(&c);
+    inv->last.step = get_u32(&c);
+    inv->last.outer = get_u32(&c);
+    inv->last.loss = get_f64(&c);
+    inv->last.data_loss = get_f64(&c);
+    inv->last.psnr = get_f64(&c);
+    for (i = 0; i < 3u * (size_t)inv->plan.light_vertices; i++)
+        inv->light->radiance[i] = get_f32(&c);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            inv->texels[k][i] = get_f32(&c);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            inv->adam_m[k][i] = get_f32(&c);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            inv->adam_v[k][i] = get_f32(&c);
+    for (i = 0; i < X; i++)
+        inv->rough0[i] = get_f32(&c);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        for (i = 0; i < X; i++)
+            if (!(inv->texels[k][i] >= 0.0f && inv->texels[k][i] <= 1.0f) || !(inv->adam_v[k][i] >= 0.0f) ||
+                inv->adam_m[k][i] - inv->adam_m[k][i] != 0.0f || !(inv->rough0[i] >= 0.0f && inv->rough0[i] <= 1.0f))
+                return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: texel %zu of channel %d out of range", i, k);
+    for (i = 0; i < 3u * (size_t)inv->plan.light_vertices; i++)
+        if (!(inv->light->radiance[i] >= 0.0f) || inv->light->radiance[i] - inv->light->radiance[i] != 0.0f)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: light radiance %zu is negative or not finite", i);
+    return ltc__invert_light_changed(inv, err);
+}
