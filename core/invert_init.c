@@ -182,7 +182,7 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
         light->radiance[i] = 0.0f;
     if (st == LTC_OK)
         st = ltc_light_to_mesh(light, &inv->soup, plan->light_triangles, err);
-    if (st == LTC_OK && ltc_light_locator_bytes(&inv->soup) != plan->locator_bytes)
+    if (st == LTC_OK && ltc_light_locator_bytes(inv->soup.triangle_count) != plan->locator_bytes)
         st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of another light");
     if (st == LTC_OK)
         st = ltc_light_locator_build(&inv->locator, &inv->soup, arena, err);

@@ -236,7 +236,7 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
         st = ltc_light_mesh_alloc(&soup, light->triangle_count, light->model, &gb_arena, err);
     if (st == LTC_OK) {
         soup_geometry(light, &soup);
-        plan->locator_bytes = ltc_light_locator_bytes(&soup);
+        plan->locator_bytes = ltc_light_locator_bytes(soup.triangle_count);
         st = ltc_arena_split(scratch, ltc_gbuffer_bytes(w, h, workers), &gb_arena);
     }
     if (st == LTC_OK)

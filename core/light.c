@@ -355,23 +355,31 @@ static size_t locator_pass(const ltc_light_mesh *m, uint32_t gu, uint32_t gv, ui
     return total;
 }
 
-size_t ltc_light_locator_bytes(const ltc_light_mesh *mesh)
+/* the entries a locator of n triangles holds at most: 16 per triangle and 2 per cell of the default grid (the
+ * meshes measured take 8-10 per triangle at the default grid, docs/light.md) */
+static size_t locator_capacity(size_t n)
 {
     uint32_t gu, gv;
-    size_t entries, off;
-    if (!mesh)
+    locator_grid(n, &gu, &gv);
+    return 16u * n + 2u * (size_t)gu * gv;
+}
+
+size_t ltc_light_locator_bytes(size_t triangle_count)
+{
+    uint32_t gu, gv;
+    size_t off;
+    if (triangle_count > 0x7fffffffu)
         return SIZE_MAX;
-    locator_grid(mesh->triangle_count, &gu, &gv);
-    entries = locator_pass(mesh, gu, gv, NULL, NULL);
+    locator_grid(triangle_count, &gu, &gv);
     off = arrays_end(0, 1, (size_t)gu * gv + 1u, sizeof(uint32_t));
-    return arrays_end(off, 1, entries, sizeof(uint32_t));
+    return arrays_end(off, 1, locator_capacity(triangle_count), sizeof(uint32_t));
 }
 
 ltc_status ltc_light_locator_build(ltc_light_locator *loc, const ltc_light_mesh *mesh, ltc_arena *arena,
                                    ltc_error *err)
 {
-    uint32_t gu, gv;
-    size_t cells, entries, c;
+    uint32_t gu, gv, gu0, gv0;
+    size_t cells, entries, c, cap;
     ltc_arena_mark mark;
     ltc_status st;
     if (!loc || !mesh || !arena)
@@ -379,19 +387,24 @@ ltc_status ltc_light_locator_build(ltc_light_locator *loc, const ltc_light_mesh 
     if (mesh->triangle_count > 0x7fffffffu)
         return ltc_error_set(err, LTC_ERR_LIMIT, "light locator: %zu triangles", mesh->triangle_count);
     memset(loc, 0, sizeof *loc);
-    locator_grid(mesh->triangle_count, &gu, &gv);
-    cells = (size_t)gu * gv;
-    entries = locator_pass(mesh, gu, gv, NULL, NULL);
+    locator_grid(mesh->triangle_count, &gu0, &gv0);
+    cap = locator_capacity(mesh->triangle_count);
+    /* the default grid, or a coarser one when the mesh's caps reach more cells than the capacity holds (long,
+     * thin triangles): with one row of two cells a triangle takes at most 2 entries, so one always fits */
+    gu = gu0, gv = gv0;
+    while ((entries = locator_pass(mesh, gu, gv, NULL, NULL)) > cap && gv > 1u)
+        gv = gv / 2u, gu = 2u * gv;
     mark = ltc_arena_save(arena);
-    st = ltc_arena_alloc_array(arena, cells + 1u, sizeof(uint32_t), 0, (void **)&loc->cell_start);
+    st = ltc_arena_alloc_array(arena, (size_t)gu0 * gv0 + 1u, sizeof(uint32_t), 0, (void **)&loc->cell_start);
     if (st == LTC_OK)
-        st = ltc_arena_alloc_array(arena, entries, sizeof(uint32_t), 0, (void **)&loc->cell_triangles);
+        st = ltc_arena_alloc_array(arena, cap, sizeof(uint32_t), 0, (void **)&loc->cell_triangles);
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         memset(loc, 0, sizeof *loc);
         return ltc_error_set(err, st, "light locator: %zu triangles need %zu arena bytes", mesh->triangle_count,
-                             ltc_light_locator_bytes(mesh));
+                             ltc_light_locator_bytes(mesh->triangle_count));
     }
+    cells = (size_t)gu * gv;
     memset(loc->cell_start, 0, (cells + 1u) * sizeof(uint32_t));
     locator_pass(mesh, gu, gv, loc->cell_start, NULL); /* counts at [cell + 1] */
     for (c = 0; c < cells; c++)

@@ -81,11 +81,13 @@ typedef struct ltc_light_locator {
     uint32_t *cell_triangles;  /* triangle indices, ascending within a cell */
 } ltc_light_locator;
 
-/* Arena bytes of ltc_light_locator_build for this soup (exact; it depends on the geometry, so this runs the
- * counting pass of the build). SIZE_MAX on overflow or a NULL mesh. */
-size_t ltc_light_locator_bytes(const ltc_light_mesh *mesh);
-/* Build the index (the grid has about one cell per triangle, at least 16 x 8). LTC_ERR_NOMEM (nothing left
- * allocated), LTC_ERR_LIMIT for more than 2^31 triangles. */
+/* Arena bytes of ltc_light_locator_build for a soup of this many triangles (exact: it depends on the count
+ * alone, so a light's memory is known before its geometry). SIZE_MAX above 2^31 - 1 triangles. */
+size_t ltc_light_locator_bytes(size_t triangle_count);
+/* Build the index: the grid has about one cell per triangle, at least 16 x 8, and room for 16 cell entries per
+ * triangle and 2 per cell; a mesh whose triangles' bounding caps reach more cells (long, thin triangles) gets a
+ * coarser grid, halved until they fit (lookups then test more triangles). LTC_ERR_NOMEM (nothing left
+ * allocated), LTC_ERR_LIMIT for more than 2^31 - 1 triangles. */
 ltc_status ltc_light_locator_build(ltc_light_locator *loc, const ltc_light_mesh *mesh, ltc_arena *arena,
                                    ltc_error *err);
 /* The index of the triangle containing direction d (need not be unit), or -1 when none does (a mesh with a

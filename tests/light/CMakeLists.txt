@@ -1,6 +1,6 @@
 # Lights: the indexed form with shared vertices and the triangle soup (core/light.c).
 ltc_add_test_cases(test_light AREA light SOURCES test_light.c
-  CASES icosphere locator matches_soup basis validate sizes)
+  CASES icosphere locator locator_thin matches_soup basis validate sizes)
 # Fitting lights to equirectangular maps, refinement, export (core/light_fit.c). The real-map case reads an EXR
 # when the plugins are built; the worker-count case runs the pthread port where there is one.
 set(_fit_libs ltcir_port_serial)

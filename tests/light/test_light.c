@@ -214,7 +214,7 @@ static void t_locator(void)
         int i;
         ltc_arena_init(&a, mem_aligned(), MEM_SIZE / 2);
         CHECK(ltc_light_icosphere(&m, s, LTC_GRADATION_AFFINE, sky, NULL, &a, &err) == LTC_OK);
-        need = ltc_light_locator_bytes(&m);
+        need = ltc_light_locator_bytes(m.triangle_count);
         /* exact: the index fits its size from offset 0 and fails cleanly with one byte less */
         ltc_arena_init(&b, mem_aligned() + MEM_SIZE / 2, need - 1);
         CHECK(ltc_light_locator_build(&loc, &m, &b, &err) == LTC_ERR_NOMEM && ltc_arena_used(&b) == 0);
@@ -262,5 +262,66 @@ static void t_locator(void)
     }
 }
 
-LTC_TEST_MAIN({"icosphere", t_icosphere}, {"locator", t_locator}, {"matches_soup", t_matches_soup}, {"basis", t_basis},
+/* A mesh of long, thin triangles (lunes from pole to equator: every cap reaches a pole, so each triangle lists a
+ * whole band of cells) overflows the default grid's capacity: the build coarsens the grid, stays within
+ * ltc_light_locator_bytes, and every direction still finds a triangle that contains it. */
+static void t_locator_thin(void)
+{
+    enum { N = 512 };
+    ltc_arena a, b;
+    ltc_light_mesh m;
+    ltc_light_locator loc;
+    ltc_error err;
+    ltc_test_rng rng = {5};
+    size_t i, need;
+    int k, found_all = 1;
+    ltc_arena_init(&a, mem_aligned(), MEM_SIZE / 2);
+    CHECK(ltc_light_mesh_alloc(&m, 2u * N, LTC_GRADATION_AFFINE, &a, &err) == LTC_OK);
+    for (i = 0; i < N; i++) {
+        double p0 = 6.283185307179586 * (double)i / N, p1 = 6.283185307179586 * (double)(i + 1) / N;
+        float e0[3], e1[3], np[3] = {0, 0, 1}, sp[3] = {0, 0, -1};
+        const float *top[3], *bot[3];
+        e0[0] = (float)cos(p0), e0[1] = (float)sin(p0), e0[2] = 0;
+        e1[0] = (float)cos(p1), e1[1] = (float)sin(p1), e1[2] = 0;
+        top[0] = np, top[1] = e0, top[2] = e1; /* counter-clockwise seen from outside */
+        bot[0] = sp, bot[1] = e1, bot[2] = e0;
+        for (k = 0; k < 9; k++) {
+            m.vertex[k][i] = top[k / 3][k % 3];
+            m.vertex[k][N + i] = bot[k / 3][k % 3];
+        }
+    }
+    for (k = 0; k < 3; k++) {
+        memset(m.constant[k], 0, 2u * N * sizeof(float));
+        memset(m.slope[k][0], 0, 2u * N * sizeof(float));
+        memset(m.slope[k][1], 0, 2u * N * sizeof(float));
+        memset(m.slope[k][2], 0, 2u * N * sizeof(float));
+    }
+    need = ltc_light_locator_bytes(m.triangle_count);
+    ltc_arena_init(&b, mem_aligned() + MEM_SIZE / 2, need);
+    CHECK_MSG(ltc_light_locator_build(&loc, &m, &b, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_arena_high_water(&b) <= need);
+    CHECK_MSG(loc.grid_v < 23u, "the grid was not coarsened (%u rows)", loc.grid_v); /* default: 23 x 46 */
+    for (i = 0; i < 5000; i++) {
+        double z = 2 * ltc_test_uniform(&rng) - 1, p = 6.283185307179586 * ltc_test_uniform(&rng), r = sqrt(1 - z * z);
+        float d[3];
+        long t;
+        d[0] = (float)(r * cos(p)), d[1] = (float)(r * sin(p)), d[2] = (float)z;
+        t = ltc_light_locate(&loc, d);
+        if (t < 0) {
+            found_all = 0;
+            continue;
+        }
+        for (k = 0; k < 3; k++) {
+            float p0[3], p1[3], n[3];
+            int j;
+            for (j = 0; j < 3; j++)
+                p0[j] = m.vertex[3 * k + j][t], p1[j] = m.vertex[3 * ((k + 1) % 3) + j][t];
+            n[0] = p0[1] * p1[2] - p0[2] * p1[1], n[1] = p0[2] * p1[0] - p0[0] * p1[2], n[2] = p0[0] * p1[1] - p0[1] * p1[0];
+            CHECK(n[0] * d[0] + n[1] * d[1] + n[2] * d[2] >= -1e-5f);
+        }
+    }
+    CHECK_MSG(found_all, "a direction found no triangle");
+}
+
+LTC_TEST_MAIN({"icosphere", t_icosphere}, {"locator", t_locator}, {"locator_thin", t_locator_thin}, {"matches_soup", t_matches_soup}, {"basis", t_basis},
               {"validate", t_validate}, {"sizes", t_sizes})

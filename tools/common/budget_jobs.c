@@ -277,7 +277,7 @@ static ltc_status frame_inputs_build(frame_inputs *f, unsigned subdiv, ltc_arena
     if ((st = ltc_arena_split(a, sz[2], &part)) != LTC_OK ||
         (st = ltc_light_icosphere(&f->soup, subdiv, LTC_GRADATION_DEFAULT, sky, NULL, &part, NULL)) != LTC_OK)
         return st;
-    sz[3] = ltc_light_locator_bytes(&f->soup);
+    sz[3] = ltc_light_locator_bytes(f->soup.triangle_count);
     if ((st = ltc_arena_split(a, sz[3], &part)) != LTC_OK ||
         (st = ltc_light_locator_build(&f->loc, &f->soup, &part, NULL)) != LTC_OK)
         return st;

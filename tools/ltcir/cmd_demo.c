@@ -693,7 +693,7 @@ int cmd_demo(int argc, char **argv)
     {
         size_t off = 0, sizes[4];
         sizes[0] = ltc_scene_bytes(&mesh);
-        sizes[1] = env_path ? 0 : ltc_light_locator_bytes(&light); /* the map is the background with --env */
+        sizes[1] = env_path ? 0 : ltc_light_locator_bytes(light.triangle_count); /* the map is the background with --env */
         sizes[2] = ltc_image_bytes((uint32_t)size, (uint32_t)size, 4);
         sizes[3] = ltc_render_frame_bytes((uint32_t)size, (uint32_t)size, light.triangle_count,
                                           ltc_port_workers(&tp.port), &cfg);
