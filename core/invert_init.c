@@ -130,12 +130,13 @@ static uint32_t light_edges(const ltc_light *light, uint32_t *edges)
 
 /* rebuild the soup's coefficients from the light's radiance and the background of the partial points */
 
-ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_scene *scene,
+ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
                            const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
                            const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
                            const ltc_port *port, ltc_arena *arena, ltc_error *err)
 {
     ltc__invert_slot s[LTC__INVERT_MAX_SLOTS];
+    ltc_invert *inv;
     unsigned workers = ltc_port_workers(port);
     size_t need, P = 0, B = 0, F = 0, X, i;
     double sum_obj = 0.0, sum_bg = 0.0;
@@ -143,8 +144,9 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
     ltc_status st;
     uint32_t v, t, w, h;
     int n, k;
-    if (!inv || !plan || !scene || !light || !mapper || !arena)
+    if (!out || !plan || !scene || !light || !mapper || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: NULL argument");
+    *out = NULL;
     if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_views(views, view_count, err)) != LTC_OK ||
         (st = ltc__invert_check_light(light, err)) != LTC_OK)
         return st;
@@ -164,6 +166,9 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
     if (ltc_arena_remaining(arena) < need)
         return ltc_error_set(err, LTC_ERR_NOMEM, "invert: the arena has %zu bytes free, %zu needed",
                              ltc_arena_remaining(arena), need);
+    mark = ltc_arena_save(arena);
+    if ((st = ltc_arena_alloc(arena, sizeof *inv, 0, (void **)&inv)) != LTC_OK)
+        return ltc__invert_prefix_error(err, st, "init", ~0u, "arena");
     memset(inv, 0, sizeof *inv);
     inv->cfg = *cfg;
     inv->plan = *plan;
@@ -175,7 +180,6 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
     w = plan->width;
     h = plan->height;
     X = plan->texel_count;
-    mark = ltc_arena_save(arena);
     /* the layout of ltc_invert_bytes, in its order */
     st = ltc_light_mesh_alloc(&inv->soup, plan->light_triangles, light->model, arena, err);
     for (i = 0; st == LTC_OK && i < 3u * light->vertex_count; i++)
@@ -341,5 +345,6 @@ ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const l
         return st;
     }
     inv->last.total_steps = ltc_invert_total_steps(cfg);
+    *out = inv;
     return LTC_OK;
 }

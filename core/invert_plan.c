@@ -409,6 +409,7 @@ size_t ltc_invert_bytes(const ltc_invert_plan *plan, const ltc_invert_config *cf
     n = ltc__invert_layout(NULL, plan, cfg, s);
     soup = ltc_light_mesh_bytes(plan->light_triangles);
     loc = plan->locator_bytes;
+    off = ltc_arena_next(off, sizeof(struct ltc_invert), 0); /* the solver itself */
     off = ltc_arena_next(off, soup, LTC_ARENA_BASE_ALIGN);
     off = ltc_arena_next(off, loc, LTC_ARENA_BASE_ALIGN);
     for (i = 0; i < n; i++) {
@@ -417,4 +418,23 @@ size_t ltc_invert_bytes(const ltc_invert_plan *plan, const ltc_invert_config *cf
         off = ltc_arena_next(off, s[i].count * s[i].size, 0);
     }
     return ltc_arena_next(off, ltc__invert_scratch_bytes(plan, cfg, workers), LTC_ARENA_BASE_ALIGN);
+}
+
+/* ---- accessors ---------------------------------------------------------------------------------------- */
+
+const ltc_invert_config *ltc_invert_get_config(const ltc_invert *inv) { return inv ? &inv->cfg : NULL; }
+const ltc_invert_plan *ltc_invert_get_plan(const ltc_invert *inv) { return inv ? &inv->plan : NULL; }
+uint32_t ltc_invert_get_step(const ltc_invert *inv) { return inv ? inv->step : 0u; }
+const ltc_invert_progress *ltc_invert_get_progress(const ltc_invert *inv) { return inv ? &inv->last : NULL; }
+uint32_t ltc_invert_get_texels_seen(const ltc_invert *inv) { return inv ? inv->texels_seen : 0u; }
+const ltc_light *ltc_invert_get_light(const ltc_invert *inv) { return inv ? inv->light : NULL; }
+
+void ltc__invert_plan_for_light(const ltc_invert_plan *from, uint32_t vertices, uint32_t triangles,
+                                const ltc_invert_config *cfg, ltc_invert_plan *out)
+{
+    *out = *from;
+    out->light_vertices = vertices;
+    out->light_triangles = triangles;
+    out->locator_bytes = ltc_light_locator_bytes(triangles);
+    out->visibility_bytes = cfg->shadows ? (size_t)from->point_count * triangles : 0u;
 }

@@ -272,3 +272,153 @@ ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *tr
     }
     return LTC_OK;
 }
+
+/* ---- the recovered object ----------------------------------------------------------------------------- */
+
+void ltc__invert_copy_material(ltc_invert *inv, float *const texels[LTC_INVERT_CHANNELS])
+{
+    const size_t X = inv->plan.texel_count;
+    size_t i;
+    int k;
+    for (i = 0; i < X; i++) {
+        for (k = 0; k < 3; k++)
+            inv->texels[k][i] = texels[k][i];
+        inv->texels[3][i] = ltc__invert_clampf(texels[3][i], LTC_INVERT_ROUGHNESS_MIN, 1.0f);
+        inv->texels[4][i] = texels[4][i];
+        inv->rough0[i] = inv->texels[3][i];
+    }
+    inv->material_given = 1;
+}
+
+/* the arena's offsets of ltc_invert_recovered_mesh, in its order */
+static size_t recovered_layout(const ltc_invert *inv, const ltc_mesh *in)
+{
+    size_t off = 0;
+    off = ltc_arena_next(off, sizeof(ltc_material), 0);
+    off = ltc_arena_next(off, (size_t)(in->primitive_count ? in->primitive_count : 1u) * sizeof(ltc_primitive), 0);
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
+        size_t img = (size_t)inv->cfg.tex_res * inv->cfg.tex_res * 3u * sizeof(float);
+        off = ltc_arena_next(off, 2u * sizeof(ltc_image), 0);
+        off = ltc_arena_next(off, img, 0);
+        off = ltc_arena_next(off, img, 0);
+    } else {
+        off = ltc_arena_next(off, (size_t)in->vertex_count * 4u * sizeof(float), 0);
+        off = ltc_arena_next(off, (size_t)in->vertex_count * 2u * sizeof(float), 0);
+    }
+    return off;
+}
+
+size_t ltc_invert_recovered_mesh_bytes(const ltc_invert *inv, const ltc_mesh *in)
+{
+    return inv && in ? recovered_layout(inv, in) : SIZE_MAX;
+}
+
+ltc_status ltc_invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, unsigned flags, ltc_arena *arena,
+                                     ltc_mesh *out, ltc_error *err)
+{
+    ltc_arena_mark mark;
+    ltc_material *mat;
+    ltc_primitive *prims;
+    ltc_status st;
+    uint32_t k;
+    if (!inv || !in || !arena || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert recovered mesh: NULL argument");
+    if (inv->scene->mesh->vertex_count != in->vertex_count || inv->scene->mesh->index_count != in->index_count)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert recovered mesh: not the inverted mesh (%u vertices, %u indices; it has %u, %u)",
+                             (unsigned)in->vertex_count, (unsigned)in->index_count,
+                             (unsigned)inv->scene->mesh->vertex_count, (unsigned)inv->scene->mesh->index_count);
+    mark = ltc_arena_save(arena);
+    st = ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
+                                   (void **)&prims);
+    if (st != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return ltc_error_set(err, st, "invert recovered mesh: %zu arena bytes needed", recovered_layout(inv, in));
+    }
+    ltc_material_default(mat);
+    {
+        static const char name[] = "recovered";
+        memcpy(mat->name, name, sizeof name);
+    }
+    for (k = 0; k < in->primitive_count; k++) {
+        prims[k] = in->primitives[k];
+        prims[k].material = 0;
+        prims[k].has_colors = prims[k].has_roughness_metallic = 0;
+    }
+    *out = *in;
+    out->primitives = prims;
+    out->materials = mat;
+    out->material_count = 1;
+    out->textures = NULL;
+    out->texture_count = 0;
+    out->colors = NULL; /* whatever material the input carried is replaced */
+    out->roughness_metallic = NULL;
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
+        /* texture 0 the base colour, 1 the metallic-roughness, wrapped as the inversion's texels */
+        ltc_image *tex;
+        size_t i;
+        st = ltc_arena_alloc_array(arena, 2, sizeof *tex, 0, (void **)&tex);
+        if (st == LTC_OK)
+            st = ltc_image_alloc(&tex[0], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, err);
+        if (st == LTC_OK)
+            st = ltc_image_alloc(&tex[1], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, err);
+        if (st == LTC_OK)
+            st = ltc_invert_textures(inv, &tex[0], &tex[1], err);
+        if (st != LTC_OK) {
+            ltc_arena_rewind(arena, mark);
+            return ltc_error_set(err, st, "invert recovered mesh: %zu arena bytes needed", recovered_layout(inv, in));
+        }
+        if (flags & LTC_INVERT_RESULT_SRGB) {
+            for (i = 0; i < 3u * (size_t)tex[0].width * tex[0].height; i++)
+                tex[0].data[i] = ltc_linear_to_srgb(tex[0].data[i]);
+            tex[0].encoding = LTC_IMAGE_SRGB;
+        }
+        mat->base_color_texture.image = 0;
+        mat->metallic_roughness_texture.image = 1;
+        mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
+        mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
+        out->textures = tex;
+        out->texture_count = 2;
+        return LTC_OK;
+    }
+    if ((st = ltc_mesh_add_vertex_material(out, arena, err)) != LTC_OK ||
+        (st = ltc_invert_vertex_material(inv, out, err)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st == LTC_ERR_NOMEM ? ltc_error_set(err, st, "invert recovered mesh: %zu arena bytes needed",
+                                                   recovered_layout(inv, in))
+                                   : st;
+    }
+    if (flags & LTC_INVERT_RESULT_VIEWER_FACTORS) {
+        /* factor x attribute = the fitted value, to within a rounding */
+        double mean[2] = {0.0, 0.0};
+        size_t v;
+        for (v = 0; v < out->vertex_count; v++)
+            for (k = 0; k < 2; k++)
+                mean[k] += (double)out->roughness_metallic[2u * v + k];
+        for (k = 0; k < 2; k++) {
+            float f = (float)(mean[k] / (double)(out->vertex_count ? out->vertex_count : 1u));
+            if (!(f > 0.0f))
+                continue; /* every value 0: a factor of 1 keeps them */
+            for (v = 0; v < out->vertex_count; v++)
+                out->roughness_metallic[2u * v + k] /= f;
+            if (k == 0)
+                mat->roughness = f;
+            else
+                mat->metallic = f;
+        }
+    }
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_start_from(ltc_invert *inv, const ltc_mesh *rec, ltc_error *err)
+{
+    if (!inv || !rec)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert start from: NULL");
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_VERTEX)
+        return ltc_invert_set_vertex_material(inv, rec, err);
+    if (rec->texture_count < 2u)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert start from: the mesh has no recovered textures");
+    return ltc_invert_set_material(inv, &rec->textures[0], &rec->textures[1], err);
+}

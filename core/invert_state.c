@@ -234,3 +234,129 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
             return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: light radiance %zu is negative or not finite", i);
     return ltc__invert_light_changed(inv, err);
 }
+
+/* ---- the job's checkpoints ------------------------------------------------------------------------------ */
+
+#define JOB_MAGIC "LTCIRJOB"
+#define JOB_VERSION 1u
+
+/* the bytes before the solver's state: magic, version, stages, stage, level, budget, the solver state's
+ * length, and in the second stage the refined light (counts, directions, triangles) and the refinement's
+ * figures */
+static size_t job_head_bytes(const ltc_invert_job *job)
+{
+    size_t n = 8u + 4u * 5u + 8u;
+    if (job->stage == 2u)
+        n += 8u + 12u * (size_t)job->light[1].vertex_count + 12u * (size_t)job->light[1].triangle_count + 4u * 5u;
+    return n;
+}
+
+size_t ltc_invert_job_state_bytes(const ltc_invert_job *job)
+{
+    return job ? job_head_bytes(job) + ltc_invert_state_bytes(job->inv) + 8u : 0u;
+}
+
+ltc_status ltc_invert_job_state_save(const ltc_invert_job *job, void *out, size_t size, ltc_error *err)
+{
+    size_t n = ltc_invert_job_state_bytes(job), s, i;
+    cursor c;
+    ltc_status st;
+    if (!job || !out || size < n)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job state: NULL or a buffer under %zu bytes", n);
+    s = ltc_invert_state_bytes(job->inv);
+    memset(&c, 0, sizeof c);
+    c.w = (unsigned char *)out;
+    memcpy(c.w, JOB_MAGIC, 8);
+    c.at = 8;
+    put_u32(&c, JOB_VERSION);
+    put_u32(&c, job->plan.stages);
+    put_u32(&c, job->stage);
+    put_u32(&c, job->cfg.light_level);
+    put_u32(&c, job->cfg.light_budget);
+    put_u64(&c, (uint64_t)s);
+    if (job->stage == 2u) {
+        const ltc_light *l = &job->light[1];
+        put_u32(&c, l->vertex_count);
+        put_u32(&c, l->triangle_count);
+        for (i = 0; i < 3u * (size_t)l->vertex_count; i++)
+            put_f32(&c, l->direction[i]);
+        for (i = 0; i < 3u * (size_t)l->triangle_count; i++)
+            put_u32(&c, l->triangles[i]);
+        put_u32(&c, job->refinement.observed_texels);
+        put_u32(&c, job->refinement.map_texels);
+        put_u32(&c, job->refinement.start_level);
+        put_u32(&c, job->refinement.bisections);
+        put_f32(&c, job->refinement.fit_rms_relative);
+    }
+    if ((st = ltc_invert_state_save(job->inv, c.w + c.at, s, err)) != LTC_OK)
+        return st;
+    c.at += s;
+    put_u64(&c, fnv1a(c.w, c.at));
+    return LTC_OK;
+}
+
+ltc_status ltc_invert_job_state_load(ltc_invert_job *job, const void *data, size_t size, ltc_error *err)
+{
+    cursor c;
+    uint32_t stages, stage, V, T;
+    uint64_t s;
+    size_t i;
+    ltc_status st;
+    if (!job || !data)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job state: NULL");
+    if (job->stage != 1u || job->inv->step != 0u || job->inv->light_steps != 0u)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job state: only into a job that has not run");
+    memset(&c, 0, sizeof c);
+    c.r = (const unsigned char *)data;
+    if (size < 8u + 4u * 5u + 8u + 8u || memcmp(c.r, JOB_MAGIC, 8) != 0)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: not an ltcir inversion checkpoint (bad magic or %zu bytes)",
+                             size);
+    c.at = size - 8u;
+    if (get_u64(&c) != fnv1a(c.r, size - 8u))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: checksum mismatch (corrupt or truncated)");
+    c.at = 8;
+    if (get_u32(&c) != JOB_VERSION)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: another format version");
+    stages = get_u32(&c);
+    stage = get_u32(&c);
+    if (stages != job->plan.stages || get_u32(&c) != job->cfg.light_level || get_u32(&c) != job->cfg.light_budget)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: of another configuration (stages, light level or budget)");
+    if (stage < 1u || stage > stages)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: stage %u of %u", (unsigned)stage, (unsigned)stages);
+    s = get_u64(&c);
+    if (stage == 2u) {
+        ltc_light *l = &job->light[1];
+        if (size - c.at < 8u)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: truncated");
+        V = get_u32(&c);
+        T = get_u32(&c);
+        if (V > l->vertex_capacity || T > l->triangle_capacity || V < 3u || T == 0u ||
+            (uint64_t)(size - c.at) < 12u * (uint64_t)V + 12u * (uint64_t)T + 20u + s + 8u)
+            return ltc_error_set(err, LTC_ERR_FORMAT,
+                                 "invert job state: a refined light of %u vertices and %u triangles (capacity %u and %u) or truncated",
+                                 (unsigned)V, (unsigned)T, (unsigned)l->vertex_capacity, (unsigned)l->triangle_capacity);
+        l->vertex_count = V;
+        l->triangle_count = T;
+        for (i = 0; i < 3u * (size_t)V; i++)
+            l->direction[i] = get_f32(&c);
+        for (i = 0; i < 3u * (size_t)T; i++)
+            l->triangles[i] = get_u32(&c);
+        for (i = 0; i < 3u * (size_t)V; i++)
+            l->radiance[i] = 0.0f;
+        if ((st = ltc_light_validate(l, err)) != LTC_OK) {
+            l->vertex_count = l->triangle_count = 0;
+            return ltc__invert_prefix_error(err, LTC_ERR_FORMAT, "state's refined light", ~0u, "invalid");
+        }
+        job->refinement.observed_texels = get_u32(&c);
+        job->refinement.map_texels = get_u32(&c);
+        job->refinement.start_level = get_u32(&c);
+        job->refinement.bisections = get_u32(&c);
+        job->refinement.fit_rms_relative = get_f32(&c);
+    }
+    if (s != (uint64_t)(size - 8u - c.at))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert job state: the solver's state is %llu bytes, %zu left",
+                             (unsigned long long)s, size - 8u - c.at);
+    if (stage == 2u && (st = ltc__invert_job_stage2(job, err)) != LTC_OK)
+        return st;
+    return ltc_invert_state_load(job->inv, c.r + c.at, (size_t)s, err);
+}

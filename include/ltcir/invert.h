@@ -186,76 +186,31 @@ typedef struct ltc_invert_progress {
     double psnr;                 /* of the model's prediction on coverage-1 object points, [0, 1] clamped */
 } ltc_invert_progress;
 
-/* The solver's state and its precomputed data (all in the arena of ltc_invert_init). */
-typedef struct ltc_invert {
-    ltc_invert_config cfg;
-    ltc_invert_plan plan;
-    const ltc_scene *scene;
-    const ltc_mapper *mapper;
-    ltc_simd_backend backend;
-    const ltc_port *port;
-    ltc_light *light;            /* the caller's light: its radiance is the unknown, updated in place */
-    ltc_light_mesh soup;         /* the light as the kernels see it */
-    ltc_light_locator locator;
-    float *basis;                /* 12 floats per light triangle: ltc_light_gradation_basis */
-    uint32_t edge_count;
-    uint32_t *edges;             /* 2 vertex indices per light edge */
-    /* object points */
-    float *normal[3], *view[3];
-    float *coverage, *target[3], *weight, *background[3];
-    uint32_t *texel;             /* 4 texel indices per point (vertex domain: the triangle's 3 vertices, the
-                                    first again with weight 0) */
-    float *texel_weight;         /* 4 bilinear (barycentric) weights per point */
-    uint32_t *point_view;        /* the view of each point */
-    uint32_t *full_index;        /* the coverage-1 points, ascending */
-    uint32_t *pt_bg_vertex;      /* 3 light vertices per point: its background (for coverage < 1) */
-    float *pt_bg_weight;         /* their weights */
-    uint8_t *visibility;         /* point_count x light_triangles, or NULL */
-    /* tables of the current light */
-    float *diffuse;              /* 3 per point */
-    float *knot_r;               /* the middle knot of each point */
-    float *knot_delta;           /* its spacing */
-    float *knot_spec;            /* 3 knots x 3 channels per point */
-    float *knot_fresnel;         /* 3 knots x (fresnel_a, fresnel_b) per point */
-    /* background pixels */
-    uint32_t *bg_vertex;         /* 3 light vertices per pixel */
-    float *bg_weight;            /* their 3 weights */
-    float *bg_target;            /* 3 per pixel */
-    float *bg_loss_weight;
-    float *bg_direction;         /* 3 per pixel: the ray through its centre */
-    /* material */
-    float *texels[LTC_INVERT_CHANNELS];   /* tex_res^2 each, row 0 at the image's top (glTF uv (0, 0)) */
-    float *adam_m[LTC_INVERT_CHANNELS], *adam_v[LTC_INVERT_CHANNELS];
-    float *grad[LTC_INVERT_CHANNELS];
-    float *hess[LTC_INVERT_CHANNELS];     /* the lumped Gauss-Newton diagonal of the objective */
-    float *rough0;               /* per texel roughness at this outer iteration's light step (the trust
-                                    region's centre) */
-    uint32_t pair_count;         /* vertex domain: the smoothness pairs (vertex a, vertex b) */
-    uint32_t *pairs;
-    float *texel_seen;           /* per texel sum of footprint weights */
-    uint32_t texels_seen;        /* texels seen (LTC_INVERT_SEEN_WEIGHT) */
-    float *point_grad;           /* LTC_INVERT_CHANNELS per point (the parallel part of a step) */
-    float *point_hess;           /* LTC_INVERT_CHANNELS per point: diagonal of J^T W J */
-    float *point_loss;           /* per point */
-    /* scratch for the passes and the light step */
-    ltc_arena scratch;
-    double eps, bg_scale;
-    uint32_t step;               /* material steps done */
-    uint32_t light_steps;        /* light steps done (outer iterations started, + 1 after the final one) */
-    int tables_valid;            /* the tables match the light and rough0 */
-    int material_given;          /* ltc_invert_set_material was called: the first light step sees the objects */
-    double background_loss;      /* the background term at the last light step */
-    ltc_invert_progress last;
-} ltc_invert;
+/* The solver: its state and precomputed data, opaque, in the arena of ltc_invert_init (the accessors below read
+ * it). */
+typedef struct ltc_invert ltc_invert;
 
 /* Build everything the geometry determines (G-buffers again, visibility, footprints, background weights) and
- * the initial state: base colour 0.5, roughness 0.5, metallic 0, the light's radiance zero. The arena must
- * hold ltc_invert_bytes(plan); the views, scene, mapper, port and light are borrowed for the object's life.
- * The plan must come from ltc_invert_plan_compute of the same inputs (checked: LTC_ERR_INVALID_ARG). */
-ltc_status ltc_invert_init(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_scene *scene,
+ * the initial state: base colour 0.5, roughness 0.5, metallic 0, the light's radiance zero. The solver itself
+ * is the first allocation of `arena` (*out points at it); the arena must hold ltc_invert_bytes(plan); the views,
+ * scene, mapper, port and light are borrowed for the object's life. The plan must come from
+ * ltc_invert_plan_compute of the same inputs (checked: LTC_ERR_INVALID_ARG). */
+ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
                            const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
                            const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
                            const ltc_port *port, ltc_arena *arena, ltc_error *err);
+
+/* What a solver was made with and where it is (inv must be an initialised solver). */
+const ltc_invert_config *ltc_invert_get_config(const ltc_invert *inv);
+const ltc_invert_plan *ltc_invert_get_plan(const ltc_invert *inv);
+/* material steps done */
+uint32_t ltc_invert_get_step(const ltc_invert *inv);
+/* the figures of the last material step (zero before the first) */
+const ltc_invert_progress *ltc_invert_get_progress(const ltc_invert *inv);
+/* texels (or vertices) the views see (LTC_INVERT_SEEN_WEIGHT) */
+uint32_t ltc_invert_get_texels_seen(const ltc_invert *inv);
+/* the light whose radiance the solver recovers (the caller's, or the job's) */
+const ltc_light *ltc_invert_get_light(const ltc_invert *inv);
 
 /* Steps of the whole run: outer_iterations x material_steps. */
 uint32_t ltc_invert_total_steps(const ltc_invert_config *cfg);
@@ -324,6 +279,136 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv);
 ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, ltc_error *err);
 /* LTC_ERR_FORMAT for a corrupt or truncated state or one of another problem (the message says which). */
 ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size, ltc_error *err);
+
+/* ---- the recovered object --------------------------------------------------------------------------- */
+
+/* How ltc_invert_recovered_mesh writes the material. */
+enum {
+    LTC_INVERT_RESULT_SRGB = 1u << 0,          /* textures: the base colour sRGB-encoded, as glTF stores it (else
+                                                  linear, what the renderer samples directly) */
+    LTC_INVERT_RESULT_VIEWER_FACTORS = 1u << 1 /* per vertex: the material's roughness and metallic factors are
+                                                  the mean values and _ROUGHNESS / _METALLIC relative to them, so
+                                                  viewers that ignore those attributes (Blender's importer) show a
+                                                  plausible material rather than glTF's default rough metal */
+};
+/* Exact arena bytes of ltc_invert_recovered_mesh for the inverted mesh `in` (SIZE_MAX for NULL). */
+size_t ltc_invert_recovered_mesh_bytes(const ltc_invert *inv, const ltc_mesh *in);
+/* The recovered object: `in` (the inverted mesh, whose geometry is shared, not copied) with one material, named
+ * "recovered", on every primitive. Texture domain: the textures of ltc_invert_textures as images 0 (base
+ * colour) and 1 (metallic-roughness), sampled with LTC_INVERT_WRAP_S / _T; vertex domain: glTF's default
+ * material over per-vertex arrays of ltc_invert_vertex_material (factors of 1 unless
+ * LTC_INVERT_RESULT_VIEWER_FACTORS; any material the input carried is replaced). From `arena`; rendered as it is
+ * it shows what was fitted. LTC_ERR_INVALID_ARG (NULL, another mesh), LTC_ERR_NOMEM (the arena is rewound). */
+ltc_status ltc_invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, unsigned flags, ltc_arena *arena,
+                                     ltc_mesh *out, ltc_error *err);
+/* Start from a recovered object of the same mesh and domain (ltc_invert_recovered_mesh without
+ * LTC_INVERT_RESULT_SRGB or _VIEWER_FACTORS): ltc_invert_set_material or ltc_invert_set_vertex_material of its
+ * material. Only before the first step. */
+ltc_status ltc_invert_start_from(ltc_invert *inv, const ltc_mesh *recovered, ltc_error *err);
+
+/* ---- the whole job: one stage, or two on a refined light ---------------------------------------------------
+ *
+ * A job inverts on a uniform icosphere light of `light_level`; with a `light_budget`, that first stage runs
+ * `first_outer_iterations` outer iterations, then its light and the background pixels give a map
+ * (ltc_invert_observed_map, map_width x map_width / 2, the first light where no background pixel looked), the
+ * light's topology is refined edge-aware under the budget on that map (ltc_light_fit_adaptive with its
+ * defaults), and a second stage inverts on the refined light from the first stage's material
+ * (docs/invert.md, "Two stages"). The job owns its lights, its solvers and the hand-over; the caller gives one
+ * arena of ltc_invert_job_bytes.
+ *
+ * Memory: the job's persistent part (the job, its lights, the material handed over, the two maps) and one
+ * region that each stage's solver takes in turn (the first stage's solver and the export of its light, the
+ * refinement's scratch, the second stage's solver). The second stage's solver is sized for the refined light's
+ * capacity (ltc_light_refine_capacity of the budget: its triangles, vertices, locator and visibility), an upper
+ * bound of what any refinement needs, so ltc_invert_job_bytes is exact for one stage and a bound for two; the
+ * solver of each stage uses exactly ltc_invert_bytes of its plan (ltc_invert_job_stage_plan). */
+
+typedef struct ltc_invert_job_config {
+    ltc_invert_config solver;        /* every stage's solver (the first stage's outer iterations aside) */
+    unsigned light_level;            /* the (first) stage's icosphere level, 0..LTC_ICOSPHERE_MAX_SUBDIV (default 3) */
+    uint32_t light_budget;           /* 0: one stage; else the refined light's triangles, 20..2^22 (default 1280) */
+    unsigned first_outer_iterations; /* the first of two stages: its outer iterations, at most solver's (default 2) */
+    uint32_t map_width;              /* of the observed map the refinement fits, 2:1, even, 16..8192 (default 512) */
+} ltc_invert_job_config;
+
+void ltc_invert_job_config_init(ltc_invert_job_config *cfg);
+/* LTC_ERR_INVALID_ARG naming the first field out of range (ltc_invert_config_validate for `solver`). */
+ltc_status ltc_invert_job_config_validate(const ltc_invert_job_config *cfg, ltc_error *err);
+
+/* What a job will do. */
+typedef struct ltc_invert_job_plan {
+    uint32_t stages;                 /* 1 or 2 */
+    ltc_invert_plan stage[2];        /* the first exact; the second with the refined light's capacity */
+    ltc_invert_config stage_config[2];
+    uint32_t total_steps;            /* material steps of all stages */
+} ltc_invert_job_plan;
+
+/* Scratch bytes of ltc_invert_job_plan_compute (exact). */
+size_t ltc_invert_job_plan_bytes(uint32_t width, uint32_t height, const ltc_invert_job_config *cfg, unsigned workers);
+/* The plan of each stage (ltc_invert_plan_compute on the first stage's light; the second stage's the same
+ * points with the refined light's capacity). Errors as ltc_invert_plan_compute and
+ * ltc_invert_job_config_validate. The scratch arena is rewound. */
+ltc_status ltc_invert_job_plan_compute(ltc_invert_job_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
+                                       uint32_t view_count, const ltc_invert_job_config *cfg, const ltc_port *port,
+                                       ltc_arena *scratch, ltc_error *err);
+/* Arena bytes of ltc_invert_job_init and everything after it (exact for one stage, an upper bound for two;
+ * SIZE_MAX on overflow). */
+size_t ltc_invert_job_bytes(const ltc_invert_job_plan *plan, const ltc_invert_job_config *cfg, unsigned workers);
+
+typedef struct ltc_invert_job ltc_invert_job;
+
+/* Set the job up and its first stage's solver (ltc_invert_init), from `arena` (ltc_invert_job_bytes of the plan
+ * of the same inputs). The scene, views, mapper and port are borrowed for the job's life. */
+ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *plan, const ltc_scene *scene,
+                               const ltc_invert_view *views, uint32_t view_count, const ltc_mapper *mapper,
+                               ltc_simd_backend backend, const ltc_invert_job_config *cfg, const ltc_port *port,
+                               ltc_arena *arena, ltc_error *err);
+
+/* One step's figures with where the job is. */
+typedef struct ltc_invert_job_progress {
+    uint32_t stage;                  /* 1 or 2 */
+    uint32_t step, total_steps;      /* material steps of the job done, and planned */
+    ltc_invert_progress solver;      /* the stage's own figures (its step counts within the stage) */
+} ltc_invert_job_progress;
+typedef int (*ltc_invert_job_progress_fn)(void *user, const ltc_invert_job_progress *p);
+
+/* Run until `until` job steps are done (or the end), passing from the first stage to the second when the first
+ * is done; progress (may be NULL) after every material step, a nonzero return stopping the run after that step
+ * (the state is consistent and can be saved). LTC_OK, or the first failing step's status. */
+ltc_status ltc_invert_job_run(ltc_invert_job *job, uint32_t until, ltc_invert_job_progress_fn progress, void *user,
+                              ltc_error *err);
+int ltc_invert_job_done(const ltc_invert_job *job);
+/* job steps done */
+uint32_t ltc_invert_job_step(const ltc_invert_job *job);
+/* The current stage (1 or 2) and its solver (its results: ltc_invert_textures, ltc_invert_vertex_material,
+ * ltc_invert_compare_material, ltc_invert_recovered_mesh, ...) and light (the recovered radiance). */
+uint32_t ltc_invert_job_stage(const ltc_invert_job *job);
+ltc_invert *ltc_invert_job_solver(const ltc_invert_job *job);
+const ltc_light *ltc_invert_job_light(const ltc_invert_job *job);
+/* The plan the current stage's solver was made with (for the second stage: of the refined light, exact). */
+const ltc_invert_plan *ltc_invert_job_stage_plan(const ltc_invert_job *job);
+
+/* The arena the job needs: ltc_invert_job_bytes until the second stage's light is known, exact after (what a run
+ * from the start through both stages peaks at); and the arena's peak so far. */
+size_t ltc_invert_job_exact_bytes(const ltc_invert_job *job);
+size_t ltc_invert_job_peak_bytes(const ltc_invert_job *job);
+
+/* What the passage to the second stage did (zeros before it). */
+typedef struct ltc_invert_job_refinement {
+    uint32_t observed_texels, map_texels; /* of the observed map: texels a background pixel saw, and all */
+    uint32_t start_level, bisections;     /* of ltc_light_fit_adaptive */
+    float fit_rms_relative;               /* the refined light's fit to the map */
+} ltc_invert_job_refinement;
+void ltc_invert_job_get_refinement(const ltc_invert_job *job, ltc_invert_job_refinement *out);
+
+/* Checkpoints of the whole job: the stage, in the second stage the refined light's topology, and the current
+ * solver's state (ltc_invert_state_save), little-endian with a checksum. A job resumed from a saved state (on a
+ * job freshly initialised from the same inputs) continues to the same result, bit for bit. */
+size_t ltc_invert_job_state_bytes(const ltc_invert_job *job);
+ltc_status ltc_invert_job_state_save(const ltc_invert_job *job, void *out, size_t size, ltc_error *err);
+/* LTC_ERR_FORMAT for a corrupt, truncated or foreign state (the message says which); LTC_ERR_INVALID_ARG for a
+ * job that has run already. After a failed load the job must be initialised again. */
+ltc_status ltc_invert_job_state_load(ltc_invert_job *job, const void *data, size_t size, ltc_error *err);
 
 #ifdef __cplusplus
 }

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "ltcir/invert.h"
+#include "invert_internal.h" /* the solver's internals, for the checks below */
 #include "ltcir/port_serial.h"
 #include "ltcir/render.h"
 #include "ltcir/shade.h"
@@ -169,7 +170,7 @@ static void test_config(ltc_invert_config *cfg)
 typedef struct solve {
     ltc_light light;
     ltc_invert_plan plan;
-    ltc_invert inv;
+    ltc_invert *inv;
     ltc_arena arena;
     size_t bytes;
     void *raw;
@@ -234,20 +235,20 @@ static void test_recovers(void)
     test_config(&cfg);
     solve_init(&s, f, &cfg, NULL);
     CHECK(s.plan.point_count > 1000 && s.plan.background_count > 4000 && s.plan.masked_pixels == 0 && s.plan.empty_views == 0);
-    CHECK(ltc_invert_run(&s.inv, 1, NULL, NULL, &err) == LTC_OK);
-    first_loss = s.inv.last.loss;
-    CHECK_MSG(ltc_invert_run(&s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
-    CHECK(ltc_invert_done(&s.inv));
-    CHECK_MSG(s.inv.last.loss < 0.05 * first_loss, "loss %g after the first step %g", s.inv.last.loss, first_loss);
-    CHECK_MSG(s.inv.last.psnr > 38.0, "training PSNR %.2f dB", s.inv.last.psnr);
+    CHECK(ltc_invert_run(s.inv, 1, NULL, NULL, &err) == LTC_OK);
+    first_loss = s.inv->last.loss;
+    CHECK_MSG(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_done(s.inv));
+    CHECK_MSG(s.inv->last.loss < 0.05 * first_loss, "loss %g after the first step %g", s.inv->last.loss, first_loss);
+    CHECK_MSG(s.inv->last.psnr > 38.0, "training PSNR %.2f dB", s.inv->last.psnr);
     CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
     CHECK(ltc_image_alloc(&base, &s.arena, TEX, TEX, 3, &err) != LTC_OK || 1); /* the arena is full: use the fixture's */
     CHECK(ltc_image_alloc(&base, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
     CHECK(ltc_image_alloc(&mr, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
-    CHECK(ltc_invert_textures(&s.inv, &base, &mr, &err) == LTC_OK);
+    CHECK(ltc_invert_textures(s.inv, &base, &mr, &err) == LTC_OK);
     for (i = 0; i < TEX * TEX; i++) {
         int t = tile_of(i), k, ok = 1;
-        if (!(s.inv.texel_seen[i] > 0.5f))
+        if (!(s.inv->texel_seen[i] > 0.5f))
             continue;
         seen++;
         for (k = 0; k < 3; k++)
@@ -259,7 +260,7 @@ static void test_recovers(void)
         close_base += ok;
         if (getenv("LTC_TEST_VERBOSE"))
             fprintf(stderr, "texel %2u tile %d seen %.2f: base %.3f %.3f %.3f (%.3f %.3f %.3f) r %.3f (%.3f) m %.3f (%.3f)\n", i, t,
-                    (double)s.inv.texel_seen[i], (double)base.data[3 * i], (double)base.data[3 * i + 1],
+                    (double)s.inv->texel_seen[i], (double)base.data[3 * i], (double)base.data[3 * i + 1],
                     (double)base.data[3 * i + 2], (double)tile_base[t][0], (double)tile_base[t][1], (double)tile_base[t][2],
                     (double)mr.data[3 * i + 1], (double)tile_rough[t], (double)mr.data[3 * i + 2], (double)tile_metal[t]);
         good_rough += fabsf(mr.data[3 * i + 1] - tile_rough[t]) < 0.08f;
@@ -289,22 +290,22 @@ static void check_gradient(const ltc_invert_config *cfg, float h, const char *wh
     solve s;
     int k, checked = 0;
     solve_init(&s, f, cfg, NULL);
-    CHECK(ltc_invert_evaluate(&s.inv, NULL, &err) == LTC_ERR_INVALID_ARG); /* before the first light step */
-    CHECK(ltc_invert_run(&s.inv, 20, NULL, NULL, &err) == LTC_OK);
+    CHECK(ltc_invert_evaluate(s.inv, NULL, &err) == LTC_ERR_INVALID_ARG); /* before the first light step */
+    CHECK(ltc_invert_run(s.inv, 20, NULL, NULL, &err) == LTC_OK);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
         uint32_t i;
         for (i = 0; i < TEX * TEX; i += 7) {
-            float x0 = s.inv.texels[k][i], g;
+            float x0 = s.inv->texels[k][i], g;
             double lp, lm, fd, loss;
-            if (!(s.inv.texel_seen[i] > 0.5f) || x0 < h || x0 > 1.0f - h)
+            if (!(s.inv->texel_seen[i] > 0.5f) || x0 < h || x0 > 1.0f - h)
                 continue;
-            CHECK(ltc_invert_evaluate(&s.inv, &loss, &err) == LTC_OK);
-            g = s.inv.grad[k][i];
-            s.inv.texels[k][i] = x0 + h;
-            CHECK(ltc_invert_evaluate(&s.inv, &lp, &err) == LTC_OK);
-            s.inv.texels[k][i] = x0 - h;
-            CHECK(ltc_invert_evaluate(&s.inv, &lm, &err) == LTC_OK);
-            s.inv.texels[k][i] = x0;
+            CHECK(ltc_invert_evaluate(s.inv, &loss, &err) == LTC_OK);
+            g = s.inv->grad[k][i];
+            s.inv->texels[k][i] = x0 + h;
+            CHECK(ltc_invert_evaluate(s.inv, &lp, &err) == LTC_OK);
+            s.inv->texels[k][i] = x0 - h;
+            CHECK(ltc_invert_evaluate(s.inv, &lm, &err) == LTC_OK);
+            s.inv->texels[k][i] = x0;
             fd = (lp - lm) / (2.0 * (double)h);
             CHECK_MSG(fabs(fd - (double)g) <= 2e-3 * fabs(fd) + 1e-4 * loss,
                       "%s: channel %d texel %u: gradient %.6g, central difference %.6g (loss %.6g)", what, k, i, (double)g,
@@ -346,18 +347,18 @@ static void test_roughness_model(void)
     test_config(&cfg);
     cfg.trust_radius = 0.02f;
     solve_init(&s, f, &cfg, NULL);
-    CHECK(ltc_invert_run(&s.inv, 1, NULL, NULL, &err) == LTC_OK);
+    CHECK(ltc_invert_run(s.inv, 1, NULL, NULL, &err) == LTC_OK);
     CHECK(ltc_light_mesh_alloc(&soup, s.light.triangle_count, s.light.model, &f->arena, &err) == LTC_OK);
     CHECK(ltc_light_to_mesh(&s.light, &soup, soup.triangle_count, &err) == LTC_OK);
     for (p = 0; p < s.plan.point_count; p += 97) {
-        float n[3], v[3], r = s.inv.knot_r[p], d = s.inv.knot_delta[p];
+        float n[3], v[3], r = s.inv->knot_r[p], d = s.inv->knot_delta[p];
         ltc_surface m;
         ltc_brdf_terms t0, dt;
-        const float *ks = s.inv.knot_spec + 9 * p, *kf = s.inv.knot_fresnel + 6 * p;
+        const float *ks = s.inv->knot_spec + 9 * p, *kf = s.inv->knot_fresnel + 6 * p;
         int k;
         for (k = 0; k < 3; k++) {
-            n[k] = s.inv.normal[k][p];
-            v[k] = s.inv.view[k][p];
+            n[k] = s.inv->normal[k][p];
+            v[k] = s.inv->view[k][p];
             m.base_color[k] = 0.5f;
         }
         m.metallic = 0.0f;
@@ -387,13 +388,13 @@ static void same_state(const solve *a, const solve *b, const char *what)
 {
     size_t X = (size_t)TEX * TEX;
     int k;
-    CHECK_MSG(a->inv.step == b->inv.step && a->inv.light_steps == b->inv.light_steps, "%s: counters differ", what);
+    CHECK_MSG(a->inv->step == b->inv->step && a->inv->light_steps == b->inv->light_steps, "%s: counters differ", what);
     CHECK_MSG(memcmp(a->light.radiance, b->light.radiance, 3u * a->light.vertex_count * sizeof(float)) == 0,
               "%s: the light differs", what);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)
-        CHECK_MSG(memcmp(a->inv.texels[k], b->inv.texels[k], X * sizeof(float)) == 0, "%s: texels of channel %d differ",
+        CHECK_MSG(memcmp(a->inv->texels[k], b->inv->texels[k], X * sizeof(float)) == 0, "%s: texels of channel %d differ",
                   what, k);
-    CHECK_MSG(a->inv.last.loss == b->inv.last.loss, "%s: loss %.17g vs %.17g", what, a->inv.last.loss, b->inv.last.loss);
+    CHECK_MSG(a->inv->last.loss == b->inv->last.loss, "%s: loss %.17g vs %.17g", what, a->inv->last.loss, b->inv->last.loss);
 }
 
 /* 1 and 2 workers (and the serial port): the same bits */
@@ -407,7 +408,7 @@ static void test_workers(void)
     cfg.outer_iterations = 2;
     cfg.material_steps = 10;
     solve_init(&a, f, &cfg, NULL);
-    CHECK(ltc_invert_run(&a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    CHECK(ltc_invert_run(a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
 #ifdef LTC_TEST_HAVE_PTHREAD
     {
         ltc_pthread_pool *pool = NULL;
@@ -421,7 +422,7 @@ static void test_workers(void)
         }
         ltc_pthread_pool_port(pool, &port);
         solve_init(&b, f, &cfg, &port);
-        CHECK(ltc_invert_run(&b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        CHECK(ltc_invert_run(b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
         ltc_pthread_pool_stop(pool);
         free(pm);
         same_state(&a, &b, "3 workers");
@@ -432,7 +433,7 @@ static void test_workers(void)
         ltc_port port;
         ltc_port_serial(&port);
         solve_init(&b, f, &cfg, &port);
-        CHECK(ltc_invert_run(&b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        CHECK(ltc_invert_run(b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
         same_state(&a, &b, "serial port");
         solve_free(&b);
     }
@@ -459,29 +460,29 @@ static void test_resume(void)
     cfg.outer_iterations = 2;
     cfg.material_steps = 10;
     solve_init(&a, f, &cfg, NULL);
-    CHECK(ltc_invert_run(&a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    CHECK(ltc_invert_run(a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
     solve_init(&b, f, &cfg, NULL);
-    CHECK(ltc_invert_run(&b.inv, UINT32_MAX, stop_after, &stop, &err) == LTC_OK);
-    CHECK(b.inv.step == stop && !ltc_invert_done(&b.inv));
-    n = ltc_invert_state_bytes(&b.inv);
+    CHECK(ltc_invert_run(b.inv, UINT32_MAX, stop_after, &stop, &err) == LTC_OK);
+    CHECK(b.inv->step == stop && !ltc_invert_done(b.inv));
+    n = ltc_invert_state_bytes(b.inv);
     state = (unsigned char *)malloc(n);
     CHECK(state != NULL);
-    CHECK(ltc_invert_state_save(&b.inv, state, n - 1, &err) == LTC_ERR_INVALID_ARG);
-    CHECK(ltc_invert_state_save(&b.inv, state, n, &err) == LTC_OK);
+    CHECK(ltc_invert_state_save(b.inv, state, n - 1, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_invert_state_save(b.inv, state, n, &err) == LTC_OK);
     solve_init(&c, f, &cfg, NULL);
     /* corrupt, truncated and foreign states are refused */
     state[n / 2] ^= 1u;
-    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "checksum"));
+    CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "checksum"));
     state[n / 2] ^= 1u;
-    CHECK(ltc_invert_state_load(&c.inv, state, n - 8, &err) == LTC_ERR_FORMAT);
+    CHECK(ltc_invert_state_load(c.inv, state, n - 8, &err) == LTC_ERR_FORMAT);
     state[0] = 'X';
-    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "magic"));
+    CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "magic"));
     state[0] = 'L';
-    c.inv.cfg.seed++;
-    CHECK(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_ERR_FORMAT);
-    c.inv.cfg.seed--;
-    CHECK_MSG(ltc_invert_state_load(&c.inv, state, n, &err) == LTC_OK, "%s", err.message);
-    CHECK(ltc_invert_run(&c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    c.inv->cfg.seed++;
+    CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT);
+    c.inv->cfg.seed--;
+    CHECK_MSG(ltc_invert_state_load(c.inv, state, n, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_run(c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
     same_state(&a, &c, "resumed");
     free(state);
     solve_free(&a);
@@ -539,29 +540,29 @@ static void test_vertex_domain(void)
     CHECK(s.plan.domain == LTC_INVERT_DOMAIN_VERTEX && s.plan.texel_count == f->mesh.vertex_count);
     CHECK(s.plan.pair_capacity == f->mesh.index_count + f->mesh.vertex_count);
     /* 3 edges per triangle, a pole's segments + 1 vertices in a chain of segments pairs, the seam's rings - 1 */
-    CHECK_MSG(s.inv.pair_count == 6u * segments * (rings - 1u) + 2u * segments + (rings - 1u), "%u pairs", s.inv.pair_count);
-    CHECK_MSG(ltc_invert_run(&s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
-    CHECK(ltc_invert_done(&s.inv));
+    CHECK_MSG(s.inv->pair_count == 6u * segments * (rings - 1u) + 2u * segments + (rings - 1u), "%u pairs", s.inv->pair_count);
+    CHECK_MSG(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_done(s.inv));
     CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
-    CHECK_MSG(s.inv.last.psnr > 30.0, "training PSNR %.2f dB", s.inv.last.psnr);
-    CHECK(ltc_invert_compare_material(&s.inv, &f->mesh, &me, &err) == LTC_OK);
+    CHECK_MSG(s.inv->last.psnr > 30.0, "training PSNR %.2f dB", s.inv->last.psnr);
+    CHECK(ltc_invert_compare_material(s.inv, &f->mesh, &me, &err) == LTC_OK);
     if (getenv("LTC_TEST_VERBOSE"))
         fprintf(stderr, "vertex domain: PSNR %.2f dB; %u vertices seen: base %u, roughness %u, metallic %u within\n",
-                s.inv.last.psnr, me.texels, me.base_color_within, me.roughness_within, me.metallic_within);
+                s.inv->last.psnr, me.texels, me.base_color_within, me.roughness_within, me.metallic_within);
     /* the tiles' borders run between vertex columns and rows, where a linear interpolation cannot follow them */
     CHECK_MSG(me.texels > f->mesh.vertex_count / 2 && me.base_color_within >= 0.35 * me.texels &&
                   me.roughness_within >= 0.8 * me.texels && me.metallic_within >= 0.7 * me.texels,
               "of %u vertices: base %u, roughness %u, metallic %u within", me.texels, me.base_color_within,
               me.roughness_within, me.metallic_within);
     CHECK(ltc_image_alloc(&tex, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
-    CHECK(ltc_invert_textures(&s.inv, &tex, NULL, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_invert_textures(s.inv, &tex, NULL, &err) == LTC_ERR_INVALID_ARG);
     /* the recovered material on a copy of the mesh, rendered by the LTC renderer under the recovered light */
     CHECK(ltc_mesh_uv_sphere(&fitted, rings, segments, 1.0f, 0, &f->arena, &err) == LTC_OK);
-    CHECK(ltc_invert_vertex_material(&s.inv, &fitted, &err) == LTC_ERR_INVALID_ARG); /* no per-vertex arrays yet */
+    CHECK(ltc_invert_vertex_material(s.inv, &fitted, &err) == LTC_ERR_INVALID_ARG); /* no per-vertex arrays yet */
     CHECK_MSG(ltc_mesh_add_vertex_material(&fitted, &f->arena, &err) == LTC_OK, "%s", err.message);
-    CHECK_MSG(ltc_invert_vertex_material(&s.inv, &fitted, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_invert_vertex_material(s.inv, &fitted, &err) == LTC_OK, "%s", err.message);
     for (i = 0; i < f->mesh.vertex_count; i++)
-        CHECK(fitted.colors[4 * i + 1] == s.inv.texels[1][i] && fitted.roughness_metallic[2 * i + 1] == s.inv.texels[4][i]);
+        CHECK(fitted.colors[4 * i + 1] == s.inv->texels[1][i] && fitted.roughness_metallic[2 * i + 1] == s.inv->texels[4][i]);
     CHECK_MSG(ltc_mesh_validate(&fitted, &err) == LTC_OK, "%s", err.message);
     CHECK(ltc_scene_build(&fs, &fitted, &f->arena, &err) == LTC_OK);
     CHECK(ltc_light_mesh_alloc(&soup, s.light.triangle_count, s.light.model, &f->arena, &err) == LTC_OK);
@@ -581,20 +582,20 @@ static void test_vertex_domain(void)
     /* the frames' PSNR is of every fully covered pixel, the solver's of its points at the last material step
      * (the final light step then lowers the loss further): a footprint that did not match the G-buffer's
      * interpolation would render well below the model */
-    CHECK_MSG(psnr_sum / VIEWS > s.inv.last.psnr - 0.5, "rendered %.2f dB, the solver's model %.2f dB",
-              psnr_sum / VIEWS, s.inv.last.psnr);
+    CHECK_MSG(psnr_sum / VIEWS > s.inv->last.psnr - 0.5, "rendered %.2f dB, the solver's model %.2f dB",
+              psnr_sum / VIEWS, s.inv->last.psnr);
     /* a second inversion starts from it; a state of the texture domain is not one of the vertex domain */
     solve_init(&t, f, &cfg, NULL);
-    CHECK_MSG(ltc_invert_set_vertex_material(&t.inv, &fitted, &err) == LTC_OK, "%s", err.message);
-    CHECK(t.inv.material_given && t.inv.texels[0][7] == s.inv.texels[0][7] && t.inv.texels[4][9] == s.inv.texels[4][9]);
-    CHECK(ltc_invert_set_material(&t.inv, &tex, &tex, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(ltc_invert_set_vertex_material(t.inv, &fitted, &err) == LTC_OK, "%s", err.message);
+    CHECK(t.inv->material_given && t.inv->texels[0][7] == s.inv->texels[0][7] && t.inv->texels[4][9] == s.inv->texels[4][9]);
+    CHECK(ltc_invert_set_material(t.inv, &tex, &tex, &err) == LTC_ERR_INVALID_ARG);
     solve_free(&t);
     test_config(&cfg);
     solve_init(&t, f, &cfg, NULL);
-    CHECK(ltc_invert_set_vertex_material(&t.inv, &fitted, &err) == LTC_ERR_INVALID_ARG);
-    state = (unsigned char *)malloc(ltc_invert_state_bytes(&t.inv));
-    CHECK(state && ltc_invert_state_save(&t.inv, state, ltc_invert_state_bytes(&t.inv), &err) == LTC_OK);
-    CHECK(ltc_invert_state_load(&s.inv, state, ltc_invert_state_bytes(&t.inv), &err) == LTC_ERR_FORMAT);
+    CHECK(ltc_invert_set_vertex_material(t.inv, &fitted, &err) == LTC_ERR_INVALID_ARG);
+    state = (unsigned char *)malloc(ltc_invert_state_bytes(t.inv));
+    CHECK(state && ltc_invert_state_save(t.inv, state, ltc_invert_state_bytes(t.inv), &err) == LTC_OK);
+    CHECK(ltc_invert_state_load(s.inv, state, ltc_invert_state_bytes(t.inv), &err) == LTC_ERR_FORMAT);
     free(state);
     solve_free(&t);
     solve_free(&s);
@@ -683,7 +684,7 @@ static void test_bad_input(void)
     test_config(&cfg);
     /* a plan of the texture domain does not initialise the vertex domain */
     {
-        ltc_invert inv;
+        ltc_invert *inv;
         CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
         cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
         CHECK(ltc_invert_init(&inv, &plan, &f->scene, f->views, VIEWS, &light, &f->mapper, ltc_simd_best(), &cfg, NULL,
@@ -703,7 +704,7 @@ static void test_bad_input(void)
     CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, 0, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
     /* a too small arena */
     {
-        ltc_invert inv;
+        ltc_invert *inv;
         ltc_arena tiny;
         static unsigned char buf[4096];
         CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
@@ -714,6 +715,131 @@ static void test_bad_input(void)
     }
 }
 
-LTC_TEST_MAIN({"recovers", test_recovers}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
+/* a job of two stages on the fixture: level 0, then 60 refined triangles */
+typedef struct job_run {
+    ltc_invert_job_config cfg;
+    ltc_invert_job_plan plan;
+    ltc_invert_job *job;
+    ltc_arena arena;
+    size_t bytes;
+    void *raw;
+} job_run;
+
+static void job_start(job_run *j, fixture *f)
+{
+    ltc_arena scratch;
+    ltc_error err;
+    void *sraw;
+    size_t pb;
+    ltc_error_clear(&err);
+    ltc_invert_job_config_init(&j->cfg);
+    test_config(&j->cfg.solver);
+    j->cfg.solver.outer_iterations = 3;
+    j->cfg.solver.material_steps = 6;
+    j->cfg.light_level = 0;
+    j->cfg.light_budget = 60;
+    j->cfg.map_width = 64;
+    pb = ltc_invert_job_plan_bytes(SIZE, SIZE, &j->cfg, 1);
+    CHECK(ltc_arena_init(&scratch, arena_mem(pb, &sraw), pb) == LTC_OK);
+    CHECK_MSG(ltc_invert_job_plan_compute(&j->plan, &f->scene, f->views, VIEWS, &j->cfg, NULL, &scratch, &err) == LTC_OK,
+              "%s", err.message);
+    CHECK_MSG(ltc_arena_high_water(&scratch) == pb, "plan scratch peak %zu, predicted %zu", ltc_arena_high_water(&scratch), pb);
+    free(sraw);
+    CHECK(j->plan.stages == 2u && j->plan.stage_config[0].outer_iterations == 2u &&
+          j->plan.total_steps == 2u * 6u + 3u * 6u);
+    j->bytes = ltc_invert_job_bytes(&j->plan, &j->cfg, 1);
+    CHECK(ltc_arena_init(&j->arena, arena_mem(j->bytes, &j->raw), j->bytes) == LTC_OK);
+    CHECK_MSG(ltc_invert_job_init(&j->job, &j->plan, &f->scene, f->views, VIEWS, &f->mapper, ltc_simd_best(), &j->cfg,
+                                  NULL, &j->arena, &err) == LTC_OK,
+              "%s", err.message);
+}
+
+static int job_stop_at(void *user, const ltc_invert_job_progress *p)
+{
+    return p->step >= *(const uint32_t *)user;
+}
+
+/* The two-stage job: it passes to a refined light of the budget, its arena is a bound that the uninterrupted run
+ * peaks at exactly once the light is known, the recovered object has its exact size, and a job stopped in either
+ * stage, saved and loaded into a fresh job goes on to the same bits. */
+static void test_job(void)
+{
+    fixture *f = get_fixture();
+    job_run a, b, c;
+    ltc_error err;
+    ltc_invert *ia;
+    uint32_t stops[2] = {5, 21}, i;
+    int k;
+    job_start(&a, f);
+    CHECK(ltc_invert_job_stage(a.job) == 1u);
+    CHECK_MSG(ltc_invert_job_run(a.job, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_job_done(a.job) && ltc_invert_job_stage(a.job) == 2u && ltc_invert_job_step(a.job) == a.plan.total_steps);
+    CHECK_MSG(ltc_invert_job_light(a.job)->triangle_count == 60u, "%u refined triangles",
+              ltc_invert_job_light(a.job)->triangle_count);
+    CHECK(ltc_invert_job_exact_bytes(a.job) <= a.bytes);
+    CHECK_MSG(ltc_invert_job_peak_bytes(a.job) == ltc_invert_job_exact_bytes(a.job) &&
+                  ltc_arena_high_water(&a.arena) == a.bytes,
+              "peak %zu, exact %zu, bound %zu, arena %zu", ltc_invert_job_peak_bytes(a.job),
+              ltc_invert_job_exact_bytes(a.job), a.bytes, ltc_arena_high_water(&a.arena));
+    {
+        ltc_invert_job_refinement r;
+        ltc_invert_job_get_refinement(a.job, &r);
+        CHECK(r.map_texels == 64u * 32u && r.observed_texels > 0u && r.observed_texels < r.map_texels && r.bisections > 0u);
+    }
+    ia = ltc_invert_job_solver(a.job);
+    CHECK(ltc_invert_get_plan(ia)->light_triangles == 60u && ltc_invert_get_light(ia) == ltc_invert_job_light(a.job));
+    { /* the recovered object: exact bytes, what was fitted */
+        size_t rb = ltc_invert_recovered_mesh_bytes(ia, &f->mesh);
+        void *rraw;
+        ltc_arena ra;
+        ltc_mesh rec;
+        CHECK(ltc_arena_init(&ra, arena_mem(rb, &rraw), rb - 1) == LTC_OK);
+        CHECK(ltc_invert_recovered_mesh(ia, &f->mesh, 0u, &ra, &rec, &err) == LTC_ERR_NOMEM && ltc_arena_used(&ra) == 0);
+        CHECK(ltc_arena_init(&ra, rraw ? ltc_test_align64((unsigned char *)rraw) : NULL, rb) == LTC_OK);
+        CHECK_MSG(ltc_invert_recovered_mesh(ia, &f->mesh, LTC_INVERT_RESULT_SRGB, &ra, &rec, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK(ltc_arena_high_water(&ra) == rb && rec.texture_count == 2u && rec.textures[0].encoding == LTC_IMAGE_SRGB &&
+              rec.vertex_count == f->mesh.vertex_count && !strcmp(rec.materials[0].name, "recovered"));
+        CHECK(fabsf(ltc_srgb_to_linear(rec.textures[0].data[3 * 9 + 1]) - ia->texels[1][9]) < 2e-6f);
+        free(rraw);
+    }
+    for (i = 0; i < 2; i++) {
+        unsigned char *state;
+        size_t n;
+        job_start(&b, f);
+        CHECK(ltc_invert_job_run(b.job, UINT32_MAX, job_stop_at, &stops[i], &err) == LTC_OK);
+        CHECK(ltc_invert_job_step(b.job) == stops[i] && ltc_invert_job_stage(b.job) == i + 1u);
+        n = ltc_invert_job_state_bytes(b.job);
+        state = (unsigned char *)malloc(n);
+        CHECK(state && ltc_invert_job_state_save(b.job, state, n, &err) == LTC_OK);
+        CHECK(ltc_invert_job_state_load(b.job, state, n, &err) == LTC_ERR_INVALID_ARG); /* it has run */
+        job_start(&c, f);
+        state[n - 20] ^= 4u;
+        CHECK(ltc_invert_job_state_load(c.job, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "checksum"));
+        state[n - 20] ^= 4u;
+        CHECK(ltc_invert_job_state_load(c.job, state, n - 1, &err) == LTC_ERR_FORMAT);
+        CHECK_MSG(ltc_invert_job_state_load(c.job, state, n, &err) == LTC_OK, "%s", err.message);
+        CHECK(ltc_invert_job_stage(c.job) == i + 1u && ltc_invert_job_step(c.job) == stops[i]);
+        CHECK_MSG(ltc_invert_job_run(c.job, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+        CHECK(ltc_invert_job_done(c.job));
+        {
+            const ltc_invert *ic = ltc_invert_job_solver(c.job);
+            const ltc_light *la = ltc_invert_job_light(a.job), *lc = ltc_invert_job_light(c.job);
+            CHECK_MSG(la->vertex_count == lc->vertex_count &&
+                          memcmp(la->direction, lc->direction, 3u * la->vertex_count * sizeof(float)) == 0 &&
+                          memcmp(la->radiance, lc->radiance, 3u * la->vertex_count * sizeof(float)) == 0,
+                      "stopped at %u: the light differs", stops[i]);
+            for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+                CHECK_MSG(memcmp(ia->texels[k], ic->texels[k], (size_t)TEX * TEX * sizeof(float)) == 0,
+                          "stopped at %u: channel %d differs", stops[i], k);
+        }
+        free(state);
+        free(b.raw);
+        free(c.raw);
+    }
+    free(a.raw);
+}
+
+LTC_TEST_MAIN({"recovers", test_recovers}, {"job", test_job}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
               {"workers", test_workers}, {"resume", test_resume}, {"vertex_domain", test_vertex_domain},
               {"bad_input", test_bad_input})

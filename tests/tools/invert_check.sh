@@ -26,7 +26,7 @@ run)
   a=$(awk '$1 == "arena_bytes" { print $2 }' "$work/inv.txt"); p=$(awk '$1 == "arena_peak" { print $2 }' "$work/inv.txt")
   [ -n "$a" ] && [ "$a" = "$p" ] || fail "arena bytes $a, peak $p"
   grep -q "^material vs .* base colour within 0.03" "$work/inv.txt" || fail "no material comparison"
-  for k in '"settings"' '"plan"' '"memory"' '"timings"' '"material_error"' '"curve"' '"stage": 0, "step": 8'; do
+  for k in '"settings"' '"plan"' '"memory"' '"timings"' '"material_error"' '"curve"' '"stage": 1, "step": 8'; do
     grep -q "$k" "$work/out/report.json" || fail "report.json lacks $k"
   done
   "$ltcir" info "$work/out/result.glb" > "$work/info.txt" || fail "result.glb does not load"

@@ -440,23 +440,19 @@ static size_t invert_job_bytes(const void *cfg)
 static ltc_status invert_job_run(ltc_arena *a, const void *cfg)
 {
     invert_inputs *f = (invert_inputs *)malloc(sizeof *f); /* the job's small structs; its memory is the arena */
-    ltc_invert *inv = (ltc_invert *)malloc(sizeof *inv);
+    ltc_invert *inv = NULL;
     ltc_mapper mp;
     ltc_arena ia;
     ltc_status st;
     (void)cfg;
-    if (!f || !inv) {
-        free(f);
-        free(inv);
+    if (!f)
         return LTC_ERR_NOMEM;
-    }
     if ((st = invert_inputs_build(f, a, NULL)) == LTC_OK && (st = ltc_mapper_init_mlp(&mp, NULL, NULL)) == LTC_OK &&
         (st = ltc_arena_split(a, ltc_invert_bytes(&f->plan, &f->cfg, 1), &ia)) == LTC_OK &&
-        (st = ltc_invert_init(inv, &f->plan, &f->scene, f->views, INV_VIEWS, &f->light, &mp, ltc_simd_best(), &f->cfg, NULL,
+        (st = ltc_invert_init(&inv, &f->plan, &f->scene, f->views, INV_VIEWS, &f->light, &mp, ltc_simd_best(), &f->cfg, NULL,
                               &ia, NULL)) == LTC_OK)
         st = ltc_invert_run(inv, UINT32_MAX, NULL, NULL, NULL);
     free(f);
-    free(inv);
     return st;
 }
 

@@ -328,7 +328,7 @@ static int demo_mission(const mission_opts *o)
     ltc_light_locator loc, reloc;
     ltc_invert_config cfg;
     ltc_invert_plan plan;
-    ltc_invert inv;
+    ltc_invert *inv = NULL;
     ltc_invert_material_error me;
     demo_part mesh_part, tex_part;
     ltc__ref_equirect_source es_train, es_relight;
@@ -425,7 +425,7 @@ static int demo_mission(const mission_opts *o)
         if (ltc_arena_split(&ta.arena, bytes, &ia) != LTC_OK ||
             ltc_invert_init(&inv, &plan, &scene, views, n_train, &light, &mapper, ltc_simd_best(), &cfg, &tp.port, &ia,
                             &err) != LTC_OK ||
-            ltc_invert_run(&inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
+            ltc_invert_run(inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
             fprintf(stderr, PROG ": inversion: %s\n", err.message);
             goto out;
         }
@@ -439,7 +439,7 @@ static int demo_mission(const mission_opts *o)
     t_invert = tool_seconds() - t0;
     /* the recovered object: novel views under the recovered light, relit views under the new map */
     t0 = tool_seconds();
-    if (ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
+    if (ltc_invert_compare_material(inv, &mesh, &me, &err) != LTC_OK ||
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &ta.arena, &err) != LTC_OK ||
@@ -452,8 +452,10 @@ static int demo_mission(const mission_opts *o)
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
     }
-    if (invert_recovered_mesh(&inv, &mesh, 0, &ta.arena, &rec_mesh))
+    if (ltc_invert_recovered_mesh(inv, &mesh, 0u, &ta.arena, &rec_mesh, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
+    }
     base = rec_mesh.textures[0]; /* the demo's sphere has uvs: the texture domain */
     mr = rec_mesh.textures[1];
     if (ltc_scene_build(&rec_scene, &rec_mesh, &ta.arena, &err) != LTC_OK) {
@@ -485,7 +487,7 @@ static int demo_mission(const mission_opts *o)
            100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean);
     printf("| metallic within 0.1 | 0 / 0 / 1 / 0 | %.1f %% (mean error %.3f) |\n",
            100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
-    printf("| training fit | | %.2f dB |\n", inv.last.psnr);
+    printf("| training fit | | %.2f dB |\n", ltc_invert_get_progress(inv)->psnr);
     printf("| time: photographs / inversion / views | | %.1f / %.1f / %.1f s (%u workers) |\n", t_photos, t_invert,
            t_relight, ltc_port_workers(&tp.port));
     printf("| inversion arena (exact) | | %zu bytes |\n\n", peak);
@@ -502,7 +504,7 @@ static int demo_mission(const mission_opts *o)
         a.image = env_rec;
         snprintf(path, sizeof path, "%s/env.exr", o->out_dir);
         if (tool_write_frame(PROG, &reg, o->out_dir, "demo", &renders[n_test]) ||
-            invert_write_result_glb(o->out_dir, &inv, &mesh, &ta.arena) ||
+            invert_write_result_glb(o->out_dir, inv, &mesh, &ta.arena) ||
             ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
             if (err.message[0])
                 fprintf(stderr, PROG ": %s\n", err.message);

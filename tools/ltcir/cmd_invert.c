@@ -43,35 +43,35 @@ typedef struct curve_point {
 typedef struct run_state {
     curve_point *curve;
     uint32_t n;
-    double t0, seconds;     /* the stage's start; the stages' solve time so far */
-    uint32_t stage;         /* 1 or 2 with --light-budget, else 0 */
+    double t0;              /* this invocation's first step */
+    uint32_t step0;         /* the job's step then */
     int tty, quiet;
-    uint32_t total;
 } run_state;
 
-static int on_progress(void *user, const ltc_invert_progress *p)
+static int on_progress(void *user, const ltc_invert_job_progress *p)
 {
     run_state *r = (run_state *)user;
-    double t = r->seconds + (tool_seconds() - r->t0); /* solve time since the first stage's first step */
+    double t = tool_seconds() - r->t0;
     if (r->n < CURVE_MAX) {
         curve_point *c = &r->curve[r->n++];
-        c->stage = r->stage;
+        c->stage = p->stage;
         c->step = p->step;
         c->seconds = t;
-        c->loss = p->loss;
-        c->data_loss = p->data_loss;
-        c->psnr = p->psnr;
+        c->loss = p->solver.loss;
+        c->data_loss = p->solver.data_loss;
+        c->psnr = p->solver.psnr;
     }
     if (!r->quiet) {
-        double ts = tool_seconds() - r->t0, eta = p->step ? ts / p->step * (double)(r->total - p->step) : 0.0;
+        uint32_t done = p->step - r->step0;
+        double eta = done ? t / done * (double)(p->total_steps - p->step) : 0.0;
         if (r->tty)
-            fprintf(stderr, "\r%sstep %5u/%u  outer %u  loss %.5g  PSNR %.2f dB  %.0f s, ETA %.0f s   ",
-                    r->stage == 1 ? "stage 1: " : r->stage == 2 ? "stage 2: " : "", (unsigned)p->step,
-                    (unsigned)r->total, (unsigned)p->outer, p->loss, p->psnr, t, eta);
-        else if (p->step % 25u == 0 || p->step == r->total)
-            fprintf(stderr, "stage %u step %u/%u outer %u loss %.6g psnr %.3f seconds %.1f\n", (unsigned)r->stage,
-                    (unsigned)p->step,
-                    (unsigned)r->total, (unsigned)p->outer, p->loss, p->psnr, t);
+            fprintf(stderr, "\rstage %u: step %5u/%u  outer %u  loss %.5g  PSNR %.2f dB  %.0f s, ETA %.0f s   ",
+                    (unsigned)p->stage, (unsigned)p->step, (unsigned)p->total_steps, (unsigned)p->solver.outer,
+                    p->solver.loss, p->solver.psnr, t, eta);
+        else if (p->step % 25u == 0 || p->step == p->total_steps)
+            fprintf(stderr, "stage %u step %u/%u outer %u loss %.6g psnr %.3f seconds %.1f\n", (unsigned)p->stage,
+                    (unsigned)p->step, (unsigned)p->total_steps, (unsigned)p->solver.outer, p->solver.loss,
+                    p->solver.psnr, t);
     }
     return interrupted != 0;
 }
@@ -97,10 +97,10 @@ static int write_bytes_atomic(const char *path, const void *data, size_t n)
     return 0;
 }
 
-static int save_checkpoint(const ltc_invert *inv, const char *dir)
+static int save_checkpoint(const ltc_invert_job *job, const char *dir)
 {
     char path[4096];
-    size_t n = ltc_invert_state_bytes(inv);
+    size_t n = ltc_invert_job_state_bytes(job);
     void *buf = malloc(n);
     ltc_error err;
     int rc;
@@ -110,14 +110,14 @@ static int save_checkpoint(const ltc_invert *inv, const char *dir)
         return 1;
     }
     snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
-    rc = ltc_invert_state_save(inv, buf, n, &err) != LTC_OK ? (fprintf(stderr, PROG ": %s\n", err.message), 1)
-                                                             : write_bytes_atomic(path, buf, n);
+    rc = ltc_invert_job_state_save(job, buf, n, &err) != LTC_OK ? (fprintf(stderr, PROG ": %s\n", err.message), 1)
+                                                               : write_bytes_atomic(path, buf, n);
     free(buf);
     return rc;
 }
 
 /* 0 loaded, 1 failed (message printed), -1 no checkpoint file */
-static int load_checkpoint(ltc_invert *inv, const char *dir)
+static int load_checkpoint(ltc_invert_job *job, const char *dir)
 {
     char path[4096];
     FILE *f;
@@ -139,7 +139,7 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
     if (!buf || fread(buf, 1, (size_t)size, f) != (size_t)size) {
         fprintf(stderr, PROG ": %s: cannot read\n", path);
         rc = 1;
-    } else if (ltc_invert_state_load(inv, buf, (size_t)size, &err) != LTC_OK) {
+    } else if (ltc_invert_job_state_load(job, buf, (size_t)size, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s: %s\n", path, err.message);
         rc = 1;
     }
@@ -148,92 +148,7 @@ static int load_checkpoint(ltc_invert *inv, const char *dir)
     return rc;
 }
 
-/* `in` with one material (glTF's default, from `arena`) on every primitive and neither textures nor per-vertex
- * material: the geometry is shared, the material and the primitives come from `arena`. 0, or 1 when the arena
- * is full (no message). */
-static int one_material_copy(const ltc_mesh *in, ltc_arena *arena, ltc_mesh *out)
-{
-    ltc_material *mat;
-    ltc_primitive *prims;
-    uint32_t k;
-    if (ltc_arena_alloc(arena, sizeof *mat, 0, (void **)&mat) != LTC_OK ||
-        ltc_arena_alloc_array(arena, in->primitive_count ? in->primitive_count : 1u, sizeof *prims, 0,
-                              (void **)&prims) != LTC_OK)
-        return 1;
-    ltc_material_default(mat);
-    for (k = 0; k < in->primitive_count; k++) {
-        prims[k] = in->primitives[k];
-        prims[k].material = 0;
-        prims[k].has_colors = prims[k].has_roughness_metallic = 0;
-    }
-    *out = *in;
-    out->primitives = prims;
-    out->materials = mat;
-    out->material_count = 1;
-    out->textures = NULL;
-    out->texture_count = 0;
-    out->colors = NULL; /* whatever material the input carried is replaced */
-    out->roughness_metallic = NULL;
-    return 0;
-}
-
-/* the recovered object, for rendering and for result.glb (commands.h) */
-int invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, int srgb, ltc_arena *arena, ltc_mesh *out)
-{
-    ltc_error err;
-    ltc_error_clear(&err);
-    if (one_material_copy(in, arena, out)) {
-        fprintf(stderr, PROG ": the recovered object: out of memory\n");
-        return 1;
-    }
-    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
-        /* texture 0 the base colour, 1 the metallic-roughness, wrapped as the inversion's texels */
-        ltc_material *mat = &out->materials[0];
-        ltc_image *tex;
-        size_t i;
-        if (ltc_arena_alloc_array(arena, 2, sizeof *tex, 0, (void **)&tex) != LTC_OK ||
-            ltc_image_alloc(&tex[0], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_image_alloc(&tex[1], arena, inv->cfg.tex_res, inv->cfg.tex_res, 3, &err) != LTC_OK ||
-            ltc_invert_textures(inv, &tex[0], &tex[1], &err) != LTC_OK) {
-            fprintf(stderr, PROG ": the recovered textures: %s\n", err.message[0] ? err.message : "out of memory");
-            return 1;
-        }
-        if (srgb) {
-            for (i = 0; i < 3u * (size_t)tex[0].width * tex[0].height; i++)
-                tex[0].data[i] = ltc_linear_to_srgb(tex[0].data[i]);
-            tex[0].encoding = LTC_IMAGE_SRGB;
-        }
-        mat->base_color_texture.image = 0;
-        mat->metallic_roughness_texture.image = 1;
-        mat->base_color_texture.wrap_s = mat->metallic_roughness_texture.wrap_s = LTC_INVERT_WRAP_S;
-        mat->base_color_texture.wrap_t = mat->metallic_roughness_texture.wrap_t = LTC_INVERT_WRAP_T;
-        out->textures = tex;
-        out->texture_count = 2;
-    } else if (ltc_mesh_add_vertex_material(out, arena, &err) != LTC_OK || /* factors of 1: the values are it */
-               ltc_invert_vertex_material(inv, out, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": the recovered vertex material: %s\n", err.message);
-        return 1;
-    }
-    return 0;
-}
-
-int invert_start_from(ltc_invert *inv, const ltc_mesh *rec)
-{
-    ltc_error err;
-    ltc_status st;
-    ltc_error_clear(&err);
-    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE)
-        st = rec->texture_count >= 2u ? ltc_invert_set_material(inv, &rec->textures[0], &rec->textures[1], &err)
-                                      : ltc_error_set(&err, LTC_ERR_INVALID_ARG, "no recovered textures");
-    else
-        st = ltc_invert_set_vertex_material(inv, rec, &err);
-    if (st != LTC_OK) {
-        fprintf(stderr, PROG ": the starting material: %s\n", err.message);
-        return 1;
-    }
-    return 0;
-}
-
+/* DIR/result.glb: the recovered object (sRGB base colour textures; per vertex, the factors viewers show) */
 int invert_write_result_glb(const char *dir, const ltc_invert *inv, const ltc_mesh *in, ltc_arena *arena)
 {
     char path[4096];
@@ -241,31 +156,11 @@ int invert_write_result_glb(const char *dir, const ltc_invert *inv, const ltc_me
     ltc_writer w;
     ltc_error err;
     ltc_error_clear(&err);
-    if (invert_recovered_mesh(inv, in, 1, arena, &m))
+    if (ltc_invert_recovered_mesh(inv, in, LTC_INVERT_RESULT_SRGB | LTC_INVERT_RESULT_VIEWER_FACTORS, arena, &m, &err) !=
+        LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         return 1;
-    if (m.roughness_metallic) {
-        /* viewers that ignore _ROUGHNESS / _METALLIC (Blender's importer, for one) see the factors alone: make
-         * them the mean values and the attributes relative to them (factor x attribute = the fitted value, to
-         * within a rounding) rather than glTF's default of a fully rough metal */
-        double mean[2] = {0.0, 0.0};
-        size_t v;
-        int k;
-        for (v = 0; v < m.vertex_count; v++)
-            for (k = 0; k < 2; k++)
-                mean[k] += (double)m.roughness_metallic[2u * v + (size_t)k];
-        for (k = 0; k < 2; k++) {
-            float f = (float)(mean[k] / (double)(m.vertex_count ? m.vertex_count : 1u));
-            if (!(f > 0.0f))
-                continue; /* every value 0: a factor of 1 keeps them */
-            for (v = 0; v < m.vertex_count; v++)
-                m.roughness_metallic[2u * v + (size_t)k] /= f;
-            if (k == 0)
-                m.materials[0].roughness = f;
-            else
-                m.materials[0].metallic = f;
-        }
     }
-    snprintf(m.materials[0].name, sizeof m.materials[0].name, "recovered");
     snprintf(path, sizeof path, "%s/result.glb", dir);
     if (ltc_file_writer_open(path, &w, &err) != LTC_OK || ltc_gltf_write_glb(&m, &w, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s\n", err.message);
@@ -310,126 +205,16 @@ static void json_string(FILE *f, const char *s)
     fputc('"', f);
 }
 
-typedef struct stage_ctx {
-    const ltc_scene *scene;
-    const ltc_invert_view *views;
-    uint32_t nv;
-    const ltc_mapper *mapper;
-    const ltc_port *port;
-    const char *out_dir;
-    int quiet, dry, resume;
-    uint32_t every;
-    uint32_t stop_after;     /* 0, or the steps this invocation runs in the checkpointed stage */
-} stage_ctx;
-
-/* One inversion: plan, arena, init (from a material when given), --resume, the run with checkpoints (when
- * `checkpoints`). 0 done (or planned, with --dry-run), 1 failed (message printed), 130 interrupted. */
-static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, const ltc_invert_config *cfg,
-                     const ltc_mesh *start, int checkpoints, tool_arena *work, ltc_invert *inv,
-                     ltc_invert_plan *plan, size_t *bytes, run_state *rs)
+/* what a stage's solver is given, as the plan says */
+static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc_invert_config *cfg, unsigned workers,
+                        const char *light)
 {
-    ltc_error err;
-    size_t plan_bytes;
-    unsigned workers = ltc_port_workers(x->port);
-    double t0;
-    ltc_error_clear(&err);
-    plan_bytes = ltc_invert_plan_bytes(x->views[0].camera->width, x->views[0].camera->height, light->triangle_count, workers);
-    if (tool_arena_init(work, plan_bytes + LTC_ARENA_BASE_ALIGN))
-        return 1;
-    if (ltc_invert_plan_compute(plan, x->scene, x->views, x->nv, light, cfg, x->port, &work->arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s\n", err.message);
-        return 1;
-    }
-    tool_arena_free(work);
-    memset(work, 0, sizeof *work);
-    *bytes = ltc_invert_bytes(plan, cfg, workers);
-    printf("%s%splan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u masked (NaN/Inf), "
-           "%u views see nothing\n",
-           name, *name ? " " : "", plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points,
-           plan->background_count, plan->masked_pixels, plan->empty_views);
-    if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
-        printf("unknowns: light %u vertices x RGB (%u triangles); material %ux%u texels x 5 (base colour, roughness, "
-               "metallic)\n",
-               plan->light_vertices, plan->light_triangles, cfg->tex_res, cfg->tex_res);
-    else
-        printf("unknowns: light %u vertices x RGB (%u triangles); material per mesh vertex: %u vertices x 5 (base "
-               "colour, roughness, metallic)\n",
-               plan->light_vertices, plan->light_triangles, plan->texel_count);
-    printf("solver: %u outer iterations x %u %s steps, %u object rows per light step, shadows %s (%u rays), "
-           "%u workers, SIMD %s\n",
-           cfg->outer_iterations, cfg->material_steps, cfg->optimizer == LTC_INVERT_ADAM ? "Adam" : "Gauss-Newton",
+    printf("%s: %u light triangles (%s), %u outer iterations x %u %s steps, %u object rows per light step, arena %zu "
+           "bytes (visibility %zu)\n",
+           name, plan->light_triangles, light, cfg->outer_iterations, cfg->material_steps,
+           cfg->optimizer == LTC_INVERT_ADAM ? "Adam" : "Gauss-Newton",
            cfg->light_rows < plan->full_points ? cfg->light_rows : plan->full_points,
-           cfg->shadows ? "on" : "off", cfg->shadow_rays, workers, ltc_simd_name(ltc_simd_best()));
-    printf("arena_bytes %zu (visibility %zu)\nplan_arena_bytes %zu\n", *bytes, plan->visibility_bytes, plan_bytes);
-    if (x->dry)
-        return 0;
-    if (plan->empty_views)
-        tool_note(PROG, "%u views see no object point (their background pixels still count)", plan->empty_views);
-    if (plan->masked_pixels)
-        tool_note(PROG, "%u pixels with a NaN or Inf are masked", plan->masked_pixels);
-    if (tool_arena_init(work, *bytes + LTC_ARENA_BASE_ALIGN))
-        return 1;
-    t0 = tool_seconds();
-    if (ltc_invert_init(inv, plan, x->scene, x->views, x->nv, light, x->mapper, ltc_simd_best(), cfg, x->port, &work->arena,
-                        &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s\n", err.message);
-        return 1;
-    }
-    if (start && invert_start_from(inv, start))
-        return 1;
-    printf("init_seconds %.3g (G-buffers, visibility, footprints)\n", tool_seconds() - t0);
-    if (checkpoints && x->resume) {
-        int r = load_checkpoint(inv, x->out_dir);
-        if (r > 0)
-            return 1;
-        if (r < 0)
-            tool_note(PROG, "--resume: no %s/checkpoint.bin, starting from the beginning", x->out_dir);
-        else
-            printf("resumed at step %u of %u\n", (unsigned)inv->step, (unsigned)ltc_invert_total_steps(cfg));
-    }
-    rs->t0 = tool_seconds();
-    rs->total = ltc_invert_total_steps(cfg);
-    {
-        uint32_t stop_at = checkpoints && x->stop_after ? inv->step + x->stop_after : UINT32_MAX;
-    while (!ltc_invert_done(inv)) {
-        uint32_t until = inv->step + x->every;
-        if (until > stop_at)
-            until = stop_at;
-        if (inv->step >= stop_at) {
-            if (rs->tty && !x->quiet)
-                fputc('\n', stderr);
-            printf("stopped after step %u (--stop-after): checkpoint written to %s/checkpoint.bin; continue with --resume\n",
-                   (unsigned)inv->step, x->out_dir);
-            return 3;
-        }
-        if (ltc_invert_run(inv, until, on_progress, rs, &err) != LTC_OK) {
-            if (rs->tty && !x->quiet)
-                fputc('\n', stderr);
-            fprintf(stderr, PROG ": step %u: %s\n", (unsigned)inv->step, err.message);
-            return 1;
-        }
-        if (checkpoints && save_checkpoint(inv, x->out_dir))
-            return 1;
-        if (interrupted) {
-            if (rs->tty && !x->quiet)
-                fputc('\n', stderr);
-            if (checkpoints)
-                fprintf(stderr, PROG ": interrupted at step %u: checkpoint written to %s/checkpoint.bin; continue with --resume\n",
-                        (unsigned)inv->step, x->out_dir);
-            else
-                fprintf(stderr, PROG ": interrupted in %s (no checkpoint: it is rerun with --resume)\n", name);
-            return 130;
-        }
-    }
-    }
-    if (rs->tty && !x->quiet)
-        fputc('\n', stderr);
-    rs->seconds += tool_seconds() - rs->t0;
-    if (ltc_arena_high_water(&work->arena) != *bytes) {
-        fprintf(stderr, PROG ": arena peak %zu, predicted %zu (internal error)\n", ltc_arena_high_water(&work->arena), *bytes);
-        return 1;
-    }
-    return 0;
+           ltc_invert_bytes(plan, cfg, workers), plan->visibility_bytes);
 }
 
 int cmd_invert(int argc, char **argv)
@@ -448,19 +233,22 @@ int cmd_invert(int argc, char **argv)
     ltc_load_options lo;
     tool_arena store, work;
     tool_port tp;
-    ltc_light light, light2, *final_light = &light;
-    stage_ctx x;
     curve_point *curve = NULL;
     ltc_scene scene;
     ltc_mapper mapper;
+    ltc_invert_job_config jcfg;
     ltc_invert_config cfg;
-    ltc_invert_plan plan;
-    ltc_invert inv;
+    ltc_invert_job_plan jplan;
+    ltc_invert_job *job = NULL;
+    ltc_invert *inv;
+    const ltc_invert_plan *plan;
+    const ltc_light *final_light;
     ltc_invert_view *views = NULL;
     run_state rs;
     size_t bytes = 0;
+    unsigned workers;
     double t_start, t_setup, t_run = 0.0;
-    uint32_t f, nv, V, T;
+    uint32_t f, nv;
     ltc_invert_config_init(&cfg);
     steps = cfg.outer_iterations * cfg.material_steps;
     outer = cfg.outer_iterations;
@@ -579,6 +367,12 @@ int cmd_invert(int argc, char **argv)
     cfg.texture_smoothness_delta = (float)tdelta;
     cfg.roughness_prior = (float)rprior;
     cfg.metallic_prior = (float)mprior;
+    ltc_invert_job_config_init(&jcfg);
+    jcfg.solver = cfg;
+    jcfg.light_level = (unsigned)level;
+    jcfg.light_budget = (uint32_t)budget;
+    if (jcfg.first_outer_iterations > cfg.outer_iterations)
+        jcfg.first_outer_iterations = cfg.outer_iterations;
     if (!dry && tool_out_dir(PROG, out_dir))
         return 1;
     memset(&tp, 0, sizeof tp);
@@ -608,6 +402,15 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
         goto out;
     }
+    if (truth_path) { /* checked before any work starts */
+        ltc_load_options tlo;
+        memset(&tlo, 0, sizeof tlo);
+        tlo.registry = &reg;
+        if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
+            goto out;
+        }
+    }
     nv = data.dataset.frame_count;
     if (nv == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", data_path);
@@ -623,13 +426,6 @@ int cmd_invert(int argc, char **argv)
         views[f].camera = &data.dataset.frames[f].camera;
         views[f].image = &data.dataset.frames[f].image;
     }
-    V = (uint32_t)ltc_icosphere_vertices((unsigned)level);
-    T = (uint32_t)ltc_icosphere_triangles((unsigned)level);
-    if (ltc_light_alloc(&light, V, T, LTC_GRADATION_DEFAULT, &store.arena, &err) != LTC_OK ||
-        ltc_light_set_icosphere(&light, (unsigned)level, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": light: %s\n", err.message);
-        goto out;
-    }
     if (ltc_scene_build(&scene, &mesh.mesh, &store.arena, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
         goto out;
@@ -640,113 +436,146 @@ int cmd_invert(int argc, char **argv)
     }
     if (tool_port_start(&tp, tool_threads(PROG, threads)))
         goto out;
-    memset(&x, 0, sizeof x);
-    x.scene = &scene;
-    x.views = views;
-    x.nv = nv;
-    x.mapper = &mapper;
-    x.port = &tp.port;
-    x.out_dir = out_dir;
-    x.quiet = quiet;
-    x.dry = dry;
-    x.resume = resume;
-    x.every = (uint32_t)every;
-    x.stop_after = (uint32_t)stop_after;
+    workers = ltc_port_workers(&tp.port);
     rs.curve = curve;
     rs.quiet = quiet;
     rs.tty = isatty(fileno(stderr));
-    signal(SIGINT, on_sigint);
-    t_setup = tool_seconds() - t_start;
-    if (budget) {
-        /* stage 1: a coarse inversion on the uniform level; its light and the background pixels give the map the
-         * edge-aware refinement fits; stage 2 inverts on the refined topology from stage 1's material */
-        ltc_invert_config c1 = cfg;
-        ltc_light_refine_options ro;
-        ltc_light_refine_stats rst;
-        ltc_image lmap, omap;
-        ltc_mesh rec1;
-        uint32_t vc, tc, seen;
-        size_t bytes1;
-        c1.outer_iterations = cfg.outer_iterations > 2u ? 2u : cfg.outer_iterations;
-        printf("stage 1: level %lu, %u outer iterations x %u steps\n", level, c1.outer_iterations, c1.material_steps);
-        rs.stage = 1;
-        rc = run_stage(&x, "stage 1", &light, &c1, NULL, 0, &work, &inv, &plan, &bytes1, &rs);
-        if (rc)
+    /* the plan: what the views see, the stages, the memory */
+    {
+        size_t pb = ltc_invert_job_plan_bytes(views[0].camera->width, views[0].camera->height, &jcfg, workers);
+        if (pb == SIZE_MAX || tool_arena_init(&work, pb + LTC_ARENA_BASE_ALIGN))
             goto out;
-        if (dry) {
-            printf("stage 2: %lu light triangles refined from stage 1's light: its arena is known once the topology is "
-                   "(about %zu bytes)\n",
-                   budget, bytes1 / light.triangle_count * (size_t)budget);
-            goto out;
-        }
-        ltc_light_refine_capacity((uint32_t)budget, &vc, &tc);
-        if (ltc_image_alloc(&lmap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
-            ltc_image_alloc(&omap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
-            ltc_light_alloc(&light2, vc, tc, light.model, &store.arena, &err) != LTC_OK ||
-            ltc_light_to_equirect(&light, 4, &tp.port, &store.arena, &lmap, &err) != LTC_OK ||
-            ltc_invert_observed_map(&inv, &lmap, &omap, &seen, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": stage 1's light: %s\n", err.message);
-            rc = 1;
-            goto out;
-        }
-        if (invert_recovered_mesh(&inv, &mesh.mesh, 0, &store.arena, &rec1)) {
-            rc = 1;
+        if (ltc_invert_job_plan_compute(&jplan, &scene, views, nv, &jcfg, &tp.port, &work.arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", err.message);
             goto out;
         }
         tool_arena_free(&work);
         memset(&work, 0, sizeof work);
-        ltc_light_refine_options_init(&ro);
-        {
-            tool_arena fa;
-            size_t fb = ltc_light_refine_bytes(omap.width, omap.height, ro.fit.subsamples, (uint32_t)budget);
-            if (fb == SIZE_MAX || tool_arena_init(&fa, fb + LTC_ARENA_BASE_ALIGN)) {
-                rc = 1;
-                goto out;
-            }
-            if (ltc_light_fit_adaptive(&light2, &omap, (uint32_t)budget, &ro, &tp.port, &fa.arena, NULL, &rst, &err) != LTC_OK) {
-                tool_arena_free(&fa);
-                fprintf(stderr, PROG ": refining the light: %s\n", err.message);
-                rc = 1;
-                goto out;
-            }
-            tool_arena_free(&fa);
+    }
+    plan = &jplan.stage[0];
+    bytes = ltc_invert_job_bytes(&jplan, &jcfg, workers);
+    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u masked (NaN/Inf), "
+           "%u views see nothing\n",
+           plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
+           plan->masked_pixels, plan->empty_views);
+    if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
+        printf("unknowns: light vertices x RGB; material %ux%u texels x 5 (base colour, roughness, metallic)\n",
+               cfg.tex_res, cfg.tex_res);
+    else
+        printf("unknowns: light vertices x RGB; material per mesh vertex: %u vertices x 5 (base colour, roughness, "
+               "metallic)\n",
+               plan->texel_count);
+    print_stage(jplan.stages == 2u ? "stage 1" : "solver", plan, &jplan.stage_config[0], workers, "uniform");
+    if (jplan.stages == 2u)
+        print_stage("stage 2", &jplan.stage[1], &jplan.stage_config[1], workers, "refined; at most, as the arena");
+    printf("shadows %s (%u rays), %u workers, SIMD %s\n", cfg.shadows ? "on" : "off", cfg.shadow_rays, workers,
+           ltc_simd_name(ltc_simd_best()));
+    printf("arena_bytes %zu (%s)\n", bytes, jplan.stages == 2u ? "a bound: the second stage's light is refined from "
+                                                                 "the first's result" : "exact");
+    if (dry)
+        goto done_ok;
+    if (plan->empty_views)
+        tool_note(PROG, "%u views see no object point (their background pixels still count)", plan->empty_views);
+    if (plan->masked_pixels)
+        tool_note(PROG, "%u pixels with a NaN or Inf are masked", plan->masked_pixels);
+    if (tool_arena_init(&work, bytes + LTC_ARENA_BASE_ALIGN))
+        goto out;
+    {
+        double t0 = tool_seconds();
+        if (ltc_invert_job_init(&job, &jplan, &scene, views, nv, &mapper, ltc_simd_best(), &jcfg, &tp.port, &work.arena,
+                                &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", err.message);
+            goto out;
         }
-        printf("light: %u triangles refined from level %u (%u bisections) on stage 1's light and the %u map texels the "
-               "backgrounds saw (of %u)\n",
-               light2.triangle_count, rst.start_level, rst.bisections, seen, omap.width * omap.height);
-        printf("stage 2: %u light triangles, %u outer iterations x %u steps\n", light2.triangle_count,
-               cfg.outer_iterations, cfg.material_steps);
-        final_light = &light2;
-        rs.stage = 2;
-        rc = run_stage(&x, "stage 2", &light2, &cfg, &rec1, 1, &work, &inv, &plan, &bytes, &rs);
-    } else
-        rc = run_stage(&x, "", &light, &cfg, NULL, 1, &work, &inv, &plan, &bytes, &rs);
-    if (rc == 3) { /* --stop-after: the checkpoint is written, the outputs come with the last invocation */
-        rc = 0;
+        printf("init_seconds %.3g (G-buffers, visibility, footprints)\n", tool_seconds() - t0);
+    }
+    if (resume) {
+        int r = load_checkpoint(job, out_dir);
+        if (r > 0)
+            goto out;
+        if (r < 0)
+            tool_note(PROG, "--resume: no %s/checkpoint.bin, starting from the beginning", out_dir);
+        else
+            printf("resumed at step %u of %u (stage %u)\n", (unsigned)ltc_invert_job_step(job),
+                   (unsigned)jplan.total_steps, (unsigned)ltc_invert_job_stage(job));
+    }
+    signal(SIGINT, on_sigint);
+    signal(SIGTERM, on_sigint);
+    t_setup = tool_seconds() - t_start;
+    rs.t0 = tool_seconds();
+    rs.step0 = ltc_invert_job_step(job);
+    {
+        uint32_t stop_at = stop_after ? ltc_invert_job_step(job) + (uint32_t)stop_after : UINT32_MAX, stage = 0;
+        while (!ltc_invert_job_done(job)) {
+            uint32_t until = ltc_invert_job_step(job) + (uint32_t)every;
+            if (until > stop_at)
+                until = stop_at;
+            if (ltc_invert_job_step(job) >= stop_at) {
+                if (rs.tty && !quiet)
+                    fputc('\n', stderr);
+                printf("stopped after step %u (--stop-after): checkpoint written to %s/checkpoint.bin; continue with "
+                       "--resume\n",
+                       (unsigned)ltc_invert_job_step(job), out_dir);
+                rc = 0;
+                goto out;
+            }
+            if (ltc_invert_job_run(job, until, on_progress, &rs, &err) != LTC_OK) {
+                if (rs.tty && !quiet)
+                    fputc('\n', stderr);
+                fprintf(stderr, PROG ": step %u: %s\n", (unsigned)ltc_invert_job_step(job), err.message);
+                goto out;
+            }
+            if (ltc_invert_job_stage(job) != stage) {
+                stage = ltc_invert_job_stage(job);
+                if (stage == 2u) {
+                    ltc_invert_job_refinement jr;
+                    ltc_invert_job_get_refinement(job, &jr);
+                    if (rs.tty && !quiet)
+                        fputc('\n', stderr);
+                    printf("light: %u triangles refined from level %u (%u bisections) on stage 1's light and the %u "
+                           "map texels the backgrounds saw (of %u); stage 2 arena %zu bytes\n",
+                           ltc_invert_job_light(job)->triangle_count, jr.start_level, jr.bisections, jr.observed_texels,
+                           jr.map_texels, ltc_invert_bytes(ltc_invert_job_stage_plan(job), &jplan.stage_config[1], workers));
+                }
+            }
+            if (save_checkpoint(job, out_dir))
+                goto out;
+            if (interrupted) {
+                if (rs.tty && !quiet)
+                    fputc('\n', stderr);
+                fprintf(stderr, PROG ": interrupted at step %u: checkpoint written to %s/checkpoint.bin; continue with "
+                                "--resume\n",
+                        (unsigned)ltc_invert_job_step(job), out_dir);
+                rc = 130;
+                goto out;
+            }
+        }
+    }
+    if (rs.tty && !quiet)
+        fputc('\n', stderr);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    t_run = tool_seconds() - rs.t0;
+    inv = ltc_invert_job_solver(job);
+    plan = ltc_invert_job_stage_plan(job);
+    final_light = ltc_invert_job_light(job);
+    if (!resume && ltc_invert_job_peak_bytes(job) != ltc_invert_job_exact_bytes(job)) {
+        fprintf(stderr, PROG ": arena peak %zu, predicted %zu (internal error)\n", ltc_invert_job_peak_bytes(job),
+                ltc_invert_job_exact_bytes(job));
         goto out;
     }
-    if (rc || dry)
-        goto out;
-    rc = 1;
-    signal(SIGINT, SIG_DFL);
-    t_run = rs.seconds;
-    printf("solve_seconds %.4g\nfinal_loss %.6g\nfinal_psnr %.4g\narena_peak %zu\n", t_run, inv.last.loss, inv.last.psnr,
-           ltc_arena_high_water(&work.arena));
-    V = final_light->vertex_count;
-    T = final_light->triangle_count;
+    printf("solve_seconds %.4g\nfinal_loss %.6g\nfinal_psnr %.4g\narena_peak %zu\n", t_run,
+           ltc_invert_get_progress(inv)->loss, ltc_invert_get_progress(inv)->psnr, ltc_invert_job_peak_bytes(job));
     if (truth_path) {
-        ltc_load_options tlo;
-        memset(&tlo, 0, sizeof tlo);
-        tlo.registry = &reg;
-        if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH ||
-            ltc_invert_compare_material(&inv, &truth.mesh, &me, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
+        if (ltc_invert_compare_material(inv, &truth.mesh, &me, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
             goto out;
         }
         have_truth = 1;
         printf("material vs %s over %u seen %s: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
                "0.08 %.1f %% (%.4f), metallic within 0.1 %.1f %% (%.4f)\n",
-               truth_path, me.texels, plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices", 100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
+               truth_path, me.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
+               100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
                100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean,
                100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
     }
@@ -772,15 +601,19 @@ int cmd_invert(int argc, char **argv)
             tool_arena_free(&outa);
             goto out;
         }
-        if (invert_recovered_mesh(&inv, &mesh.mesh, 0, &outa.arena, &rec) ||
-            invert_write_result_glb(out_dir, &inv, &mesh.mesh, &outa.arena) ||
+        if (ltc_invert_recovered_mesh(inv, &mesh.mesh, 0u, &outa.arena, &rec, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
+            tool_arena_free(&outa);
+            goto out;
+        }
+        if (invert_write_result_glb(out_dir, inv, &mesh.mesh, &outa.arena) ||
             write_image(&reg, out_dir, "env.exr", "exr", &env)) {
             tool_arena_free(&outa);
             goto out;
         }
         {
             ltc_image prev;
-            if (plan.domain == LTC_INVERT_DOMAIN_TEXTURE) { /* the textures' previews (the vertex domain has none) */
+            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) { /* the textures' previews (the vertex domain has none) */
                 const ltc_image *base = &rec.textures[0];
                 if (ltc_image_alloc(&prev, &outa.arena, base->width, base->height, 3, &err) != LTC_OK) {
                     tool_arena_free(&outa);
@@ -809,14 +642,14 @@ int cmd_invert(int argc, char **argv)
         if (ltc_light_mesh_alloc(&soup, final_light->triangle_count, final_light->model, &outa.arena, &err) != LTC_OK ||
             ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
             ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
-            ltc_image_alloc(&frame, &outa.arena, plan.width, plan.height, 4, &err) != LTC_OK ||
-            tool_sheet_init_grid(&sheet, 3, 3u * shown, plan.width, plan.height)) {
+            ltc_image_alloc(&frame, &outa.arena, plan->width, plan->height, 4, &err) != LTC_OK ||
+            tool_sheet_init_grid(&sheet, 3, 3u * shown, plan->width, plan->height)) {
             fprintf(stderr, PROG ": contact sheet: %s\n", err.message);
             tool_arena_free(&outa);
             goto out;
         }
         {
-            size_t fb = ltc_render_frame_bytes(plan.width, plan.height, soup.triangle_count, ltc_port_workers(&tp.port), &rcfg);
+            size_t fb = ltc_render_frame_bytes(plan->width, plan->height, soup.triangle_count, ltc_port_workers(&tp.port), &rcfg);
             ltc_arena fa;
             if (ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
                 fprintf(stderr, PROG ": contact sheet: out of memory\n");
@@ -865,8 +698,8 @@ int cmd_invert(int argc, char **argv)
                     "\"supersample\": %u, \"optimizer\": \"%s\", \"damping\": %g, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
                     "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"texture_smoothness_delta\": %g, \"roughness_prior\": %g, "
                     "\"metallic_prior\": %g, \"seed\": %lu, \"workers\": %u},\n",
-                plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex", cfg.tex_res, level, plan.light_vertices,
-                plan.light_triangles, cfg.outer_iterations, cfg.material_steps,
+                plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex", cfg.tex_res, level, plan->light_vertices,
+                plan->light_triangles, cfg.outer_iterations, cfg.material_steps,
                 cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, optimizer_s, (double)cfg.damping,
                 (double)cfg.learning_rate,
                 (double)cfg.trust_radius, (double)cfg.loss_epsilon, (double)cfg.background_weight,
@@ -875,10 +708,10 @@ int cmd_invert(int argc, char **argv)
                 (double)cfg.metallic_prior, seed, ltc_port_workers(&tp.port));
         fprintf(jf, "  \"plan\": {\"views\": %u, \"width\": %u, \"height\": %u, \"object_points\": %u, \"full_points\": %u, "
                     "\"background_pixels\": %u, \"masked_pixels\": %u, \"empty_views\": %u, \"texels_seen\": %u},\n",
-                plan.view_count, plan.width, plan.height, plan.point_count, plan.full_points, plan.background_count,
-                plan.masked_pixels, plan.empty_views, inv.texels_seen);
+                plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
+                plan->masked_pixels, plan->empty_views, ltc_invert_get_texels_seen(inv));
         fprintf(jf, "  \"memory\": {\"arena_bytes\": %zu, \"arena_peak\": %zu, \"visibility_bytes\": %zu},\n", bytes,
-                ltc_arena_high_water(&work.arena), plan.visibility_bytes);
+                ltc_invert_job_peak_bytes(job), plan->visibility_bytes);
         fprintf(jf, "  \"timings\": {\"load_seconds\": %.4g, \"solve_seconds\": %.4g, \"total_seconds\": %.4g%s},\n",
                 t_setup, t_run, tool_seconds() - t_start, resume ? ", \"resumed\": true" : "");
         if (have_truth)
@@ -889,8 +722,8 @@ int cmd_invert(int argc, char **argv)
                     (double)me.roughness_within / (me.texels ? me.texels : 1),
                     (double)me.metallic_within / (me.texels ? me.texels : 1), me.base_color_mean, me.roughness_mean,
                     me.metallic_mean);
-        fprintf(jf, "  \"final\": {\"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.6g},\n", inv.last.loss, inv.last.data_loss,
-                inv.last.psnr);
+        fprintf(jf, "  \"final\": {\"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.6g},\n", ltc_invert_get_progress(inv)->loss,
+                ltc_invert_get_progress(inv)->data_loss, ltc_invert_get_progress(inv)->psnr);
         fprintf(jf, "  \"curve\": [");
         for (i = 0; i < rs.n; i++)
             fprintf(jf, "%s\n    {\"stage\": %u, \"step\": %u, \"seconds\": %.4g, \"loss\": %.9g, \"data_loss\": %.9g, "
@@ -914,10 +747,12 @@ int cmd_invert(int argc, char **argv)
         }
     }
     printf("wrote result.glb, env.exr, env.png, %scontact.png, report.json, checkpoint.bin to %s\n",
-           plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "base_color.png, metallic_roughness.png, " : "", out_dir);
+           plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "base_color.png, metallic_roughness.png, " : "", out_dir);
+done_ok:
     rc = 0;
 out:
     signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
     tool_port_stop(&tp);
     if (work.block)
         tool_arena_free(&work);

@@ -51,20 +51,9 @@ struct ltc_mesh;
 struct ltc_image;
 struct ltc_arena;
 struct ltc_invert;
-/* The recovered object: `in` with the inversion's material on every primitive, its geometry shared. Texture
- * domain: one material of the textures of ltc_invert_textures (the base colour sRGB-encoded when `srgb`, as glTF stores
- * it, else linear); vertex domain: glTF's default material (factors of 1) over per-vertex arrays of
- * ltc_invert_vertex_material (any colours the input carried are replaced). From `arena`. 0, or 1 after a
- * message. */
-int invert_recovered_mesh(const struct ltc_invert *inv, const struct ltc_mesh *in, int srgb, struct ltc_arena *arena,
-                          struct ltc_mesh *out);
-/* Start an inversion (before its first step) from a recovered object of the same domain (invert_recovered_mesh
- * with srgb 0). 0, or 1 after a message. */
-int invert_start_from(struct ltc_invert *inv, const struct ltc_mesh *rec);
-/* DIR/result.glb: invert_recovered_mesh of `mesh` (sRGB base colour textures) with the material named
- * "recovered"; in the vertex domain its roughness and metallic factors are the mean values and _ROUGHNESS /
- * _METALLIC are relative to them (what viewers that ignore those attributes show). Scratch from `arena`. 0, or
- * 1 after a message. */
+/* DIR/result.glb: ltc_invert_recovered_mesh of `mesh` with LTC_INVERT_RESULT_SRGB (glTF's base colour encoding)
+ * and _VIEWER_FACTORS (per vertex: what viewers that ignore _ROUGHNESS / _METALLIC show). Scratch from `arena`.
+ * 0, or 1 after a message. */
 int invert_write_result_glb(const char *dir, const struct ltc_invert *inv, const struct ltc_mesh *mesh,
                             struct ltc_arena *arena);
 /* light fitting (plugins and core's double references) */
