@@ -178,3 +178,40 @@ void ltc_image_fill(ltc_image *img, float value)
     for (i = 0; i < n; i++)
         img->data[i] = value;
 }
+
+/* ---- sampling, read from the coverage ---------------------------------------------------------------------- */
+
+#define ALPHA_EPS 1e-3f
+
+void ltc_alpha_census_add(ltc_alpha_census *census, const ltc_image *img)
+{
+    uint32_t x, y, W, H;
+    if (!census || !img || !img->data)
+        return;
+    W = img->width;
+    H = img->height;
+    census->pixels += (size_t)W * H;
+    if (img->channels < 4u)
+        return;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            const float *p = img->data + ((size_t)y * W + x) * 4u;
+            float a = p[3];
+            if (!(a > ALPHA_EPS))
+                continue;
+            census->covered++;
+            if (a < 1.0f - ALPHA_EPS)
+                census->fractional++;
+            if (a >= 0.5f && ((x > 0 && p[-1] < 0.5f) || (x + 1u < W && p[7] < 0.5f) ||
+                              (y > 0 && p[3 - 4 * (long)W] < 0.5f) || (y + 1u < H && p[3 + 4 * (size_t)W] < 0.5f)))
+                census->silhouette++;
+        }
+}
+
+ltc_pixel_sampling ltc_alpha_census_sampling(const ltc_alpha_census *census)
+{
+    if (!census || census->silhouette < 16u)
+        return LTC_PIXEL_SAMPLING_UNKNOWN;
+    return (double)census->fractional <= 0.3 * (double)census->silhouette ? LTC_PIXEL_SAMPLING_POINT
+                                                                          : LTC_PIXEL_SAMPLING_FILTERED;
+}

@@ -1,4 +1,4 @@
-add_library(ltcir_tool_common STATIC common/tool.c common/tool_args.c common/budget.c common/budget_jobs.c)
+add_library(ltcir_tool_common STATIC common/tool.c common/tool_args.c common/tool_pixel.c common/budget.c common/budget_jobs.c)
 # the budget jobs call core's internal kernels
 target_include_directories(ltcir_tool_common PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_include_directories(ltcir_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)

@@ -72,6 +72,32 @@ ltc_status ltc_image_blit(ltc_image *dst, const ltc_image *src, uint32_t x, uint
 /* Fill every sample of every pixel with `value`. */
 void ltc_image_fill(ltc_image *img, float value);
 
+/* ---- how a camera sampled its pixels, read from the object's coverage ----------------------------------------
+ *
+ * A frame's alpha (the object's coverage of each pixel, as the datasets store it) tells how its pixels were
+ * sampled. A point-sampled render (Blender Cycles with a pixel filter of 0.01 px: every sample on the pixel
+ * centre) has alpha 0 or 1, but for a few pixels; a filtered one (a box over the pixel, Blender's default
+ * Blackman-Harris of 1.5 px, a photograph's sensor) has fractional alpha along the whole silhouette. The census
+ * counts, over the frames it is given: covered pixels (alpha > 1e-3), fractional ones (1e-3 < alpha < 1 - 1e-3)
+ * and silhouette pixels (alpha >= 0.5 with a 4-neighbour below 0.5). Point sampling is the verdict when there
+ * are at least 16 silhouette pixels and at most 0.3 fractional pixels per silhouette pixel (measured on the Blender
+ * datasets: 0.02-0.05 per silhouette pixel; a 4 x 4 box filter: about 1, at any resolution), filtering when there
+ * are more, unknown without alpha or without a silhouette. docs/conventions.md, "Pixels and images". */
+typedef enum ltc_pixel_sampling {
+    LTC_PIXEL_SAMPLING_UNKNOWN = 0,
+    LTC_PIXEL_SAMPLING_POINT = 1,   /* the radiance along the ray through the pixel centre */
+    LTC_PIXEL_SAMPLING_FILTERED = 2 /* an average over the pixel's footprint */
+} ltc_pixel_sampling;
+
+typedef struct ltc_alpha_census {
+    size_t pixels, covered, fractional, silhouette;
+} ltc_alpha_census;
+
+/* Add img's counts to *census (start from a zeroed census). An image without a fourth channel adds its pixels
+ * to `pixels` alone. */
+void ltc_alpha_census_add(ltc_alpha_census *census, const ltc_image *img);
+ltc_pixel_sampling ltc_alpha_census_sampling(const ltc_alpha_census *census);
+
 /* The sRGB transfer functions of IEC 61966-2-1 (piecewise: linear below 0.04045 / 0.0031308), in float.
  * Inputs below 0 give 0, above 1 give 1. Agree with the double formulas to 2 ulp. */
 float ltc_srgb_to_linear(float v);

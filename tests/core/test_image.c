@@ -1,6 +1,8 @@
 /* tests/core/test_image.c -- core's float images without the plugins: sizes, validation, statistics, the sRGB
  * transfer functions, previews, blits (core/image.c). */
 #include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "ltcir/image.h"
 #include "ltc_test.h"
@@ -74,4 +76,78 @@ static void t_preview_blit(void)
     CHECK(ltc_image_blit(&big, &dst, 7, 9, &err) == LTC_OK); /* entirely outside: nothing */
 }
 
-LTC_TEST_MAIN({"alloc_validate", t_alloc_validate}, {"stats_srgb", t_stats_srgb}, {"preview_blit", t_preview_blit})
+/* a disc of radius 0.3 W on a W x W RGBA image: alpha point-sampled at the pixel centre (or, with s > 1, the
+ * fraction of s x s subsamples inside it: a box filter) */
+static void disc(ltc_image *img, float *buf, uint32_t W, unsigned s)
+{
+    uint32_t x, y;
+    unsigned a, b;
+    img->width = img->height = W;
+    img->channels = 4;
+    img->data = buf;
+    img->encoding = LTC_IMAGE_LINEAR;
+    for (y = 0; y < W; y++)
+        for (x = 0; x < W; x++) {
+            unsigned in = 0;
+            for (a = 0; a < s; a++)
+                for (b = 0; b < s; b++) {
+                    float u = (float)x + ((float)b + 0.5f) / (float)s - 0.5f * (float)W;
+                    float v = (float)y + ((float)a + 0.5f) / (float)s - 0.5f * (float)W;
+                    in += u * u + v * v < 0.09f * (float)W * (float)W;
+                }
+            buf[4u * ((size_t)y * W + x) + 3u] = (float)in / (float)(s * s);
+            buf[4u * ((size_t)y * W + x)] = buf[4u * ((size_t)y * W + x) + 1u] = buf[4u * ((size_t)y * W + x) + 2u] = 0.5f;
+        }
+}
+
+/* point-sampled and box-filtered silhouettes are told apart at any resolution; too little to tell is unknown */
+static void t_pixel_sampling(void)
+{
+    static const uint32_t sizes[3] = {32, 128, 1024};
+    float *buf = (float *)malloc((size_t)1024 * 1024 * 4 * sizeof(float));
+    ltc_image img;
+    int i;
+    CHECK(buf != NULL);
+    if (!buf)
+        return;
+    for (i = 0; i < 3; i++) {
+        ltc_alpha_census c;
+        memset(&c, 0, sizeof c);
+        disc(&img, buf, sizes[i], 1);
+        ltc_alpha_census_add(&c, &img);
+        CHECK_MSG(ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_POINT, "%u: point: %zu fractional, %zu silhouette",
+                  sizes[i], c.fractional, c.silhouette);
+        CHECK(c.pixels == (size_t)sizes[i] * sizes[i] && c.covered > 0 && c.fractional == 0);
+        memset(&c, 0, sizeof c);
+        disc(&img, buf, sizes[i], 4);
+        ltc_alpha_census_add(&c, &img);
+        CHECK_MSG(ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_FILTERED, "%u: box: %zu fractional, %zu silhouette",
+                  sizes[i], c.fractional, c.silhouette);
+    }
+    { /* a few fractional pixels on a point-sampled silhouette (Cycles' 0.01 px filter) stay point sampling */
+        ltc_alpha_census c;
+        memset(&c, 0, sizeof c);
+        disc(&img, buf, 128, 1);
+        for (i = 0; i < 10; i++)
+            buf[4u * (64u * 128u + 26u + (uint32_t)i) + 3u] = 0.5f;
+        ltc_alpha_census_add(&c, &img);
+        CHECK(c.fractional == 10 && ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_POINT);
+    }
+    { /* no alpha, or no silhouette: unknown */
+        ltc_alpha_census c;
+        memset(&c, 0, sizeof c);
+        disc(&img, buf, 32, 1);
+        img.channels = 3;
+        ltc_alpha_census_add(&c, &img);
+        CHECK(c.pixels == 32u * 32u && c.covered == 0 && ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_UNKNOWN);
+        img.channels = 4;
+        memset(&c, 0, sizeof c);
+        disc(&img, buf, 4, 1);
+        ltc_alpha_census_add(&c, &img);
+        CHECK(ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_UNKNOWN);
+        CHECK(ltc_alpha_census_sampling(NULL) == LTC_PIXEL_SAMPLING_UNKNOWN);
+    }
+    free(buf);
+}
+
+LTC_TEST_MAIN({"alloc_validate", t_alloc_validate}, {"pixel_sampling", t_pixel_sampling}, {"stats_srgb", t_stats_srgb}, {"preview_blit", t_preview_blit})

@@ -24,6 +24,7 @@
 #include "ltcir/plugin_gltf.h"
 #include "tool_args.h"
 #include "tool_images.h"
+#include "tool_pixel.h"
 
 #define PROG "ltcir invert"
 #define CURVE_MAX 100000u
@@ -220,11 +221,11 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
-    const char *optimizer_s = "gn", *domain_s = "auto";
+    const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto";
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
-    unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
+    unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows, box_ss;
     double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
     int quiet = 0, resume = 0, dry = 0, rc = 1;
     ltc_registry reg;
@@ -254,6 +255,7 @@ int cmd_invert(int argc, char **argv)
     outer = cfg.outer_iterations;
     tex_res = cfg.tex_res;
     shadow_rays = cfg.shadow_rays;
+    box_ss = cfg.supersample;
     light_rows = cfg.light_rows;
     seed = (unsigned long)cfg.seed;
     lr = cfg.learning_rate;
@@ -286,6 +288,10 @@ int cmd_invert(int argc, char **argv)
         TOOL_UINT("--tex-res", "R", &tex_res, 4, 4096, "texture resolution R x R"),
         TOOL_STRING("--shadows", "on|off", &shadows_s, "self-shadowing: the visibility of each light triangle"),
         TOOL_UINT("--shadow-rays", "N", &shadow_rays, 1, 64, "rays per (point, light triangle)"),
+        TOOL_STRING("--pixel-filter", "auto|point|box", &pixel_filter_s,
+                    "what a pixel of the photographs integrates: the ray through its centre, or a box of S x S rays "
+                    "(auto: as the photographs' alpha shows it, a box without alpha)"),
+        TOOL_UINT("--supersample", "S", &box_ss, 1, 16, "the box filter's S x S rays per pixel"),
         TOOL_UINT("--light-rows", "N", &light_rows, 1, 16777216, "object points in each light step"),
         TOOL_STRING("--optimizer", "gn|adam", &optimizer_s,
                     "material steps: damped Gauss-Newton on the lumped diagonal, or Adam"),
@@ -328,6 +334,8 @@ int cmd_invert(int argc, char **argv)
         cfg.shadows = 0;
     else
         return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
+    if (strcmp(pixel_filter_s, "auto") && strcmp(pixel_filter_s, "point") && strcmp(pixel_filter_s, "box"))
+        return tool_usage_error(&c, "--pixel-filter %s: expected auto, point or box", pixel_filter_s);
     if (budget && budget < 20u)
         return tool_usage_error(&c, "--light-budget %lu: at least 20 triangles (or 0 for the uniform level)", budget);
     if (!strcmp(optimizer_s, "gn"))
@@ -401,6 +409,11 @@ int cmd_invert(int argc, char **argv)
     if (ltc_load_file(&reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
         fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
         goto out;
+    }
+    {
+        unsigned ss = 1;
+        tool_pixel_filter(PROG, pixel_filter_s, (unsigned)box_ss, &data.dataset, &ss); /* the mode is checked */
+        cfg.supersample = jcfg.solver.supersample = ss;
     }
     if (truth_path) { /* checked before any work starts */
         ltc_load_options tlo;
@@ -775,8 +788,8 @@ int cmd_relight(int argc, char **argv)
         RENDER_JOB_CAMERAS_ROW(&job),
         TOOL_OPTION("--out", "DIR2", TOOL_OPT_STRING, &job.out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
-        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
-                    "the light: a uniform icosphere of level N fitted to the environment"),
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u,
+                    TOOL_OPT_NO_DEFAULT, 1, "the light: a uniform icosphere of level N fitted to the environment, instead"),
         RENDER_JOB_LIGHT_ROWS(&job),
         RENDER_JOB_RUN_ROWS(&job),
     };
@@ -792,7 +805,7 @@ int cmd_relight(int argc, char **argv)
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    if (render_job_shadows(&c, &job))
+    if (render_job_check(&c, &job))
         return 2;
     snprintf(mesh, sizeof mesh, "%s/result.glb", dir);
     if (access(mesh, R_OK) != 0) {

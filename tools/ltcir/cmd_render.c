@@ -16,6 +16,7 @@
 #include "ref/render_ref.h"
 #include "tool_args.h"
 #include "tool_images.h"
+#include "tool_pixel.h"
 
 #define PROG "ltcir render"
 
@@ -44,13 +45,16 @@ void render_job_init(render_job *job)
     memset(job, 0, sizeof *job);
     job->source_s = "light";
     job->shadows_s = "on";
+    job->pixel_filter_s = "auto";
     job->level = 3;
+    job->budget = 1280; /* an adaptive light: +0.8 dB test, +6.6 dB relight over the level-3 icosphere of the same
+                           size on sphere_tiles (docs/render.md) */
     job->supersample = 4;
     job->shadow_rays = 4;
     job->shadows = 1;
 }
 
-int render_job_shadows(const tool_cmd *c, render_job *job)
+int render_job_check(const tool_cmd *c, render_job *job)
 {
     if (!strcmp(job->shadows_s, "on"))
         job->shadows = 1;
@@ -58,6 +62,10 @@ int render_job_shadows(const tool_cmd *c, render_job *job)
         job->shadows = 0;
     else
         return tool_usage_error(c, "--shadows %s: expected on or off", job->shadows_s);
+    if (tool_args_given(c, "--light-level"))
+        job->budget = 0; /* the uniform light instead of the default adaptive one */
+    if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
+        return tool_usage_error(c, "--pixel-filter %s: expected auto, point or box", job->pixel_filter_s);
     return 0;
 }
 
@@ -73,8 +81,8 @@ int cmd_render(int argc, char **argv)
         RENDER_JOB_CAMERAS_ROW(&job),
         TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &job.out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
-        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
-                    "the light: a uniform icosphere of level N, 20 * 4^N triangles"),
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u,
+                    TOOL_OPT_NO_DEFAULT, 1, "the light: a uniform icosphere of level N, 20 * 4^N triangles, instead"),
         RENDER_JOB_LIGHT_ROWS(&job),
         TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &job.spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
                     "the Monte Carlo reference of the same model instead, SPP rounds per pixel (double precision)"),
@@ -91,7 +99,7 @@ int cmd_render(int argc, char **argv)
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    if (render_job_shadows(&c, &job))
+    if (render_job_check(&c, &job))
         return 2;
     if (strcmp(job.source_s, "light") && strcmp(job.source_s, "map"))
         return tool_usage_error(&c, "--reference-source %s: expected light or map", job.source_s);
@@ -105,7 +113,8 @@ int render_job_run(const render_job *job)
     const char *mesh_path = job->mesh_path, *env_path = job->env_path, *cams_path = job->cams_path;
     const char *out_dir = job->out_dir, *source_s = job->source_s;
     unsigned long level = job->level, budget = job->budget, spp = job->spp, threads = job->threads;
-    unsigned long supersample = job->supersample, shadow_rays = job->shadow_rays;
+    unsigned long shadow_rays = job->shadow_rays;
+    unsigned supersample = 1;
     unsigned shadows = job->shadows;
     int quiet = job->quiet, rc = 1;
     ltc_registry reg;
@@ -161,6 +170,24 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": %s: no frames\n", cams_path);
         goto out;
     }
+    {
+        /* the pixel filter: with auto, from the frames' alpha when the dataset has its frames */
+        const ltc_dataset *ds = NULL;
+        tool_arena fr;
+        ltc_asset frames;
+        memset(&fr, 0, sizeof fr);
+        if (!strcmp(job->pixel_filter_s, "auto") && !tool_arena_init(&fr, (size_t)1 << 30)) {
+            ltc_load_options flo = lo;
+            flo.flags = 0;
+            flo.warning = NULL;
+            if (ltc_load_file(&reg, cams_path, &flo, &fr.arena, &frames, &err) == LTC_OK && frames.kind == LTC_ASSET_DATASET)
+                ds = &frames.dataset;
+            ltc_error_clear(&err);
+        }
+        tool_pixel_filter(PROG, job->pixel_filter_s, (unsigned)job->supersample, ds, &supersample); /* checked */
+        if (fr.block)
+            tool_arena_free(&fr);
+    }
     if (tool_port_start(&tp, tool_threads(PROG, threads)))
         goto out;
     /* the light, its soup and locator, the scene, the mapper */
@@ -184,7 +211,7 @@ int render_job_run(const render_job *job)
         goto out;
     }
     ltc_render_config_init(&cfg);
-    cfg.supersample = (unsigned)supersample;
+    cfg.supersample = supersample;
     cfg.shadows = shadows;
     cfg.shadow_rays = (unsigned)shadow_rays;
     cfg.background = &env.image;
@@ -208,7 +235,7 @@ int render_job_run(const render_job *job)
         ro.mc.rounds = (uint32_t)spp;
         if (ro.mc.rounds % ro.mc.batches)
             ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
-        ro.supersample = (unsigned)supersample;
+        ro.supersample = supersample;
         ro.shadows = shadows;
         ro.background = &env.image;
     }

@@ -16,13 +16,16 @@ int cmd_render(int argc, char **argv);
 /* ltcir render's job, parsed (ltcir relight runs it on an inversion's result.glb) */
 typedef struct render_job {
     const char *mesh_path, *env_path, *cams_path, *out_dir, *source_s;
-    const char *shadows_s; /* --shadows as given ("on" / "off"); render_job_shadows sets `shadows` from it */
+    const char *shadows_s; /* --shadows as given ("on" / "off"); render_job_check sets `shadows` from it */
+    const char *pixel_filter_s; /* --pixel-filter as given: auto, point or box (tools/common/tool_pixel.h) */
     unsigned long level, budget, spp, threads, supersample, shadow_rays;
     unsigned shadows;
     int quiet;
 } render_job;
-/* The defaults of both commands: no paths, light level 3 (no budget), LTC (no --reference-mc; its source the
- * light), 4 x 4 coverage rays, shadows on with 4 rays, one thread per CPU, the progress bar. */
+/* The defaults of both commands: no paths, an adaptive light of 1280 triangles (--light-level N: the uniform level
+ * instead), LTC (no --reference-mc; its source the
+ * light), the pixel filter read from the frames (a box of 4 x 4 rays without them), shadows on with 4 rays, one
+ * thread per CPU, the progress bar. */
 void render_job_init(render_job *job);
 /* The option rows (tools/common/tool_args.h) ltcir render and ltcir relight share, writing into *job (their
  * defaults in help are render_job_init's): the cameras; the light's budget (group 1, with each command's
@@ -31,17 +34,21 @@ void render_job_init(render_job *job);
     TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,              \
                 TOOL_OPT_REQUIRED, 0, "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs")
 #define RENDER_JOB_LIGHT_ROWS(job)                                                                             \
-    TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &(job)->budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, \
-                1, "the light: adaptive refinement under K triangles (edge-aware)"),                           \
+    TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &(job)->budget, 20.0, 4194304.0, 0u, 0u, 1,               \
+                "the light: adaptive refinement under K triangles (edge-aware)"),                              \
         TOOL_STRING("--shadows", "on|off", &(job)->shadows_s,                                                  \
                     "self-shadowing: the visibility of each light triangle"),                                  \
         TOOL_UINT("--shadow-rays", "N", &(job)->shadow_rays, 1, 64,                                            \
                   "rays per (point, light triangle) for the visibility"),                                      \
-        TOOL_UINT("--supersample", "S", &(job)->supersample, 1, 16, "S x S rays per pixel for the coverage")
+        TOOL_STRING("--pixel-filter", "auto|point|box", &(job)->pixel_filter_s,                               \
+                    "what a pixel integrates: the ray through its centre, or a box of S x S rays (auto: as the "      \
+                    "cameras' frames show it in their alpha, box without frames)"),                                    \
+        TOOL_UINT("--supersample", "S", &(job)->supersample, 1, 16, "the box filter's S x S rays per pixel")
 #define RENDER_JOB_RUN_ROWS(job) TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar")
-/* After parsing: job->shadows from job->shadows_s. 0, or 2 after a usage error of command c. */
+/* After parsing: job->shadows from job->shadows_s, and job->pixel_filter_s checked. 0, or 2 after a usage error
+ * of command c. */
 struct tool_cmd;
-int render_job_shadows(const struct tool_cmd *c, render_job *job);
+int render_job_check(const struct tool_cmd *c, render_job *job);
 int render_job_run(const render_job *job);
 int cmd_eval(int argc, char **argv);
 /* inverse rendering */
