@@ -57,38 +57,88 @@ void ltc_brdf_rgb_gradient(const ltc_brdf_terms *t, const ltc_brdf_terms *dt, co
     }
 }
 
-#ifdef LTC_CORE_DOUBLE
-void ltc_brdf_weights_d(const ltc_surface *mat, double kd[3], double f0[3])
+const char *ltc_brdf_model_name(unsigned model)
 {
-    double m = (double)mat->metallic;
+    return model == LTC_BRDF_GLTF ? "gltf" : model == LTC_BRDF_PRINCIPLED ? "principled" : NULL;
+}
+
+int ltc_brdf_model_parse(const char *name)
+{
+    unsigned m;
+    for (m = 0; name && m < LTC_BRDF_MODEL_COUNT; m++) {
+        const char *a = ltc_brdf_model_name(m), *b = name;
+        while (*a && *a == *b)
+            a++, b++;
+        if (!*a && !*b)
+            return (int)m;
+    }
+    return -1;
+}
+
+#ifdef LTC_CORE_DOUBLE
+void ltc_brdf_material_d_init(ltc_brdf_material_d *m, unsigned model, const ltc_surface *mat)
+{
+    double mt = (double)mat->metallic;
     int ch;
+    m->model = model;
+    m->roughness = (double)mat->roughness;
+    m->alpha = ltc_ggx_alpha_d(m->roughness);
     for (ch = 0; ch < 3; ch++) {
         double b = (double)mat->base_color[ch];
-        kd[ch] = (1.0 - m) * b;
-        f0[ch] = 0.04 * (1.0 - m) + b * m; /* LTC_BRDF_DIELECTRIC_F0, as a double literal */
+        m->kd[ch] = (1.0 - mt) * b;
+        m->f0[ch] = 0.04 * (1.0 - mt) + b * mt; /* LTC_BRDF_DIELECTRIC_F0, as a double literal */
     }
 }
 
-void ltc_brdf_eval_d(double alpha, const double kd[3], const double f0[3], const double v[3], const double l[3],
-                     double scale, double diffuse[3], double specular[3])
+/* the dielectric Fresnel reflectance of index eta at cosine c (unpolarised; 1 under total internal reflection) */
+static double fresnel_dielectric_d(double c, double eta)
 {
-    double fs, h[3], hl, vh, q, fres5, cosl = l[2];
+    double g = eta * eta - 1.0 + c * c, a, b;
+    if (!(g > 0.0))
+        return 1.0;
+    g = sqrt(g);
+    a = (g - c) / (g + c);
+    b = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
+    return 0.5 * a * a * (1.0 + b * b);
+}
+
+static double pow5(double x)
+{
+    x = x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x;
+    return x * x * x * x * x;
+}
+
+void ltc_brdf_eval_d(const ltc_brdf_material_d *m, const double v[3], const double l[3], double scale,
+                     double diffuse[3], double specular[3])
+{
+    double h[3], hl, vh, cosl = l[2], cosv = v[2];
     int ch;
-    if (!(cosl > 0.0) || !(v[2] > 0.0)) {
+    if (!(cosl > 0.0) || !(cosv > 0.0)) {
         for (ch = 0; ch < 3; ch++)
             diffuse[ch] = specular[ch] = 0.0;
         return;
     }
-    fs = ltc_ggx_lobe_d(alpha, v, l);
     h[0] = v[0] + l[0], h[1] = v[1] + l[1], h[2] = v[2] + l[2];
     hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
     vh = hl > 0.0 ? (v[0] * h[0] + v[1] * h[1] + v[2] * h[2]) / hl : 0.0;
-    q = 1.0 - vh;
-    q = q < 0.0 ? 0.0 : q > 1.0 ? 1.0 : q;
-    fres5 = q * q * q * q * q;
-    for (ch = 0; ch < 3; ch++) {
-        diffuse[ch] = scale * (kd[ch] / LTC__PI_D) * cosl;
-        specular[ch] = scale * ((f0[ch] + (1.0 - f0[ch]) * fres5) * fs);
+    if (m->model == LTC_BRDF_PRINCIPLED) {
+        double fl = pow5(1.0 - cosl), fv = pow5(1.0 - cosv), rr = m->roughness * (1.0 + v[0] * l[0] + v[1] * l[1] + v[2] * l[2]);
+        double burley = (1.0 - 0.5 * fv) * (1.0 - 0.5 * fl) + rr * (fl + fv + fl * fv * (rr - 1.0));
+        double d = hl > 0.0 ? ltc_ggx_ndf_d(m->alpha, h[2] / hl) : 0.0;
+        double g = 1.0 / ((1.0 + ltc_ggx_lambda_d(m->alpha, cosv)) * (1.0 + ltc_ggx_lambda_d(m->alpha, cosl)));
+        double fs = d * g / (4.0 * cosv), fh = (fresnel_dielectric_d(vh, 1.5) - 0.04) / 0.96;
+        for (ch = 0; ch < 3; ch++) {
+            diffuse[ch] = scale * (m->kd[ch] / LTC__PI_D) * cosl * burley;
+            specular[ch] = scale * ((m->f0[ch] + (1.0 - m->f0[ch]) * fh) * fs);
+        }
+        return;
+    }
+    {
+        double fs = ltc_ggx_lobe_d(m->alpha, v, l), fres5 = pow5(1.0 - vh);
+        for (ch = 0; ch < 3; ch++) {
+            diffuse[ch] = scale * (m->kd[ch] / LTC__PI_D) * cosl;
+            specular[ch] = scale * ((m->f0[ch] + (1.0 - m->f0[ch]) * fres5) * fs);
+        }
     }
 }
 #endif

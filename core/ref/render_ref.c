@@ -691,6 +691,8 @@ static ltc_status check_options(const ltc__ref_source *src, const ltc__ref_mc_op
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: unknown heuristic %d", (int)o->heuristic);
     if (!(o->ray_offset >= 0.0) || !(o->ray_offset < 1e300))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: ray offset %g", o->ray_offset);
+    if (o->brdf >= LTC_BRDF_MODEL_COUNT)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: unknown BRDF model %u", o->brdf);
     return LTC_OK;
 }
 
@@ -698,7 +700,8 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                              const double position[3], const double n_in[3], const double ng_in[3],
                              const double v_in[3], const ltc_surface *mat, ltc__ref_mc_result *out, ltc_error *err)
 {
-    double n[3], ng[3], v[3], t[3], b[3], vl[3], alpha, kd[3], f0[3], count[LTC__REF_STRATEGIES], kd_max = 0.0,
+    ltc_brdf_material_d bm;
+    double n[3], ng[3], v[3], t[3], b[3], vl[3], alpha, count[LTC__REF_STRATEGIES], kd_max = 0.0,
         origin[3];
     unsigned active = 0u, s;
     uint32_t r;
@@ -728,9 +731,9 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                                  "mc: material outside [0, 1] (base %g %g %g, roughness %g, metallic %g)", bc[0], bc[1],
                                  bc[2], (double)mat->roughness, (double)mat->metallic);
-        ltc_brdf_weights_d(mat, kd, f0);
+        ltc_brdf_material_d_init(&bm, opt->brdf, mat);
         for (ch = 0; ch < 3; ch++)
-            kd_max = kd[ch] > kd_max ? kd[ch] : kd_max;
+            kd_max = bm.kd[ch] > kd_max ? bm.kd[ch] : kd_max;
     }
     if (!unit3(n_in, n) || !unit3(v_in, v) || (ng_in && !unit3(ng_in, ng)))
         return ltc_error_set(err, LTC_ERR_DEGENERATE, "mc: zero-length %s",
@@ -741,7 +744,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
         return LTC_OK; /* seen from below: black */
     onb(n, t, b);
     vl[0] = d3(t, v), vl[1] = d3(b, v), vl[2] = d3(n, v);
-    alpha = ltc_ggx_alpha_d((double)mat->roughness);
+    alpha = bm.alpha;
     if (opt->strategies & LTC__REF_STRATEGY_LIGHT)
         active |= LTC__REF_STRATEGY_LIGHT;
     if (opt->strategies & LTC__REF_STRATEGY_GGX)
@@ -808,7 +811,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                     continue;
             }
             sc = wt / ps;
-            ltc_brdf_eval_d(alpha, kd, f0, vl, l, sc, fd, fsp); /* the BRDF x cos, weighted */
+            ltc_brdf_eval_d(&bm, vl, l, sc, fd, fsp); /* the BRDF x cos, weighted */
             for (ch = 0; ch < 3; ch++) {
                 y[ch] += fd[ch] * L[ch];
                 y[3 + ch] += fsp[ch] * L[ch];

@@ -167,9 +167,11 @@ typedef struct ltc__ref_mc_options {
     ltc__ref_occluded_fn occluded; /* NULL: unshadowed */
     void *occluded_user;
     double ray_offset;         /* >= 0: shadow rays start at position + ray_offset ng */
+    unsigned brdf;             /* ltc_brdf_model: the BRDF integrated (ltc_brdf_eval_d) */
 } ltc__ref_mc_options;
 
-/* seed 1, 1024 rounds, every strategy, power heuristic, stratified in 16 batches, unshadowed, offset 0. */
+/* seed 1, 1024 rounds, every strategy, power heuristic, stratified in 16 batches, unshadowed, offset 0, glTF's
+ * BRDF. */
 void ltc__ref_mc_options_default(ltc__ref_mc_options *opt);
 
 /* Estimates and standard errors per channel: the total and its two parts (the diffuse part is

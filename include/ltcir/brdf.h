@@ -59,16 +59,40 @@ void ltc_brdf_rgb(const ltc_brdf_terms *t, const ltc_surface *mat, float rgb[3])
 void ltc_brdf_rgb_gradient(const ltc_brdf_terms *t, const ltc_brdf_terms *dt_droughness, const ltc_surface *mat,
                            float rgb[3], float d_rgb[5][3]);
 
+/* The surface models. glTF's is the default and the model of every glTF output; Blender's Principled BSDF v1
+ * as Cycles 3.x renders it (the synthetic benchmarks of the field are Cycles renders, and Blender is where users
+ * open result.glb) is the second:
+ *     diffuse_c  = kd_c / pi cos_l [(1 - F_V / 2)(1 - F_L / 2) + R (F_L + F_V + F_L F_V (R - 1))]   (Burley,
+ *                  with its retro-reflection R = roughness (1 + v.l); F_X = (1 - cos_X)^5; no (1 - F) factor)
+ *     specular_c = F_c(v.h) D(h) G1(v) G1(l) / (4 cos_v)       (GGX, alpha = roughness^2, separable Smith)
+ *     F_c        = F0_c + (1 - F0_c) (F_d(v.h) - 0.04) / 0.96   (F_d the dielectric Fresnel of index 1.5:
+ *                  Principled's "specular" 0.5, cspec0 = F0 as above)
+ * (docs/conventions.md, "BRDF"). */
+typedef enum ltc_brdf_model {
+    LTC_BRDF_GLTF = 0,      /* glTF 2.0 metallic-roughness (the default) */
+    LTC_BRDF_PRINCIPLED = 1 /* Blender's Principled BSDF v1, Cycles 3.x */
+} ltc_brdf_model;
+#define LTC_BRDF_MODEL_COUNT 2u
+
+/* "gltf" or "principled" (NULL for another value); ltc_brdf_model_parse the inverse (-1 for an unknown name). */
+const char *ltc_brdf_model_name(unsigned model);
+int ltc_brdf_model_parse(const char *name);
+
 #ifdef LTC_CORE_DOUBLE
+/* A material as the double evaluation needs it, computed once per material. */
+typedef struct ltc_brdf_material_d {
+    unsigned model;       /* ltc_brdf_model */
+    double roughness, alpha; /* alpha = ltc_ggx_alpha_d(roughness) */
+    double kd[3], f0[3];  /* kd_c = (1 - m) base_c, f0_c = F0_c */
+} ltc_brdf_material_d;
+void ltc_brdf_material_d_init(ltc_brdf_material_d *m, unsigned model, const ltc_surface *mat);
+
 /* The BRDF times the cosine for one pair of directions, in double (what the references integrate), times
  * `scale` (1 for the value itself; an estimator passes its sample weight, multiplied in first): v and l unit,
- * in a frame with the shading normal +z, alpha = ltc_ggx_alpha_d(roughness), kd and f0 per channel from
- * ltc_brdf_weights_d (kd_c = (1 - m) base_c, f0_c = F0_c), computed once per material.
- *     diffuse_c  = scale kd_c / pi max(0, l.z)
- *     specular_c = scale F_c(v.h) D(h) G2(v, l) / (4 v.z)     (0 for l.z <= 0 or v.z <= 0) */
-void ltc_brdf_weights_d(const ltc_surface *mat, double kd[3], double f0[3]);
-void ltc_brdf_eval_d(double alpha, const double kd[3], const double f0[3], const double v[3], const double l[3],
-                     double scale, double diffuse[3], double specular[3]);
+ * in a frame with the shading normal +z; diffuse_c and specular_c as the model's formulas above (0 for l.z <= 0
+ * or v.z <= 0). */
+void ltc_brdf_eval_d(const ltc_brdf_material_d *m, const double v[3], const double l[3], double scale,
+                     double diffuse[3], double specular[3]);
 #endif
 
 #ifdef __cplusplus

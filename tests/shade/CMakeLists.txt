@@ -28,3 +28,8 @@ if(LTC_CORE_DOUBLE)
 endif()
 ltc_add_test_cases(test_shade_gradient AREA shade SOURCES test_shade_gradient.c CASES ${_grad_cases}
   LIBS ${_shade_libs} DEFS ${_grad_defs})
+
+# The surface models in double (ltcir/brdf.h; core's double paths).
+if(LTC_CORE_DOUBLE)
+  ltc_add_test_cases(test_brdf AREA shade SOURCES test_brdf.c CASES model_names reciprocity values principled_fresnel)
+endif()

@@ -46,6 +46,7 @@ void render_job_init(render_job *job)
     job->source_s = "light";
     job->shadows_s = "on";
     job->pixel_filter_s = "auto";
+    job->brdf_s = "gltf";
     job->level = 3;
     job->budget = 1280; /* an adaptive light: +0.8 dB test, +6.6 dB relight over the level-3 icosphere of the same
                            size on sphere_tiles (docs/render.md) */
@@ -62,6 +63,12 @@ int render_job_check(const tool_cmd *c, render_job *job)
         job->shadows = 0;
     else
         return tool_usage_error(c, "--shadows %s: expected on or off", job->shadows_s);
+    if (ltc_brdf_model_parse(job->brdf_s) < 0)
+        return tool_usage_error(c, "--brdf %s: expected gltf or principled", job->brdf_s);
+    job->brdf = (unsigned)ltc_brdf_model_parse(job->brdf_s);
+    if (job->brdf != LTC_BRDF_GLTF && !job->spp)
+        return tool_usage_error(c, "--brdf %s: the LTC renderer has the glTF model only so far; the Monte Carlo "
+                                   "reference (--reference-mc) has both", job->brdf_s);
     if (tool_args_given(c, "--light-level"))
         job->budget = 0; /* the uniform light instead of the default adaptive one */
     if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
@@ -236,6 +243,7 @@ int render_job_run(const render_job *job)
         if (ro.mc.rounds % ro.mc.batches)
             ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
         ro.supersample = supersample;
+        ro.mc.brdf = job->brdf;
         ro.shadows = shadows;
         ro.background = &env.image;
     }

@@ -18,6 +18,8 @@ typedef struct render_job {
     const char *mesh_path, *env_path, *cams_path, *out_dir, *source_s;
     const char *shadows_s; /* --shadows as given ("on" / "off"); render_job_check sets `shadows` from it */
     const char *pixel_filter_s; /* --pixel-filter as given: auto, point or box (tools/common/tool_pixel.h) */
+    const char *brdf_s;         /* --brdf as given: gltf or principled; render_job_check sets `brdf` from it */
+    unsigned brdf;              /* ltc_brdf_model */
     unsigned long level, budget, spp, threads, supersample, shadow_rays;
     unsigned shadows;
     int quiet;
@@ -44,7 +46,11 @@ void render_job_init(render_job *job);
                     "what a pixel integrates: the ray through its centre, or a box of S x S rays (auto: as the "      \
                     "cameras' frames show it in their alpha, box without frames)"),                                    \
         TOOL_UINT("--supersample", "S", &(job)->supersample, 1, 16, "the box filter's S x S rays per pixel")
-#define RENDER_JOB_RUN_ROWS(job) TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar")
+#define RENDER_JOB_RUN_ROWS(job)                                                                               \
+    TOOL_STRING("--brdf", "gltf|principled", &(job)->brdf_s,                                                   \
+                "the surface model: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles 3.x "   \
+                "renders it (ltcir/brdf.h)"),                                                                   \
+        TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar")
 /* After parsing: job->shadows from job->shadows_s, and job->pixel_filter_s checked. 0, or 2 after a usage error
  * of command c. */
 struct tool_cmd;
