@@ -237,7 +237,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
             uint32_t pix = gb.pixel[p];
             const float *y = img->data + (size_t)pix * img->channels;
             float o[3], d[3], cov = gb.coverage[pix];
-            if (!(cov > 0.0f) || !ltc__invert_finite_rgb(y))
+            if (!(cov > 0.0f) || !ltc__invert_pixel_ok(y, plan->out_of_range))
                 continue;
             if (P >= plan->point_count) {
                 ltc_arena_rewind(arena, mark);
@@ -272,7 +272,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
         for (px = 0; px < w * h; px++) {
             const float *y = img->data + (size_t)px * img->channels;
             float o[3], d[3];
-            if (flag[px] || !ltc__invert_finite_rgb(y))
+            if (flag[px] || !ltc__invert_pixel_ok(y, plan->out_of_range))
                 continue;
             if (B >= plan->background_count) {
                 ltc_arena_rewind(arena, mark);

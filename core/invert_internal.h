@@ -85,6 +85,12 @@ static inline int ltc__invert_finite_rgb(const float *p)
 
 static inline float ltc__invert_clampf(float x, float lo, float hi) { return x < lo ? lo : x > hi ? hi : x; }
 
+/* a pixel the data term uses: finite, its brightest channel within the plan's out-of-range limit */
+static inline int ltc__invert_pixel_ok(const float *p, float limit)
+{
+    return ltc__invert_finite_rgb(p) && p[0] <= limit && p[1] <= limit && p[2] <= limit;
+}
+
 /* ---- checks and the plan (invert_plan.c) ---- */
 
 /* err's message prefixed with "invert: <what> <index>: " (index ~0u: none) */

@@ -182,15 +182,42 @@ void ltc__invert_mark_points(const ltc_gbuffer *gb, uint8_t *flag)
 }
 
 /* the material's domain, its values per channel and the vertex domain's room for smoothness pairs */
+/* the total area of the mesh's uv triangles */
+static float uv_area(const ltc_mesh *mesh)
+{
+    double a = 0.0;
+    uint32_t t;
+    if (!mesh->uvs)
+        return 0.0f;
+    for (t = 0; t < mesh->index_count / 3u; t++) {
+        const float *u0 = mesh->uvs + 2u * (size_t)mesh->indices[3u * t], *u1 = mesh->uvs + 2u * (size_t)mesh->indices[3u * t + 1u];
+        const float *u2 = mesh->uvs + 2u * (size_t)mesh->indices[3u * t + 2u];
+        double c = ((double)u1[0] - (double)u0[0]) * ((double)u2[1] - (double)u0[1]) -
+                   ((double)u2[0] - (double)u0[0]) * ((double)u1[1] - (double)u0[1]);
+        a += 0.5 * fabs(c);
+    }
+    return (float)a;
+}
+
 ltc_status ltc__invert_resolve_domain(const ltc_invert_config *cfg, const ltc_mesh *mesh, ltc_invert_plan *plan,
-                                 ltc_error *err)
+                                      ltc_error *err)
 {
     uint64_t pairs;
+    int degenerate;
     if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE && !mesh->uvs)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                              "invert: the mesh has no texture coordinates (TEXCOORD_0), so its material cannot be "
                              "recovered as textures (the vertex domain can: LTC_INVERT_DOMAIN_VERTEX or _AUTO)");
-    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE || (cfg->domain == LTC_INVERT_DOMAIN_AUTO && mesh->uvs)) {
+    plan->uv_area = uv_area(mesh);
+    degenerate = mesh->uvs && !(plan->uv_area >= LTC_INVERT_MIN_UV_AREA);
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE && degenerate)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert: the mesh's uvs are degenerate: its triangles cover %.3g of the uv square (at "
+                             "least %g needed), so its material cannot be recovered as textures (the vertex domain "
+                             "can: LTC_INVERT_DOMAIN_VERTEX or _AUTO)",
+                             (double)plan->uv_area, (double)LTC_INVERT_MIN_UV_AREA);
+    plan->domain_fallback = 0;
+    if (cfg->domain == LTC_INVERT_DOMAIN_TEXTURE || (cfg->domain == LTC_INVERT_DOMAIN_AUTO && mesh->uvs && !degenerate)) {
         plan->domain = LTC_INVERT_DOMAIN_TEXTURE;
         plan->texel_count = cfg->tex_res * cfg->tex_res;
         plan->pair_capacity = 0;
@@ -201,9 +228,49 @@ ltc_status ltc__invert_resolve_domain(const ltc_invert_config *cfg, const ltc_me
         return ltc_error_set(err, LTC_ERR_LIMIT, "invert: %u vertices are out of the vertex domain's range",
                              (unsigned)mesh->vertex_count);
     plan->domain = LTC_INVERT_DOMAIN_VERTEX;
+    plan->domain_fallback = cfg->domain == LTC_INVERT_DOMAIN_AUTO && degenerate;
     plan->texel_count = mesh->vertex_count;
     plan->pair_capacity = (uint32_t)pairs;
     return LTC_OK;
+}
+
+/* The median of the finite pixels' mean RGB over every view, from a histogram of log2 in quarter stops over
+ * 2^-128 .. 2^128 (the centre of the median's bin); 0 when no pixel is positive. */
+#define MEDIAN_BINS 1024
+static float views_median(const ltc_invert_view *views, uint32_t view_count)
+{
+    uint64_t hist[MEDIAN_BINS], positive = 0, nonpositive = 0, acc = 0, half;
+    uint32_t v;
+    size_t p;
+    int b;
+    memset(hist, 0, sizeof hist);
+    for (v = 0; v < view_count; v++) {
+        const ltc_image *img = views[v].image;
+        size_t n = (size_t)img->width * img->height;
+        for (p = 0; p < n; p++) {
+            const float *px = img->data + p * img->channels;
+            float m;
+            if (!ltc__invert_finite_rgb(px))
+                continue;
+            m = (px[0] + px[1] + px[2]) / 3.0f;
+            if (!(m > 0.0f)) {
+                nonpositive++;
+                continue;
+            }
+            b = (int)floor(4.0 * log2((double)m)) + MEDIAN_BINS / 2;
+            hist[b < 0 ? 0 : b >= MEDIAN_BINS ? MEDIAN_BINS - 1 : b]++;
+            positive++;
+        }
+    }
+    if (positive == 0)
+        return 0.0f;
+    half = (positive + nonpositive + 1u) / 2u; /* the non-positive pixels sit below every bin */
+    if (nonpositive >= half)
+        return 0.0f;
+    for (b = 0, acc = nonpositive; b < MEDIAN_BINS; b++)
+        if ((acc += hist[b]) >= half)
+            break;
+    return (float)exp2(((double)(b - MEDIAN_BINS / 2) + 0.5) / 4.0);
 }
 
 ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
@@ -216,7 +283,7 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
     ltc_light_mesh soup;
     uint8_t *flag;
     uint32_t v, w, h;
-    uint64_t points = 0, full = 0, bg = 0, masked = 0;
+    uint64_t points = 0, full = 0, bg = 0, masked = 0, out_of_range = 0;
     unsigned workers = ltc_port_workers(port);
     if (!plan || !scene || !scratch)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: NULL argument");
@@ -228,6 +295,12 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: the scene has no mesh");
     if ((st = ltc__invert_resolve_domain(cfg, scene->mesh, plan, err)) != LTC_OK)
         return st;
+    plan->median = views_median(views, view_count);
+    if (!(plan->median > 0.0f))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert: the photographs hold no light: the median pixel is not positive (all black, "
+                             "negative or not finite)");
+    plan->out_of_range = plan->median * 1048576.0f;
     w = views[0].camera->width;
     h = views[0].camera->height;
     mark = ltc_arena_save(scratch);
@@ -258,8 +331,9 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
         ltc__invert_mark_points(&gb, flag);
         for (p = 0; p < w * h; p++) {
             const float *px = img->data + (size_t)p * img->channels;
-            if (!ltc__invert_finite_rgb(px)) {
+            if (!ltc__invert_pixel_ok(px, plan->out_of_range)) {
                 masked++;
+                out_of_range += ltc__invert_finite_rgb(px);
                 continue;
             }
             if (flag[p]) {
@@ -287,6 +361,7 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
     plan->full_points = (uint32_t)full;
     plan->background_count = (uint32_t)bg;
     plan->masked_pixels = (uint32_t)(masked > UINT32_MAX ? UINT32_MAX : masked);
+    plan->masked_out_of_range = (uint32_t)(out_of_range > UINT32_MAX ? UINT32_MAX : out_of_range);
     plan->light_vertices = light->vertex_count;
     plan->light_triangles = light->triangle_count;
     plan->visibility_bytes = cfg->shadows ? (size_t)points * light->triangle_count : 0u;

@@ -5,8 +5,9 @@
  *
  * The data. Every view's G-buffer (ltcir/scene.h) splits its pixels into object points (coverage > 0: the
  * pixel is coverage x surface + (1 - coverage) x background) and background pixels (coverage 0: the pixel is
- * the light itself along the ray through its centre). A pixel whose RGB is not finite is masked (left out and
- * counted in the plan). The geometry is fixed, so everything that depends on it alone is computed once: the
+ * the light itself along the ray through its centre). A pixel whose RGB is not finite, or whose brightest channel
+ * is more than 2^20 times the photographs' median (a value no camera records: a corrupt pixel), is masked (left
+ * out and counted in the plan). Photographs with no positive pixel are refused (they hold no light). The geometry is fixed, so everything that depends on it alone is computed once: the
  * points' normals, views and uvs, their texels' bilinear footprints, the visibility of every light triangle
  * from every point (shadows on), and for every background pixel its light triangle and the three weights that
  * give its radiance from the triangle's vertex radiances.
@@ -92,6 +93,11 @@ extern "C" {
  * weight of one point); texels that only catch the fringe of a footprint are set by the regularisers. */
 #define LTC_INVERT_SEEN_WEIGHT 1.0f
 
+/* A mesh whose uv triangles cover less than this fraction of the unit square (64 texels of a 128 x 128
+ * texture) has degenerate uvs (a scan with every uv at one point, say): the texture domain is refused for it and
+ * LTC_INVERT_DOMAIN_AUTO takes its vertices instead. */
+#define LTC_INVERT_MIN_UV_AREA (1.0f / 256.0f)
+
 /* the largest change of a texel value in one Gauss-Newton step */
 #define LTC_INVERT_MAX_STEP 0.1
 
@@ -152,7 +158,15 @@ typedef struct ltc_invert_plan {
     uint32_t point_count;        /* object points (coverage > 0, finite RGB) */
     uint32_t full_points;        /* of those, coverage 1 */
     uint32_t background_count;   /* background pixels (coverage 0, finite RGB) */
-    uint32_t masked_pixels;      /* pixels left out for a NaN / Inf in their RGB */
+    uint32_t masked_pixels;      /* pixels left out: a NaN / Inf in their RGB, or out of range (below) */
+    uint32_t masked_out_of_range; /* of those, finite pixels brighter than out_of_range (not light a camera
+                                     records: a sensor's 20 stops above the photographs' median) */
+    float median;                /* the median of the finite pixels' mean RGB over every view (a log histogram
+                                    in quarter stops, so to about 9 %) */
+    float out_of_range;          /* 2^20 x median: a pixel whose brightest channel exceeds it is masked */
+    float uv_area;               /* the mesh's uv triangles' total area (0 without uvs; the unit square is 1) */
+    uint32_t domain_fallback;    /* 1 when LTC_INVERT_DOMAIN_AUTO chose vertices for a mesh whose uvs are
+                                    degenerate (uv_area below LTC_INVERT_MIN_UV_AREA) */
     uint32_t empty_views;        /* views that see no object point */
     uint32_t light_vertices, light_triangles;
     uint32_t domain;             /* LTC_INVERT_DOMAIN_TEXTURE or LTC_INVERT_DOMAIN_VERTEX (AUTO resolved) */

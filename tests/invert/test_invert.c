@@ -840,6 +840,90 @@ static void test_job(void)
     free(a.raw);
 }
 
-LTC_TEST_MAIN({"recovers", test_recovers}, {"job", test_job}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
+/* A corrupt pixel (1e20, far above anything a camera records) is masked and counted and the solve goes on as
+ * without it; photographs with no light are refused; a mesh whose uvs are degenerate is refused textures and
+ * gets the vertex domain with LTC_INVERT_DOMAIN_AUTO. */
+static void test_robust_input(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_view views[VIEWS];
+    ltc_invert_plan plan;
+    ltc_image hot, dark[VIEWS];
+    ltc_arena scratch;
+    ltc_light light;
+    ltc_error err;
+    unsigned v;
+    test_config(&cfg);
+    memcpy(views, f->views, sizeof views);
+    CHECK(ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                          LTC_GRADATION_DEFAULT, &f->arena, &err) == LTC_OK);
+    CHECK(ltc_light_set_icosphere(&light, LEVEL, &err) == LTC_OK);
+    CHECK(ltc_arena_split(&f->arena, ltc_invert_plan_bytes(SIZE, SIZE, light.triangle_count, 1), &scratch) == LTC_OK);
+    CHECK_MSG(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK, "%s",
+              err.message);
+    CHECK(plan.masked_pixels == 0 && plan.median > 0.0f && plan.out_of_range == plan.median * 1048576.0f);
+    CHECK(plan.domain == LTC_INVERT_DOMAIN_TEXTURE && !plan.domain_fallback && plan.uv_area > 0.9f && plan.uv_area < 1.01f);
+    { /* one pixel of 1e20 on the object and one in the background: both masked, the solve unharmed */
+        solve a, b;
+        uint32_t full = plan.full_points;
+        CHECK(ltc_image_alloc(&hot, &f->arena, SIZE, SIZE, 4, &err) == LTC_OK);
+        memcpy(hot.data, f->images[5].data, (size_t)SIZE * SIZE * 4 * sizeof(float));
+        hot.data[4 * (SIZE * SIZE / 2 + SIZE / 2)] = 1e20f;
+        hot.data[4 * 2 + 2] = 1e20f;
+        views[5].image = &hot;
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK);
+        CHECK_MSG(plan.masked_pixels == 2 && plan.masked_out_of_range == 2 && plan.full_points == full - 1u,
+                  "%u masked, %u out of range", plan.masked_pixels, plan.masked_out_of_range);
+        cfg.outer_iterations = 2;
+        cfg.material_steps = 10;
+        solve_init(&a, f, &cfg, NULL);
+        CHECK(ltc_invert_run(a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        f->views[5].image = &hot; /* solve_init reads the fixture's views */
+        solve_init(&b, f, &cfg, NULL);
+        f->views[5].image = &f->images[5];
+        CHECK(b.plan.masked_out_of_range == 2);
+        CHECK(ltc_invert_run(b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+        CHECK_MSG(b.inv->last.loss == b.inv->last.loss && b.inv->last.psnr > a.inv->last.psnr - 0.5,
+                  "with the corrupt pixel: loss %g, PSNR %.2f dB; without: %.2f dB", b.inv->last.loss, b.inv->last.psnr,
+                  a.inv->last.psnr);
+        solve_free(&a);
+        solve_free(&b);
+        views[5].image = f->views[5].image;
+        test_config(&cfg);
+    }
+    /* no light: every pixel negative, or black */
+    for (v = 0; v < VIEWS; v++) {
+        size_t i;
+        CHECK(ltc_image_alloc(&dark[v], &f->arena, SIZE, SIZE, 4, &err) == LTC_OK);
+        for (i = 0; i < (size_t)SIZE * SIZE * 4; i++)
+            dark[v].data[i] = i % 4 == 3 ? 1.0f : -0.25f;
+        views[v].image = &dark[v];
+    }
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "no light") != NULL, "%s", err.message);
+    for (v = 0; v < VIEWS; v++)
+        ltc_image_fill(&dark[v], 0.0f);
+    CHECK(ltc_invert_plan_compute(&plan, &f->scene, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+    memcpy(views, f->views, sizeof views);
+    { /* degenerate uvs: every vertex at one uv */
+        ltc_mesh flat = f->mesh;
+        ltc_scene sc;
+        size_t i;
+        CHECK(ltc_arena_alloc_array(&f->arena, 2u * flat.vertex_count, sizeof(float), 0, (void **)&flat.uvs) == LTC_OK);
+        for (i = 0; i < 2u * flat.vertex_count; i++)
+            flat.uvs[i] = i % 2 ? 1.0f : 0.0f;
+        CHECK(ltc_scene_build(&sc, &flat, &f->arena, &err) == LTC_OK);
+        cfg.domain = LTC_INVERT_DOMAIN_TEXTURE;
+        CHECK(ltc_invert_plan_compute(&plan, &sc, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_ERR_INVALID_ARG);
+        CHECK_MSG(strstr(err.message, "degenerate") != NULL, "%s", err.message);
+        cfg.domain = LTC_INVERT_DOMAIN_AUTO;
+        CHECK_MSG(ltc_invert_plan_compute(&plan, &sc, views, VIEWS, &light, &cfg, NULL, &scratch, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK(plan.domain == LTC_INVERT_DOMAIN_VERTEX && plan.domain_fallback == 1u && plan.uv_area == 0.0f);
+    }
+}
+
+LTC_TEST_MAIN({"recovers", test_recovers}, {"robust_input", test_robust_input}, {"job", test_job}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
               {"workers", test_workers}, {"resume", test_resume}, {"vertex_domain", test_vertex_domain},
               {"bad_input", test_bad_input})

@@ -467,10 +467,14 @@ int cmd_invert(int argc, char **argv)
     }
     plan = &jplan.stage[0];
     bytes = ltc_invert_job_bytes(&jplan, &jcfg, workers);
-    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u masked (NaN/Inf), "
-           "%u views see nothing\n",
+    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u masked (NaN/Inf, "
+           "or %u above 2^20 x the median %.4g), %u views see nothing\n",
            plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
-           plan->masked_pixels, plan->empty_views);
+           plan->masked_pixels, plan->masked_out_of_range, (double)plan->median, plan->empty_views);
+    if (plan->domain_fallback)
+        tool_note(PROG, "%s: its uvs are degenerate (they cover %.3g of the uv square): the material is recovered "
+                        "per vertex (--material auto)",
+                  mesh_path, (double)plan->uv_area);
     if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
         printf("unknowns: light vertices x RGB; material %ux%u texels x 5 (base colour, roughness, metallic)\n",
                cfg.tex_res, cfg.tex_res);
@@ -490,7 +494,8 @@ int cmd_invert(int argc, char **argv)
     if (plan->empty_views)
         tool_note(PROG, "%u views see no object point (their background pixels still count)", plan->empty_views);
     if (plan->masked_pixels)
-        tool_note(PROG, "%u pixels with a NaN or Inf are masked", plan->masked_pixels);
+        tool_note(PROG, "%u pixels are masked: %u with a NaN or Inf, %u out of range", plan->masked_pixels,
+                  plan->masked_pixels - plan->masked_out_of_range, plan->masked_out_of_range);
     if (tool_arena_init(&work, bytes + LTC_ARENA_BASE_ALIGN))
         goto out;
     {
