@@ -76,6 +76,30 @@ ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err)
     return LTC_OK;
 }
 
+ltc_status ltc_equirect_check_radiance(const ltc_image *img, ltc_error *err)
+{
+    ltc_status st = ltc_equirect_check(img, err);
+    size_t i, n;
+    float top = 0.0f, floor_;
+    if (st != LTC_OK)
+        return st;
+    n = (size_t)img->width * img->height * img->channels;
+    for (i = 0; i < n; i++)
+        if (i % img->channels < 3u && img->data[i] > top)
+            top = img->data[i];
+    floor_ = -1e-3f * top; /* rounding below zero, to a thousandth of the brightest value, passes */
+    for (i = 0; i < n; i++)
+        if (i % img->channels < 3u && img->data[i] < floor_ && img->data[i] < 0.0f) {
+            size_t px = i / img->channels;
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                                 "environment map: pixel (row %lu, column %lu) channel %c is %g: radiance cannot be "
+                                 "negative",
+                                 (unsigned long)(px / img->width), (unsigned long)(px % img->width), "RGBA"[i % img->channels],
+                                 (double)img->data[i]);
+        }
+    return LTC_OK;
+}
+
 static int floor_int(float x) { return (int)floorf(x); }
 
 void ltc_equirect_lookup(const ltc_image *img, const float d[3], float rgb[3])

@@ -32,7 +32,7 @@ ltc_add_test_cases(test_status AREA status SOURCES core/test_status.c
 ltc_add_test_cases(test_core_types AREA core_types SOURCES core/test_core_types.c CASES mesh vertex_material uv_sphere tiles camera look_at registry)
 ltc_add_test_cases(test_image AREA image SOURCES core/test_image.c CASES alloc_validate pixel_sampling stats_srgb preview_blit)
 ltc_add_test_cases(test_texture AREA texture SOURCES core/test_texture.c
-  CASES equirect_mapping equirect_lookup texture_sample)
+  CASES equirect_mapping equirect_radiance equirect_lookup texture_sample)
 if(LTC_CORE_DOUBLE)
   ltc_add_test_cases(test_metrics AREA metrics SOURCES core/test_metrics.c CASES psnr_ssim scaled_and_mask bad_input)
 endif()

@@ -38,6 +38,11 @@ float ltc_equirect_pixel_solid_angle(uint32_t width, uint32_t height, uint32_t r
  * first non-finite pixel. An 8-bit PNG decoded to linear still passes: callers that load from files refuse
  * other formats than EXR themselves (ltcir demo --env does). */
 ltc_status ltc_equirect_check(const ltc_image *img, ltc_error *err);
+/* ltc_equirect_check, and no RGB sample negative beyond a thousandth of the map's brightest: what a map given
+ * as radiance (a file, a light probe) must pass, since radiance is not negative (rounding below zero passes).
+ * LTC_ERR_INVALID_ARG naming the first negative pixel. (A light exported to a map, ltcir/light_fit.h, may dip
+ * below zero where the affine gradation extrapolates; it passes ltc_equirect_check.) */
+ltc_status ltc_equirect_check_radiance(const ltc_image *img, ltc_error *err);
 /* The same without looking at the samples: for an image about to be written (an output). */
 ltc_status ltc_equirect_check_shape(const ltc_image *img, ltc_error *err);
 /* Bilinear RGB of the map in direction d (the first three channels). img must pass ltc_equirect_check. */

@@ -1,5 +1,7 @@
 /* tests/core/test_texture.c -- equirectangular mapping and lookup, glTF texture sampling (core/texture.c). */
+#include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "ltcir/texture.h"
 #include "ltc_test.h"
@@ -162,5 +164,28 @@ static void t_texture_sample(void)
     CHECK_NEAR(out[0], ltc_srgb_to_linear(0.5f), 1e-6, 0);
 }
 
-LTC_TEST_MAIN({"equirect_mapping", t_equirect_mapping}, {"equirect_lookup", t_equirect_lookup},
+/* a map given as radiance: negative samples beyond rounding are refused by name, rounding below zero passes */
+static void t_equirect_radiance(void)
+{
+    ltc_image img = image_of(64, 32, 4, LTC_IMAGE_LINEAR);
+    ltc_error err;
+    size_t i;
+    for (i = 0; i < 64u * 32u * 4u; i++)
+        px[i] = i % 4 == 3 ? 1.0f : 2.0f;
+    CHECK(ltc_equirect_check_radiance(&img, &err) == LTC_OK);
+    px[4 * (5 * 64 + 7) + 1] = -1e-4f; /* a thousandth of 2 is 2e-3 */
+    CHECK(ltc_equirect_check_radiance(&img, &err) == LTC_OK);
+    px[4 * (5 * 64 + 7) + 1] = -0.5f;
+    CHECK(ltc_equirect_check(&img, &err) == LTC_OK); /* the shape and finiteness alone */
+    CHECK(ltc_equirect_check_radiance(&img, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "row 5, column 7") && strstr(err.message, "channel G") && strstr(err.message, "negative"),
+              "%s", err.message);
+    px[4 * (5 * 64 + 7) + 1] = 2.0f;
+    px[4 * 9 + 3] = -1.0f; /* alpha is not radiance */
+    CHECK(ltc_equirect_check_radiance(&img, &err) == LTC_OK);
+    px[4 * 9 + 2] = NAN;
+    CHECK(ltc_equirect_check_radiance(&img, &err) == LTC_ERR_NOT_FINITE);
+}
+
+LTC_TEST_MAIN({"equirect_mapping", t_equirect_mapping}, {"equirect_radiance", t_equirect_radiance}, {"equirect_lookup", t_equirect_lookup},
               {"texture_sample", t_texture_sample})

@@ -179,7 +179,7 @@ static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, l
         (strcmp(env.format, "exr") != 0 &&
          ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
                        "radiance", env.format)) ||
-        ltc_equirect_check(&env.image, &err) != LTC_OK) {
+        ltc_equirect_check_radiance(&env.image, &err) != LTC_OK) {
         file_error(path, &err, "not an image");
         return 1;
     }

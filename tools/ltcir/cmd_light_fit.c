@@ -385,7 +385,7 @@ int cmd_light_fit(int argc, char **argv)
     c.growth = (float)growth;
     c.n = normals;
     c.port = &tp.port;
-    if (ltc_equirect_check(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
+    if (ltc_equirect_check_radiance(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
         fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message);
         goto out;
     }

@@ -169,7 +169,7 @@ int render_job_run(const render_job *job)
     lo.flags = LTC_LOAD_SKIP_FRAMES;
     if (load_kind(&reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
         goto out;
-    if (ltc_equirect_check(&env.image, &err) != LTC_OK) {
+    if (ltc_equirect_check_radiance(&env.image, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s: %s\n", env_path, err.message);
         goto out;
     }
