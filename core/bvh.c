@@ -34,19 +34,12 @@
 
 #include "ltcir/scene.h"
 #include "scene_internal.h"
+#include "scene_ray.h"
 #include "vec.h"
 
 #define BVH_BINS 16
 #define BVH_LEAF_MAX 4u
 #define BVH_SAH_DEPTH 32u
-#define BVH_FAR_SCALE 1.0000004f /* 1 + 2 gamma(3), gamma(n) = n eps / (1 - n eps), eps = 2^-24 */
-
-/* the per-ray work of the traversal loops, inlined into them */
-#if defined(__GNUC__) || defined(__clang__)
-#  define BVH_INLINE static inline __attribute__((always_inline))
-#else
-#  define BVH_INLINE static inline
-#endif
 
 typedef struct build_item {
     uint32_t node, begin, end, depth;
@@ -316,138 +309,47 @@ ltc_status ltc_bvh_build(ltc_bvh *bvh, const float *positions, uint32_t vertex_c
 
 /* ---- queries -------------------------------------------------------------------------------------------- */
 
-typedef struct ray_pre {
-    float o[3], inv[3];
-    int kx, ky, kz;
-    float okx, oky, okz; /* the origin's coordinates kx, ky, kz */
-    float sx, sy, sz;
-} ray_pre;
-
-static void ray_setup(ray_pre *r, const float o[3], const float d[3])
-{
-    int k;
-    float ad[3];
-    for (k = 0; k < 3; k++) {
-        r->o[k] = o[k];
-        r->inv[k] = d[k] != 0.0f ? 1.0f / d[k] : copysignf(INFINITY, d[k]);
-        ad[k] = fabsf(d[k]);
-    }
-    r->kz = ad[0] >= ad[1] ? (ad[0] >= ad[2] ? 0 : 2) : (ad[1] >= ad[2] ? 1 : 2);
-    r->kx = r->kz == 2 ? 0 : r->kz + 1;
-    r->ky = r->kx == 2 ? 0 : r->kx + 1;
-    if (d[r->kz] < 0.0f) {
-        int s = r->kx;
-        r->kx = r->ky;
-        r->ky = s;
-    }
-    r->okx = o[r->kx];
-    r->oky = o[r->ky];
-    r->okz = o[r->kz];
-    r->sx = d[r->kx] / d[r->kz];
-    r->sy = d[r->ky] / d[r->kz];
-    r->sz = 1.0f / d[r->kz];
-}
-
-/* vertex p in ray space: (x, y) after the shear, z unscaled (the test scales it once) */
-BVH_INLINE void ray_space(const ray_pre *r, const float *p, float out[3])
-{
-    float az = p[r->kz] - r->okz;
-    float sxz = r->sx * az;
-    float syz = r->sy * az;
-    out[0] = (p[r->kx] - r->okx) - sxz;
-    out[1] = (p[r->ky] - r->oky) - syz;
-    out[2] = az;
-}
-
-/* x0 y1 - y0 x1, exact in sign: recomputed in double when the float result is 0 */
-BVH_INLINE float edge(float x0, float y0, float x1, float y1)
-{
-    float p = x0 * y1;
-    float q = y0 * x1;
-    float e = p - q;
-#ifdef LTC_CORE_DOUBLE
-    if (e == 0.0f) {
-        double pd = (double)x0 * (double)y1;
-        double qd = (double)y0 * (double)x1;
-        e = (float)(pd - qd);
-    }
-#endif
-    return e;
-}
-
-BVH_INLINE int tri_test(const ray_pre *r, const float *p0, const float *p1, const float *p2, float t_min, float t_max,
-                    float *t_out, float *b1, float *b2)
-{
-    float A[3], B[3], C[3], U, V, W, det, T, rcp, t, az, bz, cz;
-    ray_space(r, p0, A);
-    ray_space(r, p1, B);
-    ray_space(r, p2, C);
-    U = edge(C[0], C[1], B[0], B[1]);
-    V = edge(A[0], A[1], C[0], C[1]);
-    W = edge(B[0], B[1], A[0], A[1]);
-    if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f))
-        return 0;
-    det = U + V + W;
-    if (det == 0.0f)
-        return 0;
-    az = r->sz * A[2];
-    bz = r->sz * B[2];
-    cz = r->sz * C[2];
-    T = U * az;
-    T += V * bz;
-    T += W * cz;
-    rcp = 1.0f / det;
-    t = T * rcp;
-    if (!(t > t_min && t < t_max))
-        return 0;
-    *t_out = t;
-    *b1 = V * rcp;
-    *b2 = W * rcp;
-    return 1;
-}
-
 int ltc_ray_triangle(const float origin[3], const float dir[3], const float v0[3], const float v1[3],
                      const float v2[3], float t_min, float t_max, ltc_ray_hit *hit)
 {
-    ray_pre r;
+    ltc__ray r;
     float t, b1, b2;
-    ray_setup(&r, origin, dir);
-    if (!tri_test(&r, v0, v1, v2, t_min, t_max, &t, &b1, &b2))
+    ltc__ray_setup(&r, origin, dir);
+    if (!ltc__tri_test(&r, v0, v1, v2, t_min, t_max, &t, &b1, &b2))
         return 0;
     if (hit)
         hit->t = t, hit->b1 = b1, hit->b2 = b2;
     return 1;
 }
 
-/* 1 and the entry distance when the node's box meets the ray within [t_min, t_max]. Per axis the slab's two
- * distances are ordered by one comparison, so that a NaN (the origin on a slab plane of a direction parallel
- * to it: 0 x inf) stays where the comparisons below ignore it; no branches. (The ordering makes an inverted
- * box look like a real one: only an all-degenerate BVH's root is empty, and the queries skip that BVH.) */
-BVH_INLINE int box_test(const ray_pre *r, const ltc_bvh_node *nd, float t_min, float t_max, float *t_enter)
+/* the step into inner node nd's children: the nearer one met next (*idx), the farther one pushed (with its entry
+ * distance when stack_t is not NULL); 0 when the ray meets neither */
+LTC__RAY_INLINE int descend(const ltc_bvh *bvh, const ltc__ray *r, const ltc_bvh_node *nd, float t_min, float t_max,
+                            uint32_t *stack, float *stack_t, size_t *sp, uint32_t *idx)
 {
-    float tn = t_min, tf = t_max;
-    int k;
-    for (k = 0; k < 3; k++) {
-        float a = (nd->box_min[k] - r->o[k]) * r->inv[k];
-        float b = (nd->box_max[k] - r->o[k]) * r->inv[k];
-        float lo = a > b ? b : a, hi = a > b ? a : b;
-        hi *= BVH_FAR_SCALE;
-        tn = lo > tn ? lo : tn;
-        tf = hi < tf ? hi : tf;
+    float tl, tr;
+    uint32_t l = nd->first;
+    int hl = ltc__box_test(r, &bvh->nodes[l], t_min, t_max, &tl), hr = ltc__box_test(r, &bvh->nodes[l + 1u], t_min, t_max, &tr);
+    if (hl && hr && *sp < LTC_BVH_STACK) {
+        int right_first = tr < tl;
+        stack[*sp] = right_first ? l : l + 1u;
+        if (stack_t)
+            stack_t[*sp] = right_first ? tl : tr;
+        (*sp)++;
+        *idx = right_first ? l + 1u : l;
+        return 1;
     }
-    *t_enter = tn;
-    return tn <= tf;
-}
-
-BVH_INLINE const float *vtx(const ltc_bvh *bvh, uint32_t tri, int k)
-{
-    return bvh->positions + 3u * (size_t)bvh->indices[3u * (size_t)tri + (unsigned)k];
+    if (hl || hr) {
+        *idx = hl ? l : l + 1u;
+        return 1;
+    }
+    return 0;
 }
 
 int ltc_bvh_intersect(const ltc_bvh *bvh, const float origin[3], const float dir[3], float t_min, float t_max,
                       ltc_ray_hit *hit)
 {
-    ray_pre r;
+    ltc__ray r;
     uint32_t stack[LTC_BVH_STACK], idx = 0;
     float stack_t[LTC_BVH_STACK], best = t_max, tn;
     size_t sp = 0;
@@ -455,8 +357,8 @@ int ltc_bvh_intersect(const ltc_bvh *bvh, const float origin[3], const float dir
     ltc_ray_hit h;
     if (!bvh || !bvh->nodes || bvh->leaf_triangle_count == 0 || !origin || !dir)
         return 0;
-    ray_setup(&r, origin, dir);
-    if (!box_test(&r, &bvh->nodes[0], t_min, best, &tn))
+    ltc__ray_setup(&r, origin, dir);
+    if (!ltc__box_test(&r, &bvh->nodes[0], t_min, best, &tn))
         return 0;
     h.t = 0.0f, h.triangle = 0, h.b1 = h.b2 = 0.0f;
     for (;;) {
@@ -466,28 +368,14 @@ int ltc_bvh_intersect(const ltc_bvh *bvh, const float origin[3], const float dir
             for (i = nd->first; i < nd->first + nd->count; i++) {
                 uint32_t tri = bvh->triangle_order[i];
                 float t, b1, b2;
-                if (tri_test(&r, vtx(bvh, tri, 0), vtx(bvh, tri, 1), vtx(bvh, tri, 2), t_min, best, &t, &b1, &b2)) {
+                if (ltc__tri_test(&r, ltc__bvh_vtx(bvh, tri, 0), ltc__bvh_vtx(bvh, tri, 1), ltc__bvh_vtx(bvh, tri, 2), t_min, best, &t, &b1, &b2)) {
                     best = t;
                     h.t = t, h.triangle = tri, h.b1 = b1, h.b2 = b2;
                     found = 1;
                 }
             }
-        } else {
-            float tl, tr;
-            uint32_t l = nd->first;
-            int hl = box_test(&r, &bvh->nodes[l], t_min, best, &tl), hr = box_test(&r, &bvh->nodes[l + 1u], t_min, best, &tr);
-            if (hl && hr && sp < LTC_BVH_STACK) {
-                int right_first = tr < tl;
-                stack[sp] = right_first ? l : l + 1u;
-                stack_t[sp] = right_first ? tl : tr;
-                sp++;
-                idx = right_first ? l + 1u : l;
-                continue;
-            }
-            if (hl || hr) {
-                idx = hl ? l : l + 1u;
-                continue;
-            }
+        } else if (descend(bvh, &r, nd, t_min, best, stack, stack_t, &sp, &idx)) {
+            continue;
         }
         for (;;) {
             if (sp == 0) {
@@ -503,16 +391,13 @@ int ltc_bvh_intersect(const ltc_bvh *bvh, const float origin[3], const float dir
     }
 }
 
-int ltc_bvh_occluded(const ltc_bvh *bvh, const float origin[3], const float dir[3], float t_min, float t_max)
+/* any hit below node `idx` (its own box tested first); the triangle hit in *tri (when tri is not NULL) */
+int ltc__bvh_occluded_from(const ltc_bvh *bvh, const ltc__ray *r, uint32_t idx, float t_min, float t_max, uint32_t *tri_hit)
 {
-    ray_pre r;
-    uint32_t stack[LTC_BVH_STACK], idx = 0;
+    uint32_t stack[LTC_BVH_STACK];
     size_t sp = 0;
     float tn;
-    if (!bvh || !bvh->nodes || bvh->leaf_triangle_count == 0 || !origin || !dir)
-        return 0;
-    ray_setup(&r, origin, dir);
-    if (!box_test(&r, &bvh->nodes[0], t_min, t_max, &tn))
+    if (!ltc__box_test(r, &bvh->nodes[idx], t_min, t_max, &tn))
         return 0;
     for (;;) {
         const ltc_bvh_node *nd = &bvh->nodes[idx];
@@ -521,26 +406,71 @@ int ltc_bvh_occluded(const ltc_bvh *bvh, const float origin[3], const float dir[
             for (i = nd->first; i < nd->first + nd->count; i++) {
                 uint32_t tri = bvh->triangle_order[i];
                 float t, b1, b2;
-                if (tri_test(&r, vtx(bvh, tri, 0), vtx(bvh, tri, 1), vtx(bvh, tri, 2), t_min, t_max, &t, &b1, &b2))
+                if (ltc__tri_test(r, ltc__bvh_vtx(bvh, tri, 0), ltc__bvh_vtx(bvh, tri, 1), ltc__bvh_vtx(bvh, tri, 2), t_min, t_max, &t, &b1, &b2)) {
+                    if (tri_hit)
+                        *tri_hit = tri;
                     return 1;
+                }
             }
-        } else {
-            float tl, tr;
-            uint32_t l = nd->first;
-            int hl = box_test(&r, &bvh->nodes[l], t_min, t_max, &tl), hr = box_test(&r, &bvh->nodes[l + 1u], t_min, t_max, &tr);
-            if (hl && hr && sp < LTC_BVH_STACK) {
-                int right_first = tr < tl;
-                stack[sp++] = right_first ? l : l + 1u;
-                idx = right_first ? l + 1u : l;
-                continue;
-            }
-            if (hl || hr) {
-                idx = hl ? l : l + 1u;
-                continue;
-            }
+        } else if (descend(bvh, r, nd, t_min, t_max, stack, NULL, &sp, &idx)) {
+            continue;
         }
         if (sp == 0)
             return 0;
         idx = stack[--sp];
+    }
+}
+
+int ltc_bvh_occluded(const ltc_bvh *bvh, const float origin[3], const float dir[3], float t_min, float t_max)
+{
+    ltc__ray r;
+    if (!bvh || !bvh->nodes || bvh->leaf_triangle_count == 0 || !origin || !dir)
+        return 0;
+    ltc__ray_setup(&r, origin, dir);
+    return ltc__bvh_occluded_from(bvh, &r, 0, t_min, t_max, NULL);
+}
+
+/* triangle `tri` against the canonical closest hit *h (smallest t, then smallest triangle index) */
+LTC__RAY_INLINE void closest_try(const ltc_bvh *bvh, const ltc__ray *r, uint32_t tri, float t_min, ltc_ray_hit *h, int *found)
+{
+    float t, b1, b2, t_lim = *found ? nextafterf(h->t, INFINITY) : h->t;
+    if (ltc__tri_test(r, ltc__bvh_vtx(bvh, tri, 0), ltc__bvh_vtx(bvh, tri, 1), ltc__bvh_vtx(bvh, tri, 2), t_min, t_lim, &t, &b1, &b2) &&
+        (!*found || t < h->t || tri < h->triangle)) {
+        h->t = t, h->triangle = tri, h->b1 = b1, h->b2 = b2;
+        *found = 1;
+    }
+}
+
+void ltc__bvh_closest_tri(const ltc_bvh *bvh, const ltc__ray *r, uint32_t tri, float t_min, ltc_ray_hit *h, int *found)
+{
+    closest_try(bvh, r, tri, t_min, h, found);
+}
+
+/* the canonical closest hit below node `idx` (its own box tested first), folded into *h / *found; on entry
+ * h->t is the far limit when !*found */
+void ltc__bvh_closest_from(const ltc_bvh *bvh, const ltc__ray *r, uint32_t idx, float t_min, ltc_ray_hit *h, int *found)
+{
+    uint32_t stack[LTC_BVH_STACK];
+    float stack_t[LTC_BVH_STACK], tn;
+    size_t sp = 0;
+    if (!ltc__box_test(r, &bvh->nodes[idx], t_min, h->t, &tn))
+        return;
+    for (;;) {
+        const ltc_bvh_node *nd = &bvh->nodes[idx];
+        if (nd->count) {
+            uint32_t i;
+            for (i = nd->first; i < nd->first + nd->count; i++)
+                closest_try(bvh, r, bvh->triangle_order[i], t_min, h, found);
+        } else if (descend(bvh, r, nd, t_min, h->t, stack, stack_t, &sp, &idx)) {
+            continue;
+        }
+        for (;;) {
+            if (sp == 0)
+                return;
+            sp--;
+            if (stack_t[sp] <= h->t) /* the box may still hold a closer (or an equally close) hit */
+                break;
+        }
+        idx = stack[sp];
     }
 }

@@ -175,22 +175,77 @@ ltc_status ltc_gbuffer_render(ltc_gbuffer *gb, const ltc_scene *scene, const ltc
  * mesh. Triangles entirely below the horizon (no vertex above it) are 0 and cost no ray (they contribute
  * nothing); a triangle that reaches above the horizon with none of its directions above it gets one ray
  * towards its highest vertex (up = 1). Rays start at the point offset along its geometric normal by
- * 1e-4 x scene scale and reach to infinity. */
+ * 1e-4 x scene scale and reach to infinity; "unoccluded" is ltc_bvh_occluded's answer for that ray.
+ *
+ * How the answers are found (ltc_visibility_config.method; the fractions are bitwise the same either way):
+ *   LTC_VISIBILITY_OCCLUDER_MAP (the default): per point, a cube map of directions (6 x 16 x 16 cells, world
+ *     frame) lists what reaches above the point's plane -- far BVH nodes by their boxes' projections, near
+ *     triangles by their own -- widened beyond the ray-triangle test's rounding. A direction whose cell is
+ *     empty is open without a ray; the others are traced against their cell's list only; a point whose map
+ *     is empty (nothing of the mesh above its plane: a convex neighbourhood) gets 255 for every triangle
+ *     above its horizon without a ray. A point whose map overflows its list pool is traced as below.
+ *   LTC_VISIBILITY_BVH_RAYS: every direction above the horizon through the whole BVH (the reference).
+ * Optional closest hits (the light's interreflection): with hit_attribute (hit_channels floats per vertex of
+ * the scene's mesh), hit_mean[(p * triangle_count + t) * hit_channels + c] is the mean, over the occluded rays
+ * of (p, t), of channel c of the attribute interpolated with the barycentrics of each ray's closest hit (the
+ * smallest t; of equal t the lowest triangle index, as ltc_bvh_intersect finds it but for that tie rule), 0
+ * where no ray of the pair is occluded. The occluded rays are up - open of the definition above. */
+#define LTC_VISIBILITY_MAX_CHANNELS 16u
+
+typedef enum ltc_visibility_method {
+    LTC_VISIBILITY_OCCLUDER_MAP = 0, /* the default */
+    LTC_VISIBILITY_BVH_RAYS = 1      /* the reference */
+} ltc_visibility_method;
+
+typedef struct ltc_visibility_config {
+    unsigned rays;                 /* 1..64 per (point, triangle); ltc_visibility_config_init: 4 */
+    ltc_visibility_method method;  /* ltc_visibility_config_init: LTC_VISIBILITY_OCCLUDER_MAP */
+    const float *hit_attribute;    /* optional (NULL): hit_channels floats per vertex of the scene's mesh */
+    unsigned hit_channels;         /* 1..LTC_VISIBILITY_MAX_CHANNELS with hit_attribute */
+} ltc_visibility_config;
+
+/* What the work took (integers summed over the workers: the same for any worker count). */
+typedef struct ltc_visibility_stats {
+    uint64_t directions;      /* directions above the horizon decided one by one (points with an empty map
+                                 are decided per triangle and not counted) */
+    uint64_t traced;          /* of those, traced: through the whole BVH or a cell's list */
+    uint64_t points_empty;    /* points whose map was empty */
+    uint64_t points_fallback; /* points traced through the whole BVH because their map overflowed */
+    uint64_t map_entries;     /* list entries over all maps */
+} ltc_visibility_stats;
+
 typedef struct ltc_visibility {
     uint32_t point_count, triangle_count, rays;
     uint8_t *fraction;
+    unsigned hit_channels;    /* 0 without a hit attribute */
+    float *hit_mean;          /* point_count x triangle_count x hit_channels, or NULL */
+    ltc_visibility_stats stats;
 } ltc_visibility;
 
-/* Exact arena bytes of ltc_visibility_compute (the fractions, then each worker's directions of one triangle,
- * released before it returns) for any rays; `workers` is ltc_port_workers of the port it runs on. SIZE_MAX
+/* Defaults: 4 rays, the occluder map, no hit attribute. */
+void ltc_visibility_config_init(ltc_visibility_config *cfg);
+/* Exact arena bytes of ltc_visibility_compute (the fractions, then -- released before it returns -- the
+ * directions of every light triangle for 64 rays with their cells, and each worker's occluder map: 106 560
+ * bytes and 8 bytes per worker) for any rays; `workers` is ltc_port_workers of the port it runs on. SIZE_MAX
  * on overflow. */
 size_t ltc_visibility_bytes(uint32_t point_count, uint32_t triangle_count, unsigned workers);
-/* rays in 1..64 per (point, triangle). Reads the G-buffer's point_count, position and geometric_normal only.
- * LTC_ERR_INVALID_ARG for rays out of range, NULL arrays, a scene that was not built or a zero light vertex,
- * LTC_ERR_NOT_FINITE for a non-finite light vertex, LTC_ERR_NOMEM (the arena is left as it was). */
+/* rays in 1..64 per (point, triangle); the default method. Reads the G-buffer's point_count, position and
+ * geometric_normal only. LTC_ERR_INVALID_ARG for rays out of range, NULL arrays, a scene that was not built or
+ * a zero light vertex, LTC_ERR_NOT_FINITE for a non-finite light vertex, LTC_ERR_NOMEM (the arena is left as
+ * it was). */
 ltc_status ltc_visibility_compute(ltc_visibility *vis, const ltc_scene *scene, const ltc_gbuffer *gb,
                                   const ltc_light_mesh *light, unsigned rays, const ltc_port *port,
                                   ltc_arena *arena, ltc_error *err);
+/* Exact arena bytes of ltc_visibility_compute_config (as above with the direction table for cfg->rays, and
+ * the hit means when cfg has a hit attribute); SIZE_MAX for a NULL or invalid cfg or on overflow. */
+size_t ltc_visibility_config_bytes(uint32_t point_count, uint32_t triangle_count, unsigned workers,
+                                   const ltc_visibility_config *cfg);
+/* As ltc_visibility_compute with cfg's rays, method and hit attribute; also LTC_ERR_INVALID_ARG for an unknown
+ * method or hit_channels out of range, LTC_ERR_NOT_FINITE for a non-finite attribute value (the vertex and
+ * channel named). */
+ltc_status ltc_visibility_compute_config(ltc_visibility *vis, const ltc_scene *scene, const ltc_gbuffer *gb,
+                                         const ltc_light_mesh *light, const ltc_visibility_config *cfg,
+                                         const ltc_port *port, ltc_arena *arena, ltc_error *err);
 
 /* Stratum k (0 <= k < rays) of the visibility directions: u1 = (k + 1/2) / rays, u2 = (radical inverse in
  * base 2 of k, over the smallest power of two m >= rays) + 1 / (2 m) (a centred Hammersley set). */

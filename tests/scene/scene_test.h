@@ -283,4 +283,34 @@ static inline void random_dir(ltc_test_rng *r, float d[3])
     d[2] = (float)z;
 }
 
+/* ---- the occluder map against the reference ---------------------------------------------------------- */
+
+/* the visibility of gb under L by cfg's method and by the reference; 1 when the fractions (and the hit means)
+ * are bitwise equal. *map gets the map's result (its memory stays in the arena) */
+static inline int methods_agree(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_light_mesh *L, ltc_visibility_config cfg,
+                         ltc_arena *a, ltc_visibility *map, const char *what)
+{
+    ltc_visibility ref;
+    ltc_error err;
+    size_t pairs, i, diff = 0, hdiff = 0;
+    ltc_error_clear(&err);
+    cfg.method = LTC_VISIBILITY_BVH_RAYS;
+    CHECK_MSG(ltc_visibility_compute_config(&ref, sc, gb, L, &cfg, NULL, a, &err) == LTC_OK, "%s: %s", what, err.message);
+    cfg.method = LTC_VISIBILITY_OCCLUDER_MAP;
+    CHECK_MSG(ltc_visibility_compute_config(map, sc, gb, L, &cfg, NULL, a, &err) == LTC_OK, "%s: %s", what, err.message);
+    pairs = (size_t)ref.point_count * ref.triangle_count;
+    for (i = 0; i < pairs; i++)
+        diff += ref.fraction[i] != map->fraction[i];
+    if (cfg.hit_attribute)
+        for (i = 0; i < pairs * cfg.hit_channels; i++)
+            hdiff += memcmp(&ref.hit_mean[i], &map->hit_mean[i], sizeof(float)) != 0;
+    printf("%s: %zu pairs, %zu fractions and %zu hit values differ; %llu of %llu directions traced, %llu of %u points "
+           "empty, %llu traced whole\n",
+           what, pairs, diff, hdiff, (unsigned long long)map->stats.traced, (unsigned long long)map->stats.directions,
+           (unsigned long long)map->stats.points_empty, map->point_count, (unsigned long long)map->stats.points_fallback);
+    CHECK_MSG(diff == 0 && hdiff == 0, "%s: the occluder map differs from the reference", what);
+    CHECK(ref.stats.traced == ref.stats.directions && ref.stats.points_empty == 0);
+    return diff == 0 && hdiff == 0;
+}
+
 #endif

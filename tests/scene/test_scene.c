@@ -792,6 +792,16 @@ static void fake_points(fake_gb *f, ltc_test_rng *r, uint32_t n)
     f->gb.point_count = n;
 }
 
+/* point p's normal and the origin of its visibility rays (offset by 1e-4 x scale along it) */
+static void fake_ray_origin(const fake_gb *f, uint32_t p, float scale, float o[3], float n[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        n[k] = f->ng[k][p];
+        o[k] = f->pos[k][p] + 1e-4f * scale * n[k];
+    }
+}
+
 static void t_visibility_brute(void)
 {
     ltc_arena a;
@@ -817,10 +827,7 @@ static void t_visibility_brute(void)
     for (p = 0; p < N; p++) {
         float n[3], o[3];
         int k;
-        for (k = 0; k < 3; k++) {
-            n[k] = f.ng[k][p];
-            o[k] = f.pos[k][p] + 1e-4f * sc.scale * n[k];
-        }
+        fake_ray_origin(&f, p, sc.scale, o, n);
         for (t = 0; t < 80; t++) {
             float v[3][3];
             uint32_t s, up = 0, open = 0;
@@ -896,6 +903,196 @@ static void t_visibility_convex(void)
     CHECK(open > 100u * gb.point_count && zero > 100u * gb.point_count);
 }
 
+/* ---- the occluder map against the reference, closest hits ----------------------------------------------- */
+
+/* points scattered in space with random normals (not on the surface: near every triangle, in front of and
+ * behind it) */
+static void random_points(fake_gb *f, ltc_test_rng *r, uint32_t n, float extent)
+{
+    uint32_t i;
+    int k;
+    memset(f, 0, sizeof *f);
+    for (k = 0; k < 3; k++)
+        f->gb.position[k] = f->pos[k], f->gb.geometric_normal[k] = f->ng[k];
+    for (i = 0; i < n; i++) {
+        float d[3];
+        random_dir(r, d);
+        for (k = 0; k < 3; k++) {
+            f->pos[k][i] = (float)(extent * (2.0 * ltc_test_uniform(r) - 1.0));
+            f->ng[k][i] = d[k];
+        }
+    }
+    f->gb.point_count = n;
+}
+
+/* the default method gives the reference's fractions bit for bit: on a floor with a box (hand-placed points
+ * and a camera's), inside a closed sphere (everything occluded), outside it (convex: no ray), and points
+ * scattered through a triangle soup; 1, 4 and 16 rays, 80 and 320 light triangles */
+static void t_visibility_methods(void)
+{
+    ltc_arena a;
+    ltc_mesh m;
+    ltc_scene sc;
+    ltc_light_mesh L1, L2;
+    ltc_visibility vis;
+    ltc_visibility_config cfg;
+    ltc_camera cam;
+    ltc_gbuffer gb;
+    ltc_test_rng r;
+    static fake_gb f;
+    static const unsigned rays[3] = {1, 4, 16};
+    float eye[3] = {3.0f, -2.5f, 2.0f}, at[3] = {0, 0, 0.4f}, inside[3] = {0.1f, 0.2f, -0.1f};
+    int i;
+    ltc_visibility_config_init(&cfg);
+    CHECK(cfg.rays == 4 && cfg.method == LTC_VISIBILITY_OCCLUDER_MAP && !cfg.hit_attribute);
+    ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
+    CHECK(ltc_light_icosphere(&L1, 1, LTC_GRADATION_AFFINE, const_radiance, NULL, &a, NULL) == LTC_OK);
+    CHECK(ltc_light_icosphere(&L2, 2, LTC_GRADATION_AFFINE, const_radiance, NULL, &a, NULL) == LTC_OK);
+    {
+        ltc_arena_mark mk = ltc_arena_save(&a);
+        CHECK(floor_box_make(&m, &a));
+        CHECK(ltc_scene_build(&sc, &m, &a, NULL) == LTC_OK);
+        r.s = 17u;
+        fake_points(&f, &r, 64);
+        for (i = 0; i < 3; i++) {
+            ltc_arena_mark vm = ltc_arena_save(&a);
+            cfg.rays = rays[i];
+            methods_agree(&sc, &f.gb, &L2, cfg, &a, &vis, "floor and box, hand-placed points");
+            CHECK(vis.stats.traced < vis.stats.directions / 2u); /* the map answers most directions itself */
+            ltc_arena_rewind(&a, vm);
+        }
+        look_at(&cam, 40, 30, 0.9f, eye, at);
+        CHECK(ltc_gbuffer_render(&gb, &sc, &cam, 2, NULL, &a, NULL) == LTC_OK);
+        cfg.rays = 4;
+        methods_agree(&sc, &gb, &L2, cfg, &a, &vis, "floor and box, a camera's points");
+        ltc_arena_rewind(&a, mk);
+    }
+    {
+        ltc_arena_mark mk = ltc_arena_save(&a);
+        size_t k, pairs;
+        CHECK(icosphere_make(&m, &a, 3, 1.0f));
+        CHECK(ltc_scene_build(&sc, &m, &a, NULL) == LTC_OK);
+        look_at(&cam, 24, 24, 1.6f, inside, at); /* from inside: every direction blocked */
+        CHECK(ltc_gbuffer_render(&gb, &sc, &cam, 1, NULL, &a, NULL) == LTC_OK && gb.point_count > 300);
+        methods_agree(&sc, &gb, &L1, cfg, &a, &vis, "inside a sphere");
+        pairs = (size_t)vis.point_count * 80u;
+        for (k = 0; k < pairs; k++) /* above the horizon: 0; below: 0 */
+            CHECK(vis.fraction[k] == 0);
+        eye[0] = 2.5f, eye[1] = -3.0f, eye[2] = 1.5f, at[2] = 0.0f;
+        look_at(&cam, 24, 24, 0.8f, eye, at);
+        CHECK(ltc_gbuffer_render(&gb, &sc, &cam, 1, NULL, &a, NULL) == LTC_OK);
+        methods_agree(&sc, &gb, &L2, cfg, &a, &vis, "outside a sphere");
+        CHECK(vis.stats.points_empty == vis.point_count && vis.stats.traced == 0);
+        ltc_arena_rewind(&a, mk);
+    }
+    {
+        ltc_arena_mark mk = ltc_arena_save(&a);
+        CHECK(soup_make(&m, &a, 400, 11u));
+        CHECK(ltc_scene_build(&sc, &m, &a, NULL) == LTC_OK);
+        r.s = 23u;
+        random_points(&f, &r, 64, 1.1f);
+        for (i = 0; i < 3; i++) {
+            ltc_arena_mark vm = ltc_arena_save(&a);
+            cfg.rays = rays[i];
+            methods_agree(&sc, &f.gb, &L2, cfg, &a, &vis, "triangle soup, scattered points");
+            ltc_arena_rewind(&a, vm);
+        }
+        ltc_arena_rewind(&a, mk);
+    }
+}
+
+/* closest hits: per (point, light triangle) the mean of a vertex attribute (the position, a constant) at the
+ * closest hit of each occluded ray, against brute force over every triangle; the same bits from both methods */
+static void t_visibility_hits(void)
+{
+    ltc_arena a;
+    ltc_mesh m;
+    ltc_scene sc;
+    ltc_light_mesh L;
+    ltc_visibility vis;
+    ltc_visibility_config cfg;
+    ltc_test_rng r;
+    static fake_gb f;
+    float *attr;
+    uint32_t p, t, v, occluded_pairs = 0;
+    const uint32_t N = 48, RAYS = 16, C = 4;
+    double worst = 0.0;
+    ltc_arena_init(&a, scene_mem(0), SCENE_MEM_SIZE);
+    CHECK(floor_box_make(&m, &a));
+    CHECK(ltc_scene_build(&sc, &m, &a, NULL) == LTC_OK);
+    CHECK(ltc_light_icosphere(&L, 1, LTC_GRADATION_AFFINE, const_radiance, NULL, &a, NULL) == LTC_OK);
+    CHECK(ltc_arena_alloc_array(&a, (size_t)m.vertex_count * C, sizeof(float), 0, (void **)&attr) == LTC_OK);
+    for (v = 0; v < m.vertex_count; v++) {
+        int k;
+        for (k = 0; k < 3; k++)
+            attr[C * v + (unsigned)k] = m.positions[3u * v + (unsigned)k];
+        attr[C * v + 3u] = 1.0f;
+    }
+    r.s = 29u;
+    fake_points(&f, &r, N);
+    ltc_visibility_config_init(&cfg);
+    cfg.rays = RAYS;
+    cfg.hit_attribute = attr;
+    cfg.hit_channels = C;
+    methods_agree(&sc, &f.gb, &L, cfg, &a, &vis, "closest hits, floor and box");
+    CHECK(vis.hit_channels == C && vis.hit_mean);
+    for (p = 0; p < N; p++) {
+        float n[3], o[3];
+        int k;
+        fake_ray_origin(&f, p, sc.scale, o, n);
+        for (t = 0; t < 80; t++) {
+            float tv[3][3];
+            const float *hm = vis.hit_mean + ((size_t)p * 80u + t) * C;
+            double sum[4] = {0, 0, 0, 0};
+            uint32_t s, up = 0, open = 0, c;
+            for (k = 0; k < 9; k++)
+                tv[k / 3][k % 3] = L.vertex[k][t];
+            if (!(ltc__dot3(tv[0], n) > 0.0f) && !(ltc__dot3(tv[1], n) > 0.0f) && !(ltc__dot3(tv[2], n) > 0.0f))
+                continue;
+            for (s = 0; s < RAYS; s++) {
+                float u1, u2, d[3];
+                ltc_ray_hit h;
+                ltc_visibility_stratum(RAYS, s, &u1, &u2);
+                ltc_spherical_triangle_sample(tv[0], tv[1], tv[2], u1, u2, d);
+                if (!(ltc__dot3(d, n) > 0.0f))
+                    continue;
+                up++;
+                if (!brute_intersect(&m, o, d, 0.0f, FLT_MAX, &h)) {
+                    open++;
+                    continue;
+                }
+                for (c = 0; c < C; c++) {
+                    double w0 = 1.0 - (double)h.b1 - (double)h.b2;
+                    double x = w0 * attr[C * m.indices[3u * h.triangle] + c] + (double)h.b1 * attr[C * m.indices[3u * h.triangle + 1u] + c] +
+                               (double)h.b2 * attr[C * m.indices[3u * h.triangle + 2u] + c];
+                    sum[c] += x;
+                    if (c < 3) /* the interpolated position is the hit point on the ray */
+                        CHECK(fabs(x - ((double)o[c] + (double)h.t * d[c])) < 1e-4);
+                }
+            }
+            if (up == 0) /* the highest-vertex ray: left to the equality with the reference */
+                continue;
+            CHECK_MSG(vis.fraction[(size_t)p * 80u + t] == (uint8_t)((255u * open + up / 2u) / up),
+                      "point %u triangle %u: fraction %u, brute force %u of %u open", (unsigned)p, (unsigned)t,
+                      (unsigned)vis.fraction[(size_t)p * 80u + t], (unsigned)open, (unsigned)up);
+            if (open == up) {
+                for (c = 0; c < C; c++)
+                    CHECK(hm[c] == 0.0f);
+                continue;
+            }
+            occluded_pairs++;
+            for (c = 0; c < C; c++) {
+                double want = sum[c] / (double)(up - open), e = fabs(hm[c] - want);
+                worst = e > worst ? e : worst;
+                CHECK_MSG(e < 2e-5, "point %u triangle %u channel %u: %g, brute force %g", (unsigned)p, (unsigned)t,
+                          (unsigned)c, hm[c], want);
+            }
+        }
+    }
+    printf("closest hits vs brute force: %u occluded pairs, worst |error| %.3g\n", (unsigned)occluded_pairs, worst);
+    CHECK(occluded_pairs > 200);
+}
+
 /* ---- determinism ---------------------------------------------------------------------------------------- */
 
 static int gb_equal(const ltc_gbuffer *x, const ltc_gbuffer *y)
@@ -918,8 +1115,9 @@ static void t_determinism(void)
     ltc_scene sc;
     ltc_light_mesh L;
     ltc_camera cam;
-    ltc_gbuffer gb0;
-    ltc_visibility v0;
+    ltc_gbuffer gb0, hgb;
+    ltc_visibility v0, h0;
+    ltc_visibility_config hcfg;
     float eye[3] = {3.0f, -2.5f, 2.0f}, at[3] = {0, 0, 0.4f};
     ltc_port ports[5];
     int nports = 0, i;
@@ -942,6 +1140,12 @@ static void t_determinism(void)
     CHECK(ltc_gbuffer_render(&gb0, &sc, &cam, 2, NULL, &a, NULL) == LTC_OK);
     CHECK(ltc_visibility_compute(&v0, &sc, &gb0, &L, 5, NULL, &a, NULL) == LTC_OK);
     CHECK(gb0.point_count > 300);
+    ltc_visibility_config_init(&hcfg); /* closest hits of the positions */
+    hcfg.hit_attribute = m.positions;
+    hcfg.hit_channels = 3;
+    hgb = gb0;
+    hgb.point_count = 200; /* the first 200 points (memory) */
+    CHECK(ltc_visibility_compute_config(&h0, &sc, &hgb, &L, &hcfg, NULL, &a, NULL) == LTC_OK);
     for (i = 0; i < nports; i++) {
         ltc_arena_mark mk = ltc_arena_save(&a);
         ltc_gbuffer gb;
@@ -952,6 +1156,11 @@ static void t_determinism(void)
         CHECK_MSG(gb_equal(&gb0, &gb), "port %d: G-buffers differ", i);
         CHECK_MSG(ltc_visibility_compute(&v, &sc, &gb, &L, 5, &ports[i], &a, &err) == LTC_OK, "%s", err.message);
         CHECK_MSG(!memcmp(v0.fraction, v.fraction, (size_t)v.point_count * v.triangle_count), "port %d: visibility differs", i);
+        gb.point_count = hgb.point_count;
+        CHECK_MSG(ltc_visibility_compute_config(&v, &sc, &gb, &L, &hcfg, &ports[i], &a, &err) == LTC_OK, "%s", err.message);
+        CHECK_MSG(!memcmp(h0.hit_mean, v.hit_mean, (size_t)v.point_count * v.triangle_count * 3u * sizeof(float)) &&
+                      !memcmp(h0.fraction, v.fraction, (size_t)v.point_count * v.triangle_count),
+                  "port %d: closest hits differ", i);
         ltc_arena_rewind(&a, mk);
     }
 #ifdef LTC_TEST_HAVE_PTHREAD
@@ -1037,6 +1246,27 @@ static void t_sizes(void)
             three.parallel_for = three_run;
             SIZE_CHECK("visibility 3 workers", ltc_visibility_bytes(gb.point_count, 80, 3),
                        ltc_visibility_compute(&vis, &sc, &gb, &L, 9, &three, &a_, NULL));
+            {
+                ltc_visibility_config cfg;
+                float *attr;
+                size_t keep = base;
+                CHECK(ltc_arena_alloc_array(&a, 3u * (size_t)m.vertex_count, sizeof(float), 0, (void **)&attr) == LTC_OK);
+                memcpy(attr, m.positions, 3u * (size_t)m.vertex_count * sizeof(float));
+                base = (ltc_arena_used(&a) + 63u) & ~(size_t)63u;
+                ltc_visibility_config_init(&cfg);
+                cfg.rays = 7;
+                SIZE_CHECK("visibility config 7 rays", ltc_visibility_config_bytes(gb.point_count, 80, 3, &cfg),
+                           ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, &three, &a_, NULL));
+                cfg.hit_attribute = attr;
+                cfg.hit_channels = 3;
+                cfg.method = LTC_VISIBILITY_BVH_RAYS;
+                SIZE_CHECK("visibility hits, reference", ltc_visibility_config_bytes(gb.point_count, 80, 1, &cfg),
+                           ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, NULL, &a_, NULL));
+                cfg.method = LTC_VISIBILITY_OCCLUDER_MAP;
+                SIZE_CHECK("visibility hits, 3 workers", ltc_visibility_config_bytes(gb.point_count, 80, 3, &cfg),
+                           ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, &three, &a_, NULL));
+                base = keep;
+            }
             SIZE_CHECK("gbuffer 3 workers", ltc_gbuffer_bytes(37, 23, 3), ltc_gbuffer_render(&gb, &sc, &cam, 2, &three, &a_, NULL));
         }
     }
@@ -1150,6 +1380,36 @@ static void t_bad_input(void)
     CHECK(ltc_visibility_compute(&vis, &sc, &gb, &L, 0, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
     CHECK(strstr(err.message, "rays") != NULL);
     CHECK(ltc_visibility_compute(&vis, &sc, &gb, &L, 65, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+    {
+        /* the config: an unknown method, hit channels 0 and 17, a NaN attribute, NULL */
+        ltc_visibility_config cfg;
+        float attr[2 * 64];
+        uint32_t i;
+        CHECK(m.vertex_count <= 64);
+        for (i = 0; i < 2u * 64u; i++)
+            attr[i] = 0.5f;
+        ltc_visibility_config_init(&cfg);
+        cfg.method = (ltc_visibility_method)7;
+        CHECK(ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+        CHECK(strstr(err.message, "method") != NULL);
+        cfg.method = LTC_VISIBILITY_OCCLUDER_MAP;
+        cfg.hit_attribute = attr;
+        cfg.hit_channels = 0;
+        CHECK(ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+        CHECK(strstr(err.message, "hit_channels") != NULL);
+        CHECK(ltc_visibility_config_bytes(10, 10, 1, &cfg) == SIZE_MAX);
+        cfg.hit_channels = LTC_VISIBILITY_MAX_CHANNELS + 1u;
+        CHECK(ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+        CHECK(ltc_visibility_config_bytes(10, 10, 1, &cfg) == SIZE_MAX);
+        cfg.hit_channels = 2;
+        attr[2u * (m.vertex_count - 1u) + 1u] = nan;
+        CHECK(ltc_visibility_compute_config(&vis, &sc, &gb, &L, &cfg, NULL, &a, &err) == LTC_ERR_NOT_FINITE);
+        CHECK(strstr(err.message, "channel 1") != NULL);
+        cfg.rays = 0;
+        CHECK(ltc_visibility_config_bytes(10, 10, 1, &cfg) == SIZE_MAX);
+        CHECK(ltc_visibility_compute_config(&vis, &sc, &gb, &L, NULL, NULL, &a, &err) == LTC_ERR_INVALID_ARG);
+        CHECK(ltc_visibility_config_bytes(10, 10, 1, NULL) == SIZE_MAX);
+    }
     L.vertex[4][3] = nan;
     CHECK(ltc_visibility_compute(&vis, &sc, &gb, &L, 4, NULL, &a, &err) == LTC_ERR_NOT_FINITE);
     L.vertex[4][3] = 0.0f, L.vertex[3][3] = 0.0f, L.vertex[5][3] = 0.0f;
@@ -1169,4 +1429,5 @@ static void t_bad_input(void)
 LTC_TEST_MAIN({"bvh_brute", t_bvh_brute}, {"ray_triangle", t_ray_triangle}, {"watertight", t_watertight},
               {"gbuffer_quad", t_gbuffer_quad}, {"vertex_material", t_vertex_material}, {"normal_map", t_normal_map}, {"sampling", t_sampling},
               {"visibility_brute", t_visibility_brute}, {"visibility_convex", t_visibility_convex},
+              {"visibility_methods", t_visibility_methods}, {"visibility_hits", t_visibility_hits},
               {"determinism", t_determinism}, {"sizes", t_sizes}, {"bad_input", t_bad_input})

@@ -457,6 +457,37 @@ static void t_suzanne_occluded(void)
     CHECK(checked > 100);
 }
 
+/* the occluder map gives the reference's fractions and closest hits bit for bit on both datasets' first test
+ * view (320 light triangles, 4 rays; the hits of Suzanne's vertex positions) */
+static void t_methods_datasets(void)
+{
+    int d;
+    for (d = 0; d < 2; d++) {
+        ltc_arena *a = big_arena();
+        ltc_asset mesh, views;
+        ltc_scene sc;
+        ltc_light_mesh L;
+        ltc_gbuffer gb;
+        ltc_visibility vis;
+        ltc_visibility_config cfg;
+        if (!load_scene(datasets[d], "mesh.glb", a, &mesh, &sc) || !load_views(datasets[d], a, &views))
+            return;
+        CHECK(ltc_light_icosphere(&L, 2, LTC_GRADATION_AFFINE, const_radiance, NULL, a, NULL) == LTC_OK);
+        CHECK(ltc_gbuffer_render(&gb, &sc, &views.dataset.frames[0].camera, 1, NULL, a, NULL) == LTC_OK);
+        ltc_visibility_config_init(&cfg);
+        methods_agree(&sc, &gb, &L, cfg, a, &vis, datasets[d]);
+        if (d == 0)
+            CHECK(vis.stats.points_empty * 10u > 9u * vis.point_count); /* the sphere: (nearly) no ray */
+        else
+            CHECK(vis.stats.traced * 4u < vis.stats.directions); /* Suzanne: most directions without a ray */
+        if (d == 1) {
+            cfg.hit_attribute = mesh.mesh.positions;
+            cfg.hit_channels = 3;
+            methods_agree(&sc, &gb, &L, cfg, a, &vis, "suzanne_tiles, closest hits");
+        }
+    }
+}
+
 static void t_determinism_suzanne(void)
 {
     ltc_arena *a = big_arena();
@@ -516,4 +547,5 @@ static void t_determinism_suzanne(void)
 LTC_TEST_MAIN({"bvh_meshes", t_bvh_meshes}, {"coverage_datasets", t_coverage_datasets}, {"palette", t_palette},
               {"vertex_palette", t_vertex_palette},
               {"sphere_visible", t_sphere_visible}, {"suzanne_occluded", t_suzanne_occluded},
+              {"methods_datasets", t_methods_datasets},
               {"determinism_suzanne", t_determinism_suzanne})

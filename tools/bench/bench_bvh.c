@@ -208,6 +208,83 @@ static void const_radiance(void *user, const float d[3], float rgb[3])
     rgb[0] = rgb[1] = rgb[2] = 1.0f;
 }
 
+/* one visibility of the frame: wall and this thread's CPU seconds, and the result (its arena stays used) */
+static int vis_once(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_light_mesh *L, ltc_visibility_method method,
+                    const ltc_port *port, ltc_arena *arena, ltc_visibility *vis, double *wall, double *cpu)
+{
+    ltc_visibility_config cfg;
+    ltc_error err;
+    double t0 = tool_seconds(), c0 = thread_seconds();
+    ltc_visibility_config_init(&cfg);
+    cfg.method = method;
+    ltc_error_clear(&err);
+    if (ltc_visibility_compute_config(vis, sc, gb, L, &cfg, port, arena, &err) != LTC_OK) {
+        fprintf(stderr, "bvh: visibility: %s\n", err.message);
+        return 1;
+    }
+    *wall = tool_seconds() - t0;
+    *cpu = thread_seconds() - c0;
+    return 0;
+}
+
+/* the visibility of the frame under L by both methods, 4 rays: the reference (every ray through the BVH) and
+ * the occluder map, on 1 worker (thread CPU, best of reps) and the map on 2 (wall); the results compared */
+static int vis_methods(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_light_mesh *L, ltc_arena *arena, int reps,
+                       double rays)
+{
+    static const char *const names[2] = {"BVH rays (reference)", "occluder map"};
+    double best_cpu[2] = {1e30, 1e30}, best_wall2 = 1e30;
+    ltc_visibility v[2];
+    ltc_arena_mark mk = ltc_arena_save(arena);
+    tool_port p1, p2;
+    size_t i, pairs, diff = 0;
+    int r, m, have2;
+    if (tool_port_start(&p1, 1) != 0)
+        return 1;
+    have2 = tool_port_start(&p2, 2) == 0;
+    for (r = 0; r < reps; r++)
+        for (m = 0; m < 2; m++) {
+            ltc_arena_mark vm = ltc_arena_save(arena);
+            double w, c;
+            if (vis_once(sc, gb, L, m ? LTC_VISIBILITY_OCCLUDER_MAP : LTC_VISIBILITY_BVH_RAYS, &p1.port, arena, &v[m], &w, &c) != 0)
+                goto fail;
+            best_cpu[m] = c < best_cpu[m] ? c : best_cpu[m];
+            ltc_arena_rewind(arena, vm);
+            if (m == 1 && have2) {
+                if (vis_once(sc, gb, L, LTC_VISIBILITY_OCCLUDER_MAP, &p2.port, arena, &v[1], &w, &c) != 0)
+                    goto fail;
+                best_wall2 = w < best_wall2 ? w : best_wall2;
+                ltc_arena_rewind(arena, vm);
+            }
+        }
+    /* both results side by side, to compare */
+    if (vis_once(sc, gb, L, LTC_VISIBILITY_BVH_RAYS, &p1.port, arena, &v[0], &best_wall2, &best_wall2) != 0 ||
+        vis_once(sc, gb, L, LTC_VISIBILITY_OCCLUDER_MAP, &p1.port, arena, &v[1], &best_wall2, &best_wall2) != 0)
+        goto fail;
+    pairs = (size_t)v[0].point_count * v[0].triangle_count;
+    for (i = 0; i < pairs; i++)
+        diff += v[0].fraction[i] != v[1].fraction[i];
+    for (m = 0; m < 2; m++)
+        printf("visibility %zu tris, 4 rays, %-21s %9.1f ms cpu  %7.2f Mrays/s cpu  (%.3g rays; %.3g traced)\n", L->triangle_count,
+               names[m], 1e3 * best_cpu[m], 1e-6 * rays / best_cpu[m], rays, (double)v[m].stats.traced);
+    printf("  occluder map: %.2fx the reference (1 core); %zu of %zu fractions differ; %llu of %u points empty, %llu "
+           "traced whole; %.1f list entries a point; 2 workers %.1f ms wall\n",
+           best_cpu[0] / best_cpu[1], diff, pairs, (unsigned long long)v[1].stats.points_empty, v[1].point_count,
+           (unsigned long long)v[1].stats.points_fallback,
+           (double)v[1].stats.map_entries / (double)(v[1].point_count ? v[1].point_count : 1u), 1e3 * best_wall2);
+    ltc_arena_rewind(arena, mk);
+    tool_port_stop(&p1);
+    if (have2)
+        tool_port_stop(&p2);
+    return 0;
+fail:
+    ltc_arena_rewind(arena, mk);
+    tool_port_stop(&p1);
+    if (have2)
+        tool_port_stop(&p2);
+    return 1;
+}
+
 static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera *cam, ltc_arena *arena, int reps)
 {
     ltc_scene sc;
@@ -215,7 +292,7 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
     bvh_arg a;
     ltc_error err;
     double s;
-    unsigned subdiv, workers;
+    unsigned subdiv;
     size_t n = mesh->index_count / 3u;
     ltc_arena_mark mk = ltc_arena_save(arena);
     ltc_error_clear(&err);
@@ -250,35 +327,8 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
             return;
         }
         rays = visibility_rays(&gb, &L, 4);
-        for (workers = 1; workers <= 2; workers++) {
-            tool_port port;
-            double best = 1e30, best_cpu = 1e30;
-            int r;
-            char label[64];
-            if (tool_port_start(&port, workers) != 0)
-                continue;
-            for (r = 0; r < reps; r++) {
-                ltc_arena_mark vm = ltc_arena_save(arena);
-                ltc_visibility vis;
-                double t0 = tool_seconds(), c0 = thread_seconds(), t, c;
-                if (ltc_visibility_compute(&vis, &sc, &gb, &L, 4, &port.port, arena, &err) != LTC_OK) {
-                    fprintf(stderr, "bvh: visibility: %s\n", err.message);
-                    break;
-                }
-                t = tool_seconds() - t0;
-                c = thread_seconds() - c0;
-                best = t < best ? t : best;
-                best_cpu = c < best_cpu ? c : best_cpu;
-                ltc_arena_rewind(arena, vm);
-            }
-            tool_port_stop(&port);
-            snprintf(label, sizeof label, "visibility %zu tris, 4 rays, %u worker%s", L.triangle_count, workers, workers > 1 ? "s" : "");
-            if (workers == 1) /* the serial port: this thread did all the work */
-                printf("%-34s %10.1f ms/frame wall %8.1f ms cpu  %6.2f Mrays/s cpu  (%.3g rays)\n", label, 1e3 * best,
-                       1e3 * best_cpu, 1e-6 * rays / best_cpu, rays);
-            else
-                printf("%-34s %10.1f ms/frame wall  %6.2f Mrays/s wall\n", label, 1e3 * best, 1e-6 * rays / best);
-        }
+        if (vis_methods(&sc, &gb, &L, arena, reps, rays) != 0)
+            return;
         ltc_arena_rewind(arena, lm);
     }
     ltc_arena_rewind(arena, mk);
@@ -286,7 +336,7 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
 
 int bench_bvh(int argc, char **argv)
 {
-    const char *data = NULL;
+    const char *data = NULL, *only = NULL;
     unsigned long reps_opt = 3;
     int reps, rc;
     tool_arena ta;
@@ -295,6 +345,7 @@ int bench_bvh(int argc, char **argv)
     tool_opt opts[] = {
         TOOL_STRING("--data", "DIR", &data, "the test data folder holding blender/sphere_tiles and suzanne_tiles"),
         TOOL_UINT("--reps", "N", &reps_opt, 1, 1000, "runs of each visibility measurement (the best is printed)"),
+        TOOL_STRING("--mesh", "NAME", &only, "only this mesh: bumpy, sphere_tiles or suzanne_tiles (default: all three)"),
     };
     tool_cmd c = TOOL_CMD("ltcir-bench bvh",
                           "BVH build time, closest-hit and occlusion rays per second (one core, thread CPU time), and the "
@@ -315,7 +366,8 @@ int bench_bvh(int argc, char **argv)
         return 1;
     }
     orbit_camera(&cam);
-    bench_mesh("procedural bumpy sphere", &bumpy, &cam, &ta.arena, reps);
+    if (!only || strcmp(only, "bumpy") == 0)
+        bench_mesh("procedural bumpy sphere", &bumpy, &cam, &ta.arena, reps);
 #ifdef LTC_BENCH_HAVE_PLUGINS
     if (data) {
         static const char *const sets[2] = {"blender/sphere_tiles", "blender/suzanne_tiles"};
@@ -330,6 +382,8 @@ int bench_bvh(int argc, char **argv)
             ltc_error err;
             ltc_load_options opt;
             ltc_arena_mark mk = ltc_arena_save(&ta.arena);
+            if (only && strcmp(only, sets[s] + 8) != 0)
+                continue;
             memset(&opt, 0, sizeof opt);
             opt.flags = LTC_LOAD_SKIP_FRAMES;
             ltc_error_clear(&err);
