@@ -4,8 +4,8 @@
 #   default: compilers, CMake, and the plugins' libraries (OpenEXR, Draco, tinygltf, nlohmann-json, stb,
 #            cJSON, libpng)
 #   --all:   also clang's sanitizer/fuzzer runtime, the cross toolchains (AArch64, Cortex-M, s390x) and
-#            qemu-user / qemu-system-arm to run their tests, and Blender (its glTF importer reads the .glb
-#            files ltcir writes) -- what CI uses
+#            qemu-user / qemu-system-arm to run their tests, Blender (its glTF importer reads the .glb
+#            files ltcir writes) and Embree 3 (the speed anchor of `ltcir-bench bvh`, optional) -- what CI uses
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       libopenexr-dev libdraco-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcjson-dev libpng-dev)
@@ -14,7 +14,8 @@ if [ "${1:-}" = "--all" ]; then
          gcc-aarch64-linux-gnu libc6-dev-arm64-cross
          gcc-arm-none-eabi libnewlib-arm-none-eabi
          gcc-s390x-linux-gnu libc6-dev-s390x-cross
-         blender python3-numpy)
+         blender python3-numpy
+         libembree-dev)
 fi
 missing=()
 for p in "${pkgs[@]}"; do

@@ -18,6 +18,9 @@
 #include "tool_args.h"
 #include "ltcir/scene.h"
 #include "tool.h"
+#ifdef LTC_BENCH_HAVE_EMBREE
+#include "bench_embree.h"
+#endif
 #ifdef LTC_BENCH_HAVE_PLUGINS
 #include "ltcir/plugin_all.h"
 #include "ltcir/plugin_file.h"
@@ -229,9 +232,10 @@ static int vis_once(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_light_
 
 /* the visibility of the frame under L by both methods, 4 rays: the reference (every ray through the BVH) and
  * the occluder map, on 1 worker (thread CPU, best of reps) and the map on 2 (wall); the results compared */
-static int vis_methods(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_light_mesh *L, ltc_arena *arena, int reps,
-                       double rays)
+static int vis_methods(const bvh_arg *ba, const ltc_light_mesh *L, ltc_arena *arena, int reps, double rays)
 {
+    const ltc_scene *sc = ba->scene;
+    const ltc_gbuffer *gb = ba->gb;
     static const char *const names[2] = {"BVH rays (reference)", "occluder map"};
     double best_cpu[2] = {1e30, 1e30}, best_wall2 = 1e30;
     ltc_visibility v[2];
@@ -272,6 +276,10 @@ static int vis_methods(const ltc_scene *sc, const ltc_gbuffer *gb, const ltc_lig
            best_cpu[0] / best_cpu[1], diff, pairs, (unsigned long long)v[1].stats.points_empty, v[1].point_count,
            (unsigned long long)v[1].stats.points_fallback,
            (double)v[1].stats.map_entries / (double)(v[1].point_count ? v[1].point_count : 1u), 1e3 * best_wall2);
+#ifdef LTC_BENCH_HAVE_EMBREE
+    if (ba->dirs)
+        bench_embree_mesh(ba->mesh, sc, ba->cam, gb, ba->dirs, OCC_DIRS, L, 4, v[1].fraction, best_cpu[1], best_cpu[0]);
+#endif
     ltc_arena_rewind(arena, mk);
     tool_port_stop(&p1);
     if (have2)
@@ -316,7 +324,6 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
         s = cpu_time(run_occlusion, &a, 0.2);
         printf("%-34s %10.3f ms  %8.2f Mrays/s  (%.1f%% occluded)\n", "occlusion rays, any hit (1 core)", 1e3 * s,
                1e-6 * OCC_DIRS * gb.point_count / s, 100.0 * a.hits / ((double)OCC_DIRS * gb.point_count + 1e-9));
-        free(a.dirs);
     }
     for (subdiv = 2; subdiv <= 3; subdiv++) {
         ltc_light_mesh L;
@@ -324,13 +331,14 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
         double rays;
         if (ltc_light_icosphere(&L, subdiv, LTC_GRADATION_AFFINE, const_radiance, NULL, arena, &err) != LTC_OK) {
             fprintf(stderr, "bvh: light: %s\n", err.message);
-            return;
+            break;
         }
         rays = visibility_rays(&gb, &L, 4);
-        if (vis_methods(&sc, &gb, &L, arena, reps, rays) != 0)
-            return;
+        if (vis_methods(&a, &L, arena, reps, rays) != 0)
+            break;
         ltc_arena_rewind(arena, lm);
     }
+    free(a.dirs);
     ltc_arena_rewind(arena, mk);
 }
 

@@ -282,6 +282,7 @@ static int study_parts(rb *b, const ltc_camera *cam, const rb_light *L, int roun
                                          "shading", "whole frame, shadows on"};
     part_times pt[5];
     ltc_image out = b->out;
+    double vis_ref_cpu = 1e30, vis_rays = 0.0, vis_traced = 0.0;
     int r, w, k;
     out.width = cam->width, out.height = cam->height;
     for (k = 0; k < 5; k++)
@@ -324,6 +325,22 @@ static int study_parts(rb *b, const ltc_camera *cam, const rb_light *L, int roun
                     return 1;
                 }
             }
+            if (w == 0) { /* the old path: every ray through the BVH (the reference method), same points */
+                ltc_visibility_config cfg;
+                ltc_visibility ref;
+                double c0 = bench_thread_seconds(), cr;
+                ltc_visibility_config_init(&cfg);
+                cfg.rays = b->shadow_rays;
+                cfg.method = LTC_VISIBILITY_BVH_RAYS;
+                if (ltc_visibility_compute_config(&ref, &b->scene, &part, &L->soup, &cfg, port, b->arena, &err) != LTC_OK) {
+                    fprintf(stderr, "render: parts: %s\n", err.message);
+                    return 1;
+                }
+                cr = bench_thread_seconds() - c0;
+                vis_ref_cpu = cr < vis_ref_cpu ? cr : vis_ref_cpu;
+                vis_rays = (double)ref.stats.traced;
+                vis_traced = (double)vis.stats.traced;
+            }
             ltc_arena_rewind(b->arena, mk);
             if (frame(b, L, cam, 1, port, w, &ft))
                 return 1;
@@ -340,6 +357,10 @@ static int study_parts(rb *b, const ltc_camera *cam, const rb_light *L, int roun
     for (k = 0; k < 5; k++)
         printf("%-26s %11.2f %11.2f %11.2f %7.2fx %9.1f%%\n", names[k], 1e3 * pt[k].wall[0], 1e3 * pt[k].cpu1,
                1e3 * pt[k].wall[1], pt[k].wall[0] / pt[k].wall[1], 100.0 * pt[k].cpu1 / pt[4].cpu1);
+    printf("visibility rays per second per core (1 worker, thread CPU; the rays the definition traces, %.4g): occluder "
+           "map %.2f M/s (%.1f ms; %.3g of them traced), BVH rays (the old path) %.2f M/s (%.1f ms): %.2fx\n",
+           vis_rays, 1e-6 * vis_rays / pt[2].cpu1, 1e3 * pt[2].cpu1, vis_traced, 1e-6 * vis_rays / vis_ref_cpu,
+           1e3 * vis_ref_cpu, vis_ref_cpu / pt[2].cpu1);
     return 0;
 }
 
