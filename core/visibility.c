@@ -171,6 +171,13 @@ void ltc_spherical_triangle_sample(const float a[3], const float b[3], const flo
 #define VIS_MAP_AGG_LEAF 16u
 #endif
 #define VIS_MAP_AGG_LEAF_X      /* a leaf (or a triangle) covering at most this many cells likewise */
+#ifndef VIS_MAP_NEAR
+#define VIS_MAP_NEAR 0.25f         /* an inner node wider than this times its distance from o is opened without its
+                                     rectangles (it would cover more than VIS_MAP_AGG cells) */
+#endif
+#ifndef VIS_MAP_NEAR_LEAF
+#define VIS_MAP_NEAR_LEAF 0.5f    /* likewise a leaf (VIS_MAP_AGG_LEAF cells): its triangles are mapped one by one */
+#endif
 #define VIS_MAP_POOL 16384u       /* list entries per worker */
 #define VIS_MAP_EMPTY UINT32_MAX
 #define VIS_NONE UINT32_MAX
@@ -200,7 +207,7 @@ static uint32_t cube_cell(const float d[3])
 
 /* the cell index range [*c0, *c1] of the coordinate interval [lo, hi] (already widened); 0 when it misses
  * [-1, 1] */
-static int cell_range(float lo, float hi, int *c0, int *c1)
+static inline int cell_range(float lo, float hi, int *c0, int *c1)
 {
     float s = 0.5f * (float)VIS_MAP_N;
     if (!(hi >= -1.0f) || !(lo <= 1.0f) || !(lo <= hi))
@@ -218,7 +225,7 @@ typedef struct vis_map {
     uint32_t *head;   /* VIS_MAP_CELLS */
     uint32_t *pool;   /* VIS_MAP_POOL x (item, next) */
     uint32_t *stack;  /* LTC_BVH_STACK */
-    uint32_t used;
+    uint32_t used, nodes;
     int full;
 } vis_map;
 
@@ -261,13 +268,20 @@ static void face_coords(unsigned f, const float q[3], float out[3])
     out[2] = (f & 1u) ? -q[a] : q[a];
 }
 
-/* the rectangle of the box lo..hi (relative to o, widened) on face f: *count cells, or 0 */
-static uint32_t box_face_rect(unsigned f, const float lo[3], const float hi[3], int r[4])
+/* 0 when no point with w <= w1, x in [x0, x1], y in [y0, y1] lies in a face's (widened) frustum
+ * |x|, |y| <= VIS_MAP_FRUSTUM w: the smallest |x| or |y| of the box exceeds that at w1 */
+static inline int face_reachable(float w1, float x0, float x1, float y0, float y1)
 {
-    unsigned a = f >> 1;
-    float x0 = lo[(a + 1u) % 3u], x1 = hi[(a + 1u) % 3u], y0 = lo[(a + 2u) % 3u], y1 = hi[(a + 2u) % 3u];
-    float w0 = (f & 1u) ? -hi[a] : lo[a], w1 = (f & 1u) ? -lo[a] : hi[a], wmin, u0, u1, v0, v1;
-    if (!(w1 > 0.0f))
+    float ax = x0 > 0.0f ? x0 : x1 < 0.0f ? -x1 : 0.0f, ay = y0 > 0.0f ? y0 : y1 < 0.0f ? -y1 : 0.0f, lim = VIS_MAP_FRUSTUM * w1;
+    return ax <= lim && ay <= lim;
+}
+
+/* the rectangle of a box (relative to o, widened) on a face whose coordinates span x in [x0, x1], y in [y0, y1],
+ * w in [w0, w1]: its cell count, or 0 */
+static inline uint32_t face_rect(float x0, float x1, float y0, float y1, float w0, float w1, int r[4])
+{
+    float wmin, u0, u1, v0, v1;
+    if (!(w1 > 0.0f) || !face_reachable(w1, x0, x1, y0, y1))
         return 0;
     wmin = w0 > 0.0f ? w0 : 0.0f;
     u0 = x0 >= 0.0f ? x0 / w1 : wmin > 0.0f ? x0 / wmin : -2.0f;
@@ -283,10 +297,14 @@ static uint32_t box_face_rect(unsigned f, const float lo[3], const float hi[3], 
 /* the box's rectangles on the six faces (area[f] cells on face f); the cells in all */
 static uint32_t box_rects(const float lo[3], const float hi[3], int rect[6][4], uint32_t area[6])
 {
-    uint32_t f, cells = 0;
-    for (f = 0; f < 6u; f++)
-        cells += area[f] = box_face_rect(f, lo, hi, rect[f]);
-    return cells;
+    /* face 2a + s: x = axis a + 1, y = axis a + 2 (mod 3), w = +-axis a (face_coords) */
+    area[0] = face_rect(lo[1], hi[1], lo[2], hi[2], lo[0], hi[0], rect[0]);
+    area[1] = face_rect(lo[1], hi[1], lo[2], hi[2], -hi[0], -lo[0], rect[1]);
+    area[2] = face_rect(lo[2], hi[2], lo[0], hi[0], lo[1], hi[1], rect[2]);
+    area[3] = face_rect(lo[2], hi[2], lo[0], hi[0], -hi[1], -lo[1], rect[3]);
+    area[4] = face_rect(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], rect[4]);
+    area[5] = face_rect(lo[0], hi[0], lo[1], hi[1], -hi[2], -lo[2], rect[5]);
+    return area[0] + area[1] + area[2] + area[3] + area[4] + area[5];
 }
 
 /* clip the polygon p[0..n) (3 floats each) to a.q + b >= 0 (a 3-vector), into out; the new count */
@@ -323,10 +341,17 @@ static int map_triangle(vis_map *m, uint32_t tri, const float q[9], const float 
     for (f = 0; f < 6u; f++) {
         static const float planes[4][3] = {{-1, 0, VIS_MAP_FRUSTUM}, {1, 0, VIS_MAP_FRUSTUM}, {0, -1, VIS_MAP_FRUSTUM}, {0, 1, VIS_MAP_FRUSTUM}};
         unsigned nf = np;
-        float vmin = 2.0f, vmax = -2.0f;
+        float vmin = 2.0f, vmax = -2.0f, blo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, bhi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
         int j0, j1, j, unbounded = 0;
-        for (i = 0; i < np; i++)
+        for (i = 0; i < np; i++) {
             face_coords(f, poly + 3u * i, fp + 3u * i);
+            for (k = 0; k < 3u; k++) {
+                blo[k] = fp[3u * i + k] < blo[k] ? fp[3u * i + k] : blo[k];
+                bhi[k] = fp[3u * i + k] > bhi[k] ? fp[3u * i + k] : bhi[k];
+            }
+        }
+        if (!(bhi[2] > 0.0f) || !face_reachable(bhi[2], blo[0], bhi[0], blo[1], bhi[1]))
+            continue; /* (the polygon's box misses the face's frustum) */
         for (k = 0; k < 4u && nf >= 3u; k++) {
             nf = clip_poly(fp, nf, planes[k], 0.0f, tmp);
             memcpy(fp, tmp, 3u * nf * sizeof(float));
@@ -400,6 +425,7 @@ static map_kind map_build(vis_map *m, const ltc_bvh *bvh, const float o[3], cons
     float on = ltc__dot3(o, n);
     memset(m->head, 0xff, VIS_MAP_CELLS * sizeof(uint32_t));
     m->used = 0;
+    m->nodes = 0;
     m->full = 0;
     if (!bvh->nodes || bvh->leaf_triangle_count == 0)
         return MAP_EMPTY;
@@ -407,8 +433,9 @@ static map_kind map_build(vis_map *m, const ltc_bvh *bvh, const float o[3], cons
     while (sp > 0) {
         uint32_t idx = m->stack[--sp];
         const ltc_bvh_node *nd = &bvh->nodes[idx];
-        float lo[3], hi[3], top = -on, bottom = -on;
+        float lo[3], hi[3], top = -on, bottom = -on, gap2 = 0.0f, ext = 0.0f;
         int k, inside = 1;
+        m->nodes++;
         for (k = 0; k < 3; k++) {
             float g;
             top += n[k] * (n[k] >= 0.0f ? nd->box_max[k] : nd->box_min[k]);
@@ -417,9 +444,17 @@ static map_kind map_build(vis_map *m, const ltc_bvh *bvh, const float o[3], cons
             hi[k] = nd->box_max[k] - o[k] + pad;
             g = lo[k] > 0.0f ? lo[k] : hi[k] < 0.0f ? -hi[k] : 0.0f;
             inside &= g == 0.0f;
+            gap2 += g * g;
+            ext = hi[k] - lo[k] > ext ? hi[k] - lo[k] : ext;
         }
         if (top < -eps_h)
             continue; /* the whole box below the plane */
+        /* (a box wider than VIS_MAP_NEAR x its distance covers more cells than a list entry may: opened unasked) */
+        {
+            float near = nd->count ? VIS_MAP_NEAR_LEAF : VIS_MAP_NEAR;
+            if (!inside && ext * ext > near * near * gap2)
+                inside = 1;
+        }
         if (!inside && !nd->count && (bottom >= -eps_h || top >= -bottom)) { /* a far inner node at least half above the plane */
             int rect[6][4];
             uint32_t area[6];
@@ -432,8 +467,17 @@ static map_kind map_build(vis_map *m, const ltc_bvh *bvh, const float o[3], cons
         if (!nd->count) {
             if (sp + 2u > LTC_BVH_STACK) /* cannot happen: depth <= LTC_BVH_MAX_DEPTH */
                 return MAP_FALLBACK;
-            m->stack[sp++] = nd->first + 1u;
-            m->stack[sp++] = nd->first;
+            { /* the nearer child pushed first, so that the farther one is listed first and the lists (last in,
+                 first out) hold their nearer entries first: a blocked ray meets its blocker sooner */
+                const ltc_bvh_node *c0 = &bvh->nodes[nd->first], *c1 = c0 + 1;
+                float d0 = 0.0f, d1 = 0.0f;
+                for (k = 0; k < 3; k++) {
+                    float e0 = 0.5f * (c0->box_min[k] + c0->box_max[k]) - o[k], e1 = 0.5f * (c1->box_min[k] + c1->box_max[k]) - o[k];
+                    d0 += e0 * e0, d1 += e1 * e1;
+                }
+                m->stack[sp++] = d0 <= d1 ? nd->first : nd->first + 1u;
+                m->stack[sp++] = d0 <= d1 ? nd->first + 1u : nd->first;
+            }
             continue;
         }
         if (!inside) { /* a leaf with a triangle above the plane and a small projection: one entry per cell */
@@ -710,6 +754,7 @@ static void vis_task(void *arg, size_t task, unsigned worker)
         st->points_empty += kind == MAP_EMPTY;
         st->points_fallback += kind == MAP_FALLBACK && j->method == LTC_VISIBILITY_OCCLUDER_MAP;
         st->map_entries += kind == MAP_LISTS ? map.used : 0u;
+        st->map_nodes += j->method == LTC_VISIBILITY_OCCLUDER_MAP ? map.nodes : 0u;
         /* every triangle: 255 when it reaches above the horizon, else 0 (the answer for an empty map) */
         {
             const float *x0 = L->vertex[0], *y0 = L->vertex[1], *z0 = L->vertex[2], *x1 = L->vertex[3], *y1 = L->vertex[4],
@@ -902,6 +947,7 @@ static ltc_status vis_run(ltc_visibility *vis, const ltc_scene *scene, const ltc
         vis->stats.points_empty += job.stats[w].points_empty;
         vis->stats.points_fallback += job.stats[w].points_fallback;
         vis->stats.map_entries += job.stats[w].map_entries;
+        vis->stats.map_nodes += job.stats[w].map_nodes;
     }
     ltc_arena_rewind(arena, scratch_mark);
     vis->point_count = (uint32_t)P;
