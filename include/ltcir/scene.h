@@ -212,6 +212,7 @@ typedef struct ltc_visibility_stats {
     uint64_t points_empty;    /* points whose map was empty */
     uint64_t points_fallback; /* points traced through the whole BVH because their map overflowed */
     uint64_t map_entries;     /* list entries over all maps */
+    uint64_t map_nodes;       /* BVH nodes visited building the maps */
 } ltc_visibility_stats;
 
 typedef struct ltc_visibility {
