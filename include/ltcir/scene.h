@@ -225,10 +225,10 @@ typedef struct ltc_visibility {
 
 /* Defaults: 4 rays, the occluder map, no hit attribute. */
 void ltc_visibility_config_init(ltc_visibility_config *cfg);
-/* Exact arena bytes of ltc_visibility_compute (the fractions, then -- released before it returns -- the
- * directions of every light triangle for 64 rays with their cells, and each worker's occluder map: 106 560
- * bytes and 8 bytes per worker) for any rays; `workers` is ltc_port_workers of the port it runs on. SIZE_MAX
- * on overflow. */
+/* Exact arena bytes of ltc_visibility_compute (the fractions, one byte per pair, then -- released before it
+ * returns -- the directions of every light triangle with their cells, 14 bytes each, sized for 64 rays so that
+ * the figure holds for any rays: 896 bytes per light triangle, and each worker's occluder map and counters,
+ * 137 536 bytes); `workers` is ltc_port_workers of the port it runs on. SIZE_MAX on overflow. */
 size_t ltc_visibility_bytes(uint32_t point_count, uint32_t triangle_count, unsigned workers);
 /* rays in 1..64 per (point, triangle); the default method. Reads the G-buffer's point_count, position and
  * geometric_normal only. LTC_ERR_INVALID_ARG for rays out of range, NULL arrays, a scene that was not built or
@@ -238,7 +238,8 @@ ltc_status ltc_visibility_compute(ltc_visibility *vis, const ltc_scene *scene, c
                                   const ltc_light_mesh *light, unsigned rays, const ltc_port *port,
                                   ltc_arena *arena, ltc_error *err);
 /* Exact arena bytes of ltc_visibility_compute_config (as above with the direction table for cfg->rays, and
- * the hit means when cfg has a hit attribute); SIZE_MAX for a NULL or invalid cfg or on overflow. */
+ * the hit means, 4 x hit_channels bytes per pair, when cfg has a hit attribute); SIZE_MAX for a NULL or invalid
+ * cfg or on overflow. */
 size_t ltc_visibility_config_bytes(uint32_t point_count, uint32_t triangle_count, unsigned workers,
                                    const ltc_visibility_config *cfg);
 /* As ltc_visibility_compute with cfg's rays, method and hit attribute; also LTC_ERR_INVALID_ARG for an unknown
