@@ -307,7 +307,7 @@ static inline int methods_agree(const ltc_scene *sc, const ltc_gbuffer *gb, cons
     printf("%s: %zu pairs, %zu fractions and %zu hit values differ; %llu of %llu directions traced, %llu of %u points "
            "empty, %llu traced whole\n",
            what, pairs, diff, hdiff, (unsigned long long)map->stats.traced, (unsigned long long)map->stats.directions,
-           (unsigned long long)map->stats.points_empty, map->point_count, (unsigned long long)map->stats.points_fallback);
+           (unsigned long long)map->stats.points_empty, (unsigned)map->point_count, (unsigned long long)map->stats.points_fallback);
     CHECK_MSG(diff == 0 && hdiff == 0, "%s: the occluder map differs from the reference", what);
     CHECK(ref.stats.traced == ref.stats.directions && ref.stats.points_empty == 0);
     return diff == 0 && hdiff == 0;
