@@ -1,11 +1,13 @@
 /* ltcir-bench bvh -- the scene module's costs: BVH build time, closest-hit (primary) and any-hit (occlusion)
  * rays per second on one core, and the visibility of a 128 x 128 view per light (320 / 1280 triangles, 4 rays)
- * with 1 and 2 workers. Meshes: a procedural bumpy sphere, and with the plugins the Blender datasets'
- * sphere and Suzanne seen from their first test view (--data DIR: the shared data folder).
+ * by both methods -- every ray through the BVH (the reference, the old path) and the occluder map (the default)
+ * -- on 1 worker, the map also on 2, their fractions compared. With Embree 3 found by CMake, the same rays and
+ * the same visibility workload (every ray, rtcOccluded1) through Embree on one thread. Meshes: a procedural
+ * bumpy sphere, and with the plugins the Blender datasets' sphere and Suzanne seen from their first test view
+ * (--data DIR: the shared data folder; --mesh NAME: only one of them).
  *
- * Single-core figures are this thread's CPU time (the best of 5 runs), so other processes on a shared machine
- * do not count; the visibility's figures are the best of --reps runs: wall clock for 1 and 2 workers, and this
- * thread's CPU time for 1 (the serial port runs every task on it). */
+ * Single-core figures are this thread's CPU time (the best of 5 runs, or of --reps for the visibility), so other
+ * processes on a shared machine do not count; the 2-worker visibility is wall clock. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime(CLOCK_THREAD_CPUTIME_ID) */
 #include <float.h>
 #include <math.h>
@@ -357,8 +359,10 @@ int bench_bvh(int argc, char **argv)
     };
     tool_cmd c = TOOL_CMD("ltcir-bench bvh",
                           "BVH build time, closest-hit and occlusion rays per second (one core, thread CPU time), and the "
-                          "visibility of 320 / 1280 light triangles per 128x128 frame on 1 and 2 workers: a procedural "
-                          "bumpy sphere, and the Blender sphere and Suzanne when the plugins are built.",
+                          "visibility of 320 / 1280 light triangles per 128x128 frame by the reference (every ray through "
+                          "the BVH) and the occluder map, compared; Embree 3 on the same work when it was found at build "
+                          "time. Meshes: a procedural bumpy sphere, and the Blender sphere and Suzanne when the plugins "
+                          "are built.",
                           opts);
 #ifdef LTC_BENCH_DATA_DIR
     data = LTC_BENCH_DATA_DIR;
