@@ -17,6 +17,7 @@ typedef struct file_state {
     uint64_t size;
     char *dir;   /* folder of the file, with a trailing '/', or "" */
     char *name;  /* the path as given */
+    const ltc_file_watch *watch; /* told of this file and of every external one it opens, or NULL */
 } file_state;
 
 int ltc_path_is_contained(const char *rel)
@@ -72,7 +73,7 @@ static ltc_status fs_read(void *user, uint64_t offset, void *dst, size_t n, size
     return LTC_OK;
 }
 
-static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err);
+static ltc_status open_path(const char *path, const ltc_file_watch *watch, ltc_io *io, ltc_error *err);
 
 static ltc_status fs_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
 {
@@ -90,7 +91,7 @@ static ltc_status fs_open(void *user, const char *rel, ltc_io *out, ltc_error *e
         return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
     memcpy(full, f->dir, a);
     memcpy(full + a, rel, b + 1);
-    s = open_path(full, out, err);
+    s = open_path(full, f->watch, out, err);
     free(full);
     return s;
 }
@@ -117,7 +118,7 @@ static const char *file_type(mode_t m)
 
 /* The one place the plugins open a file for reading (ltc_file_io_open, and through io->open every external
  * file: glTF buffers and images, dataset frames): only regular files, never blocking in open(). */
-static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
+static ltc_status open_path(const char *path, const ltc_file_watch *watch, ltc_io *io, ltc_error *err)
 {
     file_state *f;
     struct stat st;
@@ -148,6 +149,8 @@ static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
             return ltc_error_set(err, LTC_ERR_IO, "%s: cannot open (%s)", path, strerror(e));
         }
     }
+    if (watch && watch->opened)
+        watch->opened(watch->user, path, (uint64_t)st.st_dev, (uint64_t)st.st_ino);
     pn = strlen(path);
     slash = strrchr(path, '/');
     dn = slash ? (size_t)(slash - path) + 1 : 0;
@@ -157,6 +160,7 @@ static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
         return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
     }
     f->fd = fd;
+    f->watch = watch;
     f->size = (uint64_t)st.st_size;
     f->dir = (char *)(f + 1);
     memcpy(f->dir, path, dn);
@@ -176,7 +180,12 @@ static ltc_status open_path(const char *path, ltc_io *io, ltc_error *err)
 
 ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err)
 {
-    return open_path(path, io, err);
+    return open_path(path, NULL, io, err);
+}
+
+ltc_status ltc_file_io_open_watched(const char *path, const ltc_file_watch *watch, ltc_io *io, ltc_error *err)
+{
+    return open_path(path, watch, io, err);
 }
 
 void ltc_file_io_close(ltc_io *io)
@@ -191,6 +200,52 @@ void ltc_file_io_close(ltc_io *io)
 }
 
 /* ---- atomic file writer ---- */
+
+#define TEMP_MARK ".tmp."
+
+int ltc_file_temp_path(const char *path, char *buf, size_t n)
+{
+    const char *slash, *base;
+    size_t dn;
+    int k;
+    if (!path || !buf || !n)
+        return 0;
+    slash = strrchr(path, '/');
+    base = slash ? slash + 1 : path;
+    dn = slash ? (size_t)(slash - path) + 1 : 0;
+    if (!*base || !strcmp(base, ".") || !strcmp(base, ".."))
+        return 0;
+    k = snprintf(buf, n, "%.*s.%s" TEMP_MARK "%lu.XXXXXX", (int)dn, path, base, (unsigned long)getpid());
+    return k > 0 && (size_t)k < n;
+}
+
+int ltc_file_temp_parse(const char *name, unsigned long *pid, size_t *target_len)
+{
+    size_t n, i, j, digits = 0;
+    unsigned long v = 0;
+    if (!name || name[0] != '.')
+        return 0;
+    n = strlen(name);
+    /* ... ".tmp." digits "." six characters of mkstemp's alphabet */
+    if (n < 1 + 1 + 5 + 1 + 1 + 6 || name[n - 7] != '.')
+        return 0;
+    for (i = n - 6; i < n; i++)
+        if (!((name[i] >= '0' && name[i] <= '9') || (name[i] >= 'a' && name[i] <= 'z') ||
+              (name[i] >= 'A' && name[i] <= 'Z')))
+            return 0;
+    j = n - 7; /* the dot before the six */
+    while (j > 0 && name[j - 1] >= '0' && name[j - 1] <= '9')
+        j--, digits++;
+    if (digits == 0 || digits > 10 || j < 1 + 1 + 5 || memcmp(name + j - 5, TEMP_MARK, 5) != 0)
+        return 0;
+    for (i = j; i < n - 7; i++)
+        v = v * 10u + (unsigned long)(name[i] - '0');
+    if (pid)
+        *pid = v;
+    if (target_len)
+        *target_len = j - 5 - 1;
+    return 1;
+}
 typedef struct writer_state {
     int fd;
     int failed;
@@ -285,14 +340,16 @@ ltc_status ltc_file_writer_open(const char *path, ltc_writer *out, ltc_error *er
     if (!w)
         return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
     w->path = (char *)malloc(n + 1);
-    w->tmp = (char *)malloc(n + 16);
+    w->tmp = (char *)malloc(n + 40);
     if (!w->path || !w->tmp) {
         wr_free(w);
         return ltc_error_set(err, LTC_ERR_NOMEM, "out of heap memory");
     }
     memcpy(w->path, path, n + 1);
-    memcpy(w->tmp, path, n);
-    memcpy(w->tmp + n, ".tmp.XXXXXX", 12);
+    if (!ltc_file_temp_path(path, w->tmp, n + 40)) {
+        wr_free(w);
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: not a file name", path);
+    }
     w->fd = mkstemp(w->tmp);
     if (w->fd < 0) {
         ltc_status s = ltc_error_set(err, LTC_ERR_IO, "%s: cannot create a temporary file (%s)", path,
@@ -471,8 +528,14 @@ ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *nam
 ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
                          ltc_arena *arena, ltc_asset *out, ltc_error *err)
 {
+    return ltc_load_file_watched(reg, path, opt, NULL, arena, out, err);
+}
+
+ltc_status ltc_load_file_watched(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                                 const ltc_file_watch *watch, ltc_arena *arena, ltc_asset *out, ltc_error *err)
+{
     ltc_io io;
-    ltc_status s = ltc_file_io_open(path, &io, err);
+    ltc_status s = open_path(path, watch, &io, err);
     if (s != LTC_OK)
         return s;
     s = ltc_registry_load_io(reg, &io, opt, arena, out, err);

@@ -666,6 +666,8 @@ ltc_status ltc_exr_write(const ltc_image *img, const ltc_write_options *opt, con
         rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_initialize_required_attr_simple(ctx, part, (int32_t)img->width, (int32_t)img->height, comp);
+    if (rv == EXR_ERR_SUCCESS) /* the mark by which ltcir's tools know a file it wrote (tools/common/tool_outputs.h) */
+        rv = exr_attr_set_string(ctx, part, "software", "ltcir");
     for (c = 0; c < (int)nc && rv == EXR_ERR_SUCCESS; c++)
         rv = exr_add_channel(ctx, part, names[c], pt, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
     if (rv == EXR_ERR_SUCCESS)

@@ -1,10 +1,12 @@
 /* plugins/png/png.c -- PNG read/write with libpng's simplified API, results in arena memory. */
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <png.h>
 
+#include "ltcir/ltcir.h"
 #include "ltcir/plugin_file.h"
 #include "ltcir/plugin_png.h"
 
@@ -111,13 +113,106 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
     return LTC_OK;
 }
 
+/* libpng's write callbacks into a growing heap buffer; errors longjmp back to ltc_png_encode */
+typedef struct png_out {
+    unsigned char *buf;
+    size_t size, cap;
+    int nomem;
+    char message[128];
+} png_out;
+
+static void out_write(png_structp png, png_bytep data, size_t n)
+{
+    png_out *o = (png_out *)png_get_io_ptr(png);
+    if (n > SIZE_MAX / 2 - o->size) {
+        o->nomem = 1;
+        png_error(png, "image too large");
+    }
+    if (o->size + n > o->cap) {
+        size_t cap = o->cap ? o->cap : 65536;
+        unsigned char *p;
+        while (cap < o->size + n)
+            cap *= 2;
+        p = (unsigned char *)realloc(o->buf, cap);
+        if (!p) {
+            o->nomem = 1;
+            png_error(png, "out of heap memory");
+        }
+        o->buf = p;
+        o->cap = cap;
+    }
+    memcpy(o->buf + o->size, data, n);
+    o->size += n;
+}
+
+static void out_flush(png_structp png)
+{
+    (void)png;
+}
+
+static void out_error(png_structp png, png_const_charp msg)
+{
+    png_out *o = (png_out *)png_get_error_ptr(png);
+    snprintf(o->message, sizeof o->message, "%s", msg ? msg : "libpng error");
+    png_longjmp(png, 1);
+}
+
+static void out_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg;
+}
+
+/* the rows of an image, already 8-bit, written with libpng's full API: the simplified API marks every 8-bit
+ * file sRGB (or gamma 1/2.2), which linear data is not */
+static ltc_status encode_rows(const ltc_image *img, const unsigned char *buf, png_out *out, ltc_error *err)
+{
+    static const int types[4] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                 PNG_COLOR_TYPE_RGB_ALPHA};
+    png_structp png;
+    png_infop info = NULL;
+    png_text text;
+    char key[] = "Software", value[64];
+    uint32_t y;
+    png = png_create_write_struct(PNG_LIBPNG_VER_STRING, out, out_error, out_warning);
+    if (!png)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "png encode: out of heap memory");
+    info = png_create_info_struct(png);
+    if (!info) {
+        png_destroy_write_struct(&png, NULL);
+        return ltc_error_set(err, LTC_ERR_NOMEM, "png encode: out of heap memory");
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        return ltc_error_set(err, out->nomem ? LTC_ERR_NOMEM : LTC_ERR_INTERNAL, "png encode: %s", out->message);
+    }
+    png_set_write_fn(png, out, out_write, out_flush);
+    png_set_IHDR(png, info, img->width, img->height, 8, types[img->channels - 1], PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    /* the encoding: sRGB code values say so; linear data (metallic-roughness, say) carries no colour-space
+     * chunk at all: a gAMA of 1.0 would make libpng's readers (ours among them) and browsers convert the codes,
+     * and glTF tells readers to ignore these chunks anyway */
+    if (img->encoding == LTC_IMAGE_SRGB)
+        png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    snprintf(value, sizeof value, "ltcir %s", ltc_version());
+    memset(&text, 0, sizeof text);
+    text.compression = PNG_TEXT_COMPRESSION_NONE;
+    text.key = key;
+    text.text = value;
+    png_set_text(png, info, &text, 1);
+    png_write_info(png, info);
+    for (y = 0; y < img->height; y++)
+        png_write_row(png, buf + (size_t)y * img->width * img->channels);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    return LTC_OK;
+}
+
 ltc_status ltc_png_encode(const ltc_image *img, void **png, size_t *png_size, ltc_error *err)
 {
-    png_image im;
     unsigned char *buf;
-    png_alloc_size_t bytes = 0;
     size_t n, i;
-    void *mem;
+    png_out out;
     ltc_status s = ltc_image_validate(img, err);
     if (s != LTC_OK)
         return s;
@@ -134,31 +229,15 @@ ltc_status ltc_png_encode(const ltc_image *img, void **png, size_t *png_size, lt
         v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; /* NaN -> 0 */
         buf[i] = (unsigned char)(v * 255.0f + 0.5f);
     }
-    memset(&im, 0, sizeof im);
-    im.version = PNG_IMAGE_VERSION;
-    im.width = img->width;
-    im.height = img->height;
-    im.format = img->channels == 1 ? PNG_FORMAT_GRAY
-              : img->channels == 2 ? PNG_FORMAT_GA
-              : img->channels == 3 ? PNG_FORMAT_RGB
-                                   : PNG_FORMAT_RGBA;
-    if (!png_image_write_get_memory_size(im, bytes, 0, buf, 0, NULL)) {
-        free(buf);
-        return ltc_error_set(err, LTC_ERR_INTERNAL, "png encode: %s", im.message);
-    }
-    mem = malloc(bytes);
-    if (!mem) {
-        free(buf);
-        return ltc_error_set(err, LTC_ERR_NOMEM, "png encode: out of heap memory");
-    }
-    if (!png_image_write_to_memory(&im, mem, &bytes, 0, buf, 0, NULL)) {
-        free(buf);
-        free(mem);
-        return ltc_error_set(err, LTC_ERR_INTERNAL, "png encode: %s", im.message);
-    }
+    memset(&out, 0, sizeof out);
+    s = encode_rows(img, buf, &out, err);
     free(buf);
-    *png = mem;
-    *png_size = (size_t)bytes;
+    if (s != LTC_OK) {
+        free(out.buf);
+        return s;
+    }
+    *png = out.buf;
+    *png_size = out.size;
     return LTC_OK;
 }
 

@@ -16,7 +16,7 @@ ltc_add_test_cases(test_plugin_mesh AREA plugins SOURCES test_mesh.c
         gltf_hostile glb_roundtrip glb_vertex_material textures_match_png png_roundtrip registry_rules normals_world
   LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_file_io AREA plugins SOURCES test_file_io.c
-  CASES write_to_directory fifo_refused LIBS ltcir_plugin_all DEFS ${_defs})
+  CASES write_to_directory fifo_refused temp_names watched_load png_encoding_chunks LIBS ltcir_plugin_all DEFS ${_defs})
 ltc_add_test_cases(test_plugin_gltf_checks AREA plugins SOURCES test_gltf_checks.c
   CASES gltf_refused gltf_dropped_warned empty_mesh vertex_material_load vertex_material_refused
         vertex_material_draco LIBS ltcir_plugin_all DEFS ${_defs})

@@ -20,15 +20,34 @@ extern "C" {
 ltc_status ltc_file_io_open(const char *path, ltc_io *io, ltc_error *err);
 void ltc_file_io_close(ltc_io *io);
 
+/* Who wants to know which files a load reads (ltcir's tools: no output may replace an input). `opened` is called
+ * for every regular file an io opens, the first and every external one (glTF buffers and images, dataset frames),
+ * with the path it was opened by and the device and inode of the open descriptor. The watch must outlive the io. */
+typedef struct ltc_file_watch {
+    void (*opened)(void *user, const char *path, uint64_t dev, uint64_t ino);
+    void *user;
+} ltc_file_watch;
+/* ltc_file_io_open telling `watch` (NULL: nobody) of each file opened through the io. */
+ltc_status ltc_file_io_open_watched(const char *path, const ltc_file_watch *watch, ltc_io *io, ltc_error *err);
+
 /* 1 if the relative name `rel` stays inside its base folder: not empty, not absolute, no NUL/backslash
  * tricks, and no ".." component that climbs above the base at any point ("a/../b" is fine, "../x",
  * "a/../../x" are not). 0 otherwise. */
 int ltc_path_is_contained(const char *rel);
 
 /* Create an atomic writer for `path`: bytes go to a temporary file beside it (same folder, so rename is
- * atomic); commit fsyncs and renames it over `path`; abort (or a failed write) deletes it. The state is
- * freed by commit or abort. */
+ * atomic), named ".NAME.tmp.PID.XXXXXX" (NAME the target's file name, PID this process, XXXXXX mkstemp's);
+ * commit fsyncs and renames it over `path` (a symbolic link there is replaced, not followed); abort (or a
+ * failed write) deletes it. The state is freed by commit or abort. A process killed while writing leaves the
+ * temporary file behind: ltc_file_temp_parse recognises it and its PID. */
 ltc_status ltc_file_writer_open(const char *path, ltc_writer *w, ltc_error *err);
+/* The writer's temporary-file template for `path` into buf: "DIR/.NAME.tmp.PID.XXXXXX". 1 on success, 0 when
+ * it does not fit or `path` names no file. */
+int ltc_file_temp_path(const char *path, char *buf, size_t n);
+/* 1 if the directory entry `name` (no '/') has the form of the writer's temporary files, ".NAME.tmp.PID.SIX"
+ * (SIX: six letters or digits), with *pid its PID and *target_len the length of NAME (either may be NULL);
+ * 0 otherwise. */
+int ltc_file_temp_parse(const char *name, unsigned long *pid, size_t *target_len);
 
 /* What a plugin's writer calls instead of w->write / w->commit: the same, and on failure `err` names the
  * target (w->name) once with the reason. For a file writer that is the call that failed and its errno text,
@@ -66,6 +85,9 @@ ltc_status ltc_load_check_triangles(const ltc_load_options *opt, const char *nam
 /* Open `path` and load it with the registry (probing by content and file name). */
 ltc_status ltc_load_file(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
                          ltc_arena *arena, ltc_asset *out, ltc_error *err);
+/* The same, telling `watch` (NULL: nobody) of every file the load opens. */
+ltc_status ltc_load_file_watched(const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                                 const ltc_file_watch *watch, ltc_arena *arena, ltc_asset *out, ltc_error *err);
 
 /* Write `asset` to `path` atomically with the named plugin (or the first that writes its kind). */
 ltc_status ltc_write_file(const ltc_registry *reg, const char *plugin_name, const ltc_asset *asset,

@@ -11,6 +11,10 @@
  *
  * Writing: 8-bit PNG of 1..4 channels, code = round(255 * clamp(v, 0, 1)) of the stored values (no
  * transfer function is applied: store sRGB codes in base-colour textures, linear data in metallic-roughness).
+ * The file says what the codes are by the image's `encoding`: LTC_IMAGE_SRGB writes an sRGB chunk, LTC_IMAGE_LINEAR
+ * no colour-space chunk at all (no sRGB, gAMA, cHRM or iCCP: a gAMA of 1.0 would make libpng-based readers,
+ * this one included, convert the codes, and glTF readers ignore such chunks). Every file carries a tEXt chunk
+ * "Software" = "ltcir VERSION", the mark by which ltcir knows a file it wrote.
  */
 #ifndef LTCIR_PLUGIN_PNG_H
 #define LTCIR_PLUGIN_PNG_H
