@@ -241,10 +241,14 @@ static void test_recovers(void)
     CHECK_MSG(s.inv.last.loss < 0.05 * first_loss, "loss %g after the first step %g", s.inv.last.loss, first_loss);
     CHECK_MSG(s.inv.last.psnr > 38.0, "training PSNR %.2f dB", s.inv.last.psnr);
     CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
-    CHECK(ltc_image_alloc(&base, &s.arena, TEX, TEX, 3, &err) != LTC_OK || 1); /* the arena is full: use the fixture's */
+    /* (the solve's arena is not full, as a comment here claimed behind a check that could not fail: it is MEM bytes,
+     * more than the inversion takes. What holds is that reading the textures out takes none of it: they go into
+     * the caller's images, here the fixture's, and the solve's peak stays its prediction.) */
     CHECK(ltc_image_alloc(&base, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
     CHECK(ltc_image_alloc(&mr, &f->arena, TEX, TEX, 3, &err) == LTC_OK);
     CHECK(ltc_invert_textures(&s.inv, &base, &mr, &err) == LTC_OK);
+    CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "ltc_invert_textures took the solve's arena: peak %zu, predicted %zu",
+              ltc_arena_high_water(&s.arena), s.bytes);
     for (i = 0; i < TEX * TEX; i++) {
         int t = tile_of(i), k, ok = 1;
         if (!(s.inv.texel_seen[i] > 0.5f))
