@@ -1,8 +1,17 @@
-add_library(ltcir_tool_common STATIC common/tool.c common/tool_args.c common/budget.c common/budget_jobs.c)
+add_library(ltcir_tool_common STATIC common/tool.c common/tool_args.c common/tool_outputs.c common/budget.c
+            common/budget_jobs.c)
 # the budget jobs call core's internal kernels
 target_include_directories(ltcir_tool_common PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_include_directories(ltcir_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ltcir_tool_common PUBLIC ltcir_core ltcir_port_serial)
+# every file the tools write goes through tool_outputs.c, on the plugins' file layer (libc only; compiled in
+# here when the plugins are not built)
+if(TARGET ltcir_plugin_common)
+  target_link_libraries(ltcir_tool_common PUBLIC ltcir_plugin_common)
+else()
+  target_sources(ltcir_tool_common PRIVATE ${PROJECT_SOURCE_DIR}/plugins/common/file_io.c)
+  target_include_directories(ltcir_tool_common PUBLIC ${PROJECT_SOURCE_DIR}/plugins/include)
+endif()
 if(LTC_CORE_DOUBLE) # the double references and trainers (core/ref/) behind the budget jobs and the commands
   target_link_libraries(ltcir_tool_common PUBLIC ltcir_ref)
 endif()

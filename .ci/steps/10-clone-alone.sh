@@ -25,7 +25,7 @@ for c in "${cmds[@]}"; do
   echo "10-clone-alone: in $dst at ${rev:0:12}: $c"
   bash -euo pipefail -c "$c"
 done
-test -s demo.exr && test -s demo.png
+test -s ltcir-demo/demo.exr && test -s ltcir-demo/demo.png
 cd /
 rm -rf "$tmp"
 echo "10-clone-alone: the README's commands pass on a lone clone"

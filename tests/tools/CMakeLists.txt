@@ -15,6 +15,12 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
+      # what ltcir writes and what it refuses (tools/common/tool_outputs.h)
+      foreach(c dataset escape lone invert kill demo)
+        add_test(NAME tools.outputs_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/outputs_check.sh ${c}
+                 $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/outputs-${c})
+        set_tests_properties(tools.outputs_${c} PROPERTIES LABELS tools TIMEOUT 600)
+      endforeach()
       foreach(c run vertex resume errors)
         add_test(NAME tools.invert_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/invert_check.sh ${c}
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/invert-${c})

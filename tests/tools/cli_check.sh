@@ -211,10 +211,10 @@ out_dir) # --out DIR: created (mkdir -p) before the work, or refused before the 
   fi
   ;;
 clamp_note) # a clamped value says so, once, and the job goes on
-  run "$ltcir" demo --render-only --threads 100000 --size 8 --subdiv 0 --quiet --out .
+  run "$ltcir" demo --render-only --threads 100000 --size 8 --subdiv 0 --quiet --out clamp
   expect_rc 0 "ltcir demo --threads 100000"
   [ "$(grep -c 'note: --threads 100000 clamped to [0-9]' <<<"$err")" -eq 1 ] || bad "ltcir demo --threads 100000: $err"
-  run "$ltcir" demo --render-only --threads 1 --size 8 --subdiv 0 --quiet --out .
+  run "$ltcir" demo --render-only --threads 1 --size 8 --subdiv 0 --quiet --out clamp
   [ -z "$err" ] || bad "ltcir demo --threads 1: stderr: $err"
   if have_command mapper; then
     run "$ltcir" mapper --theta 90 --roughness 0.5

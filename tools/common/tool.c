@@ -2,6 +2,7 @@
 #include "tool.h"
 #include "tool_args.h"
 
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -135,4 +136,83 @@ double tool_seconds(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+#define ESC_BUFFERS 8
+#define ESC_BYTES 16384
+
+/* the length of the valid UTF-8 sequence at p that is no C1 control (1..4), or 0 */
+static size_t utf8_printable(const unsigned char *p)
+{
+    unsigned c = p[0];
+    if (c < 0x80)
+        return c >= 0x20 && c != 0x7f;
+    if (c >= 0xc2 && c <= 0xdf)
+        return (p[1] & 0xc0) == 0x80 && !(c == 0xc2 && p[1] < 0xa0) ? 2 : 0; /* C2 80..C2 9F: C1 controls */
+    if (c >= 0xe0 && c <= 0xef) {
+        if ((p[1] & 0xc0) != 0x80 || (p[2] & 0xc0) != 0x80 || (c == 0xe0 && p[1] < 0xa0) || (c == 0xed && p[1] >= 0xa0))
+            return 0; /* overlong, or a surrogate */
+        return 3;
+    }
+    if (c >= 0xf0 && c <= 0xf4) {
+        if ((p[1] & 0xc0) != 0x80 || (p[2] & 0xc0) != 0x80 || (p[3] & 0xc0) != 0x80 || (c == 0xf0 && p[1] < 0x90) ||
+            (c == 0xf4 && p[1] >= 0x90))
+            return 0;
+        return 4;
+    }
+    return 0;
+}
+
+const char *tool_esc(const char *s)
+{
+    static char buf[ESC_BUFFERS][ESC_BYTES];
+    static unsigned next;
+    static const char hex[] = "0123456789abcdef";
+    char *out = buf[next++ % ESC_BUFFERS];
+    const unsigned char *p = (const unsigned char *)(s ? s : "(null)");
+    size_t at = 0;
+    while (*p) {
+        size_t k = utf8_printable(p); /* reads no further than the NUL: a NUL fails every continuation test */
+        if (at + (k ? k : 4) + 4 >= ESC_BYTES) {
+            memcpy(out + at, "...", 3);
+            at += 3;
+            break;
+        }
+        if (k) {
+            memcpy(out + at, p, k);
+            at += k;
+            p += k;
+        } else {
+            out[at++] = '\\';
+            out[at++] = 'x';
+            out[at++] = hex[*p >> 4];
+            out[at++] = hex[*p & 15];
+            p++;
+        }
+    }
+    out[at] = '\0';
+    return out;
+}
+
+void tool_print_json_string(FILE *f, const char *s)
+{
+    const unsigned char *p = (const unsigned char *)(s ? s : "");
+    fputc('"', f);
+    while (*p) {
+        size_t k = utf8_printable(p);
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p++);
+        else if (k) {
+            fwrite(p, 1, k, f);
+            p += k;
+        } else
+            fprintf(f, "\\u%04x", (unsigned)*p++);
+    }
+    fputc('"', f);
+}
+
+void tool_catch_stop_signals(void (*handler)(int))
+{
+    signal(SIGINT, handler);
+    signal(SIGTERM, handler);
 }

@@ -46,4 +46,17 @@ void tool_print_value(const char *name, double value);
 /* Monotonic seconds. */
 double tool_seconds(void);
 
+/* Text from input files (frame names, file paths, messages that quote a file's content, glTF names) as it may
+ * reach a terminal: control characters (C0, DEL and C1, U+0080..U+009F) and bytes that are not UTF-8 written
+ * as \xHH; valid UTF-8 text otherwise as it is. The result lives in one of 8 static buffers used in turn (a
+ * message may escape up to 8 strings), cut with "..." past 16 KiB. NULL gives "(null)". */
+const char *tool_esc(const char *s);
+
+/* s as a JSON string (quotes included) on f: '"', '\\' and control characters escaped, bytes that are not UTF-8
+ * written as the code points of their values (the output is valid JSON whatever s holds). */
+void tool_print_json_string(FILE *f, const char *s);
+
+/* SIGINT and SIGTERM both to `handler` (a job's "stop at the next safe point"), or both back to SIG_DFL. */
+void tool_catch_stop_signals(void (*handler)(int));
+
 #endif

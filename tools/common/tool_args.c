@@ -6,8 +6,6 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #define HELP_WIDTH 100 /* the usage line wraps here */
 
@@ -346,78 +344,4 @@ void tool_args_help(const tool_cmd *c, FILE *f)
         fputc('\n', f);
         print_wrapped(f, c->more);
     }
-}
-
-/* ---- output locations ---- */
-
-static int out_error(const char *prog, const char *path, const char *what, int e)
-{
-    fprintf(stderr, "%s: %s: %s: %s\n", prog, path, what, strerror(e));
-    return 1;
-}
-
-/* mkdir -p; errno on failure */
-static int make_dirs(const char *dir)
-{
-    char buf[4096];
-    size_t n = strlen(dir), i;
-    struct stat st;
-    if (n == 0 || n >= sizeof buf) {
-        errno = n ? ENAMETOOLONG : ENOENT;
-        return -1;
-    }
-    memcpy(buf, dir, n + 1);
-    for (i = 1; i <= n; i++) {
-        if (buf[i] != '/' && buf[i] != '\0')
-            continue;
-        if (buf[i - 1] == '/') /* "a//b", a trailing "/" */
-            continue;
-        buf[i] = '\0';
-        if (mkdir(buf, 0777) != 0) {
-            int e = errno;
-            if (e != EEXIST) {
-                errno = e;
-                return -1;
-            }
-            if (stat(buf, &st) != 0)
-                return -1;
-            if (!S_ISDIR(st.st_mode)) {
-                errno = ENOTDIR;
-                return -1;
-            }
-        }
-        if (i < n)
-            buf[i] = '/';
-    }
-    return 0;
-}
-
-int tool_out_dir(const char *prog, const char *dir)
-{
-    if (make_dirs(dir) != 0)
-        return out_error(prog, dir, "cannot create the output folder", errno);
-    if (access(dir, W_OK | X_OK) != 0)
-        return out_error(prog, dir, "cannot write to the output folder", errno);
-    return 0;
-}
-
-int tool_out_file(const char *prog, const char *path)
-{
-    char dir[4096];
-    const char *slash = strrchr(path, '/');
-    struct stat st;
-    size_t n = !slash ? 1 : slash == path ? 1 : (size_t)(slash - path);
-    if (!*path)
-        return out_error(prog, path, "cannot write", ENOENT);
-    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
-        return out_error(prog, path, "cannot write", EISDIR);
-    if (n >= sizeof dir)
-        return out_error(prog, path, "cannot write", ENAMETOOLONG);
-    memcpy(dir, slash ? path : ".", n);
-    dir[n] = '\0';
-    if (make_dirs(dir) != 0)
-        return out_error(prog, path, "cannot create its folder", errno);
-    if (access(dir, W_OK | X_OK) != 0)
-        return out_error(prog, path, "cannot write to its folder", errno);
-    return 0;
 }

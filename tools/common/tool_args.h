@@ -120,10 +120,4 @@ void tool_note(const char *prog, const char *fmt, ...)
 #endif
     ;
 
-/* Output locations, checked before any work starts. tool_out_dir creates dir and its parents (mkdir -p)
- * and checks that it is a writable folder; tool_out_file does that for path's folder and checks that path
- * is not a folder. 0 on success, else 1 after one line on stderr: "PROG: PATH: reason (errno text)". */
-int tool_out_dir(const char *prog, const char *dir);
-int tool_out_file(const char *prog, const char *path);
-
 #endif

@@ -37,6 +37,7 @@
 
 #include "../common/tool.h"
 #include "../common/tool_args.h"
+#include "../common/tool_outputs.h"
 #include "commands.h"
 #include "ltcir/ltcir.h"
 #include "ltcir/render.h"
@@ -161,20 +162,21 @@ static void file_error(const char *path, const ltc_error *err, const char *fallb
 {
     const char *msg = err->message[0] ? err->message : fallback;
     if (strncmp(msg, path, strlen(path)) == 0)
-        fprintf(stderr, PROG ": %s\n", msg);
+        fprintf(stderr, PROG ": %s\n", tool_esc(msg));
     else
-        fprintf(stderr, PROG ": %s: %s\n", path, msg);
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(path), tool_esc(msg));
 }
 
-/* --env: an equirectangular map of linear HDR radiance, an EXR, 2:1 (the check the renderer uses too). */
-static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, ltc_image *map)
+/* --env: an equirectangular map of linear HDR radiance, an EXR, 2:1 (the check the renderer uses too); an input
+ * of the command's output set. */
+static int load_env(tool_outputs *outs, const ltc_registry *reg, const char *path, tool_arena *ta, ltc_image *map)
 {
     ltc_asset env;
     ltc_error err;
     ltc_error_clear(&err);
     if (tool_arena_init(ta, (size_t)256 << 20))
         return 1;
-    if (ltc_load_file(reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
+    if (tool_outputs_load(outs, reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
         (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
         (strcmp(env.format, "exr") != 0 &&
          ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
@@ -262,6 +264,7 @@ static int spiral_camera(ltc_camera *cam, uint32_t size, unsigned k, unsigned n,
 
 typedef struct mission_opts {
     const char *out_dir;
+    tool_outputs *outs;       /* out_dir's output set */
     unsigned long threads, seed;
     int quick, quiet;
 } mission_opts;
@@ -489,7 +492,7 @@ static int demo_mission(const mission_opts *o)
     printf("| time: photographs / inversion / views | | %.1f / %.1f / %.1f s (%u workers) |\n", t_photos, t_invert,
            t_relight, ltc_port_workers(&tp.port));
     printf("| inversion arena (exact) | | %zu bytes |\n\n", peak);
-    /* the files */
+    /* the files, each through the output set */
     {
         char path[4096];
         ltc_asset a;
@@ -500,58 +503,57 @@ static int demo_mission(const mission_opts *o)
         memset(&a, 0, sizeof a);
         a.kind = LTC_ASSET_IMAGE;
         a.image = env_rec;
-        snprintf(path, sizeof path, "%s/env.exr", o->out_dir);
-        if (tool_write_frame(PROG, &reg, o->out_dir, "demo", &renders[n_test]) ||
+        ltc_error_clear(&err);
+        if (tool_write_frame(o->outs, &reg, "demo", NULL, &renders[n_test]) ||
+            tool_outputs_path(o->outs, "result.glb", NULL, path, sizeof path) ||
             invert_write_result_glb(o->out_dir, &inv, &mesh, &ta.arena) ||
-            ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
-            if (err.message[0])
-                fprintf(stderr, PROG ": %s\n", err.message);
+            tool_outputs_path(o->outs, "env.exr", NULL, path, sizeof path))
+            goto out;
+        if (ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
             goto out;
         }
         {
             ltc_image prev;
             size_t i;
             a.image = mr;
-            snprintf(path, sizeof path, "%s/metallic_roughness.png", o->out_dir);
+            if (tool_outputs_path(o->outs, "metallic_roughness.png", NULL, path, sizeof path))
+                goto out;
             if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK ||
                 ltc_image_alloc(&prev, &ta.arena, base.width, base.height, 3, &err) != LTC_OK) {
-                fprintf(stderr, PROG ": %s\n", err.message);
+                fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
                 goto out;
             }
             for (i = 0; i < 3u * (size_t)base.width * base.height; i++)
                 prev.data[i] = ltc_linear_to_srgb(base.data[i]);
             prev.encoding = LTC_IMAGE_SRGB;
             a.image = prev;
-            snprintf(path, sizeof path, "%s/base_color.png", o->out_dir);
+            if (tool_outputs_path(o->outs, "base_color.png", NULL, path, sizeof path))
+                goto out;
             if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK) {
-                fprintf(stderr, PROG ": %s\n", err.message);
+                fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
                 goto out;
             }
         }
-        snprintf(path, sizeof path, "%s/novel_views.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[0], path))
-            goto out;
-        snprintf(path, sizeof path, "%s/relit_views.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[1], path))
-            goto out;
-        snprintf(path, sizeof path, "%s/environments.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[2], path))
+        if (tool_sheet_write(o->outs, &reg, &sheets[0], "novel_views.png") ||
+            tool_sheet_write(o->outs, &reg, &sheets[1], "relit_views.png") ||
+            tool_sheet_write(o->outs, &reg, &sheets[2], "environments.png"))
             goto out;
         for (k = 0; k < n_test; k++) {
             char name[64];
             snprintf(name, sizeof name, "novel/r_%03u", k);
-            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[k]))
+            if (tool_write_frame(o->outs, &reg, name, NULL, &renders[k]))
                 goto out;
             snprintf(name, sizeof name, "relit/r_%03u", k);
-            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[n_test + k]))
+            if (tool_write_frame(o->outs, &reg, name, NULL, &renders[n_test + k]))
                 goto out;
         }
     }
-    printf("wrote %s: demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
+    printf("wrote demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
            "env.exr, novel/ and relit/ views, "
-           "novel_views.png and relit_views.png (photograph | recovered | error), environments.png (training map | "
-           "recovered light | relighting map)\n",
-           o->out_dir);
+           "novel_views.png and relit_views.png (photograph | recovered | error, its scale below), environments.png "
+           "(training map | recovered light | relighting map)\n");
+    printf("the files are in %s/\n", o->out_dir);
     printf("demo ok\n");
     rc = 0;
 out:
@@ -567,8 +569,9 @@ out:
 int cmd_demo(int argc, char **argv)
 {
     unsigned long threads = 0, size = 256, subdiv = 3, seed = 1;
-    const char *out_dir = ".", *env_path = NULL;
-    int quiet = 0, i, rc = 1, render_only = 0, quick = 0;
+    const char *out_dir = "ltcir-demo", *env_path = NULL;
+    int quiet = 0, i, rc = 1, render_only = 0, quick = 0, force = 0;
+    tool_outputs outs;
     tool_arena inputs, job;
     tool_port tp;
     tool_progress prog;
@@ -597,7 +600,8 @@ int cmd_demo(int argc, char **argv)
         TOOL_UINT("--subdiv", "S", &subdiv, 0, 5, "subdivision level of the icosphere light, 20 * 4^S triangles"),
         TOOL_THREADS(&threads),
         TOOL_STRING("--env", "FILE.exr", &env_path, "light from this equirectangular map, not the built-in studio"),
-        TOOL_STRING("--out", "DIR", &out_dir, "write demo.exr and demo.png to this folder, created if missing"),
+        TOOL_STRING("--out", "DIR", &out_dir, "the folder of the files, created if missing"),
+        TOOL_FLAG("--force", &force, "write into an --out folder that holds files ltcir did not write"),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
         TOOL_FLAG("--render-only", &render_only, "only the forward render of the sphere (--size, --subdiv, --env)"),
         TOOL_FLAG("--quick", &quick, "the mission with fewer, smaller photographs and steps"),
@@ -608,34 +612,50 @@ int cmd_demo(int argc, char **argv)
                           "tiles under a procedural studio, the inversion of its material and light from them, novel "
                           "views and relighting under a sunset; prints a table (PSNRs, material errors, times, memory) "
                           "and writes demo.exr / demo.png, result.glb, the textures, env.exr and contact sheets to "
-                          "--out. --render-only: one forward render of the sphere (--size, --subdiv, --env) with the "
+                          "--out (a folder of ltcir's: see --force). --render-only: one forward render of the sphere (--size, --subdiv, --env) with the "
                           "arena's peak checked against the prediction (the only mode of builds without the plugins "
                           "or double precision). Prints `demo ok` at the end.",
                           opts);
     i = tool_args_parse(&c, argc, argv);
     if (i != TOOL_ARGS_RUN)
         return i;
+#ifdef LTC_CLI_HAVE_RENDER
+    if (!render_only && (env_path || tool_args_given(&c, "--size") || tool_args_given(&c, "--subdiv")))
+        return tool_usage_error(&c, "--env, --size and --subdiv are the forward render's: add --render-only");
+    if (render_only && (quick || tool_args_given(&c, "--seed")))
+        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
+#else
+    (void)render_only;
+    if (quick || tool_args_given(&c, "--seed"))
+        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
+#endif
+#if !defined(LTC_CLI_HAVE_PLUGINS)
+    if (env_path) {
+        fprintf(stderr, PROG ": --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
+        return 2;
+    }
+#endif
+    tool_outputs_init(&outs, PROG, force);
 #ifdef LTC_CLI_HAVE_PLUGINS
-    if (tool_out_dir(PROG, out_dir)) /* before any work */
+    if (tool_outputs_folder(&outs, out_dir)) { /* before any work */
+        tool_outputs_free(&outs);
         return 1;
+    }
 #endif
 #ifdef LTC_CLI_HAVE_RENDER
     if (!render_only) {
         mission_opts mo;
-        if (env_path || tool_args_given(&c, "--size") || tool_args_given(&c, "--subdiv"))
-            return tool_usage_error(&c, "--env, --size and --subdiv are the forward render's: add --render-only");
-        mo.out_dir = out_dir;
+        mo.out_dir = outs.dir;
+        mo.outs = &outs;
         mo.threads = threads;
         mo.seed = seed;
         mo.quick = quick;
         mo.quiet = quiet;
-        return demo_mission(&mo);
+        rc = demo_mission(&mo);
+        tool_outputs_free(&outs);
+        return rc;
     }
-#else
-    (void)render_only;
 #endif
-    if (quick || tool_args_given(&c, "--seed"))
-        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
     memset(&map, 0, sizeof map);
     memset(&inputs, 0, sizeof inputs);
     memset(&job, 0, sizeof job);
@@ -645,20 +665,16 @@ int cmd_demo(int argc, char **argv)
     ltc_registry_init(&reg); /* one registry for the --env image and the outputs */
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        tool_outputs_free(&outs);
         return 1;
     }
-#endif
     if (env_path) {
-#ifdef LTC_CLI_HAVE_PLUGINS
-        if (load_env(&reg, env_path, &env_arena, &map))
+        if (load_env(&outs, &reg, env_path, &env_arena, &map))
             goto out;
         radiance = envmap;
         radiance_user = &map;
-#else
-        fprintf(stderr, PROG ": --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
-        return 2;
-#endif
     }
+#endif
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
@@ -756,9 +772,9 @@ int cmd_demo(int argc, char **argv)
     printf("arena_peak_bytes %zu\n", peak);             /* the whole job: every part's peak */
     printf("arena_predicted_bytes %zu\n", predicted);
 #ifdef LTC_CLI_HAVE_PLUGINS
-    if (tool_write_frame(PROG, &reg, out_dir, "demo", &img))
+    if (tool_write_frame(&outs, &reg, "demo", NULL, &img))
         goto out;
-    printf("wrote %s/demo.exr\nwrote %s/demo.png\n", out_dir, out_dir);
+    printf("wrote %s/demo.exr\nwrote %s/demo.png\n", outs.dir, outs.dir);
 #else
     printf("images not written to %s: built without the plugins\n", out_dir);
 #endif
@@ -774,5 +790,6 @@ out:
     if (env_arena.block)
         tool_arena_free(&env_arena);
 #endif
+    tool_outputs_free(&outs);
     return rc;
 }

@@ -1,7 +1,8 @@
 /* ltcir eval -- compare rendered frames with a dataset's reference frames (ltcir/metrics.h): per frame and on
  * average, PSNR, sRGB PSNR, SSIM and the scale-aligned PSNR, on object pixels (reference coverage >= 0.99)
  * and on the whole frame. A predicted frame is PRED/<file_path>.exr. Mismatched sizes and missing frames are
- * errors naming the frame. */
+ * errors naming the frame. --sheet is a lone output (tools/common/tool_outputs.h): never one of the files read,
+ * and over a file ltcir did not write only with --force. */
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -32,7 +33,7 @@ static void json_number(double v)
 
 static void print_text(const char *name, const frame_result *r)
 {
-    printf("%-24s %9.3f %9.3f %7.4f %9.3f | %9.3f %7.4f %9.3f  %zu\n", name, r->object.psnr, r->object.psnr_srgb,
+    printf("%-24s %9.3f %9.3f %7.4f %9.3f | %9.3f %7.4f %9.3f  %zu\n", tool_esc(name), r->object.psnr, r->object.psnr_srgb,
            r->object.ssim, r->object.psnr_scaled, r->full.psnr, r->full.ssim, r->full.psnr_scaled, r->object.pixels);
 }
 
@@ -52,7 +53,9 @@ static void print_json_metrics(const ltc_image_metrics *m)
 
 static void print_json(const char *name, const frame_result *r, int last)
 {
-    printf("    {\"frame\": \"%s\", \"object_pixels\": %zu, \"object\": ", name, r->object.pixels);
+    printf("    {\"frame\": ");
+    tool_print_json_string(stdout, name);
+    printf(", \"object_pixels\": %zu, \"object\": ", r->object.pixels);
     print_json_metrics(&r->object);
     printf(", \"full\": ");
     print_json_metrics(&r->full);
@@ -75,7 +78,7 @@ static double mean_of(const frame_result *r, uint32_t n, size_t offset)
 int cmd_eval(int argc, char **argv)
 {
     const char *pred_dir = NULL, *ref_path = NULL, *sheet_path = NULL;
-    int json = 0, rc = 1;
+    int json = 0, force = 0, rc = 1;
     double coverage_min = 0.99, error_scale = 0.1;
     tool_sheet sheet;
     ltc_registry reg;
@@ -85,6 +88,7 @@ int cmd_eval(int argc, char **argv)
     tool_arena data, scratch;
     frame_result *res = NULL, mean;
     uint32_t f;
+    tool_outputs outs;
     tool_opt opts[] = {
         TOOL_OPTION("--pred", "DIR", TOOL_OPT_STRING, &pred_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the rendered frames: DIR/<file_path>.exr for every frame of --ref"),
@@ -95,6 +99,7 @@ int cmd_eval(int argc, char **argv)
         TOOL_STRING("--sheet", "FILE.png", &sheet_path,
                     "a contact sheet, a row per frame: reference | prediction | error heat map"),
         TOOL_REAL_ABOVE("--error-scale", "E", &error_scale, 0.0, "the heat map's white: a mean absolute error of E"),
+        TOOL_FLAG("--force", &force, "--sheet may replace a file ltcir did not write (never an input)"),
     };
     tool_cmd c = TOOL_CMD(PROG,
                           "PSNR (linear values clamped to [0, 1]), sRGB PSNR, SSIM and the scale-aligned PSNR (per-"
@@ -108,8 +113,9 @@ int cmd_eval(int argc, char **argv)
     rc = 1;
     memset(&scratch, 0, sizeof scratch);
     memset(&sheet, 0, sizeof sheet);
-    if (sheet_path && tool_out_file(PROG, sheet_path))
+    if (sheet_path && tool_out_file(PROG, sheet_path)) /* before any work; the full check once the inputs are known */
         return 1;
+    tool_outputs_init(&outs, PROG, force);
     ltc_error_clear(&err);
     ltc_registry_init(&reg);
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
@@ -118,13 +124,17 @@ int cmd_eval(int argc, char **argv)
     }
     if (tool_arena_init(&data, (size_t)2 << 30))
         return 1;
+    tool_outputs_input(&outs, ref_path); /* whatever happens to its loading */
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
-    if (ltc_load_file(&reg, ref_path, &lo, &data.arena, &ref, &err) != LTC_OK || ref.kind != LTC_ASSET_DATASET) {
-        fprintf(stderr, PROG ": %s: %s\n", ref_path, ref.kind != LTC_ASSET_DATASET && err.message[0] == '\0'
-                                                       ? "not a dataset" : err.message);
+    if (tool_outputs_load(&outs, &reg, ref_path, &lo, &data.arena, &ref, &err) != LTC_OK ||
+        ref.kind != LTC_ASSET_DATASET) {
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(ref_path),
+                ref.kind != LTC_ASSET_DATASET && err.message[0] == '\0' ? "not a dataset" : tool_esc(err.message));
         goto out;
     }
+    if (sheet_path && tool_outputs_claim(&outs, sheet_path, "--sheet")) /* not over the reference, its frames */
+        goto out;
     if (ref.dataset.frame_count == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", ref_path);
         goto out;
@@ -150,20 +160,21 @@ int cmd_eval(int argc, char **argv)
         else if (!strcmp(path + n - 4, ".png"))
             memcpy(path + n - 4, ".exr", 4);
         ltc_error_clear(&err);
-        if (ltc_load_file(&reg, path, &lo, &data.arena, &pred, &err) != LTC_OK || pred.kind != LTC_ASSET_IMAGE) {
-            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path,
-                    err.message[0] ? err.message : "the prediction is not an image");
+        if (tool_outputs_load(&outs, &reg, path, &lo, &data.arena, &pred, &err) != LTC_OK ||
+            pred.kind != LTC_ASSET_IMAGE) {
+            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, tool_esc(fr->file_path),
+                    err.message[0] ? tool_esc(err.message) : "the prediction is not an image");
             goto out;
         }
         if (pred.image.width != fr->image.width || pred.image.height != fr->image.height) {
-            fprintf(stderr, PROG ": frame %u (%s): %s is %ux%u, the reference %ux%u\n", f, fr->file_path, path,
-                    pred.image.width, pred.image.height, fr->image.width, fr->image.height);
+            fprintf(stderr, PROG ": frame %u (%s): %s is %ux%u, the reference %ux%u\n", f, tool_esc(fr->file_path),
+                    tool_esc(path), pred.image.width, pred.image.height, fr->image.width, fr->image.height);
             goto out;
         }
         if (ltc_image_compare(&pred.image, &fr->image, (float)coverage_min, &scratch.arena, &res[f].object, &err) !=
                 LTC_OK ||
             ltc_image_compare(&pred.image, &fr->image, 0.0f, &scratch.arena, &res[f].full, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path, err.message);
+            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, tool_esc(fr->file_path), tool_esc(err.message));
             goto out;
         }
         if (sheet_path) {
@@ -173,7 +184,7 @@ int cmd_eval(int argc, char **argv)
         }
         if (res[f].object.nonfinite)
             fprintf(stderr, PROG ": note: frame %u (%s): %zu NaN/Inf predicted samples compared as 0\n", f,
-                    fr->file_path, res[f].object.nonfinite);
+                    tool_esc(fr->file_path), res[f].object.nonfinite);
         ltc_arena_rewind(&data.arena, mk);
     }
     memset(&mean, 0, sizeof mean);
@@ -190,8 +201,11 @@ int cmd_eval(int argc, char **argv)
     for (f = 0; f < ref.dataset.frame_count; f++)
         mean.object.pixels += res[f].object.pixels;
     if (json) {
-        printf("{\n  \"reference\": \"%s\",\n  \"prediction\": \"%s\",\n  \"object_coverage\": %g,\n  \"frames\": [\n",
-               ref_path, pred_dir, coverage_min);
+        printf("{\n  \"reference\": ");
+        tool_print_json_string(stdout, ref_path);
+        printf(",\n  \"prediction\": ");
+        tool_print_json_string(stdout, pred_dir);
+        printf(",\n  \"object_coverage\": %g,\n  \"frames\": [\n", coverage_min);
         for (f = 0; f < ref.dataset.frame_count; f++)
             print_json(ref.dataset.frames[f].file_path, &res[f], f + 1 == ref.dataset.frame_count);
         printf("  ],\n  \"mean\":\n");
@@ -204,7 +218,7 @@ int cmd_eval(int argc, char **argv)
             print_text(ref.dataset.frames[f].file_path, &res[f]);
         print_text("mean", &mean);
     }
-    if (sheet_path && tool_sheet_write(PROG, &reg, &sheet, sheet_path))
+    if (sheet_path && tool_sheet_write(&outs, &reg, &sheet, sheet_path))
         goto out;
     rc = 0;
 out:
@@ -213,5 +227,6 @@ out:
     if (scratch.block)
         tool_arena_free(&scratch);
     tool_arena_free(&data);
+    tool_outputs_free(&outs);
     return rc;
 }

@@ -77,15 +77,15 @@ int cmd_info(int argc, char **argv)
     if (s != LTC_OK) {
         /* one line: the message names the file already when it comes from the file layer */
         if (strncmp(err.message, path, strlen(path)) == 0)
-            fprintf(stderr, "ltcir info: %s (%s)\n", err.message, ltc_status_str(s));
+            fprintf(stderr, "ltcir info: %s (%s)\n", tool_esc(err.message), ltc_status_str(s));
         else
-            fprintf(stderr, "ltcir info: %s: %s (%s)\n", path, err.message[0] ? err.message : "cannot read",
+            fprintf(stderr, "ltcir info: %s: %s (%s)\n", tool_esc(path), err.message[0] ? tool_esc(err.message) : "cannot read",
                     ltc_status_str(s));
         tool_arena_free(&ta);
         return 1;
     }
     for (w = 0; w < warnings.n; w++)
-        fprintf(stderr, "warning %s\n", warnings.msg[w]);
+        fprintf(stderr, "warning %s\n", tool_esc(warnings.msg[w])); /* they quote the file: names, URIs */
     if (warnings.more)
         fprintf(stderr, "warning %u more warnings\n", warnings.more);
     printf("format %s\n", a.format);

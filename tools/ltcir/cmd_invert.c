@@ -441,7 +441,8 @@ int cmd_invert(int argc, char **argv)
     int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows;
     double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
-    int quiet = 0, resume = 0, dry = 0, rc = 1;
+    int quiet = 0, resume = 0, dry = 0, force = 0, rc = 1;
+    tool_outputs outs; /* tools/common/tool_outputs.h: --out, the inputs, every output */
     ltc_registry reg;
     ltc_error err;
     ltc_asset mesh, data;
@@ -522,6 +523,7 @@ int cmd_invert(int argc, char **argv)
                     "the same mesh with its true material: report the recovered material's errors (and in report.json)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress"),
+        TOOL_FLAG("--force", &force, "write into an output folder that holds files ltcir did not write (never over an input)"),
     };
     tool_cmd c = TOOL_CMD(PROG,
                           "Recover a mesh's glTF metallic-roughness material (textures in its UV space, or per vertex "
@@ -579,8 +581,12 @@ int cmd_invert(int argc, char **argv)
     cfg.texture_smoothness_delta = (float)tdelta;
     cfg.roughness_prior = (float)rprior;
     cfg.metallic_prior = (float)mprior;
-    if (!dry && tool_out_dir(PROG, out_dir))
+    tool_outputs_init(&outs, PROG, force);
+    if (!dry && tool_outputs_folder(&outs, out_dir)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
+    tool_outputs_input(&outs, truth_path); /* read after the solve: known before it */
     memset(&tp, 0, sizeof tp);
     memset(&work, 0, sizeof work);
     memset(&rs, 0, sizeof rs);
@@ -599,12 +605,12 @@ int cmd_invert(int argc, char **argv)
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
     lo.flags = LTC_LOAD_SKIP_TEXTURES;
-    if (ltc_load_file(&reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
+    if (tool_outputs_load(&outs, &reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
         fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message[0] ? err.message : "not a mesh");
         goto out;
     }
     lo.flags = 0;
-    if (ltc_load_file(&reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
+    if (tool_outputs_load(&outs, &reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
         fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
         goto out;
     }
@@ -612,6 +618,15 @@ int cmd_invert(int argc, char **argv)
     if (nv == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", data_path);
         goto out;
+    }
+    if (!dry) { /* every output, before the work: none over an input, none over a file ltcir did not write */
+        static const char *const names[] = {"result.glb", "env.exr", "env.png", "base_color.png", "metallic_roughness.png",
+                                            "contact.png", "report.json", "checkpoint.bin"};
+        for (f = 0; f < sizeof names / sizeof names[0]; f++)
+            if (tool_outputs_claim(&outs, names[f], NULL))
+                goto out;
+        if (tool_outputs_commit(&outs))
+            goto out;
     }
     views = (ltc_invert_view *)calloc(nv, sizeof *views);
     curve = (curve_point *)calloc(CURVE_MAX, sizeof *curve);
@@ -655,7 +670,7 @@ int cmd_invert(int argc, char **argv)
     rs.curve = curve;
     rs.quiet = quiet;
     rs.tty = isatty(fileno(stderr));
-    signal(SIGINT, on_sigint);
+    tool_catch_stop_signals(on_sigint);
     t_setup = tool_seconds() - t_start;
     if (budget) {
         /* stage 1: a coarse inversion on the uniform level; its light and the background pixels give the map the
@@ -728,7 +743,7 @@ int cmd_invert(int argc, char **argv)
     if (rc || dry)
         goto out;
     rc = 1;
-    signal(SIGINT, SIG_DFL);
+    tool_catch_stop_signals(SIG_DFL);
     t_run = rs.seconds;
     printf("solve_seconds %.4g\nfinal_loss %.6g\nfinal_psnr %.4g\narena_peak %zu\n", t_run, inv.last.loss, inv.last.psnr,
            ltc_arena_high_water(&work.arena));
@@ -738,7 +753,7 @@ int cmd_invert(int argc, char **argv)
         ltc_load_options tlo;
         memset(&tlo, 0, sizeof tlo);
         tlo.registry = &reg;
-        if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH ||
+        if (tool_outputs_load(&outs, &reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH ||
             ltc_invert_compare_material(&inv, &truth.mesh, &me, &err) != LTC_OK) {
             fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
             goto out;
@@ -773,6 +788,7 @@ int cmd_invert(int argc, char **argv)
             goto out;
         }
         if (invert_recovered_mesh(&inv, &mesh.mesh, 0, &outa.arena, &rec) ||
+            tool_outputs_path(&outs, "result.glb", NULL, path, sizeof path) ||
             invert_write_result_glb(out_dir, &inv, &mesh.mesh, &outa.arena) ||
             write_image(&reg, out_dir, "env.exr", "exr", &env)) {
             tool_arena_free(&outa);
@@ -840,8 +856,7 @@ int cmd_invert(int argc, char **argv)
                 tool_sheet_put_error(&sheet, 3u * i + 2u, &frame, views[i].image, 0.1f);
             }
             scene.mesh = &mesh.mesh;
-            snprintf(path, sizeof path, "%s/contact.png", out_dir);
-            if (tool_sheet_write(PROG, &reg, &sheet, path)) {
+            if (tool_sheet_write(&outs, &reg, &sheet, "contact.png")) {
                 tool_sheet_free(&sheet);
                 tool_arena_free(&outa);
                 goto out;
@@ -850,7 +865,8 @@ int cmd_invert(int argc, char **argv)
         }
         tool_arena_free(&outa);
         /* report.json */
-        snprintf(path, sizeof path, "%s/report.json.tmp", out_dir); /* written whole, then renamed into place */
+        if (tool_outputs_temp_path(&outs, "report.json", NULL, path, sizeof path)) /* written whole, renamed into place */
+            goto out;
         jf = fopen(path, "w");
         if (!jf) {
             fprintf(stderr, PROG ": %s: cannot write\n", path);
@@ -917,13 +933,14 @@ int cmd_invert(int argc, char **argv)
            plan.domain == LTC_INVERT_DOMAIN_TEXTURE ? "base_color.png, metallic_roughness.png, " : "", out_dir);
     rc = 0;
 out:
-    signal(SIGINT, SIG_DFL);
+    tool_catch_stop_signals(SIG_DFL);
     tool_port_stop(&tp);
     if (work.block)
         tool_arena_free(&work);
     tool_arena_free(&store);
     free(views);
     free(curve);
+    tool_outputs_free(&outs);
     return rc;
 }
 

@@ -17,6 +17,7 @@
 
 #include "../common/tool.h"
 #include "tool_args.h"
+#include "tool_outputs.h"
 #include "commands.h"
 #include "ltcir/light_fit.h"
 #include "ltcir/ltcir.h"
@@ -39,6 +40,7 @@ typedef struct lf_ctx {
     const ltc_port *port;
     ltc_mapper mapper;
     int floor;
+    tool_outputs *outs;       /* --out: a lone output that may not replace --env */
 } lf_ctx;
 
 typedef struct lf_row {
@@ -162,10 +164,15 @@ static int run_config(lf_ctx *c, unsigned level, uint32_t budget, const char *ou
         goto fail;
     if (out_path) {
         ltc_write_options wo;
+        char path[4096];
         memset(&wo, 0, sizeof wo);
         wo.version = LTC_PLUGIN_ABI_VERSION;
         wo.pixel_type = LTC_PIXEL_FLOAT;
-        if (ltc_write_file(reg, "exr", &img, &wo, out_path, &err) != LTC_OK)
+        if (tool_outputs_path(c->outs, out_path, "--out", path, sizeof path)) {
+            tool_arena_free(&ta);
+            return 1;
+        }
+        if (ltc_write_file(reg, "exr", &img, &wo, path, &err) != LTC_OK)
             goto fail;
         printf("wrote %s\n", out_path);
     }
@@ -251,7 +258,7 @@ nomem:
     fprintf(stderr, "ltcir light-fit: arena sizing is wrong (internal error)\n");
     goto done;
 fail:
-    fprintf(stderr, "ltcir light-fit: %s\n", err.message);
+    fprintf(stderr, "ltcir light-fit: %s\n", tool_esc(err.message));
 done:
     tool_arena_free(&ta);
     return rc;
@@ -299,7 +306,7 @@ int cmd_light_fit(int argc, char **argv)
 {
     const char *env_path = NULL, *out_path = NULL;
     unsigned long level = 3, budget = 0, threads = 0, subsamples = 0, normals = 2000, samples = 1024, start = 0;
-    int report = 0, have_level = 0, ref_check = 0, models = 1, rc = 1, m;
+    int report = 0, have_level = 0, ref_check = 0, models = 1, rc = 1, m, force = 0;
     double growth = 1.5;
     ltc_gradation_model model = LTC_GRADATION_AFFINE;
     ltc_registry reg;
@@ -308,6 +315,7 @@ int cmd_light_fit(int argc, char **argv)
     tool_port tp;
     ltc_error err;
     lf_ctx c;
+    tool_outputs outs;
     memset(&c, 0, sizeof c);
     c.start_level = LTC_LIGHT_REFINE_AUTO_LEVEL;
     {
@@ -321,6 +329,7 @@ int cmd_light_fit(int argc, char **argv)
                         "adaptive refinement under K triangles"),
             TOOL_STRING("--model", "M", &model_name, "gradation model: affine, linear or both"),
             TOOL_STRING("--out", "FILE.exr", &out_path, "write the fitted light back as an equirectangular map"),
+            TOOL_FLAG("--force", &force, "--out may replace a file ltcir did not write (never --env)"),
             TOOL_FLAG("--report", &report, "the table: levels 1-4 and budgets 320, 1280, 5120 (no --level, --budget, --out)"),
             TOOL_FLAG("--floor", &c.floor, "split the specular error into the light's and the LTC lobe's share"),
             TOOL_THREADS(&threads),
@@ -359,9 +368,11 @@ int cmd_light_fit(int argc, char **argv)
             return tool_usage_error(&cmd, "--report runs its own levels and budgets (no --level, --budget, --out)");
         if (c.floor && normals == 0)
             return tool_usage_error(&cmd, "--floor needs --normals > 0");
-        if (out_path && tool_out_file("ltcir light-fit", out_path))
+        if (out_path && tool_out_file("ltcir light-fit", out_path)) /* before any work; the rule once --env is read */
             return 1;
     }
+    tool_outputs_init(&outs, "ltcir light-fit", force);
+    c.outs = &outs;
     ltc_error_clear(&err);
     ltc_registry_init(&reg);
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
@@ -370,13 +381,21 @@ int cmd_light_fit(int argc, char **argv)
     }
     if (tool_arena_init(&env_arena, (size_t)1 << 30))
         return 1;
-    if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK || env.kind != LTC_ASSET_IMAGE) {
-        fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
+    if (tool_outputs_load(&outs, &reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
+        env.kind != LTC_ASSET_IMAGE) {
+        fprintf(stderr, "ltcir light-fit: %s: %s\n", tool_esc(env_path), err.message[0] ? tool_esc(err.message) : "not an image");
         tool_arena_free(&env_arena);
+        tool_outputs_free(&outs);
+        return 1;
+    }
+    if (out_path && tool_outputs_claim(&outs, out_path, "--out")) {
+        tool_arena_free(&env_arena);
+        tool_outputs_free(&outs);
         return 1;
     }
     if (tool_port_start(&tp, tool_threads("ltcir light-fit", threads))) {
         tool_arena_free(&env_arena);
+        tool_outputs_free(&outs);
         return 1;
     }
     c.env = &env.image;
@@ -386,7 +405,7 @@ int cmd_light_fit(int argc, char **argv)
     c.n = normals;
     c.port = &tp.port;
     if (ltc_equirect_check(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
-        fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message);
+        fprintf(stderr, "ltcir light-fit: %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
     printf("map %s: %ux%u, %u x %u sub-samples a pixel, %u workers, SIMD %s\n", env_path, (unsigned)c.env->width, (unsigned)c.env->height,
@@ -469,5 +488,6 @@ out:
     free(c.normal), free(c.view), free(c.ref_d), free(c.ref_s);
     tool_port_stop(&tp);
     tool_arena_free(&env_arena);
+    tool_outputs_free(&outs);
     return rc;
 }

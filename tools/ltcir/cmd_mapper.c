@@ -9,6 +9,7 @@
 
 #include "../common/tool.h"
 #include "../common/tool_args.h"
+#include "../common/tool_outputs.h"
 #include "commands.h"
 #include "ltcir/ggx.h"
 #include "ltcir/mapper.h"
@@ -22,36 +23,6 @@ static const double pub_limit[8] = {0.23, 0.82, 2.43, 4.24, 6.36, 8.51, 9.00, 5.
 static const double seed_t1[8] = {0.62, 0.2, 0.3, 1.02, 2.44, -1, -1, -1};
 
 /* ---- file helpers ---- */
-/* one line on failure: "PROG: PATH: cannot write: reason" (PATH.tmp is written, then renamed to PATH) */
-static int write_atomic(const char *prog, const char *path, const void *data, size_t size)
-{
-    char tmp[4096];
-    FILE *f;
-    int e;
-    if (strlen(path) + 8 >= sizeof tmp)
-        return fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(ENAMETOOLONG)), 1;
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    f = fopen(tmp, "wb");
-    if (!f)
-        return fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(errno)), 1;
-    errno = 0;
-    e = fwrite(data, 1, size, f) == size ? 0 : errno ? errno : EIO;
-    if (fclose(f) != 0 && !e)
-        e = errno ? errno : EIO;
-    if (e) {
-        remove(tmp);
-        fprintf(stderr, "%s: %s: cannot write: %s\n", prog, path, strerror(e));
-        return 1;
-    }
-    if (rename(tmp, path) != 0) {
-        e = errno;
-        remove(tmp);
-        fprintf(stderr, "%s: %s: cannot rename the temporary file into place: %s\n", prog, path, strerror(e));
-        return 1;
-    }
-    return 0;
-}
-
 /* the file's bytes, or NULL with errno set */
 static void *read_file(const char *path, size_t *size)
 {
@@ -475,10 +446,11 @@ int cmd_fit_lut(int argc, char **argv)
 {
     unsigned long threads = 0, n = 2048, evals = 300;
     const char *out_c = NULL;
-    int i, quiet = 0, rc = 0;
+    int i, quiet = 0, force = 0, rc = 0;
     unsigned w, k, row;
     tool_port tp;
     tool_arena ta;
+    tool_outputs outs;
     lut_job j;
     tool_progress pr;
     text t = {0, 0, 0};
@@ -488,6 +460,7 @@ int cmd_fit_lut(int argc, char **argv)
                     0, "samples per cell's metric"),
         TOOL_UINT("--evals", "N", &evals, 20, 100000, "Nelder-Mead evaluations per cell"),
         TOOL_STRING("--out-c", "FILE", &out_c, "write the table as C source (core/data/ltc_lut_data.c)"),
+        TOOL_FLAG("--force", &force, "--out-c may replace a file ltcir did not write"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
     };
@@ -498,10 +471,13 @@ int cmd_fit_lut(int argc, char **argv)
     i = tool_args_parse(&cmd, argc, argv);
     if (i != TOOL_ARGS_RUN)
         return i;
-    if (out_c && tool_out_file(cmd.prog, out_c)) /* before the work */
+    tool_outputs_init(&outs, cmd.prog, force);
+    if (out_c && tool_outputs_claim(&outs, out_c, "--out-c")) /* before the work */
         return 1;
-    if (tool_port_start(&tp, tool_threads(cmd.prog, threads)))
+    if (tool_port_start(&tp, tool_threads(cmd.prog, threads))) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     w = ltc_port_workers(&tp.port);
     j.n = (unsigned)(n / 2);
     j.evals = (unsigned)evals;
@@ -549,7 +525,7 @@ int cmd_fit_lut(int argc, char **argv)
             tprintf(&t, "\n");
         }
         tprintf(&t, "};\n");
-        rc = write_atomic(cmd.prog, out_c, t.s, t.n);
+        rc = tool_outputs_write_bytes(&outs, out_c, "--out-c", t.s, t.n);
         if (!rc)
             printf("wrote %s\n", out_c);
     }
@@ -559,6 +535,7 @@ done:
     free(j.table);
     free(j.err);
     tool_port_stop(&tp);
+    tool_outputs_free(&outs);
     return rc;
 }
 
@@ -568,10 +545,11 @@ int cmd_fit_mapper(int argc, char **argv)
     unsigned long threads = 0, seed = 1, reg = 40000, lobe = 1500, hidden = 56, rows = 40, cols = 32, ls = 128;
     unsigned long batches, lobe_batches;
     const char *out = NULL, *out_c = NULL;
-    int i, quiet = 0, fixed = 0, rc = 0;
+    int i, quiet = 0, fixed = 0, force = 0, rc = 0;
     unsigned w, row, k, e;
     tool_port tp;
     tool_arena ta;
+    tool_outputs outs;
     ltc__train_cfg cfg;
     ltc__trainer *tr;
     tool_progress pr;
@@ -581,6 +559,7 @@ int cmd_fit_mapper(int argc, char **argv)
         TOOL_STRING("--out", "FILE.ltcmlp", &out,
                     "write the weights to this .ltcmlp file, as ltcir mapper reads them"),
         TOOL_STRING("--out-c", "FILE.c", &out_c, "write the weights as C source (core/data/ltc_mlp_default.c)"),
+        TOOL_FLAG("--force", &force, "--out and --out-c may replace files ltcir did not write"),
         TOOL_THREADS(&threads),
         TOOL_UINT("--distill-epochs", "N", &reg, 0, 10000000, "distillation steps (phase 0)"),
         TOOL_UINT("--batches", "N", &batches, 1, 1024, "distillation mini-batches per pass over the states"),
@@ -610,8 +589,9 @@ int cmd_fit_mapper(int argc, char **argv)
     i = tool_args_parse(&cmd, argc, argv);
     if (i != TOOL_ARGS_RUN)
         return i;
-    if ((out && tool_out_file(cmd.prog, out)) || (out_c && tool_out_file(cmd.prog, out_c))) /* before the work */
-        return 1;
+    tool_outputs_init(&outs, cmd.prog, force);
+    if ((out && tool_outputs_claim(&outs, out, "--out")) || (out_c && tool_outputs_claim(&outs, out_c, "--out-c")))
+        return 1; /* before the work */
     cfg.batches = (unsigned)batches;
     cfg.lobe_batches = (unsigned)lobe_batches;
     cfg.jitter = !fixed;
@@ -620,11 +600,14 @@ int cmd_fit_mapper(int argc, char **argv)
     cfg.rows = (unsigned)rows;
     cfg.cols = (unsigned)cols;
     cfg.lobe_samples = (unsigned)ls;
-    if (tool_port_start(&tp, tool_threads(cmd.prog, threads)))
+    if (tool_port_start(&tp, tool_threads(cmd.prog, threads))) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     w = ltc_port_workers(&tp.port);
     if (tool_arena_init(&ta, ltc__train_bytes(&cfg, w) + LTC_ARENA_BASE_ALIGN)) {
         tool_port_stop(&tp);
+        tool_outputs_free(&outs);
         return 1;
     }
     if (ltc__train_init(&tr, &cfg, w, &ta.arena) != LTC_OK) {
@@ -703,7 +686,7 @@ int cmd_fit_mapper(int argc, char **argv)
             if (!buf || ltc_mlp_write(&mlp, buf, sz, &wr, &err) != LTC_OK) {
                 fprintf(stderr, "%s: %s: %s\n", cmd.prog, out, buf ? err.message : "out of memory");
                 rc = 1;
-            } else if (write_atomic(cmd.prog, out, buf, wr)) {
+            } else if (tool_outputs_write_bytes(&outs, out, "--out", buf, wr)) {
                 rc = 1;
             } else {
                 printf("wrote %s (%zu bytes, %zu parameters)\n", out, wr, np);
@@ -724,7 +707,7 @@ int cmd_fit_mapper(int argc, char **argv)
             for (q = 0; q < np; q++)
                 tprintf(&t, "%s%.8ef,", q % 6 ? " " : "\n    ", (double)pf[q]);
             tprintf(&t, "\n};\n");
-            if (write_atomic(cmd.prog, out_c, t.s, t.n))
+            if (tool_outputs_write_bytes(&outs, out_c, "--out-c", t.s, t.n))
                 rc = 1;
             else
                 printf("wrote %s\n", out_c);
@@ -735,5 +718,6 @@ int cmd_fit_mapper(int argc, char **argv)
 done:
     tool_arena_free(&ta);
     tool_port_stop(&tp);
+    tool_outputs_free(&outs);
     return rc;
 }

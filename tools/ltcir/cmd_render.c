@@ -1,8 +1,10 @@
 /* ltcir render -- render a mesh from a dataset's cameras under a light fitted to an environment map
  * (ltcir/render.h), or with --reference-mc SPP the double-precision Monte Carlo reference of the same model
  * (core/ref/render_ref.h). One RGBA float EXR per frame, named like the frame's file_path, a PNG preview beside
- * it and a contact sheet (contact.png). The output folder is created (or refused) before any work starts; the
- * arena bytes of a frame are computed before it and checked against the arena's peak after it. */
+ * it and a contact sheet (contact.png). The output folder and every output are checked before any work starts
+ * (tools/common/tool_outputs.h: --out is created or must hold only ltcir's files unless --force, no frame is
+ * named outside it or over an input); the arena bytes of a frame are computed before it and checked against the
+ * arena's peak after it. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,24 +21,31 @@
 
 #define PROG "ltcir render"
 
-/* Load FILE through the registry as the given kind; one error line naming it. */
-static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_options *opt, ltc_arena *arena,
-                     ltc_asset_kind kind, const char *what, ltc_asset *out)
+/* Load FILE through the registry as the given kind, its files registered as inputs; one error line naming it. */
+static int load_kind(tool_outputs *outs, const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                     ltc_arena *arena, ltc_asset_kind kind, const char *what, ltc_asset *out)
 {
     ltc_error err;
     ltc_error_clear(&err);
-    if (ltc_load_file(reg, path, opt, arena, out, &err) != LTC_OK) {
+    if (tool_outputs_load(outs, reg, path, opt, arena, out, &err) != LTC_OK) {
         if (strstr(err.message, path))
-            fprintf(stderr, PROG ": %s\n", err.message);
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
         else
-            fprintf(stderr, PROG ": %s: %s\n", path, err.message);
+            fprintf(stderr, PROG ": %s: %s\n", tool_esc(path), tool_esc(err.message));
         return 1;
     }
     if (out->kind != kind) {
-        fprintf(stderr, PROG ": %s: not %s\n", path, what);
+        fprintf(stderr, PROG ": %s: not %s\n", tool_esc(path), what);
         return 1;
     }
     return 0;
+}
+
+/* "frame F (FILE_PATH)", what the messages about a frame's outputs name */
+static const char *frame_what(char *buf, size_t n, uint32_t f, const ltc_frame *fr)
+{
+    snprintf(buf, n, "frame %u (%s)", f, fr->file_path);
+    return buf;
 }
 
 void render_job_init(render_job *job)
@@ -132,8 +141,13 @@ int render_job_run(const render_job *job)
     ltc_arena_mark base;
     uint32_t f;
     double t0, t_frames = 0.0;
-    if (tool_out_dir(PROG, out_dir))
+    tool_outputs outs;
+    char what[4200];
+    tool_outputs_init(&outs, PROG, job->force);
+    if (tool_outputs_folder(&outs, out_dir)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     memset(&tp, 0, sizeof tp);
     memset(&sheet, 0, sizeof sheet);
     memset(&work, 0, sizeof work);
@@ -141,20 +155,32 @@ int render_job_run(const render_job *job)
     ltc_registry_init(&reg);
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        tool_outputs_free(&outs);
         return 1;
     }
-    if (tool_arena_init(&data, (size_t)1 << 30))
+    if (tool_arena_init(&data, (size_t)1 << 30)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
-    if (load_kind(&reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
-        load_kind(&reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
+    if (load_kind(&outs, &reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
+        load_kind(&outs, &reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
         goto out;
     lo.flags = LTC_LOAD_SKIP_FRAMES;
-    if (load_kind(&reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
+    if (load_kind(&outs, &reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
+        goto out;
+    /* the outputs, before any work: a frame named outside --out, or over an input (the dataset's own frames
+     * among them, though not read) is refused naming it */
+    tool_outputs_dataset_frames(&outs, cams_path, &cams.dataset);
+    for (f = 0; f < cams.dataset.frame_count; f++)
+        if (tool_claim_frame(&outs, cams.dataset.frames[f].file_path,
+                             frame_what(what, sizeof what, f, &cams.dataset.frames[f])))
+            goto out;
+    if (tool_outputs_claim(&outs, "contact.png", NULL) || tool_outputs_commit(&outs))
         goto out;
     if (ltc_equirect_check(&env.image, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", env_path, err.message);
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
     if (cams.dataset.frame_count == 0) {
@@ -170,13 +196,13 @@ int render_job_run(const render_job *job)
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &data.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &data.arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": the light from %s: %s\n", env_path, err.message);
+        fprintf(stderr, PROG ": the light from %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
     printf("light %u triangles (%s), fitted to %s in %.3g s: relative RMS %.4g\n", light.triangle_count,
            budget ? "adaptive" : "uniform", env_path, tool_seconds() - t0, (double)rs.fit.rms_relative);
     if (ltc_scene_build(&scene, &mesh.mesh, &data.arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
         goto out;
     }
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
@@ -253,7 +279,7 @@ int render_job_run(const render_job *job)
                                     &frame, &info, &err);
         if (st != LTC_OK) {
             tool_progress_end(&prog);
-            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path, err.message);
+            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, tool_esc(fr->file_path), tool_esc(err.message));
             goto out;
         }
         if (ltc_arena_high_water(&fa) != frame_bytes) {
@@ -263,7 +289,7 @@ int render_job_run(const render_job *job)
             goto out;
         }
         t_frames += tool_seconds() - t1;
-        if (tool_write_frame(PROG, &reg, out_dir, fr->file_path, &frame)) {
+        if (tool_write_frame(&outs, &reg, fr->file_path, frame_what(what, sizeof what, f, fr), &frame)) {
             tool_progress_end(&prog);
             goto out;
         }
@@ -271,12 +297,8 @@ int render_job_run(const render_job *job)
         tool_progress_update(&prog, f + 1);
     }
     tool_progress_end(&prog);
-    {
-        char path[4096];
-        snprintf(path, sizeof path, "%s/contact.png", out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheet, path))
-            goto out;
-    }
+    if (tool_sheet_write(&outs, &reg, &sheet, "contact.png"))
+        goto out;
     printf("frames_seconds %.4g\nseconds_per_frame %.4g\narena_frame_bytes %zu\nwrote %u frames and contact.png to %s\n",
            t_frames, t_frames / cams.dataset.frame_count, frame_bytes, cams.dataset.frame_count, out_dir);
     rc = 0;
@@ -286,5 +308,6 @@ out:
     if (work.block)
         tool_arena_free(&work);
     tool_arena_free(&data);
+    tool_outputs_free(&outs);
     return rc;
 }

@@ -19,14 +19,14 @@ typedef struct render_job {
     const char *shadows_s; /* --shadows as given ("on" / "off"); render_job_shadows sets `shadows` from it */
     unsigned long level, budget, spp, threads, supersample, shadow_rays;
     unsigned shadows;
-    int quiet;
+    int quiet, force; /* force: --force (tools/common/tool_outputs.h) */
 } render_job;
 /* The defaults of both commands: no paths, light level 3 (no budget), LTC (no --reference-mc; its source the
- * light), 4 x 4 coverage rays, shadows on with 4 rays, one thread per CPU, the progress bar. */
+ * light), 4 x 4 coverage rays, shadows on with 4 rays, one thread per CPU, the progress bar, no --force. */
 void render_job_init(render_job *job);
 /* The option rows (tools/common/tool_args.h) ltcir render and ltcir relight share, writing into *job (their
  * defaults in help are render_job_init's): the cameras; the light's budget (group 1, with each command's
- * --light-level), --shadows, its rays and the coverage; the threads and --quiet. */
+ * --light-level), --shadows, its rays and the coverage; the threads, --quiet and --force. */
 #define RENDER_JOB_CAMERAS_ROW(job)                                                                            \
     TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,              \
                 TOOL_OPT_REQUIRED, 0, "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs")
@@ -38,7 +38,10 @@ void render_job_init(render_job *job);
         TOOL_UINT("--shadow-rays", "N", &(job)->shadow_rays, 1, 64,                                            \
                   "rays per (point, light triangle) for the visibility"),                                      \
         TOOL_UINT("--supersample", "S", &(job)->supersample, 1, 16, "S x S rays per pixel for the coverage")
-#define RENDER_JOB_RUN_ROWS(job) TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar")
+#define RENDER_JOB_RUN_ROWS(job)                                                                               \
+    TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar"),                     \
+        TOOL_FLAG("--force", &(job)->force,                                                                    \
+                  "write into an output folder that holds files ltcir did not write (never over an input)")
 /* After parsing: job->shadows from job->shadows_s. 0, or 2 after a usage error of command c. */
 struct tool_cmd;
 int render_job_shadows(const struct tool_cmd *c, render_job *job);
