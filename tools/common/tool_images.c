@@ -104,6 +104,9 @@ int tool_sheet_init_grid(tool_sheet *s, uint32_t cols, size_t count, uint32_t wi
     s->scale = (TOOL_SHEET_MIN_CELL + side - 1u) / side;
     s->cols = cols;
     s->rows = (uint32_t)((count + s->cols - 1) / s->cols);
+    /* the enlargement never takes the sheet past TOOL_SHEET_MAX_PIXELS (one larger at 1 x stays at 1 x) */
+    while (s->scale > 1u && (double)width * height * s->scale * s->scale * s->cols * s->rows > TOOL_SHEET_MAX_PIXELS)
+        s->scale--;
     if ((uint64_t)width * s->scale * s->cols > 65536u || (uint64_t)height * s->scale * s->rows > 65536u)
         return 1; /* beyond what a sheet is for (and PNG encoders take) */
     s->cell_w = width * s->scale;

@@ -20,6 +20,9 @@ int tool_claim_frame(tool_outputs *o, const char *name, const char *what);
 /* The smallest side of a cell of a sheet: views are enlarged by a whole factor (nearest neighbour) to at
  * least this many pixels, so that a person sees their errors. */
 #define TOOL_SHEET_MIN_CELL 256u
+/* ... unless the sheet would then pass this many pixels (a sheet of thousands of frames): then the largest factor
+ * that stays below, at least 1. */
+#define TOOL_SHEET_MAX_PIXELS 16777216.0
 /* The height of the scale below a sheet with error heat maps: the colour bar and its numbers. */
 #define TOOL_SHEET_LEGEND_HEIGHT 40u
 
@@ -30,8 +33,8 @@ typedef struct tool_sheet {
     uint32_t cols, rows, cell_w, cell_h, scale;
     float error_scale; /* the heat maps' full scale (tool_sheet_put_error), 0 without any */
 } tool_sheet;
-/* scale = the smallest whole factor that makes min(width, height) >= TOOL_SHEET_MIN_CELL. 0 on success, 1 out
- * of memory or for an empty or too large sheet. */
+/* scale = the smallest whole factor that makes min(width, height) >= TOOL_SHEET_MIN_CELL, lowered while the sheet
+ * would pass TOOL_SHEET_MAX_PIXELS. 0 on success, 1 out of memory or for an empty or too large sheet. */
 int tool_sheet_init(tool_sheet *s, size_t count, uint32_t width, uint32_t height);
 /* The same with `cols` columns (cell i at column i % cols, row i / cols). */
 int tool_sheet_init_grid(tool_sheet *s, uint32_t cols, size_t count, uint32_t width, uint32_t height);

@@ -447,8 +447,8 @@ static void scan(tool_outputs *o, const char *abs, const char *rel, int depth, s
         int t, isdir;
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
-        if (!*rel && !strcmp(e->d_name, TOOL_MANIFEST))
-            continue;
+        if (!strcmp(e->d_name, TOOL_MANIFEST))
+            continue; /* this folder's, or that of an ltcir folder inside it */
         if (snprintf(path, sizeof path, "%s/%s", abs, e->d_name) >= (int)sizeof path ||
             snprintf(name, sizeof name, "%s%s%s", rel, *rel ? "/" : "", e->d_name) >= (int)sizeof name) {
             s->foreign++;
