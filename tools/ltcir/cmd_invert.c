@@ -227,7 +227,8 @@ int cmd_invert(int argc, char **argv)
     int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows, box_ss;
     double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
-    int quiet = 0, resume = 0, dry = 0, rc = 1;
+    int quiet = 0, resume = 0, dry = 0, force = 0, rc = 1;
+    tool_outputs outs; /* tools/common/tool_outputs.h: --out, the inputs, every output */
     ltc_registry reg;
     ltc_error err;
     ltc_asset mesh, data;
@@ -316,6 +317,7 @@ int cmd_invert(int argc, char **argv)
                     "the same mesh with its true material: report the recovered material's errors (and in report.json)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress"),
+        TOOL_FLAG("--force", &force, "write into an output folder that holds files ltcir did not write (never over an input)"),
     };
     tool_cmd c = TOOL_CMD(PROG,
                           "Recover a mesh's glTF metallic-roughness material (textures in its UV space, or per vertex "
@@ -381,8 +383,11 @@ int cmd_invert(int argc, char **argv)
     jcfg.light_budget = (uint32_t)budget;
     if (jcfg.first_outer_iterations > cfg.outer_iterations)
         jcfg.first_outer_iterations = cfg.outer_iterations;
-    if (!dry && tool_out_dir(PROG, out_dir))
+    tool_outputs_init(&outs, PROG, force);
+    if (!dry && tool_outputs_folder(&outs, out_dir)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     memset(&tp, 0, sizeof tp);
     memset(&work, 0, sizeof work);
     memset(&rs, 0, sizeof rs);
@@ -401,25 +406,21 @@ int cmd_invert(int argc, char **argv)
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
     lo.flags = LTC_LOAD_SKIP_TEXTURES;
-    if (ltc_load_file(&reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
+    if (tool_outputs_load(&outs, &reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
         fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message[0] ? err.message : "not a mesh");
         goto out;
     }
     lo.flags = 0;
-    if (ltc_load_file(&reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
+    if (tool_outputs_load(&outs, &reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
         fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
         goto out;
-    }
-    {
-        unsigned ss = 1;
-        tool_pixel_filter(PROG, pixel_filter_s, (unsigned)box_ss, &data.dataset, &ss); /* the mode is checked */
-        cfg.supersample = jcfg.solver.supersample = ss;
     }
     if (truth_path) { /* checked before any work starts */
         ltc_load_options tlo;
         memset(&tlo, 0, sizeof tlo);
         tlo.registry = &reg;
-        if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH) {
+        if (tool_outputs_load(&outs, &reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK ||
+            truth.kind != LTC_ASSET_MESH) {
             fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
             goto out;
         }
@@ -428,6 +429,20 @@ int cmd_invert(int argc, char **argv)
     if (nv == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", data_path);
         goto out;
+    }
+    if (!dry) { /* every output, before the work: none over an input, none over a file ltcir did not write */
+        static const char *const names[] = {"result.glb", "env.exr", "env.png", "base_color.png", "metallic_roughness.png",
+                                            "contact.png", "report.json", "checkpoint.bin"};
+        for (f = 0; f < sizeof names / sizeof names[0]; f++)
+            if (tool_outputs_claim(&outs, names[f], NULL))
+                goto out;
+        if (tool_outputs_commit(&outs))
+            goto out;
+    }
+    {
+        unsigned ss = 1;
+        tool_pixel_filter(PROG, pixel_filter_s, (unsigned)box_ss, &data.dataset, &ss); /* the mode is checked */
+        cfg.supersample = jcfg.solver.supersample = ss;
     }
     views = (ltc_invert_view *)calloc(nv, sizeof *views);
     curve = (curve_point *)calloc(CURVE_MAX, sizeof *curve);
@@ -517,8 +532,7 @@ int cmd_invert(int argc, char **argv)
             printf("resumed at step %u of %u (stage %u)\n", (unsigned)ltc_invert_job_step(job),
                    (unsigned)jplan.total_steps, (unsigned)ltc_invert_job_stage(job));
     }
-    signal(SIGINT, on_sigint);
-    signal(SIGTERM, on_sigint);
+    tool_catch_stop_signals(on_sigint);
     t_setup = tool_seconds() - t_start;
     rs.t0 = tool_seconds();
     rs.step0 = ltc_invert_job_step(job);
@@ -571,8 +585,7 @@ int cmd_invert(int argc, char **argv)
     }
     if (rs.tty && !quiet)
         fputc('\n', stderr);
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
+    tool_catch_stop_signals(SIG_DFL);
     t_run = tool_seconds() - rs.t0;
     inv = ltc_invert_job_solver(job);
     plan = ltc_invert_job_stage_plan(job);
@@ -624,7 +637,8 @@ int cmd_invert(int argc, char **argv)
             tool_arena_free(&outa);
             goto out;
         }
-        if (invert_write_result_glb(out_dir, inv, &mesh.mesh, &outa.arena) ||
+        if (tool_outputs_path(&outs, "result.glb", NULL, path, sizeof path) ||
+            invert_write_result_glb(out_dir, inv, &mesh.mesh, &outa.arena) ||
             write_image(&reg, out_dir, "env.exr", "exr", &env)) {
             tool_arena_free(&outa);
             goto out;
@@ -691,8 +705,7 @@ int cmd_invert(int argc, char **argv)
                 tool_sheet_put_error(&sheet, 3u * i + 2u, &frame, views[i].image, 0.1f);
             }
             scene.mesh = &mesh.mesh;
-            snprintf(path, sizeof path, "%s/contact.png", out_dir);
-            if (tool_sheet_write(PROG, &reg, &sheet, path)) {
+            if (tool_sheet_write(&outs, &reg, &sheet, "contact.png")) {
                 tool_sheet_free(&sheet);
                 tool_arena_free(&outa);
                 goto out;
@@ -701,7 +714,8 @@ int cmd_invert(int argc, char **argv)
         }
         tool_arena_free(&outa);
         /* report.json */
-        snprintf(path, sizeof path, "%s/report.json.tmp", out_dir); /* written whole, then renamed into place */
+        if (tool_outputs_temp_path(&outs, "report.json", NULL, path, sizeof path)) /* written whole, renamed into place */
+            goto out;
         jf = fopen(path, "w");
         if (!jf) {
             fprintf(stderr, PROG ": %s: cannot write\n", path);
@@ -769,14 +783,14 @@ int cmd_invert(int argc, char **argv)
 done_ok:
     rc = 0;
 out:
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
+    tool_catch_stop_signals(SIG_DFL);
     tool_port_stop(&tp);
     if (work.block)
         tool_arena_free(&work);
     tool_arena_free(&store);
     free(views);
     free(curve);
+    tool_outputs_free(&outs);
     return rc;
 }
 

@@ -22,16 +22,16 @@ typedef struct render_job {
     unsigned brdf;              /* ltc_brdf_model */
     unsigned long level, budget, spp, threads, supersample, shadow_rays;
     unsigned shadows;
-    int quiet;
+    int quiet, force; /* force: --force (tools/common/tool_outputs.h) */
 } render_job;
 /* The defaults of both commands: no paths, an adaptive light of 1280 triangles (--light-level N: the uniform level
  * instead), LTC (no --reference-mc; its source the
  * light), the pixel filter read from the frames (a box of 4 x 4 rays without them), shadows on with 4 rays, one
- * thread per CPU, the progress bar. */
+ * thread per CPU, the progress bar, no --force. */
 void render_job_init(render_job *job);
 /* The option rows (tools/common/tool_args.h) ltcir render and ltcir relight share, writing into *job (their
  * defaults in help are render_job_init's): the cameras; the light's budget (group 1, with each command's
- * --light-level), --shadows, its rays and the coverage; the threads and --quiet. */
+ * --light-level), --shadows, its rays and the coverage; the threads, --quiet and --force. */
 #define RENDER_JOB_CAMERAS_ROW(job)                                                                            \
     TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,              \
                 TOOL_OPT_REQUIRED, 0, "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs")
@@ -50,7 +50,9 @@ void render_job_init(render_job *job);
     TOOL_STRING("--brdf", "gltf|principled", &(job)->brdf_s,                                                   \
                 "the surface model: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles 3.x "   \
                 "renders it (ltcir/brdf.h)"),                                                                   \
-        TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar")
+        TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar"),                 \
+        TOOL_FLAG("--force", &(job)->force,                                                                    \
+                  "write into an output folder that holds files ltcir did not write (never over an input)")
 /* After parsing: job->shadows from job->shadows_s, and job->pixel_filter_s checked. 0, or 2 after a usage error
  * of command c. */
 struct tool_cmd;
