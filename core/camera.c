@@ -1,4 +1,5 @@
-/* core/camera.c -- pinhole camera intrinsics, rays and projection (docs/conventions.md, "Cameras"). */
+/* core/camera.c -- pinhole camera intrinsics, lens distortion, rays and projection (docs/conventions.md,
+ * "Cameras" and "Lens distortion"). */
 #include <math.h>
 #include <stdint.h>
 
@@ -32,7 +33,74 @@ ltc_status ltc_camera_intrinsics(ltc_camera *cam, uint32_t width, uint32_t heigh
     cam->fy = present(fl_y) ? fl_y : cam->fx;
     cam->cx = present(cx) ? cx : 0.5f * (float)width;
     cam->cy = present(cy) ? cy : 0.5f * (float)height;
+    cam->distortion[0] = cam->distortion[1] = cam->distortion[2] = cam->distortion[3] = 0.0f;
     return LTC_OK;
+}
+
+static int distorted(const ltc_camera *cam)
+{
+    const float *k = cam->distortion;
+    return k[0] != 0.0f || k[1] != 0.0f || k[2] != 0.0f || k[3] != 0.0f;
+}
+
+/* (u, v) -> D(u, v) (camera.h), and with J its Jacobian [[du'/du, du'/dv], [dv'/du, dv'/dv]] */
+static void distort_uv(const float k[4], float u, float v, float *ud, float *vd, float J[4])
+{
+    float uu = u * u, vv = v * v, uv = u * v, r2 = uu + vv;
+    float s = r2 * (k[0] + k[1] * r2);
+    *ud = u + u * s + 2.0f * k[2] * uv + k[3] * (r2 + 2.0f * uu);
+    *vd = v + v * s + 2.0f * k[3] * uv + k[2] * (r2 + 2.0f * vv);
+    if (J) {
+        float ds = 2.0f * (k[0] + 2.0f * k[1] * r2); /* d s / d r2 times 2: ds/du = u ds, ds/dv = v ds */
+        J[0] = 1.0f + s + uu * ds + 2.0f * k[2] * v + 6.0f * k[3] * u;
+        J[1] = uv * ds + 2.0f * k[2] * u + 2.0f * k[3] * v;
+        J[2] = uv * ds + 2.0f * k[3] * v + 2.0f * k[2] * u;
+        J[3] = 1.0f + s + vv * ds + 2.0f * k[3] * u + 6.0f * k[2] * v;
+    }
+}
+
+void ltc_camera_distort(const ltc_camera *cam, float u, float v, float *x, float *y)
+{
+    float ud = u, vd = v;
+    if (distorted(cam))
+        distort_uv(cam->distortion, u, v, &ud, &vd, NULL);
+    *x = cam->fx * ud + cam->cx;
+    *y = cam->fy * vd + cam->cy;
+}
+
+int ltc_camera_undistort(const ltc_camera *cam, float x, float y, float *u_out, float *v_out)
+{
+    const float xd = (x - cam->cx) / cam->fx, yd = (y - cam->cy) / cam->fy;
+    float u = xd, v = yd;
+    int it, ok = 0;
+    if (!distorted(cam)) {
+        *u_out = xd, *v_out = yd;
+        return 1;
+    }
+    /* Newton on D(u, v) = (xd, yd), from (xd, yd): a few steps for the mild distortion of real lenses */
+    for (it = 0; it < LTC_CAMERA_UNDISTORT_ITERS; it++) {
+        float ud, vd, J[4], det, du, dv, scale;
+        distort_uv(cam->distortion, u, v, &ud, &vd, J);
+        det = J[0] * J[3] - J[1] * J[2];
+        if (!(det > 1e-6f)) /* past the fold of D (or NaN): no unique inverse here */
+            break;
+        du = (J[3] * (ud - xd) - J[1] * (vd - yd)) / det;
+        dv = (J[0] * (vd - yd) - J[2] * (ud - xd)) / det;
+        u -= du;
+        v -= dv;
+        if (!(u - u == 0.0f && v - v == 0.0f))
+            break;
+        scale = fabsf(u) > fabsf(v) ? fabsf(u) : fabsf(v);
+        scale = scale > 1.0f ? scale : 1.0f;
+        if (fabsf(du) <= LTC_CAMERA_UNDISTORT_TOL * scale && fabsf(dv) <= LTC_CAMERA_UNDISTORT_TOL * scale) {
+            ok = 1;
+            break;
+        }
+    }
+    if (!(u - u == 0.0f && v - v == 0.0f)) /* keep the output finite: the distorted point as the estimate */
+        u = xd, v = yd;
+    *u_out = u, *v_out = v;
+    return ok;
 }
 
 ltc_status ltc_camera_look_at(ltc_camera *cam, uint32_t width, uint32_t height, float fov_x, const float eye[3],
@@ -70,10 +138,11 @@ ltc_status ltc_camera_look_at(ltc_camera *cam, uint32_t width, uint32_t height, 
 void ltc_camera_ray(const ltc_camera *cam, float x, float y, float origin[3], float dir[3])
 {
     const float *m = cam->c2w;
-    float d[3], w[3], len;
+    float d[3], w[3], len, u, v;
     int r;
-    d[0] = (x - cam->cx) / cam->fx;
-    d[1] = -(y - cam->cy) / cam->fy;
+    (void)ltc_camera_undistort(cam, x, y, &u, &v);
+    d[0] = u;
+    d[1] = -v;
     d[2] = -1.0f;
     for (r = 0; r < 3; r++) {
         w[r] = m[4 * r + 0] * d[0] + m[4 * r + 1] * d[1] + m[4 * r + 2] * d[2];
@@ -99,8 +168,7 @@ int ltc_camera_project(const ltc_camera *cam, const float p[3], float *x, float 
     if (!(c[2] < 0.0f))
         return 0;
     *depth = -c[2];
-    *x = cam->cx + cam->fx * (c[0] / -c[2]);
-    *y = cam->cy - cam->fy * (c[1] / -c[2]);
+    ltc_camera_distort(cam, c[0] / -c[2], c[1] / c[2], x, y);
     return 1;
 }
 
@@ -113,6 +181,11 @@ ltc_status ltc_camera_validate(const ltc_camera *cam, ltc_error *err)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: zero image size");
     if (!present(cam->fx) || !present(cam->fy) || cam->cx - cam->cx != 0.0f || cam->cy - cam->cy != 0.0f)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: focal length / centre not finite and positive");
+    for (i = 0; i < 4; i++)
+        if (!(fabsf(cam->distortion[i]) <= 1e4f))
+            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "camera: distortion coefficient %s is %g (finite, within "
+                                 "+-1e4)", i == 0 ? "k1" : i == 1 ? "k2" : i == 2 ? "p1" : "p2",
+                                 (double)cam->distortion[i]);
     for (i = 0; i < 16; i++)
         if (cam->c2w[i] - cam->c2w[i] != 0.0f)
             return ltc_error_set(err, LTC_ERR_NOT_FINITE, "camera: transform_matrix[%d][%d] not finite", i / 4,
