@@ -7,12 +7,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_package(OpenEXR 3.1 CONFIG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(draco CONFIG REQUIRED)
-find_package(cJSON CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_path(LTC_TINYGLTF_INCLUDE tiny_gltf.h REQUIRED)
 find_path(LTC_STB_INCLUDE stb_image.h PATHS /usr/include/stb REQUIRED)
 find_path(LTC_DRACO_INCLUDE draco/compression/decode.h REQUIRED)
+find_path(LTC_TINYOBJ_INCLUDE tiny_obj_loader.h REQUIRED)
 
 if(LTC_BUILD_FUZZERS)
   # coverage instrumentation for libFuzzer in the plugins (the harnesses link -fsanitize=fuzzer)
@@ -39,6 +40,9 @@ ltc_add_plugin(common SOURCES common/file_io.c)
 ltc_add_plugin(exr SOURCES exr/exr.c LIBS ltcir_plugin_common OpenEXR::OpenEXRCore)
 
 ltc_add_plugin(png SOURCES png/png.c LIBS ltcir_plugin_common PRIVATE_LIBS PNG::PNG)
+ltc_add_plugin(jpeg SOURCES jpeg/jpeg.c jpeg/exif.c LIBS ltcir_plugin_common PRIVATE_LIBS JPEG::JPEG)
+# a dataset frame's image (EXR, PNG, JPEG) and mask, for the dataset readers
+ltc_add_plugin(frame SOURCES frame/frame.c LIBS ltcir_plugin_common ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_jpeg)
 # Draco: the static libdraco.a (draco::draco_static). libdraco.so also exports a full tinygltf; the static
 # archive's tinygltf objects are only pulled by draco's own glTF I/O, which we never call, so the one
 # tinygltf in a program is plugin_gltf's (tests/plugins checks the link: no libdraco.so, one definition).
@@ -48,12 +52,12 @@ ltc_add_plugin(draco SOURCES draco/draco.cc LIBS ltcir_plugin_common PRIVATE_LIB
 ltc_add_plugin(gltf SOURCES gltf/gltf.cc LIBS ltcir_plugin_common ltcir_plugin_draco ltcir_plugin_png
                PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_include_directories(ltcir_plugin_gltf SYSTEM PRIVATE ${LTC_TINYGLTF_INCLUDE})
-ltc_add_plugin(nerf SOURCES nerf/nerf.c LIBS ltcir_plugin_common ltcir_plugin_exr ltcir_plugin_png PRIVATE_LIBS cjson)
+ltc_add_plugin(nerf SOURCES nerf/nerf.c LIBS ltcir_plugin_common ltcir_plugin_frame)
 ltc_add_plugin(all SOURCES all/all.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
-               ltcir_plugin_nerf)
+               ltcir_plugin_nerf ltcir_plugin_jpeg)
 
 # The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
 # package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).
 install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set_property(GLOBAL APPEND_STRING PROPERTY LTC_CONFIG_DEPENDENCIES
-  "find_dependency(OpenEXR 3.1 CONFIG)\nfind_dependency(PNG)\nfind_dependency(draco CONFIG)\nfind_dependency(cJSON CONFIG)\nfind_dependency(nlohmann_json 3 CONFIG)\n")
+  "find_dependency(OpenEXR 3.1 CONFIG)\nfind_dependency(PNG)\nfind_dependency(JPEG)\nfind_dependency(draco CONFIG)\nfind_dependency(nlohmann_json 3 CONFIG)\n")

@@ -83,17 +83,53 @@ int ltc_camera_project(const ltc_camera *cam, const float p[3], float *x, float 
  * c2w is finite with last row (0, 0, 0, 1) within 1e-4 and an orthonormal rotation within 1e-3. */
 ltc_status ltc_camera_validate(const ltc_camera *cam, ltc_error *err);
 
+/* What a pixel of an LDR photograph (JPEG, 8- or 16-bit PNG) cannot tell: ltc_frame.clip bits. */
+enum {
+    LTC_CLIP_SATURATED = 1u, /* some channel at the top code: its value is only a lower bound */
+    LTC_CLIP_BLACK = 2u      /* every channel at code 0: nothing is known of its colour */
+};
+
+/* The exposure fields of a photograph's EXIF (JPEG APP1): `present` has a bit for each one found. */
+enum {
+    LTC_EXIF_EXPOSURE_TIME = 1u, /* ExposureTime, seconds */
+    LTC_EXIF_F_NUMBER = 2u,      /* FNumber */
+    LTC_EXIF_ISO = 4u,           /* PhotographicSensitivity (ISOSpeedRatings) */
+    LTC_EXIF_WHITE_BALANCE = 8u, /* WhiteBalance: 0 auto, 1 manual (EXIF keeps no gains) */
+    LTC_EXIF_ORIENTATION = 16u   /* Orientation 1..8 (pixels are used as stored, never rotated) */
+};
+
+typedef struct ltc_exif {
+    uint32_t present;         /* LTC_EXIF_* */
+    float exposure_time, f_number, iso;
+    uint32_t white_balance, orientation;
+} ltc_exif;
+
 typedef struct ltc_frame {
     ltc_camera camera;
-    char *file_path;          /* as written in the JSON (relative, maybe without extension), NUL-terminated */
-    char *resolved_path;      /* the file actually read (relative to the JSON's folder), or NULL */
+    char *file_path;          /* as written in the dataset (relative, maybe without extension), NUL-terminated */
+    char *resolved_path;      /* the file actually read (relative to the dataset's image folder), or NULL */
     ltc_image image;          /* the loaded frame (data NULL when frames were not loaded) */
+    /* LDR photographs (JPEG, PNG); zeros / NULL for EXR frames and when frames were not loaded: */
+    uint8_t *clip;            /* width x height LTC_CLIP_* bits, row-major */
+    uint32_t saturated_count; /* pixels flagged LTC_CLIP_SATURATED */
+    uint32_t black_count;     /* pixels flagged LTC_CLIP_BLACK */
+    ltc_exif exif;
+    /* The relative exposure the EXIF gives, ExposureTime x (ISO / 100) / FNumber^2 (a field that is absent
+     * counts 1): linear pixel values scale with it. 0 when there is no ExposureTime. The pixels are not
+     * divided by it. */
+    float exposure;
+    /* The frame's mask (docs/conventions.md, "Masks"), 1 channel in [0, 1], 0 = leave the pixel out: from a
+     * separate mask image or, when asked for, the frame's alpha; data NULL without one. */
+    char *mask_path;          /* the mask image read (relative, as resolved), or NULL (none, or the alpha) */
+    ltc_image mask;
+    uint32_t masked_count;    /* pixels whose mask is below 0.5: left out, never fitted */
 } ltc_frame;
 
 typedef struct ltc_dataset {
     uint32_t frame_count;
-    uint32_t width, height;   /* common size of every frame (from w / h or the first image) */
-    float camera_angle_x;
+    uint32_t width, height;   /* common size of every frame; 0 x 0 when the frames differ in size (each frame's
+                                 camera has its own) */
+    float camera_angle_x;     /* frame 0's */
     ltc_frame *frames;
 } ltc_dataset;
 

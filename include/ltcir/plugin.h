@@ -92,7 +92,10 @@ enum {
     LTC_LOAD_SKIP_TEXTURES = 1u << 0, /* meshes: leave textures empty (data NULL) but keep references */
     LTC_LOAD_SKIP_FRAMES = 1u << 1,   /* datasets: cameras only, no frame images */
     LTC_LOAD_HEADER_ONLY = 1u << 2,   /* images: width/height/channels only, data NULL */
-    LTC_LOAD_REQUIRE_TRIANGLES = 1u << 3 /* meshes: refuse (LTC_ERR_FORMAT) a mesh without triangles */
+    LTC_LOAD_REQUIRE_TRIANGLES = 1u << 3, /* meshes: refuse (LTC_ERR_FORMAT) a mesh without triangles */
+    LTC_LOAD_MESH_Z_UP = 1u << 4,  /* OBJ / PLY meshes: Z-up coordinates, used as they are (default: Y up as a
+                                      glTF, mapped (x, y, z) -> (x, -z, y)); glTF and Draco ignore it */
+    LTC_LOAD_ALPHA_MASK = 1u << 5  /* datasets: a frame's alpha is its mask (frames without a mask image) */
 };
 
 /* A loader's report of something it loads anyway but that the caller should hear about: what it drops

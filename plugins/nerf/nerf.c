@@ -1,29 +1,18 @@
-/* plugins/nerf/nerf.c -- NeRF-style transforms_*.json datasets: cameras and EXR/PNG frames, arena memory. */
+/* plugins/nerf/nerf.c -- NeRF-style transforms_*.json datasets: cameras (per-dataset or per-frame intrinsics
+ * and lens distortion), frames (EXR, PNG, JPEG) and masks, arena memory. The JSON is walked by json_scan.h,
+ * which keeps nothing but what is read here: the memory is the frames', whatever else the file holds. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <cjson/cJSON.h>
-
-#include "ltcir/plugin_exr.h"
+#include "json_scan.h"
 #include "ltcir/plugin_file.h"
+#include "ltcir/plugin_frame.h"
 #include "ltcir/plugin_nerf.h"
-#include "ltcir/plugin_png.h"
 
 #define NERF_PLUGIN_VERSION 1u
 #define NERF_MAX_PATH 4096u
-
-static int get_number(const cJSON *obj, const char *key, double *out)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (!v)
-        return 0;
-    if (!cJSON_IsNumber(v))
-        return -1;
-    *out = v->valuedouble;
-    return isfinite(*out) ? 1 : -1;
-}
 
 static char *arena_strdup(ltc_arena *arena, const char *s, size_t n)
 {
@@ -33,38 +22,6 @@ static char *arena_strdup(ltc_arena *arena, const char *s, size_t n)
     memcpy(p, s, n);
     ((char *)p)[n] = 0;
     return (char *)p;
-}
-
-static ltc_status load_frame_image(const ltc_io *io, const char *path, const ltc_load_options *opt,
-                                   ltc_arena *arena, ltc_image *img, ltc_error *err)
-{
-    ltc_io sub;
-    ltc_status s;
-    unsigned char head[8];
-    size_t got = 0;
-    memset(img, 0, sizeof *img);
-    s = io->open(io->user, path, &sub, err);
-    if (s != LTC_OK)
-        return s;
-    if (opt && opt->registry) {
-        ltc_asset a;
-        s = ltc_registry_load_io(opt->registry, &sub, opt, arena, &a, err);
-        if (s == LTC_OK && a.kind != LTC_ASSET_IMAGE)
-            s = ltc_error_set(err, LTC_ERR_FORMAT, "%s: not an image", path);
-        if (s == LTC_OK)
-            *img = a.image;
-    } else if (sub.read(sub.user, 0, head, sizeof head, &got) != LTC_OK) {
-        s = ltc_error_set(err, LTC_ERR_IO, "%s: cannot read", path);
-    } else if (got >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01) {
-        s = ltc_exr_load_io(&sub, opt, arena, img, err);
-    } else if (got == 8 && head[0] == 0x89 && head[1] == 'P') {
-        s = ltc_png_load_io(&sub, LTC_PNG_LINEARIZE, opt, arena, img, err);
-    } else {
-        s = ltc_error_set(err, LTC_ERR_UNSUPPORTED, "%s: frame is neither EXR nor PNG", path);
-    }
-    if (sub.close)
-        sub.close(&sub);
-    return s;
 }
 
 /* The frame's file: path without "./", with ".png" / ".exr" appended when it has no extension and the
@@ -116,93 +73,341 @@ static ltc_status resolve_frame(const ltc_io *io, ltc_arena *arena, const char *
     return ltc_error_set(err, LTC_ERR_IO, "frame '%s' not found (tried the name, .png and .exr)", path);
 }
 
+/* ---- intrinsics, at the top level or in a frame -------------------------------------------------------- */
+
+enum { I_ANGLE, I_W, I_H, I_FLX, I_FLY, I_CX, I_CY, I_K1, I_K2, I_P1, I_P2, I_K3, I_K4, I_COUNT };
+static const char *const intr_keys[I_COUNT] = {"camera_angle_x", "w", "h", "fl_x", "fl_y", "cx", "cy",
+                                               "k1", "k2", "p1", "p2", "k3", "k4"};
+
+typedef struct nerf_intr {
+    double v[I_COUNT];
+    uint32_t have;        /* 1 << I_* */
+    uint32_t have_model;  /* camera_model given */
+} nerf_intr;
+
+/* 1 when `key` is an intrinsics key (its value read into *in), 0 when it is not, -1 (err set) on a bad value.
+ * `where` is "" or "frame N " for messages. */
+static int intr_member(js *j, const char *key, size_t key_len, nerf_intr *in, const char *where,
+                       const ltc_load_limits *lim, ltc_status *st, ltc_error *err)
+{
+    int i;
+    if (key_len < JS_KEY_MAX && strcmp(key, "camera_model") == 0) {
+        static const char *const ok[] = {"PINHOLE", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV"};
+        char model[40];
+        size_t n = 0, m;
+        if (in->have_model) {
+            *st = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'camera_model' appears twice", where);
+            return -1;
+        }
+        if (js_kind(j) != '"') {
+            *st = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'camera_model' is not a string", where);
+            return -1;
+        }
+        if ((*st = js_string(j, model, sizeof model, &n)) != LTC_OK)
+            return -1;
+        for (m = 0; m < sizeof ok / sizeof ok[0]; m++)
+            if (n < sizeof model && strcmp(model, ok[m]) == 0)
+                break;
+        if (m == sizeof ok / sizeof ok[0]) {
+            *st = ltc_error_set(err, LTC_ERR_UNSUPPORTED, "nerf: %s'camera_model' %s%s is not supported (PINHOLE, "
+                                "SIMPLE_PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)", where, model,
+                                n < sizeof model ? "" : "...");
+            return -1;
+        }
+        in->have_model = 1;
+        return 1;
+    }
+    for (i = 0; i < I_COUNT; i++)
+        if (key_len < JS_KEY_MAX && strcmp(key, intr_keys[i]) == 0)
+            break;
+    if (i == I_COUNT)
+        return 0;
+    if (in->have & (1u << i)) {
+        *st = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'%s' appears twice", where, intr_keys[i]);
+        return -1;
+    }
+    if (js_kind(j) != 'n') {
+        *st = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'%s' is not a finite number", where, intr_keys[i]);
+        return -1;
+    }
+    if ((*st = js_number(j, &in->v[i])) != LTC_OK)
+        return -1;
+    if (!isfinite(in->v[i])) {
+        *st = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'%s' is not a finite number", where, intr_keys[i]);
+        return -1;
+    }
+    in->have |= 1u << i;
+    {
+        double v = in->v[i];
+        const char *bad = NULL;
+        if ((i == I_W || i == I_H) &&
+            !(v >= 1 && v <= (i == I_W ? lim->max_image_width : lim->max_image_height) && v == floor(v)))
+            bad = i == I_W ? "not an image width (a whole number in 1..%u)" : "not an image height (a whole number "
+                                                                               "in 1..%u)";
+        else if (i >= I_FLX && i <= I_CY && !(v > 0 && v <= 1e30))
+            bad = "not a positive number of pixels";
+        else if (i == I_ANGLE && !(v > 0 && v < 3.14159))
+            bad = "outside (0, pi)";
+        else if (i >= I_K1 && i <= I_P2 && !(fabs(v) <= 1e4))
+            bad = "not a distortion coefficient within +-1e4";
+        else if ((i == I_K3 || i == I_K4) && v != 0.0)
+            bad = "not 0: only k1, k2, p1, p2 are modelled (OPENCV)";
+        if (bad) {
+            char how[96];
+            snprintf(how, sizeof how, bad, i == I_W ? lim->max_image_width : lim->max_image_height);
+            *st = ltc_error_set(err, (i == I_K3 || i == I_K4) ? LTC_ERR_UNSUPPORTED : LTC_ERR_FORMAT,
+                                "nerf: %s'%s' is %g, %s", where, intr_keys[i], v, how);
+            return -1;
+        }
+    }
+    return 1;
+}
+
+static ltc_status intr_check(const nerf_intr *in, const char *where, ltc_error *err)
+{
+    int hw = (in->have >> I_W) & 1, hh = (in->have >> I_H) & 1;
+    if (hw != hh)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: %s'%s' is given without '%s'", where, hw ? "w" : "h",
+                             hw ? "h" : "w");
+    return LTC_OK;
+}
+
+/* ---- the frames --------------------------------------------------------------------------------------- */
+
+typedef struct nerf_frame_text {
+    nerf_intr intr;
+    const char *mask; /* in the JSON text, decoded into the arena when the frame is loaded */
+} nerf_frame_text;
+
+static ltc_status read_string_member(js *j, ltc_arena *arena, const char *what, int frame, char **out,
+                                     ltc_error *err)
+{
+    size_t n = 0;
+    js save = *j;
+    void *p = NULL;
+    ltc_status s;
+    if (js_kind(j) != '"')
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d %s is not a string", frame, what);
+    if ((s = js_string(j, NULL, 0, &n)) != LTC_OK)
+        return s;
+    if (n == 0 || n > NERF_MAX_PATH)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d %s empty or longer than %u", frame, what,
+                             NERF_MAX_PATH);
+    if (ltc_arena_alloc_array(arena, n + 1, 1, 1, &p) != LTC_OK)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "nerf: frame %d %s does not fit the arena", frame, what);
+    *j = save;
+    if ((s = js_string(j, (char *)p, n + 1, &n)) != LTC_OK)
+        return s;
+    if (strlen((char *)p) != n)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d %s holds a NUL", frame, what);
+    *out = (char *)p;
+    return LTC_OK;
+}
+
+static ltc_status read_matrix(js *j, int frame, float c2w[16], ltc_error *err)
+{
+    int first, more, ri = 0;
+    ltc_status s;
+    if (js_kind(j) != '[')
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix is not 4 rows", frame);
+    if ((s = js_array_begin(j, &first)) != LTC_OK)
+        return s;
+    for (;;) {
+        int f2, m2, ci = 0;
+        if ((s = js_array_next(j, &first, &more)) != LTC_OK)
+            return s;
+        if (!more)
+            break;
+        if (ri >= 4 || js_kind(j) != '[')
+            return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix is not 4 rows", frame);
+        if ((s = js_array_begin(j, &f2)) != LTC_OK)
+            return s;
+        for (;;) {
+            double v;
+            if ((s = js_array_next(j, &f2, &m2)) != LTC_OK)
+                return s;
+            if (!m2)
+                break;
+            if (ci >= 4 || js_kind(j) != 'n')
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix row %d is not 4 numbers",
+                                     frame, ri);
+            if ((s = js_number(j, &v)) != LTC_OK)
+                return s;
+            if (!isfinite(v) || fabs(v) > 1e30)
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix[%d][%d] is not a finite "
+                                     "number", frame, ri, ci);
+            c2w[4 * ri + ci] = (float)v;
+            ci++;
+        }
+        if (ci != 4)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix row %d is not 4 numbers",
+                                 frame, ri);
+        ri++;
+    }
+    if (ri != 4)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix is not 4 rows", frame);
+    return LTC_OK;
+}
+
+/* One frame object: file_path, transform_matrix, mask_path and intrinsics into f and *t; the rest skipped. */
+static ltc_status read_frame(js *j, int i, const ltc_load_limits *lim, ltc_arena *arena, ltc_frame *f,
+                             nerf_frame_text *t, ltc_error *err)
+{
+    int first, more, have_path = 0, have_tm = 0, have_mask = 0;
+    char key[JS_KEY_MAX], where[32];
+    size_t kl;
+    ltc_status s;
+    snprintf(where, sizeof where, "frame %d ", i);
+    if (js_kind(j) != '{')
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d has no file_path string", i);
+    if ((s = js_object_begin(j, &first)) != LTC_OK)
+        return s;
+    for (;;) {
+        int r;
+        if ((s = js_object_next(j, &first, key, &kl, &more)) != LTC_OK)
+            return s;
+        if (!more)
+            break;
+        if (kl < JS_KEY_MAX && strcmp(key, "file_path") == 0) {
+            if (have_path++)
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d 'file_path' appears twice", i);
+            if (js_kind(j) != '"')
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d has no file_path string", i);
+            if ((s = read_string_member(j, arena, "file_path", i, &f->file_path, err)) != LTC_OK)
+                return s;
+        } else if (kl < JS_KEY_MAX && strcmp(key, "transform_matrix") == 0) {
+            if (have_tm++)
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d 'transform_matrix' appears twice", i);
+            if ((s = read_matrix(j, i, f->camera.c2w, err)) != LTC_OK)
+                return s;
+        } else if (kl < JS_KEY_MAX && strcmp(key, "mask_path") == 0) {
+            if (have_mask++)
+                return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d 'mask_path' appears twice", i);
+            if ((s = read_string_member(j, arena, "mask_path", i, &f->mask_path, err)) != LTC_OK)
+                return s;
+        } else if ((r = intr_member(j, key, kl, &t->intr, where, lim, &s, err)) != 0) {
+            if (r < 0)
+                return s;
+        } else if ((s = js_skip(j, 3)) != LTC_OK) {
+            return s;
+        }
+    }
+    if (!have_path)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d has no file_path string", i);
+    if (!have_tm)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix is not 4 rows", i);
+    return intr_check(&t->intr, where, err);
+}
+
+/* the value of intrinsic k for a frame: its own, else the dataset's, else -1 (absent) */
+static double intr_get(const nerf_intr *frame, const nerf_intr *top, int k)
+{
+    if (frame->have & (1u << k))
+        return frame->v[k];
+    if (top->have & (1u << k))
+        return top->v[k];
+    return -1.0;
+}
+
+/* the frame's mask name: contained in the folder, exactly as written (a leading "./" dropped) */
+static ltc_status check_mask_path(int i, char **path, ltc_error *err)
+{
+    char *p = *path;
+    while (p[0] == '.' && p[1] == '/')
+        p += 2;
+    if (!ltc_path_is_contained(p))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "nerf: frame %d mask_path '%s' is absolute or leaves the "
+                             "dataset folder", i, *path);
+    *path = p;
+    return LTC_OK;
+}
+
 ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const ltc_load_options *opt,
                          ltc_arena *arena, ltc_dataset *out, ltc_error *err)
 {
     ltc_load_limits lim;
-    cJSON *root = NULL;
-    const cJSON *frames, *fr;
-    double angle = -1.0, w = -1.0, h = -1.0, flx = -1.0, fly = -1.0, cx = -1.0, cy = -1.0;
-    int r, nframes, i, skip;
-    int have_angle, have_w, have_h, have_flx, have_fly, have_cx, have_cy;
+    js j;
+    nerf_intr top;
+    nerf_frame_text *ft = NULL;
+    const char *frames_at = NULL;
+    int first, more, skip, alpha_mask, nframes = 0, i, have_frames = 0;
+    char key[JS_KEY_MAX];
+    size_t kl;
     ltc_status s = LTC_OK;
     void *p = NULL;
     uint32_t width = 0, height = 0;
+    int same_size = 1;
     if (!json || !arena || !out)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "nerf: NULL argument");
     memset(out, 0, sizeof *out);
     ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
     skip = opt && (opt->flags & LTC_LOAD_SKIP_FRAMES);
+    alpha_mask = opt && (opt->flags & LTC_LOAD_ALPHA_MASK);
     if ((uint64_t)size > lim.max_file_bytes)
         return ltc_error_set(err, LTC_ERR_LIMIT, "nerf: %zu-byte JSON exceeds the file limit", size);
-    root = cJSON_ParseWithLength((const char *)json, size);
-    if (!root)
-        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: JSON does not parse (near byte %ld)",
-                             cJSON_GetErrorPtr() ? (long)(cJSON_GetErrorPtr() - (const char *)json) : -1L);
-    if (!cJSON_IsObject(root)) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: top level is not an object");
-        goto done;
+    memset(&top, 0, sizeof top);
+    j.begin = j.p = (const char *)json;
+    j.end = j.begin + size;
+    j.err = err;
+    j.what = "nerf";
+    /* pass 1: the top level; every member not ours is skipped (validated, nothing kept), the frames counted */
+    if (js_kind(&j) != '{') {
+        if (js_peek(&j) < 0 || js_kind(&j) == 0)
+            return js_fail(&j, "does not parse");
+        if ((s = js_skip(&j, 0)) != LTC_OK)
+            return s;
+        return ltc_error_set(err, LTC_ERR_FORMAT, "nerf: top level is not an object");
     }
-    /* every field, when present, must be valid: a bad value is refused by name, never taken for "absent"
-     * (-1 below, which ltc_camera_intrinsics reads as absent) */
-#define NUM(key, var, have)                                                                               \
-    r = get_number(root, key, &var);                                                                      \
-    if (r < 0) {                                                                                          \
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is not a finite number", key);                 \
-        goto done;                                                                                        \
-    }                                                                                                     \
-    have = r > 0;
-    NUM("camera_angle_x", angle, have_angle)
-    NUM("w", w, have_w)
-    NUM("h", h, have_h)
-    NUM("fl_x", flx, have_flx)
-    NUM("fl_y", fly, have_fly)
-    NUM("cx", cx, have_cx)
-    NUM("cy", cy, have_cy)
-#undef NUM
-    if (have_w && !(w >= 1 && w <= lim.max_image_width && w == floor(w))) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'w' is %g, not an image width (a whole number in 1..%u)", w,
-                          lim.max_image_width);
-        goto done;
-    }
-    if (have_h && !(h >= 1 && h <= lim.max_image_height && h == floor(h))) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'h' is %g, not an image height (a whole number in 1..%u)",
-                          h, lim.max_image_height);
-        goto done;
-    }
-    if (have_w != have_h) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is given without '%s'", have_w ? "w" : "h",
-                          have_w ? "h" : "w");
-        goto done;
-    }
-    {
-        static const char *const keys[4] = {"fl_x", "fl_y", "cx", "cy"};
-        const double vals[4] = {flx, fly, cx, cy};
-        const int have[4] = {have_flx, have_fly, have_cx, have_cy};
-        for (i = 0; i < 4; i++)
-            if (have[i] && !(vals[i] > 0 && vals[i] <= 1e30)) {
-                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: '%s' is %g, not a positive number of pixels", keys[i],
-                                  vals[i]);
+    if ((s = js_object_begin(&j, &first)) != LTC_OK)
+        return s;
+    for (;;) {
+        int r;
+        if ((s = js_object_next(&j, &first, key, &kl, &more)) != LTC_OK)
+            goto done;
+        if (!more)
+            break;
+        if (kl < JS_KEY_MAX && strcmp(key, "frames") == 0) {
+            int f1, m1;
+            if (have_frames++) {
+                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'frames' appears twice");
                 goto done;
             }
+            if (js_kind(&j) != '[') {
+                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'frames' missing or not an array");
+                goto done;
+            }
+            frames_at = j.p;
+            if ((s = js_array_begin(&j, &f1)) != LTC_OK)
+                goto done;
+            for (;;) {
+                if ((s = js_array_next(&j, &f1, &m1)) != LTC_OK)
+                    goto done;
+                if (!m1)
+                    break;
+                if ((s = js_skip(&j, 2)) != LTC_OK)
+                    goto done;
+                nframes++;
+            }
+        } else if ((r = intr_member(&j, key, kl, &top, "", &lim, &s, err)) != 0) {
+            if (r < 0)
+                goto done;
+        } else if ((s = js_skip(&j, 1)) != LTC_OK) {
+            goto done;
+        }
     }
-    if (have_angle && !(angle > 0 && angle < 3.14159)) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'camera_angle_x' is %g, outside (0, pi)", angle);
+    if (js_peek(&j) >= 0) {
+        s = js_fail(&j, "has content after the top-level object");
         goto done;
     }
-    if (!have_angle && !have_flx) {
-        s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: no camera_angle_x and no fl_x");
+    if ((s = intr_check(&top, "", err)) != LTC_OK)
         goto done;
-    }
-    frames = cJSON_GetObjectItemCaseSensitive(root, "frames");
-    if (!cJSON_IsArray(frames)) {
+    if (!have_frames) {
         s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: 'frames' missing or not an array");
         goto done;
     }
-    nframes = cJSON_GetArraySize(frames);
     if (nframes < 1 || (uint32_t)nframes > lim.max_frames) {
-        s = ltc_error_set(nframes < 1 ? err : err, nframes < 1 ? LTC_ERR_FORMAT : LTC_ERR_LIMIT,
-                          "nerf: %d frames (1..%u)", nframes, lim.max_frames);
+        s = ltc_error_set(err, nframes < 1 ? LTC_ERR_FORMAT : LTC_ERR_LIMIT, "nerf: %d frames (1..%u)", nframes,
+                          lim.max_frames);
         goto done;
     }
     if (!skip && (!io || !io->open)) {
@@ -215,100 +420,68 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
         goto done;
     }
     out->frames = (ltc_frame *)p;
-    if (w > 0)
-        width = (uint32_t)w;
-    if (h > 0)
-        height = (uint32_t)h;
-    i = 0;
-    cJSON_ArrayForEach(fr, frames) {
+    ft = (nerf_frame_text *)calloc((size_t)nframes, sizeof *ft);
+    if (!ft) {
+        s = ltc_error_set(err, LTC_ERR_NOMEM, "nerf: out of heap memory for %d frames", nframes);
+        goto done;
+    }
+    /* pass 2: the frames */
+    j.p = frames_at;
+    if ((s = js_array_begin(&j, &first)) != LTC_OK)
+        goto done;
+    for (i = 0; i < nframes; i++) {
+        if ((s = js_array_next(&j, &first, &more)) != LTC_OK)
+            goto done;
+        if ((s = read_frame(&j, i, &lim, arena, &out->frames[i], &ft[i], err)) != LTC_OK)
+            goto done;
+    }
+    /* the cameras, the frames' images and masks */
+    for (i = 0; i < nframes; i++) {
         ltc_frame *f = &out->frames[i];
-        const cJSON *fp = cJSON_GetObjectItemCaseSensitive(fr, "file_path");
-        const cJSON *tm = cJSON_GetObjectItemCaseSensitive(fr, "transform_matrix");
-        const cJSON *row;
-        int ri = 0;
-        size_t n;
-        if (!cJSON_IsObject(fr) || !cJSON_IsString(fp) || !fp->valuestring) {
-            s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d has no file_path string", i);
+        const nerf_intr *fi = &ft[i].intr;
+        double w = intr_get(fi, &top, I_W), h = intr_get(fi, &top, I_H), angle = intr_get(fi, &top, I_ANGLE);
+        double flx = intr_get(fi, &top, I_FLX);
+        uint32_t fw = w > 0 ? (uint32_t)w : 0, fh = h > 0 ? (uint32_t)h : 0;
+        float c2w[16];
+        int k;
+        if (!(angle > 0) && !(flx > 0)) {
+            s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: no camera_angle_x and no fl_x (frame %d)", i);
             goto done;
         }
-        n = strlen(fp->valuestring);
-        if (n == 0 || n > NERF_MAX_PATH) {
-            s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d file_path empty or longer than %u", i,
-                              NERF_MAX_PATH);
-            goto done;
-        }
-        f->file_path = arena_strdup(arena, fp->valuestring, n);
-        if (!f->file_path) {
-            s = ltc_error_set(err, LTC_ERR_NOMEM, "nerf: frame %d path does not fit the arena", i);
-            goto done;
-        }
-        if (!cJSON_IsArray(tm) || cJSON_GetArraySize(tm) != 4) {
-            s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix is not 4 rows", i);
-            goto done;
-        }
-        cJSON_ArrayForEach(row, tm) {
-            const cJSON *v;
-            int ci = 0;
-            if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 4) {
-                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix row %d is not 4 numbers",
-                                  i, ri);
-                goto done;
-            }
-            cJSON_ArrayForEach(v, row) {
-                if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || fabs(v->valuedouble) > 1e30) {
-                    s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d transform_matrix[%d][%d] is not a "
-                                      "finite number", i, ri, ci);
-                    goto done;
-                }
-                f->camera.c2w[4 * ri + ci] = (float)v->valuedouble;
-                ci++;
-            }
-            ri++;
-        }
-        if (!skip) {
-            s = resolve_frame(io, arena, f->file_path, &f->resolved_path, err);
-            if (s == LTC_OK)
-                s = load_frame_image(io, f->resolved_path, opt, arena, &f->image, err);
-            if (s != LTC_OK)
-                goto done;
-            if (!width) {
-                width = f->image.width;
-                height = f->image.height;
-            }
-            if (f->image.width != width || f->image.height != height) {
-                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d (%s) is %ux%u, expected %ux%u", i,
-                                  f->resolved_path, f->image.width, f->image.height, width, height);
-                goto done;
-            }
-        } else if (!width || !height) {
+        if (!skip || !fw) {
             ltc_load_options o;
             memset(&o, 0, sizeof o);
             if (opt)
                 o = *opt;
-            o.flags |= LTC_LOAD_HEADER_ONLY;
-            o.registry = NULL;
+            if (skip)
+                o.flags |= LTC_LOAD_HEADER_ONLY;
             if (!io || !io->open) {
                 s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: w / h absent and no file access to read a frame");
                 goto done;
             }
             s = resolve_frame(io, arena, f->file_path, &f->resolved_path, err);
             if (s == LTC_OK)
-                s = load_frame_image(io, f->resolved_path, &o, arena, &f->image, err);
+                s = ltc_frame_load_image(io, f->resolved_path, &o, arena, f, err);
             if (s != LTC_OK)
                 goto done;
-            width = f->image.width;
-            height = f->image.height;
-            memset(&f->image, 0, sizeof f->image);
+            if (fw && (f->image.width != fw || f->image.height != fh)) {
+                s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: frame %d (%s) is %ux%u, expected %ux%u", i,
+                                  f->resolved_path, f->image.width, f->image.height, fw, fh);
+                goto done;
+            }
+            fw = f->image.width;
+            fh = f->image.height;
+            if (skip)
+                memset(&f->image, 0, sizeof f->image);
         }
-        i++;
-    }
-    for (i = 0; i < nframes; i++) {
-        ltc_frame *f = &out->frames[i];
-        float c2w[16];
         memcpy(c2w, f->camera.c2w, sizeof c2w);
-        s = ltc_camera_intrinsics(&f->camera, width, height, (float)angle, (float)flx, (float)fly, (float)cx,
-                                  (float)cy, err);
+        s = ltc_camera_intrinsics(&f->camera, fw, fh, (float)angle, (float)flx, (float)intr_get(fi, &top, I_FLY),
+                                  (float)intr_get(fi, &top, I_CX), (float)intr_get(fi, &top, I_CY), err);
         memcpy(f->camera.c2w, c2w, sizeof c2w);
+        for (k = 0; k < 4; k++) {
+            double d = intr_get(fi, &top, I_K1 + k);
+            f->camera.distortion[k] = (fi->have | top.have) & (1u << (I_K1 + k)) ? (float)d : 0.0f;
+        }
         if (s == LTC_OK)
             s = ltc_camera_validate(&f->camera, err);
         if (s != LTC_OK) {
@@ -317,13 +490,30 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
             s = ltc_error_set(err, s, "nerf: frame %d: %s", i, err ? msg : "invalid camera");
             goto done;
         }
+        if (!skip && f->mask_path) {
+            char *mp = f->mask_path;
+            if ((s = check_mask_path(i, &mp, err)) != LTC_OK ||
+                (s = ltc_frame_load_mask(io, mp, opt, arena, f, err)) != LTC_OK)
+                goto done;
+        } else if (!skip && alpha_mask) {
+            if ((s = ltc_frame_mask_from_alpha(f, arena, err)) != LTC_OK)
+                goto done;
+        } else if (skip) {
+            f->mask_path = NULL;
+        }
+        if (i == 0) {
+            width = fw;
+            height = fh;
+        } else if (fw != width || fh != height) {
+            same_size = 0;
+        }
     }
     out->frame_count = (uint32_t)nframes;
-    out->width = width;
-    out->height = height;
+    out->width = same_size ? width : 0;
+    out->height = same_size ? height : 0;
     out->camera_angle_x = out->frames[0].camera.camera_angle_x;
 done:
-    cJSON_Delete(root);
+    free(ft);
     if (s != LTC_OK)
         memset(out, 0, sizeof *out);
     return s;

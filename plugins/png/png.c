@@ -12,14 +12,54 @@
 
 static const unsigned char png_magic[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
 
+/* 1 when the chunks before the first IDAT include colour-space information (gAMA, sRGB, iCCP, cHRM): then
+ * libpng's 16-bit linear output is decoded through it; without, libpng takes 16-bit samples for linear
+ * values and returns the stored codes. Stops at a chunk that leaves the data. */
+static int has_colorspace_chunk(const unsigned char *p, size_t n)
+{
+    size_t o = 8;
+    while (n >= 12 && o <= n - 12) {
+        uint32_t len = (uint32_t)p[o] << 24 | (uint32_t)p[o + 1] << 16 | (uint32_t)p[o + 2] << 8 | p[o + 3];
+        const unsigned char *t = p + o + 4;
+        if (memcmp(t, "IDAT", 4) == 0)
+            return 0;
+        if (memcmp(t, "gAMA", 4) == 0 || memcmp(t, "sRGB", 4) == 0 || memcmp(t, "iCCP", 4) == 0 ||
+            memcmp(t, "cHRM", 4) == 0)
+            return 1;
+        if (len > n - o - 12)
+            return 0;
+        o += 12u + (size_t)len;
+    }
+    return 0;
+}
+
+/* the clip flags of one pixel's colour channels (alpha excluded) against the top code `top` */
+static void clip_pixel(ltc_ldr_info *ldr, size_t pixel, const uint32_t *code, uint32_t colour, uint32_t top)
+{
+    uint32_t c, any_hi = 0, all_lo = 1;
+    for (c = 0; c < colour; c++) {
+        any_hi |= code[c] >= top;
+        all_lo &= code[c] == 0;
+    }
+    ldr->clip[pixel] = (uint8_t)((any_hi ? LTC_CLIP_SATURATED : 0u) | (all_lo ? LTC_CLIP_BLACK : 0u));
+    ldr->saturated_count += any_hi;
+    ldr->black_count += all_lo;
+}
+
 ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
                                ltc_arena *arena, ltc_image *out, ltc_error *err)
+{
+    return ltc_png_load_ldr(data, size, mode, opt, arena, out, NULL, err);
+}
+
+ltc_status ltc_png_load_ldr(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
+                            ltc_arena *arena, ltc_image *out, ltc_ldr_info *ldr, ltc_error *err)
 {
     png_image im;
     ltc_load_limits lim;
     uint32_t channels, c;
     size_t n, i;
-    int sixteen;
+    int sixteen, decode16 = 0;
     ltc_status s;
     unsigned char *tmp = NULL;
     void *p = NULL;
@@ -28,6 +68,8 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
     if (!data || !out || (!arena && !(opt && (opt->flags & LTC_LOAD_HEADER_ONLY))))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "png: NULL argument");
     memset(out, 0, sizeof *out);
+    if (ldr)
+        memset(ldr, 0, sizeof *ldr);
     ltc_load_limits_resolve(opt ? &opt->limits : NULL, &lim);
     if ((uint64_t)size > lim.max_file_bytes)
         return ltc_error_set(err, LTC_ERR_LIMIT, "png: %zu bytes exceed the file limit", size);
@@ -45,10 +87,14 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
         return s;
     }
     channels = ((im.format & PNG_FORMAT_FLAG_COLOR) ? 3u : 1u) + ((im.format & PNG_FORMAT_FLAG_ALPHA) ? 1u : 0u);
-    /* A 16-bit file read as 8-bit output would be taken for linear data and sRGB-encoded by libpng; for code
-     * values it is read as libpng's 16-bit linear format (the stored values when the file has no gAMA chunk,
-     * colour premultiplied by alpha, which is undone below). */
-    sixteen = mode == LTC_PNG_CODE_VALUES && (im.format & PNG_FORMAT_FLAG_LINEAR) != 0;
+    /* A 16-bit file read as 8-bit output would be taken for linear data and sRGB-encoded by libpng (8 bits
+     * lost); it is read as libpng's 16-bit linear format instead: the stored values when the file has no
+     * colour-space chunk (then sRGB-decoded here for LTC_PNG_LINEARIZE, as 8-bit files are), libpng's linear
+     * decoding through its gAMA / sRGB / iCCP / cHRM otherwise; colour comes premultiplied by alpha, which is
+     * undone below. */
+    sixteen = (im.format & PNG_FORMAT_FLAG_LINEAR) != 0;
+    if (sixteen && mode == LTC_PNG_LINEARIZE)
+        decode16 = !has_colorspace_chunk((const unsigned char *)data, size);
     im.format = (channels == 1) ? PNG_FORMAT_GRAY
               : (channels == 2) ? PNG_FORMAT_GA
               : (channels == 3) ? PNG_FORMAT_RGB
@@ -68,6 +114,17 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
         png_image_free(&im);
         return s;
     }
+    if (ldr) {
+        s = ltc_arena_calloc(arena, (size_t)im.width * im.height, 1, 1, &p);
+        if (s != LTC_OK) {
+            png_image_free(&im);
+            memset(out, 0, sizeof *out);
+            return ltc_error_set(err, s, "png: %ux%u clip flags do not fit the arena", (unsigned)im.width,
+                                 (unsigned)im.height);
+        }
+        ldr->clip = (uint8_t *)p;
+        ldr->bits = sixteen ? 16u : 8u;
+    }
     n = (size_t)im.width * im.height * channels;
     mark = ltc_arena_save(arena);
     s = ltc_arena_alloc_array(arena, n, sixteen ? 2u : 1u, 0, &p);
@@ -86,26 +143,40 @@ ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode,
     if (sixteen) {
         const png_uint_16 *t16 = (const png_uint_16 *)p;
         int has_alpha = channels == 2 || channels == 4;
+        uint32_t colour = has_alpha ? channels - 1u : channels;
         for (i = 0; i < n; i += channels) {
             float a = has_alpha ? (float)t16[i + channels - 1u] / 65535.0f : 1.0f;
+            uint32_t code[4];
             for (c = 0; c < channels; c++) {
                 float v = (float)t16[i + c] / 65535.0f;
                 if (has_alpha && c + 1u < channels)
                     v = a > 0.0f ? (v < a ? v / a : 1.0f) : 0.0f;
+                code[c] = (uint32_t)(v * 65535.0f + 0.5f); /* the straight (un-premultiplied) code */
+                if (decode16 && c < colour)
+                    v = ltc_srgb_to_linear(v);
                 out->data[i + c] = v;
             }
+            if (ldr)
+                clip_pixel(ldr, i / channels, code, colour, 65535u);
         }
-        out->encoding = LTC_IMAGE_SRGB;
+        out->encoding = mode == LTC_PNG_CODE_VALUES ? LTC_IMAGE_SRGB : LTC_IMAGE_LINEAR;
         ltc_arena_rewind(arena, mark);
         return LTC_OK;
     }
     for (i = 0; i < 256; i++)
         lut[i] = mode == LTC_PNG_CODE_VALUES ? (float)i / 255.0f : ltc_srgb_to_linear((float)i / 255.0f);
-    for (i = 0; i < n; i += channels)
+    for (i = 0; i < n; i += channels) {
         for (c = 0; c < channels; c++) {
             int alpha = (channels == 2 && c == 1) || (channels == 4 && c == 3);
             out->data[i + c] = alpha ? (float)tmp[i + c] / 255.0f : lut[tmp[i + c]];
         }
+        if (ldr) {
+            uint32_t code[4], colour = channels == 2 || channels == 4 ? channels - 1u : channels;
+            for (c = 0; c < colour; c++)
+                code[c] = tmp[i + c];
+            clip_pixel(ldr, i / channels, code, colour, 255u);
+        }
+    }
     out->encoding = mode == LTC_PNG_CODE_VALUES ? LTC_IMAGE_SRGB : LTC_IMAGE_LINEAR;
     ltc_arena_rewind(arena, mark);
     return LTC_OK;

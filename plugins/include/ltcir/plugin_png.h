@@ -1,13 +1,16 @@
 /* ltcir/plugin_png.h -- PNG images through libpng's simplified API (library ltcir::plugin_png).
  *
  * Reading gives 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA) float channels as the file has them (a
- * palette image gives RGB or RGBA), from libpng's 8-bit sRGB-encoded output (files with a gAMA / iCCP other
- * than sRGB are converted to sRGB codes by libpng). Mode LTC_PNG_LINEARIZE (the plugin vtable's default, used
- * by the dataset reader) sRGB-decodes the colour channels to linear (alpha stays linear, v / 255; 16-bit files,
- * which libpng takes for linear data, are reduced to 8-bit sRGB codes first); LTC_PNG_CODE_VALUES keeps the
- * stored values, v / 255 (v / 65535 for a 16-bit file: libpng's 16-bit output, colour un-premultiplied by
- * alpha), and marks the image LTC_IMAGE_SRGB (glTF textures, so that write -> read is exact). The width and height are checked against
- * ltc_load_limits before any pixel memory is taken.
+ * palette image gives RGB or RGBA). 8-bit files come from libpng's 8-bit sRGB-encoded output (files with a
+ * gAMA / iCCP other than sRGB are converted to sRGB codes by libpng); 16-bit files from libpng's 16-bit output
+ * at full precision, colour un-premultiplied by alpha. Mode LTC_PNG_LINEARIZE (the plugin vtable's default,
+ * used by the dataset reader) gives linear colour (alpha stays linear, v / 255 or v / 65535): 8-bit codes are
+ * sRGB-decoded; 16-bit samples are sRGB-decoded when the file has no gAMA / sRGB / iCCP / cHRM chunk (as 8-bit
+ * files are: photographs are sRGB), else decoded by libpng through that chunk. LTC_PNG_CODE_VALUES keeps the
+ * stored values, v / 255 (v / 65535 for a 16-bit file) and marks the image LTC_IMAGE_SRGB (glTF textures, so
+ * that write -> read is exact). The width and height are checked against ltc_load_limits before any pixel
+ * memory is taken. ltc_png_load_ldr also reports the clip flags of ltcir/plugin_ldr.h (margin 0: saturated =
+ * some colour channel at 255 / 65535, black = every colour channel at 0).
  *
  * Writing: 8-bit PNG of 1..4 channels, code = round(255 * clamp(v, 0, 1)) of the stored values (no
  * transfer function is applied: store sRGB codes in base-colour textures, linear data in metallic-roughness).
@@ -16,6 +19,7 @@
 #define LTCIR_PLUGIN_PNG_H
 
 #include "ltcir/plugin.h"
+#include "ltcir/plugin_ldr.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -27,6 +31,9 @@ const ltc_plugin *ltc_plugin_png(void);
 
 ltc_status ltc_png_load_memory(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
                                ltc_arena *arena, ltc_image *out, ltc_error *err);
+/* The same with the clip flags into *ldr (NULL: as ltc_png_load_memory); ldr->exif stays empty. */
+ltc_status ltc_png_load_ldr(const void *data, size_t size, ltc_png_mode mode, const ltc_load_options *opt,
+                            ltc_arena *arena, ltc_image *out, ltc_ldr_info *ldr, ltc_error *err);
 /* The same from an io (read into the heap within the options' file limit, decoded, freed). */
 ltc_status ltc_png_load_io(const ltc_io *io, ltc_png_mode mode, const ltc_load_options *opt, ltc_arena *arena,
                            ltc_image *out, ltc_error *err);
