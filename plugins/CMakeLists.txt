@@ -53,8 +53,9 @@ ltc_add_plugin(gltf SOURCES gltf/gltf.cc LIBS ltcir_plugin_common ltcir_plugin_d
                PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_include_directories(ltcir_plugin_gltf SYSTEM PRIVATE ${LTC_TINYGLTF_INCLUDE})
 ltc_add_plugin(nerf SOURCES nerf/nerf.c LIBS ltcir_plugin_common ltcir_plugin_frame)
-ltc_add_plugin(all SOURCES all/all.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
-               ltcir_plugin_nerf ltcir_plugin_jpeg)
+ltc_add_plugin(colmap SOURCES colmap/colmap.c LIBS ltcir_plugin_common ltcir_plugin_frame)
+ltc_add_plugin(all SOURCES all/all.c all/dataset.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
+               ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_colmap)
 
 # The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
 # package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).

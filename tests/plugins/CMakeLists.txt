@@ -23,6 +23,11 @@ ltc_add_test_cases(test_plugin_gltf_checks AREA plugins SOURCES test_gltf_checks
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
   CASES blender_datasets png_dataset malformed_json bad_intrinsics LIBS ltcir_plugin_all DEFS ${_defs})
 
+# the generator of tests/data/colmap/sphere_tiles (tests/data/colmap/make.sh runs it)
+add_executable(make_colmap_data make_colmap_data.c)
+target_link_libraries(make_colmap_data PRIVATE ltcir_plugin_all)
+ltc_strict(make_colmap_data)
+
 if(TARGET ltcir)
   add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>
            ${LTC_TEST_DATA})
