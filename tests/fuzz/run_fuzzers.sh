@@ -22,7 +22,9 @@ for l in "$@"; do
     draco) seeds=("$data/drc" "$data/gltf/Box/glTF-Draco" "$data/gltf/DracoSparseMesh/glTF-Draco")
            maxlen=16384 ;; # the bunny seeds decode slowly under ASan; smaller inputs fuzz faster
     gltf)  seeds=("$data/gltf" "$data/gltf-regression") ;;
-    nerf)  seeds=("$data/blender/sphere_tiles" "$data/blender/suzanne_tiles") ;;
+    nerf)  seeds=("$data/blender/sphere_tiles" "$data/blender/suzanne_tiles" "$data/colmap/sphere_tiles") ;;
+    jpeg)  seeds=("$data/colmap/sphere_tiles/images") ;;
+    colmap) seeds=() ;; # tests/fuzz/corpus/colmap (make_colmap_seeds.sh), added below
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")
