@@ -49,13 +49,17 @@ ltc_add_plugin(frame SOURCES frame/frame.c LIBS ltcir_plugin_common ltcir_plugin
 ltc_add_plugin(draco SOURCES draco/draco.cc LIBS ltcir_plugin_common PRIVATE_LIBS draco::draco_static)
 # glTF: tinygltf 2.7 (header, the implementation compiled once in gltf.cc) with nlohmann-json; tinygltf's own
 # stb image paths and file system are compiled out (textures go through plugin_png, files through ltc_io).
-ltc_add_plugin(gltf SOURCES gltf/gltf.cc LIBS ltcir_plugin_common ltcir_plugin_draco ltcir_plugin_png
+ltc_add_plugin(gltf SOURCES gltf/gltf.cc LIBS ltcir_plugin_common ltcir_plugin_draco ltcir_plugin_png ltcir_plugin_jpeg
                PRIVATE_LIBS nlohmann_json::nlohmann_json)
 target_include_directories(ltcir_plugin_gltf SYSTEM PRIVATE ${LTC_TINYGLTF_INCLUDE})
 ltc_add_plugin(nerf SOURCES nerf/nerf.c LIBS ltcir_plugin_common ltcir_plugin_frame)
 ltc_add_plugin(colmap SOURCES colmap/colmap.c LIBS ltcir_plugin_common ltcir_plugin_frame)
+ltc_add_plugin(ply SOURCES ply/ply.c LIBS ltcir_plugin_common)
+# OBJ: tinyobjloader 2.0 rc10 (header, the implementation compiled once in obj.cc, as tinygltf in gltf.cc)
+ltc_add_plugin(obj SOURCES obj/obj.cc LIBS ltcir_plugin_common ltcir_plugin_png ltcir_plugin_jpeg)
+target_include_directories(ltcir_plugin_obj SYSTEM PRIVATE ${LTC_TINYOBJ_INCLUDE})
 ltc_add_plugin(all SOURCES all/all.c all/dataset.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
-               ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_colmap)
+               ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_colmap ltcir_plugin_ply ltcir_plugin_obj)
 
 # The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
 # package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).

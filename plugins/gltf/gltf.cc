@@ -21,6 +21,7 @@
 #include "ltcir/plugin_draco.h"
 #include "ltcir/plugin_file.h"
 #include "ltcir/plugin_gltf.h"
+#include "ltcir/plugin_jpeg.h"
 #include "ltcir/plugin_png.h"
 
 namespace {
@@ -1103,14 +1104,19 @@ ltc_status load_model(const unsigned char *data, size_t size, const ltc_io *io, 
         if ((opt && (opt->flags & LTC_LOAD_SKIP_TEXTURES)) || im.image.size() < 8)
             continue;
         static const unsigned char png_magic[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
-        if (std::memcmp(im.image.data(), png_magic, 8) != 0)
-            continue; // JPEG and others: kept as references only
+        const bool png = std::memcmp(im.image.data(), png_magic, 8) == 0;
+        const bool jpeg = im.image[0] == 0xff && im.image[1] == 0xd8 && im.image[2] == 0xff;
+        if (!png && !jpeg)
+            continue; // other image types: kept as references only
         ltc_load_options o;
         std::memset(&o, 0, sizeof o);
         o.limits = lim;
         ltc_error e2;
         ltc_error_clear(&e2);
-        s = ltc_png_load_memory(im.image.data(), im.image.size(), LTC_PNG_CODE_VALUES, &o, arena, t, &e2);
+        if (png)
+            s = ltc_png_load_memory(im.image.data(), im.image.size(), LTC_PNG_CODE_VALUES, &o, arena, t, &e2);
+        else
+            s = ltc_jpeg_load_memory(im.image.data(), im.image.size(), LTC_LDR_CODE_VALUES, &o, arena, t, NULL, &e2);
         if (s != LTC_OK)
             GLTF_FAIL(s, "%s: image %zu: %s", name, i, e2.message);
         if (im.name.empty() && false)

@@ -23,8 +23,8 @@
  * LTC_ERR_FORMAT naming the primitive and attribute; a primitive without them gets 1s and its flags 0. Those
  * attributes of a Draco primitive that are inside its Draco buffer are not decoded: the primitive loads
  * without them, with a warning. Materials keep the metallic-roughness factors and texture references;
- * textures (PNG) are decoded to code values v / 255 (ltc_png_load_memory, LTC_PNG_CODE_VALUES; other image
- * types stay empty with data NULL).
+ * textures (PNG, JPEG) are decoded to code values v / 255 (ltc_png_load_memory with LTC_PNG_CODE_VALUES,
+ * ltc_jpeg_load_memory with LTC_LDR_CODE_VALUES; other image types stay empty with data NULL).
  *
  * Hardening: the GLB header and chunk table and the JSON nesting depth (at most 256) are checked before
  * tinygltf sees the bytes (tinygltf 2.7 trusts a GLB chunk length that overflows 32-bit arithmetic and
