@@ -44,6 +44,16 @@ if(TARGET ltcir_plugin_colmap)
   set(LTC_FUZZ_colmap_SEEDS) # tests/fuzz/corpus/colmap/ (make_colmap_seeds.sh)
   list(APPEND LTC_FUZZ_LOADERS colmap)
 endif()
+if(TARGET ltcir_plugin_ply)
+  set(LTC_FUZZ_ply_LIBS ltcir_plugin_ply)
+  set(LTC_FUZZ_ply_SEEDS) # tests/fuzz/corpus/ply/
+  list(APPEND LTC_FUZZ_LOADERS ply)
+endif()
+if(TARGET ltcir_plugin_obj)
+  set(LTC_FUZZ_obj_LIBS ltcir_plugin_obj ltcir_plugin_png)
+  set(LTC_FUZZ_obj_SEEDS) # tests/fuzz/corpus/obj/
+  list(APPEND LTC_FUZZ_LOADERS obj)
+endif()
 
 foreach(l IN LISTS LTC_FUZZ_LOADERS)
   add_executable(replay_${l} fuzz_${l}.c replay_main.c)

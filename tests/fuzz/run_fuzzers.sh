@@ -25,6 +25,7 @@ for l in "$@"; do
     nerf)  seeds=("$data/blender/sphere_tiles" "$data/blender/suzanne_tiles" "$data/colmap/sphere_tiles") ;;
     jpeg)  seeds=("$data/colmap/sphere_tiles/images") ;;
     colmap) seeds=() ;; # tests/fuzz/corpus/colmap (make_colmap_seeds.sh), added below
+    ply|obj) seeds=() ;; # tests/fuzz/corpus/<loader>, added below
     *) echo "unknown loader $l"; exit 2 ;;
   esac
   [ -d "$d/corpus/$l" ] && seeds+=("$d/corpus/$l")

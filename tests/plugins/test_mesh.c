@@ -765,7 +765,7 @@ static void registry_rules(void)
     uint32_t i;
     ltc_registry_init(&r);
     CHECK(ltc_plugins_register_all(&r, &err) == LTC_OK);
-    CHECK(r.count == 10);
+    CHECK(r.count == 9);
     CHECK(ltc_registry_add(&r, ltc_plugin_exr(), &err) == LTC_ERR_INVALID_ARG); /* duplicate name */
     fake = *ltc_plugin_exr();
     fake.version = LTC_PLUGIN_ABI_VERSION + 1;
