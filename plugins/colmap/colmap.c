@@ -176,6 +176,23 @@ static int model_of(const char *name)
     return -1;
 }
 
+/* room for one more record in a heap array of n, doubling up to `max` records */
+static ltc_status grow(void **arr, size_t elem, uint32_t n, uint32_t *cap, uint32_t max, const char *file,
+                       const char *what, ltc_error *err)
+{
+    void *p;
+    if (n < *cap)
+        return LTC_OK;
+    if (n >= max)
+        return ltc_error_set(err, LTC_ERR_LIMIT, "%s: more than %u %s", file, max, what);
+    *cap = *cap ? (*cap * 2 < max ? *cap * 2 : max) : (max < 16 ? max : 16);
+    p = realloc(*arr, (size_t)*cap * elem);
+    if (!p)
+        return ltc_error_set(err, LTC_ERR_NOMEM, "%s: out of heap memory", file);
+    *arr = p;
+    return LTC_OK;
+}
+
 static ltc_status check_camera(const cam_rec *c, const char *file, const char *where, uint64_t no,
                                const ltc_load_limits *lim, ltc_error *err)
 {
@@ -258,20 +275,9 @@ static ltc_status text_cameras(const char *data, size_t size, const char *file, 
                 }
         if (st != LTC_OK || (st = check_camera(&c, file, "line", l.no, lim, err)) != LTC_OK)
             break;
-        if (P->ncams == cap) {
-            cam_rec *nc;
-            if (P->ncams >= lim->max_frames) {
-                st = ltc_error_set(err, LTC_ERR_LIMIT, "%s: more than %u cameras", file, lim->max_frames);
-                break;
-            }
-            cap = cap ? (cap * 2 < lim->max_frames ? cap * 2 : lim->max_frames) : 16;
-            nc = (cam_rec *)realloc(P->cams, (size_t)cap * sizeof *nc);
-            if (!nc) {
-                st = ltc_error_set(err, LTC_ERR_NOMEM, "%s: out of heap memory", file);
-                break;
-            }
-            P->cams = nc;
-        }
+        if ((st = grow((void **)&P->cams, sizeof *P->cams, P->ncams, &cap, lim->max_frames, file, "cameras", err)) !=
+            LTC_OK)
+            break;
         P->cams[P->ncams++] = c;
     }
     free(buf);
@@ -365,20 +371,9 @@ static ltc_status text_images(const char *data, size_t size, const char *file, c
             }
             P->points2d += tokens / 3;
         }
-        if (P->nimgs == cap) {
-            img_rec *ni;
-            if (P->nimgs >= lim->max_frames) {
-                st = ltc_error_set(err, LTC_ERR_LIMIT, "%s: more than %u images", file, lim->max_frames);
-                break;
-            }
-            cap = cap ? (cap * 2 < lim->max_frames ? cap * 2 : lim->max_frames) : 16;
-            ni = (img_rec *)realloc(P->imgs, (size_t)cap * sizeof *ni);
-            if (!ni) {
-                st = ltc_error_set(err, LTC_ERR_NOMEM, "%s: out of heap memory", file);
-                break;
-            }
-            P->imgs = ni;
-        }
+        if ((st = grow((void **)&P->imgs, sizeof *P->imgs, P->nimgs, &cap, lim->max_frames, file, "images", err)) !=
+            LTC_OK)
+            break;
         P->imgs[P->nimgs++] = r;
     }
     free(buf);
@@ -647,7 +642,8 @@ ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, cons
         s = ltc_error_set(err, LTC_ERR_FORMAT, "colmap: %s lists no image", imf);
         goto done;
     }
-    qsort(P.cams, P.ncams, sizeof *P.cams, by_cam_id);
+    if (P.ncams) /* qsort / bsearch take no NULL array, even empty */
+        qsort(P.cams, P.ncams, sizeof *P.cams, by_cam_id);
     for (i = 1; i < P.ncams; i++)
         if (P.cams[i].id == P.cams[i - 1].id) {
             s = ltc_error_set(err, LTC_ERR_FORMAT, "%s: camera id %lu appears twice", cf, (unsigned long)P.cams[i].id);
@@ -740,7 +736,7 @@ ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, cons
         double w = r->q[0], x = r->q[1], y = r->q[2], z = r->q[3], R[9], Rt[9], M[9], C[3], Cw[3];
         float fx, fy, cx, cy, dist[4] = {0, 0, 0, 0};
         key.id = r->camera;
-        c = (cam_rec *)bsearch(&key, P.cams, P.ncams, sizeof *P.cams, by_cam_id);
+        c = P.ncams ? (cam_rec *)bsearch(&key, P.cams, P.ncams, sizeof *P.cams, by_cam_id) : NULL;
         if (!c) {
             if (binary)
                 s = ltc_error_set(err, LTC_ERR_FORMAT, "%s: image %lu (%s) uses camera %lu, which %s lacks", imf,

@@ -3,6 +3,7 @@
 #define TINYOBJLOADER_IMPLEMENTATION
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -268,6 +269,23 @@ ltc_status load(const void *data, size_t size, const char *name, const ltc_io *i
                     p.tri.insert(p.tri.end(), {corner[0], corner[1], corner[3], corner[1], corner[2], corner[3]});
             }
         }
+        // vertices in the order of the file's v lines (then vt, vn): a mesh written one v / vt / vn per vertex
+        // comes back in its own order
+        std::vector<uint32_t> order(p.verts.size()), rank(p.verts.size());
+        for (size_t j = 0; j < order.size(); j++)
+            order[j] = (uint32_t)j;
+        std::sort(order.begin(), order.end(), [&p](uint32_t x, uint32_t y) {
+            const Key &a = p.verts[x], &b = p.verts[y];
+            return a.v != b.v ? a.v < b.v : a.t != b.t ? a.t < b.t : a.n < b.n;
+        });
+        std::vector<Key> sorted(p.verts.size());
+        for (size_t j = 0; j < order.size(); j++) {
+            rank[order[j]] = (uint32_t)j;
+            sorted[j] = p.verts[order[j]];
+        }
+        p.verts.swap(sorted);
+        for (uint32_t &t : p.tri)
+            t = rank[t];
     }
     uint64_t total_v = 0, total_i = 0;
     bool any_n = false, any_t = false;

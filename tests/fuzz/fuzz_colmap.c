@@ -13,18 +13,8 @@
 static void *frame_jpg, *mask_png;
 static size_t frame_jpg_size, mask_png_size;
 
-typedef struct fake_state {
-    uint64_t mem[4];
-} fake_state;
-
-static void fake_close(ltc_io *io)
-{
-    free(io->user);
-}
-
 static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
 {
-    fake_state *st;
     size_t n;
     int mask = user != NULL;
     if (!ltc_path_is_contained(rel))
@@ -32,13 +22,7 @@ static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error 
     n = strlen(rel);
     if (mask ? (n < 4 || strcmp(rel + n - 4, ".png") != 0) : (n < 4 || strcmp(rel + n - 4, ".jpg") != 0))
         return ltc_error_set(err, LTC_ERR_IO, "%s: no such file", rel);
-    st = (fake_state *)malloc(sizeof *st);
-    if (!st)
-        abort();
-    ltc_io_memory(out, mask ? mask_png : frame_jpg, mask ? mask_png_size : frame_jpg_size, st->mem);
-    out->user = st->mem;
-    out->close = fake_close;
-    out->name = rel;
+    ltc_fuzz_open_memory(out, mask ? mask_png : frame_jpg, mask ? mask_png_size : frame_jpg_size, rel);
     return LTC_OK;
 }
 

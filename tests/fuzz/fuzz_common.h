@@ -81,4 +81,26 @@ static inline void ltc_fuzz_check_mesh(const ltc_mesh *m)
             ltc_fuzz_check_image(&m->textures[t]);
 }
 
+/* An io over `size` bytes at `data` for a harness's io->open (closed by its io->close; the bytes must outlive
+ * it). */
+typedef struct ltc_fuzz_file {
+    uint64_t mem[4];
+} ltc_fuzz_file;
+
+static inline void ltc_fuzz_file_close(ltc_io *io)
+{
+    free(io->user);
+}
+
+static inline void ltc_fuzz_open_memory(ltc_io *out, const void *data, size_t size, const char *name)
+{
+    ltc_fuzz_file *st = (ltc_fuzz_file *)malloc(sizeof *st);
+    if (!st)
+        abort();
+    ltc_io_memory(out, data, size, st->mem);
+    out->user = st->mem;
+    out->close = ltc_fuzz_file_close;
+    out->name = name;
+}
+
 #endif

@@ -9,18 +9,8 @@
 static void *frame_exr;
 static size_t frame_exr_size;
 
-typedef struct fake_state {
-    uint64_t mem[4];
-} fake_state;
-
-static void fake_close(ltc_io *io)
-{
-    free(io->user);
-}
-
 static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
 {
-    fake_state *st;
     size_t n;
     (void)user;
     if (!ltc_path_is_contained(rel))
@@ -28,13 +18,7 @@ static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error 
     n = strlen(rel);
     if (n < 4 || strcmp(rel + n - 4, ".exr") != 0)
         return ltc_error_set(err, LTC_ERR_IO, "%s: no such file", rel);
-    st = (fake_state *)malloc(sizeof *st);
-    if (!st)
-        abort();
-    ltc_io_memory(out, frame_exr, frame_exr_size, st->mem);
-    out->user = st->mem;
-    out->close = fake_close;
-    out->name = "frame.exr";
+    ltc_fuzz_open_memory(out, frame_exr, frame_exr_size, "frame.exr");
     return LTC_OK;
 }
 

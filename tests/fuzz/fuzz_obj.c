@@ -11,18 +11,8 @@ static size_t tex_png_size;
 static const uint8_t *mtl_data;
 static size_t mtl_size;
 
-typedef struct fake_state {
-    uint64_t mem[4];
-} fake_state;
-
-static void fake_close(ltc_io *io)
-{
-    free(io->user);
-}
-
 static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
 {
-    fake_state *st;
     size_t n;
     int png;
     (void)user;
@@ -32,13 +22,7 @@ static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error 
     png = n >= 4 && strcmp(rel + n - 4, ".png") == 0;
     if (!png && !mtl_data)
         return ltc_error_set(err, LTC_ERR_IO, "%s: no such file", rel);
-    st = (fake_state *)malloc(sizeof *st);
-    if (!st)
-        abort();
-    ltc_io_memory(out, png ? tex_png : mtl_data, png ? tex_png_size : mtl_size, st->mem);
-    out->user = st->mem;
-    out->close = fake_close;
-    out->name = rel;
+    ltc_fuzz_open_memory(out, png ? tex_png : mtl_data, png ? tex_png_size : mtl_size, rel);
     return LTC_OK;
 }
 

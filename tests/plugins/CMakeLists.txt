@@ -23,10 +23,16 @@ ltc_add_test_cases(test_plugin_gltf_checks AREA plugins SOURCES test_gltf_checks
 ltc_add_test_cases(test_plugin_nerf AREA plugins SOURCES test_nerf.c
   CASES blender_datasets png_dataset malformed_json bad_intrinsics LIBS ltcir_plugin_all DEFS ${_defs})
 
-# the generator of tests/data/colmap/sphere_tiles (tests/data/colmap/make.sh runs it)
+find_package(PNG REQUIRED) # test_plugin_loaders writes 16-bit PNG files with libpng
+# the generator of tests/data/colmap/sphere_tiles (tests/data/colmap/make.sh runs it; colmap_data_current too)
 add_executable(make_colmap_data make_colmap_data.c)
 target_link_libraries(make_colmap_data PRIVATE ltcir_plugin_all)
 ltc_strict(make_colmap_data)
+ltc_add_test_cases(test_plugin_loaders AREA plugins SOURCES test_loaders.c
+  CASES jpeg_frames jpeg_truncated jpeg_exif png16 nerf_per_frame nerf_json_memory nerf_masks colmap_cameras
+        colmap_bad colmap_similarity colmap_data_current obj_ply_gbuffers mesh_bad mesh_similarity
+  LIBS ltcir_plugin_all PNG::PNG DEFS ${_defs} "LTC_MAKE_COLMAP_DATA=\"$<TARGET_FILE:make_colmap_data>\"")
+add_dependencies(test_plugin_loaders make_colmap_data)
 
 if(TARGET ltcir)
   add_test(NAME plugins.info_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/info_check.sh $<TARGET_FILE:ltcir>

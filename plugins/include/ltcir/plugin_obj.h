@@ -3,7 +3,8 @@
  *
  * Read: v (with the optional r g b of MeshLab-style vertex colours, only when every vertex has them), vt, vn
  * and f (negative, relative indices resolved by tinyobjloader). Each distinct (v, vt, vn) triple of a face
- * corner becomes one vertex. Faces: triangles as they are, quads split along their shorter diagonal (as
+ * corner becomes one vertex, in the order of v (then vt, vn): a file with one v / vt / vn per vertex keeps its
+ * order. Faces: triangles as they are, quads split along their shorter diagonal (as
  * ltcir/plugin_ply.h does), other counts refused naming the file and the face ("face 7 has 5 vertices").
  * One primitive per material, in the order of the materials' first use; a primitive has normals (uvs) when
  * every corner of its faces has a vn (vt), else zeros and its flag 0. Texture coordinates: OBJ's v points up
