@@ -2,13 +2,14 @@
 # scripts/setup-debian.sh [--all]
 # Installs the Debian 12 packages ltcir needs that are missing (and nothing when all are there).
 #   default: compilers, CMake, and the plugins' libraries (OpenEXR, Draco, tinygltf, nlohmann-json, stb,
-#            cJSON, libpng)
+#            cJSON, libpng, libjpeg-turbo, tinyobjloader)
 #   --all:   also clang's sanitizer/fuzzer runtime, the cross toolchains (AArch64, Cortex-M, s390x) and
 #            qemu-user / qemu-system-arm to run their tests, and Blender (its glTF importer reads the .glb
 #            files ltcir writes) -- what CI uses
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
-      libopenexr-dev libdraco-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcjson-dev libpng-dev)
+      libopenexr-dev libdraco-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcjson-dev libpng-dev
+      libjpeg-dev libtinyobjloader-dev)
 if [ "${1:-}" = "--all" ]; then
   pkgs+=(clang libclang-rt-14-dev qemu-user qemu-system-arm
          gcc-aarch64-linux-gnu libc6-dev-arm64-cross

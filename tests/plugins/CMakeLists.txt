@@ -50,7 +50,7 @@ endif()
 add_test(NAME plugins.missing_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/missing_input.sh ${CMAKE_CURRENT_BINARY_DIR}/no-such-data ${_ltcir}
           $<TARGET_FILE:replay_exr> $<TARGET_FILE:test_plugin_exr> $<TARGET_FILE:test_plugin_mesh>
-          $<TARGET_FILE:test_plugin_nerf>)
+          $<TARGET_FILE:test_plugin_nerf> $<TARGET_FILE:test_plugin_loaders>)
 set_tests_properties(plugins.missing_input PROPERTIES LABELS plugins TIMEOUT 300)
 
 # One tinygltf in a program: ltcir (which links plugin_gltf and plugin_draco) must not need libdraco.so (whose

@@ -23,6 +23,37 @@ expect drc/google-draco/javascript/example/models/bunny.drc "vertices 34834" "tr
 expect exr/tinyexr/test/unit/regression/2by2.exr "width 2" "height 2" "channels 4" "min 0" "max 1" "nan_count 0"
 expect exr/openexr-images/TestImages/BrightRingsNanInf.exr "width 800" "height 800"
 expect blender/sphere_tiles/transforms_test.json "frames 8" "width 128" "height 128" "camera_angle_x 0.69813168"
+expect colmap/sphere_tiles/images/r_000.jpg "format jpeg" "width 128" "height 128" "channels 3"
+expect colmap/sphere_tiles/transforms_jpeg.json "format nerf" "frames 8" "ldr_frames 8" "masked_frames 8"
+expect colmap/sphere_tiles/sparse_bin/0/images.bin "format colmap" "frames 8" "binary 1" "camera_models PINHOLE:8" \
+  "masked_frames 8" "width 128"
+# a COLMAP project folder (the model in sparse/0), cameras only
+if have colmap/sphere_tiles/sparse/0/cameras.txt; then
+  out=$("$ltcir" info --cameras-only "$data/colmap/sphere_tiles" 2>/dev/null) || { echo "FAIL: colmap folder"; fail=1; }
+  for line in "format colmap" "frames 8" "sizes 128x128:8" "cameras 1" "distorted_frames 0"; do
+    grep -qxF -- "$line" <<<"$out" || { echo "FAIL: colmap folder: missing '$line' in:"; echo "$out"; fail=1; }
+  done
+  ! grep -q "^ldr_frames" <<<"$out" || { echo "FAIL: --cameras-only printed frame counts"; fail=1; }
+fi
+# OBJ and PLY, and a PLY face of 5 vertices: exit 1, one stderr line naming the file and the face
+t=$(mktemp -d)
+printf 'ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n4 0 1 2 3\n' >"$t/quad.ply"
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n' >"$t/quad.obj"
+for f in quad.ply quad.obj; do # Y up as a glTF: (x, y, z) -> (x, -z, y); --mesh-up z: as they are
+  if [ $f = quad.ply ]; then ymin="bbox_min 0,-1,0" zmax="bbox_max 1,1,1"; else ymin="bbox_min 0,0,0" zmax="bbox_max 1,1,0"; fi
+  out=$("$ltcir" info "$t/$f" 2>/dev/null) || { echo "FAIL: $f exited $?"; fail=1; }
+  grep -qx "triangles 2" <<<"$out" && grep -qx "$ymin" <<<"$out" || { echo "FAIL: $f: no '$ymin'"; echo "$out"; fail=1; }
+  out=$("$ltcir" info --mesh-up z "$t/$f" 2>/dev/null)
+  grep -qx "$zmax" <<<"$out" || { echo "FAIL: $f --mesh-up z: no '$zmax'"; echo "$out"; fail=1; }
+done
+sed -i 's/^4 0 1 2 3$/5 0 1 2 3 4/' "$t/quad.ply"
+err=$("$ltcir" info "$t/quad.ply" 2>&1 >/dev/null); rc=$?
+if [ $rc -ne 1 ] || [ "$(printf '%s\n' "$err" | wc -l)" -ne 1 ] || ! grep -qF "$t/quad.ply: face 0 has 5 vertices" <<<"$err"; then
+  echo "FAIL: 5-vertex face: rc=$rc: $err"; fail=1
+else
+  echo "ok: $err"
+fi
+rm -rf "$t"
 # the sphere of radius 1 (glTF Y up) in the world frame: z from -1 to 1
 if have blender/sphere_tiles/mesh.glb; then
   out=$("$ltcir" info "$data/blender/sphere_tiles/mesh.glb")

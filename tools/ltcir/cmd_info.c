@@ -257,8 +257,11 @@ int cmd_info(int argc, char **argv)
             draco |= m->primitives[p].draco != 0;
         printf("vertices %u\ntriangles %u\nprimitives %u\nmaterials %u\ntextures %u\n", m->vertex_count,
                m->index_count / 3, m->primitive_count, m->material_count, m->texture_count);
-        printf("bbox_min %.9g,%.9g,%.9g\n", (double)m->bbox_min[0], (double)m->bbox_min[1], (double)m->bbox_min[2]);
-        printf("bbox_max %.9g,%.9g,%.9g\n", (double)m->bbox_max[0], (double)m->bbox_max[1], (double)m->bbox_max[2]);
+        /* + 0.0: a -0 (the glTF mapping's -z of a 0) prints as 0 */
+        printf("bbox_min %.9g,%.9g,%.9g\n", (double)m->bbox_min[0] + 0.0, (double)m->bbox_min[1] + 0.0,
+               (double)m->bbox_min[2] + 0.0);
+        printf("bbox_max %.9g,%.9g,%.9g\n", (double)m->bbox_max[0] + 0.0, (double)m->bbox_max[1] + 0.0,
+               (double)m->bbox_max[2] + 0.0);
         printf("has_uv %d\nhas_normals %d\nhas_colors %d\nhas_roughness_metallic %d\ndraco %d\n", m->uvs != NULL,
                m->normals != NULL, m->colors != NULL, m->roughness_metallic != NULL, draco);
         printf("empty %d\n", m->index_count == 0);
