@@ -136,6 +136,8 @@ ltc_status ltc_frame_load_mask(const ltc_io *dir, const char *path, const ltc_lo
     ltc_status s;
     if (!path || !f || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "frame mask: NULL argument");
+    if (!f->image.width || !f->image.height)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: the frame's image must be loaded before its mask", path);
     memset(&f->mask, 0, sizeof f->mask);
     f->masked_count = 0;
     f->mask_path = arena_strdup(arena, path);
@@ -144,7 +146,7 @@ ltc_status ltc_frame_load_mask(const ltc_io *dir, const char *path, const ltc_lo
     memset(&o, 0, sizeof o);
     if (opt)
         o = *opt;
-    if (f->image.width) {
+    {
         /* the header first: a mask of another size is refused before its pixels take memory */
         o.flags |= LTC_LOAD_HEADER_ONLY;
         s = load_any(dir, path, LTC_LDR_CODE_VALUES, &o, arena, &m, NULL, &kind, err);
@@ -156,8 +158,7 @@ ltc_status ltc_frame_load_mask(const ltc_io *dir, const char *path, const ltc_lo
                                  f->image.height);
         o.flags &= ~(uint32_t)LTC_LOAD_HEADER_ONLY;
     }
-    s = ltc_image_alloc(&f->mask, arena, f->image.width ? f->image.width : 1, f->image.height ? f->image.height : 1,
-                        1, err);
+    s = ltc_image_alloc(&f->mask, arena, f->image.width, f->image.height, 1, err);
     if (s != LTC_OK)
         return name_error(err, s, path);
     mark = ltc_arena_save(arena);
