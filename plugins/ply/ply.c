@@ -12,9 +12,9 @@
 
 #define PLY_PLUGIN_VERSION 1u
 #define PLY_HEADER_MAX 65536u
-#define PLY_MAX_ELEMENTS 64
-#define PLY_MAX_PROPS 64
-#define PLY_NAME_MAX 48
+#define PLY_MAX_ELEMENTS 32
+#define PLY_MAX_PROPS 32
+#define PLY_NAME_MAX 32
 #define PLY_LIST_MAX 65535u /* the longest list we read through */
 
 enum { T_NONE, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_F32, T_F64 };

@@ -1,7 +1,8 @@
-/* tests/plugins/test_loaders.c -- the photogrammetry inputs (issue #19): JPEG and 16-bit PNG frames with their
- * clip flags and EXIF, COLMAP models (text and binary) against the NeRF dataset they were made from, per-frame
- * intrinsics and masks in transforms JSON, the JSON reader's memory (issue #20), OBJ and PLY meshes against the
- * glTF they were written from (G-buffers), and bad input of every kind with the message it must give. */
+/* tests/plugins/test_loaders.c -- the photogrammetry inputs: JPEG and 16-bit PNG frames with their clip flags
+ * and EXIF, COLMAP models (text and binary) against the NeRF dataset they were made from, per-frame intrinsics
+ * and masks in transforms JSON, the JSON reader's memory (bounded by what it keeps), OBJ and PLY meshes against
+ * the glTF they were written from (G-buffers), JPEG textures in glTF, and bad input of every kind with the
+ * message it must give. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <sys/resource.h>
@@ -463,7 +464,7 @@ static void nerf_per_frame(void)
     }
 }
 
-/* Issue #20: a transforms JSON with an unused 25-million-element array (50 MB) loads in memory that does not
+/* A transforms JSON with an unused 25-million-element array (50 MB) loads in memory that does not
  * grow with the array (getrusage's peak rises by less than 16 MiB beyond the text; cJSON built a 64-byte node
  * per element: 1.6 GB), and a nesting 100 000 deep inside an unused member fails cleanly. */
 static void nerf_json_memory(void)
@@ -1129,8 +1130,80 @@ static void mesh_similarity(void)
     }
 }
 
+/* A glTF whose base-colour texture is a JPEG (BoxTextured with its PNG re-encoded at quality 95): the texture
+ * decodes (code values, sRGB) to within JPEG's error of the PNG's. */
+static void gltf_jpeg_texture(void)
+{
+    ltc_arena *a = plug_arena();
+    char dir[1100], path[1200];
+    size_t n = 0, i, k;
+    char *gltf = (char *)read_file(data_path("gltf/BoxTextured/glTF/BoxTextured.gltf"), &n), *at;
+    ltc_asset png_mesh, jpg_mesh;
+    ltc_error err = {LTC_OK, ""};
+    ltc_image rgb;
+    void *jpg = NULL;
+    size_t jn = 0;
+    double worst = 0.0, mean = 0.0;
+    CHECK_MSG(gltf != NULL, "missing test input: %s", data_path("gltf/BoxTextured/glTF/BoxTextured.gltf"));
+    if (!gltf)
+        return;
+    CHECK_MSG(ltc_load_file(plug_registry(), data_path("gltf/BoxTextured/glTF/BoxTextured.gltf"), NULL, a, &png_mesh,
+                            &err) == LTC_OK, "%s", err.message);
+    if (png_mesh.kind != LTC_ASSET_MESH || png_mesh.mesh.texture_count != 1 || !png_mesh.mesh.textures[0].data) {
+        CHECK(0);
+        free(gltf);
+        return;
+    }
+    {
+        const ltc_image *t = &png_mesh.mesh.textures[0];
+        CHECK(ltc_image_alloc(&rgb, a, t->width, t->height, 3, NULL) == LTC_OK);
+        for (i = 0; i < (size_t)t->width * t->height; i++)
+            for (k = 0; k < 3; k++)
+                rgb.data[3 * i + k] = t->data[i * t->channels + k];
+    }
+    CHECK(ltc_jpeg_encode(&rgb, 95, &jpg, &jn, &err) == LTC_OK);
+    out_dir(dir, sizeof dir, "gltf_jpeg");
+    snprintf(path, sizeof path, "%s/logo.jpg", dir);
+    write_bytes(path, jpg, jn);
+    free(jpg);
+    snprintf(path, sizeof path, "cp '%s' '%s/'", data_path("gltf/BoxTextured/glTF/BoxTextured0.bin"), dir);
+    CHECK(system(path) == 0);
+    at = strstr(gltf, "CesiumLogoFlat.png");
+    CHECK(at != NULL);
+    if (at) {
+        snprintf(path, sizeof path, "%s/box.gltf", dir);
+        {
+            FILE *f = fopen(path, "w");
+            CHECK(f != NULL);
+            if (f) {
+                fwrite(gltf, 1, (size_t)(at - gltf), f);
+                fputs("logo.jpg", f);
+                fputs(at + strlen("CesiumLogoFlat.png"), f);
+                fclose(f);
+            }
+        }
+        CHECK_MSG(ltc_load_file(plug_registry(), path, NULL, a, &jpg_mesh, &err) == LTC_OK, "%s", err.message);
+        if (jpg_mesh.kind == LTC_ASSET_MESH && jpg_mesh.mesh.texture_count == 1) {
+            const ltc_image *t = &jpg_mesh.mesh.textures[0];
+            CHECK(t->data && t->width == rgb.width && t->height == rgb.height && t->channels == 3 &&
+                  t->encoding == LTC_IMAGE_SRGB);
+            for (i = 0; t->data && i < (size_t)rgb.width * rgb.height * 3; i++) {
+                double d = fabs((double)t->data[i] - rgb.data[i]);
+                worst = fmax(worst, d);
+                mean += d;
+            }
+            mean /= (double)rgb.width * rgb.height * 3;
+            printf("glTF JPEG texture (quality 95) vs its PNG: mean |error| %.4f, largest %.3f (code values)\n", mean,
+                   worst);
+            CHECK(mean < 0.01);
+        }
+    }
+    free(gltf);
+}
+
 LTC_TEST_MAIN({"jpeg_frames", jpeg_frames}, {"jpeg_truncated", jpeg_truncated}, {"jpeg_exif", jpeg_exif},
               {"png16", png16}, {"nerf_per_frame", nerf_per_frame}, {"nerf_json_memory", nerf_json_memory},
               {"nerf_masks", nerf_masks}, {"colmap_cameras", colmap_cameras}, {"colmap_bad", colmap_bad},
               {"colmap_similarity", colmap_similarity}, {"colmap_data_current", colmap_data_current},
-              {"obj_ply_gbuffers", obj_ply_gbuffers}, {"mesh_bad", mesh_bad}, {"mesh_similarity", mesh_similarity})
+              {"obj_ply_gbuffers", obj_ply_gbuffers}, {"mesh_bad", mesh_bad}, {"mesh_similarity", mesh_similarity},
+              {"gltf_jpeg_texture", gltf_jpeg_texture})

@@ -14,11 +14,11 @@
  * Frame: as a glTF by default (Y up: (x, y, z) -> (x, -z, y), normals likewise), or the coordinates as they
  * are with LTC_LOAD_MESH_Z_UP (a Z-up reconstruction's own frame). One primitive, glTF's default material.
  *
- * Checks: a header of at most 64 KiB, 64 elements and 64 properties per element; every count against
- * ltc_load_limits (vertices, indices: quads count 6) and against the bytes left (each record's least size)
- * before memory is taken; binary records inside the file; ASCII numbers well formed and integers whole;
- * indices in range; non-finite positions refused (ltc_mesh_validate). Faces of fewer than three vertices are
- * refused like the others.
+ * Checks: a header of at most 64 KiB, 32 elements and 32 properties per element (names of at most 31
+ * bytes); every count against ltc_load_limits (vertices, indices: quads count 6) and against the bytes left
+ * (each record's least size) before memory is taken; binary records inside the file; ASCII numbers well
+ * formed and integers whole; indices in range; non-finite positions refused (ltc_mesh_validate). Faces of
+ * fewer than three vertices are refused like the others.
  */
 #ifndef LTCIR_PLUGIN_PLY_H
 #define LTCIR_PLUGIN_PLY_H
