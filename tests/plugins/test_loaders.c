@@ -1168,6 +1168,7 @@ static void gltf_jpeg_texture(void)
     free(jpg);
     snprintf(path, sizeof path, "cp '%s' '%s/'", data_path("gltf/BoxTextured/glTF/BoxTextured0.bin"), dir);
     CHECK(system(path) == 0);
+    gltf[n] = 0; /* read_file leaves room for it */
     at = strstr(gltf, "CesiumLogoFlat.png");
     CHECK(at != NULL);
     if (at) {
@@ -1178,7 +1179,7 @@ static void gltf_jpeg_texture(void)
             if (f) {
                 fwrite(gltf, 1, (size_t)(at - gltf), f);
                 fputs("logo.jpg", f);
-                fputs(at + strlen("CesiumLogoFlat.png"), f);
+                fwrite(at + strlen("CesiumLogoFlat.png"), 1, n - (size_t)(at - gltf) - strlen("CesiumLogoFlat.png"), f);
                 fclose(f);
             }
         }
