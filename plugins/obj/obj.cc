@@ -130,6 +130,25 @@ void count_text(const char *p, size_t n, uint64_t *verts, uint64_t *corners)
     }
 }
 
+// tinyobjloader 2.0 rc10 converts a `vw` (vertex skin weight) line's joint id from float to int unchecked
+// (found by fuzzing: UBSan, "inf is outside the range of representable values of type 'int'"); ltcir reads no
+// weights, so those lines are turned into comments before it parses the text
+void drop_weight_lines(std::string *t)
+{
+    size_t p = 0, n = t->size();
+    while (p < n) {
+        size_t q = p;
+        while (q < n && ((*t)[q] == ' ' || (*t)[q] == '\t'))
+            q++;
+        if (q + 2 < n && (*t)[q] == 'v' && (*t)[q + 1] == 'w' && ((*t)[q + 2] == ' ' || (*t)[q + 2] == '\t'))
+            (*t)[q] = '#';
+        size_t e = t->find('\n', q);
+        if (e == std::string::npos)
+            break;
+        p = e + 1;
+    }
+}
+
 struct Key {
     int v, t, n;
     bool operator==(const Key &o) const { return v == o.v && t == o.t && n == o.n; }
@@ -177,7 +196,9 @@ ltc_status load(const void *data, size_t size, const char *name, const ltc_io *i
     std::string warn, perr;
     IoMaterialReader mr(io, opt, name, lim.max_file_bytes);
     {
-        std::istringstream in(std::string(static_cast<const char *>(data), size));
+        std::string text(static_cast<const char *>(data), size);
+        drop_weight_lines(&text);
+        std::istringstream in(text);
         if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &perr, &in, &mr, false, false)) {
             while (!perr.empty() && (perr.back() == '\n' || perr.back() == '\r'))
                 perr.pop_back();
