@@ -31,6 +31,7 @@ ltc_strict(make_colmap_data)
 ltc_add_test_cases(test_plugin_loaders AREA plugins SOURCES test_loaders.c
   CASES jpeg_frames jpeg_truncated jpeg_exif png16 nerf_per_frame nerf_json_memory nerf_masks colmap_cameras
         colmap_bad colmap_similarity colmap_data_current obj_ply_gbuffers mesh_bad mesh_similarity gltf_jpeg_texture
+        colmap_distortion
   LIBS ltcir_plugin_all PNG::PNG DEFS ${_defs} "LTC_MAKE_COLMAP_DATA=\"$<TARGET_FILE:make_colmap_data>\"")
 add_dependencies(test_plugin_loaders make_colmap_data)
 

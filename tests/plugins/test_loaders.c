@@ -847,6 +847,93 @@ static void colmap_similarity(void)
     free(imgs);
 }
 
+/* a fixed pseudo-random number in [0, 1) for index i */
+static double rnd_unit(int i)
+{
+    uint64_t x = (uint64_t)(i + 1) * 0x9e3779b97f4a7c15ull;
+    x ^= x >> 31, x *= 0xbf58476d1ce4e5b9ull, x ^= x >> 27;
+    return (double)(x >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* COLMAP's own projection, written out here in double (X_cam = R(q) X + t, its camera looking down +Z with +Y
+ * down; OPENCV / RADIAL / SIMPLE_RADIAL distortion of (X/Z, Y/Z); pixel = f (u', v') + c), against the loaded
+ * cameras' ltc_camera_project (within 2e-3 px at 1600 x 1200) and ltc_camera_ray (the ray of that pixel passes the
+ * point within 1e-5 of its distance). */
+static void colmap_distortion(void)
+{
+    static const char cams[] = "1 OPENCV 1600 1200 1210.5 1190.25 801.5 598.75 -0.12 0.035 0.0009 -0.0006\n"
+                               "2 RADIAL 1600 1200 1300 800 600 0.05 -0.01\n"
+                               "3 SIMPLE_RADIAL 1600 1200 1250 799 601 -0.08\n";
+    static const char imgs[] = "1 0.9 0.1 -0.3 0.2 0.3 -0.2 4.5 1 a.jpg\n\n"
+                               "2 0.2 0.7 0.4 -0.5 -0.4 0.1 5 2 b.jpg\n\n"
+                               "3 0.6 -0.5 0.5 0.3 0.2 0.3 4 3 c.jpg\n\n";
+    static const double K[3][8] = {{1210.5, 1190.25, 801.5, 598.75, -0.12, 0.035, 0.0009, -0.0006},
+                                   {1300, 1300, 800, 600, 0.05, -0.01, 0, 0},
+                                   {1250, 1250, 799, 601, -0.08, 0, 0, 0}};
+    static const double Q[3][7] = {{0.9, 0.1, -0.3, 0.2, 0.3, -0.2, 4.5}, {0.2, 0.7, 0.4, -0.5, -0.4, 0.1, 5},
+                                   {0.6, -0.5, 0.5, 0.3, 0.2, 0.3, 4}};
+    ltc_load_options o = options(LTC_LOAD_SKIP_FRAMES);
+    ltc_dataset ds;
+    ltc_error err = {LTC_OK, ""};
+    uint32_t f;
+    int hit = 0;
+    double worst_px = 0.0, worst_ray = 0.0;
+    CHECK_MSG(ltc_colmap_load_memory(cams, strlen(cams), imgs, strlen(imgs), 0, NULL, NULL, NULL, NULL, &o, plug_arena(),
+                                     &ds, NULL, &err) == LTC_OK, "%s", err.message);
+    for (f = 0; f < ds.frame_count; f++) {
+        const ltc_camera *c = &ds.frames[f].camera;
+        const double *k = K[f], *q = Q[f];
+        double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        double w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n, R[9], C[3];
+        int i, m;
+        R[0] = 1 - 2 * (y * y + z * z), R[1] = 2 * (x * y - w * z), R[2] = 2 * (x * z + w * y);
+        R[3] = 2 * (x * y + w * z), R[4] = 1 - 2 * (x * x + z * z), R[5] = 2 * (y * z - w * x);
+        R[6] = 2 * (x * z - w * y), R[7] = 2 * (y * z + w * x), R[8] = 1 - 2 * (x * x + y * y);
+        for (m = 0; m < 3; m++)
+            C[m] = -(R[m] * q[4] + R[3 + m] * q[5] + R[6 + m] * q[6]);
+        for (i = 0; i < 3; i++)
+            CHECK_NEAR(c->c2w[4 * i + 3], C[i], 1e-5, 1e-6);
+        for (i = 0; i < 400; i++) {
+            double X[3], Xc[3], u, v, r2, s, ud, vd, px, py, t = 0, d2 = 0;
+            float p[3], fx, fy, depth, o3[3], d3[3];
+            /* a point in COLMAP's camera frame, inside the lens's monotonic range (|(u, v)| <= 1), to the world */
+            Xc[2] = 1.0 + 4.0 * rnd_unit(i * 7 + 100 * (int)f);
+            Xc[0] = Xc[2] * 1.4 * (rnd_unit(i * 7 + 1 + 100 * (int)f) - 0.5);
+            Xc[1] = Xc[2] * 1.4 * (rnd_unit(i * 7 + 2 + 100 * (int)f) - 0.5);
+            for (m = 0; m < 3; m++) /* X = R^T (Xc - t) */
+                X[m] = R[m] * (Xc[0] - q[4]) + R[3 + m] * (Xc[1] - q[5]) + R[6 + m] * (Xc[2] - q[6]);
+            for (m = 0; m < 3; m++) /* and back through the float point the camera will see */
+                X[m] = (float)X[m];
+            for (m = 0; m < 3; m++)
+                Xc[m] = R[3 * m] * X[0] + R[3 * m + 1] * X[1] + R[3 * m + 2] * X[2] + q[4 + m];
+            u = Xc[0] / Xc[2], v = Xc[1] / Xc[2];
+            r2 = u * u + v * v;
+            s = k[4] * r2 + k[5] * r2 * r2;
+            ud = u + u * s + 2 * k[6] * u * v + k[7] * (r2 + 2 * u * u);
+            vd = v + v * s + 2 * k[7] * u * v + k[6] * (r2 + 2 * v * v);
+            px = k[0] * ud + k[2], py = k[1] * vd + k[3];
+            if (px < 0 || py < 0 || px > 1600 || py > 1200)
+                continue;
+            hit++;
+            for (m = 0; m < 3; m++)
+                p[m] = (float)X[m];
+            CHECK(ltc_camera_project(c, p, &fx, &fy, &depth) == 1);
+            worst_px = fmax(worst_px, fmax(fabs(fx - px), fabs(fy - py)));
+            ltc_camera_ray(c, (float)px, (float)py, o3, d3);
+            for (m = 0; m < 3; m++)
+                t += (X[m] - o3[m]) * d3[m];
+            for (m = 0; m < 3; m++)
+                d2 += (o3[m] + t * d3[m] - X[m]) * (o3[m] + t * d3[m] - X[m]);
+            worst_ray = fmax(worst_ray, sqrt(d2) / t);
+        }
+    }
+    printf("COLMAP's projection vs the loaded cameras: %d points, %.3g px, rays within %.3g of the distance\n", hit,
+           worst_px, worst_ray);
+    CHECK(hit > 600);
+    CHECK_MSG(worst_px < 2e-3, "%.3g px", worst_px);
+    CHECK_MSG(worst_ray < 1e-5, "%.3g", worst_ray);
+}
+
 /* The committed COLMAP files are what tests/plugins/make_colmap_data.c makes (run again into a scratch folder,
  * compared byte for byte). */
 static void colmap_data_current(void)
@@ -1207,4 +1294,4 @@ LTC_TEST_MAIN({"jpeg_frames", jpeg_frames}, {"jpeg_truncated", jpeg_truncated}, 
               {"nerf_masks", nerf_masks}, {"colmap_cameras", colmap_cameras}, {"colmap_bad", colmap_bad},
               {"colmap_similarity", colmap_similarity}, {"colmap_data_current", colmap_data_current},
               {"obj_ply_gbuffers", obj_ply_gbuffers}, {"mesh_bad", mesh_bad}, {"mesh_similarity", mesh_similarity},
-              {"gltf_jpeg_texture", gltf_jpeg_texture})
+              {"gltf_jpeg_texture", gltf_jpeg_texture}, {"colmap_distortion", colmap_distortion})
