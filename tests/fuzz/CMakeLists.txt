@@ -28,7 +28,7 @@ if(TARGET ltcir_plugin_gltf)
   list(APPEND LTC_FUZZ_LOADERS gltf)
 endif()
 if(TARGET ltcir_plugin_nerf)
-  set(LTC_FUZZ_nerf_LIBS ltcir_plugin_nerf)
+  set(LTC_FUZZ_nerf_LIBS ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_png)
   set(LTC_FUZZ_nerf_SEEDS "${_d}/blender/sphere_tiles/transforms_train.json" "${_d}/colmap/sphere_tiles/transforms_jpeg.json"
                           "${_d}/blender/suzanne_tiles/transforms_test.json" "${_d}/blender/sphere_tiles/gt.json")
   list(APPEND LTC_FUZZ_LOADERS nerf)

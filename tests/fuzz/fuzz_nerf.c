@@ -1,13 +1,22 @@
 /* tests/fuzz/fuzz_nerf.c -- libFuzzer harness for the dataset reader: the input is the transforms JSON; every
- * frame name that stays inside the folder opens a small valid EXR held in memory (made once with the EXR
- * writer), so path resolution, frame loading and the camera checks all run. */
+ * frame name that stays inside the folder opens a small valid 2 x 2 image held in memory (made once with the
+ * writers): NAME.exr an RGBA EXR, NAME.jpg a JPEG, NAME.png a grey PNG (a mask, or a frame), so path
+ * resolution, frame loading, clip flags, masks and the camera checks all run; a second pass skips the frames,
+ * a third takes the alpha as the mask. */
 #include "fuzz_common.h"
 #include "ltcir/plugin_exr.h"
 #include "ltcir/plugin_file.h"
+#include "ltcir/plugin_jpeg.h"
 #include "ltcir/plugin_nerf.h"
+#include "ltcir/plugin_png.h"
 
-static void *frame_exr;
-static size_t frame_exr_size;
+static void *frame_exr, *frame_jpg, *mask_png;
+static size_t frame_exr_size, frame_jpg_size, mask_png_size;
+
+static int ends_with(const char *s, size_t n, const char *ext)
+{
+    return n >= 4 && strcmp(s + n - 4, ext) == 0;
+}
 
 static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
 {
@@ -16,15 +25,21 @@ static ltc_status fake_open(void *user, const char *rel, ltc_io *out, ltc_error 
     if (!ltc_path_is_contained(rel))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "refusing '%s'", rel);
     n = strlen(rel);
-    if (n < 4 || strcmp(rel + n - 4, ".exr") != 0)
+    if (ends_with(rel, n, ".exr"))
+        ltc_fuzz_open_memory(out, frame_exr, frame_exr_size, "frame.exr");
+    else if (ends_with(rel, n, ".jpg"))
+        ltc_fuzz_open_memory(out, frame_jpg, frame_jpg_size, "frame.jpg");
+    else if (ends_with(rel, n, ".png"))
+        ltc_fuzz_open_memory(out, mask_png, mask_png_size, "mask.png");
+    else
         return ltc_error_set(err, LTC_ERR_IO, "%s: no such file", rel);
-    ltc_fuzz_open_memory(out, frame_exr, frame_exr_size, "frame.exr");
     return LTC_OK;
 }
 
 static void make_frame(void)
 {
     static float px[2 * 2 * 4] = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 1, 0.5f};
+    static float rgb[2 * 2 * 3] = {1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 1}, grey[4] = {1, 0, 1, 0.25f};
     ltc_image img;
     ltc_writer w;
     img.width = img.height = 2;
@@ -33,6 +48,14 @@ static void make_frame(void)
     img.data = px;
     if (ltc_memory_writer_open(&w, &frame_exr, &frame_exr_size, NULL) != LTC_OK ||
         ltc_exr_write(&img, NULL, &w, NULL) != LTC_OK)
+        abort();
+    img.channels = 3;
+    img.data = rgb;
+    if (ltc_jpeg_encode(&img, 90, &frame_jpg, &frame_jpg_size, NULL) != LTC_OK)
+        abort();
+    img.channels = 1;
+    img.data = grey;
+    if (ltc_png_encode(&img, &mask_png, &mask_png_size, NULL) != LTC_OK)
         abort();
 }
 
@@ -54,17 +77,23 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     io.name = "transforms.json";
     io.open = fake_open;
     ltc_fuzz_options(&opt);
-    for (pass = 0; pass < 2; pass++) {
-        opt.flags = pass ? LTC_LOAD_SKIP_FRAMES : 0;
+    for (pass = 0; pass < 3; pass++) {
+        opt.flags = pass == 1 ? LTC_LOAD_SKIP_FRAMES : pass == 2 ? LTC_LOAD_ALPHA_MASK : 0u;
         s = ltc_nerf_load(data, size, &io, &opt, arena, &ds, &err);
         ltc_fuzz_check_status(s, &err);
         if (s == LTC_OK) {
             LTC_FUZZ_ASSERT(ds.frame_count >= 1 && ds.width && ds.height);
             for (i = 0; i < ds.frame_count; i++) {
                 LTC_FUZZ_ASSERT(ltc_camera_validate(&ds.frames[i].camera, NULL) == LTC_OK);
-                if (!pass) {
-                    LTC_FUZZ_ASSERT(ds.frames[i].image.width == ds.width);
-                    ltc_fuzz_check_image(&ds.frames[i].image);
+                if (pass != 1) {
+                    const ltc_frame *f = &ds.frames[i];
+                    LTC_FUZZ_ASSERT(f->image.width == f->camera.width && f->image.height == f->camera.height);
+                    LTC_FUZZ_ASSERT(!ds.width || f->image.width == ds.width);
+                    ltc_fuzz_check_image(&f->image);
+                    if (f->mask.data) {
+                        LTC_FUZZ_ASSERT(f->mask.width == f->image.width && f->mask.channels == 1);
+                        ltc_fuzz_check_image(&f->mask);
+                    }
                 }
             }
         }
