@@ -82,7 +82,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         s = ltc_nerf_load(data, size, &io, &opt, arena, &ds, &err);
         ltc_fuzz_check_status(s, &err);
         if (s == LTC_OK) {
-            LTC_FUZZ_ASSERT(ds.frame_count >= 1 && ds.width && ds.height);
+            int same = 1;
+            LTC_FUZZ_ASSERT(ds.frame_count >= 1 && (ds.width == 0) == (ds.height == 0));
+            for (i = 1; i < ds.frame_count; i++)
+                same &= ds.frames[i].camera.width == ds.frames[0].camera.width &&
+                        ds.frames[i].camera.height == ds.frames[0].camera.height;
+            /* one size for all: that size; frames of several sizes: 0 x 0 */
+            LTC_FUZZ_ASSERT(same ? ds.width == ds.frames[0].camera.width : ds.width == 0);
             for (i = 0; i < ds.frame_count; i++) {
                 LTC_FUZZ_ASSERT(ltc_camera_validate(&ds.frames[i].camera, NULL) == LTC_OK);
                 if (pass != 1) {
