@@ -28,10 +28,31 @@ if(TARGET ltcir_plugin_gltf)
   list(APPEND LTC_FUZZ_LOADERS gltf)
 endif()
 if(TARGET ltcir_plugin_nerf)
-  set(LTC_FUZZ_nerf_LIBS ltcir_plugin_nerf)
-  set(LTC_FUZZ_nerf_SEEDS "${_d}/blender/sphere_tiles/transforms_train.json"
+  set(LTC_FUZZ_nerf_LIBS ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_png)
+  set(LTC_FUZZ_nerf_SEEDS "${_d}/blender/sphere_tiles/transforms_train.json" "${_d}/colmap/sphere_tiles/transforms_jpeg.json"
                           "${_d}/blender/suzanne_tiles/transforms_test.json" "${_d}/blender/sphere_tiles/gt.json")
   list(APPEND LTC_FUZZ_LOADERS nerf)
+endif()
+
+if(TARGET ltcir_plugin_jpeg)
+  set(LTC_FUZZ_jpeg_LIBS ltcir_plugin_jpeg)
+  set(LTC_FUZZ_jpeg_SEEDS "${_d}/colmap/sphere_tiles/images")
+  list(APPEND LTC_FUZZ_LOADERS jpeg)
+endif()
+if(TARGET ltcir_plugin_colmap)
+  set(LTC_FUZZ_colmap_LIBS ltcir_plugin_colmap ltcir_plugin_jpeg ltcir_plugin_png)
+  set(LTC_FUZZ_colmap_SEEDS) # tests/fuzz/corpus/colmap/ (make_colmap_seeds.sh)
+  list(APPEND LTC_FUZZ_LOADERS colmap)
+endif()
+if(TARGET ltcir_plugin_ply)
+  set(LTC_FUZZ_ply_LIBS ltcir_plugin_ply)
+  set(LTC_FUZZ_ply_SEEDS) # tests/fuzz/corpus/ply/
+  list(APPEND LTC_FUZZ_LOADERS ply)
+endif()
+if(TARGET ltcir_plugin_obj)
+  set(LTC_FUZZ_obj_LIBS ltcir_plugin_obj ltcir_plugin_png)
+  set(LTC_FUZZ_obj_SEEDS) # tests/fuzz/corpus/obj/
+  list(APPEND LTC_FUZZ_LOADERS obj)
 endif()
 
 foreach(l IN LISTS LTC_FUZZ_LOADERS)
