@@ -770,6 +770,9 @@ void ltc_light_refine_options_init(ltc_light_refine_options *opt)
     opt->start_level = LTC_LIGHT_REFINE_AUTO_LEVEL;
     opt->growth = 1.5f;
     opt->min_pixels = 0.5f;
+    opt->edges = 1;
+    opt->edge_threshold = 0.02f;
+    opt->edge_share = 0.9f;
 }
 
 void ltc_light_refine_capacity(uint32_t budget, uint32_t *vertex_capacity, uint32_t *triangle_capacity)
@@ -788,28 +791,6 @@ static unsigned auto_level(uint32_t budget)
     return l;
 }
 
-/* the refinement's own arrays, then the fit's workspace at the capacities */
-static size_t refine_bytes(const grid *g, uint32_t vcap, uint32_t tcap)
-{
-    size_t off = cost_add(0, (size_t)tcap * 3u, sizeof(uint32_t)); /* neighbours */
-    off = cost_add(off, tcap, 1);                                   /* split flags */
-    off = cost_add(off, tcap, sizeof(float));                       /* scores */
-    off = cost_add(off, tcap, sizeof(float));                       /* solid angles */
-    off = cost_add(off, tcap, sizeof(uint32_t));                    /* the heap */
-    off = cost_add(off, tcap, sizeof(uint32_t));                    /* heap positions */
-    return ws_bytes(off, g, vcap, tcap);
-}
-
-size_t ltc_light_refine_bytes(uint32_t width, uint32_t height, unsigned subsamples, uint32_t budget)
-{
-    grid g;
-    uint32_t vcap, tcap;
-    if (!grid_dims(width, height, subsamples, &g))
-        return SIZE_MAX;
-    ltc_light_refine_capacity(budget, &vcap, &tcap);
-    return refine_bytes(&g, vcap, tcap);
-}
-
 /* The triangles a round may split, most residual first (ties: lower index), in a binary max-heap with each
  * triangle's position (HEAP_NONE: not in it). */
 #define HEAP_NONE 0xffffffffu
@@ -818,11 +799,16 @@ typedef struct refiner {
     ltc_light *l;
     uint32_t *nbr;         /* nbr[3 t + k]: the triangle across edge k (from vertex k to vertex k + 1) */
     unsigned char *split;  /* set when a bisection changes a triangle (index) */
+    unsigned char *cons;   /* bit k: edge k of triangle t lies on a side of a map edge (never flipped) */
     float *score;          /* residual energy, halved for each child of a bisection until the next fit */
     float *area;           /* solid angle */
     uint32_t *heap, *pos, heap_n;
+    uint32_t *vt;          /* a triangle incident to each vertex */
+    unsigned char *vfeat;  /* 1 for a vertex the edge stage placed (not moved again) */
+    uint32_t *stack, stack_n; /* the Delaunay flips' queue of edges, 4 t + k */
+    uint32_t *cross;       /* the edges a constrained segment crosses, as vertex pairs */
     float min_area;
-    uint32_t tmax;
+    uint32_t tmax, vmax;
     uint32_t bisections;
 } refiner;
 
@@ -929,21 +915,28 @@ static void set_nbr_back(refiner *R, uint32_t u, uint32_t from, uint32_t to)
         }
 }
 
+/* bit k of a triangle's constraint flags: edge k (k = 0, 1, 2) */
+static unsigned cons_bit(const refiner *R, uint32_t t, int k) { return (R->cons[t] >> k) & 1u; }
+
+/* (Re)write triangle t: vertices, neighbours across its edges, constraint bits (bit k: edge k), score */
 static void put_tri(refiner *R, uint32_t t, uint32_t a, uint32_t b, uint32_t c, uint32_t nab, uint32_t nbc,
-                    uint32_t nca, float score)
+                    uint32_t nca, unsigned cons, float score)
 {
     const float *d = R->l->direction;
     uint32_t *v = &R->l->triangles[3 * t], *n = &R->nbr[3 * t];
     v[0] = a, v[1] = b, v[2] = c;
     n[0] = nab, n[1] = nbc, n[2] = nca;
     R->split[t] = 1;
+    R->cons[t] = (unsigned char)cons;
     R->score[t] = score;
     R->area[t] = ltc_sph_solid_angle(&d[3 * a], &d[3 * b], &d[3 * c]);
+    R->vt[a] = R->vt[b] = R->vt[c] = t;
 }
 
-/* Split the edge k1 of t1 (a -> b), shared with t2 (b -> a at its edge k2), at m = normalize(a + b):
- * t1 = (a, b, c) becomes (a, m, c) and (m, b, c), t2 = (b, a, d) becomes (b, m, d) and (m, a, d). */
-static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
+/* Split the edge k1 of t1 (a -> b), shared with t2 (b -> a at its edge k2), at the new vertex m with direction
+ * p (unit, on the arc) and radiance rad: t1 = (a, b, c) becomes (a, m, c) and (m, b, c), t2 = (b, a, d) becomes
+ * (b, m, d) and (m, a, d). The halves of a constrained edge stay constrained. */
+static uint32_t split_edge(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2, const float p[3], const float rad[3])
 {
     ltc_light *l = R->l;
     uint32_t a = l->triangles[3 * t1 + (uint32_t)k1], b = l->triangles[3 * t1 + (uint32_t)(k1 + 1) % 3];
@@ -951,18 +944,17 @@ static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
     uint32_t nbc = R->nbr[3 * t1 + (uint32_t)(k1 + 1) % 3], nca = R->nbr[3 * t1 + (uint32_t)(k1 + 2) % 3];
     uint32_t nad = R->nbr[3 * t2 + (uint32_t)(k2 + 1) % 3], ndb = R->nbr[3 * t2 + (uint32_t)(k2 + 2) % 3];
     uint32_t m = l->vertex_count++, n1 = l->triangle_count, n2 = n1 + 1u;
-    float s[3], h1 = 0.5f * R->score[t1], h2 = 0.5f * R->score[t2];
-    int k;
+    unsigned cab = cons_bit(R, t1, k1), cbc = cons_bit(R, t1, (k1 + 1) % 3), cca = cons_bit(R, t1, (k1 + 2) % 3);
+    unsigned cad = cons_bit(R, t2, (k2 + 1) % 3), cdb = cons_bit(R, t2, (k2 + 2) % 3);
+    float h1 = 0.5f * R->score[t1], h2 = 0.5f * R->score[t2];
     l->triangle_count += 2u;
-    for (k = 0; k < 3; k++) {
-        s[k] = l->direction[3 * a + (uint32_t)k] + l->direction[3 * b + (uint32_t)k];
-        l->radiance[3 * m + (uint32_t)k] = 0.5f * (l->radiance[3 * a + (uint32_t)k] + l->radiance[3 * b + (uint32_t)k]);
-    }
-    ltc__normalize3(s, &l->direction[3 * m]); /* a and b are not antipodal: they share a triangle */
-    put_tri(R, t1, a, m, c, n2, n1, nca, h1);
-    put_tri(R, n1, m, b, c, t2, nbc, t1, h1);
-    put_tri(R, t2, b, m, d, n1, n2, ndb, h2);
-    put_tri(R, n2, m, a, d, t1, nad, t2, h2);
+    memcpy(&l->direction[3 * m], p, 3 * sizeof(float));
+    memcpy(&l->radiance[3 * m], rad, 3 * sizeof(float));
+    R->vfeat[m] = 0;
+    put_tri(R, t1, a, m, c, n2, n1, nca, cab | (cca << 2), h1);
+    put_tri(R, n1, m, b, c, t2, nbc, t1, cab | (cbc << 1), h1);
+    put_tri(R, t2, b, m, d, n1, n2, ndb, cab | (cdb << 2), h2);
+    put_tri(R, n2, m, a, d, t1, nad, t2, cab | (cad << 1), h2);
     set_nbr_back(R, nbc, t1, n1);
     set_nbr_back(R, nad, t2, n2);
     R->pos[n1] = R->pos[n2] = HEAP_NONE;
@@ -970,6 +962,23 @@ static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
     heap_refresh(R, n1);
     heap_refresh(R, t2);
     heap_refresh(R, n2);
+    return m;
+}
+
+/* Bisect edge k1 of t1 (shared with t2's edge k2) at m = normalize(a + b), the great-circle midpoint (the same
+ * bits from either side), its radiance the mean of the edge's. */
+static void bisect(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
+{
+    const ltc_light *l = R->l;
+    uint32_t a = l->triangles[3 * t1 + (uint32_t)k1], b = l->triangles[3 * t1 + (uint32_t)(k1 + 1) % 3];
+    float s[3], p[3] = {0.0f, 0.0f, 1.0f}, rad[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        s[k] = l->direction[3 * a + (uint32_t)k] + l->direction[3 * b + (uint32_t)k];
+        rad[k] = 0.5f * (l->radiance[3 * a + (uint32_t)k] + l->radiance[3 * b + (uint32_t)k]);
+    }
+    ltc__normalize3(s, p); /* a and b are not antipodal: they share a triangle */
+    split_edge(R, t1, k1, t2, k2, p, rad);
     R->bisections++;
 }
 
@@ -1000,6 +1009,968 @@ static int refine_triangle(refiner *R, uint32_t t)
     return 1;
 }
 
+/* ---- editing the mesh: points, flips, constrained edges ------------------------------------------------ */
+
+#define EDGE_STACK_CAP 4096u /* Delaunay flips waiting to be checked (more are dropped: the mesh stays valid) */
+#define EDGE_CROSS_CAP 256u  /* mesh edges one constrained segment may cross (more: the segment is left out) */
+#define EDGE_FLIP_ROUNDS 8u  /* a constrained segment's flips: at most this many passes over its crossings */
+
+/* ((b - a) x (c - a)) . a: twice the planar area of abc, positive when it is counter-clockwise from outside
+ * (ltc_light_validate's test); from differences, so it keeps its accuracy for small triangles */
+static float orient3(const float a[3], const float b[3], const float c[3])
+{
+    float e1[3], e2[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k];
+    ltc__cross3(e1, e2, n);
+    return ltc__dot3(n, a);
+}
+
+static float dist2(const float a[3], const float b[3])
+{
+    float d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return d0 * d0 + d1 * d1 + d2 * d2;
+}
+
+/* abc is a usable triangle: counter-clockwise with its smallest angle's sine above 1e-4 (a strip along a map
+ * edge has about 1/100; a fold-over or a needle is refused) */
+static int tri_ok(const float a[3], const float b[3], const float c[3])
+{
+    float o = orient3(a, b, c), ab = dist2(a, b), bc = dist2(b, c), ca = dist2(c, a);
+    /* the smallest angle is between the two longest sides: sin^2 = o^2 / (their squared lengths' product) */
+    float m = ab < bc ? (ab < ca ? bc * ca : ab * bc) : (bc < ca ? ab * ca : ab * bc);
+    return o > 0.0f && o * o > 1e-8f * m;
+}
+
+static const float *vdir(const refiner *R, uint32_t v) { return &R->l->direction[3 * v]; }
+
+/* (a x b) . p over |a x b|: the signed distance (sine) of p from the great circle through a and b, positive on
+ * the left of a -> b (inside a counter-clockwise triangle) */
+static float side(const float a[3], const float b[3], const float p[3])
+{
+    float n[3], l;
+    ltc__cross3(a, b, n);
+    l = sqrtf(ltc__dot3(n, n));
+    return l > 0.0f ? ltc__dot3(n, p) / l : 0.0f;
+}
+
+/* The index of vertex v in triangle t, or -1 */
+static int vertex_index(const ltc_light *l, uint32_t t, uint32_t v)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (l->triangles[3 * t + (uint32_t)k] == v)
+            return k;
+    return -1;
+}
+
+/* The triangle holding p (every edge's side >= 0), walking from `start` across the edge p is farthest outside;
+ * if the walk does not end within the triangle count, the triangle whose worst side is largest. */
+static uint32_t locate(const refiner *R, uint32_t start, const float p[3])
+{
+    const ltc_light *l = R->l;
+    uint32_t t = start < l->triangle_count ? start : 0u, steps, best = 0;
+    float best_s = -2.0f;
+    for (steps = 0; steps <= l->triangle_count; steps++) {
+        const uint32_t *v = &l->triangles[3 * t];
+        float s[3];
+        int k, worst = 0;
+        for (k = 0; k < 3; k++)
+            s[k] = side(vdir(R, v[k]), vdir(R, v[(k + 1) % 3]), p);
+        for (k = 1; k < 3; k++)
+            if (s[k] < s[worst])
+                worst = k;
+        if (s[worst] >= 0.0f)
+            return t;
+        t = R->nbr[3 * t + (uint32_t)worst];
+    }
+    for (t = 0; t < l->triangle_count; t++) {
+        const uint32_t *v = &l->triangles[3 * t];
+        float w = 2.0f;
+        int k;
+        for (k = 0; k < 3; k++) {
+            float s = side(vdir(R, v[k]), vdir(R, v[(k + 1) % 3]), p);
+            w = s < w ? s : w;
+        }
+        if (w > best_s)
+            best_s = w, best = t;
+    }
+    return best;
+}
+
+static void push_edge(refiner *R, uint32_t t, int k)
+{
+    if (R->stack_n < EDGE_STACK_CAP)
+        R->stack[R->stack_n++] = 4u * t + (uint32_t)k;
+}
+
+/* Flip the edge k1 of t1 = (a, b, c), shared with t2 = (b, a, d): they become (a, d, c) and (b, c, d). */
+static void flip(refiner *R, uint32_t t1, int k1, uint32_t t2, int k2)
+{
+    const ltc_light *l = R->l;
+    uint32_t a = l->triangles[3 * t1 + (uint32_t)k1], b = l->triangles[3 * t1 + (uint32_t)(k1 + 1) % 3];
+    uint32_t c = l->triangles[3 * t1 + (uint32_t)(k1 + 2) % 3], d = l->triangles[3 * t2 + (uint32_t)(k2 + 2) % 3];
+    uint32_t nbc = R->nbr[3 * t1 + (uint32_t)(k1 + 1) % 3], nca = R->nbr[3 * t1 + (uint32_t)(k1 + 2) % 3];
+    uint32_t nad = R->nbr[3 * t2 + (uint32_t)(k2 + 1) % 3], ndb = R->nbr[3 * t2 + (uint32_t)(k2 + 2) % 3];
+    unsigned cbc = cons_bit(R, t1, (k1 + 1) % 3), cca = cons_bit(R, t1, (k1 + 2) % 3);
+    unsigned cad = cons_bit(R, t2, (k2 + 1) % 3), cdb = cons_bit(R, t2, (k2 + 2) % 3);
+    put_tri(R, t1, a, d, c, nad, t2, nca, cad | (cca << 2), R->score[t1]);
+    put_tri(R, t2, b, c, d, nbc, t1, ndb, cbc | (cdb << 2), R->score[t2]);
+    set_nbr_back(R, nad, t2, t1);
+    set_nbr_back(R, nbc, t1, t2);
+}
+
+/* Lawson's flips toward the spherical Delaunay triangulation: an edge ab (not constrained) of (a, b, c) and
+ * (b, a, d) is flipped when d is inside abc's circumcircle, (d - a) . ((b - a) x (c - a)) > 0 (beyond the plane of
+ * a, b, c), and the flip gives two usable triangles. Runs until the queue is empty. */
+static void delaunay_flips(refiner *R)
+{
+    const ltc_light *l = R->l;
+    uint32_t guard = 0;
+    while (R->stack_n > 0 && guard++ < 16u * EDGE_STACK_CAP) {
+        uint32_t e = R->stack[--R->stack_n], t1 = e >> 2, t2;
+        int k1 = (int)(e & 3u), k2;
+        const float *a, *b, *c, *d;
+        float e1[3], e2[3], n[3], dd[3], in, scale;
+        int j;
+        if (t1 >= l->triangle_count || cons_bit(R, t1, k1))
+            continue;
+        t2 = R->nbr[3 * t1 + (uint32_t)k1];
+        k2 = edge_index(l, t2, l->triangles[3 * t1 + (uint32_t)(k1 + 1) % 3], l->triangles[3 * t1 + (uint32_t)k1]);
+        if (k2 < 0)
+            continue;
+        a = vdir(R, l->triangles[3 * t1 + (uint32_t)k1]);
+        b = vdir(R, l->triangles[3 * t1 + (uint32_t)(k1 + 1) % 3]);
+        c = vdir(R, l->triangles[3 * t1 + (uint32_t)(k1 + 2) % 3]);
+        d = vdir(R, l->triangles[3 * t2 + (uint32_t)(k2 + 2) % 3]);
+        for (j = 0; j < 3; j++)
+            e1[j] = b[j] - a[j], e2[j] = c[j] - a[j], dd[j] = d[j] - a[j];
+        ltc__cross3(e1, e2, n);
+        in = ltc__dot3(n, dd);
+        scale = sqrtf(ltc__dot3(n, n) * ltc__dot3(dd, dd));
+        if (!(in > 1e-5f * scale) || !tri_ok(a, d, c) || !tri_ok(b, c, d))
+            continue;
+        flip(R, t1, k1, t2, k2);
+        /* t1 = (a, d, c), t2 = (b, c, d): their outer edges */
+        push_edge(R, t1, 0);
+        push_edge(R, t1, 2);
+        push_edge(R, t2, 0);
+        push_edge(R, t2, 2);
+    }
+    R->stack_n = 0;
+}
+
+/* Move vertex w to p when every triangle around it stays usable; 1 when moved. */
+static int move_vertex(refiner *R, uint32_t w, const float p[3])
+{
+    const ltc_light *l = R->l;
+    uint32_t t = R->vt[w], t0 = t, steps = 0;
+    do {
+        int k = vertex_index(l, t, w);
+        const float *b, *c;
+        if (k < 0 || steps++ > l->triangle_count)
+            return 0;
+        b = vdir(R, l->triangles[3 * t + (uint32_t)(k + 1) % 3]);
+        c = vdir(R, l->triangles[3 * t + (uint32_t)(k + 2) % 3]);
+        if (!tri_ok(p, b, c))
+            return 0;
+        t = R->nbr[3 * t + (uint32_t)(k + 2) % 3]; /* across the edge into w: the next triangle around it */
+    } while (t != t0);
+    memcpy(&R->l->direction[3 * w], p, 3 * sizeof(float));
+    t = t0;
+    do { /* the triangles' solid angles, and their outer edges for the Delaunay flips */
+        int k = vertex_index(l, t, w);
+        const uint32_t *v = &l->triangles[3 * t];
+        R->area[t] = ltc_sph_solid_angle(vdir(R, v[0]), vdir(R, v[1]), vdir(R, v[2]));
+        push_edge(R, t, (k + 1) % 3);
+        t = R->nbr[3 * t + (uint32_t)(k + 2) % 3];
+    } while (t != t0);
+    return 1;
+}
+
+/* Insert the point p (unit): an existing vertex within sqrt(snap2) (chord) that no map edge placed is moved onto
+ * it, else the triangle holding it is split in three (or, when p is too close to one of its edges for three
+ * usable triangles, that edge in two); then Delaunay flips. Returns the vertex, or UINT32_MAX when the point
+ * cannot be placed (no room, or no usable triangles); *how: 0 a new vertex, 1 a moved one, 2 a vertex already
+ * there. *hint: where the search starts and the last triangle. */
+static uint32_t insert_point(refiner *R, const float p[3], float snap2, uint32_t *hint, int *how)
+{
+    ltc_light *l = R->l;
+    uint32_t t = locate(R, *hint, p), v[3], m;
+    const float *d[3];
+    static const float zero[3] = {0.0f, 0.0f, 0.0f};
+    int k, nearest = -1;
+    float best = snap2;
+    *how = 0;
+    for (k = 0; k < 3; k++) {
+        float q;
+        v[k] = l->triangles[3 * t + (uint32_t)k];
+        d[k] = vdir(R, v[k]);
+        q = dist2(d[k], p);
+        if (q == 0.0f) {
+            *how = 2;
+            return v[k];
+        }
+        if (!R->vfeat[v[k]] && q < best)
+            best = q, nearest = k;
+    }
+    *hint = t;
+    if (nearest >= 0 && move_vertex(R, v[nearest], p)) {
+        R->vfeat[v[nearest]] = 1;
+        *how = 1;
+        delaunay_flips(R);
+        return v[nearest];
+    }
+    R->stack_n = 0;
+    if (l->triangle_count + 2u > R->tmax || l->vertex_count + 1u > R->vmax)
+        return UINT32_MAX;
+    if (tri_ok(d[0], d[1], p) && tri_ok(d[1], d[2], p) && tri_ok(d[2], d[0], p)) {
+        uint32_t n1 = l->triangle_count, n2 = n1 + 1u, nab = R->nbr[3 * t], nbc = R->nbr[3 * t + 1u];
+        uint32_t nca = R->nbr[3 * t + 2u];
+        unsigned c0 = cons_bit(R, t, 0), c1 = cons_bit(R, t, 1), c2 = cons_bit(R, t, 2);
+        m = l->vertex_count++;
+        l->triangle_count += 2u;
+        memcpy(&l->direction[3 * m], p, 3 * sizeof(float));
+        memcpy(&l->radiance[3 * m], zero, 3 * sizeof(float));
+        put_tri(R, t, v[0], v[1], m, nab, n1, n2, c0, 0.0f);
+        put_tri(R, n1, v[1], v[2], m, nbc, n2, t, c1, 0.0f);
+        put_tri(R, n2, v[2], v[0], m, nca, t, n1, c2, 0.0f);
+        set_nbr_back(R, nbc, t, n1);
+        set_nbr_back(R, nca, t, n2);
+        R->pos[n1] = R->pos[n2] = HEAP_NONE;
+        push_edge(R, t, 0);
+        push_edge(R, n1, 0);
+        push_edge(R, n2, 0);
+    } else {
+        /* on (or next to) an edge: split the edge nearest p if the four triangles are usable */
+        uint32_t t2;
+        int e = 0, e2;
+        float s0 = side(d[0], d[1], p), s1 = side(d[1], d[2], p), s2 = side(d[2], d[0], p);
+        const float *o;
+        e = s0 <= s1 && s0 <= s2 ? 0 : s1 <= s2 ? 1 : 2;
+        t2 = R->nbr[3 * t + (uint32_t)e];
+        e2 = edge_index(l, t2, v[(e + 1) % 3], v[e]);
+        if (e2 < 0)
+            return UINT32_MAX;
+        o = vdir(R, l->triangles[3 * t2 + (uint32_t)(e2 + 2) % 3]);
+        if (!tri_ok(d[e], p, d[(e + 2) % 3]) || !tri_ok(p, d[(e + 1) % 3], d[(e + 2) % 3]) ||
+            !tri_ok(d[(e + 1) % 3], p, o) || !tri_ok(p, d[e], o))
+            return UINT32_MAX;
+        m = split_edge(R, t, e, t2, e2, p, zero);
+        push_edge(R, t, 2);
+        push_edge(R, l->triangle_count - 2u, 1);
+        push_edge(R, t2, 2);
+        push_edge(R, l->triangle_count - 1u, 1);
+    }
+    R->vfeat[m] = 1;
+    delaunay_flips(R);
+    return m;
+}
+
+/* The triangle and edge index of the directed edge a -> b, found around a; 0 when there is none. */
+static int find_edge(const refiner *R, uint32_t a, uint32_t b, uint32_t *tout, int *kout)
+{
+    const ltc_light *l = R->l;
+    uint32_t t = R->vt[a], t0 = t, steps = 0;
+    do {
+        int k = vertex_index(l, t, a);
+        if (k < 0 || steps++ > l->triangle_count)
+            return 0;
+        if (l->triangles[3 * t + (uint32_t)(k + 1) % 3] == b) {
+            *tout = t, *kout = k;
+            return 1;
+        }
+        t = R->nbr[3 * t + (uint32_t)(k + 2) % 3];
+    } while (t != t0);
+    return 0;
+}
+
+static void set_constrained(refiner *R, uint32_t t, int k)
+{
+    uint32_t t2 = R->nbr[3 * t + (uint32_t)k];
+    int k2 = edge_index(R->l, t2, R->l->triangles[3 * t + (uint32_t)(k + 1) % 3], R->l->triangles[3 * t + (uint32_t)k]);
+    R->cons[t] |= (unsigned char)(1u << k);
+    if (k2 >= 0)
+        R->cons[t2] |= (unsigned char)(1u << k2);
+}
+
+/* 1 when the arcs ab and xy cross at a point inside both (neighbouring arcs of a small region) */
+static int arcs_cross(const float a[3], const float b[3], const float x[3], const float y[3])
+{
+    float sx = side(a, b, x), sy = side(a, b, y), sa = side(x, y, a), sb = side(x, y, b);
+    return ((sx > 0.0f && sy < 0.0f) || (sx < 0.0f && sy > 0.0f)) &&
+           ((sa > 0.0f && sb < 0.0f) || (sa < 0.0f && sb > 0.0f));
+}
+
+/* Make a -> b an edge of the mesh and mark it constrained: the mesh edges it crosses are flipped away (Sloan
+ * 1993; each flip needs a strictly convex quadrilateral), then Delaunay flips around the new edges. 0 when it
+ * cannot be done (it would cross a constrained edge or pass through a vertex, crosses too many edges, or the
+ * flips do not clear it); the mesh is valid either way. */
+static int insert_segment(refiner *R, uint32_t a, uint32_t b)
+{
+    const ltc_light *l = R->l;
+    const float *pa = vdir(R, a), *pb = vdir(R, b);
+    uint32_t t, t0, n = 0, head = 0, count, steps = 0, p = 0, q = 0, pass;
+    int k;
+    if (a == b)
+        return 0;
+    if (find_edge(R, a, b, &t, &k)) {
+        set_constrained(R, t, k);
+        return 1;
+    }
+    /* the triangle (a, p, q) around a whose wedge holds b; its edge p -> q is the first one crossed */
+    t = t0 = R->vt[a];
+    for (;;) {
+        int i = vertex_index(l, t, a);
+        if (i < 0 || steps++ > l->triangle_count)
+            return 0;
+        p = l->triangles[3 * t + (uint32_t)(i + 1) % 3];
+        q = l->triangles[3 * t + (uint32_t)(i + 2) % 3];
+        if (side(pa, vdir(R, p), pb) > 0.0f && side(vdir(R, q), pa, pb) > 0.0f && side(vdir(R, p), vdir(R, q), pb) < 0.0f)
+            break;
+        t = R->nbr[3 * t + (uint32_t)(i + 2) % 3];
+        if (t == t0)
+            return 0; /* b lies along an edge out of a: it passes through a vertex */
+    }
+    /* walk across the edges the segment crosses, p on its right, q on its left */
+    for (;;) {
+        uint32_t u;
+        int e = edge_index(l, t, p, q), e2;
+        float s;
+        if (e < 0 || n >= EDGE_CROSS_CAP)
+            return 0;
+        if (cons_bit(R, t, e))
+            return 0;
+        R->cross[2 * n] = p, R->cross[2 * n + 1] = q, n++;
+        u = R->nbr[3 * t + (uint32_t)e];
+        e2 = edge_index(l, u, q, p);
+        if (e2 < 0)
+            return 0;
+        t = u;
+        u = l->triangles[3 * t + (uint32_t)(e2 + 2) % 3];
+        if (u == b)
+            break;
+        s = side(pa, pb, vdir(R, u));
+        if (s == 0.0f)
+            return 0;
+        if (s < 0.0f)
+            p = u;
+        else
+            q = u;
+    }
+    /* flip them away: a crossing edge in a convex quadrilateral is flipped; if the new edge still crosses it goes
+     * back in the queue */
+    count = n;
+    for (pass = 0; count > 0 && pass < EDGE_FLIP_ROUNDS * (n + 4u); pass++) {
+        uint32_t u = R->cross[2 * head], v = R->cross[2 * head + 1], t2, x, y;
+        int e, e2;
+        head = head + 1u == n ? 0u : head + 1u;
+        count--;
+        if (!find_edge(R, u, v, &t, &e))
+            return 0;
+        if (cons_bit(R, t, e))
+            return 0;
+        t2 = R->nbr[3 * t + (uint32_t)e];
+        e2 = edge_index(l, t2, v, u);
+        if (e2 < 0)
+            return 0;
+        x = l->triangles[3 * t + (uint32_t)(e + 2) % 3];
+        y = l->triangles[3 * t2 + (uint32_t)(e2 + 2) % 3];
+        if (tri_ok(vdir(R, u), vdir(R, y), vdir(R, x)) && tri_ok(vdir(R, v), vdir(R, x), vdir(R, y))) {
+            flip(R, t, e, t2, e2);
+            if ((x == a || x == b || y == a || y == b) || !arcs_cross(pa, pb, vdir(R, x), vdir(R, y)))
+                continue;
+            u = x, v = y;
+        }
+        /* back in the queue (the slot just freed, at the tail) */
+        {
+            uint32_t tail = head + count >= n ? head + count - n : head + count;
+            R->cross[2 * tail] = u, R->cross[2 * tail + 1] = v;
+            count++;
+        }
+    }
+    if (count > 0 || !find_edge(R, a, b, &t, &k))
+        return 0;
+    set_constrained(R, t, k);
+    /* Delaunay flips around the triangles beside the new edge */
+    {
+        uint32_t t2 = R->nbr[3 * t + (uint32_t)k];
+        push_edge(R, t, (k + 1) % 3);
+        push_edge(R, t, (k + 2) % 3);
+        push_edge(R, t2, 0);
+        push_edge(R, t2, 1);
+        push_edge(R, t2, 2);
+        delaunay_flips(R);
+    }
+    return 1;
+}
+
+/* ---- the map's edges: pixel boundaries with a large step ------------------------------------------------- */
+
+/* The map is piecewise constant, so its edges are runs of pixel boundaries: corner (x, y) of the pixel grid is
+ * at image coordinates (x, y) (x = 0..W-1 around, wrapping; y = 0..H top to bottom; rows 0 and H are the poles).
+ * A boundary segment is an edge when the squared RGB step across it is at least tau times the map's mean squared
+ * radiance (solid-angle weighted). Edges touching a pole row are left out. The edge segments form a graph on the
+ * corners; its chains (between corners of degree 1, 3 or 4, or closed loops) are simplified into straight runs
+ * between kept corners, each run within `tol` pixels of the chain's corners, at most `lmax` pixels long and with
+ * its great-circle arc within `bow` pixels of the straight run. Each kept run becomes two constrained mesh edges,
+ * one on either side of the run, `eps` pixels from it, so that the step sits in a thin strip no sample reaches. */
+
+#define EG_RIGHT 1u   /* the segment (x, y) -> (x + 1, y) */
+#define EG_DOWN 2u    /* the segment (x, y) -> (x, y + 1) */
+#define EG_SEEN_R 4u  /* walked */
+#define EG_SEEN_D 8u
+#define EG_LADDER_TAU 8u  /* thresholds tried: tau, 4 tau, 16 tau, ... */
+#define EG_LADDER_TOL 3u  /* tolerances tried at each: 0, 0.75, 1.5 pixels */
+
+typedef struct edge_graph {
+    uint32_t W, H;
+    unsigned char *flag;          /* per corner, at y W + x */
+    uint32_t *key, *key_node, nkey; /* corners of degree 1, 3, 4 in scan order, and their nodes */
+    int32_t *nx, *ny;             /* kept nodes: a corner, x as the chain that made it saw it (unwrapped) */
+    uint32_t nn, cap;             /* nodes; capacity of nodes and of edges */
+    uint32_t *e0, *e1;            /* edges: node indices */
+    int32_t *edx, *edy;           /* the edge's step from e0 to e1 in pixels */
+    uint32_t ne, emax;            /* edges; the most allowed (the vertex allowance over 2) */
+    uint32_t *vert;               /* per edge 4 mesh vertices: end 0 after / before, end 1 after / before */
+    uint32_t *nstart, *inc;       /* incidences (2 e + end) bucketed by node */
+    int32_t *win;                 /* the simplifier's corners since its anchor (x, y pairs) */
+    uint32_t wcap, wn;
+    int32_t ax, ay;               /* the anchor */
+    uint32_t anode;
+    float tol, lmax, bow;
+    int store, overflow;
+} edge_graph;
+
+/* The graph's arrays, in allocation order: the one table graph_bytes and graph_alloc both read */
+#define EG_ARRAYS 13
+
+typedef struct graph_array {
+    void **p;
+    size_t count, size;
+} graph_array;
+
+static void graph_layout(edge_graph *G, uint32_t W, uint32_t H, uint32_t cap, graph_array a[EG_ARRAYS])
+{
+    const size_t c = cap;
+    int k = 0;
+    memset(G, 0, sizeof *G);
+    G->W = W, G->H = H, G->cap = cap;
+    G->wcap = 2u * (H / 16u + 4u) + 4u; /* a run's corners: at most twice its longest length, H / 16 or 4 */
+#define EG_ARRAY(ptr, n, sz) (a[k].p = (void **)(ptr), a[k].count = (n), a[k].size = (sz), k++)
+    EG_ARRAY(&G->flag, (size_t)W * (H + 1u), 1);
+    EG_ARRAY(&G->key, c, sizeof(uint32_t));
+    EG_ARRAY(&G->key_node, c, sizeof(uint32_t));
+    EG_ARRAY(&G->nx, c, sizeof(int32_t));
+    EG_ARRAY(&G->ny, c, sizeof(int32_t));
+    EG_ARRAY(&G->e0, c, sizeof(uint32_t));
+    EG_ARRAY(&G->e1, c, sizeof(uint32_t));
+    EG_ARRAY(&G->edx, c, sizeof(int32_t));
+    EG_ARRAY(&G->edy, c, sizeof(int32_t));
+    EG_ARRAY(&G->vert, c * 4u, sizeof(uint32_t));
+    EG_ARRAY(&G->nstart, c + 1u, sizeof(uint32_t));
+    EG_ARRAY(&G->inc, c * 2u, sizeof(uint32_t));
+    EG_ARRAY(&G->win, (size_t)G->wcap * 2u, sizeof(int32_t));
+#undef EG_ARRAY
+}
+
+static size_t graph_bytes(size_t off, uint32_t W, uint32_t H, uint32_t cap)
+{
+    edge_graph G;
+    graph_array a[EG_ARRAYS];
+    int k;
+    graph_layout(&G, W, H, cap, a);
+    for (k = 0; k < EG_ARRAYS; k++)
+        off = cost_add(off, a[k].count, a[k].size);
+    return off;
+}
+
+static ltc_status graph_alloc(edge_graph *G, uint32_t W, uint32_t H, uint32_t cap, ltc_arena *arena)
+{
+    graph_array a[EG_ARRAYS];
+    ltc_status st = LTC_OK;
+    int k;
+    graph_layout(G, W, H, cap, a);
+    for (k = 0; k < EG_ARRAYS && st == LTC_OK; k++)
+        st = ltc_arena_alloc_array(arena, a[k].count, a[k].size, 0, a[k].p);
+    return st;
+}
+
+/* the unit direction of image point (x, y) (texture.h's mapping; x may be outside 0..W) */
+static void pixel_dir(uint32_t W, uint32_t H, float x, float y, float d[3])
+{
+    float el = (0.5f - y / (float)H) * LTC__PI_F, az = (0.5f - x / (float)W) * 2.0f * LTC__PI_F;
+    float ce = cosf(el);
+    d[0] = ce * cosf(az), d[1] = ce * sinf(az), d[2] = sinf(el);
+}
+
+static unsigned char *corner(const edge_graph *G, int32_t x, int32_t y)
+{
+    int32_t W = (int32_t)G->W, xx = x % W;
+    return &G->flag[(size_t)y * G->W + (size_t)(xx < 0 ? xx + W : xx)];
+}
+
+/* the segment from (x, y) in direction dir (0 right, 1 down, 2 left, 3 up): its corner's flag byte and bits */
+static unsigned char *segment(const edge_graph *G, int32_t x, int32_t y, int dir, unsigned *bit)
+{
+    if (dir == 0 || dir == 1) {
+        *bit = dir == 0 ? EG_RIGHT : EG_DOWN;
+        return corner(G, x, y);
+    }
+    if (dir == 2) {
+        *bit = EG_RIGHT;
+        return corner(G, x - 1, y);
+    }
+    *bit = EG_DOWN;
+    return y > 0 ? corner(G, x, y - 1) : NULL;
+}
+
+static int seg_at(const edge_graph *G, int32_t x, int32_t y, int dir)
+{
+    unsigned bit;
+    const unsigned char *f = segment(G, x, y, dir, &bit);
+    return f && (*f & bit);
+}
+
+static int seg_seen(const edge_graph *G, int32_t x, int32_t y, int dir)
+{
+    unsigned bit;
+    const unsigned char *f = segment(G, x, y, dir, &bit);
+    return f && (*f & (bit << 2));
+}
+
+static void seg_mark(edge_graph *G, int32_t x, int32_t y, int dir)
+{
+    unsigned bit;
+    unsigned char *f = segment(G, x, y, dir, &bit);
+    if (f)
+        *f |= (unsigned char)(bit << 2);
+}
+
+static int degree(const edge_graph *G, int32_t x, int32_t y)
+{
+    return seg_at(G, x, y, 0) + seg_at(G, x, y, 1) + seg_at(G, x, y, 2) + seg_at(G, x, y, 3);
+}
+
+static const int32_t dir_dx[4] = {1, 0, -1, 0}, dir_dy[4] = {0, 1, 0, -1};
+
+/* Mark the edge segments for threshold thr (on the squared RGB step); the walked bits are cleared. */
+static void graph_mark(edge_graph *G, const ltc_image *map, float thr)
+{
+    const uint32_t W = G->W, H = G->H, C = map->channels;
+    uint32_t x, y;
+    memset(G->flag, 0, (size_t)W * (H + 1u));
+    for (y = 1; y < H; y++)
+        for (x = 0; x < W; x++) {
+            const float *up = map->data + ((size_t)(y - 1u) * W + x) * C, *dn = map->data + ((size_t)y * W + x) * C;
+            const float *rt = map->data + ((size_t)y * W + (x + 1u == W ? 0u : x + 1u)) * C;
+            float dv = 0.0f, dh = 0.0f;
+            int c;
+            for (c = 0; c < 3; c++) {
+                dv += (up[c] - dn[c]) * (up[c] - dn[c]);
+                dh += (dn[c] - rt[c]) * (dn[c] - rt[c]);
+            }
+            if (dv >= thr)
+                G->flag[(size_t)y * W + x] |= EG_RIGHT; /* between pixel rows y - 1 and y */
+            if (y + 1u < H && dh >= thr)  /* between columns x and x + 1 of pixel row y: from corner (x + 1, y) */
+                G->flag[(size_t)y * W + (x + 1u == W ? 0u : x + 1u)] |= EG_DOWN;
+        }
+}
+
+/* ---- simplifying a chain into runs ---- */
+
+static uint32_t graph_node(edge_graph *G, int32_t x, int32_t y)
+{
+    if (G->nn >= G->cap) {
+        G->overflow = 1;
+        return 0;
+    }
+    if (G->store)
+        G->nx[G->nn] = x, G->ny[G->nn] = y;
+    return G->nn++;
+}
+
+static void graph_edge(edge_graph *G, uint32_t a, uint32_t b, int32_t dx, int32_t dy)
+{
+    if (G->ne >= G->emax) {
+        G->overflow = 1;
+        return;
+    }
+    if (G->store)
+        G->e0[G->ne] = a, G->e1[G->ne] = b, G->edx[G->ne] = dx, G->edy[G->ne] = dy;
+    G->ne++;
+}
+
+/* the run from the anchor to (x, y) keeps every corner since the anchor within tol, is at most lmax long, and its
+ * great-circle arc's midpoint is within bow of the run's */
+static int run_ok(const edge_graph *G, int32_t x, int32_t y)
+{
+    int64_t dx = (int64_t)x - G->ax, dy = (int64_t)y - G->ay, L2 = dx * dx + dy * dy;
+    uint32_t i;
+    if (G->wn == 0)
+        return 1;
+    if ((float)L2 > G->lmax * G->lmax || G->wn >= G->wcap)
+        return 0;
+    for (i = 0; i < G->wn; i++) {
+        int64_t cx = (int64_t)G->win[2 * i] - G->ax, cy = (int64_t)G->win[2 * i + 1] - G->ay;
+        int64_t cr = dx * cy - dy * cx, dot = cx * dx + cy * dy;
+        if (dot < 0 || dot > L2)
+            return 0;
+        if (G->tol == 0.0f ? cr != 0 : (float)cr * (float)cr > G->tol * G->tol * (float)L2)
+            return 0;
+    }
+    if (dx != 0) { /* meridians are great circles; elsewhere compare the arc's midpoint with the run's */
+        float pa[3], pb[3], m[3], u[3] = {0.0f, 0.0f, 1.0f}, xm, ym, xc, yc, el, az;
+        pixel_dir(G->W, G->H, (float)G->ax, (float)G->ay, pa);
+        pixel_dir(G->W, G->H, (float)x, (float)y, pb);
+        m[0] = pa[0] + pb[0], m[1] = pa[1] + pb[1], m[2] = pa[2] + pb[2];
+        if (!ltc__normalize3(m, u))
+            return 0;
+        el = atan2f(u[2], sqrtf(u[0] * u[0] + u[1] * u[1]));
+        az = atan2f(u[1], u[0]);
+        xc = 0.5f * ((float)G->ax + (float)x), yc = 0.5f * ((float)G->ay + (float)y);
+        ym = (0.5f - el / LTC__PI_F) * (float)G->H;
+        xm = (0.5f - az / (2.0f * LTC__PI_F)) * (float)G->W;
+        xm += (float)G->W * floorf((xc - xm) / (float)G->W + 0.5f);
+        if ((xm - xc) * (xm - xc) + (ym - yc) * (ym - yc) > G->bow * G->bow)
+            return 0;
+    }
+    return 1;
+}
+
+static void simp_begin(edge_graph *G, int32_t x, int32_t y, uint32_t node)
+{
+    G->ax = x, G->ay = y, G->anode = node, G->wn = 0;
+}
+
+/* the run from the anchor to the window's last corner is kept; that corner becomes the anchor */
+static void simp_cut(edge_graph *G)
+{
+    int32_t kx = G->win[2 * (G->wn - 1u)], ky = G->win[2 * (G->wn - 1u) + 1u];
+    uint32_t k = graph_node(G, kx, ky);
+    graph_edge(G, G->anode, k, kx - G->ax, ky - G->ay);
+    simp_begin(G, kx, ky, k);
+}
+
+static void simp_push(edge_graph *G, int32_t x, int32_t y)
+{
+    if (!run_ok(G, x, y))
+        simp_cut(G);
+    G->win[2 * G->wn] = x, G->win[2 * G->wn + 1u] = y;
+    G->wn++;
+}
+
+static void simp_end(edge_graph *G, int32_t x, int32_t y, uint32_t node)
+{
+    if (!run_ok(G, x, y))
+        simp_cut(G);
+    graph_edge(G, G->anode, node, x - G->ax, y - G->ay);
+}
+
+static uint32_t key_lookup(const edge_graph *G, uint32_t id)
+{
+    uint32_t lo = 0, hi = G->nkey;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2u;
+        if (G->key[mid] < id)
+            lo = mid + 1u;
+        else
+            hi = mid;
+    }
+    return lo < G->nkey && G->key[lo] == id ? G->key_node[lo] : UINT32_MAX;
+}
+
+/* Walk the chain leaving corner (x0, y0) (node n0) in direction dir, to a key corner or back to (x0, y0). */
+static void walk_chain(edge_graph *G, int32_t x0, int32_t y0, uint32_t n0, int dir)
+{
+    int32_t x = x0, y = y0, ux = x0;
+    simp_begin(G, x0, y0, n0);
+    for (;;) {
+        int d;
+        seg_mark(G, x, y, dir);
+        x += dir_dx[dir], y += dir_dy[dir], ux += dir_dx[dir];
+        x = x < 0 ? x + (int32_t)G->W : x >= (int32_t)G->W ? x - (int32_t)G->W : x;
+        if (degree(G, x, y) != 2) {
+            uint32_t n = key_lookup(G, (uint32_t)y * G->W + (uint32_t)x);
+            simp_end(G, ux, y, n == UINT32_MAX ? 0u : n);
+            return;
+        }
+        if (x == x0 && y == y0) {
+            simp_end(G, ux, y, n0);
+            return;
+        }
+        simp_push(G, ux, y);
+        for (d = 0; d < 4; d++)
+            if (d != ((dir + 2) & 3) && seg_at(G, x, y, d) && !seg_seen(G, x, y, d))
+                break;
+        if (d == 4) { /* not reached: a corner of degree 2 has one other segment */
+            simp_end(G, ux, y, graph_node(G, ux, y));
+            return;
+        }
+        dir = d;
+    }
+}
+
+/* Walk every chain (marks set by graph_mark): from the key corners in scan order, then the closed loops. Nodes
+ * and edges are stored when G->store, else only counted; G->overflow when they pass their capacities. */
+static void graph_walk(edge_graph *G)
+{
+    const uint32_t W = G->W, H = G->H;
+    uint32_t x, y, i;
+    int d;
+    G->nn = G->ne = G->nkey = 0;
+    G->overflow = 0;
+    for (y = 1; y < H && !G->overflow; y++)
+        for (x = 0; x < W; x++) {
+            int deg = degree(G, (int32_t)x, (int32_t)y);
+            if (deg == 0 || deg == 2)
+                continue;
+            if (G->nkey >= G->cap) {
+                G->overflow = 1;
+                break;
+            }
+            G->key[G->nkey] = y * W + x;
+            G->key_node[G->nkey] = graph_node(G, (int32_t)x, (int32_t)y);
+            G->nkey++;
+        }
+    for (i = 0; i < G->nkey && !G->overflow; i++) {
+        int32_t kx = (int32_t)(G->key[i] % W), ky = (int32_t)(G->key[i] / W);
+        for (d = 0; d < 4 && !G->overflow; d++)
+            if (seg_at(G, kx, ky, d) && !seg_seen(G, kx, ky, d))
+                walk_chain(G, kx, ky, G->key_node[i], d);
+    }
+    for (y = 1; y < H && !G->overflow; y++)
+        for (x = 0; x < W && !G->overflow; x++)
+            for (d = 0; d < 2; d++)
+                if (seg_at(G, (int32_t)x, (int32_t)y, d) && !seg_seen(G, (int32_t)x, (int32_t)y, d)) {
+                    uint32_t n = graph_node(G, (int32_t)x, (int32_t)y);
+                    if (!G->overflow)
+                        walk_chain(G, (int32_t)x, (int32_t)y, n, d);
+                    break;
+                }
+}
+
+/* half-plane then cross product: the angle order of integer directions, counter-clockwise from +x */
+static int dir_before(int32_t ax, int32_t ay, int32_t bx, int32_t by)
+{
+    int ha = ay < 0 || (ay == 0 && ax < 0), hb = by < 0 || (by == 0 && bx < 0);
+    if (ha != hb)
+        return ha < hb;
+    return (int64_t)ax * by - (int64_t)ay * bx > 0;
+}
+
+static void inc_dir(const edge_graph *G, uint32_t q, int32_t *dx, int32_t *dy)
+{
+    uint32_t e = q >> 1;
+    int32_t s = (q & 1u) ? -1 : 1;
+    *dx = s * G->edx[e], *dy = s * G->edy[e];
+}
+
+/* Bucket the incidences by node and sort each node's by angle. */
+static void graph_sectors(edge_graph *G)
+{
+    uint32_t i, e;
+    memset(G->nstart, 0, ((size_t)G->nn + 1u) * sizeof(uint32_t));
+    for (e = 0; e < G->ne; e++)
+        G->nstart[G->e0[e] + 1u]++, G->nstart[G->e1[e] + 1u]++;
+    for (i = 0; i < G->nn; i++)
+        G->nstart[i + 1u] += G->nstart[i];
+    for (e = 0; e < G->ne; e++) {
+        G->inc[G->nstart[G->e0[e]]++] = 2u * e;
+        G->inc[G->nstart[G->e1[e]]++] = 2u * e + 1u;
+    }
+    for (i = G->nn; i > 0; i--)
+        G->nstart[i] = G->nstart[i - 1u];
+    G->nstart[0] = 0;
+    for (i = 0; i < G->nn; i++) { /* insertion sort: a node has at most 4 incidences */
+        uint32_t b = G->nstart[i], n = G->nstart[i + 1u] - b, j, k;
+        for (j = 1; j < n; j++) {
+            uint32_t q = G->inc[b + j];
+            int32_t qx, qy;
+            inc_dir(G, q, &qx, &qy);
+            for (k = j; k > 0; k--) {
+                int32_t px, py;
+                inc_dir(G, G->inc[b + k - 1u], &px, &py);
+                if (!dir_before(qx, qy, px, py))
+                    break;
+                G->inc[b + k] = G->inc[b + k - 1u];
+            }
+            G->inc[b + k] = q;
+        }
+    }
+}
+
+/* The image position of the vertex of node i's sector from incidence j to the next (counter-clockwise): eps from
+ * both runs along the sector's bisector (at most 4 eps away; the node itself for a chain's end). */
+static void sector_point(const edge_graph *G, uint32_t i, uint32_t j, float eps, float *x, float *y)
+{
+    uint32_t b = G->nstart[i], n = G->nstart[i + 1u] - b;
+    int32_t ax, ay, bx, by;
+    float la, lb, nax, nay, nbx, nby, den, mx, my, ml;
+    *x = (float)G->nx[i], *y = (float)G->ny[i];
+    if (n < 2u)
+        return;
+    inc_dir(G, G->inc[b + j], &ax, &ay);
+    inc_dir(G, G->inc[b + (j + 1u) % n], &bx, &by);
+    la = sqrtf((float)ax * (float)ax + (float)ay * (float)ay);
+    lb = sqrtf((float)bx * (float)bx + (float)by * (float)by);
+    nax = -(float)ay / la, nay = (float)ax / la; /* a turned toward the sector */
+    nbx = (float)by / lb, nby = -(float)bx / lb; /* b turned toward the sector */
+    den = 1.0f + nax * nbx + nay * nby;          /* 1 - cos(sector angle) */
+    mx = nax + nbx, my = nay + nby;
+    ml = sqrtf(mx * mx + my * my);
+    if (!(ml > 1e-6f)) {
+        /* a straight-back pair cannot occur between distinct runs; keep the node */
+        return;
+    }
+    if (den < 0.25f * ml) /* miter longer than 4: a sharp spike */
+        den = 0.25f * ml;
+    *x += eps * mx / den, *y += eps * my / den;
+}
+
+/* ---- the edge stage ---- */
+
+/* the map's mean squared radiance over the sphere, sum_p Omega_p |m_p|^2 / (4 pi) (RGB summed) */
+static float mean_square(const ltc_image *map)
+{
+    float e = 0.0f, ec = 0.0f;
+    uint32_t i, j;
+    for (i = 0; i < map->height; i++) {
+        float row = 0.0f;
+        for (j = 0; j < map->width; j++) {
+            const float *p = map->data + ((size_t)i * map->width + j) * map->channels;
+            row += p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        }
+        kahan_add(&e, &ec, ltc_equirect_pixel_solid_angle(map->width, map->height, i) * row);
+    }
+    return e / (4.0f * LTC__PI_F);
+}
+
+/* Which of the map's edges to follow: segments whose squared step is at least tau times the map's mean square,
+ * runs within tol pixels of them. */
+typedef struct edge_choice {
+    float tau, tol;
+} edge_choice;
+
+static const float edge_tols[EG_LADDER_TOL] = {0.0f, 0.75f, 1.5f};
+
+/* The first threshold tau0 4^i (i = 0..7) and tolerance 0, 0.75, 1.5 pixels whose runs need at most the graph's
+ * allowance (2 emax vertices), with the tolerance as the inner loop (finer thresholds first: more of the map's
+ * edges, simplified) or as the outer one (exact runs first: fewer edges, every pixel corner kept). 0 when none. */
+static int edge_choose(edge_graph *G, const ltc_image *map, float ebar, float tau0, int tol_outer, edge_choice *c)
+{
+    unsigned i, j, ni = tol_outer ? EG_LADDER_TOL : EG_LADDER_TAU, nj = tol_outer ? EG_LADDER_TAU : EG_LADDER_TOL;
+    for (i = 0; i < ni; i++)
+        for (j = 0; j < nj; j++) {
+            unsigned it = tol_outer ? j : i, jt = tol_outer ? i : j, k;
+            float tau = tau0;
+            for (k = 0; k < it; k++)
+                tau *= 4.0f;
+            G->tol = edge_tols[jt];
+            graph_mark(G, map, tau * ebar);
+            G->store = 0;
+            graph_walk(G);
+            if (G->ne == 0 && !G->overflow) {
+                if (tol_outer)
+                    break; /* no edges at this threshold, nor at any higher one */
+                return 0;
+            }
+            if (!G->overflow) {
+                c->tau = tau, c->tol = edge_tols[jt];
+                return 1;
+            }
+        }
+    return 0;
+}
+
+/* Put mesh edges on both sides of the chosen runs (header comment): the vertices of every node's sectors are
+ * inserted (or existing ones moved onto them), then the constrained edges. */
+static void edge_insert(refiner *R, edge_graph *G, const ltc_image *map, float ebar, float eps, const edge_choice *c,
+                        ltc_light_refine_stats *rs)
+{
+    const uint32_t W = map->width, H = map->height;
+    float px = LTC__PI_F / (float)H, snap2 = 2.25f * px * px;
+    uint32_t i, e, hint = 0;
+    G->tol = c->tol;
+    graph_mark(G, map, c->tau * ebar);
+    G->store = 1;
+    graph_walk(G);
+    if (G->overflow || G->ne == 0)
+        return;
+    graph_sectors(G);
+    rs->edge_threshold = c->tau;
+    rs->edge_tolerance = c->tol;
+    rs->edge_runs = G->ne;
+    /* the vertices: one per sector of every node */
+    for (i = 0; i < G->nn; i++) {
+        uint32_t b = G->nstart[i], n = G->nstart[i + 1u] - b, sv[4], j;
+        for (j = 0; j < n && j < 4u; j++) {
+            float x, y, d[3];
+            int how;
+            sector_point(G, i, j, eps, &x, &y);
+            pixel_dir(W, H, x, y, d);
+            sv[j] = insert_point(R, d, snap2, &hint, &how);
+            if (sv[j] == UINT32_MAX)
+                rs->edge_points_failed++;
+            else if (how == 1)
+                rs->edge_snapped++;
+            else if (how == 0)
+                rs->edge_vertices++;
+        }
+        for (j = 0; j < n && j < 4u; j++) {
+            uint32_t q = G->inc[b + j];
+            G->vert[4u * (q >> 1) + 2u * (q & 1u)] = sv[j];
+            G->vert[4u * (q >> 1) + 2u * (q & 1u) + 1u] = sv[(j + n - 1u) % n];
+        }
+    }
+    /* the constrained edges: both sides of every run */
+    for (e = 0; e < G->ne; e++) {
+        const uint32_t *v = &G->vert[4u * e];
+        uint32_t side_a[2], side_b[2];
+        int k;
+        side_a[0] = v[0], side_a[1] = v[3];
+        side_b[0] = v[1], side_b[1] = v[2];
+        for (k = 0; k < 2; k++) {
+            const uint32_t *sd = k ? side_b : side_a;
+            if (sd[0] == UINT32_MAX || sd[1] == UINT32_MAX || sd[0] == sd[1])
+                continue;
+            if (insert_segment(R, sd[0], sd[1]))
+                rs->edge_segments++;
+            else
+                rs->edge_segments_failed++;
+        }
+    }
+}
+
+/* the refinement's own arrays, the edge stage's graph, then the fit's workspace at the capacities */
+static size_t refine_bytes(const grid *g, uint32_t vcap, uint32_t tcap)
+{
+    size_t off = cost_add(0, (size_t)tcap * 3u, sizeof(uint32_t)); /* neighbours */
+    off = cost_add(off, tcap, 1);                                   /* split flags */
+    off = cost_add(off, tcap, 1);                                   /* constraint bits */
+    off = cost_add(off, tcap, sizeof(float));                       /* scores */
+    off = cost_add(off, tcap, sizeof(float));                       /* solid angles */
+    off = cost_add(off, tcap, sizeof(uint32_t));                    /* the heap */
+    off = cost_add(off, tcap, sizeof(uint32_t));                    /* heap positions */
+    off = cost_add(off, vcap, sizeof(uint32_t));                    /* a triangle at each vertex */
+    off = cost_add(off, vcap, 1);                                   /* vertices the edge stage placed */
+    off = cost_add(off, EDGE_STACK_CAP, sizeof(uint32_t));          /* the flips' queue */
+    off = cost_add(off, 2u * EDGE_CROSS_CAP, sizeof(uint32_t));     /* a segment's crossings */
+    off = graph_bytes(off, g->W, g->H, vcap);
+    return ws_bytes(off, g, vcap, tcap);
+}
+
+size_t ltc_light_refine_bytes(uint32_t width, uint32_t height, unsigned subsamples, uint32_t budget)
+{
+    grid g;
+    uint32_t vcap, tcap;
+    if (!grid_dims(width, height, subsamples, &g))
+        return SIZE_MAX;
+    ltc_light_refine_capacity(budget, &vcap, &tcap);
+    return refine_bytes(&g, vcap, tcap);
+}
+
 static ltc_status build_neighbours(refiner *R, const fit_ws *ws)
 {
     const ltc_light *l = R->l;
@@ -1019,6 +1990,78 @@ static ltc_status build_neighbours(refiner *R, const fit_ws *ws)
     return LTC_OK;
 }
 
+/* One refinement: the start icosphere, the chosen map edges (none: NULL), then rounds of fits and bisections
+ * until the budget (header comment). rs is filled. */
+static ltc_status refine_run(refiner *R, edge_graph *G, fit_ws *ws, ltc_light *light, const ltc_image *map,
+                             const ltc_light_refine_options *ro, const ltc_light_fit_options *fit, unsigned level,
+                             const edge_choice *edges, float ebar, float eps, const ltc_port *port,
+                             ltc_light_refine_stats *rs, ltc_error *err)
+{
+    ltc_light_fit_options fo = *fit;
+    uint32_t tcap = R->tmax, vcap = R->vmax, t;
+    ltc_status st;
+    memset(rs, 0, sizeof *rs);
+    rs->start_level = level;
+    if ((st = ltc_light_set_icosphere(light, level, err)) != LTC_OK)
+        return st;
+    R->l = light;
+    R->bisections = 0;
+    R->heap_n = 0;
+    build_incidence(ws, light);
+    if ((st = build_neighbours(R, ws)) != LTC_OK)
+        return ltc_error_set(err, st, "light refine: the start mesh is not closed");
+    memset(R->cons, 0, tcap);
+    memset(R->vfeat, 0, vcap);
+    memset(G->vert, 0xff, (size_t)G->cap * 4u * sizeof(uint32_t));
+    for (t = 0; t < tcap; t++)
+        R->pos[t] = HEAP_NONE, R->score[t] = 0.0f;
+    for (t = 0; t < light->triangle_count; t++) {
+        const uint32_t *v = &light->triangles[3 * t];
+        R->vt[v[0]] = R->vt[v[1]] = R->vt[v[2]] = t;
+        R->area[t] = ltc_sph_solid_angle(vdir(R, v[0]), vdir(R, v[1]), vdir(R, v[2]));
+    }
+    if (edges)
+        edge_insert(R, G, map, ebar, eps, edges, rs);
+    fo.warm_start = 0;
+    for (;;) {
+        uint32_t T, target, q, before;
+        if ((st = fit_run(ws, light, map, &fo, port, NULL, &rs->fit, err)) != LTC_OK)
+            return st;
+        T = light->triangle_count;
+        if (T + 2u > tcap)
+            break;
+        {
+            float want = ceilf((float)T * ro->growth);
+            target = want >= (float)tcap ? tcap : (uint32_t)want;
+            target = target < T + 2u ? T + 2u : target;
+        }
+        /* this round: split the most residual triangle, its children inheriting half its score each, until
+         * the count reaches the target (a sharp feature can be split several times over in one round) */
+        R->heap_n = 0;
+        for (q = 0; q < T; q++) {
+            R->score[q] = ws->sums[q].e;
+            R->area[q] = ws->tri[q].omega;
+            R->pos[q] = HEAP_NONE;
+            heap_refresh(R, q);
+        }
+        before = R->bisections;
+        while (R->heap_n > 0 && light->triangle_count < target) {
+            uint32_t tt = R->heap[0];
+            int done = refine_triangle(R, tt);
+            if (done < 0)
+                return ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", (unsigned)tt);
+            if (!done)
+                break;
+        }
+        if (R->bisections == before)
+            break;
+        fo.warm_start = 1;
+        rs->rounds++;
+    }
+    rs->bisections = R->bisections;
+    return LTC_OK;
+}
+
 ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32_t budget,
                                   const ltc_light_refine_options *opt, const ltc_port *port, ltc_arena *arena,
                                   float *triangle_residual, ltc_light_refine_stats *stats, ltc_error *err)
@@ -1029,6 +2072,7 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     fit_ws ws;
     grid g;
     refiner R;
+    edge_graph G;
     uint32_t vcap, tcap;
     unsigned level;
     ltc_arena_mark mark;
@@ -1048,6 +2092,11 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         ro.min_pixels - ro.min_pixels != 0.0f)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: growth %g must be > 1 and min_pixels %g >= 0",
                              (double)ro.growth, (double)ro.min_pixels);
+    if (!(ro.edge_threshold > 0.0f) || ro.edge_threshold - ro.edge_threshold != 0.0f || !(ro.edge_share >= 0.0f) ||
+        !(ro.edge_share <= 1.0f))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "light refine: edge_threshold %g must be a finite value > 0 and edge_share %g in 0..1",
+                             (double)ro.edge_threshold, (double)ro.edge_share);
     level = ro.start_level == LTC_LIGHT_REFINE_AUTO_LEVEL ? auto_level(budget) : ro.start_level;
     if (level > LTC_ICOSPHERE_MAX_SUBDIV)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: start level %u outside 0..%u", level,
@@ -1073,6 +2122,8 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     if (st == LTC_OK)
         st = ltc_arena_alloc_array(arena, tcap, 1, 0, (void **)&R.split);
     if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, tcap, 1, 0, (void **)&R.cons);
+    if (st == LTC_OK)
         st = ltc_arena_alloc_array(arena, tcap, sizeof(float), 0, (void **)&R.score);
     if (st == LTC_OK)
         st = ltc_arena_alloc_array(arena, tcap, sizeof(float), 0, (void **)&R.area);
@@ -1080,6 +2131,16 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&R.heap);
     if (st == LTC_OK)
         st = ltc_arena_alloc_array(arena, tcap, sizeof(uint32_t), 0, (void **)&R.pos);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, vcap, sizeof(uint32_t), 0, (void **)&R.vt);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, vcap, 1, 0, (void **)&R.vfeat);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, EDGE_STACK_CAP, sizeof(uint32_t), 0, (void **)&R.stack);
+    if (st == LTC_OK)
+        st = ltc_arena_alloc_array(arena, 2u * EDGE_CROSS_CAP, sizeof(uint32_t), 0, (void **)&R.cross);
+    if (st == LTC_OK)
+        st = graph_alloc(&G, g.W, g.H, vcap, arena);
     if (st == LTC_OK)
         st = ws_alloc(&ws, &g, vcap, tcap, arena);
     if (st != LTC_OK) {
@@ -1090,57 +2151,42 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
                              (unsigned)budget, (unsigned)map->width, (unsigned)map->height, (unsigned)g.s,
                              refine_bytes(&g, vcap, tcap), ltc_arena_remaining(arena));
     }
-    memset(&rs, 0, sizeof rs);
-    rs.start_level = level;
-    if ((st = ltc_light_set_icosphere(light, level, err)) != LTC_OK)
-        goto out;
-    R.l = light;
     R.tmax = tcap;
-    build_incidence(&ws, light);
-    if ((st = build_neighbours(&R, &ws)) != LTC_OK) {
-        st = ltc_error_set(err, st, "light refine: the start mesh is not closed");
-        goto out;
-    }
+    R.vmax = vcap;
     R.min_area = ro.min_pixels * 4.0f * LTC__PI_F / ((float)map->width * (float)map->height);
-    fo.warm_start = 0;
-    for (;;) {
-        uint32_t T, target, q, before;
-        if ((st = fit_run(&ws, light, map, &fo, port, NULL, &rs.fit, err)) != LTC_OK)
-            goto out;
-        T = light->triangle_count;
-        if (T + 2u > tcap)
-            break;
-        {
-            float want = ceilf((float)T * ro.growth);
-            target = want >= (float)tcap ? tcap : (uint32_t)want;
-            target = target < T + 2u ? T + 2u : target;
+    {
+        /* the candidates: bisection alone, then the map's edges chosen exact-first and finest-first (when they
+         * differ); the lowest final objective wins (the earlier on a tie) and is run again unless it was last */
+        edge_choice ch[3];
+        float ebar = mean_square(map), eps = 1.0f / (4.0f * (float)(g.s > 4u ? g.s : 4u)), best_obj = 0.0f;
+        uint32_t v0 = (uint32_t)ltc_icosphere_vertices(level), allow = 0;
+        int n = 1, c, best = 0;
+        ch[0].tau = 0.0f, ch[0].tol = -1.0f; /* no edges */
+        G.lmax = g.H / 16u > 4u ? (float)(g.H / 16u) : 4.0f;
+        G.bow = 0.5f * eps;
+        if (vcap > v0)
+            allow = (uint32_t)(ro.edge_share * (float)(vcap - v0));
+        G.emax = allow / 2u < G.cap ? allow / 2u : G.cap;
+        if (ro.edges && ebar > 0.0f && G.emax > 0) {
+            if (edge_choose(&G, map, ebar, ro.edge_threshold, 1, &ch[n]))
+                n++;
+            if (edge_choose(&G, map, ebar, ro.edge_threshold, 0, &ch[n]) &&
+                (n == 1 || ch[n].tau != ch[n - 1].tau || ch[n].tol != ch[n - 1].tol))
+                n++;
         }
-        /* this round: split the most residual triangle, its children inheriting half its score each, until
-         * the count reaches the target (a sharp feature can be split several times over in one round) */
-        R.heap_n = 0;
-        for (q = 0; q < T; q++) {
-            R.score[q] = ws.sums[q].e;
-            R.area[q] = ws.tri[q].omega;
-            R.pos[q] = HEAP_NONE;
-            heap_refresh(&R, q);
-        }
-        before = R.bisections;
-        while (R.heap_n > 0 && light->triangle_count < target) {
-            uint32_t t = R.heap[0];
-            int done = refine_triangle(&R, t);
-            if (done < 0) {
-                st = ltc_error_set(err, LTC_ERR_INTERNAL, "light refine: broken adjacency at triangle %u", (unsigned)t);
+        for (c = 0; c < n; c++) {
+            if ((st = refine_run(&R, &G, &ws, light, map, &ro, &fo, level, ch[c].tol >= 0.0f ? &ch[c] : NULL, ebar, eps,
+                                 port, &rs, err)) != LTC_OK)
                 goto out;
-            }
-            if (!done)
-                break;
+            if (c == 0 || rs.fit.objective < best_obj)
+                best = c, best_obj = rs.fit.objective;
         }
-        if (R.bisections == before)
-            break;
-        fo.warm_start = 1;
-        rs.rounds++;
+        if (best != n - 1 &&
+            (st = refine_run(&R, &G, &ws, light, map, &ro, &fo, level, ch[best].tol >= 0.0f ? &ch[best] : NULL, ebar,
+                             eps, port, &rs, err)) != LTC_OK)
+            goto out;
+        rs.candidates = (unsigned)n;
     }
-    rs.bisections = R.bisections;
     if (triangle_residual) {
         uint32_t t;
         for (t = 0; t < light->triangle_count; t++)

@@ -25,21 +25,44 @@
  * `max_sweeps`. The result is exactly non-negative and deterministic. Non-finite map pixels are refused (LTC_ERR_NOT_FINITE naming the pixel); negative ones are
  * fitted as they are (the fit stays >= 0).
  *
- * The refinement (ltc_light_fit_adaptive). From an icosphere of `start_level`, repeatedly: fit, score every
- * triangle by its residual energy sum weight |L_fit - m|^2 (RGB summed), then split the highest-scoring
- * triangle (a max-heap; ties: the lower index), the two halves of every triangle a bisection cuts inheriting
- * half its score each (so a sharp feature can be refined several levels deep in one round), until the triangle
- * count has grown by `growth` (or reached the budget); then refit. The residual is where the map's edges are:
- * window frames, soft boxes and suns collect the triangles. A triangle is bisected by
- * Rivara's longest-edge rule: follow the longest-edge propagation path to an edge that is the longest of both
- * its triangles (edges ordered by chord length, ties by vertex indices) and split that edge and both its
- * triangles at the normalised midpoint of the great-circle edge, until the triangle itself has been split. Every
- * step keeps the mesh conforming (no T-junctions; each directed edge has exactly one reverse) and wound
- * counter-clockwise from outside, and adds one vertex and two triangles, so a closed mesh of F triangles has
- * F / 2 + 2 vertices: a budget of K triangles needs exactly ltc_light_refine_capacity(K) (K rounded down to
- * even triangles, K / 2 + 2 vertices). Triangles smaller than `min_pixels` mean pixel solid angles
- * (4 pi / (W H)) are not chosen (the map cannot tell more there); refinement stops early when no triangle is
- * left to split. A new vertex starts from the mean of its edge's two radiances (the next fit's warm start).
+ * The refinement (ltc_light_fit_adaptive) has two stages, from an icosphere of `start_level`.
+ *
+ * 1. The map's edges (`edges`, on by default). The map is piecewise constant, so its edges are runs of pixel
+ * boundaries: a boundary is an edge where the squared RGB step across it is at least `edge_threshold` times the
+ * map's mean squared radiance (solid-angle weighted); boundaries touching the poles' rows are left out. The edge
+ * boundaries form a graph on the pixel corners whose chains (between corners of degree 1, 3 or 4, or closed
+ * loops) are cut into straight runs between kept corners: each run within a tolerance of the chain's corners
+ * (0: every staircase corner is kept), at most H / 16 pixels (at least 4) long, the midpoint of its great-circle
+ * arc within eps / 2 of the straight run's. Every run gets two constrained mesh edges, one on either side of it,
+ * eps = 1/(4 max(s, 4)) pixel away (a vertex per sector of each kept corner, on the sector's bisector), so the
+ * map's step falls in a strip that no sub-sample reaches and the fit sees a sharp edge exactly where the map has
+ * one (the light is continuous across a shared edge, so a step needs two rows of vertices close together). The
+ * vertices are inserted into the mesh one by one (an existing vertex of the start mesh within 1.5 pixels is
+ * moved onto the point instead; else the triangle holding it is split in three, or the edge it is next to in
+ * two), with Lawson's flips toward the spherical Delaunay triangulation, then each constrained edge by flipping
+ * away the edges it crosses (Sloan's method); every new triangle must be counter-clockwise with its smallest
+ * angle's sine above 1e-4, so the mesh never folds over, and a point or edge that cannot be placed is left out.
+ * The edges may take `edge_share` of the vertices the budget leaves after the start level: the threshold is
+ * raised 4x at a time (up to 8 times) and the tolerance from 0 to 0.75 and 1.5 pixels until the runs fit,
+ * the two in either order (exact runs first, or more of the edges first).
+ *
+ * 2. Bisection where the fit is worst. Repeatedly: fit, score every triangle by its residual energy sum weight
+ * |L_fit - m|^2 (RGB summed), then split the highest-scoring triangle (a max-heap; ties: the lower index), the
+ * two halves of every triangle a bisection cuts inheriting half its score each (so a sharp feature can be
+ * refined several levels deep in one round), until the triangle count has grown by `growth` (or reached the
+ * budget); then refit. A triangle is bisected by Rivara's longest-edge rule: follow the longest-edge propagation
+ * path to an edge that is the longest of both its triangles (edges ordered by chord length, ties by vertex
+ * indices) and split that edge and both its triangles at the normalised midpoint of the great-circle edge, until
+ * the triangle itself has been split. Triangles smaller than `min_pixels` mean pixel solid angles (4 pi / (W H))
+ * are not chosen (the map cannot tell more there); refinement stops early when no triangle is left to split. A
+ * new vertex starts from the mean of its edge's two radiances (the next fit's warm start).
+ *
+ * The whole refinement runs for bisection alone and for each distinct choice of the map's edges (at most three
+ * runs); the one with the lowest final objective is kept (the earlier on a tie: bisection alone first) and, if
+ * it was not the last, run again (every run is deterministic). Every step keeps the mesh closed, conforming (no
+ * T-junctions; each directed edge has exactly one reverse) and wound counter-clockwise from outside, and adds one
+ * vertex and two triangles, so a closed mesh of F triangles has F / 2 + 2 vertices: a budget of K triangles
+ * needs exactly ltc_light_refine_capacity(K) (K rounded down to even triangles, K / 2 + 2 vertices).
  *
  * Export. A light rendered to an equirectangular image: each pixel the solid-angle weighted mean of the
  * light's radiance over its s x s sub-cell samples (0 where no triangle contains a sample), alpha 1 in an RGBA
@@ -124,6 +147,12 @@ typedef struct ltc_light_refine_options {
     unsigned start_level; /* 0..LTC_ICOSPHERE_MAX_SUBDIV or LTC_LIGHT_REFINE_AUTO_LEVEL (the default) */
     float growth;         /* > 1: each round grows the triangle count to count * growth (default 1.5) */
     float min_pixels;     /* >= 0: triangles below this many mean pixel solid angles are not chosen (default 0.5) */
+    int edges;            /* nonzero (the default): mesh edges on the map's edges first (header comment); 0: bisection
+                           * only */
+    float edge_threshold; /* > 0: a pixel boundary is a map edge where its squared RGB step is at least this times the
+                           * map's mean squared radiance (default 0.02) */
+    float edge_share;     /* 0..1: the part of the vertices the budget leaves after the start level that the map's
+                           * edges may take (default 0.9) */
 } ltc_light_refine_options;
 
 void ltc_light_refine_options_init(ltc_light_refine_options *opt);
@@ -134,16 +163,27 @@ void ltc_light_refine_capacity(uint32_t budget, uint32_t *vertex_capacity, uint3
 
 typedef struct ltc_light_refine_stats {
     unsigned start_level;
+    unsigned candidates;         /* refinements run to choose from (bisection alone, and the map's edges chosen two
+                                  * ways when they differ) */
     unsigned rounds;             /* fits before the final one */
     uint32_t bisections;         /* edge bisections (each adds 1 vertex and 2 triangles) */
+    uint32_t edge_runs;          /* straight runs of the map's edges found (0: none within the allowance) */
+    uint32_t edge_vertices;      /* vertices the edge stage added (each adds 2 triangles) */
+    uint32_t edge_snapped;       /* vertices of the start mesh it moved onto a map edge instead */
+    uint32_t edge_points_failed; /* points it could not place (no usable triangles) */
+    uint32_t edge_segments;      /* constrained mesh edges it made (two per run) */
+    uint32_t edge_segments_failed; /* constrained edges it could not make */
+    float edge_threshold;        /* the threshold the edges were found at (edge_threshold times 4^i) */
+    float edge_tolerance;        /* the runs' tolerance in pixels */
     ltc_light_fit_stats fit;     /* of the final fit */
 } ltc_light_refine_stats;
 
-/* Scratch bytes of ltc_light_fit_adaptive (exact; SIZE_MAX on overflow or a size out of range). */
+/* Scratch bytes of ltc_light_fit_adaptive (exact for any options; the edge stage's graph, W (H + 1) bytes and a few
+ * arrays of the vertex capacity, is part of it; SIZE_MAX on overflow or a size out of range). */
 size_t ltc_light_refine_bytes(uint32_t width, uint32_t height, unsigned subsamples, uint32_t budget);
 
-/* Replace light's geometry by an icosphere of the start level, refine it under the budget where the fit's
- * residual is largest and fit the result (see the header comment). light must have been allocated with at
+/* Replace light's geometry by an icosphere of the start level, put mesh edges on the map's edges, refine it under
+ * the budget where the fit's residual is largest and fit the result (see the header comment). light must have been allocated with at
  * least ltc_light_refine_capacity(budget) (its model is kept). triangle_residual: NULL or triangle_capacity
  * floats, the final fit's residual per triangle. Errors as ltc_light_fit, and LTC_ERR_INVALID_ARG for a budget
  * below the start level's triangle count or options out of range, LTC_ERR_LIMIT for a light whose capacity is

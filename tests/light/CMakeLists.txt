@@ -14,7 +14,8 @@ if(LTC_BUILD_PLUGINS AND TARGET ltcir_plugin_exr)
   list(APPEND _fit_libs ltcir_plugin_exr)
   list(APPEND _fit_defs LTC_TEST_HAVE_EXR=1)
 endif()
-set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input)
+set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming edges_polygon
+  edges_properties edges_real_maps workers sizes bad_input)
 if(LTC_CORE_DOUBLE)
   list(APPEND _fit_cases env_reference) # core/ref/env_ref.c, the references of ltcir light-fit
   list(APPEND _fit_libs ltcir_ref)

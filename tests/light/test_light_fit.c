@@ -187,9 +187,10 @@ static uint32_t triangles_in_box(const ltc_light *l)
     return n;
 }
 
-/* The real map (blender sphere_tiles env_train.exr, 256 x 128) in a heap arena of 24 MiB; 0 when the EXR plugin
- * is not built, or (failing the case, naming the file) when the file is missing. */
-static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
+/* A real map (tests/data/blender/sphere_tiles/NAME.exr, 256 x 128: env_train the studio, env_relight the sunset) in
+ * a heap arena of 24 MiB; 0 when the EXR plugin is not built, or (failing the case, naming the file) when the file
+ * is missing. */
+static int load_named_map(const char *name, ltc_image *env, ltc_arena *a, unsigned char **block)
 {
 #ifdef LTC_TEST_HAVE_EXR
     char path[1024];
@@ -197,7 +198,7 @@ static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
     unsigned char *buf;
     ltc_error err;
     FILE *f;
-    snprintf(path, sizeof path, "%s/blender/sphere_tiles/env_train.exr", ltc_test_data_dir());
+    snprintf(path, sizeof path, "%s/blender/sphere_tiles/%s.exr", ltc_test_data_dir(), name);
     if (!(f = fopen(path, "rb"))) {
         CHECK_MSG(0, "missing test input: %s", path);
         return 0;
@@ -220,10 +221,16 @@ static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
     free(buf);
     return 1;
 #else
-    (void)env, (void)a, (void)block;
+    (void)name, (void)env, (void)a, (void)block;
     printf("real map skipped: built without the EXR plugin\n");
     return 0;
 #endif
+}
+
+/* the studio map (sphere_tiles env_train.exr) */
+static int load_real_map(ltc_image *env, ltc_arena *a, unsigned char **block)
+{
+    return load_named_map("env_train", env, a, block);
 }
 
 /* ---- cases ------------------------------------------------------------------------------------------- */
@@ -397,7 +404,42 @@ static void t_error_falls_budget(void)
     free(block);
 }
 
-/* Refinement keeps the mesh closed and conforming, stays within the budget and concentrates on the box. */
+/* The solid angles of a light's triangles add up to 4 pi when the closed mesh covers the sphere once (a fold-over
+ * covers some of it twice and another part not at all, or with a negative triangle) */
+static float total_solid_angle(const ltc_light *l)
+{
+    float sum = 0.0f;
+    uint32_t t;
+    for (t = 0; t < l->triangle_count; t++) {
+        const uint32_t *v = &l->triangles[3 * t];
+        sum += ltc_sph_solid_angle_signed(&l->direction[3 * v[0]], &l->direction[3 * v[1]], &l->direction[3 * v[2]]);
+    }
+    return sum;
+}
+
+/* The properties every refined light has: within the budget and its capacities, F / 2 + 2 vertices, every triangle
+ * counted (start level, bisections and the edge stage's vertices), valid (unit directions, counter-clockwise, no
+ * degenerate triangle, radiance >= 0), closed and conforming, covering the sphere once, every sample owned once. */
+static void refined_properties(const ltc_light *l, const ltc_light_refine_stats *rs, uint32_t budget, ltc_arena *a,
+                               const char *what)
+{
+    uint32_t vc, tc, t;
+    ltc_error err;
+    float omega = total_solid_angle(l);
+    ltc_light_refine_capacity(budget, &vc, &tc);
+    CHECK_MSG(l->triangle_count <= budget && l->triangle_count <= tc && l->vertex_count <= vc, "%s", what);
+    CHECK_EQ_INT(l->vertex_count, l->triangle_count / 2u + 2u);
+    CHECK_EQ_INT(2u * (rs->bisections + rs->edge_vertices) + ltc_icosphere_triangles(rs->start_level), l->triangle_count);
+    CHECK_MSG(ltc_light_validate(l, &err) == LTC_OK, "%s: %s", what, err.message);
+    CHECK_MSG(conforming(l, a), "%s", what);
+    CHECK_MSG(fabsf(omega - 4.0f * 3.14159265f) < 2e-3f, "%s: the triangles cover %.6f sr", what, (double)omega);
+    CHECK_EQ_INT(rs->fit.samples_covered, rs->fit.samples);
+    for (t = 0; t < 3u * l->vertex_count; t++)
+        CHECK(l->radiance[t] >= 0.0f);
+}
+
+/* Refinement keeps the mesh closed and conforming, stays within the budget and concentrates on the box: with the
+ * map's edges (the default) and by bisection alone. */
 static void t_refine_conforming(void)
 {
     static const uint32_t budgets[] = {80, 1000, 1281, 3000};
@@ -405,6 +447,7 @@ static void t_refine_conforming(void)
     ltc_image map = image_of(map_px, MW, MH);
     uint32_t uniform_in_box;
     size_t i;
+    int edges;
     make_box_map(map_px, MW, MH);
     ltc_arena_init(&a, mem_at(0), MEM_SIZE);
     {
@@ -414,30 +457,266 @@ static void t_refine_conforming(void)
         uniform_in_box = triangles_in_box(&u);
         ltc_arena_rewind(&a, mark);
     }
-    for (i = 0; i < sizeof budgets / sizeof budgets[0]; i++) {
-        ltc_arena_mark mark = ltc_arena_save(&a);
-        ltc_light l;
-        ltc_light_refine_stats rs;
-        ltc_error err;
-        uint32_t vc, tc, t;
-        CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_LINEAR, &a));
-        ltc_light_refine_capacity(budgets[i], &vc, &tc);
-        CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], NULL, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
-                  err.message);
-        printf("budget %u: %u triangles, %u vertices, %u bisections, %u in the box (uniform level 3: %u)\n",
-               (unsigned)budgets[i], (unsigned)l.triangle_count, (unsigned)l.vertex_count, (unsigned)rs.bisections,
-               (unsigned)triangles_in_box(&l), (unsigned)uniform_in_box);
-        CHECK(l.triangle_count <= budgets[i] && l.triangle_count <= tc && l.vertex_count <= vc);
-        CHECK_EQ_INT(l.vertex_count, l.triangle_count / 2u + 2u);
-        CHECK_EQ_INT(rs.bisections * 2u + ltc_icosphere_triangles(rs.start_level), l.triangle_count);
-        CHECK(budgets[i] < 160 || l.triangle_count + 2u > budgets[i]); /* the box keeps refinement going */
-        CHECK_MSG(ltc_light_validate(&l, &err) == LTC_OK, "%s", err.message);
-        CHECK(conforming(&l, &a));
-        for (t = 0; t < 3u * l.vertex_count; t++)
-            CHECK(l.radiance[t] >= 0.0f);
-        if (budgets[i] == 1281)
-            CHECK(triangles_in_box(&l) > 2u * uniform_in_box);
-        ltc_arena_rewind(&a, mark);
+    for (edges = 1; edges >= 0; edges--)
+        for (i = 0; i < sizeof budgets / sizeof budgets[0]; i++) {
+            ltc_arena_mark mark = ltc_arena_save(&a);
+            ltc_light l;
+            ltc_light_refine_options ro;
+            ltc_light_refine_stats rs;
+            ltc_error err;
+            char what[64];
+            CHECK(alloc_budget(&l, budgets[i], LTC_GRADATION_LINEAR, &a));
+            ltc_light_refine_options_init(&ro);
+            ro.edges = edges;
+            CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[i], &ro, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+                      err.message);
+            printf("%s, budget %u: %u triangles, %u vertices, %u bisections, %u edge vertices (%u runs), %u in the box "
+                   "(uniform level 3: %u)\n",
+                   edges ? "edges" : "bisection", (unsigned)budgets[i], (unsigned)l.triangle_count,
+                   (unsigned)l.vertex_count, (unsigned)rs.bisections, (unsigned)rs.edge_vertices,
+                   (unsigned)rs.edge_runs, (unsigned)triangles_in_box(&l), (unsigned)uniform_in_box);
+            snprintf(what, sizeof what, "%s budget %u", edges ? "edges" : "bisection", (unsigned)budgets[i]);
+            refined_properties(&l, &rs, budgets[i], &a, what);
+            CHECK(budgets[i] < 160 || l.triangle_count + 2u > budgets[i]); /* the box keeps refinement going */
+            if (!edges)
+                CHECK_EQ_INT(rs.edge_vertices + rs.edge_snapped + rs.edge_runs, 0);
+            if (budgets[i] == 1281)
+                CHECK(triangles_in_box(&l) > 2u * uniform_in_box);
+            ltc_arena_rewind(&a, mark);
+        }
+}
+
+/* ---- the map's edges ---------------------------------------------------------------------------------- */
+
+/* direction of azimuth / elevation in degrees (texture.h's frame) */
+static void dir_deg(float az, float el, float d[3])
+{
+    float a = az * 3.14159265f / 180.0f, e = el * 3.14159265f / 180.0f;
+    d[0] = cosf(e) * cosf(a), d[1] = cosf(e) * sinf(a), d[2] = sinf(e);
+}
+
+/* inside the spherical polygon v[0..n-1] (great-circle edges, either winding) */
+static int in_polygon(const float (*v)[3], int n, const float d[3])
+{
+    int k, pos = 0, neg = 0;
+    for (k = 0; k < n; k++) {
+        const float *a = v[k], *b = v[(k + 1) % n];
+        float c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+        float s = c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+        pos += s > 0.0f, neg += s < 0.0f;
+    }
+    return pos == n || neg == n;
+}
+
+/* Which light a direction sees on the polygon map: 1 a tilted quadrilateral window, 2 a small triangle, 0 the sky */
+static int polygon_light(const float d[3])
+{
+    float quad[4][3], tri[3][3];
+    dir_deg(20.0f, 10.0f, quad[0]), dir_deg(62.0f, 4.0f, quad[1]), dir_deg(66.0f, 38.0f, quad[2]);
+    dir_deg(14.0f, 46.0f, quad[3]);
+    dir_deg(-120.0f, 22.0f, tri[0]), dir_deg(-100.0f, 27.0f, tri[1]), dir_deg(-113.0f, 41.0f, tri[2]);
+    if (in_polygon((const float(*)[3])quad, 4, d))
+        return 1;
+    return in_polygon((const float(*)[3])tri, 3, d) ? 2 : 0;
+}
+
+/* The polygon map: the smooth sky plus the two polygonal lights, point-sampled at the pixel centres (hard edges:
+ * pixel staircases, as in the Blender maps) */
+static void make_polygon_map(float *px, unsigned char *which, uint32_t w, uint32_t h)
+{
+    uint32_t i, j;
+    for (i = 0; i < h; i++)
+        for (j = 0; j < w; j++) {
+            float d[3], *p = px + ((size_t)i * w + j) * 3;
+            int k;
+            ltc_equirect_direction(((float)j + 0.5f) / (float)w, 1.0f - ((float)i + 0.5f) / (float)h, d);
+            smooth_sky(d, p);
+            k = polygon_light(d);
+            which[(size_t)i * w + j] = (unsigned char)k;
+            if (k == 1)
+                p[0] += 12.0f, p[1] += 10.0f, p[2] += 8.0f;
+            else if (k == 2)
+                p[0] += 30.0f, p[1] += 28.0f, p[2] += 25.0f;
+        }
+}
+
+/* The staircase corners of the lights' pixels that a mesh vertex is within 0.25 pixel of, and how many there are:
+ * corner (x, y) is one where the 2 x 2 pixels around it are not split into two straight halves. */
+static void corners_found(const ltc_light *l, const unsigned char *which, uint32_t w, uint32_t h, uint32_t *found,
+                          uint32_t *total)
+{
+    uint32_t x, y, i;
+    *found = *total = 0;
+    for (y = 1; y < h; y++)
+        for (x = 0; x < w; x++) {
+            uint32_t xl = x ? x - 1u : w - 1u;
+            int a = which[(size_t)(y - 1u) * w + xl], b = which[(size_t)(y - 1u) * w + x];
+            int c = which[(size_t)y * w + xl], d = which[(size_t)y * w + x];
+            int straight = (a == b && c == d) || (a == c && b == d);
+            float best = 1e9f;
+            if (straight)
+                continue;
+            (*total)++;
+            for (i = 0; i < l->vertex_count; i++) {
+                float u, v, dx, dy;
+                ltc_equirect_uv(&l->direction[3 * i], &u, &v);
+                dx = u * (float)w - (float)x, dy = (1.0f - v) * (float)h - (float)y;
+                dx -= (float)w * floorf(dx / (float)w + 0.5f);
+                best = dx * dx + dy * dy < best ? dx * dx + dy * dy : best;
+            }
+            *found += best <= 0.0625f;
+        }
+}
+
+/* A map with two known polygonal lights: the edge stage finds their edges -- a mesh vertex at every staircase
+ * corner of their pixels, every run's two sides made constrained edges -- and the map error is far below the
+ * bisection's with the same triangles (and below bisection's with four times as many). */
+static void t_edges_polygon(void)
+{
+    static unsigned char which[MW * MH];
+    static const uint32_t budgets[] = {640, 2560};
+    ltc_arena a;
+    ltc_image map = image_of(map_px, MW, MH);
+    float err_edges = 0.0f, err_bisect[2] = {0.0f, 0.0f};
+    int b, edges;
+    make_polygon_map(map_px, which, MW, MH);
+    ltc_arena_init(&a, mem_at(0), MEM_SIZE);
+    for (b = 0; b < 2; b++)
+        for (edges = 1; edges >= 0; edges--) {
+            ltc_arena_mark mark = ltc_arena_save(&a);
+            ltc_light l;
+            ltc_light_refine_options ro;
+            ltc_light_refine_stats rs;
+            ltc_error err;
+            uint32_t found, total;
+            float e;
+            if (b == 1 && edges)
+                continue; /* bisection alone at 4x the triangles */
+            CHECK(alloc_budget(&l, budgets[b], LTC_GRADATION_AFFINE, &a));
+            ltc_light_refine_options_init(&ro);
+            ro.edges = edges;
+            CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[b], &ro, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+                      err.message);
+            e = map_error(&l, &map, &a);
+            corners_found(&l, which, MW, MH, &found, &total);
+            printf("%s %u: map error %.4f, %u runs, %u + %u snapped edge vertices, %u constrained edges (%u failed), "
+                   "%u of %u staircase corners at a vertex, %u candidates\n",
+                   edges ? "edges" : "bisection", (unsigned)budgets[b], (double)e, (unsigned)rs.edge_runs,
+                   (unsigned)rs.edge_vertices, (unsigned)rs.edge_snapped, (unsigned)rs.edge_segments,
+                   (unsigned)rs.edge_segments_failed, (unsigned)found, (unsigned)total, rs.candidates);
+            refined_properties(&l, &rs, budgets[b], &a, edges ? "polygon, edges" : "polygon, bisection");
+            if (edges) {
+                err_edges = e;
+                CHECK(total > 20u && found == total);
+                CHECK(rs.edge_runs > 0 && rs.edge_segments == 2u * rs.edge_runs && rs.edge_segments_failed == 0);
+                CHECK(rs.edge_points_failed == 0 && rs.edge_tolerance == 0.0f);
+            } else {
+                err_bisect[b] = e;
+                CHECK(rs.edge_runs == 0 && found < total / 2u);
+            }
+            ltc_arena_rewind(&a, mark);
+        }
+    CHECK_MSG(err_edges < 0.1f * err_bisect[0], "edges %g, bisection %g at 640 triangles", (double)err_edges,
+              (double)err_bisect[0]);
+    CHECK_MSG(err_edges < 0.25f * err_bisect[1], "edges at 640 %g, bisection at 2560 %g", (double)err_edges,
+              (double)err_bisect[1]);
+}
+
+/* The mesh stays a valid closed, conforming, once-covering light on maps made to stress the edge stage: isolated
+ * bright pixels (four-way corners everywhere), a checkerboard (more edges than any allowance), a one-pixel-wide
+ * ring (strips side by side), a map whose edges touch the poles' rows and the seam, and the box at small budgets;
+ * the arena's peak is the prediction for each. */
+static void t_edges_properties(void)
+{
+    static const uint32_t budgets[] = {80, 320, 1000, 2048};
+    ltc_image map = image_of(map_px, MW, MH);
+    int kind;
+    for (kind = 0; kind < 5; kind++) {
+        uint32_t i, j, bi;
+        uint64_t seed = 42u + (uint64_t)kind;
+        for (i = 0; i < MH; i++)
+            for (j = 0; j < MW; j++) {
+                float d[3], *p = map_px + ((size_t)i * MW + j) * 3, v = 0.1f;
+                ltc_equirect_direction(((float)j + 0.5f) / (float)MW, 1.0f - ((float)i + 0.5f) / (float)MH, d);
+                seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+                if (kind == 0)
+                    v = (seed >> 58) == 0 ? 40.0f : 0.1f; /* about 1 pixel in 64 */
+                else if (kind == 1)
+                    v = ((i / 2u) + (j / 3u)) % 2u ? 3.0f : 0.1f;
+                else if (kind == 2) {
+                    float c[3], cs;
+                    dir_deg(-60.0f, 20.0f, c);
+                    cs = c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+                    v = cs > cosf(0.45f) && cs < cosf(0.40f) ? 20.0f : 0.1f;
+                } else if (kind == 3)
+                    v = i < 3u || i >= MH - 3u || j < 2u || j >= MW - 2u || (j > 60u && j < 64u) ? 15.0f : 0.2f;
+                else {
+                    smooth_sky(d, p);
+                    v = in_box(d) ? p[0] + 8.0f : p[0];
+                }
+                p[0] = v, p[1] = 0.8f * v, p[2] = 0.6f * v;
+            }
+        for (bi = 0; bi < sizeof budgets / sizeof budgets[0]; bi++) {
+            ltc_light l;
+            ltc_light_refine_stats rs;
+            ltc_arena la, sa;
+            ltc_error err;
+            char what[64];
+            size_t need = ltc_light_refine_bytes(MW, MH, 0, budgets[bi]);
+            ltc_arena_init(&la, mem_at(0), MEM_SIZE / 2);
+            CHECK(alloc_budget(&l, budgets[bi], LTC_GRADATION_AFFINE, &la));
+            CHECK(need < MEM_SIZE / 2);
+            ltc_arena_init(&sa, mem_at(MEM_SIZE / 2), need);
+            CHECK_MSG(ltc_light_fit_adaptive(&l, &map, budgets[bi], NULL, NULL, &sa, NULL, &rs, &err) == LTC_OK, "%s",
+                      err.message);
+            CHECK_EQ_INT(ltc_arena_high_water(&sa), need);
+            printf("map %d budget %u: %u triangles, %u runs (threshold %g, tolerance %g), %u + %u snapped edge "
+                   "vertices, %u failed points, %u constrained edges, %u failed, %u candidates, objective rms %.4f\n",
+                   kind, (unsigned)budgets[bi], (unsigned)l.triangle_count, (unsigned)rs.edge_runs,
+                   (double)rs.edge_threshold, (double)rs.edge_tolerance, (unsigned)rs.edge_vertices,
+                   (unsigned)rs.edge_snapped, (unsigned)rs.edge_points_failed, (unsigned)rs.edge_segments,
+                   (unsigned)rs.edge_segments_failed, rs.candidates, (double)rs.fit.rms_relative);
+            snprintf(what, sizeof what, "map %d budget %u", kind, (unsigned)budgets[bi]);
+            ltc_arena_init(&sa, mem_at(MEM_SIZE / 2), MEM_SIZE / 2);
+            refined_properties(&l, &rs, budgets[bi], &sa, what);
+        }
+    }
+}
+
+/* The regression guard of the issue's target (map error at 1280 triangles <= 5 % on the studio and the sunset
+ * maps; 12-17 % by bisection alone): the numbers docs/light.md measures, at a margin of about 1.5x. */
+static void t_edges_real_maps(void)
+{
+    static const char *names[2] = {"env_train", "env_relight"};
+    /* guards (map relative RMS) at 320, 1280, 5120 triangles; measured 12.8 / 0.36 / 0.08 % and 1.2 / 0.17 / 0.08 % */
+    static const float guard[2][3] = {{0.18f, 0.006f, 0.0015f}, {0.02f, 0.003f, 0.0015f}};
+    static const uint32_t budgets[3] = {320, 1280, 5120};
+    int m, b;
+    for (m = 0; m < 2; m++) {
+        ltc_image env;
+        ltc_arena ar;
+        unsigned char *block = NULL;
+        if (!load_named_map(names[m], &env, &ar, &block))
+            break;
+        for (b = 0; b < 3; b++) {
+            ltc_arena_mark mark = ltc_arena_save(&ar);
+            ltc_light l;
+            ltc_light_refine_stats rs;
+            ltc_error err;
+            float e;
+            CHECK(alloc_budget(&l, budgets[b], LTC_GRADATION_AFFINE, &ar));
+            CHECK_MSG(ltc_light_fit_adaptive(&l, &env, budgets[b], NULL, NULL, &ar, NULL, &rs, &err) == LTC_OK, "%s",
+                      err.message);
+            e = map_error(&l, &env, &ar);
+            printf("%s budget %u: map error %.5f (guard %.4f), %u runs, %u edge vertices\n", names[m],
+                   (unsigned)budgets[b], (double)e, (double)guard[m][b], (unsigned)rs.edge_runs,
+                   (unsigned)rs.edge_vertices);
+            CHECK_MSG(e >= 0.0f && e < guard[m][b], "%s budget %u: map error %g above the guard %g", names[m],
+                      (unsigned)budgets[b], (double)e, (double)guard[m][b]);
+            refined_properties(&l, &rs, budgets[b], &ar, names[m]);
+            ltc_arena_rewind(&ar, mark);
+        }
+        free(block);
     }
 }
 
@@ -531,23 +810,29 @@ static void t_sizes(void)
         CHECK(ltc_light_fit(&l, &map, &o, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOMEM);
         CHECK(ltc_arena_used(&a) == 0 && l.radiance[7] == before);
         CHECK(strstr(err.message, "arena bytes") != NULL);
-        /* the refinement */
+        /* the refinement, with the map's edges (the default) and by bisection alone: the same exact size */
         {
             ltc_light_refine_options ro;
-            ltc_light_refine_options_init(&ro);
-            ro.fit.subsamples = s;
-            ltc_arena_init(&la, (void *)lp, 1 << 18);
-            CHECK(alloc_budget(&l, 1000, LTC_GRADATION_AFFINE, &la));
-            need = ltc_light_refine_bytes(MW, MH, s, 1000);
-            ltc_arena_init(&a, mem_at(0), need);
-            CHECK_MSG(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_OK, "%s",
-                      err.message);
-            CHECK_EQ_INT(ltc_arena_high_water(&a), need);
-            CHECK_EQ_INT(ltc_arena_used(&a), 0);
-            l.triangle_count = 0;
-            ltc_arena_init(&a, mem_at(0), need - 1);
-            CHECK(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOMEM);
-            CHECK(ltc_arena_used(&a) == 0 && l.triangle_count == 0);
+            int edges;
+            for (edges = 1; edges >= 0; edges--) {
+                ltc_light_refine_stats rs;
+                ltc_light_refine_options_init(&ro);
+                ro.fit.subsamples = s;
+                ro.edges = edges;
+                ltc_arena_init(&la, (void *)lp, 1 << 18);
+                CHECK(alloc_budget(&l, 1000, LTC_GRADATION_AFFINE, &la));
+                need = ltc_light_refine_bytes(MW, MH, s, 1000);
+                ltc_arena_init(&a, mem_at(0), need);
+                CHECK_MSG(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, &rs, &err) == LTC_OK, "%s",
+                          err.message);
+                CHECK_EQ_INT(ltc_arena_high_water(&a), need);
+                CHECK_EQ_INT(ltc_arena_used(&a), 0);
+                CHECK(edges ? rs.edge_runs > 0 : rs.edge_runs == 0);
+                l.triangle_count = 0;
+                ltc_arena_init(&a, mem_at(0), need - 1);
+                CHECK(ltc_light_fit_adaptive(&l, &map, 1000, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_NOMEM);
+                CHECK(ltc_arena_used(&a) == 0 && l.triangle_count == 0);
+            }
         }
         /* the export, indexed and soup */
         ltc_arena_init(&la, (void *)lp, 1 << 18);
@@ -649,6 +934,25 @@ static void t_bad_input(void)
     ltc_light_refine_options_init(&ro);
     ro.growth = 1.0f;
     CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    /* the edge stage's options: a threshold that is not a finite value > 0, a share outside 0..1 */
+    {
+        static const float bad_tau[3] = {0.0f, -1.0f, (float)INFINITY}, bad_share[3] = {-0.1f, 1.5f, (float)NAN};
+        int k;
+        for (k = 0; k < 3; k++) {
+            ltc_light_refine_options_init(&ro);
+            ro.edge_threshold = bad_tau[k];
+            CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+            CHECK_MSG(strstr(err.message, "edge_threshold") != NULL, "%s", err.message);
+            ltc_light_refine_options_init(&ro);
+            ro.edge_share = bad_share[k];
+            CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+            CHECK_MSG(strstr(err.message, "edge_share") != NULL, "%s", err.message);
+        }
+        ltc_light_refine_options_init(&ro);
+        ro.edge_threshold = (float)NAN;
+        CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+    }
+    ltc_light_refine_options_init(&ro);
     CHECK(ltc_light_fit_adaptive(&l, &map, 1280, NULL, NULL, &zero, NULL, NULL, &err) == LTC_ERR_NOMEM);
     /* export into a bad image */
     CHECK(ltc_light_to_equirect(&l, 1, NULL, &a, &narrow, &err) == LTC_ERR_INVALID_ARG);
@@ -758,4 +1062,6 @@ static void t_from_map(void)
 
 LTC_TEST_MAIN({"from_map", t_from_map}, {"recover", t_recover}, {"nonnegative", t_nonnegative}, {"error_falls_level", t_error_falls_level},
               {"error_falls_budget", t_error_falls_budget}, {"refine_conforming", t_refine_conforming},
-              {"workers", t_workers}, {"sizes", t_sizes}, {"bad_input", t_bad_input} ENV_REF_CASE)
+              {"edges_polygon", t_edges_polygon}, {"edges_properties", t_edges_properties},
+              {"edges_real_maps", t_edges_real_maps}, {"workers", t_workers}, {"sizes", t_sizes},
+              {"bad_input", t_bad_input} ENV_REF_CASE)
