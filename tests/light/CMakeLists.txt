@@ -28,5 +28,12 @@ if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
   add_test(NAME tools.light_fit COMMAND ltcir light-fit --env "${_fit_env}" --budget 320 --normals 64 --samples 64
            --out "${CMAKE_CURRENT_BINARY_DIR}/light_fit.exr")
   set_tests_properties(tools.light_fit PROPERTIES LABELS tools TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "wrote .*light_fit.exr.*\\| adaptive 320 \\| affine \\| 320 \\|")
+                       PASS_REGULAR_EXPRESSION "wrote .*light_fit.exr.*\\| edges 320 \\| affine \\| 320 \\| [1-9]")
+endif()
+# The procedural sharp-ring map (docs/light.md, "The maps"): its rings' edges found (edge runs > 0).
+if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
+  add_test(NAME tools.light_fit_synthetic COMMAND ltcir light-fit --synthetic sharp-ring --size 256 --budget 1280
+           --normals 0)
+  set_tests_properties(tools.light_fit_synthetic PROPERTIES LABELS tools TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "map sharp-ring: 256x128.*\\| edges 1280 \\| affine \\| 1280 \\| [1-9]")
 endif()

@@ -1,5 +1,6 @@
-/* ltcir light-fit -- fit a gradation light to an equirectangular EXR (ltcir/light_fit.h): a uniform icosphere
- * level or an adaptive mesh under a triangle budget, and measure it:
+/* ltcir light-fit -- fit a gradation light to an equirectangular EXR (ltcir/light_fit.h) or to the procedural
+ * sharp-ring map: a uniform icosphere level or an adaptive mesh under a triangle budget (with the mesh's edges
+ * on the map's edges, or by bisection alone), and measure it:
  *   fit error       the light rendered back to the map's size (4 x 4 samples a pixel) against the map:
  *                   relative RMS (solid-angle weighted, RGB) and the largest pixel error;
  *   rendered error  a sphere of --normals normals (a Fibonacci lattice, each seen along its normal) shaded with
@@ -7,7 +8,8 @@
  *                   roughness 0.1 / 0.3 / 0.6 (metallic 1, base 1) -- against double-precision references of
  *                   the same shading under the true map (core/ref/env_ref.h: the exact pixel sum for diffuse,
  *                   MIS of the GGX lobe and the map for specular): relative RMS over the normals.
- * --report runs the table: levels 1-4 and budgets 320, 1280, 5120. --floor splits the specular error: the
+ * --report runs the table: levels 1-4, and budgets 320, 1280, 5120 refined both ways. --floor splits the
+ * specular error: the
  * references under the fitted light (rendered to the map's size) against the true map's is the light's share,
  * the LTC shading against that reference is the LTC lobe's. A thin client: the maths are in the library. */
 #include <math.h>
@@ -32,7 +34,8 @@ typedef struct lf_ctx {
     const ltc_image *env;
     ltc_gradation_model model;
     unsigned subsamples, samples, start_level;
-    float growth;
+    float growth, edge_threshold, edge_share;
+    int edges;                /* the refinement: map edges first (1) or bisection alone (0) */
     size_t n;                 /* normals */
     float *normal, *view;     /* 3 n */
     double *ref_d, *ref_s;    /* the true map's references: 3 n, 3 n N_ROUGH */
@@ -45,6 +48,7 @@ typedef struct lf_row {
     uint32_t triangles;
     double fit_s;
     ltc_light_fit_stats fit;
+    ltc_light_refine_stats refine; /* budgets only */
     ltc_equirect_error map;
     double diffuse, spec[N_ROUGH];         /* relative RMS against the true map's references */
     double spec_light[N_ROUGH], spec_ltc[N_ROUGH]; /* --floor */
@@ -140,9 +144,13 @@ static int run_config(lf_ctx *c, unsigned level, uint32_t budget, const char *ou
         ro.fit.subsamples = c->subsamples;
         ro.start_level = c->start_level;
         ro.growth = c->growth;
+        ro.edges = c->edges;
+        ro.edge_threshold = c->edge_threshold;
+        ro.edge_share = c->edge_share;
         if (ltc_light_fit_adaptive(&light, env, budget, &ro, c->port, &ta.arena, NULL, &rs, &err) != LTC_OK)
             goto fail;
         row->fit = rs.fit;
+        row->refine = rs;
     } else {
         ltc_light_fit_options o;
         ltc_light_fit_options_init(&o);
@@ -261,12 +269,12 @@ static void pct(char *b, size_t n, double x) { snprintf(b, n, "%.3g %%", 100.0 *
 
 static void print_header(const lf_ctx *c)
 {
-    printf("| light | model | triangles | fit s | sweeps | map rel RMS | max pixel (rel) |");
+    printf("| light | model | triangles | edge runs | fit s | sweeps | map rel RMS | max pixel (rel) |");
     if (c->n)
         printf(" diffuse | spec 0.1 | spec 0.3 | spec 0.6 |");
     if (c->floor)
         printf(" light 0.1 / 0.3 / 0.6 | LTC 0.1 / 0.3 / 0.6 |");
-    printf("\n|---|---|---|---|---|---|---|");
+    printf("\n|---|---|---|---|---|---|---|---|");
     if (c->n)
         printf("---|---|---|---|");
     if (c->floor)
@@ -279,8 +287,9 @@ static void print_row(const lf_ctx *c, const char *name, const lf_row *r)
     char a[32], b[32], d[32], s0[32], s1[32], s2[32];
     pct(a, sizeof a, r->map.rms_relative);
     pct(b, sizeof b, r->map.max_relative);
-    printf("| %s | %s | %u | %.3f | %u%s | %s | %s |", name, c->model == LTC_GRADATION_AFFINE ? "affine" : "linear",
-           (unsigned)r->triangles, r->fit_s, r->fit.sweeps, r->fit.converged ? "" : " (not converged)", a, b);
+    printf("| %s | %s | %u | %u | %.3f | %u%s | %s | %s |", name, c->model == LTC_GRADATION_AFFINE ? "affine" : "linear",
+           (unsigned)r->triangles, (unsigned)r->refine.edge_runs, r->fit_s, r->fit.sweeps,
+           r->fit.converged ? "" : " (not converged)", a, b);
     if (c->n) {
         pct(d, sizeof d, r->diffuse);
         pct(s0, sizeof s0, r->spec[0]);
@@ -295,12 +304,51 @@ static void print_row(const lf_ctx *c, const char *name, const lf_row *r)
     fflush(stdout);
 }
 
+/* The sharp-ring map (docs/light.md, "The maps"): a dim sky, (0.05, 0.06, 0.08) + (0.10, 0.12, 0.20) max(0, z), and
+ * four annuli with hard edges, each adding its radiance where the angle from its centre (azimuth, elevation in
+ * degrees) is in [inner, outer); every pixel takes the value at its centre's direction, so the edges are pixel
+ * staircases, as in the Blender maps. */
+static void sharp_ring(ltc_image *img)
+{
+    static const double ring[4][7] = {
+        /* azimuth, elevation, inner, outer (degrees), radiance */
+        {30.0, 35.0, 8.0, 12.0, 6.0, 5.0, 4.0},
+        {-100.0, 15.0, 15.0, 18.0, 2.0, 3.0, 5.0},
+        {160.0, 55.0, 3.0, 5.0, 20.0, 18.0, 14.0},
+        {-20.0, -30.0, 20.0, 22.0, 1.5, 1.5, 1.5},
+    };
+    const double deg = 3.14159265358979323846 / 180.0;
+    uint32_t i, j;
+    int k, ch;
+    for (i = 0; i < img->height; i++)
+        for (j = 0; j < img->width; j++) {
+            float d[3], *p = img->data + ((size_t)i * img->width + j) * img->channels;
+            double up, rgb[3];
+            ltc_equirect_direction(((float)j + 0.5f) / (float)img->width, 1.0f - ((float)i + 0.5f) / (float)img->height,
+                                   d);
+            up = d[2] > 0.0f ? (double)d[2] : 0.0;
+            rgb[0] = 0.05 + 0.10 * up, rgb[1] = 0.06 + 0.12 * up, rgb[2] = 0.08 + 0.20 * up;
+            for (k = 0; k < 4; k++) {
+                double az = ring[k][0] * deg, el = ring[k][1] * deg, cth, th;
+                cth = cos(el) * cos(az) * (double)d[0] + cos(el) * sin(az) * (double)d[1] + sin(el) * (double)d[2];
+                th = acos(cth > 1.0 ? 1.0 : cth < -1.0 ? -1.0 : cth) / deg;
+                if (th >= ring[k][2] && th < ring[k][3])
+                    for (ch = 0; ch < 3; ch++)
+                        rgb[ch] += ring[k][4 + ch];
+            }
+            for (ch = 0; ch < 3; ch++)
+                p[ch] = (float)rgb[ch];
+        }
+}
+
 int cmd_light_fit(int argc, char **argv)
 {
-    const char *env_path = NULL, *out_path = NULL;
+    const char *env_path = NULL, *out_path = NULL, *synthetic = NULL, *refine_name = "edges";
     unsigned long level = 3, budget = 0, threads = 0, subsamples = 0, normals = 2000, samples = 1024, start = 0;
+    unsigned long size = 512;
     int report = 0, have_level = 0, ref_check = 0, models = 1, rc = 1, m;
-    double growth = 1.5;
+    double growth = 1.5, edge_threshold, edge_share;
+    ltc_light_refine_options defaults;
     ltc_gradation_model model = LTC_GRADATION_AFFINE;
     ltc_registry reg;
     ltc_asset env;
@@ -310,18 +358,35 @@ int cmd_light_fit(int argc, char **argv)
     lf_ctx c;
     memset(&c, 0, sizeof c);
     c.start_level = LTC_LIGHT_REFINE_AUTO_LEVEL;
+    ltc_light_refine_options_init(&defaults);
+    edge_threshold = defaults.edge_threshold;
+    edge_share = defaults.edge_share;
     {
         const char *model_name = "affine";
         tool_opt opts[] = {
-            TOOL_OPTION("--env", "FILE.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+            TOOL_OPTION("--env", "FILE.exr", TOOL_OPT_STRING, &env_path, 0.0, 0.0, 0u, 0u, 2,
                         "the equirectangular map (linear RGB, 2:1)"),
+            TOOL_OPTION("--synthetic", "NAME", TOOL_OPT_STRING, &synthetic, 0.0, 0.0, 0u, 0u, 2,
+                        "a procedural map instead of --env: sharp-ring (four hard-edged annuli on a dim sky, "
+                        "docs/light.md)"),
+            TOOL_UINT("--size", "W", &size, 8, 8192, "the procedural map's width (its height is W / 2)"),
             TOOL_OPTION("--level", "N", TOOL_OPT_UINT, &level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
                         "a uniform icosphere of level N, 20 * 4^N triangles"),
             TOOL_OPTION("--budget", "K", TOOL_OPT_UINT, &budget, 20.0, 4194304.0, 0u, TOOL_OPT_NO_DEFAULT, 1,
                         "adaptive refinement under K triangles"),
             TOOL_STRING("--model", "M", &model_name, "gradation model: affine, linear or both"),
             TOOL_STRING("--out", "FILE.exr", &out_path, "write the fitted light back as an equirectangular map"),
-            TOOL_FLAG("--report", &report, "the table: levels 1-4 and budgets 320, 1280, 5120 (no --level, --budget, --out)"),
+            TOOL_STRING("--refine", "M", &refine_name,
+                        "the refinement under --budget: edges (mesh edges on the map's edges, then bisection) or "
+                        "bisect (bisection alone)"),
+            TOOL_REAL_ABOVE("--edge-threshold", "T", &edge_threshold, 0.0,
+                            "a pixel boundary is a map edge where its squared RGB step is at least T times the map's "
+                            "mean squared radiance"),
+            TOOL_REAL("--edge-share", "F", &edge_share, 0.0, 1.0,
+                      "the part of the vertices left after the start level that map edges may take"),
+            TOOL_FLAG("--report", &report,
+                      "the table: levels 1-4, and budgets 320, 1280, 5120 with both refinements (no --level, "
+                      "--budget, --out, --refine)"),
             TOOL_FLAG("--floor", &c.floor, "split the specular error into the light's and the LTC lobe's share"),
             TOOL_THREADS(&threads),
             TOOL_UINT("--subsamples", "S", &subsamples, 0, LTC_LIGHT_FIT_MAX_SUBSAMPLES,
@@ -335,9 +400,10 @@ int cmd_light_fit(int argc, char **argv)
             TOOL_FLAG("--ref-check", &ref_check, "run the specular reference twice (two seeds) and print its noise"),
         };
         tool_cmd cmd = TOOL_CMD("ltcir light-fit",
-                                "Fit a gradation light to an equirectangular EXR by least squares over the pixels' "
-                                "footprints (radiance kept non-negative), uniformly or by adaptive refinement under a "
-                                "triangle budget; print the fit error and the error of a shaded test sphere against "
+                                "Fit a gradation light to an equirectangular EXR (or a procedural map) by least squares "
+                                "over the pixels' footprints (radiance kept non-negative), uniformly or under a "
+                                "triangle budget, with the mesh's edges put on the map's edges and refined where the fit "
+                                "is worst; print the fit error and the error of a shaded test sphere against "
                                 "double-precision references under the true map (docs/light.md).",
                                 opts);
         rc = tool_args_parse(&cmd, argc, argv);
@@ -347,6 +413,18 @@ int cmd_light_fit(int argc, char **argv)
         have_level = tool_args_given(&cmd, "--level");
         if (tool_args_given(&cmd, "--start-level"))
             c.start_level = (unsigned)start;
+        if (!env_path == !synthetic)
+            return tool_usage_error(&cmd, "give the map: --env FILE.exr or --synthetic sharp-ring");
+        if (synthetic && strcmp(synthetic, "sharp-ring"))
+            return tool_usage_error(&cmd, "--synthetic %s: the procedural map is sharp-ring", synthetic);
+        if (size % 2u)
+            return tool_usage_error(&cmd, "--size %lu: the width of a 2:1 map is even", size);
+        if (!strcmp(refine_name, "edges"))
+            c.edges = 1;
+        else if (strcmp(refine_name, "bisect"))
+            return tool_usage_error(&cmd, "--refine %s: expected edges or bisect", refine_name);
+        if (report && tool_args_given(&cmd, "--refine"))
+            return tool_usage_error(&cmd, "--report runs both refinements (no --refine)");
         if (!strcmp(model_name, "affine"))
             model = LTC_GRADATION_AFFINE;
         else if (!strcmp(model_name, "linear"))
@@ -370,7 +448,18 @@ int cmd_light_fit(int argc, char **argv)
     }
     if (tool_arena_init(&env_arena, (size_t)1 << 30))
         return 1;
-    if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK || env.kind != LTC_ASSET_IMAGE) {
+    if (synthetic) {
+        memset(&env, 0, sizeof env);
+        env.kind = LTC_ASSET_IMAGE;
+        if (ltc_image_alloc(&env.image, &env_arena.arena, (uint32_t)size, (uint32_t)size / 2u, 3, &err) != LTC_OK) {
+            fprintf(stderr, "ltcir light-fit: %s\n", err.message);
+            tool_arena_free(&env_arena);
+            return 1;
+        }
+        sharp_ring(&env.image);
+        env_path = "sharp-ring";
+    } else if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK ||
+               env.kind != LTC_ASSET_IMAGE) {
         fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");
         tool_arena_free(&env_arena);
         return 1;
@@ -383,6 +472,8 @@ int cmd_light_fit(int argc, char **argv)
     c.subsamples = subsamples ? (unsigned)subsamples : ltc_light_fit_default_subsamples(env.image.width);
     c.samples = (unsigned)samples;
     c.growth = (float)growth;
+    c.edge_threshold = (float)edge_threshold;
+    c.edge_share = (float)edge_share;
     c.n = normals;
     c.port = &tp.port;
     if (ltc_equirect_check(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
@@ -444,12 +535,13 @@ int cmd_light_fit(int argc, char **argv)
                 snprintf(name, sizeof name, "level %u", l);
                 print_row(&c, name, &row);
             }
-            for (b = 0; b < 3; b++) {
+            for (b = 0; b < 6; b++) {
                 lf_row row;
                 char name[32];
-                if (run_config(&c, 0, budgets[b], NULL, &reg, &row))
+                c.edges = (int)(b % 2u);
+                if (run_config(&c, 0, budgets[b / 2u], NULL, &reg, &row))
                     goto out;
-                snprintf(name, sizeof name, "adaptive %u", (unsigned)budgets[b]);
+                snprintf(name, sizeof name, "%s %u", c.edges ? "edges" : "bisect", (unsigned)budgets[b / 2u]);
                 print_row(&c, name, &row);
             }
         } else {
@@ -458,7 +550,7 @@ int cmd_light_fit(int argc, char **argv)
             if (run_config(&c, (unsigned)level, (uint32_t)budget, m == models - 1 ? out_path : NULL, &reg, &row))
                 goto out;
             if (budget)
-                snprintf(name, sizeof name, "adaptive %lu", budget);
+                snprintf(name, sizeof name, "%s %lu", c.edges ? "edges" : "bisect", budget);
             else
                 snprintf(name, sizeof name, "level %lu", level);
             print_row(&c, name, &row);
