@@ -773,6 +773,7 @@ void ltc_light_refine_options_init(ltc_light_refine_options *opt)
     opt->edges = 1;
     opt->edge_threshold = 0.02f;
     opt->edge_share = 0.9f;
+    opt->edge_gain = 0.8f;
 }
 
 void ltc_light_refine_capacity(uint32_t budget, uint32_t *vertex_capacity, uint32_t *triangle_capacity)
@@ -1548,9 +1549,12 @@ static void seg_mark(edge_graph *G, int32_t x, int32_t y, int dir)
         *f |= (unsigned char)(bit << 2);
 }
 
+/* the edge segments at corner (x, y), 0 <= x < W, 1 <= y < H (right, down, left, up) */
 static int degree(const edge_graph *G, int32_t x, int32_t y)
 {
-    return seg_at(G, x, y, 0) + seg_at(G, x, y, 1) + seg_at(G, x, y, 2) + seg_at(G, x, y, 3);
+    const unsigned char *f = G->flag + (size_t)y * G->W;
+    uint32_t xl = x > 0 ? (uint32_t)x - 1u : G->W - 1u;
+    return (f[x] & EG_RIGHT) + ((f[x] & EG_DOWN) >> 1) + (f[xl] & EG_RIGHT) + ((f[(int32_t)x - (int32_t)G->W] & EG_DOWN) >> 1);
 }
 
 static const int32_t dir_dx[4] = {1, 0, -1, 0}, dir_dy[4] = {0, 1, 0, -1};
@@ -2093,10 +2097,11 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: growth %g must be > 1 and min_pixels %g >= 0",
                              (double)ro.growth, (double)ro.min_pixels);
     if (!(ro.edge_threshold > 0.0f) || ro.edge_threshold - ro.edge_threshold != 0.0f || !(ro.edge_share >= 0.0f) ||
-        !(ro.edge_share <= 1.0f))
+        !(ro.edge_share <= 1.0f) || !(ro.edge_gain > 0.0f) || !(ro.edge_gain <= 1.0f))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
-                             "light refine: edge_threshold %g must be a finite value > 0 and edge_share %g in 0..1",
-                             (double)ro.edge_threshold, (double)ro.edge_share);
+                             "light refine: edge_threshold %g must be a finite value > 0, edge_share %g in 0..1 and "
+                             "edge_gain %g in (0, 1]",
+                             (double)ro.edge_threshold, (double)ro.edge_share, (double)ro.edge_gain);
     level = ro.start_level == LTC_LIGHT_REFINE_AUTO_LEVEL ? auto_level(budget) : ro.start_level;
     if (level > LTC_ICOSPHERE_MAX_SUBDIV)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "light refine: start level %u outside 0..%u", level,
@@ -2156,9 +2161,11 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
     R.min_area = ro.min_pixels * 4.0f * LTC__PI_F / ((float)map->width * (float)map->height);
     {
         /* the candidates: bisection alone, then the map's edges chosen exact-first and finest-first (when they
-         * differ); the lowest final objective wins (the earlier on a tie) and is run again unless it was last */
+         * differ); the lowest final objective wins (the earlier on a tie; the edges only below edge_gain times
+         * bisection's) and is run again unless it was last */
         edge_choice ch[3];
         float ebar = mean_square(map), eps = 1.0f / (4.0f * (float)(g.s > 4u ? g.s : 4u)), best_obj = 0.0f;
+        float bisect_obj = 0.0f;
         uint32_t v0 = (uint32_t)ltc_icosphere_vertices(level), allow = 0;
         int n = 1, c, best = 0;
         ch[0].tau = 0.0f, ch[0].tol = -1.0f; /* no edges */
@@ -2178,7 +2185,9 @@ ltc_status ltc_light_fit_adaptive(ltc_light *light, const ltc_image *map, uint32
             if ((st = refine_run(&R, &G, &ws, light, map, &ro, &fo, level, ch[c].tol >= 0.0f ? &ch[c] : NULL, ebar, eps,
                                  port, &rs, err)) != LTC_OK)
                 goto out;
-            if (c == 0 || rs.fit.objective < best_obj)
+            if (c == 0)
+                best = 0, best_obj = bisect_obj = rs.fit.objective;
+            else if (rs.fit.objective < best_obj && rs.fit.objective < ro.edge_gain * bisect_obj)
                 best = c, best_obj = rs.fit.objective;
         }
         if (best != n - 1 &&

@@ -58,8 +58,9 @@
  * new vertex starts from the mean of its edge's two radiances (the next fit's warm start).
  *
  * The whole refinement runs for bisection alone and for each distinct choice of the map's edges (at most three
- * runs); the one with the lowest final objective is kept (the earlier on a tie: bisection alone first) and, if
- * it was not the last, run again (every run is deterministic). Every step keeps the mesh closed, conforming (no
+ * runs); the one with the lowest final objective is kept (the earlier on a tie: bisection alone first; the edges
+ * only when their objective is below `edge_gain` times bisection's) and, if it was not the last, run again (every
+ * run is deterministic). Every step keeps the mesh closed, conforming (no
  * T-junctions; each directed edge has exactly one reverse) and wound counter-clockwise from outside, and adds one
  * vertex and two triangles, so a closed mesh of F triangles has F / 2 + 2 vertices: a budget of K triangles
  * needs exactly ltc_light_refine_capacity(K) (K rounded down to even triangles, K / 2 + 2 vertices).
@@ -153,6 +154,8 @@ typedef struct ltc_light_refine_options {
                            * map's mean squared radiance (default 0.02) */
     float edge_share;     /* 0..1: the part of the vertices the budget leaves after the start level that the map's
                            * edges may take (default 0.9) */
+    float edge_gain;      /* (0, 1]: the map's edges are kept only when they bring the final objective below this
+                           * times bisection's alone (default 0.8) */
 } ltc_light_refine_options;
 
 void ltc_light_refine_options_init(ltc_light_refine_options *opt);

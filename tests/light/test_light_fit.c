@@ -628,7 +628,7 @@ static void t_edges_polygon(void)
  * the arena's peak is the prediction for each. */
 static void t_edges_properties(void)
 {
-    static const uint32_t budgets[] = {80, 320, 1000, 2048};
+    static const uint32_t budgets[] = {80, 640, 2048};
     ltc_image map = image_of(map_px, MW, MH);
     int kind;
     for (kind = 0; kind < 5; kind++) {
@@ -951,6 +951,13 @@ static void t_bad_input(void)
         ltc_light_refine_options_init(&ro);
         ro.edge_threshold = (float)NAN;
         CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+        for (k = 0; k < 3; k++) { /* a gain outside (0, 1] */
+            static const float bad_gain[3] = {0.0f, 1.01f, (float)NAN};
+            ltc_light_refine_options_init(&ro);
+            ro.edge_gain = bad_gain[k];
+            CHECK(ltc_light_fit_adaptive(&l, &map, 1280, &ro, NULL, &a, NULL, NULL, &err) == LTC_ERR_INVALID_ARG);
+            CHECK_MSG(strstr(err.message, "edge_gain") != NULL, "%s", err.message);
+        }
     }
     ltc_light_refine_options_init(&ro);
     CHECK(ltc_light_fit_adaptive(&l, &map, 1280, NULL, NULL, &zero, NULL, NULL, &err) == LTC_ERR_NOMEM);

@@ -34,7 +34,7 @@ typedef struct lf_ctx {
     const ltc_image *env;
     ltc_gradation_model model;
     unsigned subsamples, samples, start_level;
-    float growth, edge_threshold, edge_share;
+    float growth, edge_threshold, edge_share, edge_gain;
     int edges;                /* the refinement: map edges first (1) or bisection alone (0) */
     size_t n;                 /* normals */
     float *normal, *view;     /* 3 n */
@@ -147,6 +147,7 @@ static int run_config(lf_ctx *c, unsigned level, uint32_t budget, const char *ou
         ro.edges = c->edges;
         ro.edge_threshold = c->edge_threshold;
         ro.edge_share = c->edge_share;
+        ro.edge_gain = c->edge_gain;
         if (ltc_light_fit_adaptive(&light, env, budget, &ro, c->port, &ta.arena, NULL, &rs, &err) != LTC_OK)
             goto fail;
         row->fit = rs.fit;
@@ -347,7 +348,7 @@ int cmd_light_fit(int argc, char **argv)
     unsigned long level = 3, budget = 0, threads = 0, subsamples = 0, normals = 2000, samples = 1024, start = 0;
     unsigned long size = 512;
     int report = 0, have_level = 0, ref_check = 0, models = 1, rc = 1, m;
-    double growth = 1.5, edge_threshold, edge_share;
+    double growth = 1.5, edge_threshold, edge_share, edge_gain;
     ltc_light_refine_options defaults;
     ltc_gradation_model model = LTC_GRADATION_AFFINE;
     ltc_registry reg;
@@ -361,6 +362,7 @@ int cmd_light_fit(int argc, char **argv)
     ltc_light_refine_options_init(&defaults);
     edge_threshold = defaults.edge_threshold;
     edge_share = defaults.edge_share;
+    edge_gain = defaults.edge_gain;
     {
         const char *model_name = "affine";
         tool_opt opts[] = {
@@ -384,6 +386,8 @@ int cmd_light_fit(int argc, char **argv)
                             "mean squared radiance"),
             TOOL_REAL("--edge-share", "F", &edge_share, 0.0, 1.0,
                       "the part of the vertices left after the start level that map edges may take"),
+            TOOL_OPTION("--edge-gain", "G", TOOL_OPT_REAL, &edge_gain, 0.0, 1.0, 0u, TOOL_OPT_ABOVE_LO, 0,
+                        "map edges are kept only when they bring the fit objective below G times bisection's"),
             TOOL_FLAG("--report", &report,
                       "the table: levels 1-4, and budgets 320, 1280, 5120 with both refinements (no --level, "
                       "--budget, --out, --refine)"),
@@ -474,6 +478,7 @@ int cmd_light_fit(int argc, char **argv)
     c.growth = (float)growth;
     c.edge_threshold = (float)edge_threshold;
     c.edge_share = (float)edge_share;
+    c.edge_gain = (float)edge_gain;
     c.n = normals;
     c.port = &tp.port;
     if (ltc_equirect_check(c.env, &err) != LTC_OK || ltc_mapper_init_mlp(&c.mapper, NULL, &err) != LTC_OK) {
