@@ -1034,8 +1034,9 @@ static float dist2(const float a[3], const float b[3])
     return d0 * d0 + d1 * d1 + d2 * d2;
 }
 
-/* abc is a usable triangle: counter-clockwise with its smallest angle's sine above 1e-4 (a strip along a map
- * edge has about 1/100; a fold-over or a needle is refused) */
+/* abc is a usable triangle: counter-clockwise with its smallest angle's sine above 1e-4 (a strip along a map edge,
+ * 1/8 pixel across runs of at most H / 16 pixels, has 1/64 on a map 128 high and 1/256 on one 512 high; a
+ * fold-over or a needle is refused) */
 static int tri_ok(const float a[3], const float b[3], const float c[3])
 {
     float o = orient3(a, b, c), ab = dist2(a, b), bc = dist2(b, c), ca = dist2(c, a);
@@ -1909,7 +1910,8 @@ static void edge_insert(refiner *R, edge_graph *G, const ltc_image *map, float e
     /* the vertices: one per sector of every node */
     for (i = 0; i < G->nn; i++) {
         uint32_t b = G->nstart[i], n = G->nstart[i + 1u] - b, sv[4], j;
-        for (j = 0; j < n && j < 4u; j++) {
+        n = n < 4u ? n : 4u; /* a corner has at most 4 segments (the rest, if any, would keep no vertex) */
+        for (j = 0; j < n; j++) {
             float x, y, d[3];
             int how;
             sector_point(G, i, j, eps, &x, &y);
@@ -1922,7 +1924,7 @@ static void edge_insert(refiner *R, edge_graph *G, const ltc_image *map, float e
             else if (how == 0)
                 rs->edge_vertices++;
         }
-        for (j = 0; j < n && j < 4u; j++) {
+        for (j = 0; j < n; j++) {
             uint32_t q = G->inc[b + j];
             G->vert[4u * (q >> 1) + 2u * (q & 1u)] = sv[j];
             G->vert[4u * (q >> 1) + 2u * (q & 1u) + 1u] = sv[(j + n - 1u) % n];
