@@ -177,6 +177,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
     inv->backend = backend;
     inv->port = port;
     inv->light = light;
+    inv->smoothness = cfg->texture_smoothness;
     w = plan->width;
     h = plan->height;
     X = plan->texel_count;
@@ -317,6 +318,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
         m = m / 3.0 + e;
         inv->bg_loss_weight[i] = (float)(1.0 / (m * m));
     }
+    ltc__invert_light_seen(inv);
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) {
         uint32_t *order;
         if ((st = ltc_arena_alloc_array(&inv->scratch, X, sizeof(uint32_t), 0, (void **)&order)) != LTC_OK) {

@@ -53,6 +53,10 @@ struct ltc_invert {
     float *bg_target;            /* 3 per pixel */
     float *bg_loss_weight;
     float *bg_direction;         /* 3 per pixel: the ray through its centre */
+    /* what the data says about each light vertex (the priors and the light's confidence) */
+    float *light_seen;           /* per vertex: the background pixels' weights on it (pixels' worth; constant) */
+    float *light_object;         /* per vertex: the object rows' curvature on it at the last light step, relative to
+                                    one background pixel's at the mean radiance */
     /* material */
     float *texels[LTC_INVERT_CHANNELS];   /* tex_res^2 each, row 0 at the image's top (glTF uv (0, 0)) */
     float *adam_m[LTC_INVERT_CHANNELS], *adam_v[LTC_INVERT_CHANNELS];
@@ -60,6 +64,12 @@ struct ltc_invert {
     float *hess[LTC_INVERT_CHANNELS];     /* the lumped Gauss-Newton diagonal of the objective */
     float *rough0;               /* per texel roughness at this outer iteration's light step (the trust
                                     region's centre) */
+    /* the smoothness chosen by held-out views (cfg.validation_every) */
+    float smoothness;            /* the texture smoothness in use */
+    ltc_invert_choice choice;
+    int holdout;                 /* 1 while the candidates run: the left-out views' points are not in the fit */
+    double holdout_sq;           /* their squared error ([0, 1] clamped, coverage-1 points) at the last evaluation */
+    float *saved[LTC_INVERT_CHANNELS]; /* the texels before the candidates */
     uint32_t pair_count;         /* vertex domain: the smoothness pairs (vertex a, vertex b) */
     uint32_t *pairs;
     float *texel_seen;           /* per texel sum of footprint weights */
@@ -112,7 +122,7 @@ typedef struct ltc__invert_slot {
     size_t count, size;
 } ltc__invert_slot;
 
-#define LTC__INVERT_MAX_SLOTS 64
+#define LTC__INVERT_MAX_SLOTS 96 /* ltc__invert_layout has 73 at most today */
 int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert_config *cfg, ltc__invert_slot *s);
 /* one worker's scratch in a pass: the four integral arrays of one lobe against every light triangle */
 size_t ltc__invert_worker_scratch_bytes(uint32_t triangles);
@@ -146,9 +156,17 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker);
 /* the tables of the current light and trust region */
 ltc_status ltc__invert_tables(ltc_invert *inv, ltc_error *err);
 
+/* ---- the material steps (invert_material.c) ---- */
+
+/* scratch of the fill of the texels no view sees, and of ltc_invert_confidence */
+size_t ltc__invert_fill_scratch_bytes(const ltc_invert_plan *plan);
+size_t ltc__invert_confidence_scratch_bytes(const ltc_invert_plan *plan);
+
 /* ---- the light step (invert_light.c) ---- */
 
 ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err);
+/* light_seen from the background pixels (ltc_invert_init, once their weights are known) */
+void ltc__invert_light_seen(ltc_invert *inv);
 /* rebuild the soup's coefficients from the light's radiance and the background of the partial points */
 ltc_status ltc__invert_light_changed(ltc_invert *inv, ltc_error *err);
 

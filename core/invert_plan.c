@@ -34,6 +34,16 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->roughness_prior = 1e-4f;
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;
+    cfg->light_chroma_smoothness = 0.0f; /* the light's priors: measured to cost base colour (docs/invert.md) */
+    cfg->light_neutral = 0.0f;
+    cfg->light_unseen_smoothness = 0.0f;
+    cfg->metallic_binary = 1e-3f;
+    cfg->smoothness_joint = 1;
+    cfg->fill_unseen = 1;
+    cfg->validation_every = 6;
+    cfg->validation_candidates = 5;
+    cfg->validation_ratio = 3.0f;
+    cfg->validation_outer = 1;
 }
 
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
@@ -81,6 +91,26 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "roughness_prior (0..1e6)";
     else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
         bad = "metallic_prior (0..1e6)";
+    else if (!in_range(c->light_chroma_smoothness, 0.0f, 1e6f))
+        bad = "light_chroma_smoothness (0..1e6)";
+    else if (!in_range(c->light_neutral, 0.0f, 1e6f))
+        bad = "light_neutral (0..1e6)";
+    else if (!in_range(c->light_unseen_smoothness, 0.0f, 1e6f))
+        bad = "light_unseen_smoothness (0..1e6)";
+    else if (!in_range(c->metallic_binary, 0.0f, 1e6f))
+        bad = "metallic_binary (0..1e6)";
+    else if (c->smoothness_joint > 1)
+        bad = "smoothness_joint (0 or 1)";
+    else if (c->fill_unseen > 1)
+        bad = "fill_unseen (0 or 1)";
+    else if (c->validation_every == 1 || c->validation_every > 64)
+        bad = "validation_every (0, or 2..64)";
+    else if (c->validation_candidates < 1 || c->validation_candidates > LTC_INVERT_MAX_CANDIDATES)
+        bad = "validation_candidates (1..LTC_INVERT_MAX_CANDIDATES)";
+    else if (!(c->validation_ratio > 1.0f && c->validation_ratio <= 1e3f))
+        bad = "validation_ratio (above 1, at most 1000)";
+    else if (c->validation_outer > 1000)
+        bad = "validation_outer (0..1000)";
     if (bad)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: configuration field %s out of range", bad);
     return LTC_OK;
@@ -411,6 +441,10 @@ size_t ltc__invert_scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_c
     (void)T;
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) /* the vertices sorted by position (the welded pairs) */
         init = init > (size_t)plan->texel_count * sizeof(uint32_t) ? init : (size_t)plan->texel_count * sizeof(uint32_t);
+    if (cfg->fill_unseen && ltc__invert_fill_scratch_bytes(plan) > init) /* the fill of the unseen texels */
+        init = ltc__invert_fill_scratch_bytes(plan);
+    if (ltc__invert_confidence_scratch_bytes(plan) > init) /* ltc_invert_confidence */
+        init = ltc__invert_confidence_scratch_bytes(plan);
     return init > light ? init : light;
 }
 
@@ -455,6 +489,8 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->bg_target, B * 3u, sizeof(float));
     SLOT(&d->bg_direction, B * 3u, sizeof(float));
     SLOT(&d->bg_loss_weight, B, sizeof(float));
+    SLOT(&d->light_seen, V, sizeof(float));
+    SLOT(&d->light_object, V, sizeof(float));
     for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
         SLOT(&d->texels[k], X, sizeof(float));
         SLOT(&d->adam_m[k], X, sizeof(float));
@@ -463,6 +499,9 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
         SLOT(&d->hess[k], X, sizeof(float));
     }
     SLOT(&d->rough0, X, sizeof(float));
+    if (cfg->validation_every)
+        for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+            SLOT(&d->saved[k], X, sizeof(float));
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX)
         SLOT(&d->pairs, (size_t)plan->pair_capacity * 2u, sizeof(uint32_t));
     SLOT(&d->texel_seen, X, sizeof(float));
@@ -470,7 +509,6 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->point_hess, P * LTC_INVERT_CHANNELS, sizeof(float));
     SLOT(&d->point_loss, P * 2u, sizeof(float));
 #undef SLOT
-    (void)V;
     return n;
 }
 
@@ -502,6 +540,17 @@ const ltc_invert_plan *ltc_invert_get_plan(const ltc_invert *inv) { return inv ?
 uint32_t ltc_invert_get_step(const ltc_invert *inv) { return inv ? inv->step : 0u; }
 const ltc_invert_progress *ltc_invert_get_progress(const ltc_invert *inv) { return inv ? &inv->last : NULL; }
 uint32_t ltc_invert_get_texels_seen(const ltc_invert *inv) { return inv ? inv->texels_seen : 0u; }
+const float *ltc_invert_get_texel_weights(const ltc_invert *inv) { return inv ? inv->texel_seen : NULL; }
+float ltc_invert_get_smoothness(const ltc_invert *inv) { return inv ? inv->smoothness : 0.0f; }
+void ltc_invert_get_choice(const ltc_invert *inv, ltc_invert_choice *out)
+{
+    if (!out)
+        return;
+    if (inv)
+        *out = inv->choice;
+    else
+        memset(out, 0, sizeof *out);
+}
 const ltc_light *ltc_invert_get_light(const ltc_invert *inv) { return inv ? inv->light : NULL; }
 
 void ltc__invert_plan_for_light(const ltc_invert_plan *from, uint32_t vertices, uint32_t triangles,

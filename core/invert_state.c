@@ -10,8 +10,8 @@
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 3u
-#define STATE_HEADER_U32 29u /* version + the counts and the configuration below */
+#define STATE_VERSION 4u
+#define STATE_HEADER_U32 39u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -108,6 +108,17 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[26] = c->optimizer;
     w[27] = inv->plan.domain;
     w[28] = inv->plan.texel_count;
+    {
+        const float g[5] = {c->light_chroma_smoothness, c->light_neutral, c->light_unseen_smoothness, c->metallic_binary,
+                            c->validation_ratio};
+        for (k = 0; k < 5; k++)
+            memcpy(&w[29 + k], &g[k], 4);
+    }
+    w[34] = c->smoothness_joint;
+    w[35] = c->fill_unseen;
+    w[36] = c->validation_every;
+    w[37] = c->validation_candidates;
+    w[38] = c->validation_outer;
     /* the seed follows as its own field */
 }
 
@@ -120,6 +131,7 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv)
     V = inv->plan.light_vertices;
     return 8u + 4u * STATE_HEADER_U32 + 8u /* magic, header, seed */
            + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
+           + 4u + 4u * 5u + (4u + 8u) * LTC_INVERT_MAX_CANDIDATES /* the smoothness and its choice */
            + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 8u;
 }
 
@@ -149,6 +161,16 @@ ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, 
     put_f64(&c, inv->last.loss);
     put_f64(&c, inv->last.data_loss);
     put_f64(&c, inv->last.psnr);
+    put_f32(&c, inv->smoothness);
+    put_u32(&c, inv->choice.made);
+    put_u32(&c, inv->choice.candidates);
+    put_u32(&c, inv->choice.chosen);
+    put_u32(&c, inv->choice.validation_views);
+    put_u32(&c, inv->choice.validation_points);
+    for (k = 0; k < (int)LTC_INVERT_MAX_CANDIDATES; k++) {
+        put_f32(&c, inv->choice.weight[k]);
+        put_f64(&c, inv->choice.psnr[k]);
+    }
     for (i = 0; i < 3u * (size_t)inv->plan.light_vertices; i++)
         put_f32(&c, inv->light->radiance[i]);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)
@@ -211,6 +233,20 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
     inv->last.loss = get_f64(&c);
     inv->last.data_loss = get_f64(&c);
     inv->last.psnr = get_f64(&c);
+    inv->smoothness = get_f32(&c);
+    inv->choice.made = get_u32(&c);
+    inv->choice.candidates = get_u32(&c);
+    inv->choice.chosen = get_u32(&c);
+    inv->choice.validation_views = get_u32(&c);
+    inv->choice.validation_points = get_u32(&c);
+    for (k = 0; k < (int)LTC_INVERT_MAX_CANDIDATES; k++) {
+        inv->choice.weight[k] = get_f32(&c);
+        inv->choice.psnr[k] = get_f64(&c);
+    }
+    if (!(inv->smoothness >= 0.0f && inv->smoothness <= 1e9f) || inv->choice.made > 1u ||
+        inv->choice.candidates > LTC_INVERT_MAX_CANDIDATES ||
+        (inv->choice.candidates && inv->choice.chosen >= inv->choice.candidates))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: the smoothness or its choice is out of range");
     for (i = 0; i < 3u * (size_t)inv->plan.light_vertices; i++)
         inv->light->radiance[i] = get_f32(&c);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)

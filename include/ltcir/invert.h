@@ -98,6 +98,12 @@ extern "C" {
  * LTC_INVERT_DOMAIN_AUTO takes its vertices instead. */
 #define LTC_INVERT_MIN_UV_AREA (1.0f / 256.0f)
 
+/* The tolerances of the material's comparison with a known one (ltc_invert_compare_material) and of its
+ * confidence (ltc_invert_confidence): base colour (every channel), roughness, metallic. */
+#define LTC_INVERT_TOL_BASE_COLOR 0.03f
+#define LTC_INVERT_TOL_ROUGHNESS 0.08f
+#define LTC_INVERT_TOL_METALLIC 0.1f
+
 /* the largest change of a texel value in one Gauss-Newton step */
 #define LTC_INVERT_MAX_STEP 0.1
 
@@ -139,7 +145,49 @@ typedef struct ltc_invert_config {
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points (default 1) */
+    /* Priors where the photographs are silent (docs/invert.md, "Priors"); 0 switches each off. */
+    float light_chroma_smoothness; /* the smoothness of the light's chroma (a vertex's RGB minus its mean) over the
+                                      light's edges, on top of light_smoothness's: the colours the backgrounds saw
+                                      continue smoothly into the directions they did not (default 0: measured to
+                                      cost base colour, docs/invert.md) */
+    float light_neutral;           /* pull of the chroma of the light vertices no background pixel saw toward grey,
+                                      so that the object's colours do not leak into the environment (default 0:
+                                      measured to cost base colour, docs/invert.md) */
+    float light_unseen_smoothness; /* the smoothness of the light's radiance over the edges that reach a vertex no
+                                      background pixel saw, on top of light_smoothness's: what the backgrounds saw is
+                                      continued smoothly, and single vertices lit only through the object do not
+                                      take extreme values (default 0: measured to cost base colour, docs/invert.md) */
+    float metallic_binary;         /* weight of the mean of m (1 - m) over the texels: metals and dielectrics as the
+                                      two common cases (default 1e-3) */
+    unsigned smoothness_joint;     /* 1: the smoothness's Huber penalty on the joint difference of the five channels
+                                      (base colour, roughness and metallic change together at the same borders);
+                                      0: on each channel alone (default 1) */
+    unsigned fill_unseen;          /* 1: texels (vertices) no point's footprint reaches take the values of their
+                                      nearest seen neighbours, smoothed, rather than keep the start (default 1) */
+    /* The regularisation chosen from the training views alone (docs/invert.md, "Choosing the smoothness"): at outer
+     * iteration validation_outer, after its light step, the material steps of that iteration run once for each
+     * of validation_candidates smoothness weights, texture_smoothness x validation_ratio^(i - (n - 1) / 2), with
+     * every validation_every-th view (views k - 1, 2k - 1, ...) left out, from the same start; the weight whose
+     * material predicts the left-out views best (PSNR of their coverage-1 points) is kept, and the iteration's
+     * steps run with it on every view. */
+    unsigned validation_every;      /* 0: no choice (texture_smoothness as given); else 2..64 (default 6) */
+    unsigned validation_candidates; /* 1..LTC_INVERT_MAX_CANDIDATES (default 5) */
+    float validation_ratio;         /* > 1 (default 3) */
+    unsigned validation_outer;      /* the outer iteration that chooses, 0-based; none when the run has fewer
+                                       (default 1: once the light has seen the object) */
 } ltc_invert_config;
+
+#define LTC_INVERT_MAX_CANDIDATES 9u
+
+/* The choice of the smoothness (zeros before it is made, or without validation_every). */
+typedef struct ltc_invert_choice {
+    uint32_t made;                  /* 1 once chosen */
+    uint32_t candidates, chosen;    /* how many were tried, the index of the one kept */
+    uint32_t validation_views, validation_points; /* left out while choosing (their coverage-1 points) */
+    float weight[LTC_INVERT_MAX_CANDIDATES];      /* the candidates' texture_smoothness */
+    double psnr[LTC_INVERT_MAX_CANDIDATES];       /* and their left-out views' PSNR */
+} ltc_invert_choice;
+
 
 void ltc_invert_config_init(ltc_invert_config *cfg);
 /* LTC_ERR_INVALID_ARG naming the first field out of range. */
@@ -223,8 +271,14 @@ uint32_t ltc_invert_get_step(const ltc_invert *inv);
 const ltc_invert_progress *ltc_invert_get_progress(const ltc_invert *inv);
 /* texels (or vertices) the views see (LTC_INVERT_SEEN_WEIGHT) */
 uint32_t ltc_invert_get_texels_seen(const ltc_invert *inv);
+/* per texel (vertex): the sum of its footprint weights over every object point (plan.texel_count values; a texel
+ * with at least LTC_INVERT_SEEN_WEIGHT is "seen") */
+const float *ltc_invert_get_texel_weights(const ltc_invert *inv);
 /* the light whose radiance the solver recovers (the caller's, or the job's) */
 const ltc_light *ltc_invert_get_light(const ltc_invert *inv);
+/* the texture smoothness in use (texture_smoothness until a choice is made) and the choice */
+float ltc_invert_get_smoothness(const ltc_invert *inv);
+void ltc_invert_get_choice(const ltc_invert *inv, ltc_invert_choice *out);
 
 /* Steps of the whole run: outer_iterations x material_steps. */
 uint32_t ltc_invert_total_steps(const ltc_invert_config *cfg);
@@ -285,6 +339,58 @@ typedef struct ltc_invert_material_error {
     double base_color_mean, roughness_mean, metallic_mean;
 } ltc_invert_material_error;
 ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *truth, ltc_invert_material_error *out,
+                                       ltc_error *err);
+
+/* The recovered light against a known environment, in the directions the training backgrounds saw and in those
+ * they did not: both maps equirectangular of the same size (`recovered`: e.g. ltc_light_to_equirect of the
+ * solver's light; `truth`: the environment the photographs were taken under), RGB. A map texel is "seen" when the
+ * ray through a background pixel's centre falls in it. Per part, weighted by the texels' solid angles: the mean
+ * distance of the chromaticities rgb / (r + g + b) (Euclidean; black counts as grey, (1, 1, 1) / 3), and the
+ * ratio of the mean radiances (recovered / true, of the channels' mean). `scratch` holds width x height bytes
+ * (rewound). */
+typedef struct ltc_invert_light_error {
+    uint32_t seen_texels, unseen_texels;
+    double seen_fraction;           /* of the sphere's solid angle */
+    double chroma_seen, chroma_unseen;
+    double radiance_ratio_seen, radiance_ratio_unseen;
+} ltc_invert_light_error;
+ltc_status ltc_invert_compare_light(const ltc_invert *inv, const ltc_image *recovered, const ltc_image *truth,
+                                    ltc_arena *scratch, ltc_invert_light_error *out, ltc_error *err);
+
+/* How well the photographs determine each texel's (vertex's) value, per channel: the probability that the value
+ * is within its tolerance (LTC_INVERT_TOL_*) of what the photographs alone say, in [0, 1]. From the Gauss-Newton
+ * curvature the solver forms, per texel the full 5 x 5 block of J^T W J over the points its footprint reaches
+ * (so a trade between channels, such as base colour against metallic, lowers both), scaled by the weighted
+ * residual of those points (where the model does not fit, the value is less certain): with A that block and
+ * s^2 the points' mean weighted squared residual per channel, sigma_k^2 = s^2 [A^-1]_kk and the confidence is
+ * erf(tol_k / (sqrt(2) sigma_k)). The regularisers are not in it: a texel the smoothness sets and the data
+ * does not has a low confidence. Texels no point reaches: 0. out[k] holds plan.texel_count values (texture
+ * domain: row 0 at the image's top, as ltc_invert_textures). Needs a light step done; rewrites inv->grad and
+ * inv->hess (as ltc_invert_evaluate does). */
+ltc_status ltc_invert_confidence(ltc_invert *inv, float *const out[LTC_INVERT_CHANNELS], ltc_error *err);
+/* The confidence against a known material: the seen texels ordered by base-colour confidence (the lowest of the
+ * three channels'), the `low_fraction` with the lowest of them and the rest, and the mean base-colour error (the
+ * largest channel's, as ltc_invert_compare_material) of each part. scratch: 8 bytes per texel (rewound). */
+typedef struct ltc_invert_confidence_error {
+    uint32_t texels, low_texels;
+    double low_mean, rest_mean; /* mean base-colour errors */
+    double low_confidence;      /* the largest confidence in the low part */
+} ltc_invert_confidence_error;
+ltc_status ltc_invert_compare_confidence(const ltc_invert *inv, const ltc_mesh *truth,
+                                         const float *const confidence[LTC_INVERT_CHANNELS], float low_fraction,
+                                         ltc_arena *scratch, ltc_invert_confidence_error *out, ltc_error *err);
+
+/* What determines each light vertex's radiance. */
+typedef enum ltc_invert_light_class {
+    LTC_INVERT_LIGHT_OBSERVED = 0,     /* background pixels saw it (at least one pixel's weight) */
+    LTC_INVERT_LIGHT_OBJECT = 1,       /* only through the object: its points constrain it at least as much as one
+                                          background pixel at the mean radiance would */
+    LTC_INVERT_LIGHT_UNCONSTRAINED = 2 /* neither: the priors set it */
+} ltc_invert_light_class;
+/* Per light vertex (light vertex_count entries; any output may be NULL): its class, the background pixels' weight
+ * on it (pixels' worth) and the object's curvature on it at the last light step (in one background pixel's at
+ * the mean radiance). Needs a light step done. */
+ltc_status ltc_invert_light_confidence(const ltc_invert *inv, uint8_t *cls, float *background, float *object,
                                        ltc_error *err);
 
 /* Checkpoints: the state in a portable little-endian byte layout with a header (magic, version, the plan's

@@ -1,8 +1,10 @@
 /* tests/invert/test_invert.c -- inverse rendering on a procedural scene whose photographs the LTC renderer made:
  * the material and light come back, the gradient is the objective's (finite differences), memory is exact,
  * results are bitwise the same for any worker count and after a resume, bad input is refused or counted. */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "ltcir/invert.h"
 #include "invert_internal.h" /* the solver's internals, for the checks below */
@@ -329,7 +331,11 @@ static void test_gradient(void)
     cfg.texture_smoothness_delta = 0.0f;
     cfg.roughness_prior = 1e-2f;
     cfg.metallic_prior = 1e-2f;
+    cfg.metallic_binary = 1e-2f;
     check_gradient(&cfg, 1e-2f, "squared smoothness");
+    cfg.smoothness_joint = 0;
+    check_gradient(&cfg, 1e-2f, "squared smoothness, each channel alone");
+    cfg.smoothness_joint = 1;
     /* Huber's: strong enough to matter, with a threshold that the tiles' borders (differences of 0.1 to 0.9)
      * pass and the tiles' insides do not; a smaller step, as the penalty's curvature jumps at the threshold */
     cfg.texture_smoothness = 1.0f;
@@ -606,6 +612,223 @@ static void test_vertex_domain(void)
 }
 
 /* mismatched sizes, no uvs, NaN pixels, cameras that see nothing, bad configuration */
+/* the confidence (ltc_invert_confidence) means something: in [0, 1], 0 where no point reaches, higher where more
+ * footprint weight sees a texel; after the run the least confident 20 % of the seen texels hold the larger base-colour
+ * errors; the light vertices' classes agree with the backgrounds' weights; none of it takes the arena beyond its
+ * prediction */
+static void test_confidence(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_confidence_error ce;
+    ltc_error err;
+    solve s;
+    float *conf[LTC_INVERT_CHANNELS];
+    float *bgw, *obj;
+    uint8_t *cls;
+    const float *seen;
+    uint32_t i, k, n = TEX * TEX, counted[3] = {0, 0, 0}, rest_n = 0, few_n = 0;
+    double few = 0.0, rest = 0.0, wmed;
+    ltc_arena scratch;
+    void *sraw;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 40;
+    solve_init(&s, f, &cfg, NULL);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        conf[k] = (float *)malloc(n * sizeof(float));
+    cls = (uint8_t *)malloc(s.light.vertex_count);
+    bgw = (float *)malloc(s.light.vertex_count * sizeof(float));
+    obj = (float *)malloc(s.light.vertex_count * sizeof(float));
+    CHECK(conf[0] && conf[1] && conf[2] && conf[3] && conf[4] && cls && bgw && obj);
+    CHECK_MSG(ltc_invert_confidence(s.inv, conf, &err) == LTC_ERR_INVALID_ARG, "confidence before a light step");
+    CHECK(ltc_invert_confidence(NULL, conf, &err) == LTC_ERR_INVALID_ARG);
+    CHECK(ltc_invert_light_confidence(s.inv, cls, bgw, obj, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_invert_confidence(s.inv, conf, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "confidence: arena peak %zu, predicted %zu",
+              ltc_arena_high_water(&s.arena), s.bytes);
+    seen = ltc_invert_get_texel_weights(s.inv);
+    CHECK(seen != NULL);
+    /* the median footprint weight of the seen texels splits them into the less and the more seen */
+    {
+        double lo = 1e30, hi = 0.0;
+        for (i = 0; i < n; i++)
+            if (seen[i] >= LTC_INVERT_SEEN_WEIGHT) {
+                lo = seen[i] < lo ? seen[i] : lo;
+                hi = seen[i] > hi ? seen[i] : hi;
+            }
+        wmed = sqrt(lo * hi);
+    }
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
+            CHECK_MSG(conf[k][i] >= 0.0f && conf[k][i] <= 1.0f, "texel %u channel %u confidence %g", i, k, (double)conf[k][i]);
+            if (seen[i] <= 0.0f)
+                CHECK_MSG(conf[k][i] == 0.0f, "texel %u: no point reaches it, confidence %g", i, (double)conf[k][i]);
+        }
+        if (seen[i] >= LTC_INVERT_SEEN_WEIGHT) {
+            if (seen[i] < wmed)
+                few += conf[3][i], few_n++;
+            else
+                rest += conf[3][i], rest_n++;
+        }
+    }
+    CHECK_MSG(few_n > 0 && rest_n > 0 && few / few_n < rest / rest_n,
+              "roughness confidence %.3f on %u less seen texels, %.3f on %u more seen", few / (few_n ? few_n : 1), few_n,
+              rest / (rest_n ? rest_n : 1), rest_n);
+    /* against the true material */
+    CHECK(ltc_arena_init(&scratch, arena_mem(8u * n + 64u, &sraw), 8u * n + 64u) == LTC_OK);
+    CHECK_MSG(ltc_invert_compare_confidence(s.inv, &f->mesh, (const float *const *)conf, 0.2f, &scratch, &ce, &err) == LTC_OK,
+              "%s", err.message);
+    CHECK_MSG(ce.texels == s.inv->texels_seen && ce.low_texels > 0 && ce.low_texels < ce.texels, "%u texels, %u low",
+              ce.texels, ce.low_texels);
+    CHECK_MSG(ce.low_mean >= ce.rest_mean, "mean base-colour error %.4f on the least confident, %.4f on the rest",
+              ce.low_mean, ce.rest_mean);
+    CHECK(ltc_invert_compare_confidence(s.inv, &f->mesh, (const float *const *)conf, 1.5f, &scratch, &ce, &err) ==
+          LTC_ERR_INVALID_ARG);
+    free(sraw);
+    /* the light's classes */
+    CHECK_MSG(ltc_invert_light_confidence(s.inv, cls, bgw, obj, &err) == LTC_OK, "%s", err.message);
+    for (i = 0; i < s.light.vertex_count; i++) {
+        CHECK_MSG(cls[i] <= LTC_INVERT_LIGHT_UNCONSTRAINED, "vertex %u class %u", i, cls[i]);
+        CHECK_MSG(bgw[i] >= 0.0f && obj[i] >= 0.0f, "vertex %u: background %g, object %g", i, (double)bgw[i], (double)obj[i]);
+        CHECK_MSG((cls[i] == LTC_INVERT_LIGHT_OBSERVED) == (bgw[i] >= 1.0f), "vertex %u class %u, background weight %g", i,
+                  cls[i], (double)bgw[i]);
+        if (cls[i] != LTC_INVERT_LIGHT_OBSERVED)
+            CHECK_MSG((cls[i] == LTC_INVERT_LIGHT_OBJECT) == (obj[i] >= 1.0f), "vertex %u class %u, object curvature %g", i,
+                      cls[i], (double)obj[i]);
+        counted[cls[i]]++;
+    }
+    /* the fixture's cameras look from around the equator: the backgrounds see some of the sphere, not all */
+    CHECK_MSG(counted[0] > 0 && counted[0] < s.light.vertex_count, "%u of %u light vertices observed", counted[0],
+              s.light.vertex_count);
+    CHECK(ltc_invert_light_confidence(s.inv, NULL, NULL, NULL, &err) == LTC_OK);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        free(conf[k]);
+    free(cls);
+    free(bgw);
+    free(obj);
+    solve_free(&s);
+}
+
+/* the priors where the data is silent, each against its absence: a strong neutral pull leaves the unseen light
+ * vertices grey; a strong metallic_binary sends every seen texel's metallic to 0 or 1; the fill gives the texels
+ * no point reaches values from the range of the seen ones' (not the start); out-of-range settings are refused */
+static void test_priors(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg, bad;
+    ltc_error err;
+    solve s;
+    uint32_t i, v, unseen = 0, filled = 0, extreme = 0, seen_n = 0;
+    uint8_t cls[64];
+    double worst = 0.0;
+    float lo[LTC_INVERT_CHANNELS], hi[LTC_INVERT_CHANNELS];
+    int k;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 40;
+    cfg.light_neutral = 1e3f;
+    cfg.metallic_binary = 1.0f;
+    solve_init(&s, f, &cfg, NULL);
+    CHECK_MSG(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK(s.light.vertex_count <= 64u);
+    CHECK(ltc_invert_light_confidence(s.inv, cls, NULL, NULL, &err) == LTC_OK);
+    for (v = 0; v < s.light.vertex_count; v++) {
+        const float *r = &s.light.radiance[3 * v];
+        double m = (r[0] + r[1] + r[2]) / 3.0;
+        if (cls[v] == LTC_INVERT_LIGHT_OBSERVED)
+            continue;
+        unseen++;
+        for (k = 0; k < 3; k++)
+            worst = fmax(worst, fabs(r[k] - m) / (m + 1e-3));
+    }
+    CHECK_MSG(unseen > 0 && worst < 0.05, "the unseen light vertices' chroma: %.3f of their mean at most (%u vertices)", worst,
+              unseen);
+    for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+        lo[k] = 1.0f, hi[k] = 0.0f;
+    for (i = 0; i < TEX * TEX; i++)
+        if (s.inv->texel_seen[i] > 0.0f)
+            for (k = 0; k < LTC_INVERT_CHANNELS; k++) {
+                lo[k] = fminf(lo[k], s.inv->texels[k][i]);
+                hi[k] = fmaxf(hi[k], s.inv->texels[k][i]);
+            }
+    for (i = 0; i < TEX * TEX; i++) {
+        float m = s.inv->texels[4][i];
+        if (s.inv->texel_seen[i] >= LTC_INVERT_SEEN_WEIGHT) {
+            seen_n++;
+            extreme += m < 0.1f || m > 0.9f;
+        }
+        if (s.inv->texel_seen[i] > 0.0f)
+            continue;
+        for (k = 0; k < LTC_INVERT_CHANNELS; k++)
+            CHECK_MSG(s.inv->texels[k][i] >= lo[k] - 1e-6f && s.inv->texels[k][i] <= hi[k] + 1e-6f,
+                      "unseen texel %u channel %d: %g outside the seen range [%g, %g]", i, k, (double)s.inv->texels[k][i],
+                      (double)lo[k], (double)hi[k]);
+        filled++;
+    }
+    CHECK_MSG(extreme >= seen_n * 0.95, "metallic at 0 or 1 on %u of %u seen texels", extreme, seen_n);
+    (void)filled;
+    solve_free(&s);
+    /* refused */
+    bad = cfg, bad.light_neutral = -1.0f;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "light_neutral"));
+    bad = cfg, bad.light_chroma_smoothness = 2e6f;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "light_chroma_smoothness"));
+    bad = cfg, bad.light_unseen_smoothness = NAN;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "light_unseen_smoothness"));
+    bad = cfg, bad.metallic_binary = -1e-3f;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "metallic_binary"));
+    bad = cfg, bad.smoothness_joint = 2;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "smoothness_joint"));
+    bad = cfg, bad.fill_unseen = 7;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "fill_unseen"));
+    bad = cfg, bad.validation_every = 1;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "validation_every"));
+    bad = cfg, bad.validation_candidates = LTC_INVERT_MAX_CANDIDATES + 1;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "validation_candidates"));
+    bad = cfg, bad.validation_ratio = 1.0f;
+    CHECK(ltc_invert_config_validate(&bad, &err) == LTC_ERR_INVALID_ARG && strstr(err.message, "validation_ratio"));
+}
+
+/* the smoothness chosen by held-out training views: made at its outer iteration, the candidates a geometric series
+ * around texture_smoothness, the one kept the best of their held-out PSNRs, and the weight in use the kept one's */
+static void test_choice(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_choice ch;
+    ltc_error err;
+    solve s;
+    uint32_t i;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 20;
+    cfg.texture_smoothness = 0.1f;
+    cfg.validation_every = 3;
+    cfg.validation_candidates = 3;
+    cfg.validation_ratio = 10.0f;
+    cfg.validation_outer = 1;
+    solve_init(&s, f, &cfg, NULL);
+    ltc_invert_get_choice(s.inv, &ch);
+    CHECK(ch.made == 0 && ltc_invert_get_smoothness(s.inv) == 0.1f);
+    CHECK_MSG(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc_arena_high_water(&s.arena) == s.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&s.arena), s.bytes);
+    ltc_invert_get_choice(s.inv, &ch);
+    CHECK_MSG(ch.made == 1 && ch.candidates == 3 && ch.chosen < 3, "made %u, %u candidates, chose %u", ch.made, ch.candidates,
+              ch.chosen);
+    CHECK_MSG(ch.validation_views == VIEWS / 3 && ch.validation_points > 0, "%u views, %u points left out", ch.validation_views,
+              ch.validation_points);
+    for (i = 0; i < 3; i++) {
+        CHECK_MSG(fabs(ch.weight[i] / (0.1 * pow(10.0, (double)i - 1.0)) - 1.0) < 1e-5, "candidate %u: %g", i,
+                  (double)ch.weight[i]);
+        CHECK_MSG(isfinite(ch.psnr[i]) && ch.psnr[i] <= ch.psnr[ch.chosen], "candidate %u: %.3f dB, the kept %.3f dB", i,
+                  ch.psnr[i], ch.psnr[ch.chosen]);
+    }
+    CHECK(ltc_invert_get_smoothness(s.inv) == ch.weight[ch.chosen]);
+    solve_free(&s);
+}
+
 static void test_bad_input(void)
 {
     fixture *f = get_fixture();
@@ -930,4 +1153,5 @@ static void test_robust_input(void)
 
 LTC_TEST_MAIN({"recovers", test_recovers}, {"robust_input", test_robust_input}, {"job", test_job}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
               {"workers", test_workers}, {"resume", test_resume}, {"vertex_domain", test_vertex_domain},
-              {"bad_input", test_bad_input})
+              {"bad_input", test_bad_input}, {"confidence", test_confidence},
+              {"priors", test_priors}, {"choice", test_choice})
