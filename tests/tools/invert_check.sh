@@ -26,7 +26,8 @@ run)
   a=$(awk '$1 == "arena_bytes" { print $2 }' "$work/inv.txt"); p=$(awk '$1 == "arena_peak" { print $2 }' "$work/inv.txt")
   [ -n "$a" ] && [ "$a" = "$p" ] || fail "arena bytes $a, peak $p"
   grep -q "^material vs .* base colour within 0.03" "$work/inv.txt" || fail "no material comparison"
-  for k in '"settings"' '"plan"' '"memory"' '"timings"' '"material_error"' '"curve"' '"stage": 1, "step": 8'; do
+  for k in '"ltcir_version"' '"command_line"' '"settings"' '"plan"' '"memory"' '"timings"' '"material_error"' '"curve"' \
+           '"shadows":[[:space:]]*"off"' '"light_budget":[[:space:]]*0' '"total_steps":[[:space:]]*8' '"step":[[:space:]]*8'; do
     grep -q "$k" "$work/out/report.json" || fail "report.json lacks $k"
   done
   "$ltcir" info "$work/out/result.glb" > "$work/info.txt" || fail "result.glb does not load"
@@ -43,7 +44,7 @@ vertex)
   grep -q "^unknowns: .*material per mesh vertex" "$work/inv.txt" || fail "no vertex unknowns: $(cat "$work/inv.txt")"
   grep -q "^stage 2: " "$work/inv.txt" || fail "no second stage"
   grep -q "^material vs .* seen vertices: base colour within 0.03" "$work/inv.txt" || fail "no material comparison"
-  grep -q '"material": "vertex"' "$work/out/report.json" || fail "report.json lacks the domain"
+  grep -q '"material":[[:space:]]*"vertex"' "$work/out/report.json" || fail "report.json lacks the domain"
   a=$(awk '$1 == "arena_bytes" { print $2 }' "$work/inv.txt" | tail -1); p=$(awk '$1 == "arena_peak" { print $2 }' "$work/inv.txt")
   [ -n "$a" ] && [ "$a" = "$p" ] || fail "arena bytes $a, peak $p"
   "$ltcir" info "$work/out/result.glb" > "$work/info.txt" || fail "result.glb does not load"

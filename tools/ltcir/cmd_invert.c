@@ -15,6 +15,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
 #include "../common/tool.h"
 #include "commands.h"
 #include "ltcir/light_fit.h"
@@ -192,18 +194,243 @@ static int write_image(const ltc_registry *reg, const char *dir, const char *nam
     return 0;
 }
 
-static void json_string(FILE *f, const char *s)
+/* ---- report.json (cJSON; every field is described in docs/invert.md, "report.json") -------------------------- */
+
+/* the options as the command line has them: every option of the table by its name (--light-budget as
+ * "light_budget"), its value as parsed (the default when not given: UINT and REAL as numbers, STRING as a string
+ * or null, FLAG as a boolean), and the names given */
+static cJSON *json_settings(const tool_opt *opts, size_t n)
 {
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fputc('\\', f);
-        if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", (unsigned)(unsigned char)*s);
-        else
-            fputc(*s, f);
+    cJSON *o = cJSON_CreateObject(), *given = cJSON_CreateArray();
+    size_t i;
+    for (i = 0; o && given && i < n; i++) {
+        char key[64];
+        size_t k;
+        const tool_opt *t = &opts[i];
+        for (k = 0; t->name[k + 2] && k + 1 < sizeof key; k++)
+            key[k] = t->name[k + 2] == '-' ? '_' : t->name[k + 2];
+        key[k] = '\0';
+        switch (t->type) {
+        case TOOL_OPT_UINT: cJSON_AddNumberToObject(o, key, (double)*(const unsigned long *)t->dst); break;
+        case TOOL_OPT_REAL: { /* a default that came from a float: at float precision (0.1, not 0.10000000149) */
+            double v = *(const double *)t->dst;
+            char num[32];
+            if (!t->given) {
+                snprintf(num, sizeof num, "%.7g", v);
+                v = strtod(num, NULL);
+            }
+            cJSON_AddNumberToObject(o, key, v);
+            break;
+        }
+        case TOOL_OPT_FLAG: cJSON_AddBoolToObject(o, key, *(const int *)t->dst); break;
+        case TOOL_OPT_STRING:
+            if (*(const char *const *)t->dst)
+                cJSON_AddStringToObject(o, key, *(const char *const *)t->dst);
+            else
+                cJSON_AddNullToObject(o, key);
+            break;
+        default: break;
+        }
+        if (t->given)
+            cJSON_AddItemToArray(given, cJSON_CreateString(key));
     }
-    fputc('"', f);
+    if (o && given)
+        cJSON_AddItemToObject(o, "given", given);
+    else
+        cJSON_Delete(given);
+    return o;
+}
+
+/* a number or null (JSON has no NaN or infinity) */
+static void json_number(cJSON *o, const char *key, double v)
+{
+    if (v - v == 0.0)
+        cJSON_AddNumberToObject(o, key, v);
+    else
+        cJSON_AddNullToObject(o, key);
+}
+
+static cJSON *json_object(cJSON *parent, const char *key)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (o)
+        cJSON_AddItemToObject(parent, key, o);
+    return o;
+}
+
+/* What the report holds besides the settings. */
+typedef struct report_data {
+    int argc;
+    char **argv;
+    const tool_opt *opts;
+    size_t nopts;
+    const ltc_invert_job_plan *jplan;
+    const ltc_invert_job *job;
+    const ltc_invert *inv;
+    const ltc_invert_plan *plan;
+    const ltc_invert_config *cfg;
+    unsigned workers;
+    uint32_t light_budget;
+    size_t arena_bytes;
+    double load_seconds, solve_seconds, total_seconds;
+    int resumed;
+    const char *truth_path, *truth_env_path;
+    const ltc_invert_material_error *me; /* NULL without --truth */
+    const ltc_invert_light_error *le;    /* NULL without --truth-env */
+    const invert_confidence_stats *cs;
+    const invert_light_stats *ls;
+    const ltc_invert_confidence_error *ce; /* NULL without --truth */
+    const curve_point *curve;
+    uint32_t curve_n;
+} report_data;
+
+static int write_report(tool_outputs *outs, const report_data *r)
+{
+    cJSON *root = cJSON_CreateObject(), *o, *a;
+    const ltc_invert_plan *pl = r->plan;
+    const ltc_invert_progress *fin = ltc_invert_get_progress(r->inv);
+    ltc_invert_job_refinement jr;
+    char path[4096], *text;
+    uint32_t i;
+    int k, rc;
+    if (!root)
+        return 1;
+    cJSON_AddStringToObject(root, "ltcir_version", ltc_version());
+    a = cJSON_AddArrayToObject(root, "command_line");
+    cJSON_AddItemToArray(a, cJSON_CreateString("ltcir"));
+    for (k = 0; k < r->argc; k++)
+        cJSON_AddItemToArray(a, cJSON_CreateString(r->argv[k]));
+    cJSON_AddItemToObject(root, "settings", json_settings(r->opts, r->nopts));
+    o = json_object(root, "resolved"); /* what the settings came to */
+    cJSON_AddStringToObject(o, "material", pl->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex");
+    cJSON_AddNumberToObject(o, "supersample", r->cfg->supersample);
+    cJSON_AddNumberToObject(o, "workers", r->workers);
+    cJSON_AddNumberToObject(o, "stages", r->jplan->stages);
+    cJSON_AddNumberToObject(o, "light_budget", r->jplan->stages == 2u ? r->light_budget : 0);
+    cJSON_AddNumberToObject(o, "total_steps", r->jplan->total_steps);
+    cJSON_AddNumberToObject(o, "outer_iterations", r->cfg->outer_iterations);
+    cJSON_AddNumberToObject(o, "material_steps_per_outer", r->cfg->material_steps);
+    cJSON_AddNumberToObject(o, "light_vertices", pl->light_vertices);
+    cJSON_AddNumberToObject(o, "light_triangles", pl->light_triangles);
+    ltc_invert_job_get_refinement(r->job, &jr);
+    if (r->jplan->stages == 2u) {
+        cJSON *f = json_object(root, "refinement");
+        cJSON_AddNumberToObject(f, "observed_map_texels", jr.observed_texels);
+        cJSON_AddNumberToObject(f, "map_texels", jr.map_texels);
+        cJSON_AddNumberToObject(f, "start_level", jr.start_level);
+        cJSON_AddNumberToObject(f, "bisections", jr.bisections);
+        json_number(f, "fit_rms_relative", (double)jr.fit_rms_relative);
+    }
+    o = json_object(root, "plan");
+    cJSON_AddNumberToObject(o, "views", pl->view_count);
+    cJSON_AddNumberToObject(o, "width_pixels", pl->width);
+    cJSON_AddNumberToObject(o, "height_pixels", pl->height);
+    cJSON_AddNumberToObject(o, "object_points", pl->point_count);
+    cJSON_AddNumberToObject(o, "full_points", pl->full_points);
+    cJSON_AddNumberToObject(o, "background_pixels", pl->background_count);
+    cJSON_AddNumberToObject(o, "masked_pixels", pl->masked_pixels);
+    cJSON_AddNumberToObject(o, "masked_out_of_range_pixels", pl->masked_out_of_range);
+    json_number(o, "median_radiance", (double)pl->median);
+    cJSON_AddNumberToObject(o, "empty_views", pl->empty_views);
+    cJSON_AddNumberToObject(o, "texels", pl->texel_count);
+    cJSON_AddNumberToObject(o, "texels_seen", ltc_invert_get_texels_seen(r->inv));
+    cJSON_AddBoolToObject(o, "domain_fallback", pl->domain_fallback != 0);
+    o = json_object(root, "memory");
+    cJSON_AddNumberToObject(o, "arena_bytes", (double)r->arena_bytes);
+    cJSON_AddNumberToObject(o, "arena_peak_bytes", (double)ltc_invert_job_peak_bytes(r->job));
+    cJSON_AddNumberToObject(o, "visibility_bytes", (double)pl->visibility_bytes);
+    o = json_object(root, "timings");
+    json_number(o, "load_seconds", r->load_seconds);
+    json_number(o, "solve_seconds", r->solve_seconds);
+    json_number(o, "total_seconds", r->total_seconds);
+    cJSON_AddBoolToObject(o, "resumed", r->resumed);
+    o = json_object(root, "final");
+    json_number(o, "loss", fin->loss);
+    json_number(o, "data_loss", fin->data_loss);
+    json_number(o, "training_psnr_db", fin->psnr);
+    if (r->me) {
+        const ltc_invert_material_error *me = r->me;
+        double n = me->texels ? (double)me->texels : 1.0;
+        cJSON *t, *w, *m;
+        o = json_object(root, "material_error");
+        cJSON_AddStringToObject(o, "truth", r->truth_path);
+        cJSON_AddNumberToObject(o, "texels_seen", me->texels);
+        t = json_object(o, "tolerance");
+        cJSON_AddNumberToObject(t, "base_color", 0.03);
+        cJSON_AddNumberToObject(t, "roughness", 0.08);
+        cJSON_AddNumberToObject(t, "metallic", 0.1);
+        w = json_object(o, "within_tolerance_fraction");
+        cJSON_AddNumberToObject(w, "base_color", me->base_color_within / n);
+        cJSON_AddNumberToObject(w, "roughness", me->roughness_within / n);
+        cJSON_AddNumberToObject(w, "metallic", me->metallic_within / n);
+        m = json_object(o, "mean_abs_error");
+        json_number(m, "base_color", me->base_color_mean);
+        json_number(m, "roughness", me->roughness_mean);
+        json_number(m, "metallic", me->metallic_mean);
+    }
+    if (r->le) {
+        const ltc_invert_light_error *le = r->le;
+        cJSON *t;
+        o = json_object(root, "light_error");
+        cJSON_AddStringToObject(o, "truth_env", r->truth_env_path);
+        json_number(o, "seen_solid_angle_fraction", le->seen_fraction);
+        cJSON_AddNumberToObject(o, "seen_map_texels", le->seen_texels);
+        cJSON_AddNumberToObject(o, "unseen_map_texels", le->unseen_texels);
+        t = json_object(o, "chroma_distance");
+        json_number(t, "seen", le->chroma_seen);
+        json_number(t, "unseen", le->chroma_unseen);
+        t = json_object(o, "radiance_ratio");
+        json_number(t, "seen", le->radiance_ratio_seen);
+        json_number(t, "unseen", le->radiance_ratio_unseen);
+    }
+    {
+        const char *names[3] = {"base_color", "roughness", "metallic"};
+        cJSON *m, *h;
+        o = json_object(root, "confidence");
+        cJSON_AddNumberToObject(o, "texels_seen", r->cs->texels);
+        m = json_object(o, "mean");
+        h = json_object(o, "at_least_half_fraction");
+        for (k = 0; k < 3; k++) {
+            json_number(m, names[k], r->cs->mean[k]);
+            json_number(h, names[k], r->cs->above_half[k]);
+        }
+        if (r->ce) {
+            cJSON *t = json_object(o, "against_truth");
+            cJSON_AddNumberToObject(t, "low_fraction", 0.2);
+            cJSON_AddNumberToObject(t, "low_texels", r->ce->low_texels);
+            json_number(t, "low_confidence_at_most", r->ce->low_confidence);
+            json_number(t, "low_mean_base_color_error", r->ce->low_mean);
+            json_number(t, "rest_mean_base_color_error", r->ce->rest_mean);
+            json_number(t, "error_ratio", r->ce->rest_mean > 0.0 ? r->ce->low_mean / r->ce->rest_mean : 0.0);
+        }
+        o = json_object(root, "light_confidence");
+        cJSON_AddNumberToObject(o, "vertices", r->ls->vertices);
+        cJSON_AddNumberToObject(o, "observed", r->ls->count[LTC_INVERT_LIGHT_OBSERVED]);
+        cJSON_AddNumberToObject(o, "through_object", r->ls->count[LTC_INVERT_LIGHT_OBJECT]);
+        cJSON_AddNumberToObject(o, "unconstrained", r->ls->count[LTC_INVERT_LIGHT_UNCONSTRAINED]);
+    }
+    a = cJSON_AddArrayToObject(root, "curve");
+    for (i = 0; a && i < r->curve_n; i++) {
+        cJSON *c = cJSON_CreateObject();
+        if (!c)
+            break;
+        cJSON_AddNumberToObject(c, "stage", r->curve[i].stage);
+        cJSON_AddNumberToObject(c, "step", r->curve[i].step);
+        json_number(c, "seconds", r->curve[i].seconds);
+        json_number(c, "loss", r->curve[i].loss);
+        json_number(c, "data_loss", r->curve[i].data_loss);
+        json_number(c, "training_psnr_db", r->curve[i].psnr);
+        cJSON_AddItemToArray(a, c);
+    }
+    text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text) {
+        fprintf(stderr, PROG ": report.json: out of memory\n");
+        return 1;
+    }
+    rc = tool_outputs_path(outs, "report.json", NULL, path, sizeof path) || write_bytes_atomic(path, text, strlen(text));
+    cJSON_free(text);
+    return rc;
 }
 
 /* what a stage's solver is given, as the plan says */
@@ -221,12 +448,25 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
+    const char *truth_env_path = NULL;
+    ltc_asset truth_env;
+    ltc_invert_light_error le;
+    int have_light_error = 0;
+    invert_confidence conf;          /* per texel and channel, after the run */
+    invert_confidence_stats cstats;
+    invert_light_stats lstats;
+    ltc_invert_confidence_error cerr;
+    int have_conf_error = 0;
     const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto";
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows, box_ss;
     double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
+    double lchroma, lneutral, lunseen, mbinary; /* the priors where the data is silent */
+    unsigned long val_every, val_n;              /* the smoothness chosen by held-out views */
+    double val_ratio;
+    const char *joint_s, *fill_s;
     int quiet = 0, resume = 0, dry = 0, force = 0, rc = 1;
     tool_outputs outs; /* tools/common/tool_outputs.h: --out, the inputs, every output */
     ltc_registry reg;
@@ -269,6 +509,15 @@ int cmd_invert(int argc, char **argv)
     tdelta = cfg.texture_smoothness_delta;
     rprior = cfg.roughness_prior;
     mprior = cfg.metallic_prior;
+    lchroma = cfg.light_chroma_smoothness;
+    lneutral = cfg.light_neutral;
+    lunseen = cfg.light_unseen_smoothness;
+    val_every = cfg.validation_every;
+    val_n = cfg.validation_candidates;
+    val_ratio = cfg.validation_ratio;
+    mbinary = cfg.metallic_binary;
+    joint_s = cfg.smoothness_joint ? "on" : "off";
+    fill_s = cfg.fill_unseen ? "on" : "off";
     tool_opt opts[] = {
         TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the mesh (its geometry and uvs, if any; any material is ignored)"),
@@ -307,6 +556,26 @@ int cmd_invert(int argc, char **argv)
                   "the smoothness's Huber threshold: larger differences cost linearly, keeping edges (0: squares)"),
         TOOL_REAL("--roughness-prior", "X", &rprior, 0.0, 1e6, "weight of (roughness - 0.5)^2"),
         TOOL_REAL("--metallic-prior", "X", &mprior, 0.0, 1e6, "weight of the mean metallic"),
+        TOOL_REAL("--light-chroma-smoothness", "X", &lchroma, 0.0, 1e6,
+                  "weight of the light's chroma smoothness (RGB minus its mean, over the light's edges): the colours "
+                  "the backgrounds saw continue into the directions they did not"),
+        TOOL_REAL("--light-neutral", "X", &lneutral, 0.0, 1e6,
+                  "weight of the pull of the unseen light vertices' chroma toward grey (the object's colours do not "
+                  "leak into the environment)"),
+        TOOL_REAL("--light-unseen-smoothness", "X", &lunseen, 0.0, 1e6,
+                  "weight of the light's smoothness over the edges that reach a vertex no background pixel saw"),
+        TOOL_REAL("--metallic-binary", "X", &mbinary, 0.0, 1e6,
+                  "weight of the mean m (1 - m): metallic pulled toward 0 or 1 (metals and dielectrics)"),
+        TOOL_STRING("--smoothness-joint", "on|off", &joint_s,
+                    "the smoothness's Huber penalty on the five channels' joint difference (shared borders), or on each"),
+        TOOL_STRING("--fill-unseen", "on|off", &fill_s,
+                    "texels no view sees take their seen neighbours' values, or keep the start"),
+        TOOL_UINT("--validation-every", "K", &val_every, 0, 64,
+                  "choose the texture smoothness by leaving out every K-th training view and predicting it (0: use "
+                  "--texture-smoothness as given)"),
+        TOOL_UINT("--validation-candidates", "N", &val_n, 1, LTC_INVERT_MAX_CANDIDATES,
+                  "the smoothness weights tried: --texture-smoothness x R^(i - (N - 1) / 2)"),
+        TOOL_REAL_ABOVE("--validation-ratio", "R", &val_ratio, 1.0, "the ratio R between the weights tried"),
         TOOL_UINT("--checkpoint-every", "N", &every, 1, 1000000, "write checkpoint.bin every N steps"),
         TOOL_UINT("--seed", "S", &seed, 0, 4294967295.0, "the light steps' draw of object points"),
         TOOL_OPTION("--stop-after", "N", TOOL_OPT_UINT, &stop_after, 1.0, 1e9, 0u, TOOL_OPT_NO_DEFAULT, 0,
@@ -315,6 +584,9 @@ int cmd_invert(int argc, char **argv)
         TOOL_FLAG("--dry-run", &dry, "print the plan and the arena bytes, then exit"),
         TOOL_STRING("--truth", "GT.glb", &truth_path,
                     "the same mesh with its true material: report the recovered material's errors (and in report.json)"),
+        TOOL_STRING("--truth-env", "E.exr", &truth_env_path,
+                    "the environment the photographs were taken under: report the recovered light's chroma and "
+                    "radiance errors where the backgrounds saw it and where they did not (and in report.json)"),
         TOOL_THREADS(&threads),
         TOOL_FLAG("--quiet", &quiet, "no progress"),
         TOOL_FLAG("--force", &force, "write into an output folder that holds files ltcir did not write (never over an input)"),
@@ -377,6 +649,21 @@ int cmd_invert(int argc, char **argv)
     cfg.texture_smoothness_delta = (float)tdelta;
     cfg.roughness_prior = (float)rprior;
     cfg.metallic_prior = (float)mprior;
+    cfg.light_chroma_smoothness = (float)lchroma;
+    cfg.light_neutral = (float)lneutral;
+    cfg.light_unseen_smoothness = (float)lunseen;
+    if (val_every == 1)
+        return tool_usage_error(&c, "--validation-every 1 would leave out every view (0, or 2..64)");
+    cfg.validation_every = (unsigned)val_every;
+    cfg.validation_candidates = (unsigned)val_n;
+    cfg.validation_ratio = (float)val_ratio;
+    cfg.metallic_binary = (float)mbinary;
+    if (strcmp(joint_s, "on") && strcmp(joint_s, "off"))
+        return tool_usage_error(&c, "--smoothness-joint %s: expected on or off", joint_s);
+    if (strcmp(fill_s, "on") && strcmp(fill_s, "off"))
+        return tool_usage_error(&c, "--fill-unseen %s: expected on or off", fill_s);
+    cfg.smoothness_joint = !strcmp(joint_s, "on");
+    cfg.fill_unseen = !strcmp(fill_s, "on");
     ltc_invert_job_config_init(&jcfg);
     jcfg.solver = cfg;
     jcfg.light_level = (unsigned)level;
@@ -403,6 +690,8 @@ int cmd_invert(int argc, char **argv)
     memset(&mesh, 0, sizeof mesh);
     memset(&data, 0, sizeof data);
     memset(&truth, 0, sizeof truth);
+    memset(&truth_env, 0, sizeof truth_env);
+    memset(&conf, 0, sizeof conf);
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
     lo.flags = LTC_LOAD_SKIP_TEXTURES;
@@ -425,6 +714,15 @@ int cmd_invert(int argc, char **argv)
             goto out;
         }
     }
+    if (truth_env_path) { /* checked before any work starts */
+        if (tool_outputs_load(&outs, &reg, truth_env_path, NULL, &store.arena, &truth_env, &err) != LTC_OK ||
+            truth_env.kind != LTC_ASSET_IMAGE ||
+            (truth_env.image.channels < 3 && ltc_error_set(&err, LTC_ERR_FORMAT, "fewer than 3 channels")) ||
+            ltc_equirect_check_shape(&truth_env.image, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_env_path, err.message[0] ? err.message : "not an image");
+            goto out;
+        }
+    }
     nv = data.dataset.frame_count;
     if (nv == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", data_path);
@@ -432,7 +730,8 @@ int cmd_invert(int argc, char **argv)
     }
     if (!dry) { /* every output, before the work: none over an input, none over a file ltcir did not write */
         static const char *const names[] = {"result.glb", "env.exr", "env.png", "base_color.png", "metallic_roughness.png",
-                                            "contact.png", "report.json", "checkpoint.bin"};
+                                            "contact.png", "report.json", "checkpoint.bin", "confidence.png",
+                                            "confidence_base_color.png", "light_confidence.png"};
         for (f = 0; f < sizeof names / sizeof names[0]; f++)
             if (tool_outputs_claim(&outs, names[f], NULL))
                 goto out;
@@ -610,6 +909,59 @@ int cmd_invert(int argc, char **argv)
                100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean,
                100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
     }
+    { /* how well the photographs determine the material and the light */
+        double tc = tool_seconds();
+        if (invert_confidence_alloc(inv, &conf))
+            goto out;
+        invert_confidence_summary(inv, &conf, &cstats);
+        invert_light_summary(inv, &lstats);
+        printf("confidence over %u seen %s (%.1f s): at least 0.5 for base colour %.1f %%, roughness %.1f %%, metallic "
+               "%.1f %%; light vertices: %u observed by the backgrounds, %u only through the object, %u unconstrained\n",
+               cstats.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices", tool_seconds() - tc,
+               100.0 * cstats.above_half[0], 100.0 * cstats.above_half[1], 100.0 * cstats.above_half[2],
+               lstats.count[LTC_INVERT_LIGHT_OBSERVED], lstats.count[LTC_INVERT_LIGHT_OBJECT],
+               lstats.count[LTC_INVERT_LIGHT_UNCONSTRAINED]);
+        if (have_truth) {
+            tool_arena ca;
+            if (tool_arena_init(&ca, 8u * (size_t)plan->texel_count + 2u * LTC_ARENA_BASE_ALIGN))
+                goto out;
+            if (ltc_invert_compare_confidence(inv, &truth.mesh, (const float *const *)conf.value, 0.2f, &ca.arena, &cerr,
+                                              &err) != LTC_OK) {
+                fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
+                tool_arena_free(&ca);
+                goto out;
+            }
+            tool_arena_free(&ca);
+            have_conf_error = 1;
+            printf("confidence vs %s: the %u seen %s of lowest base-colour confidence (up to %.3f) have a mean error "
+                   "of %.4f, the other %u %.4f (%.2fx)\n",
+                   truth_path, cerr.low_texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
+                   cerr.low_confidence, cerr.low_mean, cerr.texels - cerr.low_texels, cerr.rest_mean,
+                   cerr.rest_mean > 0.0 ? cerr.low_mean / cerr.rest_mean : 0.0);
+        }
+    }
+    if (truth_env_path) {
+        tool_arena la;
+        ltc_image rec_env;
+        const ltc_image *te = &truth_env.image;
+        if (tool_arena_init(&la, ltc_image_bytes(te->width, te->height, 4) +
+                                     ltc_light_to_equirect_bytes(final_light->triangle_count, te->width, te->height, 4) +
+                                     (size_t)te->width * te->height + 4u * LTC_ARENA_BASE_ALIGN))
+            goto out;
+        if (ltc_image_alloc(&rec_env, &la.arena, te->width, te->height, 4, &err) != LTC_OK ||
+            ltc_light_to_equirect(final_light, 4, &tp.port, &la.arena, &rec_env, &err) != LTC_OK ||
+            ltc_invert_compare_light(inv, &rec_env, te, &la.arena, &le, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_env_path, err.message);
+            tool_arena_free(&la);
+            goto out;
+        }
+        tool_arena_free(&la);
+        have_light_error = 1;
+        printf("light vs %s: chroma error %.4f where the backgrounds saw it (%.1f %% of the sphere), %.4f where they "
+               "did not; radiance ratio %.3f / %.3f\n",
+               truth_env_path, le.chroma_seen, 100.0 * le.seen_fraction, le.chroma_unseen, le.radiance_ratio_seen,
+               le.radiance_ratio_unseen);
+    }
     {
         /* the outputs */
         tool_arena outa;
@@ -621,7 +973,6 @@ int cmd_invert(int argc, char **argv)
         ltc_light_locator loc;
         ltc_image frame;
         char path[4096];
-        FILE *jf;
         uint32_t i, shown = nv < 8u ? nv : 8u;
         memset(&sheet, 0, sizeof sheet);
         if (tool_arena_init(&outa, (size_t)1 << 28))
@@ -665,8 +1016,24 @@ int cmd_invert(int argc, char **argv)
                 tool_arena_free(&outa);
                 goto out;
             }
+            /* the confidence beside the material (linear data, as metallic_roughness.png) and the light's */
+            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) {
+                if (ltc_image_alloc(&prev, &outa.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
+                    invert_confidence_image(inv, &conf, &prev) || write_image(&reg, out_dir, "confidence.png", "png", &prev) ||
+                    invert_confidence_base_image(inv, &conf, &prev) ||
+                    write_image(&reg, out_dir, "confidence_base_color.png", "png", &prev)) {
+                    tool_arena_free(&outa);
+                    goto out;
+                }
+            }
+            if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 4, &err) != LTC_OK ||
+                invert_light_class_map(inv, &tp.port, &prev) ||
+                write_image(&reg, out_dir, "light_confidence.png", "png", &prev)) {
+                tool_arena_free(&outa);
+                goto out;
+            }
         }
-        /* contact sheet: photograph | the recovered model | error, for the first views */
+        /* contact sheet: photograph | the recovered model | error | confidence, for the first views */
         ltc_render_config_init(&rcfg);
         rcfg.shadows = cfg.shadows;
         rcfg.shadow_rays = cfg.shadow_rays;
@@ -675,7 +1042,7 @@ int cmd_invert(int argc, char **argv)
             ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
             ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
             ltc_image_alloc(&frame, &outa.arena, plan->width, plan->height, 4, &err) != LTC_OK ||
-            tool_sheet_init_grid(&sheet, 3, 3u * shown, plan->width, plan->height)) {
+            tool_sheet_init_grid(&sheet, 4, 4u * shown, plan->width, plan->height)) {
             fprintf(stderr, PROG ": contact sheet: %s\n", err.message);
             tool_arena_free(&outa);
             goto out;
@@ -700,9 +1067,16 @@ int cmd_invert(int argc, char **argv)
                     tool_arena_free(&outa);
                     goto out;
                 }
-                tool_sheet_put(&sheet, 3u * i, views[i].image);
-                tool_sheet_put(&sheet, 3u * i + 1u, &frame);
-                tool_sheet_put_error(&sheet, 3u * i + 2u, &frame, views[i].image, 0.1f);
+                tool_sheet_put(&sheet, 4u * i, views[i].image);
+                tool_sheet_put(&sheet, 4u * i + 1u, &frame);
+                tool_sheet_put_error(&sheet, 4u * i + 2u, &frame, views[i].image, 0.1f);
+                if (invert_confidence_view(&scene, views[i].camera, inv, &conf, cfg.supersample, &tp.port, &frame)) {
+                    scene.mesh = &mesh.mesh;
+                    tool_sheet_free(&sheet);
+                    tool_arena_free(&outa);
+                    goto out;
+                }
+                tool_sheet_put(&sheet, 4u * i + 3u, &frame);
             }
             scene.mesh = &mesh.mesh;
             if (tool_sheet_write(&outs, &reg, &sheet, "contact.png")) {
@@ -714,75 +1088,47 @@ int cmd_invert(int argc, char **argv)
         }
         tool_arena_free(&outa);
         /* report.json */
-        if (tool_outputs_temp_path(&outs, "report.json", NULL, path, sizeof path)) /* written whole, renamed into place */
-            goto out;
-        jf = fopen(path, "w");
-        if (!jf) {
-            fprintf(stderr, PROG ": %s: cannot write\n", path);
-            goto out;
-        }
-        fprintf(jf, "{\n  \"mesh\": ");
-        json_string(jf, mesh_path);
-        fprintf(jf, ",\n  \"data\": ");
-        json_string(jf, data_path);
-        fprintf(jf, ",\n  \"settings\": {\"material\": \"%s\", \"tex_res\": %u, \"light_level\": %lu, \"light_vertices\": %u, \"light_triangles\": %u, "
-                    "\"outer_iterations\": %u, \"material_steps\": %u, \"light_rows\": %u, \"shadows\": %u, \"shadow_rays\": %u, "
-                    "\"supersample\": %u, \"optimizer\": \"%s\", \"damping\": %g, \"learning_rate\": %g, \"trust_radius\": %g, \"loss_epsilon\": %g, "
-                    "\"background_weight\": %g, \"light_smoothness\": %g, \"texture_smoothness\": %g, \"texture_smoothness_delta\": %g, \"roughness_prior\": %g, "
-                    "\"metallic_prior\": %g, \"seed\": %lu, \"workers\": %u},\n",
-                plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texture" : "vertex", cfg.tex_res, level, plan->light_vertices,
-                plan->light_triangles, cfg.outer_iterations, cfg.material_steps,
-                cfg.light_rows, cfg.shadows, cfg.shadow_rays, cfg.supersample, optimizer_s, (double)cfg.damping,
-                (double)cfg.learning_rate,
-                (double)cfg.trust_radius, (double)cfg.loss_epsilon, (double)cfg.background_weight,
-                (double)cfg.light_smoothness, (double)cfg.texture_smoothness, (double)cfg.texture_smoothness_delta,
-                (double)cfg.roughness_prior,
-                (double)cfg.metallic_prior, seed, ltc_port_workers(&tp.port));
-        fprintf(jf, "  \"plan\": {\"views\": %u, \"width\": %u, \"height\": %u, \"object_points\": %u, \"full_points\": %u, "
-                    "\"background_pixels\": %u, \"masked_pixels\": %u, \"empty_views\": %u, \"texels_seen\": %u},\n",
-                plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
-                plan->masked_pixels, plan->empty_views, ltc_invert_get_texels_seen(inv));
-        fprintf(jf, "  \"memory\": {\"arena_bytes\": %zu, \"arena_peak\": %zu, \"visibility_bytes\": %zu},\n", bytes,
-                ltc_invert_job_peak_bytes(job), plan->visibility_bytes);
-        fprintf(jf, "  \"timings\": {\"load_seconds\": %.4g, \"solve_seconds\": %.4g, \"total_seconds\": %.4g%s},\n",
-                t_setup, t_run, tool_seconds() - t_start, resume ? ", \"resumed\": true" : "");
-        if (have_truth)
-            fprintf(jf, "  \"material_error\": {\"truth\": \"%s\", \"texels\": %u, \"base_color_within_0.03\": %.6g, "
-                        "\"roughness_within_0.08\": %.6g, \"metallic_within_0.1\": %.6g, \"base_color_mean\": %.6g, "
-                        "\"roughness_mean\": %.6g, \"metallic_mean\": %.6g},\n",
-                    truth_path, me.texels, (double)me.base_color_within / (me.texels ? me.texels : 1),
-                    (double)me.roughness_within / (me.texels ? me.texels : 1),
-                    (double)me.metallic_within / (me.texels ? me.texels : 1), me.base_color_mean, me.roughness_mean,
-                    me.metallic_mean);
-        fprintf(jf, "  \"final\": {\"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.6g},\n", ltc_invert_get_progress(inv)->loss,
-                ltc_invert_get_progress(inv)->data_loss, ltc_invert_get_progress(inv)->psnr);
-        fprintf(jf, "  \"curve\": [");
-        for (i = 0; i < rs.n; i++)
-            fprintf(jf, "%s\n    {\"stage\": %u, \"step\": %u, \"seconds\": %.4g, \"loss\": %.9g, \"data_loss\": %.9g, "
-                        "\"psnr\": %.5g}",
-                    i ? "," : "", (unsigned)rs.curve[i].stage, (unsigned)rs.curve[i].step, rs.curve[i].seconds,
-                    rs.curve[i].loss, rs.curve[i].data_loss, rs.curve[i].psnr);
-        fprintf(jf, "\n  ]\n}\n");
-        if (ferror(jf) | fclose(jf)) {
-            fprintf(stderr, PROG ": %s: cannot write\n", path);
-            remove(path);
-            goto out;
-        }
         {
-            char final_path[4096];
-            snprintf(final_path, sizeof final_path, "%s/report.json", out_dir);
-            if (rename(path, final_path) != 0) {
-                fprintf(stderr, PROG ": %s: cannot rename into place\n", final_path);
-                remove(path);
+            report_data r;
+            memset(&r, 0, sizeof r);
+            r.argc = argc;
+            r.argv = argv;
+            r.opts = opts;
+            r.nopts = sizeof opts / sizeof opts[0];
+            r.jplan = &jplan;
+            r.job = job;
+            r.inv = inv;
+            r.plan = plan;
+            r.cfg = ltc_invert_get_config(inv);
+            r.workers = ltc_port_workers(&tp.port);
+            r.light_budget = jcfg.light_budget;
+            r.arena_bytes = bytes;
+            r.load_seconds = t_setup;
+            r.solve_seconds = t_run;
+            r.total_seconds = tool_seconds() - t_start;
+            r.resumed = resume;
+            r.truth_path = truth_path;
+            r.truth_env_path = truth_env_path;
+            r.me = have_truth ? &me : NULL;
+            r.le = have_light_error ? &le : NULL;
+            r.cs = &cstats;
+            r.ls = &lstats;
+            r.ce = have_conf_error ? &cerr : NULL;
+            r.curve = rs.curve;
+            r.curve_n = rs.n;
+            if (write_report(&outs, &r))
                 goto out;
-            }
         }
     }
-    printf("wrote result.glb, env.exr, env.png, %scontact.png, report.json, checkpoint.bin to %s\n",
-           plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "base_color.png, metallic_roughness.png, " : "", out_dir);
+    printf("wrote result.glb, env.exr, env.png, %slight_confidence.png, contact.png, report.json, checkpoint.bin to %s\n",
+           plan->domain == LTC_INVERT_DOMAIN_TEXTURE
+               ? "base_color.png, metallic_roughness.png, confidence.png, confidence_base_color.png, "
+               : "",
+           out_dir);
 done_ok:
     rc = 0;
 out:
+    invert_confidence_free(&conf);
     tool_catch_stop_signals(SIG_DFL);
     tool_port_stop(&tp);
     if (work.block)

@@ -4,6 +4,9 @@
 #ifndef LTC_CLI_COMMANDS_H
 #define LTC_CLI_COMMANDS_H
 
+#include <stddef.h>
+#include <stdint.h>
+
 int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);
 int cmd_budget(int argc, char **argv);
@@ -71,6 +74,41 @@ struct ltc_invert;
  * 0, or 1 after a message. */
 int invert_write_result_glb(const char *dir, const struct ltc_invert *inv, const struct ltc_mesh *mesh,
                             struct ltc_arena *arena);
+/* What invert and the demo show of an inversion besides the material and the light (invert_outputs.c). */
+struct ltc_scene;
+struct ltc_camera;
+struct ltc_port;
+/* the solver's confidence, per texel (vertex) and channel (ltc_invert_confidence): five malloc'd arrays */
+typedef struct invert_confidence {
+    float *value[5];
+    size_t count;
+} invert_confidence;
+int invert_confidence_alloc(struct ltc_invert *inv, invert_confidence *c); /* 0, or 1 after a message */
+void invert_confidence_free(invert_confidence *c);
+/* over the seen texels: the mean confidence and the fraction at 0.5 or more, of the base colour (its least certain
+ * channel), the roughness and the metallic */
+typedef struct invert_confidence_stats {
+    uint32_t texels;
+    double mean[3], above_half[3];
+} invert_confidence_stats;
+void invert_confidence_summary(const struct ltc_invert *inv, const invert_confidence *c, invert_confidence_stats *s);
+/* tex_res x tex_res images (texture domain; 1 otherwise): RGB = the base colour's least certain channel's, the
+ * roughness's and the metallic's confidence; and the base colour's three channels' */
+int invert_confidence_image(const struct ltc_invert *inv, const invert_confidence *c, struct ltc_image *img);
+int invert_confidence_base_image(const struct ltc_invert *inv, const invert_confidence *c, struct ltc_image *img);
+/* a view of the object with its confidence as colour (RGB as invert_confidence_image, over black; A = coverage);
+ * out RGBA of the camera's size. 0, or 1 after a message */
+int invert_confidence_view(const struct ltc_scene *scene, const struct ltc_camera *cam, const struct ltc_invert *inv,
+                           const invert_confidence *c, unsigned supersample, const struct ltc_port *port,
+                           struct ltc_image *out);
+/* the light vertices of each class (ltc_invert_light_class) */
+typedef struct invert_light_stats {
+    uint32_t vertices, count[3];
+} invert_light_stats;
+void invert_light_summary(const struct ltc_invert *inv, invert_light_stats *s);
+/* the light's classes as an equirectangular RGBA map (allocated, 2:1): observed white, lit only through the object
+ * amber, unconstrained dark red, blended across the triangles as the light's radiance is */
+int invert_light_class_map(const struct ltc_invert *inv, const struct ltc_port *port, struct ltc_image *map);
 /* light fitting (plugins and core's double references) */
 int cmd_light_fit(int argc, char **argv);
 /* mapper */
