@@ -27,7 +27,8 @@ target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 
 # ---- GGX reference, classic LUT, LTC mapper MLP ------------------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)
-target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c)
+target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c
+                                  data/ltc_principled_data.c)
 ltc_add_simd_sources(ltcir_core kernels/mapper_mlp.c)
 
 # ---- scene: BVH, watertight rays, G-buffer, visibility (include/ltcir/scene.h) ----------------------------

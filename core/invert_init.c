@@ -5,6 +5,7 @@
 
 #include "internal.h"
 #include "invert_internal.h"
+#include "ltcir/brdf.h"
 #include "ltcir/invert.h"
 #include "ltcir/texture.h"
 #include "vec.h"
@@ -162,6 +163,11 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
         if (d.domain != plan->domain || d.texel_count != plan->texel_count || d.pair_capacity != plan->pair_capacity)
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of another mesh or material domain");
     }
+    if (mapper->brdf != cfg->brdf)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert init: the mapper gives the lobes of the %s model, the configuration asks for %s",
+                             ltc_brdf_model_name(mapper->brdf) ? ltc_brdf_model_name(mapper->brdf) : "an unknown",
+                             ltc_brdf_model_name(cfg->brdf));
     need = ltc_invert_bytes(plan, cfg, workers);
     if (ltc_arena_remaining(arena) < need)
         return ltc_error_set(err, LTC_ERR_NOMEM, "invert: the arena has %zu bytes free, %zu needed",
@@ -177,6 +183,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
     inv->backend = backend;
     inv->port = port;
     inv->light = light;
+    inv->diffuse_knots = ltc__invert_diffuse_knots(cfg);
     w = plan->width;
     h = plan->height;
     X = plan->texel_count;

@@ -42,7 +42,9 @@ struct ltc_invert {
     float *pt_bg_weight;         /* their weights */
     uint8_t *visibility;         /* point_count x light_triangles, or NULL */
     /* tables of the current light */
-    float *diffuse;              /* 3 per point */
+    float *diffuse;              /* 3 per point and diffuse knot: the diffuse integral (albedo included) */
+    uint32_t diffuse_knots;      /* 1 (glTF: the clipped cosine does not depend on the roughness) or
+                                    LTC_INVERT_KNOTS (a model whose diffuse lobe does) */
     float *knot_r;               /* the middle knot of each point */
     float *knot_delta;           /* its spacing */
     float *knot_spec;            /* 3 knots x 3 channels per point */
@@ -116,6 +118,11 @@ typedef struct ltc__invert_slot {
 int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert_config *cfg, ltc__invert_slot *s);
 /* one worker's scratch in a pass: the four integral arrays of one lobe against every light triangle */
 size_t ltc__invert_worker_scratch_bytes(uint32_t triangles);
+/* the diffuse knots of a configuration's surface model */
+static inline uint32_t ltc__invert_diffuse_knots(const ltc_invert_config *cfg)
+{
+    return cfg->brdf == LTC_BRDF_GLTF ? 1u : LTC_INVERT_KNOTS;
+}
 /* the object rows of a light step */
 uint32_t ltc__invert_light_rows(const ltc_invert_plan *plan, const ltc_invert_config *cfg);
 /* scratch of the phases (each resets the scratch arena) */

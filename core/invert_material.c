@@ -26,7 +26,8 @@ typedef struct point_model {
 
 static void model_point(const ltc_invert *inv, size_t p, const float base[3], float r, float m, point_model *o)
 {
-    const float *ks = inv->knot_spec + 9u * p, *kf = inv->knot_fresnel + 6u * p, *dif = inv->diffuse + 3u * p;
+    const float *ks = inv->knot_spec + 9u * p, *kf = inv->knot_fresnel + 6u * p;
+    const float *dif = inv->diffuse + 3u * (size_t)inv->diffuse_knots * p;
     float delta = inv->knot_delta[p], t = (r - inv->knot_r[p]) / delta, rgb[3], d_rgb[5][3];
     ltc_brdf_terms tm, dtm;
     ltc_surface mat;
@@ -38,8 +39,13 @@ static void model_point(const ltc_invert *inv, size_t p, const float base[3], fl
     for (c = 0; c < 3; c++) {
         quadratic(ks[c], ks[3 + c], ks[6 + c], t, &tm.specular[c], &dtm.specular[c]);
         dtm.specular[c] /= delta;
-        tm.diffuse[c] = dif[c];
-        dtm.diffuse[c] = 0.0f; /* the diffuse lobe does not depend on the roughness */
+        if (inv->diffuse_knots == 1u) {
+            tm.diffuse[c] = dif[c];
+            dtm.diffuse[c] = 0.0f; /* the clipped cosine does not depend on the roughness */
+        } else {
+            quadratic(dif[c], dif[3 + c], dif[6 + c], t, &tm.diffuse[c], &dtm.diffuse[c]);
+            dtm.diffuse[c] /= delta;
+        }
         mat.base_color[c] = base[c];
     }
     mat.roughness = r;

@@ -34,6 +34,7 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->roughness_prior = 1e-4f;
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;
+    cfg->brdf = LTC_BRDF_GLTF;
 }
 
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
@@ -81,6 +82,8 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "roughness_prior (0..1e6)";
     else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
         bad = "metallic_prior (0..1e6)";
+    else if (c->brdf >= LTC_BRDF_MODEL_COUNT)
+        bad = "brdf (LTC_BRDF_GLTF or LTC_BRDF_PRINCIPLED)";
     if (bad)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: configuration field %s out of range", bad);
     return LTC_OK;
@@ -445,7 +448,7 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->pt_bg_weight, P * 3u, sizeof(float));
     if (cfg->shadows)
         SLOT(&d->visibility, P * T, 1u);
-    SLOT(&d->diffuse, P * 3u, sizeof(float));
+    SLOT(&d->diffuse, P * 3u * ltc__invert_diffuse_knots(cfg), sizeof(float));
     SLOT(&d->knot_r, P, sizeof(float));
     SLOT(&d->knot_delta, P, sizeof(float));
     SLOT(&d->knot_spec, P * 9u, sizeof(float));

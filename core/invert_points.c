@@ -45,11 +45,25 @@ static ltc_status lobe_of(const ltc_lobe_params_soa *o, size_t i, const float fr
     return st;
 }
 
-/* the diffuse lobe in the world frame */
-static void diffuse_lobe(const float frame[9], ltc_lobe *lobe)
+/* the diffuse lobe in the world frame, amplitude 1, and its albedo: glTF's clipped cosine (1), or the LTC of the
+ * mapper's model for (theta, roughness) */
+static ltc_status diffuse_lobe(const ltc_invert *inv, float theta, float roughness, const float frame[9],
+                               ltc_lobe *lobe, float *amp)
 {
-    ltc_lobe_identity(lobe);
+    ltc_lobe_params p;
+    ltc_status st;
+    *amp = 1.0f;
+    if (ltc_mapper_diffuse_is_cosine(inv->mapper)) {
+        ltc_lobe_identity(lobe);
+        ltc_lobe_to_world(lobe, frame, lobe);
+        return LTC_OK;
+    }
+    if ((st = ltc_mapper_eval_diffuse(inv->mapper, theta, roughness, &p, NULL, NULL)) != LTC_OK ||
+        (st = ltc_lobe_from_params(lobe, p.theta_t, 1.0f, p.m11, p.m22, p.m31, NULL)) != LTC_OK)
+        return st;
     ltc_lobe_to_world(lobe, frame, lobe);
+    *amp = p.amplitude;
+    return LTC_OK;
 }
 
 /* mapper outputs for up to BATCH_STATES states, on the stack of a task */
@@ -157,7 +171,8 @@ static void table_task(void *arg, size_t task, unsigned worker)
     ltc_invert *inv = j->inv;
     lobe_arrays a;
     lobe_batch lb;
-    float frames[POINT_GRAIN][9], delta = ltc__invert_trust_delta(inv);
+    float frames[POINT_GRAIN][9], thetas[POINT_GRAIN], delta = ltc__invert_trust_delta(inv);
+    const size_t DK = inv->diffuse_knots;
     int above[POINT_GRAIN];
     size_t b, e, p, i;
     int k;
@@ -170,6 +185,7 @@ static void table_task(void *arg, size_t task, unsigned worker)
         inv->knot_r[p] = mid;
         inv->knot_delta[p] = delta;
         above[i] = point_frame(inv, p, frames[i], &theta);
+        thetas[i] = theta;
         for (k = 0; k < LTC_INVERT_KNOTS; k++) {
             lb.theta[LTC_INVERT_KNOTS * i + (size_t)k] = theta;
             lb.rough[LTC_INVERT_KNOTS * i + (size_t)k] = mid + (float)(k - 1) * delta;
@@ -181,15 +197,23 @@ static void table_task(void *arg, size_t task, unsigned worker)
         ltc_lobe lobe;
         i = p - b;
         if (!above[i]) {
-            memset(inv->diffuse + 3u * p, 0, 3u * sizeof(float));
+            memset(inv->diffuse + 3u * DK * p, 0, 3u * DK * sizeof(float));
             memset(inv->knot_spec + 9u * p, 0, 9u * sizeof(float));
             memset(inv->knot_fresnel + 6u * p, 0, 6u * sizeof(float));
             continue;
         }
-        diffuse_lobe(frames[i], &lobe);
-        if ((st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
-            break;
-        sum_radiance(inv, point_vis(inv, p), &a, inv->diffuse + 3u * p);
+        for (k = 0; k < (int)DK && st == LTC_OK; k++) { /* the diffuse lobe: one, or at each knot */
+            float amp, *dst = inv->diffuse + 3u * (DK * p + (size_t)k);
+            int c;
+            if ((st = diffuse_lobe(inv, thetas[i], lb.rough[LTC_INVERT_KNOTS * i + (size_t)k + (DK == 1u)], frames[i],
+                                   &lobe, &amp)) != LTC_OK ||
+                (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
+                break;
+            sum_radiance(inv, point_vis(inv, p), &a, dst);
+            if (amp != 1.0f)
+                for (c = 0; c < 3; c++)
+                    dst[c] *= amp;
+        }
         for (k = 0; k < LTC_INVERT_KNOTS && st == LTC_OK; k++) {
             size_t q = LTC_INVERT_KNOTS * i + (size_t)k;
             if ((st = lobe_of(&lb.soa, q, frames[i], &lobe)) != LTC_OK || (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
@@ -237,7 +261,7 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker)
         st = lobe_batch_eval(inv, &lb, e - b);
     for (r = b; r < e && st == LTC_OK; r++) {
         size_t p = j->row_point[r];
-        float *rd = j->rows + 2u * V * r, *rs = rd + V, *cf = j->row_coef + 7u * r, m;
+        float *rd = j->rows + 2u * V * r, *rs = rd + V, *cf = j->row_coef + 7u * r, m, damp = 1.0f;
         ltc_lobe lobe;
         i = r - b;
         m = metal[i];
@@ -247,8 +271,8 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker)
             memset(cf + 1, 0, 6u * sizeof(float));
             continue;
         }
-        diffuse_lobe(frames[i], &lobe);
-        if ((st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
+        if ((st = diffuse_lobe(inv, lb.theta[i], lb.rough[i], frames[i], &lobe, &damp)) != LTC_OK ||
+            (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
             break;
         scatter_row(inv, point_vis(inv, p), &a, rd);
         if ((st = lobe_of(&lb.soa, i, frames[i], &lobe)) != LTC_OK || (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
@@ -261,6 +285,9 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker)
             mat.roughness = lb.rough[i];
             mat.metallic = m;
             ltc_brdf_weights(&mat, lb.soa.fresnel_a[i], lb.soa.fresnel_b[i], cf + 1, cf + 4);
+            if (damp != 1.0f) /* the diffuse lobe's albedo, for a model other than the clipped cosine */
+                for (c = 0; c < 3; c++)
+                    cf[1 + c] *= damp;
         }
     }
     j->status[task] = st;

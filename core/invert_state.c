@@ -10,8 +10,8 @@
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 3u
-#define STATE_HEADER_U32 29u /* version + the counts and the configuration below */
+#define STATE_VERSION 4u
+#define STATE_HEADER_U32 30u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -108,6 +108,7 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[26] = c->optimizer;
     w[27] = inv->plan.domain;
     w[28] = inv->plan.texel_count;
+    w[29] = c->brdf;
     /* the seed follows as its own field */
 }
 

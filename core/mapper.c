@@ -29,6 +29,8 @@ ltc_status ltc_mapper_init_lut(ltc_mapper *mapper, ltc_error *err)
     mapper->kind = LTC_MAPPER_LUT;
     mapper->lut = ltc__lut_data;
     mapper->backend = ltc_simd_best();
+    mapper->brdf = LTC_BRDF_GLTF;
+    mapper->model_lut = 0;
     return LTC_OK;
 }
 
@@ -63,6 +65,8 @@ ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_e
     mapper->mlp = *weights;
     mapper->lut = 0;
     mapper->backend = ltc_simd_best();
+    mapper->brdf = LTC_BRDF_GLTF;
+    mapper->model_lut = 0;
     return LTC_OK;
 }
 
@@ -78,6 +82,63 @@ ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, 
 }
 
 static float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+ltc_status ltc_mapper_set_brdf(ltc_mapper *mapper, unsigned model, ltc_error *err)
+{
+    if (!mapper)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_set_brdf: NULL mapper");
+    if (model >= LTC_BRDF_MODEL_COUNT)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_set_brdf: unknown surface model %u", model);
+    mapper->brdf = model;
+    mapper->model_lut = model == LTC_BRDF_PRINCIPLED ? ltc__principled_data : 0;
+    return LTC_OK;
+}
+
+int ltc_mapper_diffuse_is_cosine(const ltc_mapper *mapper)
+{
+    return !mapper || !mapper->model_lut;
+}
+
+/* the model's Fresnel terms (and their derivatives) over the specular lobe's (LTC_BRDF_PRINCIPLED) */
+static void model_fresnel(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,
+                          ltc_lobe_params *d)
+{
+    ltc_lobe_params m, dm;
+    if (!mapper->model_lut)
+        return;
+    ltc__lut_eval(mapper->model_lut, theta, roughness, &m, d ? &dm : 0);
+    out->fresnel_a = m.fresnel_a;
+    out->fresnel_b = m.fresnel_b;
+    if (d) {
+        d->fresnel_a = dm.fresnel_a;
+        d->fresnel_b = dm.fresnel_b;
+    }
+}
+
+ltc_status ltc_mapper_eval_diffuse(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,
+                                   ltc_lobe_params *d_droughness, ltc_error *err)
+{
+    if (!mapper || !out)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "ltc_mapper_eval_diffuse: NULL %s", mapper ? "out" : "mapper");
+    if (!(theta - theta == 0.0f) || !(roughness - roughness == 0.0f))
+        return ltc_error_set(err, LTC_ERR_NOT_FINITE, "ltc_mapper_eval_diffuse: %s not finite",
+                             theta - theta == 0.0f ? "roughness" : "theta");
+    if (!mapper->model_lut) {
+        out->theta_t = out->m31 = out->fresnel_a = out->fresnel_b = 0.0f;
+        out->m11 = out->m22 = out->amplitude = 1.0f;
+        if (d_droughness) {
+            d_droughness->theta_t = d_droughness->amplitude = d_droughness->m11 = d_droughness->m22 = 0.0f;
+            d_droughness->m31 = d_droughness->fresnel_a = d_droughness->fresnel_b = 0.0f;
+        }
+        return LTC_OK;
+    }
+    ltc__lut_eval(mapper->model_lut, clampf(theta, 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness, 0.0f, 1.0f), out,
+                  d_droughness);
+    out->fresnel_a = out->fresnel_b = 0.0f;
+    if (d_droughness)
+        d_droughness->fresnel_a = d_droughness->fresnel_b = 0.0f;
+    return LTC_OK;
+}
 
 static void to_lobe(const float v[7], ltc_lobe_params *l)
 {
@@ -123,6 +184,7 @@ ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughnes
     } else {
         return ltc_error_set(err, LTC_ERR_STATE, "ltc_mapper_eval: mapper not initialised");
     }
+    model_fresnel(mapper, theta, roughness, out, d_droughness);
     return LTC_OK;
 }
 
@@ -152,6 +214,17 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
         if (!ltc__mlp_batch_on(mapper->backend, &mapper->mlp, n, theta, roughness, o, d_out ? d : 0))
             return ltc_error_set(err, LTC_ERR_UNSUPPORTED, "ltc_mapper_eval_batch: back end %s not built",
                                  ltc_simd_name(mapper->backend));
+        for (i = 0; mapper->model_lut && i < n; i++) {
+            ltc_lobe_params l, dl;
+            model_fresnel(mapper, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f), &l,
+                          d_out ? &dl : 0);
+            out->fresnel_a[i] = l.fresnel_a;
+            out->fresnel_b[i] = l.fresnel_b;
+            if (d_out) {
+                d_out->fresnel_a[i] = dl.fresnel_a;
+                d_out->fresnel_b[i] = dl.fresnel_b;
+            }
+        }
         return LTC_OK;
     }
     if (mapper->kind != LTC_MAPPER_LUT)
@@ -160,6 +233,8 @@ ltc_status ltc_mapper_eval_batch(const ltc_mapper *mapper, size_t n, const float
         ltc_lobe_params l, dl;
         ltc__lut_eval(mapper->lut, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f),
                       &l, d_out ? &dl : 0);
+        model_fresnel(mapper, clampf(theta[i], 0.0f, LTC_MAPPER_THETA_MAX), clampf(roughness[i], 0.0f, 1.0f), &l,
+                      d_out ? &dl : 0);
         soa_put(out, i, &l);
         if (d_out)
             soa_put(d_out, i, &dl);

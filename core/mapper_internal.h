@@ -6,5 +6,9 @@
 #include "lut_internal.h"
 #include "mlp_internal.h"
 
+/* Principled BSDF v1's table on the LUT's grid (core/data/ltc_principled_data.c): the Burley diffuse lobe's
+ * packed M^-1, its albedo, the specular Fresnel terms. */
+extern const float ltc__principled_data[LTC_LUT_SIZE * LTC_LUT_SIZE * LTC_LUT_CHANNELS];
+
 
 #endif

@@ -84,6 +84,42 @@ ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
     return ltc_shade_point_visible(mapper, mesh, backend, n, v, mat, NULL, scratch, rgb, terms, err);
 }
 
+/* The diffuse lobe of the mapper's surface model in the world frame, amplitude 1, with its albedo in *amp (and, when
+ * dlobe is not NULL, the lobe's roughness tangent and the albedo's derivative): glTF's clipped cosine (albedo 1,
+ * derivatives 0), or the LTC the mapper gives for (theta, roughness). */
+static ltc_status diffuse_lobe(const ltc_mapper *mapper, float theta, float roughness, const float frame[9],
+                               ltc_lobe *lobe, float *amp, ltc_lobe *dlobe, float *damp, ltc_error *err)
+{
+    ltc_lobe_params p, dp;
+    ltc_status st;
+    if (ltc_mapper_diffuse_is_cosine(mapper)) {
+        ltc_lobe_identity(lobe);
+        ltc_lobe_to_world(lobe, frame, lobe);
+        *amp = 1.0f;
+        if (dlobe) {
+            memset(dlobe, 0, sizeof *dlobe);
+            *damp = 0.0f;
+        }
+        return LTC_OK;
+    }
+    if ((st = ltc_mapper_eval_diffuse(mapper, theta, roughness, &p, dlobe ? &dp : NULL, err)) != LTC_OK)
+        return st;
+    if (dlobe)
+        st = ltc_lobe_from_params_tangent(lobe, dlobe, p.theta_t, 1.0f, p.m11, p.m22, p.m31, dp.theta_t, 0.0f, dp.m11,
+                                          dp.m22, dp.m31, err);
+    else
+        st = ltc_lobe_from_params(lobe, p.theta_t, 1.0f, p.m11, p.m22, p.m31, err);
+    if (st != LTC_OK)
+        return st;
+    ltc_lobe_to_world(lobe, frame, lobe);
+    if (dlobe) {
+        ltc_lobe_to_world(dlobe, frame, dlobe);
+        *damp = dp.amplitude;
+    }
+    *amp = p.amplitude;
+    return LTC_OK;
+}
+
 /* The checks every shading entry point makes (`who` names it in the messages), then the shading frame and the
  * incidence angle. LTC_OK with *above = 0 for a point seen from below its surface (black). */
 static ltc_status point_setup(const char *who, const float n[3], const float v[3], const ltc_surface *mat,
@@ -125,6 +161,7 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     ltc_brdf_terms t;
     ltc_arena_mark mark;
     ltc_status st = LTC_OK;
+    float damp = 1.0f;
     int k, above;
     if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument");
@@ -143,8 +180,8 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     if ((st = ltc_lobe_from_params(&spec, ml.theta_t, 1.0f, ml.m11, ml.m22, ml.m31, err)) != LTC_OK)
         return st;
     ltc_lobe_to_world(&spec, frame, &spec);
-    ltc_lobe_identity(&diffuse);
-    ltc_lobe_to_world(&diffuse, frame, &diffuse);
+    if ((st = diffuse_lobe(mapper, theta, mat->roughness, frame, &diffuse, &damp, NULL, NULL, err)) != LTC_OK)
+        return st;
     mark = ltc_arena_save(scratch);
     for (k = 0; k < SHADE_SCRATCH_ARRAYS; k++) {
         st = ltc_arena_alloc_array(scratch, mesh->triangle_count, sizeof(float), 0, (void **)&arr[k]);
@@ -169,6 +206,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
         return st;
+    if (damp != 1.0f) /* a diffuse lobe of another model than the clipped cosine: its albedo */
+        for (k = 0; k < 3; k++)
+            t.diffuse[k] *= damp;
     t.fresnel_a = ml.fresnel_a;
     t.fresnel_b = ml.fresnel_b;
     ltc_brdf_rgb(&t, mat, rgb);
@@ -190,13 +230,13 @@ ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_
                                       const float v[3], const ltc_surface *mat, const uint8_t *visibility,
                                       ltc_brdf_terms *terms, ltc_brdf_terms *d_terms, ltc_error *err)
 {
-    float frame[9], theta;
-    ltc_lobe diffuse, spec, dspec;
+    float frame[9], theta, damp = 1.0f, d_damp = 0.0f;
+    ltc_lobe diffuse, ddiffuse, spec, dspec;
     ltc_lobe_params ml, dml;
     ltc_brdf_terms t, dt;
     ltc_status st;
     size_t i;
-    int k, ch, above;
+    int k, ch, above, moving;
     if (!mapper || !mesh || !n || !v || !mat || !d_terms)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point droughness: NULL argument");
     if ((st = point_setup("shade point droughness", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
@@ -212,29 +252,39 @@ ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_
             return st;
         ltc_lobe_to_world(&spec, frame, &spec);
         ltc_lobe_to_world(&dspec, frame, &dspec); /* linear: the tangent goes with the same frame */
-        ltc_lobe_identity(&diffuse);
-        ltc_lobe_to_world(&diffuse, frame, &diffuse);
+        if ((st = diffuse_lobe(mapper, theta, mat->roughness, frame, &diffuse, &damp, &ddiffuse, &d_damp, err)) != LTC_OK)
+            return st;
+        moving = !ltc_mapper_diffuse_is_cosine(mapper); /* the diffuse lobe moves with the roughness too */
         /* per triangle, in triangle order and with the weights of accumulate() (so the diffuse sums have
          * ltc_shade_point_visible's bits) */
         for (i = 0; i < mesh->triangle_count; i++) {
             float tri[3][3], w = visibility ? (float)visibility[i] * (1.0f / 255.0f) : 1.0f;
-            ltc_moments md, ms, dms;
+            ltc_moments md, dmd, ms, dms;
             if (visibility && visibility[i] == 0)
                 continue;
             for (k = 0; k < 9; k++)
                 tri[k / 3][k % 3] = mesh->vertex[k][i];
-            ltc_integrate_moments(&diffuse, (const float(*)[3])tri, 0u, &md);
+            if (moving)
+                ltc_integrate_moments_tangent(&diffuse, &ddiffuse, (const float(*)[3])tri, 0u, &md, &dmd);
+            else
+                ltc_integrate_moments(&diffuse, (const float(*)[3])tri, 0u, &md);
             ltc_integrate_moments_tangent(&spec, &dspec, (const float(*)[3])tri, 0u, &ms, &dms);
             for (ch = 0; ch < 3; ch++) {
                 float a = tri_radiance_moments(mesh, ch, i, &md), b = tri_radiance_moments(mesh, ch, i, &ms);
-                float db = tri_radiance_moments(mesh, ch, i, &dms);
+                float db = tri_radiance_moments(mesh, ch, i, &dms), da = moving ? tri_radiance_moments(mesh, ch, i, &dmd) : 0.0f;
                 if (visibility)
-                    a *= w, b *= w, db *= w;
+                    a *= w, b *= w, db *= w, da *= w;
                 t.diffuse[ch] += a;
+                dt.diffuse[ch] += da;
                 t.specular[ch] += b;
                 dt.specular[ch] += db;
             }
         }
+        if (moving) /* d (amp S) = d amp S + amp dS */
+            for (ch = 0; ch < 3; ch++) {
+                dt.diffuse[ch] = d_damp * t.diffuse[ch] + damp * dt.diffuse[ch];
+                t.diffuse[ch] *= damp;
+            }
         t.fresnel_a = ml.fresnel_a;
         t.fresnel_b = ml.fresnel_b;
         dt.fresnel_a = dml.fresnel_a;

@@ -43,7 +43,7 @@ if(LTC_BUILD_PLUGINS)
 endif()
 # ---- mapper: ltcir mapper, mapper-report, fit-mapper
 if(LTC_CORE_DOUBLE) # the fitters and the report use core/ref (double precision)
-  target_sources(ltcir PRIVATE ltcir/cmd_mapper.c)
+  target_sources(ltcir PRIVATE ltcir/cmd_mapper.c ltcir/cmd_principled.c)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_MAPPER=1)
 endif()
 # ---- light fitting: ltcir light-fit (reads EXR; its rendered-error references are core/ref, double)

@@ -10,6 +10,7 @@ endif()
 add_library(ltcir_ref STATIC
   env_ref.c
   fit_ref.c
+  fit_principled_ref.c
   integrate_ref.c
   render_ref.c
   render_frame_ref.c

@@ -139,6 +139,8 @@ typedef struct ltc_invert_config {
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points (default 1) */
+    unsigned brdf;             /* the surface model (ltcir/brdf.h; default LTC_BRDF_GLTF): the mapper given to
+                                  ltc_invert_init must give its lobes (ltc_mapper_set_brdf) */
 } ltc_invert_config;
 
 void ltc_invert_config_init(ltc_invert_config *cfg);

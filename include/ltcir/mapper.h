@@ -43,6 +43,7 @@
 #include <stdint.h>
 
 #include "arena.h"
+#include "brdf.h"
 #include "lut.h"
 #include "mlp.h"
 #include "simd.h"
@@ -72,6 +73,8 @@ typedef struct ltc_mapper {
     ltc_simd_backend backend; /* the batch call's back end, chosen once at init */
     const float *lut;         /* LTC_LUT_SIZE^2 * LTC_LUT_CHANNELS floats, [roughness index][u index][ch] */
     ltc_mlp mlp;
+    unsigned brdf;            /* the surface model whose lobes it gives (ltcir/brdf.h; init: LTC_BRDF_GLTF) */
+    const float *model_lut;   /* LTC_BRDF_PRINCIPLED: its table, laid out as the LUT (core/data/ltc_principled_data.c) */
 } ltc_mapper;
 
 /* The LUT back end on the committed table (core/data/ltc_lut_data.c). Queries the CPU's SIMD support once. */
@@ -82,6 +85,25 @@ ltc_status ltc_mapper_init_mlp(ltc_mapper *mapper, const ltc_mlp *weights, ltc_e
 /* As the init functions but with the batch back end given (it must be supported: the caller checked it
  * with ltc_simd_supported; LTC_ERR_UNSUPPORTED if it is not built). */
 ltc_status ltc_mapper_set_backend(ltc_mapper *mapper, ltc_simd_backend backend, ltc_error *err);
+
+/* The surface model whose lobes the mapper gives (ltcir/brdf.h; the inits set LTC_BRDF_GLTF):
+ *   LTC_BRDF_GLTF        the specular lobe and its Fresnel terms as above; the diffuse lobe the clipped cosine
+ *   LTC_BRDF_PRINCIPLED  the same specular lobe shape (the GGX lobe; Principled's separable Smith changes it by
+ *                        less than 0.2 points of the lobe metric up to roughness 0.5: docs/mapper.md) with
+ *                        Principled's Fresnel terms (separable Smith, the normalised dielectric Fresnel), and an
+ *                        LTC fitted to its Burley diffuse lobe; both from a table on the LUT's grid, read
+ *                        bilinearly (core/data/ltc_principled_data.c, `ltcir fit-principled`)
+ * LTC_ERR_INVALID_ARG for another value. */
+ltc_status ltc_mapper_set_brdf(ltc_mapper *mapper, unsigned model, ltc_error *err);
+
+/* The diffuse lobe of a state, in the fields of ltc_lobe_params (theta_t, m11, m22, m31 its LTC; amplitude its
+ * albedo: the diffuse energy per unit (1 - metallic) base colour; fresnel_a and fresnel_b 0), and its roughness
+ * derivative (may be NULL). glTF's Lambert: the clipped cosine (theta_t 0, m11 = m22 = 1, m31 0, amplitude 1,
+ * derivatives 0). Domain as ltc_mapper_eval. */
+ltc_status ltc_mapper_eval_diffuse(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,
+                                   ltc_lobe_params *d_droughness, ltc_error *err);
+/* 1 when the diffuse lobe is glTF's clipped cosine for every state (shading then uses ltc_lobe_identity). */
+int ltc_mapper_diffuse_is_cosine(const ltc_mapper *mapper);
 
 /* One state. d_droughness may be NULL. */
 ltc_status ltc_mapper_eval(const ltc_mapper *mapper, float theta, float roughness, ltc_lobe_params *out,

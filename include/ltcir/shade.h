@@ -6,7 +6,9 @@
  * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h,
  * giving the light integrals of ltcir/brdf.h, which combines them with the material:
  *
- *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact)
+ *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact; glTF's Lambert)
+ *                  or the albedo times sum_T int_T D_d(u) L_c(u) du, D_d the LTC of the mapper's diffuse lobe
+ *                  (ltc_mapper_eval_diffuse: a model such as Principled's Burley, ltc_mapper_set_brdf)
  *     specular_c = sum_T int_T D(u) L_c(u) du,   D the mapper's LTC lobe, amplitude 1 (D integrates to 1)
  *     rgb_c      = kd_c diffuse_c + ks_c specular_c                              (ltc_brdf_rgb)
  *
@@ -65,7 +67,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
 /* terms as ltc_shade_point_visible computes them (the same validation, statuses and messages, prefixed "shade
  * point droughness"; the same visibility weighting: triangle i weighted by visibility[i] / 255 and skipped
  * when 0, visibility NULL for the unshadowed point) and d_terms = their derivatives with respect to
- * mat->roughness: d_terms->diffuse = 0, d_terms->specular = d/d roughness of the specular integrals (the mapper's
+ * mat->roughness: d_terms->diffuse = 0 for glTF's clipped cosine (for a model whose diffuse lobe moves, the
+ * derivative of its albedo times its integral, carried like the specular's), d_terms->specular = d/d roughness of
+ * the specular integrals (the mapper's
  * exact derivatives d lobe params / d roughness, ltc_mapper_eval, carried through ltc_lobe_from_params_tangent
  * and ltc_integrate_moments_tangent, ltcir/integrate.h), d_terms->fresnel_a/b = the mapper's. At a point seen
  * from below its surface both are zero. No scratch memory: a scalar loop over the triangles (its cost per

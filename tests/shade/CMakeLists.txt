@@ -1,7 +1,7 @@
 # Shading points under gradation light meshes (core/shade.c).
 set(_cases constant_env visibility batch sizes bad_input)
 if(LTC_CORE_DOUBLE)
-  list(APPEND _cases vs_monte_carlo) # the Monte Carlo reference uses core's double GGX
+  list(APPEND _cases vs_monte_carlo vs_monte_carlo_principled) # the Monte Carlo reference uses core's double GGX
   set(_shade_libs ltcir_ref)
 else()
   set(_shade_libs "")

@@ -131,7 +131,69 @@ static void t_vs_monte_carlo(void)
     }
 }
 
-#  define MC_CASE , {"vs_monte_carlo", t_vs_monte_carlo}
+/* Principled BSDF v1: its lobes from the mapper (ltc_mapper_set_brdf) against the double Monte Carlo of its own
+ * BRDF under the same light: the diffuse term within the LTC fit of the Burley lobe, the total within the
+ * specular lobe's limits */
+static void t_vs_monte_carlo_principled(void)
+{
+    static const struct {
+        double theta_deg;
+        ltc_surface m;
+        double tol_diffuse, tol; /* relative: 1.5x the errors measured with the committed table */
+    } cases[] = {
+        {0.0, {{0.8f, 0.2f, 0.1f}, 0.5f, 0.0f}, 0.002, 0.005},   {45.0, {{0.8f, 0.2f, 0.1f}, 0.5f, 0.0f}, 0.001, 0.012},
+        {30.0, {{0.9f, 0.7f, 0.3f}, 0.35f, 1.0f}, 1.0, 0.006},    {60.0, {{0.9f, 0.7f, 0.3f}, 0.6f, 1.0f}, 1.0, 0.073},
+        {75.0, {{0.2f, 0.4f, 0.9f}, 0.45f, 0.0f}, 0.001, 0.06}, {85.0, {{0.1f, 0.55f, 0.2f}, 0.6f, 0.0f}, 0.001, 0.098},
+    };
+    ltc_arena a;
+    ltc_mapper mp;
+    ltc_light_mesh mesh;
+    ltc_light_locator loc;
+    ltc__ref_mesh_source ms;
+    ltc__ref_source src;
+    ltc__ref_mc_options o;
+    ltc_error err;
+    size_t c;
+    setup(&a, &mp, &mesh, 2, LTC_GRADATION_AFFINE, studio_radiance, NULL);
+    CHECK(ltc_mapper_set_brdf(&mp, LTC_BRDF_PRINCIPLED, &err) == LTC_OK && !ltc_mapper_diffuse_is_cosine(&mp));
+    CHECK(ltc_mapper_set_brdf(&mp, 7u, &err) == LTC_ERR_INVALID_ARG);
+    CHECK_MSG(ltc_light_locator_build(&loc, &mesh, &a, &err) == LTC_OK, "%s", err.message);
+    CHECK_MSG(ltc__ref_mesh_source_init(&ms, &loc, 0.1, &a, &err) == LTC_OK, "%s", err.message);
+    src = ltc__ref_mesh_source_view(&ms);
+    ltc__ref_mc_options_default(&o);
+    o.rounds = 65536;
+    o.brdf = LTC_BRDF_PRINCIPLED;
+    for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        double th = cases[c].theta_deg * 3.14159265358979323846 / 180.0, s_ref = 0, s_ltc = 0, d_ref = 0, d_ltc = 0;
+        static const double nd[3] = {0.0, 0.0, 1.0}, pos[3] = {0.0, 0.0, 0.0};
+        double vd[3], rel, reld;
+        float n[3] = {0.0f, 0.0f, 1.0f}, v[3], rgb[3];
+        ltc_brdf_terms t;
+        ltc__ref_mc_result ref;
+        int ch;
+        v[0] = (float)sin(th), v[1] = 0.0f, v[2] = (float)cos(th);
+        vd[0] = (double)v[0], vd[1] = (double)v[1], vd[2] = (double)v[2];
+        CHECK_MSG(ltc_shade_point(&mp, &mesh, LTC_SIMD_SCALAR, n, v, &cases[c].m, &a, rgb, &t, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK_MSG(ltc__ref_shade_mc(&src, &o, c, pos, nd, NULL, vd, &cases[c].m, &ref, &err) == LTC_OK, "%s",
+                  err.message);
+        for (ch = 0; ch < 3; ch++) {
+            double kd = (1.0 - (double)cases[c].m.metallic) * (double)cases[c].m.base_color[ch];
+            s_ref += ref.rgb[ch], s_ltc += rgb[ch];
+            d_ref += ref.diffuse[ch], d_ltc += kd * t.diffuse[ch];
+        }
+        rel = fabs(s_ltc - s_ref) / s_ref;
+        reld = d_ref > 0.0 ? fabs(d_ltc - d_ref) / d_ref : 0.0;
+        printf("principled theta %4.1f roughness %.2f metallic %.0f: ltc %.5f reference %.5f relative error %.4f "
+               "(diffuse %.4f)\n",
+               cases[c].theta_deg, (double)cases[c].m.roughness, (double)cases[c].m.metallic, s_ltc, s_ref, rel, reld);
+        CHECK_MSG(rel < cases[c].tol, "case %zu: relative error %.4f > %.3f", c, rel, cases[c].tol);
+        CHECK_MSG(reld < cases[c].tol_diffuse, "case %zu: diffuse relative error %.4f > %.3f", c, reld,
+                  cases[c].tol_diffuse);
+    }
+}
+
+#  define MC_CASE , {"vs_monte_carlo", t_vs_monte_carlo}, {"vs_monte_carlo_principled", t_vs_monte_carlo_principled}
 #else
 #  define MC_CASE
 #endif

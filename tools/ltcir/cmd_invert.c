@@ -221,7 +221,7 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
-    const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto";
+    const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto", *brdf_s = "gltf";
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
@@ -294,6 +294,9 @@ int cmd_invert(int argc, char **argv)
                     "(auto: as the photographs' alpha shows it, a box without alpha)"),
         TOOL_UINT("--supersample", "S", &box_ss, 1, 16, "the box filter's S x S rays per pixel"),
         TOOL_UINT("--light-rows", "N", &light_rows, 1, 16777216, "object points in each light step"),
+        TOOL_STRING("--brdf", "gltf|principled", &brdf_s,
+                    "the surface model fitted: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles "
+                    "3.x renders it (ltcir/brdf.h; result.glb holds the same parameters either way)"),
         TOOL_STRING("--optimizer", "gn|adam", &optimizer_s,
                     "material steps: damped Gauss-Newton on the lumped diagonal, or Adam"),
         TOOL_REAL("--damping", "X", &damping, 1e-6, 1e6, "Gauss-Newton: the damping, relative to the mean curvature"),
@@ -338,6 +341,9 @@ int cmd_invert(int argc, char **argv)
         return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
     if (strcmp(pixel_filter_s, "auto") && strcmp(pixel_filter_s, "point") && strcmp(pixel_filter_s, "box"))
         return tool_usage_error(&c, "--pixel-filter %s: expected auto, point or box", pixel_filter_s);
+    if (ltc_brdf_model_parse(brdf_s) < 0)
+        return tool_usage_error(&c, "--brdf %s: expected gltf or principled", brdf_s);
+    cfg.brdf = (unsigned)ltc_brdf_model_parse(brdf_s);
     if (budget && budget < 20u)
         return tool_usage_error(&c, "--light-budget %lu: at least 20 triangles (or 0 for the uniform level)", budget);
     if (!strcmp(optimizer_s, "gn"))
@@ -458,7 +464,7 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
         goto out;
     }
-    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK || ltc_mapper_set_brdf(&mapper, cfg.brdf, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
     }

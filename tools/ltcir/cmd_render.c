@@ -75,9 +75,6 @@ int render_job_check(const tool_cmd *c, render_job *job)
     if (ltc_brdf_model_parse(job->brdf_s) < 0)
         return tool_usage_error(c, "--brdf %s: expected gltf or principled", job->brdf_s);
     job->brdf = (unsigned)ltc_brdf_model_parse(job->brdf_s);
-    if (job->brdf != LTC_BRDF_GLTF && !job->spp)
-        return tool_usage_error(c, "--brdf %s: the LTC renderer has the glTF model only so far; the Monte Carlo "
-                                   "reference (--reference-mc) has both", job->brdf_s);
     if (tool_args_given(c, "--light-level"))
         job->budget = 0; /* the uniform light instead of the default adaptive one */
     if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
@@ -239,7 +236,7 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
         goto out;
     }
-    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK || ltc_mapper_set_brdf(&mapper, job->brdf, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
     }

@@ -78,5 +78,6 @@ int cmd_mapper(int argc, char **argv);
 int cmd_mapper_report(int argc, char **argv);
 int cmd_fit_lut(int argc, char **argv);
 int cmd_fit_mapper(int argc, char **argv);
+int cmd_fit_principled(int argc, char **argv);
 
 #endif

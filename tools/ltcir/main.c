@@ -35,6 +35,7 @@ static const tool_subcommand commands[] = {
     {"mapper-report", "lobe error of the MLP and LUT mappers, side by side (docs/conventions.md)", cmd_mapper_report},
     {"fit-lut", "regenerate the classic 64x64 LTC table (Nelder-Mead per cell)", cmd_fit_lut},
     {"fit-mapper", "train the LTC mapper MLP (--seed N)", cmd_fit_mapper},
+    {"fit-principled", "regenerate the table of the Principled BSDF v1 lobes (Burley diffuse LTC, Fresnel terms)", cmd_fit_principled},
 #endif
     {"help", "list the commands, or print one command's options (help CMD = CMD --help)", cmd_help},
 };
