@@ -194,109 +194,129 @@ static void apply_normal_map(const float *p[3], const float *uv[3], const float 
         n[0] = m[0], n[1] = m[1], n[2] = m[2];
 }
 
+void ltc_scene_surface(const ltc_scene *scene, uint32_t tri, float b1, float b2, const float eye[3],
+                       ltc_surface_point *out)
+{
+    const ltc_mesh *mesh = scene->mesh;
+    ltc_material def;
+    uint32_t prim, vi[3];
+    const ltc_material *mat = &def;
+    const float *p[3], *uvp[3];
+    float w[3], pos[3], e1[3], e2[3], ng[3], n[3], view[3], uv[2] = {0.0f, 0.0f}, base[3], rough, metal, tx[4];
+    int k, c, has_n, has_uv, has_col, has_rm;
+    ltc_material_default(&def);
+    prim = scene->triangle_primitive[tri];
+    if (prim != LTC_SCENE_NO_PRIMITIVE && mesh->primitives[prim].material >= 0)
+        mat = &mesh->materials[mesh->primitives[prim].material];
+    has_n = mesh->normals && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_normals);
+    has_uv = mesh->uvs && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_uvs);
+    has_col = mesh->colors && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_colors);
+    has_rm = mesh->roughness_metallic && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_roughness_metallic);
+    w[1] = b1;
+    w[2] = b2;
+    w[0] = 1.0f - w[1] - w[2];
+    for (c = 0; c < 3; c++) {
+        vi[c] = mesh->indices[3u * (size_t)tri + (unsigned)c];
+        p[c] = mesh->positions + 3u * (size_t)vi[c];
+        uvp[c] = has_uv ? mesh->uvs + 2u * (size_t)vi[c] : NULL;
+    }
+    for (k = 0; k < 3; k++) {
+        pos[k] = w[0] * p[0][k] + w[1] * p[1][k] + w[2] * p[2][k];
+        e1[k] = p[1][k] - p[0][k];
+        e2[k] = p[2][k] - p[0][k];
+        view[k] = eye[k] - pos[k];
+    }
+    ltc__cross3(e1, e2, ng);
+    if (!ltc__normalize3(view, view)) /* cannot happen for t > 0; keep the point usable */
+        view[0] = 0.0f, view[1] = 0.0f, view[2] = 1.0f;
+    if (!ltc__normalize3(ng, ng))
+        ng[0] = view[0], ng[1] = view[1], ng[2] = view[2];
+    n[0] = ng[0], n[1] = ng[1], n[2] = ng[2];
+    if (has_n) {
+        float s[3];
+        for (k = 0; k < 3; k++)
+            s[k] = w[0] * mesh->normals[3u * (size_t)vi[0] + (unsigned)k] + w[1] * mesh->normals[3u * (size_t)vi[1] + (unsigned)k] +
+                   w[2] * mesh->normals[3u * (size_t)vi[2] + (unsigned)k];
+        if (ltc__normalize3(s, s))
+            n[0] = s[0], n[1] = s[1], n[2] = s[2];
+    }
+    if (has_uv)
+        for (k = 0; k < 2; k++)
+            uv[k] = w[0] * uvp[0][k] + w[1] * uvp[1][k] + w[2] * uvp[2][k];
+    if (has_uv && tex_usable(mesh, &mat->normal_texture) && mesh->textures[mat->normal_texture.image].channels >= 3u) {
+        float tn[3];
+        tex_sample(&mesh->textures[mat->normal_texture.image], &mat->normal_texture, 1, uv, tx);
+        tn[0] = (2.0f * tx[0] - 1.0f) * mat->normal_scale;
+        tn[1] = (2.0f * tx[1] - 1.0f) * mat->normal_scale;
+        tn[2] = 2.0f * tx[2] - 1.0f;
+        if (ltc__normalize3(tn, tn))
+            apply_normal_map(p, uvp, tn, n);
+    }
+    if (ltc__dot3(ng, view) < 0.0f) /* face the viewer; the shading normal follows */
+        for (k = 0; k < 3; k++)
+            ng[k] = -ng[k], n[k] = -n[k];
+    if (has_uv)
+        ltc_material_sample(mesh, mat, uv, base, &rough, &metal);
+    else {
+        for (k = 0; k < 3; k++)
+            base[k] = mat->base_color[k];
+        rough = mat->roughness;
+        metal = mat->metallic;
+    }
+    if (has_col) /* COLOR_0 rgb (its alpha is ignored, like the material's) */
+        for (k = 0; k < 3; k++)
+            base[k] *= w[0] * mesh->colors[4u * (size_t)vi[0] + (unsigned)k] +
+                       w[1] * mesh->colors[4u * (size_t)vi[1] + (unsigned)k] +
+                       w[2] * mesh->colors[4u * (size_t)vi[2] + (unsigned)k];
+    if (has_rm) {
+        const float *r0 = mesh->roughness_metallic + 2u * (size_t)vi[0];
+        const float *r1 = mesh->roughness_metallic + 2u * (size_t)vi[1];
+        const float *r2 = mesh->roughness_metallic + 2u * (size_t)vi[2];
+        rough *= w[0] * r0[0] + w[1] * r1[0] + w[2] * r2[0];
+        metal *= w[0] * r0[1] + w[1] * r1[1] + w[2] * r2[1];
+    }
+    for (k = 0; k < 3; k++) {
+        out->position[k] = pos[k];
+        out->geometric_normal[k] = ng[k];
+        out->normal[k] = n[k];
+        out->view[k] = view[k];
+        out->material.base_color[k] = clamp01(base[k]);
+    }
+    out->uv[0] = uv[0];
+    out->uv[1] = uv[1];
+    out->material.roughness = clamp01(rough);
+    out->material.metallic = clamp01(metal);
+}
+
 static void shade_task(void *arg, size_t task, unsigned worker)
 {
     gb_job *j = (gb_job *)arg;
-    const ltc_mesh *mesh = j->scene->mesh;
     ltc_gbuffer *gb = j->gb;
-    ltc_material def;
     uint32_t slot = j->task_first[task];
     size_t px, begin, end;
     (void)worker;
-    ltc_material_default(&def);
     ltc_partition_range(j->pixels, GB_GRAIN, task, &begin, &end);
     for (px = begin; px < end; px++) {
-        uint32_t tri = j->hit_tri[px], prim, vi[3];
-        const ltc_material *mat = &def;
-        const float *p[3], *uvp[3];
-        float w[3], pos[3], e1[3], e2[3], ng[3], n[3], view[3], uv[2] = {0.0f, 0.0f}, base[3], rough, metal, tx[4];
-        int k, c, has_n, has_uv, has_col, has_rm;
+        uint32_t tri = j->hit_tri[px];
+        ltc_surface_point sp;
+        int k;
         if (tri == UINT32_MAX)
             continue;
-        prim = j->scene->triangle_primitive[tri];
-        if (prim != LTC_SCENE_NO_PRIMITIVE && mesh->primitives[prim].material >= 0)
-            mat = &mesh->materials[mesh->primitives[prim].material];
-        has_n = mesh->normals && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_normals);
-        has_uv = mesh->uvs && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_uvs);
-        has_col = mesh->colors && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_colors);
-        has_rm = mesh->roughness_metallic && (prim == LTC_SCENE_NO_PRIMITIVE || mesh->primitives[prim].has_roughness_metallic);
-        w[1] = j->hit_b1[px];
-        w[2] = j->hit_b2[px];
-        w[0] = 1.0f - w[1] - w[2];
-        for (c = 0; c < 3; c++) {
-            vi[c] = mesh->indices[3u * (size_t)tri + (unsigned)c];
-            p[c] = mesh->positions + 3u * (size_t)vi[c];
-            uvp[c] = has_uv ? mesh->uvs + 2u * (size_t)vi[c] : NULL;
-        }
-        for (k = 0; k < 3; k++) {
-            pos[k] = w[0] * p[0][k] + w[1] * p[1][k] + w[2] * p[2][k];
-            e1[k] = p[1][k] - p[0][k];
-            e2[k] = p[2][k] - p[0][k];
-            view[k] = j->cam_origin[k] - pos[k];
-        }
-        ltc__cross3(e1, e2, ng);
-        if (!ltc__normalize3(view, view)) /* cannot happen for t > 0; keep the point usable */
-            view[0] = 0.0f, view[1] = 0.0f, view[2] = 1.0f;
-        if (!ltc__normalize3(ng, ng))
-            ng[0] = view[0], ng[1] = view[1], ng[2] = view[2];
-        n[0] = ng[0], n[1] = ng[1], n[2] = ng[2];
-        if (has_n) {
-            float s[3];
-            for (k = 0; k < 3; k++)
-                s[k] = w[0] * mesh->normals[3u * (size_t)vi[0] + (unsigned)k] + w[1] * mesh->normals[3u * (size_t)vi[1] + (unsigned)k] +
-                       w[2] * mesh->normals[3u * (size_t)vi[2] + (unsigned)k];
-            if (ltc__normalize3(s, s))
-                n[0] = s[0], n[1] = s[1], n[2] = s[2];
-        }
-        if (has_uv)
-            for (k = 0; k < 2; k++)
-                uv[k] = w[0] * uvp[0][k] + w[1] * uvp[1][k] + w[2] * uvp[2][k];
-        if (has_uv && tex_usable(mesh, &mat->normal_texture) && mesh->textures[mat->normal_texture.image].channels >= 3u) {
-            float tn[3];
-            tex_sample(&mesh->textures[mat->normal_texture.image], &mat->normal_texture, 1, uv, tx);
-            tn[0] = (2.0f * tx[0] - 1.0f) * mat->normal_scale;
-            tn[1] = (2.0f * tx[1] - 1.0f) * mat->normal_scale;
-            tn[2] = 2.0f * tx[2] - 1.0f;
-            if (ltc__normalize3(tn, tn))
-                apply_normal_map(p, uvp, tn, n);
-        }
-        if (ltc__dot3(ng, view) < 0.0f) /* face the camera; the shading normal follows */
-            for (k = 0; k < 3; k++)
-                ng[k] = -ng[k], n[k] = -n[k];
-        if (has_uv)
-            ltc_material_sample(mesh, mat, uv, base, &rough, &metal);
-        else {
-            for (k = 0; k < 3; k++)
-                base[k] = mat->base_color[k];
-            rough = mat->roughness;
-            metal = mat->metallic;
-        }
-        if (has_col) /* COLOR_0 rgb (its alpha is ignored, like the material's) */
-            for (k = 0; k < 3; k++)
-                base[k] *= w[0] * mesh->colors[4u * (size_t)vi[0] + (unsigned)k] +
-                           w[1] * mesh->colors[4u * (size_t)vi[1] + (unsigned)k] +
-                           w[2] * mesh->colors[4u * (size_t)vi[2] + (unsigned)k];
-        if (has_rm) {
-            const float *r0 = mesh->roughness_metallic + 2u * (size_t)vi[0];
-            const float *r1 = mesh->roughness_metallic + 2u * (size_t)vi[1];
-            const float *r2 = mesh->roughness_metallic + 2u * (size_t)vi[2];
-            rough *= w[0] * r0[0] + w[1] * r1[0] + w[2] * r2[0];
-            metal *= w[0] * r0[1] + w[1] * r1[1] + w[2] * r2[1];
-        }
+        ltc_scene_surface(j->scene, tri, j->hit_b1[px], j->hit_b2[px], j->cam_origin, &sp);
         gb->pixel[slot] = (uint32_t)px;
         for (k = 0; k < 3; k++) {
-            gb->position[k][slot] = pos[k];
-            gb->geometric_normal[k][slot] = ng[k];
-            gb->normal[k][slot] = n[k];
-            gb->view[k][slot] = view[k];
-            gb->base_color[k][slot] = clamp01(base[k]);
+            gb->position[k][slot] = sp.position[k];
+            gb->geometric_normal[k][slot] = sp.geometric_normal[k];
+            gb->normal[k][slot] = sp.normal[k];
+            gb->view[k][slot] = sp.view[k];
+            gb->base_color[k][slot] = sp.material.base_color[k];
         }
-        gb->uv[0][slot] = uv[0];
-        gb->uv[1][slot] = uv[1];
-        gb->roughness[slot] = clamp01(rough);
-        gb->metallic[slot] = clamp01(metal);
-        gb->barycentric[0][slot] = w[1];
-        gb->barycentric[1][slot] = w[2];
+        gb->uv[0][slot] = sp.uv[0];
+        gb->uv[1][slot] = sp.uv[1];
+        gb->roughness[slot] = sp.material.roughness;
+        gb->metallic[slot] = sp.material.metallic;
+        gb->barycentric[0][slot] = j->hit_b1[px];
+        gb->barycentric[1][slot] = j->hit_b2[px];
         gb->triangle[slot] = tri;
         slot++;
     }

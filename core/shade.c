@@ -77,6 +77,26 @@ void ltc__shade_accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const
     out[0] = s0, out[1] = s1, out[2] = s2;
 }
 
+/* accumulate(), and each blocked part of a triangle lit by its occluder's radiance: + (1 - w) occluder_c e */
+static void accumulate_occluded(const ltc_light_mesh *mesh, const uint8_t *vis, const float *occl, const float *e,
+                                const float *px, const float *py, const float *pz, float out[3])
+{
+    const size_t n = mesh->triangle_count;
+    float s[3] = {0.0f, 0.0f, 0.0f};
+    size_t i;
+    int ch;
+    for (i = 0; i < n; i++) {
+        float w = (float)vis[i] * (1.0f / 255.0f), b = 1.0f - w;
+        for (ch = 0; ch < 3; ch++) {
+            float direct = vis[i] ? mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] +
+                                        mesh->slope[ch][1][i] * py[i] + mesh->slope[ch][2][i] * pz[i]
+                                  : 0.0f;
+            s[ch] += w * direct + b * occl[3u * i + (size_t)ch] * e[i];
+        }
+    }
+    out[0] = s[0], out[1] = s[1], out[2] = s[2];
+}
+
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_brdf_terms *terms, ltc_error *err)
@@ -154,6 +174,14 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_brdf_terms *terms, ltc_error *err)
 {
+    return ltc_shade_point_occluded(mapper, mesh, backend, n, v, mat, visibility, NULL, scratch, rgb, terms, err);
+}
+
+ltc_status ltc_shade_point_occluded(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                    const float n[3], const float v[3], const ltc_surface *mat,
+                                    const uint8_t *visibility, const float *occluder, ltc_arena *scratch,
+                                    float rgb[3], ltc_brdf_terms *terms, ltc_error *err)
+{
     float frame[9], theta;
     float *arr[SHADE_SCRATCH_ARRAYS];
     ltc_lobe diffuse, spec;
@@ -163,8 +191,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     ltc_status st = LTC_OK;
     float damp = 1.0f;
     int k, above;
-    if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument");
+    if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb || (occluder && !visibility))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument%s",
+                             occluder && !visibility ? " (occluders without visibility)" : "");
     if ((st = point_setup("shade point", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
         return st;
     memset(&t, 0, sizeof t);
@@ -197,11 +226,18 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
             tris.v[k] = mesh->vertex[k];
         st = ltc_integrate_batch(backend, &diffuse, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         if (st == LTC_OK) {
-            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            if (occluder)
+                accumulate_occluded(mesh, visibility, occluder, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            else
+                ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
             st = ltc_integrate_batch(backend, &spec, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         }
-        if (st == LTC_OK)
-            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
+        if (st == LTC_OK) {
+            if (occluder)
+                accumulate_occluded(mesh, visibility, occluder, arr[0], arr[1], arr[2], arr[3], t.specular);
+            else
+                ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
+        }
     }
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
@@ -329,6 +365,11 @@ static const uint8_t *point_visibility(const ltc_shade_points *p, const ltc_ligh
     return p->visibility ? p->visibility + i * mesh->triangle_count : NULL;
 }
 
+static const float *point_occluder(const ltc_shade_points *p, const ltc_light_mesh *mesh, size_t i)
+{
+    return p->occluder && p->visibility ? p->occluder + 3u * i * mesh->triangle_count : NULL;
+}
+
 static void batch_task(void *arg, size_t task, unsigned worker)
 {
     batch_job *j = (batch_job *)arg;
@@ -342,8 +383,8 @@ static void batch_task(void *arg, size_t task, unsigned worker)
         ltc_surface m;
         ltc_status st;
         point_inputs(j->pts, i, n, v, &m);
-        st = ltc_shade_point_visible(j->mapper, j->mesh, j->backend, n, v, &m, point_visibility(j->pts, j->mesh, i),
-                                     &j->scratch[worker], rgb, NULL, NULL);
+        st = ltc_shade_point_occluded(j->mapper, j->mesh, j->backend, n, v, &m, point_visibility(j->pts, j->mesh, i),
+                                      point_occluder(j->pts, j->mesh, i), &j->scratch[worker], rgb, NULL, NULL);
         if (st != LTC_OK) {
             rgb[0] = rgb[1] = rgb[2] = 0.0f;
             if (r.status == LTC_OK)
@@ -369,6 +410,7 @@ void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const 
     points->roughness = arrays[9];
     points->metallic = arrays[10];
     points->visibility = NULL;
+    points->occluder = NULL;
 }
 
 size_t ltc_shade_batch_bytes(size_t points, size_t n, unsigned workers)
@@ -439,8 +481,8 @@ ltc_status ltc_shade_batch(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
             ltc_error e1;
             ltc_error_clear(&e1);
             point_inputs(points, i, n, v, &m);
-            st = ltc_shade_point_visible(mapper, mesh, backend, n, v, &m, point_visibility(points, mesh, i),
-                                         &job.scratch[0], rgb, NULL, &e1);
+            st = ltc_shade_point_occluded(mapper, mesh, backend, n, v, &m, point_visibility(points, mesh, i),
+                                          point_occluder(points, mesh, i), &job.scratch[0], rgb, NULL, &e1);
             ltc_arena_rewind(arena, mark);
             return ltc_error_set(err, job.results[t].status, "shade batch: point %zu: %s", i, e1.message);
         }

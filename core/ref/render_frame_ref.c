@@ -28,6 +28,21 @@ static int bvh_occluded(void *user, const double origin[3], const double dir[3])
     return ltc_bvh_occluded(bvh, o, d, 0.0f, 3.0e38f);
 }
 
+/* the closest surface along the ray, from the BVH and the scene's attributes (ltc_scene_surface) */
+static int scene_hit(void *user, const double origin[3], const double dir[3], ltc_surface_point *out)
+{
+    const ltc_scene *scene = (const ltc_scene *)user;
+    float o[3], d[3];
+    ltc_ray_hit h;
+    int k;
+    for (k = 0; k < 3; k++)
+        o[k] = (float)origin[k], d[k] = (float)dir[k];
+    if (!ltc_bvh_intersect(&scene->bvh, o, d, 0.0f, 3.0e38f, &h))
+        return 0;
+    ltc_scene_surface(scene, h.triangle, h.b1, h.b2, o, out);
+    return 1;
+}
+
 ltc_status ltc__ref_render_frame(const ltc_scene *scene, const ltc_camera *camera, const ltc__ref_source *src,
                                  const ltc_light_locator *locator, const ltc__ref_frame_options *opt,
                                  const ltc_port *port, ltc_arena *arena, ltc_image *out, ltc_error *err)
@@ -53,6 +68,11 @@ ltc_status ltc__ref_render_frame(const ltc_scene *scene, const ltc_camera *camer
     mc.occluded = opt->shadows ? bvh_occluded : NULL;
     mc.occluded_user = opt->shadows ? (void *)&scene->bvh : NULL;
     mc.ray_offset = opt->shadows ? 1e-4 * (double)scene->scale : 0.0;
+    mc.hit = scene_hit;
+    mc.hit_user = (void *)scene;
+    if (mc.bounces && !opt->shadows)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "reference frame: a bounce needs shadows (the rays that meet "
+                                                       "the object)");
     mark = ltc_arena_save(arena);
     st = ltc_arena_split(arena, ltc_gbuffer_bytes(camera->width, camera->height, workers), &gb_arena);
     for (k = 0; st == LTC_OK && k < 3; k++)

@@ -629,6 +629,7 @@ void ltc__ref_mc_options_default(ltc__ref_mc_options *opt)
     opt->occluded = NULL;
     opt->occluded_user = NULL;
     opt->ray_offset = 0.0;
+    opt->bounce_rounds = 2u;
 }
 
 double ltc__ref_mis_weight(ltc__ref_mis heuristic, unsigned n, const double count[], const double pdf[], unsigned i)
@@ -693,6 +694,44 @@ static ltc_status check_options(const ltc__ref_source *src, const ltc__ref_mc_op
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: ray offset %g", o->ray_offset);
     if (o->brdf >= LTC_BRDF_MODEL_COUNT)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: unknown BRDF model %u", o->brdf);
+    if (o->bounces && (!o->hit || !o->occluded || o->bounce_rounds < 2u || o->bounces > 8u))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "mc: %u bounces need the occlusion and hit callbacks and at least 2 rounds (at most 8)",
+                             o->bounces);
+    return LTC_OK;
+}
+
+/* The radiance the surface blocking direction w from origin sends back: the estimator at the hit, seen from
+ * origin, with the options' bounce rounds and one bounce less, keyed by (point, round, strategy). LTC_OK with L,
+ * or not (no surface met: L untouched, the direction skipped). */
+static ltc_status bounce_radiance(const ltc__ref_source *src, const ltc__ref_mc_options *opt, uint64_t point_id,
+                                  uint32_t round, unsigned strategy, const double origin[3], const double w[3],
+                                  double L[3], ltc_error *err)
+{
+    ltc_surface_point sp;
+    ltc__ref_mc_options o2 = *opt;
+    ltc__ref_mc_result res;
+    double pos[3], n[3], ng[3], v[3];
+    ltc_status st;
+    int k;
+    if (!opt->hit(opt->hit_user, origin, w, &sp))
+        return LTC_ERR_STATE;
+    for (k = 0; k < 3; k++) {
+        pos[k] = (double)sp.position[k];
+        n[k] = (double)sp.normal[k];
+        ng[k] = (double)sp.geometric_normal[k];
+        v[k] = -w[k];
+    }
+    o2.bounces = opt->bounces - 1u;
+    o2.rounds = opt->bounce_rounds;
+    o2.stratify = 0;
+    o2.seed = ltc__ref_mix64(opt->seed * 0x9E3779B97F4A7C15ull + 0xB5AD4ECEDA1CE2A9ull * (opt->bounces + 1u));
+    st = ltc__ref_shade_mc(src, &o2, ltc__ref_mix64(point_id * 0x100000001B3ull + (uint64_t)round * 3u + strategy), pos,
+                           n, ng, v, &sp.material, &res, err);
+    if (st != LTC_OK)
+        return st;
+    for (k = 0; k < 3; k++)
+        L[k] = opt->bounce_diffuse_only ? res.diffuse[k] : res.rgb[k];
     return LTC_OK;
 }
 
@@ -795,8 +834,8 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                 continue;
             if (s != 0u)
                 pdf[0] = src->lookup(src->self, w, L);
-            if (L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
-                continue;
+            if (!opt->bounces && L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
+                continue; /* (with bounces a dark direction may still be blocked by a lit surface) */
             if (s != 1u)
                 pdf[1] = ltc_ggx_pdf_d(alpha, vl, l);
             if (s != 2u)
@@ -807,7 +846,10 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             if (opt->occluded) {
                 if (!(d3(ng, w) > 0.0))
                     continue; /* below the geometric surface: the surface itself */
-                if (opt->occluded(opt->occluded_user, origin, w))
+                if (opt->occluded(opt->occluded_user, origin, w)) {
+                    if (!opt->bounces || bounce_radiance(src, opt, point_id, r, s, origin, w, L, err) != LTC_OK)
+                        continue;
+                } else if (L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
                     continue;
             }
             sc = wt / ps;

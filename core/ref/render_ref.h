@@ -149,6 +149,9 @@ double ltc__ref_equirect_source_prob(const ltc__ref_equirect_source *es, uint32_
 
 /* V(w): nonzero when the ray from origin along unit dir is blocked. */
 typedef int (*ltc__ref_occluded_fn)(void *user, const double origin[3], const double dir[3]);
+/* The surface the ray from origin along unit dir meets first (ltc_scene_surface, seen from origin): 1 and *out,
+ * or 0 when it meets none. */
+typedef int (*ltc__ref_hit_fn)(void *user, const double origin[3], const double dir[3], ltc_surface_point *out);
 
 /* Strategy bits, in the order their samples are drawn within a round. */
 enum { LTC__REF_STRATEGY_LIGHT = 1u, LTC__REF_STRATEGY_GGX = 2u, LTC__REF_STRATEGY_COSINE = 4u,
@@ -168,10 +171,18 @@ typedef struct ltc__ref_mc_options {
     void *occluded_user;
     double ray_offset;         /* >= 0: shadow rays start at position + ray_offset ng */
     unsigned brdf;             /* ltc_brdf_model: the BRDF integrated (ltc_brdf_eval_d) */
+    /* Interreflection (with `occluded`): a direction the object blocks carries the radiance the blocking surface
+     * sends back toward the point, estimated by this same estimator at the hit with `bounce_rounds` rounds and
+     * bounces - 1 (a path of bounces + 1 segments to the light; 0: direct light only). */
+    unsigned bounces;
+    ltc__ref_hit_fn hit;       /* the closest surface (needed with bounces > 0) */
+    void *hit_user;
+    uint32_t bounce_rounds;    /* >= 2 (default 2) */
+    int bounce_diffuse_only;   /* measurement: the blocking surface's diffuse part alone (default 0) */
 } ltc__ref_mc_options;
 
 /* seed 1, 1024 rounds, every strategy, power heuristic, stratified in 16 batches, unshadowed, offset 0, glTF's
- * BRDF. */
+ * BRDF, no bounce (2 rounds at a bounce when asked). */
 void ltc__ref_mc_options_default(ltc__ref_mc_options *opt);
 
 /* Estimates and standard errors per channel: the total and its two parts (the diffuse part is
@@ -238,7 +249,8 @@ ltc_status ltc__ref_shade_mc_points(const ltc__ref_source *src, const ltc__ref_m
  * normal, as ltc_visibility_compute), the same compositing over `background` (or the light through
  * `locator`). Points are estimated in chunks of LTC_RENDER_CHUNK; mc.rounds per point. */
 typedef struct ltc__ref_frame_options {
-    ltc__ref_mc_options mc;       /* occluded / occluded_user / ray_offset are set by the frame */
+    ltc__ref_mc_options mc;       /* occluded / occluded_user / ray_offset / hit / hit_user are set by the frame
+                                     (mc.bounces > 0 needs shadows) */
     unsigned supersample;         /* 1..16 */
     unsigned shadows;             /* 0 or 1 */
     const ltc_image *background;  /* or NULL: the light */

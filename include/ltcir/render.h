@@ -37,6 +37,8 @@ extern "C" {
 
 /* surface points shaded per chunk (visibility rows and shading outputs are held for one chunk) */
 #define LTC_RENDER_CHUNK 4096u
+/* the same with a bounce (the chunk's occluder radiance, 12 bytes per point and light triangle, is held too) */
+#define LTC_RENDER_BOUNCE_CHUNK 1024u
 
 typedef struct ltc_render_config {
     unsigned supersample;           /* coverage rays per pixel axis, 1..16 (default 4) */
@@ -44,6 +46,12 @@ typedef struct ltc_render_config {
     unsigned shadow_rays;           /* rays per (point, light triangle), 1..64 (default 4) */
     const ltc_image *background;    /* equirectangular map shown behind the object, or NULL: the light */
     ltc_equirect_filter background_filter; /* how the map is read (default LTC_EQUIRECT_NEAREST) */
+    unsigned bounces;               /* 0 (default) or 1: one bounce of interreflection (needs shadows and
+                                       vertex_radiance): where a light triangle is blocked, the blocking surface's
+                                       radiance lights the point instead of the light's */
+    const float *vertex_radiance;   /* with bounces: 3 floats per vertex of the scene's mesh, what each sends
+                                       (ltc_render_vertex_radiance); the blocking surface's radiance is its
+                                       barycentric mean at the rays' hits */
 } ltc_render_config;
 
 /* The defaults above. */
@@ -68,6 +76,18 @@ ltc_status ltc_render_frame(const ltc_scene *scene, const ltc_camera *camera, co
                             ltc_simd_backend backend, const ltc_light_mesh *light,
                             const ltc_light_locator *locator, const ltc_render_config *cfg, const ltc_port *port,
                             ltc_arena *arena, ltc_image *out, ltc_render_info *info, ltc_error *err);
+
+/* The radiance each vertex of the scene's mesh sends, for a bounce (3 floats per vertex into `radiance`): its
+ * diffuse radiance under the light, (1 - m) base x the diffuse integral at the vertex (its normal, its material
+ * sampled at its uv as the G-buffer samples a point, seen along its normal), with the vertex's own visibility when
+ * cfg->shadows is set. Only the diffuse part is sent: a surface's specular reflection depends on where it is seen
+ * from (docs/render.md measures what that leaves out). Vertices that no triangle uses send 0. Exact scratch:
+ * ltc_render_vertex_radiance_bytes, released before it returns. */
+size_t ltc_render_vertex_radiance_bytes(uint32_t vertex_count, size_t triangles, unsigned workers,
+                                        const ltc_render_config *cfg);
+ltc_status ltc_render_vertex_radiance(const ltc_scene *scene, const ltc_mapper *mapper, ltc_simd_backend backend,
+                                      const ltc_light_mesh *light, const ltc_render_config *cfg, const ltc_port *port,
+                                      ltc_arena *arena, float *radiance, ltc_error *err);
 
 /* Points [first, first + count) of a G-buffer as a shading batch (ltcir/shade.h): their shading normals, views
  * and material samples, the outputs rgb[0..2] (count floats each, the caller's) and `visibility` (NULL, or count

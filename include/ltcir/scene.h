@@ -14,6 +14,7 @@
 #include <stdint.h>
 
 #include "arena.h"
+#include "brdf.h"
 #include "camera.h"
 #include "light.h"
 #include "mesh.h"
@@ -148,6 +149,20 @@ typedef struct ltc_gbuffer {
     uint32_t *triangle;
     float *barycentric[2];    /* (b1, b2) of the hit triangle */
 } ltc_gbuffer;
+
+/* The surface a ray meets: what the G-buffer holds for one point. */
+typedef struct ltc_surface_point {
+    float position[3];
+    float geometric_normal[3]; /* unit, facing the viewer */
+    float normal[3];           /* the shading normal (interpolated, normal-mapped), flipped with the geometric one */
+    float view[3];             /* unit, from the point to the viewer */
+    float uv[2];
+    ltc_surface material;      /* glTF factors x textures x the per-vertex material, each clamped to [0, 1] */
+} ltc_surface_point;
+/* The surface at barycentrics (b1, b2) of the scene's triangle `tri` seen from `eye`, exactly as
+ * ltc_gbuffer_render computes a point's attributes (it calls this). tri must be a triangle of the scene. */
+void ltc_scene_surface(const ltc_scene *scene, uint32_t tri, float b1, float b2, const float eye[3],
+                       ltc_surface_point *out);
 
 /* The material sample of the G-buffer at texture coordinates uv (set 0) for one of the mesh's materials: glTF
  * factors x textures, as above (base colour linear, not clamped), without the per-vertex material. For

@@ -56,6 +56,17 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_brdf_terms *terms, ltc_error *err);
 
+/* As ltc_shade_point_visible, and where a light triangle is blocked, the blocking surface's radiance instead of
+ * the light's (one bounce of interreflection): occluder holds 3 floats per light triangle, the mean radiance
+ * toward the point of what blocks it (ltc_visibility's hit_mean of per-vertex radiance, ltcir/render.h), and
+ * triangle i adds (1 - visibility[i] / 255) x occluder_i x its lobes' integral of a constant radiance (both
+ * terms, so the bounce is shaded by the material like the light). occluder NULL: ltc_shade_point_visible's bits;
+ * visibility must be given with it. */
+ltc_status ltc_shade_point_occluded(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                    const float n[3], const float v[3], const ltc_surface *mat,
+                                    const uint8_t *visibility, const float *occluder, ltc_arena *scratch,
+                                    float rgb[3], ltc_brdf_terms *terms, ltc_error *err);
+
 /* ---- derivatives with respect to the material (for an inverse-rendering optimiser) ---------------------
  *
  * With the terms fixed, rgb is a polynomial in base colour and metallic (ltc_brdf_rgb_gradient, ltcir/brdf.h);
@@ -93,6 +104,8 @@ typedef struct ltc_shade_points {
     const float *metallic;
     float *rgb[3];              /* outputs */
     const uint8_t *visibility;  /* NULL (unshadowed), or count rows of triangle_count bytes (ltc_shade_point_visible) */
+    const float *occluder;      /* NULL, or (with visibility) count rows of triangle_count x 3 floats: the blocking
+                                   surfaces' radiance (ltc_shade_point_occluded) */
 } ltc_shade_points;
 
 /* A batch kept as LTC_SHADE_POINT_ARRAYS float arrays of `count` entries, in this order: normal x y z, view

@@ -5,7 +5,7 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
 endif()
 if(LTC_CORE_DOUBLE)
   set(_cases mis_weights sph_triangle mesh_source constant_light vs_ltc equirect_source equirect_diffuse
-             stderr_scaling occlusion determinism vertex_material_frame bad_input)
+             stderr_scaling occlusion determinism vertex_material_frame bounce bad_input)
   if(LTC_HAVE_PTHREAD_PORT)
     ltc_add_test_cases(test_render_ref AREA ref SOURCES test_render_ref.c CASES ${_cases}
       LIBS ltcir_ref ltcir_port_serial ltcir_port_pthread DEFS LTC_TEST_HAVE_PTHREAD=1)

@@ -1015,7 +1015,191 @@ static void t_bad_input(void)
     }
 }
 
-LTC_TEST_MAIN({"mis_weights", t_mis_weights}, {"sph_triangle", t_sph_triangle}, {"mesh_source", t_mesh_source},
+/* An L-shaped corner: a floor (z = 0, x and y in [-1, 1]) and a wall (x = -1, z in [0, 2]), N x N quads each,
+ * counter-clockwise seen from the side their normals point to, a rough diffuse material. */
+static void make_corner(ltc_mesh *m, ltc_arena *a, uint32_t N)
+{
+    const uint32_t per = (N + 1) * (N + 1);
+    ltc_error err;
+    uint32_t s, i, j, t = 0;
+    CHECK_MSG(ltc_mesh_alloc(m, a, 2 * per, 12 * N * N, 1, 1, 0, 1, 0, &err) == LTC_OK, "%s", err.message);
+    for (s = 0; s < 2; s++)
+        for (i = 0; i <= N; i++)
+            for (j = 0; j <= N; j++) {
+                float u = -1.0f + 2.0f * (float)i / (float)N, w = 2.0f * (float)j / (float)N, *p, *n;
+                uint32_t v = s * per + i * (N + 1) + j;
+                p = m->positions + 3 * v, n = m->normals + 3 * v;
+                if (s == 0)
+                    p[0] = w - 1.0f, p[1] = u, p[2] = 0.0f, n[0] = 0.0f, n[1] = 0.0f, n[2] = 1.0f;
+                else
+                    p[0] = -1.0f, p[1] = u, p[2] = w, n[0] = 1.0f, n[1] = 0.0f, n[2] = 0.0f;
+            }
+    for (s = 0; s < 2; s++)
+        for (i = 0; i < N; i++)
+            for (j = 0; j < N; j++) {
+                uint32_t a0 = s * per + i * (N + 1) + j, a1 = a0 + 1, b0 = a0 + N + 1, b1 = b0 + 1;
+                uint32_t wall[6] = {a0, b0, b1, a0, b1, a1}, floor_q[6] = {a0, b1, b0, a0, a1, b1};
+                memcpy(m->indices + 6 * t++, s ? wall : floor_q, sizeof wall);
+            }
+    m->primitives[0].first_vertex = 0;
+    m->primitives[0].vertex_count = m->vertex_count;
+    m->primitives[0].first_index = 0;
+    m->primitives[0].index_count = m->index_count;
+    m->primitives[0].material = 0;
+    m->primitives[0].has_normals = 1;
+    m->materials[0].base_color[0] = 0.8f, m->materials[0].base_color[1] = 0.7f, m->materials[0].base_color[2] = 0.6f;
+    m->materials[0].roughness = 0.9f, m->materials[0].metallic = 0.0f;
+    ltc_mesh_update_bounds(m);
+    CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
+}
+
+/* One bounce, the LTC renderer against the Monte Carlo reference of the same bounce model (the blocking surface's
+ * diffuse radiance, bounce_diffuse_only) under the same light, on a corner where the floor lights the wall and
+ * the wall the floor: the light the bounce adds agrees, on the covered pixels, within 6 %; a convex sphere's frame
+ * is the same with the bounce as without, bit for bit; the vertices' radiance fits its size exactly. */
+static void t_bounce(void)
+{
+    enum { W = 32 };
+    mesh_env e;
+    ltc__ref_frame_options fo;
+    ltc_render_config rc;
+    ltc_mesh corner;
+    ltc_scene sc;
+    ltc_camera cam;
+    ltc_mapper mp;
+    ltc_image ltc0, ltc1, mc0, mc1;
+    ltc_error err;
+    ltc_arena scratch;
+    ltc_arena_mark top;
+    const float eye[3] = {2.6f, 1.4f, 2.0f}, at[3] = {-0.6f, 0.0f, 0.4f};
+    double add_ltc = 0.0, add_mc = 0.0, sum_mc = 0.0;
+    float *vr;
+    size_t p, need;
+    ltc_error_clear(&err);
+    mesh_env_init(&e, 2, studio_radiance, NULL);
+    CHECK(ltc_mapper_init_mlp(&mp, NULL, &err) == LTC_OK);
+    make_corner(&corner, &e.a, 16);
+    CHECK_MSG(ltc_scene_build(&sc, &corner, &e.a, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_camera_look_at(&cam, W, W, 0.9f, eye, at, &err) == LTC_OK);
+    CHECK(ltc_image_alloc(&ltc0, &e.a, W, W, 4, &err) == LTC_OK && ltc_image_alloc(&ltc1, &e.a, W, W, 4, &err) == LTC_OK &&
+          ltc_image_alloc(&mc0, &e.a, W, W, 4, &err) == LTC_OK && ltc_image_alloc(&mc1, &e.a, W, W, 4, &err) == LTC_OK);
+    CHECK(ltc_arena_alloc_array(&e.a, 3u * corner.vertex_count, sizeof(float), 0, (void **)&vr) == LTC_OK);
+    top = ltc_arena_save(&e.a);
+    ltc_render_config_init(&rc);
+    rc.supersample = 1;
+    need = ltc_render_vertex_radiance_bytes(corner.vertex_count, e.mesh.triangle_count, 1, &rc);
+    CHECK(ltc_arena_split(&e.a, need, &scratch) == LTC_OK);
+    CHECK_MSG(ltc_render_vertex_radiance(&sc, &mp, LTC_SIMD_SCALAR, &e.mesh, &rc, NULL, &scratch, vr, &err) == LTC_OK, "%s",
+              err.message);
+    CHECK_MSG(ltc_arena_high_water(&scratch) == need, "high water %zu of %zu", ltc_arena_high_water(&scratch), need);
+    {
+        ltc_arena small;
+        /* one byte less fails cleanly (the buffer is the arena's unused tail) */
+        CHECK(ltc_arena_init(&small, mem_at(0) + MEM_SIZE - need - 64, need - 1) == LTC_OK);
+        CHECK(ltc_render_vertex_radiance(&sc, &mp, LTC_SIMD_SCALAR, &e.mesh, &rc, NULL, &small, vr, &err) == LTC_ERR_NOMEM);
+        CHECK_MSG(ltc_render_vertex_radiance(&sc, &mp, LTC_SIMD_SCALAR, &e.mesh, &rc, NULL, &scratch, vr, &err) == LTC_OK,
+                  "%s", err.message);
+    }
+    for (p = 0; p < 2; p++) {
+        size_t fb;
+        rc.bounces = (unsigned)p;
+        rc.vertex_radiance = p ? vr : NULL;
+        fb = ltc_render_frame_bytes(W, W, e.mesh.triangle_count, 1, &rc);
+        CHECK(ltc_arena_rewind(&e.a, top) == LTC_OK);
+        CHECK(ltc_arena_split(&e.a, fb, &scratch) == LTC_OK);
+        CHECK_MSG(ltc_render_frame(&sc, &cam, &mp, LTC_SIMD_SCALAR, &e.mesh, &e.loc, &rc, NULL, &scratch, p ? &ltc1 : &ltc0,
+                                   NULL, &err) == LTC_OK,
+                  "%s", err.message);
+        CHECK(ltc_arena_high_water(&scratch) == fb);
+    }
+    { /* frames whose chunks are full (the floor fills a 128 x 128 frame): the sizes are exact there too */
+        ltc_camera close;
+        ltc_image big;
+        const float above[3] = {0.0f, 0.1f, 1.0f}, below[3] = {0.0f, 0.0f, 0.0f};
+        size_t q, covered = 0;
+        CHECK(ltc_camera_look_at(&close, 128, 128, 0.9f, above, below, &err) == LTC_OK);
+        for (p = 0; p < 2; p++) {
+            size_t fb;
+            rc.bounces = (unsigned)p;
+            rc.vertex_radiance = p ? vr : NULL;
+            CHECK(ltc_arena_rewind(&e.a, top) == LTC_OK);
+            CHECK(ltc_image_alloc(&big, &e.a, 128, 128, 4, &err) == LTC_OK);
+            fb = ltc_render_frame_bytes(128, 128, e.mesh.triangle_count, 1, &rc);
+            CHECK(ltc_arena_split(&e.a, fb, &scratch) == LTC_OK);
+            CHECK_MSG(ltc_render_frame(&sc, &close, &mp, LTC_SIMD_SCALAR, &e.mesh, &e.loc, &rc, NULL, &scratch, &big, NULL,
+                                       &err) == LTC_OK,
+                      "%s", err.message);
+            CHECK(ltc_arena_high_water(&scratch) == fb);
+            for (q = 0, covered = 0; q < (size_t)128 * 128; q++)
+                covered += big.data[4 * q + 3] == 1.0f;
+            CHECK_MSG(covered == (size_t)128 * 128, "%zu of %u pixels covered", covered, 128u * 128u);
+        }
+    }
+    memset(&fo, 0, sizeof fo);
+    ltc__ref_mc_options_default(&fo.mc);
+    fo.mc.rounds = 256;
+    fo.mc.bounce_diffuse_only = 1;
+    fo.supersample = 1;
+    fo.shadows = 1;
+    CHECK(ltc_arena_rewind(&e.a, top) == LTC_OK);
+    CHECK(ltc_arena_split(&e.a, ltc__ref_render_frame_bytes(W, W, 1), &scratch) == LTC_OK);
+    for (p = 0; p < 2; p++) {
+        fo.mc.bounces = (unsigned)p;
+        ltc_arena_reset(&scratch);
+        CHECK_MSG(ltc__ref_render_frame(&sc, &cam, &e.src, &e.loc, &fo, NULL, &scratch, p ? &mc1 : &mc0, &err) == LTC_OK,
+                  "%s", err.message);
+    }
+    for (p = 0; p < (size_t)W * W; p++) {
+        int k;
+        if (mc0.data[4 * p + 3] < 1.0f)
+            continue;
+        for (k = 0; k < 3; k++) {
+            add_ltc += ltc1.data[4 * p + (unsigned)k] - ltc0.data[4 * p + (unsigned)k];
+            add_mc += mc1.data[4 * p + (unsigned)k] - mc0.data[4 * p + (unsigned)k];
+            sum_mc += mc1.data[4 * p + (unsigned)k];
+        }
+    }
+    printf("bounce on a corner: adds %.4g (LTC) and %.4g (Monte Carlo) to %.4g\n", add_ltc, add_mc, sum_mc);
+    CHECK(add_mc > 0.05 * sum_mc);
+    CHECK_MSG(fabs(add_ltc - add_mc) < 0.06 * add_mc, "the bounce adds %.4g, the reference %.4g", add_ltc, add_mc);
+    { /* a convex sphere: nothing blocks, so the bounce adds nothing, bit for bit */
+        ltc_mesh sph;
+        ltc_scene ss;
+        float *svr;
+        CHECK(ltc_arena_rewind(&e.a, top) == LTC_OK);
+        CHECK(ltc_mesh_uv_sphere(&sph, 12, 24, 1.0f, 0, &e.a, &err) == LTC_OK);
+        CHECK(ltc_scene_build(&ss, &sph, &e.a, &err) == LTC_OK);
+        CHECK(ltc_arena_alloc_array(&e.a, 3u * sph.vertex_count, sizeof(float), 0, (void **)&svr) == LTC_OK);
+        rc.bounces = 0;
+        top = ltc_arena_save(&e.a);
+        CHECK(ltc_arena_split(&e.a, ltc_render_vertex_radiance_bytes(sph.vertex_count, e.mesh.triangle_count, 1, &rc),
+                              &scratch) == LTC_OK);
+        CHECK(ltc_render_vertex_radiance(&ss, &mp, LTC_SIMD_SCALAR, &e.mesh, &rc, NULL, &scratch, svr, &err) == LTC_OK);
+        for (p = 0; p < 2; p++) {
+            rc.bounces = (unsigned)p;
+            rc.vertex_radiance = p ? svr : NULL;
+            CHECK(ltc_arena_rewind(&e.a, top) == LTC_OK);
+            CHECK(ltc_arena_split(&e.a, ltc_render_frame_bytes(W, W, e.mesh.triangle_count, 1, &rc), &scratch) == LTC_OK);
+            CHECK(ltc_render_frame(&ss, &cam, &mp, LTC_SIMD_SCALAR, &e.mesh, &e.loc, &rc, NULL, &scratch, p ? &ltc1 : &ltc0,
+                                   NULL, &err) == LTC_OK);
+        }
+        CHECK(memcmp(ltc0.data, ltc1.data, (size_t)W * W * 4 * sizeof(float)) == 0);
+    }
+    /* a bounce without shadows or without the vertices' radiance is refused */
+    rc.bounces = 1;
+    rc.vertex_radiance = NULL;
+    CHECK(ltc_render_frame(&sc, &cam, &mp, LTC_SIMD_SCALAR, &e.mesh, &e.loc, &rc, NULL, &scratch, &ltc1, NULL, &err) ==
+          LTC_ERR_INVALID_ARG);
+    rc.vertex_radiance = vr;
+    rc.shadows = 0;
+    CHECK(ltc_render_frame(&sc, &cam, &mp, LTC_SIMD_SCALAR, &e.mesh, &e.loc, &rc, NULL, &scratch, &ltc1, NULL, &err) ==
+          LTC_ERR_INVALID_ARG);
+    fo.shadows = 0;
+    fo.mc.bounces = 1;
+    CHECK(ltc__ref_render_frame(&sc, &cam, &e.src, &e.loc, &fo, NULL, &scratch, &mc1, &err) == LTC_ERR_INVALID_ARG);
+}
+
+LTC_TEST_MAIN({"mis_weights", t_mis_weights}, {"bounce", t_bounce}, {"sph_triangle", t_sph_triangle}, {"mesh_source", t_mesh_source},
               {"constant_light", t_constant_light}, {"vs_ltc", t_vs_ltc}, {"equirect_source", t_equirect_source},
               {"equirect_diffuse", t_equirect_diffuse}, {"stderr_scaling", t_stderr_scaling},
               {"occlusion", t_occlusion}, {"determinism", t_determinism}, {"vertex_material_frame", t_vertex_material_frame},

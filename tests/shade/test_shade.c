@@ -232,6 +232,7 @@ static void points_view(ltc_shade_points *p, int slot)
     p->roughness = pr;
     p->metallic = pm;
     p->visibility = NULL;
+    p->occluder = NULL;
 }
 
 static void t_batch(void)

@@ -62,6 +62,8 @@ void render_job_init(render_job *job)
     job->supersample = 4;
     job->shadow_rays = 4;
     job->shadows = 1;
+    job->bounces = 1; /* with shadows: Suzanne +1.65 dB test, +1.93 dB relight against Cycles for 2x the CPU time;
+                         nothing on a convex mesh, +32 % time (docs/render.md); 0 when --shadows off */
 }
 
 int render_job_check(const tool_cmd *c, render_job *job)
@@ -75,6 +77,10 @@ int render_job_check(const tool_cmd *c, render_job *job)
     if (ltc_brdf_model_parse(job->brdf_s) < 0)
         return tool_usage_error(c, "--brdf %s: expected gltf or principled", job->brdf_s);
     job->brdf = (unsigned)ltc_brdf_model_parse(job->brdf_s);
+    if (!job->shadows && !tool_args_given(c, "--bounces"))
+        job->bounces = 0; /* the default bounce comes with the shadows */
+    if (job->bounces && !job->shadows)
+        return tool_usage_error(c, "--bounces %lu needs --shadows on (the bounce is light the object blocks)", job->bounces);
     if (tool_args_given(c, "--light-level"))
         job->budget = 0; /* the uniform light instead of the default adaptive one */
     if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
@@ -245,6 +251,23 @@ int render_job_run(const render_job *job)
     cfg.shadows = shadows;
     cfg.shadow_rays = (unsigned)shadow_rays;
     cfg.background = &env.image;
+    if (job->bounces && !spp) { /* the vertices' radiance, once for every frame */
+        size_t vb = ltc_render_vertex_radiance_bytes(mesh.mesh.vertex_count, soup.triangle_count,
+                                                     ltc_port_workers(&tp.port), &cfg);
+        ltc_arena va;
+        float *vr;
+        double tv = tool_seconds();
+        if (vb == SIZE_MAX ||
+            ltc_arena_alloc_array(&data.arena, 3u * (size_t)mesh.mesh.vertex_count, sizeof(float), 0, (void **)&vr) != LTC_OK ||
+            ltc_arena_split(&data.arena, vb, &va) != LTC_OK ||
+            ltc_render_vertex_radiance(&scene, &mapper, ltc_simd_best(), &soup, &cfg, &tp.port, &va, vr, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the bounce: %s\n", err.message[0] ? tool_esc(err.message) : "out of memory");
+            goto out;
+        }
+        cfg.bounces = 1;
+        cfg.vertex_radiance = vr;
+        printf("bounce: the radiance of %u vertices in %.3g s\n", mesh.mesh.vertex_count, tool_seconds() - tv);
+    }
     memset(&ro, 0, sizeof ro);
     if (spp) {
         if (!strcmp(source_s, "map")) {
@@ -267,6 +290,7 @@ int render_job_run(const render_job *job)
             ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
         ro.supersample = supersample;
         ro.mc.brdf = job->brdf;
+        ro.mc.bounces = (unsigned)job->bounces;
         ro.shadows = shadows;
         ro.background = &env.image;
     }

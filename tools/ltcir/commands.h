@@ -20,7 +20,7 @@ typedef struct render_job {
     const char *pixel_filter_s; /* --pixel-filter as given: auto, point or box (tools/common/tool_pixel.h) */
     const char *brdf_s;         /* --brdf as given: gltf or principled; render_job_check sets `brdf` from it */
     unsigned brdf;              /* ltc_brdf_model */
-    unsigned long level, budget, spp, threads, supersample, shadow_rays;
+    unsigned long level, budget, spp, threads, supersample, shadow_rays, bounces;
     unsigned shadows;
     int quiet, force; /* force: --force (tools/common/tool_outputs.h) */
 } render_job;
@@ -36,20 +36,23 @@ void render_job_init(render_job *job);
     TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,              \
                 TOOL_OPT_REQUIRED, 0, "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs")
 #define RENDER_JOB_LIGHT_ROWS(job)                                                                             \
-    TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &(job)->budget, 20.0, 4194304.0, 0u, 0u, 1,               \
+    TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &(job)->budget, 20.0, 4194304.0, 0u, 0u, 1,              \
                 "the light: adaptive refinement under K triangles (edge-aware)"),                              \
         TOOL_STRING("--shadows", "on|off", &(job)->shadows_s,                                                  \
                     "self-shadowing: the visibility of each light triangle"),                                  \
         TOOL_UINT("--shadow-rays", "N", &(job)->shadow_rays, 1, 64,                                            \
                   "rays per (point, light triangle) for the visibility"),                                      \
-        TOOL_STRING("--pixel-filter", "auto|point|box", &(job)->pixel_filter_s,                               \
-                    "what a pixel integrates: the ray through its centre, or a box of S x S rays (auto: as the "      \
-                    "cameras' frames show it in their alpha, box without frames)"),                                    \
+        TOOL_UINT("--bounces", "B", &(job)->bounces, 0, 1,                                                     \
+                  "interreflection: 1 = light the object sends onto itself once, the diffuse part (needs shadows; " \
+                  "0 by default with --shadows off)"),                                                         \
+        TOOL_STRING("--pixel-filter", "auto|point|box", &(job)->pixel_filter_s,                                \
+                    "what a pixel integrates: the ray through its centre, or a box of S x S rays (auto: as the " \
+                    "cameras' frames show it in their alpha, box without frames)"),                            \
         TOOL_UINT("--supersample", "S", &(job)->supersample, 1, 16, "the box filter's S x S rays per pixel")
 #define RENDER_JOB_RUN_ROWS(job)                                                                               \
     TOOL_STRING("--brdf", "gltf|principled", &(job)->brdf_s,                                                   \
-                "the surface model: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles 3.x "   \
-                "renders it (ltcir/brdf.h)"),                                                                   \
+                "the surface model: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles 3.x " \
+                "renders it (ltcir/brdf.h)"),                                                                  \
         TOOL_THREADS(&(job)->threads), TOOL_FLAG("--quiet", &(job)->quiet, "no progress bar"),                 \
         TOOL_FLAG("--force", &(job)->force,                                                                    \
                   "write into an output folder that holds files ltcir did not write (never over an input)")
