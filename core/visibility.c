@@ -763,7 +763,7 @@ static void vis_task(void *arg, size_t task, unsigned worker)
             for (t = 0; t < T; t++) {
                 float h0 = x0[t] * n[0] + y0[t] * n[1] + z0[t] * n[2], h1 = x1[t] * n[0] + y1[t] * n[1] + z1[t] * n[2],
                       h2 = x2[t] * n[0] + y2[t] * n[1] + z2[t] * n[2];
-                row[t] = (uint8_t)((h0 > 0.0f) | (h1 > 0.0f) | (h2 > 0.0f) ? 255u : 0u);
+                row[t] = (uint8_t)(((h0 > 0.0f) | (h1 > 0.0f) | (h2 > 0.0f)) ? 255u : 0u);
             }
             if (C)
                 memset(j->hit + p * T * C, 0, T * C * sizeof(float));
