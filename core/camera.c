@@ -172,6 +172,36 @@ int ltc_camera_project(const ltc_camera *cam, const float p[3], float *x, float 
     return 1;
 }
 
+int ltc_camera_sees_box(const ltc_camera *cam, const float bmin[3], const float bmax[3])
+{
+    const float *m = cam->c2w;
+    /* the field of the pinhole, enlarged by half the image on every side (a distorted lens sees a little more) */
+    const float W = (float)cam->width, H = (float)cam->height;
+    const float umin = (-cam->cx - 0.5f * W) / cam->fx, umax = (1.5f * W - cam->cx) / cam->fx;
+    const float vmin = (-cam->cy - 0.5f * H) / cam->fy, vmax = (1.5f * H - cam->cy) / cam->fy;
+    unsigned outside[5] = {0, 0, 0, 0, 0}, corner;
+    int k;
+    for (corner = 0; corner < 8u; corner++) {
+        float p[3], q[3], c[3], X, Y, D;
+        for (k = 0; k < 3; k++) {
+            p[k] = (corner >> k) & 1u ? bmax[k] : bmin[k];
+            q[k] = p[k] - m[4 * k + 3];
+        }
+        for (k = 0; k < 3; k++)
+            c[k] = m[0 * 4 + k] * q[0] + m[1 * 4 + k] * q[1] + m[2 * 4 + k] * q[2];
+        X = c[0], Y = -c[1], D = -c[2]; /* u = X / D, v = Y / D, depth D */
+        outside[0] += !(D > 0.0f);
+        outside[1] += !(X - umin * D >= 0.0f);
+        outside[2] += !(umax * D - X >= 0.0f);
+        outside[3] += !(Y - vmin * D >= 0.0f);
+        outside[4] += !(vmax * D - Y >= 0.0f);
+    }
+    for (k = 0; k < 5; k++)
+        if (outside[k] == 8u)
+            return 0;
+    return 1;
+}
+
 ltc_status ltc_camera_validate(const ltc_camera *cam, ltc_error *err)
 {
     int i, j, k;

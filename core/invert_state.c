@@ -10,7 +10,7 @@
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 4u
+#define STATE_VERSION 5u
 #define STATE_HEADER_U32 30u /* version + the counts and the configuration below */
 
 typedef struct cursor {
@@ -79,6 +79,39 @@ static uint64_t fnv1a(const unsigned char *p, size_t n)
     return h;
 }
 
+/* FNV-1a over 32-bit words taken as little-endian bytes (the same digest on every byte order) */
+static uint64_t fnv1a_words(uint64_t h, const void *words, size_t n)
+{
+    const unsigned char *p = (const unsigned char *)words;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        uint32_t v;
+        int k;
+        memcpy(&v, p + 4u * i, 4);
+        for (k = 0; k < 4; k++)
+            h = (h ^ (unsigned char)(v >> (8 * k))) * 0x100000001b3ull;
+    }
+    return h;
+}
+
+/* A digest of what the photographs gave the problem: every point's target, weight, coverage, view and texel
+ * footprint, every background pixel's target. A state saved from other pixels (a frame, a mask or an exposure
+ * changed since) does not load although its counts match. */
+static uint64_t data_digest(const ltc_invert *inv)
+{
+    const size_t P = inv->plan.point_count, B = inv->plan.background_count;
+    uint64_t h = 0xcbf29ce484222325ull;
+    int k;
+    for (k = 0; k < 3; k++)
+        h = fnv1a_words(h, inv->target[k], P);
+    h = fnv1a_words(h, inv->weight, P);
+    h = fnv1a_words(h, inv->coverage, P);
+    h = fnv1a_words(h, inv->point_view, P);
+    h = fnv1a_words(h, inv->texel, 4u * P);
+    h = fnv1a_words(h, inv->texel_weight, 4u * P);
+    return fnv1a_words(h, inv->bg_target, 3u * B);
+}
+
 /* the header words that tie a state to its problem */
 static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
 {
@@ -119,7 +152,7 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv)
         return 0;
     X = inv->plan.texel_count;
     V = inv->plan.light_vertices;
-    return 8u + 4u * STATE_HEADER_U32 + 8u /* magic, header, seed */
+    return 8u + 4u * STATE_HEADER_U32 + 8u + 8u /* magic, header, seed, the data's digest */
            + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
            + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 8u;
 }
@@ -141,6 +174,7 @@ ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, 
     for (k = 0; k < (int)STATE_HEADER_U32; k++)
         put_u32(&c, hw[k]);
     put_u64(&c, inv->cfg.seed);
+    put_u64(&c, data_digest(inv));
     put_u32(&c, inv->step);
     put_u32(&c, inv->light_steps);
     put_u32(&c, (uint32_t)inv->material_given);
@@ -195,6 +229,9 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
                                  k == 0 ? "another format version" : "of another problem or configuration");
     if (get_u64(&c) != inv->cfg.seed)
         return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: of another configuration (the seed)");
+    if (get_u64(&c) != data_digest(inv))
+        return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: of other photographs (the pixels' digest differs: a "
+                                                  "frame, mask or exposure changed since it was saved)");
     step = get_u32(&c);
     light_steps = get_u32(&c);
     given = get_u32(&c);

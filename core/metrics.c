@@ -67,7 +67,7 @@ static int compared(const ltc_image *ref, float coverage_min, size_t p)
 ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float coverage_min, ltc_arena *scratch,
                              ltc_image_metrics *out, ltc_error *err)
 {
-    size_t n, p, bad = 0, ref_bad = 0;
+    size_t n, p, bad = 0, ref_seen = 0; /* (the reference's are counted in ref_nonfinite above) */
     double se = 0.0, se_srgb = 0.0, xy[3] = {0, 0, 0}, xx[3] = {0, 0, 0}, se_scaled = 0.0, ssim_sum = 0.0;
     float *map[SSIM_MAPS], g[2 * SSIM_RADIUS + 1];
     ltc_arena_mark mark;
@@ -83,8 +83,14 @@ ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float 
                              (unsigned)ref->height, (unsigned)ref->channels);
     memset(out, 0, sizeof *out);
     n = (size_t)pred->width * pred->height;
-    for (p = 0; p < n; p++)
+    for (p = 0; p < n; p++) {
+        unsigned c;
         out->pixels += (size_t)compared(ref, coverage_min, p);
+        for (c = 0; c < ref->channels && c < 4u; c++) {
+            float v = ref->data[p * ref->channels + c];
+            out->ref_nonfinite += (size_t)(v - v != 0.0f);
+        }
+    }
     if (out->pixels == 0) {
         out->mse = out->psnr = out->psnr_srgb = out->ssim = out->psnr_scaled = (double)NAN;
         out->scale[0] = out->scale[1] = out->scale[2] = (double)NAN;
@@ -111,7 +117,7 @@ ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float 
             continue;
         for (ch = 0; ch < 3; ch++) {
             float x = finite_or_zero(pred->data[p * pred->channels + (size_t)ch], &bad);
-            float y = finite_or_zero(ref->data[p * ref->channels + (size_t)ch], &ref_bad);
+            float y = finite_or_zero(ref->data[p * ref->channels + (size_t)ch], &ref_seen);
             double d = (double)clamp01(x) - (double)clamp01(y);
             double ds = (double)ltc_linear_to_srgb(clamp01(x)) - (double)ltc_linear_to_srgb(clamp01(y));
             se += d * d;

@@ -31,7 +31,7 @@ ltc_add_test_cases(test_status AREA status SOURCES core/test_status.c
   DEFS "LTC_TEST_PROJECT_VERSION=\"${PROJECT_VERSION}\"")
 ltc_add_test_cases(test_core_types AREA core_types SOURCES core/test_core_types.c CASES mesh vertex_material uv_sphere tiles camera look_at registry)
 ltc_add_test_cases(test_camera AREA core_types SOURCES core/test_camera.c
-  CASES undistort_roundtrip ray_vs_project pinhole_unchanged radial_closed_form)
+  CASES undistort_roundtrip ray_vs_project pinhole_unchanged radial_closed_form sees_box)
 ltc_add_test_cases(test_image AREA image SOURCES core/test_image.c CASES alloc_validate pixel_sampling stats_srgb preview_blit)
 ltc_add_test_cases(test_texture AREA texture SOURCES core/test_texture.c
   CASES equirect_mapping equirect_radiance equirect_lookup texture_sample)

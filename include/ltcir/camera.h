@@ -79,6 +79,12 @@ void ltc_camera_distort(const ltc_camera *cam, float u, float v, float *x, float
  * otherwise. Assumes c2w is a rigid transform (rotation + translation), as in NeRF datasets. */
 int ltc_camera_project(const ltc_camera *cam, const float p[3], float *x, float *y, float *depth);
 
+/* Whether the axis-aligned box [bmin, bmax] may be in the camera's view: 0 when all eight corners lie behind the
+ * camera plane or beyond one side of the field (the pinhole's, enlarged by half the image on every side, so that
+ * a distorted lens's wider edge stays inside), 1 otherwise. Conservative: 1 does not promise a visible pixel, 0
+ * means none (for lenses within that margin). What ltcir render checks before a job whose cameras miss the mesh. */
+int ltc_camera_sees_box(const ltc_camera *cam, const float bmin[3], const float bmax[3]);
+
 /* Check intrinsics (finite, fx, fy > 0, sizes > 0, distortion coefficients finite and within +-1e4) and that
  * c2w is finite with last row (0, 0, 0, 1) within 1e-4 and an orthonormal rotation within 1e-3. */
 ltc_status ltc_camera_validate(const ltc_camera *cam, ltc_error *err);

@@ -14,7 +14,8 @@
  *                s_c = sum x y / sum x^2 over the compared pixels (unclamped values): the protocol of
  *                inverse-rendering papers that cannot fix the light's absolute scale; printed beside psnr,
  *                never instead of it
- * NaN or infinite prediction values count as 0 and are counted in `nonfinite`.
+ * NaN or infinite prediction values count as 0 and are counted in `nonfinite`; the reference's in
+ * `ref_nonfinite`.
  */
 #ifndef LTCIR_METRICS_H
 #define LTCIR_METRICS_H
@@ -32,6 +33,8 @@ extern "C" {
 typedef struct ltc_image_metrics {
     size_t pixels;    /* pixels compared */
     size_t nonfinite; /* NaN / Inf prediction samples (compared as 0) */
+    size_t ref_nonfinite; /* NaN / Inf samples of the reference, anywhere in its first four channels: a
+                             reference that holds them is not one (compared as 0; ltcir eval refuses it) */
     double mse;       /* of the clamped linear values */
     double psnr, psnr_srgb, ssim, psnr_scaled;
     double scale[3];  /* the per-channel factors of psnr_scaled */

@@ -1,6 +1,6 @@
 /* tests/core/test_camera.c -- lens distortion (ltcir/camera.h): the undistortion against the forward model
  * evaluated in double, rays against projection, the pinhole path unchanged, and the fold of a strong barrel
- * distortion reported as non-convergence. */
+ * distortion reported as non-convergence; the frustum test against projection. */
 #include <math.h>
 
 #include "ltc_test.h"
@@ -171,5 +171,66 @@ static void radial_closed_form(void)
     CHECK(u - u == 0.0f && v - v == 0.0f);
 }
 
+/* ltc_camera_sees_box against projection: cameras aimed near a unit box from random places (some facing away), and
+ * boxes of random size and place. Whenever a point sampled in the box projects inside the image, the box must be
+ * reported seen (the test is conservative); boxes behind the camera or far off one side must be reported unseen.
+ * Both answers must occur, so the check cannot pass by always answering one way. */
+static void sees_box(void)
+{
+    int trial, seen = 0, unseen = 0, missed = 0;
+    for (trial = 0; trial < 400; trial++) {
+        ltc_camera c;
+        float eye[3], target[3], bmin[3], bmax[3];
+        int k, s, visible = 0;
+        for (k = 0; k < 3; k++) {
+            eye[k] = (float)rnd_in(-4.0, 4.0);
+            target[k] = (float)rnd_in(-6.0, 6.0);
+        }
+        eye[0] += eye[0] >= 0.0f ? 1.5f : -1.5f; /* not inside the boxes' range on x */
+        if (ltc_camera_look_at(&c, 64u + (uint32_t)(rnd() * 200.0), 48u + (uint32_t)(rnd() * 150.0),
+                               (float)rnd_in(0.3, 1.6), eye, target, NULL) != LTC_OK)
+            continue;
+        for (k = 0; k < 3; k++) {
+            float a = (float)rnd_in(-1.0, 1.0), h = (float)rnd_in(0.01, 0.6);
+            bmin[k] = a - h;
+            bmax[k] = a + h;
+        }
+        for (s = 0; s < 200 && !visible; s++) {
+            float p[3], x, y, depth;
+            for (k = 0; k < 3; k++)
+                p[k] = bmin[k] + (float)rnd() * (bmax[k] - bmin[k]);
+            if (s < 8) /* the corners first */
+                for (k = 0; k < 3; k++)
+                    p[k] = (s >> k) & 1 ? bmax[k] : bmin[k];
+            visible = ltc_camera_project(&c, p, &x, &y, &depth) && x >= 0.0f && y >= 0.0f &&
+                      x < (float)c.width && y < (float)c.height;
+        }
+        if (ltc_camera_sees_box(&c, bmin, bmax))
+            seen++;
+        else {
+            unseen++;
+            missed += visible;
+        }
+    }
+    CHECK(missed == 0);
+    CHECK(seen > 40 && unseen > 40);
+    {
+        /* a camera at +3 on z looking down -z (the identity pose) */
+        ltc_camera c;
+        static const float behind_min[3] = {-1, -1, 4}, behind_max[3] = {1, 1, 6};
+        static const float ahead_min[3] = {-1, -1, -1}, ahead_max[3] = {1, 1, 1};
+        static const float side_min[3] = {40, -1, -1}, side_max[3] = {42, 1, 1};
+        static const float around_min[3] = {-10, -10, -10}, around_max[3] = {10, 10, 10};
+        static const float k0[4] = {0, 0, 0, 0};
+        make_camera(&c, 100, 80, 100.0f, k0);
+        c.c2w[11] = 3.0f;
+        CHECK(ltc_camera_sees_box(&c, ahead_min, ahead_max) == 1);
+        CHECK(ltc_camera_sees_box(&c, behind_min, behind_max) == 0);
+        CHECK(ltc_camera_sees_box(&c, side_min, side_max) == 0);
+        CHECK(ltc_camera_sees_box(&c, around_min, around_max) == 1); /* the camera inside the box */
+    }
+}
+
 LTC_TEST_MAIN({"undistort_roundtrip", undistort_roundtrip}, {"ray_vs_project", ray_vs_project},
-              {"pinhole_unchanged", pinhole_unchanged}, {"radial_closed_form", radial_closed_form})
+              {"pinhole_unchanged", pinhole_unchanged}, {"radial_closed_form", radial_closed_form},
+              {"sees_box", sees_box})

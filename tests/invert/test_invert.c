@@ -485,6 +485,15 @@ static void test_resume(void)
     c.inv->cfg.seed++;
     CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT);
     c.inv->cfg.seed--;
+    { /* one pixel of one photograph differs (the counts alike): the pixels' digest refuses the state */
+        const float keep = c.inv->target[1][c.inv->plan.point_count / 2], keep_bg = c.inv->bg_target[2];
+        c.inv->target[1][c.inv->plan.point_count / 2] = keep * 1.0001f + 1e-6f;
+        CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "other photographs"));
+        c.inv->target[1][c.inv->plan.point_count / 2] = keep;
+        c.inv->bg_target[2] = keep_bg + 1e-3f;
+        CHECK(ltc_invert_state_load(c.inv, state, n, &err) == LTC_ERR_FORMAT && strstr(err.message, "other photographs"));
+        c.inv->bg_target[2] = keep_bg;
+    }
     CHECK_MSG(ltc_invert_state_load(c.inv, state, n, &err) == LTC_OK, "%s", err.message);
     CHECK(ltc_invert_run(c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
     same_state(&a, &c, "resumed");

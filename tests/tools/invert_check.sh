@@ -5,7 +5,8 @@
 #            contact.png, checkpoint.bin), the arena is exact, --truth reports, relight renders every frame
 #   vertex:  --material vertex (what a mesh without uvs gets): result.glb carries per-vertex COLOR_0 / _ROUGHNESS /
 #            _METALLIC and no textures, the two stages hand the material over, relight renders it
-#   resume:  --stop-after then --resume gives the uninterrupted run's result.glb and env.exr byte for byte
+#   resume:  --stop-after then --resume gives the uninterrupted run's result.glb and env.exr byte for byte; a resume
+#            after a training photograph was replaced, and from a FIFO named checkpoint.bin, are refused
 #   errors:  a dry run writes nothing; textures on a mesh without uvs, a missing frame, a frame of another size, a corrupt
 #            checkpoint and bad options fail with a message naming the problem
 set -u
@@ -64,6 +65,20 @@ resume)
   inv --out "$work/b" --resume > "$work/b2.txt" 2>&1 || fail "--resume: $(cat "$work/b2.txt")"
   grep -q "resumed at step 3" "$work/b2.txt" || fail "did not resume: $(cat "$work/b2.txt")"
   for f in result.glb env.exr; do cmp -s "$work/a/$f" "$work/b/$f" || fail "resumed $f differs from the uninterrupted run's"; done
+  # a training photograph replaced since the checkpoint (same size, same counts): refused by the pixels' digest
+  mkdir -p "$work/ds" && cp "$D/transforms_test.json" "$work/ds/" && cp -r "$D/test" "$work/ds/" || fail "cannot copy"
+  invd() { "$ltcir" invert --mesh "$D/mesh.glb" --data "$work/ds/transforms_test.json" --light-level 1 --light-budget 0 \
+             --tex-res 16 --outer 2 --steps 8 --light-rows 256 --shadows off --threads 2 --quiet "$@"; }
+  invd --out "$work/d" --stop-after 3 > /dev/null 2> "$work/d1.err" || fail "--stop-after: $(cat "$work/d1.err")"
+  cp "$D/test/r_004.exr" "$work/ds/test/r_003.exr"
+  invd --out "$work/d" --resume > "$work/d2.txt" 2> "$work/d2.err" && fail "resumed on another photograph"
+  grep -q "other photographs" "$work/d2.err" || fail "replaced photograph: $(cat "$work/d2.err")"
+  # a FIFO named checkpoint.bin: refused at once, not waited on
+  rm -f "$work/d/checkpoint.bin" && mkfifo "$work/d/checkpoint.bin" || fail "mkfifo"
+  timeout 60 "$ltcir" invert --mesh "$D/mesh.glb" --data "$D/transforms_test.json" --light-level 1 --light-budget 0 \
+    --tex-res 16 --outer 2 --steps 8 --shadows off --quiet --out "$work/d" --resume > /dev/null 2> "$work/fifo.err"
+  rc=$?; [ "$rc" = 1 ] || fail "--resume from a FIFO: exit $rc (124: it blocked): $(cat "$work/fifo.err")"
+  grep -q "not a regular file" "$work/fifo.err" || fail "FIFO: $(cat "$work/fifo.err")"
   ;;
 errors)
   inv --out "$work/dry" --dry-run > "$work/dry.txt" 2>&1 || fail "dry run failed: $(cat "$work/dry.txt")"

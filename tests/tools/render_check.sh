@@ -3,14 +3,33 @@
 # sphere_tiles test split (tests/data), against the Cycles frames.
 #   frames:   renders every frame (LTC, level-2 light, no shadows), checks the EXR + PNG per frame and
 #             contact.png, then eval --json: the mean object PSNR above a floor measured with margin
-#   errors:   a missing frame and a frame of the wrong size are errors naming the frame; --out blocked by a file
-#             fails before any work
+#   errors:   a missing frame and a frame of the wrong size are errors naming the frame; eval against a reference
+#             of NaN or without an object pixel fails saying so; cameras that all miss the mesh are refused
+#             before any frame is written; --out blocked by a file fails before any work
 set -u
 case_name=$1 ltcir=$2 data=$3 work=$4
 D="$data/blender/sphere_tiles"
 fail() { echo "FAIL: $*"; exit 1; }
 rm -rf "$work" && mkdir -p "$work" || fail "cannot make $work"
 [ -f "$D/gt.glb" ] || fail "missing test input: $D/gt.glb"
+# make_exr W H HALF PATH: an uncompressed RGBA half-float EXR whose every sample is the half HALF (hex; 7e00 NaN)
+make_exr() {
+  perl -e '
+    my ($w, $h, $v, $path) = @ARGV; my $half = pack("v", hex($v));
+    sub attr { my ($n, $t, $d) = @_; return "$n\0$t\0" . pack("V", length $d) . $d; }
+    my $ch = join("", map { "$_\0" . pack("V", 1) . "\0\0\0\0" . pack("VV", 1, 1) } qw(A B G R)) . "\0";
+    my $box = pack("V4", 0, 0, $w - 1, $h - 1);
+    my $hdr = pack("V", 20000630) . pack("V", 2) . attr("channels", "chlist", $ch) .
+      attr("compression", "compression", "\0") . attr("dataWindow", "box2i", $box) .
+      attr("displayWindow", "box2i", $box) . attr("lineOrder", "lineOrder", "\0") .
+      attr("pixelAspectRatio", "float", pack("f<", 1)) . attr("screenWindowCenter", "v2f", pack("f<f<", 0, 0)) .
+      attr("screenWindowWidth", "float", pack("f<", 1)) . "\0";
+    my $line = $half x (4 * $w); my $start = length($hdr) + 8 * $h; my $off = "";
+    for my $y (0 .. $h - 1) { $off .= pack("Q<", $start + $y * (8 + length $line)); }
+    open(my $f, ">:raw", $path) or die "$path: $!"; print $f $hdr, $off;
+    for my $y (0 .. $h - 1) { print $f pack("V", $y), pack("V", length $line), $line; }
+    close $f or die;' "$@"
+}
 render() { "$ltcir" render --mesh "$D/gt.glb" --env "$D/env_train.exr" --cameras "$D/transforms_test.json" \
              --light-level 2 --shadows off --supersample 2 --threads 2 --quiet "$@"; }
 case "$case_name" in
@@ -36,6 +55,31 @@ errors)
   mv "$work/out/test/r_003.exr" "$work/r_003.exr"
   "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" > /dev/null 2> "$work/err.txt" && fail "eval ok without a frame"
   grep -q "frame 3 (./test/r_003" "$work/err.txt" || fail "missing frame not named: $(cat "$work/err.txt")"
+  # a reference of NaN (every sample), and one with no object pixel: nothing measured, exit 1, said
+  mv "$work/r_003.exr" "$work/out/test/r_003.exr"
+  mkdir -p "$work/nan/test" "$work/empty/test" && cp "$D/transforms_test.json" "$work/nan/" &&
+    cp "$D/transforms_test.json" "$work/empty/" || fail "cannot copy the cameras"
+  make_exr 128 128 7e00 "$work/nan.exr" && make_exr 128 128 0000 "$work/zero.exr" || fail "cannot write the EXRs"
+  for i in 0 1 2 3 4 5 6 7; do
+    cp "$work/nan.exr" "$work/nan/test/r_00$i.exr" && cp "$work/zero.exr" "$work/empty/test/r_00$i.exr" || fail "cp"
+  done
+  "$ltcir" eval --pred "$work/out" --ref "$work/nan/transforms_test.json" > "$work/nan.txt" 2> "$work/nan.err"
+  rc=$?; [ "$rc" = 1 ] || fail "eval against NaN: exit $rc: $(cat "$work/nan.txt" "$work/nan.err")"
+  grep -q "NaN/Inf samples: not a reference" "$work/nan.err" || fail "eval against NaN: $(cat "$work/nan.err")"
+  "$ltcir" eval --pred "$work/out" --ref "$work/empty/transforms_test.json" > "$work/empty.txt" 2> "$work/empty.err"
+  rc=$?; [ "$rc" = 1 ] || fail "eval without object pixels: exit $rc: $(cat "$work/empty.txt" "$work/empty.err")"
+  grep -q "no reference frame has an object pixel" "$work/empty.err" || fail "no object: $(cat "$work/empty.err")"
+  "$ltcir" eval --pred "$work/out" --ref "$work/empty/transforms_test.json" --object-coverage 0 > /dev/null 2>&1 ||
+    fail "eval of the full frames (--object-coverage 0) against a black reference failed"
+  # cameras that all look away from the mesh: refused before any frame is written
+  mkdir -p "$work/away" && printf '%s\n' '{"camera_angle_x": 0.7, "w": 32, "h": 32, "frames": [' \
+    '{"file_path": "./r_0", "transform_matrix": [[1,0,0,100],[0,1,0,0],[0,0,1,0],[0,0,0,1]]},' \
+    '{"file_path": "./r_1", "transform_matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,-50],[0,0,0,1]]}]}' \
+    > "$work/away/transforms.json" || fail "cannot write the cameras"
+  "$ltcir" render --mesh "$D/gt.glb" --env "$D/env_train.exr" --cameras "$work/away/transforms.json" \
+    --out "$work/away/out" --quiet > /dev/null 2> "$work/away.err" && fail "render with no camera on the mesh succeeded"
+  grep -q "no camera of .* sees the mesh" "$work/away.err" || fail "cameras away: $(cat "$work/away.err")"
+  ls "$work/away/out"/r_* > /dev/null 2>&1 && fail "cameras away: frames were written"
   touch "$work/blocked"
   render --out "$work/blocked" > "$work/out.txt" 2> "$work/err2.txt" && fail "render into a file succeeded"
   [ -s "$work/out.txt" ] && fail "render worked before refusing --out: $(cat "$work/out.txt")"

@@ -177,6 +177,11 @@ int cmd_eval(int argc, char **argv)
             fprintf(stderr, PROG ": frame %u (%s): %s\n", f, tool_esc(fr->file_path), tool_esc(err.message));
             goto out;
         }
+        if (res[f].full.ref_nonfinite) { /* a measurement against NaN is none */
+            fprintf(stderr, PROG ": frame %u (%s): the reference holds %zu NaN/Inf samples: not a reference\n", f,
+                    tool_esc(fr->file_path), res[f].full.ref_nonfinite);
+            goto out;
+        }
         if (sheet_path) {
             tool_sheet_put(&sheet, 3u * f, &fr->image);
             tool_sheet_put(&sheet, 3u * f + 1u, &pred.image);
@@ -200,6 +205,11 @@ int cmd_eval(int argc, char **argv)
 #undef MEAN
     for (f = 0; f < ref.dataset.frame_count; f++)
         mean.object.pixels += res[f].object.pixels;
+    if (mean.object.pixels == 0 && coverage_min > 0.0) {
+        fprintf(stderr, PROG ": %s: no reference frame has an object pixel (alpha >= %g): nothing to measure\n",
+                tool_esc(ref_path), coverage_min);
+        goto out;
+    }
     if (json) {
         printf("{\n  \"reference\": ");
         tool_print_json_string(stdout, ref_path);

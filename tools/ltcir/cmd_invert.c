@@ -9,10 +9,13 @@
  * (the solver's state, written atomically every --checkpoint-every steps, at the end and on SIGINT) and
  * contact.png (per training view: photograph | the recovered model rendered | error heat map). */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "../common/tool.h"
@@ -121,15 +124,25 @@ static int save_checkpoint(const ltc_invert_job *job, const char *dir)
 static int load_checkpoint(ltc_invert_job *job, const char *dir)
 {
     char path[4096];
-    FILE *f;
+    struct stat sb;
+    FILE *f = NULL;
+    int fd;
     long size;
     void *buf;
     ltc_error err;
     int rc = 0;
     snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
-    f = fopen(path, "rb");
-    if (!f)
+    /* opened without blocking (a FIFO would wait for a writer) and without following a link, then checked */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOFOLLOW);
+    if (fd < 0 && errno == ENOENT)
         return -1;
+    if (fd < 0 || fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode) || fcntl(fd, F_SETFL, 0) != 0 || !(f = fdopen(fd, "rb"))) {
+        fprintf(stderr, PROG ": %s: %s; --resume reads only the regular file ltcir wrote\n", tool_esc(path),
+                fd < 0 ? strerror(errno) : "not a regular file");
+        if (fd >= 0)
+            close(fd);
+        return 1;
+    }
     ltc_error_clear(&err);
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         fclose(f);
@@ -444,6 +457,16 @@ int cmd_invert(int argc, char **argv)
                 goto out;
         if (tool_outputs_commit(&outs))
             goto out;
+    }
+    if (resume) { /* a checkpoint that cannot be read is refused before the work (load_checkpoint checks again) */
+        struct stat sb;
+        char cp[4096];
+        snprintf(cp, sizeof cp, "%s/checkpoint.bin", out_dir);
+        if (lstat(cp, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+            fprintf(stderr, PROG ": %s: not a regular file; --resume reads only the regular file ltcir wrote\n",
+                    tool_esc(cp));
+            goto out;
+        }
     }
     {
         unsigned ss = 1;

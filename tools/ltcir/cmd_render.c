@@ -207,6 +207,22 @@ int render_job_run(const render_job *job)
         goto out;
     }
     {
+        /* cameras that all miss the mesh would write frames of background only: refused before any work */
+        uint32_t seeing = 0;
+        for (f = 0; f < cams.dataset.frame_count; f++)
+            seeing += (uint32_t)ltc_camera_sees_box(&cams.dataset.frames[f].camera, mesh.mesh.bbox_min,
+                                                    mesh.mesh.bbox_max);
+        if (seeing == 0) {
+            fprintf(stderr,
+                    PROG ": no camera of %s sees the mesh %s (its box [%g %g %g] - [%g %g %g]): are they in the same "
+                         "frame (axes, scale)?\n",
+                    tool_esc(cams_path), tool_esc(mesh_path), (double)mesh.mesh.bbox_min[0],
+                    (double)mesh.mesh.bbox_min[1], (double)mesh.mesh.bbox_min[2], (double)mesh.mesh.bbox_max[0],
+                    (double)mesh.mesh.bbox_max[1], (double)mesh.mesh.bbox_max[2]);
+            goto out;
+        }
+    }
+    {
         /* the pixel filter: with auto, from the frames' alpha when the dataset has its frames */
         const ltc_dataset *ds = NULL;
         tool_arena fr;
