@@ -145,6 +145,8 @@ typedef struct ltc_invert_config {
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points (default 1) */
+    unsigned brdf;             /* the surface model (ltcir/brdf.h; default LTC_BRDF_GLTF): the mapper given to
+                                  ltc_invert_init must give its lobes (ltc_mapper_set_brdf) */
     /* Priors where the photographs are silent (docs/invert.md, "Priors"); 0 switches each off. */
     float light_chroma_smoothness; /* the smoothness of the light's chroma (a vertex's RGB minus its mean) over the
                                       light's edges, on top of light_smoothness's: the colours the backgrounds saw
