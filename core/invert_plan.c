@@ -38,10 +38,10 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->light_chroma_smoothness = 0.0f; /* the light's priors: measured to cost base colour (docs/invert.md) */
     cfg->light_neutral = 0.0f;
     cfg->light_unseen_smoothness = 0.0f;
-    cfg->metallic_binary = 1e-3f;
+    cfg->metallic_binary = 0.0f; /* no measured gain on sphere_tiles, a loss on tests/invert's tiles */
     cfg->smoothness_joint = 1;
     cfg->fill_unseen = 1;
-    cfg->validation_every = 6;
+    cfg->validation_every = 0; /* measured to cost base colour on sphere_tiles (docs/invert.md) */
     cfg->validation_candidates = 5;
     cfg->validation_ratio = 3.0f;
     cfg->validation_outer = 1;

@@ -160,7 +160,7 @@ typedef struct ltc_invert_config {
                                       continued smoothly, and single vertices lit only through the object do not
                                       take extreme values (default 0: measured to cost base colour, docs/invert.md) */
     float metallic_binary;         /* weight of the mean of m (1 - m) over the texels: metals and dielectrics as the
-                                      two common cases (default 1e-3) */
+                                      two common cases (default 0: no measured gain, docs/invert.md) */
     unsigned smoothness_joint;     /* 1: the smoothness's Huber penalty on the joint difference of the five channels
                                       (base colour, roughness and metallic change together at the same borders);
                                       0: on each channel alone (default 1) */
@@ -172,7 +172,8 @@ typedef struct ltc_invert_config {
      * every validation_every-th view (views k - 1, 2k - 1, ...) left out, from the same start; the weight whose
      * material predicts the left-out views best (PSNR of their coverage-1 points) is kept, and the iteration's
      * steps run with it on every view. */
-    unsigned validation_every;      /* 0: no choice (texture_smoothness as given); else 2..64 (default 6) */
+    unsigned validation_every;      /* 0: no choice (texture_smoothness as given); else 2..64 (default 0: the
+                                       choice measured to cost base colour, docs/invert.md) */
     unsigned validation_candidates; /* 1..LTC_INVERT_MAX_CANDIDATES (default 5) */
     float validation_ratio;         /* > 1 (default 3) */
     unsigned validation_outer;      /* the outer iteration that chooses, 0-based; none when the run has fewer
