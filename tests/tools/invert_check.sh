@@ -20,7 +20,8 @@ inv() { "$ltcir" invert --mesh "$D/mesh.glb" --data "$D/transforms_test.json" --
 case "$case_name" in
 run)
   inv --out "$work/out" --truth "$D/gt.glb" > "$work/inv.txt" 2> "$work/inv.err" || fail "invert: $(cat "$work/inv.err")"
-  for f in result.glb env.exr env.png base_color.png metallic_roughness.png report.json contact.png checkpoint.bin; do
+  for f in result.glb env.exr env.png base_color.png metallic_roughness.png report.json contact.png checkpoint.bin \
+           confidence.png confidence_base_color.png light_confidence.png; do
     [ -s "$work/out/$f" ] || fail "no $f"
   done
   grep -q "^arena_peak [0-9]" "$work/inv.txt" || fail "no arena_peak line"
@@ -28,7 +29,7 @@ run)
   [ -n "$a" ] && [ "$a" = "$p" ] || fail "arena bytes $a, peak $p"
   grep -q "^material vs .* base colour within 0.03" "$work/inv.txt" || fail "no material comparison"
   for k in '"ltcir_version"' '"command_line"' '"settings"' '"plan"' '"memory"' '"timings"' '"material_error"' '"curve"' \
-           '"shadows":[[:space:]]*"off"' '"light_budget":[[:space:]]*0' '"total_steps":[[:space:]]*8' '"step":[[:space:]]*8'; do
+           '"smoothness"' '"confidence"' '"light_confidence"' '"shadows":[[:space:]]*"off"' '"light_budget":[[:space:]]*0' '"total_steps":[[:space:]]*8' '"step":[[:space:]]*8'; do
     grep -q "$k" "$work/out/report.json" || fail "report.json lacks $k"
   done
   "$ltcir" info "$work/out/result.glb" > "$work/info.txt" || fail "result.glb does not load"

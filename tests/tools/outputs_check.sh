@@ -192,14 +192,14 @@ demo)
   [ "$rc" = 0 ] || fail "demo: $(cat "$work/err")"
   [ "$(ls -A)" = "ltcir-demo" ] || fail "the demo wrote beside ltcir-demo/: $(ls -A)"
   for f in demo.exr demo.png result.glb base_color.png metallic_roughness.png env.exr novel_views.png relit_views.png \
-           environments.png novel/r_000.exr relit/r_003.png .ltcir-manifest; do
+           environments.png confidence_views.png novel/r_000.exr relit/r_003.png .ltcir-manifest; do
     [ -s "ltcir-demo/$f" ] || fail "no ltcir-demo/$f"
   done
   tail -2 "$work/out" | grep -q "ltcir-demo/" || fail "the folder is not named at the end: $(tail -3 "$work/out")"
   # --quick views are 48 x 48: enlarged 6 x (288 pixels), 3 columns x 4 views, the scale's 40 pixels below
   [ "$(png_size ltcir-demo/novel_views.png)" = "864x1192" ] || fail "novel_views.png is $(png_size ltcir-demo/novel_views.png)"
-  # the maps: 256 x 128, enlarged 2 x; no heat map, no scale
-  [ "$(png_size ltcir-demo/environments.png)" = "1536x256" ] || fail "environments.png is $(png_size ltcir-demo/environments.png)"
+  # the maps (training, recovered, its vertices' classes, relighting): 256 x 128, enlarged 2 x; no heat map, no scale
+  [ "$(png_size ltcir-demo/environments.png)" = "2048x256" ] || fail "environments.png is $(png_size ltcir-demo/environments.png)"
   run "$ltcir" demo --render-only --size 8 --subdiv 0 --quiet
   [ "$rc" = 0 ] || fail "demo --render-only into its own folder: $(cat "$work/err")"
   ;;

@@ -318,7 +318,11 @@ static int demo_mission(const mission_opts *o)
     ltc_error err;
     tool_arena ta;
     tool_port tp;
-    tool_sheet sheets[3];
+    tool_sheet sheets[4];
+    invert_confidence conf;
+    invert_confidence_stats cstats;
+    invert_light_stats lstats;
+    ltc_image cview, classes;
     ltc_mapper mapper;
     ltc_mesh mesh, rec_mesh;
     ltc_scene scene, rec_scene;
@@ -343,6 +347,7 @@ static int demo_mission(const mission_opts *o)
     size_t peak;
     memset(&tp, 0, sizeof tp);
     memset(sheets, 0, sizeof sheets);
+    memset(&conf, 0, sizeof conf);
     memset(&ta, 0, sizeof ta);
     ltc_error_clear(&err);
     ltc_registry_init(&reg);
@@ -469,17 +474,30 @@ static int demo_mission(const mission_opts *o)
         if (ltc_image_alloc(&renders[k], &ta.arena, size, size, 4, &err) != LTC_OK)
             goto out;
     if (tool_sheet_init_grid(&sheets[0], 3, 3u * n_test, size, size) ||
-        tool_sheet_init_grid(&sheets[1], 3, 3u * n_test, size, size) || tool_sheet_init_grid(&sheets[2], 3, 3, 256, 128))
+        tool_sheet_init_grid(&sheets[1], 3, 3u * n_test, size, size) || tool_sheet_init_grid(&sheets[2], 4, 4, 256, 128) ||
+        tool_sheet_init_grid(&sheets[3], n_test, n_test, size, size))
         goto out;
     if (render_compare(&rec_scene, &cams[n_train], &photos[n_train], n_test, &mapper, &soup, &loc, &map_train, &tp.port,
                        &ta.arena, renders, &sheets[0], &psnr_novel) ||
         render_compare(&rec_scene, &cams[n_train], &photos[n_train + n_test], n_test, &mapper, &resoup, &reloc,
                        &map_relight, &tp.port, &ta.arena, renders + n_test, &sheets[1], &psnr_relight))
         goto out;
+    /* what the photographs determine: the confidence on the novel views, the light's classes beside the light */
+    if (invert_confidence_alloc(inv, &conf) || ltc_image_alloc(&cview, &ta.arena, size, size, 4, &err) != LTC_OK ||
+        ltc_image_alloc(&classes, &ta.arena, 256, 128, 4, &err) != LTC_OK || invert_light_class_map(inv, &tp.port, &classes))
+        goto out;
+    for (k = 0; k < n_test; k++) {
+        if (invert_confidence_view(&scene, &cams[n_train + k], inv, &conf, 1u, &tp.port, &cview))
+            goto out;
+        tool_sheet_put(&sheets[3], k, &cview);
+    }
+    invert_confidence_summary(inv, &conf, &cstats);
+    invert_light_summary(inv, &lstats);
     t_relight = tool_seconds() - t0;
     tool_sheet_put(&sheets[2], 0, &map_train);
     tool_sheet_put(&sheets[2], 1, &env_rec);
-    tool_sheet_put(&sheets[2], 2, &map_relight);
+    tool_sheet_put(&sheets[2], 2, &classes);
+    tool_sheet_put(&sheets[2], 3, &map_relight);
     /* the table */
     printf("\n| | ground truth | recovered |\n| --- | --- | --- |\n");
     printf("| novel views (training light), object PSNR | Monte Carlo photographs | %.2f dB |\n", psnr_novel);
@@ -491,6 +509,10 @@ static int demo_mission(const mission_opts *o)
     printf("| metallic within 0.1 | 0 / 0 / 1 / 0 | %.1f %% (mean error %.3f) |\n",
            100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
     printf("| training fit | | %.2f dB |\n", ltc_invert_get_progress(inv)->psnr);
+    printf("| confidence at least 0.5: base colour / roughness / metallic | | %.1f / %.1f / %.1f %% of the seen texels |\n",
+           100.0 * cstats.above_half[0], 100.0 * cstats.above_half[1], 100.0 * cstats.above_half[2]);
+    printf("| light vertices observed / through the object / unconstrained | | %u / %u / %u of %u |\n", lstats.count[0],
+           lstats.count[1], lstats.count[2], lstats.vertices);
     printf("| time: photographs / inversion / views | | %.1f / %.1f / %.1f s (%u workers) |\n", t_photos, t_invert,
            t_relight, ltc_port_workers(&tp.port));
     printf("| inversion arena (exact) | | %zu bytes |\n\n", peak);
@@ -539,7 +561,8 @@ static int demo_mission(const mission_opts *o)
         }
         if (tool_sheet_write(o->outs, &reg, &sheets[0], "novel_views.png") ||
             tool_sheet_write(o->outs, &reg, &sheets[1], "relit_views.png") ||
-            tool_sheet_write(o->outs, &reg, &sheets[2], "environments.png"))
+            tool_sheet_write(o->outs, &reg, &sheets[2], "environments.png") ||
+            tool_sheet_write(o->outs, &reg, &sheets[3], "confidence_views.png"))
             goto out;
         for (k = 0; k < n_test; k++) {
             char name[64];
@@ -554,13 +577,16 @@ static int demo_mission(const mission_opts *o)
     printf("wrote demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
            "env.exr, novel/ and relit/ views, "
            "novel_views.png and relit_views.png (photograph | recovered | error, its scale below), environments.png "
-           "(training map | recovered light | relighting map)\n");
+           "(training map | recovered light | its vertices: observed white, through the object amber, unconstrained dark "
+           "red | relighting map), confidence_views.png (the novel views' confidence: R base colour, G roughness, B "
+           "metallic)\n");
     printf("the files are in %s/\n", o->out_dir);
     printf("demo ok\n");
     rc = 0;
 out:
-    for (k = 0; k < 3; k++)
+    for (k = 0; k < 4; k++)
         tool_sheet_free(&sheets[k]);
+    invert_confidence_free(&conf);
     tool_port_stop(&tp);
     if (ta.block)
         tool_arena_free(&ta);

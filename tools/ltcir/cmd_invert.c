@@ -361,6 +361,26 @@ static int write_report(tool_outputs *outs, const report_data *r)
     json_number(o, "loss", fin->loss);
     json_number(o, "data_loss", fin->data_loss);
     json_number(o, "training_psnr_db", fin->psnr);
+    {
+        ltc_invert_choice ch;
+        uint32_t c;
+        o = json_object(root, "smoothness");
+        json_number(o, "texture_smoothness_used", ltc_invert_get_smoothness(r->inv));
+        ltc_invert_get_choice(r->inv, &ch);
+        cJSON_AddBoolToObject(o, "chosen_by_validation", ch.made != 0);
+        if (ch.made) {
+            cJSON *cand = cJSON_AddArrayToObject(o, "candidates");
+            cJSON_AddNumberToObject(o, "validation_views", ch.validation_views);
+            cJSON_AddNumberToObject(o, "validation_points", ch.validation_points);
+            cJSON_AddNumberToObject(o, "chosen_index", ch.chosen);
+            for (c = 0; cand && c < ch.candidates; c++) {
+                cJSON *e = cJSON_CreateObject();
+                json_number(e, "texture_smoothness", ch.weight[c]);
+                json_number(e, "validation_psnr_db", ch.psnr[c]);
+                cJSON_AddItemToArray(cand, e);
+            }
+        }
+    }
     if (r->me) {
         const ltc_invert_material_error *me = r->me;
         double n = me->texels ? (double)me->texels : 1.0;
