@@ -446,7 +446,7 @@ ltc_status ltc_invert_compare_confidence(const ltc_invert *inv, const ltc_mesh *
     for (k = 0; k < n; k++) {
         if (k < low) {
             s_low += (double)eb[order[k]];
-            out->low_confidence = base_confidence(confidence, order[k]);
+            out->low_confidence = (double)base_confidence(confidence, order[k]);
         } else
             s_rest += (double)eb[order[k]];
     }
