@@ -631,8 +631,11 @@ int cmd_invert(int argc, char **argv)
                           "Recover a mesh's glTF metallic-roughness material (textures in its UV space, or per vertex "
                           "for a mesh without uvs) and the environment light (a gradation light mesh) from calibrated "
                           "HDR photographs: alternating non-negative least-squares light steps and Gauss-Newton (or "
-                          "Adam) material steps on the LTC model. Writes result.glb, env.exr, the textures, "
-                          "report.json, checkpoint.bin and contact.png.",
+                          "Adam) material steps on the LTC model. Writes result.glb, env.exr, the textures, their "
+                          "confidence (confidence.png, confidence_base_color.png), light_confidence.png, "
+                          "report.json, checkpoint.bin and contact.png. Each default is the best measured on the "
+                          "Blender sphere_tiles dataset (docs/invert.md); the priors and the held-out choice of the "
+                          "smoothness that did not help there are off (0).",
                           opts);
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
