@@ -10,7 +10,7 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
       set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
     endforeach()
     if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
-      foreach(c frames errors)
+      foreach(c frames split errors)
         add_test(NAME tools.render_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/render_check.sh ${c}
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)

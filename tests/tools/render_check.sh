@@ -3,6 +3,10 @@
 # sphere_tiles test split (tests/data), against the Cycles frames.
 #   frames:   renders every frame (LTC, level-2 light, no shadows), checks the EXR + PNG per frame and
 #             contact.png, then eval --json: the mean object PSNR above a floor measured with margin
+#   split:    eval --ring 6 --mesh gt.glb: the ring and the interior partition the object pixels, metal and
+#             dielectric the pixels the mesh covers; a frame against itself is an exact match in every class; the
+#             LTC render's ring is below its interior (measured 8 dB apart); --json carries the split; a bad mesh
+#             is an error naming it
 #   errors:   a missing frame and a frame of the wrong size are errors naming the frame; --out blocked by a file
 #             fails before any work
 set -u
@@ -30,6 +34,37 @@ frames)
   # measured 30.3 dB (level-2 light, unshadowed, 2x2 coverage); the floor leaves 1.8 dB
   awk -v m="$mean" 'BEGIN { exit !(m + 0 >= 28.5) }' || fail "mean object PSNR '$mean' dB below 28.5"
   echo "mean object PSNR $mean dB"
+  ;;
+split)
+  render --out "$work/out" > /dev/null 2>&1 || fail "render failed"
+  "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" --ring 6 --mesh "$D/gt.glb" > "$work/eval.txt" \
+    || fail "eval --ring --mesh exited $?"
+  # the mean row of the split table: 8 classes, each "psnr (pixels)"; the object pixel count from the main table
+  row=$(awk '/^PSNR per pixel class/ { t = 1 } t && $1 == "mean" { print; exit }' "$work/eval.txt" | tr -d '()')
+  obj=$(awk '$1 == "mean" { print $NF; exit }' "$work/eval.txt")
+  [ -n "$row" ] || fail "no split table: $(cat "$work/eval.txt")"
+  set -- $row
+  # columns: object_metal object_dielectric ring ring_metal ring_dielectric interior interior_metal interior_dielectric
+  [ $(( $7 + ${13} )) = "$obj" ] || fail "ring $7 + interior ${13} pixels != object pixels $obj"
+  [ $(( $3 + $5 )) -le "$obj" ] || fail "metal $3 + dielectric $5 pixels exceed the object's $obj"
+  [ $(( $9 + ${11} )) -le "$7" ] || fail "ring metal + dielectric exceed the ring"
+  [ "$3" -gt 0 ] && [ "$5" -gt 0 ] || fail "no metal or no dielectric pixel: $row"
+  awk -v r="$6" -v i="${12}" 'BEGIN { exit !(r + 3 < i) }' || fail "ring $6 dB not 3 dB below the interior ${12} dB"
+  grep -q "^80-90 " "$work/eval.txt" || fail "no incidence-angle table"
+  "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" --ring 6 --mesh "$D/gt.glb" --json > "$work/eval.json" \
+    || fail "eval --json exited $?"
+  grep -q '"split": {"ring": 6, "materials": true' "$work/eval.json" || fail "eval --json lacks the split"
+  grep -q '"ring_metal": {"psnr": ' "$work/eval.json" || fail "eval --json lacks ring_metal"
+  # a frame set against itself: every class matches exactly (PSNR inf, null in JSON)
+  mkdir -p "$work/self/test" && cp "$D"/test/r_00*.exr "$work/self/test/" || fail "cannot copy the frames"
+  "$ltcir" eval --pred "$work/self" --ref "$D/transforms_test.json" --ring 6 --mesh "$D/gt.glb" > "$work/self.txt" \
+    || fail "eval of the reference against itself exited $?"
+  tr -d '()' < "$work/self.txt" | awk '/^PSNR per pixel class/ { t = 1 }
+      t && $1 == "mean" { for (k = 2; k <= NF; k += 2) if ($k != "inf") exit 1; found = 1; exit 0 } END { exit !found }' \
+    || fail "the reference against itself is not inf in every class"
+  "$ltcir" eval --pred "$work/out" --ref "$D/transforms_test.json" --mesh "$work/nothing.glb" > /dev/null 2> "$work/err.txt" \
+    && fail "eval ok with a missing --mesh"
+  grep -q "nothing.glb" "$work/err.txt" || fail "the missing mesh is not named: $(cat "$work/err.txt")"
   ;;
 errors)
   render --out "$work/out" > /dev/null 2>&1 || fail "render failed"

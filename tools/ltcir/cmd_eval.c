@@ -15,6 +15,7 @@
 #include "ltcir/plugin_file.h"
 #include "tool_args.h"
 #include "tool_images.h"
+#include "eval_split.h"
 
 #define PROG "ltcir eval"
 
@@ -85,6 +86,11 @@ int cmd_eval(int argc, char **argv)
     tool_arena data, scratch;
     frame_result *res = NULL, mean;
     uint32_t f;
+    const char *split_mesh = NULL;
+    unsigned long split_ring = 0;
+    eval_split split;
+    eval_split_frame *split_res = NULL;
+    tool_arena split_scratch;
     tool_opt opts[] = {
         TOOL_OPTION("--pred", "DIR", TOOL_OPT_STRING, &pred_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the rendered frames: DIR/<file_path>.exr for every frame of --ref"),
@@ -95,6 +101,13 @@ int cmd_eval(int argc, char **argv)
         TOOL_STRING("--sheet", "FILE.png", &sheet_path,
                     "a contact sheet, a row per frame: reference | prediction | error heat map"),
         TOOL_REAL_ABOVE("--error-scale", "E", &error_scale, 0.0, "the heat map's white: a mean absolute error of E"),
+        TOOL_OPTION("--ring", "N", TOOL_OPT_UINT, &split_ring, 1.0, 64.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
+                    "also the PSNR of the ring (the object pixels within N pixels of a pixel that is not one) and "
+                    "of the interior (the others)"),
+        TOOL_STRING("--mesh", "M.glb", &split_mesh,
+                    "also the PSNR of metal (metallic >= 0.5) and dielectric pixels and per incidence angle, from "
+                    "this mesh's material and normals seen through each frame's camera (the ray through the pixel "
+                    "centre)"),
     };
     tool_cmd c = TOOL_CMD(PROG,
                           "PSNR (linear values clamped to [0, 1]), sRGB PSNR, SSIM and the scale-aligned PSNR (per-"
@@ -107,6 +120,7 @@ int cmd_eval(int argc, char **argv)
         return rc;
     rc = 1;
     memset(&scratch, 0, sizeof scratch);
+    memset(&split_scratch, 0, sizeof split_scratch);
     memset(&sheet, 0, sizeof sheet);
     if (sheet_path && tool_out_file(PROG, sheet_path))
         return 1;
@@ -134,6 +148,10 @@ int cmd_eval(int argc, char **argv)
         goto out;
     res = (frame_result *)calloc(ref.dataset.frame_count, sizeof *res);
     if (!res || tool_arena_init(&scratch, ltc_image_compare_bytes(ref.dataset.width, ref.dataset.height) + 64u))
+        goto out;
+    if ((split_ring || split_mesh) &&
+        eval_split_setup(PROG, &reg, split_mesh, (unsigned)split_ring, &ref.dataset, &data, &split_scratch, &split,
+                         &split_res))
         goto out;
     for (f = 0; f < ref.dataset.frame_count; f++) {
         const ltc_frame *fr = &ref.dataset.frames[f];
@@ -171,6 +189,9 @@ int cmd_eval(int argc, char **argv)
             tool_sheet_put(&sheet, 3u * f + 1u, &pred.image);
             tool_sheet_put_error(&sheet, 3u * f + 2u, &pred.image, &fr->image, (float)error_scale);
         }
+        if (split_res && eval_split_compute(&split, &pred.image, &fr->image, &fr->camera, (float)coverage_min,
+                                            fr->file_path, &split_scratch.arena, &split_res[f]))
+            goto out;
         if (res[f].object.nonfinite)
             fprintf(stderr, PROG ": note: frame %u (%s): %zu NaN/Inf predicted samples compared as 0\n", f,
                     fr->file_path, res[f].object.nonfinite);
@@ -196,6 +217,8 @@ int cmd_eval(int argc, char **argv)
             print_json(ref.dataset.frames[f].file_path, &res[f], f + 1 == ref.dataset.frame_count);
         printf("  ],\n  \"mean\":\n");
         print_json("mean", &mean, 1);
+        if (split_res)
+            eval_split_print_json(&split, split_res, &ref.dataset);
         printf("}\n");
     } else {
         printf("%-24s %9s %9s %7s %9s | %9s %7s %9s  %s\n", "frame", "psnr", "psnr_srgb", "ssim", "psnr_scl",
@@ -203,6 +226,8 @@ int cmd_eval(int argc, char **argv)
         for (f = 0; f < ref.dataset.frame_count; f++)
             print_text(ref.dataset.frames[f].file_path, &res[f]);
         print_text("mean", &mean);
+        if (split_res)
+            eval_split_print_text(&split, split_res, &ref.dataset);
     }
     if (sheet_path && tool_sheet_write(PROG, &reg, &sheet, sheet_path))
         goto out;
@@ -210,6 +235,9 @@ int cmd_eval(int argc, char **argv)
 out:
     tool_sheet_free(&sheet);
     free(res);
+    free(split_res);
+    if (split_scratch.block)
+        tool_arena_free(&split_scratch);
     if (scratch.block)
         tool_arena_free(&scratch);
     tool_arena_free(&data);
