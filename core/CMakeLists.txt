@@ -10,6 +10,7 @@ add_library(ltcir_core STATIC
   texture.c
   render.c
   shade.c
+  brdf.c
   simd/dispatch.c
   simd/kernels.c
 )
@@ -26,7 +27,8 @@ target_sources(ltcir_core PRIVATE image.c mesh.c camera.c plugin.c)
 
 # ---- GGX reference, classic LUT, LTC mapper MLP ------------------------------------------------------------
 # target_sources(ltcir_core PRIVATE ...)
-target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c)
+target_sources(ltcir_core PRIVATE ggx.c lut.c mlp.c mapper.c data/ltc_lut_data.c data/ltc_mlp_default.c
+                                  data/ltc_principled_data.c)
 ltc_add_simd_sources(ltcir_core kernels/mapper_mlp.c)
 
 # ---- scene: BVH, watertight rays, G-buffer, visibility (include/ltcir/scene.h) ----------------------------
@@ -50,7 +52,8 @@ endif()
 # single-precision: the image metrics and the double GGX of include/ltcir/ggx.h (public API, in core). The
 # double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
 if(LTC_CORE_DOUBLE)
-  target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert.c)
+  target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert_plan.c invert_init.c invert_points.c invert_light.c
+                                     invert_material.c invert_state.c invert_result.c invert_job.c)
   target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC

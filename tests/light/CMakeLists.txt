@@ -1,6 +1,6 @@
 # Lights: the indexed form with shared vertices and the triangle soup (core/light.c).
 ltc_add_test_cases(test_light AREA light SOURCES test_light.c
-  CASES icosphere locator matches_soup basis validate sizes)
+  CASES icosphere locator locator_thin matches_soup basis validate sizes)
 # Fitting lights to equirectangular maps, refinement, export (core/light_fit.c). The real-map case reads an EXR
 # when the plugins are built; the worker-count case runs the pthread port where there is one.
 set(_fit_libs ltcir_port_serial)
@@ -14,7 +14,8 @@ if(LTC_BUILD_PLUGINS AND TARGET ltcir_plugin_exr)
   list(APPEND _fit_libs ltcir_plugin_exr)
   list(APPEND _fit_defs LTC_TEST_HAVE_EXR=1)
 endif()
-set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming workers sizes bad_input)
+set(_fit_cases from_map recover nonnegative error_falls_level error_falls_budget refine_conforming edges_polygon
+  edges_properties edges_real_maps workers sizes bad_input)
 if(LTC_CORE_DOUBLE)
   list(APPEND _fit_cases env_reference) # core/ref/env_ref.c, the references of ltcir light-fit
   list(APPEND _fit_libs ltcir_ref)
@@ -27,5 +28,12 @@ if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
   add_test(NAME tools.light_fit COMMAND ltcir light-fit --env "${_fit_env}" --budget 320 --normals 64 --samples 64
            --out "${CMAKE_CURRENT_BINARY_DIR}/light_fit.exr")
   set_tests_properties(tools.light_fit PROPERTIES LABELS tools TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "wrote .*light_fit.exr.*\\| adaptive 320 \\| affine \\| 320 \\|")
+                       PASS_REGULAR_EXPRESSION "wrote .*light_fit.exr.*\\| edges 320 \\| affine \\| 320 \\| [1-9]")
+endif()
+# The procedural sharp-ring map (docs/light.md, "The maps"): its rings' edges found (edge runs > 0).
+if(TARGET ltcir AND LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
+  add_test(NAME tools.light_fit_synthetic COMMAND ltcir light-fit --synthetic sharp-ring --size 256 --budget 1280
+           --normals 0)
+  set_tests_properties(tools.light_fit_synthetic PROPERTIES LABELS tools TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "map sharp-ring: 256x128.*\\| edges 1280 \\| affine \\| 1280 \\| [1-9]")
 endif()

@@ -1,8 +1,10 @@
 /* ltcir render -- render a mesh from a dataset's cameras under a light fitted to an environment map
  * (ltcir/render.h), or with --reference-mc SPP the double-precision Monte Carlo reference of the same model
  * (core/ref/render_ref.h). One RGBA float EXR per frame, named like the frame's file_path, a PNG preview beside
- * it and a contact sheet (contact.png). The output folder is created (or refused) before any work starts; the
- * arena bytes of a frame are computed before it and checked against the arena's peak after it. */
+ * it and a contact sheet (contact.png). The output folder and every output are checked before any work starts
+ * (tools/common/tool_outputs.h: --out is created or must hold only ltcir's files unless --force, no frame is
+ * named outside it or over an input); the arena bytes of a frame are computed before it and checked against the
+ * arena's peak after it. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,27 +18,35 @@
 #include "ref/render_ref.h"
 #include "tool_args.h"
 #include "tool_images.h"
+#include "tool_pixel.h"
 
 #define PROG "ltcir render"
 
-/* Load FILE through the registry as the given kind; one error line naming it. */
-static int load_kind(const ltc_registry *reg, const char *path, const ltc_load_options *opt, ltc_arena *arena,
-                     ltc_asset_kind kind, const char *what, ltc_asset *out)
+/* Load FILE through the registry as the given kind, its files registered as inputs; one error line naming it. */
+static int load_kind(tool_outputs *outs, const ltc_registry *reg, const char *path, const ltc_load_options *opt,
+                     ltc_arena *arena, ltc_asset_kind kind, const char *what, ltc_asset *out)
 {
     ltc_error err;
     ltc_error_clear(&err);
-    if (ltc_load_file(reg, path, opt, arena, out, &err) != LTC_OK) {
+    if (tool_outputs_load(outs, reg, path, opt, arena, out, &err) != LTC_OK) {
         if (strstr(err.message, path))
-            fprintf(stderr, PROG ": %s\n", err.message);
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
         else
-            fprintf(stderr, PROG ": %s: %s\n", path, err.message);
+            fprintf(stderr, PROG ": %s: %s\n", tool_esc(path), tool_esc(err.message));
         return 1;
     }
     if (out->kind != kind) {
-        fprintf(stderr, PROG ": %s: not %s\n", path, what);
+        fprintf(stderr, PROG ": %s: not %s\n", tool_esc(path), what);
         return 1;
     }
     return 0;
+}
+
+/* "frame F (FILE_PATH)", what the messages about a frame's outputs name */
+static const char *frame_what(char *buf, size_t n, uint32_t f, const ltc_frame *fr)
+{
+    snprintf(buf, n, "frame %u (%s)", f, fr->file_path);
+    return buf;
 }
 
 void render_job_init(render_job *job)
@@ -44,13 +54,17 @@ void render_job_init(render_job *job)
     memset(job, 0, sizeof *job);
     job->source_s = "light";
     job->shadows_s = "on";
+    job->pixel_filter_s = "auto";
+    job->brdf_s = "gltf";
     job->level = 3;
+    job->budget = 1280; /* an adaptive light: +0.8 dB test, +6.6 dB relight over the level-3 icosphere of the same
+                           size on sphere_tiles (docs/render.md) */
     job->supersample = 4;
     job->shadow_rays = 4;
     job->shadows = 1;
 }
 
-int render_job_shadows(const tool_cmd *c, render_job *job)
+int render_job_check(const tool_cmd *c, render_job *job)
 {
     if (!strcmp(job->shadows_s, "on"))
         job->shadows = 1;
@@ -58,6 +72,13 @@ int render_job_shadows(const tool_cmd *c, render_job *job)
         job->shadows = 0;
     else
         return tool_usage_error(c, "--shadows %s: expected on or off", job->shadows_s);
+    if (ltc_brdf_model_parse(job->brdf_s) < 0)
+        return tool_usage_error(c, "--brdf %s: expected gltf or principled", job->brdf_s);
+    job->brdf = (unsigned)ltc_brdf_model_parse(job->brdf_s);
+    if (tool_args_given(c, "--light-level"))
+        job->budget = 0; /* the uniform light instead of the default adaptive one */
+    if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
+        return tool_usage_error(c, "--pixel-filter %s: expected auto, point or box", job->pixel_filter_s);
     return 0;
 }
 
@@ -73,8 +94,8 @@ int cmd_render(int argc, char **argv)
         RENDER_JOB_CAMERAS_ROW(&job),
         TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &job.out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
-        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u, 0u, 1,
-                    "the light: a uniform icosphere of level N, 20 * 4^N triangles"),
+        TOOL_OPTION("--light-level", "N", TOOL_OPT_UINT, &job.level, 0.0, (double)LTC_ICOSPHERE_MAX_SUBDIV, 0u,
+                    TOOL_OPT_NO_DEFAULT, 1, "the light: a uniform icosphere of level N, 20 * 4^N triangles, instead"),
         RENDER_JOB_LIGHT_ROWS(&job),
         TOOL_OPTION("--reference-mc", "SPP", TOOL_OPT_UINT, &job.spp, 2.0, 1048576.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
                     "the Monte Carlo reference of the same model instead, SPP rounds per pixel (double precision)"),
@@ -91,7 +112,7 @@ int cmd_render(int argc, char **argv)
     rc = tool_args_parse(&c, argc, argv);
     if (rc != TOOL_ARGS_RUN)
         return rc;
-    if (render_job_shadows(&c, &job))
+    if (render_job_check(&c, &job))
         return 2;
     if (strcmp(job.source_s, "light") && strcmp(job.source_s, "map"))
         return tool_usage_error(&c, "--reference-source %s: expected light or map", job.source_s);
@@ -105,7 +126,8 @@ int render_job_run(const render_job *job)
     const char *mesh_path = job->mesh_path, *env_path = job->env_path, *cams_path = job->cams_path;
     const char *out_dir = job->out_dir, *source_s = job->source_s;
     unsigned long level = job->level, budget = job->budget, spp = job->spp, threads = job->threads;
-    unsigned long supersample = job->supersample, shadow_rays = job->shadow_rays;
+    unsigned long shadow_rays = job->shadow_rays;
+    unsigned supersample = 1;
     unsigned shadows = job->shadows;
     int quiet = job->quiet, rc = 1;
     ltc_registry reg;
@@ -132,8 +154,13 @@ int render_job_run(const render_job *job)
     ltc_arena_mark base;
     uint32_t f;
     double t0, t_frames = 0.0;
-    if (tool_out_dir(PROG, out_dir))
+    tool_outputs outs;
+    char what[4200];
+    tool_outputs_init(&outs, PROG, job->force);
+    if (tool_outputs_folder(&outs, out_dir)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     memset(&tp, 0, sizeof tp);
     memset(&sheet, 0, sizeof sheet);
     memset(&work, 0, sizeof work);
@@ -141,25 +168,55 @@ int render_job_run(const render_job *job)
     ltc_registry_init(&reg);
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        tool_outputs_free(&outs);
         return 1;
     }
-    if (tool_arena_init(&data, (size_t)1 << 30))
+    if (tool_arena_init(&data, (size_t)1 << 30)) {
+        tool_outputs_free(&outs);
         return 1;
+    }
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
-    if (load_kind(&reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
-        load_kind(&reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
+    if (load_kind(&outs, &reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
+        load_kind(&outs, &reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
         goto out;
     lo.flags = LTC_LOAD_SKIP_FRAMES;
-    if (load_kind(&reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
+    if (load_kind(&outs, &reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
         goto out;
-    if (ltc_equirect_check(&env.image, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", env_path, err.message);
+    /* the outputs, before any work: a frame named outside --out, or over an input (the dataset's own frames
+     * among them, though not read) is refused naming it */
+    tool_outputs_dataset_frames(&outs, cams_path, &cams.dataset);
+    for (f = 0; f < cams.dataset.frame_count; f++)
+        if (tool_claim_frame(&outs, cams.dataset.frames[f].file_path,
+                             frame_what(what, sizeof what, f, &cams.dataset.frames[f])))
+            goto out;
+    if (tool_outputs_claim(&outs, "contact.png", NULL) || tool_outputs_commit(&outs))
+        goto out;
+    if (ltc_equirect_check_radiance(&env.image, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
     if (cams.dataset.frame_count == 0) {
         fprintf(stderr, PROG ": %s: no frames\n", cams_path);
         goto out;
+    }
+    {
+        /* the pixel filter: with auto, from the frames' alpha when the dataset has its frames */
+        const ltc_dataset *ds = NULL;
+        tool_arena fr;
+        ltc_asset frames;
+        memset(&fr, 0, sizeof fr);
+        if (!strcmp(job->pixel_filter_s, "auto") && !tool_arena_init(&fr, (size_t)1 << 30)) {
+            ltc_load_options flo = lo;
+            flo.flags = 0;
+            flo.warning = NULL;
+            if (ltc_load_file(&reg, cams_path, &flo, &fr.arena, &frames, &err) == LTC_OK && frames.kind == LTC_ASSET_DATASET)
+                ds = &frames.dataset;
+            ltc_error_clear(&err);
+        }
+        tool_pixel_filter(PROG, job->pixel_filter_s, (unsigned)job->supersample, ds, &supersample); /* checked */
+        if (fr.block)
+            tool_arena_free(&fr);
     }
     if (tool_port_start(&tp, tool_threads(PROG, threads)))
         goto out;
@@ -170,21 +227,21 @@ int render_job_run(const render_job *job)
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &data.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &data.arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": the light from %s: %s\n", env_path, err.message);
+        fprintf(stderr, PROG ": the light from %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
     printf("light %u triangles (%s), fitted to %s in %.3g s: relative RMS %.4g\n", light.triangle_count,
            budget ? "adaptive" : "uniform", env_path, tool_seconds() - t0, (double)rs.fit.rms_relative);
     if (ltc_scene_build(&scene, &mesh.mesh, &data.arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
         goto out;
     }
-    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK || ltc_mapper_set_brdf(&mapper, job->brdf, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
     }
     ltc_render_config_init(&cfg);
-    cfg.supersample = (unsigned)supersample;
+    cfg.supersample = supersample;
     cfg.shadows = shadows;
     cfg.shadow_rays = (unsigned)shadow_rays;
     cfg.background = &env.image;
@@ -208,7 +265,8 @@ int render_job_run(const render_job *job)
         ro.mc.rounds = (uint32_t)spp;
         if (ro.mc.rounds % ro.mc.batches)
             ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
-        ro.supersample = (unsigned)supersample;
+        ro.supersample = supersample;
+        ro.mc.brdf = job->brdf;
         ro.shadows = shadows;
         ro.background = &env.image;
     }
@@ -253,7 +311,7 @@ int render_job_run(const render_job *job)
                                     &frame, &info, &err);
         if (st != LTC_OK) {
             tool_progress_end(&prog);
-            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path, err.message);
+            fprintf(stderr, PROG ": frame %u (%s): %s\n", f, tool_esc(fr->file_path), tool_esc(err.message));
             goto out;
         }
         if (ltc_arena_high_water(&fa) != frame_bytes) {
@@ -263,7 +321,7 @@ int render_job_run(const render_job *job)
             goto out;
         }
         t_frames += tool_seconds() - t1;
-        if (tool_write_frame(PROG, &reg, out_dir, fr->file_path, &frame)) {
+        if (tool_write_frame(&outs, &reg, fr->file_path, frame_what(what, sizeof what, f, fr), &frame)) {
             tool_progress_end(&prog);
             goto out;
         }
@@ -271,12 +329,8 @@ int render_job_run(const render_job *job)
         tool_progress_update(&prog, f + 1);
     }
     tool_progress_end(&prog);
-    {
-        char path[4096];
-        snprintf(path, sizeof path, "%s/contact.png", out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheet, path))
-            goto out;
-    }
+    if (tool_sheet_write(&outs, &reg, &sheet, "contact.png"))
+        goto out;
     printf("frames_seconds %.4g\nseconds_per_frame %.4g\narena_frame_bytes %zu\nwrote %u frames and contact.png to %s\n",
            t_frames, t_frames / cams.dataset.frame_count, frame_bytes, cams.dataset.frame_count, out_dir);
     rc = 0;
@@ -286,5 +340,6 @@ out:
     if (work.block)
         tool_arena_free(&work);
     tool_arena_free(&data);
+    tool_outputs_free(&outs);
     return rc;
 }

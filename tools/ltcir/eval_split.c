@@ -27,8 +27,8 @@ size_t eval_split_bytes(const eval_split *s, uint32_t width, uint32_t height)
     return off;
 }
 
-int eval_split_setup(const char *prog, const ltc_registry *reg, const char *mesh_path, unsigned ring,
-                     const ltc_dataset *ds, tool_arena *data, tool_arena *scratch, eval_split *s,
+int eval_split_setup(const char *prog, tool_outputs *outs, const ltc_registry *reg, const char *mesh_path,
+                     unsigned ring, const ltc_dataset *ds, tool_arena *data, tool_arena *scratch, eval_split *s,
                      eval_split_frame **results)
 {
     ltc_load_options lo;
@@ -43,13 +43,15 @@ int eval_split_setup(const char *prog, const ltc_registry *reg, const char *mesh
         memset(&lo, 0, sizeof lo);
         lo.registry = reg;
         lo.flags = LTC_LOAD_REQUIRE_TRIANGLES;
-        if (ltc_load_file(reg, mesh_path, &lo, &data->arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
-            fprintf(stderr, "%s: --mesh %s: %s\n", prog, mesh_path, err.message[0] ? err.message : "not a mesh");
+        if (tool_outputs_load(outs, reg, mesh_path, &lo, &data->arena, &mesh, &err) != LTC_OK ||
+            mesh.kind != LTC_ASSET_MESH) {
+            fprintf(stderr, "%s: --mesh %s: %s\n", prog, tool_esc(mesh_path),
+                    err.message[0] ? tool_esc(err.message) : "not a mesh");
             return 1;
         }
         s->mesh = mesh.mesh;
         if (ltc_scene_build(&s->storage, &s->mesh, &data->arena, &err) != LTC_OK) {
-            fprintf(stderr, "%s: --mesh %s: %s\n", prog, mesh_path, err.message);
+            fprintf(stderr, "%s: --mesh %s: %s\n", prog, tool_esc(mesh_path), tool_esc(err.message));
             return 1;
         }
         s->scene = &s->storage;
@@ -113,7 +115,7 @@ int eval_split_compute(const eval_split *s, const ltc_image *pred, const ltc_ima
     memset(out, 0, sizeof *out);
     ltc_error_clear(&err);
     if (pred->width != w || pred->height != h || pred->channels < 3 || ref->channels < 3) {
-        fprintf(stderr, "ltcir eval: frame %s: the split needs RGB images of one size\n", frame_name);
+        fprintf(stderr, "ltcir eval: frame %s: the split needs RGB images of one size\n", tool_esc(frame_name));
         return 1;
     }
     st = ltc_arena_alloc_array(arena, px, 1, 0, (void **)&obj);
@@ -124,13 +126,14 @@ int eval_split_compute(const eval_split *s, const ltc_image *pred, const ltc_ima
     if (st == LTC_OK && s->scene) {
         st = ltc_gbuffer_render(&gb, s->scene, camera, 1, NULL, arena, &err);
         if (st != LTC_OK) {
-            fprintf(stderr, "ltcir eval: frame %s: the material split's G-buffer: %s\n", frame_name, err.message);
+            fprintf(stderr, "ltcir eval: frame %s: the material split's G-buffer: %s\n", tool_esc(frame_name),
+                    tool_esc(err.message));
             ltc_arena_rewind(arena, mark);
             return 1;
         }
         if (gb.width != w || gb.height != h) {
-            fprintf(stderr, "ltcir eval: frame %s: the camera is %ux%u, the frame %ux%u\n", frame_name, gb.width,
-                    gb.height, w, h);
+            fprintf(stderr, "ltcir eval: frame %s: the camera is %ux%u, the frame %ux%u\n", tool_esc(frame_name),
+                    gb.width, gb.height, w, h);
             ltc_arena_rewind(arena, mark);
             return 1;
         }
@@ -144,7 +147,7 @@ int eval_split_compute(const eval_split *s, const ltc_image *pred, const ltc_ima
         }
     }
     if (st != LTC_OK) {
-        fprintf(stderr, "ltcir eval: frame %s: the split's %zu scratch bytes: %s\n", frame_name,
+        fprintf(stderr, "ltcir eval: frame %s: the split's %zu scratch bytes: %s\n", tool_esc(frame_name),
                 eval_split_bytes(s, w, h), ltc_status_str(st));
         ltc_arena_rewind(arena, mark);
         return 1;
@@ -271,10 +274,12 @@ static void print_frame(const eval_split *s, const eval_split_frame *r, const lt
     const char *name = f < ds->frame_count ? ds->frames[f].file_path : "mean";
     char cls[32];
     int reg, m;
-    if (json)
-        printf("{\"frame\": \"%s\"", name);
-    else
-        printf("%-24s", name);
+    if (json) {
+        printf("{\"frame\": ");
+        tool_print_json_string(stdout, name);
+    } else {
+        printf("%-24s", tool_esc(name));
+    }
     for (reg = 0; reg < EVAL_REGIONS; reg++)
         for (m = 0; m < EVAL_MATERIALS; m++) {
             size_t np;

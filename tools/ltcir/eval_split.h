@@ -23,6 +23,7 @@
 #include "ltcir/plugin.h"
 #include "ltcir/plugin_file.h"
 #include "tool.h"
+#include "tool_outputs.h"
 
 /* regions x materials */
 enum { EVAL_REGION_OBJECT = 0, EVAL_REGION_RING = 1, EVAL_REGION_INTERIOR = 2, EVAL_REGIONS = 3 };
@@ -48,11 +49,12 @@ typedef struct eval_split {
     ltc_mesh mesh;
 } eval_split;
 
-/* ltcir eval's set-up of the split: with mesh_path, the mesh loaded through `reg` (textures included) into
- * `data` and its scene built there; the scratch arena for the dataset's frame size and a zeroed result per
- * frame (*results, calloc'd: the caller frees it). 0, or 1 after a message on stderr prefixed `prog`. */
-int eval_split_setup(const char *prog, const ltc_registry *reg, const char *mesh_path, unsigned ring,
-                     const ltc_dataset *ds, tool_arena *data, tool_arena *scratch, eval_split *s,
+/* ltcir eval's set-up of the split: with mesh_path, the mesh loaded through `reg` (textures included; every file
+ * it opens registered in `outs` as an input) into `data` and its scene built there; the scratch arena for the
+ * dataset's frame size and a zeroed result per frame (*results, calloc'd: the caller frees it). 0, or 1 after a
+ * message on stderr prefixed `prog`. */
+int eval_split_setup(const char *prog, tool_outputs *outs, const ltc_registry *reg, const char *mesh_path,
+                     unsigned ring, const ltc_dataset *ds, tool_arena *data, tool_arena *scratch, eval_split *s,
                      eval_split_frame **results);
 /* Arena bytes of eval_split_compute for a width x height frame (exact, from offset 0): the object mask and,
  * with a scene, the G-buffer. */
