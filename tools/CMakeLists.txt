@@ -66,6 +66,9 @@ target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
 # ---- integration kernels: ltcir-bench integrate
 target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
+if(LTC_CORE_DOUBLE) # integrate --grazing: against the double references of core/ref
+  target_sources(ltcir-bench PRIVATE bench/bench_grazing.c)
+endif()
 if(TARGET ltcir_plugin_exr) # integrate --models FILE.exr reads environment maps
   target_link_libraries(ltcir-bench PRIVATE ltcir_plugin_exr) # integrate
   target_compile_definitions(ltcir-bench PRIVATE LTC_BENCH_HAVE_EXR=1) # integrate

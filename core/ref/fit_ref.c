@@ -138,6 +138,9 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
     m->v[2] = cos(theta);
     m->lv = ltc_ggx_lambda_d(m->alpha, m->v[2]);
     m->n = n;
+    m->objective = LTC__OBJ_L2;
+    m->target = LTC__TARGET_F;
+    ltc_ggx_albedo_d(m->alpha, m->v[2], 64, &m->albedo, NULL);
     if ((st = ltc_arena_alloc_array(arena, (size_t)n * 3, sizeof(double), 0, (void **)&m->gl)) != LTC_OK ||
         (st = ltc_arena_alloc_array(arena, n, sizeof(double), 0, (void **)&m->gf)) != LTC_OK ||
         (st = ltc_arena_alloc_array(arena, n, sizeof(double), 0, (void **)&m->gp)) != LTC_OK ||
@@ -162,6 +165,30 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
     return LTC_OK;
 }
 
+/* the target's weight of f at l: 1, or Schlick's (1 - v.h)^5 for the Fresnel moment's lobe */
+static double target_weight(const ltc__metric *m, const double l[3])
+{
+    double vh, x;
+    if (m->target != LTC__TARGET_FB)
+        return 1.0;
+    vh = 0.5 * (1.0 + m->v[0] * l[0] + m->v[1] * l[1] + m->v[2] * l[2]);
+    vh = vh > 0.0 ? sqrt(vh) : 0.0;
+    x = 1.0 - vh;
+    return x * x * x * x * x;
+}
+
+void ltc__metric_set_target(ltc__metric *m, int target)
+{
+    unsigned k;
+    m->target = target;
+    for (k = 0; k < m->n; k++)
+        m->gf[k] = ltc_ggx_lobe_d(m->alpha, m->v, m->gl + 3 * k) * target_weight(m, m->gl + 3 * k);
+    if (target == LTC__TARGET_FB)
+        ltc_ggx_albedo_d(m->alpha, m->v[2], 64, NULL, &m->albedo);
+    else
+        ltc_ggx_albedo_d(m->alpha, m->v[2], 64, &m->albedo, NULL);
+}
+
 /* the cosine sample c (c[2] > 0) mapped through M to the unit direction w; returns |M c|, 0 for a sample
  * that maps to nothing */
 static double map_cosine(const double M[9], const double c[3], double w[3])
@@ -179,22 +206,37 @@ static double map_cosine(const double M[9], const double c[3], double w[3])
     return len;
 }
 
-double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out)
+/* one sample's share of the sums: the lobe metric's (l1 = 0: s = (f^2, f D, D^2) / q) or the L1 objective's
+ * (l1 = 1: s = (f, 0, |a D - f|) / q) */
+static void metric_add(double f, double D, double q, int l1, double a, double s[3])
 {
-    double M[9], Mi[9], det, ff = 0.0, fd = 0.0, dd = 0.0, a, num;
+    if (!(q > 0.0))
+        return;
+    if (l1) {
+        s[0] += f / q;
+        s[2] += fabs(a * D - f) / q;
+    } else {
+        s[0] += f * f / q;
+        s[1] += f * D / q;
+        s[2] += D * D / q;
+    }
+}
+
+/* the sums of metric_add over both sample sets (GGX samples, cosine samples mapped through M); 0 for a lobe
+ * outside the parameter domain */
+static int metric_sums(const ltc__metric *m, const ltc__lobe_d *p, int l1, double a, double s[3])
+{
+    double M[9], Mi[9], det;
     unsigned k;
+    s[0] = s[1] = s[2] = 0.0;
     if (!(p->m11 > 0.0) || !(p->m22 > 0.0) || !(p->m11 - p->m11 == 0.0) || !(p->m31 - p->m31 == 0.0) ||
         !(p->theta_t - p->theta_t == 0.0))
-        return 1e30;
+        return 0;
     det = ltc__lobe_matrix_d(p, M, Mi);
     for (k = 0; k < m->n; k++) {
         const double *l = m->gl + 3 * k;
-        double f = m->gf[k], D = ltc__lobe_D_d(Mi, det, l), q = 0.5 * (m->gp[k] + D);
-        if (q > 0.0) {
-            ff += f * f / q;
-            fd += f * D / q;
-            dd += D * D / q;
-        }
+        double D = ltc__lobe_D_d(Mi, det, l);
+        metric_add(m->gf[k], D, 0.5 * (m->gp[k] + D), l1, a, s);
     }
     for (k = 0; k < m->n; k++) {
         const double *c = m->c0 + 3 * k;
@@ -203,13 +245,18 @@ double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp,
             continue;
         D = c[2] / LTC__PI_D * det * len * len * len;
         ltc__ggx_lobe_pdf_d(m->alpha, m->v, m->lv, w, &f, &q);
-        q = 0.5 * (q + D);
-        if (q > 0.0) {
-            ff += f * f / q;
-            fd += f * D / q;
-            dd += D * D / q;
-        }
+        f *= target_weight(m, w);
+        metric_add(f, D, 0.5 * (q + D), l1, a, s);
     }
+    return 1;
+}
+
+double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out)
+{
+    double s[3], ff, fd, dd, a, num;
+    if (!metric_sums(m, p, 0, 0.0, s))
+        return 1e30;
+    ff = s[0], fd = s[1], dd = s[2];
     if (!(ff > 0.0))
         return 1e30;
     a = fit_amp ? (dd > 0.0 ? fd / dd : 0.0) : p->amp;
@@ -217,6 +264,14 @@ double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp,
         *amp_out = a;
     num = a * a * dd - 2.0 * a * fd + ff;
     return sqrt(num > 0.0 ? num / ff : 0.0);
+}
+
+double ltc__metric_l1(const ltc__metric *m, const ltc__lobe_d *p)
+{
+    double s[3];
+    if (!metric_sums(m, p, 1, m->albedo, s))
+        return 1e30;
+    return s[0] > 0.0 ? s[2] / s[0] : 1e30;
 }
 
 /* Gauss-Newton curvature of e^2 at p on the metric's sample set (directions and weights frozen at p): with
@@ -244,6 +299,7 @@ double ltc__metric_gn(const ltc__metric *m, const ltc__lobe_d *p, double G[15])
                 if (!(map_cosine(M, m->c0 + 3 * k, w) > 0.0))
                     continue;
                 ltc__ggx_lobe_pdf_d(m->alpha, m->v, m->lv, w, &f, &pg);
+                f *= target_weight(m, w);
             }
             D = ltc__lobe_D_grad_d(p, w, g);
             q = 0.5 * (pg + D);
@@ -286,6 +342,8 @@ static double nm_f(const ltc__metric *m, const double x[NM_D])
     if (fabs(x[1]) > 30.0 || fabs(x[2]) > 30.0)
         return 1e30;
     x_to_lobe(x, &p);
+    if (m->objective == LTC__OBJ_L1)
+        return ltc__metric_l1(m, &p);
     return ltc__metric_eval(m, &p, 1, NULL);
 }
 
@@ -407,8 +465,8 @@ double ltc__fit_state(const ltc__metric *m, ltc__lobe_d *p, unsigned max_evals)
     }
     x_to_lobe(x, p);
     e = ltc__metric_eval(m, p, 1, &a);
-    p->amp = a;
-    return e;
+    p->amp = a; /* the L2-optimal scale of D, whatever the objective */
+    return m->objective == LTC__OBJ_L1 ? ltc__metric_l1(m, p) : e;
 }
 
 ltc_status ltc__fit_row(double roughness, const double *theta, unsigned count, unsigned n, uint64_t seed,

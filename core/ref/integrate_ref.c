@@ -300,11 +300,12 @@ static int cosine_polygon(const ltc__ref_lobe *l, const double v[3][3], double p
     return ltc__ref_clip((const double(*)[3])q, 3, z, p);
 }
 
-double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3], double phi[3])
+/* int D L over the polygon p (n vertices) of the lobe's cosine space, *phi (if not NULL) int D w */
+static double ltc_polygon(const ltc__ref_lobe *l, double (*p)[3], int n, double c, const double g[3], double phi[3])
 {
-    double p[4][3], r;
+    double r;
     ltc_ctx cx;
-    int k, n = cosine_polygon(l, v, p);
+    int k;
     cx.l = l;
     cx.c = c;
     cx.g = g;
@@ -316,6 +317,25 @@ double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, cons
             phi[k] = n ? quad_poly(p, n, f_ltc0, &cx, 1e-12) : 0.0;
         }
     return r;
+}
+
+double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3], double phi[3])
+{
+    double p[4][3];
+    int n = cosine_polygon(l, v, p);
+    return ltc_polygon(l, p, n, c, g, phi);
+}
+
+double ltc__ref_ltc_horizon(const ltc__ref_lobe *l, const double v[3][3], const double h[3], double c,
+                            const double g[3], double phi[3])
+{
+    double p[4][3], p2[5][3], h0[3];
+    int k, n = cosine_polygon(l, v, p);
+    /* h.(M w0) = (M^T h).w0: the half-space in the cosine space */
+    for (k = 0; k < 3; k++)
+        h0[k] = l->m[k] * h[0] + l->m[3 + k] * h[1] + l->m[6 + k] * h[2];
+    n = n ? ltc__ref_clip((const double(*)[3])p, n, h0, p2) : 0;
+    return ltc_polygon(l, p2, n, c, g, phi);
 }
 
 static double f_ltc_direct(const double u[3], void *ctx)

@@ -44,6 +44,11 @@ double ltc__ref_tau11(const double v[3][3], const double w[3], const double u[3]
  * clipped to z >= 0, integrand D0(w0) L(M w0/|M w0|)), where it is smooth; *phi (if not NULL) gets
  * int_T amplitude D(w) w dw. */
 double ltc__ref_ltc(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3], double phi[3]);
+/* As ltc__ref_ltc over the part of T in the half-space h.w >= 0 only (h in T's frame, any length): the lobe
+ * restricted to the surface's hemisphere (h the normal), by quadrature over T0 clipped to z >= 0 and to
+ * (M^T h).w0 >= 0. */
+double ltc__ref_ltc_horizon(const ltc__ref_lobe *l, const double v[3][3], const double h[3], double c,
+                            const double g[3], double phi[3]);
 /* The same integral by quadrature directly over T in the original space (T clipped to the plane
  * (M^-1 w).z >= 0): independent of the change of variables, slower for narrow lobes. */
 double ltc__ref_ltc_direct(const ltc__ref_lobe *l, const double v[3][3], double c, const double g[3]);

@@ -35,6 +35,9 @@ double ltc__lobe_D_grad_d(const ltc__lobe_d *p, const double w[3], double g[4]);
 typedef struct ltc__metric {
     double theta, roughness, alpha, v[3], lv; /* lv = ltc_ggx_lambda_d(alpha, v[2]) */
     unsigned n;
+    int objective;        /* what the fits minimise: LTC__OBJ_L2 (init's default) or LTC__OBJ_L1 */
+    double albedo;        /* int of the target (ltc_ggx_albedo_d, 64^2 samples): the amplitude of the L1 objective */
+    int target;           /* the lobe fitted: LTC__TARGET_F (f, init's default) or LTC__TARGET_FB (f (1 - v.h)^5) */
     double *gl, *gf, *gp; /* GGX samples: direction (3n), f, pdf */
     double *c0;           /* cosine samples (3n) */
 } ltc__metric;
@@ -45,6 +48,15 @@ ltc_status ltc__metric_init(ltc__metric *m, ltc_arena *arena, double theta, doub
 /* e = sqrt(sum (a D - f)^2 / q / sum f^2 / q). With fit_amp, a is the L2-optimal amplitude for this sample
  * set (written to *amp_out when not NULL); otherwise a = p->amp. */
 double ltc__metric_eval(const ltc__metric *m, const ltc__lobe_d *p, int fit_amp, double *amp_out);
+
+enum { LTC__OBJ_L2 = 0, LTC__OBJ_L1 = 1 };
+enum { LTC__TARGET_F = 0, LTC__TARGET_FB = 1 };
+/* Switch the target lobe (recomputes the stored f of the GGX samples and the albedo); the error measures and
+ * ltc__fit_state then compare against it. */
+void ltc__metric_set_target(ltc__metric *m, int target);
+/* The L1 objective: int |albedo D - f| / int f on the sample set (the lobe D normalised to 1 carrying the
+ * state's albedo, as shading uses it). ltc__fit_state minimises it when m->objective = LTC__OBJ_L1. */
+double ltc__metric_l1(const ltc__metric *m, const ltc__lobe_d *p);
 
 /* Gauss-Newton curvature of e^2 at p, directions and mixture weights frozen at p: G = sum w J J^T / sum w f^2
  * with J = d(amp D - f)/d(theta_t, amp, m11, m22, m31), upper triangle row by row (15 values, index

@@ -11,7 +11,7 @@ ltc_add_test_cases(test_ltc AREA integrate SOURCES test_ltc.c
   CASES ltc_normalised ltc_params_lean ltc_lut_layout ltc_sample_pdf ltc_bad_input DEFS ${_ltc_int_defs})
 if(LTC_CORE_DOUBLE)
   ltc_add_test_cases(test_integrate AREA integrate SOURCES test_integrate.c
-    CASES simd_math primitives clip clipped_cosine tau11 ltc_const ltc_gradation world_frame gradation_fit gradation_diffuse gradation_constant
+    CASES simd_math primitives clip clipped_cosine tau11 ltc_const ltc_horizon ltc_gradation world_frame gradation_fit gradation_diffuse gradation_constant
           sphere_identities subdivision simd_agree simd_patterns bad_input batch_api LIBS ltcir_ref DEFS ${_ltc_int_defs})
 endif()
 # the probe, end to end (a host build with the tools and the double references)

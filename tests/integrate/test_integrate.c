@@ -345,6 +345,46 @@ static void t_ltc_const(void)
     }
 }
 
+/* the lobe restricted to a half-space (ltc__ref_ltc_horizon, the grazing study's horizon test): the two
+ * halves of any plane through the origin add up to the whole; a triangle inside the half-space keeps all of
+ * its integral and one outside gets none */
+static void t_ltc_horizon(void)
+{
+    ltc_test_rng r = {41};
+    int i, inside = 0, outside = 0;
+    for (i = 0; i < NREP(120); i++) {
+        float fv[3][3];
+        double dv[3][3], h[3], mh[3], g[3] = {0.3, -0.2, 0.5}, full, up, down, dmin = 1.0, dmax = -1.0;
+        ltc_lobe l;
+        ltc__ref_lobe rl;
+        int k;
+        rand_tri(&r, i % 3 ? C_ANY : C_LARGE, fv, dv);
+        rand_lobe(&r, &l);
+        ltc__ref_lobe_of(&rl, &l);
+        for (k = 0; k < 3; k++)
+            h[k] = urand(&r, -1.0, 1.0), mh[k] = -h[k];
+        for (k = 0; k < 3; k++) {
+            double d = (h[0] * dv[k][0] + h[1] * dv[k][1] + h[2] * dv[k][2]) /
+                       sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+            dmin = d < dmin ? d : dmin, dmax = d > dmax ? d : dmax;
+        }
+        full = ltc__ref_ltc(&rl, (const double(*)[3])dv, 0.7, g, NULL);
+        up = ltc__ref_ltc_horizon(&rl, (const double(*)[3])dv, h, 0.7, g, NULL);
+        down = ltc__ref_ltc_horizon(&rl, (const double(*)[3])dv, mh, 0.7, g, NULL);
+        CHECK_NEAR(up + down, full, 1e-9, 1e-7);
+        if (dmin > 1e-3) { /* geodesic edges between points of an open hemisphere stay in it */
+            CHECK_NEAR(up, full, 1e-12, 1e-9);
+            inside++;
+        }
+        if (dmax < -1e-3) {
+            CHECK(up == 0.0);
+            outside++;
+        }
+    }
+    printf("ltc horizon: %d triangles inside, %d outside the half-space\n", inside, outside);
+    CHECK(inside > 0 && outside > 0);
+}
+
 /* ---- gradation ---- */
 static void t_gradation_fit(void)
 {
@@ -972,7 +1012,7 @@ static void t_batch_api(void)
 }
 
 LTC_TEST_MAIN({"simd_math", t_simd_math}, {"primitives", t_primitives}, {"clip", t_clip},
-              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_gradation", t_ltc_gradation}, {"world_frame", t_world_frame},
+              {"clipped_cosine", t_clipped_cosine}, {"tau11", t_tau11}, {"ltc_const", t_ltc_const}, {"ltc_horizon", t_ltc_horizon}, {"ltc_gradation", t_ltc_gradation}, {"world_frame", t_world_frame},
               {"gradation_fit", t_gradation_fit}, {"gradation_diffuse", t_gradation_diffuse}, {"gradation_constant", t_gradation_constant},
               {"sphere_identities", t_sphere_identities}, {"subdivision", t_subdivision},
               {"simd_agree", t_simd_agree}, {"simd_patterns", t_simd_patterns}, {"bad_input", t_bad_input}, {"batch_api", t_batch_api})

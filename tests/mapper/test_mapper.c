@@ -277,6 +277,42 @@ static void mlp_backward(void)
     free(g);
 }
 
+/* the grazing study's fitting variants (core/ref/fit_ref.c): the L1 objective is a relative L1 distance (0 for
+ * the target itself is unreachable, so > 0, and bounded by 2 for a lobe of the target's albedo); a fit to it
+ * started from the L2 fit does not get worse in it; switching the target to the Fresnel moment's lobe
+ * f (1 - v.h)^5 sets its albedo to ltc_ggx_albedo_d's B and changes the error, switching back restores it */
+static void metric_variants(void)
+{
+    static unsigned char mem[1 << 20];
+    ltc_arena a;
+    ltc__metric mt;
+    ltc__lobe_d p, q;
+    double e2, l1_p, l1_q, A, B, ef;
+    ltc_arena_init(&a, mem, sizeof mem);
+    CHECK(ltc__metric_init(&mt, &a, 1.3, 0.5, 1024, 79u) == LTC_OK);
+    ltc_ggx_albedo_d(mt.alpha, cos(1.3), 64, &A, &B);
+    CHECK(mt.objective == LTC__OBJ_L2 && mt.target == LTC__TARGET_F && mt.albedo == A);
+    p.theta_t = 1.0, p.amp = 1.0, p.m11 = p.m22 = 0.25, p.m31 = 0.0;
+    e2 = ltc__fit_state(&mt, &p, 400);
+    l1_p = ltc__metric_l1(&mt, &p);
+    CHECK(l1_p > 0.0 && l1_p < 2.0);
+    mt.objective = LTC__OBJ_L1;
+    q = p;
+    l1_q = ltc__fit_state(&mt, &q, 400);
+    printf("theta 1.3 r 0.5: L2 fit e %.4f, L1 %.4f; L1 fit L1 %.4f\n", e2, l1_p, l1_q);
+    CHECK(l1_q <= l1_p + 1e-12);
+    CHECK_NEAR(l1_q, ltc__metric_l1(&mt, &q), 0.0, 1e-12);
+    mt.objective = LTC__OBJ_L2;
+    ef = ltc__metric_eval(&mt, &p, 1, NULL);
+    ltc__metric_set_target(&mt, LTC__TARGET_FB);
+    CHECK(mt.albedo == B && B > 0.0 && B < A);
+    CHECK(fabs(ltc__metric_eval(&mt, &p, 1, NULL) - ef) > 1e-3);
+    ltc__metric_set_target(&mt, LTC__TARGET_F);
+    CHECK(mt.albedo == A);
+    CHECK(ltc__metric_eval(&mt, &p, 1, NULL) == ef);
+    CHECK(ltc__metric_l1(&mt, &p) == l1_p);
+}
+
 #endif /* LTC_CORE_DOUBLE */
 
 static float lobe_field(const ltc_lobe_params *l, int k)
@@ -856,7 +892,7 @@ LTC_TEST_MAIN({"ggx_normalisation", ggx_normalisation}, {"ggx_reciprocity", ggx_
               {"ggx_albedo", ggx_albedo}, {"ggx_float_double", ggx_float_double}, {"ggx_sampling", ggx_sampling},
               {"lobe_pdf_fused", lobe_pdf_fused}, {"lobe_grad", lobe_grad}, {"mlp_backward", mlp_backward}, {"mapper_derivatives", mapper_derivatives},
               {"lobes_integrate", lobes_integrate}, {"simd_batch", simd_batch}, {"mlp_symmetry", mlp_symmetry},
-              {"metric_gn", metric_gn}, {"weights_file", weights_file},
+              {"metric_gn", metric_gn}, {"metric_variants", metric_variants}, {"weights_file", weights_file},
               {"weights_decoding", weights_decoding}, {"training_short", training_short},
               {"train_determinism", train_determinism}, {"regression_guard", regression_guard})
 #else

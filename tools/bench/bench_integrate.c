@@ -9,6 +9,9 @@
 #include <string.h>
 
 #include "bench.h"
+#ifdef LTC_CORE_DOUBLE
+#include "bench_grazing.h"
+#endif
 #include "ltcir/integrate.h"
 #include "ltcir/shade.h"
 #include "ltcir/texture.h"
@@ -681,8 +684,8 @@ int bench_integrate(int argc, char **argv)
     int_arg a;
     size_t n, i;
     int k, b, mode, approx = 0, models = 0, tangent = 0, rc;
-    unsigned long ntri = 200, rounds = 11;
-    const char *exr_path = NULL;
+    unsigned long ntri = 200, rounds = 11, grazing_rounds = 32768;
+    const char *exr_path = NULL, *grazing_path = NULL;
     tool_opt opts[] = {
         TOOL_OPTION("--rounds", "R", TOOL_OPT_UINT, &rounds, 1.0, 1000.0, 0u, TOOL_OPT_OPTIONAL_VALUE, 1,
                     "interleave the back ends over R rounds: medians and ranges of the within-round ratios"),
@@ -696,6 +699,12 @@ int bench_integrate(int argc, char **argv)
         TOOL_OPTION("--models", "FILE.exr", TOOL_OPT_STRING, 1 ? &exr_path : (const char **)0, 0.0, 0.0, 0u,
                     TOOL_OPT_OPTIONAL_VALUE, 1,
                     "instead: linear vs affine gradation on a smooth sky with a sun, or on this environment map"),
+        TOOL_OPTION("--grazing", "FILE.exr", TOOL_OPT_STRING, 1 ? &grazing_path : (const char **)0, 0.0, 0.0, 0u,
+                    TOOL_OPT_OPTIONAL_VALUE, 1,
+                    "instead: LTC shading against the Monte Carlo reference per incidence angle and roughness, the "
+                    "causes separated (the studio light fitted to FILE.exr, by default the sphere_tiles training map)"),
+        TOOL_OPTION("--grazing-rounds", "N", TOOL_OPT_UINT, &grazing_rounds, 16.0, 16777216.0, 0u, 0u, 0,
+                    "--grazing: the reference's rounds per point"),
     };
     tool_cmd c = TOOL_CMD("ltcir-bench integrate",
                           "LTC integrals of spherical triangles per SIMD back end, one core: 5120 triangles against "
@@ -706,6 +715,13 @@ int bench_integrate(int argc, char **argv)
         return rc;
     approx = tool_args_given(&c, "--approx") > 0;
     models = tool_args_given(&c, "--models") > 0;
+    if (tool_args_given(&c, "--grazing") > 0) {
+#ifdef LTC_CORE_DOUBLE
+        return bench_grazing_study(grazing_path, (unsigned)grazing_rounds);
+#else
+        return tool_usage_error(&c, "--grazing needs LTC_CORE_DOUBLE");
+#endif
+    }
     if (models) {
 #ifdef LTC_CORE_DOUBLE
         return models_study(exr_path);
