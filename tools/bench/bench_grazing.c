@@ -4,7 +4,7 @@
  *
  * A point (specular only: metal with gold F0, and a dielectric with F0 0.04) with normal n and view v at angle
  * theta from n, under four lights:
- *   sky     constant radiance 1 over the whole sphere (80 x 4^2 icosphere), n = +z
+ *   sky     constant radiance 1 over the whole sphere (a 320-triangle icosphere), n = +z
  *   ground  1 above the plane z = 0, 0 below (sampled at the vertices of a 1280-triangle icosphere), n = +z
  *   tri     one triangle of angular radius 0.15 rad, radiance 1, centred on the mirror direction, n = +z
  *   studio  the gradation light fitted to FILE.exr (default: tests/data's sphere_tiles training map, adaptive,

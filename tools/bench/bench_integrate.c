@@ -684,7 +684,7 @@ int bench_integrate(int argc, char **argv)
     int_arg a;
     size_t n, i;
     int k, b, mode, approx = 0, models = 0, tangent = 0, rc;
-    unsigned long ntri = 200, rounds = 11, grazing_rounds = 32768;
+    unsigned long ntri = 200, rounds = 11, grazing_rounds = 2048;
     const char *exr_path = NULL, *grazing_path = NULL;
     tool_opt opts[] = {
         TOOL_OPTION("--rounds", "R", TOOL_OPT_UINT, &rounds, 1.0, 1000.0, 0u, TOOL_OPT_OPTIONAL_VALUE, 1,
