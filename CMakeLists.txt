@@ -14,7 +14,7 @@ option(LTC_BUILD_PLUGINS "Build the file-format plugins (OpenEXR, glTF, Draco, d
 option(LTC_BUILD_TESTS "Build the unit and property tests" ON)
 option(LTC_BUILD_FUZZERS "Build libFuzzer harnesses (needs clang); replay drivers are always built with tests" OFF)
 option(LTC_BUILD_TOOLS "Build the ltcir command-line tool and the benchmarks" ON)
-option(LTC_WERROR "Treat warnings as errors" ON)
+option(LTC_WERROR "Treat warnings as errors (development and CI: cmake --preset dev, .ci/run)" OFF)
 option(LTC_CORE_DOUBLE "Build core's double-precision reference paths (core/ref/); OFF for single-precision FPUs" ON)
 set(LTC_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined or thread (empty: none)")
 

@@ -103,6 +103,7 @@ static ltc_status point_setup(const char *who, const float n[3], const float v[3
 {
     float nn[3], vv[3], cosv;
     *above = 0;
+    *theta = 0.0f; /* set on every path: GCC 12 -O3 cannot see that *above = 0 guards it */
     if (!ltc__finite3(n) || !ltc__finite3(v) || !ltc__finite3(mat->base_color) || mat->roughness - mat->roughness != 0.0f ||
         mat->metallic - mat->metallic != 0.0f)
         return ltc_error_set(err, LTC_ERR_NOT_FINITE, "%s: %s is not finite", who,

@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 jobs=$(nproc 2>/dev/null || echo 2)
 build=${LTC_FUZZ_CI_BUILD:-build-fuzz-ci}
-cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B "$build" -G Ninja -DLTC_WERROR=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLTC_SANITIZE=address,undefined -DLTC_BUILD_FUZZERS=ON
 cmake --build "$build" -j"$jobs" --target fuzz_exr fuzz_png fuzz_draco fuzz_gltf fuzz_nerf
 work="$build/fuzz-smoke"

@@ -15,7 +15,7 @@ if grep -qw avx512f /proc/cpuinfo && grep -qw avx512vl /proc/cpuinfo &&
   build/bin/ltcir version | grep -q '^simd_best avx512$'
 fi
 
-cmake -S . -B build-simd-avx2 -G Ninja -DLTC_SIMD=avx2 -DLTC_BUILD_PLUGINS=OFF -DLTC_BUILD_TOOLS=OFF
+cmake -S . -B build-simd-avx2 -G Ninja -DLTC_WERROR=ON -DLTC_SIMD=avx2 -DLTC_BUILD_PLUGINS=OFF -DLTC_BUILD_TOOLS=OFF
 cmake --build build-simd-avx2 -j"$jobs"
 ctest --test-dir build-simd-avx2 --output-on-failure -j"$jobs" -L "simd|integrate|mapper"
 if nm build-simd-avx2/core/libltcir_core.a | grep -q '_avx512$'; then
