@@ -43,8 +43,33 @@ if(LTC_SANITIZE)
   add_compile_options(-fsanitize=${LTC_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${LTC_SANITIZE})
 endif()
-# Plugins append find_dependency() lines for ltcirConfig.cmake with
+# Plugins append the packages their installed targets need (the CMake package's `plugins` component looks for
+# them, the other components do not) with
 #   set_property(GLOBAL APPEND_STRING PROPERTY LTC_CONFIG_DEPENDENCIES "find_dependency(X)\n")
+
+# ---- ltcir/config.h: the choices this build was made with, for every header (through status.h) -------------
+# Generated into the build tree's include/ (a PUBLIC include directory of ltcir::core) and installed beside the
+# other headers, so a consumer sees LTC_CORE_DOUBLE & co. without repeating -D flags.
+math(EXPR LTC_CONFIG_VERSION_NUMBER "${PROJECT_VERSION_MAJOR} * 10000 + ${PROJECT_VERSION_MINOR} * 100 + ${PROJECT_VERSION_PATCH}")
+string(REPLACE ";" " " LTC_CONFIG_SIMD_BACKENDS "${LTC_SIMD_BACKENDS}")
+foreach(be scalar sse2 avx2 avx512 neon)
+  string(TOUPPER "${be}" BE)
+  if(be IN_LIST LTC_SIMD_BACKENDS)
+    set(LTC_CONFIG_HAVE_SIMD_${BE} 1)
+  else()
+    set(LTC_CONFIG_HAVE_SIMD_${BE} 0)
+  endif()
+endforeach()
+foreach(v LTC_HAVE_PTHREAD_PORT LTC_BUILD_PLUGINS)
+  if(${v})
+    set(${v}_01 1)
+  else()
+    set(${v}_01 0)
+  endif()
+endforeach()
+set(LTC_CONFIG_INCLUDE_DIR "${PROJECT_BINARY_DIR}/include")
+configure_file(cmake/config.h.in "${LTC_CONFIG_INCLUDE_DIR}/ltcir/config.h" @ONLY)
+install(FILES "${LTC_CONFIG_INCLUDE_DIR}/ltcir/config.h" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ltcir)
 
 add_subdirectory(core)
 add_subdirectory(ports)
@@ -64,7 +89,22 @@ include(CMakePackageConfigHelpers)
 get_property(LTC_CONFIG_EXTRA_DEPENDENCIES GLOBAL PROPERTY LTC_CONFIG_DEPENDENCIES)
 install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR}) # share/doc/ltcir/LICENSE
-install(EXPORT ltcirTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
+# one export set per component of the package (ltcirConfig.cmake.in): core, port_serial, port_pthread, plugins
+set(LTC_PACKAGE_COMPONENTS core port_serial)
+install(EXPORT ltcirCoreTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
+install(EXPORT ltcirPortSerialTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
+if(LTC_HAVE_PTHREAD_PORT)
+  list(APPEND LTC_PACKAGE_COMPONENTS port_pthread)
+  install(EXPORT ltcirPortPthreadTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
+endif()
+if(LTC_BUILD_PLUGINS)
+  list(APPEND LTC_PACKAGE_COMPONENTS plugins)
+  install(EXPORT ltcirPluginsTargets NAMESPACE ltcir:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)
+endif()
+# the plugins' find_dependency() lines, run by the plugins component only, where a missing package makes that
+# component not found instead of failing the whole find_package(ltcir)
+string(REPLACE "find_dependency(" "_ltcir_plugin_dependency(" LTC_CONFIG_PLUGIN_DEPENDENCIES
+       "${LTC_CONFIG_EXTRA_DEPENDENCIES}")
 configure_package_config_file(cmake/ltcirConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/ltcirConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ltcir)

@@ -35,7 +35,8 @@ target_sources(ltcir_core PRIVATE bvh.c scene.c gbuffer.c visibility.c)
 add_library(ltcir::core ALIAS ltcir_core)
 set_target_properties(ltcir_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ltcir_core)
 target_include_directories(ltcir_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${LTC_CONFIG_INCLUDE_DIR}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(be IN LISTS LTC_SIMD_BACKENDS)
   string(TOUPPER "${be}" BE)
@@ -47,16 +48,17 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ltcir_core PRIVATE -Wdouble-promotion)
 endif()
 # Core's double-precision paths are left out with LTC_CORE_DOUBLE=OFF, for targets whose FPU is
-# single-precision: the image metrics and the double GGX of include/ltcir/ggx.h (public API, in core). The
-# double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
+# single-precision: the image metrics, the inversion and the double GGX of include/ltcir/ggx.h (public API, in
+# core). The double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
+# Sources and headers see the choice as LTC_CORE_DOUBLE from the generated ltcir/config.h (every core header
+# includes it), not from a -D flag, so an installed consumer sees the same.
 if(LTC_CORE_DOUBLE)
   target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert.c)
-  target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC
 if(NOT MSVC)
   target_link_libraries(ltcir_core PUBLIC m)
 endif()
-install(TARGETS ltcir_core EXPORT ltcirTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS ltcir_core EXPORT ltcirCoreTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # the double references and trainers: their own library, ltcir_ref (LTC_CORE_DOUBLE only)
 add_subdirectory(ref)

@@ -32,7 +32,7 @@ function(ltc_add_plugin name)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(ltcir_plugin_${name} PUBLIC ltcir_core ${P_LIBS} PRIVATE ${P_PRIVATE_LIBS})
   ltc_strict(ltcir_plugin_${name})
-  install(TARGETS ltcir_plugin_${name} EXPORT ltcirTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS ltcir_plugin_${name} EXPORT ltcirPluginsTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
 ltc_add_plugin(common SOURCES common/file_io.c)
@@ -53,7 +53,8 @@ ltc_add_plugin(all SOURCES all/all.c LIBS ltcir_plugin_exr ltcir_plugin_png ltci
                ltcir_plugin_nerf)
 
 # The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
-# package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).
+# package config's `plugins` component finds them for the consumer (the core and port components do not look for
+# them). Programs that link a plugin need a C++ linker (CXX enabled).
 install(DIRECTORY include/ltcir DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set_property(GLOBAL APPEND_STRING PROPERTY LTC_CONFIG_DEPENDENCIES
   "find_dependency(OpenEXR 3.1 CONFIG)\nfind_dependency(PNG)\nfind_dependency(draco CONFIG)\nfind_dependency(cJSON CONFIG)\nfind_dependency(nlohmann_json 3 CONFIG)\n")

@@ -56,7 +56,9 @@ foreach(area integrate mapper plugins fuzz light shade ref scene render invert t
 endforeach()
 
 # ---- every public header compiles on its own (twice: include guards) and the umbrella includes them all --
+# (the generated ltcir/config.h among them)
 file(GLOB _ltc_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/ltcir/*.h")
+list(APPEND _ltc_headers "${LTC_CONFIG_INCLUDE_DIR}/ltcir/config.h")
 set(_ltc_header_tus "")
 foreach(h IN LISTS _ltc_headers)
   get_filename_component(hn "${h}" NAME_WE)
@@ -67,7 +69,7 @@ endforeach()
 file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c" CONTENT
   "#include \"ltcir/ltcir.h\"\n#include \"ltcir/port_serial.h\"\n#include \"ltcir/port_pthread.h\"\nint ltc_header_all_ok;\n")
 add_library(ltc_header_check STATIC ${_ltc_header_tus} "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c")
-target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include ${LTC_CONFIG_INCLUDE_DIR})
 ltc_strict(ltc_header_check)
 # the same for the plugins' headers (C ABIs: compiled as C), when the plugins are built
 if(LTC_BUILD_PLUGINS)
@@ -82,7 +84,7 @@ if(LTC_BUILD_PLUGINS)
   add_library(ltc_plugin_header_check STATIC ${_ltc_plugin_header_tus})
   set_target_properties(ltc_plugin_header_check PROPERTIES LINKER_LANGUAGE C)
   target_include_directories(ltc_plugin_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include
-                             ${PROJECT_SOURCE_DIR}/plugins/include)
+                             ${LTC_CONFIG_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/plugins/include)
   ltc_strict(ltc_plugin_header_check)
 endif()
 

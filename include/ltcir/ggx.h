@@ -32,6 +32,8 @@
 #ifndef LTCIR_GGX_H
 #define LTCIR_GGX_H
 
+#include "ltcir/config.h" /* LTC_CORE_DOUBLE: the double versions below */
+
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -1,5 +1,7 @@
-/* ltcir/ltcir.h -- the umbrella header: every core header, the version. (The ports' and plugins' headers,
- * port_serial.h, port_pthread.h and plugins' plugin_*.h, belong to their own libraries.)
+/* ltcir/ltcir.h -- the umbrella header: every core header this build of core has, the version and the build's
+ * configuration (ltcir/config.h, generated when ltcir was configured: invert.h and metrics.h are included where
+ * core has its double-precision paths, LTC_CORE_DOUBLE). (The ports' and plugins' headers, port_serial.h,
+ * port_pthread.h and plugins' plugin_*.h, belong to their own libraries.)
  *
  * ltcir is a C99 library for multiview inverse rendering with Linearly Transformed Cosines. Core (this
  * header and what it includes; library ltcir::core) uses no heap, no stdio, no threads and no mutable
@@ -15,6 +17,10 @@
 /* MAJOR * 10000 + MINOR * 100 + PATCH, for #if comparisons */
 #define LTC_VERSION_NUMBER (LTC_VERSION_MAJOR * 10000 + LTC_VERSION_MINOR * 100 + LTC_VERSION_PATCH)
 
+#include "ltcir/config.h"
+#if LTC_CONFIG_VERSION_NUMBER != LTC_VERSION_NUMBER
+#error "ltcir/config.h is from another version of ltcir than ltcir/ltcir.h (two installations on the include path?)"
+#endif
 #include "status.h"
 #include "arena.h"
 #include "port.h"
@@ -39,7 +45,6 @@
 #include "mesh.h"
 #include "camera.h"
 #include "plugin.h"
-#include "scene.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -9,6 +9,7 @@
 #define LTCIR_STATUS_H
 
 #include <stddef.h>
+#include "ltcir/config.h" /* the build's choices (LTC_CORE_DOUBLE, ...): every header that includes this sees them */
 
 #ifdef __cplusplus
 extern "C" {

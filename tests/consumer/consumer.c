@@ -1,4 +1,5 @@
-/* A tiny downstream program: arena, status, a port, the version -- through the installed headers only. */
+/* A tiny downstream program: arena, status, a port, the version and the build's configuration (ltcir/config.h)
+ * -- through the installed headers only. */
 #include <stdio.h>
 #include <string.h>
 
@@ -44,7 +45,12 @@ int main(void)
 #ifdef CONSUMER_PTHREAD
     ltc_pthread_pool_stop(pool);
 #endif
-    printf("ltcir %s: sum %g, arena peak %zu bytes, %s\n", ltc_version(), sum, ltc_arena_high_water(&arena),
-           ltc_status_str(LTC_ERR_NOMEM));
-    return (sum == 328350.0 && strcmp(ltc_version(), "0.0.0") != 0) ? 0 : 1;
+    printf("ltcir %s: sum %g, arena peak %zu bytes, %s; config.h: %s, SIMD %s, port %s\n", ltc_version(), sum,
+           ltc_arena_high_water(&arena), ltc_status_str(LTC_ERR_NOMEM), LTC_CONFIG_VERSION_STRING,
+           LTC_CONFIG_SIMD_BACKENDS, LTC_CONFIG_PORT);
+    /* the library linked is the one the installed config.h describes */
+    return (sum == 328350.0 && strcmp(ltc_version(), "0.0.0") != 0 &&
+            strcmp(ltc_version(), LTC_CONFIG_VERSION_STRING) == 0 && ltc_version_number() == LTC_CONFIG_VERSION_NUMBER)
+               ? 0
+               : 1;
 }
