@@ -701,8 +701,10 @@ static void glb_vertex_material(void)
         CHECK(load_asset_with(data_path("gltf/Box/glTF/Box.gltf"), NULL, arena, &a, &err) == LTC_OK);
         snprintf(out, sizeof out, "%s/vertex_material_none.glb", LTC_TEST_OUT_DIR);
         CHECK_MSG(ltc_write_file(plug_registry(), "gltf", &a, NULL, out, &err) == LTC_OK, "%s", err.message);
+        memset(&b, 0, sizeof b); /* a failed load leaves it as it was: no primitive to look at */
         CHECK(load_asset_with(out, NULL, arena, &b, &err) == LTC_OK);
-        CHECK(b.mesh.colors == NULL && b.mesh.roughness_metallic == NULL && !b.mesh.primitives[0].has_colors);
+        CHECK(b.mesh.colors == NULL && b.mesh.roughness_metallic == NULL && b.mesh.primitive_count > 0 &&
+              !b.mesh.primitives[0].has_colors);
     }
 }
 
