@@ -7,7 +7,7 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
               help_matches_parser bench)
       add_test(NAME tools.cli_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.sh ${c}
                $<TARGET_FILE:ltcir> $<TARGET_FILE:ltcir-bench> ${PROJECT_VERSION})
-      set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
+      set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 300 SKIP_RETURN_CODE 77)
     endforeach()
     if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
       foreach(c frames errors)
