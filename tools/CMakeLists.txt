@@ -12,6 +12,10 @@ if(LTC_HAVE_PTHREAD_PORT)
   target_link_libraries(ltcir_tool_common PUBLIC ltcir_port_pthread)
   target_compile_definitions(ltcir_tool_common PRIVATE LTC_TOOL_HAVE_PTHREAD=1)
 endif()
+if(LTC_BUILD_PLUGINS) # tool_load_bytes: a file's load, measured
+  target_link_libraries(ltcir_tool_common PUBLIC ltcir_plugin_common)
+  target_compile_definitions(ltcir_tool_common PRIVATE LTC_TOOL_HAVE_PLUGINS=1)
+endif()
 ltc_strict(ltcir_tool_common)
 
 add_executable(ltcir

@@ -15,6 +15,13 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
+      # every tool's arenas sized from its job: info, render, invert --dry-run, demo --quick under ulimit -v 1000000
+      # (not under sanitizers: their shadow memory is terabytes of address space)
+      if(NOT LTC_SANITIZE)
+        add_test(NAME tools.memory_limit COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/memory_limit.sh
+                 $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/memory-limit)
+        set_tests_properties(tools.memory_limit PROPERTIES LABELS tools TIMEOUT 600)
+      endif()
       foreach(c run vertex resume errors)
         add_test(NAME tools.invert_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/invert_check.sh ${c}
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/invert-${c})

@@ -284,6 +284,19 @@ static void bench_mesh(const char *name, const ltc_mesh *mesh, const ltc_camera 
     ltc_arena_rewind(arena, mk);
 }
 
+/* what bench_mesh takes from its arena: the scene and the G-buffer, then a BVH build or a light with its
+ * visibility (the level-3 light on 2 workers, the larger) */
+static size_t mesh_bytes(const ltc_mesh *mesh, const ltc_camera *cam)
+{
+    size_t parts[2], vis[2], build = ltc_bvh_bytes(mesh->index_count / 3u), v;
+    parts[0] = ltc_scene_bytes(mesh);
+    parts[1] = ltc_gbuffer_bytes(cam->width, cam->height, 1);
+    vis[0] = ltc_light_mesh_bytes(ltc_icosphere_triangles(3));
+    vis[1] = ltc_visibility_bytes(cam->width * cam->height, (uint32_t)ltc_icosphere_triangles(3), 2);
+    v = tool_parts_bytes(vis, 2);
+    return tool_parts_bytes(parts, 2) + (build > v ? build : v) + LTC_ARENA_BASE_ALIGN;
+}
+
 int bench_bvh(int argc, char **argv)
 {
     const char *data = NULL;
@@ -308,13 +321,17 @@ int bench_bvh(int argc, char **argv)
     if (rc != TOOL_ARGS_RUN)
         return rc;
     reps = (int)reps_opt;
-    if (tool_arena_init(&ta, (size_t)512 << 20) != 0)
+    if (tool_arena_init(&ta, ltc_mesh_bytes(91u * 181u, 6u * 90u * 180u, 1, 0, 0, 0, 0)) != 0) /* bumpy_sphere(90) */
         return 1;
     if (!bumpy_sphere(&bumpy, &ta.arena, 90)) {
         tool_arena_free(&ta);
         return 1;
     }
     orbit_camera(&cam);
+    if (tool_arena_reserve(&ta, mesh_bytes(&bumpy, &cam))) {
+        tool_arena_free(&ta);
+        return 1;
+    }
     bench_mesh("procedural bumpy sphere", &bumpy, &cam, &ta.arena, reps);
 #ifdef LTC_BENCH_HAVE_PLUGINS
     if (data) {
@@ -329,22 +346,28 @@ int bench_bvh(int argc, char **argv)
             ltc_asset mesh, views;
             ltc_error err;
             ltc_load_options opt;
-            ltc_arena_mark mk = ltc_arena_save(&ta.arena);
+            tool_arena_mark mk = tool_arena_save(&ta);
             memset(&opt, 0, sizeof opt);
             opt.flags = LTC_LOAD_SKIP_FRAMES;
             ltc_error_clear(&err);
             snprintf(path, sizeof path, "%s/%s/mesh.glb", data, sets[s]);
+            if (tool_arena_reserve(&ta, tool_load_bytes(&reg, path, NULL)))
+                break;
             if (ltc_load_file(&reg, path, NULL, &ta.arena, &mesh, &err) != LTC_OK) {
                 fprintf(stderr, "bvh: %s: %s (skipped)\n", path, err.message);
                 continue;
             }
             snprintf(path, sizeof path, "%s/%s/transforms_test.json", data, sets[s]);
+            if (tool_arena_reserve(&ta, tool_load_bytes(&reg, path, &opt)))
+                break;
             if (ltc_load_file(&reg, path, &opt, &ta.arena, &views, &err) != LTC_OK || views.dataset.frame_count == 0) {
                 fprintf(stderr, "bvh: %s: %s (skipped)\n", path, err.message);
                 continue;
             }
+            if (tool_arena_reserve(&ta, mesh_bytes(&mesh.mesh, &views.dataset.frames[0].camera)))
+                break;
             bench_mesh(sets[s], &mesh.mesh, &views.dataset.frames[0].camera, &ta.arena, reps);
-            ltc_arena_rewind(&ta.arena, mk);
+            tool_arena_rewind(&ta, mk);
         }
     }
 #else

@@ -276,6 +276,31 @@ static void to_frame(const double n[3], const double w[3], float out[3])
     out[2] = (float)(w[0] * n[0] + w[1] * n[1] + w[2] * n[2]);
 }
 
+#ifdef LTC_BENCH_HAVE_EXR
+/* the arena of an EXR decoded from memory, measured by a first decode (tools/common/tool.h) */
+typedef struct exr_memory {
+    const void *data;
+    size_t size;
+} exr_memory;
+
+static ltc_status exr_memory_load(void *user, ltc_arena *arena, ltc_error *err)
+{
+    const exr_memory *m = (const exr_memory *)user;
+    ltc_load_options lo;
+    ltc_image img;
+    memset(&lo, 0, sizeof lo);
+    return ltc_exr_load_memory(m->data, m->size, &lo, arena, &img, err);
+}
+
+static size_t exr_memory_bytes(const void *data, size_t size)
+{
+    exr_memory m;
+    m.data = data;
+    m.size = size;
+    return tool_measure(exr_memory_load, &m, TOOL_LOAD_FIRST_BYTES(size));
+}
+#endif
+
 static int models_study(const char *exr_path)
 {
     enum { CAPM = 20 * 256, NN = 16 };
@@ -308,7 +333,7 @@ static int models_study(const char *exr_path)
         }
         fclose(f);
         memset(&lo, 0, sizeof lo);
-        if (tool_arena_init(&ta, (size_t)256 << 20) ||
+        if (tool_arena_init(&ta, exr_memory_bytes(file, (size_t)size)) ||
             ltc_exr_load_memory(file, (size_t)size, &lo, &ta.arena, &img, &err) != LTC_OK) {
             fprintf(stderr, "ltcir-bench integrate: %s: %s\n", exr_path, err.message);
             free(file);

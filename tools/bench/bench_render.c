@@ -100,6 +100,7 @@ typedef struct rb {
     ltc_simd_backend be;
     tool_port ports[2];  /* 1 and 2 workers */
     ltc_arena *arena;    /* everything above lives below its mark; frames come and go above it */
+    tool_arena *pool;    /* whose current block `arena` is: each part of the set-up reserves its bytes */
     ltc_image out;       /* room for the largest frame */
     rb_light lights[RB_LIGHTS];
     int n_lights;
@@ -405,11 +406,16 @@ static int study_linearity(rb *b, const uint32_t sizes[RB_SIZES], int rounds)
 static int light_build(rb *b, rb_light *L, unsigned level, uint32_t budget)
 {
     ltc_error err;
+    size_t parts[2];
     ltc_error_clear(&err);
-    if (ltc_light_from_map(&L->light, &b->map, level, budget, LTC_GRADATION_DEFAULT, &b->ports[1].port, b->arena, NULL,
+    parts[0] = ltc_light_from_map_bytes(b->map.width, b->map.height, level, budget);
+    parts[1] = ltc_light_mesh_bytes(budget ? budget : ltc_icosphere_triangles(level));
+    if (tool_arena_room(b->pool, tool_parts_bytes(parts, 2), &err) != LTC_OK ||
+        ltc_light_from_map(&L->light, &b->map, level, budget, LTC_GRADATION_DEFAULT, &b->ports[1].port, b->arena, NULL,
                            &err) != LTC_OK ||
         ltc_light_mesh_alloc(&L->soup, L->light.triangle_count, L->light.model, b->arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&L->light, &L->soup, L->soup.triangle_count, &err) != LTC_OK ||
+        tool_arena_room(b->pool, ltc_light_locator_bytes(&L->soup), &err) != LTC_OK ||
         ltc_light_locator_build(&L->loc, &L->soup, b->arena, &err) != LTC_OK) {
         fprintf(stderr, "render: light: %s\n", err.message);
         return 1;
@@ -446,6 +452,47 @@ static int procedural_scene(rb *b, ltc_mesh *mesh, uint32_t size)
     return 0;
 }
 #endif
+
+/* a frame's arena as frame() splits it */
+static size_t frame_bytes(const rb *b, uint32_t size, size_t triangles, unsigned workers, unsigned shadows)
+{
+    ltc_render_config cfg;
+    ltc_render_config_init(&cfg);
+    cfg.shadows = shadows;
+    cfg.shadow_rays = b->shadow_rays;
+    cfg.background = &b->map;
+    return ltc_render_frame_bytes(size, size, triangles, workers, &cfg);
+}
+
+/* what the studies take above the set-up (frames and parts come and go above its mark): the largest of study_frames'
+ * frames (every light, shadows off and on, 1 and 2 workers), study_parts' G-buffer, visibility of a chunk, its
+ * colours and shading batch followed by a frame, study_linearity's G-buffer or frame at each size */
+static size_t study_bytes(const rb *b, uint32_t base, const uint32_t sizes[RB_SIZES])
+{
+    size_t most = 0, n, parts[6];
+    uint32_t pts = base * base < LTC_RENDER_CHUNK ? base * base : LTC_RENDER_CHUNK;
+    unsigned w, sh;
+    int l, k;
+    for (l = 0; l < b->n_lights; l++) {
+        size_t tris = b->lights[l].soup.triangle_count;
+        for (w = 1; w <= 2; w++)
+            for (sh = 0; sh <= 1; sh++)
+                most = (n = frame_bytes(b, base, tris, w, sh)) > most ? n : most;
+        for (k = 0; k < RB_SIZES; k++) {
+            most = (n = frame_bytes(b, sizes[k], tris, 1, 0)) > most ? n : most;
+            most = (n = ltc_gbuffer_bytes(sizes[k], sizes[k], 1)) > most ? n : most;
+        }
+    }
+    for (w = 1; b->n_lights > 1 && w <= 2; w++) {
+        parts[0] = ltc_gbuffer_bytes(base, base, w);
+        parts[1] = ltc_visibility_bytes(pts, b->lights[1].soup.triangle_count, w);
+        parts[2] = parts[3] = parts[4] = (size_t)pts * sizeof(float);
+        parts[5] = ltc_shade_batch_bytes(pts, b->lights[1].soup.triangle_count, w);
+        most = (n = tool_parts_bytes(parts, 6)) > most ? n : most;
+        most = (n = frame_bytes(b, base, b->lights[1].soup.triangle_count, w, 1)) > most ? n : most;
+    }
+    return most + LTC_ARENA_BASE_ALIGN;
+}
 
 int bench_render(int argc, char **argv)
 {
@@ -491,11 +538,12 @@ int bench_render(int argc, char **argv)
     if (quick)
         base = 32, sizes[0] = 16, sizes[1] = 32, sizes[2] = 48;
     b = (rb *)calloc(1, sizeof *b);
-    if (!b || tool_arena_init(&ta, (size_t)1 << 30)) {
+    if (!b || tool_arena_init(&ta, 0)) { /* each part below reserves its bytes */
         free(b);
         return 1;
     }
     b->arena = &ta.arena;
+    b->pool = &ta;
     b->be = ltc_simd_best();
     b->shadow_rays = (unsigned)shadow_rays;
     for (w = 0; w < 2; w++)
@@ -524,16 +572,22 @@ int bench_render(int argc, char **argv)
             goto out;
         }
         snprintf(path, sizeof path, "%s/blender/%s/gt.glb", data, mesh_name);
+        if (tool_arena_reserve(&ta, tool_load_bytes(&reg, path, NULL)))
+            goto out;
         if (ltc_load_file(&reg, path, NULL, b->arena, &mesh_asset, &err) != LTC_OK) {
             fprintf(stderr, "render: %s: %s\n", path, err.message);
             goto out;
         }
         snprintf(path, sizeof path, "%s/blender/%s/transforms_test.json", data, mesh_name);
+        if (tool_arena_reserve(&ta, tool_load_bytes(&reg, path, &opt)))
+            goto out;
         if (ltc_load_file(&reg, path, &opt, b->arena, &views, &err) != LTC_OK || views.dataset.frame_count == 0) {
             fprintf(stderr, "render: %s: %s\n", path, err.message[0] ? err.message : "no frames");
             goto out;
         }
         snprintf(path, sizeof path, "%s/blender/%s/env_train.exr", data, mesh_name);
+        if (tool_arena_reserve(&ta, tool_load_bytes(&reg, path, NULL)))
+            goto out;
         if (ltc_load_file(&reg, path, NULL, b->arena, &env, &err) != LTC_OK || ltc_equirect_check(&env.image, &err)) {
             fprintf(stderr, "render: %s: %s\n", path, err.message);
             goto out;
@@ -547,7 +601,9 @@ int bench_render(int argc, char **argv)
     }
 #else
     (void)data;
-    if (procedural_scene(b, &procedural, base)) {
+    if (tool_arena_reserve(&ta, tool_parts_bytes((size_t[]){ltc_image_bytes(256, 128, 3), ltc_mesh_uv_sphere_bytes(64, 128, 2),
+                                                           ltc_material_tiles_bytes(64)}, 3)) ||
+        procedural_scene(b, &procedural, base)) {
         fprintf(stderr, "render: the procedural scene does not fit\n");
         goto out;
     }
@@ -555,7 +611,9 @@ int bench_render(int argc, char **argv)
     printf("mesh: the in-memory UV sphere (%u triangles; built without the plugins), a procedural sky\n",
            procedural.index_count / 3u);
 #endif
-    if (ltc_scene_build(&b->scene, b->mesh, b->arena, NULL) != LTC_OK ||
+    if (tool_arena_reserve(&ta, tool_parts_bytes((size_t[]){ltc_scene_bytes(b->mesh),
+                                                           ltc_image_bytes(sizes[RB_SIZES - 1], sizes[RB_SIZES - 1], 4)}, 2)) ||
+        ltc_scene_build(&b->scene, b->mesh, b->arena, NULL) != LTC_OK ||
         ltc_image_alloc(&b->out, b->arena, sizes[RB_SIZES - 1], sizes[RB_SIZES - 1], 4, NULL) != LTC_OK)
         goto out;
     for (w = 0; w < 3; w++)
@@ -564,6 +622,8 @@ int bench_render(int argc, char **argv)
     for (w = 0; w < (quick ? 1 : 3); w++)
         if (light_build(b, &b->lights[b->n_lights++], 0, quick ? quick_budgets[w] : budgets[w]))
             goto out;
+    if (tool_arena_reserve(&ta, study_bytes(b, base, sizes))) /* the studies' frames and parts, above this mark */
+        goto out;
     cpu_model(cpu, sizeof cpu);
     load_average(load, sizeof load);
     printf("%s, %u CPUs online, SIMD %s; load average %s (1, 5, 15 min) before\n", cpu, tool_threads("ltcir-bench render", 0),

@@ -2,8 +2,10 @@
 #include "tool.h"
 #include "tool_args.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -11,23 +13,197 @@
 #  include "ltcir/port_pthread.h"
 #endif
 #include "ltcir/port_serial.h"
+#ifdef LTC_TOOL_HAVE_PLUGINS
+#  include "ltcir/plugin_file.h"
+#endif
+
+/* A block: a header (the block before it, this block's size, and once a newer block has taken its place, its
+ * arena as it was then), then the arena's buffer with the slack ltc_arena_init may skip to align its base to
+ * LTC_ARENA_BASE_ALIGN (malloc aligns to 16): an arena of `bytes` holds a job of `bytes`. */
+typedef struct block_header {
+    void *older;
+    size_t bytes;
+    ltc_arena saved;
+} block_header;
+#define BLOCK_HEADER ((sizeof(block_header) + 15u) & ~(size_t)15u)
+#define BLOCK_SLACK (LTC_ARENA_BASE_ALIGN - 1u)
+
+static void block_pop(tool_arena *t)
+{
+    block_header *h = (block_header *)t->block;
+    t->block = h->older;
+    t->reserved -= h->bytes;
+    free(h);
+    if (t->block)
+        t->arena = ((block_header *)t->block)->saved;
+    else
+        ltc_arena_init(&t->arena, NULL, 0);
+}
+
+static void *block_new(size_t bytes, tool_arena *t)
+{
+    block_header *h;
+    if (t->block && ltc_arena_used(&t->arena) == 0) /* nothing in it (rewound): replaced, not kept */
+        block_pop(t);
+    h = bytes <= SIZE_MAX - BLOCK_HEADER - BLOCK_SLACK ? (block_header *)malloc(BLOCK_HEADER + BLOCK_SLACK + bytes) : NULL;
+    if (!h) {
+        fprintf(stderr, "ltcir: out of memory allocating %zu bytes\n", bytes);
+        return NULL; /* the current block stays the current one */
+    }
+    if (t->block)
+        ((block_header *)t->block)->saved = t->arena; /* it stays where it is, with what it holds */
+    h->older = t->block;
+    h->bytes = bytes;
+    t->block = h;
+    t->reserved += bytes;
+    ltc_arena_init(&t->arena, (unsigned char *)h + BLOCK_HEADER, bytes + BLOCK_SLACK);
+    return h;
+}
 
 int tool_arena_init(tool_arena *t, size_t bytes)
 {
-    t->block = malloc(bytes ? bytes : 1);
-    if (!t->block) {
-        fprintf(stderr, "ltcir: out of memory allocating %zu bytes\n", bytes);
-        return 1;
+    memset(t, 0, sizeof *t);
+    return block_new(bytes, t) ? 0 : 1;
+}
+
+int tool_arena_reserve(tool_arena *t, size_t bytes)
+{
+    size_t at;
+    if (t->block) {
+        /* the job starts at the next 64-aligned offset, where its *_bytes() figure holds */
+        at = ltc_arena_next(ltc_arena_used(&t->arena), 0, LTC_ARENA_BASE_ALIGN);
+        if (at <= t->arena.capacity && t->arena.capacity - at >= bytes) {
+            void *p;
+            ltc_arena_alloc(&t->arena, 0, LTC_ARENA_BASE_ALIGN, &p);
+            return 0;
+        }
     }
-    ltc_arena_init(&t->arena, t->block, bytes);
-    return 0;
+    return block_new(bytes, t) ? 0 : 1;
+}
+
+ltc_status tool_arena_room(tool_arena *t, size_t bytes, ltc_error *err)
+{
+    if (tool_arena_reserve(t, bytes))
+        return ltc_error_set(err, LTC_ERR_NOMEM, "out of memory: no block of %zu bytes", bytes);
+    return LTC_OK;
+}
+
+tool_arena_mark tool_arena_save(const tool_arena *t)
+{
+    tool_arena_mark m;
+    m.block = t->block;
+    m.used = ltc_arena_used(&t->arena);
+    return m;
+}
+
+void tool_arena_rewind(tool_arena *t, tool_arena_mark m)
+{
+    block_header *h;
+    for (h = (block_header *)t->block; h && h != m.block; h = (block_header *)h->older)
+        ;
+    if (!h && m.block)
+        return; /* not a mark of this arena's blocks */
+    while (t->block != m.block)
+        block_pop(t);
+    if (t->block) {
+        ltc_arena_mark am;
+        am.used = m.used;
+        ltc_arena_rewind(&t->arena, am);
+    }
+}
+
+size_t tool_arena_peak(const tool_arena *t)
+{
+    const block_header *h;
+    size_t peak = t->block ? ltc_arena_high_water(&t->arena) : 0u;
+    for (h = t->block ? (const block_header *)((const block_header *)t->block)->older : NULL; h;
+         h = (const block_header *)h->older)
+        peak += ltc_arena_high_water(&h->saved);
+    return peak;
 }
 
 void tool_arena_free(tool_arena *t)
 {
-    free(t->block);
-    t->block = NULL;
+    while (t->block)
+        block_pop(t);
+    memset(t, 0, sizeof *t);
 }
+
+size_t tool_parts_bytes(const size_t *parts, size_t n)
+{
+    size_t i, sum = 0;
+    for (i = 0; i < n; i++) {
+        size_t p = parts[i] == SIZE_MAX ? 0u : parts[i]; /* input the library refuses: its own call says why */
+        if (p > SIZE_MAX - (LTC_ARENA_BASE_ALIGN - 1u) || sum > SIZE_MAX - (LTC_ARENA_BASE_ALIGN - 1u) - p)
+            return SIZE_MAX;
+        sum += p + (LTC_ARENA_BASE_ALIGN - 1u);
+    }
+    return sum;
+}
+
+size_t tool_measure(tool_load_fn load, void *user, size_t first_bytes)
+{
+    size_t cap = first_bytes ? first_bytes : 1u;
+    for (;;) {
+        ltc_arena a;
+        ltc_error err;
+        ltc_status st;
+        size_t need, next;
+        void *mem = malloc(cap);
+        if (!mem)
+            return cap; /* the caller's block of this size fails too, with its message */
+        ltc_arena_init(&a, mem, cap);
+        ltc_error_clear(&err);
+        st = load(user, &a, &err);
+        free(mem);
+        need = ltc_arena_needed(&a) > ltc_arena_high_water(&a) ? ltc_arena_needed(&a) : ltc_arena_high_water(&a);
+        if (st != LTC_ERR_NOMEM || a.failed == 0)
+            return need; /* loaded, or failed for another reason than this arena (which then recurs) */
+        /* the arena ran out: grow, at least to what the refused request would have reached */
+        next = cap <= SIZE_MAX / 2u ? 2u * cap : SIZE_MAX;
+        if (need < SIZE_MAX / 2u && need + need / 2u > next)
+            next = need + need / 2u;
+        if (next == cap)
+            return SIZE_MAX;
+        cap = next;
+    }
+}
+
+#ifdef LTC_TOOL_HAVE_PLUGINS
+typedef struct file_load {
+    const ltc_registry *reg;
+    const char *path;
+    const ltc_load_options *opt;
+} file_load;
+
+static ltc_status load_file(void *user, ltc_arena *arena, ltc_error *err)
+{
+    const file_load *f = (const file_load *)user;
+    ltc_load_options o;
+    ltc_asset out;
+    if (f->opt)
+        o = *f->opt;
+    else
+        memset(&o, 0, sizeof o);
+    if (!o.registry)
+        o.registry = f->reg; /* a dataset's frames, as the registry loads them */
+    o.warning = NULL;        /* the caller's own load reports them */
+    return ltc_load_file(f->reg, f->path, &o, arena, &out, err);
+}
+
+size_t tool_load_bytes(const ltc_registry *reg, const char *path, const ltc_load_options *opt)
+{
+    struct stat sb;
+    file_load f;
+    size_t first = TOOL_LOAD_FIRST_BYTES(0);
+    f.reg = reg;
+    f.path = path;
+    f.opt = opt;
+    if (stat(path, &sb) == 0 && sb.st_size > 0)
+        first = (uint64_t)sb.st_size < SIZE_MAX / 8u ? TOOL_LOAD_FIRST_BYTES(sb.st_size) : SIZE_MAX / 2u;
+    return tool_measure(load_file, &f, first);
+}
+#endif
 
 int tool_port_start(tool_port *t, unsigned threads)
 {

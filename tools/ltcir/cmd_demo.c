@@ -172,7 +172,7 @@ static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, l
     ltc_asset env;
     ltc_error err;
     ltc_error_clear(&err);
-    if (tool_arena_init(ta, (size_t)256 << 20))
+    if (tool_arena_init(ta, tool_load_bytes(reg, path, NULL)))
         return 1;
     if (ltc_load_file(reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
         (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
@@ -307,6 +307,64 @@ static int render_compare(const ltc_scene *scene, const ltc_camera *cams, const 
     return 0;
 }
 
+/* ---- the mission's arena, phase by phase from the *_bytes() functions (a block each: tools/common/tool.h) ---- */
+
+/* the object's two parts (object_build) */
+static size_t object_bytes(void)
+{
+    size_t parts[2];
+    parts[0] = ltc_mesh_uv_sphere_bytes(DEMO_RINGS, DEMO_SEGMENTS, 2);
+    parts[1] = ltc_material_tiles_bytes(DEMO_TEXELS);
+    return tool_parts_bytes(parts, 2);
+}
+
+/* the scene, the two maps and their Monte Carlo sources, the reference's frame arena, the photographs */
+static size_t photographs_bytes(const ltc_mesh *mesh, uint32_t size, unsigned photos, unsigned workers)
+{
+    size_t parts[7];
+    parts[0] = ltc_scene_bytes(mesh);
+    parts[1] = parts[2] = ltc_image_bytes(256, 128, 4);
+    parts[3] = parts[4] = ltc__ref_equirect_source_bytes(256, 128);
+    parts[5] = ltc__ref_render_frame_bytes(size, size, workers);
+    parts[6] = ltc_arena_next(ltc_image_bytes(size, size, 4), 0, 0) * photos;
+    return tool_parts_bytes(parts, 7);
+}
+
+/* the inversion's light (level 3) and the plan's arena (the inversion's own is known from the plan) */
+static size_t plan_bytes(uint32_t size, unsigned workers)
+{
+    size_t parts[2];
+    parts[0] = ltc_light_bytes((uint32_t)ltc_icosphere_vertices(3), (uint32_t)ltc_icosphere_triangles(3));
+    parts[1] = ltc_invert_plan_bytes(size, size, (uint32_t)ltc_icosphere_triangles(3), workers);
+    return tool_parts_bytes(parts, 2);
+}
+
+/* the recovered object (the locators depend on the lights' geometry: reserved once their soups are there): the
+ * soup of the recovered light, the relighting light fitted to the sunset and its soup, the recovered light's map
+ * and its drawing, the recovered mesh and scene, the renders, render_compare's two arenas twice, result.glb's
+ * recovered mesh and the base colour's preview */
+static size_t recovered_bytes(const ltc_invert *inv, const ltc_mesh *mesh, const ltc_light *light, uint32_t size,
+                              unsigned renders, unsigned workers)
+{
+    ltc_render_config rc;
+    size_t parts[11], tris = light->triangle_count > 1280u ? light->triangle_count : 1280u;
+    ltc_render_config_init(&rc);
+    rc.shadows = 0;
+    parts[0] = ltc_light_mesh_bytes(light->triangle_count);
+    parts[1] = ltc_light_from_map_bytes(256, 128, 0, 1280);
+    parts[2] = ltc_light_mesh_bytes(1280);
+    parts[3] = ltc_image_bytes(256, 128, 4);
+    parts[4] = ltc_light_to_equirect_bytes(light->triangle_count, 256, 128, 4);
+    parts[5] = invert_recovered_mesh_bytes(inv, mesh);
+    parts[6] = ltc_scene_bytes(mesh); /* the recovered mesh has the input's geometry */
+    parts[7] = ltc_arena_next(ltc_image_bytes(size, size, 4), 0, 0) * renders;
+    parts[8] = 2u * (ltc_arena_next(ltc_render_frame_bytes(size, size, tris, workers, &rc), 0, 0) +
+                     ltc_arena_next(ltc_image_compare_bytes(size, size), 0, 0));
+    parts[9] = invert_recovered_mesh_bytes(inv, mesh);
+    parts[10] = ltc_image_bytes(inv->cfg.tex_res, inv->cfg.tex_res, 3);
+    return tool_parts_bytes(parts, 11);
+}
+
 static int demo_mission(const mission_opts *o)
 {
     const unsigned n_train = o->quick ? 8u : DEMO_TRAIN_VIEWS, n_test = DEMO_TEST_VIEWS;
@@ -347,11 +405,13 @@ static int demo_mission(const mission_opts *o)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&ta, (size_t)1 << 30) || tool_port_start(&tp, tool_threads(PROG, o->threads)) ||
+    if (tool_arena_init(&ta, object_bytes()) || tool_port_start(&tp, tool_threads(PROG, o->threads)) ||
         ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK)
         goto out;
     /* the object, the two environments, the cameras */
     if (object_build(&mesh, &mesh_part, &tex_part, &ta.arena) ||
+        tool_arena_room(&ta, photographs_bytes(&mesh, size, n_train + 2u * n_test, ltc_port_workers(&tp.port)),
+                        &err) != LTC_OK ||
         ltc_scene_build(&scene, &mesh, &ta.arena, &err) != LTC_OK || make_map(studio_boxes, 256, &ta.arena, &map_train) ||
         make_map(sunset, 256, &ta.arena, &map_relight)) {
         fprintf(stderr, PROG ": the scene: %s\n", err.message);
@@ -412,7 +472,8 @@ static int demo_mission(const mission_opts *o)
     {
         ltc_arena ps, ia;
         size_t bytes;
-        if (ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(3), (uint32_t)ltc_icosphere_triangles(3),
+        if (tool_arena_room(&ta, plan_bytes(size, ltc_port_workers(&tp.port)), &err) != LTC_OK ||
+            ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(3), (uint32_t)ltc_icosphere_triangles(3),
                             LTC_GRADATION_DEFAULT, &ta.arena, &err) != LTC_OK ||
             ltc_light_set_icosphere(&light, 3, &err) != LTC_OK ||
             ltc_arena_split(&ta.arena, ltc_invert_plan_bytes(size, size, light.triangle_count, ltc_port_workers(&tp.port)),
@@ -422,7 +483,7 @@ static int demo_mission(const mission_opts *o)
             goto out;
         }
         bytes = ltc_invert_bytes(&plan, &cfg, ltc_port_workers(&tp.port));
-        if (ltc_arena_split(&ta.arena, bytes, &ia) != LTC_OK ||
+        if (tool_arena_room(&ta, bytes, &err) != LTC_OK || ltc_arena_split(&ta.arena, bytes, &ia) != LTC_OK ||
             ltc_invert_init(&inv, &plan, &scene, views, n_train, &light, &mapper, ltc_simd_best(), &cfg, &tp.port, &ia,
                             &err) != LTC_OK ||
             ltc_invert_run(&inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
@@ -440,12 +501,16 @@ static int demo_mission(const mission_opts *o)
     /* the recovered object: novel views under the recovered light, relit views under the new map */
     t0 = tool_seconds();
     if (ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
+        tool_arena_room(&ta, recovered_bytes(&inv, &mesh, &light, size, 2u * n_test, ltc_port_workers(&tp.port)), &err) !=
+            LTC_OK ||
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
+        tool_arena_room(&ta, ltc_light_locator_bytes(&soup), &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &ta.arena, &err) != LTC_OK ||
         ltc_light_from_map(&relight, &map_relight, 0, 1280, LTC_GRADATION_DEFAULT, &tp.port, &ta.arena, NULL, &err) != LTC_OK ||
         ltc_light_mesh_alloc(&resoup, relight.triangle_count, relight.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&relight, &resoup, resoup.triangle_count, &err) != LTC_OK ||
+        tool_arena_room(&ta, ltc_light_locator_bytes(&resoup), &err) != LTC_OK ||
         ltc_light_locator_build(&reloc, &resoup, &ta.arena, &err) != LTC_OK ||
         ltc_image_alloc(&env_rec, &ta.arena, 256, 128, 4, &err) != LTC_OK ||
         ltc_light_to_equirect(&light, 4, &tp.port, &ta.arena, &env_rec, &err) != LTC_OK) {

@@ -116,7 +116,7 @@ int cmd_eval(int argc, char **argv)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&data, (size_t)2 << 30))
+    if (tool_arena_init(&data, tool_load_bytes(&reg, ref_path, NULL))) /* then a block for the frames' (below) */
         return 1;
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
@@ -149,6 +149,9 @@ int cmd_eval(int argc, char **argv)
             snprintf(path + n, sizeof path - n, ".exr");
         else if (!strcmp(path + n - 4, ".png"))
             memcpy(path + n - 4, ".exr", 4);
+        if (tool_arena_reserve(&data, tool_load_bytes(&reg, path, &lo))) /* one frame at a time: rewound below */
+            goto out;
+        mk = ltc_arena_save(&data.arena);
         ltc_error_clear(&err);
         if (ltc_load_file(&reg, path, &lo, &data.arena, &pred, &err) != LTC_OK || pred.kind != LTC_ASSET_IMAGE) {
             fprintf(stderr, PROG ": frame %u (%s): %s\n", f, fr->file_path,

@@ -36,7 +36,7 @@ static void on_warning(void *user, const char *message)
 int cmd_info(int argc, char **argv)
 {
     const char *path = NULL;
-    unsigned long arena_mb = 2048;
+    unsigned long arena_mb = 0;
     ltc_registry reg;
     ltc_error err;
     ltc_asset a;
@@ -47,7 +47,8 @@ int cmd_info(int argc, char **argv)
     unsigned w;
     int rc;
     tool_opt opts[] = {
-        TOOL_UINT("--arena-mb", "N", &arena_mb, 1, 1u << 20, "the arena for the file's contents, in MiB"),
+        TOOL_UINT("--arena-mb", "N", &arena_mb, 0, 1u << 20,
+                  "the arena for the file's contents, in MiB; 0: the bytes its load takes, measured by a first load"),
     };
     tool_cmd c = TOOL_CMD("ltcir info",
                           "What the plugins read from FILE (.exr, .png, .gltf, .glb, .drc or a NeRF "
@@ -67,7 +68,7 @@ int cmd_info(int argc, char **argv)
         fprintf(stderr, "ltcir info: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&ta, (size_t)arena_mb << 20))
+    if (tool_arena_init(&ta, arena_mb ? (size_t)arena_mb << 20 : tool_load_bytes(&reg, path, NULL)))
         return 1;
     memset(&opt, 0, sizeof opt);
     opt.version = LTC_PLUGIN_ABI_VERSION;

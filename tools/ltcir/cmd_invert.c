@@ -177,6 +177,22 @@ static int one_material_copy(const ltc_mesh *in, ltc_arena *arena, ltc_mesh *out
     return 0;
 }
 
+/* what invert_recovered_mesh takes from its arena (commands.h): one_material_copy's material and primitives,
+ * then the two textures or the per-vertex material */
+size_t invert_recovered_mesh_bytes(const ltc_invert *inv, const ltc_mesh *in)
+{
+    size_t parts[3];
+    parts[0] = ltc_arena_next(sizeof(ltc_material), (in->primitive_count ? in->primitive_count : 1u) * sizeof(ltc_primitive), 0);
+    if (inv->plan.domain == LTC_INVERT_DOMAIN_TEXTURE) {
+        parts[1] = 2u * sizeof(ltc_image);
+        parts[2] = 2u * ltc_arena_next(ltc_image_bytes(inv->cfg.tex_res, inv->cfg.tex_res, 3), 0, 0);
+    } else {
+        parts[1] = ltc_mesh_vertex_material_bytes(in->vertex_count);
+        parts[2] = 0;
+    }
+    return tool_parts_bytes(parts, 3);
+}
+
 /* the recovered object, for rendering and for result.glb (commands.h) */
 int invert_recovered_mesh(const ltc_invert *inv, const ltc_mesh *in, int srgb, ltc_arena *arena, ltc_mesh *out)
 {
@@ -432,6 +448,59 @@ static int run_stage(const stage_ctx *x, const char *name, ltc_light *light, con
     return 0;
 }
 
+/* ---- the arenas of cmd_invert, from the *_bytes() functions (tools/common/tool.h) ---- */
+
+/* the store's first block: the mesh (textures skipped) and the dataset, each load measured by a first load */
+static size_t input_bytes(const ltc_registry *reg, const char *mesh_path, const char *data_path)
+{
+    ltc_load_options o;
+    size_t parts[2];
+    memset(&o, 0, sizeof o);
+    o.registry = reg;
+    o.flags = LTC_LOAD_SKIP_TEXTURES;
+    parts[0] = tool_load_bytes(reg, mesh_path, &o);
+    o.flags = 0;
+    parts[1] = tool_load_bytes(reg, data_path, &o);
+    return tool_parts_bytes(parts, 2);
+}
+
+/* stage 2's: the two maps, the refined light, stage 1's light drawn into its map, stage 1's recovered object */
+static size_t stage2_bytes(const ltc_invert *inv, const ltc_mesh *mesh, const ltc_light *light1, uint32_t vc,
+                           uint32_t tc)
+{
+    size_t parts[5];
+    parts[0] = ltc_image_bytes(512, 256, 4);
+    parts[1] = ltc_image_bytes(512, 256, 4);
+    parts[2] = ltc_light_bytes(vc, tc);
+    parts[3] = ltc_light_to_equirect_bytes(light1->triangle_count, 512, 256, 4);
+    parts[4] = invert_recovered_mesh_bytes(inv, mesh);
+    return tool_parts_bytes(parts, 5);
+}
+
+/* the outputs': the recovered light's map and its drawing, the recovered object for the contact sheet and for
+ * result.glb, the previews, the light's soup, a frame and its renderer (the soup's locator depends on its
+ * geometry: reserved once the soup is there) */
+static size_t outputs_bytes(const ltc_invert *inv, const ltc_mesh *mesh, const ltc_light *light,
+                            const ltc_invert_config *cfg, unsigned workers)
+{
+    ltc_render_config rc;
+    size_t parts[9];
+    ltc_render_config_init(&rc);
+    rc.shadows = cfg->shadows;
+    rc.shadow_rays = cfg->shadow_rays;
+    rc.supersample = cfg->supersample;
+    parts[0] = ltc_image_bytes(256, 128, 4);
+    parts[1] = ltc_light_to_equirect_bytes(light->triangle_count, 256, 128, 4);
+    parts[2] = invert_recovered_mesh_bytes(inv, mesh);
+    parts[3] = invert_recovered_mesh_bytes(inv, mesh);
+    parts[4] = ltc_image_bytes(inv->cfg.tex_res, inv->cfg.tex_res, 3);
+    parts[5] = ltc_image_bytes(256, 128, 3);
+    parts[6] = ltc_light_mesh_bytes(light->triangle_count);
+    parts[7] = ltc_image_bytes(inv->plan.width, inv->plan.height, 4);
+    parts[8] = ltc_render_frame_bytes(inv->plan.width, inv->plan.height, light->triangle_count, workers, &rc);
+    return tool_parts_bytes(parts, 9);
+}
+
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
@@ -591,7 +660,7 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&store, (size_t)2 << 30))
+    if (tool_arena_init(&store, input_bytes(&reg, mesh_path, data_path)))
         return 1;
     memset(&mesh, 0, sizeof mesh);
     memset(&data, 0, sizeof data);
@@ -625,6 +694,8 @@ int cmd_invert(int argc, char **argv)
     }
     V = (uint32_t)ltc_icosphere_vertices((unsigned)level);
     T = (uint32_t)ltc_icosphere_triangles((unsigned)level);
+    if (tool_arena_reserve(&store, tool_parts_bytes((size_t[]){ltc_light_bytes(V, T), ltc_scene_bytes(&mesh.mesh)}, 2)))
+        goto out;
     if (ltc_light_alloc(&light, V, T, LTC_GRADATION_DEFAULT, &store.arena, &err) != LTC_OK ||
         ltc_light_set_icosphere(&light, (unsigned)level, &err) != LTC_OK) {
         fprintf(stderr, PROG ": light: %s\n", err.message);
@@ -680,7 +751,8 @@ int cmd_invert(int argc, char **argv)
             goto out;
         }
         ltc_light_refine_capacity((uint32_t)budget, &vc, &tc);
-        if (ltc_image_alloc(&lmap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
+        if (tool_arena_room(&store, stage2_bytes(&inv, &mesh.mesh, &light, vc, tc), &err) != LTC_OK ||
+            ltc_image_alloc(&lmap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
             ltc_image_alloc(&omap, &store.arena, 512, 256, 4, &err) != LTC_OK ||
             ltc_light_alloc(&light2, vc, tc, light.model, &store.arena, &err) != LTC_OK ||
             ltc_light_to_equirect(&light, 4, &tp.port, &store.arena, &lmap, &err) != LTC_OK ||
@@ -738,6 +810,8 @@ int cmd_invert(int argc, char **argv)
         ltc_load_options tlo;
         memset(&tlo, 0, sizeof tlo);
         tlo.registry = &reg;
+        if (tool_arena_reserve(&store, tool_load_bytes(&reg, truth_path, &tlo)))
+            goto out;
         if (ltc_load_file(&reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK || truth.kind != LTC_ASSET_MESH ||
             ltc_invert_compare_material(&inv, &truth.mesh, &me, &err) != LTC_OK) {
             fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
@@ -764,7 +838,7 @@ int cmd_invert(int argc, char **argv)
         FILE *jf;
         uint32_t i, shown = nv < 8u ? nv : 8u;
         memset(&sheet, 0, sizeof sheet);
-        if (tool_arena_init(&outa, (size_t)1 << 28))
+        if (tool_arena_init(&outa, outputs_bytes(&inv, &mesh.mesh, final_light, &cfg, ltc_port_workers(&tp.port))))
             goto out;
         if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
             ltc_light_to_equirect(final_light, 4, &tp.port, &outa.arena, &env, &err) != LTC_OK) {
@@ -808,6 +882,7 @@ int cmd_invert(int argc, char **argv)
         rcfg.supersample = cfg.supersample;
         if (ltc_light_mesh_alloc(&soup, final_light->triangle_count, final_light->model, &outa.arena, &err) != LTC_OK ||
             ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
+            tool_arena_room(&outa, ltc_light_locator_bytes(&soup), &err) != LTC_OK ||
             ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
             ltc_image_alloc(&frame, &outa.arena, plan.width, plan.height, 4, &err) != LTC_OK ||
             tool_sheet_init_grid(&sheet, 3, 3u * shown, plan.width, plan.height)) {

@@ -368,7 +368,7 @@ int cmd_light_fit(int argc, char **argv)
         fprintf(stderr, "ltcir light-fit: plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&env_arena, (size_t)1 << 30))
+    if (tool_arena_init(&env_arena, tool_load_bytes(&reg, env_path, NULL)))
         return 1;
     if (ltc_load_file(&reg, env_path, NULL, &env_arena.arena, &env, &err) != LTC_OK || env.kind != LTC_ASSET_IMAGE) {
         fprintf(stderr, "ltcir light-fit: %s: %s\n", env_path, err.message[0] ? err.message : "not an image");

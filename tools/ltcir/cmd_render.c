@@ -100,6 +100,36 @@ int cmd_render(int argc, char **argv)
     return render_job_run(&job);
 }
 
+/* The data arena: the three inputs, each load measured by a first load (tools/common/tool.h, tool_load_bytes). */
+static size_t input_bytes(const ltc_registry *reg, const render_job *job)
+{
+    ltc_load_options o;
+    size_t parts[3];
+    memset(&o, 0, sizeof o);
+    o.registry = reg;
+    parts[0] = tool_load_bytes(reg, job->mesh_path, &o);
+    parts[1] = tool_load_bytes(reg, job->env_path, &o);
+    o.flags = LTC_LOAD_SKIP_FRAMES;
+    parts[2] = tool_load_bytes(reg, job->cams_path, &o);
+    return tool_parts_bytes(parts, 3);
+}
+
+/* ... then the light fitted to the map (its fit's scratch included), its soup (at most `budget` or the level's
+ * triangles), the scene and the reference's source: the data arena's second block (the locator's size depends on
+ * the light's geometry: reserved once the soup is there). */
+static size_t build_bytes(const render_job *job, const ltc_image *env, const ltc_mesh *mesh)
+{
+    size_t tris = job->budget ? (size_t)job->budget : ltc_icosphere_triangles((unsigned)job->level);
+    size_t parts[4];
+    parts[0] = ltc_light_from_map_bytes(env->width, env->height, (unsigned)job->level, (uint32_t)job->budget);
+    parts[1] = ltc_light_mesh_bytes(tris);
+    parts[2] = ltc_scene_bytes(mesh);
+    parts[3] = !job->spp ? 0u
+               : strcmp(job->source_s, "map") ? ltc__ref_mesh_source_bytes(tris)
+                                               : ltc__ref_equirect_source_bytes(env->width, env->height);
+    return tool_parts_bytes(parts, 4);
+}
+
 int render_job_run(const render_job *job)
 {
     const char *mesh_path = job->mesh_path, *env_path = job->env_path, *cams_path = job->cams_path;
@@ -143,7 +173,7 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&data, (size_t)1 << 30))
+    if (tool_arena_init(&data, input_bytes(&reg, job)))
         return 1;
     memset(&lo, 0, sizeof lo);
     lo.registry = &reg;
@@ -161,7 +191,8 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": %s: no frames\n", cams_path);
         goto out;
     }
-    if (tool_port_start(&tp, tool_threads(PROG, threads)))
+    if (tool_port_start(&tp, tool_threads(PROG, threads)) ||
+        tool_arena_reserve(&data, build_bytes(job, &env.image, &mesh.mesh)))
         goto out;
     /* the light, its soup and locator, the scene, the mapper */
     t0 = tool_seconds();
@@ -169,6 +200,7 @@ int render_job_run(const render_job *job)
                            &data.arena, &rs, &err) != LTC_OK ||
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &data.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
+        tool_arena_room(&data, ltc_light_locator_bytes(&soup), &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &data.arena, &err) != LTC_OK) {
         fprintf(stderr, PROG ": the light from %s: %s\n", env_path, err.message);
         goto out;

@@ -4,6 +4,8 @@
 #ifndef LTC_CLI_COMMANDS_H
 #define LTC_CLI_COMMANDS_H
 
+#include <stddef.h>
+
 int cmd_demo(int argc, char **argv);
 int cmd_version(int argc, char **argv);
 int cmd_budget(int argc, char **argv);
@@ -58,6 +60,8 @@ struct ltc_invert;
  * message. */
 int invert_recovered_mesh(const struct ltc_invert *inv, const struct ltc_mesh *in, int srgb, struct ltc_arena *arena,
                           struct ltc_mesh *out);
+/* The arena bytes invert_recovered_mesh takes (a bound: each allocation padded as tool_parts_bytes pads it). */
+size_t invert_recovered_mesh_bytes(const struct ltc_invert *inv, const struct ltc_mesh *in);
 /* Start an inversion (before its first step) from a recovered object of the same domain (invert_recovered_mesh
  * with srgb 0). 0, or 1 after a message. */
 int invert_start_from(struct ltc_invert *inv, const struct ltc_mesh *rec);
