@@ -3,6 +3,28 @@
 # for, where it comes from and its licence: tests/data/SOURCES.md); LTC_TEST_DATA points them elsewhere.
 set(LTC_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data" CACHE PATH "folder of the tests' input files (read-only)")
 
+# ---- label `target`: the cases that need the target. CI runs only these under emulation (qemu-aarch64,
+# qemu-system-arm, qemu-s390x: `ctest -L target`); every case still runs natively and under the sanitizers. A case is
+# here when its result depends on the target -- the SIMD back end (NEON against scalar), byte order (s390x: the
+# weights file), float evaluation and libm (s390x's FLT_EVAL_METHOD, newlib's libm), 32-bit types (Cortex-M: exact
+# sizes, overflow checks), the purity of the target's archive -- or when it is a unit test that takes a second or so
+# under emulation. Not here: the double-precision Monte Carlo and quadrature references, brute-force comparisons,
+# worker-count determinism, training and the inversion, which compute the same on every target and took minutes
+# under qemu (docs/constrained.md, "Targets CI builds and tests"). `area.*` is every case of an area.
+set(LTC_TARGET_TESTS
+  arena.* status.* core_types.* image.* texture.* metrics.* simd.* ports.* integrate.*
+  mapper.ggx_normalisation mapper.ggx_reciprocity mapper.ggx_float_double mapper.lobe_pdf_fused mapper.lobe_grad
+  mapper.mlp_backward mapper.mapper_derivatives mapper.lobes_integrate mapper.simd_batch mapper.mlp_symmetry
+  mapper.weights_file mapper.weights_decoding mapper.metric_gn mapper.regression_guard
+  light.icosphere light.matches_soup light.basis light.validate light.sizes
+  light_fit.from_map light_fit.recover light_fit.nonnegative light_fit.error_falls_level light_fit.sizes
+  light_fit.bad_input light_fit.env_reference
+  shade.constant_env shade.visibility shade.batch shade.sizes shade.bad_input shade.moments_tangent_rules
+  shade.rgb_gradient shade.droughness_bad_input shade.lobe_tangent shade.moments_tangent
+  scene.ray_triangle scene.watertight scene.gbuffer_quad scene.vertex_material scene.normal_map scene.sampling
+  scene.sizes scene.bad_input
+  render.tiled_sphere render.bad_input invert.bad_input ref.mis_weights ref.bad_input)
+
 # ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
 function(ltc_add_test_cases exe)
   cmake_parse_arguments(T "" "AREA" "SOURCES;CASES;LIBS;DEFS" ${ARGN})
@@ -20,6 +42,9 @@ function(ltc_add_test_cases exe)
       set(_ltc_timeout 300)
     endif()
     set_tests_properties(${T_AREA}.${c} PROPERTIES LABELS "${T_AREA}" TIMEOUT ${_ltc_timeout})
+    if("${T_AREA}.*" IN_LIST LTC_TARGET_TESTS OR "${T_AREA}.${c}" IN_LIST LTC_TARGET_TESTS)
+      set_property(TEST ${T_AREA}.${c} APPEND PROPERTY LABELS target)
+    endif()
   endforeach()
 endfunction()
 
@@ -108,13 +133,13 @@ add_test(NAME purity.detects_violations
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltc_symcheck_bad> -DEXPECT=violations
           -DCHECK_GLOBALS=ON -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
-set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
+set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS "purity;target")
 # The double references and trainers are their own library (ltcir_ref, core/ref/): core code all the same, and
 # none of it in libltcir_core.a.
 add_test(NAME purity.core_no_ref
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=none
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
-set_tests_properties(purity.core_no_ref PROPERTIES LABELS purity)
+set_tests_properties(purity.core_no_ref PROPERTIES LABELS "purity;target")
 if(TARGET ltcir_ref)
   add_test(NAME purity.ref_symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=clean
@@ -123,7 +148,7 @@ if(TARGET ltcir_ref)
   add_test(NAME purity.no_ref_detects
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=some
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
-  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS purity)
+  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS "purity;target")
 endif()
 
 # ---- the README's C example is the file the consumer tests compile (examples/readme.c) -------------------------------------

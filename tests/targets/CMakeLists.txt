@@ -10,7 +10,7 @@ add_executable(firmware_shade firmware_shade.c ${LTC_BAREMETAL_STARTUP})
 target_link_libraries(firmware_shade PRIVATE ltcir_core ltcir_port_serial)
 ltc_strict(firmware_shade)
 add_test(NAME firmware.shade COMMAND firmware_shade)
-set_tests_properties(firmware.shade PROPERTIES LABELS firmware PASS_REGULAR_EXPRESSION "firmware_shade ok")
+set_tests_properties(firmware.shade PROPERTIES LABELS "firmware;target" PASS_REGULAR_EXPRESSION "firmware_shade ok")
 
 # The demo's forward render, small: `ltcir demo --render-only` renders, checks its arena prediction and writes its
 # images. The README's main job, `ltcir demo` (the mission: photographs, inversion, relighting), in --quick.
