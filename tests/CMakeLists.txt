@@ -8,14 +8,15 @@ set(LTC_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data" CACHE PATH "folder of the t
 # here when its result depends on the target -- the SIMD back end (NEON against scalar), byte order (s390x: the
 # weights file), float evaluation and libm (s390x's FLT_EVAL_METHOD, newlib's libm), 32-bit types (Cortex-M: exact
 # sizes, overflow checks), the purity of the target's archive -- or when it is a unit test that takes a second or so
-# under emulation. Not here: the double-precision Monte Carlo and quadrature references, brute-force comparisons,
-# worker-count determinism, training and the inversion, which compute the same on every target and took minutes
-# under qemu (docs/constrained.md, "Targets CI builds and tests"). `area.*` is every case of an area.
+# under emulation. Not here: what tests the double-precision references themselves (the Monte Carlo renderer, the
+# mapper's lobe metric: its regression guard, training), brute-force comparisons, worker-count determinism and the
+# inversion, which compute the same on every target and took minutes under qemu (docs/constrained.md, "Targets CI
+# builds and tests"). `area.*` is every case of an area.
 set(LTC_TARGET_TESTS
-  arena.* status.* core_types.* image.* texture.* metrics.* simd.* ports.* integrate.*
+  arena.* status.* core_types.* image.* texture.* simd.* ports.* integrate.* metrics.scaled_and_mask metrics.bad_input
   mapper.ggx_normalisation mapper.ggx_reciprocity mapper.ggx_float_double mapper.lobe_pdf_fused mapper.lobe_grad
-  mapper.mlp_backward mapper.mapper_derivatives mapper.lobes_integrate mapper.simd_batch mapper.mlp_symmetry
-  mapper.weights_file mapper.weights_decoding mapper.metric_gn mapper.regression_guard
+  mapper.mlp_backward mapper.mapper_derivatives mapper.simd_batch mapper.mlp_symmetry mapper.weights_file
+  mapper.weights_decoding
   light.icosphere light.matches_soup light.basis light.validate light.sizes
   light_fit.from_map light_fit.recover light_fit.nonnegative light_fit.error_falls_level light_fit.sizes
   light_fit.bad_input light_fit.env_reference
@@ -23,7 +24,7 @@ set(LTC_TARGET_TESTS
   shade.rgb_gradient shade.droughness_bad_input shade.lobe_tangent shade.moments_tangent
   scene.ray_triangle scene.watertight scene.gbuffer_quad scene.vertex_material scene.normal_map scene.sampling
   scene.sizes scene.bad_input
-  render.tiled_sphere render.bad_input invert.bad_input ref.mis_weights ref.bad_input)
+  render.tiled_sphere render.bad_input ref.mis_weights)
 
 # ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
 function(ltc_add_test_cases exe)

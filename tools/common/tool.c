@@ -48,7 +48,7 @@ static void *block_new(size_t bytes, tool_arena *t)
     h = bytes <= SIZE_MAX - BLOCK_HEADER - BLOCK_SLACK ? (block_header *)malloc(BLOCK_HEADER + BLOCK_SLACK + bytes) : NULL;
     if (!h) {
         fprintf(stderr, "ltcir: out of memory allocating %zu bytes\n", bytes);
-        return NULL; /* the current block stays the current one */
+        return NULL; /* the arena keeps the blocks it has */
     }
     if (t->block)
         ((block_header *)t->block)->saved = t->arena; /* it stays where it is, with what it holds */
