@@ -2,7 +2,9 @@
 # .ci/steps/10-clone-alone.sh -- the README's two commands, exactly as README.md gives them, on a clone of this
 # checkout's HEAD in a fresh temporary folder with nothing beside it (no ../shared, no other checkout): what a
 # user's clone does. The demo command first, then the test command. Uncommitted changes are not in the clone.
-# About 3 minutes on 2 cores.
+# The commands run as they are; CTEST_PARALLEL_LEVEL in their environment has ctest run as many tests at once as
+# there are cores, as .ci/run's other steps do (the README's ctest alone runs one at a time). About 3 minutes on 2
+# cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 rev=$(git rev-parse HEAD)
@@ -23,7 +25,7 @@ if [ -e "$dst/../shared" ] || [ -e "$dst/../../shared" ]; then echo "10-clone-al
 cd "$dst"
 for c in "${cmds[@]}"; do
   echo "10-clone-alone: in $dst at ${rev:0:12}: $c"
-  bash -euo pipefail -c "$c"
+  CTEST_PARALLEL_LEVEL=$(nproc 2>/dev/null || echo 2) bash -euo pipefail -c "$c"
 done
 test -s demo.exr && test -s demo.png
 cd /
