@@ -6,6 +6,7 @@
 
 #include "render_ref.h"
 
+#include "ltcir/brdf.h"
 #include "ltcir/ggx.h"
 #include "ltcir/texture.h"
 #include "internal.h"
@@ -628,6 +629,7 @@ void ltc__ref_mc_options_default(ltc__ref_mc_options *opt)
     opt->occluded = NULL;
     opt->occluded_user = NULL;
     opt->ray_offset = 0.0;
+    opt->bounce_rounds = 2u;
 }
 
 double ltc__ref_mis_weight(ltc__ref_mis heuristic, unsigned n, const double count[], const double pdf[], unsigned i)
@@ -690,6 +692,46 @@ static ltc_status check_options(const ltc__ref_source *src, const ltc__ref_mc_op
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: unknown heuristic %d", (int)o->heuristic);
     if (!(o->ray_offset >= 0.0) || !(o->ray_offset < 1e300))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: ray offset %g", o->ray_offset);
+    if (o->brdf >= LTC_BRDF_MODEL_COUNT)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "mc: unknown BRDF model %u", o->brdf);
+    if (o->bounces && (!o->hit || !o->occluded || o->bounce_rounds < 2u || o->bounces > 8u))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "mc: %u bounces need the occlusion and hit callbacks and at least 2 rounds (at most 8)",
+                             o->bounces);
+    return LTC_OK;
+}
+
+/* The radiance the surface blocking direction w from origin sends back: the estimator at the hit, seen from
+ * origin, with the options' bounce rounds and one bounce less, keyed by (point, round, strategy). LTC_OK with L,
+ * or not (no surface met: L untouched, the direction skipped). */
+static ltc_status bounce_radiance(const ltc__ref_source *src, const ltc__ref_mc_options *opt, uint64_t point_id,
+                                  uint32_t round, unsigned strategy, const double origin[3], const double w[3],
+                                  double L[3], ltc_error *err)
+{
+    ltc_surface_point sp;
+    ltc__ref_mc_options o2 = *opt;
+    ltc__ref_mc_result res;
+    double pos[3], n[3], ng[3], v[3];
+    ltc_status st;
+    int k;
+    if (!opt->hit(opt->hit_user, origin, w, &sp))
+        return LTC_ERR_STATE;
+    for (k = 0; k < 3; k++) {
+        pos[k] = (double)sp.position[k];
+        n[k] = (double)sp.normal[k];
+        ng[k] = (double)sp.geometric_normal[k];
+        v[k] = -w[k];
+    }
+    o2.bounces = opt->bounces - 1u;
+    o2.rounds = opt->bounce_rounds;
+    o2.stratify = 0;
+    o2.seed = ltc__ref_mix64(opt->seed * 0x9E3779B97F4A7C15ull + 0xB5AD4ECEDA1CE2A9ull * (opt->bounces + 1u));
+    st = ltc__ref_shade_mc(src, &o2, ltc__ref_mix64(point_id * 0x100000001B3ull + (uint64_t)round * 3u + strategy), pos,
+                           n, ng, v, &sp.material, &res, err);
+    if (st != LTC_OK)
+        return st;
+    for (k = 0; k < 3; k++)
+        L[k] = opt->bounce_diffuse_only ? res.diffuse[k] : res.rgb[k];
     return LTC_OK;
 }
 
@@ -697,7 +739,8 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
                              const double position[3], const double n_in[3], const double ng_in[3],
                              const double v_in[3], const ltc_surface *mat, ltc__ref_mc_result *out, ltc_error *err)
 {
-    double n[3], ng[3], v[3], t[3], b[3], vl[3], alpha, kd[3], f0[3], count[LTC__REF_STRATEGIES], kd_max = 0.0,
+    ltc_brdf_material_d bm;
+    double n[3], ng[3], v[3], t[3], b[3], vl[3], alpha, count[LTC__REF_STRATEGIES], kd_max = 0.0,
         origin[3];
     unsigned active = 0u, s;
     uint32_t r;
@@ -727,12 +770,9 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                                  "mc: material outside [0, 1] (base %g %g %g, roughness %g, metallic %g)", bc[0], bc[1],
                                  bc[2], (double)mat->roughness, (double)mat->metallic);
-        for (ch = 0; ch < 3; ch++) {
-            double m = (double)mat->metallic;
-            kd[ch] = (1.0 - m) * bc[ch] / LTC__PI_D;
-            f0[ch] = 0.04 * (1.0 - m) + bc[ch] * m;
-            kd_max = kd[ch] > kd_max ? kd[ch] : kd_max;
-        }
+        ltc_brdf_material_d_init(&bm, opt->brdf, mat);
+        for (ch = 0; ch < 3; ch++)
+            kd_max = bm.kd[ch] > kd_max ? bm.kd[ch] : kd_max;
     }
     if (!unit3(n_in, n) || !unit3(v_in, v) || (ng_in && !unit3(ng_in, ng)))
         return ltc_error_set(err, LTC_ERR_DEGENERATE, "mc: zero-length %s",
@@ -743,7 +783,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
         return LTC_OK; /* seen from below: black */
     onb(n, t, b);
     vl[0] = d3(t, v), vl[1] = d3(b, v), vl[2] = d3(n, v);
-    alpha = ltc_ggx_alpha_d((double)mat->roughness);
+    alpha = bm.alpha;
     if (opt->strategies & LTC__REF_STRATEGY_LIGHT)
         active |= LTC__REF_STRATEGY_LIGHT;
     if (opt->strategies & LTC__REF_STRATEGY_GGX)
@@ -763,7 +803,7 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
         double y[9];
         memset(y, 0, sizeof y);
         for (s = 0; s < LTC__REF_STRATEGIES; s++) {
-            double u[2], w[3], l[3], L[3], pdf[LTC__REF_STRATEGIES], ps, fs, h[3], hl, vh, q, fres5, wt, sc;
+            double u[2], w[3], l[3], L[3], pdf[LTC__REF_STRATEGIES], ps, fd[3], fsp[3], wt, sc;
             int have_l = 0;
             if (!((active >> s) & 1u))
                 continue;
@@ -792,18 +832,10 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             }
             if (!(l[2] > 0.0))
                 continue;
-            /* the BRDF x cos */
-            fs = ltc_ggx_lobe_d(alpha, vl, l);
-            h[0] = vl[0] + l[0], h[1] = vl[1] + l[1], h[2] = vl[2] + l[2];
-            hl = sqrt(d3(h, h));
-            vh = hl > 0.0 ? d3(vl, h) / hl : 0.0;
-            q = 1.0 - vh;
-            q = q < 0.0 ? 0.0 : q > 1.0 ? 1.0 : q;
-            fres5 = q * q * q * q * q;
             if (s != 0u)
                 pdf[0] = src->lookup(src->self, w, L);
-            if (L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
-                continue;
+            if (!opt->bounces && L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
+                continue; /* (with bounces a dark direction may still be blocked by a lit surface) */
             if (s != 1u)
                 pdf[1] = ltc_ggx_pdf_d(alpha, vl, l);
             if (s != 2u)
@@ -814,14 +846,17 @@ ltc_status ltc__ref_shade_mc(const ltc__ref_source *src, const ltc__ref_mc_optio
             if (opt->occluded) {
                 if (!(d3(ng, w) > 0.0))
                     continue; /* below the geometric surface: the surface itself */
-                if (opt->occluded(opt->occluded_user, origin, w))
+                if (opt->occluded(opt->occluded_user, origin, w)) {
+                    if (!opt->bounces || bounce_radiance(src, opt, point_id, r, s, origin, w, L, err) != LTC_OK)
+                        continue;
+                } else if (L[0] == 0.0 && L[1] == 0.0 && L[2] == 0.0)
                     continue;
             }
             sc = wt / ps;
+            ltc_brdf_eval_d(&bm, vl, l, sc, fd, fsp); /* the BRDF x cos, weighted */
             for (ch = 0; ch < 3; ch++) {
-                double fsp = (f0[ch] + (1.0 - f0[ch]) * fres5) * fs;
-                y[ch] += sc * kd[ch] * l[2] * L[ch];
-                y[3 + ch] += sc * fsp * L[ch];
+                y[ch] += fd[ch] * L[ch];
+                y[3 + ch] += fsp[ch] * L[ch];
             }
         }
         for (ch = 0; ch < 3; ch++)

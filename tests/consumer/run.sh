@@ -24,15 +24,17 @@ if [ -x "$work/cmake-build/consumer_pthread" ]; then "$work/cmake-build/consumer
 # 1b. the core and port components need none of the plugins' packages: every one of them (and Threads, for core
 # and the serial port) is poisoned -- a config file or find module that stops CMake when it is read
 poison=$work/poison
-for p in OpenEXR draco cJSON nlohmann_json; do
+for p in OpenEXR draco nlohmann_json; do
   mkdir -p "$poison/prefix/lib/cmake/$p"
   for f in "${p}Config.cmake" "${p}ConfigVersion.cmake"; do
     echo "message(FATAL_ERROR \"consumer: poisoned: find_package($p) was called\")" >"$poison/prefix/lib/cmake/$p/$f"
   done
 done
 mkdir -p "$poison/modules" "$poison/modules-threads"
-echo 'message(FATAL_ERROR "consumer: poisoned: find_package(PNG) was called")' >"$poison/modules/FindPNG.cmake"
-cp "$poison/modules/FindPNG.cmake" "$poison/modules-threads/FindPNG.cmake"
+for p in PNG JPEG; do
+  echo "message(FATAL_ERROR \"consumer: poisoned: find_package($p) was called\")" >"$poison/modules/Find$p.cmake"
+  cp "$poison/modules/Find$p.cmake" "$poison/modules-threads/Find$p.cmake"
+done
 echo 'message(FATAL_ERROR "consumer: poisoned: find_package(Threads) was called")' >"$poison/modules-threads/FindThreads.cmake"
 configure_poisoned() { # NAME COMPONENTS MODULE_DIR
   "$cmake" -S "$src" -B "$work/$1" -DCMAKE_PREFIX_PATH="$poison/prefix;$work/prefix" -DCMAKE_MODULE_PATH="$3" \

@@ -1,7 +1,7 @@
 # Shading points under gradation light meshes (core/shade.c).
 set(_cases constant_env visibility batch sizes bad_input)
 if(LTC_CORE_DOUBLE)
-  list(APPEND _cases vs_monte_carlo) # the Monte Carlo reference uses core's double GGX
+  list(APPEND _cases vs_monte_carlo vs_monte_carlo_principled) # the Monte Carlo reference uses core's double GGX
   set(_shade_libs ltcir_ref)
 else()
   set(_shade_libs "")
@@ -28,3 +28,8 @@ if(LTC_CORE_DOUBLE)
 endif()
 ltc_add_test_cases(test_shade_gradient AREA shade SOURCES test_shade_gradient.c CASES ${_grad_cases}
   LIBS ${_shade_libs} DEFS ${_grad_defs})
+
+# The surface models in double (ltcir/brdf.h; core's double paths).
+if(LTC_CORE_DOUBLE)
+  ltc_add_test_cases(test_brdf AREA shade SOURCES test_brdf.c CASES model_names reciprocity values principled_fresnel)
+endif()

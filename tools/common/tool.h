@@ -61,6 +61,8 @@ size_t tool_measure(tool_load_fn load, void *user, size_t first_bytes);
  * warnings are not reported here (the caller's own load reports them). Needs the plugins (LTC_TOOL_HAVE_PLUGINS). */
 size_t tool_load_bytes(const ltc_registry *reg, const char *path, const ltc_load_options *opt);
 #define TOOL_LOAD_FIRST_BYTES(file_bytes) (4u * (size_t)(file_bytes) + ((size_t)1 << 20))
+/* The size of a regular file (at most SIZE_MAX / 8), 0 for anything else (a folder: a COLMAP model). */
+size_t tool_file_size(const char *path);
 
 /* A port for --threads N (0 = all CPUs; 1 = serial). Uses the pthread pool where built. */
 typedef struct tool_port {
@@ -90,5 +92,18 @@ void tool_print_value(const char *name, double value);
 
 /* Monotonic seconds. */
 double tool_seconds(void);
+
+/* Text from input files (frame names, file paths, messages that quote a file's content, glTF names) as it may
+ * reach a terminal: control characters (C0, DEL and C1, U+0080..U+009F) and bytes that are not UTF-8 written
+ * as \xHH; valid UTF-8 text otherwise as it is. The result lives in one of 8 static buffers used in turn (a
+ * message may escape up to 8 strings), cut with "..." past 16 KiB. NULL gives "(null)". */
+const char *tool_esc(const char *s);
+
+/* s as a JSON string (quotes included) on f: '"', '\\' and control characters escaped, bytes that are not UTF-8
+ * written as the code points of their values (the output is valid JSON whatever s holds). */
+void tool_print_json_string(FILE *f, const char *s);
+
+/* SIGINT and SIGTERM both to `handler` (a job's "stop at the next safe point"), or both back to SIG_DFL. */
+void tool_catch_stop_signals(void (*handler)(int));
 
 #endif

@@ -37,6 +37,7 @@
 
 #include "../common/tool.h"
 #include "../common/tool_args.h"
+#include "../common/tool_outputs.h"
 #include "commands.h"
 #include "ltcir/ltcir.h"
 #include "ltcir/render.h"
@@ -161,25 +162,26 @@ static void file_error(const char *path, const ltc_error *err, const char *fallb
 {
     const char *msg = err->message[0] ? err->message : fallback;
     if (strncmp(msg, path, strlen(path)) == 0)
-        fprintf(stderr, PROG ": %s\n", msg);
+        fprintf(stderr, PROG ": %s\n", tool_esc(msg));
     else
-        fprintf(stderr, PROG ": %s: %s\n", path, msg);
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(path), tool_esc(msg));
 }
 
-/* --env: an equirectangular map of linear HDR radiance, an EXR, 2:1 (the check the renderer uses too). */
-static int load_env(const ltc_registry *reg, const char *path, tool_arena *ta, ltc_image *map)
+/* --env: an equirectangular map of linear HDR radiance, an EXR, 2:1 (the check the renderer uses too); an input
+ * of the command's output set. */
+static int load_env(tool_outputs *outs, const ltc_registry *reg, const char *path, tool_arena *ta, ltc_image *map)
 {
     ltc_asset env;
     ltc_error err;
     ltc_error_clear(&err);
     if (tool_arena_init(ta, tool_load_bytes(reg, path, NULL)))
         return 1;
-    if (ltc_load_file(reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
+    if (tool_outputs_load(outs, reg, path, NULL, &ta->arena, &env, &err) != LTC_OK ||
         (env.kind != LTC_ASSET_IMAGE && ltc_error_set(&err, LTC_ERR_FORMAT, "not an image (%s)", env.format)) ||
         (strcmp(env.format, "exr") != 0 &&
          ltc_error_set(&err, LTC_ERR_FORMAT, "a %s image, not an EXR: an environment map holds linear HDR "
                        "radiance", env.format)) ||
-        ltc_equirect_check(&env.image, &err) != LTC_OK) {
+        ltc_equirect_check_radiance(&env.image, &err) != LTC_OK) {
         file_error(path, &err, "not an image");
         return 1;
     }
@@ -262,6 +264,7 @@ static int spiral_camera(ltc_camera *cam, uint32_t size, unsigned k, unsigned n,
 
 typedef struct mission_opts {
     const char *out_dir;
+    tool_outputs *outs;       /* out_dir's output set */
     unsigned long threads, seed;
     int quick, quiet;
 } mission_opts;
@@ -355,13 +358,13 @@ static size_t recovered_bytes(const ltc_invert *inv, const ltc_mesh *mesh, const
     parts[2] = ltc_light_mesh_bytes(1280);
     parts[3] = ltc_image_bytes(256, 128, 4);
     parts[4] = ltc_light_to_equirect_bytes(light->triangle_count, 256, 128, 4);
-    parts[5] = invert_recovered_mesh_bytes(inv, mesh);
+    parts[5] = ltc_invert_recovered_mesh_bytes(inv, mesh);
     parts[6] = ltc_scene_bytes(mesh); /* the recovered mesh has the input's geometry */
     parts[7] = ltc_arena_next(ltc_image_bytes(size, size, 4), 0, 0) * renders;
     parts[8] = 2u * (ltc_arena_next(ltc_render_frame_bytes(size, size, tris, workers, &rc), 0, 0) +
                      ltc_arena_next(ltc_image_compare_bytes(size, size), 0, 0));
-    parts[9] = invert_recovered_mesh_bytes(inv, mesh);
-    parts[10] = ltc_image_bytes(inv->cfg.tex_res, inv->cfg.tex_res, 3);
+    parts[9] = ltc_invert_recovered_mesh_bytes(inv, mesh);
+    parts[10] = ltc_image_bytes(ltc_invert_get_config(inv)->tex_res, ltc_invert_get_config(inv)->tex_res, 3);
     return tool_parts_bytes(parts, 11);
 }
 
@@ -386,7 +389,7 @@ static int demo_mission(const mission_opts *o)
     ltc_light_locator loc, reloc;
     ltc_invert_config cfg;
     ltc_invert_plan plan;
-    ltc_invert inv;
+    ltc_invert *inv = NULL;
     ltc_invert_material_error me;
     demo_part mesh_part, tex_part;
     ltc__ref_equirect_source es_train, es_relight;
@@ -486,7 +489,7 @@ static int demo_mission(const mission_opts *o)
         if (tool_arena_room(&ta, bytes, &err) != LTC_OK || ltc_arena_split(&ta.arena, bytes, &ia) != LTC_OK ||
             ltc_invert_init(&inv, &plan, &scene, views, n_train, &light, &mapper, ltc_simd_best(), &cfg, &tp.port, &ia,
                             &err) != LTC_OK ||
-            ltc_invert_run(&inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
+            ltc_invert_run(inv, UINT32_MAX, NULL, NULL, &err) != LTC_OK) {
             fprintf(stderr, PROG ": inversion: %s\n", err.message);
             goto out;
         }
@@ -500,25 +503,27 @@ static int demo_mission(const mission_opts *o)
     t_invert = tool_seconds() - t0;
     /* the recovered object: novel views under the recovered light, relit views under the new map */
     t0 = tool_seconds();
-    if (ltc_invert_compare_material(&inv, &mesh, &me, &err) != LTC_OK ||
-        tool_arena_room(&ta, recovered_bytes(&inv, &mesh, &light, size, 2u * n_test, ltc_port_workers(&tp.port)), &err) !=
+    if (ltc_invert_compare_material(inv, &mesh, &me, &err) != LTC_OK ||
+        tool_arena_room(&ta, recovered_bytes(inv, &mesh, &light, size, 2u * n_test, ltc_port_workers(&tp.port)), &err) !=
             LTC_OK ||
         ltc_light_mesh_alloc(&soup, light.triangle_count, light.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&light, &soup, soup.triangle_count, &err) != LTC_OK ||
-        tool_arena_room(&ta, ltc_light_locator_bytes(&soup), &err) != LTC_OK ||
+        tool_arena_room(&ta, ltc_light_locator_bytes(soup.triangle_count), &err) != LTC_OK ||
         ltc_light_locator_build(&loc, &soup, &ta.arena, &err) != LTC_OK ||
         ltc_light_from_map(&relight, &map_relight, 0, 1280, LTC_GRADATION_DEFAULT, &tp.port, &ta.arena, NULL, &err) != LTC_OK ||
         ltc_light_mesh_alloc(&resoup, relight.triangle_count, relight.model, &ta.arena, &err) != LTC_OK ||
         ltc_light_to_mesh(&relight, &resoup, resoup.triangle_count, &err) != LTC_OK ||
-        tool_arena_room(&ta, ltc_light_locator_bytes(&resoup), &err) != LTC_OK ||
+        tool_arena_room(&ta, ltc_light_locator_bytes(resoup.triangle_count), &err) != LTC_OK ||
         ltc_light_locator_build(&reloc, &resoup, &ta.arena, &err) != LTC_OK ||
         ltc_image_alloc(&env_rec, &ta.arena, 256, 128, 4, &err) != LTC_OK ||
         ltc_light_to_equirect(&light, 4, &tp.port, &ta.arena, &env_rec, &err) != LTC_OK) {
         fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
     }
-    if (invert_recovered_mesh(&inv, &mesh, 0, &ta.arena, &rec_mesh))
+    if (ltc_invert_recovered_mesh(inv, &mesh, 0u, &ta.arena, &rec_mesh, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
         goto out;
+    }
     base = rec_mesh.textures[0]; /* the demo's sphere has uvs: the texture domain */
     mr = rec_mesh.textures[1];
     if (ltc_scene_build(&rec_scene, &rec_mesh, &ta.arena, &err) != LTC_OK) {
@@ -550,11 +555,11 @@ static int demo_mission(const mission_opts *o)
            100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean);
     printf("| metallic within 0.1 | 0 / 0 / 1 / 0 | %.1f %% (mean error %.3f) |\n",
            100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
-    printf("| training fit | | %.2f dB |\n", inv.last.psnr);
+    printf("| training fit | | %.2f dB |\n", ltc_invert_get_progress(inv)->psnr);
     printf("| time: photographs / inversion / views | | %.1f / %.1f / %.1f s (%u workers) |\n", t_photos, t_invert,
            t_relight, ltc_port_workers(&tp.port));
     printf("| inversion arena (exact) | | %zu bytes |\n\n", peak);
-    /* the files */
+    /* the files, each through the output set */
     {
         char path[4096];
         ltc_asset a;
@@ -565,58 +570,57 @@ static int demo_mission(const mission_opts *o)
         memset(&a, 0, sizeof a);
         a.kind = LTC_ASSET_IMAGE;
         a.image = env_rec;
-        snprintf(path, sizeof path, "%s/env.exr", o->out_dir);
-        if (tool_write_frame(PROG, &reg, o->out_dir, "demo", &renders[n_test]) ||
-            invert_write_result_glb(o->out_dir, &inv, &mesh, &ta.arena) ||
-            ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
-            if (err.message[0])
-                fprintf(stderr, PROG ": %s\n", err.message);
+        ltc_error_clear(&err);
+        if (tool_write_frame(o->outs, &reg, "demo", NULL, &renders[n_test]) ||
+            tool_outputs_path(o->outs, "result.glb", NULL, path, sizeof path) ||
+            invert_write_result_glb(o->out_dir, inv, &mesh, &ta.arena) ||
+            tool_outputs_path(o->outs, "env.exr", NULL, path, sizeof path))
+            goto out;
+        if (ltc_write_file(&reg, "exr", &a, &wo, path, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
             goto out;
         }
         {
             ltc_image prev;
             size_t i;
             a.image = mr;
-            snprintf(path, sizeof path, "%s/metallic_roughness.png", o->out_dir);
+            if (tool_outputs_path(o->outs, "metallic_roughness.png", NULL, path, sizeof path))
+                goto out;
             if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK ||
                 ltc_image_alloc(&prev, &ta.arena, base.width, base.height, 3, &err) != LTC_OK) {
-                fprintf(stderr, PROG ": %s\n", err.message);
+                fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
                 goto out;
             }
             for (i = 0; i < 3u * (size_t)base.width * base.height; i++)
                 prev.data[i] = ltc_linear_to_srgb(base.data[i]);
             prev.encoding = LTC_IMAGE_SRGB;
             a.image = prev;
-            snprintf(path, sizeof path, "%s/base_color.png", o->out_dir);
+            if (tool_outputs_path(o->outs, "base_color.png", NULL, path, sizeof path))
+                goto out;
             if (ltc_write_file(&reg, "png", &a, &wo, path, &err) != LTC_OK) {
-                fprintf(stderr, PROG ": %s\n", err.message);
+                fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
                 goto out;
             }
         }
-        snprintf(path, sizeof path, "%s/novel_views.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[0], path))
-            goto out;
-        snprintf(path, sizeof path, "%s/relit_views.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[1], path))
-            goto out;
-        snprintf(path, sizeof path, "%s/environments.png", o->out_dir);
-        if (tool_sheet_write(PROG, &reg, &sheets[2], path))
+        if (tool_sheet_write(o->outs, &reg, &sheets[0], "novel_views.png") ||
+            tool_sheet_write(o->outs, &reg, &sheets[1], "relit_views.png") ||
+            tool_sheet_write(o->outs, &reg, &sheets[2], "environments.png"))
             goto out;
         for (k = 0; k < n_test; k++) {
             char name[64];
             snprintf(name, sizeof name, "novel/r_%03u", k);
-            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[k]))
+            if (tool_write_frame(o->outs, &reg, name, NULL, &renders[k]))
                 goto out;
             snprintf(name, sizeof name, "relit/r_%03u", k);
-            if (tool_write_frame(PROG, &reg, o->out_dir, name, &renders[n_test + k]))
+            if (tool_write_frame(o->outs, &reg, name, NULL, &renders[n_test + k]))
                 goto out;
         }
     }
-    printf("wrote %s: demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
+    printf("wrote demo.exr / demo.png (the first relit view), result.glb, base_color.png, metallic_roughness.png, "
            "env.exr, novel/ and relit/ views, "
-           "novel_views.png and relit_views.png (photograph | recovered | error), environments.png (training map | "
-           "recovered light | relighting map)\n",
-           o->out_dir);
+           "novel_views.png and relit_views.png (photograph | recovered | error, its scale below), environments.png "
+           "(training map | recovered light | relighting map)\n");
+    printf("the files are in %s/\n", o->out_dir);
     printf("demo ok\n");
     rc = 0;
 out:
@@ -632,8 +636,9 @@ out:
 int cmd_demo(int argc, char **argv)
 {
     unsigned long threads = 0, size = 256, subdiv = 3, seed = 1;
-    const char *out_dir = ".", *env_path = NULL;
-    int quiet = 0, i, rc = 1, render_only = 0, quick = 0;
+    const char *out_dir = "ltcir-demo", *env_path = NULL;
+    int quiet = 0, i, rc = 1, render_only = 0, quick = 0, force = 0;
+    tool_outputs outs;
     tool_arena inputs, job;
     tool_port tp;
     tool_progress prog;
@@ -662,7 +667,8 @@ int cmd_demo(int argc, char **argv)
         TOOL_UINT("--subdiv", "S", &subdiv, 0, 5, "subdivision level of the icosphere light, 20 * 4^S triangles"),
         TOOL_THREADS(&threads),
         TOOL_STRING("--env", "FILE.exr", &env_path, "light from this equirectangular map, not the built-in studio"),
-        TOOL_STRING("--out", "DIR", &out_dir, "write demo.exr and demo.png to this folder, created if missing"),
+        TOOL_STRING("--out", "DIR", &out_dir, "the folder of the files, created if missing"),
+        TOOL_FLAG("--force", &force, "write into an --out folder that holds files ltcir did not write"),
         TOOL_FLAG("--quiet", &quiet, "no progress bar"),
         TOOL_FLAG("--render-only", &render_only, "only the forward render of the sphere (--size, --subdiv, --env)"),
         TOOL_FLAG("--quick", &quick, "the mission with fewer, smaller photographs and steps"),
@@ -673,34 +679,50 @@ int cmd_demo(int argc, char **argv)
                           "tiles under a procedural studio, the inversion of its material and light from them, novel "
                           "views and relighting under a sunset; prints a table (PSNRs, material errors, times, memory) "
                           "and writes demo.exr / demo.png, result.glb, the textures, env.exr and contact sheets to "
-                          "--out. --render-only: one forward render of the sphere (--size, --subdiv, --env) with the "
+                          "--out (a folder of ltcir's: see --force). --render-only: one forward render of the sphere (--size, --subdiv, --env) with the "
                           "arena's peak checked against the prediction (the only mode of builds without the plugins "
                           "or double precision). Prints `demo ok` at the end.",
                           opts);
     i = tool_args_parse(&c, argc, argv);
     if (i != TOOL_ARGS_RUN)
         return i;
+#ifdef LTC_CLI_HAVE_RENDER
+    if (!render_only && (env_path || tool_args_given(&c, "--size") || tool_args_given(&c, "--subdiv")))
+        return tool_usage_error(&c, "--env, --size and --subdiv are the forward render's: add --render-only");
+    if (render_only && (quick || tool_args_given(&c, "--seed")))
+        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
+#else
+    (void)render_only;
+    if (quick || tool_args_given(&c, "--seed"))
+        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
+#endif
+#if !defined(LTC_CLI_HAVE_PLUGINS)
+    if (env_path) {
+        fprintf(stderr, PROG ": --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
+        return 2;
+    }
+#endif
+    tool_outputs_init(&outs, PROG, force);
 #ifdef LTC_CLI_HAVE_PLUGINS
-    if (tool_out_dir(PROG, out_dir)) /* before any work */
+    if (tool_outputs_folder(&outs, out_dir)) { /* before any work */
+        tool_outputs_free(&outs);
         return 1;
+    }
 #endif
 #ifdef LTC_CLI_HAVE_RENDER
     if (!render_only) {
         mission_opts mo;
-        if (env_path || tool_args_given(&c, "--size") || tool_args_given(&c, "--subdiv"))
-            return tool_usage_error(&c, "--env, --size and --subdiv are the forward render's: add --render-only");
-        mo.out_dir = out_dir;
+        mo.out_dir = outs.dir;
+        mo.outs = &outs;
         mo.threads = threads;
         mo.seed = seed;
         mo.quick = quick;
         mo.quiet = quiet;
-        return demo_mission(&mo);
+        rc = demo_mission(&mo);
+        tool_outputs_free(&outs);
+        return rc;
     }
-#else
-    (void)render_only;
 #endif
-    if (quick || tool_args_given(&c, "--seed"))
-        return tool_usage_error(&c, "--quick and --seed are the mission's, not --render-only's");
     memset(&map, 0, sizeof map);
     memset(&inputs, 0, sizeof inputs);
     memset(&job, 0, sizeof job);
@@ -710,20 +732,16 @@ int cmd_demo(int argc, char **argv)
     ltc_registry_init(&reg); /* one registry for the --env image and the outputs */
     if (ltc_plugins_register_all(&reg, &err) != LTC_OK) {
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
+        tool_outputs_free(&outs);
         return 1;
     }
-#endif
     if (env_path) {
-#ifdef LTC_CLI_HAVE_PLUGINS
-        if (load_env(&reg, env_path, &env_arena, &map))
+        if (load_env(&outs, &reg, env_path, &env_arena, &map))
             goto out;
         radiance = envmap;
         radiance_user = &map;
-#else
-        fprintf(stderr, PROG ": --env needs the plugins (this build has LTC_BUILD_PLUGINS=OFF)\n");
-        return 2;
-#endif
     }
+#endif
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
@@ -758,7 +776,7 @@ int cmd_demo(int argc, char **argv)
     {
         size_t off = 0, sizes[4];
         sizes[0] = ltc_scene_bytes(&mesh);
-        sizes[1] = env_path ? 0 : ltc_light_locator_bytes(&light); /* the map is the background with --env */
+        sizes[1] = env_path ? 0 : ltc_light_locator_bytes(light.triangle_count); /* the map is the background with --env */
         sizes[2] = ltc_image_bytes((uint32_t)size, (uint32_t)size, 4);
         sizes[3] = ltc_render_frame_bytes((uint32_t)size, (uint32_t)size, light.triangle_count,
                                           ltc_port_workers(&tp.port), &cfg);
@@ -821,9 +839,9 @@ int cmd_demo(int argc, char **argv)
     printf("arena_peak_bytes %zu\n", peak);             /* the whole job: every part's peak */
     printf("arena_predicted_bytes %zu\n", predicted);
 #ifdef LTC_CLI_HAVE_PLUGINS
-    if (tool_write_frame(PROG, &reg, out_dir, "demo", &img))
+    if (tool_write_frame(&outs, &reg, "demo", NULL, &img))
         goto out;
-    printf("wrote %s/demo.exr\nwrote %s/demo.png\n", out_dir, out_dir);
+    printf("wrote %s/demo.exr\nwrote %s/demo.png\n", outs.dir, outs.dir);
 #else
     printf("images not written to %s: built without the plugins\n", out_dir);
 #endif
@@ -839,5 +857,6 @@ out:
     if (env_arena.block)
         tool_arena_free(&env_arena);
 #endif
+    tool_outputs_free(&outs);
     return rc;
 }
