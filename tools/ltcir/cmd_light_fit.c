@@ -461,7 +461,8 @@ int cmd_light_fit(int argc, char **argv)
         fprintf(stderr, "ltcir light-fit: plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&env_arena, tool_load_bytes(&reg, env_path, NULL)))
+    if (tool_arena_init(&env_arena, synthetic ? ltc_image_bytes((uint32_t)size, (uint32_t)size / 2u, 3) + LTC_ARENA_BASE_ALIGN
+                                              : tool_load_bytes(&reg, env_path, NULL)))
         return 1;
     if (synthetic) {
         memset(&env, 0, sizeof env);
