@@ -37,7 +37,10 @@ static void out_dir(char *dir, size_t cap, const char *name)
 {
     char cmd[1200];
     snprintf(dir, cap, "%s/%s", LTC_TEST_OUT_DIR, name);
-    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", dir, dir);
+    if (snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", dir, dir) >= (int)sizeof cmd) {
+        CHECK_MSG(0, "output folder name too long: %s", dir);
+        return;
+    }
     CHECK(system(cmd) == 0);
 }
 
