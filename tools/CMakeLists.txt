@@ -55,7 +55,7 @@ if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
   target_sources(ltcir PRIVATE ltcir/cmd_light_fit.c)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_LIGHT_FIT=1)
   # ---- rendering: ltcir render (LTC and its Monte Carlo reference), ltcir eval (metrics in double)
-  target_sources(ltcir PRIVATE ltcir/cmd_render.c ltcir/cmd_eval.c ltcir/cmd_invert.c)
+  target_sources(ltcir PRIVATE ltcir/cmd_render.c ltcir/cmd_eval.c ltcir/eval_split.c ltcir/cmd_invert.c)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_RENDER=1)
 endif()
 ltc_strict(ltcir)
@@ -70,6 +70,9 @@ target_include_directories(ltcir-bench PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(ltcir-bench PRIVATE ltcir_tool_common)
 # ---- integration kernels: ltcir-bench integrate
 target_sources(ltcir-bench PRIVATE bench/bench_integrate.c)
+if(LTC_CORE_DOUBLE) # integrate --grazing: against the double references of core/ref
+  target_sources(ltcir-bench PRIVATE bench/bench_grazing.c)
+endif()
 if(TARGET ltcir_plugin_exr) # integrate --models FILE.exr reads environment maps
   target_link_libraries(ltcir-bench PRIVATE ltcir_plugin_exr) # integrate
   target_compile_definitions(ltcir-bench PRIVATE LTC_BENCH_HAVE_EXR=1) # integrate
