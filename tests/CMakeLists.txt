@@ -3,6 +3,29 @@
 # for, where it comes from and its licence: tests/data/SOURCES.md); LTC_TEST_DATA points them elsewhere.
 set(LTC_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data" CACHE PATH "folder of the tests' input files (read-only)")
 
+# ---- label `target`: the cases that need the target. CI runs only these under emulation (qemu-aarch64,
+# qemu-system-arm, qemu-s390x: `ctest -L target`); every case still runs natively and under the sanitizers. A case is
+# here when its result depends on the target -- the SIMD back end (NEON against scalar), byte order (s390x: the
+# weights file), float evaluation and libm (s390x's FLT_EVAL_METHOD, newlib's libm), 32-bit types (Cortex-M: exact
+# sizes, overflow checks), the purity of the target's archive -- or when it is a unit test that takes a second or so
+# under emulation. Not here: what tests the double-precision references themselves (the Monte Carlo renderer, the
+# mapper's lobe metric: its regression guard, training), brute-force comparisons, worker-count determinism and the
+# inversion, which compute the same on every target and took minutes under qemu (docs/constrained.md, "Targets CI
+# builds and tests"). `area.*` is every case of an area.
+set(LTC_TARGET_TESTS
+  arena.* status.* core_types.* image.* texture.* simd.* ports.* integrate.* metrics.scaled_and_mask metrics.bad_input
+  mapper.ggx_normalisation mapper.ggx_reciprocity mapper.ggx_float_double mapper.lobe_pdf_fused mapper.lobe_grad
+  mapper.mlp_backward mapper.mapper_derivatives mapper.simd_batch mapper.mlp_symmetry mapper.weights_file
+  mapper.weights_decoding
+  light.icosphere light.matches_soup light.basis light.validate light.sizes
+  light_fit.from_map light_fit.recover light_fit.nonnegative light_fit.error_falls_level light_fit.sizes
+  light_fit.bad_input light_fit.env_reference
+  shade.constant_env shade.visibility shade.batch shade.sizes shade.bad_input shade.moments_tangent_rules
+  shade.rgb_gradient shade.droughness_bad_input shade.lobe_tangent shade.moments_tangent
+  scene.ray_triangle scene.watertight scene.gbuffer_quad scene.vertex_material scene.normal_map scene.sampling
+  scene.sizes scene.bad_input
+  render.tiled_sphere render.bad_input ref.mis_weights)
+
 # ltc_add_test_cases(<exe> AREA <area> SOURCES <src>... CASES <case>... [LIBS <lib>...] [DEFS <def>...])
 function(ltc_add_test_cases exe)
   cmake_parse_arguments(T "" "AREA" "SOURCES;CASES;LIBS;DEFS" ${ARGN})
@@ -20,6 +43,9 @@ function(ltc_add_test_cases exe)
       set(_ltc_timeout 300)
     endif()
     set_tests_properties(${T_AREA}.${c} PROPERTIES LABELS "${T_AREA}" TIMEOUT ${_ltc_timeout})
+    if("${T_AREA}.*" IN_LIST LTC_TARGET_TESTS OR "${T_AREA}.${c}" IN_LIST LTC_TARGET_TESTS)
+      set_property(TEST ${T_AREA}.${c} APPEND PROPERTY LABELS target)
+    endif()
   endforeach()
 endfunction()
 
@@ -58,7 +84,9 @@ foreach(area integrate mapper plugins fuzz light shade ref scene render invert t
 endforeach()
 
 # ---- every public header compiles on its own (twice: include guards) and the umbrella includes them all --
+# (the generated ltcir/config.h among them)
 file(GLOB _ltc_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/ltcir/*.h")
+list(APPEND _ltc_headers "${LTC_CONFIG_INCLUDE_DIR}/ltcir/config.h")
 set(_ltc_header_tus "")
 foreach(h IN LISTS _ltc_headers)
   get_filename_component(hn "${h}" NAME_WE)
@@ -69,7 +97,7 @@ endforeach()
 file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c" CONTENT
   "#include \"ltcir/ltcir.h\"\n#include \"ltcir/port_serial.h\"\n#include \"ltcir/port_pthread.h\"\nint ltc_header_all_ok;\n")
 add_library(ltc_header_check STATIC ${_ltc_header_tus} "${CMAKE_CURRENT_BINARY_DIR}/headers/all.c")
-target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(ltc_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include ${LTC_CONFIG_INCLUDE_DIR})
 ltc_strict(ltc_header_check)
 # the same for the plugins' headers (C ABIs: compiled as C), when the plugins are built
 if(LTC_BUILD_PLUGINS)
@@ -84,7 +112,7 @@ if(LTC_BUILD_PLUGINS)
   add_library(ltc_plugin_header_check STATIC ${_ltc_plugin_header_tus})
   set_target_properties(ltc_plugin_header_check PROPERTIES LINKER_LANGUAGE C)
   target_include_directories(ltc_plugin_header_check PRIVATE ${PROJECT_SOURCE_DIR}/include
-                             ${PROJECT_SOURCE_DIR}/plugins/include)
+                             ${LTC_CONFIG_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/plugins/include)
   ltc_strict(ltc_plugin_header_check)
 endif()
 
@@ -108,13 +136,13 @@ add_test(NAME purity.detects_violations
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltc_symcheck_bad> -DEXPECT=violations
           -DCHECK_GLOBALS=ON -DFORBID_SOFT_DOUBLE=${_ltc_no_double}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_core_symbols.cmake)
-set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS purity)
+set_tests_properties(purity.core_symbols purity.detects_violations PROPERTIES LABELS "purity;target")
 # The double references and trainers are their own library (ltcir_ref, core/ref/): core code all the same, and
 # none of it in libltcir_core.a.
 add_test(NAME purity.core_no_ref
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_core> -DEXPECT=none
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
-set_tests_properties(purity.core_no_ref PROPERTIES LABELS purity)
+set_tests_properties(purity.core_no_ref PROPERTIES LABELS "purity;target")
 if(TARGET ltcir_ref)
   add_test(NAME purity.ref_symbols
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=clean
@@ -123,7 +151,7 @@ if(TARGET ltcir_ref)
   add_test(NAME purity.no_ref_detects
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:ltcir_ref> -DEXPECT=some
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_no_ref_symbols.cmake)
-  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS purity)
+  set_tests_properties(purity.ref_symbols purity.no_ref_detects PROPERTIES LABELS "purity;target")
 endif()
 
 # ---- the README's C example is the file the consumer tests compile (examples/readme.c) -------------------------------------

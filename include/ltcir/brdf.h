@@ -18,6 +18,8 @@
 #ifndef LTCIR_BRDF_H
 #define LTCIR_BRDF_H
 
+#include "ltcir/config.h" /* LTC_CORE_DOUBLE: the double evaluation below */
+
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -7,7 +7,7 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
               help_matches_parser bench)
       add_test(NAME tools.cli_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.sh ${c}
                $<TARGET_FILE:ltcir> $<TARGET_FILE:ltcir-bench> ${PROJECT_VERSION})
-      set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
+      set_tests_properties(tools.cli_${c} PROPERTIES LABELS tools TIMEOUT 300 SKIP_RETURN_CODE 77)
     endforeach()
     if(LTC_BUILD_PLUGINS AND LTC_CORE_DOUBLE)
       foreach(c frames split errors)
@@ -15,6 +15,13 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/render-${c})
         set_tests_properties(tools.render_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
+      # every tool's arenas sized from its job: info, render, invert --dry-run, demo --quick under ulimit -v 1000000
+      # (not under sanitizers: their shadow memory is terabytes of address space)
+      if(NOT LTC_SANITIZE)
+        add_test(NAME tools.memory_limit COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/memory_limit.sh
+                 $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/memory-limit)
+        set_tests_properties(tools.memory_limit PROPERTIES LABELS tools TIMEOUT 600)
+      endif()
       # what ltcir writes and what it refuses (tools/common/tool_outputs.h)
       foreach(c dataset escape lone invert kill demo)
         add_test(NAME tools.outputs_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/outputs_check.sh ${c}

@@ -136,13 +136,45 @@ static void print_dataset(const ltc_dataset *ds, const ltc_dataset_options *dopt
     }
 }
 
+/* The load of cmd_info (a dataset path or a file) measured by a first load (tools/common/tool.h, tool_measure),
+ * with copies of its options, without their warnings. */
+typedef struct info_load {
+    const ltc_registry *reg;
+    const char *path;
+    const ltc_dataset_options *dopt;
+    const ltc_load_options *opt;
+} info_load;
+
+static ltc_status info_load_run(void *user, ltc_arena *arena, ltc_error *err)
+{
+    const info_load *l = (const info_load *)user;
+    ltc_dataset_options d = *l->dopt;
+    ltc_load_options o = *l->opt;
+    ltc_asset a;
+    o.warning = NULL;
+    if (dataset_like(l->path))
+        return ltc_load_dataset_path(l->reg, l->path, &d, &o, arena, &a.dataset, err);
+    return ltc_load_file(l->reg, l->path, &o, arena, &a, err);
+}
+
+static size_t load_bytes(const ltc_registry *reg, const char *path, const ltc_dataset_options *dopt,
+                         const ltc_load_options *opt)
+{
+    info_load l;
+    l.reg = reg;
+    l.path = path;
+    l.dopt = dopt;
+    l.opt = opt;
+    return tool_measure(info_load_run, &l, TOOL_LOAD_FIRST_BYTES(tool_file_size(path)));
+}
+
 int cmd_info(int argc, char **argv)
 {
     const char *path = NULL, *images_dir = NULL, *masks_dir = NULL, *similarity = NULL;
     const char *world_up = "z", *mesh_up = "y";
     int cameras_only = 0, alpha_mask = 0;
     ltc_dataset_options dopt;
-    unsigned long arena_mb = 2048;
+    unsigned long arena_mb = 0;
     ltc_registry reg;
     ltc_error err;
     ltc_asset a;
@@ -153,7 +185,8 @@ int cmd_info(int argc, char **argv)
     unsigned w;
     int rc;
     tool_opt opts[] = {
-        TOOL_UINT("--arena-mb", "N", &arena_mb, 1, 1u << 20, "the arena for the file's contents, in MiB"),
+        TOOL_UINT("--arena-mb", "N", &arena_mb, 0, 1u << 20,
+                  "the arena for the file's contents, in MiB; 0: the bytes its load takes, measured by a first load"),
         TOOL_STRING("--mesh-up", "y|z", &mesh_up, "OBJ / PLY meshes: y = Y up as a glTF, mapped (x, y, z) -> "
                     "(x, -z, y); z = Z-up coordinates used as they are (a reconstruction's own)"),
         TOOL_FLAG("--cameras-only", &cameras_only, "datasets: read the cameras, not the frames (image sizes "
@@ -188,7 +221,7 @@ int cmd_info(int argc, char **argv)
         fprintf(stderr, "ltcir info: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&ta, (size_t)arena_mb << 20))
+    if (tool_arena_init(&ta, (size_t)arena_mb << 20)) /* 0: sized below, once the load's options are known */
         return 1;
     memset(&opt, 0, sizeof opt);
     opt.version = LTC_PLUGIN_ABI_VERSION;
@@ -222,6 +255,10 @@ int cmd_info(int argc, char **argv)
     dopt.images_dir = images_dir;
     dopt.masks_dir = masks_dir;
     dopt.similarity_file = similarity;
+    if (!arena_mb && tool_arena_reserve(&ta, load_bytes(&reg, path, &dopt, &opt))) {
+        tool_arena_free(&ta);
+        return 1;
+    }
     if (dataset_like(path)) {
         memset(&a, 0, sizeof a);
         s = ltc_load_dataset_path(&reg, path, &dopt, &opt, &ta.arena, &a.dataset, &err);

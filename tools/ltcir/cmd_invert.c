@@ -478,6 +478,52 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
            ltc_invert_bytes(plan, cfg, workers), plan->visibility_bytes);
 }
 
+/* ---- the arenas of cmd_invert, from the *_bytes() functions (tools/common/tool.h) ---- */
+
+/* the store's first block: the mesh (textures skipped), the dataset and --truth, each load measured by a first
+ * load (the scene follows once the mesh is there) */
+static size_t input_bytes(const ltc_registry *reg, const char *mesh_path, const char *data_path, const char *truth_path)
+{
+    ltc_load_options o;
+    size_t parts[3];
+    memset(&o, 0, sizeof o);
+    o.registry = reg;
+    o.flags = LTC_LOAD_SKIP_TEXTURES;
+    parts[0] = tool_load_bytes(reg, mesh_path, &o);
+    o.flags = 0;
+    parts[1] = tool_load_bytes(reg, data_path, &o);
+    parts[2] = truth_path ? tool_load_bytes(reg, truth_path, &o) : 0u;
+    return tool_parts_bytes(parts, 3);
+}
+
+/* the outputs': the recovered light's map and its drawing, the recovered object for the contact sheet and for
+ * result.glb, the previews and confidence images, the light's soup, a frame and its renderer (the soup's locator depends on its
+ * geometry: reserved once the soup is there) */
+static size_t outputs_bytes(const ltc_invert *inv, const ltc_mesh *mesh, const ltc_light *light,
+                            const ltc_invert_config *cfg, unsigned workers)
+{
+    const ltc_invert_plan *plan = ltc_invert_get_plan(inv);
+    uint32_t tex = ltc_invert_get_config(inv)->tex_res;
+    ltc_render_config rc;
+    size_t parts[11];
+    ltc_render_config_init(&rc);
+    rc.shadows = cfg->shadows;
+    rc.shadow_rays = cfg->shadow_rays;
+    rc.supersample = cfg->supersample;
+    parts[0] = ltc_image_bytes(256, 128, 4);
+    parts[1] = ltc_light_to_equirect_bytes(light->triangle_count, 256, 128, 4);
+    parts[2] = ltc_invert_recovered_mesh_bytes(inv, mesh);
+    parts[3] = ltc_invert_recovered_mesh_bytes(inv, mesh);
+    parts[4] = ltc_image_bytes(tex, tex, 3);
+    parts[5] = ltc_image_bytes(256, 128, 3);
+    parts[6] = ltc_light_mesh_bytes(light->triangle_count);
+    parts[7] = ltc_image_bytes(plan->width, plan->height, 4);
+    parts[8] = ltc_render_frame_bytes(plan->width, plan->height, light->triangle_count, workers, &rc);
+    parts[9] = ltc_image_bytes(tex, tex, 3);    /* confidence.png and confidence_base_color.png */
+    parts[10] = ltc_image_bytes(256, 128, 4);   /* light_confidence.png */
+    return tool_parts_bytes(parts, 11);
+}
+
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
@@ -727,7 +773,7 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&store, (size_t)2 << 30))
+    if (tool_arena_init(&store, input_bytes(&reg, mesh_path, data_path, truth_path)))
         return 1;
     memset(&mesh, 0, sizeof mesh);
     memset(&data, 0, sizeof data);
@@ -805,6 +851,8 @@ int cmd_invert(int argc, char **argv)
         views[f].camera = &data.dataset.frames[f].camera;
         views[f].image = &data.dataset.frames[f].image;
     }
+    if (tool_arena_reserve(&store, ltc_scene_bytes(&mesh.mesh)))
+        goto out;
     if (ltc_scene_build(&scene, &mesh.mesh, &store.arena, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
         goto out;
@@ -1027,7 +1075,7 @@ int cmd_invert(int argc, char **argv)
         char path[4096];
         uint32_t i, shown = nv < 8u ? nv : 8u;
         memset(&sheet, 0, sizeof sheet);
-        if (tool_arena_init(&outa, (size_t)1 << 28))
+        if (tool_arena_init(&outa, outputs_bytes(inv, &mesh.mesh, final_light, &cfg, ltc_port_workers(&tp.port))))
             goto out;
         if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
             ltc_light_to_equirect(final_light, 4, &tp.port, &outa.arena, &env, &err) != LTC_OK) {
@@ -1092,6 +1140,7 @@ int cmd_invert(int argc, char **argv)
         rcfg.supersample = cfg.supersample;
         if (ltc_light_mesh_alloc(&soup, final_light->triangle_count, final_light->model, &outa.arena, &err) != LTC_OK ||
             ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
+            tool_arena_room(&outa, ltc_light_locator_bytes(soup.triangle_count), &err) != LTC_OK ||
             ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
             ltc_image_alloc(&frame, &outa.arena, plan->width, plan->height, 4, &err) != LTC_OK ||
             tool_sheet_init_grid(&sheet, 4, 4u * shown, plan->width, plan->height)) {

@@ -43,6 +43,8 @@ int eval_split_setup(const char *prog, tool_outputs *outs, const ltc_registry *r
         memset(&lo, 0, sizeof lo);
         lo.registry = reg;
         lo.flags = LTC_LOAD_REQUIRE_TRIANGLES;
+        if (tool_arena_reserve(data, tool_load_bytes(reg, mesh_path, &lo)))
+            return 1;
         if (tool_outputs_load(outs, reg, mesh_path, &lo, &data->arena, &mesh, &err) != LTC_OK ||
             mesh.kind != LTC_ASSET_MESH) {
             fprintf(stderr, "%s: --mesh %s: %s\n", prog, tool_esc(mesh_path),
@@ -50,7 +52,8 @@ int eval_split_setup(const char *prog, tool_outputs *outs, const ltc_registry *r
             return 1;
         }
         s->mesh = mesh.mesh;
-        if (ltc_scene_build(&s->storage, &s->mesh, &data->arena, &err) != LTC_OK) {
+        if (tool_arena_room(data, ltc_scene_bytes(&s->mesh), &err) != LTC_OK ||
+            ltc_scene_build(&s->storage, &s->mesh, &data->arena, &err) != LTC_OK) {
             fprintf(stderr, "%s: --mesh %s: %s\n", prog, tool_esc(mesh_path), tool_esc(err.message));
             return 1;
         }
