@@ -52,7 +52,8 @@ endif()
 # double references and trainers (tests, benchmarks, the tools) are the library ltcir_ref (core/ref/).
 if(LTC_CORE_DOUBLE)
   target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert_plan.c invert_init.c invert_points.c invert_light.c
-                                     invert_material.c invert_state.c invert_result.c invert_job.c)
+                                     invert_material.c invert_state.c invert_result.c invert_job.c invert_views.c
+                                     invert_exposure.c)
   target_compile_definitions(ltcir_core PUBLIC LTC_CORE_DOUBLE=1)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC

@@ -128,31 +128,202 @@ static uint32_t light_edges(const ltc_light *light, uint32_t *edges)
     return n;
 }
 
-/* rebuild the soup's coefficients from the light's radiance and the background of the partial points */
+/* the chunk of points whose visibility is computed together: their positions and geometric normals, as a
+ * G-buffer of those points alone (ltc_visibility_compute reads no other field) */
+typedef struct vis_chunk {
+    float *pos[3], *gn[3];
+    size_t n, first;             /* points gathered; the index of the first */
+    ltc_arena arena;             /* ltc_visibility_bytes of a chunk */
+} vis_chunk;
 
-ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
-                           const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
-                           const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
-                           const ltc_port *port, ltc_arena *arena, ltc_error *err)
+static ltc_status vis_flush(ltc_invert *inv, vis_chunk *c, ltc_error *err)
+{
+    ltc_gbuffer g;
+    ltc_visibility vis;
+    ltc_status st;
+    int k;
+    if (c->n == 0)
+        return LTC_OK;
+    memset(&g, 0, sizeof g);
+    g.point_count = (uint32_t)c->n;
+    for (k = 0; k < 3; k++) {
+        g.position[k] = c->pos[k];
+        g.geometric_normal[k] = c->gn[k];
+    }
+    ltc_arena_reset(&c->arena);
+    st = ltc_visibility_compute(&vis, inv->scene, &g, &inv->soup, inv->cfg.shadow_rays, inv->port, &c->arena, err);
+    if (st == LTC_OK && ltc__invert_pack_visibility(inv, c->first, vis.fraction, c->n) != LTC_OK)
+        st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: a visibility fraction %u rays cannot give (internal)",
+                           (unsigned)inv->cfg.shadow_rays);
+    c->first += c->n;
+    c->n = 0;
+    return st;
+}
+
+/* The views, one at a time: the points and background pixels the plan keeps (its sample), their data, the
+ * points' visibility in chunks; the raw photograph values in the targets (the exposures divide them out after). */
+static ltc_status read_views(ltc_invert *inv, const ltc_invert_view_source *src, size_t *nP, size_t *nB, size_t *nF,
+                             ltc_error *err)
+{
+    const ltc_invert_plan *plan = &inv->plan;
+    const ltc_invert_config *cfg = &inv->cfg;
+    const ltc_scene *scene = inv->scene;
+    const unsigned workers = ltc_port_workers(inv->port);
+    const uint32_t w = plan->width, h = plan->height, thr = plan->sampled ? plan->sample_threshold : LTC__INVERT_KEYS + 1u;
+    size_t P = 0, B = 0, F = 0;
+    uint32_t v;
+    int k;
+    ltc_status st = LTC_OK;
+    for (v = 0; v < plan->view_count && st == LTC_OK; v++) {
+        ltc_invert_view_data view;
+        const ltc_camera *cam;
+        ltc_gbuffer gb;
+        ltc_arena gba;
+        vis_chunk vc;
+        uint8_t *flag = NULL;
+        uint32_t *cells_pt = NULL, *cells_bg = NULL, p, px;
+        ltc_arena_reset(&inv->scratch);
+        memset(&vc, 0, sizeof vc);
+        if ((st = ltc__invert_read_view(src, v, w, h, &view, err)) != LTC_OK)
+            return st;
+        cam = view.camera;
+        st = ltc_arena_split(&inv->scratch, ltc_gbuffer_bytes(w, h, workers), &gba);
+        if (st == LTC_OK)
+            st = ltc_arena_alloc(&inv->scratch, (size_t)w * h, 0, (void **)&flag);
+        if (st == LTC_OK && plan->sampled)
+            st = ltc_arena_alloc_array(&inv->scratch, plan->texel_count, sizeof(uint32_t), 0, (void **)&cells_pt);
+        if (st == LTC_OK && plan->sampled)
+            st = ltc_arena_alloc_array(&inv->scratch, LTC__INVERT_BG_CELLS, sizeof(uint32_t), 0, (void **)&cells_bg);
+        for (k = 0; st == LTC_OK && cfg->shadows && k < 3; k++) {
+            st = ltc_arena_alloc_array(&inv->scratch, LTC__INVERT_VIS_CHUNK, sizeof(float), 0, (void **)&vc.pos[k]);
+            if (st == LTC_OK)
+                st = ltc_arena_alloc_array(&inv->scratch, LTC__INVERT_VIS_CHUNK, sizeof(float), 0, (void **)&vc.gn[k]);
+        }
+        if (st == LTC_OK && cfg->shadows)
+            st = ltc_arena_split(&inv->scratch, ltc_visibility_bytes(LTC__INVERT_VIS_CHUNK, plan->light_triangles, workers),
+                                 &vc.arena);
+        if (st == LTC_OK)
+            st = ltc_gbuffer_render(&gb, scene, cam, cfg->supersample, inv->port, &gba, err);
+        if (st != LTC_OK) {
+            ltc__invert_release_view(src, v);
+            return ltc__invert_prefix_error(err, st, "view", (unsigned)v, "G-buffer");
+        }
+        ltc__invert_exposure_view(inv, v, &view);
+        ltc__invert_mark_points(&gb, flag);
+        if (plan->sampled)
+            ltc__invert_count_cells(plan, cfg, scene->mesh, cam, &view, &gb, flag, cells_pt, cells_bg);
+        inv->view_first_point[v] = (uint32_t)P;
+        inv->view_first_bg[v] = (uint32_t)B;
+        vc.first = P;
+        for (p = 0; p < gb.point_count && st == LTC_OK; p++) {
+            const float *y;
+            float o[3], d[3], cov;
+            uint32_t pix = gb.pixel[p];
+            cov = gb.coverage[pix];
+            if (!(cov > 0.0f) || !ltc__invert_pixel_use(&view, pix, cov, plan->out_of_range, NULL))
+                continue;
+            if (plan->sampled &&
+                ltc__invert_sample_key(cfg->seed, v, pix, cells_pt[ltc__invert_point_cell(plan, cfg, scene->mesh, &gb, p)],
+                                       cfg->cell_points) >= thr)
+                continue;
+            if (P >= plan->point_count) {
+                st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
+                break;
+            }
+            y = view.image->data + (size_t)pix * view.image->channels;
+            for (k = 0; k < 3; k++) {
+                inv->normal[k][P] = gb.normal[k][p];
+                inv->view[k][P] = gb.view[k][p];
+                inv->target[k][P] = y[k];
+                if (inv->raw_target[k])
+                    inv->raw_target[k][P] = y[k];
+            }
+            inv->coverage[P] = cov;
+            inv->point_view[P] = v;
+            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
+                ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_INVERT_WRAP_S, LTC_INVERT_WRAP_T, gb.uv[0][p],
+                                      gb.uv[1][p], inv->texel + 4u * P, inv->texel_weight + 4u * P);
+            else
+                vertex_footprint(scene->mesh, gb.triangle[p], gb.barycentric[0][p], gb.barycentric[1][p],
+                                 inv->texel + 4u * P, inv->texel_weight + 4u * P);
+            ltc_camera_ray(cam, (float)(pix % w) + 0.5f, (float)(pix / w) + 0.5f, o, d);
+            if (!background_weights(inv, d, inv->pt_bg_vertex + 3u * P, inv->pt_bg_weight + 3u * P)) {
+                memset(inv->pt_bg_vertex + 3u * P, 0, 3u * sizeof(uint32_t));
+                memset(inv->pt_bg_weight + 3u * P, 0, 3u * sizeof(float));
+            }
+            if (cov >= 1.0f && F < plan->full_points)
+                inv->full_index[F++] = (uint32_t)P;
+            if (cfg->shadows) {
+                for (k = 0; k < 3; k++) {
+                    vc.pos[k][vc.n] = gb.position[k][p];
+                    vc.gn[k][vc.n] = gb.geometric_normal[k][p];
+                }
+                if (++vc.n == LTC__INVERT_VIS_CHUNK)
+                    st = vis_flush(inv, &vc, err);
+            }
+            P++;
+        }
+        if (st == LTC_OK && cfg->shadows)
+            st = vis_flush(inv, &vc, err);
+        for (px = 0; px < w * h && st == LTC_OK; px++) {
+            const float *y = view.image->data + (size_t)px * view.image->channels;
+            float o[3], d[3];
+            if (flag[px] || !ltc__invert_pixel_use(&view, px, 0.0f, plan->out_of_range, NULL))
+                continue;
+            ltc_camera_ray(cam, (float)(px % w) + 0.5f, (float)(px / w) + 0.5f, o, d);
+            if (plan->sampled && ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, px, cells_bg[ltc__invert_direction_cell(d)],
+                                                        cfg->cell_background) >= thr)
+                continue;
+            if (B >= plan->background_count) {
+                st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
+                break;
+            }
+            memcpy(inv->bg_direction + 3u * B, d, sizeof d);
+            if (!background_weights(inv, d, inv->bg_vertex + 3u * B, inv->bg_weight + 3u * B)) {
+                memset(inv->bg_vertex + 3u * B, 0, 3u * sizeof(uint32_t));
+                memset(inv->bg_weight + 3u * B, 0, 3u * sizeof(float));
+            }
+            for (k = 0; k < 3; k++) {
+                inv->bg_target[3u * B + (size_t)k] = y[k];
+                if (inv->bg_raw)
+                    inv->bg_raw[3u * B + (size_t)k] = y[k];
+            }
+            B++;
+        }
+        ltc__invert_release_view(src, v);
+    }
+    inv->view_first_point[plan->view_count] = (uint32_t)P;
+    inv->view_first_bg[plan->view_count] = (uint32_t)B;
+    ltc_arena_reset(&inv->scratch);
+    *nP = P;
+    *nB = B;
+    *nF = F;
+    return st;
+}
+
+ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
+                                  const ltc_invert_view_source *views, ltc_light *light, const ltc_mapper *mapper,
+                                  ltc_simd_backend backend, const ltc_invert_config *cfg, const ltc_port *port,
+                                  ltc_arena *arena, ltc_error *err)
 {
     ltc__invert_slot s[LTC__INVERT_MAX_SLOTS];
     ltc_invert *inv;
     unsigned workers = ltc_port_workers(port);
     size_t need, P = 0, B = 0, F = 0, X, i;
-    double sum_obj = 0.0, sum_bg = 0.0;
     ltc_arena_mark mark;
     ltc_status st;
-    uint32_t v, t, w, h;
+    uint32_t t;
     int n, k;
     if (!out || !plan || !scene || !light || !mapper || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: NULL argument");
     *out = NULL;
-    if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_views(views, view_count, err)) != LTC_OK ||
+    if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_source(views, err)) != LTC_OK ||
         (st = ltc__invert_check_light(light, err)) != LTC_OK)
         return st;
-    if (plan->view_count != view_count || plan->light_triangles != light->triangle_count ||
-        plan->light_vertices != light->vertex_count || plan->width != views[0].camera->width ||
-        plan->height != views[0].camera->height)
+    if (plan->view_count != views->view_count || plan->light_triangles != light->triangle_count ||
+        plan->light_vertices != light->vertex_count || plan->width == 0 || plan->height == 0 ||
+        plan->visibility_bits != ltc__invert_visibility_bits(cfg->shadows, cfg->shadow_rays) ||
+        (plan->sampled && plan->sample_threshold > LTC__INVERT_KEYS))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views or another light");
     {
         ltc_invert_plan d;
@@ -163,7 +334,7 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of another mesh or material domain");
     }
     need = ltc_invert_bytes(plan, cfg, workers);
-    if (ltc_arena_remaining(arena) < need)
+    if (need == SIZE_MAX || ltc_arena_remaining(arena) < need)
         return ltc_error_set(err, LTC_ERR_NOMEM, "invert: the arena has %zu bytes free, %zu needed",
                              ltc_arena_remaining(arena), need);
     mark = ltc_arena_save(arena);
@@ -177,9 +348,9 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
     inv->backend = backend;
     inv->port = port;
     inv->light = light;
-    w = plan->width;
-    h = plan->height;
     X = plan->texel_count;
+    inv->vis_row = ltc__invert_visibility_row(plan->light_triangles, plan->visibility_bits);
+    ltc__invert_visibility_codes(cfg->shadow_rays, inv->vis_code, inv->vis_value);
     /* the layout of ltc_invert_bytes, in its order */
     st = ltc_light_mesh_alloc(&inv->soup, plan->light_triangles, light->model, arena, err);
     for (i = 0; st == LTC_OK && i < 3u * light->vertex_count; i++)
@@ -210,113 +381,17 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
     }
     inv->edge_count = light_edges(light, inv->edges);
     /* the views: points, their visibility, the background pixels */
-    for (v = 0; v < view_count; v++) {
-        const ltc_camera *cam = views[v].camera;
-        const ltc_image *img = views[v].image;
-        ltc_gbuffer gb;
-        ltc_visibility vis;
-        ltc_arena gba, visa;
-        uint8_t *flag;
-        uint32_t p, px;
-        ltc_arena_reset(&inv->scratch);
-        st = ltc_arena_split(&inv->scratch, ltc_gbuffer_bytes(w, h, workers), &gba);
-        if (st == LTC_OK)
-            st = ltc_arena_alloc(&inv->scratch, (size_t)w * h, 0, (void **)&flag);
-        if (st == LTC_OK && cfg->shadows)
-            st = ltc_arena_split(&inv->scratch, ltc_visibility_bytes(w * h, plan->light_triangles, workers), &visa);
-        if (st == LTC_OK)
-            st = ltc_gbuffer_render(&gb, scene, cam, cfg->supersample, port, &gba, err);
-        if (st == LTC_OK && cfg->shadows)
-            st = ltc_visibility_compute(&vis, scene, &gb, &inv->soup, cfg->shadow_rays, port, &visa, err);
-        if (st != LTC_OK) {
-            ltc_arena_rewind(arena, mark);
-            return ltc__invert_prefix_error(err, st, "view", (unsigned)v, "G-buffer or visibility");
-        }
-        ltc__invert_mark_points(&gb, flag);
-        for (p = 0; p < gb.point_count; p++) {
-            uint32_t pix = gb.pixel[p];
-            const float *y = img->data + (size_t)pix * img->channels;
-            float o[3], d[3], cov = gb.coverage[pix];
-            if (!(cov > 0.0f) || !ltc__invert_pixel_ok(y, plan->out_of_range))
-                continue;
-            if (P >= plan->point_count) {
-                ltc_arena_rewind(arena, mark);
-                return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
-            }
-            for (k = 0; k < 3; k++) {
-                inv->normal[k][P] = gb.normal[k][p];
-                inv->view[k][P] = gb.view[k][p];
-                inv->target[k][P] = y[k];
-                sum_obj += y[k] > 0.0f ? (double)y[k] : 0.0;
-            }
-            inv->coverage[P] = cov;
-            inv->point_view[P] = v;
-            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
-                ltc_texture_footprint(cfg->tex_res, cfg->tex_res, LTC_INVERT_WRAP_S, LTC_INVERT_WRAP_T, gb.uv[0][p],
-                                      gb.uv[1][p], inv->texel + 4u * P, inv->texel_weight + 4u * P);
-            else
-                vertex_footprint(scene->mesh, gb.triangle[p], gb.barycentric[0][p], gb.barycentric[1][p],
-                                 inv->texel + 4u * P, inv->texel_weight + 4u * P);
-            ltc_camera_ray(cam, (float)(pix % w) + 0.5f, (float)(pix / w) + 0.5f, o, d);
-            if (!background_weights(inv, d, inv->pt_bg_vertex + 3u * P, inv->pt_bg_weight + 3u * P)) {
-                memset(inv->pt_bg_vertex + 3u * P, 0, 3u * sizeof(uint32_t));
-                memset(inv->pt_bg_weight + 3u * P, 0, 3u * sizeof(float));
-            }
-            if (cov >= 1.0f && F < plan->full_points)
-                inv->full_index[F++] = (uint32_t)P;
-            if (cfg->shadows)
-                memcpy(inv->visibility + P * plan->light_triangles, vis.fraction + (size_t)p * plan->light_triangles,
-                       plan->light_triangles);
-            P++;
-        }
-        for (px = 0; px < w * h; px++) {
-            const float *y = img->data + (size_t)px * img->channels;
-            float o[3], d[3];
-            if (flag[px] || !ltc__invert_pixel_ok(y, plan->out_of_range))
-                continue;
-            if (B >= plan->background_count) {
-                ltc_arena_rewind(arena, mark);
-                return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
-            }
-            ltc_camera_ray(cam, (float)(px % w) + 0.5f, (float)(px / w) + 0.5f, o, d);
-            memcpy(inv->bg_direction + 3u * B, d, sizeof d);
-            if (!background_weights(inv, d, inv->bg_vertex + 3u * B, inv->bg_weight + 3u * B)) {
-                memset(inv->bg_vertex + 3u * B, 0, 3u * sizeof(uint32_t));
-                memset(inv->bg_weight + 3u * B, 0, 3u * sizeof(float));
-            }
-            for (k = 0; k < 3; k++) {
-                inv->bg_target[3u * B + (size_t)k] = y[k];
-                sum_bg += y[k] > 0.0f ? (double)y[k] : 0.0;
-            }
-            B++;
-        }
+    if ((st = read_views(inv, views, &P, &B, &F, err)) != LTC_OK) {
+        ltc_arena_rewind(arena, mark);
+        return st;
     }
-    ltc_arena_reset(&inv->scratch);
     if (P != plan->point_count || B != plan->background_count || F != plan->full_points) {
         ltc_arena_rewind(arena, mark);
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
     }
-    /* the loss weights */
-    inv->eps = (double)cfg->loss_epsilon * (sum_obj / (3.0 * (double)P));
-    if (!(inv->eps > 0.0))
-        inv->eps = (double)cfg->loss_epsilon;
-    inv->bg_scale = B ? sum_bg / (3.0 * (double)B) : sum_obj / (3.0 * (double)P);
-    if (!(inv->bg_scale > 0.0))
-        inv->bg_scale = 1.0;
-    for (i = 0; i < P; i++) {
-        double m = 0.0;
-        for (k = 0; k < 3; k++)
-            m += inv->target[k][i] > 0.0f ? (double)inv->target[k][i] : 0.0;
-        m = m / 3.0 + inv->eps;
-        inv->weight[i] = (float)(1.0 / (m * m));
-    }
-    for (i = 0; i < B; i++) {
-        double m = 0.0, e = (double)cfg->loss_epsilon * inv->bg_scale;
-        for (k = 0; k < 3; k++)
-            m += inv->bg_target[3u * i + (size_t)k] > 0.0f ? (double)inv->bg_target[3u * i + (size_t)k] : 0.0;
-        m = m / 3.0 + e;
-        inv->bg_loss_weight[i] = (float)(1.0 / (m * m));
-    }
+    /* the exposures divided out, then the loss weights */
+    ltc__invert_exposure_normalise(inv);
+    ltc__invert_exposure_apply(inv);
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) {
         uint32_t *order;
         if ((st = ltc_arena_alloc_array(&inv->scratch, X, sizeof(uint32_t), 0, (void **)&order)) != LTC_OK) {
@@ -347,4 +422,14 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
     inv->last.total_steps = ltc_invert_total_steps(cfg);
     *out = inv;
     return LTC_OK;
+}
+
+ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
+                           const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
+                           const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
+                           const ltc_port *port, ltc_arena *arena, ltc_error *err)
+{
+    ltc_invert_view_source src;
+    ltc__invert_array_source(views, view_count, &src);
+    return ltc_invert_init_source(out, plan, scene, &src, light, mapper, backend, cfg, port, arena, err);
 }

@@ -40,7 +40,8 @@ struct ltc_invert {
     uint32_t *full_index;        /* the coverage-1 points, ascending */
     uint32_t *pt_bg_vertex;      /* 3 light vertices per point: its background (for coverage < 1) */
     float *pt_bg_weight;         /* their weights */
-    uint8_t *visibility;         /* point_count x light_triangles, or NULL */
+    uint8_t *visibility;         /* point_count rows of vis_row bytes (light_triangles codes of plan.visibility_bits
+                                    each, ltc__invert_point_vis), or NULL */
     /* tables of the current light */
     float *diffuse;              /* 3 per point */
     float *knot_r;               /* the middle knot of each point */
@@ -76,7 +77,85 @@ struct ltc_invert {
     int material_given;          /* ltc_invert_set_material was called: the first light step sees the objects */
     double background_loss;      /* the background term at the last light step */
     ltc_invert_progress last;
+    /* the visibility's packing (invert_views.c) */
+    size_t vis_row;              /* bytes of a point's row */
+    uint8_t vis_code[256];       /* fraction -> code (0xff: a fraction the rays cannot give) */
+    uint8_t vis_value[256];      /* code -> fraction */
+    /* exposures (invert_exposure.c): the data term holds every photograph divided by its view's exposure */
+    float *exposure_scale;       /* 3 per view: 1 / the exposure (per channel with white balance) */
+    uint8_t *exposure_solved;    /* per view: its exposure is an unknown of the light step */
+    float *raw_target[3];        /* with unknowns: the photographs' values of the points, as read */
+    float *bg_raw;               /* with unknowns: 3 per background pixel, as read */
+    uint32_t *view_first_point;  /* view_count + 1: the points of view v are view_first_point[v] .. [v + 1] - 1 */
+    uint32_t *view_first_bg;     /* the same of the background pixels */
 };
+
+/* ---- the views as the inversion reads them (invert_views.c) ---- */
+
+#define LTC__INVERT_BG_CELLS_W 256u /* the background sample's direction cells, equirectangular */
+#define LTC__INVERT_BG_CELLS (LTC__INVERT_BG_CELLS_W * LTC__INVERT_BG_CELLS_W / 2u)
+#define LTC__INVERT_KEYS 65536u     /* sample keys, and the histograms' bins */
+#define LTC__INVERT_VIS_CHUNK 4096u /* points per visibility computation in init */
+
+/* an array of views as a source (user = the array) */
+void ltc__invert_array_source(const ltc_invert_view *views, uint32_t view_count, ltc_invert_view_source *out);
+ltc_status ltc__invert_check_source(const ltc_invert_view_source *src, ltc_error *err);
+/* view i of the source, checked (its camera, image, mask; width x height unless w is 0); a failure names it */
+ltc_status ltc__invert_read_view(const ltc_invert_view_source *src, uint32_t i, uint32_t w, uint32_t h,
+                                 ltc_invert_view_data *out, ltc_error *err);
+void ltc__invert_release_view(const ltc_invert_view_source *src, uint32_t i);
+
+/* the reasons a pixel is left out, counted */
+typedef struct ltc__invert_leftout {
+    uint64_t masked, out_of_range, saturated, black, object_only, mesh_only;
+} ltc__invert_leftout;
+/* 1 when pixel px of view v enters the data term: finite, within `limit`, not clipped, and where the mask and
+ * the coverage agree; else 0 with its reason counted in *lo (may be NULL) */
+int ltc__invert_pixel_use(const ltc_invert_view_data *v, size_t px, float coverage, float limit, ltc__invert_leftout *lo);
+
+/* the sample: a candidate's cell (a point's texel of largest footprint weight, or vertex of largest barycentric
+ * weight; a background pixel's direction cell) and its key (0..LTC__INVERT_KEYS: kept when below the plan's
+ * threshold; from a hash of the seed, the view and the pixel, scaled by its cell's count over the cap, so a cell of
+ * n candidates keeps about cap of them at the full threshold) */
+uint32_t ltc__invert_point_cell(const ltc_invert_plan *plan, const ltc_invert_config *cfg, const ltc_mesh *mesh,
+                                const ltc_gbuffer *gb, uint32_t p);
+uint32_t ltc__invert_direction_cell(const float d[3]);
+uint32_t ltc__invert_sample_key(uint64_t seed, uint32_t view, uint32_t pixel, uint32_t count, uint32_t cap);
+
+/* the per-view counts of the sample's cells (cells_pt: texel_count, cells_bg: LTC__INVERT_BG_CELLS), from the
+ * view's G-buffer and the pixels it uses; `flag` marks the G-buffer's points (ltc__invert_mark_points) */
+void ltc__invert_count_cells(const ltc_invert_plan *plan, const ltc_invert_config *cfg, const ltc_mesh *mesh,
+                             const ltc_camera *cam, const ltc_invert_view_data *view, const ltc_gbuffer *gb,
+                             const uint8_t *flag, uint32_t *cells_pt, uint32_t *cells_bg);
+
+/* the visibility's packing: bits per pair for `rays` rays (lossless), a point's row bytes, the code tables */
+uint32_t ltc__invert_visibility_bits(unsigned shadows, unsigned rays);
+size_t ltc__invert_visibility_row(uint32_t triangles, uint32_t bits);
+void ltc__invert_visibility_codes(unsigned rays, uint8_t code[256], uint8_t value[256]);
+/* point p's visibility row as one byte per triangle (decoded into buf, light_triangles bytes, unless stored as
+ * bytes), or NULL with shadows off */
+const uint8_t *ltc__invert_point_vis(const ltc_invert *inv, size_t p, uint8_t *buf);
+/* pack n fractions (one byte per triangle, rows of `triangles`) into the rows of points first.. */
+ltc_status ltc__invert_pack_visibility(ltc_invert *inv, size_t first, const uint8_t *fraction, size_t n);
+
+/* ---- exposures (invert_exposure.c) ---- */
+
+/* the views' exposures from the source's view data (pass over the views done by init): exposure_scale and
+ * exposure_solved of view v */
+void ltc__invert_exposure_view(ltc_invert *inv, uint32_t v, const ltc_invert_view_data *view);
+/* after the views are read: given exposures relative to their geometric mean */
+void ltc__invert_exposure_normalise(ltc_invert *inv);
+/* the data term's targets from the raw values and the current scales, then the loss weights (with unknowns) */
+void ltc__invert_exposure_apply(ltc_invert *inv);
+/* the loss weights (eps, bg_scale, weight, bg_loss_weight) of the current targets */
+void ltc__invert_loss_weights(ltc_invert *inv);
+/* the light step with exposure unknowns: alternate the non-negative light solve (ltc__invert_light_solve) and the
+ * views' scales on the step's normal equations; H (3 x V x V, mirrored) and g as the light step built them from
+ * R rows (rows, coef, row_pt) and every background pixel; `work` has ltc__invert_exposure_work_bytes */
+ltc_status ltc__invert_exposure_light_step(ltc_invert *inv, double *H, double *g, double *tmp, size_t R,
+                                           const float *rows, const float *coef, const uint32_t *row_pt,
+                                           ltc_error *err);
+size_t ltc__invert_exposure_work_bytes(const ltc_invert_plan *plan);
 
 static inline int ltc__invert_finite_rgb(const float *p)
 {
@@ -95,7 +174,21 @@ static inline int ltc__invert_pixel_ok(const float *p, float limit)
 
 /* err's message prefixed with "invert: <what> <index>: " (index ~0u: none) */
 ltc_status ltc__invert_prefix_error(ltc_error *err, ltc_status st, const char *what, unsigned index, const char *fallback);
-ltc_status ltc__invert_check_views(const ltc_invert_view *views, uint32_t n, ltc_error *err);
+/* a view whose exposure the light step solves (ltc_invert_config.exposure) */
+int ltc__invert_exposure_unknown(const ltc_invert_config *cfg, const ltc_invert_view_data *v);
+/* the plan of every candidate (no sample), and with hist (3 x LTC__INVERT_KEYS: points, full points, background
+ * pixels by key) the sample's histograms; scratch as ltc_invert_plan_scratch_bytes without the histograms */
+ltc_status ltc__invert_plan_scan(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view_source *src,
+                                 const ltc_light *light, const ltc_invert_config *cfg, const ltc_port *port,
+                                 ltc_arena *scratch, uint32_t *hist, ltc_error *err);
+/* the plan's scratch after `off` bytes (ltc_invert_plan_scratch_bytes' parts), and its histograms' bytes */
+size_t ltc__invert_plan_scratch_at(size_t off, uint32_t width, uint32_t height, uint32_t triangles, unsigned workers,
+                                   size_t texels, int sample);
+size_t ltc__invert_plan_hist_bytes(void);
+/* with cfg->max_bytes: when bytes(plan) of every candidate exceeds it, the largest sample threshold whose counts
+ * fit (bytes grows with the counts) */
+ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *cfg, const uint32_t *hist,
+                                size_t (*bytes)(const ltc_invert_plan *, const void *), const void *user, ltc_error *err);
 /* the light's geometry alone: as ltc_light_validate with the radiance ignored */
 ltc_status ltc__invert_check_light(const ltc_light *light, ltc_error *err);
 /* which pixels of a G-buffer hold an object point (coverage > 0): flag[pixel] nonzero */
@@ -112,7 +205,7 @@ typedef struct ltc__invert_slot {
     size_t count, size;
 } ltc__invert_slot;
 
-#define LTC__INVERT_MAX_SLOTS 64
+#define LTC__INVERT_MAX_SLOTS 96
 int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_invert_config *cfg, ltc__invert_slot *s);
 /* one worker's scratch in a pass: the four integral arrays of one lobe against every light triangle */
 size_t ltc__invert_worker_scratch_bytes(uint32_t triangles);
@@ -149,6 +242,9 @@ ltc_status ltc__invert_tables(ltc_invert *inv, ltc_error *err);
 /* ---- the light step (invert_light.c) ---- */
 
 ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err);
+/* the non-negative least squares of the light step on its normal equations (H: 3 x V x V mirrored, g: 3 x V),
+ * projected coordinate descent from the light's current radiance (tmp: 3 x V doubles) */
+void ltc__invert_light_solve(ltc_invert *inv, const double *H, const double *g, double *tmp);
 /* rebuild the soup's coefficients from the light's radiance and the background of the partial points */
 ltc_status ltc__invert_light_changed(ltc_invert *inv, ltc_error *err);
 
@@ -169,8 +265,8 @@ struct ltc_invert_job {
     ltc_invert_job_config cfg;
     ltc_invert_job_plan plan;
     const ltc_scene *scene;
-    const ltc_invert_view *views;
-    uint32_t view_count;
+    ltc_invert_view_source views;   /* the caller's source, or an array's */
+    float *handover_exposure;       /* the first stage's exposure scales for the second (3 per view) */
     const ltc_mapper *mapper;
     ltc_simd_backend backend;
     const ltc_port *port;

@@ -71,52 +71,116 @@ size_t ltc_invert_job_plan_bytes(uint32_t width, uint32_t height, const ltc_inve
     return ltc_arena_next(off, ltc_invert_plan_bytes(width, height, T, workers), LTC_ARENA_BASE_ALIGN);
 }
 
-ltc_status ltc_invert_job_plan_compute(ltc_invert_job_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
-                                       uint32_t view_count, const ltc_invert_job_config *cfg, const ltc_port *port,
-                                       ltc_arena *scratch, ltc_error *err)
+size_t ltc_invert_job_plan_scratch_bytes(const ltc_scene *scene, uint32_t width, uint32_t height,
+                                         const ltc_invert_job_config *cfg, unsigned workers)
 {
-    ltc_arena la, pa;
+    uint32_t V, T;
+    size_t off = 0;
+    ltc_invert_config c0[2];
+    ltc_invert_plan d;
+    if (!cfg || !scene || !scene->mesh || ltc_invert_job_config_validate(cfg, NULL) != LTC_OK)
+        return SIZE_MAX;
+    if (!cfg->solver.max_bytes)
+        return ltc_invert_job_plan_bytes(width, height, cfg, workers);
+    level_counts(cfg->light_level, &V, &T);
+    stage_configs(cfg, cfg->light_budget ? 2u : 1u, c0);
+    memset(&d, 0, sizeof d);
+    if (ltc__invert_resolve_domain(&c0[0], scene->mesh, &d, NULL) != LTC_OK)
+        return SIZE_MAX;
+    /* the histograms, the first light, the scan's */
+    off = ltc__invert_plan_hist_bytes();
+    off = ltc_arena_next(off, ltc_light_bytes(V, T), LTC_ARENA_BASE_ALIGN);
+    return ltc__invert_plan_scratch_at(off, width, height, T, workers, d.texel_count, 1);
+}
+
+/* the second stage's plan: the first's points with the refined light's capacity */
+static void second_stage(const ltc_invert_job_config *cfg, ltc_invert_job_plan *plan)
+{
+    uint32_t vc, tc;
+    ltc_light_refine_capacity(cfg->light_budget, &vc, &tc);
+    ltc__invert_plan_for_light(&plan->stage[0], vc, tc, &plan->stage_config[1], &plan->stage[1]);
+}
+
+typedef struct job_fit {
+    const ltc_invert_job_config *cfg;
+    const ltc_invert_job_plan *plan;
+    unsigned workers;
+} job_fit;
+
+/* the job's bytes with this first-stage plan */
+static size_t job_bytes_of(const ltc_invert_plan *stage0, const void *user)
+{
+    const job_fit *f = (const job_fit *)user;
+    ltc_invert_job_plan t = *f->plan;
+    t.stage[0] = *stage0;
+    if (t.stages == 2u)
+        second_stage(f->cfg, &t);
+    return ltc_invert_job_bytes(&t, f->cfg, f->workers);
+}
+
+ltc_status ltc_invert_job_plan_compute_source(ltc_invert_job_plan *plan, const ltc_scene *scene,
+                                              const ltc_invert_view_source *views, const ltc_invert_job_config *cfg,
+                                              const ltc_port *port, ltc_arena *scratch, ltc_error *err)
+{
+    ltc_arena la;
     ltc_arena_mark mark;
     ltc_light light;
     ltc_status st;
-    uint32_t V, T;
+    uint32_t V, T, *hist = NULL;
+    job_fit fit;
     if (!plan || !scratch || !cfg)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job plan: NULL argument");
     memset(plan, 0, sizeof *plan);
-    if ((st = ltc_invert_job_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_views(views, view_count, err)) != LTC_OK)
+    if ((st = ltc_invert_job_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_source(views, err)) != LTC_OK)
         return st;
+    if (!scene || !scene->mesh)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: NULL argument or the scene has no mesh");
     plan->stages = cfg->light_budget ? 2u : 1u;
     stage_configs(cfg, plan->stages, plan->stage_config);
     level_counts(cfg->light_level, &V, &T);
     mark = ltc_arena_save(scratch);
-    st = ltc_arena_split(scratch, ltc_light_bytes(V, T), &la);
+    /* the scratch's order (ltc_invert_job_plan_scratch_bytes): the histograms, the first light, the scan's */
+    st = cfg->solver.max_bytes ? ltc_arena_alloc_array(scratch, 3u * (size_t)LTC__INVERT_KEYS, sizeof(uint32_t), 0,
+                                                       (void **)&hist)
+                               : LTC_OK;
     if (st == LTC_OK)
-        st = ltc_arena_split(scratch, ltc_invert_plan_bytes(views[0].camera->width, views[0].camera->height, T,
-                                                            ltc_port_workers(port)),
-                             &pa);
+        st = ltc_arena_split(scratch, ltc_light_bytes(V, T), &la);
     if (st != LTC_OK) {
         ltc_arena_rewind(scratch, mark);
-        return ltc_error_set(err, st, "invert job plan: %zu scratch bytes needed",
-                             ltc_invert_job_plan_bytes(views[0].camera->width, views[0].camera->height, cfg,
-                                                       ltc_port_workers(port)));
+        return ltc_error_set(err, st, "invert job plan: the scratch is too small (ltc_invert_job_plan_scratch_bytes)");
     }
     st = ltc_light_alloc(&light, V, T, LTC_GRADATION_DEFAULT, &la, err);
     if (st == LTC_OK)
         st = ltc_light_set_icosphere(&light, cfg->light_level, err);
     if (st == LTC_OK)
-        st = ltc_invert_plan_compute(&plan->stage[0], scene, views, view_count, &light, &plan->stage_config[0], port,
-                                     &pa, err);
+        st = ltc__invert_plan_scan(&plan->stage[0], scene, views, &light, &plan->stage_config[0], port, scratch, hist, err);
+    fit.cfg = cfg;
+    fit.plan = plan;
+    fit.workers = ltc_port_workers(port);
+    if (st == LTC_OK)
+        st = ltc__invert_plan_fit(&plan->stage[0], &plan->stage_config[0], hist, job_bytes_of, &fit, err);
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
         return st;
+    if (!plan->stage[0].sampled &&
+        (plan->stage[0].candidate_points > UINT32_MAX / 2u || plan->stage[0].candidate_background > UINT32_MAX / 2u))
+        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: more than 2^31 points or background pixels (a memory bound "
+                             "samples them)");
     plan->total_steps = ltc_invert_total_steps(&plan->stage_config[0]);
     if (plan->stages == 2u) {
-        uint32_t vc, tc;
-        ltc_light_refine_capacity(cfg->light_budget, &vc, &tc);
-        ltc__invert_plan_for_light(&plan->stage[0], vc, tc, &plan->stage_config[1], &plan->stage[1]);
+        second_stage(cfg, plan);
         plan->total_steps += ltc_invert_total_steps(&plan->stage_config[1]);
     }
     return LTC_OK;
+}
+
+ltc_status ltc_invert_job_plan_compute(ltc_invert_job_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
+                                       uint32_t view_count, const ltc_invert_job_config *cfg, const ltc_port *port,
+                                       ltc_arena *scratch, ltc_error *err)
+{
+    ltc_invert_view_source src;
+    ltc__invert_array_source(views, view_count, &src);
+    return ltc_invert_job_plan_compute_source(plan, scene, &src, cfg, port, scratch, err);
 }
 
 /* ---- memory ------------------------------------------------------------------------------------------- */
@@ -160,6 +224,7 @@ static job_layout layout_of(const ltc_invert_job_plan *plan, const ltc_invert_jo
         int k;
         for (k = 0; k < LTC_INVERT_CHANNELS; k++)
             L.handover = ltc_arena_next(L.handover, (size_t)plan->stage[0].texel_count * sizeof(float), 0);
+        L.handover = ltc_arena_next(L.handover, (size_t)plan->stage[0].view_count * 3u * sizeof(float), 0);
         L.map = ltc_image_bytes(cfg->map_width, cfg->map_width / 2u, 4);
     }
     L.region = region_bytes(plan, cfg, workers, NULL);
@@ -191,6 +256,16 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
                                ltc_simd_backend backend, const ltc_invert_job_config *cfg, const ltc_port *port,
                                ltc_arena *arena, ltc_error *err)
 {
+    ltc_invert_view_source src;
+    ltc__invert_array_source(views, view_count, &src);
+    return ltc_invert_job_init_source(out, plan, scene, &src, mapper, backend, cfg, port, arena, err);
+}
+
+ltc_status ltc_invert_job_init_source(ltc_invert_job **out, const ltc_invert_job_plan *plan, const ltc_scene *scene,
+                                      const ltc_invert_view_source *views, const ltc_mapper *mapper,
+                                      ltc_simd_backend backend, const ltc_invert_job_config *cfg, const ltc_port *port,
+                                      ltc_arena *arena, ltc_error *err)
+{
     const unsigned workers = ltc_port_workers(port);
     ltc_invert_job *job;
     ltc_arena_mark mark;
@@ -200,11 +275,11 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
     size_t need;
     uint32_t V, T;
     int k;
-    if (!out || !plan || !scene || !views || !mapper || !cfg || !arena)
+    if (!out || !plan || !scene || !mapper || !cfg || !arena)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job init: NULL argument");
     *out = NULL;
     ltc_error_clear(err); /* a message below is this call's */
-    if ((st = ltc_invert_job_config_validate(cfg, err)) != LTC_OK)
+    if ((st = ltc_invert_job_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_source(views, err)) != LTC_OK)
         return st;
     if (plan->stages != (cfg->light_budget ? 2u : 1u))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert job init: the plan is of another configuration");
@@ -221,8 +296,7 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
     job->cfg = *cfg;
     job->plan = *plan;
     job->scene = scene;
-    job->views = views;
-    job->view_count = view_count;
+    job->views = *views;
     job->mapper = mapper;
     job->backend = backend;
     job->port = port;
@@ -244,6 +318,9 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
         for (k = 0; st == LTC_OK && k < LTC_INVERT_CHANNELS; k++)
             st = ltc_arena_alloc_array(&part, plan->stage[0].texel_count, sizeof(float), 0, (void **)&job->handover[k]);
         if (st == LTC_OK)
+            st = ltc_arena_alloc_array(&part, (size_t)plan->stage[0].view_count * 3u, sizeof(float), 0,
+                                       (void **)&job->handover_exposure);
+        if (st == LTC_OK)
             st = ltc_arena_split(arena, L.map, &part);
         if (st == LTC_OK)
             st = ltc_image_alloc(&job->lmap, &part, cfg->map_width, cfg->map_width / 2u, 4, err);
@@ -256,8 +333,8 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
     if (st == LTC_OK)
         st = ltc_arena_split(arena, L.region, &job->region);
     if (st == LTC_OK)
-        st = ltc_invert_init(&job->inv, &plan->stage[0], scene, views, view_count, &job->light[0], mapper, backend,
-                             &plan->stage_config[0], port, &job->region, err);
+        st = ltc_invert_init_source(&job->inv, &plan->stage[0], scene, &job->views, &job->light[0], mapper, backend,
+                                    &plan->stage_config[0], port, &job->region, err);
     if (st != LTC_OK) {
         ltc_arena_rewind(arena, mark);
         return err && err->message[0] ? st : ltc_error_set(err, st, "invert job init: %zu arena bytes needed", need);
@@ -275,8 +352,8 @@ ltc_status ltc__invert_job_stage2(ltc_invert_job *job, ltc_error *err)
     ltc__invert_plan_for_light(&job->plan.stage[0], job->light[1].vertex_count, job->light[1].triangle_count,
                                &job->plan.stage_config[1], &job->stage2);
     job->inv = NULL;
-    st = ltc_invert_init(&job->inv, &job->stage2, job->scene, job->views, job->view_count, &job->light[1],
-                         job->mapper, job->backend, &job->plan.stage_config[1], job->port, &job->region, err);
+    st = ltc_invert_init_source(&job->inv, &job->stage2, job->scene, &job->views, &job->light[1], job->mapper,
+                                job->backend, &job->plan.stage_config[1], job->port, &job->region, err);
     if (st != LTC_OK)
         return st;
     job->stage = 2;
@@ -306,6 +383,7 @@ static ltc_status passage(ltc_invert_job *job, ltc_error *err)
         return ltc__invert_prefix_error(err, st, "the first stage's light", ~0u, "export");
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)
         memcpy(job->handover[k], inv->texels[k], X * sizeof(float));
+    memcpy(job->handover_exposure, inv->exposure_scale, (size_t)inv->plan.view_count * 3u * sizeof(float));
     ltc_arena_reset(&job->region);
     job->inv = NULL;
     ltc_light_refine_options_init(&ro);
@@ -321,6 +399,10 @@ static ltc_status passage(ltc_invert_job *job, ltc_error *err)
     if ((st = ltc__invert_job_stage2(job, err)) != LTC_OK)
         return st;
     ltc__invert_copy_material(job->inv, job->handover);
+    if (job->inv->plan.exposure_unknowns) { /* the exposures the first stage solved */
+        memcpy(job->inv->exposure_scale, job->handover_exposure, (size_t)job->inv->plan.view_count * 3u * sizeof(float));
+        ltc__invert_exposure_apply(job->inv);
+    }
     return LTC_OK;
 }
 

@@ -47,6 +47,50 @@ static double background_loss(const ltc_invert *inv)
     return (double)inv->cfg.background_weight * s / (double)inv->plan.background_count;
 }
 
+/* non-negative least squares by projected coordinate descent from the current radiance: the gradient G = H x - g
+ * is kept up to date column by column */
+void ltc__invert_light_solve(ltc_invert *inv, const double *H, const double *g, double *tmp)
+{
+    const size_t V = inv->plan.light_vertices;
+    size_t i, j;
+    unsigned sweep;
+    int c;
+    for (c = 0; c < 3; c++) {
+        const double *Hc = H + (size_t)c * V * V, *gc = g + (size_t)c * V;
+        double *G = tmp + (size_t)c * V, xmax = 0.0;
+        float *rad = inv->light->radiance;
+        for (i = 0; i < V; i++) {
+            double s = -gc[i];
+            for (j = 0; j < V; j++)
+                s += Hc[i * V + j] * (double)rad[3u * j + (size_t)c];
+            G[i] = s;
+        }
+        for (sweep = 0; sweep < LIGHT_SWEEPS; sweep++) {
+            double moved = 0.0;
+            for (i = 0; i < V; i++) {
+                double hii = Hc[i * V + i], x = (double)rad[3u * i + (size_t)c], xn, dx;
+                if (!(hii > 0.0))
+                    continue;
+                xn = x - G[i] / hii;
+                if (xn < 0.0)
+                    xn = 0.0;
+                dx = (double)(float)xn - x;
+                if (dx == 0.0)
+                    continue;
+                rad[3u * i + (size_t)c] = (float)xn;
+                for (j = 0; j < V; j++)
+                    G[j] += dx * Hc[i * V + j];
+                if (fabs(dx) > moved)
+                    moved = fabs(dx);
+                if (xn > xmax)
+                    xmax = xn;
+            }
+            if (moved <= 1e-6 * xmax)
+                break;
+        }
+    }
+}
+
 ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
 {
     const size_t V = inv->plan.light_vertices;
@@ -57,7 +101,6 @@ ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
     uint32_t *row_pt, *draw, *nz;
     double *H, *g, *tmp, lap;
     size_t i, j, r, F = inv->plan.full_points;
-    unsigned sweep;
     ltc_status st;
     int c, k;
     ltc_arena_reset(&inv->scratch);
@@ -142,41 +185,13 @@ ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
             for (j = i + 1; j < V; j++)
                 Hc[j * V + i] = Hc[i * V + j];
     }
-    /* non-negative least squares by projected coordinate descent from the current radiance: the gradient
-     * G = H x - g is kept up to date column by column */
-    for (c = 0; c < 3; c++) {
-        double *Hc = H + (size_t)c * V * V, *gc = g + (size_t)c * V, *G = tmp + (size_t)c * V, xmax = 0.0;
-        float *rad = inv->light->radiance;
-        for (i = 0; i < V; i++) {
-            double s = -gc[i];
-            for (j = 0; j < V; j++)
-                s += Hc[i * V + j] * (double)rad[3u * j + (size_t)c];
-            G[i] = s;
-        }
-        for (sweep = 0; sweep < LIGHT_SWEEPS; sweep++) {
-            double moved = 0.0;
-            for (i = 0; i < V; i++) {
-                double hii = Hc[i * V + i], x = (double)rad[3u * i + (size_t)c], xn, dx;
-                if (!(hii > 0.0))
-                    continue;
-                xn = x - G[i] / hii;
-                if (xn < 0.0)
-                    xn = 0.0;
-                dx = (double)(float)xn - x;
-                if (dx == 0.0)
-                    continue;
-                rad[3u * i + (size_t)c] = (float)xn;
-                for (j = 0; j < V; j++)
-                    G[j] += dx * Hc[i * V + j];
-                if (fabs(dx) > moved)
-                    moved = fabs(dx);
-                if (xn > xmax)
-                    xmax = xn;
-            }
-            if (moved <= 1e-6 * xmax)
-                break;
-        }
-    }
+    /* ---- the exposures (invert_exposure.c): with views whose exposure is unknown, the solve alternates with
+     * their scales; otherwise it is the light's alone ---- */
+    if (inv->plan.exposure_unknowns) {
+        if ((st = ltc__invert_exposure_light_step(inv, H, g, tmp, R, rows, coef, row_pt, err)) != LTC_OK)
+            return st;
+    } else
+        ltc__invert_light_solve(inv, H, g, tmp);
     inv->light_steps++;
     inv->background_loss = background_loss(inv);
     ltc_arena_reset(&inv->scratch);

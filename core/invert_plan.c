@@ -34,6 +34,11 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->roughness_prior = 1e-4f;
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;
+    cfg->max_bytes = 0;
+    cfg->cell_points = 2;
+    cfg->cell_background = 16;
+    cfg->exposure = LTC_INVERT_EXPOSURE_GIVEN;
+    cfg->white_balance = 0;
 }
 
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
@@ -81,6 +86,14 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "roughness_prior (0..1e6)";
     else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
         bad = "metallic_prior (0..1e6)";
+    else if (c->cell_points < 1u || c->cell_points > 65535u)
+        bad = "cell_points (1..65535)";
+    else if (c->cell_background < 1u || c->cell_background > 65535u)
+        bad = "cell_background (1..65535)";
+    else if (c->exposure > LTC_INVERT_EXPOSURE_ALL)
+        bad = "exposure (LTC_INVERT_EXPOSURE_GIVEN, _UNKNOWN or _ALL)";
+    else if (c->white_balance > 1u)
+        bad = "white_balance (0 or 1)";
     if (bad)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: configuration field %s out of range", bad);
     return LTC_OK;
@@ -108,31 +121,6 @@ ltc_status ltc__invert_prefix_error(ltc_error *err, ltc_status st, const char *w
     return ltc_error_set(err, st, "invert: %s %u: %s", what, index, msg);
 }
 
-ltc_status ltc__invert_check_views(const ltc_invert_view *views, uint32_t n, ltc_error *err)
-{
-    uint32_t i;
-    ltc_status st;
-    if (!views || n == 0)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: no views");
-    for (i = 0; i < n; i++) {
-        const ltc_invert_view *v = &views[i];
-        if (!v->camera || !v->image || !v->image->data || v->image->channels < 3)
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: NULL camera or image, or fewer than 3 channels",
-                                 (unsigned)i);
-        if ((st = ltc_camera_validate(v->camera, err)) != LTC_OK)
-            return ltc__invert_prefix_error(err, st, "camera of view", (unsigned)i, "invalid");
-        if (v->image->width != v->camera->width || v->image->height != v->camera->height)
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u: image %ux%u, camera %ux%u", (unsigned)i,
-                                 (unsigned)v->image->width, (unsigned)v->image->height, (unsigned)v->camera->width,
-                                 (unsigned)v->camera->height);
-        if (v->camera->width != views[0].camera->width || v->camera->height != views[0].camera->height)
-            return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: view %u is %ux%u, view 0 %ux%u", (unsigned)i,
-                                 (unsigned)v->camera->width, (unsigned)v->camera->height,
-                                 (unsigned)views[0].camera->width, (unsigned)views[0].camera->height);
-    }
-    return LTC_OK;
-}
-
 /* the light's geometry alone: as ltc_light_validate with the radiance ignored */
 ltc_status ltc__invert_check_light(const ltc_light *light, ltc_error *err)
 {
@@ -147,16 +135,6 @@ ltc_status ltc__invert_check_light(const ltc_light *light, ltc_error *err)
 }
 
 /* ---- plan ------------------------------------------------------------------------------------------- */
-
-size_t ltc_invert_plan_bytes(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers)
-{
-    size_t g = ltc_gbuffer_bytes(width, height, workers), off;
-    if (g == SIZE_MAX || triangles == 0)
-        return SIZE_MAX;
-    off = ltc_arena_next(0, ltc_light_mesh_bytes(triangles), LTC_ARENA_BASE_ALIGN);
-    off = ltc_arena_next(off, g, LTC_ARENA_BASE_ALIGN);
-    return ltc_arena_next(off, (size_t)width * height, 0);
-}
 
 /* the soup's vertices from the light (its radiance coefficients are not touched) */
 static void soup_geometry(const ltc_light *light, ltc_light_mesh *soup)
@@ -237,72 +215,169 @@ ltc_status ltc__invert_resolve_domain(const ltc_invert_config *cfg, const ltc_me
 /* The median of the finite pixels' mean RGB over every view, from a histogram of log2 in quarter stops over
  * 2^-128 .. 2^128 (the centre of the median's bin); 0 when no pixel is positive. */
 #define MEDIAN_BINS 1024
-static float views_median(const ltc_invert_view *views, uint32_t view_count)
+typedef struct median_hist {
+    uint64_t bin[MEDIAN_BINS], positive, nonpositive;
+} median_hist;
+
+static void median_add(median_hist *m, const ltc_image *img)
 {
-    uint64_t hist[MEDIAN_BINS], positive = 0, nonpositive = 0, acc = 0, half;
-    uint32_t v;
-    size_t p;
+    size_t n = (size_t)img->width * img->height, p;
     int b;
-    memset(hist, 0, sizeof hist);
-    for (v = 0; v < view_count; v++) {
-        const ltc_image *img = views[v].image;
-        size_t n = (size_t)img->width * img->height;
-        for (p = 0; p < n; p++) {
-            const float *px = img->data + p * img->channels;
-            float m;
-            if (!ltc__invert_finite_rgb(px))
-                continue;
-            m = (px[0] + px[1] + px[2]) / 3.0f;
-            if (!(m > 0.0f)) {
-                nonpositive++;
-                continue;
-            }
-            b = (int)floor(4.0 * log2((double)m)) + MEDIAN_BINS / 2;
-            hist[b < 0 ? 0 : b >= MEDIAN_BINS ? MEDIAN_BINS - 1 : b]++;
-            positive++;
+    for (p = 0; p < n; p++) {
+        const float *px = img->data + p * img->channels;
+        float v;
+        if (!ltc__invert_finite_rgb(px))
+            continue;
+        v = (px[0] + px[1] + px[2]) / 3.0f;
+        if (!(v > 0.0f)) {
+            m->nonpositive++;
+            continue;
         }
+        b = (int)floor(4.0 * log2((double)v)) + MEDIAN_BINS / 2;
+        m->bin[b < 0 ? 0 : b >= MEDIAN_BINS ? MEDIAN_BINS - 1 : b]++;
+        m->positive++;
     }
-    if (positive == 0)
+}
+
+static float median_of(const median_hist *m)
+{
+    uint64_t acc, half;
+    int b;
+    if (m->positive == 0)
         return 0.0f;
-    half = (positive + nonpositive + 1u) / 2u; /* the non-positive pixels sit below every bin */
-    if (nonpositive >= half)
+    half = (m->positive + m->nonpositive + 1u) / 2u; /* the non-positive pixels sit below every bin */
+    if (m->nonpositive >= half)
         return 0.0f;
-    for (b = 0, acc = nonpositive; b < MEDIAN_BINS; b++)
-        if ((acc += hist[b]) >= half)
+    for (b = 0, acc = m->nonpositive; b < MEDIAN_BINS; b++)
+        if ((acc += m->bin[b]) >= half)
             break;
     return (float)exp2(((double)(b - MEDIAN_BINS / 2) + 0.5) / 4.0);
 }
 
-ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
-                                   uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
-                                   const ltc_port *port, ltc_arena *scratch, ltc_error *err)
+/* a view whose exposure the light step solves */
+int ltc__invert_exposure_unknown(const ltc_invert_config *cfg, const ltc_invert_view_data *v)
+{
+    return cfg->exposure == LTC_INVERT_EXPOSURE_ALL || (cfg->exposure == LTC_INVERT_EXPOSURE_UNKNOWN && !(v->exposure > 0.0f));
+}
+
+/* The first pass over the views: each one read and checked, the photographs' median, the masks and the exposure
+ * unknowns. */
+static ltc_status views_first_pass(const ltc_invert_view_source *src, const ltc_invert_config *cfg, ltc_invert_plan *plan,
+                                   ltc_error *err)
+{
+    static const median_hist zero;
+    median_hist m = zero;
+    ltc_invert_view_data v;
+    ltc_status st;
+    uint32_t i;
+    for (i = 0; i < src->view_count; i++) {
+        st = ltc__invert_read_view(src, i, plan->width, plan->height, &v, err);
+        if (st != LTC_OK)
+            return st;
+        if (i == 0) {
+            plan->width = v.camera->width;
+            plan->height = v.camera->height;
+        }
+        median_add(&m, v.image);
+        plan->masked_views += v.mask != NULL;
+        plan->exposure_unknowns += (uint32_t)ltc__invert_exposure_unknown(cfg, &v);
+        ltc__invert_release_view(src, i);
+    }
+    plan->median = median_of(&m);
+    return LTC_OK;
+}
+
+/* the scratch of a plan from offset off, in its order: the light's soup, the G-buffer, the flags, the sample's
+ * cell counters (with a bound); the histograms of the sample, when there are any, come before off */
+size_t ltc__invert_plan_scratch_at(size_t off, uint32_t width, uint32_t height, uint32_t triangles, unsigned workers,
+                                   size_t texels, int sample)
+{
+    size_t g = ltc_gbuffer_bytes(width, height, workers);
+    if (g == SIZE_MAX || triangles == 0 || workers == 0 || off == SIZE_MAX)
+        return SIZE_MAX;
+    off = ltc_arena_next(off, ltc_light_mesh_bytes(triangles), LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, g, LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, (size_t)width * height, 0);
+    if (sample) {
+        off = ltc_arena_next(off, texels * sizeof(uint32_t), 0);
+        off = ltc_arena_next(off, (size_t)LTC__INVERT_BG_CELLS * sizeof(uint32_t), 0);
+    }
+    return off;
+}
+
+size_t ltc__invert_plan_hist_bytes(void)
+{
+    return ltc_arena_next(0, 3u * (size_t)LTC__INVERT_KEYS * sizeof(uint32_t), 0);
+}
+
+static size_t plan_scratch(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers, size_t texels, int sample)
+{
+    return ltc__invert_plan_scratch_at(sample ? ltc__invert_plan_hist_bytes() : 0u, width, height, triangles, workers,
+                                       texels, sample);
+}
+
+size_t ltc_invert_plan_bytes(uint32_t width, uint32_t height, uint32_t triangles, unsigned workers)
+{
+    return plan_scratch(width, height, triangles, workers, 0, 0);
+}
+
+size_t ltc_invert_plan_scratch_bytes(const ltc_scene *scene, uint32_t width, uint32_t height, uint32_t triangles,
+                                     const ltc_invert_config *cfg, unsigned workers)
+{
+    ltc_invert_plan d;
+    if (!scene || !scene->mesh || !cfg || ltc_invert_config_validate(cfg, NULL) != LTC_OK)
+        return SIZE_MAX;
+    memset(&d, 0, sizeof d);
+    if (!cfg->max_bytes)
+        return plan_scratch(width, height, triangles, workers, 0, 0);
+    if (ltc__invert_resolve_domain(cfg, scene->mesh, &d, NULL) != LTC_OK)
+        return SIZE_MAX;
+    return plan_scratch(width, height, triangles, workers, d.texel_count, 1);
+}
+
+/* the plan's counts for P points (F of them coverage 1) and B background pixels, and what follows from them */
+static void plan_counts(ltc_invert_plan *plan, const ltc_invert_config *cfg, uint64_t P, uint64_t F, uint64_t B)
+{
+    plan->point_count = (uint32_t)P;
+    plan->full_points = (uint32_t)F;
+    plan->background_count = (uint32_t)B;
+    plan->visibility_bits = ltc__invert_visibility_bits(cfg->shadows, cfg->shadow_rays);
+    plan->visibility_bytes = (size_t)P * ltc__invert_visibility_row(plan->light_triangles, plan->visibility_bits);
+}
+
+ltc_status ltc__invert_plan_scan(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view_source *src,
+                                 const ltc_light *light, const ltc_invert_config *cfg, const ltc_port *port,
+                                 ltc_arena *scratch, uint32_t *hist, ltc_error *err)
 {
     ltc_status st;
     ltc_arena_mark mark;
     ltc_arena gb_arena;
     ltc_light_mesh soup;
+    ltc__invert_leftout lo;
     uint8_t *flag;
-    uint32_t v, w, h;
-    uint64_t points = 0, full = 0, bg = 0, masked = 0, out_of_range = 0;
+    uint32_t *cells_pt = NULL, *cells_bg = NULL, *hpt = hist, *hfull = hist ? hist + LTC__INVERT_KEYS : NULL;
+    uint32_t *hbg = hist ? hist + 2u * LTC__INVERT_KEYS : NULL, v, w, h;
+    uint64_t points = 0, full = 0, bg = 0;
     unsigned workers = ltc_port_workers(port);
     if (!plan || !scene || !scratch)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: NULL argument");
     memset(plan, 0, sizeof *plan);
-    if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_views(views, view_count, err)) != LTC_OK ||
+    if ((st = ltc_invert_config_validate(cfg, err)) != LTC_OK || (st = ltc__invert_check_source(src, err)) != LTC_OK ||
         (st = ltc__invert_check_light(light, err)) != LTC_OK)
         return st;
     if (!scene->mesh)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: the scene has no mesh");
     if ((st = ltc__invert_resolve_domain(cfg, scene->mesh, plan, err)) != LTC_OK)
         return st;
-    plan->median = views_median(views, view_count);
+    if ((st = views_first_pass(src, cfg, plan, err)) != LTC_OK)
+        return st;
     if (!(plan->median > 0.0f))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG,
                              "invert: the photographs hold no light: the median pixel is not positive (all black, "
                              "negative or not finite)");
     plan->out_of_range = plan->median * 1048576.0f;
-    w = views[0].camera->width;
-    h = views[0].camera->height;
+    w = plan->width;
+    h = plan->height;
     mark = ltc_arena_save(scratch);
     st = ltc_arena_split(scratch, ltc_light_mesh_bytes(light->triangle_count), &gb_arena);
     if (st == LTC_OK)
@@ -314,58 +389,193 @@ ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene
     }
     if (st == LTC_OK)
         st = ltc_arena_alloc(scratch, (size_t)w * h, 0, (void **)&flag);
+    if (st == LTC_OK && hist)
+        st = ltc_arena_alloc_array(scratch, plan->texel_count, sizeof(uint32_t), 0, (void **)&cells_pt);
+    if (st == LTC_OK && hist)
+        st = ltc_arena_alloc_array(scratch, LTC__INVERT_BG_CELLS, sizeof(uint32_t), 0, (void **)&cells_bg);
     if (st != LTC_OK) {
         ltc_arena_rewind(scratch, mark);
         return ltc_error_set(err, st, "invert plan: %zu scratch bytes needed",
-                             ltc_invert_plan_bytes(w, h, light->triangle_count, workers));
+                             plan_scratch(w, h, light->triangle_count, workers, plan->texel_count, hist != NULL));
     }
-    for (v = 0; v < view_count; v++) {
+    if (hist)
+        memset(hist, 0, 3u * (size_t)LTC__INVERT_KEYS * sizeof(uint32_t));
+    memset(&lo, 0, sizeof lo);
+    for (v = 0; v < src->view_count; v++) {
+        ltc_invert_view_data view;
         ltc_gbuffer gb;
         uint32_t p, view_points = 0;
-        const ltc_image *img = views[v].image;
         ltc_arena_reset(&gb_arena);
-        if ((st = ltc_gbuffer_render(&gb, scene, views[v].camera, cfg->supersample, port, &gb_arena, err)) != LTC_OK) {
+        if ((st = ltc__invert_read_view(src, v, w, h, &view, err)) != LTC_OK) {
+            ltc_arena_rewind(scratch, mark);
+            return st;
+        }
+        if ((st = ltc_gbuffer_render(&gb, scene, view.camera, cfg->supersample, port, &gb_arena, err)) != LTC_OK) {
+            ltc__invert_release_view(src, v);
             ltc_arena_rewind(scratch, mark);
             return ltc__invert_prefix_error(err, st, "view", (unsigned)v, "G-buffer");
         }
         ltc__invert_mark_points(&gb, flag);
-        for (p = 0; p < w * h; p++) {
-            const float *px = img->data + (size_t)p * img->channels;
-            if (!ltc__invert_pixel_ok(px, plan->out_of_range)) {
-                masked++;
-                out_of_range += ltc__invert_finite_rgb(px);
+        if (hist)
+            ltc__invert_count_cells(plan, cfg, scene->mesh, view.camera, &view, &gb, flag, cells_pt, cells_bg);
+        for (p = 0; p < gb.point_count; p++) {
+            uint32_t px = gb.pixel[p];
+            float cov = gb.coverage[px];
+            if (!(cov > 0.0f) || !ltc__invert_pixel_use(&view, px, cov, plan->out_of_range, &lo))
                 continue;
+            points++;
+            view_points++;
+            full += cov >= 1.0f;
+            if (hist) {
+                uint32_t c = ltc__invert_point_cell(plan, cfg, scene->mesh, &gb, p);
+                uint32_t key = ltc__invert_sample_key(cfg->seed, v, px, cells_pt[c], cfg->cell_points);
+                if (key < LTC__INVERT_KEYS) {
+                    hpt[key]++;
+                    hfull[key] += cov >= 1.0f;
+                }
             }
-            if (flag[p]) {
-                points++;
-                view_points++;
-                if (gb.coverage[p] >= 1.0f)
-                    full++;
-            } else
-                bg++;
+        }
+        for (p = 0; p < w * h; p++) {
+            if (flag[p] || !ltc__invert_pixel_use(&view, p, 0.0f, plan->out_of_range, &lo))
+                continue;
+            bg++;
+            if (hist) {
+                float o[3], d[3];
+                uint32_t key;
+                ltc_camera_ray(view.camera, (float)(p % w) + 0.5f, (float)(p / w) + 0.5f, o, d);
+                key = ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, p, cells_bg[ltc__invert_direction_cell(d)],
+                                             cfg->cell_background);
+                if (key < LTC__INVERT_KEYS)
+                    hbg[key]++;
+            }
         }
         if (view_points == 0)
             plan->empty_views++;
+        ltc__invert_release_view(src, v);
     }
     ltc_arena_rewind(scratch, mark);
+    if (hist) /* the histograms stay in the caller's part of the scratch */
+        (void)0;
     if (points == 0)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: no view sees the mesh (check the cameras and the mesh's frame)");
-    if (points > UINT32_MAX / 2u || bg > UINT32_MAX / 2u)
-        return ltc_error_set(err, LTC_ERR_LIMIT, "invert: more than 2^31 points or background pixels");
     if (plan->locator_bytes == SIZE_MAX)
         return ltc_error_set(err, LTC_ERR_LIMIT, "invert: the light's locator is too large");
-    plan->view_count = view_count;
-    plan->width = w;
-    plan->height = h;
-    plan->point_count = (uint32_t)points;
-    plan->full_points = (uint32_t)full;
-    plan->background_count = (uint32_t)bg;
-    plan->masked_pixels = (uint32_t)(masked > UINT32_MAX ? UINT32_MAX : masked);
-    plan->masked_out_of_range = (uint32_t)(out_of_range > UINT32_MAX ? UINT32_MAX : out_of_range);
+    plan->view_count = src->view_count;
+    plan->masked_pixels = (uint32_t)(lo.masked > UINT32_MAX ? UINT32_MAX : lo.masked);
+    plan->masked_out_of_range = (uint32_t)(lo.out_of_range > UINT32_MAX ? UINT32_MAX : lo.out_of_range);
+    plan->clipped_saturated = (uint32_t)(lo.saturated > UINT32_MAX ? UINT32_MAX : lo.saturated);
+    plan->clipped_black = (uint32_t)(lo.black > UINT32_MAX ? UINT32_MAX : lo.black);
+    plan->mask_object_only = (uint32_t)(lo.object_only > UINT32_MAX ? UINT32_MAX : lo.object_only);
+    plan->mask_mesh_only = (uint32_t)(lo.mesh_only > UINT32_MAX ? UINT32_MAX : lo.mesh_only);
     plan->light_vertices = light->vertex_count;
     plan->light_triangles = light->triangle_count;
-    plan->visibility_bytes = cfg->shadows ? (size_t)points * light->triangle_count : 0u;
+    plan->candidate_points = points;
+    plan->candidate_full = (uint32_t)(full > UINT32_MAX ? UINT32_MAX : full);
+    plan->candidate_background = bg;
+    plan->sample_threshold = LTC__INVERT_KEYS;
+    plan_counts(plan, cfg, points, full, bg);
     return LTC_OK;
+}
+
+/* the kept counts at threshold b */
+static void kept_at(const uint32_t *hist, uint32_t b, uint64_t *P, uint64_t *F, uint64_t *B)
+{
+    uint32_t k;
+    *P = *F = *B = 0;
+    for (k = 0; k < b; k++) {
+        *P += hist[k];
+        *F += hist[LTC__INVERT_KEYS + k];
+        *B += hist[2u * LTC__INVERT_KEYS + k];
+    }
+}
+
+ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *cfg, const uint32_t *hist,
+                                size_t (*bytes)(const ltc_invert_plan *, const void *), const void *user, ltc_error *err)
+{
+    ltc_invert_plan t;
+    uint64_t P, F, B;
+    uint32_t lo = 0, hi = LTC__INVERT_KEYS;
+    size_t all;
+    if (!cfg->max_bytes)
+        return LTC_OK;
+    if (plan->candidate_points > UINT32_MAX / 2u || plan->candidate_background > UINT32_MAX / 2u)
+        all = SIZE_MAX; /* beyond what one arena holds: a sample is needed */
+    else
+        all = bytes(plan, user);
+    plan->unbounded_bytes = all;
+    if (all <= cfg->max_bytes)
+        return LTC_OK;
+    /* the largest threshold whose sample fits (the bytes grow with the threshold) */
+    t = *plan;
+    kept_at(hist, 0, &P, &F, &B);
+    plan_counts(&t, cfg, 0, 0, 0);
+    if (bytes(&t, user) > cfg->max_bytes)
+        return ltc_error_set(err, LTC_ERR_NOMEM,
+                             "invert: a memory bound of %zu bytes is below the inversion's fixed part (%zu bytes: the "
+                             "light, the texels, the scratch of one view)",
+                             (size_t)cfg->max_bytes, bytes(&t, user));
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo + 1u) / 2u;
+        kept_at(hist, mid, &P, &F, &B);
+        plan_counts(&t, cfg, P, F, B);
+        if (P <= UINT32_MAX / 2u && B <= UINT32_MAX / 2u && bytes(&t, user) <= cfg->max_bytes)
+            lo = mid;
+        else
+            hi = mid - 1u;
+    }
+    kept_at(hist, lo, &P, &F, &B);
+    if (P == 0)
+        return ltc_error_set(err, LTC_ERR_NOMEM,
+                             "invert: a memory bound of %zu bytes keeps no object point (%zu bytes hold everything)",
+                             (size_t)cfg->max_bytes, all);
+    plan_counts(plan, cfg, P, F, B);
+    plan->sampled = 1;
+    plan->sample_threshold = lo;
+    return LTC_OK;
+}
+
+static size_t solver_bytes(const ltc_invert_plan *plan, const void *user)
+{
+    const uintptr_t *u = (const uintptr_t *)user; /* the configuration, the workers */
+    return ltc_invert_bytes(plan, (const ltc_invert_config *)u[0], (unsigned)u[1]);
+}
+
+ltc_status ltc_invert_plan_compute_source(ltc_invert_plan *plan, const ltc_scene *scene,
+                                          const ltc_invert_view_source *views, const ltc_light *light,
+                                          const ltc_invert_config *cfg, const ltc_port *port, ltc_arena *scratch,
+                                          ltc_error *err)
+{
+    ltc_arena_mark mark;
+    uint32_t *hist = NULL;
+    uintptr_t user[2];
+    ltc_status st;
+    if (!plan || !scratch || !cfg)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert plan: NULL argument");
+    mark = ltc_arena_save(scratch);
+    if (cfg->max_bytes &&
+        (st = ltc_arena_alloc_array(scratch, 3u * (size_t)LTC__INVERT_KEYS, sizeof(uint32_t), 0, (void **)&hist)) != LTC_OK)
+        return ltc_error_set(err, st, "invert plan: the scratch holds no histograms of the sample");
+    st = ltc__invert_plan_scan(plan, scene, views, light, cfg, port, scratch, hist, err);
+    user[0] = (uintptr_t)cfg;
+    user[1] = (uintptr_t)ltc_port_workers(port);
+    if (st == LTC_OK)
+        st = ltc__invert_plan_fit(plan, cfg, hist, solver_bytes, user, err);
+    ltc_arena_rewind(scratch, mark);
+    if (st == LTC_OK && (plan->point_count > UINT32_MAX / 2u || plan->background_count > UINT32_MAX / 2u ||
+                         plan->candidate_points > UINT32_MAX / 2u || plan->candidate_background > UINT32_MAX / 2u) &&
+        !plan->sampled)
+        st = ltc_error_set(err, LTC_ERR_LIMIT, "invert: more than 2^31 points or background pixels (a memory bound "
+                           "samples them)");
+    return st;
+}
+
+ltc_status ltc_invert_plan_compute(ltc_invert_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
+                                   uint32_t view_count, const ltc_light *light, const ltc_invert_config *cfg,
+                                   const ltc_port *port, ltc_arena *scratch, ltc_error *err)
+{
+    ltc_invert_view_source src;
+    ltc__invert_array_source(views, view_count, &src);
+    return ltc_invert_plan_compute_source(plan, scene, &src, light, cfg, port, scratch, err);
 }
 
 /* ---- memory layout ---------------------------------------------------------------------------------- */
@@ -376,7 +586,7 @@ size_t ltc__invert_worker_scratch_bytes(uint32_t triangles)
     int k;
     for (k = 0; k < 4; k++)
         off = ltc_arena_next(off, (size_t)triangles * sizeof(float), 0);
-    return off;
+    return ltc_arena_next(off, triangles, 0); /* a point's visibility row, decoded */
 }
 
 uint32_t ltc__invert_light_rows(const ltc_invert_plan *plan, const ltc_invert_config *cfg)
@@ -392,9 +602,15 @@ size_t ltc__invert_scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_c
     size_t ws = ltc__invert_worker_scratch_bytes(plan->light_triangles);
     init = ltc_arena_next(init, ltc_gbuffer_bytes(plan->width, plan->height, workers), LTC_ARENA_BASE_ALIGN);
     init = ltc_arena_next(init, (size_t)plan->width * plan->height, 0);
-    if (cfg->shadows)
-        init = ltc_arena_next(init, ltc_visibility_bytes(plan->width * plan->height, plan->light_triangles, workers),
+    if (plan->sampled) { /* the sample's cell counters */
+        init = ltc_arena_next(init, (size_t)plan->texel_count * sizeof(uint32_t), 0);
+        init = ltc_arena_next(init, (size_t)LTC__INVERT_BG_CELLS * sizeof(uint32_t), 0);
+    }
+    if (cfg->shadows) { /* the visibility of a chunk of points: their positions and normals, the fractions */
+        init = ltc_arena_next(init, 6u * (size_t)LTC__INVERT_VIS_CHUNK * sizeof(float), 0);
+        init = ltc_arena_next(init, ltc_visibility_bytes(LTC__INVERT_VIS_CHUNK, plan->light_triangles, workers),
                               LTC_ARENA_BASE_ALIGN);
+    }
     pass = ltc_arena_next(pass, (size_t)workers * sizeof(ltc_arena), 0);
     for (w = 0; w < workers; w++)
         pass = ltc_arena_next(pass, ws, LTC_ARENA_BASE_ALIGN);
@@ -408,6 +624,8 @@ size_t ltc__invert_scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_c
     light = ltc_arena_next(light, 3u * V * V * sizeof(double), 0);        /* normal matrices */
     light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* right-hand sides */
     light = ltc_arena_next(light, 3u * V * sizeof(double), 0);            /* gradients */
+    if (plan->exposure_unknowns)
+        light = ltc_arena_next(light, ltc__invert_exposure_work_bytes(plan), 0);
     (void)T;
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) /* the vertices sorted by position (the welded pairs) */
         init = init > (size_t)plan->texel_count * sizeof(uint32_t) ? init : (size_t)plan->texel_count * sizeof(uint32_t);
@@ -444,7 +662,7 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->pt_bg_vertex, P * 3u, sizeof(uint32_t));
     SLOT(&d->pt_bg_weight, P * 3u, sizeof(float));
     if (cfg->shadows)
-        SLOT(&d->visibility, P * T, 1u);
+        SLOT(&d->visibility, P * ltc__invert_visibility_row(plan->light_triangles, plan->visibility_bits), 1u);
     SLOT(&d->diffuse, P * 3u, sizeof(float));
     SLOT(&d->knot_r, P, sizeof(float));
     SLOT(&d->knot_delta, P, sizeof(float));
@@ -469,6 +687,15 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->point_grad, P * LTC_INVERT_CHANNELS, sizeof(float));
     SLOT(&d->point_hess, P * LTC_INVERT_CHANNELS, sizeof(float));
     SLOT(&d->point_loss, P * 2u, sizeof(float));
+    SLOT(&d->exposure_scale, (size_t)plan->view_count * 3u, sizeof(float));
+    SLOT(&d->exposure_solved, plan->view_count, 1u);
+    if (plan->exposure_unknowns) {
+        for (k = 0; k < 3; k++)
+            SLOT(&d->raw_target[k], P, sizeof(float));
+        SLOT(&d->bg_raw, B * 3u, sizeof(float));
+    }
+    SLOT(&d->view_first_point, (size_t)plan->view_count + 1u, sizeof(uint32_t));
+    SLOT(&d->view_first_bg, (size_t)plan->view_count + 1u, sizeof(uint32_t));
 #undef SLOT
     (void)V;
     return n;
@@ -511,5 +738,6 @@ void ltc__invert_plan_for_light(const ltc_invert_plan *from, uint32_t vertices, 
     out->light_vertices = vertices;
     out->light_triangles = triangles;
     out->locator_bytes = ltc_light_locator_bytes(triangles);
-    out->visibility_bytes = cfg->shadows ? (size_t)from->point_count * triangles : 0u;
+    out->visibility_bits = ltc__invert_visibility_bits(cfg->shadows, cfg->shadow_rays);
+    out->visibility_bytes = (size_t)from->point_count * ltc__invert_visibility_row(triangles, out->visibility_bits);
 }

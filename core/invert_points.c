@@ -75,6 +75,7 @@ static ltc_status lobe_batch_eval(const ltc_invert *inv, lobe_batch *b, size_t n
 /* one worker's arrays for the integrals of one lobe against every light triangle */
 typedef struct lobe_arrays {
     float *e, *px, *py, *pz;
+    uint8_t *vis;               /* a point's visibility row, decoded */
 } lobe_arrays;
 
 static ltc_status integrate_lobe(const ltc_invert *inv, const ltc_lobe *lobe, const lobe_arrays *a)
@@ -109,9 +110,9 @@ static void scatter_row(const ltc_invert *inv, const uint8_t *vis, const lobe_ar
     }
 }
 
-static const uint8_t *point_vis(const ltc_invert *inv, size_t p)
+static const uint8_t *point_vis(const ltc_invert *inv, size_t p, const lobe_arrays *a)
 {
-    return inv->visibility ? inv->visibility + p * inv->plan.light_triangles : NULL;
+    return ltc__invert_point_vis(inv, p, a->vis);
 }
 
 static ltc_status worker_arrays(ltc_arena *a, size_t n, lobe_arrays *out)
@@ -120,9 +121,10 @@ static ltc_status worker_arrays(ltc_arena *a, size_t n, lobe_arrays *out)
     ltc_arena_reset(a);
     if ((st = ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->e)) != LTC_OK ||
         (st = ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->px)) != LTC_OK ||
-        (st = ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->py)) != LTC_OK)
+        (st = ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->py)) != LTC_OK ||
+        (st = ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->pz)) != LTC_OK)
         return st;
-    return ltc_arena_alloc_array(a, n, sizeof(float), 0, (void **)&out->pz);
+    return ltc_arena_alloc_array(a, n, 1, 0, (void **)&out->vis);
 }
 
 /* the roughness of point p from the texels */
@@ -179,6 +181,7 @@ static void table_task(void *arg, size_t task, unsigned worker)
         st = lobe_batch_eval(inv, &lb, LTC_INVERT_KNOTS * (e - b));
     for (p = b; p < e && st == LTC_OK; p++) {
         ltc_lobe lobe;
+        const uint8_t *vis;
         i = p - b;
         if (!above[i]) {
             memset(inv->diffuse + 3u * p, 0, 3u * sizeof(float));
@@ -186,15 +189,16 @@ static void table_task(void *arg, size_t task, unsigned worker)
             memset(inv->knot_fresnel + 6u * p, 0, 6u * sizeof(float));
             continue;
         }
+        vis = point_vis(inv, p, &a);
         diffuse_lobe(frames[i], &lobe);
         if ((st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
             break;
-        sum_radiance(inv, point_vis(inv, p), &a, inv->diffuse + 3u * p);
+        sum_radiance(inv, vis, &a, inv->diffuse + 3u * p);
         for (k = 0; k < LTC_INVERT_KNOTS && st == LTC_OK; k++) {
             size_t q = LTC_INVERT_KNOTS * i + (size_t)k;
             if ((st = lobe_of(&lb.soa, q, frames[i], &lobe)) != LTC_OK || (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
                 break;
-            sum_radiance(inv, point_vis(inv, p), &a, inv->knot_spec + 9u * p + 3u * (size_t)k);
+            sum_radiance(inv, vis, &a, inv->knot_spec + 9u * p + 3u * (size_t)k);
             inv->knot_fresnel[6u * p + 2u * (size_t)k] = lb.soa.fresnel_a[q];
             inv->knot_fresnel[6u * p + 2u * (size_t)k + 1u] = lb.soa.fresnel_b[q];
         }
@@ -238,6 +242,7 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker)
     for (r = b; r < e && st == LTC_OK; r++) {
         size_t p = j->row_point[r];
         float *rd = j->rows + 2u * V * r, *rs = rd + V, *cf = j->row_coef + 7u * r, m;
+        const uint8_t *vis;
         ltc_lobe lobe;
         i = r - b;
         m = metal[i];
@@ -247,13 +252,14 @@ void ltc__invert_row_task(void *arg, size_t task, unsigned worker)
             memset(cf + 1, 0, 6u * sizeof(float));
             continue;
         }
+        vis = point_vis(inv, p, &a);
         diffuse_lobe(frames[i], &lobe);
         if ((st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
             break;
-        scatter_row(inv, point_vis(inv, p), &a, rd);
+        scatter_row(inv, vis, &a, rd);
         if ((st = lobe_of(&lb.soa, i, frames[i], &lobe)) != LTC_OK || (st = integrate_lobe(inv, &lobe, &a)) != LTC_OK)
             break;
-        scatter_row(inv, point_vis(inv, p), &a, rs);
+        scatter_row(inv, vis, &a, rs);
         {
             ltc_surface mat;
             for (c = 0; c < 3; c++)

@@ -10,8 +10,8 @@
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 3u
-#define STATE_HEADER_U32 29u /* version + the counts and the configuration below */
+#define STATE_VERSION 4u
+#define STATE_HEADER_U32 32u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -108,6 +108,9 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[26] = c->optimizer;
     w[27] = inv->plan.domain;
     w[28] = inv->plan.texel_count;
+    w[29] = c->exposure;
+    w[30] = c->white_balance;
+    w[31] = inv->plan.sample_threshold;
     /* the seed follows as its own field */
 }
 
@@ -120,7 +123,8 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv)
     V = inv->plan.light_vertices;
     return 8u + 4u * STATE_HEADER_U32 + 8u /* magic, header, seed */
            + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
-           + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 8u;
+           + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 4u * 3u * (size_t)inv->plan.view_count /* exposures */
+           + 8u;
 }
 
 ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, ltc_error *err)
@@ -162,6 +166,8 @@ ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, 
             put_f32(&c, inv->adam_v[k][i]);
     for (i = 0; i < X; i++)
         put_f32(&c, inv->rough0[i]);
+    for (i = 0; i < 3u * (size_t)inv->plan.view_count; i++)
+        put_f32(&c, inv->exposure_scale[i]);
     put_u64(&c, fnv1a(c.w, c.at));
     return LTC_OK;
 }
@@ -224,6 +230,16 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
             inv->adam_v[k][i] = get_f32(&c);
     for (i = 0; i < X; i++)
         inv->rough0[i] = get_f32(&c);
+    for (i = 0; i < 3u * (size_t)inv->plan.view_count; i++) {
+        float e = get_f32(&c);
+        if (!(e > 0.0f) || e - e != 0.0f)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: exposure %zu is not a positive number", i);
+        if (!inv->plan.exposure_unknowns && e != inv->exposure_scale[i])
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: exposure %zu differs from the views' (another problem)", i);
+        inv->exposure_scale[i] = e;
+    }
+    if (inv->plan.exposure_unknowns)
+        ltc__invert_exposure_apply(inv);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)
         for (i = 0; i < X; i++)
             if (!(inv->texels[k][i] >= 0.0f && inv->texels[k][i] <= 1.0f) || !(inv->adam_v[k][i] >= 0.0f) ||

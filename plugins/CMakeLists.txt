@@ -59,7 +59,7 @@ ltc_add_plugin(ply SOURCES ply/ply.c LIBS ltcir_plugin_common)
 ltc_add_plugin(obj SOURCES obj/obj.cc LIBS ltcir_plugin_common ltcir_plugin_png ltcir_plugin_jpeg)
 target_include_directories(ltcir_plugin_obj SYSTEM PRIVATE ${LTC_TINYOBJ_INCLUDE})
 ltc_add_plugin(all SOURCES all/all.c all/dataset.c LIBS ltcir_plugin_exr ltcir_plugin_png ltcir_plugin_draco ltcir_plugin_gltf
-               ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_colmap ltcir_plugin_ply ltcir_plugin_obj)
+               ltcir_plugin_nerf ltcir_plugin_jpeg ltcir_plugin_colmap ltcir_plugin_ply ltcir_plugin_obj ltcir_plugin_frame)
 
 # The installed package: the plugin targets carry their dependencies as (link-only) imported targets, so the
 # package config finds them for the consumer. Programs that link a plugin need a C++ linker (CXX enabled).

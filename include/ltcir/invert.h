@@ -138,8 +138,29 @@ typedef struct ltc_invert_config {
                                        sharp; 0: squared differences everywhere (default 0.02) */
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
-    uint64_t seed;             /* draws the light step's object points (default 1) */
+    uint64_t seed;             /* draws the light step's object points and the sample below (default 1) */
+    /* Memory the caller sets (docs/invert.md, "Memory the caller sets"): */
+    uint64_t max_bytes;        /* a bound of the arena: ltc_invert_bytes (of a job: ltc_invert_job_bytes) <= max_bytes.
+                                  0: none, every point and pixel is kept (default). When everything fits it is all kept
+                                  (the result is the unbounded one); otherwise the plan keeps a sample (below) */
+    uint32_t cell_points;      /* the sample: at most about this many object points per (texel or vertex, view), so
+                                  that every seen texel keeps its views' directions (default 2), 1..65535 */
+    uint32_t cell_background;  /* ... and background pixels per (direction cell, view): 256 x 128 equirectangular
+                                  cells (default 16), 1..65535 */
+    /* LDR photographs (docs/invert.md, "LDR photographs"): */
+    unsigned exposure;         /* ltc_invert_exposure (default LTC_INVERT_EXPOSURE_GIVEN) */
+    unsigned white_balance;    /* 1: a solved view's exposure is three gains (exposure and white balance); 0: one
+                                  (default 0) */
 } ltc_invert_config;
+
+/* Which views' exposures are unknowns of the light step. A view's exposure e multiplies its photograph: pixel =
+ * e x radiance. Given exposures (ltc_invert_view_data.exposure, e.g. EXIF's relative exposure) are divided out
+ * (relative to their geometric mean); a view without one (0) counts 1. */
+typedef enum ltc_invert_exposure {
+    LTC_INVERT_EXPOSURE_GIVEN = 0,   /* none: every view as given, 1 where unknown (the HDR path; the default) */
+    LTC_INVERT_EXPOSURE_UNKNOWN = 1, /* the views whose exposure is 0 (unknown) are solved, the others fixed */
+    LTC_INVERT_EXPOSURE_ALL = 2      /* every view's is solved (given values are the start) */
+} ltc_invert_exposure;
 
 void ltc_invert_config_init(ltc_invert_config *cfg);
 /* LTC_ERR_INVALID_ARG naming the first field out of range. */
@@ -174,7 +195,25 @@ typedef struct ltc_invert_plan {
     uint32_t pair_capacity;      /* vertex domain: room for the smoothness pairs (3 per mesh triangle + one per
                                     vertex); 0 for textures */
     size_t locator_bytes;        /* of the light's locator (it depends on the geometry) */
-    size_t visibility_bytes;     /* the visibility table (0 with shadows off) */
+    size_t visibility_bytes;     /* the visibility table (0 with shadows off): visibility_bits per pair */
+    /* the pixels left out for what the views say of them (each also counted in masked_pixels): */
+    uint32_t clipped_saturated;  /* an LDR pixel flagged LTC_CLIP_SATURATED (its value is only a lower bound) */
+    uint32_t clipped_black;      /* ... flagged LTC_CLIP_BLACK (nothing is known of its colour) */
+    uint32_t mask_object_only;   /* the view's mask says object (>= 0.5) where the mesh does not cover the pixel
+                                    (coverage < 0.5: a stand, a turntable, a misregistration) */
+    uint32_t mask_mesh_only;     /* the mesh covers the pixel (coverage >= 0.5) where the mask says not */
+    uint32_t masked_views;       /* views that came with a mask */
+    uint32_t exposure_unknowns;  /* views whose exposure the light step solves (ltc_invert_config.exposure) */
+    uint32_t visibility_bits;    /* bits per (point, light triangle): 1, 2, 4 or 8, the fewest that hold every
+                                    fraction shadow_rays rays give (lossless); 0 with shadows off */
+    /* the sample (ltc_invert_config.max_bytes): */
+    uint32_t sampled;            /* 1 when the whole data did not fit and a sample is kept */
+    uint32_t sample_threshold;   /* 0..65536: a candidate is kept when its key is below it (65536: the cell caps
+                                    alone); 65536 when not sampled */
+    uint32_t candidate_full;     /* coverage-1 points before the sample */
+    uint64_t candidate_points;   /* object points before the sample (point_count when not sampled) */
+    uint64_t candidate_background; /* background pixels before the sample */
+    uint64_t unbounded_bytes;    /* the arena with every candidate kept (max_bytes set; else 0) */
 } ltc_invert_plan;
 
 /* Scratch arena bytes of ltc_invert_plan_compute for views of width x height and a light of `triangles`
@@ -213,6 +252,58 @@ ltc_status ltc_invert_init(ltc_invert **out, const ltc_invert_plan *plan, const 
                            const ltc_invert_view *views, uint32_t view_count, ltc_light *light,
                            const ltc_mapper *mapper, ltc_simd_backend backend, const ltc_invert_config *cfg,
                            const ltc_port *port, ltc_arena *arena, ltc_error *err);
+
+/* ---- views read one at a time, with their masks, clip flags and exposures ------------------------------
+ *
+ * A capture whose photographs do not fit in memory together gives its views through a source: the plan and
+ * every ltc_invert_init read them one at a time, in order (the plan twice: first the photographs' median, then
+ * what the views see), and keep only the points and pixels they use, so the photographs are never all in
+ * memory. An array of ltc_invert_view is such a source whose views have no mask, no clip flags and no exposure.
+ * The source is borrowed for the solver's (the job's) life. */
+typedef struct ltc_invert_view_data {
+    const ltc_camera *camera;  /* every view the same size */
+    const ltc_image *image;    /* RGB(A) float, linear radiance x the view's exposure, the camera's size */
+    const ltc_image *mask;     /* NULL, or 1 channel of the camera's size: >= 0.5 where the photograph shows the
+                                  object (or what stands with it), below elsewhere. A pixel where it and the
+                                  mesh's coverage disagree (one of them >= 0.5, the other not) is left out and
+                                  counted (plan.mask_object_only, mask_mesh_only) */
+    const uint8_t *clip;       /* NULL, or LTC_CLIP_* flags per pixel (ltc_frame.clip): a flagged pixel is left out
+                                  and counted (plan.clipped_saturated, clipped_black) */
+    float exposure;            /* > 0: the view's relative exposure (ltc_frame.exposure: EXIF); 0: unknown */
+} ltc_invert_view_data;
+
+#define LTC_INVERT_VIEW_SOURCE_VERSION 1u
+typedef struct ltc_invert_view_source {
+    uint32_t version;          /* LTC_INVERT_VIEW_SOURCE_VERSION */
+    uint32_t view_count;
+    void *user;
+    /* View `index` into *out (zeroed before the call); what it points to stays valid until the next call of read
+     * or release. A failure's status and message are passed on, prefixed with the view's index. */
+    ltc_status (*read)(void *user, uint32_t index, ltc_invert_view_data *out, ltc_error *err);
+    /* The solver is done with view `index` (may be NULL): its memory may be reused. */
+    void (*release)(void *user, uint32_t index);
+} ltc_invert_view_source;
+
+/* ltc_invert_plan_compute, ltc_invert_init, ltc_invert_job_plan_compute and ltc_invert_job_init of a source;
+ * the functions of arrays above are these on an array's source. */
+ltc_status ltc_invert_plan_compute_source(ltc_invert_plan *plan, const ltc_scene *scene,
+                                          const ltc_invert_view_source *views, const ltc_light *light,
+                                          const ltc_invert_config *cfg, const ltc_port *port, ltc_arena *scratch,
+                                          ltc_error *err);
+ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan, const ltc_scene *scene,
+                                  const ltc_invert_view_source *views, ltc_light *light, const ltc_mapper *mapper,
+                                  ltc_simd_backend backend, const ltc_invert_config *cfg, const ltc_port *port,
+                                  ltc_arena *arena, ltc_error *err);
+/* Scratch bytes of ltc_invert_plan_compute(_source) for views of width x height of this scene and a light of
+ * `triangles` triangles (exact): ltc_invert_plan_bytes, and with cfg->max_bytes set the sample's counters (one
+ * per texel or vertex, one per direction cell, three histograms of 65536 keys). SIZE_MAX for a bad argument. */
+size_t ltc_invert_plan_scratch_bytes(const ltc_scene *scene, uint32_t width, uint32_t height, uint32_t triangles,
+                                     const ltc_invert_config *cfg, unsigned workers);
+
+/* The exposure of view `view` as the solver holds it (solved or given): gain[c] multiplies radiance into the
+ * photograph's channel c (all three alike without white balance), relative to the views' geometric mean when
+ * every exposure is solved or given (1 for an HDR view). LTC_ERR_INVALID_ARG for a view out of range. */
+ltc_status ltc_invert_get_exposure(const ltc_invert *inv, uint32_t view, float gain[3], ltc_error *err);
 
 /* What a solver was made with and where it is (inv must be an initialised solver). */
 const ltc_invert_config *ltc_invert_get_config(const ltc_invert *inv);
@@ -365,6 +456,14 @@ size_t ltc_invert_job_plan_bytes(uint32_t width, uint32_t height, const ltc_inve
 ltc_status ltc_invert_job_plan_compute(ltc_invert_job_plan *plan, const ltc_scene *scene, const ltc_invert_view *views,
                                        uint32_t view_count, const ltc_invert_job_config *cfg, const ltc_port *port,
                                        ltc_arena *scratch, ltc_error *err);
+/* The same of a source (ltc_invert_view_source), and its scratch bytes (ltc_invert_plan_scratch_bytes: exact;
+ * with solver.max_bytes set the sample's counters, so the scene is needed). With solver.max_bytes the plan's
+ * sample is chosen so that ltc_invert_job_bytes fits it. */
+ltc_status ltc_invert_job_plan_compute_source(ltc_invert_job_plan *plan, const ltc_scene *scene,
+                                              const ltc_invert_view_source *views, const ltc_invert_job_config *cfg,
+                                              const ltc_port *port, ltc_arena *scratch, ltc_error *err);
+size_t ltc_invert_job_plan_scratch_bytes(const ltc_scene *scene, uint32_t width, uint32_t height,
+                                         const ltc_invert_job_config *cfg, unsigned workers);
 /* Arena bytes of ltc_invert_job_init and everything after it (exact for one stage, an upper bound for two;
  * SIZE_MAX on overflow). */
 size_t ltc_invert_job_bytes(const ltc_invert_job_plan *plan, const ltc_invert_job_config *cfg, unsigned workers);
@@ -377,6 +476,11 @@ ltc_status ltc_invert_job_init(ltc_invert_job **out, const ltc_invert_job_plan *
                                const ltc_invert_view *views, uint32_t view_count, const ltc_mapper *mapper,
                                ltc_simd_backend backend, const ltc_invert_job_config *cfg, const ltc_port *port,
                                ltc_arena *arena, ltc_error *err);
+
+ltc_status ltc_invert_job_init_source(ltc_invert_job **out, const ltc_invert_job_plan *plan, const ltc_scene *scene,
+                                      const ltc_invert_view_source *views, const ltc_mapper *mapper,
+                                      ltc_simd_backend backend, const ltc_invert_job_config *cfg, const ltc_port *port,
+                                      ltc_arena *arena, ltc_error *err);
 
 /* One step's figures with where the job is. */
 typedef struct ltc_invert_job_progress {

@@ -95,7 +95,10 @@ enum {
     LTC_LOAD_REQUIRE_TRIANGLES = 1u << 3, /* meshes: refuse (LTC_ERR_FORMAT) a mesh without triangles */
     LTC_LOAD_MESH_Z_UP = 1u << 4,  /* OBJ / PLY meshes: Z-up coordinates, used as they are (default: Y up as a
                                       glTF, mapped (x, y, z) -> (x, -z, y)); glTF and Draco ignore it */
-    LTC_LOAD_ALPHA_MASK = 1u << 5  /* datasets: a frame's alpha is its mask (frames without a mask image) */
+    LTC_LOAD_ALPHA_MASK = 1u << 5, /* datasets: a frame's alpha is its mask (frames without a mask image) */
+    LTC_LOAD_RESOLVE_FRAMES = 1u << 6 /* datasets, with LTC_LOAD_SKIP_FRAMES: each frame's image (resolved_path) and
+                                         mask (mask_path) found as a full load finds them, but not read
+                                         (ltc_dataset_load_frame reads one frame at a time) */
 };
 
 /* A loader's report of something it loads anyway but that the caller should hear about: what it drops

@@ -8,6 +8,7 @@
 #include "ltcir/plugin_colmap.h"
 #include "ltcir/plugin_dataset.h"
 #include "ltcir/plugin_file.h"
+#include "ltcir/plugin_frame.h"
 #include "ltcir/plugin_nerf.h"
 
 #define DS_PATH_MAX 4096u
@@ -34,6 +35,7 @@ static int join(char *out, size_t cap, const char *a, const char *b)
 /* an io whose open serves names relative to a folder (every name checked by ltc_path_is_contained) */
 typedef struct dir_io {
     char dir[DS_PATH_MAX];
+    const ltc_file_watch *watch; /* NULL: nobody */
 } dir_io;
 
 static ltc_status dir_open(void *user, const char *rel, ltc_io *out, ltc_error *err)
@@ -45,12 +47,13 @@ static ltc_status dir_open(void *user, const char *rel, ltc_io *out, ltc_error *
                              rel ? rel : "(null)");
     if (!join(full, sizeof full, d->dir, rel))
         return ltc_error_set(err, LTC_ERR_LIMIT, "%s/%s: path too long", d->dir, rel);
-    return ltc_file_io_open(full, out, err);
+    return ltc_file_io_open_watched(full, d->watch, out, err);
 }
 
 static void dir_io_init(ltc_io *io, dir_io *d, const char *dir)
 {
     snprintf(d->dir, sizeof d->dir, "%s", dir);
+    d->watch = NULL;
     memset(io, 0, sizeof *io);
     io->version = LTC_PLUGIN_ABI_VERSION;
     io->user = d;
@@ -93,6 +96,7 @@ static ltc_status load_colmap(const ltc_registry *reg, const char *model, ltc_da
     void *data[2] = {NULL, NULL};
     size_t size[2] = {0, 0};
     int binary = 0, k, skip = opt && (opt->flags & LTC_LOAD_SKIP_FRAMES);
+    int find = !skip || (opt->flags & LTC_LOAD_RESOLVE_FRAMES); /* the image and mask folders */
     ltc_colmap_options copt;
     ltc_colmap_summary sum;
     ltc_load_options o;
@@ -128,7 +132,7 @@ static ltc_status load_colmap(const ltc_registry *reg, const char *model, ltc_da
             copt.has_similarity = 1;
         }
     }
-    if (!skip) {
+    if (find) {
         if (dopt && dopt->images_dir) {
             snprintf(images, sizeof images, "%s", dopt->images_dir);
             if (!is_dir(images))
@@ -157,7 +161,7 @@ static ltc_status load_colmap(const ltc_registry *reg, const char *model, ltc_da
         dir_io_init(&iio, &di, images);
         dir_io_init(&mio, &dm, masks);
         s = ltc_colmap_load_memory(data[0], size[0], data[1], size[1], binary, names, skip ? NULL : &iio,
-                                   masks[0] ? &mio : NULL, &copt, &o, arena, out, &sum, err);
+                                   find && masks[0] ? &mio : NULL, &copt, &o, arena, out, &sum, err);
     }
     free(data[0]);
     free(data[1]);
@@ -165,6 +169,7 @@ static ltc_status load_colmap(const ltc_registry *reg, const char *model, ltc_da
         memcpy(dopt->format, "colmap", 7);
         snprintf(dopt->model_dir, sizeof dopt->model_dir, "%s", model);
         snprintf(dopt->images_found, sizeof dopt->images_found, "%s", images);
+        snprintf(dopt->masks_found, sizeof dopt->masks_found, "%s", masks);
         dopt->colmap = sum;
         memcpy(dopt->applied, copt.applied, sizeof dopt->applied);
     }
@@ -185,7 +190,7 @@ ltc_status ltc_load_dataset_path(const ltc_registry *reg, const char *path, ltc_
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "dataset: path empty or longer than %u", DS_PATH_MAX - 32);
     if (dopt) {
         memset(dopt->format, 0, sizeof dopt->format);
-        dopt->model_dir[0] = dopt->images_found[0] = 0;
+        dopt->model_dir[0] = dopt->images_found[0] = dopt->masks_found[0] = 0;
         memset(&dopt->colmap, 0, sizeof dopt->colmap);
         memset(dopt->applied, 0, sizeof dopt->applied);
         for (k = 0; k < 4; k++)
@@ -244,6 +249,56 @@ ltc_status ltc_load_dataset_path(const ltc_registry *reg, const char *path, ltc_
             memcpy(dopt->format, "nerf", 5);
         return LTC_OK;
     }
+}
+
+ltc_status ltc_dataset_load_frame(const char *path, const ltc_dataset_options *dopt, const ltc_load_options *opt,
+                                  const ltc_file_watch *watch, ltc_arena *arena, ltc_frame *f, ltc_error *err)
+{
+    char dir[DS_PATH_MAX];
+    dir_io di, dm;
+    ltc_io iio, mio;
+    ltc_load_options o;
+    ltc_status s;
+    int colmap;
+    if (!path || !dopt || !arena || !f || !f->resolved_path)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "dataset frame: NULL argument, or a frame not found "
+                             "(LTC_LOAD_RESOLVE_FRAMES)");
+    colmap = strcmp(dopt->format, "colmap") == 0;
+    if (colmap) {
+        snprintf(dir, sizeof dir, "%s", dopt->images_found);
+    } else {
+        const char *slash = strrchr(path, '/');
+        if (!slash)
+            snprintf(dir, sizeof dir, ".");
+        else if (slash == path)
+            snprintf(dir, sizeof dir, "/");
+        else
+            snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    }
+    memset(&o, 0, sizeof o);
+    if (opt)
+        o = *opt;
+    o.flags &= ~(uint32_t)(LTC_LOAD_SKIP_FRAMES | LTC_LOAD_RESOLVE_FRAMES | LTC_LOAD_HEADER_ONLY);
+    dir_io_init(&iio, &di, dir);
+    di.watch = watch;
+    memset(&f->image, 0, sizeof f->image);
+    memset(&f->mask, 0, sizeof f->mask);
+    f->masked_count = 0;
+    if ((s = ltc_frame_load_image(&iio, f->resolved_path, &o, arena, f, err)) != LTC_OK)
+        return s;
+    if (f->image.width != f->camera.width || f->image.height != f->camera.height)
+        return ltc_error_set(err, LTC_ERR_FORMAT, "%s/%s is %ux%u, its camera %ux%u", dir, f->resolved_path,
+                             f->image.width, f->image.height, f->camera.width, f->camera.height);
+    if (f->mask_path) {
+        if (colmap) {
+            dir_io_init(&mio, &dm, dopt->masks_found);
+            dm.watch = watch;
+        }
+        s = ltc_frame_load_mask(colmap ? &mio : &iio, f->mask_path, &o, arena, f, err);
+    } else if (o.flags & LTC_LOAD_ALPHA_MASK) {
+        s = ltc_frame_mask_from_alpha(f, arena, err);
+    }
+    return s;
 }
 
 ltc_status ltc_mesh_apply_similarity(ltc_mesh *mesh, const double a[16], ltc_error *err)

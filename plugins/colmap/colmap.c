@@ -579,6 +579,22 @@ static void rotation_to_z(const double a[3], double R[9])
 
 /* ---- the dataset ---------------------------------------------------------------------------------------- */
 
+/* the mask of image `name` in the mask folder (COLMAP's convention: NAME.png), if it is there: 1 and its name */
+static int mask_of(const ltc_io *masks, const char *name, char *mname, size_t n)
+{
+    ltc_io probe;
+    ltc_error e;
+    if (!masks || !masks->open)
+        return 0;
+    ltc_error_clear(&e);
+    snprintf(mname, n, "%s.png", name);
+    if (masks->open(masks->user, mname, &probe, &e) != LTC_OK)
+        return 0;
+    if (probe.close)
+        probe.close(&probe);
+    return 1;
+}
+
 ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, const void *images_file,
                                   size_t images_size, int binary, const char *const names[2], const ltc_io *images,
                                   const ltc_io *masks, ltc_colmap_options *copt, const ltc_load_options *opt,
@@ -735,6 +751,7 @@ ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, cons
         cam_rec key, *c;
         double w = r->q[0], x = r->q[1], y = r->q[2], z = r->q[3], R[9], Rt[9], M[9], C[3], Cw[3];
         float fx, fy, cx, cy, dist[4] = {0, 0, 0, 0};
+        char mname[COLMAP_NAME_MAX + 8];
         key.id = r->camera;
         c = P.ncams ? (cam_rec *)bsearch(&key, P.cams, P.ncams, sizeof *P.cams, by_cam_id) : NULL;
         if (!c) {
@@ -803,6 +820,7 @@ ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, cons
             goto done;
         }
         f->file_path = r->name;
+        mname[0] = '\0';
         if (!skip) {
             if (!ltc_path_is_contained(r->name)) {
                 s = ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: image %lu name '%s' is absolute or leaves the image "
@@ -818,23 +836,32 @@ ltc_status ltc_colmap_load_memory(const void *cameras, size_t cameras_size, cons
                                   (unsigned long long)c->width, (unsigned long long)c->height);
                 goto done;
             }
-            if (masks && masks->open) {
-                char mname[COLMAP_NAME_MAX + 8];
-                ltc_io probe;
-                ltc_error e;
-                ltc_error_clear(&e);
-                snprintf(mname, sizeof mname, "%s.png", r->name);
-                if (masks->open(masks->user, mname, &probe, &e) == LTC_OK) {
-                    if (probe.close)
-                        probe.close(&probe);
-                    if ((s = ltc_frame_load_mask(masks, mname, opt, arena, f, err)) != LTC_OK)
-                        goto done;
-                    nmasks++;
-                }
+            if (mask_of(masks, r->name, mname, sizeof mname)) {
+                if ((s = ltc_frame_load_mask(masks, mname, opt, arena, f, err)) != LTC_OK)
+                    goto done;
+                nmasks++;
             }
             if (!f->mask.data && opt && (opt->flags & LTC_LOAD_ALPHA_MASK) &&
                 (s = ltc_frame_mask_from_alpha(f, arena, err)) != LTC_OK)
                 goto done;
+        } else if (opt->flags & LTC_LOAD_RESOLVE_FRAMES) { /* found, not read: the name, and the mask if it exists */
+            if (!ltc_path_is_contained(r->name)) {
+                s = ltc_error_set(err, LTC_ERR_INVALID_ARG, "%s: image %lu name '%s' is absolute or leaves the image "
+                                  "folder", imf, (unsigned long)r->id, r->name);
+                goto done;
+            }
+            f->resolved_path = r->name;
+            if (mask_of(masks, r->name, mname, sizeof mname)) {
+                size_t ml = strlen(mname);
+                void *mp;
+                if ((s = ltc_arena_alloc_array(arena, ml + 1u, 1, 1, &mp)) != LTC_OK) {
+                    s = ltc_error_set(err, s, "colmap: mask names do not fit the arena");
+                    goto done;
+                }
+                memcpy(mp, mname, ml + 1u);
+                f->mask_path = (char *)mp;
+                nmasks++;
+            }
         }
         if (i == 0)
             width = f->camera.width, height = f->camera.height;

@@ -448,6 +448,14 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
             s = ltc_error_set(err, LTC_ERR_FORMAT, "nerf: no camera_angle_x and no fl_x (frame %d)", i);
             goto done;
         }
+        if (skip && (opt->flags & LTC_LOAD_RESOLVE_FRAMES) && fw) { /* found, not read */
+            if (!io || !io->open) {
+                s = ltc_error_set(err, LTC_ERR_INVALID_ARG, "nerf: finding frames needs file access (io->open)");
+                goto done;
+            }
+            if ((s = resolve_frame(io, arena, f->file_path, &f->resolved_path, err)) != LTC_OK)
+                goto done;
+        }
         if (!skip || !fw) {
             ltc_load_options o;
             memset(&o, 0, sizeof o);
@@ -497,6 +505,9 @@ ltc_status ltc_nerf_load(const void *json, size_t size, const ltc_io *io, const 
                 goto done;
         } else if (!skip && alpha_mask) {
             if ((s = ltc_frame_mask_from_alpha(f, arena, err)) != LTC_OK)
+                goto done;
+        } else if (skip && f->mask_path && (opt->flags & LTC_LOAD_RESOLVE_FRAMES)) {
+            if ((s = check_mask_path(i, &f->mask_path, err)) != LTC_OK) /* kept, relative to the folder */
                 goto done;
         } else if (skip) {
             f->mask_path = NULL;

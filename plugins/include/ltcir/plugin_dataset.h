@@ -17,6 +17,7 @@
 
 #include "ltcir/plugin.h"
 #include "ltcir/plugin_colmap.h"
+#include "ltcir/plugin_file.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -33,12 +34,22 @@ typedef struct ltc_dataset_options {
     char images_found[1024];      /* COLMAP: the image folder used ("" with LTC_LOAD_SKIP_FRAMES) */
     ltc_colmap_summary colmap;    /* COLMAP: what else the reconstruction held */
     double applied[16];           /* COLMAP: world = applied x model (identity for NeRF) */
+    char masks_found[1024];       /* COLMAP: the mask folder used, "" without one */
 } ltc_dataset_options;
 
 /* Load the dataset at `path` (above) into *out; `reg` (may be NULL) becomes opt->registry for frames of other
  * formats. `dopt` may be NULL (defaults, no outputs). Messages name the file and the item at fault. */
 ltc_status ltc_load_dataset_path(const ltc_registry *reg, const char *path, ltc_dataset_options *dopt,
                                  const ltc_load_options *opt, ltc_arena *arena, ltc_dataset *out, ltc_error *err);
+
+/* Frames one at a time. A dataset loaded with LTC_LOAD_SKIP_FRAMES | LTC_LOAD_RESOLVE_FRAMES holds its cameras
+ * and where each frame's image and mask are; this reads frame f's (a copy of the dataset's frame: its camera,
+ * resolved_path and mask_path) into arena memory as the full load would (the image, its clip flags, EXIF and
+ * exposure, the mask or with LTC_LOAD_ALPHA_MASK the alpha's), checking the image against the camera's size.
+ * `path` and `dopt` are those of the ltc_load_dataset_path call; `watch` (may be NULL) hears of every file
+ * opened. Messages name the file. */
+ltc_status ltc_dataset_load_frame(const char *path, const ltc_dataset_options *dopt, const ltc_load_options *opt,
+                                  const ltc_file_watch *watch, ltc_arena *arena, ltc_frame *f, ltc_error *err);
 
 /* Apply a similarity a (row-major 4 x 4, as ltc_dataset_options.applied) to a mesh in place: positions
  * p -> A p + t, normals by A's rotation (renormalised), bounds recomputed. So that a mesh in the model's
