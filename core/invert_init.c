@@ -169,7 +169,9 @@ static ltc_status read_views(ltc_invert *inv, const ltc_invert_view_source *src,
     const ltc_invert_config *cfg = &inv->cfg;
     const ltc_scene *scene = inv->scene;
     const unsigned workers = ltc_port_workers(inv->port);
-    const uint32_t w = plan->width, h = plan->height, thr = plan->sampled ? plan->sample_threshold : LTC__INVERT_KEYS + 1u;
+    const uint32_t w = plan->width, h = plan->height;
+    const uint32_t thr = plan->sampled ? plan->sample_threshold : LTC__INVERT_KEYS + 1u;
+    const uint32_t thr_bg = plan->sampled ? plan->background_threshold : LTC__INVERT_KEYS + 1u;
     size_t P = 0, B = 0, F = 0;
     uint32_t v;
     int k;
@@ -223,8 +225,8 @@ static ltc_status read_views(ltc_invert *inv, const ltc_invert_view_source *src,
             if (!(cov > 0.0f) || !ltc__invert_pixel_use(&view, pix, cov, plan->out_of_range, NULL))
                 continue;
             if (plan->sampled &&
-                ltc__invert_sample_key(cfg->seed, v, pix, cells_pt[ltc__invert_point_cell(plan, cfg, scene->mesh, &gb, p)],
-                                       cfg->cell_points) >= thr)
+                ltc__invert_sample_key(cfg->seed, v, pix, cells_pt[ltc__invert_point_cell(plan, cfg, scene->mesh, &gb, p)]) >=
+                    thr)
                 continue;
             if (P >= plan->point_count) {
                 st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
@@ -271,8 +273,8 @@ static ltc_status read_views(ltc_invert *inv, const ltc_invert_view_source *src,
             if (flag[px] || !ltc__invert_pixel_use(&view, px, 0.0f, plan->out_of_range, NULL))
                 continue;
             ltc_camera_ray(cam, (float)(px % w) + 0.5f, (float)(px / w) + 0.5f, o, d);
-            if (plan->sampled && ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, px, cells_bg[ltc__invert_direction_cell(d)],
-                                                        cfg->cell_background) >= thr)
+            if (plan->sampled &&
+                ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, px, cells_bg[ltc__invert_direction_cell(d)]) >= thr_bg)
                 continue;
             if (B >= plan->background_count) {
                 st = ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views");
@@ -323,7 +325,7 @@ ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan,
     if (plan->view_count != views->view_count || plan->light_triangles != light->triangle_count ||
         plan->light_vertices != light->vertex_count || plan->width == 0 || plan->height == 0 ||
         plan->visibility_bits != ltc__invert_visibility_bits(cfg->shadows, cfg->shadow_rays) ||
-        (plan->sampled && plan->sample_threshold > LTC__INVERT_KEYS))
+        (plan->sampled && (plan->sample_threshold > LTC__INVERT_KEYS || plan->background_threshold > LTC__INVERT_KEYS)))
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of other views or another light");
     {
         ltc_invert_plan d;
@@ -391,6 +393,8 @@ ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan,
     }
     /* the exposures divided out, then the loss weights */
     ltc__invert_exposure_normalise(inv);
+    if (plan->exposure_unknowns)
+        ltc__invert_exposure_initial(inv);
     ltc__invert_exposure_apply(inv);
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) {
         uint32_t *order;

@@ -115,12 +115,12 @@ int ltc__invert_pixel_use(const ltc_invert_view_data *v, size_t px, float covera
 
 /* the sample: a candidate's cell (a point's texel of largest footprint weight, or vertex of largest barycentric
  * weight; a background pixel's direction cell) and its key (0..LTC__INVERT_KEYS: kept when below the plan's
- * threshold; from a hash of the seed, the view and the pixel, scaled by its cell's count over the cap, so a cell of
- * n candidates keeps about cap of them at the full threshold) */
+ * threshold, the quota x 256; from a hash of the seed, the view and the pixel, times its cell's count, so a cell of
+ * n candidates keeps about min(n, quota) of them) */
 uint32_t ltc__invert_point_cell(const ltc_invert_plan *plan, const ltc_invert_config *cfg, const ltc_mesh *mesh,
                                 const ltc_gbuffer *gb, uint32_t p);
 uint32_t ltc__invert_direction_cell(const float d[3]);
-uint32_t ltc__invert_sample_key(uint64_t seed, uint32_t view, uint32_t pixel, uint32_t count, uint32_t cap);
+uint32_t ltc__invert_sample_key(uint64_t seed, uint32_t view, uint32_t pixel, uint32_t count);
 
 /* the per-view counts of the sample's cells (cells_pt: texel_count, cells_bg: LTC__INVERT_BG_CELLS), from the
  * view's G-buffer and the pixels it uses; `flag` marks the G-buffer's points (ltc__invert_mark_points) */
@@ -145,6 +145,10 @@ ltc_status ltc__invert_pack_visibility(ltc_invert *inv, size_t first, const uint
 void ltc__invert_exposure_view(ltc_invert *inv, uint32_t v, const ltc_invert_view_data *view);
 /* after the views are read: given exposures relative to their geometric mean */
 void ltc__invert_exposure_normalise(ltc_invert *inv);
+/* a first estimate of the unknown exposures from the photographs' consistency (the points' log values as a view's
+ * log gain plus a texel's log radiance), in the scratch of ltc__invert_exposure_initial_bytes */
+void ltc__invert_exposure_initial(ltc_invert *inv);
+size_t ltc__invert_exposure_initial_bytes(const ltc_invert_plan *plan);
 /* the data term's targets from the raw values and the current scales, then the loss weights (with unknowns) */
 void ltc__invert_exposure_apply(ltc_invert *inv);
 /* the loss weights (eps, bg_scale, weight, bg_loss_weight) of the current targets */
@@ -156,6 +160,9 @@ ltc_status ltc__invert_exposure_light_step(ltc_invert *inv, double *H, double *g
                                            const float *rows, const float *coef, const uint32_t *row_pt,
                                            ltc_error *err);
 size_t ltc__invert_exposure_work_bytes(const ltc_invert_plan *plan);
+/* after a material step: every unknown view's scale for the model's current prediction (the data term's least
+ * squares over the view's object points), then the targets and weights */
+ltc_status ltc__invert_exposure_points(ltc_invert *inv, ltc_error *err);
 
 static inline int ltc__invert_finite_rgb(const float *p)
 {

@@ -156,7 +156,7 @@ ltc_status ltc_invert_job_plan_compute_source(ltc_invert_job_plan *plan, const l
         st = ltc__invert_plan_scan(&plan->stage[0], scene, views, &light, &plan->stage_config[0], port, scratch, hist, err);
     fit.cfg = cfg;
     fit.plan = plan;
-    fit.workers = ltc_port_workers(port);
+    fit.workers = ltc_port_workers(port) > LTC_INVERT_SAMPLE_WORKERS ? ltc_port_workers(port) : LTC_INVERT_SAMPLE_WORKERS;
     if (st == LTC_OK)
         st = ltc__invert_plan_fit(&plan->stage[0], &plan->stage_config[0], hist, job_bytes_of, &fit, err);
     ltc_arena_rewind(scratch, mark);

@@ -187,7 +187,7 @@ ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
     }
     /* ---- the exposures (invert_exposure.c): with views whose exposure is unknown, the solve alternates with
      * their scales; otherwise it is the light's alone ---- */
-    if (inv->plan.exposure_unknowns) {
+    if (inv->plan.exposure_unknowns && R) {
         if ((st = ltc__invert_exposure_light_step(inv, H, g, tmp, R, rows, coef, row_pt, err)) != LTC_OK)
             return st;
     } else

@@ -306,6 +306,8 @@ ltc_status ltc_invert_run(ltc_invert *inv, uint32_t until, ltc_invert_progress_f
             return st;
         if ((st = material_step(inv, err)) != LTC_OK)
             return st;
+        if (inv->plan.exposure_unknowns && (st = ltc__invert_exposure_points(inv, err)) != LTC_OK)
+            return st; /* the views' unknown exposures follow the material (invert_exposure.c) */
         if (progress && progress(user, &inv->last))
             return LTC_OK;
     }

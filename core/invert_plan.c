@@ -35,8 +35,8 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->metallic_prior = 1e-3f;
     cfg->seed = 1;
     cfg->max_bytes = 0;
-    cfg->cell_points = 2;
-    cfg->cell_background = 16;
+    cfg->cell_points = 0;
+    cfg->cell_background = 0;
     cfg->exposure = LTC_INVERT_EXPOSURE_GIVEN;
     cfg->white_balance = 0;
 }
@@ -86,10 +86,10 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "roughness_prior (0..1e6)";
     else if (!in_range(c->metallic_prior, 0.0f, 1e6f))
         bad = "metallic_prior (0..1e6)";
-    else if (c->cell_points < 1u || c->cell_points > 65535u)
-        bad = "cell_points (1..65535)";
-    else if (c->cell_background < 1u || c->cell_background > 65535u)
-        bad = "cell_background (1..65535)";
+    else if (c->cell_points > 256u)
+        bad = "cell_points (0..256)";
+    else if (c->cell_background > 256u)
+        bad = "cell_background (0..256)";
     else if (c->exposure > LTC_INVERT_EXPOSURE_ALL)
         bad = "exposure (LTC_INVERT_EXPOSURE_GIVEN, _UNKNOWN or _ALL)";
     else if (c->white_balance > 1u)
@@ -428,7 +428,7 @@ ltc_status ltc__invert_plan_scan(ltc_invert_plan *plan, const ltc_scene *scene, 
             full += cov >= 1.0f;
             if (hist) {
                 uint32_t c = ltc__invert_point_cell(plan, cfg, scene->mesh, &gb, p);
-                uint32_t key = ltc__invert_sample_key(cfg->seed, v, px, cells_pt[c], cfg->cell_points);
+                uint32_t key = ltc__invert_sample_key(cfg->seed, v, px, cells_pt[c]);
                 if (key < LTC__INVERT_KEYS) {
                     hpt[key]++;
                     hfull[key] += cov >= 1.0f;
@@ -443,8 +443,7 @@ ltc_status ltc__invert_plan_scan(ltc_invert_plan *plan, const ltc_scene *scene, 
                 float o[3], d[3];
                 uint32_t key;
                 ltc_camera_ray(view.camera, (float)(p % w) + 0.5f, (float)(p / w) + 0.5f, o, d);
-                key = ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, p, cells_bg[ltc__invert_direction_cell(d)],
-                                             cfg->cell_background);
+                key = ltc__invert_sample_key(cfg->seed ^ 0xB5u, v, p, cells_bg[ltc__invert_direction_cell(d)]);
                 if (key < LTC__INVERT_KEYS)
                     hbg[key]++;
             }
@@ -472,21 +471,29 @@ ltc_status ltc__invert_plan_scan(ltc_invert_plan *plan, const ltc_scene *scene, 
     plan->candidate_points = points;
     plan->candidate_full = (uint32_t)(full > UINT32_MAX ? UINT32_MAX : full);
     plan->candidate_background = bg;
-    plan->sample_threshold = LTC__INVERT_KEYS;
+    plan->sample_threshold = plan->background_threshold = LTC__INVERT_KEYS;
     plan_counts(plan, cfg, points, full, bg);
     return LTC_OK;
 }
 
-/* the kept counts at threshold b */
-static void kept_at(const uint32_t *hist, uint32_t b, uint64_t *P, uint64_t *F, uint64_t *B)
+/* the thresholds at quota b (x 256) under the caps of cfg */
+static uint32_t cap_of(uint32_t b, uint32_t cap)
 {
+    return cap && b > 256u * cap ? 256u * cap : b;
+}
+
+/* the kept counts at quota b */
+static void kept_at(const uint32_t *hist, const ltc_invert_config *cfg, uint32_t b, uint64_t *P, uint64_t *F, uint64_t *B)
+{
+    const uint32_t bp = cap_of(b, cfg->cell_points), bb = cap_of(b, cfg->cell_background);
     uint32_t k;
     *P = *F = *B = 0;
-    for (k = 0; k < b; k++) {
+    for (k = 0; k < bp; k++) {
         *P += hist[k];
         *F += hist[LTC__INVERT_KEYS + k];
-        *B += hist[2u * LTC__INVERT_KEYS + k];
     }
+    for (k = 0; k < bb; k++)
+        *B += hist[2u * LTC__INVERT_KEYS + k];
 }
 
 ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *cfg, const uint32_t *hist,
@@ -505,9 +512,8 @@ ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *
     plan->unbounded_bytes = all;
     if (all <= cfg->max_bytes)
         return LTC_OK;
-    /* the largest threshold whose sample fits (the bytes grow with the threshold) */
+    /* the largest quota whose sample fits (the bytes grow with the quota) */
     t = *plan;
-    kept_at(hist, 0, &P, &F, &B);
     plan_counts(&t, cfg, 0, 0, 0);
     if (bytes(&t, user) > cfg->max_bytes)
         return ltc_error_set(err, LTC_ERR_NOMEM,
@@ -516,21 +522,22 @@ ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *
                              (size_t)cfg->max_bytes, bytes(&t, user));
     while (lo < hi) {
         uint32_t mid = lo + (hi - lo + 1u) / 2u;
-        kept_at(hist, mid, &P, &F, &B);
+        kept_at(hist, cfg, mid, &P, &F, &B);
         plan_counts(&t, cfg, P, F, B);
         if (P <= UINT32_MAX / 2u && B <= UINT32_MAX / 2u && bytes(&t, user) <= cfg->max_bytes)
             lo = mid;
         else
             hi = mid - 1u;
     }
-    kept_at(hist, lo, &P, &F, &B);
+    kept_at(hist, cfg, lo, &P, &F, &B);
     if (P == 0)
         return ltc_error_set(err, LTC_ERR_NOMEM,
                              "invert: a memory bound of %zu bytes keeps no object point (%zu bytes hold everything)",
                              (size_t)cfg->max_bytes, all);
     plan_counts(plan, cfg, P, F, B);
     plan->sampled = 1;
-    plan->sample_threshold = lo;
+    plan->sample_threshold = cap_of(lo, cfg->cell_points);
+    plan->background_threshold = cap_of(lo, cfg->cell_background);
     return LTC_OK;
 }
 
@@ -557,7 +564,8 @@ ltc_status ltc_invert_plan_compute_source(ltc_invert_plan *plan, const ltc_scene
         return ltc_error_set(err, st, "invert plan: the scratch holds no histograms of the sample");
     st = ltc__invert_plan_scan(plan, scene, views, light, cfg, port, scratch, hist, err);
     user[0] = (uintptr_t)cfg;
-    user[1] = (uintptr_t)ltc_port_workers(port);
+    user[1] = (uintptr_t)(ltc_port_workers(port) > LTC_INVERT_SAMPLE_WORKERS ? ltc_port_workers(port)
+                                                                              : LTC_INVERT_SAMPLE_WORKERS);
     if (st == LTC_OK)
         st = ltc__invert_plan_fit(plan, cfg, hist, solver_bytes, user, err);
     ltc_arena_rewind(scratch, mark);
@@ -627,6 +635,8 @@ size_t ltc__invert_scratch_bytes(const ltc_invert_plan *plan, const ltc_invert_c
     if (plan->exposure_unknowns)
         light = ltc_arena_next(light, ltc__invert_exposure_work_bytes(plan), 0);
     (void)T;
+    if (plan->exposure_unknowns) /* the exposures' first estimate */
+        init = init > ltc__invert_exposure_initial_bytes(plan) ? init : ltc__invert_exposure_initial_bytes(plan);
     if (plan->domain == LTC_INVERT_DOMAIN_VERTEX) /* the vertices sorted by position (the welded pairs) */
         init = init > (size_t)plan->texel_count * sizeof(uint32_t) ? init : (size_t)plan->texel_count * sizeof(uint32_t);
     return init > light ? init : light;

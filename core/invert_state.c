@@ -110,7 +110,7 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[28] = inv->plan.texel_count;
     w[29] = c->exposure;
     w[30] = c->white_balance;
-    w[31] = inv->plan.sample_threshold;
+    w[31] = inv->plan.sample_threshold ^ (inv->plan.background_threshold << 16);
     /* the seed follows as its own field */
 }
 

@@ -152,11 +152,11 @@ uint32_t ltc__invert_direction_cell(const float d[3])
     return row * W + col;
 }
 
-uint32_t ltc__invert_sample_key(uint64_t seed, uint32_t view, uint32_t pixel, uint32_t count, uint32_t cap)
+uint32_t ltc__invert_sample_key(uint64_t seed, uint32_t view, uint32_t pixel, uint32_t count)
 {
     uint64_t s = (seed * 0x9E3779B97F4A7C15ull) ^ (((uint64_t)view << 32) | pixel), u, key;
     u = ltc__splitmix64(&s) >> 48; /* 16 bits, uniform */
-    key = u * (uint64_t)count / (uint64_t)(cap ? cap : 1u);
+    key = (u * (uint64_t)count) >> 8; /* uniform over [0, count) in 1/256ths: below b keeps about b / 256 of the cell */
     return key >= LTC__INVERT_KEYS ? LTC__INVERT_KEYS : (uint32_t)key;
 }
 

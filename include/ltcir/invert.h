@@ -142,16 +142,23 @@ typedef struct ltc_invert_config {
     /* Memory the caller sets (docs/invert.md, "Memory the caller sets"): */
     uint64_t max_bytes;        /* a bound of the arena: ltc_invert_bytes (of a job: ltc_invert_job_bytes) <= max_bytes.
                                   0: none, every point and pixel is kept (default). When everything fits it is all kept
-                                  (the result is the unbounded one); otherwise the plan keeps a sample (below) */
-    uint32_t cell_points;      /* the sample: at most about this many object points per (texel or vertex, view), so
-                                  that every seen texel keeps its views' directions (default 2), 1..65535 */
-    uint32_t cell_background;  /* ... and background pixels per (direction cell, view): 256 x 128 equirectangular
-                                  cells (default 16), 1..65535 */
+                                  (the result is the unbounded one); otherwise the plan keeps the largest sample that
+                                  fits, stratified: every (texel or vertex, view) cell keeps up to the same number of
+                                  its object points (a quota), every (direction cell, view) up to the same number of
+                                  its background pixels (256 x 128 equirectangular direction cells), so that a seen
+                                  texel keeps observations from each view that sees it */
+    uint32_t cell_points;      /* a sample's quota of points per cell at most (0: as the bound allows; default 0),
+                                  0..256: fewer points, a faster run */
+    uint32_t cell_background;  /* ... of background pixels (default 0), 0..256 */
     /* LDR photographs (docs/invert.md, "LDR photographs"): */
     unsigned exposure;         /* ltc_invert_exposure (default LTC_INVERT_EXPOSURE_GIVEN) */
     unsigned white_balance;    /* 1: a solved view's exposure is three gains (exposure and white balance); 0: one
                                   (default 0) */
 } ltc_invert_config;
+
+/* A memory bound's sample is chosen for the arena of this many workers (or the port's, when more), so that it is the
+ * same for any worker count up to it, and the bound holds for each. */
+#define LTC_INVERT_SAMPLE_WORKERS 64u
 
 /* Which views' exposures are unknowns of the light step. A view's exposure e multiplies its photograph: pixel =
  * e x radiance. Given exposures (ltc_invert_view_data.exposure, e.g. EXIF's relative exposure) are divided out
@@ -208,12 +215,15 @@ typedef struct ltc_invert_plan {
                                     fraction shadow_rays rays give (lossless); 0 with shadows off */
     /* the sample (ltc_invert_config.max_bytes): */
     uint32_t sampled;            /* 1 when the whole data did not fit and a sample is kept */
-    uint32_t sample_threshold;   /* 0..65536: a candidate is kept when its key is below it (65536: the cell caps
-                                    alone); 65536 when not sampled */
+    uint32_t sample_threshold;   /* the points' quota per cell x 256 (0..65536; ltc_invert_config.max_bytes): a point
+                                    is kept when its key, (its cell's points) x (a hash of it in [0, 1)) x 256, is
+                                    below it; 65536 when not sampled */
+    uint32_t background_threshold; /* the same of the background pixels */
     uint32_t candidate_full;     /* coverage-1 points before the sample */
     uint64_t candidate_points;   /* object points before the sample (point_count when not sampled) */
     uint64_t candidate_background; /* background pixels before the sample */
-    uint64_t unbounded_bytes;    /* the arena with every candidate kept (max_bytes set; else 0) */
+    uint64_t unbounded_bytes;    /* the arena with every candidate kept, for LTC_INVERT_SAMPLE_WORKERS workers
+                                    (max_bytes set; else 0) */
 } ltc_invert_plan;
 
 /* Scratch arena bytes of ltc_invert_plan_compute for views of width x height and a light of `triangles`

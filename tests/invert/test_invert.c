@@ -182,7 +182,9 @@ static void solve_free(solve *s)
     s->raw = NULL;
 }
 
-static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, const ltc_port *port)
+/* the plan and solver of the fixture's views, or of a source (src not NULL) */
+static void solve_init_src(solve *s, fixture *fx, const ltc_invert_config *cfg, const ltc_port *port,
+                           const ltc_invert_view_source *src)
 {
     ltc_arena scratch;
     ltc_error err;
@@ -192,21 +194,35 @@ static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, cons
     CHECK(ltc_light_alloc(&s->light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
                           LTC_GRADATION_DEFAULT, &s->arena, &err) == LTC_OK);
     CHECK(ltc_light_set_icosphere(&s->light, LEVEL, &err) == LTC_OK);
-    pb = ltc_invert_plan_bytes(SIZE, SIZE, s->light.triangle_count, ltc_port_workers(port));
+    pb = ltc_invert_plan_scratch_bytes(&fx->scene, SIZE, SIZE, s->light.triangle_count, cfg, ltc_port_workers(port));
+    CHECK(cfg->max_bytes || pb == ltc_invert_plan_bytes(SIZE, SIZE, s->light.triangle_count, ltc_port_workers(port)));
     CHECK(ltc_arena_split(&s->arena, pb, &scratch) == LTC_OK);
-    CHECK_MSG(ltc_invert_plan_compute(&s->plan, &fx->scene, fx->views, VIEWS, &s->light, cfg, port, &scratch, &err) == LTC_OK,
-              "%s", err.message);
+    if (src)
+        CHECK_MSG(ltc_invert_plan_compute_source(&s->plan, &fx->scene, src, &s->light, cfg, port, &scratch, &err) == LTC_OK,
+                  "%s", err.message);
+    else
+        CHECK_MSG(ltc_invert_plan_compute(&s->plan, &fx->scene, fx->views, VIEWS, &s->light, cfg, port, &scratch, &err) ==
+                      LTC_OK,
+                  "%s", err.message);
     CHECK_MSG(ltc_arena_high_water(&scratch) == pb, "plan scratch peak %zu, predicted %zu", ltc_arena_high_water(&scratch), pb);
     s->bytes = ltc_invert_bytes(&s->plan, cfg, ltc_port_workers(port));
     {
-        ltc_arena_mark m = ltc_arena_save(&s->arena);
         size_t before = ltc_arena_used(&s->arena);
-        CHECK_MSG(ltc_invert_init(&s->inv, &s->plan, &fx->scene, fx->views, VIEWS, &s->light, &fx->mapper, ltc_simd_best(),
-                                  cfg, port, &s->arena, &err) == LTC_OK,
-                  "%s", err.message);
-        (void)m;
+        if (src)
+            CHECK_MSG(ltc_invert_init_source(&s->inv, &s->plan, &fx->scene, src, &s->light, &fx->mapper, ltc_simd_best(),
+                                             cfg, port, &s->arena, &err) == LTC_OK,
+                      "%s", err.message);
+        else
+            CHECK_MSG(ltc_invert_init(&s->inv, &s->plan, &fx->scene, fx->views, VIEWS, &s->light, &fx->mapper,
+                                      ltc_simd_best(), cfg, port, &s->arena, &err) == LTC_OK,
+                      "%s", err.message);
         s->bytes += before; /* the arena's offset before init */
     }
+}
+
+static void solve_init(solve *s, fixture *fx, const ltc_invert_config *cfg, const ltc_port *port)
+{
+    solve_init_src(s, fx, cfg, port, NULL);
 }
 
 static fixture fx;
@@ -928,6 +944,589 @@ static void test_robust_input(void)
     }
 }
 
+/* ---- the views' source, memory the caller sets, the packed visibility, masks, clip flags, exposures ---- */
+
+/* A source over the fixture's photographs that hands each view out as a private copy (as a loader decodes a
+ * frame), scaled by a gain per view and channel, with optional masks, clip flags and exposures; it counts its reads
+ * and any read while another view is still out, and can fail at one view. */
+typedef struct test_source {
+    const fixture *f;
+    const ltc_image *masks[VIEWS];
+    const uint8_t *clip[VIEWS];
+    float exposure[VIEWS];    /* what the solver is told */
+    float gain[VIEWS][3];     /* what multiplies the photograph (0: nothing, the photograph's bits) */
+    ltc_image copy;
+    void *raw;
+    int out;                  /* the view out, -1: none */
+    unsigned reads, overlaps;
+    uint32_t fail_at;         /* VIEWS: never */
+    ltc_invert_view_source src;
+} test_source;
+
+static ltc_status ts_read(void *user, uint32_t i, ltc_invert_view_data *v, ltc_error *err)
+{
+    test_source *t = (test_source *)user;
+    const ltc_image *img = t->f->views[i].image;
+    size_t k, n = (size_t)SIZE * SIZE * 4u;
+    if (t->out >= 0)
+        t->overlaps++;
+    if (i == t->fail_at)
+        return ltc_error_set(err, LTC_ERR_IO, "frame_%u.exr: cannot read", (unsigned)i);
+    for (k = 0; k < n; k++) {
+        float g = k % 4u < 3u ? t->gain[i][k % 4u] : 0.0f;
+        t->copy.data[k] = g > 0.0f ? img->data[k] * g : img->data[k];
+    }
+    t->out = (int)i;
+    t->reads++;
+    v->camera = t->f->views[i].camera;
+    v->image = &t->copy;
+    v->mask = t->masks[i];
+    v->clip = t->clip[i];
+    v->exposure = t->exposure[i];
+    return LTC_OK;
+}
+
+static void ts_release(void *user, uint32_t i)
+{
+    test_source *t = (test_source *)user;
+    if (t->out == (int)i)
+        t->out = -1;
+}
+
+static void ts_init(test_source *t, const fixture *f)
+{
+    memset(t, 0, sizeof *t);
+    t->f = f;
+    t->out = -1;
+    t->fail_at = VIEWS;
+    t->copy.width = t->copy.height = SIZE;
+    t->copy.channels = 4;
+    t->copy.data = (float *)malloc((size_t)SIZE * SIZE * 4u * sizeof(float));
+    CHECK(t->copy.data != NULL);
+    t->src.version = LTC_INVERT_VIEW_SOURCE_VERSION;
+    t->src.view_count = VIEWS;
+    t->src.user = t;
+    t->src.read = ts_read;
+    t->src.release = ts_release;
+}
+
+static void ts_free(test_source *t) { free(t->copy.data); }
+
+/* Views read one at a time: the same bits as the array of views, two reads per view for the plan and one for the
+ * init, never two views out at once; a view that cannot be read is named. */
+static void test_source_views(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_plan plan;
+    ltc_arena scratch;
+    ltc_error err;
+    test_source ts;
+    solve a, b;
+    void *raw;
+    size_t pb;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 10;
+    ts_init(&ts, f);
+    solve_init(&a, f, &cfg, NULL);
+    CHECK(ltc_invert_run(a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    solve_init_src(&b, f, &cfg, NULL, &ts.src);
+    CHECK_MSG(ts.reads == 3u * VIEWS && ts.overlaps == 0u && ts.out == -1, "%u reads, %u overlapping", ts.reads,
+              ts.overlaps);
+    CHECK(ltc_invert_run(b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    same_state(&a, &b, "views read one at a time");
+    CHECK(ltc_arena_high_water(&b.arena) == b.bytes);
+    /* a view that does not read: its index and the source's message */
+    ts.fail_at = 4;
+    pb = ltc_invert_plan_bytes(SIZE, SIZE, a.light.triangle_count, 1);
+    CHECK(ltc_arena_init(&scratch, arena_mem(pb, &raw), pb) == LTC_OK);
+    CHECK(ltc_invert_plan_compute_source(&plan, &f->scene, &ts.src, &a.light, &cfg, NULL, &scratch, &err) == LTC_ERR_IO);
+    CHECK_MSG(strstr(err.message, "view 4") && strstr(err.message, "frame_4.exr"), "%s", err.message);
+    ts.fail_at = VIEWS;
+    ts.src.version = 99;
+    CHECK(ltc_invert_plan_compute_source(&plan, &f->scene, &ts.src, &a.light, &cfg, NULL, &scratch, &err) ==
+          LTC_ERR_INVALID_ARG);
+    CHECK_MSG(strstr(err.message, "version") != NULL, "%s", err.message);
+    free(raw);
+    ts_free(&ts);
+    solve_free(&a);
+    solve_free(&b);
+}
+
+/* a pthread port of 3 workers (or the serial port), for the determinism checks */
+typedef struct test_port {
+    ltc_port port;
+    void *mem, *pool;
+} test_port;
+
+static void port_start(test_port *p)
+{
+    memset(p, 0, sizeof *p);
+#ifdef LTC_TEST_HAVE_PTHREAD
+    {
+        ltc_pthread_pool *pool = NULL;
+        ltc_error err;
+        p->mem = malloc(ltc_pthread_pool_bytes(3));
+        CHECK(p->mem && ltc_pthread_pool_start(&pool, 3, p->mem, ltc_pthread_pool_bytes(3), &err) == LTC_OK);
+        ltc_pthread_pool_port(pool, &p->port);
+        p->pool = pool;
+    }
+#else
+    ltc_port_serial(&p->port);
+#endif
+}
+
+static void port_stop(test_port *p)
+{
+#ifdef LTC_TEST_HAVE_PTHREAD
+    if (p->pool)
+        ltc_pthread_pool_stop((ltc_pthread_pool *)p->pool);
+#endif
+    free(p->mem);
+}
+
+/* Memory the caller sets: a bound the whole data fits changes nothing (the same bits); one that binds keeps a
+ * sample whose arena fits it exactly as predicted, the same for any worker count, that still sees every texel the
+ * whole data sees and fits the photographs; the job fits its bound too; a bound below the fixed part is refused. */
+static void test_budget(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    solve a, b, c, d;
+    test_port tp;
+    size_t full;
+    uint32_t v;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 20;
+    solve_init(&a, f, &cfg, NULL);
+    full = ltc_invert_bytes(&a.plan, &cfg, LTC_INVERT_SAMPLE_WORKERS); /* what the sample is chosen for */
+    CHECK(ltc_invert_run(a.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    cfg.max_bytes = full;
+    solve_init(&b, f, &cfg, NULL);
+    CHECK_MSG(!b.plan.sampled && b.plan.point_count == a.plan.point_count && b.plan.unbounded_bytes == full,
+              "sampled %u, %u points of %u", b.plan.sampled, b.plan.point_count, a.plan.point_count);
+    CHECK(ltc_invert_run(b.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    same_state(&a, &b, "a bound everything fits");
+    /* a bound that binds */
+    cfg.max_bytes = full * 7u / 10u;
+    solve_init(&c, f, &cfg, NULL);
+    CHECK_MSG(c.plan.sampled && c.plan.point_count < a.plan.point_count && c.plan.candidate_points == a.plan.point_count &&
+                  c.plan.candidate_background == a.plan.background_count && c.plan.unbounded_bytes == full,
+              "sampled %u: %u of %u points", c.plan.sampled, c.plan.point_count, a.plan.point_count);
+    CHECK_MSG(ltc_invert_bytes(&c.plan, &cfg, 1) <= cfg.max_bytes, "%zu bytes for a bound of %zu",
+              ltc_invert_bytes(&c.plan, &cfg, 1), (size_t)cfg.max_bytes);
+    CHECK_MSG(ltc_arena_high_water(&c.arena) == c.bytes, "arena peak %zu, predicted %zu", ltc_arena_high_water(&c.arena),
+              c.bytes);
+    for (v = 0; v < VIEWS; v++) /* every view keeps points and background pixels */
+        CHECK_MSG(c.inv->view_first_point[v + 1] > c.inv->view_first_point[v] &&
+                      c.inv->view_first_bg[v + 1] > c.inv->view_first_bg[v],
+                  "view %u keeps no point or no background pixel", v);
+    CHECK_MSG(c.inv->texels_seen >= a.inv->texels_seen - a.inv->texels_seen / 16u, "%u texels seen of %u",
+              c.inv->texels_seen, a.inv->texels_seen);
+    CHECK(ltc_invert_run(c.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    if (getenv("LTC_TEST_VERBOSE"))
+        fprintf(stderr, "points %u of %u (full %u of %u), background %u of %u, threshold %u, texels seen %u of %u\n",
+                c.plan.point_count, a.plan.point_count, c.plan.full_points, a.plan.full_points, c.plan.background_count,
+                a.plan.background_count, c.plan.sample_threshold, c.inv->texels_seen, a.inv->texels_seen);
+    CHECK_MSG(c.inv->last.psnr > a.inv->last.psnr - 3.0, "sampled: %.2f dB, all: %.2f dB", c.inv->last.psnr,
+              a.inv->last.psnr);
+    CHECK(ltc_arena_high_water(&c.arena) == c.bytes);
+    port_start(&tp);
+    solve_init(&d, f, &cfg, &tp.port);
+    CHECK(d.plan.point_count == c.plan.point_count && d.plan.sample_threshold == c.plan.sample_threshold);
+    CHECK(ltc_invert_run(d.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    same_state(&c, &d, "the sample on 3 workers");
+    port_stop(&tp);
+    solve_free(&d);
+    /* a bound below what any sample takes */
+    {
+        ltc_invert_plan plan;
+        ltc_arena scratch;
+        size_t pb;
+        void *raw;
+        cfg.max_bytes = 4096;
+        pb = ltc_invert_plan_scratch_bytes(&f->scene, SIZE, SIZE, a.light.triangle_count, &cfg, 1);
+        CHECK(pb != SIZE_MAX && pb > ltc_invert_plan_bytes(SIZE, SIZE, a.light.triangle_count, 1));
+        CHECK(ltc_arena_init(&scratch, arena_mem(pb, &raw), pb) == LTC_OK);
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &a.light, &cfg, NULL, &scratch, &err) ==
+              LTC_ERR_NOMEM);
+        CHECK_MSG(strstr(err.message, "fixed part") != NULL, "%s", err.message);
+        CHECK(ltc_arena_init(&scratch, ltc_test_align64((unsigned char *)raw), pb - 1) == LTC_OK);
+        cfg.max_bytes = full / 2u;
+        CHECK(ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &a.light, &cfg, NULL, &scratch, &err) ==
+              LTC_ERR_NOMEM);
+        free(raw);
+    }
+    /* a job within its bound */
+    {
+        ltc_invert_job_config jc;
+        ltc_invert_job_plan jp;
+        ltc_invert_job *job;
+        ltc_arena scratch, arena;
+        size_t pb, jb, unbounded;
+        void *sraw, *jraw;
+        ltc_invert_job_config_init(&jc);
+        test_config(&jc.solver);
+        jc.solver.outer_iterations = 2;
+        jc.solver.material_steps = 5;
+        jc.light_level = 0;
+        jc.light_budget = 60;
+        jc.map_width = 64;
+        pb = ltc_invert_job_plan_bytes(SIZE, SIZE, &jc, 1);
+        CHECK(ltc_arena_init(&scratch, arena_mem(pb, &sraw), pb) == LTC_OK);
+        CHECK(ltc_invert_job_plan_compute(&jp, &f->scene, f->views, VIEWS, &jc, NULL, &scratch, &err) == LTC_OK);
+        unbounded = ltc_invert_job_bytes(&jp, &jc, LTC_INVERT_SAMPLE_WORKERS);
+        free(sraw);
+        jc.solver.max_bytes = unbounded * 3u / 4u;
+        pb = ltc_invert_job_plan_scratch_bytes(&f->scene, SIZE, SIZE, &jc, 1);
+        CHECK(ltc_arena_init(&scratch, arena_mem(pb, &sraw), pb) == LTC_OK);
+        CHECK_MSG(ltc_invert_job_plan_compute(&jp, &f->scene, f->views, VIEWS, &jc, NULL, &scratch, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK_MSG(ltc_arena_high_water(&scratch) == pb, "job plan scratch peak %zu, predicted %zu",
+                  ltc_arena_high_water(&scratch), pb);
+        free(sraw);
+        jb = ltc_invert_job_bytes(&jp, &jc, 1);
+        CHECK_MSG(jp.stage[0].sampled && jb <= jc.solver.max_bytes &&
+                      ltc_invert_job_bytes(&jp, &jc, LTC_INVERT_SAMPLE_WORKERS) <= jc.solver.max_bytes &&
+                      jp.stage[0].unbounded_bytes == unbounded,
+                  "job: sampled %u, %zu bytes for a bound of %zu (unbounded %zu)", jp.stage[0].sampled, jb,
+                  (size_t)jc.solver.max_bytes, unbounded);
+        CHECK(jp.stage[1].point_count == jp.stage[0].point_count && jp.stage[1].sampled);
+        CHECK(ltc_arena_init(&arena, arena_mem(jb, &jraw), jb) == LTC_OK);
+        CHECK_MSG(ltc_invert_job_init(&job, &jp, &f->scene, f->views, VIEWS, &f->mapper, ltc_simd_best(), &jc, NULL,
+                                      &arena, &err) == LTC_OK,
+                  "%s", err.message);
+        CHECK_MSG(ltc_invert_job_run(job, UINT32_MAX, NULL, NULL, &err) == LTC_OK, "%s", err.message);
+        CHECK(ltc_invert_job_done(job) && ltc_invert_job_peak_bytes(job) == ltc_invert_job_exact_bytes(job) &&
+              ltc_invert_job_exact_bytes(job) <= jb);
+        free(jraw);
+    }
+    solve_free(&a);
+    solve_free(&b);
+    solve_free(&c);
+}
+
+/* two spheres, the smaller beside the larger: its shadow gives the visibility partial fractions */
+static void two_spheres(ltc_mesh *m, ltc_scene *sc, ltc_arena *arena)
+{
+    ltc_mesh s;
+    ltc_error err;
+    uint32_t i, V, I;
+    int k;
+    CHECK(ltc_mesh_uv_sphere(&s, 16, 32, 1.0f, 0, arena, &err) == LTC_OK);
+    V = s.vertex_count;
+    I = s.index_count;
+    CHECK(ltc_mesh_alloc(m, arena, 2u * V, 2u * I, 1, 1, 0, 1, 1, &err) == LTC_OK);
+    for (i = 0; i < V; i++)
+        for (k = 0; k < 3; k++) {
+            m->positions[3u * i + (uint32_t)k] = s.positions[3u * i + (uint32_t)k];
+            m->positions[3u * (V + i) + (uint32_t)k] = 0.5f * s.positions[3u * i + (uint32_t)k] + (k == 0 ? 1.6f : 0.0f);
+            m->normals[3u * i + (uint32_t)k] = m->normals[3u * (V + i) + (uint32_t)k] = s.normals[3u * i + (uint32_t)k];
+        }
+    for (i = 0; i < 2u * V; i++) {
+        m->uvs[2u * i] = s.uvs[2u * (i % V)];
+        m->uvs[2u * i + 1u] = s.uvs[2u * (i % V) + 1u];
+    }
+    for (i = 0; i < I; i++) {
+        m->indices[i] = s.indices[i];
+        m->indices[I + i] = s.indices[i] + V;
+    }
+    m->primitives[0].first_vertex = 0;
+    m->primitives[0].vertex_count = 2u * V;
+    m->primitives[0].first_index = 0;
+    m->primitives[0].index_count = 2u * I;
+    m->primitives[0].material = 0;
+    m->primitives[0].has_normals = m->primitives[0].has_uvs = 1;
+    ltc_mesh_update_bounds(m);
+    CHECK_MSG(ltc_mesh_validate(m, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_scene_build(sc, m, arena, &err) == LTC_OK);
+}
+
+/* The visibility table in the fewest bits that hold what the rays give (1 ray: 1 bit, 2: 2, 4: 4, 7: 8), computed
+ * in chunks: every point's row decodes to the fractions ltc_visibility_compute gives for the whole view. */
+static void test_packing(void)
+{
+    static const unsigned rays[4] = {1, 2, 4, 7}, bits[4] = {1, 2, 4, 8};
+    fixture *f = get_fixture();
+    ltc_mesh m;
+    ltc_scene sc;
+    ltc_arena arena;
+    ltc_light light;
+    ltc_image gray;
+    ltc_invert_view views[2];
+    ltc_error err;
+    void *raw;
+    size_t i;
+    int r;
+    CHECK(ltc_arena_init(&arena, arena_mem(MEM, &raw), MEM) == LTC_OK);
+    two_spheres(&m, &sc, &arena);
+    CHECK(ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                          LTC_GRADATION_DEFAULT, &arena, &err) == LTC_OK);
+    CHECK(ltc_light_set_icosphere(&light, LEVEL, &err) == LTC_OK);
+    CHECK(ltc_image_alloc(&gray, &arena, SIZE, SIZE, 4, &err) == LTC_OK);
+    for (i = 0; i < (size_t)SIZE * SIZE * 4u; i++)
+        gray.data[i] = 0.4f;
+    views[0].camera = &f->cams[0];
+    views[1].camera = &f->cams[6];
+    views[0].image = views[1].image = &gray;
+    for (r = 0; r < 4; r++) {
+        ltc_invert_config cfg;
+        ltc_invert_plan plan;
+        ltc_invert *inv;
+        ltc_arena scratch, sa;
+        ltc_arena_mark mk = ltc_arena_save(&arena);
+        size_t P = 0, partial = 0, checked = 0;
+        uint8_t *buf;
+        unsigned v;
+        test_config(&cfg);
+        cfg.shadows = 1;
+        cfg.shadow_rays = rays[r];
+        cfg.supersample = 1;
+        CHECK(ltc_arena_split(&arena, ltc_invert_plan_bytes(SIZE, SIZE, light.triangle_count, 1), &scratch) == LTC_OK);
+        CHECK_MSG(ltc_invert_plan_compute(&plan, &sc, views, 2, &light, &cfg, NULL, &scratch, &err) == LTC_OK, "%s",
+                  err.message);
+        CHECK_MSG(plan.visibility_bits == bits[r] &&
+                      plan.visibility_bytes == (size_t)plan.point_count * ((light.triangle_count * bits[r] + 7u) / 8u),
+                  "%u rays: %u bits, %zu bytes for %u points", rays[r], plan.visibility_bits, plan.visibility_bytes,
+                  plan.point_count);
+        CHECK(ltc_invert_init(&inv, &plan, &sc, views, 2, &light, &f->mapper, ltc_simd_best(), &cfg, NULL, &arena, &err) ==
+              LTC_OK);
+        CHECK(ltc_arena_alloc(&arena, light.triangle_count, 0, (void **)&buf) == LTC_OK);
+        for (v = 0; v < 2; v++) {
+            ltc_gbuffer gb;
+            ltc_visibility vis;
+            uint32_t p;
+            CHECK(ltc_arena_split(&arena, ltc_gbuffer_bytes(SIZE, SIZE, 1) + ltc_visibility_bytes(SIZE * SIZE,
+                                                                                                 light.triangle_count, 1) + 4096,
+                                  &sa) == LTC_OK);
+            CHECK(ltc_gbuffer_render(&gb, &sc, views[v].camera, 1, NULL, &sa, &err) == LTC_OK);
+            CHECK_MSG(ltc_visibility_compute(&vis, &sc, &gb, &inv->soup, rays[r], NULL, &sa, &err) == LTC_OK, "%s",
+                      err.message);
+            for (p = 0; p < gb.point_count; p++) {
+                const uint8_t *row, *want = vis.fraction + (size_t)p * light.triangle_count;
+                if (!(gb.coverage[gb.pixel[p]] > 0.0f))
+                    continue;
+                row = ltc__invert_point_vis(inv, P++, buf);
+                CHECK_MSG(memcmp(row, want, light.triangle_count) == 0, "%u rays: view %u point %u differs", rays[r], v, p);
+                for (i = 0; i < light.triangle_count; i++)
+                    partial += want[i] != 0 && want[i] != 255;
+                checked++;
+            }
+        }
+        CHECK(P == plan.point_count && checked > 500u);
+        CHECK_MSG(rays[r] == 1u || partial > 100u, "%u rays: %zu partial fractions", rays[r], partial);
+        ltc_arena_rewind(&arena, mk);
+    }
+    free(raw);
+}
+
+/* Masks and clip flags: a pixel where the mask and the mesh's coverage disagree (a mask shifted by two pixels)
+ * and a clipped one are left out and counted by reason; views with masks that agree lose nothing; a mask of
+ * another size is refused naming its view. */
+static void test_masks_clip(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_invert_plan plan;
+    ltc_image masks[VIEWS];
+    uint8_t clip[SIZE * SIZE];
+    ltc_arena scratch;
+    ltc_error err;
+    test_source ts;
+    solve s;
+    uint64_t obj_only = 0, mesh_only = 0;
+    uint32_t v, i;
+    void *raw;
+    size_t pb;
+    test_config(&cfg);
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 20;
+    ts_init(&ts, f);
+    for (v = 0; v < VIEWS; v++) {
+        masks[v].width = masks[v].height = SIZE;
+        masks[v].channels = 1;
+        masks[v].data = (float *)malloc((size_t)SIZE * SIZE * sizeof(float));
+        CHECK(masks[v].data != NULL);
+        for (i = 0; i < SIZE * SIZE; i++) { /* the coverage, thresholded; view 2's two pixels to the right */
+            uint32_t x = i % SIZE, src = v == 2u ? (x >= 2u ? i - 2u : i) : i;
+            float a = f->images[v].data[4u * src + 3u];
+            masks[v].data[i] = a >= 0.5f ? 1.0f : 0.0f;
+            if (v == 2u && x < 2u)
+                masks[v].data[i] = 0.0f;
+        }
+        ts.masks[v] = &masks[v];
+    }
+    for (i = 0; i < SIZE * SIZE; i++) {
+        int m = masks[2].data[i] >= 0.5f, c = f->images[2].data[4u * i + 3u] >= 0.5f;
+        obj_only += m && !c;
+        mesh_only += !m && c;
+    }
+    memset(clip, 0, sizeof clip);
+    for (i = 0; i < 10; i++)
+        clip[37u * i + 5u] = LTC_CLIP_SATURATED;
+    for (i = 0; i < 5; i++)
+        clip[SIZE * SIZE - 1u - 41u * i] = LTC_CLIP_BLACK;
+    ts.clip[7] = clip;
+    solve_init_src(&s, f, &cfg, NULL, &ts.src);
+    CHECK_MSG(s.plan.mask_object_only == obj_only && s.plan.mask_mesh_only == mesh_only && obj_only > 0 && mesh_only > 0,
+              "mask disagreements: %u / %u counted, %u / %u expected", s.plan.mask_object_only, s.plan.mask_mesh_only,
+              (unsigned)obj_only, (unsigned)mesh_only);
+    CHECK_MSG(s.plan.clipped_saturated == 10u && s.plan.clipped_black == 5u, "clipped %u saturated, %u black",
+              s.plan.clipped_saturated, s.plan.clipped_black);
+    CHECK(s.plan.masked_views == VIEWS);
+    CHECK_MSG(s.plan.masked_pixels == obj_only + mesh_only + 15u, "%u left out", s.plan.masked_pixels);
+    CHECK(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    CHECK_MSG(s.inv->last.psnr > 35.0, "with masks: %.2f dB", s.inv->last.psnr);
+    solve_free(&s);
+    /* a mask of another size */
+    masks[5].width = SIZE / 2;
+    pb = ltc_invert_plan_bytes(SIZE, SIZE, 80, 1);
+    CHECK(ltc_arena_init(&scratch, arena_mem(pb, &raw), pb) == LTC_OK);
+    {
+        ltc_light light;
+        CHECK(ltc_light_alloc(&light, (uint32_t)ltc_icosphere_vertices(LEVEL), (uint32_t)ltc_icosphere_triangles(LEVEL),
+                              LTC_GRADATION_DEFAULT, &f->arena, &err) == LTC_OK);
+        CHECK(ltc_light_set_icosphere(&light, LEVEL, &err) == LTC_OK);
+        CHECK(ltc_invert_plan_compute_source(&plan, &f->scene, &ts.src, &light, &cfg, NULL, &scratch, &err) ==
+              LTC_ERR_INVALID_ARG);
+        CHECK_MSG(strstr(err.message, "view 5") && strstr(err.message, "mask"), "%s", err.message);
+    }
+    free(raw);
+    for (v = 0; v < VIEWS; v++)
+        free(masks[v].data);
+    ts_free(&ts);
+}
+
+/* the gain of view v in the exposure test: 2^u, u in [-1, 1] */
+static float test_gain(uint32_t v, int c) { return exp2f((float)((v * 7u + (unsigned)c * 3u) % 13u) / 6.0f - 1.0f); }
+
+/* the recovered gains against the true ones, both relative to their geometric means over `views` (mask); the worst
+ * relative error */
+static double gain_error(const ltc_invert *inv, const test_source *ts, uint32_t views, int wb)
+{
+    double lt[3] = {0, 0, 0}, lr[3] = {0, 0, 0}, worst = 0.0;
+    float g[3];
+    uint32_t v, n = 0;
+    int c;
+    ltc_error err;
+    for (v = 0; v < VIEWS; v++)
+        if (views & (1u << v)) {
+            CHECK(ltc_invert_get_exposure(inv, v, g, &err) == LTC_OK);
+            for (c = 0; c < 3; c++) {
+                lt[c] += log((double)ts->gain[v][wb ? c : 0]);
+                lr[c] += log((double)g[c]);
+            }
+            n++;
+        }
+    for (v = 0; v < VIEWS; v++)
+        if (views & (1u << v)) {
+            ltc_invert_get_exposure(inv, v, g, &err);
+            for (c = 0; c < 3; c++) {
+                double t = (double)ts->gain[v][wb ? c : 0] / exp(lt[c] / n), r = (double)g[c] / exp(lr[c] / n);
+                if (fabs(r / t - 1.0) > worst)
+                    worst = fabs(r / t - 1.0);
+            }
+        }
+    return worst;
+}
+
+/* Exposures: photographs each scaled by an unknown gain of up to one stop come back after 4 x 100 steps, the gains
+ * within 1 % (relative to their geometric mean: the light takes the rest; measured 0.9 %), per channel with white
+ * balance within 5 % (3.7 %: a channel's gain trades with the light's colour in the directions its background
+ * shows); a run stopped and resumed reaches the same bits, gains included; given exposures are divided out and
+ * anchor the unknown ones. */
+static void test_exposure(void)
+{
+    fixture *f = get_fixture();
+    ltc_invert_config cfg;
+    ltc_error err;
+    test_source ts;
+    solve s, w, r1, r2, g;
+    uint32_t v, stop = 25;
+    unsigned char *state;
+    size_t n;
+    double e;
+    int c;
+    float gg[3];
+    test_config(&cfg);
+    ts_init(&ts, f);
+    for (v = 0; v < VIEWS; v++)
+        for (c = 0; c < 3; c++)
+            ts.gain[v][c] = test_gain(v, 0);
+    cfg.exposure = LTC_INVERT_EXPOSURE_UNKNOWN;
+    solve_init_src(&s, f, &cfg, NULL, &ts.src);
+    CHECK(s.plan.exposure_unknowns == VIEWS && ltc_arena_high_water(&s.arena) == s.bytes);
+    if (getenv("LTC_TEST_VERBOSE"))
+    {
+        uint32_t vv;
+        fprintf(stderr, "first estimate: within %.3f %%:", 100.0 * gain_error(s.inv, &ts, (1u << VIEWS) - 1u, 0));
+        for (vv = 0; vv < VIEWS; vv++)
+            fprintf(stderr, " %.3f", 1.0 / s.inv->exposure_scale[3 * vv] / ts.gain[vv][0]);
+        fprintf(stderr, "\n");
+    }
+    CHECK(ltc_invert_run(s.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    e = gain_error(s.inv, &ts, (1u << VIEWS) - 1u, 0);
+    CHECK_MSG(e < 0.01, "exposures within %.3f %%", 100.0 * e);
+    CHECK_MSG(s.inv->last.psnr > 45.0, "with unknown exposures %.2f dB (as photographed: 50.7 dB)", s.inv->last.psnr);
+    CHECK(ltc_arena_high_water(&s.arena) == s.bytes);
+    CHECK(ltc_invert_get_exposure(s.inv, VIEWS, gg, &err) == LTC_ERR_INVALID_ARG);
+    /* white balance: three gains a view */
+    for (v = 0; v < VIEWS; v++)
+        for (c = 0; c < 3; c++)
+            ts.gain[v][c] = test_gain(v, c);
+    cfg.white_balance = 1;
+    solve_init_src(&w, f, &cfg, NULL, &ts.src);
+    CHECK(ltc_invert_run(w.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    e = gain_error(w.inv, &ts, (1u << VIEWS) - 1u, 1);
+    CHECK_MSG(e < 0.05, "white balance within %.3f %%", 100.0 * e);
+    /* stopped in an outer iteration and resumed: the same bits, the gains with them (a shorter run) */
+    cfg.outer_iterations = 2;
+    cfg.material_steps = 20;
+    solve_free(&w);
+    solve_init_src(&w, f, &cfg, NULL, &ts.src);
+    CHECK(ltc_invert_run(w.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    solve_init_src(&r1, f, &cfg, NULL, &ts.src);
+    CHECK(ltc_invert_run(r1.inv, UINT32_MAX, stop_after, &stop, &err) == LTC_OK && r1.inv->step == stop);
+    n = ltc_invert_state_bytes(r1.inv);
+    state = (unsigned char *)malloc(n);
+    CHECK(state && ltc_invert_state_save(r1.inv, state, n, &err) == LTC_OK);
+    solve_init_src(&r2, f, &cfg, NULL, &ts.src);
+    CHECK_MSG(ltc_invert_state_load(r2.inv, state, n, &err) == LTC_OK, "%s", err.message);
+    CHECK(ltc_invert_run(r2.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    same_state(&w, &r2, "resumed with exposures");
+    CHECK(memcmp(w.inv->exposure_scale, r2.inv->exposure_scale, 3u * VIEWS * sizeof(float)) == 0);
+    free(state);
+    solve_free(&w);
+    /* the first half's exposures given (relative ones: the solver divides them out), the rest unknown */
+    test_config(&cfg);
+    cfg.exposure = LTC_INVERT_EXPOSURE_UNKNOWN;
+    for (v = 0; v < VIEWS; v++) {
+        for (c = 0; c < 3; c++)
+            ts.gain[v][c] = test_gain(v, 0);
+        ts.exposure[v] = v < VIEWS / 2u ? 3.0f * test_gain(v, 0) : 0.0f;
+    }
+    solve_init_src(&g, f, &cfg, NULL, &ts.src);
+    CHECK(g.plan.exposure_unknowns == VIEWS - VIEWS / 2u);
+    CHECK(ltc_invert_run(g.inv, UINT32_MAX, NULL, NULL, &err) == LTC_OK);
+    e = gain_error(g.inv, &ts, (1u << VIEWS) - 1u, 0);
+    CHECK_MSG(e < 0.01, "half given, half solved: within %.3f %%", 100.0 * e);
+    for (v = 0; v < VIEWS / 2u; v++) { /* the given ones are as given, relative to their geometric mean */
+        CHECK(ltc_invert_get_exposure(g.inv, v, gg, &err) == LTC_OK);
+        CHECK(g.inv->exposure_solved[v] == 0 && gg[0] == gg[1] && gg[1] == gg[2]);
+    }
+    CHECK_MSG(fabs(gain_error(g.inv, &ts, (1u << (VIEWS / 2u)) - 1u, 0)) < 1e-6, "the given exposures moved");
+    solve_free(&s);
+    solve_free(&r1);
+    solve_free(&r2);
+    solve_free(&g);
+    ts_free(&ts);
+}
+
 LTC_TEST_MAIN({"recovers", test_recovers}, {"robust_input", test_robust_input}, {"job", test_job}, {"gradient", test_gradient}, {"roughness_model", test_roughness_model},
               {"workers", test_workers}, {"resume", test_resume}, {"vertex_domain", test_vertex_domain},
-              {"bad_input", test_bad_input})
+              {"bad_input", test_bad_input},
+              {"source_views", test_source_views}, {"budget", test_budget}, {"packing", test_packing},
+              {"masks_clip", test_masks_clip}, {"exposure", test_exposure})
