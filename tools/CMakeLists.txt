@@ -37,7 +37,8 @@ target_sources(ltcir PRIVATE ltcir/cmd_integrate.c)
 # ---- plugins: ltcir info  (guard with if(LTC_BUILD_PLUGINS))
 if(LTC_BUILD_PLUGINS)
   enable_language(CXX) # the plugins are partly C++ and carry C++ compile features
-  target_sources(ltcir PRIVATE ltcir/cmd_info.c common/tool_images.c) # info; the demo's and render's images
+  target_sources(ltcir PRIVATE ltcir/cmd_info.c common/tool_images.c common/tool_dataset.c) # info; the demo's and
+  # render's images; the commands' dataset paths
   target_link_libraries(ltcir PRIVATE ltcir_plugin_all)
   target_compile_definitions(ltcir PRIVATE LTC_CLI_HAVE_PLUGINS=1)
 endif()

@@ -158,7 +158,7 @@ typedef struct ltc_invert_config {
 
 /* A memory bound's sample is chosen for the arena of this many workers (or the port's, when more), so that it is the
  * same for any worker count up to it, and the bound holds for each. */
-#define LTC_INVERT_SAMPLE_WORKERS 64u
+#define LTC_INVERT_SAMPLE_WORKERS 16u
 
 /* Which views' exposures are unknowns of the light step. A view's exposure e multiplies its photograph: pixel =
  * e x radiance. Given exposures (ltc_invert_view_data.exposure, e.g. EXIF's relative exposure) are divided out

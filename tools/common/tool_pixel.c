@@ -9,8 +9,21 @@
 int tool_pixel_filter(const char *prog, const char *mode, unsigned box_ss, const ltc_dataset *ds, unsigned *supersample)
 {
     ltc_alpha_census c;
-    ltc_pixel_sampling s;
     uint32_t f, frames = 0;
+    memset(&c, 0, sizeof c);
+    for (f = 0; ds && f < ds->frame_count; f++)
+        if (ds->frames[f].image.data) {
+            ltc_alpha_census_add(&c, &ds->frames[f].image);
+            frames++;
+        }
+    return tool_pixel_filter_census(prog, mode, box_ss, &c, frames, supersample);
+}
+
+int tool_pixel_filter_census(const char *prog, const char *mode, unsigned box_ss, const ltc_alpha_census *census,
+                             uint32_t frames, unsigned *supersample)
+{
+    ltc_alpha_census none;
+    ltc_pixel_sampling s;
     if (!strcmp(mode, "point")) {
         *supersample = 1;
         printf("pixel_filter point (as given: the ray through each pixel centre)\n");
@@ -25,19 +38,17 @@ int tool_pixel_filter(const char *prog, const char *mode, unsigned box_ss, const
         fprintf(stderr, "%s: --pixel-filter %s: expected auto, point or box\n", prog, mode);
         return 2;
     }
-    memset(&c, 0, sizeof c);
-    for (f = 0; ds && f < ds->frame_count; f++)
-        if (ds->frames[f].image.data) {
-            ltc_alpha_census_add(&c, &ds->frames[f].image);
-            frames++;
-        }
-    s = ltc_alpha_census_sampling(&c);
+    if (!census) {
+        memset(&none, 0, sizeof none);
+        census = &none;
+    }
+    s = ltc_alpha_census_sampling(census);
     *supersample = s == LTC_PIXEL_SAMPLING_POINT ? 1u : box_ss;
     if (s == LTC_PIXEL_SAMPLING_UNKNOWN)
         printf("pixel_filter box (%u x %u rays; the %u frames read show no silhouette in their alpha to tell)\n", box_ss,
                box_ss, frames);
     else
         printf("pixel_filter %s (read from the alpha of %u frames: %zu fractional pixels, %zu silhouette pixels)\n",
-               s == LTC_PIXEL_SAMPLING_POINT ? "point" : "box", frames, c.fractional, c.silhouette);
+               s == LTC_PIXEL_SAMPLING_POINT ? "point" : "box", frames, census->fractional, census->silhouette);
     return 0;
 }

@@ -23,8 +23,12 @@
 #include "ltcir/plugin_file.h"
 #include "ltcir/plugin_gltf.h"
 #include "tool_args.h"
+#include "tool_dataset.h"
 #include "tool_images.h"
 #include "tool_pixel.h"
+
+#include <math.h>
+#include <sys/resource.h>
 
 #define PROG "ltcir invert"
 #define CURVE_MAX 100000u
@@ -206,6 +210,81 @@ static void json_string(FILE *f, const char *s)
     fputc('"', f);
 }
 
+/* --memory SIZE: bytes, or a number with a suffix K, M, G or T (powers of 1024; an optional "iB" or "B" after it).
+ * 0, or 1 for a malformed size. */
+static int parse_memory(const char *s, uint64_t *out)
+{
+    char *end = NULL;
+    double v = strtod(s, &end), m = 1.0;
+    if (!end || end == s || !(v > 0.0) || v != v)
+        return 1;
+    switch (*end) {
+    case '\0': break;
+    case 'k': case 'K': m = 1024.0; end++; break;
+    case 'm': case 'M': m = 1048576.0; end++; break;
+    case 'g': case 'G': m = 1073741824.0; end++; break;
+    case 't': case 'T': m = 1099511627776.0; end++; break;
+    default: return 1;
+    }
+    if (m > 1.0 && (!strcmp(end, "iB") || !strcmp(end, "B")))
+        end += strlen(end);
+    if (*end || v * m > 1.8e19 || v * m < 1.0)
+        return 1;
+    *out = (uint64_t)(v * m);
+    return 0;
+}
+
+/* The views for the inversion: the dataset's frames read one at a time (tools/common/tool_dataset.h). An HDR frame
+ * (no clip flags: EXR) has exposure 1, an LDR one its EXIF exposure, or 0 (unknown) without. */
+typedef struct invert_frames {
+    tool_dataset *d;
+    ltc_frame frame;
+} invert_frames;
+
+static ltc_status frames_read(void *user, uint32_t i, ltc_invert_view_data *v, ltc_error *err)
+{
+    invert_frames *r = (invert_frames *)user;
+    ltc_status st = tool_dataset_read(r->d, i, &r->frame, err);
+    if (st != LTC_OK)
+        return st;
+    v->camera = &r->d->ds.frames[i].camera;
+    v->image = &r->frame.image;
+    v->mask = r->frame.mask.data ? &r->frame.mask : NULL;
+    v->clip = r->frame.clip;
+    v->exposure = r->frame.clip ? r->frame.exposure : 1.0f;
+    return LTC_OK;
+}
+
+/* What the outputs take once the solve is done (the job's arena is still held then): the light's maps and previews,
+ * the recovered object twice (linear, and as result.glb stores it), the contact sheet's renders and its pixels (with
+ * the copy its legend needs and one cell's scratch), bounded before the run. */
+static size_t outputs_bytes(uint32_t w, uint32_t h, uint32_t tex, uint32_t triangles, uint32_t shown, size_t recovered,
+                            const ltc_render_config *rc, unsigned workers, uint32_t scale)
+{
+    size_t off = 0, sheet;
+    off = ltc_arena_next(off, ltc_image_bytes(256, 128, 4), 0);
+    off = ltc_arena_next(off, ltc_light_to_equirect_bytes(triangles, 256, 128, 4), 0);
+    off = ltc_arena_next(off, 2u * recovered, 0);
+    off = ltc_arena_next(off, ltc_image_bytes(tex, tex, 3), 0);
+    off = ltc_arena_next(off, ltc_image_bytes(256, 128, 3), 0);
+    off = ltc_arena_next(off, ltc_light_mesh_bytes(triangles), LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, ltc_light_locator_bytes(triangles), LTC_ARENA_BASE_ALIGN);
+    off = ltc_arena_next(off, ltc_image_bytes(w, h, 4), 0);
+    off = ltc_arena_next(off, ltc_render_frame_bytes(w, h, triangles, workers, rc), LTC_ARENA_BASE_ALIGN);
+    sheet = (size_t)3u * shown * w * h * scale * scale;         /* pixels */
+    return off + sheet * (2u * 3u * sizeof(float) + 4u) + (size_t)w * h * 3u * sizeof(float) + LTC_ARENA_BASE_ALIGN;
+}
+
+/* The contact sheet's views: the first 8, fewer when they are large (the sheet at most 4 Mi pixels). */
+static uint32_t sheet_views(uint32_t n, uint32_t w, uint32_t h, uint32_t *scale)
+{
+    uint32_t side = w < h ? w : h, s = (TOOL_SHEET_MIN_CELL + side - 1u) / side, k = n < 8u ? n : 8u;
+    while (k > 1u && (double)3u * k * w * h * s * s > 4194304.0)
+        k--;
+    *scale = s;
+    return k;
+}
+
 /* what a stage's solver is given, as the plan says */
 static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc_invert_config *cfg, unsigned workers,
                         const char *light)
@@ -222,6 +301,15 @@ int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
     const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto";
+    const char *memory_s = NULL, *exposure_s = "auto", *wb_s = "fixed", *mesh_up = "y";
+    tool_dataset_args da;
+    tool_dataset data;
+    invert_frames ifr;
+    ltc_invert_view_source src;
+    uint64_t memory = 0;
+    size_t store_bytes = 0, frame_bytes = 0, out_bytes = 0, job_bound = 0, curve_bytes = 0;
+    uint32_t shown = 1, sheet_scale = 1;
+    unsigned long cell_points, cell_background;
     ltc_asset truth;
     ltc_invert_material_error me;
     int have_truth = 0;
@@ -231,7 +319,7 @@ int cmd_invert(int argc, char **argv)
     tool_outputs outs; /* tools/common/tool_outputs.h: --out, the inputs, every output */
     ltc_registry reg;
     ltc_error err;
-    ltc_asset mesh, data;
+    ltc_asset mesh;
     ltc_load_options lo;
     tool_arena store, work;
     tool_port tp;
@@ -245,7 +333,6 @@ int cmd_invert(int argc, char **argv)
     ltc_invert *inv;
     const ltc_invert_plan *plan;
     const ltc_light *final_light;
-    ltc_invert_view *views = NULL;
     run_state rs;
     size_t bytes = 0;
     unsigned workers;
@@ -269,11 +356,34 @@ int cmd_invert(int argc, char **argv)
     tdelta = cfg.texture_smoothness_delta;
     rprior = cfg.roughness_prior;
     mprior = cfg.metallic_prior;
+    cell_points = cfg.cell_points;
+    cell_background = cfg.cell_background;
+    tool_dataset_args_init(&da);
+    memset(&data, 0, sizeof data);
     tool_opt opts[] = {
         TOOL_OPTION("--mesh", "M.glb", TOOL_OPT_STRING, &mesh_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the mesh (its geometry and uvs, if any; any material is ignored)"),
-        TOOL_OPTION("--data", "transforms.json", TOOL_OPT_STRING, &data_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
-                    "the photographs: a NeRF-style dataset of RGBA float EXR frames"),
+        TOOL_OPTION("--data", "transforms.json|MODEL", TOOL_OPT_STRING, &data_path, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
+                    "the photographs: a NeRF-style transforms JSON or a COLMAP model (.../sparse/0); EXR, PNG or JPEG "
+                    "frames, read one at a time"),
+        TOOL_DATASET_ROWS(&da),
+        TOOL_STRING("--mesh-up", "y|z", &mesh_up,
+                    "OBJ / PLY meshes: y = Y up as a glTF; z = Z-up coordinates used as they are (a reconstruction's "
+                    "own: with a COLMAP model the mesh then follows its cameras' similarity and world up)"),
+        TOOL_OPTION("--memory", "SIZE", TOOL_OPT_STRING, &memory_s, 0.0, 0.0, 0u, TOOL_OPT_NO_DEFAULT, 0,
+                    "bound the run's memory: bytes, or with a suffix K, M, G, T (powers of 1024: 512M, 4G); the plan "
+                    "keeps the largest stratified sample of points and pixels that fits, and says so (default: no "
+                    "bound, every point)"),
+        TOOL_UINT("--cell-points", "N", &cell_points, 0, 256,
+                  "with --memory: at most N object points per (texel, view) (0: as the memory allows)"),
+        TOOL_UINT("--cell-background", "N", &cell_background, 0, 256,
+                  "with --memory: at most N background pixels per (direction cell, view) (0: as the memory allows)"),
+        TOOL_STRING("--exposure", "auto|given|solve", &exposure_s,
+                    "the views' exposures: auto solves those of LDR photographs (PNG, JPEG) without an EXIF exposure, "
+                    "the others as given (EXIF's relative exposure, HDR frames 1); given: every view as given (1 "
+                    "where unknown); solve: every view's"),
+        TOOL_STRING("--white-balance", "fixed|solve", &wb_s,
+                    "a solved exposure: one gain (fixed white balance), or three (the white balance too)"),
         TOOL_OPTION("--out", "DIR", TOOL_OPT_STRING, &out_dir, 0.0, 0.0, 0u, TOOL_OPT_REQUIRED, 0,
                     "the output folder, created if missing"),
         TOOL_UINT("--steps", "N", &steps, 1, 1000000, "material steps in all, split over the outer iterations"),
@@ -354,6 +464,26 @@ int cmd_invert(int argc, char **argv)
         cfg.domain = LTC_INVERT_DOMAIN_VERTEX;
     else
         return tool_usage_error(&c, "--material %s: expected auto, texture or vertex", domain_s);
+    if (memory_s && parse_memory(memory_s, &memory))
+        return tool_usage_error(&c, "--memory %s: expected bytes, or a number with K, M, G or T (512M, 4G)", memory_s);
+    if (!memory && (tool_args_given(&c, "--cell-points") || tool_args_given(&c, "--cell-background")))
+        return tool_usage_error(&c, "--cell-points and --cell-background bound a sample: they need --memory");
+    if (!strcmp(exposure_s, "auto"))
+        cfg.exposure = LTC_INVERT_EXPOSURE_UNKNOWN; /* the frames say which are unknown (frames_read) */
+    else if (!strcmp(exposure_s, "given"))
+        cfg.exposure = LTC_INVERT_EXPOSURE_GIVEN;
+    else if (!strcmp(exposure_s, "solve"))
+        cfg.exposure = LTC_INVERT_EXPOSURE_ALL;
+    else
+        return tool_usage_error(&c, "--exposure %s: expected auto, given or solve", exposure_s);
+    if (!strcmp(wb_s, "fixed") || !strcmp(wb_s, "solve"))
+        cfg.white_balance = !strcmp(wb_s, "solve");
+    else
+        return tool_usage_error(&c, "--white-balance %s: expected fixed or solve", wb_s);
+    if (strcmp(mesh_up, "y") && strcmp(mesh_up, "z"))
+        return tool_usage_error(&c, "--mesh-up %s: expected y or z", mesh_up);
+    if (tool_dataset_args_check(&c, &da))
+        return 2;
     cfg.damping = (float)damping;
     cfg.outer_iterations = (unsigned)outer;
     {
@@ -398,36 +528,74 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": plugins: %s\n", err.message);
         return 1;
     }
-    if (tool_arena_init(&store, (size_t)2 << 30))
-        return 1;
+    /* the mesh, the cameras (the frames found, not read) and the truth, in a store as large as they need: tried at
+     * 64 MiB, doubled until they fit (within --memory) */
     memset(&mesh, 0, sizeof mesh);
-    memset(&data, 0, sizeof data);
     memset(&truth, 0, sizeof truth);
-    memset(&lo, 0, sizeof lo);
-    lo.registry = &reg;
-    lo.flags = LTC_LOAD_SKIP_TEXTURES;
-    if (tool_outputs_load(&outs, &reg, mesh_path, &lo, &store.arena, &mesh, &err) != LTC_OK || mesh.kind != LTC_ASSET_MESH) {
-        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message[0] ? err.message : "not a mesh");
-        goto out;
-    }
-    lo.flags = 0;
-    if (tool_outputs_load(&outs, &reg, data_path, &lo, &store.arena, &data, &err) != LTC_OK || data.kind != LTC_ASSET_DATASET) {
-        fprintf(stderr, PROG ": %s: %s\n", data_path, err.message[0] ? err.message : "not a dataset");
-        goto out;
-    }
-    if (truth_path) { /* checked before any work starts */
-        ltc_load_options tlo;
-        memset(&tlo, 0, sizeof tlo);
-        tlo.registry = &reg;
-        if (tool_outputs_load(&outs, &reg, truth_path, &tlo, &store.arena, &truth, &err) != LTC_OK ||
-            truth.kind != LTC_ASSET_MESH) {
-            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message[0] ? err.message : "not a mesh");
-            goto out;
+    memset(&store, 0, sizeof store);
+    {
+        size_t cap = (size_t)64 << 20;
+        for (;;) {
+            ltc_status ls;
+            if (tool_arena_init(&store, cap))
+                goto out;
+            memset(&lo, 0, sizeof lo);
+            lo.registry = &reg;
+            lo.flags = LTC_LOAD_SKIP_TEXTURES | (!strcmp(mesh_up, "z") ? LTC_LOAD_MESH_Z_UP : 0u);
+            ltc_error_clear(&err);
+            ls = tool_outputs_load(&outs, &reg, mesh_path, &lo, &store.arena, &mesh, &err);
+            if (ls == LTC_OK && mesh.kind != LTC_ASSET_MESH) {
+                fprintf(stderr, PROG ": %s: not a mesh\n", tool_esc(mesh_path));
+                goto out;
+            }
+            if (ls == LTC_OK && truth_path) { /* checked before any work starts */
+                ltc_load_options tlo;
+                memset(&tlo, 0, sizeof tlo);
+                tlo.registry = &reg;
+                ls = tool_outputs_load(&outs, &reg, truth_path, &tlo, &store.arena, &truth, &err);
+                if (ls == LTC_OK && truth.kind != LTC_ASSET_MESH) {
+                    fprintf(stderr, PROG ": %s: not a mesh\n", tool_esc(truth_path));
+                    goto out;
+                }
+                if (ls != LTC_OK && ls != LTC_ERR_NOMEM) {
+                    fprintf(stderr, PROG ": %s: %s\n", tool_esc(truth_path), tool_esc(err.message));
+                    goto out;
+                }
+            } else if (ls != LTC_OK && ls != LTC_ERR_NOMEM) {
+                fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
+                goto out;
+            }
+            if (ls == LTC_OK && tool_dataset_load(&data, &outs, &reg, PROG, data_path, &da, 1, &store.arena))
+                goto out; /* the cameras take little (a 35 MB images.txt: 50 KiB) */
+            if (ls == LTC_OK && (ls = ltc_scene_build(&scene, &mesh.mesh, &store.arena, &err)) != LTC_OK &&
+                ls != LTC_ERR_NOMEM) {
+                fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
+                goto out;
+            }
+            if (ls == LTC_OK)
+                break;
+            tool_arena_free(&store);
+            if ((memory && cap >= memory) || cap >= ((size_t)1 << 40)) {
+                fprintf(stderr, PROG ": the mesh, the cameras and the truth do not fit %zu bytes\n", cap);
+                goto out;
+            }
+            cap *= 2u;
         }
+        store_bytes = ltc_arena_high_water(&store.arena);
     }
-    nv = data.dataset.frame_count;
-    if (nv == 0) {
-        fprintf(stderr, PROG ": %s: no frames\n", data_path);
+    if (!strcmp(mesh_up, "z") && !strcmp(data.dopt.format, "colmap") &&
+        ltc_mesh_apply_similarity(&mesh.mesh, data.dopt.applied, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), err.message);
+        goto out;
+    }
+    if (!strcmp(mesh_up, "z") && !strcmp(data.dopt.format, "colmap") &&
+        ltc_scene_build(&scene, &mesh.mesh, &store.arena, &err) != LTC_OK) { /* the mesh moved: its hierarchy again */
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), err.message);
+        goto out;
+    }
+    nv = data.ds.frame_count;
+    if (data.ds.width == 0) {
+        fprintf(stderr, PROG ": %s: the frames differ in size (the inversion needs one size)\n", tool_esc(data_path));
         goto out;
     }
     if (!dry) { /* every output, before the work: none over an input, none over a file ltcir did not write */
@@ -439,23 +607,20 @@ int cmd_invert(int argc, char **argv)
         if (tool_outputs_commit(&outs))
             goto out;
     }
-    {
+    { /* every frame read once: the largest frame's memory, and the pixel filter from their alpha */
         unsigned ss = 1;
-        tool_pixel_filter(PROG, pixel_filter_s, (unsigned)box_ss, &data.dataset, &ss); /* the mode is checked */
+        ltc_alpha_census census;
+        memset(&census, 0, sizeof census);
+        if (tool_dataset_measure(&data, PROG, &census))
+            goto out;
+        frame_bytes = data.frame_peak + data.largest_file;
+        tool_pixel_filter_census(PROG, pixel_filter_s, (unsigned)box_ss, &census, nv, &ss); /* the mode is checked */
         cfg.supersample = jcfg.solver.supersample = ss;
     }
-    views = (ltc_invert_view *)calloc(nv, sizeof *views);
     curve = (curve_point *)calloc(CURVE_MAX, sizeof *curve);
-    if (!views || !curve) {
+    curve_bytes = CURVE_MAX * sizeof *curve;
+    if (!curve) {
         fprintf(stderr, PROG ": out of memory\n");
-        goto out;
-    }
-    for (f = 0; f < nv; f++) {
-        views[f].camera = &data.dataset.frames[f].camera;
-        views[f].image = &data.dataset.frames[f].image;
-    }
-    if (ltc_scene_build(&scene, &mesh.mesh, &store.arena, &err) != LTC_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", mesh_path, err.message);
         goto out;
     }
     if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
@@ -468,13 +633,50 @@ int cmd_invert(int argc, char **argv)
     rs.curve = curve;
     rs.quiet = quiet;
     rs.tty = isatty(fileno(stderr));
+    ifr.d = &data;
+    memset(&src, 0, sizeof src);
+    src.version = LTC_INVERT_VIEW_SOURCE_VERSION;
+    src.view_count = nv;
+    src.user = &ifr;
+    src.read = frames_read;
+    /* the memory: what the tool holds beside the inversion, and the inversion's bound from --memory */
+    {
+        ltc_render_config orc;
+        uint32_t tcap = jcfg.light_budget ? jcfg.light_budget : (uint32_t)ltc_icosphere_triangles(jcfg.light_level);
+        size_t rec = (size_t)2u * ltc_image_bytes(cfg.tex_res, cfg.tex_res, 4) +
+                     (size_t)mesh.mesh.vertex_count * 6u * sizeof(float) + ((size_t)1 << 20); /* the recovered object */
+        ltc_render_config_init(&orc);
+        orc.shadows = cfg.shadows;
+        orc.shadow_rays = cfg.shadow_rays;
+        orc.supersample = cfg.supersample;
+        shown = sheet_views(nv, data.ds.width, data.ds.height, &sheet_scale);
+        out_bytes = outputs_bytes(data.ds.width, data.ds.height, cfg.tex_res, tcap, shown, rec, &orc, workers, sheet_scale);
+        if (memory) {
+            size_t held = store_bytes + frame_bytes + out_bytes + curve_bytes;
+            if (held >= memory) {
+                fprintf(stderr, PROG ": --memory %s: the mesh and cameras (%zu bytes), a frame (%zu) and the outputs "
+                                "(%zu) alone take %zu bytes\n",
+                        memory_s, store_bytes, frame_bytes, out_bytes, held);
+                goto out;
+            }
+            job_bound = (size_t)memory - held;
+            cfg.max_bytes = jcfg.solver.max_bytes = job_bound;
+            cfg.cell_points = jcfg.solver.cell_points = (uint32_t)cell_points;
+            cfg.cell_background = jcfg.solver.cell_background = (uint32_t)cell_background;
+        }
+    }
     /* the plan: what the views see, the stages, the memory */
     {
-        size_t pb = ltc_invert_job_plan_bytes(views[0].camera->width, views[0].camera->height, &jcfg, workers);
+        size_t pb = ltc_invert_job_plan_scratch_bytes(&scene, data.ds.width, data.ds.height, &jcfg, workers);
         if (pb == SIZE_MAX || tool_arena_init(&work, pb + LTC_ARENA_BASE_ALIGN))
             goto out;
-        if (ltc_invert_job_plan_compute(&jplan, &scene, views, nv, &jcfg, &tp.port, &work.arena, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": %s\n", err.message);
+        if (memory && pb > job_bound + out_bytes) {
+            fprintf(stderr, PROG ": --memory %s: the plan's scratch (%zu bytes: a view's G-buffer) does not fit\n",
+                    memory_s, pb);
+            goto out;
+        }
+        if (ltc_invert_job_plan_compute_source(&jplan, &scene, &src, &jcfg, &tp.port, &work.arena, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
             goto out;
         }
         tool_arena_free(&work);
@@ -482,10 +684,40 @@ int cmd_invert(int argc, char **argv)
     }
     plan = &jplan.stage[0];
     bytes = ltc_invert_job_bytes(&jplan, &jcfg, workers);
-    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u masked (NaN/Inf, "
-           "or %u above 2^20 x the median %.4g), %u views see nothing\n",
+    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u left out (%u with a "
+           "NaN or Inf, %u above 2^20 x the median %.4g, %u saturated, %u black, %u where the mask and the mesh "
+           "disagree), %u views see nothing\n",
            plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
-           plan->masked_pixels, plan->masked_out_of_range, (double)plan->median, plan->empty_views);
+           plan->masked_pixels,
+           plan->masked_pixels - plan->masked_out_of_range - plan->clipped_saturated - plan->clipped_black -
+               plan->mask_object_only - plan->mask_mesh_only,
+           plan->masked_out_of_range, (double)plan->median, plan->clipped_saturated, plan->clipped_black,
+           plan->mask_object_only + plan->mask_mesh_only, plan->empty_views);
+    if (plan->masked_views)
+        printf("masks: %u views; %u pixels the mask calls object where the mesh is not (a stand, a misregistration), "
+               "%u the mesh covers where the mask does not\n",
+               plan->masked_views, plan->mask_object_only, plan->mask_mesh_only);
+    if (plan->exposure_unknowns)
+        printf("exposure: %u views' exposures are unknowns of the light step (%s)\n", plan->exposure_unknowns,
+               cfg.white_balance ? "three gains each: exposure and white balance" : "one gain each");
+    if (memory) {
+        printf("memory: --memory %s = %llu bytes: mesh, scene and cameras %zu + one frame %zu (its decoding %zu, its file "
+               "%zu) + outputs %zu + the loss curve %zu + the inversion's bound %zu\n",
+               memory_s, (unsigned long long)memory, store_bytes, frame_bytes, data.frame_peak, data.largest_file,
+               out_bytes, curve_bytes, job_bound);
+        if (plan->sampled)
+            printf("sample: %u of %llu object points (%.1f %%), %u of %llu background pixels (%.1f %%): quotas of %.3g "
+                   "points per (texel, view) and %.3g pixels per (direction cell, view); every candidate would take %llu "
+                   "bytes\n",
+                   plan->point_count, (unsigned long long)plan->candidate_points,
+                   100.0 * plan->point_count / (double)plan->candidate_points, plan->background_count,
+                   (unsigned long long)plan->candidate_background,
+                   100.0 * plan->background_count / (double)(plan->candidate_background ? plan->candidate_background : 1u),
+                   plan->sample_threshold / 256.0, plan->background_threshold / 256.0,
+                   (unsigned long long)plan->unbounded_bytes);
+        else
+            printf("sample: none, every point and pixel fits (%llu bytes)\n", (unsigned long long)plan->unbounded_bytes);
+    }
     if (plan->domain_fallback)
         tool_note(PROG, "%s: its uvs are degenerate (they cover %.3g of the uv square): the material is recovered "
                         "per vertex (--material auto)",
@@ -509,15 +741,14 @@ int cmd_invert(int argc, char **argv)
     if (plan->empty_views)
         tool_note(PROG, "%u views see no object point (their background pixels still count)", plan->empty_views);
     if (plan->masked_pixels)
-        tool_note(PROG, "%u pixels are masked: %u with a NaN or Inf, %u out of range", plan->masked_pixels,
-                  plan->masked_pixels - plan->masked_out_of_range, plan->masked_out_of_range);
+        tool_note(PROG, "%u pixels are left out (the plan line says why)", plan->masked_pixels);
     if (tool_arena_init(&work, bytes + LTC_ARENA_BASE_ALIGN))
         goto out;
     {
         double t0 = tool_seconds();
-        if (ltc_invert_job_init(&job, &jplan, &scene, views, nv, &mapper, ltc_simd_best(), &jcfg, &tp.port, &work.arena,
-                                &err) != LTC_OK) {
-            fprintf(stderr, PROG ": %s\n", err.message);
+        if (ltc_invert_job_init_source(&job, &jplan, &scene, &src, &mapper, ltc_simd_best(), &jcfg, &tp.port, &work.arena,
+                                       &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s\n", tool_esc(err.message));
             goto out;
         }
         printf("init_seconds %.3g (G-buffers, visibility, footprints)\n", tool_seconds() - t0);
@@ -622,9 +853,17 @@ int cmd_invert(int argc, char **argv)
         ltc_image frame;
         char path[4096];
         FILE *jf;
-        uint32_t i, shown = nv < 8u ? nv : 8u;
+        uint32_t i;
+        size_t out_arena = out_bytes;
         memset(&sheet, 0, sizeof sheet);
-        if (tool_arena_init(&outa, (size_t)1 << 28))
+        {   /* the recovered object's exact bytes, now that the solver is there */
+            size_t rec_bytes = ltc_invert_recovered_mesh_bytes(inv, &mesh.mesh);
+            size_t est = 2u * ltc_image_bytes(cfg.tex_res, cfg.tex_res, 4) + (size_t)mesh.mesh.vertex_count * 6u * sizeof(float) +
+                         ((size_t)1 << 20);
+            if (rec_bytes > est) /* beyond the bound the budget counted (a mesh of many primitives or textures) */
+                out_arena += 2u * (rec_bytes - est);
+        }
+        if (tool_arena_init(&outa, out_arena))
             goto out;
         if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
             ltc_light_to_equirect(final_light, 4, &tp.port, &outa.arena, &env, &err) != LTC_OK) {
@@ -691,18 +930,20 @@ int cmd_invert(int argc, char **argv)
             scene.mesh = &rec;
             rcfg.background = NULL;
             for (i = 0; i < shown; i++) {
+                ltc_frame photo;
                 ltc_arena_reset(&fa);
-                if (ltc_render_frame(&scene, views[i].camera, &mapper, ltc_simd_best(), &soup, &loc, &rcfg, &tp.port, &fa,
-                                     &frame, NULL, &err) != LTC_OK) {
-                    fprintf(stderr, PROG ": contact sheet: %s\n", err.message);
+                if (ltc_render_frame(&scene, &data.ds.frames[i].camera, &mapper, ltc_simd_best(), &soup, &loc, &rcfg,
+                                     &tp.port, &fa, &frame, NULL, &err) != LTC_OK ||
+                    tool_dataset_read(&data, i, &photo, &err) != LTC_OK) {
+                    fprintf(stderr, PROG ": contact sheet: %s\n", tool_esc(err.message));
                     scene.mesh = &mesh.mesh;
                     tool_sheet_free(&sheet);
                     tool_arena_free(&outa);
                     goto out;
                 }
-                tool_sheet_put(&sheet, 3u * i, views[i].image);
+                tool_sheet_put(&sheet, 3u * i, &photo.image);
                 tool_sheet_put(&sheet, 3u * i + 1u, &frame);
-                tool_sheet_put_error(&sheet, 3u * i + 2u, &frame, views[i].image, 0.1f);
+                tool_sheet_put_error(&sheet, 3u * i + 2u, &frame, &photo.image, 0.1f);
             }
             scene.mesh = &mesh.mesh;
             if (tool_sheet_write(&outs, &reg, &sheet, "contact.png")) {
@@ -787,8 +1028,9 @@ out:
     tool_port_stop(&tp);
     if (work.block)
         tool_arena_free(&work);
-    tool_arena_free(&store);
-    free(views);
+    tool_dataset_free(&data);
+    if (store.block)
+        tool_arena_free(&store);
     free(curve);
     tool_outputs_free(&outs);
     return rc;
