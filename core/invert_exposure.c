@@ -343,9 +343,11 @@ ltc_status ltc__invert_exposure_light_step(ltc_invert *inv, double *H, double *g
             double m = solved_geomean(inv, wb ? c : -1);
             if (!(m > 0.0))
                 continue;
-            for (v = 0; v < N; v++)
+            for (v = 0; v < N; v++) /* one gain (no white balance): all three channels' */
                 if (inv->exposure_solved[v])
-                    inv->exposure_scale[3u * v + (uint32_t)c] = (float)((double)inv->exposure_scale[3u * v + (uint32_t)c] / m);
+                    for (k = wb ? c : 0; k < (wb ? c + 1 : 3); k++)
+                        inv->exposure_scale[3u * v + (uint32_t)k] =
+                            (float)((double)inv->exposure_scale[3u * v + (uint32_t)k] / m);
             for (i = 0; i < V; i++)
                 for (k = wb ? c : 0; k < (wb ? c + 1 : 3); k++)
                     rad[3u * i + (size_t)k] = (float)((double)rad[3u * i + (size_t)k] / m);

@@ -514,6 +514,7 @@ ltc_status ltc__invert_plan_fit(ltc_invert_plan *plan, const ltc_invert_config *
         return LTC_OK;
     /* the largest quota whose sample fits (the bytes grow with the quota) */
     t = *plan;
+    t.sampled = 1; /* a sample's init holds its cell counters (ltc__invert_scratch_bytes): they count */
     plan_counts(&t, cfg, 0, 0, 0);
     if (bytes(&t, user) > cfg->max_bytes)
         return ltc_error_set(err, LTC_ERR_NOMEM,

@@ -1141,12 +1141,30 @@ static void test_budget(void)
     same_state(&c, &d, "the sample on 3 workers");
     port_stop(&tp);
     solve_free(&d);
-    /* a bound below what any sample takes */
+    /* a bound below what any sample takes; bounds from a tenth to all of it, each met by its plan (the sample's
+     * counters included) */
     {
         ltc_invert_plan plan;
         ltc_arena scratch;
         size_t pb;
         void *raw;
+        uint32_t k;
+        cfg.max_bytes = full;
+        pb = ltc_invert_plan_scratch_bytes(&f->scene, SIZE, SIZE, a.light.triangle_count, &cfg, 1);
+        CHECK(ltc_arena_init(&scratch, arena_mem(pb, &raw), pb) == LTC_OK);
+        for (k = 1; k <= 10; k++) {
+            ltc_status st;
+            cfg.max_bytes = full * k / 10u;
+            ltc_arena_reset(&scratch);
+            st = ltc_invert_plan_compute(&plan, &f->scene, f->views, VIEWS, &a.light, &cfg, NULL, &scratch, &err);
+            CHECK_MSG(st == LTC_OK || st == LTC_ERR_NOMEM, "%s", err.message);
+            if (st == LTC_OK)
+                CHECK_MSG(ltc_invert_bytes(&plan, &cfg, LTC_INVERT_SAMPLE_WORKERS) <= cfg.max_bytes &&
+                              ltc_invert_bytes(&plan, &cfg, 1) <= cfg.max_bytes,
+                          "a bound of %zu: %zu bytes (sampled %u)", (size_t)cfg.max_bytes,
+                          ltc_invert_bytes(&plan, &cfg, LTC_INVERT_SAMPLE_WORKERS), plan.sampled);
+        }
+        free(raw);
         cfg.max_bytes = 4096;
         pb = ltc_invert_plan_scratch_bytes(&f->scene, SIZE, SIZE, a.light.triangle_count, &cfg, 1);
         CHECK(pb != SIZE_MAX && pb > ltc_invert_plan_bytes(SIZE, SIZE, a.light.triangle_count, 1));
@@ -1473,6 +1491,11 @@ static void test_exposure(void)
     CHECK_MSG(s.inv->last.psnr > 45.0, "with unknown exposures %.2f dB (as photographed: 50.7 dB)", s.inv->last.psnr);
     CHECK(ltc_arena_high_water(&s.arena) == s.bytes);
     CHECK(ltc_invert_get_exposure(s.inv, VIEWS, gg, &err) == LTC_ERR_INVALID_ARG);
+    for (v = 0; v < VIEWS; v++) { /* one gain a view without white balance: the same in every channel */
+        CHECK(ltc_invert_get_exposure(s.inv, v, gg, &err) == LTC_OK);
+        CHECK_MSG(gg[0] == gg[1] && gg[1] == gg[2], "view %u: gains %g %g %g", (unsigned)v, (double)gg[0],
+                  (double)gg[1], (double)gg[2]);
+    }
     /* white balance: three gains a view */
     for (v = 0; v < VIEWS; v++)
         for (c = 0; c < 3; c++)
