@@ -36,7 +36,7 @@ ltc_add_test_cases(test_image AREA image SOURCES core/test_image.c CASES alloc_v
 ltc_add_test_cases(test_texture AREA texture SOURCES core/test_texture.c
   CASES equirect_mapping equirect_radiance equirect_lookup texture_sample)
 if(LTC_CORE_DOUBLE)
-  ltc_add_test_cases(test_metrics AREA metrics SOURCES core/test_metrics.c CASES psnr_ssim scaled_and_mask bad_input)
+  ltc_add_test_cases(test_metrics AREA metrics SOURCES core/test_metrics.c CASES psnr_ssim scaled_and_mask bad_input orb)
 endif()
 ltc_add_test_cases(test_simd AREA simd SOURCES core/test_simd.c
   CASES backends normalize3 DEFS LTC_TEST_SIMD_BACKENDS=${_ltc_n_backends})

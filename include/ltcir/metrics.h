@@ -44,6 +44,39 @@ size_t ltc_image_compare_bytes(uint32_t width, uint32_t height);
 ltc_status ltc_image_compare(const ltc_image *pred, const ltc_image *ref, float coverage_min, ltc_arena *scratch,
                              ltc_image_metrics *out, ltc_error *err);
 
+/* The image metrics of the Stanford-ORB benchmark (Kuang et al. 2023), as its evaluation scripts compute them (read
+ * from its repository; this is ltcir's own code of the same arithmetic):
+ *   the mask      the reference's coverage (A > 0.5; `mask` instead when given: its first channel > 0.5; every
+ *                 pixel without either), eroded by a 5 x 5 square (a pixel stays when its whole 5 x 5 neighbourhood
+ *                 inside the image is in the mask); both images are multiplied by it, the reference's negative
+ *                 values set to 0;
+ *   psnr_h        PSNR on HDR values: both images times k = sum sRGB(clamp(ref, 0, 1)) / sum clamp(ref, 0, 1) (the
+ *                 reference's brightness as a viewer sees it), clamped to [0, 4], the squared error averaged over every
+ *                 pixel of the image and the three channels (not only the mask's), and never below the PSNR a grey
+ *                 0.5 inside the mask would score;
+ *   psnr_l        the same on LDR values: clamped to [0, 1], then sRGB-encoded (no k);
+ *   ssim          SSIM of those LDR images (3 x 3 Gaussian window of sigma 1.5, reflected borders, K1 0.01, K2 0.03),
+ *                 averaged over every pixel and channel as 1 - 2 mean(clamp((1 - ssim) / 2, 0, 1));
+ *   *_aligned     the same after scaling each channel of the prediction by s_c = sum ref pred / sum pred^2 over the
+ *                 mask: the per-image exposure alignment the benchmark applies (its scale_invariant, the figures it
+ *                 reports), printed beside the raw ones, never in their place.
+ * NaN or infinite prediction values count as 0 (nonfinite). */
+typedef struct ltc_image_metrics_orb {
+    size_t pixels;          /* in the eroded mask */
+    size_t nonfinite;       /* NaN / Inf prediction samples (compared as 0) */
+    double hdr_scale;       /* k */
+    double psnr_h, psnr_l, ssim;
+    double psnr_h_aligned, psnr_l_aligned, ssim_aligned;
+    double scale[3];        /* s_c */
+} ltc_image_metrics_orb;
+
+/* Scratch bytes ltc_image_compare_orb takes (and releases) for a width x height pair (exact, offset 0). */
+size_t ltc_image_compare_orb_bytes(uint32_t width, uint32_t height);
+/* As ltc_image_compare; `mask` may be NULL (else 1 or more channels, the images' size: LTC_ERR_INVALID_ARG). An empty
+ * eroded mask: pixels = 0 and every metric NaN. */
+ltc_status ltc_image_compare_orb(const ltc_image *pred, const ltc_image *ref, const ltc_image *mask, ltc_arena *scratch,
+                                 ltc_image_metrics_orb *out, ltc_error *err);
+
 #ifdef __cplusplus
 }
 #endif
