@@ -85,6 +85,8 @@ int tool_dataset_load(tool_dataset *d, tool_outputs *outs, const ltc_registry *r
     if (a->similarity)
         tool_outputs_input(outs, a->similarity);
     if (ltc_load_dataset_path(reg, path, &d->dopt, &d->lo, arena, &d->ds, &err) != LTC_OK) {
+        if (frames == 2)
+            return 1; /* the frames are not there: quietly */
         if (strstr(err.message, path))
             fprintf(stderr, "%s: %s\n", prog, tool_esc(err.message));
         else
@@ -99,7 +101,7 @@ int tool_dataset_load(tool_dataset *d, tool_outputs *outs, const ltc_registry *r
     if (colmap)
         for (k = 0; k < 4; k++)
             input_at(outs, d->dopt.model_dir, model[k]);
-    d->found = frames;
+    d->found = frames != 0;
     if (!frames) { /* the frames as they would be found, where they exist */
         if (!colmap)
             tool_outputs_dataset_frames(outs, path, &d->ds);

@@ -51,9 +51,10 @@ typedef struct tool_dataset {
     size_t largest_file;      /* the largest frame file's bytes (a frame's file is read whole into the heap) */
 } tool_dataset;
 
-/* Load `path` into *d (the cameras in `arena`). With `frames` set the frames must be there: each one's image and
- * mask are found (LTC_LOAD_RESOLVE_FRAMES), else it is an error naming the frame; without, the cameras alone (the
- * frames, where they exist, registered as inputs as they would be found). The dataset's own files, the similarity,
+/* Load `path` into *d (the cameras in `arena`). With `frames` 1 the frames must be there: each one's image and
+ * mask are found (LTC_LOAD_RESOLVE_FRAMES), else it is an error naming the frame; with 2 the same, but a dataset
+ * whose frames are not all there fails without a message; with 0 the cameras alone (the frames, where they exist,
+ * registered as inputs as they would be found). The dataset's own files, the similarity,
  * and every frame and mask are registered as inputs of `outs`. 0, or 1 after one line on stderr ("PROG: ..."). */
 int tool_dataset_load(tool_dataset *d, tool_outputs *outs, const ltc_registry *reg, const char *prog, const char *path,
                       const tool_dataset_args *a, int frames, ltc_arena *arena);

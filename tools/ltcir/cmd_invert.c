@@ -828,6 +828,27 @@ int cmd_invert(int argc, char **argv)
     }
     printf("solve_seconds %.4g\nfinal_loss %.6g\nfinal_psnr %.4g\narena_peak %zu\n", t_run,
            ltc_invert_get_progress(inv)->loss, ltc_invert_get_progress(inv)->psnr, ltc_invert_job_peak_bytes(job));
+    {
+        struct rusage ru;
+        if (getrusage(RUSAGE_SELF, &ru) == 0) /* the whole process, with --memory or without */
+            printf("peak_rss_bytes %llu\ncpu_seconds %.4g\n", (unsigned long long)ru.ru_maxrss * 1024ull,
+                   (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec + (double)ru.ru_stime.tv_sec +
+                       1e-6 * (double)ru.ru_stime.tv_usec);
+    }
+    if (plan->exposure_unknowns) { /* the solved exposures, relative (their geometric mean 1 when all are solved) */
+        float gmin[3] = {1e30f, 1e30f, 1e30f}, gmax[3] = {0.0f, 0.0f, 0.0f}, g[3];
+        int k;
+        for (f = 0; f < nv; f++)
+            if (ltc_invert_get_exposure(inv, f, g, NULL) == LTC_OK)
+                for (k = 0; k < 3; k++) {
+                    gmin[k] = g[k] < gmin[k] ? g[k] : gmin[k];
+                    gmax[k] = g[k] > gmax[k] ? g[k] : gmax[k];
+                }
+        printf("exposures: %u solved; gains %.4g..%.4g (R), %.4g..%.4g (G), %.4g..%.4g (B); each view's in "
+               "report.json\n",
+               plan->exposure_unknowns, (double)gmin[0], (double)gmax[0], (double)gmin[1], (double)gmax[1],
+               (double)gmin[2], (double)gmax[2]);
+    }
     if (truth_path) {
         if (ltc_invert_compare_material(inv, &truth.mesh, &me, &err) != LTC_OK) {
             fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
@@ -980,11 +1001,19 @@ int cmd_invert(int argc, char **argv)
                 (double)cfg.roughness_prior,
                 (double)cfg.metallic_prior, seed, ltc_port_workers(&tp.port));
         fprintf(jf, "  \"plan\": {\"views\": %u, \"width\": %u, \"height\": %u, \"object_points\": %u, \"full_points\": %u, "
-                    "\"background_pixels\": %u, \"masked_pixels\": %u, \"empty_views\": %u, \"texels_seen\": %u},\n",
+                    "\"background_pixels\": %u, \"masked_pixels\": %u, \"empty_views\": %u, \"texels_seen\": %u, "
+                    "\"saturated\": %u, \"black\": %u, \"mask_object_only\": %u, \"mask_mesh_only\": %u, \"sampled\": %u, "
+                    "\"candidate_points\": %llu, \"candidate_background\": %llu, \"point_quota\": %.6g, "
+                    "\"background_quota\": %.6g, \"visibility_bits\": %u},\n",
                 plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
-                plan->masked_pixels, plan->empty_views, ltc_invert_get_texels_seen(inv));
-        fprintf(jf, "  \"memory\": {\"arena_bytes\": %zu, \"arena_peak\": %zu, \"visibility_bytes\": %zu},\n", bytes,
-                ltc_invert_job_peak_bytes(job), plan->visibility_bytes);
+                plan->masked_pixels, plan->empty_views, ltc_invert_get_texels_seen(inv), plan->clipped_saturated,
+                plan->clipped_black, plan->mask_object_only, plan->mask_mesh_only, plan->sampled,
+                (unsigned long long)plan->candidate_points, (unsigned long long)plan->candidate_background,
+                plan->sample_threshold / 256.0, plan->background_threshold / 256.0, plan->visibility_bits);
+        fprintf(jf, "  \"memory\": {\"arena_bytes\": %zu, \"arena_peak\": %zu, \"visibility_bytes\": %zu, \"bound\": %llu, "
+                    "\"inversion_bound\": %zu, \"store\": %zu, \"frame\": %zu, \"outputs\": %zu},\n",
+                bytes, ltc_invert_job_peak_bytes(job), plan->visibility_bytes, (unsigned long long)memory, job_bound,
+                store_bytes, frame_bytes, out_bytes);
         fprintf(jf, "  \"timings\": {\"load_seconds\": %.4g, \"solve_seconds\": %.4g, \"total_seconds\": %.4g%s},\n",
                 t_setup, t_run, tool_seconds() - t_start, resume ? ", \"resumed\": true" : "");
         if (have_truth)
@@ -995,6 +1024,13 @@ int cmd_invert(int argc, char **argv)
                     (double)me.roughness_within / (me.texels ? me.texels : 1),
                     (double)me.metallic_within / (me.texels ? me.texels : 1), me.base_color_mean, me.roughness_mean,
                     me.metallic_mean);
+        fprintf(jf, "  \"exposures\": [");
+        for (i = 0; i < nv; i++) { /* the gain of each view (photograph = gain x radiance), solved or as given */
+            float g[3] = {1.0f, 1.0f, 1.0f};
+            ltc_invert_get_exposure(inv, i, g, NULL);
+            fprintf(jf, "%s[%.7g, %.7g, %.7g]", i ? ", " : "", (double)g[0], (double)g[1], (double)g[2]);
+        }
+        fprintf(jf, "],\n  \"exposures_solved\": %u,\n", plan->exposure_unknowns);
         fprintf(jf, "  \"final\": {\"loss\": %.9g, \"data_loss\": %.9g, \"psnr\": %.6g},\n", ltc_invert_get_progress(inv)->loss,
                 ltc_invert_get_progress(inv)->data_loss, ltc_invert_get_progress(inv)->psnr);
         fprintf(jf, "  \"curve\": [");

@@ -17,6 +17,7 @@
 #include "ltcir/plugin_file.h"
 #include "ref/render_ref.h"
 #include "tool_args.h"
+#include "tool_dataset.h"
 #include "tool_images.h"
 #include "tool_pixel.h"
 
@@ -62,6 +63,8 @@ void render_job_init(render_job *job)
     job->supersample = 4;
     job->shadow_rays = 4;
     job->shadows = 1;
+    job->mesh_up = "y";
+    job->world_up = "z";
 }
 
 int render_job_check(const tool_cmd *c, render_job *job)
@@ -82,6 +85,11 @@ int render_job_check(const tool_cmd *c, render_job *job)
         job->budget = 0; /* the uniform light instead of the default adaptive one */
     if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
         return tool_usage_error(c, "--pixel-filter %s: expected auto, point or box", job->pixel_filter_s);
+    if (strcmp(job->mesh_up, "y") && strcmp(job->mesh_up, "z"))
+        return tool_usage_error(c, "--mesh-up %s: expected y or z", job->mesh_up);
+    if (strcmp(job->world_up, "z") && strcmp(job->world_up, "y") && strcmp(job->world_up, "-y") &&
+        strcmp(job->world_up, "auto"))
+        return tool_usage_error(c, "--world-up %s: expected z, y, -y or auto", job->world_up);
     return 0;
 }
 
@@ -135,7 +143,9 @@ int render_job_run(const render_job *job)
     int quiet = job->quiet, rc = 1;
     ltc_registry reg;
     ltc_error err;
-    ltc_asset mesh, env, cams;
+    ltc_asset mesh, env;
+    tool_dataset cams;
+    tool_dataset_args da;
     ltc_load_options lo;
     tool_arena data, work;
     tool_port tp;
@@ -179,19 +189,34 @@ int render_job_run(const render_job *job)
         return 1;
     }
     memset(&lo, 0, sizeof lo);
+    memset(&cams, 0, sizeof cams);
     lo.registry = &reg;
-    if (load_kind(&outs, &reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh) ||
-        load_kind(&outs, &reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
+    tool_dataset_args_init(&da);
+    da.images_dir = job->images_dir;
+    da.similarity = job->similarity;
+    da.world_up = job->world_up;
+    if (load_kind(&outs, &reg, env_path, &lo, &data.arena, LTC_ASSET_IMAGE, "an image", &env))
         goto out;
-    lo.flags = LTC_LOAD_SKIP_FRAMES;
-    if (load_kind(&outs, &reg, cams_path, &lo, &data.arena, LTC_ASSET_DATASET, "a dataset", &cams))
+    lo.flags = !strcmp(job->mesh_up, "z") ? LTC_LOAD_MESH_Z_UP : 0u;
+    if (load_kind(&outs, &reg, mesh_path, &lo, &data.arena, LTC_ASSET_MESH, "a mesh", &mesh))
         goto out;
-    /* the outputs, before any work: a frame named outside --out, or over an input (the dataset's own frames
-     * among them, though not read) is refused naming it */
-    tool_outputs_dataset_frames(&outs, cams_path, &cams.dataset);
-    for (f = 0; f < cams.dataset.frame_count; f++)
-        if (tool_claim_frame(&outs, cams.dataset.frames[f].file_path,
-                             frame_what(what, sizeof what, f, &cams.dataset.frames[f])))
+    lo.flags = 0;
+    /* the cameras, their frames registered as inputs where they exist (the dataset's own frames are never written
+     * over, though not read) */
+    if (tool_dataset_load(&cams, &outs, &reg, PROG, cams_path, &da, 0, &data.arena))
+        goto out;
+    if (!strcmp(job->mesh_up, "z") && !strcmp(cams.dopt.format, "colmap") &&
+        ltc_mesh_apply_similarity(&mesh.mesh, cams.dopt.applied, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), err.message);
+        goto out;
+    }
+    if (cams.ds.width == 0) {
+        fprintf(stderr, PROG ": %s: the frames differ in size\n", tool_esc(cams_path));
+        goto out;
+    }
+    /* the outputs, before any work: a frame named outside --out, or over an input, is refused naming it */
+    for (f = 0; f < cams.ds.frame_count; f++)
+        if (tool_claim_frame(&outs, cams.ds.frames[f].file_path, frame_what(what, sizeof what, f, &cams.ds.frames[f])))
             goto out;
     if (tool_outputs_claim(&outs, "contact.png", NULL) || tool_outputs_commit(&outs))
         goto out;
@@ -199,27 +224,24 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": %s: %s\n", tool_esc(env_path), tool_esc(err.message));
         goto out;
     }
-    if (cams.dataset.frame_count == 0) {
-        fprintf(stderr, PROG ": %s: no frames\n", cams_path);
-        goto out;
-    }
     {
-        /* the pixel filter: with auto, from the frames' alpha when the dataset has its frames */
-        const ltc_dataset *ds = NULL;
-        tool_arena fr;
-        ltc_asset frames;
-        memset(&fr, 0, sizeof fr);
-        if (!strcmp(job->pixel_filter_s, "auto") && !tool_arena_init(&fr, (size_t)1 << 30)) {
-            ltc_load_options flo = lo;
-            flo.flags = 0;
-            flo.warning = NULL;
-            if (ltc_load_file(&reg, cams_path, &flo, &fr.arena, &frames, &err) == LTC_OK && frames.kind == LTC_ASSET_DATASET)
-                ds = &frames.dataset;
-            ltc_error_clear(&err);
+        /* the pixel filter: with auto, from the frames' alpha when the dataset's frames are there (read one at a
+         * time) */
+        tool_dataset frames;
+        tool_arena fa;
+        ltc_alpha_census census;
+        uint32_t read = 0;
+        memset(&census, 0, sizeof census);
+        memset(&frames, 0, sizeof frames);
+        if (!strcmp(job->pixel_filter_s, "auto") && !tool_arena_init(&fa, (size_t)64 << 20)) {
+            if (!tool_dataset_load(&frames, &outs, &reg, PROG, cams_path, &da, 2, &fa.arena) &&
+                !tool_dataset_measure(&frames, PROG, &census))
+                read = frames.ds.frame_count;
+            tool_dataset_free(&frames);
+            tool_arena_free(&fa);
         }
-        tool_pixel_filter(PROG, job->pixel_filter_s, (unsigned)job->supersample, ds, &supersample); /* checked */
-        if (fr.block)
-            tool_arena_free(&fr);
+        tool_pixel_filter_census(PROG, job->pixel_filter_s, (unsigned)job->supersample, read ? &census : NULL, read,
+                                 &supersample); /* checked */
     }
     if (tool_port_start(&tp, tool_threads(PROG, threads)))
         goto out;
@@ -274,12 +296,12 @@ int render_job_run(const render_job *job)
         ro.background = &env.image;
     }
     /* every frame's memory, known before the first one */
-    frame_bytes = spp ? ltc__ref_render_frame_bytes(cams.dataset.width, cams.dataset.height, ltc_port_workers(&tp.port))
-                      : ltc_render_frame_bytes(cams.dataset.width, cams.dataset.height, soup.triangle_count,
+    frame_bytes = spp ? ltc__ref_render_frame_bytes(cams.ds.width, cams.ds.height, ltc_port_workers(&tp.port))
+                      : ltc_render_frame_bytes(cams.ds.width, cams.ds.height, soup.triangle_count,
                                                ltc_port_workers(&tp.port), &cfg);
-    need = frame_bytes + ltc_image_bytes(cams.dataset.width, cams.dataset.height, 4) + LTC_ARENA_BASE_ALIGN;
+    need = frame_bytes + ltc_image_bytes(cams.ds.width, cams.ds.height, 4) + LTC_ARENA_BASE_ALIGN;
     printf("%u frames %ux%u, %s, shadows %s, %u workers, SIMD %s; arena per frame %zu bytes\n",
-           cams.dataset.frame_count, cams.dataset.width, cams.dataset.height,
+           cams.ds.frame_count, cams.ds.width, cams.ds.height,
            spp ? "Monte Carlo reference" : "LTC", shadows ? "on" : "off", ltc_port_workers(&tp.port),
            ltc_simd_name(ltc_simd_best()), frame_bytes);
     if (spp)
@@ -289,16 +311,16 @@ int render_job_run(const render_job *job)
         printf("visibility: 1 byte per (point, light triangle), %zu bytes for a chunk of %u points\n",
                (size_t)LTC_RENDER_CHUNK * soup.triangle_count, LTC_RENDER_CHUNK);
     if (tool_arena_init(&work, need) ||
-        tool_sheet_init(&sheet, cams.dataset.frame_count, cams.dataset.width, cams.dataset.height))
+        tool_sheet_init(&sheet, cams.ds.frame_count, cams.ds.width, cams.ds.height))
         goto out;
-    if (ltc_image_alloc(&frame, &work.arena, cams.dataset.width, cams.dataset.height, 4, &err) != LTC_OK) {
+    if (ltc_image_alloc(&frame, &work.arena, cams.ds.width, cams.ds.height, 4, &err) != LTC_OK) {
         fprintf(stderr, PROG ": %s\n", err.message);
         goto out;
     }
     base = ltc_arena_save(&work.arena);
-    tool_progress_begin(&prog, "rendering", cams.dataset.frame_count, quiet);
-    for (f = 0; f < cams.dataset.frame_count; f++) {
-        const ltc_frame *fr = &cams.dataset.frames[f];
+    tool_progress_begin(&prog, "rendering", cams.ds.frame_count, quiet);
+    for (f = 0; f < cams.ds.frame_count; f++) {
+        const ltc_frame *fr = &cams.ds.frames[f];
         ltc_arena fa;
         ltc_render_info info;
         ltc_status st;
@@ -335,13 +357,14 @@ int render_job_run(const render_job *job)
     if (tool_sheet_write(&outs, &reg, &sheet, "contact.png"))
         goto out;
     printf("frames_seconds %.4g\nseconds_per_frame %.4g\narena_frame_bytes %zu\nwrote %u frames and contact.png to %s\n",
-           t_frames, t_frames / cams.dataset.frame_count, frame_bytes, cams.dataset.frame_count, out_dir);
+           t_frames, t_frames / cams.ds.frame_count, frame_bytes, cams.ds.frame_count, out_dir);
     rc = 0;
 out:
     tool_sheet_free(&sheet);
     tool_port_stop(&tp);
     if (work.block)
         tool_arena_free(&work);
+    tool_dataset_free(&cams);
     tool_arena_free(&data);
     tool_outputs_free(&outs);
     return rc;

@@ -19,6 +19,8 @@ typedef struct render_job {
     const char *shadows_s; /* --shadows as given ("on" / "off"); render_job_check sets `shadows` from it */
     const char *pixel_filter_s; /* --pixel-filter as given: auto, point or box (tools/common/tool_pixel.h) */
     const char *brdf_s;         /* --brdf as given: gltf or principled; render_job_check sets `brdf` from it */
+    const char *mesh_up;        /* --mesh-up as given: y or z */
+    const char *images_dir, *similarity, *world_up; /* of --cameras (tools/common/tool_dataset.h) */
     unsigned brdf;              /* ltc_brdf_model */
     unsigned long level, budget, spp, threads, supersample, shadow_rays;
     unsigned shadows;
@@ -33,8 +35,18 @@ void render_job_init(render_job *job);
  * defaults in help are render_job_init's): the cameras; the light's budget (group 1, with each command's
  * --light-level), --shadows, its rays and the coverage; the threads, --quiet and --force. */
 #define RENDER_JOB_CAMERAS_ROW(job)                                                                            \
-    TOOL_OPTION("--cameras", "transforms.json", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,              \
-                TOOL_OPT_REQUIRED, 0, "a NeRF-style dataset: its cameras, and its frames' file_path names the outputs")
+    TOOL_OPTION("--cameras", "transforms.json|MODEL", TOOL_OPT_STRING, &(job)->cams_path, 0.0, 0.0, 0u,        \
+                TOOL_OPT_REQUIRED, 0,                                                                          \
+                "a transforms JSON or a COLMAP model: its cameras, and its frames' names name the outputs"),   \
+        TOOL_STRING("--images", "DIR", &(job)->images_dir,                                            \
+                    "COLMAP: the photographs' folder (their alpha sets --pixel-filter auto; default: COLMAP's layout)"), \
+        TOOL_STRING("--similarity", "FILE", &(job)->similarity,                                       \
+                    "COLMAP: a 3x4 or 4x4 similarity (s R | t) from the model to the mesh's frame"),           \
+        TOOL_STRING("--world-up", "z|y|-y|auto", &(job)->world_up,                                    \
+                    "COLMAP: the model's direction that becomes the world's +Z (auto: the cameras' mean up)"), \
+        TOOL_STRING("--mesh-up", "y|z", &(job)->mesh_up,                                                       \
+                    "OBJ / PLY meshes: Y up as a glTF, or Z-up coordinates as they are (with a COLMAP model the mesh " \
+                    "then follows its cameras)")
 #define RENDER_JOB_LIGHT_ROWS(job)                                                                             \
     TOOL_OPTION("--light-budget", "K", TOOL_OPT_UINT, &(job)->budget, 20.0, 4194304.0, 0u, 0u, 1,               \
                 "the light: adaptive refinement under K triangles (edge-aware)"),                              \
