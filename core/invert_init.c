@@ -5,6 +5,7 @@
 
 #include "internal.h"
 #include "invert_internal.h"
+#include "ltcir/brdf.h"
 #include "ltcir/invert.h"
 #include "ltcir/texture.h"
 #include "vec.h"
@@ -335,6 +336,11 @@ ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan,
         if (d.domain != plan->domain || d.texel_count != plan->texel_count || d.pair_capacity != plan->pair_capacity)
             return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert init: the plan is of another mesh or material domain");
     }
+    if (mapper->brdf != cfg->brdf)
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG,
+                             "invert init: the mapper gives the lobes of the %s model, the configuration asks for %s",
+                             ltc_brdf_model_name(mapper->brdf) ? ltc_brdf_model_name(mapper->brdf) : "an unknown",
+                             ltc_brdf_model_name(cfg->brdf));
     need = ltc_invert_bytes(plan, cfg, workers);
     if (need == SIZE_MAX || ltc_arena_remaining(arena) < need)
         return ltc_error_set(err, LTC_ERR_NOMEM, "invert: the arena has %zu bytes free, %zu needed",
@@ -350,6 +356,7 @@ ltc_status ltc_invert_init_source(ltc_invert **out, const ltc_invert_plan *plan,
     inv->backend = backend;
     inv->port = port;
     inv->light = light;
+    inv->diffuse_knots = ltc__invert_diffuse_knots(cfg);
     X = plan->texel_count;
     inv->vis_row = ltc__invert_visibility_row(plan->light_triangles, plan->visibility_bits);
     ltc__invert_visibility_codes(cfg->shadow_rays, inv->vis_code, inv->vis_value);

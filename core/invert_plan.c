@@ -39,6 +39,7 @@ void ltc_invert_config_init(ltc_invert_config *cfg)
     cfg->cell_background = 0;
     cfg->exposure = LTC_INVERT_EXPOSURE_GIVEN;
     cfg->white_balance = 0;
+    cfg->brdf = LTC_BRDF_GLTF;
 }
 
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
@@ -94,6 +95,8 @@ ltc_status ltc_invert_config_validate(const ltc_invert_config *c, ltc_error *err
         bad = "exposure (LTC_INVERT_EXPOSURE_GIVEN, _UNKNOWN or _ALL)";
     else if (c->white_balance > 1u)
         bad = "white_balance (0 or 1)";
+    else if (c->brdf >= LTC_BRDF_MODEL_COUNT)
+        bad = "brdf (LTC_BRDF_GLTF or LTC_BRDF_PRINCIPLED)";
     if (bad)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "invert: configuration field %s out of range", bad);
     return LTC_OK;
@@ -674,7 +677,7 @@ int ltc__invert_layout(ltc_invert *inv, const ltc_invert_plan *plan, const ltc_i
     SLOT(&d->pt_bg_weight, P * 3u, sizeof(float));
     if (cfg->shadows)
         SLOT(&d->visibility, P * ltc__invert_visibility_row(plan->light_triangles, plan->visibility_bits), 1u);
-    SLOT(&d->diffuse, P * 3u, sizeof(float));
+    SLOT(&d->diffuse, P * 3u * ltc__invert_diffuse_knots(cfg), sizeof(float));
     SLOT(&d->knot_r, P, sizeof(float));
     SLOT(&d->knot_delta, P, sizeof(float));
     SLOT(&d->knot_spec, P * 9u, sizeof(float));

@@ -77,11 +77,67 @@ void ltc__shade_accumulate(const ltc_light_mesh *mesh, const uint8_t *vis, const
     out[0] = s0, out[1] = s1, out[2] = s2;
 }
 
+/* accumulate(), and each blocked part of a triangle lit by its occluder's radiance: + (1 - w) occluder_c e */
+static void accumulate_occluded(const ltc_light_mesh *mesh, const uint8_t *vis, const float *occl, const float *e,
+                                const float *px, const float *py, const float *pz, float out[3])
+{
+    const size_t n = mesh->triangle_count;
+    float s[3] = {0.0f, 0.0f, 0.0f};
+    size_t i;
+    int ch;
+    for (i = 0; i < n; i++) {
+        float w = (float)vis[i] * (1.0f / 255.0f), b = 1.0f - w;
+        for (ch = 0; ch < 3; ch++) {
+            float direct = vis[i] ? mesh->constant[ch][i] * e[i] + mesh->slope[ch][0][i] * px[i] +
+                                        mesh->slope[ch][1][i] * py[i] + mesh->slope[ch][2][i] * pz[i]
+                                  : 0.0f;
+            s[ch] += w * direct + b * occl[3u * i + (size_t)ch] * e[i];
+        }
+    }
+    out[0] = s[0], out[1] = s[1], out[2] = s[2];
+}
+
 ltc_status ltc_shade_point(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
                            const float n[3], const float v[3], const ltc_surface *mat, ltc_arena *scratch,
                            float rgb[3], ltc_brdf_terms *terms, ltc_error *err)
 {
     return ltc_shade_point_visible(mapper, mesh, backend, n, v, mat, NULL, scratch, rgb, terms, err);
+}
+
+/* The diffuse lobe of the mapper's surface model in the world frame, amplitude 1, with its albedo in *amp (and, when
+ * dlobe is not NULL, the lobe's roughness tangent and the albedo's derivative): glTF's clipped cosine (albedo 1,
+ * derivatives 0), or the LTC the mapper gives for (theta, roughness). */
+static ltc_status diffuse_lobe(const ltc_mapper *mapper, float theta, float roughness, const float frame[9],
+                               ltc_lobe *lobe, float *amp, ltc_lobe *dlobe, float *damp, ltc_error *err)
+{
+    ltc_lobe_params p, dp;
+    ltc_status st;
+    if (ltc_mapper_diffuse_is_cosine(mapper)) {
+        ltc_lobe_identity(lobe);
+        ltc_lobe_to_world(lobe, frame, lobe);
+        *amp = 1.0f;
+        if (dlobe) {
+            memset(dlobe, 0, sizeof *dlobe);
+            *damp = 0.0f;
+        }
+        return LTC_OK;
+    }
+    if ((st = ltc_mapper_eval_diffuse(mapper, theta, roughness, &p, dlobe ? &dp : NULL, err)) != LTC_OK)
+        return st;
+    if (dlobe)
+        st = ltc_lobe_from_params_tangent(lobe, dlobe, p.theta_t, 1.0f, p.m11, p.m22, p.m31, dp.theta_t, 0.0f, dp.m11,
+                                          dp.m22, dp.m31, err);
+    else
+        st = ltc_lobe_from_params(lobe, p.theta_t, 1.0f, p.m11, p.m22, p.m31, err);
+    if (st != LTC_OK)
+        return st;
+    ltc_lobe_to_world(lobe, frame, lobe);
+    if (dlobe) {
+        ltc_lobe_to_world(dlobe, frame, dlobe);
+        *damp = dp.amplitude;
+    }
+    *amp = p.amplitude;
+    return LTC_OK;
 }
 
 /* The checks every shading entry point makes (`who` names it in the messages), then the shading frame and the
@@ -118,6 +174,14 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_brdf_terms *terms, ltc_error *err)
 {
+    return ltc_shade_point_occluded(mapper, mesh, backend, n, v, mat, visibility, NULL, scratch, rgb, terms, err);
+}
+
+ltc_status ltc_shade_point_occluded(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                    const float n[3], const float v[3], const ltc_surface *mat,
+                                    const uint8_t *visibility, const float *occluder, ltc_arena *scratch,
+                                    float rgb[3], ltc_brdf_terms *terms, ltc_error *err)
+{
     float frame[9], theta;
     float *arr[SHADE_SCRATCH_ARRAYS];
     ltc_lobe diffuse, spec;
@@ -125,9 +189,11 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     ltc_brdf_terms t;
     ltc_arena_mark mark;
     ltc_status st = LTC_OK;
+    float damp = 1.0f;
     int k, above;
-    if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb)
-        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument");
+    if (!mapper || !mesh || !n || !v || !mat || !scratch || !rgb || (occluder && !visibility))
+        return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point: NULL argument%s",
+                             occluder && !visibility ? " (occluders without visibility)" : "");
     if ((st = point_setup("shade point", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
         return st;
     memset(&t, 0, sizeof t);
@@ -143,8 +209,8 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
     if ((st = ltc_lobe_from_params(&spec, ml.theta_t, 1.0f, ml.m11, ml.m22, ml.m31, err)) != LTC_OK)
         return st;
     ltc_lobe_to_world(&spec, frame, &spec);
-    ltc_lobe_identity(&diffuse);
-    ltc_lobe_to_world(&diffuse, frame, &diffuse);
+    if ((st = diffuse_lobe(mapper, theta, mat->roughness, frame, &diffuse, &damp, NULL, NULL, err)) != LTC_OK)
+        return st;
     mark = ltc_arena_save(scratch);
     for (k = 0; k < SHADE_SCRATCH_ARRAYS; k++) {
         st = ltc_arena_alloc_array(scratch, mesh->triangle_count, sizeof(float), 0, (void **)&arr[k]);
@@ -160,15 +226,25 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
             tris.v[k] = mesh->vertex[k];
         st = ltc_integrate_batch(backend, &diffuse, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         if (st == LTC_OK) {
-            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            if (occluder)
+                accumulate_occluded(mesh, visibility, occluder, arr[0], arr[1], arr[2], arr[3], t.diffuse);
+            else
+                ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.diffuse);
             st = ltc_integrate_batch(backend, &spec, &tris, mesh->triangle_count, 0u, arr[0], arr[1], arr[2], arr[3], err);
         }
-        if (st == LTC_OK)
-            ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
+        if (st == LTC_OK) {
+            if (occluder)
+                accumulate_occluded(mesh, visibility, occluder, arr[0], arr[1], arr[2], arr[3], t.specular);
+            else
+                ltc__shade_accumulate(mesh, visibility, arr[0], arr[1], arr[2], arr[3], t.specular);
+        }
     }
     ltc_arena_rewind(scratch, mark);
     if (st != LTC_OK)
         return st;
+    if (damp != 1.0f) /* a diffuse lobe of another model than the clipped cosine: its albedo */
+        for (k = 0; k < 3; k++)
+            t.diffuse[k] *= damp;
     t.fresnel_a = ml.fresnel_a;
     t.fresnel_b = ml.fresnel_b;
     ltc_brdf_rgb(&t, mat, rgb);
@@ -190,13 +266,13 @@ ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_
                                       const float v[3], const ltc_surface *mat, const uint8_t *visibility,
                                       ltc_brdf_terms *terms, ltc_brdf_terms *d_terms, ltc_error *err)
 {
-    float frame[9], theta;
-    ltc_lobe diffuse, spec, dspec;
+    float frame[9], theta, damp = 1.0f, d_damp = 0.0f;
+    ltc_lobe diffuse, ddiffuse, spec, dspec;
     ltc_lobe_params ml, dml;
     ltc_brdf_terms t, dt;
     ltc_status st;
     size_t i;
-    int k, ch, above;
+    int k, ch, above, moving;
     if (!mapper || !mesh || !n || !v || !mat || !d_terms)
         return ltc_error_set(err, LTC_ERR_INVALID_ARG, "shade point droughness: NULL argument");
     if ((st = point_setup("shade point droughness", n, v, mat, frame, &theta, &above, err)) != LTC_OK)
@@ -212,29 +288,39 @@ ltc_status ltc_shade_point_droughness(const ltc_mapper *mapper, const ltc_light_
             return st;
         ltc_lobe_to_world(&spec, frame, &spec);
         ltc_lobe_to_world(&dspec, frame, &dspec); /* linear: the tangent goes with the same frame */
-        ltc_lobe_identity(&diffuse);
-        ltc_lobe_to_world(&diffuse, frame, &diffuse);
+        if ((st = diffuse_lobe(mapper, theta, mat->roughness, frame, &diffuse, &damp, &ddiffuse, &d_damp, err)) != LTC_OK)
+            return st;
+        moving = !ltc_mapper_diffuse_is_cosine(mapper); /* the diffuse lobe moves with the roughness too */
         /* per triangle, in triangle order and with the weights of accumulate() (so the diffuse sums have
          * ltc_shade_point_visible's bits) */
         for (i = 0; i < mesh->triangle_count; i++) {
             float tri[3][3], w = visibility ? (float)visibility[i] * (1.0f / 255.0f) : 1.0f;
-            ltc_moments md, ms, dms;
+            ltc_moments md, dmd, ms, dms;
             if (visibility && visibility[i] == 0)
                 continue;
             for (k = 0; k < 9; k++)
                 tri[k / 3][k % 3] = mesh->vertex[k][i];
-            ltc_integrate_moments(&diffuse, (const float(*)[3])tri, 0u, &md);
+            if (moving)
+                ltc_integrate_moments_tangent(&diffuse, &ddiffuse, (const float(*)[3])tri, 0u, &md, &dmd);
+            else
+                ltc_integrate_moments(&diffuse, (const float(*)[3])tri, 0u, &md);
             ltc_integrate_moments_tangent(&spec, &dspec, (const float(*)[3])tri, 0u, &ms, &dms);
             for (ch = 0; ch < 3; ch++) {
                 float a = tri_radiance_moments(mesh, ch, i, &md), b = tri_radiance_moments(mesh, ch, i, &ms);
-                float db = tri_radiance_moments(mesh, ch, i, &dms);
+                float db = tri_radiance_moments(mesh, ch, i, &dms), da = moving ? tri_radiance_moments(mesh, ch, i, &dmd) : 0.0f;
                 if (visibility)
-                    a *= w, b *= w, db *= w;
+                    a *= w, b *= w, db *= w, da *= w;
                 t.diffuse[ch] += a;
+                dt.diffuse[ch] += da;
                 t.specular[ch] += b;
                 dt.specular[ch] += db;
             }
         }
+        if (moving) /* d (amp S) = d amp S + amp dS */
+            for (ch = 0; ch < 3; ch++) {
+                dt.diffuse[ch] = d_damp * t.diffuse[ch] + damp * dt.diffuse[ch];
+                t.diffuse[ch] *= damp;
+            }
         t.fresnel_a = ml.fresnel_a;
         t.fresnel_b = ml.fresnel_b;
         dt.fresnel_a = dml.fresnel_a;
@@ -279,6 +365,11 @@ static const uint8_t *point_visibility(const ltc_shade_points *p, const ltc_ligh
     return p->visibility ? p->visibility + i * mesh->triangle_count : NULL;
 }
 
+static const float *point_occluder(const ltc_shade_points *p, const ltc_light_mesh *mesh, size_t i)
+{
+    return p->occluder && p->visibility ? p->occluder + 3u * i * mesh->triangle_count : NULL;
+}
+
 static void batch_task(void *arg, size_t task, unsigned worker)
 {
     batch_job *j = (batch_job *)arg;
@@ -292,8 +383,8 @@ static void batch_task(void *arg, size_t task, unsigned worker)
         ltc_surface m;
         ltc_status st;
         point_inputs(j->pts, i, n, v, &m);
-        st = ltc_shade_point_visible(j->mapper, j->mesh, j->backend, n, v, &m, point_visibility(j->pts, j->mesh, i),
-                                     &j->scratch[worker], rgb, NULL, NULL);
+        st = ltc_shade_point_occluded(j->mapper, j->mesh, j->backend, n, v, &m, point_visibility(j->pts, j->mesh, i),
+                                      point_occluder(j->pts, j->mesh, i), &j->scratch[worker], rgb, NULL, NULL);
         if (st != LTC_OK) {
             rgb[0] = rgb[1] = rgb[2] = 0.0f;
             if (r.status == LTC_OK)
@@ -319,6 +410,7 @@ void ltc_shade_points_bind(ltc_shade_points *points, size_t count, float *const 
     points->roughness = arrays[9];
     points->metallic = arrays[10];
     points->visibility = NULL;
+    points->occluder = NULL;
 }
 
 size_t ltc_shade_batch_bytes(size_t points, size_t n, unsigned workers)
@@ -389,8 +481,8 @@ ltc_status ltc_shade_batch(const ltc_mapper *mapper, const ltc_light_mesh *mesh,
             ltc_error e1;
             ltc_error_clear(&e1);
             point_inputs(points, i, n, v, &m);
-            st = ltc_shade_point_visible(mapper, mesh, backend, n, v, &m, point_visibility(points, mesh, i),
-                                         &job.scratch[0], rgb, NULL, &e1);
+            st = ltc_shade_point_occluded(mapper, mesh, backend, n, v, &m, point_visibility(points, mesh, i),
+                                          point_occluder(points, mesh, i), &job.scratch[0], rgb, NULL, &e1);
             ltc_arena_rewind(arena, mark);
             return ltc_error_set(err, job.results[t].status, "shade batch: point %zu: %s", i, e1.message);
         }

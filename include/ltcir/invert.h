@@ -139,6 +139,8 @@ typedef struct ltc_invert_config {
     float roughness_prior;     /* (default 1e-4) */
     float metallic_prior;      /* (default 1e-3) */
     uint64_t seed;             /* draws the light step's object points and the sample below (default 1) */
+    unsigned brdf;             /* the surface model (ltcir/brdf.h; default LTC_BRDF_GLTF): the mapper given to
+                                  ltc_invert_init must give its lobes (ltc_mapper_set_brdf) */
     /* Memory the caller sets (docs/invert.md, "Memory the caller sets"): */
     uint64_t max_bytes;        /* a bound of the arena: ltc_invert_bytes (of a job: ltc_invert_job_bytes) <= max_bytes.
                                   0: none, every point and pixel is kept (default). When everything fits it is all kept

@@ -6,7 +6,9 @@
  * mapper gives for (incidence angle, roughness) and the gradation-specular approximation of integrate.h,
  * giving the light integrals of ltcir/brdf.h, which combines them with the material:
  *
- *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact)
+ *     diffuse_c  = sum_T int_T L_c(u) max(0, n.u)/pi du                          (exact; glTF's Lambert)
+ *                  or the albedo times sum_T int_T D_d(u) L_c(u) du, D_d the LTC of the mapper's diffuse lobe
+ *                  (ltc_mapper_eval_diffuse: a model such as Principled's Burley, ltc_mapper_set_brdf)
  *     specular_c = sum_T int_T D(u) L_c(u) du,   D the mapper's LTC lobe, amplitude 1 (D integrates to 1)
  *     rgb_c      = kd_c diffuse_c + ks_c specular_c                              (ltc_brdf_rgb)
  *
@@ -54,6 +56,17 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
                                    const uint8_t *visibility, ltc_arena *scratch, float rgb[3],
                                    ltc_brdf_terms *terms, ltc_error *err);
 
+/* As ltc_shade_point_visible, and where a light triangle is blocked, the blocking surface's radiance instead of
+ * the light's (one bounce of interreflection): occluder holds 3 floats per light triangle, the mean radiance
+ * toward the point of what blocks it (ltc_visibility's hit_mean of per-vertex radiance, ltcir/render.h), and
+ * triangle i adds (1 - visibility[i] / 255) x occluder_i x its lobes' integral of a constant radiance (both
+ * terms, so the bounce is shaded by the material like the light). occluder NULL: ltc_shade_point_visible's bits;
+ * visibility must be given with it. */
+ltc_status ltc_shade_point_occluded(const ltc_mapper *mapper, const ltc_light_mesh *mesh, ltc_simd_backend backend,
+                                    const float n[3], const float v[3], const ltc_surface *mat,
+                                    const uint8_t *visibility, const float *occluder, ltc_arena *scratch,
+                                    float rgb[3], ltc_brdf_terms *terms, ltc_error *err);
+
 /* ---- derivatives with respect to the material (for an inverse-rendering optimiser) ---------------------
  *
  * With the terms fixed, rgb is a polynomial in base colour and metallic (ltc_brdf_rgb_gradient, ltcir/brdf.h);
@@ -65,7 +78,9 @@ ltc_status ltc_shade_point_visible(const ltc_mapper *mapper, const ltc_light_mes
 /* terms as ltc_shade_point_visible computes them (the same validation, statuses and messages, prefixed "shade
  * point droughness"; the same visibility weighting: triangle i weighted by visibility[i] / 255 and skipped
  * when 0, visibility NULL for the unshadowed point) and d_terms = their derivatives with respect to
- * mat->roughness: d_terms->diffuse = 0, d_terms->specular = d/d roughness of the specular integrals (the mapper's
+ * mat->roughness: d_terms->diffuse = 0 for glTF's clipped cosine (for a model whose diffuse lobe moves, the
+ * derivative of its albedo times its integral, carried like the specular's), d_terms->specular = d/d roughness of
+ * the specular integrals (the mapper's
  * exact derivatives d lobe params / d roughness, ltc_mapper_eval, carried through ltc_lobe_from_params_tangent
  * and ltc_integrate_moments_tangent, ltcir/integrate.h), d_terms->fresnel_a/b = the mapper's. At a point seen
  * from below its surface both are zero. No scratch memory: a scalar loop over the triangles (its cost per
@@ -89,6 +104,8 @@ typedef struct ltc_shade_points {
     const float *metallic;
     float *rgb[3];              /* outputs */
     const uint8_t *visibility;  /* NULL (unshadowed), or count rows of triangle_count bytes (ltc_shade_point_visible) */
+    const float *occluder;      /* NULL, or (with visibility) count rows of triangle_count x 3 floats: the blocking
+                                   surfaces' radiance (ltc_shade_point_occluded) */
 } ltc_shade_points;
 
 /* A batch kept as LTC_SHADE_POINT_ARRAYS float arrays of `count` entries, in this order: normal x y z, view

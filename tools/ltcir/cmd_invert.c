@@ -9,10 +9,13 @@
  * (the solver's state, written atomically every --checkpoint-every steps, at the end and on SIGINT) and
  * contact.png (per training view: photograph | the recovered model rendered | error heat map). */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "../common/tool.h"
@@ -125,15 +128,25 @@ static int save_checkpoint(const ltc_invert_job *job, const char *dir)
 static int load_checkpoint(ltc_invert_job *job, const char *dir)
 {
     char path[4096];
-    FILE *f;
+    struct stat sb;
+    FILE *f = NULL;
+    int fd;
     long size;
     void *buf;
     ltc_error err;
     int rc = 0;
     snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
-    f = fopen(path, "rb");
-    if (!f)
+    /* opened without blocking (a FIFO would wait for a writer) and without following a link, then checked */
+    fd = open(path, O_RDONLY | O_NONBLOCK | O_NOFOLLOW);
+    if (fd < 0 && errno == ENOENT)
         return -1;
+    if (fd < 0 || fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode) || fcntl(fd, F_SETFL, 0) != 0 || !(f = fdopen(fd, "rb"))) {
+        fprintf(stderr, PROG ": %s: %s; --resume reads only the regular file ltcir wrote\n", tool_esc(path),
+                fd < 0 ? strerror(errno) : "not a regular file");
+        if (fd >= 0)
+            close(fd);
+        return 1;
+    }
     ltc_error_clear(&err);
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         fclose(f);
@@ -300,7 +313,7 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
 int cmd_invert(int argc, char **argv)
 {
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
-    const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto";
+    const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto", *brdf_s = "gltf";
     const char *memory_s = NULL, *exposure_s = "auto", *wb_s = "fixed", *mesh_up = "y";
     tool_dataset_args da;
     tool_dataset data;
@@ -404,6 +417,9 @@ int cmd_invert(int argc, char **argv)
                     "(auto: as the photographs' alpha shows it, a box without alpha)"),
         TOOL_UINT("--supersample", "S", &box_ss, 1, 16, "the box filter's S x S rays per pixel"),
         TOOL_UINT("--light-rows", "N", &light_rows, 1, 16777216, "object points in each light step"),
+        TOOL_STRING("--brdf", "gltf|principled", &brdf_s,
+                    "the surface model fitted: glTF 2.0 metallic-roughness, or Blender's Principled BSDF v1 as Cycles "
+                    "3.x renders it (ltcir/brdf.h; result.glb holds the same parameters either way)"),
         TOOL_STRING("--optimizer", "gn|adam", &optimizer_s,
                     "material steps: damped Gauss-Newton on the lumped diagonal, or Adam"),
         TOOL_REAL("--damping", "X", &damping, 1e-6, 1e6, "Gauss-Newton: the damping, relative to the mean curvature"),
@@ -448,6 +464,9 @@ int cmd_invert(int argc, char **argv)
         return tool_usage_error(&c, "--shadows %s: expected on or off", shadows_s);
     if (strcmp(pixel_filter_s, "auto") && strcmp(pixel_filter_s, "point") && strcmp(pixel_filter_s, "box"))
         return tool_usage_error(&c, "--pixel-filter %s: expected auto, point or box", pixel_filter_s);
+    if (ltc_brdf_model_parse(brdf_s) < 0)
+        return tool_usage_error(&c, "--brdf %s: expected gltf or principled", brdf_s);
+    cfg.brdf = (unsigned)ltc_brdf_model_parse(brdf_s);
     if (budget && budget < 20u)
         return tool_usage_error(&c, "--light-budget %lu: at least 20 triangles (or 0 for the uniform level)", budget);
     if (!strcmp(optimizer_s, "gn"))
@@ -607,6 +626,16 @@ int cmd_invert(int argc, char **argv)
         if (tool_outputs_commit(&outs))
             goto out;
     }
+    if (resume) { /* a checkpoint that cannot be read is refused before the work (load_checkpoint checks again) */
+        struct stat sb;
+        char cp[4096];
+        snprintf(cp, sizeof cp, "%s/checkpoint.bin", out_dir);
+        if (lstat(cp, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+            fprintf(stderr, PROG ": %s: not a regular file; --resume reads only the regular file ltcir wrote\n",
+                    tool_esc(cp));
+            goto out;
+        }
+    }
     { /* every frame read once: the largest frame's memory, and the pixel filter from their alpha */
         unsigned ss = 1;
         ltc_alpha_census census;
@@ -623,7 +652,7 @@ int cmd_invert(int argc, char **argv)
         fprintf(stderr, PROG ": out of memory\n");
         goto out;
     }
-    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK || ltc_mapper_set_brdf(&mapper, cfg.brdf, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
     }

@@ -65,6 +65,8 @@ void render_job_init(render_job *job)
     job->shadows = 1;
     job->mesh_up = "y";
     job->world_up = "z";
+    job->bounces = 1; /* with shadows: Suzanne +1.65 dB test, +1.93 dB relight against Cycles for 2x the CPU time;
+                         nothing on a convex mesh, +32 % time (docs/render.md); 0 when --shadows off */
 }
 
 int render_job_check(const tool_cmd *c, render_job *job)
@@ -78,9 +80,10 @@ int render_job_check(const tool_cmd *c, render_job *job)
     if (ltc_brdf_model_parse(job->brdf_s) < 0)
         return tool_usage_error(c, "--brdf %s: expected gltf or principled", job->brdf_s);
     job->brdf = (unsigned)ltc_brdf_model_parse(job->brdf_s);
-    if (job->brdf != LTC_BRDF_GLTF && !job->spp)
-        return tool_usage_error(c, "--brdf %s: the LTC renderer has the glTF model only so far; the Monte Carlo "
-                                   "reference (--reference-mc) has both", job->brdf_s);
+    if (!job->shadows && !tool_args_given(c, "--bounces"))
+        job->bounces = 0; /* the default bounce comes with the shadows */
+    if (job->bounces && !job->shadows)
+        return tool_usage_error(c, "--bounces %lu needs --shadows on (the bounce is light the object blocks)", job->bounces);
     if (tool_args_given(c, "--light-level"))
         job->budget = 0; /* the uniform light instead of the default adaptive one */
     if (strcmp(job->pixel_filter_s, "auto") && strcmp(job->pixel_filter_s, "point") && strcmp(job->pixel_filter_s, "box"))
@@ -225,6 +228,22 @@ int render_job_run(const render_job *job)
         goto out;
     }
     {
+        /* cameras that all miss the mesh would write frames of background only: refused before any work */
+        uint32_t seeing = 0;
+        for (f = 0; f < cams.ds.frame_count; f++)
+            seeing += (uint32_t)ltc_camera_sees_box(&cams.ds.frames[f].camera, mesh.mesh.bbox_min,
+                                                    mesh.mesh.bbox_max);
+        if (seeing == 0) {
+            fprintf(stderr,
+                    PROG ": no camera of %s sees the mesh %s (its box [%g %g %g] - [%g %g %g]): are they in the same "
+                         "frame (axes, scale)?\n",
+                    tool_esc(cams_path), tool_esc(mesh_path), (double)mesh.mesh.bbox_min[0],
+                    (double)mesh.mesh.bbox_min[1], (double)mesh.mesh.bbox_min[2], (double)mesh.mesh.bbox_max[0],
+                    (double)mesh.mesh.bbox_max[1], (double)mesh.mesh.bbox_max[2]);
+            goto out;
+        }
+    }
+    {
         /* the pixel filter: with auto, from the frames' alpha when the dataset's frames are there (read one at a
          * time) */
         tool_dataset frames;
@@ -261,7 +280,7 @@ int render_job_run(const render_job *job)
         fprintf(stderr, PROG ": %s: %s\n", tool_esc(mesh_path), tool_esc(err.message));
         goto out;
     }
-    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK) {
+    if (ltc_mapper_init_mlp(&mapper, NULL, &err) != LTC_OK || ltc_mapper_set_brdf(&mapper, job->brdf, &err) != LTC_OK) {
         fprintf(stderr, PROG ": mapper: %s\n", err.message);
         goto out;
     }
@@ -270,6 +289,23 @@ int render_job_run(const render_job *job)
     cfg.shadows = shadows;
     cfg.shadow_rays = (unsigned)shadow_rays;
     cfg.background = &env.image;
+    if (job->bounces && !spp) { /* the vertices' radiance, once for every frame */
+        size_t vb = ltc_render_vertex_radiance_bytes(mesh.mesh.vertex_count, soup.triangle_count,
+                                                     ltc_port_workers(&tp.port), &cfg);
+        ltc_arena va;
+        float *vr;
+        double tv = tool_seconds();
+        if (vb == SIZE_MAX ||
+            ltc_arena_alloc_array(&data.arena, 3u * (size_t)mesh.mesh.vertex_count, sizeof(float), 0, (void **)&vr) != LTC_OK ||
+            ltc_arena_split(&data.arena, vb, &va) != LTC_OK ||
+            ltc_render_vertex_radiance(&scene, &mapper, ltc_simd_best(), &soup, &cfg, &tp.port, &va, vr, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": the bounce: %s\n", err.message[0] ? tool_esc(err.message) : "out of memory");
+            goto out;
+        }
+        cfg.bounces = 1;
+        cfg.vertex_radiance = vr;
+        printf("bounce: the radiance of %u vertices in %.3g s\n", mesh.mesh.vertex_count, tool_seconds() - tv);
+    }
     memset(&ro, 0, sizeof ro);
     if (spp) {
         if (!strcmp(source_s, "map")) {
@@ -292,6 +328,7 @@ int render_job_run(const render_job *job)
             ro.mc.stratify = 0; /* stratified batches need a multiple of the batch count */
         ro.supersample = supersample;
         ro.mc.brdf = job->brdf;
+        ro.mc.bounces = (unsigned)job->bounces;
         ro.shadows = shadows;
         ro.background = &env.image;
     }
