@@ -247,4 +247,5 @@ def main():
     print("cycles_speed: wrote %s" % os.path.join(a.out, a.timings), flush=True)
 
 
-main()
+if __name__ == "__main__":  # scripts/make_capture.py imports setup_scene and render
+    main()

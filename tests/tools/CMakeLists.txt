@@ -21,6 +21,16 @@ if(TARGET ltcir AND TARGET ltcir-bench AND NOT CMAKE_CROSSCOMPILING)
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/outputs-${c})
         set_tests_properties(tools.outputs_${c} PROPERTIES LABELS tools TIMEOUT 600)
       endforeach()
+      # LDR photographs of the test split for the ldr case (tests/tools/make_ldr_data.c; scripts/make_ldr_capture.sh), and the capture cases
+      enable_language(CXX) # the plugins are partly C++
+      add_executable(make_ldr_data make_ldr_data.c)
+      target_link_libraries(make_ldr_data PRIVATE ltcir_plugin_all)
+      ltc_strict(make_ldr_data)
+      foreach(c colmap memory ldr)
+        add_test(NAME tools.capture_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/capture_check.sh ${c}
+                 $<TARGET_FILE:ltcir> $<TARGET_FILE:make_ldr_data> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/capture-${c})
+        set_tests_properties(tools.capture_${c} PROPERTIES LABELS tools TIMEOUT 600)
+      endforeach()
       foreach(c run vertex resume errors)
         add_test(NAME tools.invert_${c} COMMAND ${LTC_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/invert_check.sh ${c}
                  $<TARGET_FILE:ltcir> ${LTC_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/invert-${c})

@@ -94,10 +94,11 @@ static double mean_of(const frame_result *r, uint32_t n, size_t offset)
     return used ? s / used : NAN;
 }
 
-/* the predicted frame's path: PRED/<file_path> with .exr (a .png, .jpg or .jpeg extension replaced) */
+/* the predicted frame's path as ltcir render names it (tools/common/tool_images.c): PRED/<file_path> with .exr (a
+ * .png or .exr extension replaced; a COLMAP image r_000.jpg is r_000.jpg.exr) */
 static void pred_path(const char *pred_dir, const char *name, char *path, size_t size)
 {
-    static const char *const exts[] = {".png", ".jpg", ".jpeg", ".exr"};
+    static const char *const exts[] = {".png", ".exr"};
     size_t n, k;
     while (name[0] == '.' && name[1] == '/')
         name += 2;
