@@ -141,7 +141,7 @@ typedef struct ltc_invert_config {
     uint64_t seed;             /* draws the light step's object points and the sample below (default 1) */
     unsigned brdf;             /* the surface model (ltcir/brdf.h; default LTC_BRDF_GLTF): the mapper given to
                                   ltc_invert_init must give its lobes (ltc_mapper_set_brdf) */
-    /* Memory the caller sets (docs/invert.md, "Memory the caller sets"): */
+    /* Memory the caller sets (docs/capture.md, "Memory the caller sets"): */
     uint64_t max_bytes;        /* a bound of the arena: ltc_invert_bytes (of a job: ltc_invert_job_bytes) <= max_bytes.
                                   0: none, every point and pixel is kept (default). When everything fits it is all kept
                                   (the result is the unbounded one); otherwise the plan keeps the largest sample that
@@ -152,7 +152,7 @@ typedef struct ltc_invert_config {
     uint32_t cell_points;      /* a sample's quota of points per cell at most (0: as the bound allows; default 0),
                                   0..256: fewer points, a faster run */
     uint32_t cell_background;  /* ... of background pixels (default 0), 0..256 */
-    /* LDR photographs (docs/invert.md, "LDR photographs"): */
+    /* LDR photographs (docs/capture.md, "LDR photographs"): */
     unsigned exposure;         /* ltc_invert_exposure (default LTC_INVERT_EXPOSURE_GIVEN) */
     unsigned white_balance;    /* 1: a solved view's exposure is three gains (exposure and white balance); 0: one
                                   (default 0) */
