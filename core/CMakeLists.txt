@@ -56,7 +56,8 @@ endif()
 # includes it), not from a -D flag, so an installed consumer sees the same.
 if(LTC_CORE_DOUBLE)
   target_sources(ltcir_core PRIVATE ref/ggx_ref.c metrics.c invert_plan.c invert_init.c invert_points.c invert_light.c
-                                     invert_material.c invert_state.c invert_result.c invert_job.c)
+                                     invert_material.c invert_state.c invert_result.c invert_job.c invert_views.c
+                                     invert_exposure.c)
 endif()
 # libm: a separate library on every GCC/Clang target (glibc, newlib); part of the C runtime with MSVC
 if(NOT MSVC)

@@ -182,6 +182,65 @@ static void object_curvature(ltc_invert *inv, const double *H)
  * radiance by more than 1e-4 of the largest */
 #define PRIOR_ROUNDS 12u
 
+/* non-negative least squares by projected coordinate descent from the current radiance: the gradient G = H x - g
+ * is kept up to date column by column; with the chroma priors, rounds over the channels (each channel's right-hand
+ * side with its coupling to the other two's current values) */
+void ltc__invert_light_solve(ltc_invert *inv, const double *H, const double *g, double *tmp)
+{
+    const size_t V = inv->plan.light_vertices;
+    size_t i, j;
+    unsigned sweep, round;
+    int c;
+    for (round = 0; round < (has_priors(inv) ? PRIOR_ROUNDS : 1u); round++) {
+        double round_moved = 0.0, round_max = 0.0;
+        for (c = 0; c < 3; c++) {
+            const double *Hc = H + (size_t)c * V * V, *gc = g + (size_t)c * V;
+            double *G = tmp + (size_t)c * V, xmax = 0.0;
+            float *rad = inv->light->radiance;
+            if (has_priors(inv)) { /* the right-hand side with the other channels' coupling, in G (each G[i] below
+                                      reads its own entry alone) */
+                prior_coupling(inv, c, gc, G);
+                gc = G;
+            }
+            for (i = 0; i < V; i++) {
+                double s = -gc[i];
+                for (j = 0; j < V; j++)
+                    s += Hc[i * V + j] * (double)rad[3u * j + (size_t)c];
+                G[i] = s;
+            }
+            for (sweep = 0; sweep < LIGHT_SWEEPS; sweep++) {
+                double moved = 0.0;
+                for (i = 0; i < V; i++) {
+                    double hii = Hc[i * V + i], x = (double)rad[3u * i + (size_t)c], xn, dx;
+                    if (!(hii > 0.0))
+                        continue;
+                    xn = x - G[i] / hii;
+                    if (xn < 0.0)
+                        xn = 0.0;
+                    dx = (double)(float)xn - x;
+                    if (dx == 0.0)
+                        continue;
+                    rad[3u * i + (size_t)c] = (float)xn;
+                    for (j = 0; j < V; j++)
+                        G[j] += dx * Hc[i * V + j];
+                    if (fabs(dx) > moved)
+                        moved = fabs(dx);
+                    if (xn > xmax)
+                        xmax = xn;
+                }
+                if (moved > round_moved)
+                    round_moved = moved;
+                if (moved <= 1e-6 * xmax)
+                    break;
+            }
+            if (xmax > round_max)
+                round_max = xmax;
+        }
+        if (round_moved <= 1e-4 * round_max)
+            break;
+    }
+}
+
 ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
 {
     const size_t V = inv->plan.light_vertices;
@@ -192,7 +251,6 @@ ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
     uint32_t *row_pt, *draw, *nz;
     double *H, *g, *tmp, lap;
     size_t i, j, r, F = inv->plan.full_points;
-    unsigned sweep, round;
     ltc_status st;
     int c, k;
     ltc_arena_reset(&inv->scratch);
@@ -282,55 +340,13 @@ ltc_status ltc__invert_light_step(ltc_invert *inv, ltc_error *err)
         else
             unseen_smoothness(inv, Hc);
     }
-    /* non-negative least squares by projected coordinate descent from the current radiance: the gradient
-     * G = H x - g is kept up to date column by column; with the chroma priors, rounds over the channels */
-    for (round = 0; round < (has_priors(inv) ? PRIOR_ROUNDS : 1u); round++) {
-        double round_moved = 0.0, round_max = 0.0;
-        for (c = 0; c < 3; c++) {
-            double *Hc = H + (size_t)c * V * V, *gc = g + (size_t)c * V, *G = tmp + (size_t)c * V, xmax = 0.0;
-            float *rad = inv->light->radiance;
-            if (has_priors(inv)) { /* the right-hand side with the other channels' coupling, in G (each G[i] below
-                                      reads its own entry alone) */
-                prior_coupling(inv, c, gc, G);
-                gc = G;
-            }
-            for (i = 0; i < V; i++) {
-                double s = -gc[i];
-                for (j = 0; j < V; j++)
-                    s += Hc[i * V + j] * (double)rad[3u * j + (size_t)c];
-                G[i] = s;
-            }
-            for (sweep = 0; sweep < LIGHT_SWEEPS; sweep++) {
-                double moved = 0.0;
-                for (i = 0; i < V; i++) {
-                    double hii = Hc[i * V + i], x = (double)rad[3u * i + (size_t)c], xn, dx;
-                    if (!(hii > 0.0))
-                        continue;
-                    xn = x - G[i] / hii;
-                    if (xn < 0.0)
-                        xn = 0.0;
-                    dx = (double)(float)xn - x;
-                    if (dx == 0.0)
-                        continue;
-                    rad[3u * i + (size_t)c] = (float)xn;
-                    for (j = 0; j < V; j++)
-                        G[j] += dx * Hc[i * V + j];
-                    if (fabs(dx) > moved)
-                        moved = fabs(dx);
-                    if (xn > xmax)
-                        xmax = xn;
-                }
-                if (moved > round_moved)
-                    round_moved = moved;
-                if (moved <= 1e-6 * xmax)
-                    break;
-            }
-            if (xmax > round_max)
-                round_max = xmax;
-        }
-        if (round_moved <= 1e-4 * round_max)
-            break;
-    }
+    /* ---- the exposures (invert_exposure.c): with views whose exposure is unknown, the solve alternates with
+     * their scales; otherwise it is the light's alone ---- */
+    if (inv->plan.exposure_unknowns && R) {
+        if ((st = ltc__invert_exposure_light_step(inv, H, g, tmp, R, rows, coef, row_pt, err)) != LTC_OK)
+            return st;
+    } else
+        ltc__invert_light_solve(inv, H, g, tmp);
     inv->light_steps++;
     inv->background_loss = background_loss(inv);
     ltc_arena_reset(&inv->scratch);

@@ -10,8 +10,8 @@
 /* ---- checkpoints -------------------------------------------------------------------------------------- */
 
 #define STATE_MAGIC "LTCIRINV"
-#define STATE_VERSION 6u
-#define STATE_HEADER_U32 40u /* version + the counts and the configuration below */
+#define STATE_VERSION 7u
+#define STATE_HEADER_U32 43u /* version + the counts and the configuration below */
 
 typedef struct cursor {
     unsigned char *w;       /* writing, or NULL */
@@ -102,14 +102,15 @@ static uint64_t data_digest(const ltc_invert *inv)
     const size_t P = inv->plan.point_count, B = inv->plan.background_count;
     uint64_t h = 0xcbf29ce484222325ull;
     int k;
-    for (k = 0; k < 3; k++)
-        h = fnv1a_words(h, inv->target[k], P);
-    h = fnv1a_words(h, inv->weight, P);
+    for (k = 0; k < 3; k++) /* the photographs' values as read (with unknown exposures the targets move with them) */
+        h = fnv1a_words(h, inv->raw_target[0] ? inv->raw_target[k] : inv->target[k], P);
+    if (!inv->raw_target[0]) /* else the weights follow from those values and the exposures (ltc__invert_loss_weights) */
+        h = fnv1a_words(h, inv->weight, P);
     h = fnv1a_words(h, inv->coverage, P);
     h = fnv1a_words(h, inv->point_view, P);
     h = fnv1a_words(h, inv->texel, 4u * P);
     h = fnv1a_words(h, inv->texel_weight, 4u * P);
-    return fnv1a_words(h, inv->bg_target, 3u * B);
+    return fnv1a_words(h, inv->bg_raw ? inv->bg_raw : inv->bg_target, 3u * B);
 }
 
 /* the header words that tie a state to its problem */
@@ -153,6 +154,9 @@ static void header_words(const ltc_invert *inv, uint32_t w[STATE_HEADER_U32])
     w[37] = c->validation_every;
     w[38] = c->validation_candidates;
     w[39] = c->validation_outer;
+    w[40] = c->exposure;
+    w[41] = c->white_balance;
+    w[42] = inv->plan.sample_threshold ^ (inv->plan.background_threshold << 16);
     /* the seed follows as its own field */
 }
 
@@ -166,7 +170,8 @@ size_t ltc_invert_state_bytes(const ltc_invert *inv)
     return 8u + 4u * STATE_HEADER_U32 + 8u + 8u /* magic, header, seed, the data's digest */
            + 4u + 4u + 4u + 8u + 4u + 4u + 8u * 3u /* step, light steps, given, background loss, last */
            + 4u + 4u * 5u + (4u + 8u) * LTC_INVERT_MAX_CANDIDATES /* the smoothness and its choice */
-           + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 8u;
+           + 4u * (3u * V + (3u * LTC_INVERT_CHANNELS + 1u) * X) + 4u * 3u * (size_t)inv->plan.view_count /* exposures */
+           + 8u;
 }
 
 ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, ltc_error *err)
@@ -219,6 +224,8 @@ ltc_status ltc_invert_state_save(const ltc_invert *inv, void *out, size_t size, 
             put_f32(&c, inv->adam_v[k][i]);
     for (i = 0; i < X; i++)
         put_f32(&c, inv->rough0[i]);
+    for (i = 0; i < 3u * (size_t)inv->plan.view_count; i++)
+        put_f32(&c, inv->exposure_scale[i]);
     put_u64(&c, fnv1a(c.w, c.at));
     return LTC_OK;
 }
@@ -298,6 +305,16 @@ ltc_status ltc_invert_state_load(ltc_invert *inv, const void *data, size_t size,
             inv->adam_v[k][i] = get_f32(&c);
     for (i = 0; i < X; i++)
         inv->rough0[i] = get_f32(&c);
+    for (i = 0; i < 3u * (size_t)inv->plan.view_count; i++) {
+        float e = get_f32(&c);
+        if (!(e > 0.0f) || e - e != 0.0f)
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: exposure %zu is not a positive number", i);
+        if (!inv->plan.exposure_unknowns && e != inv->exposure_scale[i])
+            return ltc_error_set(err, LTC_ERR_FORMAT, "invert state: exposure %zu differs from the views' (another problem)", i);
+        inv->exposure_scale[i] = e;
+    }
+    if (inv->plan.exposure_unknowns)
+        ltc__invert_exposure_apply(inv);
     for (k = 0; k < LTC_INVERT_CHANNELS; k++)
         for (i = 0; i < X; i++)
             if (!(inv->texels[k][i] >= 0.0f && inv->texels[k][i] <= 1.0f) || !(inv->adam_v[k][i] >= 0.0f) ||

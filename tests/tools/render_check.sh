@@ -60,7 +60,7 @@ split)
     || fail "eval --ring --mesh exited $?"
   # the mean row of the split table: 8 classes, each "psnr (pixels)"; the object pixel count from the main table
   row=$(awk '/^PSNR per pixel class/ { t = 1 } t && $1 == "mean" { print; exit }' "$work/eval.txt" | tr -d '()')
-  obj=$(awk '$1 == "mean" { print $NF; exit }' "$work/eval.txt")
+  obj=$(awk '$1 == "mean" { print $10; exit }' "$work/eval.txt") # the object_pixels column
   [ -n "$row" ] || fail "no split table: $(cat "$work/eval.txt")"
   set -- $row
   # columns: object_metal object_dielectric ring ring_metal ring_dielectric interior interior_metal interior_dielectric
