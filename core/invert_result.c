@@ -334,7 +334,7 @@ ltc_status ltc_invert_compare_material(const ltc_invert *inv, const ltc_mesh *tr
                                        ltc_error *err)
 {
     ltc_material def;
-    const ltc_material *m;
+    const ltc_material *m = NULL;
     size_t i, X;
     double sb = 0.0, sr = 0.0, sm = 0.0;
     ltc_status st;
@@ -402,7 +402,7 @@ ltc_status ltc_invert_compare_confidence(const ltc_invert *inv, const ltc_mesh *
                                          ltc_arena *scratch, ltc_invert_confidence_error *out, ltc_error *err)
 {
     ltc_material def;
-    const ltc_material *m;
+    const ltc_material *m = NULL;
     ltc_arena_mark mark;
     uint32_t *order;
     float *eb;

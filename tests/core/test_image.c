@@ -116,13 +116,13 @@ static void t_pixel_sampling(void)
         disc(&img, buf, sizes[i], 1);
         ltc_alpha_census_add(&c, &img);
         CHECK_MSG(ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_POINT, "%u: point: %zu fractional, %zu silhouette",
-                  sizes[i], c.fractional, c.silhouette);
+                  (unsigned)sizes[i], c.fractional, c.silhouette);
         CHECK(c.pixels == (size_t)sizes[i] * sizes[i] && c.covered > 0 && c.fractional == 0);
         memset(&c, 0, sizeof c);
         disc(&img, buf, sizes[i], 4);
         ltc_alpha_census_add(&c, &img);
         CHECK_MSG(ltc_alpha_census_sampling(&c) == LTC_PIXEL_SAMPLING_FILTERED, "%u: box: %zu fractional, %zu silhouette",
-                  sizes[i], c.fractional, c.silhouette);
+                  (unsigned)sizes[i], c.fractional, c.silhouette);
     }
     { /* a few fractional pixels on a point-sampled silhouette (Cycles' 0.01 px filter) stay point sampling */
         ltc_alpha_census c;

@@ -300,7 +300,7 @@ static void t_locator_thin(void)
     ltc_arena_init(&b, mem_aligned() + MEM_SIZE / 2, need);
     CHECK_MSG(ltc_light_locator_build(&loc, &m, &b, &err) == LTC_OK, "%s", err.message);
     CHECK(ltc_arena_high_water(&b) <= need);
-    CHECK_MSG(loc.grid_v < 23u, "the grid was not coarsened (%u rows)", loc.grid_v); /* default: 23 x 46 */
+    CHECK_MSG(loc.grid_v < 23u, "the grid was not coarsened (%u rows)", (unsigned)loc.grid_v); /* default: 23 x 46 */
     for (i = 0; i < 5000; i++) {
         double z = 2 * ltc_test_uniform(&rng) - 1, p = 6.283185307179586 * ltc_test_uniform(&rng), r = sqrt(1 - z * z);
         float d[3];

@@ -277,18 +277,21 @@ static void mlp_backward(void)
     free(g);
 }
 
+/* the arena of the cases that need one (each runs alone: one buffer for all, which a Cortex-M4F's 3 MiB of RAM holds) */
+static unsigned char case_mem[1 << 20];
+
 /* the grazing study's fitting variants (core/ref/fit_ref.c): the L1 objective is a relative L1 distance (0 for
  * the target itself is unreachable, so > 0, and bounded by 2 for a lobe of the target's albedo); a fit to it
  * started from the L2 fit does not get worse in it; switching the target to the Fresnel moment's lobe
  * f (1 - v.h)^5 sets its albedo to ltc_ggx_albedo_d's B and changes the error, switching back restores it */
 static void metric_variants(void)
 {
-    static unsigned char mem[1 << 20];
+    unsigned char *mem = case_mem;
     ltc_arena a;
     ltc__metric mt;
     ltc__lobe_d p, q;
     double e2, l1_p, l1_q, A, B, ef;
-    ltc_arena_init(&a, mem, sizeof mem);
+    ltc_arena_init(&a, mem, sizeof case_mem);
     CHECK(ltc__metric_init(&mt, &a, 1.3, 0.5, 1024, 79u) == LTC_OK);
     ltc_ggx_albedo_d(mt.alpha, cos(1.3), 64, &A, &B);
     CHECK(mt.objective == LTC__OBJ_L2 && mt.target == LTC__TARGET_F && mt.albedo == A);
@@ -546,14 +549,14 @@ static double gn_entry(const double *G, int i, int j)
  * d^T G d matches the second difference of e^2 along d */
 static void metric_gn(void)
 {
-    static unsigned char mem[1 << 20];
+    unsigned char *mem = case_mem;
     ltc_arena a;
     ltc__metric mt;
     ltc__lobe_d p, q;
     double G[15], e, h;
     ltc_test_rng rng = {31};
     int k, d;
-    ltc_arena_init(&a, mem, sizeof mem);
+    ltc_arena_init(&a, mem, sizeof case_mem);
     CHECK(ltc__metric_init(&mt, &a, 0.5, 0.3, 1024, 77u) == LTC_OK);
     p.theta_t = 0.5;
     p.amp = 1.0;
@@ -845,7 +848,7 @@ static void regression_guard(void)
     char line[512];
     int found = 0;
     ltc_mapper m[2];
-    static unsigned char mem[1 << 20];
+    unsigned char *mem = case_mem;
     CHECK_MSG(f != NULL, "cannot open %s", LTC_TEST_DOCS);
     if (!f)
         return;
@@ -870,7 +873,7 @@ static void regression_guard(void)
             ltc_lobe_params l;
             ltc__lobe_d p;
             double th = 89.0 * k / 31.0 * PI_D / 180.0;
-            ltc_arena_init(&a, mem, sizeof mem);
+            ltc_arena_init(&a, mem, sizeof case_mem);
             CHECK(ltc__metric_init(&mt, &a, th, r, 1024, 5000u + 100u * (unsigned)ri + (unsigned)k) == LTC_OK);
             ltc_mapper_eval(&m[b], (float)th, (float)r, &l, NULL, NULL);
             p.theta_t = l.theta_t;
