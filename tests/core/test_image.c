@@ -100,17 +100,25 @@ static void disc(ltc_image *img, float *buf, uint32_t W, unsigned s)
         }
 }
 
+/* the largest disc: 1024^2 (a 16 MiB frame) where there is the memory; a microcontroller (M profile: the
+ * Cortex-M4F board has 3 MiB of RAM, and its newlib heap does not refuse what it cannot hold) stops at 128^2 */
+#if defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M'
+#define LARGEST_DISC 128u
+#else
+#define LARGEST_DISC 1024u
+#endif
+
 /* point-sampled and box-filtered silhouettes are told apart at any resolution; too little to tell is unknown */
 static void t_pixel_sampling(void)
 {
     static const uint32_t sizes[3] = {32, 128, 1024};
-    float *buf = (float *)malloc((size_t)1024 * 1024 * 4 * sizeof(float));
+    float *buf = (float *)malloc((size_t)LARGEST_DISC * LARGEST_DISC * 4 * sizeof(float));
     ltc_image img;
-    int i;
+    int i, n_sizes = LARGEST_DISC >= 1024u ? 3 : 2;
     CHECK(buf != NULL);
     if (!buf)
         return;
-    for (i = 0; i < 3; i++) {
+    for (i = 0; i < n_sizes; i++) {
         ltc_alpha_census c;
         memset(&c, 0, sizeof c);
         disc(&img, buf, sizes[i], 1);
