@@ -586,6 +586,332 @@ static void print_stage(const char *name, const ltc_invert_plan *plan, const ltc
            ltc_invert_bytes(plan, cfg, workers), plan->visibility_bytes);
 }
 
+/* What ltcir invert holds beside the inversion, and the inversion's part of --memory. */
+typedef struct invert_memory_split {
+    uint64_t memory;        /* --memory in bytes, 0 without */
+    const char *memory_s;   /* as given */
+    size_t store, frame, frame_decoding, frame_file, outputs, curve, inversion;
+} invert_memory_split;
+
+/* The plan as ltcir invert prints it: what the views gave (points, pixels, what was left out and why), masks,
+ * exposures, the memory and the sample it chose, the unknowns, each stage's solver, the arena. */
+static void print_plan(const ltc_invert_job_plan *jplan, const ltc_invert_config *cfg, unsigned workers, size_t bytes,
+                       const char *mesh_path, const invert_memory_split *m)
+{
+    const ltc_invert_plan *plan = &jplan->stage[0];
+    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u left out (%u with a "
+           "NaN or Inf, %u above 2^20 x the median %.4g, %u saturated, %u black, %u where the mask and the mesh "
+           "disagree), %u views see nothing\n",
+           plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
+           plan->masked_pixels,
+           plan->masked_pixels - plan->masked_out_of_range - plan->clipped_saturated - plan->clipped_black -
+               plan->mask_object_only - plan->mask_mesh_only,
+           plan->masked_out_of_range, (double)plan->median, plan->clipped_saturated, plan->clipped_black,
+           plan->mask_object_only + plan->mask_mesh_only, plan->empty_views);
+    if (plan->masked_views)
+        printf("masks: %u views; %u pixels the mask calls object where the mesh is not (a stand, a misregistration), "
+               "%u the mesh covers where the mask does not\n",
+               plan->masked_views, plan->mask_object_only, plan->mask_mesh_only);
+    if (plan->exposure_unknowns)
+        printf("exposure: %u views' exposures are unknowns of the light step (%s)\n", plan->exposure_unknowns,
+               cfg->white_balance ? "three gains each: exposure and white balance" : "one gain each");
+    if (m->memory) {
+        printf("memory: --memory %s = %llu bytes: mesh, scene and cameras %zu + one frame %zu (its decoding %zu, its file "
+               "%zu) + outputs %zu + the loss curve %zu + the inversion's bound %zu\n",
+               m->memory_s, (unsigned long long)m->memory, m->store, m->frame, m->frame_decoding, m->frame_file,
+               m->outputs, m->curve, m->inversion);
+        if (plan->sampled)
+            printf("sample: %u of %llu object points (%.1f %%), %u of %llu background pixels (%.1f %%): quotas of %.3g "
+                   "points per (texel, view) and %.3g pixels per (direction cell, view); every candidate would take %llu "
+                   "bytes\n",
+                   plan->point_count, (unsigned long long)plan->candidate_points,
+                   100.0 * plan->point_count / (double)plan->candidate_points, plan->background_count,
+                   (unsigned long long)plan->candidate_background,
+                   100.0 * plan->background_count / (double)(plan->candidate_background ? plan->candidate_background : 1u),
+                   plan->sample_threshold / 256.0, plan->background_threshold / 256.0,
+                   (unsigned long long)plan->unbounded_bytes);
+        else
+            printf("sample: none, every point and pixel fits (%llu bytes)\n", (unsigned long long)plan->unbounded_bytes);
+    }
+    if (plan->domain_fallback)
+        tool_note(PROG, "%s: its uvs are degenerate (they cover %.3g of the uv square): the material is recovered "
+                        "per vertex (--material auto)",
+                  mesh_path, (double)plan->uv_area);
+    if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
+        printf("unknowns: light vertices x RGB; material %ux%u texels x 5 (base colour, roughness, metallic)\n",
+               cfg->tex_res, cfg->tex_res);
+    else
+        printf("unknowns: light vertices x RGB; material per mesh vertex: %u vertices x 5 (base colour, roughness, "
+               "metallic)\n",
+               plan->texel_count);
+    print_stage(jplan->stages == 2u ? "stage 1" : "solver", plan, &jplan->stage_config[0], workers, "uniform");
+    if (jplan->stages == 2u)
+        print_stage("stage 2", &jplan->stage[1], &jplan->stage_config[1], workers, "refined; at most, as the arena");
+    printf("shadows %s (%u rays), %u workers, SIMD %s\n", cfg->shadows ? "on" : "off", cfg->shadow_rays, workers,
+           ltc_simd_name(ltc_simd_best()));
+    printf("arena_bytes %zu (%s)\n", bytes, jplan->stages == 2u ? "a bound: the second stage's light is refined from "
+                                                                 "the first's result" : "exact");
+}
+
+/* What ltcir invert prints and reports of its result beside the files: the material against --truth, how well
+ * the photographs determine the material (confidence, allocated into conf) and the light, and the light against
+ * --truth-env. truth / truth_env NULL when not given. 0, or 1 after a message. */
+typedef struct invert_assessment {
+    ltc_invert_material_error me;      /* with --truth (have_truth) */
+    ltc_invert_confidence_error cerr;  /* with --truth (have_conf_error) */
+    ltc_invert_light_error le;         /* with --truth-env (have_light_error) */
+    invert_confidence_stats cstats;
+    invert_light_stats lstats;
+    int have_truth, have_conf_error, have_light_error;
+} invert_assessment;
+
+static int assess_result(ltc_invert *inv, const ltc_light *final_light, const ltc_mesh *truth, const char *truth_path,
+                         const ltc_image *truth_env, const char *truth_env_path, tool_port *tp, invert_confidence *conf,
+                         invert_assessment *x)
+{
+    const ltc_invert_plan *plan = ltc_invert_get_plan(inv);
+    ltc_error err;
+    memset(x, 0, sizeof *x);
+    ltc_error_clear(&err);
+    if (truth) {
+        if (ltc_invert_compare_material(inv, truth, &x->me, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
+            return 1;
+        }
+        x->have_truth = 1;
+        printf("material vs %s over %u seen %s: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
+               "0.08 %.1f %% (%.4f), metallic within 0.1 %.1f %% (%.4f)\n",
+               truth_path, x->me.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
+               100.0 * x->me.base_color_within / (x->me.texels ? x->me.texels : 1), x->me.base_color_mean,
+               100.0 * x->me.roughness_within / (x->me.texels ? x->me.texels : 1), x->me.roughness_mean,
+               100.0 * x->me.metallic_within / (x->me.texels ? x->me.texels : 1), x->me.metallic_mean);
+    }
+    { /* how well the photographs determine the material and the light */
+        double tc = tool_seconds();
+        if (invert_confidence_alloc(inv, conf))
+            return 1;
+        invert_confidence_summary(inv, conf, &x->cstats);
+        invert_light_summary(inv, &x->lstats);
+        printf("confidence over %u seen %s (%.1f s): at least 0.5 for base colour %.1f %%, roughness %.1f %%, metallic "
+               "%.1f %%; light vertices: %u observed by the backgrounds, %u only through the object, %u unconstrained\n",
+               x->cstats.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices", tool_seconds() - tc,
+               100.0 * x->cstats.above_half[0], 100.0 * x->cstats.above_half[1], 100.0 * x->cstats.above_half[2],
+               x->lstats.count[LTC_INVERT_LIGHT_OBSERVED], x->lstats.count[LTC_INVERT_LIGHT_OBJECT],
+               x->lstats.count[LTC_INVERT_LIGHT_UNCONSTRAINED]);
+        if (x->have_truth) {
+            tool_arena ca;
+            if (tool_arena_init(&ca, 8u * (size_t)plan->texel_count + 2u * LTC_ARENA_BASE_ALIGN))
+                return 1;
+            if (ltc_invert_compare_confidence(inv, truth, (const float *const *)conf->value, 0.2f, &ca.arena, &x->cerr,
+                                              &err) != LTC_OK) {
+                fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
+                tool_arena_free(&ca);
+                return 1;
+            }
+            tool_arena_free(&ca);
+            x->have_conf_error = 1;
+            printf("confidence vs %s: the %u seen %s of lowest base-colour confidence (up to %.3f) have a mean error "
+                   "of %.4f, the other %u %.4f (%.2fx)\n",
+                   truth_path, x->cerr.low_texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
+                   x->cerr.low_confidence, x->cerr.low_mean, x->cerr.texels - x->cerr.low_texels, x->cerr.rest_mean,
+                   x->cerr.rest_mean > 0.0 ? x->cerr.low_mean / x->cerr.rest_mean : 0.0);
+        }
+    }
+    if (truth_env) {
+        tool_arena la;
+        ltc_image rec_env;
+        const ltc_image *te = truth_env;
+        if (tool_arena_init(&la, ltc_image_bytes(te->width, te->height, 4) +
+                                     ltc_light_to_equirect_bytes(final_light->triangle_count, te->width, te->height, 4) +
+                                     (size_t)te->width * te->height + 4u * LTC_ARENA_BASE_ALIGN))
+            return 1;
+        if (ltc_image_alloc(&rec_env, &la.arena, te->width, te->height, 4, &err) != LTC_OK ||
+            ltc_light_to_equirect(final_light, 4, &tp->port, &la.arena, &rec_env, &err) != LTC_OK ||
+            ltc_invert_compare_light(inv, &rec_env, te, &la.arena, &x->le, &err) != LTC_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", truth_env_path, err.message);
+            tool_arena_free(&la);
+            return 1;
+        }
+        tool_arena_free(&la);
+        x->have_light_error = 1;
+        printf("light vs %s: chroma error %.4f where the backgrounds saw it (%.1f %% of the sphere), %.4f where they "
+               "did not; radiance ratio %.3f / %.3f\n",
+               truth_env_path, x->le.chroma_seen, 100.0 * x->le.seen_fraction, x->le.chroma_unseen, x->le.radiance_ratio_seen,
+               x->le.radiance_ratio_unseen);
+    }
+    return 0;
+}
+
+/* What ltcir invert writes once the solve is done (report.json apart): result.glb and env.exr, the previews of
+ * the textures and the light, the confidence images and the contact sheet (photograph | the recovered model |
+ * error | confidence for the first views), in an arena of its own sized by outputs_bytes. 0, or 1 after a message. */
+typedef struct invert_outputs_job {
+    tool_outputs *outs;
+    const ltc_registry *reg;
+    const char *out_dir;
+    const ltc_invert *inv;
+    ltc_mesh *mesh;       /* the input mesh */
+    ltc_scene *scene;     /* its scene: the contact sheet renders the recovered object through it */
+    const ltc_mapper *mapper;
+    const ltc_light *light; /* the final light */
+    tool_port *tp;
+    tool_dataset *data;   /* the photographs, read again for the sheet */
+    invert_confidence *conf;
+    uint32_t shown;       /* views in the contact sheet */
+    size_t out_bytes;     /* the outputs' bound (outputs_bytes) */
+} invert_outputs_job;
+
+static int write_outputs(const invert_outputs_job *o)
+{
+    const ltc_invert *inv = o->inv;
+    const ltc_invert_plan *plan = ltc_invert_get_plan(inv);
+    const ltc_invert_config *cfg = ltc_invert_get_config(inv);
+    const ltc_light *final_light = o->light;
+    ltc_mesh *mesh = o->mesh;
+    ltc_scene *scene = o->scene;
+    const ltc_mapper *mapper = o->mapper;
+    tool_port *tp = o->tp;
+    tool_dataset *data = o->data;
+    invert_confidence *conf = o->conf;
+    ltc_error err;
+    tool_arena outa;
+    ltc_image env;
+    ltc_mesh rec; /* the recovered object, base colour linear */
+    tool_sheet sheet;
+    ltc_render_config rcfg;
+    ltc_light_mesh soup;
+    ltc_light_locator loc;
+    ltc_image frame;
+    char path[4096];
+    uint32_t i;
+    size_t out_arena = o->out_bytes;
+    memset(&sheet, 0, sizeof sheet);
+    {   /* the recovered object's exact bytes, now that the solver is there */
+        size_t rec_bytes = ltc_invert_recovered_mesh_bytes(inv, mesh);
+        size_t est = 2u * ltc_image_bytes(cfg->tex_res, cfg->tex_res, 4) + (size_t)mesh->vertex_count * 6u * sizeof(float) +
+                     ((size_t)1 << 20);
+        if (rec_bytes > est) /* beyond the bound the budget counted (a mesh of many primitives or textures) */
+            out_arena += 2u * (rec_bytes - est);
+    }
+    if (tool_arena_init(&outa, out_arena))
+        return 1;
+    if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
+        ltc_light_to_equirect(final_light, 4, &tp->port, &outa.arena, &env, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": outputs: %s\n", err.message);
+        tool_arena_free(&outa);
+        return 1;
+    }
+    if (ltc_invert_recovered_mesh(inv, mesh, 0u, &outa.arena, &rec, &err) != LTC_OK) {
+        fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
+        tool_arena_free(&outa);
+        return 1;
+    }
+    if (tool_outputs_path(o->outs, "result.glb", NULL, path, sizeof path) ||
+        invert_write_result_glb(o->out_dir, inv, mesh, &outa.arena) ||
+        write_image(o->reg, o->out_dir, "env.exr", "exr", &env)) {
+        tool_arena_free(&outa);
+        return 1;
+    }
+    {
+        ltc_image prev;
+        if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) { /* the textures' previews (the vertex domain has none) */
+            const ltc_image *base = &rec.textures[0];
+            if (ltc_image_alloc(&prev, &outa.arena, base->width, base->height, 3, &err) != LTC_OK) {
+                tool_arena_free(&outa);
+                return 1;
+            }
+            for (i = 0; i < base->width * base->height * 3u; i++)
+                prev.data[i] = ltc_linear_to_srgb(base->data[i]);
+            prev.encoding = LTC_IMAGE_SRGB;
+            if (write_image(o->reg, o->out_dir, "base_color.png", "png", &prev) ||
+                write_image(o->reg, o->out_dir, "metallic_roughness.png", "png", &rec.textures[1])) {
+                tool_arena_free(&outa);
+                return 1;
+            }
+        }
+        if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 3, &err) != LTC_OK ||
+            ltc_image_preview(&env, 1.0f, &prev, &err) != LTC_OK || write_image(o->reg, o->out_dir, "env.png", "png", &prev)) {
+            tool_arena_free(&outa);
+            return 1;
+        }
+        /* the confidence beside the material (linear data, as metallic_roughness.png) and the light's */
+        if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) {
+            if (ltc_image_alloc(&prev, &outa.arena, cfg->tex_res, cfg->tex_res, 3, &err) != LTC_OK ||
+                invert_confidence_image(inv, conf, &prev) || write_image(o->reg, o->out_dir, "confidence.png", "png", &prev) ||
+                invert_confidence_base_image(inv, conf, &prev) ||
+                write_image(o->reg, o->out_dir, "confidence_base_color.png", "png", &prev)) {
+                tool_arena_free(&outa);
+                return 1;
+            }
+        }
+        if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 4, &err) != LTC_OK ||
+            invert_light_class_map(inv, &tp->port, &prev) ||
+            write_image(o->reg, o->out_dir, "light_confidence.png", "png", &prev)) {
+            tool_arena_free(&outa);
+            return 1;
+        }
+    }
+    /* contact sheet: photograph | the recovered model | error | confidence, for the first views */
+    ltc_render_config_init(&rcfg);
+    rcfg.shadows = cfg->shadows;
+    rcfg.shadow_rays = cfg->shadow_rays;
+    rcfg.supersample = cfg->supersample;
+    if (ltc_light_mesh_alloc(&soup, final_light->triangle_count, final_light->model, &outa.arena, &err) != LTC_OK ||
+        ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
+        tool_arena_room(&outa, ltc_light_locator_bytes(soup.triangle_count), &err) != LTC_OK ||
+        ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
+        ltc_image_alloc(&frame, &outa.arena, plan->width, plan->height, 4, &err) != LTC_OK ||
+        tool_sheet_init_grid(&sheet, 4, 4u * o->shown, plan->width, plan->height)) {
+        fprintf(stderr, PROG ": contact sheet: %s\n", err.message);
+        tool_arena_free(&outa);
+        return 1;
+    }
+    {
+        size_t fb = ltc_render_frame_bytes(plan->width, plan->height, soup.triangle_count, ltc_port_workers(&tp->port), &rcfg);
+        ltc_arena fa;
+        if (ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
+            fprintf(stderr, PROG ": contact sheet: out of memory\n");
+            tool_arena_free(&outa);
+            return 1;
+        }
+        scene->mesh = &rec;
+        rcfg.background = NULL;
+        for (i = 0; i < o->shown; i++) {
+            ltc_frame photo;
+            ltc_arena_reset(&fa);
+            if (ltc_render_frame(scene, &data->ds.frames[i].camera, mapper, ltc_simd_best(), &soup, &loc, &rcfg,
+                                 &tp->port, &fa, &frame, NULL, &err) != LTC_OK ||
+                tool_dataset_read(data, i, &photo, &err) != LTC_OK) {
+                fprintf(stderr, PROG ": contact sheet: %s\n", tool_esc(err.message));
+                scene->mesh = mesh;
+                tool_sheet_free(&sheet);
+                tool_arena_free(&outa);
+                return 1;
+            }
+            tool_sheet_put(&sheet, 4u * i, &photo.image);
+            tool_sheet_put(&sheet, 4u * i + 1u, &frame);
+            tool_sheet_put_error(&sheet, 4u * i + 2u, &frame, &photo.image, 0.1f);
+            if (invert_confidence_view(scene, &data->ds.frames[i].camera, inv, conf, cfg->supersample, &tp->port,
+                                       &frame)) {
+                scene->mesh = mesh;
+                tool_sheet_free(&sheet);
+                tool_arena_free(&outa);
+                return 1;
+            }
+            tool_sheet_put(&sheet, 4u * i + 3u, &frame);
+        }
+        scene->mesh = mesh;
+        if (tool_sheet_write(o->outs, o->reg, &sheet, "contact.png")) {
+            tool_sheet_free(&sheet);
+            tool_arena_free(&outa);
+            return 1;
+        }
+        tool_sheet_free(&sheet);
+    }
+    tool_arena_free(&outa);
+    return 0;
+}
+
 /* ---- the arenas of cmd_invert, from the *_bytes() functions (tools/common/tool.h) ---- */
 
 int cmd_invert(int argc, char **argv)
@@ -593,13 +919,8 @@ int cmd_invert(int argc, char **argv)
     const char *mesh_path = NULL, *data_path = NULL, *out_dir = NULL, *shadows_s = "on", *truth_path = NULL;
     const char *truth_env_path = NULL;
     ltc_asset truth_env;
-    ltc_invert_light_error le;
-    int have_light_error = 0;
+    invert_assessment assessed;     /* the result against --truth / --truth-env, its confidence */
     invert_confidence conf;          /* per texel and channel, after the run */
-    invert_confidence_stats cstats;
-    invert_light_stats lstats;
-    ltc_invert_confidence_error cerr;
-    int have_conf_error = 0;
     const char *optimizer_s = "gn", *domain_s = "auto", *pixel_filter_s = "auto", *brdf_s = "gltf";
     const char *memory_s = NULL, *exposure_s = "auto", *wb_s = "fixed", *mesh_up = "y";
     tool_dataset_args da;
@@ -611,8 +932,6 @@ int cmd_invert(int argc, char **argv)
     uint32_t shown = 1, sheet_scale = 1;
     unsigned long cell_points, cell_background;
     ltc_asset truth;
-    ltc_invert_material_error me;
-    int have_truth = 0;
     unsigned long stop_after = 0, level = 3, budget = 1280, steps, outer, tex_res, threads = 0, shadow_rays, every = 50, seed, light_rows, box_ss;
     double lr, trust, eps, bgw, lsmooth, tsmooth, tdelta, rprior, mprior, damping;
     double lchroma, lneutral, lunseen, mbinary; /* the priors where the data is silent */
@@ -1068,58 +1387,19 @@ int cmd_invert(int argc, char **argv)
     }
     plan = &jplan.stage[0];
     bytes = ltc_invert_job_bytes(&jplan, &jcfg, workers);
-    printf("plan: %u views %ux%u: %u object points (%u full coverage), %u background pixels, %u left out (%u with a "
-           "NaN or Inf, %u above 2^20 x the median %.4g, %u saturated, %u black, %u where the mask and the mesh "
-           "disagree), %u views see nothing\n",
-           plan->view_count, plan->width, plan->height, plan->point_count, plan->full_points, plan->background_count,
-           plan->masked_pixels,
-           plan->masked_pixels - plan->masked_out_of_range - plan->clipped_saturated - plan->clipped_black -
-               plan->mask_object_only - plan->mask_mesh_only,
-           plan->masked_out_of_range, (double)plan->median, plan->clipped_saturated, plan->clipped_black,
-           plan->mask_object_only + plan->mask_mesh_only, plan->empty_views);
-    if (plan->masked_views)
-        printf("masks: %u views; %u pixels the mask calls object where the mesh is not (a stand, a misregistration), "
-               "%u the mesh covers where the mask does not\n",
-               plan->masked_views, plan->mask_object_only, plan->mask_mesh_only);
-    if (plan->exposure_unknowns)
-        printf("exposure: %u views' exposures are unknowns of the light step (%s)\n", plan->exposure_unknowns,
-               cfg.white_balance ? "three gains each: exposure and white balance" : "one gain each");
-    if (memory) {
-        printf("memory: --memory %s = %llu bytes: mesh, scene and cameras %zu + one frame %zu (its decoding %zu, its file "
-               "%zu) + outputs %zu + the loss curve %zu + the inversion's bound %zu\n",
-               memory_s, (unsigned long long)memory, store_bytes, frame_bytes, data.frame_peak, data.largest_file,
-               out_bytes, curve_bytes, job_bound);
-        if (plan->sampled)
-            printf("sample: %u of %llu object points (%.1f %%), %u of %llu background pixels (%.1f %%): quotas of %.3g "
-                   "points per (texel, view) and %.3g pixels per (direction cell, view); every candidate would take %llu "
-                   "bytes\n",
-                   plan->point_count, (unsigned long long)plan->candidate_points,
-                   100.0 * plan->point_count / (double)plan->candidate_points, plan->background_count,
-                   (unsigned long long)plan->candidate_background,
-                   100.0 * plan->background_count / (double)(plan->candidate_background ? plan->candidate_background : 1u),
-                   plan->sample_threshold / 256.0, plan->background_threshold / 256.0,
-                   (unsigned long long)plan->unbounded_bytes);
-        else
-            printf("sample: none, every point and pixel fits (%llu bytes)\n", (unsigned long long)plan->unbounded_bytes);
+    {
+        invert_memory_split ms;
+        ms.memory = memory;
+        ms.memory_s = memory_s;
+        ms.store = store_bytes;
+        ms.frame = frame_bytes;
+        ms.frame_decoding = data.frame_peak;
+        ms.frame_file = data.largest_file;
+        ms.outputs = out_bytes;
+        ms.curve = curve_bytes;
+        ms.inversion = job_bound;
+        print_plan(&jplan, &cfg, workers, bytes, mesh_path, &ms);
     }
-    if (plan->domain_fallback)
-        tool_note(PROG, "%s: its uvs are degenerate (they cover %.3g of the uv square): the material is recovered "
-                        "per vertex (--material auto)",
-                  mesh_path, (double)plan->uv_area);
-    if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE)
-        printf("unknowns: light vertices x RGB; material %ux%u texels x 5 (base colour, roughness, metallic)\n",
-               cfg.tex_res, cfg.tex_res);
-    else
-        printf("unknowns: light vertices x RGB; material per mesh vertex: %u vertices x 5 (base colour, roughness, "
-               "metallic)\n",
-               plan->texel_count);
-    print_stage(jplan.stages == 2u ? "stage 1" : "solver", plan, &jplan.stage_config[0], workers, "uniform");
-    if (jplan.stages == 2u)
-        print_stage("stage 2", &jplan.stage[1], &jplan.stage_config[1], workers, "refined; at most, as the arena");
-    printf("shadows %s (%u rays), %u workers, SIMD %s\n", cfg.shadows ? "on" : "off", cfg.shadow_rays, workers,
-           ltc_simd_name(ltc_simd_best()));
-    printf("arena_bytes %zu (%s)\n", bytes, jplan.stages == 2u ? "a bound: the second stage's light is refined from "
-                                                                 "the first's result" : "exact");
     if (dry)
         goto done_ok;
     if (plan->empty_views)
@@ -1233,246 +1513,62 @@ int cmd_invert(int argc, char **argv)
                plan->exposure_unknowns, (double)gmin[0], (double)gmax[0], (double)gmin[1], (double)gmax[1],
                (double)gmin[2], (double)gmax[2]);
     }
-    if (truth_path) {
-        if (ltc_invert_compare_material(inv, &truth.mesh, &me, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
+    if (assess_result(inv, final_light, truth_path ? &truth.mesh : NULL, truth_path,
+                      truth_env_path ? &truth_env.image : NULL, truth_env_path, &tp, &conf, &assessed))
+        goto out;
+    {
+        invert_outputs_job oj;
+        oj.outs = &outs;
+        oj.reg = &reg;
+        oj.out_dir = out_dir;
+        oj.inv = inv;
+        oj.mesh = &mesh.mesh;
+        oj.scene = &scene;
+        oj.mapper = &mapper;
+        oj.light = final_light;
+        oj.tp = &tp;
+        oj.data = &data;
+        oj.conf = &conf;
+        oj.shown = shown;
+        oj.out_bytes = out_bytes;
+        if (write_outputs(&oj))
             goto out;
-        }
-        have_truth = 1;
-        printf("material vs %s over %u seen %s: base colour within 0.03 %.1f %% (mean error %.4f), roughness within "
-               "0.08 %.1f %% (%.4f), metallic within 0.1 %.1f %% (%.4f)\n",
-               truth_path, me.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
-               100.0 * me.base_color_within / (me.texels ? me.texels : 1), me.base_color_mean,
-               100.0 * me.roughness_within / (me.texels ? me.texels : 1), me.roughness_mean,
-               100.0 * me.metallic_within / (me.texels ? me.texels : 1), me.metallic_mean);
-    }
-    { /* how well the photographs determine the material and the light */
-        double tc = tool_seconds();
-        if (invert_confidence_alloc(inv, &conf))
-            goto out;
-        invert_confidence_summary(inv, &conf, &cstats);
-        invert_light_summary(inv, &lstats);
-        printf("confidence over %u seen %s (%.1f s): at least 0.5 for base colour %.1f %%, roughness %.1f %%, metallic "
-               "%.1f %%; light vertices: %u observed by the backgrounds, %u only through the object, %u unconstrained\n",
-               cstats.texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices", tool_seconds() - tc,
-               100.0 * cstats.above_half[0], 100.0 * cstats.above_half[1], 100.0 * cstats.above_half[2],
-               lstats.count[LTC_INVERT_LIGHT_OBSERVED], lstats.count[LTC_INVERT_LIGHT_OBJECT],
-               lstats.count[LTC_INVERT_LIGHT_UNCONSTRAINED]);
-        if (have_truth) {
-            tool_arena ca;
-            if (tool_arena_init(&ca, 8u * (size_t)plan->texel_count + 2u * LTC_ARENA_BASE_ALIGN))
-                goto out;
-            if (ltc_invert_compare_confidence(inv, &truth.mesh, (const float *const *)conf.value, 0.2f, &ca.arena, &cerr,
-                                              &err) != LTC_OK) {
-                fprintf(stderr, PROG ": %s: %s\n", truth_path, err.message);
-                tool_arena_free(&ca);
-                goto out;
-            }
-            tool_arena_free(&ca);
-            have_conf_error = 1;
-            printf("confidence vs %s: the %u seen %s of lowest base-colour confidence (up to %.3f) have a mean error "
-                   "of %.4f, the other %u %.4f (%.2fx)\n",
-                   truth_path, cerr.low_texels, plan->domain == LTC_INVERT_DOMAIN_TEXTURE ? "texels" : "vertices",
-                   cerr.low_confidence, cerr.low_mean, cerr.texels - cerr.low_texels, cerr.rest_mean,
-                   cerr.rest_mean > 0.0 ? cerr.low_mean / cerr.rest_mean : 0.0);
-        }
-    }
-    if (truth_env_path) {
-        tool_arena la;
-        ltc_image rec_env;
-        const ltc_image *te = &truth_env.image;
-        if (tool_arena_init(&la, ltc_image_bytes(te->width, te->height, 4) +
-                                     ltc_light_to_equirect_bytes(final_light->triangle_count, te->width, te->height, 4) +
-                                     (size_t)te->width * te->height + 4u * LTC_ARENA_BASE_ALIGN))
-            goto out;
-        if (ltc_image_alloc(&rec_env, &la.arena, te->width, te->height, 4, &err) != LTC_OK ||
-            ltc_light_to_equirect(final_light, 4, &tp.port, &la.arena, &rec_env, &err) != LTC_OK ||
-            ltc_invert_compare_light(inv, &rec_env, te, &la.arena, &le, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": %s: %s\n", truth_env_path, err.message);
-            tool_arena_free(&la);
-            goto out;
-        }
-        tool_arena_free(&la);
-        have_light_error = 1;
-        printf("light vs %s: chroma error %.4f where the backgrounds saw it (%.1f %% of the sphere), %.4f where they "
-               "did not; radiance ratio %.3f / %.3f\n",
-               truth_env_path, le.chroma_seen, 100.0 * le.seen_fraction, le.chroma_unseen, le.radiance_ratio_seen,
-               le.radiance_ratio_unseen);
     }
     {
-        /* the outputs */
-        tool_arena outa;
-        ltc_image env;
-        ltc_mesh rec; /* the recovered object, base colour linear */
-        tool_sheet sheet;
-        ltc_render_config rcfg;
-        ltc_light_mesh soup;
-        ltc_light_locator loc;
-        ltc_image frame;
-        char path[4096];
-        uint32_t i;
-        size_t out_arena = out_bytes;
-        memset(&sheet, 0, sizeof sheet);
-        {   /* the recovered object's exact bytes, now that the solver is there */
-            size_t rec_bytes = ltc_invert_recovered_mesh_bytes(inv, &mesh.mesh);
-            size_t est = 2u * ltc_image_bytes(cfg.tex_res, cfg.tex_res, 4) + (size_t)mesh.mesh.vertex_count * 6u * sizeof(float) +
-                         ((size_t)1 << 20);
-            if (rec_bytes > est) /* beyond the bound the budget counted (a mesh of many primitives or textures) */
-                out_arena += 2u * (rec_bytes - est);
-        }
-        if (tool_arena_init(&outa, out_arena))
+        report_data r;
+        memset(&r, 0, sizeof r);
+        r.argc = argc;
+        r.argv = argv;
+        r.opts = opts;
+        r.nopts = sizeof opts / sizeof opts[0];
+        r.jplan = &jplan;
+        r.job = job;
+        r.inv = inv;
+        r.plan = plan;
+        r.cfg = ltc_invert_get_config(inv);
+        r.workers = ltc_port_workers(&tp.port);
+        r.light_budget = jcfg.light_budget;
+        r.arena_bytes = bytes;
+        r.memory_bound = memory;
+        r.inversion_bound = job_bound;
+        r.store_bytes = store_bytes;
+        r.frame_bytes = frame_bytes;
+        r.outputs_bytes = out_bytes;
+        r.load_seconds = t_setup;
+        r.solve_seconds = t_run;
+        r.total_seconds = tool_seconds() - t_start;
+        r.resumed = resume;
+        r.truth_path = truth_path;
+        r.truth_env_path = truth_env_path;
+        r.me = assessed.have_truth ? &assessed.me : NULL;
+        r.le = assessed.have_light_error ? &assessed.le : NULL;
+        r.cs = &assessed.cstats;
+        r.ls = &assessed.lstats;
+        r.ce = assessed.have_conf_error ? &assessed.cerr : NULL;
+        r.curve = rs.curve;
+        r.curve_n = rs.n;
+        if (write_report(&outs, &r))
             goto out;
-        if (ltc_image_alloc(&env, &outa.arena, 256, 128, 4, &err) != LTC_OK ||
-            ltc_light_to_equirect(final_light, 4, &tp.port, &outa.arena, &env, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": outputs: %s\n", err.message);
-            tool_arena_free(&outa);
-            goto out;
-        }
-        if (ltc_invert_recovered_mesh(inv, &mesh.mesh, 0u, &outa.arena, &rec, &err) != LTC_OK) {
-            fprintf(stderr, PROG ": the recovered object: %s\n", err.message);
-            tool_arena_free(&outa);
-            goto out;
-        }
-        if (tool_outputs_path(&outs, "result.glb", NULL, path, sizeof path) ||
-            invert_write_result_glb(out_dir, inv, &mesh.mesh, &outa.arena) ||
-            write_image(&reg, out_dir, "env.exr", "exr", &env)) {
-            tool_arena_free(&outa);
-            goto out;
-        }
-        {
-            ltc_image prev;
-            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) { /* the textures' previews (the vertex domain has none) */
-                const ltc_image *base = &rec.textures[0];
-                if (ltc_image_alloc(&prev, &outa.arena, base->width, base->height, 3, &err) != LTC_OK) {
-                    tool_arena_free(&outa);
-                    goto out;
-                }
-                for (i = 0; i < base->width * base->height * 3u; i++)
-                    prev.data[i] = ltc_linear_to_srgb(base->data[i]);
-                prev.encoding = LTC_IMAGE_SRGB;
-                if (write_image(&reg, out_dir, "base_color.png", "png", &prev) ||
-                    write_image(&reg, out_dir, "metallic_roughness.png", "png", &rec.textures[1])) {
-                    tool_arena_free(&outa);
-                    goto out;
-                }
-            }
-            if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 3, &err) != LTC_OK ||
-                ltc_image_preview(&env, 1.0f, &prev, &err) != LTC_OK || write_image(&reg, out_dir, "env.png", "png", &prev)) {
-                tool_arena_free(&outa);
-                goto out;
-            }
-            /* the confidence beside the material (linear data, as metallic_roughness.png) and the light's */
-            if (plan->domain == LTC_INVERT_DOMAIN_TEXTURE) {
-                if (ltc_image_alloc(&prev, &outa.arena, cfg.tex_res, cfg.tex_res, 3, &err) != LTC_OK ||
-                    invert_confidence_image(inv, &conf, &prev) || write_image(&reg, out_dir, "confidence.png", "png", &prev) ||
-                    invert_confidence_base_image(inv, &conf, &prev) ||
-                    write_image(&reg, out_dir, "confidence_base_color.png", "png", &prev)) {
-                    tool_arena_free(&outa);
-                    goto out;
-                }
-            }
-            if (ltc_image_alloc(&prev, &outa.arena, env.width, env.height, 4, &err) != LTC_OK ||
-                invert_light_class_map(inv, &tp.port, &prev) ||
-                write_image(&reg, out_dir, "light_confidence.png", "png", &prev)) {
-                tool_arena_free(&outa);
-                goto out;
-            }
-        }
-        /* contact sheet: photograph | the recovered model | error | confidence, for the first views */
-        ltc_render_config_init(&rcfg);
-        rcfg.shadows = cfg.shadows;
-        rcfg.shadow_rays = cfg.shadow_rays;
-        rcfg.supersample = cfg.supersample;
-        if (ltc_light_mesh_alloc(&soup, final_light->triangle_count, final_light->model, &outa.arena, &err) != LTC_OK ||
-            ltc_light_to_mesh(final_light, &soup, soup.triangle_count, &err) != LTC_OK ||
-            tool_arena_room(&outa, ltc_light_locator_bytes(soup.triangle_count), &err) != LTC_OK ||
-            ltc_light_locator_build(&loc, &soup, &outa.arena, &err) != LTC_OK ||
-            ltc_image_alloc(&frame, &outa.arena, plan->width, plan->height, 4, &err) != LTC_OK ||
-            tool_sheet_init_grid(&sheet, 4, 4u * shown, plan->width, plan->height)) {
-            fprintf(stderr, PROG ": contact sheet: %s\n", err.message);
-            tool_arena_free(&outa);
-            goto out;
-        }
-        {
-            size_t fb = ltc_render_frame_bytes(plan->width, plan->height, soup.triangle_count, ltc_port_workers(&tp.port), &rcfg);
-            ltc_arena fa;
-            if (ltc_arena_split(&outa.arena, fb, &fa) != LTC_OK) {
-                fprintf(stderr, PROG ": contact sheet: out of memory\n");
-                tool_arena_free(&outa);
-                goto out;
-            }
-            scene.mesh = &rec;
-            rcfg.background = NULL;
-            for (i = 0; i < shown; i++) {
-                ltc_frame photo;
-                ltc_arena_reset(&fa);
-                if (ltc_render_frame(&scene, &data.ds.frames[i].camera, &mapper, ltc_simd_best(), &soup, &loc, &rcfg,
-                                     &tp.port, &fa, &frame, NULL, &err) != LTC_OK ||
-                    tool_dataset_read(&data, i, &photo, &err) != LTC_OK) {
-                    fprintf(stderr, PROG ": contact sheet: %s\n", tool_esc(err.message));
-                    scene.mesh = &mesh.mesh;
-                    tool_sheet_free(&sheet);
-                    tool_arena_free(&outa);
-                    goto out;
-                }
-                tool_sheet_put(&sheet, 4u * i, &photo.image);
-                tool_sheet_put(&sheet, 4u * i + 1u, &frame);
-                tool_sheet_put_error(&sheet, 4u * i + 2u, &frame, &photo.image, 0.1f);
-                if (invert_confidence_view(&scene, &data.ds.frames[i].camera, inv, &conf, cfg.supersample, &tp.port,
-                                           &frame)) {
-                    scene.mesh = &mesh.mesh;
-                    tool_sheet_free(&sheet);
-                    tool_arena_free(&outa);
-                    goto out;
-                }
-                tool_sheet_put(&sheet, 4u * i + 3u, &frame);
-            }
-            scene.mesh = &mesh.mesh;
-            if (tool_sheet_write(&outs, &reg, &sheet, "contact.png")) {
-                tool_sheet_free(&sheet);
-                tool_arena_free(&outa);
-                goto out;
-            }
-            tool_sheet_free(&sheet);
-        }
-        tool_arena_free(&outa);
-        /* report.json */
-        {
-            report_data r;
-            memset(&r, 0, sizeof r);
-            r.argc = argc;
-            r.argv = argv;
-            r.opts = opts;
-            r.nopts = sizeof opts / sizeof opts[0];
-            r.jplan = &jplan;
-            r.job = job;
-            r.inv = inv;
-            r.plan = plan;
-            r.cfg = ltc_invert_get_config(inv);
-            r.workers = ltc_port_workers(&tp.port);
-            r.light_budget = jcfg.light_budget;
-            r.arena_bytes = bytes;
-            r.memory_bound = memory;
-            r.inversion_bound = job_bound;
-            r.store_bytes = store_bytes;
-            r.frame_bytes = frame_bytes;
-            r.outputs_bytes = out_bytes;
-            r.load_seconds = t_setup;
-            r.solve_seconds = t_run;
-            r.total_seconds = tool_seconds() - t_start;
-            r.resumed = resume;
-            r.truth_path = truth_path;
-            r.truth_env_path = truth_env_path;
-            r.me = have_truth ? &me : NULL;
-            r.le = have_light_error ? &le : NULL;
-            r.cs = &cstats;
-            r.ls = &lstats;
-            r.ce = have_conf_error ? &cerr : NULL;
-            r.curve = rs.curve;
-            r.curve_n = rs.n;
-            if (write_report(&outs, &r))
-                goto out;
-        }
     }
     printf("wrote result.glb, env.exr, env.png, %slight_confidence.png, contact.png, report.json, checkpoint.bin to %s\n",
            plan->domain == LTC_INVERT_DOMAIN_TEXTURE
