@@ -212,6 +212,8 @@ ltc_pixel_sampling ltc_alpha_census_sampling(const ltc_alpha_census *census)
 {
     if (!census || census->silhouette < 16u)
         return LTC_PIXEL_SAMPLING_UNKNOWN;
-    return (double)census->fractional <= 0.3 * (double)census->silhouette ? LTC_PIXEL_SAMPLING_POINT
-                                                                          : LTC_PIXEL_SAMPLING_FILTERED;
+    /* fractional <= 0.3 silhouette, in integers (floor(3 s / 10) without overflow; no double on a float-only core) */
+    return census->fractional <= census->silhouette / 10u * 3u + census->silhouette % 10u * 3u / 10u
+               ? LTC_PIXEL_SAMPLING_POINT
+               : LTC_PIXEL_SAMPLING_FILTERED;
 }
