@@ -267,6 +267,15 @@ static void json_number(cJSON *o, const char *key, double v)
         cJSON_AddNullToObject(o, key);
 }
 
+/* a float as the shortest decimal of 9 significant digits that reads back as it (not the 17 digits of its double:
+ * 1.13421941, not 1.1342194080352783) */
+static double json_float(float f)
+{
+    char b[32];
+    snprintf(b, sizeof b, "%.9g", (double)f);
+    return strtod(b, NULL);
+}
+
 static cJSON *json_object(cJSON *parent, const char *key)
 {
     cJSON *o = cJSON_CreateObject();
@@ -338,7 +347,7 @@ static int write_report(tool_outputs *outs, const report_data *r)
         cJSON_AddNumberToObject(f, "map_texels", jr.map_texels);
         cJSON_AddNumberToObject(f, "start_level", jr.start_level);
         cJSON_AddNumberToObject(f, "bisections", jr.bisections);
-        json_number(f, "fit_rms_relative", (double)jr.fit_rms_relative);
+        json_number(f, "fit_rms_relative", json_float(jr.fit_rms_relative));
     }
     o = json_object(root, "plan");
     cJSON_AddNumberToObject(o, "views", pl->view_count);
@@ -349,7 +358,7 @@ static int write_report(tool_outputs *outs, const report_data *r)
     cJSON_AddNumberToObject(o, "background_pixels", pl->background_count);
     cJSON_AddNumberToObject(o, "masked_pixels", pl->masked_pixels);
     cJSON_AddNumberToObject(o, "masked_out_of_range_pixels", pl->masked_out_of_range);
-    json_number(o, "median_radiance", (double)pl->median);
+    json_number(o, "median_radiance", json_float(pl->median));
     cJSON_AddNumberToObject(o, "empty_views", pl->empty_views);
     cJSON_AddNumberToObject(o, "texels", pl->texel_count);
     cJSON_AddNumberToObject(o, "texels_seen", ltc_invert_get_texels_seen(r->inv));
@@ -384,7 +393,7 @@ static int write_report(tool_outputs *outs, const report_data *r)
         cJSON *e = cJSON_CreateArray();
         ltc_invert_get_exposure(r->inv, i, g, NULL);
         for (k = 0; e && k < 3; k++)
-            cJSON_AddItemToArray(e, cJSON_CreateNumber((double)g[k]));
+            cJSON_AddItemToArray(e, cJSON_CreateNumber(json_float(g[k])));
         cJSON_AddItemToArray(a, e);
     }
     cJSON_AddNumberToObject(root, "exposures_solved", pl->exposure_unknowns);
